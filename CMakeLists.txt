@@ -1,0 +1,71 @@
+cmake_minimum_required(VERSION 3.25)
+project(dobc VERSION 0.1.0 LANGUAGES CXX
+        DESCRIPTION "Disturbance observers and disturbance-observer-based control (header-only)")
+
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+
+if(CMAKE_SOURCE_DIR STREQUAL PROJECT_SOURCE_DIR)
+  set(DOBC_IS_TOP_LEVEL ON)
+else()
+  set(DOBC_IS_TOP_LEVEL OFF)
+endif()
+
+option(DOBC_BUILD_TESTS "Build the dobc tests" ${DOBC_IS_TOP_LEVEL})
+option(DOBC_BUILD_EXAMPLES "Build the dobc example binaries (figures)" ${DOBC_IS_TOP_LEVEL})
+option(DOBC_BUILD_BENCHMARKS "Build the dobc benchmarks" ${DOBC_IS_TOP_LEVEL})
+option(DOBC_WITH_SUNDIALS "Provide dobc::sundials when SUNDIALS (CVODE) is found" ON)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+
+# ---- dobc::dobc : the header-only library --------------------------------------------------
+add_library(dobc INTERFACE)
+add_library(dobc::dobc ALIAS dobc)
+target_compile_features(dobc INTERFACE cxx_std_17)
+target_include_directories(dobc INTERFACE
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(dobc INTERFACE Eigen3::Eigen)
+
+# ---- dobc::sundials : the CVODE adapter ---------------------------------------------------
+set(DOBC_HAVE_SUNDIALS OFF)
+if(DOBC_WITH_SUNDIALS)
+  include(cmake/FindDobcSundials.cmake)
+  if(DOBC_SUNDIALS_FOUND)
+    set(DOBC_HAVE_SUNDIALS ON)
+    add_library(dobc_sundials INTERFACE)
+    add_library(dobc::sundials ALIAS dobc_sundials)
+    set_target_properties(dobc_sundials PROPERTIES EXPORT_NAME sundials)
+    target_link_libraries(dobc_sundials INTERFACE dobc ${DOBC_SUNDIALS_LIBRARIES})
+    target_include_directories(dobc_sundials INTERFACE ${DOBC_SUNDIALS_INCLUDE_DIRS})
+  endif()
+endif()
+message(STATUS "dobc: SUNDIALS/CVODE adapter: ${DOBC_HAVE_SUNDIALS}")
+
+# ---- install + package config -------------------------------------------------------------
+install(DIRECTORY include/dobc DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+set(DOBC_INSTALL_TARGETS dobc)
+if(DOBC_HAVE_SUNDIALS)
+  list(APPEND DOBC_INSTALL_TARGETS dobc_sundials)
+endif()
+install(TARGETS ${DOBC_INSTALL_TARGETS} EXPORT dobcTargets)
+set(DOBC_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/dobc)
+install(EXPORT dobcTargets NAMESPACE dobc:: DESTINATION ${DOBC_CMAKE_DIR})
+configure_package_config_file(cmake/dobcConfig.cmake.in
+  ${PROJECT_BINARY_DIR}/dobcConfig.cmake INSTALL_DESTINATION ${DOBC_CMAKE_DIR})
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/dobcConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion ARCH_INDEPENDENT)
+install(FILES ${PROJECT_BINARY_DIR}/dobcConfig.cmake ${PROJECT_BINARY_DIR}/dobcConfigVersion.cmake
+        cmake/FindDobcSundials.cmake DESTINATION ${DOBC_CMAKE_DIR})
+
+# ---- tests, examples, benchmarks -----------------------------------------------------------
+if(DOBC_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(DOBC_BUILD_EXAMPLES)
+  add_subdirectory(examples)
+endif()
+if(DOBC_BUILD_BENCHMARKS)
+  add_subdirectory(benchmarks)
+endif()

@@ -1,0 +1,7 @@
+#pragma once
+/// @file
+/// Umbrella header of the core: errors, validation, fixed-step integrators.
+#include "dobc/core/error.hpp"
+#include "dobc/core/integrators.hpp"
+#include "dobc/core/status.hpp"
+#include "dobc/core/validate.hpp"

@@ -1,0 +1,59 @@
+# Every tests/test_*.cpp is one plain executable registered with ctest (no framework).
+# Files named test_sundials_*.cpp need the CVODE adapter and are built only when it exists.
+file(GLOB DOBC_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
+foreach(src IN LISTS DOBC_TEST_SOURCES)
+  get_filename_component(name ${src} NAME_WE)
+  if(name MATCHES "^test_sundials_" AND NOT DOBC_HAVE_SUNDIALS)
+    message(STATUS "dobc: skipping ${name} (no SUNDIALS)")
+    continue()
+  endif()
+  add_executable(${name} ${src})
+  target_link_libraries(${name} PRIVATE dobc::dobc)
+  if(name MATCHES "^test_sundials_")
+    target_link_libraries(${name} PRIVATE dobc::sundials)
+  endif()
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_options(${name} PRIVATE -Wall -Wextra -Wpedantic)
+  add_test(NAME ${name} COMMAND ${name})
+endforeach()
+
+# Every public header compiles on its own (one translation unit per header).
+file(GLOB_RECURSE DOBC_PUBLIC_HEADERS CONFIGURE_DEPENDS
+     RELATIVE ${PROJECT_SOURCE_DIR}/include ${PROJECT_SOURCE_DIR}/include/dobc/*.hpp)
+set(DOBC_SELF_SOURCES "")
+foreach(h IN LISTS DOBC_PUBLIC_HEADERS)
+  if(h MATCHES "^dobc/sundials/" AND NOT DOBC_HAVE_SUNDIALS)
+    continue()
+  endif()
+  string(MAKE_C_IDENTIFIER ${h} id)
+  set(tu ${CMAKE_CURRENT_BINARY_DIR}/self_contained/${id}.cpp)
+  file(CONFIGURE OUTPUT ${tu} CONTENT "#include <${h}>\n#include <${h}>\n")
+  list(APPEND DOBC_SELF_SOURCES ${tu})
+endforeach()
+add_library(dobc_headers_self_contained OBJECT ${DOBC_SELF_SOURCES})
+target_link_libraries(dobc_headers_self_contained PRIVATE dobc::dobc)
+if(DOBC_HAVE_SUNDIALS)
+  target_link_libraries(dobc_headers_self_contained PRIVATE dobc::sundials)
+endif()
+target_compile_options(dobc_headers_self_contained PRIVATE -Wall -Wextra -Wpedantic)
+
+# "Fail tests": every tests/fail/*.cpp must NOT compile (misuse caught at compile time).
+file(GLOB DOBC_FAIL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/fail/*.cpp)
+foreach(src IN LISTS DOBC_FAIL_SOURCES)
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(fail_${name} EXCLUDE_FROM_ALL ${src})
+  target_link_libraries(fail_${name} PRIVATE dobc::dobc)
+  add_test(NAME compile_fail_${name}
+           COMMAND ${CMAKE_COMMAND} --build ${CMAKE_BINARY_DIR} --target fail_${name})
+  set_tests_properties(compile_fail_${name} PROPERTIES WILL_FAIL TRUE)
+endforeach()
+
+# The installed package works for a downstream project: install into a scratch prefix, then
+# configure, build and run tests/consumer against it with find_package(dobc CONFIG REQUIRED).
+add_test(NAME install_and_consume
+  COMMAND ${CMAKE_COMMAND}
+    -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+    -DBINARY_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer_check
+    -DGENERATOR=${CMAKE_GENERATOR}
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer_check.cmake)
+set_tests_properties(install_and_consume PROPERTIES TIMEOUT 600)

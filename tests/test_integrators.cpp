@@ -1,0 +1,115 @@
+// Convergence order of the fixed-step integrators (Euler 1, Heun 2, RK4 4) on ODEs with known
+// solutions, for a scalar, a fixed-size and a dynamic-size Eigen state; and integrate()'s
+// step bookkeeping.
+#include <cmath>
+
+#include <Eigen/Core>
+
+#include "dobc/core/integrators.hpp"
+#include "support/alloc_counter.hpp"
+#include "support/check.hpp"
+
+namespace {
+// x' = -2 t x, x(0) = 1  ->  x(t) = exp(-t^2)   (scalar, time varying)
+double scalar_error(int which, int n) {
+  auto f = [](double t, double x) { return -2.0 * t * x; };
+  double x = 1.0;
+  const double T = 2.0;
+  if (which == 1) dobc::integrate<dobc::Euler>(f, 0.0, T, x, T / n);
+  if (which == 2) dobc::integrate<dobc::Heun>(f, 0.0, T, x, T / n);
+  if (which == 4) dobc::integrate<dobc::Rk4>(f, 0.0, T, x, T / n);
+  return std::abs(x - std::exp(-T * T));
+}
+
+// Harmonic oscillator x'' = -x with x(0) = 1, x'(0) = 0: x = cos t, x' = -sin t.
+template <class Vec, class Stepper>
+double oscillator_error(int n, Vec x0) {
+  auto f = [](double, const Vec& x) {
+    Vec d(x.size());
+    d(0) = x(1);
+    d(1) = -x(0);
+    return d;
+  };
+  Vec x = x0;
+  const double T = 3.0;
+  dobc::integrate<Stepper>(f, 0.0, T, x, T / n);
+  return std::hypot(x(0) - std::cos(T), x(1) + std::sin(T));
+}
+
+double observed_order(double e_coarse, double e_fine) { return std::log2(e_coarse / e_fine); }
+template <class Vec, class Stepper>
+double osc_order(int n, const Vec& x0) {
+  return observed_order(oscillator_error<Vec, Stepper>(n, x0),
+                        oscillator_error<Vec, Stepper>(2 * n, x0));
+}
+}  // namespace
+
+int main() {
+  // scalar, halving the step
+  CHECK_NEAR(observed_order(scalar_error(1, 400), scalar_error(1, 800)), 1.0, 0.05);
+  CHECK_NEAR(observed_order(scalar_error(2, 400), scalar_error(2, 800)), 2.0, 0.05);
+  CHECK_NEAR(observed_order(scalar_error(4, 100), scalar_error(4, 200)), 4.0, 0.1);
+
+  using V2 = Eigen::Vector2d;
+  using VX = Eigen::VectorXd;
+  const V2 x0(1.0, 0.0);
+  const VX xd0 = x0;
+  CHECK_NEAR(osc_order<V2, dobc::Euler>(2000, x0), 1.0, 0.05);
+  CHECK_NEAR(osc_order<V2, dobc::Heun>(200, x0), 2.0, 0.05);
+  CHECK_NEAR(osc_order<V2, dobc::Rk4>(50, x0), 4.0, 0.1);
+  CHECK_NEAR(osc_order<VX, dobc::Rk4>(50, xd0), 4.0, 0.1);
+  // fixed and dynamic sizes give the same numbers
+  CHECK_NEAR((oscillator_error<VX, dobc::Rk4>(64, xd0)), (oscillator_error<V2, dobc::Rk4>(64, x0)),
+             1e-15);
+
+  // RK4 at a fine step is accurate to ~1e-12 on the oscillator
+  CHECK(oscillator_error<V2, dobc::Rk4>(3000, x0) < 1e-12);
+
+  // integrate() lands on t1 exactly with equal steps no longer than h
+  {
+    double tl = -1.0;
+    int calls = 0;
+    auto f = [&](double t, double) {
+      tl = t;
+      ++calls;
+      return 1.0;
+    };
+    double x = 0.0;
+    const long n = dobc::integrate<dobc::Euler>(f, 0.0, 1.0, x, 0.3);
+    CHECK(n == 4);
+    CHECK_NEAR(x, 1.0, 1e-14);
+    CHECK_NEAR(tl, 0.75, 1e-14);
+    CHECK(calls == 4);
+  }
+
+  // in-place callable form with scratch: no allocation even for dynamic sizes
+  {
+    VX x = xd0;
+    dobc::StepScratch<VX> s(x);
+    auto f = [](double, const VX& z, VX& dz) {
+      dz(0) = z(1);
+      dz(1) = -z(0);
+    };
+    dobc_test::AllocGuard g;
+    for (int k = 0; k < 100; ++k) dobc::Rk4::step(f, 0.01 * k, x, 0.01, s);
+    CHECK(g.count() == 0);
+    CHECK_NEAR(x(0), std::cos(1.0), 1e-9);
+  }
+  // fixed-size state with the returning callable form: no allocation
+  {
+    V2 x = x0;
+    dobc::StepScratch<V2> s(x);
+    auto f = [](double, const V2& z) { return V2(z(1), -z(0)); };
+    dobc_test::AllocGuard g;
+    for (int k = 0; k < 100; ++k) dobc::Rk4::step(f, 0.01 * k, x, 0.01, s);
+    CHECK(g.count() == 0);
+  }
+  // the harness itself counts Eigen's heap allocations
+  {
+    dobc_test::AllocGuard g;
+    VX v = VX::Ones(50);
+    CHECK(g.count() >= 1);
+    CHECK(v.sum() == 50.0);
+  }
+  return dobc_test::report("test_integrators");
+}
