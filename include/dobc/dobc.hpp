@@ -3,3 +3,4 @@
 /// The umbrella header of dobc: every area of the library (the CVODE adapter, which needs
 /// SUNDIALS, is included separately from dobc/sundials/cvode.hpp).
 #include "dobc/core/core.hpp"
+#include "dobc/sim/sim.hpp"

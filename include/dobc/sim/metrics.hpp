@@ -1,0 +1,112 @@
+#pragma once
+/// @file
+/// Performance metrics of sampled responses (t_k, v_k), by the trapezoidal rule where an
+/// integral is involved. All take equally long `t` and `v` (checked) with increasing t.
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include "dobc/core/validate.hpp"
+
+namespace dobc {
+namespace sim {
+namespace metrics {
+
+namespace detail {
+inline void check(const std::vector<double>& t, const std::vector<double>& v) {
+  validate::require(t.size() == v.size(), "v", "must have as many samples as t");
+  validate::require(t.size() >= 2, "t", "needs at least two samples");
+}
+template <class G>
+double trapz(const std::vector<double>& t, const std::vector<double>& e, G g) {
+  check(t, e);
+  double s = 0.0;
+  for (std::size_t k = 1; k < t.size(); ++k)
+    s += 0.5 * (t[k] - t[k - 1]) * (g(t[k - 1], e[k - 1]) + g(t[k], e[k]));
+  return s;
+}
+}  // namespace detail
+
+/// Integral of the absolute error: @f[ \mathrm{IAE} = \int |e|\,dt @f]
+inline double iae(const std::vector<double>& t, const std::vector<double>& e) {
+  return detail::trapz(t, e, [](double, double x) { return std::abs(x); });
+}
+/// Integral of the squared error: @f[ \mathrm{ISE} = \int e^2\,dt @f]
+inline double ise(const std::vector<double>& t, const std::vector<double>& e) {
+  return detail::trapz(t, e, [](double, double x) { return x * x; });
+}
+/// Integral of time times absolute error: @f[ \mathrm{ITAE} = \int (t - t_0)|e|\,dt @f]
+inline double itae(const std::vector<double>& t, const std::vector<double>& e) {
+  const double t0 = t.empty() ? 0.0 : t.front();
+  return detail::trapz(t, e, [t0](double tk, double x) { return (tk - t0) * std::abs(x); });
+}
+
+/// Peak overshoot in percent of a response y going from y0 = y(t_0) to the final value
+/// `y_final`: @f[ 100\,\max_k \frac{(y_k - y_\infty)\,\mathrm{sgn}(y_\infty - y_0)}
+/// {|y_\infty - y_0|} @f] (0 if the response never passes y_final).
+inline double overshoot_percent(const std::vector<double>& t, const std::vector<double>& y,
+                                double y_final) {
+  detail::check(t, y);
+  const double span = y_final - y.front();
+  validate::require(span != 0.0, "y_final", "must differ from the initial value");
+  double peak = 0.0;
+  for (double v : y) peak = std::max(peak, (v - y_final) / span);
+  return 100.0 * peak;
+}
+
+/// Settling time: the first time after which |y - y_final| stays within
+/// `band` · |y_final - y_0| (band = 0.02 or 0.05) until the end of the record. Returns the
+/// last time of the record if the response never settles, measured from t_0.
+inline double settling_time(const std::vector<double>& t, const std::vector<double>& y,
+                            double y_final, double band = 0.02, double reference_span = 0.0) {
+  detail::check(t, y);
+  validate::positive(band, "band");
+  const double span = reference_span != 0.0 ? std::abs(reference_span)
+                                            : std::abs(y_final - y.front());
+  validate::require(span > 0.0, "y_final", "must differ from the initial value");
+  const double tol = band * span;
+  std::size_t k = y.size();
+  while (k > 0 && std::abs(y[k - 1] - y_final) <= tol) --k;
+  if (k == y.size()) return t.back() - t.front();
+  return t[k == 0 ? 0 : k] - t.front();
+}
+
+/// Largest |e| over the window t in [t_from, t_to] (the steady-state error over a window).
+inline double max_abs_over(const std::vector<double>& t, const std::vector<double>& e,
+                           double t_from, double t_to) {
+  detail::check(t, e);
+  double m = 0.0;
+  bool any = false;
+  for (std::size_t k = 0; k < t.size(); ++k)
+    if (t[k] >= t_from && t[k] <= t_to) {
+      m = std::max(m, std::abs(e[k]));
+      any = true;
+    }
+  validate::require(any, "t_from", "the window contains no samples");
+  return m;
+}
+/// Mean of e over the window t in [t_from, t_to].
+inline double mean_over(const std::vector<double>& t, const std::vector<double>& e,
+                        double t_from, double t_to) {
+  detail::check(t, e);
+  double s = 0.0;
+  std::size_t n = 0;
+  for (std::size_t k = 0; k < t.size(); ++k)
+    if (t[k] >= t_from && t[k] <= t_to) {
+      s += e[k];
+      ++n;
+    }
+  validate::require(n > 0, "t_from", "the window contains no samples");
+  return s / static_cast<double>(n);
+}
+
+/// Total variation of the input (chattering measure): @f[ TV = \sum_k |u_{k+1} - u_k| @f]
+inline double total_variation(const std::vector<double>& u) {
+  double s = 0.0;
+  for (std::size_t k = 1; k < u.size(); ++k) s += std::abs(u[k] - u[k - 1]);
+  return s;
+}
+
+}  // namespace metrics
+}  // namespace sim
+}  // namespace dobc

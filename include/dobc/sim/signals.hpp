@@ -1,0 +1,176 @@
+#pragma once
+/// @file
+/// The one signal library of dobc: references and disturbances as small value types that are
+/// callables `double operator()(double t) const` (allocation-free, except piecewise_linear,
+/// which owns its table). Compose with `+`, `shifted` and `after`.
+#include <algorithm>
+#include <cmath>
+#include <utility>
+#include <vector>
+
+#include "dobc/core/validate.hpp"
+
+namespace dobc {
+namespace signals {
+
+/// c for all t.
+struct Constant {
+  double value = 0.0;
+  double operator()(double) const noexcept { return value; }
+};
+inline Constant constant(double c) {
+  validate::finite(c, "constant.value");
+  return Constant{c};
+}
+
+/// Step: `before` for t < t0, `after` for t >= t0.
+/// @f[ s(t) = \text{before} + (\text{after}-\text{before})\,1(t - t_0) @f]
+struct Step {
+  double t0 = 0.0, after = 1.0, before = 0.0;
+  double operator()(double t) const noexcept { return t >= t0 ? after : before; }
+};
+inline Step step(double t0, double after, double before = 0.0) {
+  validate::finite(t0, "step.t0");
+  validate::finite(after, "step.after");
+  validate::finite(before, "step.before");
+  return Step{t0, after, before};
+}
+
+/// Ramp: 0 for t < t0, slope (t - t0) afterwards.
+struct Ramp {
+  double t0 = 0.0, slope = 1.0;
+  double operator()(double t) const noexcept { return t >= t0 ? slope * (t - t0) : 0.0; }
+};
+inline Ramp ramp(double t0, double slope) {
+  validate::finite(t0, "ramp.t0");
+  validate::finite(slope, "ramp.slope");
+  return Ramp{t0, slope};
+}
+
+/// @f[ s(t) = A \sin(\omega t + \varphi) + \text{offset} @f]
+struct Sine {
+  double amplitude = 1.0, omega = 1.0, phase = 0.0, offset = 0.0;
+  double operator()(double t) const noexcept {
+    return amplitude * std::sin(omega * t + phase) + offset;
+  }
+};
+inline Sine sine(double amplitude, double omega, double phase = 0.0, double offset = 0.0) {
+  validate::finite(amplitude, "sine.amplitude");
+  validate::finite(omega, "sine.omega");
+  validate::finite(phase, "sine.phase");
+  validate::finite(offset, "sine.offset");
+  return Sine{amplitude, omega, phase, offset};
+}
+
+/// Square wave of the given period: +A on the first half of each period, -A on the second
+/// (i.e. A·sign(sin(2πt/period)) with the value +A at the switching instants t = k·period).
+struct Square {
+  double amplitude = 1.0, period = 1.0, offset = 0.0;
+  double operator()(double t) const noexcept {
+    const double ph = t / period - std::floor(t / period);
+    return (ph < 0.5 ? amplitude : -amplitude) + offset;
+  }
+};
+inline Square square(double amplitude, double period, double offset = 0.0) {
+  validate::finite(amplitude, "square.amplitude");
+  validate::positive(period, "square.period");
+  validate::finite(offset, "square.offset");
+  return Square{amplitude, period, offset};
+}
+
+/// Sawtooth rising from `low` to `high` over each period, then dropping back:
+/// @f[ s(t) = \text{low} + (\text{high}-\text{low})\,\frac{\operatorname{mod}(t, T)}{T} @f]
+struct Sawtooth {
+  double low = 0.0, high = 1.0, period = 1.0;
+  double operator()(double t) const noexcept {
+    const double ph = t / period - std::floor(t / period);
+    return low + (high - low) * ph;
+  }
+};
+inline Sawtooth sawtooth(double low, double high, double period) {
+  validate::finite(low, "sawtooth.low");
+  validate::finite(high, "sawtooth.high");
+  validate::positive(period, "sawtooth.period");
+  return Sawtooth{low, high, period};
+}
+
+/// Linear interpolation in a table of (t, value) breakpoints with strictly increasing t;
+/// held constant before the first and after the last breakpoint.
+class PiecewiseLinear {
+ public:
+  PiecewiseLinear(std::vector<double> times, std::vector<double> values)
+      : t_(std::move(times)), v_(std::move(values)) {
+    validate::require(!t_.empty(), "piecewise_linear.times", "must not be empty");
+    validate::require(t_.size() == v_.size(), "piecewise_linear.values",
+                      "must have as many entries as times");
+    for (std::size_t i = 0; i < t_.size(); ++i) {
+      validate::finite(t_[i], "piecewise_linear.times");
+      validate::finite(v_[i], "piecewise_linear.values");
+      if (i > 0)
+        validate::require(t_[i] > t_[i - 1], "piecewise_linear.times",
+                          "must be strictly increasing");
+    }
+  }
+  double operator()(double t) const noexcept {
+    if (t <= t_.front()) return v_.front();
+    if (t >= t_.back()) return v_.back();
+    const auto it = std::upper_bound(t_.begin(), t_.end(), t);
+    const std::size_t i = static_cast<std::size_t>(it - t_.begin());
+    const double w = (t - t_[i - 1]) / (t_[i] - t_[i - 1]);
+    return v_[i - 1] + w * (v_[i] - v_[i - 1]);
+  }
+
+ private:
+  std::vector<double> t_, v_;
+};
+inline PiecewiseLinear piecewise_linear(std::vector<double> times, std::vector<double> values) {
+  return PiecewiseLinear(std::move(times), std::move(values));
+}
+
+/// a(t) + b(t).
+template <class A, class B>
+struct Sum {
+  A a;
+  B b;
+  double operator()(double t) const { return a(t) + b(t); }
+};
+template <class A, class B>
+Sum<A, B> sum(A a, B b) {
+  return Sum<A, B>{std::move(a), std::move(b)};
+}
+
+/// s(t - delay).
+template <class S>
+struct Shifted {
+  S s;
+  double delay;
+  double operator()(double t) const { return s(t - delay); }
+};
+template <class S>
+Shifted<S> shifted(S s, double delay) {
+  validate::finite(delay, "shifted.delay");
+  return Shifted<S>{std::move(s), delay};
+}
+
+/// s(t) for t >= t0, 0 before ("switched on at t0", not shifted).
+template <class S>
+struct After {
+  S s;
+  double t0;
+  double operator()(double t) const { return t >= t0 ? s(t) : 0.0; }
+};
+template <class S>
+After<S> after(double t0, S s) {
+  validate::finite(t0, "after.t0");
+  return After<S>{std::move(s), t0};
+}
+
+/// Any two signal types add with `+`.
+template <class A, class B,
+          class = decltype(std::declval<const A&>()(0.0) + std::declval<const B&>()(0.0))>
+Sum<A, B> operator+(A a, B b) {
+  return Sum<A, B>{std::move(a), std::move(b)};
+}
+
+}  // namespace signals
+}  // namespace dobc
