@@ -1,0 +1,20 @@
+#!/usr/bin/env bash
+# Installs what dobc needs on a Debian machine (as root, or with sudo): compiler and CMake,
+# Eigen, SUNDIALS (CVODE), matplotlib (figure rendering) and boost headers (odeint, benchmarks
+# only). Does nothing when everything is already installed.
+set -euo pipefail
+pkgs=(g++ cmake make libeigen3-dev libsundials-dev python3 python3-matplotlib libboost-dev)
+missing=()
+for p in "${pkgs[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "install-deps: all dependencies present"
+  exit 0
+fi
+echo "install-deps: installing ${missing[*]}"
+SUDO=""
+[ "$(id -u)" -eq 0 ] || SUDO="sudo"
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -qq
+$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"

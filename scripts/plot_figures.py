@@ -1,0 +1,78 @@
+#!/usr/bin/env python3
+"""Render every fig_*.csv under the given directories to a PNG beside it.
+
+Layout convention (docs/design.md): the first column is the x axis (`t`, or `omega` for
+frequency plots, drawn on a log axis); the other columns are grouped into stacked panels by
+their prefix before the first '_' (e.g. `y_k6`, `y_k20` -> panel "y"; `u_k6` -> panel "u").
+An optional `<name>.meta` file beside a CSV may hold `key = value` lines: `title`, and
+`ylabel.<panel>` for panel labels.
+"""
+import csv
+import pathlib
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+
+def read_csv(path):
+    with open(path, newline="") as f:
+        rows = list(csv.reader(f))
+    header, data = rows[0], rows[1:]
+    cols = {h: [float(r[i]) for r in data] for i, h in enumerate(header)}
+    return header, cols
+
+
+def read_meta(path):
+    meta = {}
+    if path.exists():
+        for line in path.read_text().splitlines():
+            if "=" in line:
+                k, v = line.split("=", 1)
+                meta[k.strip()] = v.strip()
+    return meta
+
+
+def render(csv_path):
+    header, cols = read_csv(csv_path)
+    xname = header[0]
+    panels = {}
+    for h in header[1:]:
+        panels.setdefault(h.split("_", 1)[0], []).append(h)
+    meta = read_meta(csv_path.with_suffix(".meta"))
+    n = len(panels)
+    fig, axes = plt.subplots(n, 1, figsize=(7, 2.6 * n + 0.6), sharex=True, squeeze=False)
+    for ax, (panel, names) in zip(axes[:, 0], panels.items()):
+        for name in names:
+            label = name.split("_", 1)[1] if "_" in name else name
+            ax.plot(cols[xname], cols[name], label=label, linewidth=1.2)
+        if xname in ("omega", "w", "frequency"):
+            ax.set_xscale("log")
+        ax.set_ylabel(meta.get("ylabel." + panel, panel))
+        ax.grid(True, alpha=0.3)
+        if len(names) > 1 or "_" in names[0]:
+            ax.legend(fontsize=8, loc="best")
+    axes[-1, 0].set_xlabel(meta.get("xlabel", "Time, sec" if xname == "t" else xname))
+    fig.suptitle(meta.get("title", csv_path.stem.replace("fig_", "Figure ").replace("_", ".")))
+    fig.tight_layout()
+    out = csv_path.with_suffix(".png")
+    fig.savefig(out, dpi=110)
+    plt.close(fig)
+    return out
+
+
+def main(argv):
+    dirs = [pathlib.Path(a) for a in argv[1:]] or [pathlib.Path("figures")]
+    count = 0
+    for d in dirs:
+        for p in sorted(d.rglob("fig_*.csv")):
+            print("rendered", render(p))
+            count += 1
+    print(f"{count} figure(s) rendered")
+    return 0 if count > 0 else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv))

@@ -1,0 +1,23 @@
+#!/usr/bin/env bash
+# The main job: installs missing dependencies, builds dobc's example binaries and reproduces
+# every figure of the book that dobc covers into figures/ (one folder per chapter: CSV files,
+# summary.txt and a PNG per figure rendered by scripts/plot_figures.py).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+scripts/install-deps.sh
+jobs=$(nproc 2>/dev/null || echo 2)
+cmake -S . -B build -DCMAKE_BUILD_TYPE=Release
+cmake --build build -j"$jobs"
+out=${1:-figures}
+mkdir -p "$out"
+found=0
+for exe in build/examples/ch*; do
+  [ -x "$exe" ] && [ -f "$exe" ] || continue
+  name=$(basename "$exe")
+  echo "== $name"
+  "$exe" --out "$out/${name%%_*}"
+  found=$((found + 1))
+done
+[ "$found" -gt 0 ] || { echo "no example binaries found" >&2; exit 1; }
+python3 scripts/plot_figures.py "$out"
+echo "figures written to $out/"
