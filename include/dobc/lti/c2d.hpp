@@ -1,0 +1,129 @@
+#pragma once
+/// @file
+/// Continuous-to-discrete conversion of state-space models with sampling period Ts.
+///
+/// Zero-order hold (exact for piecewise-constant inputs), through one matrix exponential of
+/// the augmented matrix (Van Loan), so that a singular A (integrators) needs no special case:
+/// @f[ \exp\left(\begin{bmatrix} A & B \\ 0 & 0 \end{bmatrix} T_s\right)
+///     = \begin{bmatrix} A_d & B_d \\ 0 & I \end{bmatrix},\qquad
+///     A_d = e^{A T_s},\quad B_d = \int_0^{T_s} e^{A\tau}\,d\tau\, B . @f]
+/// C and D are unchanged by the ZOH.
+///
+/// Tustin (bilinear) substitution @f$ s = \frac{1}{\alpha}\frac{z-1}{z+1} @f$ with
+/// @f$ \alpha = T_s/2 @f$ (or @f$ \alpha = \tan(\omega_p T_s/2)/\omega_p @f$ with frequency
+/// pre-warping at @f$ \omega_p @f$); with @f$ M = I - \alpha A @f$:
+/// @f[ A_d = M^{-1}(I + \alpha A),\quad B_d = 2\alpha M^{-1} B,\quad C_d = C M^{-1},\quad
+///     D_d = D + \alpha C M^{-1} B , @f]
+/// so that @f$ C_d (zI - A_d)^{-1} B_d + D_d = G\!\left(\frac{1}{\alpha}\frac{z-1}{z+1}\right) @f$
+/// exactly.
+///
+/// Both work for fixed and dynamic sizes; Ts must be finite and > 0 (dobc::invalid_argument
+/// naming "Ts"). tests/test_lti_c2d.cpp verifies each formula against closed forms.
+#include <Eigen/Core>
+#include <Eigen/LU>
+#include <unsupported/Eigen/MatrixFunctions>
+
+#include <cmath>
+
+#include "dobc/core/validate.hpp"
+#include "dobc/lti/state_space.hpp"
+
+namespace dobc {
+namespace lti {
+
+/// The (Ad, Bd) pair of a sampled model x[k+1] = Ad x[k] + Bd u[k].
+template <int Nx, int Nu>
+struct DiscreteAB {
+  Eigen::Matrix<double, Nx, Nx> Ad;
+  Eigen::Matrix<double, Nx, Nu> Bd;
+};
+
+namespace detail {
+constexpr int sum_size(int a, int b) {
+  return (a == Eigen::Dynamic || b == Eigen::Dynamic) ? Eigen::Dynamic : a + b;
+}
+}  // namespace detail
+
+/// Zero-order-hold discretisation of (A, B): returns {Ad, Bd} (see the file comment).
+/// Throws dobc::invalid_argument naming "A" (not square / not finite), "B" (rows differ from
+/// A / not finite) or "Ts".
+template <class DA, class DB>
+DiscreteAB<DA::RowsAtCompileTime, DB::ColsAtCompileTime> c2d_zoh(const Eigen::MatrixBase<DA>& A,
+                                                                const Eigen::MatrixBase<DB>& B,
+                                                                double Ts) {
+  constexpr int Nx = DA::RowsAtCompileTime;
+  constexpr int Nu = DB::ColsAtCompileTime;
+  static_assert(DA::ColsAtCompileTime == Nx || Nx == Eigen::Dynamic ||
+                    DA::ColsAtCompileTime == Eigen::Dynamic,
+                "dobc::lti::c2d_zoh: A must be square");
+  static_assert(DB::RowsAtCompileTime == Nx || Nx == Eigen::Dynamic ||
+                    DB::RowsAtCompileTime == Eigen::Dynamic,
+                "dobc::lti::c2d_zoh: B must have as many rows as A");
+  validate::square(A, "A");
+  validate::shape(B, A.rows(), B.cols(), "B");
+  validate::finite(A, "A");
+  validate::finite(B, "B");
+  validate::positive(Ts, "Ts");
+  const Eigen::Index n = A.rows(), m = B.cols();
+  DiscreteAB<Nx, Nu> out;
+  out.Ad.resize(n, n);
+  out.Bd.resize(n, m);
+  if (n == 0) return out;
+  constexpr int Nb = detail::sum_size(Nx, Nu);
+  using Block = Eigen::Matrix<double, Nb, Nb>;
+  Block M = Block::Zero(n + m, n + m);
+  M.topLeftCorner(n, n) = A * Ts;
+  M.topRightCorner(n, m) = B * Ts;
+  const Block E = M.exp();
+  out.Ad = E.topLeftCorner(n, n);
+  out.Bd = E.topRightCorner(n, m);
+  return out;
+}
+
+/// Zero-order-hold discretisation of a state-space model: (Ad, Bd, C, D).
+template <int Nx, int Nu, int Ny>
+StateSpace<Nx, Nu, Ny> c2d_zoh(const StateSpace<Nx, Nu, Ny>& ss, double Ts) {
+  ss.validate();
+  const auto ab = c2d_zoh(ss.A, ss.B, Ts);
+  StateSpace<Nx, Nu, Ny> d = ss;
+  d.A = ab.Ad;
+  d.B = ab.Bd;
+  return d;
+}
+
+/// Tustin (bilinear) discretisation of a state-space model (see the file comment). With
+/// `prewarp_w > 0` the substitution is pre-warped so that the discrete frequency response
+/// matches the continuous one exactly at omega = prewarp_w (rad/s, must be < pi/Ts).
+/// Throws dobc::invalid_argument naming "Ts" (not > 0, or A has the eigenvalue 1/alpha so
+/// that I - alpha A is singular) or "prewarp_w".
+template <int Nx, int Nu, int Ny>
+StateSpace<Nx, Nu, Ny> c2d_tustin(const StateSpace<Nx, Nu, Ny>& ss, double Ts,
+                                  double prewarp_w = 0.0) {
+  ss.validate();
+  validate::positive(Ts, "Ts");
+  validate::nonnegative(prewarp_w, "prewarp_w");
+  double alpha = 0.5 * Ts;
+  if (prewarp_w > 0.0) {
+    const double pi = 3.14159265358979323846;
+    validate::require(prewarp_w * Ts < pi, "prewarp_w", "must be below the Nyquist frequency pi/Ts");
+    alpha = std::tan(0.5 * prewarp_w * Ts) / prewarp_w;
+  }
+  using MA = typename StateSpace<Nx, Nu, Ny>::MatrixA;
+  const Eigen::Index n = ss.nx();
+  StateSpace<Nx, Nu, Ny> d = ss;
+  if (n == 0) return d;
+  const MA I = MA::Identity(n, n);
+  const MA M = I - alpha * ss.A;
+  Eigen::FullPivLU<MA> lu(M);
+  validate::require(lu.isInvertible(), "Ts",
+                    "I - (Ts/2) A is singular (A has the eigenvalue 2/Ts): Tustin is undefined");
+  const MA Minv = lu.inverse();
+  d.A.noalias() = Minv * (I + alpha * ss.A);
+  d.B.noalias() = (2.0 * alpha) * (Minv * ss.B);
+  d.C.noalias() = ss.C * Minv;
+  d.D.noalias() = ss.D + alpha * (ss.C * (Minv * ss.B));
+  return d;
+}
+
+}  // namespace lti
+}  // namespace dobc

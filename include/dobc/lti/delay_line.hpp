@@ -1,0 +1,116 @@
+#pragma once
+/// @file
+/// A pure dead time @f$ e^{-\theta s} @f$ in a sampled loop with period @f$ T_s @f$:
+/// @f[ y_k = u_{k-n}, \qquad n = \mathrm{round}(\theta / T_s), @f]
+/// with @f$ y_k = y_{\mathrm{init}} @f$ for @f$ k < n @f$ (the line is pre-filled). The delay
+/// is rounded to the nearest whole number of samples (halves away from zero, `std::lround`
+/// of the floating-point quotient), so the realised dead time @f$ n T_s @f$ differs from
+/// @f$ \theta @f$ by at most @f$ T_s/2 @f$ (effective_delay() reports it); choose Ts so that
+/// @f$ \theta/T_s @f$ is an integer when the delay must be exact (Chapter 10: theta = 1.8 min
+/// with Ts = 1/6 min gives theta/Ts = 10.8, so n = 11 and n Ts = 1.8333 min).
+///
+/// `DelayLine<Capacity>` stores at most Capacity samples inline (no heap at all);
+/// `DelayLine<>` (Capacity = Eigen::Dynamic) allocates its n samples once, in the constructor.
+/// push() and reset() never allocate and never throw. A delay of n = 0 passes the input
+/// through. The line is a pure delay: it does not inspect its data (a NaN pushed now comes out
+/// n samples later); check measurements before pushing them.
+/// tests/test_lti_delay_line.cpp verifies y_k = u_{k-n}, the rounding, n = 0, the capacity
+/// and the absence of allocation.
+#include <Eigen/Core>
+
+#include <array>
+#include <cmath>
+#include <cstddef>
+#include <sstream>
+#include <vector>
+
+#include "dobc/core/validate.hpp"
+
+namespace dobc {
+namespace lti {
+
+namespace detail {
+template <int Capacity>
+struct DelayStorage {
+  static_assert(Capacity >= 0, "dobc::lti::DelayLine: Capacity must be >= 0 or Eigen::Dynamic");
+  std::array<double, (Capacity > 0 ? Capacity : 1)> buf{};
+  void allocate(std::size_t) {}
+  double* data() { return buf.data(); }
+  const double* data() const { return buf.data(); }
+  static constexpr long capacity() { return Capacity; }
+};
+template <>
+struct DelayStorage<Eigen::Dynamic> {
+  std::vector<double> buf;
+  void allocate(std::size_t n) { buf.assign(n, 0.0); }
+  double* data() { return buf.data(); }
+  const double* data() const { return buf.data(); }
+  static constexpr long capacity() { return -1; }
+};
+}  // namespace detail
+
+/// Fixed-capacity sampled dead time (see the file comment).
+template <int Capacity = Eigen::Dynamic>
+class DelayLine {
+ public:
+  /// Delay of theta seconds at sampling period Ts, n = round(theta/Ts) samples, pre-filled
+  /// with `initial`. Throws dobc::invalid_argument naming "theta" (negative, not finite, or
+  /// n > Capacity), "Ts" (not > 0) or "initial" (not finite).
+  DelayLine(double theta, double Ts, double initial = 0.0) : ts_(Ts) {
+    validate::nonnegative(theta, "theta");
+    validate::positive(Ts, "Ts");
+    validate::finite(initial, "initial");
+    const double q = theta / Ts;
+    validate::require(q < 1e9, "theta", "theta/Ts is too large (more than 1e9 samples)");
+    n_ = std::lround(q);
+    if (Capacity != Eigen::Dynamic && n_ > static_cast<long>(Capacity)) {
+      std::ostringstream os;
+      os << "needs " << n_ << " samples (round(theta/Ts) with theta = " << theta << ", Ts = " << Ts
+         << ") but the DelayLine capacity is " << Capacity;
+      validate::fail("theta", os.str());
+    }
+    storage_.allocate(static_cast<std::size_t>(n_));
+    reset(initial);
+  }
+
+  /// Pushes the newest sample u_k and returns u_{k-n} (u_k itself when n = 0).
+  double push(double in) noexcept {
+    if (n_ == 0) return in;
+    double* b = storage_.data();
+    const double out = b[head_];
+    b[head_] = in;
+    head_ = (head_ + 1 == n_) ? 0 : head_ + 1;
+    return out;
+  }
+
+  /// The value the next push() will return (u_{k+1-n}); for n = 0 there is none stored and
+  /// the value of the last reset is returned.
+  double next_output() const noexcept { return n_ == 0 ? fill_ : storage_.data()[head_]; }
+
+  /// Fills the whole line with `value` (the output of the next n pushes).
+  void reset(double value = 0.0) noexcept {
+    fill_ = value;
+    double* b = storage_.data();
+    for (long i = 0; i < n_; ++i) b[i] = value;
+    head_ = 0;
+  }
+
+  /// n, the delay in samples.
+  long delay_samples() const noexcept { return n_; }
+  /// n Ts, the realised delay in seconds.
+  double effective_delay() const noexcept { return static_cast<double>(n_) * ts_; }
+  /// Sampling period Ts.
+  double sample_time() const noexcept { return ts_; }
+  /// Maximum number of samples (Capacity), or -1 for a dynamic line.
+  static constexpr long capacity() { return detail::DelayStorage<Capacity>::capacity(); }
+
+ private:
+  detail::DelayStorage<Capacity> storage_;
+  double ts_ = 0.0;
+  double fill_ = 0.0;
+  long n_ = 0;
+  long head_ = 0;
+};
+
+}  // namespace lti
+}  // namespace dobc

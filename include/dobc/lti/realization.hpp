@@ -1,0 +1,106 @@
+#pragma once
+/// @file
+/// State-space realisation of a proper SISO transfer function in controllable canonical
+/// (phase-variable) form. For
+/// @f[ G(s) = \frac{b_0 s^n + b_1 s^{n-1} + \dots + b_n}{s^n + a_1 s^{n-1} + \dots + a_n} @f]
+/// (the denominator is first made monic, and a numerator of lower degree is padded with
+/// leading zeros) the direct feed-through is the leading ratio @f$ D = b_0 @f$ (0 when G is
+/// strictly proper), the strictly proper remainder is
+/// @f$ G(s) - D = (c_1 s^{n-1} + \dots + c_n)/\mathrm{den}(s) @f$ with
+/// @f$ c_i = b_i - b_0 a_i @f$, and
+/// @f[ A = \begin{bmatrix} 0 & 1 & & \\ & \ddots & \ddots & \\ & & 0 & 1
+///     \\       -a_n & -a_{n-1} & \cdots & -a_1 \end{bmatrix},\quad
+///     B = \begin{bmatrix} 0 \\ \vdots \\ 0 \\ 1 \end{bmatrix},\quad
+///     C = \begin{bmatrix} c_n & c_{n-1} & \cdots & c_1 \end{bmatrix},\quad D = b_0 . @f]
+/// The state is @f$ x = [\xi, \dot\xi, \dots, \xi^{(n-1)}]^T @f$ with
+/// @f$ \xi = U(s)/\mathrm{den}(s) @f$. The pair (A, B) is always controllable; the realisation
+/// is minimal (also observable) exactly when num and den are coprime -- common factors are
+/// not cancelled. A constant G = k gives a system with no states and D = k.
+///
+/// The delay is NOT realised: realize() requires `tf.delay == 0` and throws
+/// dobc::invalid_argument naming "tf.delay" otherwise (a dead time has no finite-dimensional
+/// realisation; in a sampled loop use DelayLine, and realise `tf.rational_part()`).
+/// An improper G (deg num > deg den) throws naming "tf".
+/// tests/test_lti_realization.cpp verifies the frequency response (to 1e-12) and the step
+/// response against closed forms.
+#include <Eigen/Core>
+
+#include <sstream>
+
+#include "dobc/core/validate.hpp"
+#include "dobc/lti/state_space.hpp"
+#include "dobc/lti/transfer_function.hpp"
+
+namespace dobc {
+namespace lti {
+
+namespace detail {
+inline void check_realizable(const TransferFunction& tf) {
+  tf.validate();
+  validate::require(tf.delay == 0.0, "tf.delay",
+                    "must be 0 to realise (a dead time has no finite state-space realisation; "
+                    "realise tf.rational_part() and delay the signal with a DelayLine)");
+  if (!tf.is_proper()) {
+    std::ostringstream os;
+    os << "is improper (numerator degree " << tf.num_degree() << " > denominator degree "
+       << tf.den_degree() << "): it has no state-space realisation";
+    validate::fail("tf", os.str());
+  }
+}
+
+template <class SS>
+void fill_canonical(const TransferFunction& tf, SS& ss) {
+  const Eigen::Index n = tf.den_degree();
+  const double a0 = tf.den(0);
+  Eigen::VectorXd b = Eigen::VectorXd::Zero(n + 1);  // numerator padded to degree n, / a0
+  b.tail(tf.num.size()) = tf.num / a0;
+  const double d = b(0);
+  ss.A.setZero();
+  ss.B.setZero();
+  ss.C.setZero();
+  for (Eigen::Index i = 0; i + 1 < n; ++i) ss.A(i, i + 1) = 1.0;
+  for (Eigen::Index i = 1; i <= n; ++i) {
+    const double ai = tf.den(i) / a0;
+    ss.A(n - 1, n - i) = -ai;
+    ss.C(0, n - i) = b(i) - d * ai;
+  }
+  if (n > 0) ss.B(n - 1, 0) = 1.0;
+  ss.D(0, 0) = d;
+}
+}  // namespace detail
+
+/// Controllable canonical realisation (see the file comment) with run-time sizes:
+/// nx = deg den, nu = ny = 1.
+inline StateSpaceXd realize(const TransferFunction& tf) {
+  detail::check_realizable(tf);
+  const Eigen::Index n = tf.den_degree();
+  StateSpaceXd ss;
+  ss.A.resize(n, n);
+  ss.B.resize(n, 1);
+  ss.C.resize(1, n);
+  ss.D.resize(1, 1);
+  detail::fill_canonical(tf, ss);
+  ss.validate();
+  return ss;
+}
+
+/// The same realisation with compile-time sizes, `realize<Nx>(tf)`; throws
+/// dobc::invalid_argument naming "tf" unless deg den == Nx.
+template <int Nx>
+StateSpace<Nx, 1, 1> realize(const TransferFunction& tf) {
+  static_assert(Nx >= 0, "dobc::lti::realize<Nx>: Nx must be a fixed size >= 0 (use realize(tf) for Dynamic)");
+  detail::check_realizable(tf);
+  if (tf.den_degree() != Nx) {
+    std::ostringstream os;
+    os << "has denominator degree " << tf.den_degree() << ", but realize<" << Nx
+       << "> needs degree " << Nx;
+    validate::fail("tf", os.str());
+  }
+  StateSpace<Nx, 1, 1> ss;
+  detail::fill_canonical(tf, ss);
+  ss.validate();
+  return ss;
+}
+
+}  // namespace lti
+}  // namespace dobc

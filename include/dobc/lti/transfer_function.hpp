@@ -1,0 +1,344 @@
+#pragma once
+/// @file
+/// SISO transfer functions with an optional input/output delay,
+/// @f[ G(s) = \frac{b_0 s^m + b_1 s^{m-1} + \dots + b_m}{a_0 s^n + a_1 s^{n-1} + \dots + a_n}
+///     \, e^{-\theta s}, @f]
+/// coefficients stored highest power first (MATLAB `tf` order), and the polynomial helpers
+/// they are built on (product, sum, evaluation, roots via the companion matrix, polynomial
+/// from roots).
+///
+/// This is the model of the book's frequency-domain chapters: e.g. the nominal model
+/// @f$ G_n(s) = 9.98 e^{-1.8 s}/(11.965 s + 1) @f$ and the Q-filter @f$ Q = 1/(\lambda s+1) @f$
+/// of Chapter 10, or @f$ G_n @f$, @f$ Q @f$ of (2.10). Everything here is configuration-time
+/// code (it allocates); sampled loops use realize() + c2d_zoh()/c2d_tustin() and DelayLine.
+/// tests/test_lti_transfer_function.cpp verifies every formula of this header.
+#include <Eigen/Core>
+#include <Eigen/Eigenvalues>
+
+#include <cmath>
+#include <complex>
+#include <initializer_list>
+#include <limits>
+#include <sstream>
+
+#include "dobc/core/validate.hpp"
+
+namespace dobc {
+namespace lti {
+
+// ---- polynomials (coefficient vectors, highest power first) --------------------------------
+
+/// Removes exact leading zeros; the zero polynomial becomes [0] (one coefficient).
+inline Eigen::VectorXd poly_trim(const Eigen::VectorXd& p) {
+  Eigen::Index k = 0;
+  while (k + 1 < p.size() && p(k) == 0.0) ++k;
+  if (p.size() == 0) return Eigen::VectorXd::Zero(1);
+  return p.tail(p.size() - k);
+}
+
+/// True for the zero polynomial (all coefficients exactly 0, or no coefficient).
+inline bool poly_is_zero(const Eigen::VectorXd& p) { return p.size() == 0 || (p.array() == 0.0).all(); }
+
+/// Degree after trimming leading zeros; -1 for the zero polynomial.
+inline int poly_degree(const Eigen::VectorXd& p) {
+  if (poly_is_zero(p)) return -1;
+  return static_cast<int>(poly_trim(p).size()) - 1;
+}
+
+/// Product (convolution) of two polynomials:
+/// @f[ (a b)_k = \sum_{i+j=k} a_i b_j . @f]
+inline Eigen::VectorXd poly_multiply(const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
+  if (a.size() == 0 || b.size() == 0) return Eigen::VectorXd::Zero(1);
+  Eigen::VectorXd c = Eigen::VectorXd::Zero(a.size() + b.size() - 1);
+  for (Eigen::Index i = 0; i < a.size(); ++i)
+    for (Eigen::Index j = 0; j < b.size(); ++j) c(i + j) += a(i) * b(j);
+  return c;
+}
+
+/// Sum of two polynomials (aligned at the constant term), leading zeros trimmed.
+inline Eigen::VectorXd poly_add(const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
+  const Eigen::Index n = std::max(a.size(), b.size());
+  Eigen::VectorXd c = Eigen::VectorXd::Zero(n);
+  c.tail(a.size()) += a;
+  c.tail(b.size()) += b;
+  return poly_trim(c);
+}
+
+/// Difference a - b of two polynomials (aligned at the constant term), leading zeros trimmed.
+inline Eigen::VectorXd poly_subtract(const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
+  return poly_add(a, -b);
+}
+
+/// Derivative of a polynomial.
+inline Eigen::VectorXd poly_derivative(const Eigen::VectorXd& p) {
+  const Eigen::VectorXd q = poly_trim(p);
+  const Eigen::Index n = q.size() - 1;  // degree
+  if (n <= 0) return Eigen::VectorXd::Zero(1);
+  Eigen::VectorXd d(n);
+  for (Eigen::Index i = 0; i < n; ++i) d(i) = q(i) * static_cast<double>(n - i);
+  return d;
+}
+
+/// Horner evaluation @f$ p(s) = (\dots(p_0 s + p_1) s + \dots) s + p_n @f$ at a complex point.
+inline std::complex<double> poly_eval(const Eigen::VectorXd& p, std::complex<double> s) {
+  std::complex<double> v(0.0, 0.0);
+  for (Eigen::Index i = 0; i < p.size(); ++i) v = v * s + p(i);
+  return v;
+}
+/// Horner evaluation at a real point.
+inline double poly_eval(const Eigen::VectorXd& p, double s) {
+  double v = 0.0;
+  for (Eigen::Index i = 0; i < p.size(); ++i) v = v * s + p(i);
+  return v;
+}
+
+/// Roots of a polynomial as the eigenvalues of its (balanced) companion matrix
+/// @f[ \mathcal{C} = \begin{bmatrix} -p_1/p_0 & -p_2/p_0 & \cdots & -p_n/p_0
+///     \\     1 & 0 & \cdots & 0 \\ & \ddots & & \vdots \\ 0 & \cdots & 1 & 0 \end{bmatrix}, @f]
+/// (as MATLAB's `roots`). Trailing zero coefficients give exact roots at 0. The order of the
+/// roots is unspecified. Throws dobc::invalid_argument naming "p" for the zero polynomial or a
+/// non-finite coefficient. Multiple roots are, as always, ill-conditioned (a root of
+/// multiplicity m is accurate to about eps^(1/m)).
+inline Eigen::VectorXcd poly_roots(const Eigen::VectorXd& p_in) {
+  validate::finite(p_in, "p");
+  validate::require(!poly_is_zero(p_in), "p", "the zero polynomial has no well-defined roots");
+  const Eigen::VectorXd p = poly_trim(p_in);
+  Eigen::Index n = p.size() - 1;
+  Eigen::Index zeros_at_origin = 0;
+  while (n > 0 && p(n) == 0.0) {
+    --n;
+    ++zeros_at_origin;
+  }
+  Eigen::VectorXcd r = Eigen::VectorXcd::Zero(n + zeros_at_origin);
+  if (n == 0) return r;
+  Eigen::MatrixXd c = Eigen::MatrixXd::Zero(n, n);
+  for (Eigen::Index j = 0; j < n; ++j) c(0, j) = -p(j + 1) / p(0);
+  for (Eigen::Index i = 1; i < n; ++i) c(i, i - 1) = 1.0;
+  // Parlett-Reinsch balancing (powers of 2, so exact) improves the eigenvalue accuracy.
+  for (bool converged = false; !converged;) {
+    converged = true;
+    for (Eigen::Index i = 0; i < n; ++i) {
+      double col = 0.0, row = 0.0;
+      for (Eigen::Index k = 0; k < n; ++k)
+        if (k != i) {
+          col += std::abs(c(k, i));
+          row += std::abs(c(i, k));
+        }
+      if (col == 0.0 || row == 0.0) continue;
+      double f = 1.0;
+      const double s = col + row;
+      while (col < row / 2.0) {
+        col *= 2.0;
+        row /= 2.0;
+        f *= 2.0;
+      }
+      while (col >= row * 2.0) {
+        col /= 2.0;
+        row *= 2.0;
+        f /= 2.0;
+      }
+      if ((col + row) < 0.95 * s) {
+        converged = false;
+        c.col(i) *= f;
+        c.row(i) /= f;
+      }
+    }
+  }
+  Eigen::EigenSolver<Eigen::MatrixXd> es(c, false);
+  r.head(n) = es.eigenvalues();
+  return r;
+}
+
+/// Monic polynomial with the given roots, @f$ \prod_i (s - r_i) @f$, with real coefficients.
+/// Complex roots must come in conjugate pairs; otherwise throws dobc::invalid_argument naming
+/// "roots". An empty root vector gives [1].
+inline Eigen::VectorXd poly_from_roots(const Eigen::VectorXcd& roots) {
+  validate::require(validate::all_finite(roots.real()) && validate::all_finite(roots.imag()),
+                    "roots", "must be finite (contains NaN or Inf)");
+  Eigen::VectorXcd c = Eigen::VectorXcd::Zero(roots.size() + 1);
+  c(0) = 1.0;
+  for (Eigen::Index k = 0; k < roots.size(); ++k) {
+    // multiply by (s - r_k): c_new(i) = c(i) - r_k c(i-1)
+    for (Eigen::Index i = k + 1; i >= 1; --i) c(i) -= roots(k) * c(i - 1);
+  }
+  double scale = 0.0;
+  for (Eigen::Index i = 0; i < c.size(); ++i) scale = std::max(scale, std::abs(c(i)));
+  const double tol = 1e-9 * std::max(1.0, scale);
+  for (Eigen::Index i = 0; i < c.size(); ++i)
+    validate::require(std::abs(c(i).imag()) <= tol, "roots",
+                      "complex roots must come in conjugate pairs (the polynomial would have "
+                      "complex coefficients)");
+  return c.real();
+}
+/// Monic polynomial with the given real roots.
+inline Eigen::VectorXd poly_from_roots(const Eigen::VectorXd& roots) {
+  return poly_from_roots(Eigen::VectorXcd(roots.cast<std::complex<double>>()));
+}
+
+// ---- transfer functions -------------------------------------------------------------------
+
+/// A SISO transfer function num(s)/den(s) * exp(-delay s). `num` and `den` hold coefficients
+/// highest power first (MATLAB order). The validating constructor requires finite coefficients,
+/// a nonzero leading coefficient of `den`, and a finite delay >= 0; exact leading zeros of
+/// `num` are removed (so `num = [0 0 1]` becomes `[1]`), `den` is stored as given.
+struct TransferFunction {
+  Eigen::VectorXd num;  ///< numerator coefficients, highest power first
+  Eigen::VectorXd den;  ///< denominator coefficients, highest power first (den(0) != 0)
+  double delay = 0.0;   ///< input/output dead time theta >= 0 (seconds)
+
+  /// The unit gain G(s) = 1.
+  TransferFunction() : num(Eigen::VectorXd::Ones(1)), den(Eigen::VectorXd::Ones(1)) {}
+
+  /// Validating constructor; throws dobc::invalid_argument naming "num", "den" or "delay".
+  TransferFunction(const Eigen::VectorXd& numerator, const Eigen::VectorXd& denominator,
+                   double dead_time = 0.0)
+      : num(numerator), den(denominator), delay(dead_time) {
+    validate::require(num.size() >= 1, "num", "must have at least one coefficient");
+    validate::finite(num, "num");
+    num = poly_trim(num);
+    validate();
+  }
+
+  /// Checks the members (what the constructor does, except trimming `num`).
+  void validate() const {
+    validate::require(num.size() >= 1, "num", "must have at least one coefficient");
+    validate::finite(num, "num");
+    validate::require(den.size() >= 1, "den", "must have at least one coefficient");
+    validate::finite(den, "den");
+    validate::require(den(0) != 0.0, "den", "leading coefficient (highest power) must be nonzero");
+    validate::nonnegative(delay, "delay");
+  }
+
+  /// True if the numerator is the zero polynomial.
+  bool is_zero() const { return poly_is_zero(num); }
+  /// Degree of the numerator (-1 for the zero numerator).
+  int num_degree() const { return poly_degree(num); }
+  /// Degree of the denominator, the order n of the (rational part of the) system.
+  int den_degree() const { return static_cast<int>(den.size()) - 1; }
+  /// Relative degree deg(den) - deg(num); for the zero transfer function deg(den) + 1 (the
+  /// zero numerator counts as degree -1, so that it is strictly proper).
+  int relative_degree() const { return den_degree() - num_degree(); }
+  /// deg(num) <= deg(den).
+  bool is_proper() const { return relative_degree() >= 0; }
+  /// deg(num) < deg(den).
+  bool is_strictly_proper() const { return relative_degree() >= 1; }
+
+  /// The rational part num/den without the delay.
+  TransferFunction rational_part() const {
+    TransferFunction g = *this;
+    g.delay = 0.0;
+    return g;
+  }
+
+  /// @f[ G(s) = \frac{\mathrm{num}(s)}{\mathrm{den}(s)} e^{-\theta s} @f]
+  /// at a complex point (a pole gives Inf/NaN, it does not throw).
+  std::complex<double> evaluate(std::complex<double> s) const {
+    std::complex<double> g = poly_eval(num, s) / poly_eval(den, s);
+    if (delay != 0.0) g *= std::exp(-delay * s);
+    return g;
+  }
+
+  /// Steady-state gain G(0) = num(0)/den(0) (the delay does not change it). Throws
+  /// dobc::invalid_argument naming "den" if den(0) = 0 (a pole at s = 0).
+  double dc_gain() const {
+    const double d0 = den(den.size() - 1);
+    validate::require(d0 != 0.0, "den", "has a root at s = 0: the DC gain is not finite");
+    return num(num.size() - 1) / d0;
+  }
+
+  /// Roots of the denominator (poles) and of the numerator (zeros; none for a constant).
+  Eigen::VectorXcd poles() const { return poly_roots(den); }
+  Eigen::VectorXcd zeros() const {
+    if (is_zero()) return Eigen::VectorXcd(0);
+    return poly_roots(num);
+  }
+
+  /// The same transfer function with a monic denominator (den(0) = 1).
+  TransferFunction normalized() const {
+    return TransferFunction(num / den(0), den / den(0), delay);
+  }
+
+  /// The inverse den(s)/num(s) of the rational part. Throws dobc::invalid_argument naming
+  /// "num" if G = 0, and naming "delay" if the delay is nonzero (e^{+theta s} is a prediction,
+  /// not causal: invert rational_part() and keep the delay separately, as the book's DOBs do).
+  /// The inverse of a strictly proper G is improper: filter it with a Q of high enough
+  /// relative degree before realising it.
+  TransferFunction inverse() const {
+    validate::require(!is_zero(), "num", "is zero: the inverse of G = 0 does not exist");
+    validate::require(delay == 0.0, "delay",
+                      "must be 0 to invert (the inverse of a delay is not causal)");
+    return TransferFunction(den, num, 0.0);
+  }
+};
+
+/// Series connection (product) @f$ G_1 G_2 = \frac{n_1 n_2}{d_1 d_2} e^{-(\theta_1+\theta_2)s} @f$.
+/// Common factors are not cancelled.
+inline TransferFunction operator*(const TransferFunction& a, const TransferFunction& b) {
+  return TransferFunction(poly_multiply(a.num, b.num), poly_multiply(a.den, b.den),
+                          a.delay + b.delay);
+}
+/// Scalar gain k G.
+inline TransferFunction operator*(double k, const TransferFunction& g) {
+  validate::finite(k, "k");
+  return TransferFunction(k * g.num, g.den, g.delay);
+}
+inline TransferFunction operator*(const TransferFunction& g, double k) { return k * g; }
+
+/// Parallel connection
+/// @f$ G_1 + G_2 = \frac{n_1 d_2 + n_2 d_1}{d_1 d_2} e^{-\theta s} @f$; the delays must be
+/// equal (otherwise the sum is not a rational function times one delay) or one of the terms
+/// must be zero; throws dobc::invalid_argument naming "delay" otherwise.
+inline TransferFunction operator+(const TransferFunction& a, const TransferFunction& b) {
+  if (a.is_zero()) return b;
+  if (b.is_zero()) return a;
+  validate::require(a.delay == b.delay, "delay",
+                    "a sum of transfer functions needs equal delays (got different delays)");
+  return TransferFunction(poly_add(poly_multiply(a.num, b.den), poly_multiply(b.num, a.den)),
+                          poly_multiply(a.den, b.den), a.delay);
+}
+inline TransferFunction operator-(const TransferFunction& g) {
+  return TransferFunction(-g.num, g.den, g.delay);
+}
+inline TransferFunction operator-(const TransferFunction& a, const TransferFunction& b) {
+  return a + (-b);
+}
+/// G + k and k - G etc. through the constant transfer function k.
+inline TransferFunction operator+(const TransferFunction& a, double k) {
+  return a + TransferFunction(Eigen::VectorXd::Constant(1, k), Eigen::VectorXd::Ones(1));
+}
+inline TransferFunction operator+(double k, const TransferFunction& a) { return a + k; }
+inline TransferFunction operator-(const TransferFunction& a, double k) { return a + (-k); }
+inline TransferFunction operator-(double k, const TransferFunction& a) { return (-a) + k; }
+
+/// Closed loop of G with feedback H, sign -1 (negative feedback, default) or +1:
+/// @f[ T = \frac{G}{1 - \sigma G H} = \frac{n_G d_H}{d_G d_H - \sigma n_G n_H} . @f]
+/// Both delays must be 0 (throws naming "delay"); sigma must be +1 or -1 (throws naming
+/// "sign"); a singular loop (leading coefficient of the closed-loop denominator 0) throws
+/// naming "den".
+inline TransferFunction feedback(const TransferFunction& g, const TransferFunction& h,
+                                 int sign = -1) {
+  validate::require(sign == 1 || sign == -1, "sign", "must be +1 or -1");
+  validate::require(g.delay == 0.0 && h.delay == 0.0, "delay",
+                    "feedback() of delayed transfer functions is not rational (use a sampled "
+                    "loop with a DelayLine)");
+  const Eigen::VectorXd num = poly_multiply(g.num, h.den);
+  const Eigen::VectorXd den = poly_subtract(poly_multiply(g.den, h.den),
+                                            static_cast<double>(sign) * poly_multiply(g.num, h.num));
+  validate::require(!poly_is_zero(den), "den", "closed-loop denominator is identically zero");
+  return TransferFunction(num, poly_trim(den), 0.0);
+}
+
+/// Convenience: `make_tf({9.98}, {11.965, 1}, 1.8)` is 9.98 e^{-1.8 s}/(11.965 s + 1).
+inline TransferFunction make_tf(std::initializer_list<double> num, std::initializer_list<double> den,
+                                double delay = 0.0) {
+  Eigen::VectorXd n(static_cast<Eigen::Index>(num.size()));
+  Eigen::VectorXd d(static_cast<Eigen::Index>(den.size()));
+  Eigen::Index i = 0;
+  for (double v : num) n(i++) = v;
+  i = 0;
+  for (double v : den) d(i++) = v;
+  return TransferFunction(n, d, delay);
+}
+
+}  // namespace lti
+}  // namespace dobc
