@@ -5,3 +5,4 @@
 #include "dobc/core/core.hpp"
 #include "dobc/lti/lti.hpp"
 #include "dobc/sim/sim.hpp"
+#include "dobc/observers/observers.hpp"

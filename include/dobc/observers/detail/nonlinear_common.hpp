@@ -1,0 +1,54 @@
+#pragma once
+/// @file
+/// Internal helpers shared by the nonlinear observers of Chapters 3-4 (ndo.hpp,
+/// high_order.hpp, high_gain.hpp, finite_time.hpp): the sampled-data RK4 step with the input
+/// held and the measurement interpolated linearly between samples, the signed fractional
+/// power, and the left pseudo-inverse F^+ = (F^T F)^{-1} F^T.
+#include <cmath>
+
+#include <Eigen/Core>
+#include <Eigen/LU>
+
+#include "dobc/core/validate.hpp"
+
+namespace dobc {
+namespace detail {
+
+/// One RK4 step of z' = rhs(t, z, y(t)) over [t, t+h], with y(t + s) = y0 + (s/h)(y1 - y0)
+/// (linear interpolation between the previous sample y0 and the newest sample y1). `rhs` is
+/// `State rhs(double t, const State& z, const Meas& y)`. Fixed sizes: allocates nothing.
+template <class State, class Meas, class Rhs>
+void rk4_interpolated(const Rhs& rhs, double t, double h, const Meas& y0, const Meas& y1,
+                      State& z) {
+  const double h2 = 0.5 * h;
+  const Meas ym = 0.5 * (y0 + y1);
+  const State k1 = rhs(t, z, y0);
+  const State k2 = rhs(t + h2, State(z + h2 * k1), ym);
+  const State k3 = rhs(t + h2, State(z + h2 * k2), ym);
+  const State k4 = rhs(t + h, State(z + h * k3), y1);
+  z += (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+}
+
+/// Signed power |e|^a sign(e), with sign(0) = 0: continuous for a > 0, exactly 0 at e = 0
+/// (no NaN, no division), a = 0 gives sign(e).
+inline double signed_pow(double e, double a) noexcept {
+  if (e > 0.0) return a == 0.0 ? 1.0 : std::pow(e, a);
+  if (e < 0.0) return a == 0.0 ? -1.0 : -std::pow(-e, a);
+  return 0.0;
+}
+
+/// Left pseudo-inverse (F^T F)^{-1} F^T of a full-column-rank F; throws naming `param` if F
+/// is not finite or not of full column rank.
+template <int Nx, int Nd>
+Eigen::Matrix<double, Nd, Nx> left_pseudo_inverse(const Eigen::Matrix<double, Nx, Nd>& F,
+                                                  const char* param) {
+  validate::finite(F, param);
+  const Eigen::Matrix<double, Nd, Nd> FtF = F.transpose() * F;
+  Eigen::FullPivLU<Eigen::Matrix<double, Nd, Nd>> lu(FtF);
+  validate::require(lu.rank() == Nd && F.norm() > 0.0, param,
+                    "must have full column rank (rank(F) = number of disturbances)");
+  return lu.solve(F.transpose());
+}
+
+}  // namespace detail
+}  // namespace dobc

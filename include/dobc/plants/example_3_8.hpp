@@ -1,0 +1,54 @@
+#pragma once
+/// @file
+/// Numerical example (3.8) of Chapter 3 (book l.1013-1030), used for Figures 3.2 and 3.4:
+/// @f[ \dot x_1 = x_2,\qquad \dot x_2 = x_1 x_2 + (1 + \sin^2 x_1)\,u + d \qquad (3.8) @f]
+/// i.e. f(x) = [x2, x1 x2]^T, g1(x) = [0, 1 + sin^2 x1]^T, g2(x) = [0, 1]^T (FOUND: the book
+/// prints the model). The whole state is measured (y = x), as the NDO (3.5) requires.
+/// The book's composite law is u = (-k1 x1 - k2 x2 - x1 x2 - d̂)/(1 + sin^2 x1) with
+/// k1 = 10, k2 = 30 (FOUND, l.1036-1041); see `Example3_8::law`.
+#include <cmath>
+
+#include <Eigen/Core>
+
+namespace dobc {
+namespace plants {
+
+/// Example (3.8): a second-order nonlinear system with a matched disturbance.
+struct Example3_8 {
+  static constexpr int nx = 2, nu = 1, nd = 1, ny = 2;
+  using State = Eigen::Matrix<double, nx, 1>;
+  using Input = Eigen::Matrix<double, nu, 1>;
+  using Disturbance = Eigen::Matrix<double, nd, 1>;
+  using Output = Eigen::Matrix<double, ny, 1>;
+  struct Params {
+    double k1 = 10.0;  ///< feedback gain on x1 (FOUND, book l.1041)
+    double k2 = 30.0;  ///< feedback gain on x2 (FOUND, book l.1041)
+  };
+  Params p;
+
+  /// f(x) = [x2, x1 x2]^T (3.8).
+  static State f(const State& x) { return State(x(1), x(0) * x(1)); }
+  /// g1(x) = [0, 1 + sin^2 x1]^T (3.8).
+  static State g1(const State& x) {
+    const double s = std::sin(x(0));
+    return State(0.0, 1.0 + s * s);
+  }
+  /// g2(x) = [0, 1]^T (3.8).
+  static State g2(const State&) { return State(0.0, 1.0); }
+
+  State derivative(double, const State& x, const Input& u, const Disturbance& d) const {
+    return f(x) + g1(x) * u(0) + g2(x) * d(0);
+  }
+  Output output(double, const State& x, const Input&, const Disturbance&) const { return x; }
+
+  /// The book's composite control u = (-k1 x1 - k2 x2 - x1 x2 - d̂)/(1 + sin^2 x1).
+  Input law(const State& x, double d_hat) const {
+    const double s = std::sin(x(0));
+    Input u;
+    u(0) = (-p.k1 * x(0) - p.k2 * x(1) - x(0) * x(1) - d_hat) / (1.0 + s * s);
+    return u;
+  }
+};
+
+}  // namespace plants
+}  // namespace dobc

@@ -1,0 +1,272 @@
+// Nonlinear disturbance observers of Chapter 3: the constant NDO (3.5)-(3.7) and the harmonic
+// NDO (3.13)-(3.15) on the book's example (3.8), AutoDiff-derived gains, vector disturbances,
+// the sampled step(), allocation-freedom and parameter validation.
+//
+// Reference numbers are analytic:
+//  - constant NDO, p = λ x2: l g2 = λ, so d̂' = -λ(d̂ - d) and for d = 5·1(t-6), d̂(0) = 0,
+//    d̂(t) = 5(1 - e^{-λ(t-6)}) for t >= 6 (book Fig. 3.2, λ = 1 and 10).
+//  - harmonic NDO, A = [0 2; -2 0], C = [1 0], p = [λ1 x2, λ2 x2]^T, λ1 = λ2 = 10:
+//    A_ξ = [-10 2; -12 0], det(sI - A_ξ) = s^2 + 10 s + 24 = (s+4)(s+6) (book l.1112).
+//    Eigenvectors [1,3] (for -4) and [1,2] (for -6); with ξ(0) = [0, 3] (d = 3 sin 2t,
+//    PROPOSED) and ξ̂(0) = 0, e_ξ(0) = [0,-3] = -3[1,3] + 3[1,2], so
+//    d̂ - d = e_ξ1(t) = 3(e^{-6t} - e^{-4t})  (worked by hand).
+#include <cmath>
+
+#include <Eigen/Core>
+#include <Eigen/Eigenvalues>
+
+#include "dobc/core/integrators.hpp"
+#include "dobc/observers/ndo.hpp"
+#include "dobc/plants/example_3_8.hpp"
+#include "support/alloc_counter.hpp"
+#include "support/check.hpp"
+
+namespace {
+using V2 = Eigen::Vector2d;
+using V1 = Eigen::Matrix<double, 1, 1>;
+using M12 = Eigen::Matrix<double, 1, 2>;
+using Plant = dobc::plants::Example3_8;
+
+auto f38 = [](const V2& x) { return Plant::f(x); };
+auto g138 = [](const V2& x) { return Plant::g1(x); };
+auto g238 = [](const V2& x) { return Plant::g2(x); };
+
+// p(x) = λ x2 as a generic callable (for AutoDiff)
+struct PConst {
+  double lambda;
+  template <class X>
+  Eigen::Matrix<typename X::Scalar, 1, 1> operator()(const X& x) const {
+    Eigen::Matrix<typename X::Scalar, 1, 1> r;
+    r(0) = lambda * x(1);
+    return r;
+  }
+};
+// p(x) = [λ1 x2, λ2 x2]^T
+struct PHarm {
+  double l1, l2;
+  template <class X>
+  Eigen::Matrix<typename X::Scalar, 2, 1> operator()(const X& x) const {
+    Eigen::Matrix<typename X::Scalar, 2, 1> r;
+    r(0) = l1 * x(1);
+    r(1) = l2 * x(1);
+    return r;
+  }
+};
+
+// Closed loop (3.8) + observer, stacked [x; z], RK4 at step h, from x0; calls rec(t, x, z).
+// dist(t, tk) gets the stage time t and the start tk of the current step (so that a step
+// disturbance can switch exactly on a step boundary).
+template <class Obs, class Dist, class Rec>
+void run_stacked(const Obs& obs, const Plant& plant, Dist dist, V2 x0, double T, double h,
+                 Rec rec) {
+  using Z = typename Obs::State;
+  constexpr int nz = Obs::nz;
+  using S = Eigen::Matrix<double, 2 + nz, 1>;
+  S s;
+  s.template head<2>() = x0;
+  s.template tail<nz>() = obs.state_for(x0);
+  double tk = 0.0;
+  auto rhs = [&](double t, const S& st) {
+    const V2 x = st.template head<2>();
+    const Z z = st.template tail<nz>();
+    const double dh = obs.output(z, x)(0);
+    const Plant::Input u = plant.law(x, dh);
+    S ds;
+    ds.template head<2>() = plant.derivative(t, x, u, Plant::Disturbance::Constant(dist(t, tk)));
+    ds.template tail<nz>() = obs.derivative(t, z, u, x);
+    return ds;
+  };
+  dobc::StepScratch<S> sc(s);
+  const long n = static_cast<long>(std::lround(T / h));
+  rec(0.0, V2(s.template head<2>()), Z(s.template tail<nz>()));
+  for (long k = 0; k < n; ++k) {
+    tk = k * h;
+    dobc::Rk4::step(rhs, tk, s, h, sc);
+    rec((k + 1) * h, V2(s.template head<2>()), Z(s.template tail<nz>()));
+  }
+}
+}  // namespace
+
+int main() {
+  const Plant plant{};
+  // ---- constant NDO (3.5) on (3.8): d̂ = 5(1 - e^{-λ(t-6)}) exactly (Fig. 3.2) -------------
+  for (double lambda : {1.0, 10.0}) {
+    auto obs = dobc::make_nonlinear_do<2, 1, 1>(f38, g138, g238, PConst{lambda});
+    // AutoDiff gain l(x) = [0, λ] and l g2 = λ at arbitrary states
+    for (const V2& x : {V2(0.3, -1.2), V2(2.0, 5.0)}) {
+      const M12 l = obs.gain(x);
+      CHECK_NEAR(l(0), 0.0, 1e-15);
+      CHECK_NEAR(l(1), lambda, 1e-15);
+      CHECK_NEAR(obs.error_matrix(x)(0, 0), -lambda, 1e-14);
+    }
+    obs.require_hurwitz_at(V2(0.1, 0.2));
+    double max_err = 0.0, d_at_7 = 0.0;
+    auto dist = [](double, double tk) { return tk >= 6.0 - 1e-9 ? 5.0 : 0.0; };
+    run_stacked(obs, plant, dist, V2(1.0, 0.0), 20.0, 1e-3,
+                [&](double t, const V2& x, const V1& z) {
+                  const double dh = obs.output(z, x)(0);
+                  const double ref = t < 6.0 - 1e-9 ? 0.0 : 5.0 * (1.0 - std::exp(-lambda * (t - 6.0)));
+                  max_err = std::max(max_err, std::abs(dh - ref));
+                  if (std::abs(t - 7.0) < 1e-9) d_at_7 = dh;
+                });
+    CHECK(max_err < 1e-8);
+    CHECK_NEAR(d_at_7, 5.0 * (1.0 - std::exp(-lambda)), 1e-8);
+  }
+
+  // ---- supplied gain == derived gain -------------------------------------------------------
+  {
+    auto lsup = [](const V2&) { return M12(0.0, 10.0); };
+    auto a = dobc::make_nonlinear_do<2, 1, 1>(f38, g138, g238, PConst{10.0}, lsup);
+    auto b = dobc::make_nonlinear_do<2, 1, 1>(f38, g138, g238, PConst{10.0});
+    const V2 x(0.7, -0.4);
+    const V1 z(0.3), u(1.5);
+    CHECK_NEAR((a.derivative(0.0, z, u, x) - b.derivative(0.0, z, u, x)).norm(), 0.0, 1e-14);
+    // (3.5) by hand: ż = -λ[λ x2 z-term...] = -l[g2(z + p) + f + g1 u]
+    const double sx = std::sin(0.7);
+    const double by_hand = -10.0 * ((0.3 + 10.0 * -0.4) + 0.7 * -0.4 + (1.0 + sx * sx) * 1.5);
+    CHECK_NEAR(a.derivative(0.0, z, u, x)(0), by_hand, 1e-12);
+    CHECK_NEAR(a.output(z, x)(0), 0.3 + 10.0 * -0.4, 1e-15);
+  }
+
+  // ---- AutoDiff on a nonlinear p, vector disturbance (Nd = 2) ------------------------------
+  {
+    // x' = [x2; -x1] + u + d, g1 = g2 = I, p(x) = [2 x1 + x1^3, 3 x2 + sin x2]:
+    // l(x) = diag(2 + 3 x1^2, 3 + cos x2), error dynamics -l(x), each channel decays.
+    auto f = [](const V2& x) { return V2(x(1), -x(0)); };
+    auto gI = [](const V2&) { return Eigen::Matrix2d::Identity().eval(); };
+    auto p = [](const auto& x) {
+      using S = typename std::decay_t<decltype(x)>::Scalar;
+      using std::sin;
+      Eigen::Matrix<S, 2, 1> r;
+      r(0) = 2.0 * x(0) + x(0) * x(0) * x(0);
+      r(1) = 3.0 * x(1) + sin(x(1));
+      return r;
+    };
+    auto obs = dobc::make_nonlinear_do<2, 2, 2>(f, gI, gI, p);
+    const V2 x(0.5, -1.1);
+    const Eigen::Matrix2d l = obs.gain(x);
+    CHECK_NEAR(l(0, 0), 2.0 + 3.0 * 0.25, 1e-14);
+    CHECK_NEAR(l(1, 1), 3.0 + std::cos(-1.1), 1e-14);
+    CHECK_NEAR(l(0, 1), 0.0, 1e-15);
+    CHECK_NEAR(l(1, 0), 0.0, 1e-15);
+    // open-loop plant with u = 0 held at a fixed state x (x' = 0 needs d = -f): take the
+    // sampled step() with x constant; then d̂ obeys d̂' = -l(x)(d̂ - d) with d = -f(x) and
+    // l constant: d̂_i(t) = d_i (1 - e^{-l_ii t}).
+    obs.initialize(x);
+    const V2 d = -f(x);
+    const double dt = 1e-3;
+    for (int k = 0; k < 500; ++k) obs.step(dt, V2::Zero(), x);
+    // RK4 with constant data: exact to O((l dt)^5)
+    CHECK_NEAR(obs.estimate()(0), d(0) * (1.0 - std::exp(-l(0, 0) * 0.5)), 1e-9);
+    CHECK_NEAR(obs.estimate()(1), d(1) * (1.0 - std::exp(-l(1, 1) * 0.5)), 1e-9);
+    CHECK_NEAR(obs.time(), 0.5, 1e-12);
+  }
+
+  // ---- harmonic NDO (3.13): eigenvalues -4, -6 and the analytic error (Fig. 3.4) -----------
+  {
+    Eigen::Matrix2d A;
+    A << 0, 2, -2, 0;
+    const M12 C(1.0, 0.0);
+    auto obs = dobc::make_harmonic_ndo<2, 1, 1, 2>(A, C, f38, g138, g238, PHarm{10.0, 10.0});
+    for (const V2& x : {V2(0.0, 0.0), V2(1.3, -2.0)}) {
+      const Eigen::Matrix2d Axi = obs.error_matrix(x);
+      CHECK_NEAR(Axi(0, 0), -10.0, 1e-14);
+      CHECK_NEAR(Axi(0, 1), 2.0, 1e-14);
+      CHECK_NEAR(Axi(1, 0), -12.0, 1e-14);
+      CHECK_NEAR(Axi(1, 1), 0.0, 1e-14);
+      Eigen::Vector2d ev = Axi.eigenvalues().real();
+      std::sort(ev.data(), ev.data() + 2);
+      CHECK_NEAR(ev(0), -6.0, 1e-12);
+      CHECK_NEAR(ev(1), -4.0, 1e-12);
+    }
+    obs.require_hurwitz_at(V2(0.2, 0.1));
+    // d = C ξ with ξ(0) = [0, 3]: d = 3 sin 2t
+    auto dist = [](double t, double) { return 3.0 * std::sin(2.0 * t); };
+    double max_err = 0.0, err_at_1 = 0.0, err_at_6 = 1.0;
+    run_stacked(obs, plant, dist, V2(0.5, 0.0), 6.0, 1e-3,
+                [&](double t, const V2& x, const V2& z) {
+                  const double e = obs.output(z, x)(0) - dist(t, t);
+                  const double ref = 3.0 * (std::exp(-6.0 * t) - std::exp(-4.0 * t));
+                  max_err = std::max(max_err, std::abs(e - ref));
+                  if (std::abs(t - 1.0) < 1e-9) err_at_1 = e;
+                  if (std::abs(t - 6.0) < 1e-9) err_at_6 = e;
+                });
+    CHECK(max_err < 1e-8);
+    CHECK_NEAR(err_at_1, 3.0 * (std::exp(-6.0) - std::exp(-4.0)), 1e-8);  // -0.04753
+    CHECK(std::abs(err_at_6) < 1.2e-10);  // 3(e^-36 - e^-24) = -1.1e-10: exponential decay
+    // the unstable choice λ1 = -10 is rejected, naming p
+    auto bad = dobc::make_harmonic_ndo<2, 1, 1, 2>(A, C, f38, g138, g238, PHarm{-10.0, 10.0});
+    CHECK_THROWS_NAMING(bad.require_hurwitz_at(V2(0.0, 0.0)), "p");
+    auto bad_const = dobc::make_nonlinear_do<2, 1, 1>(f38, g138, g238, PConst{-1.0});
+    CHECK_THROWS_NAMING(bad_const.require_hurwitz_at(V2(0.0, 0.0)), "p");
+  }
+
+  // ---- sampled step(): second-order convergence to the exact estimate ----------------------
+  {
+    // plant (3.8) with the book law integrated finely; observer stepped at dt with the
+    // samples; error of d̂ at t = 8 against 5(1 - e^{-10·2}) with λ = 10.
+    auto err_at = [&](double dt) {
+      auto obs = dobc::make_nonlinear_do<2, 1, 1>(f38, g138, g238, PConst{10.0});
+      V2 x(1.0, 0.0);
+      obs.initialize(x);
+      const int n = static_cast<int>(std::lround(8.0 / dt));
+      const int sub = 10;
+      for (int k = 0; k < n; ++k) {
+        const double tk = k * dt;
+        const Plant::Input u = plant.law(x, obs.estimate()(0));
+        auto rhs = [&](double t, const V2& xx) {
+          return plant.derivative(t, xx, u, Plant::Disturbance::Constant(tk >= 6.0 - 1e-9 ? 5.0 : 0.0));
+        };
+        for (int j = 0; j < sub; ++j) x = dobc::Rk4::step(rhs, tk + j * dt / sub, x, dt / sub);
+        obs.step(dt, u, x);
+      }
+      return std::abs(obs.estimate()(0) - 5.0 * (1.0 - std::exp(-20.0)));
+    };
+    const double e1 = err_at(0.01), e2 = err_at(0.005);
+    CHECK(e1 < 1e-3);
+    CHECK_NEAR(std::log2(e1 / e2), 2.0, 0.3);
+  }
+
+  // ---- non-finite data held; allocation-free step() and derivative() ------------------------
+  {
+    Eigen::Matrix2d A;
+    A << 0, 2, -2, 0;
+    auto obs = dobc::make_harmonic_ndo<2, 1, 1, 2>(A, M12(1.0, 0.0), f38, g138, g238,
+                                                    PHarm{10.0, 10.0});
+    obs.initialize(V2(0.1, 0.2));
+    obs.step(0.01, V1(0.5), V2(0.11, 0.19));
+    const V2 z_before = obs.state();
+    const double e_before = obs.estimate()(0);
+    CHECK(obs.step(0.01, V1(0.5), V2(NAN, 0.2)) == dobc::StepStatus::rejected_nonfinite);
+    CHECK(obs.step(0.01, V1(INFINITY), V2(0.1, 0.2)) == dobc::StepStatus::rejected_nonfinite);
+    CHECK(obs.step(-0.01, V1(0.5), V2(0.1, 0.2)) == dobc::StepStatus::rejected_nonfinite);
+    CHECK(obs.state() == z_before);
+    CHECK(obs.estimate()(0) == e_before);
+    CHECK(obs.step(0.01, V1(0.5), V2(0.12, 0.18)) == dobc::StepStatus::ok);
+    CHECK(obs.state() != z_before);
+
+    dobc_test::AllocGuard g;
+    for (int k = 0; k < 100; ++k) obs.step(0.01, V1(0.5), V2(0.1 + 0.001 * k, 0.2));
+    const V2 dz = obs.derivative(0.0, obs.state(), V1(0.5), V2(0.1, 0.2));
+    const V1 e = obs.output(obs.state(), V2(0.1, 0.2));
+    CHECK(g.count() == 0);
+    CHECK(std::isfinite(dz(0)) && std::isfinite(e(0)));
+  }
+
+  // ---- validation at construction / configuration -------------------------------------------
+  {
+    Eigen::Matrix2d A;
+    A << 0, NAN, -2, 0;
+    CHECK_THROWS_NAMING((dobc::make_harmonic_ndo<2, 1, 1, 2>(A, M12(1.0, 0.0), f38, g138, g238,
+                                                            PHarm{1, 1})),
+                        "A");
+    A(0, 1) = 2.0;
+    CHECK_THROWS_NAMING((dobc::make_harmonic_ndo<2, 1, 1, 2>(A, M12(INFINITY, 0.0), f38, g138,
+                                                            g238, PHarm{1, 1})),
+                        "C");
+    auto obs = dobc::make_nonlinear_do<2, 1, 1>(f38, g138, g238, PConst{1.0});
+    CHECK_THROWS_NAMING(obs.reset(V1(NAN)), "z0");
+    CHECK_THROWS_NAMING(obs.initialize(V2(NAN, 0.0)), "x0");
+  }
+  return dobc_test::report("test_ndo");
+}
