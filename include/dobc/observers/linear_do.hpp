@@ -1,0 +1,201 @@
+#pragma once
+/// @file
+/// The time-domain linear disturbance observer of Chapter 2 (Figure 2.6, (2.21)-(2.24); the
+/// same observer is (1.26) of Figure 1.9 and the DO of Chapters 12 and 15).
+///
+/// For the plant (2.21)
+/// @f[ \dot x = A x + B_u u + B_d d, \qquad x \in \mathbb{R}^{n_x},\; u \in \mathbb{R}^{n_u},
+///     \; d \in \mathbb{R}^{n_d}, @f]
+/// with the whole state x measured, the observer (2.22) is
+/// @f[ \dot z = -L B_d z - L\,(B_d L x + A x + B_u u), \qquad \hat d = z + L x, @f]
+/// with gain @f$ L \in \mathbb{R}^{n_d \times n_x} @f$. The estimation error
+/// @f$ e_d = \hat d - d @f$ (2.23) obeys (2.24)
+/// @f[ \dot e_d = -L B_d\, e_d - \dot d , @f]
+/// so the observer is BIBO stable, and exact in steady state for constant disturbances, iff
+/// @f$ -L B_d @f$ is Hurwitz: the constructor rejects any other L. Multi-input disturbances
+/// (n_d > 1) are handled as they stand.
+///
+/// Sampled form: `step(dt, u, x)` advances z by the exact discretisation of (2.22) with the
+/// applied input u held over the sample (zero-order hold, as a ZOH actuator applies it) and
+/// the measured state interpolated linearly between the previous and the newest sample
+/// (first-order hold), lti::c2d_hold(). The discrete observer is therefore stable for every
+/// sample time, and converges to the continuous one with order 2 in dt (order 1 on the very
+/// first sample, where no previous x exists and x is held).
+/// tests/test_observers_linear_do.cpp verifies each formula above.
+#include <cmath>
+#include <string>
+
+#include <Eigen/Core>
+
+#include "dobc/core/status.hpp"
+#include "dobc/core/validate.hpp"
+#include "dobc/lti/c2d_hold.hpp"
+
+namespace dobc {
+
+/// Time-domain linear disturbance observer (2.22). Sizes may be fixed or `Eigen::Dynamic`.
+/// @tparam Nx plant states (all measured), @tparam Nu inputs, @tparam Nd disturbances.
+template <int Nx = Eigen::Dynamic, int Nu = Eigen::Dynamic, int Nd = Eigen::Dynamic>
+class LinearDo {
+ public:
+  static constexpr int nz = Nd;
+  using State = Eigen::Matrix<double, Nd, 1>;        ///< internal variable z
+  using Input = Eigen::Matrix<double, Nu, 1>;        ///< applied input u
+  using Measurement = Eigen::Matrix<double, Nx, 1>;  ///< measured plant state x
+  using Estimate = Eigen::Matrix<double, Nd, 1>;     ///< disturbance estimate d_hat
+  using MatrixA = Eigen::Matrix<double, Nx, Nx>;
+  using MatrixBu = Eigen::Matrix<double, Nx, Nu>;
+  using MatrixBd = Eigen::Matrix<double, Nx, Nd>;
+  using MatrixL = Eigen::Matrix<double, Nd, Nx>;
+  using MatrixF = Eigen::Matrix<double, Nd, Nd>;
+
+  /// @param A  n_x x n_x,  @param Bu n_x x n_u,  @param Bd n_x x n_d,  @param L n_d x n_x.
+  /// @param Ts sample time for step() (0: discretised on the first step(); any dt that differs
+  ///           from the configured Ts re-discretises, which allocates).
+  /// @throws dobc::invalid_argument naming "A", "Bu", "Bd", "L" (also when -L*Bd is not
+  ///         Hurwitz) or "Ts".
+  template <class DA, class DBu, class DBd, class DL>
+  LinearDo(const Eigen::MatrixBase<DA>& A, const Eigen::MatrixBase<DBu>& Bu,
+           const Eigen::MatrixBase<DBd>& Bd, const Eigen::MatrixBase<DL>& L, double Ts = 0.0) {
+    validate::square(A, "A");
+    const Eigen::Index n = A.rows();
+    if (Nx != Eigen::Dynamic) validate::shape(A, Nx, Nx, "A");
+    validate::require(Bu.rows() == n && Bu.cols() >= 1 && (Nu == Eigen::Dynamic || Bu.cols() == Nu),
+                      "Bu", shape_msg(n, Nu, Bu.rows(), Bu.cols()));
+    validate::require(Bd.rows() == n && Bd.cols() >= 1 && (Nd == Eigen::Dynamic || Bd.cols() == Nd),
+                      "Bd", shape_msg(n, Nd, Bd.rows(), Bd.cols()));
+    validate::shape(L, Bd.cols(), n, "L");
+    validate::finite(A, "A");
+    validate::finite(Bu, "Bu");
+    validate::finite(Bd, "Bd");
+    validate::finite(L, "L");
+    validate::nonnegative(Ts, "Ts");
+    A_ = A;
+    Bu_ = Bu;
+    Bd_ = Bd;
+    L_ = L;
+    F_ = -(L_ * Bd_);
+    validate::hurwitz(F_, "L", "-L*Bd (the error dynamics (2.24) of the observer)");
+    Gx_ = -(L_ * (Bd_ * L_ + A_));
+    Gu_ = -(L_ * Bu_);
+    const Eigen::Index nd = Bd_.cols();
+    z_ = State::Zero(nd);
+    est_ = Estimate::Zero(nd);
+    tmp_ = State::Zero(nd);
+    x_prev_ = Measurement::Zero(n);
+    if (Ts > 0.0) discretize(Ts);
+  }
+
+  /// Right-hand side of (2.22) (continuous form, for the runner).
+  template <class DZ, class DU, class DY>
+  State derivative(double /*t*/, const Eigen::MatrixBase<DZ>& z, const Eigen::MatrixBase<DU>& u,
+                   const Eigen::MatrixBase<DY>& x) const {
+    State dz(F_.rows());
+    derivative(0.0, z, u, x, dz);
+    return dz;
+  }
+  /// In-place right-hand side (allocation-free for dynamic sizes too).
+  template <class DZ, class DU, class DY, class DD>
+  void derivative(double /*t*/, const Eigen::MatrixBase<DZ>& z, const Eigen::MatrixBase<DU>& u,
+                  const Eigen::MatrixBase<DY>& x, const Eigen::MatrixBase<DD>& dz_out) const {
+    Eigen::MatrixBase<DD>& dz = const_cast<Eigen::MatrixBase<DD>&>(dz_out);
+    dz.noalias() = F_ * z;
+    dz.noalias() += Gx_ * x;
+    dz.noalias() += Gu_ * u;
+  }
+  /// @f$ \hat d = z + L x @f$.
+  template <class DZ, class DY>
+  Estimate output(const Eigen::MatrixBase<DZ>& z, const Eigen::MatrixBase<DY>& x) const {
+    Estimate e = z;
+    e.noalias() += L_ * x;
+    return e;
+  }
+
+  /// One sample: `u` is the input that was APPLIED over the last interval (after saturation),
+  /// `x` the newest measured state. Exact mixed ZOH/FOH update (file comment), then
+  /// @f$ \hat d_k = z_k + L x_k @f$. Non-finite data (or dt not finite and > 0): returns
+  /// StepStatus::rejected_nonfinite and leaves z, the estimate and the held x untouched.
+  template <class DU, class DY>
+  StepStatus step(double dt, const Eigen::MatrixBase<DU>& u, const Eigen::MatrixBase<DY>& x) noexcept {
+    if (!(std::isfinite(dt) && dt > 0.0) || !validate::all_finite(u) || !validate::all_finite(x))
+      return StepStatus::rejected_nonfinite;
+    if (!(std::abs(dt - ts_) <= 1e-12 * dt)) discretize(dt);
+    if (!have_prev_) x_prev_ = x;
+    tmp_.noalias() = Phi_ * z_;
+    tmp_.noalias() += Gam_u_ * u;
+    tmp_.noalias() += Gam_x0_ * x_prev_;
+    tmp_.noalias() += Lam_x_ * x;
+    z_ = tmp_;
+    est_ = z_;
+    est_.noalias() += L_ * x;
+    x_prev_ = x;
+    have_prev_ = true;
+    return StepStatus::ok;
+  }
+
+  /// Estimate @f$ \hat d @f$ at the newest sample.
+  const Estimate& estimate() const { return est_; }
+  /// Internal variable z.
+  const State& state() const { return z_; }
+  /// Sets z = z0 (zero by default); the estimate becomes z0 (that is, z0 + L x with x = 0)
+  /// until the next step(), and the measurement hold is cleared.
+  void reset(const State& z0) {
+    z_ = z0;
+    est_ = z0;
+    have_prev_ = false;
+  }
+  void reset() { reset(State::Zero(F_.rows())); }
+  /// Starts from a known estimate d_hat0 at the measured state x0: z = d_hat0 - L x0.
+  void reset_estimate(const Estimate& d_hat0, const Measurement& x0) {
+    z_ = d_hat0;
+    z_.noalias() -= L_ * x0;
+    est_ = d_hat0;
+    x_prev_ = x0;
+    have_prev_ = true;
+  }
+
+  /// Re-discretises for the sample time Ts (configuration; allocates). Throws naming "Ts".
+  void discretize(double Ts) {
+    validate::positive(Ts, "Ts");
+    Eigen::MatrixXd Gu = Gu_, Gx = Gx_;
+    const lti::HoldDiscretization h = lti::c2d_hold(Eigen::MatrixXd(F_), Gu, Gx, Ts);
+    Phi_ = h.Phi;
+    Gam_u_ = h.Gamma_u;
+    Gam_x0_ = h.Gamma_w - h.Lambda_w;
+    Lam_x_ = h.Lambda_w;
+    ts_ = Ts;
+  }
+
+  /// -L Bd, the error matrix of (2.24) (Hurwitz by construction).
+  const MatrixF& error_matrix() const { return F_; }
+  const MatrixL& gain() const { return L_; }
+  /// Sample time of the current discretisation (0 before the first one).
+  double sample_time() const { return ts_; }
+  /// Discrete error transition @f$ e^{-L B_d T_s} @f$ of the sampled observer.
+  const MatrixF& transition() const { return Phi_; }
+
+ private:
+  static std::string shape_msg(Eigen::Index n, int cols, Eigen::Index r, Eigen::Index c) {
+    std::string want = std::to_string(n) + "x" + (cols == Eigen::Dynamic ? std::string("k (k >= 1)")
+                                                                          : std::to_string(cols));
+    return "must be " + want + " (got " + std::to_string(r) + "x" + std::to_string(c) + ")";
+  }
+
+  MatrixA A_;
+  MatrixBu Bu_;
+  MatrixBd Bd_;
+  MatrixL L_;
+  MatrixF F_;
+  Eigen::Matrix<double, Nd, Nx> Gx_;
+  Eigen::Matrix<double, Nd, Nu> Gu_;
+  MatrixF Phi_;
+  Eigen::Matrix<double, Nd, Nu> Gam_u_;
+  Eigen::Matrix<double, Nd, Nx> Gam_x0_, Lam_x_;
+  double ts_ = 0.0;
+  State z_, tmp_;
+  Estimate est_;
+  Measurement x_prev_;
+  bool have_prev_ = false;
+};
+
+}  // namespace dobc
