@@ -19,5 +19,8 @@ for exe in build/examples/ch*; do
   found=$((found + 1))
 done
 [ "$found" -gt 0 ] || { echo "no example binaries found" >&2; exit 1; }
-python3 scripts/plot_figures.py "$out"
+# Debian's interpreter, where python3-matplotlib is installed (a pyenv python3 on PATH has none)
+PY=/usr/bin/python3
+[ -x "$PY" ] || PY=python3
+"$PY" scripts/plot_figures.py "$out"
 echo "figures written to $out/"
