@@ -1,4 +1,5 @@
 #pragma once
 /// @file
 /// Umbrella header of the observer families (one header per family).
+#include "dobc/observers/high_order.hpp"
 #include "dobc/observers/ndo.hpp"

@@ -1,0 +1,200 @@
+#pragma once
+/// @file
+/// High-order disturbance observer of Chapter 4.2 (constant (4.3), ramp (4.9) and q-th order
+/// (4.15)-(4.16) DOs) for
+/// @f[ \dot x = f(x, u; t) + F d(t) \qquad (4.1) @f]
+/// with x measured, F (Nx x Nd) of full column rank, written in the reduced form
+/// @f[ F^+ \dot x = F^+ f(x,u;t) + d(t),\qquad F^+ = (F^T F)^{-1} F^T \qquad (4.2) @f]
+/// and a disturbance that is a polynomial of degree q in t,
+/// @f$ d(t) = d_0 + d_1 t + \dots + d_q t^q @f$ (4.14). The observer is
+/// @f[ \dot z = F^+ f(x,u;t) + \hat d,\qquad
+///     \hat d = \sum_{k=0}^{q} \Gamma_k\, g_k(t) \qquad (4.15) @f]
+/// @f[ g_0 = F^+ x - z,\qquad g_k(t) = \int_0^t g_{k-1}(\tau)\,d\tau \;(k \ge 1) \qquad (4.16) @f]
+/// with diagonal gains @f$ \Gamma_k = \mathrm{diag}(\gamma_{k1},\dots,\gamma_{kr}) @f$. Its
+/// error @f$ e_d = \hat d - d @f$ obeys, channel by channel (derived in docs/observers/
+/// high_order_do.md; the lossy book text (4.20)-(4.21) loses one order of the indices),
+/// @f[ e_{dj}^{(q+1)} + \gamma_{0j} e_{dj}^{(q)} + \dots + \gamma_{qj} e_{dj}
+///     = -d_j^{(q+1)} \qquad (4.21) @f]
+/// so the error vanishes on q-th order polynomials and decays like the roots of
+/// @f$ p_j(s) = s^{q+1} + \gamma_{0j} s^q + \dots + \gamma_{qj} @f$. With z(0) = F^+ x(0) and
+/// the integrals zero (`initialize`), @f$\hat d = T(s) d@f$ exactly, with
+/// @f$ T(s) = (\gamma_0 s^q + \dots + \gamma_q)/p(s) @f$ (tests/test_high_order_do.cpp).
+/// q = 0 is the constant DO (4.3) (error (4.5) @f$\dot e_d = -\Gamma_0 e_d@f$), q = 1 the
+/// ramp DO (4.9)-(4.12).
+///
+/// State layout: [z; g_1; ...; g_q] (Nd (q+1) entries). Sampled form: `step(dt, u, x)` is one
+/// classic RK4 step with the input held and x interpolated linearly between the previous and
+/// the newest sample; the observer keeps its own time for f(x, u; t).
+#include <complex>
+#include <string>
+#include <utility>
+
+#include <Eigen/Core>
+
+#include "dobc/core/status.hpp"
+#include "dobc/core/validate.hpp"
+#include "dobc/design/hurwitz.hpp"
+#include "dobc/observers/detail/nonlinear_common.hpp"
+
+namespace dobc {
+
+/// Gains (γ0, ..., γq) of one channel from the q+1 roots of the error polynomial (4.21):
+/// @f$ \prod_i (s - r_i) = s^{q+1} + \gamma_0 s^q + \dots + \gamma_q @f$. Throws naming
+/// `roots` unless the roots are finite, in conjugate pairs and in the open left half plane.
+inline Eigen::VectorXd high_order_do_gains(const Eigen::VectorXcd& roots) {
+  validate::require(roots.size() >= 1, "roots", "need q+1 >= 1 roots");
+  for (Eigen::Index i = 0; i < roots.size(); ++i)
+    validate::require(roots(i).real() < 0.0, "roots", "must lie in the open left half plane");
+  const Eigen::VectorXd c = design::polynomial_from_roots(roots);
+  return c.tail(c.size() - 1);
+}
+/// Gains with every root at -omega: @f$(s+\omega)^{q+1}@f$, e.g. q = 1, ω = 10 -> (20, 100);
+/// q = 2, ω = 10 -> (30, 300, 1000) (the book's Fig. 4.2 and 4.4 legends).
+inline Eigen::VectorXd high_order_do_gains(int q, double omega) {
+  validate::require(q >= 0, "q", "must be >= 0");
+  validate::positive(omega, "omega");
+  return high_order_do_gains(Eigen::VectorXcd::Constant(q + 1, std::complex<double>(-omega, 0)));
+}
+
+/// q-th order disturbance observer (4.15)-(4.16); Q = q (0 constant, 1 ramp, ...).
+/// `Fn` is `f(t, x, u)` -> Nx vector (the known part of (4.1)).
+template <int Nx, int Nu, int Nd, int Q, class Fn>
+class HighOrderDO {
+  static_assert(Nx > 0 && Nu > 0 && Nd > 0, "dobc::HighOrderDO: sizes must be fixed and > 0");
+  static_assert(Nd <= Nx, "dobc::HighOrderDO: F must be tall (Nd <= Nx)");
+  static_assert(Q >= 0, "dobc::HighOrderDO: the polynomial order Q must be >= 0");
+
+ public:
+  static constexpr int nx = Nx, nu = Nu, nd = Nd, q = Q, nz = Nd * (Q + 1);
+  using State = Eigen::Matrix<double, nz, 1>;
+  using Input = Eigen::Matrix<double, Nu, 1>;
+  using Measurement = Eigen::Matrix<double, Nx, 1>;
+  using Estimate = Eigen::Matrix<double, Nd, 1>;
+  using DistMatrix = Eigen::Matrix<double, Nx, Nd>;
+  /// Column k holds the diagonal of Γ_k (k = 0..q); row j the gains of channel j.
+  using Gains = Eigen::Matrix<double, Nd, Q + 1>;
+
+  /// Throws naming `F` (not finite / not full column rank) or `gammas` (not finite, or a
+  /// channel's polynomial s^{q+1} + γ0 s^q + ... + γq not Hurwitz).
+  HighOrderDO(const DistMatrix& F, const Gains& gammas, Fn f)
+      : F_(F), Fp_(detail::left_pseudo_inverse<Nx, Nd>(F, "F")), G_(gammas), f_(std::move(f)) {
+    validate::finite(G_, "gammas");
+    for (int j = 0; j < Nd; ++j) {
+      Eigen::VectorXd c(Q + 2);
+      c(0) = 1.0;
+      c.tail(Q + 1) = G_.row(j).transpose();
+      validate::require(design::is_hurwitz_polynomial(c), "gammas",
+                        "error polynomial s^(q+1) + g0 s^q + ... + gq of channel " +
+                            std::to_string(j) + " is not Hurwitz");
+    }
+    reset();
+  }
+  /// Same gains for every channel: `gamma` = (γ0, ..., γq).
+  HighOrderDO(const DistMatrix& F, const Eigen::VectorXd& gamma, Fn f)
+      : HighOrderDO(F, broadcast(gamma), std::move(f)) {}
+
+  /// Continuous form: d/dt [z; g_1; ...; g_q] at the measured x and applied u.
+  State derivative(double t, const State& s, const Input& u, const Measurement& x) const {
+    State ds;
+    const Estimate g0 = Fp_ * x - s.template head<Nd>();
+    const Estimate dh = estimate_from(s, g0);
+    ds.template head<Nd>() = Fp_ * Measurement(f_(t, x, u)) + dh;
+    if constexpr (Q >= 1) {
+      ds.template segment<Nd>(Nd) = g0;
+      for (int k = 2; k <= Q; ++k) ds.template segment<Nd>(k * Nd) = s.template segment<Nd>((k - 1) * Nd);
+    }
+    return ds;
+  }
+  /// d̂ = Σ Γ_k g_k with g_0 = F^+ x - z.
+  Estimate output(const State& s, const Measurement& x) const {
+    return estimate_from(s, Estimate(Fp_ * x - s.template head<Nd>()));
+  }
+
+  StepStatus step(double dt, const Input& u, const Measurement& x) noexcept {
+    if (!(dt > 0.0) || !validate::all_finite(dt) || !validate::all_finite(u) ||
+        !validate::all_finite(x))
+      return StepStatus::rejected_nonfinite;
+    const Measurement x0 = have_prev_ ? x_prev_ : x;
+    State s = s_;
+    auto rhs = [&](double t, const State& ss, const Measurement& xx) {
+      return derivative(t, ss, u, xx);
+    };
+    detail::rk4_interpolated(rhs, t_, dt, x0, x, s);
+    const Estimate e = output(s, x);
+    if (!validate::all_finite(s) || !validate::all_finite(e)) return StepStatus::rejected_nonfinite;
+    s_ = s;
+    est_ = e;
+    x_prev_ = x;
+    have_prev_ = true;
+    t_ += dt;
+    return StepStatus::ok;
+  }
+
+  const Estimate& estimate() const { return est_; }
+  const State& state() const { return s_; }
+  double time() const { return t_; }
+  const Eigen::Matrix<double, Nd, Nx>& pseudo_inverse() const { return Fp_; }
+  const Gains& gains() const { return G_; }
+
+  /// State s0 (z and the integrals), no previous sample; the observer time restarts at t0.
+  void reset(const State& s0 = State::Zero(), double t0 = 0.0) {
+    validate::finite(s0, "s0");
+    validate::finite(t0, "t0");
+    s_ = s0;
+    est_.setZero();
+    have_prev_ = false;
+    t_ = t0;
+  }
+  /// Starts from the measured x0 with d̂(0) = 0: z = F^+ x0, integrals zero.
+  void initialize(const Measurement& x0, double t0 = 0.0) {
+    validate::finite(x0, "x0");
+    reset(state_for(x0), t0);
+    x_prev_ = x0;
+    have_prev_ = true;
+  }
+  /// The state with z = F^+ x0 and zero integrals (d̂ = 0), for stacking in a runner.
+  State state_for(const Measurement& x0) const {
+    State s = State::Zero();
+    s.template head<Nd>() = Fp_ * x0;
+    return s;
+  }
+
+ private:
+  static Gains broadcast(const Eigen::VectorXd& gamma) {
+    validate::require(gamma.size() == Q + 1, "gammas", "must have q+1 entries");
+    Gains g;
+    for (int j = 0; j < Nd; ++j) g.row(j) = gamma.transpose();
+    return g;
+  }
+  Estimate estimate_from(const State& s, const Estimate& g0) const {
+    Estimate dh = G_.col(0).cwiseProduct(g0);
+    for (int k = 1; k <= Q; ++k) dh += G_.col(k).cwiseProduct(s.template segment<Nd>(k * Nd));
+    return dh;
+  }
+
+  DistMatrix F_;
+  Eigen::Matrix<double, Nd, Nx> Fp_;
+  Gains G_;
+  Fn f_;
+  State s_;
+  Estimate est_;
+  Measurement x_prev_ = Measurement::Zero();
+  bool have_prev_ = false;
+  double t_ = 0.0;
+};
+
+/// Builds a HighOrderDO<Nx, Nu, Nd, Q> with per-channel gains.
+template <int Nx, int Nu, int Nd, int Q, class Fn>
+HighOrderDO<Nx, Nu, Nd, Q, Fn> make_high_order_do(const Eigen::Matrix<double, Nx, Nd>& F,
+                                                  const Eigen::Matrix<double, Nd, Q + 1>& gammas,
+                                                  Fn f) {
+  return HighOrderDO<Nx, Nu, Nd, Q, Fn>(F, gammas, std::move(f));
+}
+/// Builds a HighOrderDO<Nx, Nu, Nd, Q> with the same gains (γ0..γq) on every channel.
+template <int Nx, int Nu, int Nd, int Q, class Fn>
+HighOrderDO<Nx, Nu, Nd, Q, Fn> make_high_order_do(const Eigen::Matrix<double, Nx, Nd>& F,
+                                                  const Eigen::VectorXd& gamma, Fn f) {
+  return HighOrderDO<Nx, Nu, Nd, Q, Fn>(F, gamma, std::move(f));
+}
+
+}  // namespace dobc
