@@ -37,15 +37,18 @@ if(DOBC_HAVE_SUNDIALS)
 endif()
 target_compile_options(dobc_headers_self_contained PRIVATE -Wall -Wextra -Wpedantic)
 
-# "Fail tests": every tests/fail/*.cpp must NOT compile (misuse caught at compile time).
+# "Fail tests": every tests/fail/*.cpp must NOT compile (misuse caught at compile time), and
+# the compiler's message must match its "// EXPECT-ERROR: <regex>" line.
 file(GLOB DOBC_FAIL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/fail/*.cpp)
 foreach(src IN LISTS DOBC_FAIL_SOURCES)
   get_filename_component(name ${src} NAME_WE)
   add_executable(fail_${name} EXCLUDE_FROM_ALL ${src})
   target_link_libraries(fail_${name} PRIVATE dobc::dobc)
   add_test(NAME compile_fail_${name}
-           COMMAND ${CMAKE_COMMAND} --build ${CMAKE_BINARY_DIR} --target fail_${name})
-  set_tests_properties(compile_fail_${name} PROPERTIES WILL_FAIL TRUE)
+           COMMAND ${CMAKE_COMMAND} -DBINARY_DIR=${CMAKE_BINARY_DIR} -DTARGET=fail_${name}
+                   -DSOURCE=${src} -P ${CMAKE_CURRENT_SOURCE_DIR}/fail/check_compile_fail.cmake)
+  # builds inside the test tree: never beside another build step
+  set_tests_properties(compile_fail_${name} PROPERTIES RUN_SERIAL TRUE TIMEOUT 300)
 endforeach()
 
 # The installed package works for a downstream project: install into a scratch prefix, then

@@ -96,6 +96,14 @@ class ClosedLoop {
   using S = Eigen::Matrix<double, ns, 1>;
   using SampleT = Sample<Plant, Observer>;
 
+  static constexpr bool compatible(int a, int b) {
+    return a == Eigen::Dynamic || b == Eigen::Dynamic || a == b;
+  }
+  static_assert(compatible(Observer::Measurement::RowsAtCompileTime, Plant::ny),
+                "dobc: observer Measurement size must equal the plant output size ny");
+  static_assert(compatible(Observer::Input::RowsAtCompileTime, Plant::nu),
+                "dobc: observer Input size must equal the plant input size nu");
+
   ClosedLoop(Plant plant, Observer observer, Law law, Dist dist, Sat sat = Sat())
       : plant_(std::move(plant)),
         obs_(std::move(observer)),
