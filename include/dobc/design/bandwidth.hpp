@@ -1,0 +1,56 @@
+#pragma once
+/// @file
+/// "Bandwidth" (binomial) tuning: all n poles placed at -omega, i.e. the characteristic
+/// polynomial
+/// @f[ (s + \omega)^n = \sum_{i=0}^{n} \binom{n}{i} \omega^i s^{n-i} . @f]
+/// For an observer of a chain of n integrators (e.g. the ESO of an (n-1)-th order plant,
+/// @f$\dot{\hat x}_i = \hat x_{i+1} + \beta_i (y - \hat x_1)@f$) the error matrix is a companion
+/// matrix with characteristic polynomial @f$s^n + \beta_1 s^{n-1} + \dots + \beta_n@f$, so
+/// @f[ \beta_i = \binom{n}{i} \omega^i , \qquad i = 1, \dots, n @f]
+/// (for n = 3, omega = 10: beta = 30, 300, 1000). (tests/test_design_bandwidth.cpp.)
+#include <cmath>
+
+#include <Eigen/Core>
+
+#include "dobc/core/validate.hpp"
+
+namespace dobc {
+namespace design {
+
+/// Binomial coefficient C(n, k) as a double (exact for the sizes used here).
+inline double binomial(int n, int k) {
+  if (k < 0 || k > n) return 0.0;
+  double c = 1.0;
+  for (int i = 1; i <= k; ++i) c = c * static_cast<double>(n - k + i) / static_cast<double>(i);
+  return std::round(c);
+}
+
+/// Coefficients of (s + omega)^n in descending powers (size n+1, leading 1).
+/// Throws naming `n` (n < 0) or `omega` (not finite and > 0).
+inline Eigen::VectorXd binomial_polynomial(int n, double omega) {
+  validate::require(n >= 0, "n", "must be >= 0");
+  validate::positive(omega, "omega");
+  Eigen::VectorXd c(n + 1);
+  for (int i = 0; i <= n; ++i) c(i) = binomial(n, i) * std::pow(omega, i);
+  return c;
+}
+
+/// Gains beta_i = C(n, i) omega^i, i = 1..n (size n): all n observer poles at -omega.
+/// Throws naming `n` (n < 1) or `omega`.
+inline Eigen::VectorXd bandwidth_gains(int n, double omega) {
+  validate::require(n >= 1, "n", "must be >= 1");
+  return binomial_polynomial(n, omega).tail(n);
+}
+
+/// Fixed-size variant: `bandwidth_gains<3>(10.0)` = (30, 300, 1000).
+template <int N>
+Eigen::Matrix<double, N, 1> bandwidth_gains(double omega) {
+  static_assert(N >= 1, "dobc::design::bandwidth_gains<N>: N must be >= 1");
+  validate::positive(omega, "omega");
+  Eigen::Matrix<double, N, 1> b;
+  for (int i = 1; i <= N; ++i) b(i - 1) = binomial(N, i) * std::pow(omega, i);
+  return b;
+}
+
+}  // namespace design
+}  // namespace dobc
