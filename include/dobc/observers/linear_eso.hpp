@@ -1,0 +1,283 @@
+#pragma once
+/// @file
+/// The linear extended state observer (ESO) of Chapter 2 (Figure 2.8, (2.25)-(2.29)).
+///
+/// The uncertain n-th order plant (2.25)-(2.26) with known (nominal) input gain b0,
+/// @f$ x_1 = y,\ \dot x_i = x_{i+1}\ (i<n),\ \dot x_n = f(x, d, t) + b_0 u @f$,
+/// is extended with the lumped disturbance @f$ x_{n+1} = f @f$, @f$ \dot x_{n+1} = h(t) @f$
+/// (2.28). The ESO (2.29) is
+/// @f[ \dot z_i = z_{i+1} - \beta_i (z_1 - y)\ (i < n), \quad
+///     \dot z_n = z_{n+1} - \beta_n (z_1 - y) + b_0 u, \quad
+///     \dot z_{n+1} = -\beta_{n+1} (z_1 - y), @f]
+/// i.e. @f$ \dot z = A z + B b_0 u + \beta (y - C z) @f$ with the (n+1)-chain A,
+/// @f$ B = e_n @f$, @f$ C = e_1^T @f$. Its estimation error @f$ e = z - x @f$ obeys
+/// @f$ \dot e = (A - \beta C) e - e_{n+1} h @f$, whose characteristic polynomial is
+/// @f[ s^{n+1} + \beta_1 s^n + \dots + \beta_n s + \beta_{n+1} . @f]
+/// Bandwidth tuning puts all its roots at @f$ -\omega_o @f$:
+/// @f$ s^{n+1} + \dots = (s + \omega_o)^{n+1} @f$, @f$ \beta_i = \binom{n+1}{i}\omega_o^i @f$
+/// (design::bandwidth_gains; n = 2, ω_o = 10: β = 30, 300, 1000).
+///
+/// Sampled form, `EsoDiscretization::exact_zoh` (default): the plant model (A, b0 B) is
+/// discretised exactly with the applied input held over the sample,
+/// @f$ A_d = e^{AT} @f$, @f$ B_d = \int_0^T e^{A\sigma}d\sigma\, b_0 B @f$ (exact when f is
+/// constant over the sample), and the current-estimator form
+/// @f[ \bar z_k = A_d z_{k-1} + B_d u_{k-1}, \qquad z_k = \bar z_k + L_c (y_k - C\bar z_k) @f]
+/// is used, with @f$ L_c @f$ chosen so that the error matrix @f$ (I - L_c C) A_d @f$ has the
+/// eigenvalues @f$ e^{p_i T} @f$ of the continuous error poles @f$ p_i @f$ (for bandwidth
+/// tuning, @f$ (z - e^{-\omega_o T})^{n+1} @f$). These lie inside the unit circle for every
+/// @f$ \omega_o T > 0 @f$, so the sampled ESO is stable at any bandwidth the sampling admits
+/// and, for constant f, its error is exactly @f$ ((I - L_c C)A_d)^k e_0 @f$ at the samples.
+/// `EsoDiscretization::forward_euler` is the common textbook form
+/// @f$ z_k = z_{k-1} + T(A z_{k-1} + B b_0 u_{k-1} + \beta (y_k - C z_{k-1})) @f$; its error
+/// matrix is @f$ I + T(A - \beta C) @f$, whose eigenvalues for bandwidth tuning are
+/// @f$ 1 - \omega_o T @f$: it diverges for @f$ \omega_o T \ge 2 @f$, and the constructor
+/// rejects any configuration whose discrete error matrix has spectral radius >= 1 (naming
+/// "Ts"). Feed step() the input that was actually applied (after saturation).
+/// tests/test_observers_linear_eso.cpp verifies each formula above.
+#include <cmath>
+#include <complex>
+#include <sstream>
+
+#include <Eigen/Core>
+#include <Eigen/Eigenvalues>
+#include <Eigen/LU>
+
+#include "dobc/core/status.hpp"
+#include "dobc/core/validate.hpp"
+#include "dobc/design/bandwidth.hpp"
+#include "dobc/lti/c2d.hpp"
+#include "dobc/lti/transfer_function.hpp"
+
+namespace dobc {
+
+/// How LinearEso::step() discretises (2.29); see the file comment.
+enum class EsoDiscretization { exact_zoh, forward_euler };
+
+namespace detail {
+/// Observer gain by Ackermann's formula for the pair (Ad, C) (C a row): the gain Lp with
+/// det(zI - (Ad - Lp C)) = the monic polynomial `p` (descending powers, size n+1).
+inline Eigen::VectorXd ackermann_observer(const Eigen::MatrixXd& Ad, const Eigen::RowVectorXd& C,
+                                          const Eigen::VectorXd& p) {
+  const Eigen::Index n = Ad.rows();
+  Eigen::MatrixXd O(n, n);
+  Eigen::RowVectorXd r = C;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    O.row(i) = r;
+    r = r * Ad;
+  }
+  Eigen::FullPivLU<Eigen::MatrixXd> lu(O);
+  validate::require(lu.isInvertible(), "Ts", "the sampled ESO model is not observable");
+  Eigen::MatrixXd phi = Eigen::MatrixXd::Zero(n, n);  // p(Ad) by Horner
+  for (Eigen::Index i = 0; i <= n; ++i) {
+    phi = phi * Ad;
+    phi.diagonal().array() += p(i);
+  }
+  Eigen::VectorXd en = Eigen::VectorXd::Zero(n);
+  en(n - 1) = 1.0;
+  return phi * lu.solve(en);
+}
+}  // namespace detail
+
+/// Linear ESO (2.29) of an n-th order integrator chain. `N` is the plant order n (fixed, or
+/// `Eigen::Dynamic` with n given at construction); the observer has n + 1 states.
+template <int N = Eigen::Dynamic>
+class LinearEso {
+ public:
+  static_assert(N == Eigen::Dynamic || N >= 1, "dobc::LinearEso<N>: the plant order N must be >= 1");
+  static constexpr int nz = (N == Eigen::Dynamic) ? Eigen::Dynamic : N + 1;
+  using State = Eigen::Matrix<double, nz, 1>;        ///< z = [x1_hat .. xn_hat, f_hat]
+  using Input = Eigen::Matrix<double, 1, 1>;         ///< applied input u
+  using Measurement = Eigen::Matrix<double, 1, 1>;   ///< y = x1
+  using Estimate = State;                            ///< states and the extended state
+  using Gains = Eigen::Matrix<double, nz, 1>;
+  using Matrix = Eigen::Matrix<double, nz, nz>;
+
+  /// Explicit gains @f$ \beta_1..\beta_{n+1} @f$ (n = beta.size() - 1), nominal gain b0.
+  /// @param Ts sample time of step() (0: discretised, unvalidated, on the first step()).
+  /// @throws dobc::invalid_argument naming "beta" (size, non-finite, or A - beta C not
+  ///         Hurwitz), "b0" (zero or non-finite), "Ts" (negative, or the discrete error
+  ///         matrix has spectral radius >= 1).
+  LinearEso(const Eigen::Ref<const Eigen::VectorXd>& beta, double b0, double Ts = 0.0,
+            EsoDiscretization method = EsoDiscretization::exact_zoh)
+      : method_(method) {
+    validate::require(beta.size() >= 2 && (N == Eigen::Dynamic || beta.size() == N + 1), "beta",
+                      "must have n + 1 >= 2 entries (n = plant order" +
+                          (N == Eigen::Dynamic ? std::string(")")
+                                               : std::string(" = ") + std::to_string(N) + ")") +
+                          ", got " + std::to_string(beta.size()));
+    validate::finite(beta, "beta");
+    validate::require(std::isfinite(b0) && b0 != 0.0, "b0", "must be finite and nonzero");
+    validate::nonnegative(Ts, "Ts");
+    n1_ = beta.size();
+    beta_ = beta;
+    b0_ = b0;
+    A_ = Matrix::Zero(n1_, n1_);
+    for (Eigen::Index i = 0; i + 1 < n1_; ++i) A_(i, i + 1) = 1.0;
+    Matrix E = A_;
+    E.col(0) -= beta_;
+    validate::hurwitz(E, "beta", "A - beta*C (the ESO error dynamics)");
+    z_ = State::Zero(n1_);
+    zp_ = State::Zero(n1_);
+    dz_ = State::Zero(n1_);
+    if (Ts > 0.0) discretize(Ts);
+  }
+
+  /// Bandwidth tuning: all n + 1 error poles at -omega_o,
+  /// @f$ \beta_i = \binom{n+1}{i}\omega_o^i @f$. `n` is needed only for N = Dynamic.
+  /// @throws as the gain constructor, and naming "omega_o" or "n".
+  static LinearEso bandwidth(double omega_o, double b0, double Ts = 0.0,
+                             EsoDiscretization method = EsoDiscretization::exact_zoh, int n = N) {
+    validate::positive(omega_o, "omega_o");
+    validate::require(n >= 1, "n", "the plant order must be >= 1 (give n for Eigen::Dynamic)");
+    validate::require(N == Eigen::Dynamic || n == N, "n", "must equal the template order N");
+    LinearEso e(design::bandwidth_gains(n + 1, omega_o), b0, 0.0, method);
+    e.omega_o_ = omega_o;
+    validate::nonnegative(Ts, "Ts");
+    if (Ts > 0.0) e.discretize(Ts);  // discrete poles at the exact e^{-omega_o Ts}
+    return e;
+  }
+
+  /// Right-hand side of (2.29), continuous form.
+  template <class DZ, class DU, class DY>
+  State derivative(double t, const Eigen::MatrixBase<DZ>& z, const Eigen::MatrixBase<DU>& u,
+                   const Eigen::MatrixBase<DY>& y) const {
+    State dz(n1_);
+    derivative(t, z, u, y, dz);
+    return dz;
+  }
+  /// In-place right-hand side (allocation-free for dynamic sizes too).
+  template <class DZ, class DU, class DY, class DD>
+  void derivative(double /*t*/, const Eigen::MatrixBase<DZ>& z, const Eigen::MatrixBase<DU>& u,
+                  const Eigen::MatrixBase<DY>& y, const Eigen::MatrixBase<DD>& dz_out) const {
+    Eigen::MatrixBase<DD>& dz = const_cast<Eigen::MatrixBase<DD>&>(dz_out);
+    const double e = y(0) - z(0);
+    for (Eigen::Index i = 0; i + 1 < n1_; ++i) dz(i) = z(i + 1) + beta_(i) * e;
+    dz(n1_ - 1) = beta_(n1_ - 1) * e;
+    dz(n1_ - 2) += b0_ * u(0);
+  }
+  /// The estimate is the observer state itself: [x1_hat, ..., xn_hat, f_hat].
+  template <class DZ, class DY>
+  Estimate output(const Eigen::MatrixBase<DZ>& z, const Eigen::MatrixBase<DY>& /*y*/) const {
+    return z;
+  }
+
+  /// One sample with the input APPLIED over the last interval (after saturation) and the
+  /// newest measurement y_k (file comment). Non-finite data, or dt not finite and > 0:
+  /// StepStatus::rejected_nonfinite, state held.
+  template <class DU, class DY>
+  StepStatus step(double dt, const Eigen::MatrixBase<DU>& u, const Eigen::MatrixBase<DY>& y) noexcept {
+    if (!(std::isfinite(dt) && dt > 0.0) || !std::isfinite(u(0)) || !std::isfinite(y(0)))
+      return StepStatus::rejected_nonfinite;
+    if (!(std::abs(dt - ts_) <= 1e-12 * dt)) discretize_unchecked(dt);
+    if (method_ == EsoDiscretization::exact_zoh) {
+      zp_.noalias() = Ad_ * z_;
+      zp_ += Bd_ * u(0);
+      const double innovation = y(0) - zp_(0);
+      z_ = zp_ + Lc_ * innovation;
+    } else {
+      derivative(0.0, z_, u, y, dz_);
+      z_ += dt * dz_;
+    }
+    return StepStatus::ok;
+  }
+
+  /// [x1_hat, ..., xn_hat, f_hat] at the newest sample.
+  const Estimate& estimate() const { return z_; }
+  const State& state() const { return z_; }
+  /// The lumped-disturbance estimate f_hat = z_{n+1}.
+  double disturbance() const { return z_(n1_ - 1); }
+  void reset(const State& z0) { z_ = z0; }
+  void reset() { z_.setZero(n1_); }
+
+  /// (Re-)discretises for sample time Ts and validates the discrete error matrix
+  /// (configuration; allocates). Throws naming "Ts".
+  void discretize(double Ts) {
+    validate::positive(Ts, "Ts");
+    discretize_unchecked(Ts);
+    const double rho = spectral_radius(discrete_error_matrix());
+    if (!(rho < 1.0)) {
+      std::ostringstream os;
+      os << "the sampled ESO diverges: spectral radius of its error matrix = " << rho
+         << " >= 1 at Ts = " << Ts;
+      if (omega_o_ > 0.0) os << " (omega_o*Ts = " << omega_o_ * Ts << ")";
+      if (method_ == EsoDiscretization::forward_euler)
+        os << "; forward Euler needs omega_o*Ts < 2 -- use EsoDiscretization::exact_zoh";
+      validate::fail("Ts", os.str());
+    }
+  }
+
+  /// Error matrix of the sampled observer: @f$ (I - L_c C) A_d @f$ (exact_zoh) or
+  /// @f$ I + T(A - \beta C) @f$ (forward_euler).
+  Matrix discrete_error_matrix() const {
+    if (method_ == EsoDiscretization::exact_zoh) {
+      Matrix M = Ad_;
+      M.noalias() -= Lc_ * Ad_.row(0);
+      return M;
+    }
+    Matrix M = A_;
+    M.col(0) -= beta_;
+    return Matrix::Identity(n1_, n1_) + ts_ * M;
+  }
+  /// Continuous error matrix A - beta C.
+  Matrix error_matrix() const {
+    Matrix M = A_;
+    M.col(0) -= beta_;
+    return M;
+  }
+  const Gains& gains() const { return beta_; }
+  const Gains& discrete_gain() const { return Lc_; }
+  const Matrix& Ad() const { return Ad_; }
+  const Gains& Bd() const { return Bd_; }
+  double b0() const { return b0_; }
+  int order() const { return static_cast<int>(n1_ - 1); }
+  double sample_time() const { return ts_; }
+  EsoDiscretization method() const { return method_; }
+
+ private:
+  static double spectral_radius(const Matrix& M) {
+    Eigen::EigenSolver<Eigen::MatrixXd> es(Eigen::MatrixXd(M), false);
+    return es.eigenvalues().cwiseAbs().maxCoeff();
+  }
+
+  void discretize_unchecked(double Ts) {
+    ts_ = Ts;
+    Eigen::MatrixXd B = Eigen::MatrixXd::Zero(n1_, 1);
+    B(n1_ - 2, 0) = b0_;
+    const auto ab = lti::c2d_zoh(Eigen::MatrixXd(A_), B, Ts);
+    Ad_ = ab.Ad;
+    Bd_ = ab.Bd.col(0);
+    if (method_ != EsoDiscretization::exact_zoh) {
+      Lc_ = Gains::Zero(n1_);
+      return;
+    }
+    // desired discrete characteristic polynomial: prod (z - e^{p_i Ts})
+    Eigen::VectorXd p;
+    if (omega_o_ > 0.0) {
+      const double a = std::exp(-omega_o_ * Ts);  // (z - a)^(n+1)
+      const int m = static_cast<int>(n1_);
+      p.resize(m + 1);
+      for (int i = 0; i <= m; ++i) p(i) = design::binomial(m, i) * std::pow(-a, i);
+    } else {
+      Eigen::EigenSolver<Eigen::MatrixXd> es(Eigen::MatrixXd(error_matrix()), false);
+      Eigen::VectorXcd zr = (es.eigenvalues() * Ts).array().exp();
+      p = lti::poly_from_roots(zr);
+    }
+    Eigen::RowVectorXd C = Eigen::RowVectorXd::Zero(n1_);
+    C(0) = 1.0;
+    const Eigen::VectorXd Lp = detail::ackermann_observer(Eigen::MatrixXd(Ad_), C, p);
+    Lc_ = Eigen::MatrixXd(Ad_).partialPivLu().solve(Lp);
+  }
+
+  EsoDiscretization method_;
+  Eigen::Index n1_ = 0;
+  Gains beta_;
+  double b0_ = 1.0;
+  double omega_o_ = 0.0;
+  Matrix A_;
+  double ts_ = 0.0;
+  Matrix Ad_;
+  Gains Bd_, Lc_;
+  State z_, zp_, dz_;
+};
+
+}  // namespace dobc

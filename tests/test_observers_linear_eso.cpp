@@ -1,0 +1,229 @@
+// Linear ESO (2.29): bandwidth gains and the error polynomial (s + w_o)^(n+1); the continuous
+// error follows exp((A - beta C) t) e0 for a constant lumped disturbance; the exact-ZOH
+// sampled ESO has the discrete error polynomial (z - e^{-w_o Ts})^(n+1), is exact at the
+// samples for a constant disturbance, stays stable where forward Euler (rejected) diverges,
+// and converges to the continuous ESO as Ts -> 0; the applied (saturated) input must be fed.
+#include <cmath>
+#include <complex>
+#include <limits>
+
+#include <Eigen/Core>
+#include <Eigen/LU>
+#include <unsupported/Eigen/MatrixFunctions>
+
+#include "dobc/core/integrators.hpp"
+#include "dobc/observers/linear_eso.hpp"
+#include "support/alloc_counter.hpp"
+#include "support/check.hpp"
+
+namespace {
+using V1 = Eigen::Matrix<double, 1, 1>;
+
+// det(sI - M) at a real s, compared with (s + w)^(n+1).
+template <class M>
+double char_poly_at(const M& m, double s) {
+  Eigen::MatrixXd X = s * Eigen::MatrixXd::Identity(m.rows(), m.rows()) - Eigen::MatrixXd(m);
+  return X.determinant();
+}
+}  // namespace
+
+int main() {
+  // ---- (2.31) PROPOSED tuning (parameters.md item i): n = 2, w_o = 10 -> 30, 300, 1000
+  {
+    auto eso = dobc::LinearEso<2>::bandwidth(10.0, 1.0);
+    CHECK_NEAR(eso.gains()(0), 30.0, 0.0);
+    CHECK_NEAR(eso.gains()(1), 300.0, 0.0);
+    CHECK_NEAR(eso.gains()(2), 1000.0, 0.0);
+    for (double s : {-3.0, 0.0, 1.7, 25.0})
+      CHECK_REL(char_poly_at(eso.error_matrix(), s), std::pow(s + 10.0, 3), 1e-12);
+    // dynamic size, n = 3, w_o = 5: error polynomial (s + 5)^4
+    auto e4 = dobc::LinearEso<>::bandwidth(5.0, 2.0, 0.0, dobc::EsoDiscretization::exact_zoh, 3);
+    CHECK(e4.state().size() == 4);
+    for (double s : {-1.0, 0.5, 3.0}) CHECK_REL(char_poly_at(e4.error_matrix(), s), std::pow(s + 5.0, 4), 1e-12);
+  }
+
+  // ---- continuous error with a constant lumped disturbance: e(t) = exp(E t) e(0)
+  {
+    const double b0 = 1.0, f = 0.8;
+    auto eso = dobc::LinearEso<2>::bandwidth(10.0, b0);
+    Eigen::Matrix<double, 5, 1> s;
+    s << 1.0, 0.0, 0.0, 0.0, 0.0;  // x = (1, 0), z = 0
+    auto rhs = [&](double t, const Eigen::Matrix<double, 5, 1>& st) {
+      const V1 u(std::sin(t)), y(st(0));
+      Eigen::Matrix<double, 5, 1> ds;
+      ds(0) = st(1);
+      ds(1) = f + b0 * u(0);
+      ds.tail<3>() = eso.derivative(t, st.tail<3>(), u, y);
+      return ds;
+    };
+    const double T = 0.4;
+    dobc::integrate<dobc::Rk4>(rhs, 0.0, T, s, 1e-4);
+    const Eigen::Vector3d e0(-1.0, 0.0, -f);
+    const Eigen::Vector3d ref = (Eigen::Matrix3d(eso.error_matrix()) * T).exp() * e0;
+    const Eigen::Vector3d e = s.tail<3>() - Eigen::Vector3d(s(0), s(1), f);
+    CHECK_NEAR((e - ref).cwiseAbs().maxCoeff(), 0.0, 1e-9);
+    CHECK(ref.norm() > 1e-3);  // still visibly nonzero at T
+  }
+
+  // ---- exact-ZOH sampled ESO: closed-form Ad, Bd; discrete error polynomial
+  // (z - e^{-w_o Ts})^3; error exactly M^k e0 at the samples for a constant disturbance.
+  {
+    const double w = 10.0, Ts = 0.05, b0 = 2.0, f = -0.6;
+    auto eso = dobc::LinearEso<2>::bandwidth(w, b0, Ts);
+    CHECK_NEAR(eso.Ad()(0, 1), Ts, 1e-15);
+    CHECK_NEAR(eso.Ad()(0, 2), Ts * Ts / 2, 1e-15);
+    CHECK_NEAR(eso.Ad()(1, 2), Ts, 1e-15);
+    CHECK_NEAR(eso.Bd()(0), b0 * Ts * Ts / 2, 1e-15);
+    CHECK_NEAR(eso.Bd()(1), b0 * Ts, 1e-15);
+    CHECK_NEAR(eso.Bd()(2), 0.0, 0.0);
+    const Eigen::Matrix3d M = eso.discrete_error_matrix();
+    const double a = std::exp(-w * Ts);
+    for (double z : {-0.5, 0.2, 0.9, 1.3})
+      CHECK_NEAR(char_poly_at(M, z), std::pow(z - a, 3), 1e-12);
+    // plant x1' = x2, x2' = f + b0 u, u held; exact sampled plant in closed form
+    Eigen::Vector3d x(0.5, -0.2, f);  // extended state [x1, x2, f]
+    Eigen::Vector3d e0 = -x;          // z0 = 0
+    Eigen::Matrix3d Mk = Eigen::Matrix3d::Identity();
+    for (int k = 1; k <= 80; ++k) {
+      const double u = std::cos(0.3 * k);
+      x(0) += Ts * x(1) + 0.5 * Ts * Ts * (f + b0 * u);
+      x(1) += Ts * (f + b0 * u);
+      eso.step(Ts, V1(u), V1(x(0)));
+      Mk = M * Mk;
+      if (k == 5 || k == 30) {
+        const Eigen::Vector3d e = eso.estimate() - x;
+        CHECK_NEAR((e - Mk * e0).cwiseAbs().maxCoeff(), 0.0, 1e-12);
+      }
+    }
+    CHECK_NEAR(eso.disturbance(), f, 1e-6);
+  }
+
+  // ---- stability at any w_o Ts: forward Euler is rejected at w_o Ts = 2.5 (its error
+  // eigenvalues are 1 - w_o Ts = -1.5), the exact form accepts it and w_o Ts = 20 (almost
+  // deadbeat: error matrix eigenvalues e^{-20} ~ 2e-9, error ~0 after n + 1 = 3 samples).
+  {
+    CHECK_THROWS_NAMING(dobc::LinearEso<2>::bandwidth(50.0, 1.0, 0.05, dobc::EsoDiscretization::forward_euler),
+                        "Ts");
+    auto eu = dobc::LinearEso<2>::bandwidth(30.0, 1.0, 0.05, dobc::EsoDiscretization::forward_euler);
+    Eigen::EigenSolver<Eigen::MatrixXd> es(Eigen::MatrixXd(eu.discrete_error_matrix()), false);
+    CHECK_NEAR(es.eigenvalues().cwiseAbs().maxCoeff(), 0.5, 1e-4);  // |1 - 1.5|, triple root
+    auto ex = dobc::LinearEso<2>::bandwidth(50.0, 1.0, 0.05);
+    auto dead = dobc::LinearEso<2>::bandwidth(400.0, 1.0, 0.05);
+    Eigen::Vector3d x(1.0, 0.0, 0.3);
+    for (int k = 1; k <= 40; ++k) {
+      x(0) += 0.05 * x(1) + 0.5 * 0.0025 * x(2);
+      x(1) += 0.05 * x(2);
+      ex.step(0.05, V1(0.0), V1(x(0)));
+      dead.step(0.05, V1(0.0), V1(x(0)));
+      if (k == 3) CHECK_NEAR((dead.estimate() - x).norm(), 0.0, 1e-5);  // |e0| = 1.04
+    }
+    CHECK_NEAR((ex.estimate() - x).norm(), 0.0, 1e-9);
+    CHECK_NEAR((dead.estimate() - x).norm(), 0.0, 1e-9);
+  }
+
+  // ---- sampled -> continuous as Ts -> 0 on the PROPOSED (2.31) plant (time-varying,
+  // f = -(1 + 0.5 cos t) x1 - (1 - 0.5 sin t) x2 + d, d = 0.5 sign(sin 0.5 t) replaced by a
+  // smooth 0.5 sin(0.5 t) here), same ZOH input for both; measured order ~ 1.
+  {
+    auto run = [](double Ts, bool sampled) {
+      auto eso = dobc::LinearEso<2>::bandwidth(10.0, 1.0, Ts);
+      Eigen::Matrix<double, 5, 1> s = Eigen::Matrix<double, 5, 1>::Zero();
+      s(0) = 1.0;
+      const int n = static_cast<int>(std::lround(3.0 / Ts));
+      for (int k = 0; k < n; ++k) {
+        const double tk = k * Ts;
+        const V1 u(std::sin(tk));
+        auto rhs = [&](double t, const Eigen::Matrix<double, 5, 1>& st) {
+          Eigen::Matrix<double, 5, 1> ds;
+          ds(0) = st(1);
+          ds(1) = -(1 + 0.5 * std::cos(t)) * st(0) - (1 - 0.5 * std::sin(t)) * st(1) +
+                  0.5 * std::sin(0.5 * t) + u(0);
+          ds.tail<3>() = eso.derivative(t, st.tail<3>(), u, V1(st(0)));
+          return ds;
+        };
+        dobc::integrate<dobc::Rk4>(rhs, tk, tk + Ts, s, 1e-3);
+        if (sampled) eso.step(Ts, u, V1(s(0)));
+      }
+      return sampled ? Eigen::Vector3d(eso.estimate()) : Eigen::Vector3d(s.tail<3>());
+    };
+    const double e1 = (run(0.01, true) - run(0.01, false)).norm();
+    const double e2 = (run(0.005, true) - run(0.005, false)).norm();
+    const double e3 = (run(0.0025, true) - run(0.0025, false)).norm();
+    CHECK(e1 > 1e-5);
+    CHECK(e3 < e2 && e2 < e1);
+    CHECK_NEAR(std::log2(e1 / e2), 1.0, 0.2);
+    CHECK_NEAR(std::log2(e2 / e3), 1.0, 0.2);
+  }
+
+  // ---- the applied (saturated) input must be fed: u_cmd = 5 saturated at 1, f = 0.5.
+  // Fed the applied input, f_hat -> 0.5; fed the command, f_hat -> 0.5 + b0 (1 - 5) = -3.5.
+  {
+    const double Ts = 0.01, f = 0.5;
+    auto good = dobc::LinearEso<2>::bandwidth(10.0, 1.0, Ts);
+    auto bad = dobc::LinearEso<2>::bandwidth(10.0, 1.0, Ts);
+    Eigen::Vector2d x(0.0, 0.0);
+    for (int k = 0; k < 800; ++k) {
+      const double u_cmd = 5.0, u_app = std::min(1.0, u_cmd);
+      x(0) += Ts * x(1) + 0.5 * Ts * Ts * (f + u_app);
+      x(1) += Ts * (f + u_app);
+      good.step(Ts, V1(u_app), V1(x(0)));
+      bad.step(Ts, V1(u_cmd), V1(x(0)));
+    }
+    CHECK_NEAR(good.disturbance(), 0.5, 1e-6);
+    CHECK_NEAR(bad.disturbance(), -3.5, 1e-6);
+  }
+
+  // ---- explicit gains: continuous poles mapped to e^{p Ts} (complex pair + real pole):
+  // beta from (s + 4)(s^2 + 4 s + 13) = s^3 + 8 s^2 + 29 s + 52, poles -4, -2 +- 3j
+  {
+    const double Ts = 0.1;
+    dobc::LinearEso<2> eso(Eigen::Vector3d(8, 29, 52), 1.0, Ts);
+    const Eigen::Matrix3d M = eso.discrete_error_matrix();
+    const std::complex<double> p1 = std::exp(std::complex<double>(-2, 3) * Ts);
+    for (double z : {0.0, 0.5, 1.1}) {
+      const std::complex<double> ref = (z - std::exp(-4 * Ts)) * (z - p1) * (z - std::conj(p1));
+      CHECK_NEAR(char_poly_at(M, z), ref.real(), 1e-12);
+    }
+  }
+
+  // ---- non-finite data rejected, state held; bad parameters rejected naming the parameter
+  {
+    auto eso = dobc::LinearEso<2>::bandwidth(10.0, 1.0, 0.01);
+    eso.step(0.01, V1(0.1), V1(0.2));
+    const Eigen::Vector3d z = eso.state();
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    CHECK(eso.step(0.01, V1(0.1), V1(nan)) == dobc::StepStatus::rejected_nonfinite);
+    CHECK(eso.step(0.01, V1(INFINITY), V1(0.2)) == dobc::StepStatus::rejected_nonfinite);
+    CHECK(eso.step(-0.01, V1(0.1), V1(0.2)) == dobc::StepStatus::rejected_nonfinite);
+    CHECK(eso.state() == z);
+    CHECK(eso.step(0.01, V1(0.1), V1(0.2)) == dobc::StepStatus::ok);
+    CHECK(eso.state() != z);
+    CHECK_THROWS_NAMING((dobc::LinearEso<2>(Eigen::Vector3d(30, 300, -1000), 1.0)), "beta");
+    CHECK_THROWS_NAMING((dobc::LinearEso<2>(Eigen::Vector3d(30, 300, 1000), 0.0)), "b0");
+    CHECK_THROWS_NAMING((dobc::LinearEso<2>(Eigen::Vector4d(1, 2, 3, 4), 1.0)), "beta");
+    CHECK_THROWS_NAMING(dobc::LinearEso<2>::bandwidth(-1.0, 1.0), "omega_o");
+    CHECK_THROWS_NAMING(dobc::LinearEso<2>::bandwidth(10.0, 1.0, -0.1), "Ts");
+    CHECK_THROWS_NAMING(dobc::LinearEso<>::bandwidth(10.0, 1.0), "n");
+  }
+
+  // ---- step() and derivative() allocate nothing (fixed, and dynamic in-place)
+  {
+    auto fx = dobc::LinearEso<2>::bandwidth(10.0, 1.0, 0.01);
+    auto dy = dobc::LinearEso<>::bandwidth(10.0, 1.0, 0.01, dobc::EsoDiscretization::exact_zoh, 2);
+    auto eu = dobc::LinearEso<>::bandwidth(10.0, 1.0, 0.01, dobc::EsoDiscretization::forward_euler, 2);
+    Eigen::VectorXd z = Eigen::VectorXd::Zero(3), dz(3);
+    V1 u(0.3), y(0.1);
+    Eigen::Vector3d dzf;
+    dobc_test::AllocGuard g;
+    for (int k = 0; k < 100; ++k) {
+      fx.step(0.01, u, y);
+      dy.step(0.01, u, y);
+      eu.step(0.01, u, y);
+      dzf = fx.derivative(0.0, fx.state(), u, y);
+      dy.derivative(0.0, z, u, y, dz);
+    }
+    CHECK(g.count() == 0);
+    CHECK_NEAR((fx.estimate() - Eigen::Vector3d(dy.estimate())).norm(), 0.0, 1e-12);
+  }
+  return dobc_test::report("test_observers_linear_eso");
+}
