@@ -4,6 +4,7 @@
 /// functions and polynomials, realisation, ZOH/Tustin discretisation, frequency response and
 /// Bode data, sampled dead time. See docs/lti.md.
 #include "dobc/lti/c2d.hpp"
+#include "dobc/lti/c2d_hold.hpp"
 #include "dobc/lti/delay_line.hpp"
 #include "dobc/lti/frequency_response.hpp"
 #include "dobc/lti/realization.hpp"

@@ -2,4 +2,6 @@
 /// @file
 /// Umbrella header of the observer families (one header per family).
 #include "dobc/observers/high_order.hpp"
+#include "dobc/observers/linear_do.hpp"
+#include "dobc/observers/linear_eso.hpp"
 #include "dobc/observers/ndo.hpp"
