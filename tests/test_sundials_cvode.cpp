@@ -134,6 +134,33 @@ void linear_analytic() {
     CHECK(el < 1e-4);
   }
 
+  // reinit() past a stop time that was never reached drops it (the solver is rebuilt, since
+  // SUNDIALS 6.4 cannot clear a stop time) and keeps counting work
+  {
+    long calls = 0;
+    auto f = [&calls](double, double x) {
+      ++calls;
+      return -x;
+    };
+    sd::Options o = tight();
+    o.stop_time = 5.0;
+    sd::Cvode<double> s(f, 0.0, 1.0, o);
+    s.advance_to(1.0);
+    const long steps1 = s.statistics().steps;
+    s.reinit(6.0, 2.0);
+    CHECK(s.time() == 6.0 && s.state() == 2.0);
+    CHECK(std::abs(s.advance_to(8.0) - 2.0 * std::exp(-2.0)) < 1e-8);
+    CHECK(s.time() == 8.0);
+    CHECK(s.statistics().steps > steps1);
+    CHECK(calls == s.statistics().total_rhs_evals());
+    // a stop time after the new start stays active across reinit()
+    s.set_stop_time(9.0);
+    s.reinit(8.5, 1.0);
+    s.advance_to(10.0);
+    CHECK(s.time() == 9.0);
+    CHECK(std::abs(s.state() - std::exp(-0.5)) < 1e-8);
+  }
+
   // a moved solver continues where it was
   {
     auto f = [](double, double x) { return -x; };
