@@ -1,0 +1,190 @@
+#pragma once
+/// @file
+/// Extended high-gain observer of Chapter 4.3 (Freidovich and Khalil's design, book [7]) for
+/// the integrator chain (4.23)
+/// @f[ \dot x = A x + B\,[\,b(x,z) + a(x,z)\,u + d\,],\qquad y = C x @f]
+/// (A the n x n shift matrix, B = e_n, C = e_1^T) with only y = x1 measured. The lumped term
+/// @f$ \sigma = b(x,z) - \hat b(x) + (a(x,z) - \hat a(x))u + d @f$ is the extended state
+/// @f$ x_{n+1} @f$:
+/// @f[ \dot{\hat x} = A\hat x + B\,[\hat b(\hat x) + \hat a(\hat x) u + \hat x_{n+1}]
+///       + H(\varepsilon)(y - C\hat x),\qquad
+///     \dot{\hat x}_{n+1} = \frac{\alpha_{n+1}}{\varepsilon^{n+1}}(y - C\hat x) \qquad (4.29) @f]
+/// @f[ H(\varepsilon) = [\alpha_1/\varepsilon,\ \alpha_2/\varepsilon^2,\ \dots,
+///     \ \alpha_n/\varepsilon^n]^T @f]
+/// with @f$ s^{n+1} + \alpha_1 s^n + \dots + \alpha_{n+1} @f$ Hurwitz. With exact nominal
+/// functions the estimate of the lumped disturbance is @f$\hat\sigma = G(\varepsilon s)\,\sigma@f$,
+/// @f[ G(s) = \frac{\alpha_{n+1}}{s^{n+1} + \alpha_1 s^n + \dots + \alpha_{n+1}} , @f]
+/// so the error shrinks as ε decreases (tests/test_high_gain_observer.cpp checks the steady
+/// sinusoidal response against |G(jεω)|, arg G(jεω)).
+///
+/// The output-feedback law (4.30) and its saturated form (4.31), which removes the peaking
+/// of the observer transient from the plant input:
+/// @f[ \psi(\hat x, \hat x_{n+1}) = \frac{-\hat x_{n+1} - \hat b(\hat x) + \phi(\hat x)}
+///     {\hat a(\hat x)} \quad (4.30),\qquad u = M\,\mathrm{sat}\!\left(\frac{\psi}{M}\right)
+///     \quad (4.31) @f]
+/// are `SaturatedHighGainLaw`.
+///
+/// Sampled form: `step(dt, u, y)` is one classic RK4 step with u held and y interpolated
+/// linearly between samples. The observer is stiff: its eigenvalues are the roots of the
+/// α-polynomial divided by ε, so keep dt·ρ/ε below about 1 (ρ the largest root modulus;
+/// `max_stable_step()` gives RK4's real-axis limit 2.78 ε/ρ, which must not be approached
+/// for accuracy).
+#include <cmath>
+#include <utility>
+
+#include <Eigen/Core>
+#include <Eigen/Eigenvalues>
+
+#include "dobc/core/status.hpp"
+#include "dobc/core/validate.hpp"
+#include "dobc/design/hurwitz.hpp"
+#include "dobc/observers/detail/nonlinear_common.hpp"
+
+namespace dobc {
+
+/// Extended high-gain observer (4.29) of an n-th order chain (N = n). `Bn` is b̂(x̂) and `An`
+/// is â(x̂), callables taking the N-vector x̂ and returning double.
+template <int N, class Bn, class An>
+class ExtendedHighGainObserver {
+  static_assert(N >= 1, "dobc::ExtendedHighGainObserver: the chain order N must be >= 1");
+
+ public:
+  static constexpr int n = N, nz = N + 1, nu = 1, ny = 1;
+  using State = Eigen::Matrix<double, N + 1, 1>;  ///< [x̂; x̂_{n+1}]
+  using Input = Eigen::Matrix<double, 1, 1>;
+  using Measurement = Eigen::Matrix<double, 1, 1>;
+  using Estimate = State;                          ///< [x̂; σ̂]
+  using ChainState = Eigen::Matrix<double, N, 1>;
+  using Alphas = Eigen::Matrix<double, N + 1, 1>;
+
+  /// ε > 0 and α = (α1, ..., α_{n+1}) with s^{n+1} + α1 s^n + ... + α_{n+1} Hurwitz. Throws
+  /// naming `epsilon` or `alpha`.
+  ExtendedHighGainObserver(double epsilon, const Alphas& alpha, Bn b_hat, An a_hat)
+      : eps_(epsilon), alpha_(alpha), b_(std::move(b_hat)), a_(std::move(a_hat)) {
+    validate::positive(epsilon, "epsilon");
+    validate::finite(alpha, "alpha");
+    Eigen::VectorXd c(N + 2);
+    c(0) = 1.0;
+    c.tail(N + 1) = alpha;
+    validate::require(design::is_hurwitz_polynomial(c), "alpha",
+                      "s^(n+1) + alpha1 s^n + ... + alpha_(n+1) must be Hurwitz");
+    for (int i = 0; i <= N; ++i) h_(i) = alpha_(i) / std::pow(eps_, i + 1);
+    validate::finite(h_, "epsilon");
+    // largest root modulus of the α-polynomial (companion matrix)
+    Eigen::MatrixXd comp = Eigen::MatrixXd::Zero(N + 1, N + 1);
+    comp.row(0) = -alpha_.transpose();
+    for (int i = 1; i <= N; ++i) comp(i, i - 1) = 1.0;
+    rho_ = comp.eigenvalues().cwiseAbs().maxCoeff();
+    reset();
+  }
+
+  /// Continuous form (4.29).
+  State derivative(double /*t*/, const State& s, const Input& u, const Measurement& y) const {
+    const double e = y(0) - s(0);
+    const ChainState xh = s.template head<N>();
+    State ds;
+    for (int i = 0; i + 1 < N; ++i) ds(i) = s(i + 1) + h_(i) * e;
+    ds(N - 1) = static_cast<double>(b_(xh)) + static_cast<double>(a_(xh)) * u(0) + s(N) +
+                h_(N - 1) * e;
+    ds(N) = h_(N) * e;
+    return ds;
+  }
+  /// [x̂; σ̂] (the state itself).
+  Estimate output(const State& s, const Measurement&) const { return s; }
+
+  StepStatus step(double dt, const Input& u, const Measurement& y) noexcept {
+    if (!(dt > 0.0) || !validate::all_finite(dt) || !validate::all_finite(u) ||
+        !validate::all_finite(y))
+      return StepStatus::rejected_nonfinite;
+    const Measurement y0 = have_prev_ ? y_prev_ : y;
+    State s = s_;
+    auto rhs = [&](double t, const State& ss, const Measurement& yy) {
+      return derivative(t, ss, u, yy);
+    };
+    detail::rk4_interpolated(rhs, t_, dt, y0, y, s);
+    if (!validate::all_finite(s)) return StepStatus::rejected_nonfinite;
+    s_ = s;
+    y_prev_ = y;
+    have_prev_ = true;
+    t_ += dt;
+    return StepStatus::ok;
+  }
+
+  const Estimate& estimate() const { return s_; }
+  const State& state() const { return s_; }
+  /// σ̂ = x̂_{n+1}, the lumped disturbance estimate.
+  double disturbance_estimate() const { return s_(N); }
+  double epsilon() const { return eps_; }
+  const Alphas& alpha() const { return alpha_; }
+  /// The injection gains [α1/ε, ..., α_{n+1}/ε^{n+1}].
+  const Alphas& injection_gains() const { return h_; }
+  /// RK4's stability limit on the real axis for the observer's fastest mode, 2.78 ε/ρ.
+  double max_stable_step() const { return 2.785 * eps_ / rho_; }
+
+  void reset(const State& s0 = State::Zero()) {
+    validate::finite(s0, "s0");
+    s_ = s0;
+    have_prev_ = false;
+    t_ = 0.0;
+  }
+
+ private:
+  double eps_;
+  Alphas alpha_;
+  Alphas h_;
+  Bn b_;
+  An a_;
+  double rho_ = 1.0;
+  State s_;
+  Measurement y_prev_ = Measurement::Zero();
+  bool have_prev_ = false;
+  double t_ = 0.0;
+};
+
+template <int N, class Bn, class An>
+ExtendedHighGainObserver<N, Bn, An> make_extended_high_gain_observer(
+    double epsilon, const Eigen::Matrix<double, N + 1, 1>& alpha, Bn b_hat, An a_hat) {
+  return ExtendedHighGainObserver<N, Bn, An>(epsilon, alpha, std::move(b_hat), std::move(a_hat));
+}
+
+/// Saturated output-feedback law (4.30)-(4.31): u = M sat(ψ/M) with
+/// ψ = (-x̂_{n+1} - b̂(x̂) + φ(x̂))/â(x̂). `Phi` is the target-system feedback φ(x̂).
+template <int N, class Bn, class An, class Phi>
+class SaturatedHighGainLaw {
+ public:
+  using Estimate = Eigen::Matrix<double, N + 1, 1>;
+  using ChainState = Eigen::Matrix<double, N, 1>;
+  /// M > 0 (throws naming `M`).
+  SaturatedHighGainLaw(double M, Bn b_hat, An a_hat, Phi phi)
+      : M_(M), b_(std::move(b_hat)), a_(std::move(a_hat)), phi_(std::move(phi)) {
+    validate::positive(M, "M");
+  }
+  /// ψ of (4.30) (unsaturated).
+  double psi(const Estimate& est) const {
+    const ChainState xh = est.template head<N>();
+    return (-est(N) - static_cast<double>(b_(xh)) + static_cast<double>(phi_(xh))) /
+           static_cast<double>(a_(xh));
+  }
+  /// u = M sat(ψ/M) (4.31); a non-finite ψ gives 0.
+  double operator()(const Estimate& est) const noexcept {
+    const double p = psi(est);
+    if (!std::isfinite(p)) return 0.0;
+    return p > M_ ? M_ : (p < -M_ ? -M_ : p);
+  }
+  double bound() const { return M_; }
+
+ private:
+  double M_;
+  Bn b_;
+  An a_;
+  Phi phi_;
+};
+
+template <int N, class Bn, class An, class Phi>
+SaturatedHighGainLaw<N, Bn, An, Phi> make_saturated_high_gain_law(double M, Bn b_hat, An a_hat,
+                                                                  Phi phi) {
+  return SaturatedHighGainLaw<N, Bn, An, Phi>(M, std::move(b_hat), std::move(a_hat),
+                                              std::move(phi));
+}
+
+}  // namespace dobc
