@@ -120,6 +120,31 @@ void linear_analytic() {
     CHECK((xv - tr.x.back()).cwiseAbs().maxCoeff() < 1e-8);
   }
 
+  // error weights rtol |x_i| + atol_i, per component: on x0' = -x0, x1' = -2 x1 to t = 20
+  // (|x| ~ 2e-9 and 4e-18, so atol dominates the weights), atol = 1e-4 lets the error grow to
+  // ~1e-6, far above rtol |x|; atol_vector = (1e-4, 1e-4) is the same as the scalar; making
+  // only the weight of x0 tight, (1e-16, 1e-4), makes x0 accurate to < 1e-12.
+  {
+    auto f = [](double, const V2& x) { return V2(-x(0), -2.0 * x(1)); };
+    auto err0 = [&f](const sd::Options& o, double* e1 = nullptr) {
+      sd::Cvode<V2> s(f, 0.0, V2(1.0, 1.0), o);
+      const V2 x = s.advance_to(20.0);
+      if (e1) *e1 = std::abs(x(1) - std::exp(-40.0));
+      return std::abs(x(0) - std::exp(-20.0));
+    };
+    sd::Options o;
+    o.rtol = 1e-10;
+    o.atol = 1e-4;
+    const double loose = err0(o);
+    CHECK(loose > 1e-8 && loose < 1e-4);
+    o.atol_vector = V2(1e-4, 1e-4);
+    CHECK(err0(o) == loose);
+    o.atol_vector = V2(1e-16, 1e-4);
+    double e1 = 1.0;
+    CHECK(err0(o, &e1) < 1e-12);
+    CHECK(e1 < 1e-12);  // one shared step size: the tight component drives it
+  }
+
   // accuracy follows the tolerance: rtol 1e-5 is visibly worse than 1e-10 on x' = -2tx
   {
     auto f = [](double t, double x) { return -2.0 * t * x; };

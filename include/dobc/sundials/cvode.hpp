@@ -10,9 +10,12 @@
 /// with the state `x` a `double`, a fixed-size or a dynamic-size Eigen column vector of
 /// `double`. It integrates the initial-value problem
 /// @f[ \dot x = f(t, x), \qquad x(t_0) = x_0 @f]
-/// to a local error per step that CVODE keeps below the weighted norm
-/// @f[ \Big\| \frac{e_i}{\mathrm{rtol}\,|x_i| + \mathrm{atol}_i} \Big\|_{\mathrm{WRMS}} \le 1 @f]
-/// (the global error is typically a small multiple of the tolerances; tests measure it).
+/// keeping the local error `e` of each step within the weighted root-mean-square norm
+/// @f[ \sqrt{\frac{1}{n}\sum_{i=1}^{n}\Big(\frac{e_i}{\mathrm{rtol}\,|x_i| +
+///     \mathrm{atol}_i}\Big)^2} \le 1 @f]
+/// (one step size for all components, so the tightest weight drives it; the global error is
+/// not bounded by the tolerances, only typically of their order: tests/test_sundials_cvode.cpp
+/// measures it against analytic solutions, and the per-component effect of `atol_i`).
 ///
 /// This is a *reference* tool (accuracy, stiff problems, checking the fixed-step integrators),
 /// not a real-time one: construction, `advance_to()` and the helpers may allocate, and
