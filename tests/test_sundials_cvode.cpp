@@ -2,7 +2,8 @@
 //  (1) linear ODEs with analytic solutions at rtol 1e-10 (error < 1e-8) for a scalar, a
 //      fixed-size and a dynamic-size (in-place callable) state; statistics bookkeeping;
 //  (1b) the stiff problem x' = -1000 (x - cos t): BDF needs far fewer steps than the explicit
-//      stability bound of RK4, Adams with fixed-point iteration does not;
+//      stability bound of RK4, Adams with fixed-point iteration does not; a stiff 2-state
+//      linear system with a user-supplied Jacobian;
 //  (2) the Chapter 3 nonlinear closed loop (3.8) with the nonlinear disturbance observer
 //      (3.5)-(3.6), d = 5 from t = 6 s, integrated piecewise: dobc::Rk4 (fine step) and CVODE
 //      agree to 1e-8 and match an independent SciPy reference and the analytic estimation
@@ -235,6 +236,53 @@ void stiff() {
   const sd::Statistics sa = adams.statistics();
   std::printf("stiff Adams (fixed point): %ld steps\n", sa.steps);
   CHECK(sa.steps > 5 * sb.steps);
+}
+
+// Stiff linear 2-state system with eigenvalues -1 and -1000 and a user Jacobian:
+// A = [-500.5 499.5; 499.5 -500.5] = V diag(-1, -1000) V^-1, V = [1 1; 1 -1], so
+// x(t) = a e^{-t} (1, 1) + b e^{-1000 t} (1, -1), a = (x1(0) + x2(0))/2, b = (x1(0) - x2(0))/2.
+void stiff_user_jacobian() {
+  Eigen::Matrix2d A;
+  A << -500.5, 499.5, 499.5, -500.5;
+  auto f = [A](double, const V2& x) { return V2(A * x); };
+  long jac_calls = 0;
+  auto jac = [A, &jac_calls](double, const V2&, Eigen::MatrixXd& J) {
+    ++jac_calls;
+    J = A;
+  };
+  const V2 x0(2.0, 0.0);  // a = 1, b = 1
+  auto exact = [](double t) {
+    return V2(std::exp(-t) + std::exp(-1000.0 * t), std::exp(-t) - std::exp(-1000.0 * t));
+  };
+  sd::Cvode<V2> dq(f, 0.0, x0, tight());
+  sd::Cvode<V2> uj(f, 0.0, x0, tight());
+  uj.set_jacobian(jac);
+  double worst_dq = 0.0, worst_uj = 0.0;
+  for (double t : {0.001, 0.01, 0.1, 1.0, 5.0}) {
+    worst_dq = std::max(worst_dq, (dq.advance_to(t) - exact(t)).cwiseAbs().maxCoeff());
+    worst_uj = std::max(worst_uj, (uj.advance_to(t) - exact(t)).cwiseAbs().maxCoeff());
+  }
+  CHECK(worst_dq < 1e-8);
+  CHECK(worst_uj < 1e-8);
+  const sd::Statistics su = uj.statistics(), sq = dq.statistics();
+  CHECK(su.rhs_evals_jacobian == 0);  // the user Jacobian replaced the difference quotients
+  CHECK(su.jacobian_evals >= 1 && su.jacobian_evals == jac_calls);
+  CHECK(sq.rhs_evals_jacobian == 2 * sq.jacobian_evals);  // dense DQ: one f call per column
+  // 5 time units at |lambda| = 1000: explicit RK4 would need >= 5000/2.7853 = 1795 steps
+  CHECK(su.steps < 1795 / 2);
+  // a Jacobian needs a Newton iteration
+  sd::Cvode<V2> fp(f, 0.0, x0, tight(sd::Method::adams));
+  CHECK_THROWS_NAMING(fp.set_jacobian(jac), "jacobian");
+  // a Jacobian that throws propagates like f
+  sd::Cvode<double> bad([](double, double x) { return -1000.0 * x; }, 0.0, 1.0);
+  bad.set_jacobian([](double, double, Eigen::MatrixXd&) { throw std::out_of_range("jac"); });
+  bool caught = false;
+  try {
+    bad.advance_to(1.0);
+  } catch (const std::out_of_range&) {
+    caught = true;
+  }
+  CHECK(caught);
 }
 
 // ---- (2) Chapter 3 closed loop ------------------------------------------------------------
@@ -486,6 +534,7 @@ void bad_input() {
 int main() {
   linear_analytic();
   stiff();
+  stiff_user_jacobian();
   chapter3_closed_loop();
   bad_input();
   return dobc_test::report("test_sundials_cvode");

@@ -177,6 +177,8 @@ class Cvode {
   using State = X;
   /// The type-erased right-hand side (in-place form).
   using Rhs = std::function<void(double, const X&, X&)>;
+  /// The type-erased Jacobian df/dx (writes the n x n matrix into its third argument).
+  using Jacobian = std::function<void(double, const X&, Eigen::MatrixXd&)>;
 
   /// Sets up CVODE for `f` from `(t0, x0)`. Throws dobc::invalid_argument naming `t0`, `x0`,
   /// `rtol`, `atol`, `atol_vector`, `max_steps`, `initial_step`, `max_step`, `stop_time` or
@@ -269,6 +271,21 @@ class Cvode {
     if (s.stop_active) s.check(CVodeSetStopTime(s.mem, s.stop_time), "CVodeSetStopTime");
   }
 
+  /// Supplies the Jacobian @f$ J(t, x) = \partial f / \partial x @f$ (n x n) to the Newton
+  /// iteration instead of CVODE's difference quotients: `jac(t, x, J)` with
+  /// `Eigen::MatrixXd& J` pre-sized n x n (for a `double` state, 1 x 1). Only with a Newton
+  /// iteration (`Method::bdf` with `automatic`, or `NonlinearSolver::newton`); otherwise throws
+  /// dobc::invalid_argument naming `jacobian`. Exceptions thrown by `jac` propagate from
+  /// `advance_to()` like those of `f`.
+  template <class J>
+  void set_jacobian(J jac) {
+    Impl& s = *impl_;
+    validate::require(s.LS != nullptr, "jacobian",
+                      "needs a Newton iteration (Method::bdf or NonlinearSolver::newton)");
+    s.jac = Jacobian(std::move(jac));
+    s.check(CVodeSetJacFn(s.mem, &Impl::jacobian), "CVodeSetJacFn");
+  }
+
   /// Sets (or moves) the stop time: CVODE will not step past `t_stop` (> time()).
   void set_stop_time(double t_stop) {
     Impl& s = *impl_;
@@ -329,6 +346,8 @@ class Cvode {
   // The SUNDIALS objects live at a fixed address (CVODE keeps a pointer to them as user data).
   struct Impl {
     Rhs f;
+    Jacobian jac;
+    Eigen::MatrixXd jac_tmp;
     Options opts;
     std::int64_t n = 0;
     double t = 0.0;
@@ -426,6 +445,7 @@ class Cvode {
         LS = SUNLinSol_Dense(y, A, ctx);
         check_ptr(LS, "SUNLinSol_Dense");
         check(CVodeSetLinearSolver(mem, LS, A), "CVodeSetLinearSolver");
+        if (jac) check(CVodeSetJacFn(mem, &Impl::jacobian), "CVodeSetJacFn");
       } else {
         NLS = SUNNonlinSol_FixedPoint(y, 0, ctx);
         check_ptr(NLS, "SUNNonlinSol_FixedPoint");
@@ -489,6 +509,27 @@ class Cvode {
         }
         if (!validate::all_finite(s.dx_tmp)) return 1;
         Traits::to(s.dx_tmp, N_VGetArrayPointer(ydot));
+        return 0;
+      } catch (...) {
+        s.pending = std::current_exception();
+        return -1;
+      }
+    }
+
+    // CVODE's dense Jacobian callback: J is column-major n x n with leading dimension n.
+    static int jacobian(sunrealtype t, N_Vector yv, N_Vector, SUNMatrix J, void* user_data,
+                        N_Vector, N_Vector, N_Vector) {
+      Impl& s = *static_cast<Impl*>(user_data);
+      try {
+        Traits::from(N_VGetArrayPointer(yv), s.x_tmp);
+        if (s.jac_tmp.rows() != s.n || s.jac_tmp.cols() != s.n) s.jac_tmp.resize(s.n, s.n);
+        s.jac_tmp.setZero();
+        s.jac(t, s.x_tmp, s.jac_tmp);
+        if (s.jac_tmp.rows() != s.n || s.jac_tmp.cols() != s.n) {
+          throw ::dobc::invalid_argument("dobc: jacobian: returned a matrix of the wrong size");
+        }
+        if (!validate::all_finite(s.jac_tmp)) return 1;
+        Eigen::Map<Eigen::MatrixXd>(SM_DATA_D(J), s.n, s.n) = s.jac_tmp;
         return 0;
       } catch (...) {
         s.pending = std::current_exception();
