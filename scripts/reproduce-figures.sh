@@ -4,10 +4,7 @@
 # summary.txt and a PNG per figure rendered by scripts/plot_figures.py).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-scripts/install-deps.sh
-jobs=$(nproc 2>/dev/null || echo 2)
-cmake -S . -B build -DCMAKE_BUILD_TYPE=Release
-cmake --build build -j"$jobs"
+scripts/build.sh
 out=${1:-figures}
 mkdir -p "$out"
 found=0

@@ -42,25 +42,32 @@ struct StepScratch {
   explicit StepScratch(const X& like) : k1(like), k2(like), k3(like), k4(like), tmp(like) {}
 };
 
+/// The returning form shared by all steppers: `x1 = Stepper::step(f, t, x0, h)`.
+template <class Derived>
+struct StepperBase {
+  template <class F, class X>
+  static X step(F&& f, double t, const X& x, double h) {
+    X y = x;
+    StepScratch<X> s(x);
+    Derived::step(f, t, y, h, s);
+    return y;
+  }
+};
+
 /// Explicit (forward) Euler, order 1.
-struct Euler {
+struct Euler : StepperBase<Euler> {
+  using StepperBase<Euler>::step;
   static constexpr int order = 1;
   template <class F, class X>
   static void step(F&& f, double t, X& x, double h, StepScratch<X>& s) {
     detail::eval_rhs(f, t, x, s.k1);
     x += h * s.k1;
   }
-  template <class F, class X>
-  static X step(F&& f, double t, const X& x, double h) {
-    X y = x;
-    StepScratch<X> s(x);
-    step(f, t, y, h, s);
-    return y;
-  }
 };
 
 /// Heun's method (explicit trapezoid, RK2), order 2.
-struct Heun {
+struct Heun : StepperBase<Heun> {
+  using StepperBase<Heun>::step;
   static constexpr int order = 2;
   template <class F, class X>
   static void step(F&& f, double t, X& x, double h, StepScratch<X>& s) {
@@ -69,17 +76,11 @@ struct Heun {
     detail::eval_rhs(f, t + h, s.tmp, s.k2);
     x += (0.5 * h) * (s.k1 + s.k2);
   }
-  template <class F, class X>
-  static X step(F&& f, double t, const X& x, double h) {
-    X y = x;
-    StepScratch<X> s(x);
-    step(f, t, y, h, s);
-    return y;
-  }
 };
 
 /// Classic fourth-order Runge-Kutta, order 4.
-struct Rk4 {
+struct Rk4 : StepperBase<Rk4> {
+  using StepperBase<Rk4>::step;
   static constexpr int order = 4;
   template <class F, class X>
   static void step(F&& f, double t, X& x, double h, StepScratch<X>& s) {
@@ -92,13 +93,6 @@ struct Rk4 {
     s.tmp = x + h * s.k3;
     detail::eval_rhs(f, t + h, s.tmp, s.k4);
     x += (h / 6.0) * (s.k1 + 2.0 * s.k2 + 2.0 * s.k3 + s.k4);
-  }
-  template <class F, class X>
-  static X step(F&& f, double t, const X& x, double h) {
-    X y = x;
-    StepScratch<X> s(x);
-    step(f, t, y, h, s);
-    return y;
   }
 };
 
