@@ -8,7 +8,7 @@
 #include "scenarios/ch01.hpp"
 
 int main(int argc, char** argv) try {
-  const std::string dir = dobc::sim::output_dir(argc, argv, "figures/ch01");
+  const std::string dir = dobc::sim::output_dir(argc, argv, "figures/ch01_motivation");
   namespace met = dobc::sim::metrics;
   const ch01::Setup su;
   dobc::sim::Summary sum;

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The main job: installs missing dependencies, builds dobc's example binaries and reproduces
-# every figure of the book that dobc covers into figures/ (one folder per chapter: CSV files,
+# every figure of the book that dobc covers into figures/ (one sub-folder per example binary: CSV files,
 # summary.txt and a PNG per figure rendered by scripts/plot_figures.py).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -12,7 +12,7 @@ for exe in build/examples/ch*; do
   [ -x "$exe" ] && [ -f "$exe" ] || continue
   name=$(basename "$exe")
   echo "== $name"
-  "$exe" --out "$out/${name%%_*}"
+  "$exe" --out "$out/$name"
   found=$((found + 1))
 done
 [ "$found" -gt 0 ] || { echo "no example binaries found" >&2; exit 1; }
