@@ -1,0 +1,225 @@
+#pragma once
+/// @file
+/// Finite-time disturbance observer of Chapter 4.4, built on Levant's arbitrary-order robust
+/// exact differentiator (book [8]), for
+/// @f[ \dot x = f(x, u; t) + w(t),\qquad w = F d \qquad (4.34) @f]
+/// with x measured and the l-th derivative of every channel of w bounded by L
+/// (@f$|w^{(l)}| \le L@f$, i.e. @f$w^{(l-1)}@f$ has Lipschitz constant L). On every state
+/// channel the observer of order l (states @f$z_0,\dots,z_l@f$) is
+/// @f[ \dot z_0 = v_0 + f(x,u;t),\quad v_0 = -\lambda_0 L^{\frac{1}{l+1}}
+///     |z_0 - x|^{\frac{l}{l+1}} \operatorname{sign}(z_0 - x) + z_1 @f]
+/// @f[ \dot z_i = v_i,\quad v_i = -\lambda_i L^{\frac{1}{l+1-i}}
+///     |z_i - v_{i-1}|^{\frac{l-i}{l+1-i}} \operatorname{sign}(z_i - v_{i-1}) + z_{i+1}
+///     \quad (1 \le i \le l-1) @f]
+/// @f[ \dot z_l = -\lambda_l L \operatorname{sign}(z_l - v_{l-1}) \qquad (4.35)\text{-}(4.36) @f]
+/// with @f$\hat x = z_0@f$, @f$\hat w = z_1@f$, ..., @f$\hat w^{(l-1)} = z_l@f$. The errors
+/// @f$e_0 = z_0 - x@f$, @f$e_i = z_i - w^{(i-1)}@f$ obey (4.37), which is finite-time stable:
+/// there is a @f$t_f@f$ with @f$e_i(t) = 0@f$ for @f$t \ge t_f@f$. The disturbance estimate is
+/// @f[ \hat d = (F^T F)^{-1} F^T \hat w \qquad (4.38) @f]
+/// The gains are indexed as in the book: λ0 multiplies the first (x) equation, λ_l the last;
+/// the book's example (4.40) uses l = 3, (λ0, λ1, λ2, λ3) = (8, 3, 1.5, 1.1), L = 5.
+///
+/// Fractional powers are signed, @f$|e|^a\operatorname{sign}(e)@f$ with sign(0) = 0, so the
+/// right-hand side is finite and exactly zero-safe at zero error (no NaN, no division).
+///
+/// Sampled form and step-size guidance: `step(dt, u, x)` is the explicit discretisation of
+/// Livne and Levant ("Proper discretization of homogeneous differentiators", Automatica 2014):
+/// with the measurement of the START of the interval (the previous sample),
+/// @f[ z_{i,k+1} = z_{i,k} + \tau v_{i,k} + \sum_{j=2}^{l-i} \frac{\tau^j}{j!} z_{i+j,k} @f]
+/// (the Taylor terms make the discrete integrator chain exact for polynomials; plain Euler
+/// would bias ŵ by τ ẇ/2), and the known part f of the z_0 equation integrated by the
+/// trapezoidal rule with the previous and the newest sample, τ (f(x_k, u) + f(x_{k+1}, u))/2
+/// (the rectangle rule would bias ŵ by τ ḟ/2). Optionally the interval is split into `substeps` sub-steps with x interpolated
+/// linearly. After convergence the errors stay in a layer: the differentiator's own accuracy
+/// is @f$|e_i| \le \mu_i L\,\tau^{\,l+1-i}@f$ (μ_i constants of the gains; for ŵ = z_1 this
+/// is ~L τ^l), and the trapezoidal rule adds a bias of about τ² |f̈|/12 to ŵ. With (4.40),
+/// l = 3, L = 5, τ = 1e-3 the sampled ŵ is accurate to ~7e-7 (tests/test_finite_time_do.cpp:
+/// the error falls like τ³ there, about 700 τ³). Choose τ so that both L τ^l and τ² |f̈|/12 are below the wanted
+/// accuracy; large τ does not destabilise the differentiator (it is homogeneous), it only
+/// widens the layer. For the continuous form integrated by a fixed-step RK4 (the runner),
+/// ŵ is accurate to ~L h^l: below 1e-8 with h = 1e-4 on (4.40).
+#include <cmath>
+#include <utility>
+
+#include <Eigen/Core>
+
+#include "dobc/core/status.hpp"
+#include "dobc/core/validate.hpp"
+#include "dobc/observers/detail/nonlinear_common.hpp"
+
+namespace dobc {
+
+/// Finite-time disturbance observer (4.35)-(4.38) of order l = Lorder on all Nx channels.
+/// `Fn` is `f(t, x, u)` -> Nx vector (the known part of (4.34)).
+template <int Nx, int Nu, int Nd, int Lorder, class Fn>
+class FiniteTimeDO {
+  static_assert(Nx > 0 && Nu > 0 && Nd > 0, "dobc::FiniteTimeDO: sizes must be fixed and > 0");
+  static_assert(Nd <= Nx, "dobc::FiniteTimeDO: F must be tall (Nd <= Nx)");
+  static_assert(Lorder >= 1, "dobc::FiniteTimeDO: the differentiator order l must be >= 1");
+
+ public:
+  static constexpr int nx = Nx, nu = Nu, nd = Nd, l = Lorder, nz = Nx * (Lorder + 1);
+  using State = Eigen::Matrix<double, nz, 1>;  ///< [z_0; z_1; ...; z_l], Nx entries each
+  using Input = Eigen::Matrix<double, Nu, 1>;
+  using Measurement = Eigen::Matrix<double, Nx, 1>;
+  using Estimate = Eigen::Matrix<double, Nd, 1>;
+  using Channels = Eigen::Matrix<double, Nx, 1>;
+  using DistMatrix = Eigen::Matrix<double, Nx, Nd>;
+  using Lambdas = Eigen::Matrix<double, Lorder + 1, 1>;
+
+  /// F (Nx x Nd, full column rank), gains λ0..λl (> 0), Lipschitz bound L (> 0, one per
+  /// channel) and the known dynamics f. Throws naming `F`, `lambda` or `L`.
+  FiniteTimeDO(const DistMatrix& F, const Lambdas& lambda, const Channels& L, Fn f)
+      : F_(F), Fp_(detail::left_pseudo_inverse<Nx, Nd>(F, "F")), lambda_(lambda), L_(L),
+        f_(std::move(f)) {
+    for (int i = 0; i <= Lorder; ++i) validate::positive(lambda(i), "lambda");
+    for (int j = 0; j < Nx; ++j) validate::positive(L(j), "L");
+    for (int i = 0; i <= Lorder; ++i) {
+      const double m = static_cast<double>(Lorder + 1 - i);
+      expo_(i) = (m - 1.0) / m;  // l/(l+1), ..., 1/2, 0
+      for (int j = 0; j < Nx; ++j) gain_(j, i) = lambda(i) * std::pow(L(j), 1.0 / m);
+    }
+    reset();
+  }
+  /// The same L on every channel.
+  FiniteTimeDO(const DistMatrix& F, const Lambdas& lambda, double L, Fn f)
+      : FiniteTimeDO(F, lambda, checked_constant(L), std::move(f)) {}
+
+  /// Continuous form (4.35)-(4.36) at the measured x and applied u.
+  State derivative(double t, const State& z, const Input& u, const Measurement& x) const {
+    State dz = differentiator_rhs(z, x);
+    dz.template head<Nx>() += Measurement(f_(t, x, u));
+    return dz;
+  }
+  /// The right-hand side without the known dynamics f (f enters only the z_0 equation).
+  State differentiator_rhs(const State& z, const Measurement& x) const {
+    State dz;
+    for (int j = 0; j < Nx; ++j) {
+      double v = -gain_(j, 0) * detail::signed_pow(z(j) - x(j), expo_(0)) + z(Nx + j);
+      dz(j) = v;
+      for (int i = 1; i < Lorder; ++i) {
+        const double zi = z(i * Nx + j);
+        const double vi =
+            -gain_(j, i) * detail::signed_pow(zi - v, expo_(i)) + z((i + 1) * Nx + j);
+        dz(i * Nx + j) = vi;
+        v = vi;
+      }
+      dz(Lorder * Nx + j) = -gain_(j, Lorder) * detail::signed_pow(z(Lorder * Nx + j) - v, 0.0);
+    }
+    return dz;
+  }
+  /// d̂ = F^+ ŵ, ŵ = z_1 (4.38).
+  Estimate output(const State& z, const Measurement&) const {
+    return Fp_ * z.template segment<Nx>(Nx);
+  }
+
+  /// Sampled form (see the file documentation): `substeps` explicit-Euler steps over dt with
+  /// x interpolated linearly from the previous sample to the newest, f by the trapezoidal rule.
+  StepStatus step(double dt, const Input& u, const Measurement& x) noexcept {
+    if (!(dt > 0.0) || !validate::all_finite(dt) || !validate::all_finite(u) ||
+        !validate::all_finite(x))
+      return StepStatus::rejected_nonfinite;
+    const Measurement x0 = have_prev_ ? x_prev_ : x;
+    State z = z_;
+    const double h = dt / substeps_;
+    Measurement xa = x0;
+    Measurement fa = f_(t_, xa, u);
+    for (int k = 0; k < substeps_; ++k) {
+      const double w = static_cast<double>(k + 1) / substeps_;
+      const Measurement xb = x0 + w * (x - x0);
+      const Measurement fb = f_(t_ + (k + 1) * h, xb, u);
+      const State v = differentiator_rhs(z, xa);
+      State zn = z + h * v;
+      // Taylor terms of the integrator chain (Livne & Levant 2014): z_i += Σ_{j>=2} h^j/j! z_{i+j}
+      for (int i = 0; i + 2 <= Lorder; ++i) {
+        double c = h;
+        for (int j = 2; i + j <= Lorder; ++j) {
+          c *= h / j;
+          zn.template segment<Nx>(i * Nx) += c * z.template segment<Nx>((i + j) * Nx);
+        }
+      }
+      zn.template head<Nx>() += (0.5 * h) * (fa + fb);
+      z = zn;
+      xa = xb;
+      fa = fb;
+    }
+    if (!validate::all_finite(z)) return StepStatus::rejected_nonfinite;
+    z_ = z;
+    est_ = output(z_, x);
+    x_prev_ = x;
+    have_prev_ = true;
+    t_ += dt;
+    return StepStatus::ok;
+  }
+
+  const Estimate& estimate() const { return est_; }
+  const State& state() const { return z_; }
+  /// ŵ = z_1 (all channels).
+  Channels w_estimate() const { return z_.template segment<Nx>(Nx); }
+  /// ŵ^{(k)} = z_{k+1}, k = 0..l-1 (all channels).
+  Channels w_derivative_estimate(int k) const {
+    if (k < 0 || k >= Lorder) return Channels::Constant(std::nan(""));
+    return z_.template segment<Nx>((k + 1) * Nx);
+  }
+  double time() const { return t_; }
+  const Eigen::Matrix<double, Nd, Nx>& pseudo_inverse() const { return Fp_; }
+  const Lambdas& lambda() const { return lambda_; }
+  const Channels& lipschitz() const { return L_; }
+  int substeps() const { return substeps_; }
+  /// Number of explicit-Euler sub-steps per `step()` (>= 1; throws naming `substeps`).
+  void set_substeps(int n) {
+    validate::require(n >= 1, "substeps", "must be >= 1");
+    substeps_ = n;
+  }
+
+  void reset(const State& z0 = State::Zero(), double t0 = 0.0) {
+    validate::finite(z0, "z0");
+    validate::finite(t0, "t0");
+    z_ = z0;
+    est_ = output(z_, Measurement::Zero());
+    have_prev_ = false;
+    t_ = t0;
+  }
+  /// z_0 = x0, all derivative estimates zero (Remark 9.5).
+  void initialize(const Measurement& x0, double t0 = 0.0) {
+    validate::finite(x0, "x0");
+    reset(state_for(x0), t0);
+    x_prev_ = x0;
+    have_prev_ = true;
+  }
+  /// The state with z_0 = x0 and zero estimates, for stacking in a runner.
+  State state_for(const Measurement& x0) const {
+    State z = State::Zero();
+    z.template head<Nx>() = x0;
+    return z;
+  }
+
+ private:
+  static Channels checked_constant(double L) {
+    validate::positive(L, "L");
+    return Channels::Constant(L);
+  }
+  DistMatrix F_;
+  Eigen::Matrix<double, Nd, Nx> Fp_;
+  Lambdas lambda_;
+  Channels L_;
+  Eigen::Matrix<double, Nx, Lorder + 1> gain_;
+  Eigen::Matrix<double, Lorder + 1, 1> expo_;
+  Fn f_;
+  State z_;
+  Estimate est_;
+  Measurement x_prev_ = Measurement::Zero();
+  bool have_prev_ = false;
+  double t_ = 0.0;
+  int substeps_ = 1;
+};
+
+/// Builds a FiniteTimeDO<Nx, Nu, Nd, l> with one Lipschitz bound L for all channels.
+template <int Nx, int Nu, int Nd, int Lorder, class Fn>
+FiniteTimeDO<Nx, Nu, Nd, Lorder, Fn> make_finite_time_do(
+    const Eigen::Matrix<double, Nx, Nd>& F, const Eigen::Matrix<double, Lorder + 1, 1>& lambda,
+    double L, Fn f) {
+  return FiniteTimeDO<Nx, Nu, Nd, Lorder, Fn>(F, lambda, L, std::move(f));
+}
+
+}  // namespace dobc

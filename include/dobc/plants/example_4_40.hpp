@@ -1,0 +1,47 @@
+#pragma once
+/// @file
+/// Numerical example (4.40) of Chapter 4 (book l.1450-1465, Figure 4.7), the finite-time
+/// disturbance observer example:
+/// @f[ \dot x_1 = x_2,\qquad \dot x_2 = -4 x_1 - 4 x_2 + u + d \qquad (4.40) @f]
+/// (FOUND: the book prints the model without an input; dobc adds u on the x2 channel for the
+/// plant concept, and the example uses u = 0). y = x. Observer (FOUND, book l.1463):
+/// l = 3, λ = (8, 3, 1.5, 1.1), L = 5, on the x2 channel. Disturbance (PROPOSED,
+/// parameters.md item i): d = 0 for t < 5, 1 for 5 <= t < 10, 1 + 0.2 sin 2t for t >= 10.
+#include <cmath>
+
+#include <Eigen/Core>
+
+namespace dobc {
+namespace plants {
+
+/// Example (4.40): a stable second-order linear system with a matched disturbance.
+struct Example4_40 {
+  static constexpr int nx = 2, nu = 1, nd = 1, ny = 2;
+  using State = Eigen::Matrix<double, nx, 1>;
+  using Input = Eigen::Matrix<double, nu, 1>;
+  using Disturbance = Eigen::Matrix<double, nd, 1>;
+  using Output = Eigen::Matrix<double, ny, 1>;
+  struct Params {
+    double a1 = 4.0, a2 = 4.0;  ///< x2' = -a1 x1 - a2 x2 + u + d (FOUND, (4.40))
+  };
+  Params p;
+
+  /// Known part f(x, u) of (4.34): [x2, -a1 x1 - a2 x2 + u].
+  State f(const State& x, const Input& u) const {
+    return State(x(1), -p.a1 * x(0) - p.a2 * x(1) + u(0));
+  }
+  State derivative(double, const State& x, const Input& u, const Disturbance& d) const {
+    return f(x, u) + State(0.0, d(0));
+  }
+  Output output(double, const State& x, const Input&, const Disturbance&) const { return x; }
+
+  /// The PROPOSED disturbance of Fig. 4.7.
+  static double disturbance(double t) {
+    if (t < 5.0) return 0.0;
+    if (t < 10.0) return 1.0;
+    return 1.0 + 0.2 * std::sin(2.0 * t);
+  }
+};
+
+}  // namespace plants
+}  // namespace dobc
