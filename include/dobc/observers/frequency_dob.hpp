@@ -1,0 +1,354 @@
+#pragma once
+/// @file
+/// The frequency-domain disturbance observer of Chapter 2 (Figures 2.1 and 2.4, (2.1)-(2.20))
+/// and the DOB for first-order-plus-dead-time models of Chapter 10 (Figure 10.2,
+/// (10.15)-(10.27)), which Chapter 11 reuses.
+///
+/// **Minimum-phase nominal model** (Figure 2.1). For @f$ Y = G_p (U + D) @f$ with nominal
+/// model @f$ G_n @f$ and filter @f$ Q @f$ the observer is (2.3)
+/// @f[ \hat D = Q G_n^{-1} Y - Q U = Q D_l, \qquad
+///     D_l = G_n^{-1} G_p D + (G_n^{-1} G_p - 1) U \;\; (2.2), @f]
+/// so the estimation error is @f$ (1 - Q) D_l @f$: its magnitude is @f$ |1 - Q(j\omega)| @f$
+/// (Figure 2.2; for @f$ Q = 1/(\lambda s + 1) @f$ (2.11),
+/// @f$ |1 - Q(j\omega)| = \lambda\omega/\sqrt{1 + \lambda^2\omega^2} @f$).
+/// @f$ Q G_n^{-1} @f$ must be proper: the relative degree of Q must be at least that of
+/// @f$ G_n @f$ (the design rule after (2.9)); the constructor rejects any other Q, and also
+/// a Q that is not strictly proper, not stable, or whose steady-state gain Q(0) is not 1.
+///
+/// **Non-minimum-phase and delayed nominal models** (Figure 2.4, (2.12)-(2.20)). The all-pass
+/// factorisation (2.15) @f$ G_n = G_{n-} G_{n+} @f$ reflects every right-half-plane zero
+/// @f$ z_i @f$ into the left half plane and keeps the delay in the non-invertible part:
+/// @f[ G_{n+}(s) = e^{-\tau s}\prod_i \frac{1 - s/z_i}{1 + s/\bar z_i}, \qquad
+///     G_{n-} = G_n / G_{n+}, \qquad G_{n+}(0) = 1,\; |G_{n+}(j\omega)| = 1 @f]
+/// (for (2.12): @f$ G_{n+} = \frac{-\beta s + 1}{\beta s + 1} e^{-\tau s} @f$). The observer is
+/// @f[ \hat D = Q G_{n-}^{-1} Y - Q G_{n+} U , @f]
+/// so that with @f$ G_p = G_n @f$, @f$ \hat D = Q G_{n+} D @f$: no steady-state error (both
+/// gains are 1) and the all-pass undershoot of @f$ G_{n+} @f$. For a minimum-phase
+/// @f$ G_n @f$ without delay, @f$ G_{n+} = 1 @f$ and this is the observer above.
+///
+/// **FOPDT models** (Figure 10.2). For @f$ G_n = g_n e^{-\theta s} @f$,
+/// @f$ g_n = K/(T s + 1) @f$, @f$ Q = 1/(\lambda s + 1) @f$ (10.18), the same construction
+/// gives @f$ \hat D_f = Q g_n^{-1} Y - Q e^{-\theta s} U @f$, the input-equivalent estimate
+/// that the composite law @f$ U = C - \hat D_f @f$ (10.23) subtracts; see fopdt_dob().
+///
+/// Realisation: @f$ P_y = Q G_{n-}^{-1} @f$ and the rational part of @f$ P_u = Q G_{n+} @f$ are
+/// realised in controllable canonical form (lti::realize), with states @f$ z = [z_y; z_u] @f$:
+/// @f[ \dot z_y = A_y z_y + B_y y,\quad \dot z_u = A_u z_u + B_u u(t - \tau),\quad
+///     \hat d = C_y z_y + D_y y - C_u z_u . @f]
+/// Continuous form: `derivative(t, z, u, y)` takes, when the model has a delay, the DELAYED
+/// input @f$ u(t - \tau) @f$ as `u` (the runner keeps no history); use the sampled form for
+/// delayed models. Sampled form: `step(dt, u, y)` is exact for a zero-order-held input with
+/// any (also fractional) delay (lti::c2d_zoh_delayed, history in an lti::DelayLine) and
+/// interpolates y linearly between samples (lti::c2d_hold); it converges to the continuous
+/// observer with order 2 in dt.
+/// tests/test_observers_frequency_dob.cpp verifies each formula above.
+#include <cmath>
+#include <complex>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "dobc/core/status.hpp"
+#include "dobc/core/validate.hpp"
+#include "dobc/lti/c2d_hold.hpp"
+#include "dobc/lti/delay_line.hpp"
+#include "dobc/lti/realization.hpp"
+#include "dobc/lti/state_space.hpp"
+#include "dobc/lti/transfer_function.hpp"
+
+namespace dobc {
+
+/// Binomial low-pass Q-filter of order r and time constant lambda,
+/// @f[ Q(s) = \frac{1}{(\lambda s + 1)^r} @f]
+/// (r = 1 is (2.11)/(2.13)/(10.18)). Relative degree r, Q(0) = 1. Throws naming "order" or
+/// "lambda".
+inline lti::TransferFunction q_binomial(int order, double lambda) {
+  validate::require(order >= 1, "order", "must be >= 1");
+  validate::positive(lambda, "lambda");
+  Eigen::VectorXd den = Eigen::VectorXd::Ones(1);
+  Eigen::VectorXd f(2);
+  f << lambda, 1.0;
+  for (int i = 0; i < order; ++i) den = lti::poly_multiply(den, f);
+  return lti::TransferFunction(Eigen::VectorXd::Ones(1), den, 0.0);
+}
+
+/// @f$ G_n = G_{n-} G_{n+} @f$ (2.15): `minus` minimum phase and delay-free, `plus` all-pass
+/// with the delay and @f$ G_{n+}(0) = 1 @f$.
+struct AllpassFactorization {
+  lti::TransferFunction minus;
+  lti::TransferFunction plus;
+  int rhp_zeros = 0;  ///< number of right-half-plane zeros reflected
+};
+
+/// All-pass factorisation (2.15) of a nominal model (see the file comment). Zeros on the
+/// imaginary axis (|Re z| <= 1e-9 max(1, |z|)) cannot be factorised: throws naming "gn".
+inline AllpassFactorization allpass_factorize(const lti::TransferFunction& gn) {
+  gn.validate();
+  validate::require(!gn.is_zero(), "gn", "is zero");
+  AllpassFactorization f;
+  const Eigen::VectorXcd zeros = gn.zeros();
+  std::vector<std::complex<double>> lhp, rhp;
+  for (Eigen::Index i = 0; i < zeros.size(); ++i) {
+    const std::complex<double> z = zeros(i);
+    if (!(std::abs(z.real()) > 1e-9 * std::max(1.0, std::abs(z))))
+      validate::fail("gn", "has a zero on the imaginary axis (the observer would not be stable)");
+    (z.real() > 0.0 ? rhp : lhp).push_back(z);
+  }
+  f.rhp_zeros = static_cast<int>(rhp.size());
+  if (rhp.empty()) {
+    f.minus = gn.rational_part();
+    f.plus = lti::TransferFunction(Eigen::VectorXd::Ones(1), Eigen::VectorXd::Ones(1), gn.delay);
+    return f;
+  }
+  // plus = prod (1 - s/z_i)/(1 + s/conj(z_i)) = [prod(-1/z_i) prod(s - z_i)] /
+  //        [prod(1/conj z_i) prod(s + conj z_i)]
+  Eigen::VectorXcd r(static_cast<Eigen::Index>(rhp.size())), m(static_cast<Eigen::Index>(rhp.size()));
+  std::complex<double> cn(1.0, 0.0), cd(1.0, 0.0), kappa(1.0, 0.0);
+  for (std::size_t i = 0; i < rhp.size(); ++i) {
+    r(static_cast<Eigen::Index>(i)) = rhp[i];
+    m(static_cast<Eigen::Index>(i)) = -std::conj(rhp[i]);
+    cn *= -1.0 / rhp[i];
+    cd *= 1.0 / std::conj(rhp[i]);
+    kappa *= -rhp[i] / std::conj(rhp[i]);
+  }
+  f.plus = lti::TransferFunction(cn.real() * lti::poly_from_roots(r), cd.real() * lti::poly_from_roots(m),
+                                 gn.delay);
+  // minus = lead * kappa * prod_{LHP}(s - z) * prod(s + conj z_i) / den
+  Eigen::VectorXcd all(static_cast<Eigen::Index>(lhp.size() + rhp.size()));
+  for (std::size_t i = 0; i < lhp.size(); ++i) all(static_cast<Eigen::Index>(i)) = lhp[i];
+  for (std::size_t i = 0; i < rhp.size(); ++i)
+    all(static_cast<Eigen::Index>(lhp.size() + i)) = -std::conj(rhp[i]);
+  const double lead = gn.num(0);
+  f.minus = lti::TransferFunction(lead * kappa.real() * lti::poly_from_roots(all), gn.den, 0.0);
+  return f;
+}
+
+/// Frequency-domain DOB of Figures 2.1/2.4/10.2 (file comment). `Nzy` and `Nzu` are the
+/// orders of @f$ Q G_{n-}^{-1} @f$ and @f$ Q G_{n+} @f$ (deg q.den + deg gn.num, and
+/// deg q.den + number of RHP zeros), fixed or `Eigen::Dynamic`.
+template <int Nzy = Eigen::Dynamic, int Nzu = Eigen::Dynamic>
+class FrequencyDob {
+ public:
+  static constexpr int nz = (Nzy == Eigen::Dynamic || Nzu == Eigen::Dynamic) ? Eigen::Dynamic : Nzy + Nzu;
+  using State = Eigen::Matrix<double, nz, 1>;  ///< z = [z_y; z_u]
+  using Input = Eigen::Matrix<double, 1, 1>;
+  using Measurement = Eigen::Matrix<double, 1, 1>;
+  using Estimate = Eigen::Matrix<double, 1, 1>;  ///< d_hat (input-equivalent)
+
+  /// @param gn nominal model (may have a delay and right-half-plane zeros)
+  /// @param q  filter: strictly proper, stable, Q(0) = 1, no delay, relative degree >= that
+  ///           of gn
+  /// @param Ts sample time of step() (0: discretised on the first step(); a different dt
+  ///           re-discretises, which allocates and clears the input history)
+  /// @throws dobc::invalid_argument naming "gn", "q" or "Ts".
+  FrequencyDob(const lti::TransferFunction& gn, const lti::TransferFunction& q, double Ts = 0.0) {
+    gn.validate();
+    q.validate();
+    validate::require(q.delay == 0.0, "q", "must have no delay");
+    validate::require(q.is_strictly_proper(), "q", "must be strictly proper (a low-pass filter)");
+    validate::require(!q.is_zero(), "q", "is zero");
+    validate::require(validate::spectral_abscissa(companion(q.den)) < 0.0, "q", "must be stable");
+    const double q0 = q.dc_gain();
+    if (!(std::abs(q0 - 1.0) <= 1e-9)) {
+      std::ostringstream os;
+      os << "steady-state gain Q(0) must be 1 (got " << q0 << ")";
+      validate::fail("q", os.str());
+    }
+    if (q.relative_degree() < gn.relative_degree()) {
+      std::ostringstream os;
+      os << "relative degree of Q (" << q.relative_degree() << ") is below that of Gn ("
+         << gn.relative_degree() << "): Q*Gn^-1 would be improper (not realisable)";
+      validate::fail("q", os.str());
+    }
+    validate::nonnegative(Ts, "Ts");
+    factors_ = allpass_factorize(gn);
+    py_tf_ = q * factors_.minus.inverse();
+    pu_tf_ = q * factors_.plus.rational_part();
+    delay_ = gn.delay;
+    const lti::StateSpaceXd sy = lti::realize(py_tf_), su = lti::realize(pu_tf_);
+    check_order(sy.nx(), Nzy, "Q*Gn-^-1");
+    check_order(su.nx(), Nzu, "Q*Gn+");
+    ny_ = sy.nx();
+    nu_ = su.nx();
+    Ay_ = sy.A;
+    By_ = sy.B.col(0);
+    Cy_ = sy.C.row(0);
+    Dy_ = sy.D(0, 0);
+    Au_ = su.A;
+    Bu_ = su.B.col(0);
+    Cu_ = su.C.row(0);
+    sy_ = sy;
+    su_ = su;
+    z_ = State::Zero(ny_ + nu_);
+    ty_ = VecY::Zero(ny_);
+    tu_ = VecU::Zero(nu_);
+    est_.setZero();
+    if (Ts > 0.0) discretize(Ts);
+  }
+
+  /// Continuous form: @f$ \dot z_y = A_y z_y + B_y y @f$, @f$ \dot z_u = A_u z_u + B_u u @f$,
+  /// where `u` must be the delayed input u(t - delay()) when the model has a delay.
+  template <class DZ, class DU, class DY>
+  State derivative(double t, const Eigen::MatrixBase<DZ>& z, const Eigen::MatrixBase<DU>& u,
+                   const Eigen::MatrixBase<DY>& y) const {
+    State dz(ny_ + nu_);
+    derivative(t, z, u, y, dz);
+    return dz;
+  }
+  /// In-place continuous form (allocation-free for dynamic sizes too).
+  template <class DZ, class DU, class DY, class DD>
+  void derivative(double /*t*/, const Eigen::MatrixBase<DZ>& z, const Eigen::MatrixBase<DU>& u,
+                  const Eigen::MatrixBase<DY>& y, const Eigen::MatrixBase<DD>& dz_out) const {
+    Eigen::MatrixBase<DD>& dz = const_cast<Eigen::MatrixBase<DD>&>(dz_out);
+    dz.head(ny_).noalias() = Ay_ * z.head(ny_);
+    dz.head(ny_) += By_ * y(0);
+    dz.segment(ny_, nu_).noalias() = Au_ * z.segment(ny_, nu_);
+    dz.segment(ny_, nu_) += Bu_ * u(0);
+  }
+  /// @f$ \hat d = C_y z_y + D_y y - C_u z_u @f$.
+  template <class DZ, class DY>
+  Estimate output(const Eigen::MatrixBase<DZ>& z, const Eigen::MatrixBase<DY>& y) const {
+    Estimate e;
+    e(0) = Cy_.dot(z.head(ny_)) + Dy_ * y(0) - Cu_.dot(z.segment(ny_, nu_));
+    return e;
+  }
+
+  /// One sample: `u` the input APPLIED over the last interval (after saturation), `y` the
+  /// newest measurement. Non-finite data (or dt not finite and > 0): rejected, state, input
+  /// history and estimate held.
+  template <class DU, class DY>
+  StepStatus step(double dt, const Eigen::MatrixBase<DU>& u, const Eigen::MatrixBase<DY>& y) noexcept {
+    return step(dt, static_cast<double>(u(0)), static_cast<double>(y(0)));
+  }
+  /// Scalar convenience form of step().
+  StepStatus step(double dt, double u, double y) noexcept {
+    if (!(std::isfinite(dt) && dt > 0.0) || !std::isfinite(u) || !std::isfinite(y))
+      return StepStatus::rejected_nonfinite;
+    if (!(std::abs(dt - ts_) <= 1e-12 * dt)) discretize(dt);
+    if (!have_prev_) y_prev_ = y;
+    const double u_late = line_.push(u);  // u_{k-m}
+    tu_.noalias() = Phi_u_ * z_.segment(ny_, nu_);
+    tu_ += G_early_ * u_early_;
+    tu_ += G_late_ * u_late;
+    u_early_ = u_late;
+    ty_.noalias() = Phi_y_ * z_.head(ny_);
+    ty_ += G_y0_ * y_prev_;
+    ty_ += L_y_ * y;
+    z_.head(ny_) = ty_;
+    z_.segment(ny_, nu_) = tu_;
+    y_prev_ = y;
+    have_prev_ = true;
+    est_(0) = Cy_.dot(ty_) + Dy_ * y - Cu_.dot(tu_);
+    return StepStatus::ok;
+  }
+
+  const Estimate& estimate() const { return est_; }
+  const State& state() const { return z_; }
+  /// Sets z = z0, the estimate to 0, and the input history to `u0` (0 by default).
+  void reset(const State& z0, double u0 = 0.0) {
+    z_ = z0;
+    est_.setZero();
+    line_.reset(u0);
+    u_early_ = u0;
+    have_prev_ = false;
+  }
+  void reset() { reset(State::Zero(ny_ + nu_)); }
+
+  /// (Re-)discretises for sample time Ts (configuration; allocates; clears the input
+  /// history to 0). Throws naming "Ts".
+  void discretize(double Ts) {
+    validate::positive(Ts, "Ts");
+    const Eigen::MatrixXd Ay = Ay_, By = By_, Au = Au_, Bu = Bu_;
+    const lti::HoldDiscretization hy = lti::c2d_hold(Ay, Eigen::MatrixXd(ny_, 0), By, Ts);
+    Phi_y_ = hy.Phi;
+    G_y0_ = (hy.Gamma_w - hy.Lambda_w).col(0);
+    L_y_ = hy.Lambda_w.col(0);
+    const lti::DelayedZohDiscretization du = lti::c2d_zoh_delayed(Au, Bu, Ts, delay_);
+    Phi_u_ = du.Phi;
+    G_early_ = du.Gamma_early.col(0);
+    G_late_ = du.Gamma_late.col(0);
+    line_ = lti::DelayLine<>(static_cast<double>(du.m) * Ts, Ts, 0.0);
+    u_early_ = 0.0;
+    ts_ = Ts;
+  }
+
+  /// @f$ Q G_{n-}^{-1} @f$ (y path) and @f$ Q G_{n+} @f$ without its delay (u path).
+  const lti::TransferFunction& y_path() const { return py_tf_; }
+  const lti::TransferFunction& u_path() const { return pu_tf_; }
+  /// Their realisations (A_y, B_y, C_y, D_y) and (A_u, B_u, C_u, 0).
+  const lti::StateSpaceXd& y_filter() const { return sy_; }
+  const lti::StateSpaceXd& u_filter() const { return su_; }
+  const AllpassFactorization& factorization() const { return factors_; }
+  /// The delay of the nominal model, applied to u.
+  double delay() const { return delay_; }
+  double sample_time() const { return ts_; }
+  /// Whole samples of delay in the sampled form.
+  long delay_samples() const { return line_.delay_samples(); }
+
+ private:
+  using VecY = Eigen::Matrix<double, Nzy, 1>;
+  using VecU = Eigen::Matrix<double, Nzu, 1>;
+
+  static Eigen::MatrixXd companion(const Eigen::VectorXd& den) {
+    const Eigen::Index n = den.size() - 1;
+    Eigen::MatrixXd c = Eigen::MatrixXd::Zero(n, n);
+    for (Eigen::Index j = 0; j < n; ++j) c(0, j) = -den(j + 1) / den(0);
+    for (Eigen::Index i = 1; i < n; ++i) c(i, i - 1) = 1.0;
+    return c;
+  }
+  static void check_order(Eigen::Index got, int want, const char* what) {
+    if (want != Eigen::Dynamic && got != want) {
+      std::ostringstream os;
+      os << what << " has order " << got << " but the FrequencyDob template expects " << want;
+      validate::fail("gn", os.str());
+    }
+  }
+
+  AllpassFactorization factors_;
+  lti::TransferFunction py_tf_, pu_tf_;
+  lti::StateSpaceXd sy_, su_;
+  double delay_ = 0.0;
+  Eigen::Index ny_ = 0, nu_ = 0;
+  Eigen::Matrix<double, Nzy, Nzy> Ay_, Phi_y_;
+  VecY By_, G_y0_, L_y_;
+  Eigen::Matrix<double, 1, Nzy> Cy_;
+  double Dy_ = 0.0;
+  Eigen::Matrix<double, Nzu, Nzu> Au_, Phi_u_;
+  VecU Bu_, G_early_, G_late_;
+  Eigen::Matrix<double, 1, Nzu> Cu_;
+  double ts_ = 0.0;
+  lti::DelayLine<> line_{0.0, 1.0};
+  double u_early_ = 0.0, y_prev_ = 0.0;
+  bool have_prev_ = false;
+  State z_;
+  VecY ty_;
+  VecU tu_;
+  Estimate est_;
+};
+
+/// The first-order-plus-dead-time model @f$ G_n(s) = K e^{-\theta s}/(T s + 1) @f$.
+/// Throws naming "K" (zero / not finite), "T" or "theta".
+inline lti::TransferFunction fopdt(double K, double T, double theta) {
+  validate::require(std::isfinite(K) && K != 0.0, "K", "must be finite and nonzero");
+  validate::positive(T, "T");
+  validate::nonnegative(theta, "theta");
+  Eigen::VectorXd num(1), den(2);
+  num << K;
+  den << T, 1.0;
+  return lti::TransferFunction(num, den, theta);
+}
+
+/// The DOB of Figure 10.2 for an FOPDT model (Chapters 10-11):
+/// @f$ \hat D_f = Q g_n^{-1} Y - Q e^{-\theta s} U @f$ with @f$ g_n = K/(T s+1) @f$ and
+/// @f$ Q = 1/(\lambda s+1) @f$ (10.18); a first-order model and filter, so
+/// FrequencyDob<1, 1>. The composite law is @f$ U = C - \hat D_f @f$ (10.23).
+/// Example (10.29)-(10.30): `fopdt_dob(9.98, 11.965, 1.8, 0.3, 1.0 / 6.0)` (minutes).
+inline FrequencyDob<1, 1> fopdt_dob(double K, double T, double theta, double lambda, double Ts = 0.0) {
+  return FrequencyDob<1, 1>(fopdt(K, T, theta), q_binomial(1, lambda), Ts);
+}
+/// Alias for the Chapter 10-11 observer type.
+using FopdtDob = FrequencyDob<1, 1>;
+
+}  // namespace dobc
