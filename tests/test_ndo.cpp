@@ -10,10 +10,13 @@
 //    Eigenvectors [1,3] (for -4) and [1,2] (for -6); with ξ(0) = [0, 3] (d = 3 sin 2t,
 //    PROPOSED) and ξ̂(0) = 0, e_ξ(0) = [0,-3] = -3[1,3] + 3[1,2], so
 //    d̂ - d = e_ξ1(t) = 3(e^{-6t} - e^{-4t})  (worked by hand).
+#include <algorithm>
 #include <cmath>
+#include <complex>
 
 #include <Eigen/Core>
 #include <Eigen/Eigenvalues>
+#include <Eigen/LU>
 
 #include "dobc/core/integrators.hpp"
 #include "dobc/observers/ndo.hpp"
@@ -199,6 +202,62 @@ int main() {
     CHECK_THROWS_NAMING(bad.require_hurwitz_at(V2(0.0, 0.0)), "p");
     auto bad_const = dobc::make_nonlinear_do<2, 1, 1>(f38, g138, g238, PConst{-1.0});
     CHECK_THROWS_NAMING(bad_const.require_hurwitz_at(V2(0.0, 0.0)), "p");
+  }
+
+  // ---- Theorem 3.2 gain design (3.27)-(3.28), references from SciPy ------------------------
+  // scipy.linalg.solve_continuous_are(A.T, C.T, Q, [[1/(2 alpha0)]]) = X, K = X C^T, P = X^-1:
+  //   alpha0 = 1,   Q = I:            K = [0.974417642894041, 0.22474487139159]
+  //                                   P = [1.072853814452416 -0.202041028867288; . 0.875981471335665]
+  //   alpha0 = 0.5, Q = diag(2, 0.5): K = [1.576477521006425, 0.121320343559641]
+  {
+    Eigen::Matrix2d A;
+    A << 0, 2, -2, 0;
+    const M12 C(1.0, 0.0);
+    const dobc::HarmonicGainDesign g = dobc::design_harmonic_gain(A, C, 1.0, Eigen::Matrix2d::Identity());
+    CHECK_NEAR(g.K(0, 0), 0.974417642894041, 1e-10);
+    CHECK_NEAR(g.K(1, 0), 0.22474487139159, 1e-10);
+    CHECK_NEAR(g.P(0, 0), 1.072853814452416, 1e-10);
+    CHECK_NEAR(g.P(0, 1), -0.202041028867288, 1e-10);
+    CHECK_NEAR(g.P(1, 1), 0.875981471335665, 1e-10);
+    // (3.23) P K = C^T, (3.27) A^T P + P A - 2 alpha0 C^T C < 0, (3.21) A_bar Hurwitz
+    CHECK_NEAR((g.P * g.K - C.transpose()).norm(), 0.0, 1e-10);
+    const Eigen::Matrix2d lmi = A.transpose() * g.P + g.P * A - 2.0 * C.transpose() * C;
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(lmi);
+    CHECK_NEAR(es.eigenvalues()(0), -1.437990735667835, 1e-9);
+    CHECK_NEAR(es.eigenvalues()(1), -0.562009264332165, 1e-9);
+    CHECK(dobc::validate::spectral_abscissa(g.A_bar) < -0.48);  // -0.48720882144702 ± 2.0523j
+    // strictly positive real C (jw I - A_bar)^-1 K on a frequency grid (3.20)
+    double min_re = 1e9;
+    for (double w = 0.0; w < 200.0; w += 0.01) {
+      const Eigen::Matrix2cd M = std::complex<double>(0.0, w) * Eigen::Matrix2cd::Identity() -
+                                 g.A_bar.cast<std::complex<double>>();
+      const std::complex<double> G =
+          (C.cast<std::complex<double>>() * M.inverse() * g.K.cast<std::complex<double>>())(0, 0);
+      min_re = std::min(min_re, G.real() * (1.0 + w * w));  // Re G ~ 1/w^2 at high frequency
+    }
+    CHECK(min_re > 0.0);
+    const dobc::HarmonicGainDesign g2 =
+        dobc::design_harmonic_gain(A, C, 0.5, Eigen::Vector2d(2.0, 0.5).asDiagonal().toDenseMatrix());
+    CHECK_NEAR(g2.K(0, 0), 1.576477521006425, 1e-10);
+    CHECK_NEAR(g2.K(1, 0), 0.121320343559641, 1e-10);
+    // the designed K in the NDO of (3.8): p(x) = K x2 (p0 = L_f h = x2 for h = x1, alpha = 1)
+    const Eigen::Vector2d K = g.K.col(0);
+    auto pK = [K](const auto& x) {
+      using S = typename std::decay_t<decltype(x)>::Scalar;
+      Eigen::Matrix<S, 2, 1> r;
+      r(0) = K(0) * x(1);
+      r(1) = K(1) * x(1);
+      return r;
+    };
+    auto obs = dobc::make_harmonic_ndo<2, 1, 1, 2>(A, C, f38, g138, g238, pK);
+    CHECK_NEAR((obs.error_matrix(V2(0.4, -0.3)) - g.A_bar).norm(), 0.0, 1e-12);
+    obs.require_hurwitz_at(V2(0.0, 0.0));
+    CHECK_THROWS_NAMING(dobc::design_harmonic_gain(A, C, 0.0, Eigen::Matrix2d::Identity()), "alpha0");
+    CHECK_THROWS_NAMING(dobc::design_harmonic_gain(A, C, 1.0, Eigen::Matrix2d::Zero()), "Q");
+    Eigen::Matrix2d Au;
+    Au << 1, 0, 0, 0;  // unstable mode unobservable from C = [0 1]
+    CHECK_THROWS_NAMING(dobc::design_harmonic_gain(Au, M12(0.0, 1.0), 1.0, Eigen::Matrix2d::Identity()),
+                        "(A, C)");
   }
 
   // ---- sampled step(): second-order convergence to the exact estimate ----------------------

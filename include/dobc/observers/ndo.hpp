@@ -22,6 +22,18 @@
 /// -4 and -6 (l.1112) and the estimate error decays like a combination of e^{-4t}, e^{-6t}.)
 /// The constant NDO is the special case A = 0, C = I.
 ///
+/// **Gain design** (Theorem 3.2, (3.16)-(3.28)): with p(x) = K p0(x), l(x) = K ∂p0/∂x and
+/// l(x) g2(x) = K α(x), α(x) >= α0 > 0 (α = L_{g2} L_f^{r-1} h, the disturbance relative
+/// degree being well defined), the error converges globally exponentially if
+/// C(sI - Ā)^{-1} K (3.20), Ā = A - K α0 C (3.21), is strictly positive real, i.e. if there is
+/// P > 0 with Ā^T P + P Ā < 0 (3.22) and P K = C^T (3.23); combined (3.27):
+/// @f[ A^T P + P A - 2\alpha_0 C^T C < 0,\qquad K = P^{-1} C^T \qquad (3.27)\text{-}(3.28) @f]
+/// `design_harmonic_gain` solves (3.27) without an LMI solver: with X = P^{-1} the inequality
+/// is @f$ A X + X A^T - 2\alpha_0 X C^T C X < 0 @f$, which holds with margin Q > 0 for the
+/// stabilising solution of the (dual) Riccati equation
+/// @f[ A X + X A^T - 2\alpha_0 X C^T C X + Q = 0 , @f]
+/// since then @f$ A^T P + P A - 2\alpha_0 C^T C = -P Q P < 0 @f$; K = X C^T.
+///
 /// The gain l(x) is either supplied by the user or derived automatically from p(x) with
 /// Eigen's AutoDiff module (pass `dobc::DeriveGain{}`; then p must be a generic callable,
 /// e.g. `[](const auto& x) { ... }`, returning an Eigen vector of x's scalar type).
@@ -36,14 +48,18 @@
 /// linearly between the previous sample and the newest one (held on the first step after
 /// `reset`). Non-finite data (or a non-finite result) -> `StepStatus::rejected_nonfinite`,
 /// state and estimate held.
+#include <string>
 #include <type_traits>
 #include <utility>
 
+#include <Eigen/Cholesky>
 #include <Eigen/Core>
+#include <Eigen/LU>
 #include <unsupported/Eigen/AutoDiff>
 
 #include "dobc/core/status.hpp"
 #include "dobc/core/validate.hpp"
+#include "dobc/design/care.hpp"
 #include "dobc/observers/detail/nonlinear_common.hpp"
 
 namespace dobc {
@@ -69,6 +85,46 @@ Eigen::Matrix<double, Ns, Nx> autodiff_jacobian(const P& p, const Eigen::Matrix<
   return J;
 }
 }  // namespace detail
+
+/// Result of `design_harmonic_gain`: K (Ns x Nd), P = X^{-1} > 0 and Ā = A - α0 K C.
+struct HarmonicGainDesign {
+  Eigen::MatrixXd K, P, A_bar;
+};
+
+/// Theorem 3.2 gain design (see the file documentation): K = P^{-1} C^T (3.28) with P > 0
+/// satisfying A^T P + P A - 2 α0 C^T C = -P Q P < 0 (3.27). Throws naming `A`, `C`, `alpha0`,
+/// `Q` (must be symmetric positive definite) or `(A, C)` (not detectable).
+template <class DA, class DC, class DQ>
+HarmonicGainDesign design_harmonic_gain(const Eigen::MatrixBase<DA>& A,
+                                        const Eigen::MatrixBase<DC>& C, double alpha0,
+                                        const Eigen::MatrixBase<DQ>& Q) {
+  const Eigen::MatrixXd Am = A, Cm = C, Qm = Q;
+  validate::square(Am, "A");
+  validate::finite(Am, "A");
+  validate::finite(Cm, "C");
+  validate::require(Cm.cols() == Am.rows(), "C", "must have as many columns as A has rows");
+  validate::positive(alpha0, "alpha0");
+  validate::shape(Qm, Am.rows(), Am.rows(), "Q");
+  validate::finite(Qm, "Q");
+  validate::require((Qm - Qm.transpose()).norm() <= 1e-12 * (1.0 + Qm.norm()), "Q",
+                    "must be symmetric");
+  validate::require(Eigen::LLT<Eigen::MatrixXd>(Qm).info() == Eigen::Success, "Q",
+                    "must be positive definite (the margin of (3.27))");
+  const Eigen::MatrixXd R =
+      Eigen::MatrixXd::Identity(Cm.rows(), Cm.rows()) / (2.0 * alpha0);
+  Eigen::MatrixXd X;
+  try {
+    X = design::care(Am.transpose(), Cm.transpose(), Qm, R);
+  } catch (const ::dobc::invalid_argument& e) {
+    validate::fail("(A, C)", std::string("no stabilising solution of the dual Riccati equation "
+                                         "(is (A, C) detectable?): ") + e.what());
+  }
+  HarmonicGainDesign d;
+  d.K = X * Cm.transpose();
+  d.P = X.inverse();
+  d.A_bar = Am - alpha0 * d.K * Cm;
+  return d;
+}
 
 /// Harmonic / exosystem nonlinear disturbance observer (3.13) (and, with A = 0, C = I, the
 /// constant NDO (3.5)). See the file documentation for the equations.
