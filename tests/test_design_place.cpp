@@ -1,0 +1,130 @@
+// Pole placement (dobc/design/place.hpp): Ackermann (single input) hits the requested poles
+// (real and complex) and matches a hand-derived gain; the multi-input Sylvester method hits
+// them too; controllability matrix / condition number; rejections naming the parameter.
+#include <algorithm>
+#include <cmath>
+#include <complex>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Eigenvalues>
+
+#include "dobc/design/hurwitz.hpp"
+#include "dobc/design/place.hpp"
+#include "dobc/plants/maglev.hpp"
+#include "support/check.hpp"
+
+namespace {
+using Eigen::MatrixXd;
+// max over requested poles of the distance to the nearest closed-loop eigenvalue
+double pole_error(const MatrixXd& Acl, const Eigen::VectorXcd& want) {
+  Eigen::EigenSolver<MatrixXd> es(Acl, false);
+  const Eigen::VectorXcd got = es.eigenvalues();
+  std::vector<bool> used(static_cast<std::size_t>(got.size()), false);
+  double worst = 0.0;
+  for (Eigen::Index i = 0; i < want.size(); ++i) {
+    double best = 1e300;
+    Eigen::Index bj = 0;
+    for (Eigen::Index j = 0; j < got.size(); ++j)
+      if (!used[static_cast<std::size_t>(j)] && std::abs(got(j) - want(i)) < best) {
+        best = std::abs(got(j) - want(i));
+        bj = j;
+      }
+    used[static_cast<std::size_t>(bj)] = true;
+    worst = std::max(worst, best / std::max(1.0, std::abs(want(i))));
+  }
+  return worst;
+}
+}  // namespace
+
+int main() {
+  namespace dd = dobc::design;
+  using C = std::complex<double>;
+
+  // double integrator, poles -2, -3: det(sI - A + bK) = s^2 + k2 s + k1 -> K = [6, 5]
+  {
+    MatrixXd A(2, 2), b(2, 1);
+    A << 0, 1, 0, 0;
+    b << 0, 1;
+    const MatrixXd K = dd::place(A, b, Eigen::VectorXd(Eigen::Vector2d(-2, -3)));
+    CHECK_NEAR(K(0, 0), 6.0, 1e-12);
+    CHECK_NEAR(K(0, 1), 5.0, 1e-12);
+    const MatrixXd W = dd::controllability_matrix(A, b);  // [b Ab] = [0 1; 1 0]
+    CHECK(W(0, 0) == 0.0 && W(1, 0) == 1.0 && W(0, 1) == 1.0 && W(1, 1) == 0.0);
+    CHECK_NEAR(dd::controllability_condition(A, b), 1.0, 1e-14);
+  }
+  // MAGLEV (3 states, unstable open loop): place the LQR poles of (12.31) and recover the LQR
+  // gain (single input: the gain is unique). Poles from SciPy/NumPy (test_design_lqr):
+  // -19.301573882128956, -7.1539740382935175 +- 16.949005300050402 i;
+  // K = [60.579996113303494, -591.1771092852243, -40061.27103930594] (u = -K x)
+  {
+    const auto m = dobc::plants::linear_model(dobc::plants::MaglevParams{});
+    Eigen::VectorXcd p(3);
+    p << C(-19.301573882128956, 0), C(-7.1539740382935175, 16.949005300050402),
+        C(-7.1539740382935175, -16.949005300050402);
+    const MatrixXd K = dd::place(m.A, m.Bu, p);
+    CHECK(pole_error(MatrixXd(m.A - m.Bu * K), p) < 1e-9);
+    CHECK_REL(K(0, 0), 60.579996113303494, 1e-8);
+    CHECK_REL(K(0, 1), -591.1771092852243, 1e-8);
+    CHECK_REL(K(0, 2), -40061.27103930594, 1e-8);
+    // book convention u = Kx x: place returns u = -K x, so Kx = -K
+    const MatrixXd Kx = -K;
+    CHECK(pole_error(MatrixXd(m.A + m.Bu * Kx), p) < 1e-9);
+  }
+  // 4-state chain with a triple-and-one pole set, including complex pair
+  {
+    MatrixXd A(4, 4), b(4, 1);
+    A << 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 2, -1, 3, 0.5;
+    b << 0, 0, 0, 1;
+    Eigen::VectorXcd p(4);
+    p << C(-1, 1), C(-1, -1), C(-4, 0), C(-5, 0);
+    const MatrixXd K = dd::place(A, b, p);
+    CHECK(pole_error(MatrixXd(A - b * K), p) < 1e-10);
+    // char poly (s^2+2s+2)(s+4)(s+5) = s^4 + 11 s^3 + 40 s^2 + 58 s + 40
+    const Eigen::VectorXd cp = dd::characteristic_polynomial(MatrixXd(A - b * K));
+    CHECK_NEAR(cp(1), 11.0, 1e-10);
+    CHECK_NEAR(cp(2), 40.0, 1e-10);
+    CHECK_NEAR(cp(3), 58.0, 1e-10);
+    CHECK_NEAR(cp(4), 40.0, 1e-10);
+  }
+  // multi-input (Sylvester method): 4 states, 2 inputs, the fixed random system of
+  // test_design_care; real and complex requested poles, and a pole of multiplicity 2 = m
+  {
+    MatrixXd A(4, 4), B(4, 2);
+    A << -1.424, 1.264, -0.871, -0.259, -0.075, -0.741, -1.368, 0.649, 0.361, -1.953, 2.347, 0.968,
+        -0.759, 0.902, -0.467, -0.061;
+    B << 0.789, -1.257, 0.576, 1.399, 1.322, -0.3, 0.903, -1.622;
+    Eigen::VectorXcd p(4);
+    p << C(-1, 0), C(-2, 0), C(-3, 0.5), C(-3, -0.5);
+    const MatrixXd K = dd::place(A, B, p);
+    CHECK(K.rows() == 2 && K.cols() == 4);
+    CHECK(pole_error(MatrixXd(A - B * K), p) < 1e-9);
+    Eigen::VectorXcd p2(4);
+    p2 << C(-2, 0), C(-2, 0), C(-5, 0), C(-6, 0);
+    const MatrixXd K2 = dd::place(A, B, p2);
+    const Eigen::VectorXd cp = dd::characteristic_polynomial(MatrixXd(A - B * K2));
+    const Eigen::VectorXd want = dd::polynomial_from_roots(p2);
+    for (int k = 1; k <= 4; ++k) CHECK_NEAR(cp(k), want(k), 1e-8 * std::abs(want(k)));
+  }
+  // rejections
+  {
+    MatrixXd A(2, 2), b(2, 1);
+    A << 1, 0, 0, 2;
+    b << 1, 0;  // second mode uncontrollable
+    CHECK(std::isinf(dd::controllability_condition(A, b)) || dd::controllability_condition(A, b) > 1e15);
+    CHECK_THROWS_NAMING(dd::place(A, b, Eigen::VectorXd(Eigen::Vector2d(-1, -2))), "(A, B)");
+    CHECK_THROWS_NAMING(dd::place(A, b, Eigen::VectorXd(Eigen::Vector2d(-1, -2))),
+                        "condition number");
+    MatrixXd bb(2, 1);
+    bb << 1, 1;
+    CHECK_THROWS_NAMING(dd::place(A, bb, Eigen::VectorXd(Eigen::Vector3d(-1, -2, -3))), "poles");
+    Eigen::VectorXcd unpaired(2);
+    unpaired << C(-1, 1), C(-2, 0);
+    CHECK_THROWS_NAMING(dd::place(A, bb, unpaired), "roots");
+    CHECK_THROWS_NAMING(dd::place(A, MatrixXd::Ones(3, 1), Eigen::VectorXd(Eigen::Vector2d(-1, -2))),
+                        "B");
+    CHECK_THROWS_NAMING(dd::place(MatrixXd::Ones(2, 3), bb, Eigen::VectorXd(Eigen::Vector2d(-1, -2))),
+                        "A");
+  }
+  return dobc_test::report("test_design_place");
+}
