@@ -114,10 +114,10 @@ StateSpace<Nx, Nu, Ny> c2d_tustin(const StateSpace<Nx, Nu, Ny>& ss, double Ts,
   if (n == 0) return d;
   const MA I = MA::Identity(n, n);
   const MA M = I - alpha * ss.A;
-  Eigen::FullPivLU<MA> lu(M);
-  validate::require(lu.isInvertible(), "Ts",
+  Eigen::PartialPivLU<MA> lu(M);
+  validate::require(lu.rcond() > 16.0 * Eigen::NumTraits<double>::epsilon(), "Ts",
                     "I - (Ts/2) A is singular (A has the eigenvalue 2/Ts): Tustin is undefined");
-  const MA Minv = lu.inverse();
+  const MA Minv = lu.solve(I);
   d.A.noalias() = Minv * (I + alpha * ss.A);
   d.B.noalias() = (2.0 * alpha) * (Minv * ss.B);
   d.C.noalias() = ss.C * Minv;

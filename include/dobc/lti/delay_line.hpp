@@ -11,7 +11,8 @@
 ///
 /// `DelayLine<Capacity>` stores at most Capacity samples inline (no heap at all);
 /// `DelayLine<>` (Capacity = Eigen::Dynamic) allocates its n samples once, in the constructor.
-/// push() and reset() never allocate and never throw. A delay of n = 0 passes the input
+/// push() and reset() never allocate and never throw (nor does constructing a fixed-capacity
+/// line with valid parameters). A delay of n = 0 passes the input
 /// through. The line is a pure delay: it does not inspect its data (a NaN pushed now comes out
 /// n samples later); check measurements before pushing them.
 /// tests/test_lti_delay_line.cpp verifies y_k = u_{k-n}, the rounding, n = 0, the capacity
@@ -61,7 +62,7 @@ class DelayLine {
     validate::positive(Ts, "Ts");
     validate::finite(initial, "initial");
     const double q = theta / Ts;
-    validate::require(q < 1e9, "theta", "theta/Ts is too large (more than 1e9 samples)");
+    if (!(q < 1e9)) validate::fail("theta", "theta/Ts is too large (more than 1e9 samples)");
     n_ = std::lround(q);
     if (Capacity != Eigen::Dynamic && n_ > static_cast<long>(Capacity)) {
       std::ostringstream os;

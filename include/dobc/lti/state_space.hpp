@@ -106,8 +106,8 @@ struct StateSpace {
   MatrixD dc_gain() const {
     using Mx = Eigen::Matrix<double, Nx, Nx>;
     if (nx() == 0) return D;
-    Eigen::FullPivLU<Mx> lu(A);
-    validate::require(lu.isInvertible(), "A",
+    Eigen::PartialPivLU<Mx> lu(A);
+    validate::require(lu.rcond() > 16.0 * Eigen::NumTraits<double>::epsilon(), "A",
                       "is singular (pole at s = 0): the DC gain is not finite");
     MatrixD g = D;
     g.noalias() -= C * lu.solve(B);
@@ -121,8 +121,8 @@ struct StateSpace {
     using Mx = Eigen::Matrix<double, Nx, Nx>;
     if (nx() == 0) return D;
     const Mx ima = Mx::Identity(nx(), nx()) - A;
-    Eigen::FullPivLU<Mx> lu(ima);
-    validate::require(lu.isInvertible(), "A",
+    Eigen::PartialPivLU<Mx> lu(ima);
+    validate::require(lu.rcond() > 16.0 * Eigen::NumTraits<double>::epsilon(), "A",
                       "has an eigenvalue at z = 1: the discrete DC gain is not finite");
     MatrixD g = D;
     g.noalias() += C * lu.solve(B);

@@ -1,0 +1,205 @@
+// realize() (include/dobc/lti/realization.hpp): controllable canonical form.
+//  - structure of (A, B, C, D) for a known example;
+//  - the state-space frequency response C (jwI - A)^{-1} B + D equals num(jw)/den(jw) to 1e-12
+//    (relative) for strictly proper and proper, monic and non-monic cases, fixed and dynamic;
+//  - step responses (simulated exactly with the ZOH model, and with RK4) against closed forms;
+//  - controllability always, observability exactly without common factors;
+//  - a constant, and the errors (improper, delay, wrong fixed size).
+#include <cmath>
+#include <complex>
+
+#include <Eigen/Core>
+#include <Eigen/LU>
+
+#include "dobc/core/integrators.hpp"
+#include "dobc/lti/c2d.hpp"
+#include "dobc/lti/frequency_response.hpp"
+#include "dobc/lti/realization.hpp"
+#include "support/check.hpp"
+
+using dobc::lti::make_tf;
+using dobc::lti::realize;
+using dobc::lti::TransferFunction;
+
+namespace {
+// max over w of |G_ss(jw) - G_tf(jw)| / max(1, |G_tf(jw)|)
+template <class SS>
+double freq_mismatch(const SS& ss, const TransferFunction& g) {
+  double e = 0.0;
+  for (double w : {0.0, 0.01, 0.3, 1.0, 1.7, 7.0, 50.0, 1e3}) {
+    const std::complex<double> a = dobc::lti::freqresp(ss, w), b = dobc::lti::freqresp(g, w);
+    e = std::max(e, std::abs(a - b) / std::max(1.0, std::abs(b)));
+  }
+  return e;
+}
+
+// Unit-step response at t = k*Ts, k = 0..N, simulated with the exact ZOH model.
+template <class SS>
+Eigen::VectorXd zoh_step(const SS& ss, double Ts, int N) {
+  const auto ab = dobc::lti::c2d_zoh(ss.A, ss.B, Ts);
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(ss.nx()), y(N + 1);
+  for (int k = 0; k <= N; ++k) {
+    y(k) = (ss.C * x)(0) + ss.D(0, 0);  // u = 1 for t >= 0 (y(0) is y(0+))
+    x = ab.Ad * x + ab.Bd * 1.0;
+  }
+  return y;
+}
+
+template <class SS>
+Eigen::Index rank_of(const SS& ss, bool controllability) {
+  const Eigen::Index n = ss.nx();
+  Eigen::MatrixXd m(n, n);
+  Eigen::MatrixXd a = Eigen::MatrixXd::Identity(n, n);
+  for (Eigen::Index k = 0; k < n; ++k) {
+    if (controllability)
+      m.col(k) = a * ss.B;
+    else
+      m.row(k) = ss.C * a;
+    a = a * ss.A;
+  }
+  Eigen::FullPivLU<Eigen::MatrixXd> lu(m);
+  lu.setThreshold(1e-10);
+  return lu.rank();
+}
+}  // namespace
+
+int main() {
+  // ---- structure: (2s+3)/(s^3+4s^2+5s+6) --------------------------------------------------
+  {
+    const auto g = make_tf({2, 3}, {1, 4, 5, 6});
+    const auto ss = realize(g);
+    Eigen::Matrix3d A_ref;
+    A_ref << 0, 1, 0, 0, 0, 1, -6, -5, -4;
+    CHECK(ss.nx() == 3 && ss.nu() == 1 && ss.ny() == 1);
+    CHECK((ss.A - A_ref).cwiseAbs().maxCoeff() == 0.0);
+    CHECK(ss.B(0, 0) == 0.0 && ss.B(1, 0) == 0.0 && ss.B(2, 0) == 1.0);
+    CHECK(ss.C(0, 0) == 3.0 && ss.C(0, 1) == 2.0 && ss.C(0, 2) == 0.0);
+    CHECK(ss.D(0, 0) == 0.0);
+    CHECK(freq_mismatch(ss, g) < 1e-12);
+    // fixed-size realisation is the same system
+    const auto sf = realize<3>(g);
+    CHECK((sf.A - A_ref).cwiseAbs().maxCoeff() == 0.0);
+    CHECK(freq_mismatch(sf, g) < 1e-12);
+  }
+
+  // ---- frequency response equality, several cases ------------------------------------------
+  {
+    // proper, non-monic: D = 3/2 (the leading ratio)
+    const auto g = make_tf({3, 2, 1}, {2, 5, 4});
+    const auto ss = realize(g);
+    CHECK(ss.D(0, 0) == 1.5);
+    CHECK(freq_mismatch(ss, g) < 1e-12);
+    CHECK_NEAR(ss.dc_gain()(0, 0), 0.25, 1e-15);
+    // strictly proper, non-monic, relative degree 3, order 5 (lightly damped modes)
+    const auto g5 = make_tf({0.5, -1, 7}, {3, 2, 1, 4, 2, 1});
+    CHECK(freq_mismatch(realize(g5), g5) < 1e-12);
+    CHECK(freq_mismatch(realize<5>(g5), g5) < 1e-12);
+    // proper with numerator of the full degree and a zero in the RHP
+    const auto gp = make_tf({-1, 2, 0, 5}, {1, 6, 11, 6});
+    const auto sp = realize(gp);
+    CHECK(sp.D(0, 0) == -1.0);
+    CHECK(freq_mismatch(sp, gp) < 1e-12);
+    // numerator with explicit leading zeros = strictly proper
+    const auto gz = make_tf({0, 0, 1}, {1, 1});
+    CHECK(realize(gz).D(0, 0) == 0.0 && freq_mismatch(realize(gz), gz) < 1e-12);
+    // book (2.10): Gn = (s+1)/((s+0.5)(s+2)) and Gp = (s+3)/((s+1)(s+4)); also Q Gn^{-1} with
+    // Q = 1/(lambda s+1), lambda = 0.2: relative degree 1 + (-1) = 0 (proper)
+    const auto gn = make_tf({1, 1}, {1, 2.5, 1});
+    const auto gpp = make_tf({1, 3}, {1, 5, 4});
+    const auto q1 = make_tf({1}, {0.2, 1});
+    CHECK(freq_mismatch(realize(gn), gn) < 1e-12);
+    CHECK(freq_mismatch(realize(gpp), gpp) < 1e-12);
+    const auto qinv = q1 * gn.inverse();
+    CHECK(qinv.relative_degree() == 0);
+    CHECK(freq_mismatch(realize(qinv), qinv) < 1e-12);
+    // SciPy cross-check of Gp's frequency response (scipy.signal.freqresp, SciPy 1.10.1):
+    //   Gp(j0.1) = 0.743347289132411 - 0.06808863272335977j, Gp(j1) = 0.4117647058823529 -
+    //   0.35294117647058826j, Gp(j10) = 0.01809491293956982 - 0.09474223284397405j
+    const auto sgp = realize(gpp);
+    CHECK_NEAR(std::abs(dobc::lti::freqresp(sgp, 0.1) -
+                        std::complex<double>(0.743347289132411, -0.06808863272335977)), 0.0, 1e-14);
+    CHECK_NEAR(std::abs(dobc::lti::freqresp(sgp, 1.0) -
+                        std::complex<double>(0.4117647058823529, -0.35294117647058826)), 0.0, 1e-14);
+    CHECK_NEAR(std::abs(dobc::lti::freqresp(sgp, 10.0) -
+                        std::complex<double>(0.01809491293956982, -0.09474223284397405)), 0.0, 1e-14);
+  }
+
+  // ---- step responses against closed forms -------------------------------------------------
+  {
+    // 1/((s+1)(s+2)): y(t) = 1/2 - e^{-t} + e^{-2t}/2
+    const double Ts = 0.01;
+    const int N = 500;
+    const Eigen::VectorXd y = zoh_step(realize(make_tf({1}, {1, 3, 2})), Ts, N);
+    double e = 0.0;
+    for (int k = 0; k <= N; ++k) {
+      const double t = k * Ts;
+      e = std::max(e, std::abs(y(k) - (0.5 - std::exp(-t) + 0.5 * std::exp(-2 * t))));
+    }
+    CHECK_NEAR(e, 0.0, 1e-13);
+  }
+  {
+    // (s+3)/(s+1): D = 1, y(t) = 3 - 2 e^{-t} (y(0+) = 1)
+    const Eigen::VectorXd y = zoh_step(realize<1>(make_tf({1, 3}, {1, 1})), 0.05, 100);
+    CHECK_NEAR(y(0), 1.0, 1e-15);
+    double e = 0.0;
+    for (int k = 0; k <= 100; ++k) e = std::max(e, std::abs(y(k) - (3 - 2 * std::exp(-0.05 * k))));
+    CHECK_NEAR(e, 0.0, 1e-13);
+  }
+  {
+    // (3s^2+2s+1)/(2s^2+5s+4): poles -1.25 +- j w, w = sqrt(7)/4, so
+    // y(t) = 1/4 + e^{-1.25 t} (alpha cos wt + beta sin wt) with y(0+) = D = 3/2 -> alpha = 5/4,
+    // y'(0+) = lim s s (G(s) - 3/2) = -5.5/2 -> beta = (-2.75 + 1.25 alpha)/w.
+    const double w = std::sqrt(7.0) / 4.0, alpha = 1.25, beta = (-2.75 + 1.25 * alpha) / w;
+    const auto g = make_tf({3, 2, 1}, {2, 5, 4});
+    const Eigen::VectorXd y = zoh_step(realize<2>(g), 0.02, 400);
+    double e = 0.0;
+    for (int k = 0; k <= 400; ++k) {
+      const double t = 0.02 * k;
+      const double ref = 0.25 + std::exp(-1.25 * t) * (alpha * std::cos(w * t) + beta * std::sin(w * t));
+      e = std::max(e, std::abs(y(k) - ref));
+    }
+    CHECK_NEAR(e, 0.0, 1e-13);
+    // the same with RK4 on x' = A x + B (u = 1), t = 3: independent of c2d
+    const auto ss = realize<2>(g);
+    Eigen::Vector2d x = Eigen::Vector2d::Zero();
+    auto f = [&](double, const Eigen::Vector2d& z) -> Eigen::Vector2d { return ss.A * z + ss.B; };
+    dobc::integrate<dobc::Rk4>(f, 0.0, 3.0, x, 1e-3);
+    const double y3 = (ss.C * x)(0) + ss.D(0, 0);
+    CHECK_NEAR(y3, 0.25 + std::exp(-3.75) * (alpha * std::cos(3 * w) + beta * std::sin(3 * w)), 1e-12);
+  }
+
+  // ---- minimality ----------------------------------------------------------------------------
+  {
+    const auto g = make_tf({0.5, -1, 7}, {3, 2, 1, 4, 2, 1});
+    const auto ss = realize(g);
+    CHECK(rank_of(ss, true) == 5);
+    CHECK(rank_of(ss, false) == 5);
+    // common factor (s+1): (s+1)/((s+1)(s+2)) -> controllable but not observable
+    const auto gc = make_tf({1, 1}, {1, 3, 2});
+    const auto sc = realize(gc);
+    CHECK(rank_of(sc, true) == 2);
+    CHECK(rank_of(sc, false) == 1);
+  }
+
+  // ---- constants and errors ------------------------------------------------------------------
+  {
+    const auto s0 = realize(make_tf({6}, {3}));
+    CHECK(s0.nx() == 0 && s0.D(0, 0) == 2.0);
+    CHECK_NEAR(std::abs(dobc::lti::freqresp(s0, 3.0) - 2.0), 0.0, 1e-15);
+    const auto s0f = realize<0>(make_tf({6}, {3}));
+    CHECK(s0f.D(0, 0) == 2.0);
+    CHECK_THROWS_NAMING(realize(make_tf({1, 0, 0}, {1, 1})), "tf");
+    CHECK_THROWS_NAMING(realize(make_tf({1}, {11.965, 1}, 1.8)), "tf.delay");
+    CHECK_THROWS_NAMING(realize<2>(make_tf({1}, {1, 1, 1, 1})), "tf");
+    // realising the rational part of the book's (10.29) Gn = 9.98 e^{-1.8s}/(11.965 s + 1) works
+    const auto gn = make_tf({9.98}, {11.965, 1}, 1.8);
+    const auto sn = realize<1>(gn.rational_part());
+    CHECK_NEAR(sn.A(0, 0), -1.0 / 11.965, 1e-16);
+    CHECK_NEAR(sn.dc_gain()(0, 0), 9.98, 1e-13);
+    // bad members edited by hand are caught
+    TransferFunction bad = make_tf({1}, {1, 1});
+    bad.den(0) = 0.0;
+    CHECK_THROWS_NAMING(realize(bad), "den");
+  }
+  return dobc_test::report("test_lti_realization");
+}
