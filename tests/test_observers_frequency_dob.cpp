@@ -107,7 +107,7 @@ int main() {
   }
 
   // ---- (2.10): d_hat = Q d_l, continuous DOB on the true plant Gp, against SciPy.
-  // Reference: /usr/bin/python3, scipy 1.10.1: solve_ivp(DOP853, rtol 1e-12, atol 1e-14) of
+  // Reference: scripts/ch02_reference.py (scipy 1.10.1): solve_ivp(DOP853, rtol 1e-12) of
   // tf2ss(Q Gn^-1 Gp) driven by d + u minus tf2ss(Q) driven by u, piecewise across t = 1
   // (d = sin t, then 1 + sin t; u = 0.5 cos 2t), at t = 0.5, 1, 1.5, 3, 6, 10.
   {

@@ -1,0 +1,46 @@
+#pragma once
+/// @file
+/// Numerical example (2.21) of Chapter 2 for the time-domain DO (2.22) (book l.780-830):
+/// @f$ \dot x = A x + B_u u + B_d d @f$, y = C x. The book's matrices are lost; the values
+/// below are PROPOSED (parameters.md item i), consistent with Figure 2.7 (two disturbances
+/// over 0-2 s, d1 up to about 2, d2 up to about 3-4):
+/// @f[ A = \begin{bmatrix} 0 & 1 \\ -1 & -2 \end{bmatrix},\; B_u = \begin{bmatrix}0\\1
+///     \end{bmatrix},\; B_d = I_2,\; C = I_2,\; u = \sin t,\; L = 20 I_2, @f]
+/// d1 = 2·1(t >= 0.5), d2 = 3·1(t >= 1).
+#include <cmath>
+
+#include <Eigen/Core>
+
+namespace dobc {
+namespace plants {
+
+struct Example2_21 {
+  static constexpr int nx = 2, nu = 1, nd = 2, ny = 2;
+  using State = Eigen::Matrix<double, 2, 1>;
+  using Input = Eigen::Matrix<double, 1, 1>;
+  using Disturbance = Eigen::Matrix<double, 2, 1>;
+  using Output = Eigen::Matrix<double, 2, 1>;
+  struct Params {};  ///< matrices fixed below (PROPOSED)
+  Params p;
+
+  static Eigen::Matrix2d A() { return (Eigen::Matrix2d() << 0, 1, -1, -2).finished(); }
+  static Eigen::Vector2d Bu() { return Eigen::Vector2d(0, 1); }
+  static Eigen::Matrix2d Bd() { return Eigen::Matrix2d::Identity(); }
+  /// Observer gain L = 20 I (PROPOSED): -L Bd = -20 I.
+  static Eigen::Matrix2d L() { return 20.0 * Eigen::Matrix2d::Identity(); }
+
+  State derivative(double, const State& x, const Input& u, const Disturbance& d) const {
+    return A() * x + Bu() * u(0) + Bd() * d;
+  }
+  /// y = C x = x (full state measured).
+  Output output(double, const State& x, const Input&, const Disturbance&) const { return x; }
+  /// u = sin t (PROPOSED).
+  static double input(double t) { return std::sin(t); }
+  /// d1 = 2 for t >= 0.5, d2 = 3 for t >= 1 (PROPOSED).
+  static Disturbance disturbance(double t) {
+    return Disturbance(t >= 0.5 ? 2.0 : 0.0, t >= 1.0 ? 3.0 : 0.0);
+  }
+};
+
+}  // namespace plants
+}  // namespace dobc
