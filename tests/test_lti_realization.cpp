@@ -196,6 +196,12 @@ int main() {
     const auto sn = realize<1>(gn.rational_part());
     CHECK_NEAR(sn.A(0, 0), -1.0 / 11.965, 1e-16);
     CHECK_NEAR(sn.dc_gain()(0, 0), 9.98, 1e-13);
+    // a numerator edited by hand with leading zeros (longer than den) is still proper
+    TransferFunction lz = make_tf({1}, {1, 2});
+    lz.num = Eigen::Vector4d(0, 0, 3, 1);  // (3s + 1)/(s + 2): D = 3, C B = 1 - 3*2 = -5
+    const auto slz = realize(lz);
+    CHECK(slz.nx() == 1 && slz.D(0, 0) == 3.0 && slz.C(0, 0) * slz.B(0, 0) == -5.0);
+    CHECK(freq_mismatch(slz, lz) < 1e-12);
     // bad members edited by hand are caught
     TransferFunction bad = make_tf({1}, {1, 1});
     bad.den(0) = 0.0;

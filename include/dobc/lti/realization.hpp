@@ -52,8 +52,9 @@ template <class SS>
 void fill_canonical(const TransferFunction& tf, SS& ss) {
   const Eigen::Index n = tf.den_degree();
   const double a0 = tf.den(0);
+  const Eigen::VectorXd num = poly_trim(tf.num);     // members may have been edited by hand
   Eigen::VectorXd b = Eigen::VectorXd::Zero(n + 1);  // numerator padded to degree n, / a0
-  b.tail(tf.num.size()) = tf.num / a0;
+  b.tail(num.size()) = num / a0;
   const double d = b(0);
   ss.A.setZero();
   ss.B.setZero();
