@@ -65,7 +65,7 @@ class ExtendedHighGainObserver {
     validate::finite(alpha, "alpha");
     Eigen::VectorXd c(N + 2);
     c(0) = 1.0;
-    c.tail(N + 1) = alpha;
+    for (int i = 0; i <= N; ++i) c(i + 1) = alpha(i);
     validate::require(design::is_hurwitz_polynomial(c), "alpha",
                       "s^(n+1) + alpha1 s^n + ... + alpha_(n+1) must be Hurwitz");
     for (int i = 0; i <= N; ++i) h_(i) = alpha_(i) / std::pow(eps_, i + 1);

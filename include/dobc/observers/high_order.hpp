@@ -82,7 +82,7 @@ class HighOrderDO {
     for (int j = 0; j < Nd; ++j) {
       Eigen::VectorXd c(Q + 2);
       c(0) = 1.0;
-      c.tail(Q + 1) = G_.row(j).transpose();
+      for (int k = 0; k <= Q; ++k) c(k + 1) = G_(j, k);
       validate::require(design::is_hurwitz_polynomial(c), "gammas",
                         "error polynomial s^(q+1) + g0 s^q + ... + gq of channel " +
                             std::to_string(j) + " is not Hurwitz");

@@ -1,0 +1,195 @@
+#pragma once
+// Chapter 4 scenarios, shared by the example binary examples/ch04_advanced_do.cpp and the
+// test tests/test_ch04.cpp, so that the figures and the asserted numbers come from the same
+// code.
+//
+// Figures 4.1-4.5: plant (4.6) (PROPOSED x' = -x + u + d, u = 0, x(0) = 0, F = 1); gains from
+// the book's legends (FOUND): ramp DO (20, 100), (40, 400); high-order DO (30, 300, 1000),
+// (60, 1200, 8000), i.e. (s+10)^n and (s+20)^n; constant DO γ0 = 10, 20 (PROPOSED, the same
+// pattern). Disturbances (PROPOSED): square wave sign(sin(2πt/0.5)); sawtooth from -0.5 to 1.5
+// with period 0.5 s; d = 0.6 t - 0.35 t^2.
+// Figure 4.6: example (4.32) (FOUND model) with the PROPOSED scenario of parameters.md:
+// α = (3, 3, 1), ε = 0.01, φ = -x1 - 2x2, |u| <= 10, d = 2 sin t, x(0) = [0.3, 0], x̂(0) = 0.
+// Figure 4.7: example (4.40) (FOUND model and gains l = 3, λ = (8, 3, 1.5, 1.1), L = 5) with
+// the PROPOSED disturbance 0 / 1 / 1 + 0.2 sin 2t switching at 5 and 10 s; x(0) = 0.
+#include <cmath>
+#include <string>
+
+#include <Eigen/Core>
+
+#include "dobc/observers/finite_time.hpp"
+#include "dobc/observers/high_gain.hpp"
+#include "dobc/observers/high_order.hpp"
+#include "dobc/plants/example_4_32.hpp"
+#include "dobc/plants/example_4_40.hpp"
+#include "dobc/plants/example_4_6.hpp"
+#include "dobc/sim/log.hpp"
+#include "dobc/sim/runner.hpp"
+#include "dobc/sim/signals.hpp"
+
+namespace ch04 {
+
+using V1 = Eigen::Matrix<double, 1, 1>;
+using V2 = Eigen::Vector2d;
+using V3 = Eigen::Vector3d;
+
+// ---- Figures 4.1-4.5: plant (4.6) ------------------------------------------------------------
+using Plant46 = dobc::plants::Example4_6;
+struct F46 {
+  V1 operator()(double, const V1& x, const V1& u) const { return Plant46{}.f(x, u); }
+};
+template <int Q>
+using Hodo = dobc::HighOrderDO<1, 1, 1, Q, F46>;
+
+/// The DO of order q with all error-polynomial roots at -omega.
+template <int Q>
+Hodo<Q> make_do(double omega) {
+  return Hodo<Q>(Eigen::Matrix<double, 1, 1>::Ones(), dobc::high_order_do_gains(Q, omega), F46{});
+}
+
+struct ZeroLaw {
+  template <class Y, class E>
+  V1 operator()(double, const Y&, const E&) const {
+    return V1::Zero();
+  }
+};
+
+inline double square_wave(double t) { return dobc::signals::square(1.0, 0.5)(t); }
+inline double sawtooth(double t) { return dobc::signals::sawtooth(-0.5, 1.5, 0.5)(t); }
+inline double high_order(double t) { return 0.6 * t - 0.35 * t * t; }
+
+struct Trace {
+  dobc::sim::Log log{"d", "dhat"};
+};
+
+/// Runs plant (4.6) with u = 0 and the DO of order Q (roots at -omega) for the disturbance d,
+/// RK4 at h, 0..T.
+template <int Q, class D>
+Trace run_46(double omega, D d, double T = 2.0, double h = 1e-3) {
+  Trace tr;
+  const Hodo<Q> obs = make_do<Q>(omega);
+  auto loop = dobc::sim::make_closed_loop(Plant46{}, obs, ZeroLaw{}, d);
+  const V1 x0(0.0);
+  loop.run_continuous(0.0, T, h, x0, obs.state_for(x0), [&](const auto& s) {
+    tr.log.record(s.t, {s.d(0), s.estimate(0)});
+  });
+  return tr;
+}
+
+/// Analytic estimation errors e = d̂ - d for d = 0.6 t - 0.35 t^2 (E = -s^{q+1} D / P):
+/// constant DO (s+10), ramp DO (s+10)^2, high-order DO (s+w)^3.
+inline double e_constant10(double t) {
+  return 0.07 * t - 0.067 * (1.0 - std::exp(-10.0 * t));
+}
+inline double e_ramp10(double t) {
+  const double E = std::exp(-10.0 * t);
+  return -0.6 * t * E + 0.007 * (1.0 - E - 10.0 * t * E);
+}
+inline double e_high_order(double w, double t) {
+  // E = -(0.6 s - 0.7)/(s+w)^3; L^-1{1/(s+w)^3} = t^2 e^{-wt}/2, L^-1{s/(s+w)^3} = (t - w t^2/2) e^{-wt}
+  const double E = std::exp(-w * t);
+  return -0.6 * (t - 0.5 * w * t * t) * E + 0.35 * t * t * E;
+}
+
+template <class Ref>
+double max_dev(const Trace& tr, Ref ref, double t_from = 0.0) {
+  double m = 0.0;
+  const auto& t = tr.log.time();
+  for (std::size_t i = 0; i < t.size(); ++i)
+    if (t[i] >= t_from)
+      m = std::max(m, std::abs(tr.log.column("dhat")[i] - tr.log.column("d")[i] - ref(t[i])));
+  return m;
+}
+/// Root-mean-square of d̂ - d over [t_from, end].
+inline double rms_error(const Trace& tr, double t_from = 0.0) {
+  double s = 0.0;
+  long n = 0;
+  const auto& t = tr.log.time();
+  for (std::size_t i = 0; i < t.size(); ++i)
+    if (t[i] >= t_from) {
+      const double e = tr.log.column("dhat")[i] - tr.log.column("d")[i];
+      s += e * e;
+      ++n;
+    }
+  return n ? std::sqrt(s / n) : 0.0;
+}
+
+// ---- Figure 4.6: extended high-gain observer on (4.32) ---------------------------------------
+using Plant432 = dobc::plants::Example4_32;
+struct BHat {
+  double operator()(const V2& x) const { return std::sin(x(0)) + std::exp(x(0)); }
+};
+struct AHat {
+  double operator()(const V2&) const { return 1.0; }
+};
+struct Phi {
+  double operator()(const V2& x) const { return -x(0) - 2.0 * x(1); }
+};
+using Ehgo = dobc::ExtendedHighGainObserver<2, BHat, AHat>;
+using SatLaw = dobc::SaturatedHighGainLaw<2, BHat, AHat, Phi>;
+struct EhgoLaw {
+  SatLaw law;
+  V1 operator()(double, const Plant432::Output&, const V3& est) const { return V1(law(est)); }
+};
+
+struct EhgoTrace {
+  dobc::sim::Log log{"x1", "x2", "x1hat", "x2hat", "d", "dhat", "u", "psi"};
+};
+inline EhgoTrace run_ehgo(double eps = 0.01, double T = 10.0) {
+  const Plant432 plant{};
+  const Ehgo obs(eps, V3(3.0, 3.0, 1.0), BHat{}, AHat{});
+  const SatLaw law(plant.p.M, BHat{}, AHat{}, Phi{});
+  auto loop = dobc::sim::make_closed_loop(plant, obs, EhgoLaw{law},
+                                          [](double t) { return 2.0 * std::sin(t); });
+  EhgoTrace tr;
+  loop.run_continuous(0.0, T, eps / 20.0, V2(0.3, 0.0), V3::Zero(), [&](const auto& s) {
+    tr.log.record(s.t, {s.x(0), s.x(1), s.estimate(0), s.estimate(1), s.d(0), s.estimate(2),
+                        s.u(0), law.psi(s.estimate)});
+  });
+  return tr;
+}
+
+// ---- Figure 4.7: finite-time DO on (4.40) ----------------------------------------------------
+using Plant440 = dobc::plants::Example4_40;
+struct F440 {
+  V2 operator()(double, const V2& x, const V1& u) const { return Plant440{}.f(x, u); }
+};
+using Ftdo = dobc::FiniteTimeDO<2, 1, 1, 3, F440>;
+inline Ftdo make_ftdo() {
+  return Ftdo(Eigen::Matrix<double, 2, 1>(0.0, 1.0), Eigen::Vector4d(8.0, 3.0, 1.5, 1.1), 5.0,
+              F440{});
+}
+struct FtdoTrace {
+  dobc::sim::Log log{"x1", "x2", "d", "dhat"};
+};
+inline FtdoTrace run_ftdo(double h = 1e-4, double T = 15.0) {
+  const Ftdo obs = make_ftdo();
+  auto loop = dobc::sim::make_closed_loop(Plant440{}, obs, ZeroLaw{},
+                                          [](double t) { return Plant440::disturbance(t); });
+  FtdoTrace tr;
+  const V2 x0(0.0, 0.0);
+  loop.run_continuous(0.0, T, h, x0, obs.state_for(x0), [&](const auto& s) {
+    tr.log.record(s.t, {s.x(0), s.x(1), s.d(0), s.estimate(0)});
+  }, 10);
+  return tr;
+}
+/// Last recorded time in [t_from, t_to) with |d̂ - d| > tol (t_from if none).
+inline double last_time_above(const FtdoTrace& tr, double tol, double t_from, double t_to) {
+  double last = t_from;
+  const auto& t = tr.log.time();
+  for (std::size_t i = 0; i < t.size(); ++i)
+    if (t[i] >= t_from && t[i] < t_to &&
+        std::abs(tr.log.column("dhat")[i] - tr.log.column("d")[i]) > tol)
+      last = t[i];
+  return last;
+}
+inline double max_abs_error(const FtdoTrace& tr, double t_from, double t_to) {
+  double m = 0.0;
+  const auto& t = tr.log.time();
+  for (std::size_t i = 0; i < t.size(); ++i)
+    if (t[i] >= t_from && t[i] < t_to)
+      m = std::max(m, std::abs(tr.log.column("dhat")[i] - tr.log.column("d")[i]));
+  return m;
+}
+
+}  // namespace ch04
