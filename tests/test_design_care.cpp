@@ -153,6 +153,69 @@ int main() {
     CHECK(P.cwiseAbs().maxCoeff() < 1e-13);
   }
 
+
+  // 8) 8 states, 3 inputs, fixed random (numpy default_rng(2026) normals rounded to 2 digits),
+  //    4 unstable eigenvalues incl. two complex pairs; SciPy reference (diagonal, two
+  //    off-diagonal entries and one gain row)
+  {
+    MatrixXd A(8, 8), B(8, 3);
+    A << -0.79, 0.24, -1.9, 1.4, 0.64, -0.29, -0.31, 0.3, -0.27, -0.23, 0.72, 0.51, -0.06, -0.09,
+        0.16, -0.61, -0.4, 0.55, -0.13, -1.37, -0.48, 0.66, -0.23, -0.15, 0.64, 1.82, -0.71, 1.35,
+        -1.23, 0.17, -1.17, 1.35, 0.83, 1.14, -0.89, 0.68, -0.52, -0.46, 0.51, 0.88, 0.2, -0.63,
+        -0.83, 1.44, 0.59, 0.72, 2.18, -0.82, 2.56, 3.15, 1.62, 0.83, -0.66, 0.99, -0.44, -0.02,
+        -0.29, 0.28, 1.29, -0.56, -0.99, -1., -0.97, -1.43;
+    B << -0.91, 1.29, -0.59, 0.26, -1.22, 0.17, -1.74, -0.7, 2.25, -0.58, 1.12, 0.46, -0.15, -0.65,
+        1.29, -0.18, 1.53, -0.72, 0.06, 0.47, 0.37, -1.23, -0.66, -0.2;
+    const MatrixXd Q = MatrixXd::Identity(8, 8);
+    const MatrixXd R = Eigen::Vector3d(1.0, 0.5, 2.0).asDiagonal();
+    const MatrixXd P = dd::care(A, B, Q, R);
+    Eigen::VectorXd dref(8);  // SciPy diag(P)
+    dref << 16.915664137482064, 20.790747762421233, 5.635350102653664, 19.371898231064087,
+        9.436733497950433, 5.259319160789885, 7.5945322904477255, 1.9875592621925546;
+    for (int i = 0; i < 8; ++i) CHECK_REL(P(i, i), dref(i), 1e-10);
+    CHECK_REL(P(0, 7), 2.8403893843350616, 1e-10);
+    CHECK_REL(P(3, 5), -5.621482613269097, 1e-10);
+    const MatrixXd K = R.ldlt().solve(B.transpose() * P);
+    Eigen::VectorXd k2(8);  // SciPy row 3 of R^-1 B' P
+    k2 << -1.5770962589564885, -3.0583599457535255, 2.344943739326979, -3.7814799622065007,
+        -0.01128734276207306, 2.078445522850208, 1.7542533415288033, -1.3878429357527742;
+    for (int j = 0; j < 8; ++j) CHECK_NEAR(K(2, j), k2(j), 1e-10 * 4.0);
+    check_solution(A, B, Q, R, P);
+  }
+
+  // 9) lightly damped oscillator with tiny weights: the Hamiltonian eigenvalues are
+  //    +-8.66e-4 +- 1i, close to the imaginary axis. SciPy:
+  //    P = [7.320516014335490e-04 4.999998750143870e-07; 4.999998750143870e-07 7.320507354083969e-04]
+  {
+    MatrixXd A(2, 2), B(2, 1);
+    A << 0, 1, -1, -1e-3;
+    B << 0, 1;
+    const MatrixXd Q = 1e-6 * MatrixXd::Identity(2, 2), R = MatrixXd::Identity(1, 1);
+    const MatrixXd P = dd::care(A, B, Q, R);
+    CHECK_REL(P(0, 0), 7.320516014335490e-04, 1e-9);
+    CHECK_REL(P(0, 1), 4.999998750143870e-07, 1e-7);
+    CHECK_REL(P(1, 1), 7.320507354083969e-04, 1e-9);
+    check_solution(A, B, Q, R, P);
+  }
+
+  // 10) the Schur step alone (no Newton refinement) is already accurate; refinement does not
+  //     make it worse (MAGLEV + integral, the worst scaled case above)
+  {
+    const auto m = dobc::plants::linear_model(dobc::plants::MaglevParams{});
+    MatrixXd A = MatrixXd::Zero(4, 4), B = MatrixXd::Zero(4, 1);
+    A.topLeftCorner(3, 3) = m.A;
+    A.bottomLeftCorner(1, 3) = m.C;
+    B.topRows(3) = m.Bu;
+    MatrixXd Q = MatrixXd::Identity(4, 4);
+    Q(3, 3) = 1e9;
+    const MatrixXd R = MatrixXd::Constant(1, 1, 0.1);
+    const double r0 = dd::care_relative_residual(A, B, Q, R, dd::care(A, B, Q, R, 0));
+    const double r4 = dd::care_relative_residual(A, B, Q, R, dd::care(A, B, Q, R, 4));
+    CHECK(r0 < 1e-8);  // 5.4e-10 observed (GCC 12, Eigen 3.4)
+    CHECK(r4 <= r0);
+    CHECK(r4 < 1e-13);  // 1.2e-16 observed
+  }
+
   // Rejections, each naming the parameter
   {
     MatrixXd A(2, 2), B(2, 1);

@@ -106,6 +106,27 @@ int main() {
     const Eigen::VectorXd want = dd::polynomial_from_roots(p2);
     for (int k = 1; k <= 4; ++k) CHECK_NEAR(cp(k), want(k), 1e-8 * std::abs(want(k)));
   }
+  // observer gain by duality: ESO of a double integrator with bandwidth poles at -10:
+  // A = [0 1 0; 0 0 1; 0 0 0], C = [1 0 0] -> L = (30, 300, 1000) (coefficients of (s+10)^3)
+  {
+    MatrixXd A = MatrixXd::Zero(3, 3), Cm(1, 3);
+    A(0, 1) = 1.0;
+    A(1, 2) = 1.0;
+    Cm << 1, 0, 0;
+    const MatrixXd L = dd::place_observer(A, Cm, Eigen::VectorXd(Eigen::Vector3d(-10, -10, -10)));
+    CHECK(L.rows() == 3 && L.cols() == 1);
+    CHECK_NEAR(L(0, 0), 30.0, 1e-9);
+    CHECK_NEAR(L(1, 0), 300.0, 1e-8);
+    CHECK_NEAR(L(2, 0), 1000.0, 1e-7);
+    // unobservable: C sees only the last state of the chain
+    MatrixXd Cb(1, 3);
+    Cb << 0, 0, 1;
+    CHECK_THROWS_NAMING(dd::place_observer(A, Cb, Eigen::VectorXd(Eigen::Vector3d(-1, -2, -3))),
+                        "(A, C): not observable");
+    CHECK_THROWS_NAMING(dd::place_observer(A, MatrixXd::Ones(1, 2),
+                                           Eigen::VectorXd(Eigen::Vector3d(-1, -2, -3))),
+                        "C");
+  }
   // rejections
   {
     MatrixXd A(2, 2), b(2, 1);

@@ -25,6 +25,7 @@
 #include <complex>
 #include <limits>
 #include <sstream>
+#include <string>
 #include <vector>
 
 #include <Eigen/Core>
@@ -180,6 +181,38 @@ template <class DA, class DB>
 Eigen::MatrixXd place(const Eigen::MatrixBase<DA>& A, const Eigen::MatrixBase<DB>& B,
                       const Eigen::VectorXd& poles) {
   return place(A, B, Eigen::VectorXcd(poles.cast<std::complex<double>>()));
+}
+
+/// Observer gain by duality: L (n x p) such that the eigenvalues of A - L C are `poles`,
+/// @f$L = \mathrm{place}(A^T, C^T, p)^T@f$. Throws as `place`, naming "(A, C)" when (A, C) is
+/// not observable (the observability matrix [C; CA; ...; CA^(n-1)] has condition > 1e12) and
+/// `C` for a wrong shape.
+template <class DA, class DC, class P>
+Eigen::MatrixXd place_observer(const Eigen::MatrixBase<DA>& A, const Eigen::MatrixBase<DC>& C,
+                               const P& poles) {
+  validate::square(A, "A");
+  validate::require(C.cols() == A.rows() && C.rows() >= 1, "C",
+                    "must have as many columns as A and at least one row");
+  validate::finite(C, "C");
+  try {
+    return place(Eigen::MatrixXd(A.transpose()), Eigen::MatrixXd(C.transpose()), poles)
+        .transpose();
+  } catch (const ::dobc::invalid_argument& e) {
+    const std::string m = e.what();
+    const std::string ab = "dobc: (A, B): ";
+    if (m.rfind(ab, 0) == 0) {
+      std::string rest = m.substr(ab.size());
+      const std::string cm = "controllability matrix [B AB ... A^(n-1)B]";
+      const std::size_t k = rest.find(cm);
+      if (k != std::string::npos)
+        rest.replace(k, cm.size(), "observability matrix [C; CA; ...; CA^(n-1)]");
+      const std::string nc = "not controllable";
+      const std::size_t j = rest.find(nc);
+      if (j != std::string::npos) rest.replace(j, nc.size(), "not observable");
+      validate::fail("(A, C)", rest);
+    }
+    throw;
+  }
 }
 
 }  // namespace design
