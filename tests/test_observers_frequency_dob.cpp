@@ -273,6 +273,25 @@ int main() {
     CHECK_NEAR(fine.estimate()(0), 5.0, 1e-4);  // FOH error of the still-moving y (tau = 12 min)
   }
 
+  // ---- operating point (Chapter 10: nominal flow 250 L/h; any consistent y0 = Gn(0) u0):
+  // started at steady state the estimate is 0 and stays 0 while nothing changes; a plant
+  // offset y0 = Gn(0) (u0 + 3) gives d_hat = 3 at once
+  {
+    auto dob = dobc::fopdt_dob(9.98, 11.965, 1.8, 0.3, 1.0 / 6.0);
+    dob.reset_steady_state(250.0, 9.98 * 250.0);
+    CHECK_NEAR(dob.estimate()(0), 0.0, 1e-9);
+    double worst = 0.0;
+    for (int k = 0; k < 100; ++k) {
+      dob.step(1.0 / 6.0, 250.0, 9.98 * 250.0);
+      worst = std::max(worst, std::abs(dob.estimate()(0)));
+    }
+    CHECK(worst < 1e-9);
+    dob.reset_steady_state(250.0, 9.98 * 253.0);
+    CHECK_NEAR(dob.estimate()(0), 3.0, 1e-9);
+    dob.step(1.0 / 6.0, 250.0, 9.98 * 253.0);
+    CHECK_NEAR(dob.estimate()(0), 3.0, 1e-9);
+  }
+
   // ---- non-finite data: rejected, state and history held; the observer then continues
   // exactly like a twin that never saw the bad sample
   {

@@ -13,6 +13,8 @@
 
 #include "dobc/core/integrators.hpp"
 #include "dobc/observers/linear_eso.hpp"
+#include "dobc/plants/ex2_31.hpp"
+#include "dobc/sim/runner.hpp"
 #include "support/alloc_counter.hpp"
 #include "support/check.hpp"
 
@@ -171,6 +173,25 @@ int main() {
     }
     CHECK_NEAR(good.disturbance(), 0.5, 1e-6);
     CHECK_NEAR(bad.disturbance(), -3.5, 1e-6);
+  }
+
+  // ---- in the sampled-data runner with input saturation |u| <= 2 on the PROPOSED (2.31)
+  // loop u = -4 z1 - 4 z2 - z3: the runner feeds step() the saturated input that was applied,
+  // so f_hat still tracks f = x3 while the input saturates during the initial peaking
+  {
+    using P = dobc::plants::Example2_31;
+    auto eso = dobc::LinearEso<2>::bandwidth(10.0, 1.0, 0.01);
+    auto law = [](double, const V1&, const Eigen::Vector3d& z) { return V1(P::law(z)); };
+    dobc::sim::Saturation<V1> sat{V1(-2.0), V1(2.0)};
+    auto loop = dobc::sim::make_closed_loop(P{}, eso, law, [](double t) { return P::disturbance(t); }, sat);
+    double worst = 0.0;
+    int saturated = 0;
+    loop.run_sampled(0.0, 6.0, 0.01, 10, P::State(1.0, 0.0), Eigen::Vector3d::Zero(), [&](const auto& s) {
+      if (s.t > 3.0) worst = std::max(worst, std::abs(P::lumped(s.t, s.x, s.d(0)) - s.estimate(2)));
+      if (std::abs(s.u(0)) >= 2.0 - 1e-12) ++saturated;
+    });
+    CHECK(saturated >= 5);
+    CHECK(worst < 0.05);
   }
 
   // ---- explicit gains: continuous poles mapped to e^{p Ts} (complex pair + real pole):

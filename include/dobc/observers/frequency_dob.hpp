@@ -255,6 +255,22 @@ class FrequencyDob {
     have_prev_ = false;
   }
   void reset() { reset(State::Zero(ny_ + nu_)); }
+  /// Starts at an operating point where the input u0 and the output y0 have been constant
+  /// for ever (e.g. a process at its nominal level and flow): both filters at their steady
+  /// states @f$ z_y = -A_y^{-1} B_y y_0 @f$, @f$ z_u = -A_u^{-1} B_u u_0 @f$, the input history
+  /// and the measurement hold at u0 and y0, and the estimate
+  /// @f$ \hat d = P_y(0) y_0 - P_u(0) u_0 = y_0/G_n(0) - u_0 @f$ (0 when y0 = Gn(0) u0).
+  void reset_steady_state(double u0, double y0) {
+    validate::finite(u0, "u0");
+    validate::finite(y0, "y0");
+    z_.head(ny_) = -(Eigen::MatrixXd(Ay_).partialPivLu().solve(Eigen::VectorXd(By_))) * y0;
+    z_.segment(ny_, nu_) = -(Eigen::MatrixXd(Au_).partialPivLu().solve(Eigen::VectorXd(Bu_))) * u0;
+    line_.reset(u0);
+    u_early_ = u0;
+    y_prev_ = y0;
+    have_prev_ = true;
+    est_(0) = Cy_.dot(z_.head(ny_)) + Dy_ * y0 - Cu_.dot(z_.segment(ny_, nu_));
+  }
 
   /// (Re-)discretises for sample time Ts (configuration; allocates; clears the input
   /// history to 0). Throws naming "Ts".
