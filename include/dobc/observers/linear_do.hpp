@@ -57,6 +57,10 @@ class LinearDo {
   template <class DA, class DBu, class DBd, class DL>
   LinearDo(const Eigen::MatrixBase<DA>& A, const Eigen::MatrixBase<DBu>& Bu,
            const Eigen::MatrixBase<DBd>& Bd, const Eigen::MatrixBase<DL>& L, double Ts = 0.0) {
+    static_assert(fits<DA>(Nx, Nx), "dobc::LinearDo: A must be Nx x Nx");
+    static_assert(fits<DBu>(Nx, Nu), "dobc::LinearDo: Bu must be Nx x Nu");
+    static_assert(fits<DBd>(Nx, Nd), "dobc::LinearDo: Bd must be Nx x Nd");
+    static_assert(fits<DL>(Nd, Nx), "dobc::LinearDo: L must be Nd x Nx");
     validate::square(A, "A");
     const Eigen::Index n = A.rows();
     if (Nx != Eigen::Dynamic) validate::shape(A, Nx, Nx, "A");
@@ -175,6 +179,13 @@ class LinearDo {
   const MatrixF& transition() const { return Phi_; }
 
  private:
+  // A compile-time size that is fixed on both sides must agree.
+  template <class D>
+  static constexpr bool fits(int rows, int cols) {
+    constexpr int r = D::RowsAtCompileTime, c = D::ColsAtCompileTime;
+    return (r == Eigen::Dynamic || rows == Eigen::Dynamic || r == rows) &&
+           (c == Eigen::Dynamic || cols == Eigen::Dynamic || c == cols);
+  }
   static std::string shape_msg(Eigen::Index n, int cols, Eigen::Index r, Eigen::Index c) {
     std::string want = std::to_string(n) + "x" + (cols == Eigen::Dynamic ? std::string("k (k >= 1)")
                                                                           : std::to_string(cols));
