@@ -4,6 +4,7 @@
 //    (relative) for strictly proper and proper, monic and non-monic cases, fixed and dynamic;
 //  - step responses (simulated exactly with the ZOH model, and with RK4) against closed forms;
 //  - controllability always, observability exactly without common factors;
+//  - to_transfer_function(): round trip, non-canonical coordinates, sampled models vs SciPy;
 //  - a constant, and the errors (improper, delay, wrong fixed size).
 #include <cmath>
 #include <complex>
@@ -179,6 +180,71 @@ int main() {
     const auto sc = realize(gc);
     CHECK(rank_of(sc, true) == 2);
     CHECK(rank_of(sc, false) == 1);
+  }
+
+  // ---- back to a transfer function: characteristic polynomial and Markov parameters ----------
+  {
+    Eigen::Matrix2d A;
+    A << 0, 1, -2, -3;
+    const Eigen::VectorXd cp = dobc::lti::characteristic_polynomial(A);
+    CHECK(cp.size() == 3 && std::abs(cp(0) - 1) + std::abs(cp(1) - 3) + std::abs(cp(2) - 2) < 1e-14);
+    CHECK(dobc::lti::characteristic_polynomial(Eigen::MatrixXd(0, 0)).size() == 1);
+    // round trip tf -> ss -> tf gives the monic form; structural zeros of the numerator are exact
+    const auto g5 = make_tf({0.5, -1, 7}, {3, 2, 1, 4, 2, 1});
+    const auto r5 = dobc::lti::to_transfer_function(realize(g5));
+    const auto n5 = g5.normalized();
+    CHECK(r5.num.size() == 3 && r5.den.size() == 6);
+    CHECK_NEAR((r5.num - n5.num).cwiseAbs().maxCoeff(), 0.0, 1e-13);
+    CHECK_NEAR((r5.den - n5.den).cwiseAbs().maxCoeff(), 0.0, 1e-13);
+    const auto gp = make_tf({3, 2, 1}, {2, 5, 4});  // proper: num keeps its s^2 term, D = 1.5
+    const auto rp = dobc::lti::to_transfer_function(realize<2>(gp));
+    CHECK(rp.num.size() == 3);
+    CHECK_NEAR((rp.num - gp.normalized().num).cwiseAbs().maxCoeff(), 0.0, 1e-14);
+    // a non-canonical realisation: (s+5)/(s^2+4s+3) from A = [-1 2; 0 -3], B = [1; 1], C = [1 0]
+    // (by hand: C (sI - A)^{-1} B = 1/(s+1) + 2/((s+1)(s+3)))
+    Eigen::Matrix2d An;
+    An << -1, 2, 0, -3;
+    const auto rn = dobc::lti::to_transfer_function(dobc::lti::make_state_space(
+        An, Eigen::Vector2d(1, 1), Eigen::RowVector2d(1, 0), Eigen::Matrix<double, 1, 1>::Zero()));
+    CHECK(rn.num.size() == 2);
+    CHECK_NEAR(std::abs(rn.num(0) - 1) + std::abs(rn.num(1) - 5), 0.0, 1e-14);
+    CHECK_NEAR(std::abs(rn.den(1) - 4) + std::abs(rn.den(2) - 3), 0.0, 1e-14);
+    // similarity transform of 1/(s^2+3s+2): h1 = C B is 0 only up to rounding; zero_tol removes
+    // the noise so that the relative degree is 2 again
+    Eigen::Matrix2d T;
+    T << 1.1, 0.37, 0.73, 2.9;  // (h1 came out as 5.6e-17 instead of 0 in a Release build)
+    const auto sc = realize<2>(make_tf({1}, {1, 3, 2}));
+    const Eigen::Matrix2d Ti = T.inverse();
+    const auto st = dobc::lti::make_state_space(Eigen::Matrix2d(T * sc.A * Ti), Eigen::Vector2d(T * sc.B),
+                                                Eigen::RowVector2d(sc.C * Ti), sc.D);
+    // (without zero_tol the relative degree is 1 here on x86-64 -O2; not asserted, rounding
+    // depends on the build)
+    const auto rt = dobc::lti::to_transfer_function(st, 1e-12);
+    CHECK(rt.relative_degree() == 2);
+    CHECK_NEAR(rt.num(0), 1.0, 1e-14);
+    CHECK(freq_mismatch(st, rt) < 1e-12);
+    // sampled models: the (2.10) Gn at Ts = 0.1 against SciPy 1.10.1 cont2discrete transfer
+    // functions (same numbers as in test_lti_c2d.cpp)
+    const auto gn = make_tf({1, 1}, {1, 2.5, 1});
+    const auto tz = dobc::lti::to_transfer_function(dobc::lti::c2d_zoh(realize<2>(gn), 0.1));
+    CHECK(tz.num.size() == 2);  // D = 0: the z^2 coefficient is exactly 0
+    CHECK_NEAR(tz.num(0), 0.0929367993068635, 1e-15);
+    CHECK_NEAR(tz.num(1), -0.08409619381415445, 1e-15);
+    CHECK_NEAR(tz.den(1), -1.769960177578696, 1e-15);
+    CHECK_NEAR(tz.den(2), 0.7788007830714049, 1e-15);
+    const auto tt = dobc::lti::to_transfer_function(dobc::lti::c2d_tustin(realize<2>(gn), 0.1));
+    CHECK(tt.num.size() == 3);
+    CHECK_NEAR(tt.num(0), 0.04656319290465627, 1e-15);
+    CHECK_NEAR(tt.num(1), 0.00443458980044342, 1e-15);
+    CHECK_NEAR(tt.num(2), -0.04212860310421296, 1e-15);
+    CHECK_NEAR(tt.den(1), -1.7694013303769403, 1e-15);
+    CHECK_NEAR(tt.den(2), 0.7782705099778272, 1e-15);
+    // errors
+    const dobc::lti::StateSpaceXd mimo(Eigen::MatrixXd::Identity(2, 2) * -1.0, Eigen::MatrixXd::Identity(2, 2),
+                                       Eigen::MatrixXd::Identity(2, 2), Eigen::MatrixXd::Zero(2, 2));
+    CHECK_THROWS_NAMING(dobc::lti::to_transfer_function(mimo), "ss");
+    CHECK_THROWS_NAMING(dobc::lti::to_transfer_function(sc, -1.0), "zero_tol");
+    CHECK_THROWS_NAMING(dobc::lti::characteristic_polynomial(Eigen::MatrixXd::Zero(2, 3)), "A");
   }
 
   // ---- constants and errors ------------------------------------------------------------------

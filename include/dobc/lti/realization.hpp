@@ -21,10 +21,13 @@
 /// dobc::invalid_argument naming "tf.delay" otherwise (a dead time has no finite-dimensional
 /// realisation; in a sampled loop use DelayLine, and realise `tf.rational_part()`).
 /// An improper G (deg num > deg den) throws naming "tf".
+/// to_transfer_function() goes back from a SISO model to num/den.
 /// tests/test_lti_realization.cpp verifies the frequency response (to 1e-12) and the step
-/// response against closed forms.
+/// response against closed forms, and the round trip tf -> ss -> tf.
 #include <Eigen/Core>
+#include <Eigen/Eigenvalues>
 
+#include <cmath>
 #include <sstream>
 
 #include "dobc/core/validate.hpp"
@@ -101,6 +104,53 @@ StateSpace<Nx, 1, 1> realize(const TransferFunction& tf) {
   detail::fill_canonical(tf, ss);
   ss.validate();
   return ss;
+}
+
+/// Characteristic polynomial @f$ \det(sI - A) @f$ (monic, highest power first), from the
+/// eigenvalues of A (poly_from_roots of eig A). [1] for a 0x0 matrix. Throws naming "A".
+template <class DA>
+Eigen::VectorXd characteristic_polynomial(const Eigen::MatrixBase<DA>& A) {
+  validate::square(A, "A");
+  validate::finite(A, "A");
+  if (A.rows() == 0) return Eigen::VectorXd::Ones(1);
+  Eigen::EigenSolver<Eigen::MatrixXd> es(Eigen::MatrixXd(A.template cast<double>()), false);
+  return poly_from_roots(es.eigenvalues());
+}
+
+/// Transfer function of a SISO state-space model (the inverse of realize(), up to the
+/// choice of coordinates), num/den with den = det(sI - A) (monic) and the numerator from the
+/// Markov parameters @f$ h_0 = D,\ h_k = C A^{k-1} B @f$:
+/// @f[ \mathrm{den}(s) = \sum_{j=0}^n a_j s^{n-j},\quad
+///     \mathrm{num}(s) = \sum_{m=0}^{n} \Big(\sum_{j=0}^{m} a_j h_{m-j}\Big) s^{n-m} , @f]
+/// (the coefficients of den(s) G(s), G(s) = sum_k h_k s^{-k}). Nothing is cancelled, so
+/// deg den = nx. For a sampled model (c2d_zoh/c2d_tustin) the polynomials are in z.
+/// Numerator coefficients with |c| <= zero_tol * max|c| are set to 0 before the leading zeros
+/// are trimmed (default 0: keep rounding noise; e.g. 1e-12 removes it so that the relative
+/// degree is right for models that are not in canonical form). Throws naming "ss" (not
+/// SISO) or "zero_tol".
+template <int Nx, int Nu, int Ny>
+TransferFunction to_transfer_function(const StateSpace<Nx, Nu, Ny>& ss, double zero_tol = 0.0) {
+  static_assert((Nu == Eigen::Dynamic || Nu == 1) && (Ny == Eigen::Dynamic || Ny == 1),
+                "dobc::lti::to_transfer_function needs a SISO StateSpace (Nu = Ny = 1)");
+  ss.validate();
+  validate::require(ss.nu() == 1 && ss.ny() == 1, "ss", "must be SISO (one input, one output)");
+  validate::nonnegative(zero_tol, "zero_tol");
+  const Eigen::Index n = ss.nx();
+  const Eigen::VectorXd a = characteristic_polynomial(ss.A);
+  Eigen::VectorXd h(n + 1);
+  h(0) = ss.D(0, 0);
+  Eigen::MatrixXd akb = ss.B;  // A^{k-1} B
+  for (Eigen::Index k = 1; k <= n; ++k) {
+    h(k) = (ss.C * akb)(0, 0);
+    akb = ss.A * akb;
+  }
+  Eigen::VectorXd num = Eigen::VectorXd::Zero(n + 1);
+  for (Eigen::Index m = 0; m <= n; ++m)
+    for (Eigen::Index j = 0; j <= m; ++j) num(m) += a(j) * h(m - j);
+  const double scale = num.cwiseAbs().maxCoeff();
+  for (Eigen::Index m = 0; m <= n; ++m)
+    if (std::abs(num(m)) <= zero_tol * scale) num(m) = 0.0;
+  return TransferFunction(poly_trim(num), a, 0.0);
 }
 
 }  // namespace lti

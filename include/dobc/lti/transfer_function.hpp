@@ -30,9 +30,9 @@ namespace lti {
 
 /// Removes exact leading zeros; the zero polynomial becomes [0] (one coefficient).
 inline Eigen::VectorXd poly_trim(const Eigen::VectorXd& p) {
+  if (p.size() == 0) return Eigen::VectorXd::Zero(1);
   Eigen::Index k = 0;
   while (k + 1 < p.size() && p(k) == 0.0) ++k;
-  if (p.size() == 0) return Eigen::VectorXd::Zero(1);
   return p.tail(p.size() - k);
 }
 
@@ -313,8 +313,8 @@ inline TransferFunction operator-(double k, const TransferFunction& a) { return 
 /// Closed loop of G with feedback H, sign -1 (negative feedback, default) or +1:
 /// @f[ T = \frac{G}{1 - \sigma G H} = \frac{n_G d_H}{d_G d_H - \sigma n_G n_H} . @f]
 /// Both delays must be 0 (throws naming "delay"); sigma must be +1 or -1 (throws naming
-/// "sign"); a singular loop (leading coefficient of the closed-loop denominator 0) throws
-/// naming "den".
+/// "sign"); a singular loop (closed-loop denominator identically zero, e.g. 1 + G = 0) throws
+/// naming "den". Leading coefficients that cancel are dropped (the result may be improper).
 inline TransferFunction feedback(const TransferFunction& g, const TransferFunction& h,
                                  int sign = -1) {
   validate::require(sign == 1 || sign == -1, "sign", "must be +1 or -1");
