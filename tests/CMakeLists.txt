@@ -35,7 +35,8 @@ target_link_libraries(dobc_headers_self_contained PRIVATE dobc::dobc)
 if(DOBC_HAVE_SUNDIALS)
   target_link_libraries(dobc_headers_self_contained PRIVATE dobc::sundials)
 endif()
-target_compile_options(dobc_headers_self_contained PRIVATE -Wall -Wextra -Wpedantic)
+# only the compilation matters here: no optimisation keeps this check cheap
+target_compile_options(dobc_headers_self_contained PRIVATE -O0 -Wall -Wextra -Wpedantic)
 
 # "Fail tests": every tests/fail/*.cpp must NOT compile (misuse caught at compile time), and
 # the compiler's message must match its "// EXPECT-ERROR: <regex>" line.
