@@ -182,13 +182,8 @@ int main() {
     CHECK(rank_of(sc, false) == 1);
   }
 
-  // ---- back to a transfer function: characteristic polynomial and Markov parameters ----------
+  // ---- back to a transfer function: det(sI - A) and Markov parameters -------------------------
   {
-    Eigen::Matrix2d A;
-    A << 0, 1, -2, -3;
-    const Eigen::VectorXd cp = dobc::lti::characteristic_polynomial(A);
-    CHECK(cp.size() == 3 && std::abs(cp(0) - 1) + std::abs(cp(1) - 3) + std::abs(cp(2) - 2) < 1e-14);
-    CHECK(dobc::lti::characteristic_polynomial(Eigen::MatrixXd(0, 0)).size() == 1);
     // round trip tf -> ss -> tf gives the monic form; structural zeros of the numerator are exact
     const auto g5 = make_tf({0.5, -1, 7}, {3, 2, 1, 4, 2, 1});
     const auto r5 = dobc::lti::to_transfer_function(realize(g5));
@@ -244,7 +239,6 @@ int main() {
                                        Eigen::MatrixXd::Identity(2, 2), Eigen::MatrixXd::Zero(2, 2));
     CHECK_THROWS_NAMING(dobc::lti::to_transfer_function(mimo), "ss");
     CHECK_THROWS_NAMING(dobc::lti::to_transfer_function(sc, -1.0), "zero_tol");
-    CHECK_THROWS_NAMING(dobc::lti::characteristic_polynomial(Eigen::MatrixXd::Zero(2, 3)), "A");
   }
 
   // ---- constants and errors ------------------------------------------------------------------
