@@ -123,6 +123,19 @@ int main() {
     CHECK_NEAR((dead.estimate() - x).norm(), 0.0, 1e-9);
   }
 
+  // ---- small w_o Ts (poles clustered near z = 1) and a higher order: the placement in the
+  // time-scaled coordinates keeps det(I - M) = (1 - e^{-w_o Ts})^(n+1) accurate (a direct
+  // Ackermann on (Ad, C) loses it: relative error 0.22 at n = 2, Ts = 1e-6)
+  for (int n : {2, 4}) {
+    for (double Ts : {1e-3, 1e-6}) {
+      auto e = dobc::LinearEso<>::bandwidth(10.0, 1.0, Ts, dobc::EsoDiscretization::exact_zoh, n);
+      const Eigen::MatrixXd M = e.discrete_error_matrix();
+      const double det = (Eigen::MatrixXd::Identity(n + 1, n + 1) - M).determinant();
+      CHECK_REL(det, std::pow(-std::expm1(-10.0 * Ts), n + 1), 1e-6);
+      CHECK_REL((-M).determinant() * std::pow(-1.0, n + 1), std::exp(-10.0 * Ts * (n + 1)), 1e-9);
+    }
+  }
+
   // ---- sampled -> continuous as Ts -> 0 on the PROPOSED (2.31) plant (time-varying,
   // f = -(1 + 0.5 cos t) x1 - (1 - 0.5 sin t) x2 + d, d = 0.5 sign(sin 0.5 t) replaced by a
   // smooth 0.5 sin(0.5 t) here), same ZOH input for both; measured order ~ 1.

@@ -24,7 +24,9 @@
 /// @f[ \bar z_k = A_d z_{k-1} + B_d u_{k-1}, \qquad z_k = \bar z_k + L_c (y_k - C\bar z_k) @f]
 /// is used, with @f$ L_c @f$ chosen so that the error matrix @f$ (I - L_c C) A_d @f$ has the
 /// eigenvalues @f$ e^{p_i T} @f$ of the continuous error poles @f$ p_i @f$ (for bandwidth
-/// tuning, @f$ (z - e^{-\omega_o T})^{n+1} @f$). These lie inside the unit circle for every
+/// tuning, @f$ (z - e^{-\omega_o T})^{n+1} @f$), placed in time-scaled coordinates
+/// @f$ S = \mathrm{diag}(1, T, \dots, T^n) @f$, where @f$ S A_d S^{-1} @f$ does not depend on
+/// T, so the placement is well conditioned for any T. These lie inside the unit circle for every
 /// @f$ \omega_o T > 0 @f$, so the sampled ESO is stable at any bandwidth the sampling admits
 /// and, for constant f, its error is exactly @f$ ((I - L_c C)A_d)^k e_0 @f$ at the samples.
 /// `EsoDiscretization::forward_euler` is the common textbook form
@@ -54,27 +56,31 @@ namespace dobc {
 enum class EsoDiscretization { exact_zoh, forward_euler };
 
 namespace detail {
-/// Observer gain by Ackermann's formula for the pair (Ad, C) (C a row): the gain Lp with
-/// det(zI - (Ad - Lp C)) = the monic polynomial `p` (descending powers, size n+1).
-inline Eigen::VectorXd ackermann_observer(const Eigen::MatrixXd& Ad, const Eigen::RowVectorXd& C,
-                                          const Eigen::VectorXd& p) {
-  const Eigen::Index n = Ad.rows();
+/// Observer gain by Ackermann's formula for the pair (M, C) (C a row): the gain L with
+/// det(zI - (M - L C)) = prod_i (z - r_i). The polynomial is applied in product form,
+/// prod (M - r_i I), which does not lose accuracy to cancellation when the roots cluster near
+/// z = 1 (small omega_o Ts). Throws naming "Ts" if (M, C) is numerically unobservable.
+inline Eigen::VectorXd ackermann_observer(const Eigen::MatrixXd& M, const Eigen::RowVectorXd& C,
+                                          const Eigen::VectorXcd& roots) {
+  const Eigen::Index n = M.rows();
   Eigen::MatrixXd O(n, n);
   Eigen::RowVectorXd r = C;
   for (Eigen::Index i = 0; i < n; ++i) {
     O.row(i) = r;
-    r = r * Ad;
+    r = r * M;
   }
   Eigen::FullPivLU<Eigen::MatrixXd> lu(O);
   validate::require(lu.isInvertible(), "Ts", "the sampled ESO model is not observable");
-  Eigen::MatrixXd phi = Eigen::MatrixXd::Zero(n, n);  // p(Ad) by Horner
-  for (Eigen::Index i = 0; i <= n; ++i) {
-    phi = phi * Ad;
-    phi.diagonal().array() += p(i);
+  Eigen::MatrixXcd phi = Eigen::MatrixXcd::Identity(n, n);
+  const Eigen::MatrixXcd Mc = M.cast<std::complex<double>>();
+  for (Eigen::Index i = 0; i < roots.size(); ++i) {
+    Eigen::MatrixXcd f = Mc;
+    f.diagonal().array() -= roots(i);
+    phi = phi * f;
   }
   Eigen::VectorXd en = Eigen::VectorXd::Zero(n);
   en(n - 1) = 1.0;
-  return phi * lu.solve(en);
+  return phi.real() * lu.solve(en);
 }
 }  // namespace detail
 
@@ -194,14 +200,25 @@ class LinearEso {
   void discretize(double Ts) {
     validate::positive(Ts, "Ts");
     discretize_unchecked(Ts);
+    if (method_ == EsoDiscretization::exact_zoh) {
+      // the poles e^{p_i Ts} are inside the unit circle by construction; check that they
+      // were placed (an eigenvalue solver is too inaccurate for poles clustered near 1)
+      const double err = placement_error();
+      if (!(err < 1e-8)) {
+        std::ostringstream os;
+        os << "pole placement of the sampled ESO failed numerically (relative error " << err
+           << " at Ts = " << Ts << ")";
+        validate::fail("Ts", os.str());
+      }
+      return;
+    }
     const double rho = spectral_radius(discrete_error_matrix());
     if (!(rho < 1.0)) {
       std::ostringstream os;
       os << "the sampled ESO diverges: spectral radius of its error matrix = " << rho
          << " >= 1 at Ts = " << Ts;
       if (omega_o_ > 0.0) os << " (omega_o*Ts = " << omega_o_ * Ts << ")";
-      if (method_ == EsoDiscretization::forward_euler)
-        os << "; forward Euler needs omega_o*Ts < 2 -- use EsoDiscretization::exact_zoh";
+      os << "; forward Euler needs omega_o*Ts < 2 -- use EsoDiscretization::exact_zoh";
       validate::fail("Ts", os.str());
     }
   }
@@ -250,22 +267,57 @@ class LinearEso {
       Lc_ = Gains::Zero(n1_);
       return;
     }
-    // desired discrete characteristic polynomial: prod (z - e^{p_i Ts})
-    Eigen::VectorXd p;
+    // desired discrete poles e^{p_i Ts} (for bandwidth tuning all at e^{-omega_o Ts})
+    zroots_.resize(n1_);
     if (omega_o_ > 0.0) {
-      const double a = std::exp(-omega_o_ * Ts);  // (z - a)^(n+1)
-      const int m = static_cast<int>(n1_);
-      p.resize(m + 1);
-      for (int i = 0; i <= m; ++i) p(i) = design::binomial(m, i) * std::pow(-a, i);
+      zroots_.setConstant(std::exp(-omega_o_ * Ts));
     } else {
       Eigen::EigenSolver<Eigen::MatrixXd> es(Eigen::MatrixXd(error_matrix()), false);
-      Eigen::VectorXcd zr = (es.eigenvalues() * Ts).array().exp();
-      p = lti::poly_from_roots(zr);
+      zroots_ = (es.eigenvalues() * Ts).array().exp();
     }
+    // Placement in the time-scaled coordinates x_s = S x, S = diag(1, Ts, .., Ts^n), where
+    // S Ad S^-1 has the Ts-independent entries 1/(j-i)! and C S^-1 = C: well conditioned for
+    // any Ts. L_p = S^-1 L_s gives eig(Ad - L_p C) = the poles; L_c = Ad^-1 L_p.
+    const Eigen::MatrixXd As = scaled_chain(n1_);
     Eigen::RowVectorXd C = Eigen::RowVectorXd::Zero(n1_);
     C(0) = 1.0;
-    const Eigen::VectorXd Lp = detail::ackermann_observer(Eigen::MatrixXd(Ad_), C, p);
+    const Eigen::VectorXd Ls = detail::ackermann_observer(As, C, zroots_);
+    Eigen::VectorXd Lp(n1_);
+    for (Eigen::Index i = 0; i < n1_; ++i) Lp(i) = Ls(i) / std::pow(Ts, static_cast<double>(i));
     Lc_ = Eigen::MatrixXd(Ad_).partialPivLu().solve(Lp);
+  }
+
+  // S Ad S^-1 for the (n1)-chain: entries 1/(j-i)! on and above the diagonal.
+  static Eigen::MatrixXd scaled_chain(Eigen::Index n1) {
+    Eigen::MatrixXd M = Eigen::MatrixXd::Zero(n1, n1);
+    for (Eigen::Index i = 0; i < n1; ++i) {
+      double f = 1.0;
+      for (Eigen::Index j = i; j < n1; ++j) {
+        if (j > i) f /= static_cast<double>(j - i);
+        M(i, j) = f;
+      }
+    }
+    return M;
+  }
+
+  // Relative mismatch between det(zI - M_s) of the realised scaled error matrix and the
+  // desired prod (z - r_i), at points away from the clustered roots.
+  double placement_error() const {
+    const double Ts = ts_;
+    Eigen::MatrixXd S = Eigen::MatrixXd::Zero(n1_, n1_), Si = S;
+    for (Eigen::Index i = 0; i < n1_; ++i) {
+      S(i, i) = std::pow(Ts, static_cast<double>(i));
+      Si(i, i) = 1.0 / S(i, i);
+    }
+    const Eigen::MatrixXd Ms = S * Eigen::MatrixXd(discrete_error_matrix()) * Si;
+    double worst = 0.0;
+    for (double z : {-1.0, 0.5, 2.0}) {
+      std::complex<double> ref(1.0, 0.0);
+      for (Eigen::Index i = 0; i < n1_; ++i) ref *= (z - zroots_(i));
+      const double got = (z * Eigen::MatrixXd::Identity(n1_, n1_) - Ms).determinant();
+      worst = std::max(worst, std::abs(got - ref.real()) / std::max(1e-300, std::abs(ref)));
+    }
+    return worst;
   }
 
   EsoDiscretization method_;
@@ -277,6 +329,7 @@ class LinearEso {
   double ts_ = 0.0;
   Matrix Ad_;
   Gains Bd_, Lc_;
+  Eigen::VectorXcd zroots_;
   State z_, zp_, dz_;
 };
 
