@@ -2,7 +2,7 @@
 // products, sums, derivative, Horner evaluation, roots (companion matrix) and poly-from-roots
 // against hand-computed polynomials; the tf degrees/properness, evaluate() with the delay
 // against the closed form of the book's (10.29) model, DC gain, series/parallel/feedback
-// algebra, inverse, and the parameter validation.
+// algebra, inverse, Padé approximants (closed forms and SciPy), and the parameter validation.
 #include <algorithm>
 #include <cmath>
 #include <complex>
@@ -202,6 +202,44 @@ int main() {
     CHECK_THROWS_NAMING(feedback(make_tf({1}, {1, 1}, 0.2), h), "delay");
     CHECK_THROWS_NAMING(feedback(make_tf({-1}, {1}), TransferFunction()), "den");  // 1 + G = 0
   }
+  // ---- Padé approximation of a delay -----------------------------------------------------------
+  {
+    const double th = 1.8;  // the book's (10.29) dead time
+    const auto p1 = pade(th, 1);
+    CHECK(equal(p1.num, vec({-0.9, 1}), 1e-16) && equal(p1.den, vec({0.9, 1}), 1e-16));
+    const auto p2 = pade(th, 2);  // (1 - th s/2 + th^2 s^2/12)/(1 + th s/2 + th^2 s^2/12)
+    CHECK(equal(p2.num, vec({th * th / 12, -th / 2, 1}), 1e-15));
+    CHECK(equal(p2.den, vec({th * th / 12, th / 2, 1}), 1e-15));
+    // orders 3 and 4 against scipy.interpolate.pade(Taylor coefficients of e^{-1.8 s}, n, n)
+    // (SciPy 1.10.1; solved numerically there, so agreement to ~1e-13 only):
+    //   n = 3: num [-0.0486, 0.324, -0.9, 1], den [0.0486, 0.324, 0.9, 1]
+    //   n = 4: den [0.0062485714285726588, 0.069428571428580665, 0.34714285714288512, 0.9, 1]
+    const auto p3 = pade(th, 3), p4 = pade(th, 4);
+    CHECK(equal(p3.num, vec({-0.0486, 0.324, -0.9, 1}), 1e-12));
+    CHECK(equal(p3.den, vec({0.0486, 0.324, 0.9, 1}), 1e-12));
+    CHECK(equal(p4.den, vec({0.0062485714285726588, 0.069428571428580665, 0.34714285714288512, 0.9, 1}),
+                1e-12));
+    CHECK_REL(p4.den(0), std::pow(th, 4) / 1680.0, 1e-15);  // c_4 = 4! 4!/8! = 1/1680
+    for (int n = 1; n <= 6; ++n) {
+      const auto p = pade(th, n);
+      double emag = 0.0;
+      for (double x : {0.01, 0.3, 1.0, 10.0, 100.0})
+        emag = std::max(emag, std::abs(std::abs(p.evaluate(cd(0, x))) - 1.0));
+      CHECK_NEAR(emag, 0.0, 1e-13);  // all-pass
+      CHECK(p.delay == 0.0 && p.dc_gain() == 1.0);
+      // low-frequency phase error O((th w)^{2n+1}): at th w = 0.18 it is below 0.18^{2n+1}
+      const double w = 0.1;
+      const double err = std::abs(std::arg(p.evaluate(cd(0, w)) * std::polar(1.0, th * w)));
+      CHECK(err < std::pow(th * w, 2 * n + 1));
+      // stable: every pole in the open left half plane
+      CHECK(p.poles().real().maxCoeff() < 0.0);
+    }
+    CHECK(pade(0.0, 3).evaluate(cd(0.3, 1.0)) == cd(1.0, 0.0));
+    CHECK_THROWS_NAMING(pade(-1.0, 2), "theta");
+    CHECK_THROWS_NAMING(pade(1.0, 0), "order");
+    CHECK_THROWS_NAMING(pade(1.0, 11), "order");
+  }
+
   // ---- validation ----------------------------------------------------------------------------
   {
     CHECK_THROWS_NAMING(make_tf({1}, {0, 1}), "den");

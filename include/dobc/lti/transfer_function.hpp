@@ -328,6 +328,31 @@ inline TransferFunction feedback(const TransferFunction& g, const TransferFuncti
   return TransferFunction(num, poly_trim(den), 0.0);
 }
 
+/// Padé approximation of order n of a dead time (a rational all-pass of degree n):
+/// @f[ e^{-\theta s} \approx \frac{\sum_{k=0}^n c_k (-\theta s)^k}{\sum_{k=0}^n c_k (\theta s)^k},
+///     \qquad c_k = \frac{(2n-k)!\, n!}{(2n)!\, k!\, (n-k)!} , @f]
+/// e.g. n = 1: (1 - θs/2)/(1 + θs/2); n = 2: (1 - θs/2 + θ²s²/12)/(1 + θs/2 + θ²s²/12).
+/// It matches e^{-θs} to order s^{2n} (phase error O((θω)^{2n+1}) at low frequency) and has
+/// |G(jω)| = 1 exactly. θ = 0 gives G = 1. The result has delay 0. Throws
+/// dobc::invalid_argument naming "theta" (negative or not finite) or "order" (not in 1..10).
+inline TransferFunction pade(double theta, int order) {
+  validate::nonnegative(theta, "theta");
+  validate::require(order >= 1 && order <= 10, "order", "must be in 1..10");
+  if (theta == 0.0) return TransferFunction();
+  const int n = order;
+  Eigen::VectorXd num(n + 1), den(n + 1);
+  double c = 1.0, tk = 1.0;  // c_k and theta^k
+  for (int k = 0; k <= n; ++k) {
+    if (k > 0) {
+      c *= static_cast<double>(n - k + 1) / (static_cast<double>(2 * n - k + 1) * k);
+      tk *= theta;
+    }
+    den(n - k) = c * tk;
+    num(n - k) = (k % 2 == 0 ? 1.0 : -1.0) * c * tk;
+  }
+  return TransferFunction(num, den, 0.0);
+}
+
 /// Convenience: `make_tf({9.98}, {11.965, 1}, 1.8)` is 9.98 e^{-1.8 s}/(11.965 s + 1).
 inline TransferFunction make_tf(std::initializer_list<double> num, std::initializer_list<double> den,
                                 double delay = 0.0) {
