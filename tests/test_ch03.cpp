@@ -48,5 +48,22 @@ int main() {
     CHECK_NEAR(e6, ch03::harmonic_error_analytic(6.0), 1e-9);
     CHECK(std::abs(e6) < 2e-10);
   }
+  // sampled-data runner with the observer's own step() at Ts = 0.01 s: d̂ after the step at
+  // 6 s follows 5(1 - e^{-10(t-6)}) up to the sampled-form error (O(Ts^2)) and the one-sample
+  // delay of the step in the samples
+  {
+    const auto obs = ch03::make_constant_ndo(10.0);
+    auto loop = dobc::sim::make_closed_loop(ch03::Plant{}, obs, ch03::Law{},
+                                            dobc::signals::step(6.0, 5.0));
+    double worst = 0.0;
+    loop.run_sampled(0.0, 12.0, 0.01, 20, su.x0, obs.state_for(su.x0), [&](const auto& s) {
+      // (the runner resets the observer without a measurement, so its first step holds x:
+      // a start-up error of ~0.05 at t = 0.01 that decays like e^{-10t})
+      if (s.t > 6.5 || (s.t > 0.5 && s.t < 5.99))
+        worst = std::max(worst, std::abs(s.estimate(0) -
+                                         ch03::constant_estimate_analytic(su, 10.0, s.t)));
+    });
+    CHECK(worst < 0.01);  // one-sample lag after the step: 5·10·Ts·e^{-5} = 3.4e-3 at 6.5 s
+  }
   return dobc_test::report("test_ch03");
 }

@@ -134,6 +134,21 @@ int main() {
     CHECK_NEAR(ds(1), 0.0 + 1.0 * 2.0 + 0.5 + 3.0e4 * 0.05, 1e-9);
     CHECK_NEAR(ds(2), 1.0e6 * 0.05, 1e-6);
   }
+  // ---- (4.30)-(4.31) by hand ---------------------------------------------------------------
+  {
+    auto bh = [](const V2& x) { return std::sin(x(0)) + std::exp(x(0)); };
+    auto ah = [](const V2& x) { return 2.0 + x(1) * x(1); };
+    auto phi = [](const V2& x) { return -x(0) - 2.0 * x(1); };
+    auto law = dobc::make_saturated_high_gain_law<2>(10.0, bh, ah, phi);
+    const V3 est(0.2, -0.5, 1.5);
+    const double psi = (-1.5 - (std::sin(0.2) + std::exp(0.2)) + (-0.2 + 1.0)) / (2.0 + 0.25);
+    CHECK_NEAR(law.psi(est), psi, 1e-14);
+    CHECK_NEAR(law(est), psi, 1e-14);  // |ψ| < M: unsaturated
+    const V3 big(0.0, 0.0, -100.0);    // ψ = (100 - 1 + 0)/2 = 49.5 -> M
+    CHECK_NEAR(law.psi(big), 49.5, 1e-12);
+    CHECK(law(big) == 10.0);
+    CHECK(law(V3(0.0, 0.0, 100.0)) == -10.0);
+  }
   // ---- σ̂ = G(εs)σ: the steady sinusoidal response, and the error shrinks with ε ------------
   {
     double a1 = 0, a2 = 0, a3 = 0;

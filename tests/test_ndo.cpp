@@ -225,6 +225,7 @@ int main() {
     Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(lmi);
     CHECK_NEAR(es.eigenvalues()(0), -1.437990735667835, 1e-9);
     CHECK_NEAR(es.eigenvalues()(1), -0.562009264332165, 1e-9);
+    CHECK_NEAR((lmi + g.P * Eigen::Matrix2d::Identity() * g.P).norm(), 0.0, 1e-10);  // = -P Q P
     CHECK(dobc::validate::spectral_abscissa(g.A_bar) < -0.48);  // -0.48720882144702 ± 2.0523j
     // strictly positive real C (jw I - A_bar)^-1 K on a frequency grid (3.20)
     double min_re = 1e9;
