@@ -15,6 +15,8 @@
 #include "dobc/core/integrators.hpp"
 #include "dobc/lti/frequency_response.hpp"
 #include "dobc/observers/frequency_dob.hpp"
+#include "dobc/plants/ex2_10.hpp"
+#include "dobc/sim/runner.hpp"
 #include "support/alloc_counter.hpp"
 #include "support/check.hpp"
 
@@ -154,6 +156,20 @@ int main() {
     CHECK(e1 > 1e-7);
     CHECK_NEAR(std::log2(e1 / e2), 2.0, 0.2);
     CHECK_NEAR(std::log2(e2 / e3), 2.0, 0.2);
+  }
+
+  // ---- in the sampled-data runner (Ts = 5 ms, u = 0) on the (2.10) plant: d_hat(3) matches
+  // the SciPy value of Q d_l (scripts/ch02_reference.py, u = 0) up to the sampling error
+  {
+    using P = dobc::plants::Example2_10;
+    dobc::FrequencyDob<2, 1> dob(P::nominal(), dobc::q_binomial(1, 0.2), 0.005);
+    auto law = [](double, const V1&, const V1&) { return V1(0.0); };
+    auto loop = dobc::sim::make_closed_loop(P{}, dob, law, [](double t) { return P::disturbance(t); });
+    double at3 = 0.0;
+    loop.run_sampled(0.0, 3.0, 0.005, 20, P::State::Zero(), Eigen::Vector3d::Zero(), [&](const auto& s) {
+      if (std::abs(s.t - 3.0) < 1e-9) at3 = s.estimate(0);
+    });
+    CHECK_NEAR(at3, 1.071767394000, 5e-5);  // 6.8e-6 here
   }
 
   // ---- all-pass factorisation (2.15) of (2.12) with the PROPOSED parameters of

@@ -78,6 +78,13 @@ int main() {
     CHECK_NEAR(eso.Bd()(0), b0 * Ts * Ts / 2, 1e-15);
     CHECK_NEAR(eso.Bd()(1), b0 * Ts, 1e-15);
     CHECK_NEAR(eso.Bd()(2), 0.0, 0.0);
+    // the time-scaled chain S Ad S^-1 (S = diag(1, Ts, Ts^2)) has the entries 1/(j-i)!
+    const Eigen::Matrix3d S = Eigen::Vector3d(1.0, Ts, Ts * Ts).asDiagonal();
+    const Eigen::Matrix3d As = S * eso.Ad() * S.inverse();
+    CHECK_NEAR(As(0, 1), 1.0, 1e-14);
+    CHECK_NEAR(As(0, 2), 0.5, 1e-14);
+    CHECK_NEAR(As(1, 2), 1.0, 1e-14);
+    CHECK_NEAR(As(1, 0), 0.0, 0.0);
     const Eigen::Matrix3d M = eso.discrete_error_matrix();
     const double a = std::exp(-w * Ts);
     for (double z : {-0.5, 0.2, 0.9, 1.3})
