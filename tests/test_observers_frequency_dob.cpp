@@ -108,6 +108,20 @@ int main() {
     }
   }
 
+  // ---- relative degree 2 with a binomial Q of order 2, and an unstable nominal pole:
+  // d_l -> d_hat is still exactly Q = 1/(lambda s + 1)^2
+  {
+    const auto gn2 = make_tf({3}, {1, 1, -2});  // 3/((s + 2)(s - 1)): unstable plant
+    dobc::FrequencyDob<2, 2> dob(gn2, dobc::q_binomial(2, 0.1));
+    for (double w : {0.1, 1.0, 10.0, 100.0}) {
+      const std::complex<double> h = dobc::lti::freqresp(dob.y_filter(), w) * gn2.evaluate({0.0, w});
+      const std::complex<double> q = 1.0 / ((std::complex<double>(1.0, 0.1 * w)) * std::complex<double>(1.0, 0.1 * w));
+      CHECK_NEAR(std::abs(h - q), 0.0, 1e-12);
+      CHECK_NEAR(std::abs(dobc::lti::freqresp(dob.u_filter(), w) - q), 0.0, 1e-12);
+    }
+    CHECK(dob.y_filter().is_stable());  // the unstable pole became a zero of Q Gn^-1
+  }
+
   // ---- (2.10): d_hat = Q d_l, continuous DOB on the true plant Gp, against SciPy.
   // Reference: scripts/ch02_reference.py (scipy 1.10.1): solve_ivp(DOP853, rtol 1e-12) of
   // tf2ss(Q Gn^-1 Gp) driven by d + u minus tf2ss(Q) driven by u, piecewise across t = 1
