@@ -7,6 +7,7 @@
 #include <cmath>
 
 #include <Eigen/Core>
+#include <Eigen/QR>
 
 #include "dobc/design/care.hpp"
 #include "dobc/design/hurwitz.hpp"
@@ -251,6 +252,40 @@ int main() {
     Ao << 0, 1, -1, 0;
     CHECK_THROWS_NAMING(dd::care(Ao, B, MatrixXd::Zero(2, 2), R1), "(Q, A)");
     CHECK_THROWS_NAMING(dd::care(A, B, I2, R1, -1), "refinement_steps");
+    // the same defects hidden by an orthogonal change of coordinates T (so that nothing is
+    // exactly block triangular and a defective imaginary pair splits by ~sqrt(eps)):
+    MatrixXd M(4, 4);
+    M << 0.3, -1.2, 0.5, 2.0, 1.1, 0.4, -0.7, 0.2, -0.6, 0.9, 1.3, -0.4, 0.8, 0.1, 0.2, 1.5;
+    const MatrixXd T = Eigen::HouseholderQR<MatrixXd>(M).householderQ();
+    //  (a) a second oscillator at +-3i unobserved by Q (first block damped and observed)
+    MatrixXd A4 = MatrixXd::Zero(4, 4), B4(4, 1), Q4 = MatrixXd::Zero(4, 4);
+    A4(0, 0) = -0.5;
+    A4(0, 1) = 1;
+    A4(1, 0) = -4;
+    A4(2, 3) = 1;
+    A4(3, 2) = -9;
+    B4 << 0, 1, 0, 1;
+    Q4(0, 0) = Q4(1, 1) = 1;
+    const MatrixXd R1b = MatrixXd::Identity(1, 1);
+    CHECK_THROWS_NAMING(dd::care(MatrixXd(T * A4 * T.transpose()), MatrixXd(T * B4),
+                                 MatrixXd(T * Q4 * T.transpose()), R1b),
+                        "(Q, A)");
+    //  (b) a defective (Jordan) pair at +-i, unobserved
+    MatrixXd Aj = MatrixXd::Zero(4, 4), Bj(4, 1), Qj = MatrixXd::Zero(4, 4);
+    Aj(0, 1) = 1;
+    Aj(1, 0) = -1;
+    Aj(2, 3) = 1;
+    Aj(3, 2) = -1;
+    Aj(0, 2) = 1;
+    Bj << 0, 0, 0, 1;
+    Qj(2, 2) = Qj(3, 3) = 1;
+    CHECK_THROWS_NAMING(dd::care(MatrixXd(T * Aj * T.transpose()), MatrixXd(T * Bj),
+                                 MatrixXd(T * Qj * T.transpose()), R1b),
+                        "(Q, A)");
+    //  (c) the same plant as (b) but with Q = I is fine (detectable) and accurate
+    const MatrixXd Ar = T * Aj * T.transpose(), Br = T * Bj;
+    const MatrixXd Pr = dd::care(Ar, Br, MatrixXd::Identity(4, 4), R1b);
+    check_solution(Ar, Br, MatrixXd::Identity(4, 4), R1b, Pr);
   }
   return dobc_test::report("test_design_care");
 }

@@ -24,8 +24,9 @@
 ///    not symmetric or not positive semidefinite; `R` not m x m, not symmetric or not positive
 ///    definite;
 ///  - "(A, B)": not stabilisable (PBH test: a mode with Re s >= 0 is uncontrollable);
-///  - "(Q, A)": the Hamiltonian has eigenvalues on the imaginary axis (an unobservable mode of
-///    (Q, A) on the imaginary axis), so no stabilising solution exists.
+///  - "(Q, A)": an unobservable mode of (Q, A) on the imaginary axis (PBH test on the eigenvalues
+///    of A with zero real part, and the Hamiltonian's eigenvalues: none may have a damping ratio
+///    below 1e-7), so no stabilising solution exists.
 ///
 /// `care_residual` returns @f$\|\mathcal R(P)\|_F@f$ and `care_relative_residual` divides it by
 /// @f$\|Q\|_F + 2\|A^T P\|_F + \|P B R^{-1} B^T P\|_F@f$.
@@ -148,6 +149,35 @@ inline void require_stabilisable(const Eigen::MatrixXd& A, const Eigen::MatrixXd
   }
 }
 
+/// PBH detectability test restricted to the imaginary axis: throws naming "(Q, A)" if an
+/// eigenvalue of A with (numerically) zero real part has an eigenvector in the kernel of Q.
+/// (Defective eigenvalues split by about sqrt(eps), hence the loose tolerances.)
+inline void require_no_unobservable_axis_mode(const Eigen::MatrixXd& A, const Eigen::MatrixXd& Q) {
+  const Eigen::Index n = A.rows();
+  // each block normalised by its own norm, so that a large weight does not hide A
+  const double sa = A.norm() > 0.0 ? A.norm() : 1.0;
+  const double sq = Q.norm() > 0.0 ? Q.norm() : 1.0;
+  Eigen::EigenSolver<Eigen::MatrixXd> es(A, false);
+  for (Eigen::Index k = 0; k < n; ++k) {
+    const std::complex<double> lam = es.eigenvalues()(k);
+    if (std::abs(lam.real()) > 1e-6 * std::max(1.0, std::abs(lam))) continue;
+    const std::complex<double> s(0.0, lam.imag());  // project onto the axis
+    Eigen::MatrixXcd M(2 * n, n);
+    M.topRows(n) = A.cast<std::complex<double>>() / sa;
+    M.topRows(n).diagonal().array() -= s / sa;
+    M.bottomRows(n) = Q.cast<std::complex<double>>() / sq;
+    Eigen::JacobiSVD<Eigen::MatrixXcd> svd(M);
+    const double smin = svd.singularValues()(n - 1);
+    if (!(smin > 1e-7)) {
+      std::ostringstream os;
+      os << "not detectable on the imaginary axis: the mode at s = " << lam.imag()
+         << "i is unobservable through Q (PBH: smallest singular value of "
+         << "[(A - sI)/|A|; Q/|Q|] = " << smin << "), no stabilising solution";
+      validate::fail("(Q, A)", os.str());
+    }
+  }
+}
+
 /// Moves the eigenvalues of the upper triangular T with Re < 0 to the leading positions by
 /// unitary swaps of adjacent diagonal entries, accumulating the rotations in U. Returns the
 /// number of stable eigenvalues.
@@ -186,6 +216,7 @@ Eigen::MatrixXd care(const Eigen::MatrixBase<DA>& A_, const Eigen::MatrixBase<DB
   const Eigen::MatrixXd A = A_, B = B_, Q = Q_, R = R_;
   detail::validate_care(A, B, Q, R);
   detail::require_stabilisable(A, B);
+  detail::require_no_unobservable_axis_mode(A, Q);
   const Eigen::Index n = A.rows();
   const Eigen::MatrixXd Rs = 0.5 * (R + R.transpose());
   const Eigen::MatrixXd Qs = 0.5 * (Q + Q.transpose());
@@ -200,10 +231,13 @@ Eigen::MatrixXd care(const Eigen::MatrixBase<DA>& A_, const Eigen::MatrixBase<DB
   Eigen::MatrixXcd U = schur.matrixU();
   const double hscale = std::max(1.0, H.cwiseAbs().maxCoeff());
   for (Eigen::Index i = 0; i < 2 * n; ++i) {
-    if (std::abs(T(i, i).real()) <= 1e-10 * hscale) {
+    // "on the axis": damping ratio below 1e-7 (a defective imaginary pair splits by about
+    // sqrt(eps) in floating point), or an (almost) exact zero
+    const std::complex<double> lam = T(i, i);
+    if (std::abs(lam.real()) <= 1e-7 * std::abs(lam) + 1e-12 * hscale) {
       std::ostringstream os;
-      os << "the Hamiltonian matrix has an eigenvalue on the imaginary axis (" << T(i, i).real()
-         << (T(i, i).imag() >= 0 ? " + " : " - ") << std::abs(T(i, i).imag())
+      os << "the Hamiltonian matrix has an eigenvalue on the imaginary axis (" << lam.real()
+         << (lam.imag() >= 0 ? " + " : " - ") << std::abs(lam.imag())
          << "i): (Q, A) has an unobservable mode on the imaginary axis, no stabilising solution";
       validate::fail("(Q, A)", os.str());
     }
