@@ -158,7 +158,18 @@ class HarmonicNDO {
   /// l(x) = ∂p/∂x (3.6): the supplied gain, or the AutoDiff Jacobian of p.
   Gain gain(const Measurement& x) const {
     if constexpr (std::is_same_v<Ln, DeriveGain>) {
-      return detail::autodiff_jacobian<Ns, Nx>(p_, x);
+      using AD = Eigen::AutoDiffScalar<Eigen::Matrix<double, Nx, 1>>;
+      using R = std::decay_t<std::invoke_result_t<const Pn&, const Eigen::Matrix<AD, Nx, 1>&>>;
+      constexpr bool generic = std::is_same_v<typename R::Scalar, AD>;
+      static_assert(generic,
+                    "dobc::HarmonicNDO: with DeriveGain, p must be a generic callable "
+                    "(e.g. [](const auto& x) {...}) so that l(x) = dp/dx can be derived by "
+                    "AutoDiff; otherwise supply l(x)");
+      if constexpr (generic) {
+        return detail::autodiff_jacobian<Ns, Nx>(p_, x);
+      } else {
+        return Gain::Zero();
+      }
     } else {
       return Gain(l_(x));
     }
