@@ -1,10 +1,15 @@
 // DelayLine (include/dobc/lti/delay_line.hpp): y_k = u_{k-n} with n = round(theta/Ts) and the
 // initial fill, for fixed and dynamic capacity; the rounding (incl. the book's Chapter 10
 // theta = 1.8 min at Ts = 1/6 min -> n = 11); n = 0 passes through; capacity and parameter
-// validation; reset(); a sampled sine delayed exactly by n Ts; push() allocates nothing.
+// validation; reset(); a sampled sine delayed exactly by n Ts; push() allocates nothing; a
+// sampled FOPDT plant (realize + c2d_zoh + DelayLine) against its closed-form step response.
 #include <cmath>
 
+#include <Eigen/Core>
+
+#include "dobc/lti/c2d.hpp"
 #include "dobc/lti/delay_line.hpp"
+#include "dobc/lti/realization.hpp"
 #include "support/alloc_counter.hpp"
 #include "support/check.hpp"
 
@@ -111,6 +116,34 @@ int main() {
     CHECK(allocs == 0);
     CHECK(out == 0.0);
   }
+  // ---- a sampled FOPDT plant (the book's (10.29) Gn = 9.98 e^{-1.8 s}/(11.965 s + 1)) --------
+  // realize<1>(rational part) + c2d_zoh + DelayLine: with Ts = 0.1 the delay is 18 samples
+  // exactly, and the ZOH model is exact for the step, so y(kTs) = 9.98 (1 - e^{-(kTs-1.8)/11.965})
+  // for kTs >= 1.8 and 0 before. The loop allocates nothing (fixed sizes). (docs/lti.md example)
+  {
+    const auto gn = dobc::lti::make_tf({9.98}, {11.965, 1}, 1.8);
+    const double Ts = 0.1;
+    const auto plant = dobc::lti::c2d_zoh(dobc::lti::realize<1>(gn.rational_part()), Ts);
+    DelayLine<32> dead(gn.delay, Ts);
+    CHECK(dead.delay_samples() == 18);
+    Eigen::Matrix<double, 1, 1> x = Eigen::Matrix<double, 1, 1>::Zero();
+    double err = 0.0;
+    long allocs = 0;
+    for (int k = 0; k <= 600; ++k) {
+      dobc_test::AllocGuard g;
+      const double u = 1.0;                        // unit step applied from t = 0
+      const double ud = dead.push(u);              // u(t - 1.8)
+      const double y = (plant.C * x)(0, 0) + plant.D(0, 0) * ud;
+      x = plant.A * x + plant.B * ud;
+      allocs += g.count();
+      const double t = k * Ts;
+      const double ref = (k < 18) ? 0.0 : 9.98 * (1.0 - std::exp(-(t - 1.8) / 11.965));
+      err = std::max(err, std::abs(y - ref));
+    }
+    CHECK(allocs == 0);
+    CHECK_NEAR(err, 0.0, 1e-12);
+  }
+
   // ---- validation ----------------------------------------------------------------------------
   {
     CHECK_THROWS_NAMING(DelayLine<>(-0.1, 0.1), "theta");
