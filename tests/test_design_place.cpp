@@ -46,7 +46,7 @@ int main() {
     MatrixXd A(2, 2), b(2, 1);
     A << 0, 1, 0, 0;
     b << 0, 1;
-    const MatrixXd K = dd::place(A, b, Eigen::VectorXd(Eigen::Vector2d(-2, -3)));
+    const MatrixXd K = dd::place(A, b, Eigen::Vector2d(-2, -3));  // any real Eigen vector
     CHECK_NEAR(K(0, 0), 6.0, 1e-12);
     CHECK_NEAR(K(0, 1), 5.0, 1e-12);
     const MatrixXd W = dd::controllability_matrix(A, b);  // [b Ab] = [0 1; 1 0]

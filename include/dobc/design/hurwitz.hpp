@@ -62,9 +62,16 @@ inline Eigen::VectorXd polynomial_from_roots(const Eigen::VectorXcd& roots) {
     validate::fail("roots", "complex roots must come in conjugate pairs (the polynomial is not real)");
   return c.real();
 }
-/// Real roots overload.
-inline Eigen::VectorXd polynomial_from_roots(const Eigen::VectorXd& roots) {
-  return polynomial_from_roots(Eigen::VectorXcd(roots.cast<std::complex<double>>()));
+/// Any real or complex Eigen column vector of roots.
+template <class D>
+Eigen::VectorXd polynomial_from_roots(const Eigen::MatrixBase<D>& roots) {
+  static_assert(D::ColsAtCompileTime == 1 || D::ColsAtCompileTime == Eigen::Dynamic,
+                "dobc::design::polynomial_from_roots: roots must be a column vector");
+  if constexpr (Eigen::NumTraits<typename D::Scalar>::IsComplex) {
+    return polynomial_from_roots(Eigen::VectorXcd(roots));
+  } else {
+    return polynomial_from_roots(Eigen::VectorXcd(roots.template cast<std::complex<double>>()));
+  }
 }
 
 /// Characteristic polynomial @f$\det(sI - A)@f$ of a square real matrix, coefficients in

@@ -115,13 +115,21 @@ inline Eigen::MatrixXd real_pole_matrix(const Eigen::VectorXcd& p) {
 }  // namespace detail
 
 /// Gain K (m x n) such that the eigenvalues of A - B K are `poles` (u = -K x; book: Kx = -K).
-/// `poles` (size n) may be complex in conjugate pairs. Single input: Ackermann; multi input:
+/// `poles` (size n): any real or complex Eigen column vector; complex poles in conjugate pairs. Single input: Ackermann; multi input:
 /// Sylvester method (see the file comment). Throws naming `A`, `B`, `poles` (wrong size, not
 /// finite, unpaired complex pole) or "(A, B)" (not controllable, or the multi-input method
 /// failed for these poles).
-template <class DA, class DB>
+template <class DA, class DB, class DP>
 Eigen::MatrixXd place(const Eigen::MatrixBase<DA>& A_, const Eigen::MatrixBase<DB>& B_,
-                      const Eigen::VectorXcd& poles) {
+                      const Eigen::MatrixBase<DP>& poles_) {
+  static_assert(DP::ColsAtCompileTime == 1 || DP::ColsAtCompileTime == Eigen::Dynamic,
+                "dobc::design::place: poles must be a column vector (real or complex)");
+  Eigen::VectorXcd poles;
+  if constexpr (Eigen::NumTraits<typename DP::Scalar>::IsComplex) {
+    poles = poles_;
+  } else {
+    poles = poles_.template cast<std::complex<double>>();
+  }
   validate::square(A_, "A");
   validate::require(A_.rows() >= 1, "A", "must have at least one row");
   validate::finite(A_, "A");
@@ -176,20 +184,13 @@ Eigen::MatrixXd place(const Eigen::MatrixBase<DA>& A_, const Eigen::MatrixBase<D
   return best;
 }
 
-/// Real-poles overload.
-template <class DA, class DB>
-Eigen::MatrixXd place(const Eigen::MatrixBase<DA>& A, const Eigen::MatrixBase<DB>& B,
-                      const Eigen::VectorXd& poles) {
-  return place(A, B, Eigen::VectorXcd(poles.cast<std::complex<double>>()));
-}
-
 /// Observer gain by duality: L (n x p) such that the eigenvalues of A - L C are `poles`,
 /// @f$L = \mathrm{place}(A^T, C^T, p)^T@f$. Throws as `place`, naming "(A, C)" when (A, C) is
 /// not observable (the observability matrix [C; CA; ...; CA^(n-1)] has condition > 1e12) and
 /// `C` for a wrong shape.
-template <class DA, class DC, class P>
+template <class DA, class DC, class DP>
 Eigen::MatrixXd place_observer(const Eigen::MatrixBase<DA>& A, const Eigen::MatrixBase<DC>& C,
-                               const P& poles) {
+                               const Eigen::MatrixBase<DP>& poles) {
   validate::square(A, "A");
   validate::require(C.cols() == A.rows() && C.rows() >= 1, "C",
                     "must have as many columns as A and at least one row");
