@@ -234,7 +234,7 @@ Eigen::MatrixXd care(const Eigen::MatrixBase<DA>& A_, const Eigen::MatrixBase<DB
     // "on the axis": damping ratio below 1e-7 (a defective imaginary pair splits by about
     // sqrt(eps) in floating point), or an (almost) exact zero
     const std::complex<double> lam = T(i, i);
-    if (std::abs(lam.real()) <= 1e-7 * std::abs(lam) + 1e-12 * hscale) {
+    if (std::abs(lam.real()) <= 1e-7 * std::abs(lam) + 1e-13 * hscale) {
       std::ostringstream os;
       os << "the Hamiltonian matrix has an eigenvalue on the imaginary axis (" << lam.real()
          << (lam.imag() >= 0 ? " + " : " - ") << std::abs(lam.imag())
