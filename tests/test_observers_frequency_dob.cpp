@@ -342,6 +342,14 @@ int main() {
       b.step(0.1, u, y);
     }
     CHECK_NEAR(a.estimate()(0), b.estimate()(0), 0.0);
+    // a sample time that cannot be discretised (0.25 s delay = 2.5e9 samples) is rejected
+    // without throwing from step(), and the configured one keeps working
+    const Eigen::Vector2d z = a.state();
+    CHECK(a.step(1e-10, 0.1, 0.2) == dobc::StepStatus::rejected_nonfinite);
+    CHECK(a.state() == z);
+    a.step(0.1, 0.3, 0.4);
+    b.step(0.1, 0.3, 0.4);
+    CHECK_NEAR(a.estimate()(0), b.estimate()(0), 0.0);
   }
 
   // ---- step() and derivative() allocate nothing (fixed and dynamic, with a delay line)

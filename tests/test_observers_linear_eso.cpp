@@ -116,6 +116,10 @@ int main() {
     auto eu = dobc::LinearEso<2>::bandwidth(30.0, 1.0, 0.05, dobc::EsoDiscretization::forward_euler);
     Eigen::EigenSolver<Eigen::MatrixXd> es(Eigen::MatrixXd(eu.discrete_error_matrix()), false);
     CHECK_NEAR(es.eigenvalues().cwiseAbs().maxCoeff(), 0.5, 1e-4);  // |1 - 1.5|, triple root
+    // a rejected re-discretisation leaves the observer as it was
+    CHECK_THROWS_NAMING(eu.discretize(0.1), "Ts");  // omega_o Ts = 3
+    CHECK_NEAR(eu.sample_time(), 0.05, 0.0);
+    CHECK_NEAR(eu.discrete_error_matrix()(2, 0), -0.05 * 27000.0, 1e-9);  // -Ts beta3, beta3 = 30^3
     auto ex = dobc::LinearEso<2>::bandwidth(50.0, 1.0, 0.05);
     auto dead = dobc::LinearEso<2>::bandwidth(400.0, 1.0, 0.05);
     Eigen::Vector3d x(1.0, 0.0, 0.3);

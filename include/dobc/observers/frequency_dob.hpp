@@ -46,6 +46,7 @@
 #include <complex>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -226,7 +227,15 @@ class FrequencyDob {
   StepStatus step(double dt, double u, double y) noexcept {
     if (!(std::isfinite(dt) && dt > 0.0) || !std::isfinite(u) || !std::isfinite(y))
       return StepStatus::rejected_nonfinite;
-    if (!(std::abs(dt - ts_) <= 1e-12 * dt)) discretize(dt);
+    if (!(std::abs(dt - ts_) <= 1e-12 * dt)) {
+      // a new sample time re-discretises (allocates); one that cannot be discretised
+      // (e.g. a delay of more than 1e7 samples) is rejected like non-finite data
+      try {
+        discretize(dt);
+      } catch (...) {
+        return StepStatus::rejected_nonfinite;
+      }
+    }
     if (!have_prev_) y_prev_ = y;
     const double u_late = line_.push(u);  // u_{k-m}
     tu_.noalias() = Phi_u_ * z_.segment(ny_, nu_);
@@ -277,15 +286,17 @@ class FrequencyDob {
   void discretize(double Ts) {
     validate::positive(Ts, "Ts");
     const Eigen::MatrixXd Ay = Ay_, By = By_, Au = Au_, Bu = Bu_;
+    // everything that can throw first, so that a failed call leaves the observer unchanged
     const lti::HoldDiscretization hy = lti::c2d_hold(Ay, Eigen::MatrixXd(ny_, 0), By, Ts);
+    const lti::DelayedZohDiscretization du = lti::c2d_zoh_delayed(Au, Bu, Ts, delay_);
+    lti::DelayLine<> line(static_cast<double>(du.m) * Ts, Ts, 0.0);
     Phi_y_ = hy.Phi;
     G_y0_ = (hy.Gamma_w - hy.Lambda_w).col(0);
     L_y_ = hy.Lambda_w.col(0);
-    const lti::DelayedZohDiscretization du = lti::c2d_zoh_delayed(Au, Bu, Ts, delay_);
     Phi_u_ = du.Phi;
     G_early_ = du.Gamma_early.col(0);
     G_late_ = du.Gamma_late.col(0);
-    line_ = lti::DelayLine<>(static_cast<double>(du.m) * Ts, Ts, 0.0);
+    line_ = std::move(line);
     u_early_ = 0.0;
     ts_ = Ts;
   }

@@ -123,7 +123,15 @@ class LinearDo {
   StepStatus step(double dt, const Eigen::MatrixBase<DU>& u, const Eigen::MatrixBase<DY>& x) noexcept {
     if (!(std::isfinite(dt) && dt > 0.0) || !validate::all_finite(u) || !validate::all_finite(x))
       return StepStatus::rejected_nonfinite;
-    if (!(std::abs(dt - ts_) <= 1e-12 * dt)) discretize(dt);
+    if (!(std::abs(dt - ts_) <= 1e-12 * dt)) {
+      // a new sample time re-discretises (allocates); one that cannot be discretised
+      // (e.g. a delay of more than 1e7 samples) is rejected like non-finite data
+      try {
+        discretize(dt);
+      } catch (...) {
+        return StepStatus::rejected_nonfinite;
+      }
+    }
     if (!have_prev_) x_prev_ = x;
     tmp_.noalias() = Phi_ * z_;
     tmp_.noalias() += Gam_u_ * u;

@@ -39,6 +39,7 @@
 #include <cmath>
 #include <complex>
 #include <sstream>
+#include <utility>
 
 #include <Eigen/Core>
 #include <Eigen/Eigenvalues>
@@ -174,7 +175,15 @@ class LinearEso {
   StepStatus step(double dt, const Eigen::MatrixBase<DU>& u, const Eigen::MatrixBase<DY>& y) noexcept {
     if (!(std::isfinite(dt) && dt > 0.0) || !std::isfinite(u(0)) || !std::isfinite(y(0)))
       return StepStatus::rejected_nonfinite;
-    if (!(std::abs(dt - ts_) <= 1e-12 * dt)) discretize_unchecked(dt);
+    if (!(std::abs(dt - ts_) <= 1e-12 * dt)) {
+      // a new sample time re-discretises (allocates); one that cannot be discretised
+      // (e.g. a delay of more than 1e7 samples) is rejected like non-finite data
+      try {
+        discretize_unchecked(dt);
+      } catch (...) {
+        return StepStatus::rejected_nonfinite;
+      }
+    }
     if (method_ == EsoDiscretization::exact_zoh) {
       zp_.noalias() = Ad_ * z_;
       zp_ += Bd_ * u(0);
@@ -196,10 +205,31 @@ class LinearEso {
   void reset() { z_.setZero(n1_); }
 
   /// (Re-)discretises for sample time Ts and validates the discrete error matrix
-  /// (configuration; allocates). Throws naming "Ts".
+  /// (configuration; allocates). Throws naming "Ts"; on a throw the observer is unchanged.
   void discretize(double Ts) {
     validate::positive(Ts, "Ts");
-    discretize_unchecked(Ts);
+    LinearEso trial = *this;
+    trial.discretize_unchecked(Ts);
+    trial.validate_discretization();
+    *this = std::move(trial);
+  }
+
+  /// Error matrix of the sampled observer: @f$ (I - L_c C) A_d @f$ (exact_zoh) or
+  /// @f$ I + T(A - \beta C) @f$ (forward_euler).
+  Matrix discrete_error_matrix() const {
+    if (method_ == EsoDiscretization::exact_zoh) {
+      Matrix M = Ad_;
+      M.noalias() -= Lc_ * Ad_.row(0);
+      return M;
+    }
+    Matrix M = A_;
+    M.col(0) -= beta_;
+    return Matrix::Identity(n1_, n1_) + ts_ * M;
+  }
+
+ private:
+  void validate_discretization() const {
+    const double Ts = ts_;
     if (method_ == EsoDiscretization::exact_zoh) {
       // the poles e^{p_i Ts} are inside the unit circle by construction; check that they
       // were placed (an eigenvalue solver is too inaccurate for poles clustered near 1)
@@ -223,18 +253,7 @@ class LinearEso {
     }
   }
 
-  /// Error matrix of the sampled observer: @f$ (I - L_c C) A_d @f$ (exact_zoh) or
-  /// @f$ I + T(A - \beta C) @f$ (forward_euler).
-  Matrix discrete_error_matrix() const {
-    if (method_ == EsoDiscretization::exact_zoh) {
-      Matrix M = Ad_;
-      M.noalias() -= Lc_ * Ad_.row(0);
-      return M;
-    }
-    Matrix M = A_;
-    M.col(0) -= beta_;
-    return Matrix::Identity(n1_, n1_) + ts_ * M;
-  }
+ public:
   /// Continuous error matrix A - beta C.
   Matrix error_matrix() const {
     Matrix M = A_;
@@ -257,34 +276,36 @@ class LinearEso {
   }
 
   void discretize_unchecked(double Ts) {
-    ts_ = Ts;
+    // everything that can throw first, so that a failed call leaves the observer unchanged
     Eigen::MatrixXd B = Eigen::MatrixXd::Zero(n1_, 1);
     B(n1_ - 2, 0) = b0_;
     const auto ab = lti::c2d_zoh(Eigen::MatrixXd(A_), B, Ts);
+    Gains Lc = Gains::Zero(n1_);
+    Eigen::VectorXcd zroots(n1_);
+    if (method_ == EsoDiscretization::exact_zoh) {
+      // desired discrete poles e^{p_i Ts} (for bandwidth tuning all at e^{-omega_o Ts})
+      if (omega_o_ > 0.0) {
+        zroots.setConstant(std::exp(-omega_o_ * Ts));
+      } else {
+        Eigen::EigenSolver<Eigen::MatrixXd> es(Eigen::MatrixXd(error_matrix()), false);
+        zroots = (es.eigenvalues() * Ts).array().exp();
+      }
+      // Placement in the time-scaled coordinates x_s = S x, S = diag(1, Ts, .., Ts^n), where
+      // S Ad S^-1 has the Ts-independent entries 1/(j-i)! and C S^-1 = C: well conditioned for
+      // any Ts. L_p = S^-1 L_s gives eig(Ad - L_p C) = the poles; L_c = Ad^-1 L_p.
+      const Eigen::MatrixXd As = scaled_chain(n1_);
+      Eigen::RowVectorXd C = Eigen::RowVectorXd::Zero(n1_);
+      C(0) = 1.0;
+      const Eigen::VectorXd Ls = detail::ackermann_observer(As, C, zroots);
+      Eigen::VectorXd Lp(n1_);
+      for (Eigen::Index i = 0; i < n1_; ++i) Lp(i) = Ls(i) / std::pow(Ts, static_cast<double>(i));
+      Lc = ab.Ad.partialPivLu().solve(Lp);
+    }
+    ts_ = Ts;
     Ad_ = ab.Ad;
     Bd_ = ab.Bd.col(0);
-    if (method_ != EsoDiscretization::exact_zoh) {
-      Lc_ = Gains::Zero(n1_);
-      return;
-    }
-    // desired discrete poles e^{p_i Ts} (for bandwidth tuning all at e^{-omega_o Ts})
-    zroots_.resize(n1_);
-    if (omega_o_ > 0.0) {
-      zroots_.setConstant(std::exp(-omega_o_ * Ts));
-    } else {
-      Eigen::EigenSolver<Eigen::MatrixXd> es(Eigen::MatrixXd(error_matrix()), false);
-      zroots_ = (es.eigenvalues() * Ts).array().exp();
-    }
-    // Placement in the time-scaled coordinates x_s = S x, S = diag(1, Ts, .., Ts^n), where
-    // S Ad S^-1 has the Ts-independent entries 1/(j-i)! and C S^-1 = C: well conditioned for
-    // any Ts. L_p = S^-1 L_s gives eig(Ad - L_p C) = the poles; L_c = Ad^-1 L_p.
-    const Eigen::MatrixXd As = scaled_chain(n1_);
-    Eigen::RowVectorXd C = Eigen::RowVectorXd::Zero(n1_);
-    C(0) = 1.0;
-    const Eigen::VectorXd Ls = detail::ackermann_observer(As, C, zroots_);
-    Eigen::VectorXd Lp(n1_);
-    for (Eigen::Index i = 0; i < n1_; ++i) Lp(i) = Ls(i) / std::pow(Ts, static_cast<double>(i));
-    Lc_ = Eigen::MatrixXd(Ad_).partialPivLu().solve(Lp);
+    Lc_ = Lc;
+    zroots_ = zroots;
   }
 
   // S Ad S^-1 for the (n1)-chain: entries 1/(j-i)! on and above the diagonal.
