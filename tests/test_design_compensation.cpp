@@ -18,7 +18,9 @@ int main() {
 
   // MAGLEV (12.26) with Bld = I3 and the LQR gain of (12.31). Book (12.31) prints
   // Kd = [-2.1 36.0 742.2]; SciPy/NumPy (scripts/design_reference.py) gives
-  // [-2.1, 35.973494451225015, 742.1562240481092] (VERIFIED in parameters.md item a).
+  // [-2.1, 35.973494451225015, 742.1562240481092] (VERIFIED in parameters.md item a);
+  // Octave 7.3 + control 3.4 (scripts/design_reference.m): [-2.1, 35.97349445126056,
+  // 742.1562240474774].
   {
     const auto m = dobc::plants::linear_model(dobc::plants::MaglevParams{});
     const MatrixXd Kx =

@@ -3,6 +3,11 @@
 // u = -K x (K = R^-1 B' P) versus the book's u = Kx x (Kx = -K); rejections.
 //
 // SciPy references: scripts/design_reference.py (scipy.linalg.solve_continuous_are, SciPy 1.10.1).
+// Cross-check with Octave 7.3.0 + control 3.4.0 (SLICOT), scripts/design_reference.m:
+//   lqr(A, Bu, eye(3), 0.1) -> Kx = [-60.57999611337323, 591.1771092858560, 40061.27103935758]
+//   (agrees with SciPy to ~1e-11); LQR+I -> Kx = [-85.56150979550566, 1094.849952473797,
+//   46938.88773677393, -100000.0041446257], i.e. Octave is off by ~4e-8 on ki, whose exact
+//   value is -sqrt(q_i/r) = -1e5 (see below); SciPy gives -100000.00000000226.
 #include <cmath>
 #include <complex>
 
@@ -85,9 +90,10 @@ int main() {
     CHECK_REL(Kx(0, 0), -85.56, 1e-4);  // parameters.md 4 digits
     CHECK_REL(Kx(0, 1), 1094.85, 1e-5);
     CHECK_REL(Kx(0, 2), 46938.87, 1e-6);
-    // ki = -sqrt(q_i / r) exactly for this structure (the integral state is driven only by
-    // y): -sqrt(1e9 / 0.1) = -1e5
-    CHECK_REL(Kx(0, 3), -std::sqrt(1e9 / 0.1), 1e-9);
+    // ki = -sqrt(q_i / r) exactly for a single input and output: the (4,4) entry of the
+    // augmented CARE has no A-terms (the last row of Aa' and column of Aa are zero), so
+    // (P12' B) r^-1 (B' P12) = q_i, i.e. r ki^2 = q_i: -sqrt(1e9 / 0.1) = -1e5
+    CHECK_REL(Kx(0, 3), -std::sqrt(1e9 / 0.1), 1e-12);
     for (Eigen::Index k = 0; k < 4; ++k) CHECK(r.poles(k).real() < 0.0);
     // the augmentation helper
     const dd::IntegralAugmented s = dd::augment_with_integral(m.A, m.Bu, m.C);
