@@ -136,7 +136,8 @@ class HighOrderDO {
   const Eigen::Matrix<double, Nd, Nx>& pseudo_inverse() const { return Fp_; }
   const Gains& gains() const { return G_; }
 
-  /// State s0 (z and the integrals), no previous sample; the observer time restarts at t0.
+  /// State s0 (z and the integrals), no previous sample (the first step holds its x); the
+  /// observer time restarts at t0; estimate() is 0 until the first step.
   void reset(const State& s0 = State::Zero(), double t0 = 0.0) {
     validate::finite(s0, "s0");
     validate::finite(t0, "t0");
