@@ -11,7 +11,8 @@
 ///     \dot z_{n+1} = -\beta_{n+1} (z_1 - y), @f]
 /// i.e. @f$ \dot z = A z + B b_0 u + \beta (y - C z) @f$ with the (n+1)-chain A,
 /// @f$ B = e_n @f$, @f$ C = e_1^T @f$. Its estimation error @f$ e = z - x @f$ obeys
-/// @f$ \dot e = (A - \beta C) e - e_{n+1} h @f$, whose characteristic polynomial is
+/// @f$ \dot e = (A - \beta C) e - b_{n+1} h @f$ (@f$ b_{n+1} @f$ the last unit vector), whose
+/// characteristic polynomial is
 /// @f[ s^{n+1} + \beta_1 s^n + \dots + \beta_n s + \beta_{n+1} . @f]
 /// Bandwidth tuning puts all its roots at @f$ -\omega_o @f$:
 /// @f$ s^{n+1} + \dots = (s + \omega_o)^{n+1} @f$, @f$ \beta_i = \binom{n+1}{i}\omega_o^i @f$
@@ -26,8 +27,8 @@
 /// eigenvalues @f$ e^{p_i T} @f$ of the continuous error poles @f$ p_i @f$ (for bandwidth
 /// tuning, @f$ (z - e^{-\omega_o T})^{n+1} @f$), placed in time-scaled coordinates
 /// @f$ S = \mathrm{diag}(1, T, \dots, T^n) @f$, where @f$ S A_d S^{-1} @f$ does not depend on
-/// T, so the placement is well conditioned for any T. These lie inside the unit circle for every
-/// @f$ \omega_o T > 0 @f$, so the sampled ESO is stable at any bandwidth the sampling admits
+/// T, so the placement is well conditioned for any T. The poles lie inside the unit circle for
+/// every @f$ \omega_o T > 0 @f$, so the sampled ESO is stable at any bandwidth the sampling admits
 /// and, for constant f, its error is exactly @f$ ((I - L_c C)A_d)^k e_0 @f$ at the samples.
 /// `EsoDiscretization::forward_euler` is the common textbook form
 /// @f$ z_k = z_{k-1} + T(A z_{k-1} + B b_0 u_{k-1} + \beta (y_k - C z_{k-1})) @f$; its error
