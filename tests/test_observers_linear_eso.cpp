@@ -44,6 +44,28 @@ int main() {
     for (double s : {-1.0, 0.5, 3.0}) CHECK_REL(char_poly_at(e4.error_matrix(), s), std::pow(s + 5.0, 4), 1e-12);
   }
 
+  // ---- first-order plant (n = 1, the form of the Chapter 13 speed/current loops):
+  // beta = (2 w, w^2), error polynomial (s + w)^2; sampled error exactly M^k e0
+  {
+    const double w = 20.0, b0 = 2.0, Ts = 0.01, f = 0.7;
+    auto eso = dobc::LinearEso<1>::bandwidth(w, b0, Ts);
+    CHECK_NEAR(eso.gains()(0), 40.0, 0.0);
+    CHECK_NEAR(eso.gains()(1), 400.0, 0.0);
+    for (double s : {-7.0, 0.0, 3.0}) CHECK_REL(char_poly_at(eso.error_matrix(), s), std::pow(s + w, 2), 1e-12);
+    const Eigen::Matrix2d M = eso.discrete_error_matrix();
+    Eigen::Vector2d x(0.3, f);
+    const Eigen::Vector2d e0 = -x;
+    Eigen::Matrix2d Mk = Eigen::Matrix2d::Identity();
+    for (int k = 1; k <= 12; ++k) {
+      const double u = 0.5 * std::sin(0.2 * k);
+      x(0) += Ts * (f + b0 * u);
+      eso.step(Ts, V1(u), V1(x(0)));
+      Mk = M * Mk;
+    }
+    CHECK_NEAR(((eso.estimate() - x) - Mk * e0).cwiseAbs().maxCoeff(), 0.0, 1e-12);
+    CHECK_NEAR(char_poly_at(M, 0.3), std::pow(0.3 - std::exp(-w * Ts), 2), 1e-13);
+  }
+
   // ---- continuous error with a constant lumped disturbance: e(t) = exp(E t) e(0)
   {
     const double b0 = 1.0, f = 0.8;
