@@ -2,11 +2,14 @@
 // (6.15) for the GESO example (6.30) and Remark 6.5, the Chapter 15 gains (15.22)-(15.23) with
 // output disturbances against the printed Kdx, Kdy at the FITTED BTT nominal point, the
 // steady-state property that defines them, and the rejections.
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include <Eigen/Core>
 #include <Eigen/LU>
 
+#include "dobc/core/integrators.hpp"
 #include "dobc/design/compensation_gain.hpp"
 #include "dobc/design/lqr.hpp"
 #include "dobc/plants/maglev.hpp"
@@ -46,6 +49,65 @@ int main() {
     // track disturbance through Bd only (1 column): Kd = -591.1771092852243 (NumPy)
     const MatrixXd Kd1 = dd::compensation_gain(m.A, m.Bu, m.C, Kx, m.Bd);
     CHECK_REL(Kd1(0, 0), -591.1771092852243, 1e-9);
+  }
+
+  // MAGLEV DOBC closed loop in time (linear plant (12.17) + the state-space DO (12.19) with
+  // L = 40 I3 + u = Kx x + Kd d_hat (12.20)) under the FOUND track input of Fig. 12.3: rail
+  // acceleration trapezoid 0 -> 0.5 m/s^2 in 0.5 s, held 1 s, back to 0 in 0.5 s, so the rail
+  // velocity d = zt' reaches 0.75 m/s (15 m/s x 5 %) at t = 2 s and stays there.
+  // DO (12.19): d_hat = p + L x, p' = -L Bld (p + L x) - L (A x + Bu u).
+  // The compensation gain makes the air gap return to zero; LQR alone keeps the offset
+  // C x_ss = -C (A + Bu Kx)^-1 Bd d.
+  {
+    const auto m = dobc::plants::linear_model(dobc::plants::MaglevParams{});
+    const Eigen::RowVector3d Kx =
+        dd::lqr(m.A, m.Bu, MatrixXd::Identity(3, 3), MatrixXd::Constant(1, 1, 0.1)).book_gain();
+    const Eigen::RowVector3d Kd = dd::compensation_gain(m.A, m.Bu, m.C, Kx, m.Bld);
+    const Eigen::Matrix3d L = 40.0 * Eigen::Matrix3d::Identity();
+    auto track_velocity = [](double t) {  // integral of the trapezoidal acceleration
+      if (t <= 0.0) return 0.0;
+      if (t <= 0.5) return 0.5 * t * t;                        // jerk 1 m/s^3
+      if (t <= 1.5) return 0.125 + 0.5 * (t - 0.5);             // acceleration 0.5 m/s^2
+      if (t <= 2.0) return 0.75 - 0.5 * (2.0 - t) * (2.0 - t);  // symmetric ramp down
+      return 0.75;
+    };
+    using V6 = Eigen::Matrix<double, 6, 1>;
+    auto f = [&](double t, const V6& s, bool dobc_on) {
+      const Eigen::Vector3d x = s.head<3>(), pz = s.tail<3>();
+      const Eigen::Vector3d dhat = pz + L * x;
+      const double u = Kx * x + (dobc_on ? (Kd * dhat)(0) : 0.0);
+      V6 ds;
+      ds.head<3>() = m.A * x + m.Bu * u + m.Bd * track_velocity(t);
+      ds.tail<3>() = -L * m.Bld * dhat - L * (m.A * x + m.Bu * u);
+      return ds;
+    };
+    V6 s_dobc = V6::Zero(), s_lqr = V6::Zero();
+    double peak_dobc = 0.0, peak_lqr = 0.0;
+    for (int k = 0; k < 80; ++k) {  // 8 s in 0.1 s chunks of RK4 at h = 1e-4
+      const double t0 = 0.1 * k;
+      dobc::integrate<dobc::Rk4>([&](double t, const V6& z) { return f(t, z, true); }, t0,
+                                 t0 + 0.1, s_dobc, 1e-4);
+      dobc::integrate<dobc::Rk4>([&](double t, const V6& z) { return f(t, z, false); }, t0,
+                                 t0 + 0.1, s_lqr, 1e-4);
+      peak_dobc = std::max(peak_dobc, std::abs(s_dobc(2)));
+      peak_lqr = std::max(peak_lqr, std::abs(s_lqr(2)));
+    }
+    const Eigen::Matrix3d Acl = m.A + m.Bu * Kx;
+    const double gap_lqr_ss = -(m.C * Acl.partialPivLu().solve(m.Bd * 0.75))(0);
+    CHECK_REL(s_lqr(2), gap_lqr_ss, 1e-6);           // LQR: offset stays
+    CHECK(std::abs(gap_lqr_ss) > 1e-4);
+    CHECK(std::abs(s_dobc(2)) < 1e-6 * peak_dobc);     // DOBC: gap back to zero
+    CHECK(peak_dobc > 1e-5);                           // ... after a real transient
+    CHECK_NEAR(track_velocity(0.5), 0.125, 1e-15);     // profile: continuous, 0.75 m/s at 2 s
+    CHECK_NEAR(track_velocity(1.5), 0.625, 1e-15);
+    CHECK_NEAR(track_velocity(2.0), 0.75, 1e-15);
+    // the lumped-disturbance estimate converges to Bld^-1 Bd d = [634.92 * 0.75, 0, 0.75]
+    const Eigen::Vector3d dhat = s_dobc.tail<3>() + L * s_dobc.head<3>();
+    CHECK_REL(dhat(0), m.Bd(0) * 0.75, 1e-6);
+    CHECK_NEAR(dhat(1), 0.0, 1e-6);
+    CHECK_REL(dhat(2), 0.75, 1e-6);
+    std::printf("MAGLEV track input: peak |gap| DOBC %.3e m, LQR %.3e m; LQR final gap %.3e m\n",
+                peak_dobc, peak_lqr, s_lqr(2));
   }
 
   // GESO example (6.30): A = [0 1; -2 -1], bu = [0; 1], bd = [1; 0], C = [1 0]; for any
