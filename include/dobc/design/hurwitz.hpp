@@ -24,6 +24,7 @@
 #include <Eigen/Eigenvalues>
 
 #include "dobc/core/validate.hpp"
+#include "dobc/lti/transfer_function.hpp"
 
 namespace dobc {
 namespace design {
@@ -43,24 +44,11 @@ bool is_hurwitz(const Eigen::MatrixBase<Derived>& A, double margin = 0.0) {
   return spectral_abscissa(A) < -margin;
 }
 
-/// Coefficients (descending powers, monic) of @f$\prod_i (s - r_i)@f$. Complex roots must come
-/// in conjugate pairs for the result to be real: the imaginary parts are discarded after
-/// checking that they are negligible (else throws naming `roots`).
+/// Coefficients (descending powers, monic) of @f$\prod_i (s - r_i)@f$; complex roots must
+/// come in conjugate pairs (else throws naming `roots`). The one implementation is
+/// lti::poly_from_roots (lti/transfer_function.hpp); this overload set accepts any Eigen column.
 inline Eigen::VectorXd polynomial_from_roots(const Eigen::VectorXcd& roots) {
-  validate::finite(roots.real(), "roots");
-  validate::finite(roots.imag(), "roots");
-  const Eigen::Index n = roots.size();
-  Eigen::VectorXcd c = Eigen::VectorXcd::Zero(n + 1);
-  c(0) = 1.0;
-  for (Eigen::Index k = 0; k < n; ++k) {
-    // multiply the degree-k polynomial c(0..k) by (s - r_k)
-    for (Eigen::Index j = k + 1; j >= 1; --j) c(j) -= roots(k) * c(j - 1);
-  }
-  double scale = 1.0;
-  for (Eigen::Index j = 0; j <= n; ++j) scale = std::max(scale, std::abs(c(j)));
-  if (!(c.imag().cwiseAbs().maxCoeff() <= 1e-10 * scale))
-    validate::fail("roots", "complex roots must come in conjugate pairs (the polynomial is not real)");
-  return c.real();
+  return lti::poly_from_roots(roots);
 }
 /// Any real or complex Eigen column vector of roots.
 template <class D>
