@@ -93,16 +93,9 @@ class ExtendedHighGainObserver {
   Estimate output(const State& s, const Measurement&) const { return s; }
 
   StepStatus step(double dt, const Input& u, const Measurement& y) noexcept {
-    if (!(dt > 0.0) || !validate::all_finite(dt) || !validate::all_finite(u) ||
-        !validate::all_finite(y))
-      return StepStatus::rejected_nonfinite;
-    const Measurement y0 = have_prev_ ? y_prev_ : y;
     State s = s_;
-    auto rhs = [&](double t, const State& ss, const Measurement& yy) {
-      return derivative(t, ss, u, yy);
-    };
-    detail::rk4_interpolated(rhs, t_, dt, y0, y, s);
-    if (!validate::all_finite(s)) return StepStatus::rejected_nonfinite;
+    if (!detail::sampled_rk4_step(*this, t_, dt, u, y_prev_, have_prev_, y, s))
+      return StepStatus::rejected_nonfinite;
     s_ = s;
     y_prev_ = y;
     have_prev_ = true;

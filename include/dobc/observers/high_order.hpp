@@ -111,17 +111,11 @@ class HighOrderDO {
   }
 
   StepStatus step(double dt, const Input& u, const Measurement& x) noexcept {
-    if (!(dt > 0.0) || !validate::all_finite(dt) || !validate::all_finite(u) ||
-        !validate::all_finite(x))
-      return StepStatus::rejected_nonfinite;
-    const Measurement x0 = have_prev_ ? x_prev_ : x;
     State s = s_;
-    auto rhs = [&](double t, const State& ss, const Measurement& xx) {
-      return derivative(t, ss, u, xx);
-    };
-    detail::rk4_interpolated(rhs, t_, dt, x0, x, s);
+    if (!detail::sampled_rk4_step(*this, t_, dt, u, x_prev_, have_prev_, x, s))
+      return StepStatus::rejected_nonfinite;
     const Estimate e = output(s, x);
-    if (!validate::all_finite(s) || !validate::all_finite(e)) return StepStatus::rejected_nonfinite;
+    if (!validate::all_finite(e)) return StepStatus::rejected_nonfinite;
     s_ = s;
     est_ = e;
     x_prev_ = x;

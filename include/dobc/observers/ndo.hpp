@@ -210,17 +210,11 @@ class HarmonicNDO {
   /// Sampled form (see the file documentation): u applied over the last interval, x the
   /// newest measured state.
   StepStatus step(double dt, const Input& u, const Measurement& x) noexcept {
-    if (!(dt > 0.0) || !validate::all_finite(dt) || !validate::all_finite(u) ||
-        !validate::all_finite(x))
-      return StepStatus::rejected_nonfinite;
-    const Measurement x0 = have_prev_ ? x_prev_ : x;
     State z = z_;
-    auto rhs = [&](double t, const State& zz, const Measurement& xx) {
-      return derivative(t, zz, u, xx);
-    };
-    detail::rk4_interpolated(rhs, t_, dt, x0, x, z);
+    if (!detail::sampled_rk4_step(*this, t_, dt, u, x_prev_, have_prev_, x, z))
+      return StepStatus::rejected_nonfinite;
     const Estimate e = output(z, x);
-    if (!validate::all_finite(z) || !validate::all_finite(e)) return StepStatus::rejected_nonfinite;
+    if (!validate::all_finite(e)) return StepStatus::rejected_nonfinite;
     z_ = z;
     est_ = e;
     x_prev_ = x;

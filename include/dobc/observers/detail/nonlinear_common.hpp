@@ -29,6 +29,22 @@ void rk4_interpolated(const Rhs& rhs, double t, double h, const Meas& y0, const 
   z += (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
 }
 
+/// The sampled step shared by the nonlinear observers (ndo.hpp, high_order.hpp,
+/// high_gain.hpp): one RK4 step of `obs.derivative(t, z, u, y)` over [t, t+dt] with u held and
+/// the measurement interpolated linearly from the previous sample `y_prev` to the newest `y`
+/// (held at `y` when there is no previous sample). Writes the candidate state into `z` and
+/// returns true only if dt > 0 and u, y and the result are finite; the caller commits it.
+template <class Obs, class State, class Input, class Meas>
+bool sampled_rk4_step(const Obs& obs, double t, double dt, const Input& u, const Meas& y_prev,
+                      bool have_prev, const Meas& y, State& z) noexcept {
+  if (!(dt > 0.0) || !std::isfinite(dt) || !validate::all_finite(u) || !validate::all_finite(y))
+    return false;
+  const Meas y0 = have_prev ? y_prev : y;
+  auto rhs = [&](double tt, const State& zz, const Meas& yy) { return obs.derivative(tt, zz, u, yy); };
+  rk4_interpolated(rhs, t, dt, y0, y, z);
+  return validate::all_finite(z);
+}
+
 /// Signed power |e|^a sign(e), with sign(0) = 0: continuous for a > 0, exactly 0 at e = 0
 /// (no NaN, no division), a = 0 gives sign(e).
 inline double signed_pow(double e, double a) noexcept {
