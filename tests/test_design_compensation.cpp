@@ -13,6 +13,7 @@
 #include "dobc/design/compensation_gain.hpp"
 #include "dobc/design/lqr.hpp"
 #include "dobc/plants/maglev.hpp"
+#include "dobc/observers/linear_do.hpp"
 #include "support/check.hpp"
 
 int main() {
@@ -72,13 +73,14 @@ int main() {
       return 0.75;
     };
     using V6 = Eigen::Matrix<double, 6, 1>;
+    const dobc::LinearDo<3, 1, 3> obs(m.A, m.Bu, m.Bld, L);  // the DO (12.19) = (2.22)
     auto f = [&](double t, const V6& s, bool dobc_on) {
       const Eigen::Vector3d x = s.head<3>(), pz = s.tail<3>();
-      const Eigen::Vector3d dhat = pz + L * x;
-      const double u = Kx * x + (dobc_on ? (Kd * dhat)(0) : 0.0);
+      const Eigen::Vector3d dhat = obs.output(pz, x);
+      const Eigen::Matrix<double, 1, 1> u(Kx * x + (dobc_on ? (Kd * dhat)(0) : 0.0));
       V6 ds;
       ds.head<3>() = m.A * x + m.Bu * u + m.Bd * track_velocity(t);
-      ds.tail<3>() = -L * m.Bld * dhat - L * (m.A * x + m.Bu * u);
+      ds.tail<3>() = obs.derivative(t, pz, u, x);
       return ds;
     };
     V6 s_dobc = V6::Zero(), s_lqr = V6::Zero();
