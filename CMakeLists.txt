@@ -17,6 +17,7 @@ option(DOBC_BUILD_BENCHMARKS "Build the dobc benchmarks" ${DOBC_IS_TOP_LEVEL})
 option(DOBC_WITH_SUNDIALS "Provide dobc::sundials when SUNDIALS (CVODE) is found" ON)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(Threads REQUIRED)  # dobc::sim::sweep runs closed loops on std::thread
 
 # ---- dobc::dobc : the header-only library --------------------------------------------------
 add_library(dobc INTERFACE)
@@ -25,7 +26,7 @@ target_compile_features(dobc INTERFACE cxx_std_17)
 target_include_directories(dobc INTERFACE
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(dobc INTERFACE Eigen3::Eigen)
+target_link_libraries(dobc INTERFACE Eigen3::Eigen Threads::Threads)
 
 # ---- dobc::sundials : the CVODE adapter ---------------------------------------------------
 set(DOBC_HAVE_SUNDIALS OFF)

@@ -1,6 +1,9 @@
 // Chapter 1 end to end (system (1.1), a = 0.7, y_r = 2): the numbers behind Figures 1.2, 1.4
-// and 1.6, against the book's formula (1.9) and analytic frequency responses.
+// and 1.6, against the book's formula (1.9), analytic frequency responses and the exact
+// piecewise solution of the closed loop across the disturbance jumps.
 #include <cmath>
+
+#include <unsupported/Eigen/MatrixFunctions>
 
 #include "../examples/scenarios/ch01.hpp"
 #include "support/check.hpp"
@@ -68,11 +71,47 @@ int main() {
     // and they differ after it
     CHECK(std::abs(value_at(ob.log, "y", 15.0) - value_at(hg.log, "y", 15.0)) > 0.2);
   }
+  // Jumps: the DOBC loop of Fig. 1.6 is linear, s = [x; z] with s' = M s + b_r y_r + b_d d,
+  // u = k(y_r - x) - (z + l x) + a y_r, z' = -l z - l(l x - a x + u). Its exact solution at
+  // t = 10 s (end of the nominal phase, where d jumps 0 -> 2) and t = 20 s (where the sine
+  // starts) by the matrix exponential of the augmented system; the runner lands a step on each
+  // jump and evaluates the step that ends there with the left limit, so RK4 (h = 1e-3) agrees
+  // to 1e-9 (without that, the jump at 10 s would add h*2/6 = 3.3e-4 to the state).
+  {
+    const double a = su.a, k = 6.0, l = su.l, r = su.yr;
+    // u = -(k + l) x - z + (k + a) r
+    Eigen::Matrix<double, 4, 4> M = Eigen::Matrix<double, 4, 4>::Zero();
+    // x' = -a x + u + d
+    M(0, 0) = -a - (k + l);
+    M(0, 1) = -1.0;
+    M(0, 2) = (k + a) * r;  // times the constant state 1
+    M(0, 3) = 1.0;          // times d (held constant on the interval)
+    // z' = -l z - l(l x - a x + u)
+    M(1, 0) = -l * (l - a - (k + l));
+    M(1, 1) = -l + l;
+    M(1, 2) = -l * (k + a) * r;
+    Eigen::Vector4d s0(0.0, 0.0, 1.0, 0.0);  // x(0) = 0, z(0) = -l x(0) = 0
+    const Eigen::Vector4d s10 = (M * 10.0).exp() * s0;
+    Eigen::Vector4d s10d = s10;
+    s10d(3) = 2.0;  // d = 2 on [10, 20)
+    const Eigen::Vector4d s20 = (M * 10.0).exp() * s10d;
+    CHECK_NEAR(value_at(ob.log, "y", 10.0), s10(0), 1e-9);
+    CHECK_NEAR(value_at(ob.log, "y", 20.0), s20(0), 1e-9);
+    CHECK_NEAR(value_at(ob.log, "dhat", 20.0), s20(1) + l * s20(0), 1e-9);
+    CHECK(std::abs(s20(0) - s10(0)) > 1e-3);  // the step moved the output
+    // the same with the jump between two grid points (10.0004 s): the step is split there
+    auto d_off = dobc::signals::step(10.0004, 2.0);
+    const auto off = ch01::run_dobc(su, 6.0, d_off, 20.0004);
+    Eigen::Vector4d s1 = (M * 10.0004).exp() * s0;
+    s1(3) = 2.0;
+    const Eigen::Vector4d s2 = (M * 10.0).exp() * s1;
+    CHECK_NEAR(off.log.column("y").back(), s2(0), 1e-9);
+  }
   // Bad parameters are rejected, naming them.
-  CHECK_THROWS_NAMING(dobc::controllers::HighGainControl(-1.0, 0.7, 2.0), "k");
-  CHECK_THROWS_NAMING(dobc::controllers::IntegralControl(0.0, 15.0, 0.7, 2.0), "k0");
-  CHECK_THROWS_NAMING(dobc::controllers::IntegralControl(6.0, -1.0, 0.7, 2.0), "k1");
-  CHECK_THROWS_NAMING(dobc::controllers::BasicDobc(NAN, 0.7, 2.0), "k");
+  CHECK_THROWS_NAMING(dobc::HighGainControl(-1.0, 0.7), "k");
+  CHECK_THROWS_NAMING(dobc::IntegralControl(0.0, 15.0, 0.7), "k0");
+  CHECK_THROWS_NAMING(dobc::IntegralControl(6.0, -1.0, 0.7), "k1");
+  CHECK_THROWS_NAMING(dobc::basic_dobc(NAN, 0.7, ch01::make_observer(su)), "k");
   CHECK_THROWS_NAMING(dobc::plants::FirstOrder(dobc::plants::FirstOrder::Params{INFINITY}), "a");
   return dobc_test::report("test_ch01");
 }

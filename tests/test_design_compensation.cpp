@@ -9,11 +9,15 @@
 #include <Eigen/Core>
 #include <Eigen/LU>
 
-#include "dobc/core/integrators.hpp"
+#include "dobc/controllers/composite.hpp"
+#include "dobc/controllers/state_feedback.hpp"
+#include "dobc/loop/loop.hpp"
 #include "dobc/design/compensation_gain.hpp"
 #include "dobc/design/lqr.hpp"
 #include "dobc/plants/maglev.hpp"
 #include "dobc/observers/linear_do.hpp"
+#include "dobc/plants/linear_plant.hpp"
+#include "dobc/sim/runner.hpp"
 #include "support/check.hpp"
 
 int main() {
@@ -72,28 +76,35 @@ int main() {
       if (t <= 2.0) return 0.75 - 0.5 * (2.0 - t) * (2.0 - t);  // symmetric ramp down
       return 0.75;
     };
-    using V6 = Eigen::Matrix<double, 6, 1>;
-    const dobc::LinearDo<3, 1, 3> obs(m.A, m.Bu, m.Bld, L);  // the DO (12.19) = (2.22)
-    auto f = [&](double t, const V6& s, bool dobc_on) {
-      const Eigen::Vector3d x = s.head<3>(), pz = s.tail<3>();
-      const Eigen::Vector3d dhat = obs.output(pz, x);
-      const Eigen::Matrix<double, 1, 1> u(Kx * x + (dobc_on ? (Kd * dhat)(0) : 0.0));
-      V6 ds;
-      ds.head<3>() = m.A * x + m.Bu * u + m.Bd * track_velocity(t);
-      ds.tail<3>() = obs.derivative(t, pz, u, x);
-      return ds;
+    // the loop: linear plant (12.17) with the track velocity as its disturbance, the full
+    // state measured (sensor map), the air gap as the performance output; DOBC = the composite
+    // controller over the DO (12.19) (= (2.22), lumped disturbance through Bld = I) and the
+    // state feedback u = Kx x, with Kd of (12.26); LQR = the same loop with Kd = 0.
+    using Plant = dobc::plants::LinearPlant<3, 1, 1, 1>;
+    const Plant plant(m.A, m.Bu, m.Bd, m.C);
+    auto full_state = [](double, const Eigen::Vector3d& x, const Plant::Input&,
+                         const Plant::Disturbance&) { return x; };
+    auto make_ctrl = [&](bool dobc_on) {
+      dobc::LinearDo<3, 1, 3> obs(m.A, m.Bu, m.Bld, L);
+      obs.initialize(Eigen::Vector3d::Zero());
+      return dobc::make_dobc(obs, dobc::StateFeedback<1, 3>(Kx),
+                             dobc_on ? Eigen::RowVector3d(Kd) : Eigen::RowVector3d::Zero());
     };
-    V6 s_dobc = V6::Zero(), s_lqr = V6::Zero();
+    auto run = [&](bool dobc_on, double& peak, Eigen::Vector3d& dhat_end) {
+      auto sim = dobc::sim::simulate(plant, dobc::make_loop(make_ctrl(dobc_on)), track_velocity,
+                                     [](double) { return Eigen::Vector3d::Zero().eval(); },
+                                     full_state);
+      peak = 0.0;
+      const auto res = sim.run_continuous(0.0, 8.0, 1e-4, Eigen::Vector3d::Zero(), [&](const auto& smp) {
+        peak = std::max(peak, std::abs(smp.y(0)));
+      }, 100);
+      CHECK(res.ok());
+      dhat_end = sim.loop().controller().disturbance_estimate();
+      return Eigen::Vector3d(res.x);
+    };
     double peak_dobc = 0.0, peak_lqr = 0.0;
-    for (int k = 0; k < 80; ++k) {  // 8 s in 0.1 s chunks of RK4 at h = 1e-4
-      const double t0 = 0.1 * k;
-      dobc::integrate<dobc::Rk4>([&](double t, const V6& z) { return f(t, z, true); }, t0,
-                                 t0 + 0.1, s_dobc, 1e-4);
-      dobc::integrate<dobc::Rk4>([&](double t, const V6& z) { return f(t, z, false); }, t0,
-                                 t0 + 0.1, s_lqr, 1e-4);
-      peak_dobc = std::max(peak_dobc, std::abs(s_dobc(2)));
-      peak_lqr = std::max(peak_lqr, std::abs(s_lqr(2)));
-    }
+    Eigen::Vector3d dhat, dhat_lqr;
+    const Eigen::Vector3d s_dobc = run(true, peak_dobc, dhat), s_lqr = run(false, peak_lqr, dhat_lqr);
     const Eigen::Matrix3d Acl = m.A + m.Bu * Kx;
     const double gap_lqr_ss = -(m.C * Acl.partialPivLu().solve(m.Bd * 0.75))(0);
     CHECK_REL(s_lqr(2), gap_lqr_ss, 1e-6);           // LQR: offset stays
@@ -104,7 +115,6 @@ int main() {
     CHECK_NEAR(track_velocity(1.5), 0.625, 1e-15);
     CHECK_NEAR(track_velocity(2.0), 0.75, 1e-15);
     // the lumped-disturbance estimate converges to Bld^-1 Bd d = [634.92 * 0.75, 0, 0.75]
-    const Eigen::Vector3d dhat = s_dobc.tail<3>() + L * s_dobc.head<3>();
     CHECK_REL(dhat(0), m.Bd(0) * 0.75, 1e-6);
     CHECK_NEAR(dhat(1), 0.0, 1e-6);
     CHECK_REL(dhat(2), 0.75, 1e-6);

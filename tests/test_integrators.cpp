@@ -111,5 +111,15 @@ int main() {
     CHECK(g.count() >= 1);
     CHECK(v.sum() == 50.0);
   }
+  // integrate() names bad spans instead of overflowing or hanging
+  {
+    double xs = 1.0;
+    auto g = [](double, double v) { return -v; };
+    CHECK_THROWS_NAMING(dobc::integrate<dobc::Rk4>(g, 0.0, 1.0, xs, 1e-300), "h");
+    CHECK_THROWS_NAMING(dobc::integrate<dobc::Rk4>(g, 0.0, INFINITY, xs, 1e-3), "t1");
+    CHECK_THROWS_NAMING(dobc::integrate<dobc::Rk4>(g, 0.0, 1.0, xs, -1.0), "h");
+    CHECK_THROWS_NAMING(dobc::integrate<dobc::Rk4>(g, NAN, 1.0, xs, 0.1), "t0");
+    CHECK(xs == 1.0);  // untouched
+  }
   return dobc_test::report("test_integrators");
 }

@@ -8,6 +8,7 @@
 
 #include <Eigen/Core>
 
+#include "dobc/loop/loop.hpp"
 #include "dobc/sim/sim.hpp"
 #include "support/check.hpp"
 
@@ -28,24 +29,30 @@ struct Lag {
   }
   Output output(double, const State& x, const Input&, const Disturbance&) const { return x; }
 };
-// An "observer" slot that integrates its measurement: z' = y (tests that the runner stacks z).
-struct YIntegral {
-  static constexpr int nz = 1;
-  using State = Eigen::Matrix<double, 1, 1>;
-  using Input = State;
-  using Measurement = State;
-  using Estimate = State;
-  State derivative(double, const State&, const Input&, const Measurement& y) const { return y; }
-  Estimate output(const State& z, const Measurement&) const { return z; }
-  dobc::StepStatus step(double dt, const Input&, const Measurement& y) noexcept {
-    z_ += dt * y;  // forward rectangle with the newest sample
-    e_ = z_;
-    return dobc::StepStatus::ok;
+// A controller of the concept written by hand: u = k (r - y), with state z = ∫ y (integrated
+// by the runner in continuous mode; forward rectangle with the newest sample when sampled).
+struct PWithIntegral {
+  static constexpr int nc = 1;
+  using Input = Eigen::Matrix<double, 1, 1>;
+  using Measurement = Input;
+  using Reference = double;
+  using State = Input;
+  double k = 4.0;
+  void start(double, const Input&) {}
+  const Input& update(double, double dt, const Measurement& y, double r, const Input&) noexcept {
+    z_ += dt * y;
+    u_(0) = k * (r - y(0));
+    return u_;
   }
-  const Estimate& estimate() const { return e_; }
-  const State& state() const { return z_; }
-  void reset(const State& z0) { z_ = z0; e_ = z0; }
-  State z_ = State::Zero(), e_ = State::Zero();
+  State state() const { return z_; }
+  void set_state(double, const State& c, const Measurement&) { z_ = c; }
+  Input output(double, const State&, const Measurement& y, double r) const { return Input(k * (r - y(0))); }
+  template <class DC>
+  void derivative(double, const State&, const Measurement& y, double, const Input&, DC& dc) const {
+    dc(0) = y(0);
+  }
+  State z_ = State::Zero();
+  Input u_ = Input::Zero();
 };
 }  // namespace
 
@@ -135,60 +142,74 @@ int main() {
   // x(t) = x_inf (1 - e^{-(1+k)t}), x_inf = (k r + 1)/(1+k); z = ∫ x dt analytic too.
   {
     const double k = 4.0, r = 2.0;
-    auto law = [&](double, const Lag::Output& y, const YIntegral::Estimate&) {
-      return Lag::Input(k * (r - y(0)));
-    };
-    auto loop = dobc::sim::make_closed_loop(Lag{}, YIntegral{}, law, sig::constant(1.0));
+    auto sim = dobc::sim::simulate(Lag{}, dobc::make_loop(PWithIntegral{}), sig::constant(1.0),
+                                   sig::constant(r));
     double worst = 0.0, worst_z = 0.0, last_u = 0.0;
     const double xi = (k * r + 1.0) / (1.0 + k), p = 1.0 + k;
-    loop.run_continuous(0.0, 3.0, 1e-3, Lag::State::Zero(), YIntegral::State::Zero(),
-                        [&](const auto& s) {
-                          const double xa = xi * (1 - std::exp(-p * s.t));
-                          const double za = xi * (s.t - (1 - std::exp(-p * s.t)) / p);
-                          worst = std::max(worst, std::abs(s.x(0) - xa));
-                          worst_z = std::max(worst_z, std::abs(s.z(0) - za));
-                          last_u = s.u(0);
-                        });
+    const auto res = sim.run_continuous(0.0, 3.0, 1e-3, Lag::State::Zero(), [&](const auto& s) {
+      const double xa = xi * (1 - std::exp(-p * s.t));
+      const double za = xi * (s.t - (1 - std::exp(-p * s.t)) / p);
+      worst = std::max(worst, std::abs(s.x(0) - xa));
+      worst_z = std::max(worst_z, std::abs(s.loop->controller().state()(0) - za));
+      last_u = s.u(0);
+    });
     CHECK(worst < 1e-10);
     CHECK(worst_z < 1e-10);
     CHECK_NEAR(last_u, k * (r - xi), 1e-5);
+    CHECK(res.ok() && res.samples == 3001);
+    // after the run the controller holds the final state (written back)
+    CHECK_NEAR(sim.loop().controller().state()(0), xi * (3.0 - (1 - std::exp(-p * 3.0)) / p), 1e-10);
   }
   // ---- runner, sampled-data with saturation: with a ZOH input u_k = k(r - x_k), the exact
   // sampled recursion is x_{k+1} = e^{-Ts} x_k + (1 - e^{-Ts})(u_k + d).
   {
     const double k = 4.0, r = 2.0, Ts = 0.1;
-    auto law = [&](double, const Lag::Output& y, const YIntegral::Estimate&) {
-      return Lag::Input(k * (r - y(0)));
-    };
-    dobc::sim::Saturation<Lag::Input> sat{Lag::Input(-5.0), Lag::Input(5.0)};
-    auto loop = dobc::sim::make_closed_loop(Lag{}, YIntegral{}, law, sig::constant(1.0), sat);
+    auto sim = dobc::sim::simulate(Lag{}, dobc::make_loop(PWithIntegral{}, dobc::saturation(-5.0, 5.0)),
+                                   sig::constant(1.0), sig::constant(r));
     double xr = 0.0, worst = 0.0, zr = 0.0, worst_z = 0.0;
     int n = 0;
     bool saturated_seen = false;
-    loop.run_sampled(0.0, 2.0, Ts, 50, Lag::State::Zero(), YIntegral::State::Zero(),
-                     [&](const auto& s) {
-                       worst = std::max(worst, std::abs(s.x(0) - xr));
-                       if (n > 0) zr += Ts * xr;  // observer saw the newest sample
-                       worst_z = std::max(worst_z, std::abs(s.z(0) - zr));
-                       const double uk = std::min(5.0, std::max(-5.0, k * (r - xr)));
-                       saturated_seen = saturated_seen || (uk == 5.0 && s.u(0) == 5.0);
-                       CHECK_NEAR(s.u(0), uk, 1e-8);
-                       xr = std::exp(-Ts) * xr + (1 - std::exp(-Ts)) * (uk + 1.0);
-                       ++n;
-                     });
+    sim.run_sampled(0.0, 2.0, Ts, 50, Lag::State::Zero(), [&](const auto& s) {
+      worst = std::max(worst, std::abs(s.x(0) - xr));
+      if (n > 0) zr += Ts * xr;  // the controller saw the newest sample
+      worst_z = std::max(worst_z, std::abs(s.loop->controller().state()(0) - zr));
+      const double uk = std::min(5.0, std::max(-5.0, k * (r - xr)));
+      saturated_seen = saturated_seen || (uk == 5.0 && s.u(0) == 5.0 && s.u_cmd(0) > 5.0);
+      CHECK_NEAR(s.u(0), uk, 1e-8);
+      xr = std::exp(-Ts) * xr + (1 - std::exp(-Ts)) * (uk + 1.0);
+      ++n;
+    });
     CHECK(n == 21);
     CHECK(worst < 1e-9);
     CHECK(worst_z < 1e-9);
     CHECK(saturated_seen);
   }
-  CHECK_THROWS_NAMING(
-      (dobc::sim::make_closed_loop(Lag{}, YIntegral{},
-                                   [](double, const Lag::Output&, const YIntegral::Estimate&) {
-                                     return Lag::Input(0.0);
-                                   },
-                                   sig::constant(0.0))
-           .run_continuous(0.0, 1.0, -0.1, Lag::State::Zero(), YIntegral::State::Zero(),
-                           [](const auto&) {})),
-      "h");
+  {
+    auto sim = dobc::sim::simulate(Lag{}, dobc::make_loop(PWithIntegral{}), sig::constant(0.0),
+                                   sig::constant(0.0));
+    CHECK_THROWS_NAMING(sim.run_continuous(0.0, 1.0, -0.1, Lag::State::Zero(), [](const auto&) {}), "h");
+  }
+  // ---- breakpoints of the signals
+  {
+    CHECK(sig::next_breakpoint(sig::step(1.0, 2.0), 0.0) == 1.0);
+    CHECK(std::isinf(sig::next_breakpoint(sig::step(1.0, 2.0), 1.0)));
+    CHECK(sig::next_breakpoint(sig::step(1.0, 2.0) + sig::after(0.5, sig::sine(1.0, 1.0)), 0.0) == 0.5);
+    CHECK_NEAR(sig::next_breakpoint(sig::square(1.0, 0.5), 0.3), 0.5, 1e-15);
+    CHECK_NEAR(sig::next_breakpoint(sig::shifted(sig::step(1.0, 1.0), 0.25), 0.0), 1.25, 1e-15);
+    CHECK(std::isinf(sig::next_breakpoint([](double t) { return t; }, 0.0)));
+    // integrate lands on the jump: x' = d(t), d = step at 0.30005 (inside a step of 1e-3):
+    // x(1) = 1 - 0.30005 exactly (RK4 is exact for piecewise-constant right-hand sides)
+    auto d = sig::step(0.30005, 1.0);
+    Eigen::Matrix<double, 1, 1> x = Eigen::Matrix<double, 1, 1>::Zero();
+    dobc::StepScratch<Eigen::Matrix<double, 1, 1>> scr(x);
+    dobc::integrate<dobc::Rk4>([&](double t, const Eigen::Matrix<double, 1, 1>&) {
+      return Eigen::Matrix<double, 1, 1>(d(t)); }, 0.0, 1.0, x, 1e-3, scr,
+      [&](double t) { return sig::next_breakpoint(d, t); });
+    CHECK_NEAR(x(0), 1.0 - 0.30005, 1e-13);
+    Eigen::Matrix<double, 1, 1> x2 = Eigen::Matrix<double, 1, 1>::Zero();
+    dobc::integrate<dobc::Rk4>([&](double t, const Eigen::Matrix<double, 1, 1>&) {
+      return Eigen::Matrix<double, 1, 1>(d(t)); }, 0.0, 1.0, x2, 1e-3);
+    CHECK(std::abs(x2(0) - (1.0 - 0.30005)) > 1e-6);  // without breakpoints: off by O(h)
+  }
   return dobc_test::report("test_sim");
 }

@@ -12,9 +12,11 @@
 //  - the linear DO (2.22) of the DOBC has gain l = 10 (error pole at -10, about 1.5x faster
 //    than the closed loop pole a + k = 6.7).
 #include <cmath>
-#include <functional>
+#include <type_traits>
+#include <utility>
 
 #include "dobc/controllers/setpoint_control.hpp"
+#include "dobc/loop/loop.hpp"
 #include "dobc/observers/linear_do.hpp"
 #include "dobc/plants/first_order.hpp"
 #include "dobc/sim/log.hpp"
@@ -34,56 +36,67 @@ struct Setup {
 };
 
 /// d = 2 from t = 10 s, d = 2 + 2 sin t from t = 20 s (Figs 1.4, 1.6).
-inline std::function<double(double)> book_disturbance() {
+inline auto book_disturbance() {
   namespace s = dobc::signals;
   return s::step(10.0, 2.0) + s::after(20.0, s::sine(2.0, 1.0));
 }
 
-/// The linear DO (2.22) for x' = -a x + u + d: A = -a, Bu = Bd = 1, gain L = l.
+/// The linear DO (2.22) for x' = -a x + u + d: A = -a, Bu = Bd = 1, gain L = l, started at
+/// the plant's initial state x0 = 0 with d_hat(0) = 0.
 inline Do make_observer(const Setup& su) {
-  return Do(V1(-su.a), V1(1.0), V1(1.0), V1(su.l));
+  Do obs(V1(-su.a), V1(1.0), V1(1.0), V1(su.l));
+  obs.initialize(V1::Zero());
+  return obs;
+}
+
+/// The three controllers of the chapter, all of the controller concept.
+inline auto high_gain(const Setup& su, double k) { return dobc::high_gain_control(k, su.a); }
+inline dobc::IntegralControl integral(const Setup& su, double k0, double k1) {
+  return dobc::IntegralControl(k0, k1, su.a);
+}
+inline auto dobc_controller(const Setup& su, double k) {
+  return dobc::basic_dobc(k, su.a, make_observer(su));
 }
 
 struct Trace {
   dobc::sim::Log log{"y", "u", "d", "dhat"};
 };
 
-/// High-gain control (1.3) with gain k.
-inline Trace run_high_gain(const Setup& su, double k, std::function<double(double)> d,
-                           double tf) {
-  dobc::controllers::HighGainControl c(k, su.a, su.yr);
-  auto law = [c](double, const V1& y, const auto&) { return V1(c(y(0))); };
-  auto loop = dobc::sim::make_closed_loop(Plant(Plant::Params{su.a}),
-                                          dobc::sim::NoObserver<Plant>{}, law, d);
-  Trace tr;
-  loop.run_continuous(0.0, tf, su.h, V1::Zero(), Eigen::Matrix<double, 0, 1>(),
-                      [&](const auto& s) { tr.log.record(s.t, {s.y(0), s.u(0), s.d(0), 0.0}); });
-  return tr;
-}
+template <class C, class = void>
+struct has_dhat : std::false_type {};
+template <class C>
+struct has_dhat<C, std::void_t<decltype(std::declval<const C&>().disturbance_estimate())>>
+    : std::true_type {};
 
-/// Integral control (1.4) with k0, k1.
-inline Trace run_integral(const Setup& su, double k0, double k1, std::function<double(double)> d,
-                          double tf) {
-  dobc::controllers::IntegralControl c(k0, k1, su.a, su.yr);
-  auto law = [c](double, const V1& y, const V1& integral) { return V1(c(y(0), integral(0))); };
-  auto loop = dobc::sim::make_closed_loop(Plant(Plant::Params{su.a}),
-                                          dobc::controllers::ErrorIntegral(su.yr), law, d);
+/// Any controller in the deployable loop, on plant (1.1) with set-point y_r, continuous mode.
+template <class Controller, class Dist>
+Trace run(const Setup& su, Controller c, Dist d, double tf) {
+  auto sim = dobc::sim::simulate(Plant(Plant::Params{su.a}), dobc::make_loop(std::move(c)),
+                                 std::move(d), dobc::signals::constant(su.yr));
   Trace tr;
-  loop.run_continuous(0.0, tf, su.h, V1::Zero(), V1::Zero(),
-                      [&](const auto& s) { tr.log.record(s.t, {s.y(0), s.u(0), s.d(0), 0.0}); });
-  return tr;
-}
-
-/// DOBC (1.16) with gain k and the linear DO of make_observer().
-inline Trace run_dobc(const Setup& su, double k, std::function<double(double)> d, double tf) {
-  dobc::controllers::BasicDobc c(k, su.a, su.yr);
-  auto law = [c](double, const V1& y, const V1& dhat) { return V1(c(y(0), dhat(0))); };
-  auto loop = dobc::sim::make_closed_loop(Plant(Plant::Params{su.a}), make_observer(su), law, d);
-  Trace tr;
-  loop.run_continuous(0.0, tf, su.h, V1::Zero(), Do::State::Zero(), [&](const auto& s) {
-    tr.log.record(s.t, {s.y(0), s.u(0), s.d(0), s.estimate(0)});
+  sim.run_continuous(0.0, tf, su.h, V1::Zero(), [&](const auto& s) {
+    double dhat = 0.0;
+    if constexpr (has_dhat<Controller>::value)
+      dhat = s.loop->controller().disturbance_estimate()(0);
+    tr.log.record(s.t, {s.y(0), s.u(0), s.d(0), dhat});
   });
   return tr;
+}
+
+/// High-gain control (1.3) with gain k.
+template <class Dist>
+Trace run_high_gain(const Setup& su, double k, Dist d, double tf) {
+  return run(su, high_gain(su, k), std::move(d), tf);
+}
+/// Integral control (1.4) with k0, k1 (the integral is the controller's state).
+template <class Dist>
+Trace run_integral(const Setup& su, double k0, double k1, Dist d, double tf) {
+  return run(su, integral(su, k0, k1), std::move(d), tf);
+}
+/// DOBC (1.16) with gain k and the linear DO of make_observer().
+template <class Dist>
+Trace run_dobc(const Setup& su, double k, Dist d, double tf) {
+  return run(su, dobc_controller(su, k), std::move(d), tf);
 }
 
 /// The sample of column `col` nearest to time t.

@@ -1,98 +1,116 @@
 #pragma once
 /// @file
 /// The three set-point regulators of Chapter 1 for system (1.1), x' = -a x + u + d, y = x,
-/// with tracking error e_y = y_r - y (1.2):
-///  - high-gain (proportional) control (1.3): @f[ u = k e_y + a y_r @f]
+/// with tracking error e_y = r - y (1.2) (r = y_r, the set-point):
+///  - high-gain (proportional) control (1.3): @f[ u = k e_y + a r @f]
 ///    whose constant-disturbance offset is (1.9) @f[ e_y(\infty) = -\frac{d_c}{a + k} @f]
-///  - integral control (1.4): @f[ u = k_1 e_y + k_0 \int_0^t e_y\,d\tau + a y_r @f]
-///    with error dynamics (1.11)-(1.12), Hurwitz iff k0 > 0 and a + k1 > 0;
-///  - basic DOBC (1.16): @f[ u = k e_y - \hat d + a y_r @f]
-/// These laws are pure functions; the integral of e_y is the state of `ErrorIntegral`, a
-/// dynamic compensator that plugs into the runner's observer slot.
+///  - integral control (1.4): @f[ u = k_1 e_y + k_0 \int_0^t e_y\,d\tau + a r @f]
+///    with error dynamics (1.11)-(1.12), Hurwitz iff k0 > 0 and a + k1 > 0; the integral is
+///    the controller's state (optionally with back-calculation anti-windup,
+///    @f$ \dot\eta = e_y + k_t (u_{applied} - u) @f$);
+///  - basic DOBC (1.16): @f[ u = k e_y - \hat d + a r @f]
+///    = the composite controller dobc::Dobc over the high-gain baseline with K_d = -1
+///    (basic_dobc()).
 #include <cmath>
+#include <utility>
 
 #include <Eigen/Core>
 
-#include "dobc/core/status.hpp"
+#include "dobc/controllers/composite.hpp"
+#include "dobc/controllers/controller.hpp"
 #include "dobc/core/validate.hpp"
 
 namespace dobc {
-namespace controllers {
 
-using Scalar1 = Eigen::Matrix<double, 1, 1>;
-
-/// High-gain (proportional) control (1.3), u = k e_y + a y_r.
+/// High-gain (proportional) control law (1.3), u = k (r - y) + a r, for dobc::siso_law().
 struct HighGainControl {
-  double k, a, yr;
-  HighGainControl(double k_, double a_, double yr_) : k(k_), a(a_), yr(yr_) {
+  double k, a;
+  /// @throws dobc::invalid_argument naming "k" (also when a + k <= 0) or "a".
+  HighGainControl(double k_, double a_) : k(k_), a(a_) {
     validate::finite(k, "k");
     validate::finite(a, "a");
-    validate::finite(yr, "yr");
     validate::require(a + k > 0.0, "k", "a + k must be > 0 for a stable loop");
   }
-  double operator()(double y) const noexcept { return k * (yr - y) + a * yr; }
+  double operator()(double /*t*/, double y, double r) const noexcept { return k * (r - y) + a * r; }
   /// Steady-state tracking error (1.9) under a constant disturbance d_c.
   double offset(double dc) const noexcept { return -dc / (a + k); }
 };
 
-/// Integral control (1.4), u = k1 e_y + k0 ∫ e_y + a y_r; `integral` is the state of an
-/// ErrorIntegral.
-struct IntegralControl {
-  double k0, k1, a, yr;
-  IntegralControl(double k0_, double k1_, double a_, double yr_) : k0(k0_), k1(k1_), a(a_), yr(yr_) {
+/// The high-gain law (1.3) as a controller.
+inline auto high_gain_control(double k, double a) { return siso_law(HighGainControl(k, a)); }
+
+/// Integral control (1.4), a controller with state η = ∫ e_y (SISO).
+class IntegralControl {
+ public:
+  static constexpr int nc = 1;
+  using Input = Eigen::Matrix<double, 1, 1>;
+  using Measurement = Eigen::Matrix<double, 1, 1>;
+  using Reference = double;
+  using State = Eigen::Matrix<double, 1, 1>;
+
+  /// @param kt back-calculation anti-windup gain (>= 0; 0: none).
+  /// @throws dobc::invalid_argument naming "k0", "k1" (A of (1.12) not Hurwitz), "a", "kt".
+  IntegralControl(double k0, double k1, double a, double kt = 0.0)
+      : k0_(k0), k1_(k1), a_(a), kt_(kt) {
     validate::finite(k0, "k0");
     validate::finite(k1, "k1");
     validate::finite(a, "a");
-    validate::finite(yr, "yr");
+    validate::nonnegative(kt, "kt");
     validate::require(k0 > 0.0, "k0", "must be > 0 (A of (1.12) Hurwitz)");
     validate::require(a + k1 > 0.0, "k1", "a + k1 must be > 0 (A of (1.12) Hurwitz)");
   }
-  double operator()(double y, double integral) const noexcept {
-    return k1 * (yr - y) + k0 * integral + a * yr;
-  }
-};
 
-/// Basic DOBC (1.16), u = k e_y - d_hat + a y_r.
-struct BasicDobc {
-  double k, a, yr;
-  BasicDobc(double k_, double a_, double yr_) : k(k_), a(a_), yr(yr_) {
-    validate::finite(k, "k");
-    validate::finite(a, "a");
-    validate::finite(yr, "yr");
-    validate::require(a + k > 0.0, "k", "a + k must be > 0 for a stable loop");
+  // sampled form: trapezoidal integral of e_y between samples
+  void start(double, const Input&) { first_ = true; }
+  const Input& update(double, double dt, const Measurement& y, const Reference& r,
+                      const Input& u_applied) noexcept {
+    const double e = r - y(0);
+    if (!first_ && dt > 0.0)
+      eta_(0) += dt * (0.5 * ((r - y_prev_) + e) + kt_ * (u_applied(0) - u_(0)));
+    first_ = false;
+    y_prev_ = y(0);
+    u_(0) = law(eta_(0), e, r);
+    return u_;
   }
-  double operator()(double y, double d_hat) const noexcept { return k * (yr - y) - d_hat + a * yr; }
-};
-
-/// Dynamic compensator z = ∫ (y_r - y) dt in the observer concept (docs/design.md), used by
-/// integral control. `step()` integrates exactly for a measurement held over the interval.
-class ErrorIntegral {
- public:
-  static constexpr int nz = 1;
-  using State = Scalar1;
-  using Input = Scalar1;
-  using Measurement = Scalar1;
-  using Estimate = Scalar1;
-
-  explicit ErrorIntegral(double yr) : yr_(yr) { validate::finite(yr, "yr"); }
-
-  State derivative(double, const State&, const Input&, const Measurement& y) const {
-    return State(yr_ - y(0));
+  // continuous form
+  State state() const { return eta_; }
+  void set_state(double, const State& c, const Measurement& y) {
+    eta_ = c;
+    y_prev_ = y(0);
   }
-  Estimate output(const State& z, const Measurement&) const { return z; }
-  StepStatus step(double dt, const Input&, const Measurement& y) noexcept {
-    if (!std::isfinite(y(0)) || !(dt > 0.0)) return StepStatus::rejected_nonfinite;
-    z_(0) += dt * (yr_ - y(0));
-    return StepStatus::ok;
+  Input output(double, const State& c, const Measurement& y, const Reference& r) const {
+    return Input(law(c(0), r - y(0), r));
   }
-  const Estimate& estimate() const { return z_; }
-  const State& state() const { return z_; }
-  void reset(const State& z0 = State::Zero()) { z_ = z0; }
+  template <class DC>
+  void derivative(double, const State& c, const Measurement& y, const Reference& r,
+                  const Input& u_applied, DC& dc) const {
+    const double e = r - y(0);
+    dc(0) = e + kt_ * (u_applied(0) - law(c(0), e, r));
+  }
+
+  /// Sets the integral η (e.g. to start at a steady state).
+  void set_integral(double eta) {
+    validate::finite(eta, "eta");
+    eta_(0) = eta;
+  }
+  double integral() const { return eta_(0); }
 
  private:
-  double yr_;
-  State z_ = State::Zero();
+  double law(double eta, double e, double r) const noexcept {
+    return k1_ * e + k0_ * eta + a_ * r;
+  }
+  double k0_, k1_, a_, kt_;
+  State eta_ = State::Zero();
+  Input u_ = Input::Zero();
+  double y_prev_ = 0.0;
+  bool first_ = true;
 };
 
-}  // namespace controllers
+/// Basic DOBC (1.16): u = k (r - y) - d̂ + a r, the composite controller over the observer
+/// `obs` (e.g. LinearDo<1, 1, 1> for (1.1), the DO (1.26)) and the high-gain baseline.
+template <class Observer>
+auto basic_dobc(double k, double a, Observer obs) {
+  return make_dobc(std::move(obs), high_gain_control(k, a), -1.0);
+}
+
 }  // namespace dobc

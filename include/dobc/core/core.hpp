@@ -4,4 +4,5 @@
 #include "dobc/core/error.hpp"
 #include "dobc/core/integrators.hpp"
 #include "dobc/core/status.hpp"
+#include "dobc/core/traits.hpp"
 #include "dobc/core/validate.hpp"

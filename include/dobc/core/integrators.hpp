@@ -18,12 +18,21 @@
 /// @f[ \text{RK4: } x_{k+1} = x_k + \tfrac{h}{6}(k_1 + 2k_2 + 2k_3 + k_4) @f]
 /// (tests/test_integrators.cpp measures the orders 1, 2, 4.)
 #include <cmath>
+#include <limits>
 #include <type_traits>
 #include <utility>
+
+#include "dobc/core/validate.hpp"
 
 namespace dobc {
 
 namespace detail {
+/// True for double and fixed-size Eigen vectors (stage temporaries may live on the stack).
+template <class X>
+constexpr bool fixed_size() {
+  if constexpr (std::is_arithmetic_v<X>) return true;
+  else return X::SizeAtCompileTime != -1;  // Eigen::Dynamic
+}
 template <class F, class X>
 inline void eval_rhs(F& f, double t, const X& x, X& dx) {
   if constexpr (std::is_invocable_v<F&, double, const X&, X&>) {
@@ -79,34 +88,99 @@ struct Heun : StepperBase<Heun> {
 };
 
 /// Classic fourth-order Runge-Kutta, order 4.
+///
+/// For fixed-size states (and double) the stage vectors are locals, which the compiler keeps
+/// in registers; the scratch is used for dynamic sizes only (no allocation per step).
 struct Rk4 : StepperBase<Rk4> {
   using StepperBase<Rk4>::step;
   static constexpr int order = 4;
   template <class F, class X>
   static void step(F&& f, double t, X& x, double h, StepScratch<X>& s) {
+    if constexpr (detail::fixed_size<X>()) {
+      X k1, k2, k3, k4, tmp;
+      body(f, t, x, h, k1, k2, k3, k4, tmp);
+    } else {
+      body(f, t, x, h, s.k1, s.k2, s.k3, s.k4, s.tmp);
+    }
+  }
+
+ private:
+  template <class F, class X>
+  static void body(F& f, double t, X& x, double h, X& k1, X& k2, X& k3, X& k4, X& tmp) {
     const double h2 = 0.5 * h;
-    detail::eval_rhs(f, t, x, s.k1);
-    s.tmp = x + h2 * s.k1;
-    detail::eval_rhs(f, t + h2, s.tmp, s.k2);
-    s.tmp = x + h2 * s.k2;
-    detail::eval_rhs(f, t + h2, s.tmp, s.k3);
-    s.tmp = x + h * s.k3;
-    detail::eval_rhs(f, t + h, s.tmp, s.k4);
-    x += (h / 6.0) * (s.k1 + 2.0 * s.k2 + 2.0 * s.k3 + s.k4);
+    detail::eval_rhs(f, t, x, k1);
+    tmp = x + h2 * k1;
+    detail::eval_rhs(f, t + h2, tmp, k2);
+    tmp = x + h2 * k2;
+    detail::eval_rhs(f, t + h2, tmp, k3);
+    tmp = x + h * k3;
+    detail::eval_rhs(f, t + h, tmp, k4);
+    x += (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
   }
 };
 
+namespace detail {
+/// Time at which the right-hand side is evaluated inside a segment ending at `end`: stages at
+/// (or, by rounding, past) the end of a segment that ends on a breakpoint see the left limit,
+/// the largest double below the breakpoint.
+struct StageClock {
+  double end = 0.0, left = 0.0;
+  bool at_breakpoint = false;
+  double operator()(double tau) const noexcept {
+    return (at_breakpoint && tau >= left) ? left : tau;
+  }
+};
+
+/// Advances x from ta to tb in ceil((tb - ta)/h) equal steps, landing on every breakpoint that
+/// next_bp(t) reports in (ta, tb] and calling f with the left limit at each one (StageClock).
+/// Returns the number of steps.
+template <class Stepper, class F, class X, class Bp>
+long advance(F& f, double ta, double tb, X& x, double h, StepScratch<X>& s, const Bp& next_bp) {
+  long steps = 0;
+  double a = ta;
+  while (a < tb) {
+    double bp = next_bp(a);
+    if (!(bp > a)) bp = tb;  // a breakpoint that does not advance (rounding): ignore it
+    const bool at_bp = bp <= tb;
+    const double b = at_bp ? bp : tb;
+    StageClock clock{b, std::nextafter(b, -std::numeric_limits<double>::infinity()), at_bp};
+    auto fl = [&f, &clock](double tau, const X& xx, X& dx) { eval_rhs(f, clock(tau), xx, dx); };
+    long n = static_cast<long>(std::ceil((b - a) / h - 1e-9));
+    if (n < 1) n = 1;
+    const double hk = (b - a) / static_cast<double>(n);
+    for (long k = 0; k < n; ++k) Stepper::step(fl, a + static_cast<double>(k) * hk, x, hk, s);
+    steps += n;
+    a = b;
+  }
+  return steps;
+}
+
+inline void check_span(double t0, double t1, double h, double max_steps = 1e12) {
+  validate::finite(t0, "t0");
+  validate::require(std::isfinite(t1) && t1 > t0, "t1", "must be finite and > t0");
+  validate::positive(h, "h");
+  validate::require((t1 - t0) / h <= max_steps, "h",
+                    "is too small for the span (more than 1e12 steps)");
+}
+}  // namespace detail
+
 /// Integrates from t0 to t1 in N = ceil((t1 - t0)/h) equal steps (so the last step lands on
 /// t1 exactly and no step exceeds h); `x` is advanced in place. Returns N.
+/// @throws dobc::invalid_argument naming "t0", "t1" (not finite, or not after t0) or "h" (not
+///         finite and > 0, or more than 1e12 steps).
 template <class Stepper, class F, class X>
 long integrate(F&& f, double t0, double t1, X& x, double h, StepScratch<X>& s) {
-  if (!(t1 > t0) || !(h > 0.0)) return 0;
-  const double span = t1 - t0;
-  long n = static_cast<long>(std::ceil(span / h - 1e-9));
-  if (n < 1) n = 1;
-  const double hk = span / static_cast<double>(n);
-  for (long k = 0; k < n; ++k) Stepper::step(f, t0 + static_cast<double>(k) * hk, x, hk, s);
-  return n;
+  return integrate<Stepper>(f, t0, t1, x, h, s, [](double) {
+    return std::numeric_limits<double>::infinity();
+  });
+}
+/// As above, landing a step exactly on every breakpoint `next_bp(t)` reports (the first
+/// discontinuity of the right-hand side strictly after t, e.g. `signals::next_breakpoint(d, t)`,
+/// +inf for none); the step that ends on a breakpoint evaluates f with its left limit.
+template <class Stepper, class F, class X, class Bp>
+long integrate(F&& f, double t0, double t1, X& x, double h, StepScratch<X>& s, const Bp& next_bp) {
+  detail::check_span(t0, t1, h);
+  return detail::advance<Stepper>(f, t0, t1, x, h, s, next_bp);
 }
 template <class Stepper, class F, class X>
 long integrate(F&& f, double t0, double t1, X& x, double h) {

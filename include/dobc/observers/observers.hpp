@@ -1,6 +1,7 @@
 #pragma once
 /// @file
 /// Umbrella header of the observer families (one header per family).
+#include "dobc/observers/bank.hpp"
 #include "dobc/observers/finite_time.hpp"
 #include "dobc/observers/high_gain.hpp"
 #include "dobc/observers/frequency_dob.hpp"

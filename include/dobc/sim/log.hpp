@@ -41,21 +41,26 @@ class Log {
 
   /// Appends one row: time and one value per non-time column, in column order.
   void record(double t, std::initializer_list<double> values) {
-    validate::require(values.size() + 1 == names_.size(), "values",
-                      "must have one value per column (" + std::to_string(names_.size() - 1) +
-                          ")");
+    if (values.size() + 1 != names_.size())  // the message is built only on failure
+      validate::fail("values", "must have one value per column (" +
+                                   std::to_string(names_.size() - 1) + ")");
     cols_[0].push_back(t);
     std::size_t i = 1;
     for (double v : values) cols_[i++].push_back(v);
   }
   void record(double t, const std::vector<double>& values) {
-    validate::require(values.size() + 1 == names_.size(), "values",
-                      "must have one value per column");
+    if (values.size() + 1 != names_.size())
+      validate::fail("values", "must have one value per column (" +
+                                   std::to_string(names_.size() - 1) + ")");
     cols_[0].push_back(t);
     for (std::size_t i = 0; i < values.size(); ++i) cols_[i + 1].push_back(values[i]);
   }
 
   std::size_t rows() const { return cols_[0].size(); }
+  /// Reserves room for n rows in every column (no reallocation while recording them).
+  void reserve(std::size_t n) {
+    for (auto& c : cols_) c.reserve(n);
+  }
   const std::vector<std::string>& names() const { return names_; }
   const std::vector<double>& time() const { return cols_[0]; }
   /// The series named `name` (throws naming it if absent).

@@ -4,9 +4,11 @@
 /// integral is involved. All take equally long `t` and `v` (checked) with increasing t.
 #include <algorithm>
 #include <cmath>
+#include <string>
 #include <vector>
 
 #include "dobc/core/validate.hpp"
+#include "dobc/sim/log.hpp"
 
 namespace dobc {
 namespace sim {
@@ -105,6 +107,49 @@ inline double total_variation(const std::vector<double>& u) {
   double s = 0.0;
   for (std::size_t k = 1; k < u.size(); ++k) s += std::abs(u[k] - u[k - 1]);
   return s;
+}
+
+// ---- the same metrics on a Log column and a reference --------------------------------------
+/// The error series e_k = r - v_k of column `col` of a log against the constant reference r.
+inline std::vector<double> error(const Log& log, const std::string& col, double r) {
+  const std::vector<double>& v = log.column(col);
+  std::vector<double> e(v.size());
+  for (std::size_t k = 0; k < v.size(); ++k) e[k] = r - v[k];
+  return e;
+}
+/// IAE of r - column over the whole log: `metrics::iae(log, "y", 2.0)`.
+inline double iae(const Log& log, const std::string& col, double r) {
+  return iae(log.time(), error(log, col, r));
+}
+inline double ise(const Log& log, const std::string& col, double r) {
+  return ise(log.time(), error(log, col, r));
+}
+inline double itae(const Log& log, const std::string& col, double r) {
+  return itae(log.time(), error(log, col, r));
+}
+/// Overshoot of a column towards the reference r over [t_from, t_to] (default: all of it).
+inline double overshoot_percent(const Log& log, const std::string& col, double r,
+                                double t_from = -1e300, double t_to = 1e300) {
+  std::vector<double> t, v;
+  const auto& tt = log.time();
+  const auto& vv = log.column(col);
+  for (std::size_t k = 0; k < tt.size(); ++k)
+    if (tt[k] >= t_from && tt[k] <= t_to) {
+      t.push_back(tt[k]);
+      v.push_back(vv[k]);
+    }
+  return overshoot_percent(t, v, r);
+}
+inline double settling_time(const Log& log, const std::string& col, double r, double band = 0.02) {
+  return settling_time(log.time(), log.column(col), r, band);
+}
+/// Largest |r - column| over [t_from, t_to].
+inline double max_abs_error_over(const Log& log, const std::string& col, double r, double t_from,
+                                 double t_to) {
+  return max_abs_over(log.time(), error(log, col, r), t_from, t_to);
+}
+inline double total_variation(const Log& log, const std::string& col) {
+  return total_variation(log.column(col));
 }
 
 }  // namespace metrics

@@ -1,248 +1,413 @@
 #pragma once
 /// @file
-/// The closed-loop runner: plant + observer + control law + disturbance, advanced by one
-/// fixed-step integrator (see docs/design.md for the plant / observer / law concepts).
+/// The closed-loop simulator: a plant driven by the deployable dobc::Loop (loop/loop.hpp),
+/// with a disturbance signal, a reference signal, a sensor slot (a measurement map separate
+/// from the performance output, optional seeded measurement noise) and an actuator slot
+/// (per-channel input dead time; the magnitude and rate limits belong to the loop, which
+/// knows what it applied). See docs/runner.md.
 ///
-/// - Continuous mode (`run_continuous`): plant and observer states are stacked into one
-///   vector s = [x; z] and integrated together:
-///   @f[ \dot x = f(t, x, u, d(t)),\quad \dot z = \phi(t, z, u, y),\quad
-///       y = h(t, x, 0, d),\quad u = \mathrm{sat}(\kappa(t, y, \hat d(z, y))) @f]
-///   The control is algebraic, so the plant output must not depend on u (no feedthrough in
-///   the measurement the law uses).
-/// - Sampled-data mode (`run_sampled`): at every sample t_k = t0 + k Ts the measurement y_k is
-///   taken, the observer's own `step(Ts, u_{k-1}, y_k)` runs with the input that was applied
-///   over the last interval (after saturation), the law gives u_k, and u_k is held (ZOH) while
-///   the plant is sub-stepped `substeps` times over [t_k, t_{k+1}].
+/// - **Sampled-data mode** (`run_sampled`, what a target does): at t_k = t0 + k Ts the sensor
+///   measures y_k (with the input acting on the plant just before t_k), the loop's
+///   `update(t_k, y_k, r_k)` returns u_k (its controller steps its observers with u_{k-1}), u_k
+///   is held (ZOH) and, after its dead time, drives the plant, integrated with `substeps`
+///   fixed steps per sample. The loop is started with `start(t0, u_prev)`: observers keep their
+///   configured state and operating point.
+/// - **Continuous mode** (`run_continuous`): plant and controller states (observers included)
+///   are stacked, s = [x; c], and integrated together:
+///   @f[ \dot x = f(t, x, u, d),\quad \dot c = \kappa_c(t, c, y_m, r, u),\quad
+///       u = \mathrm{sat}(\kappa_u(t, c, y_m, r)),\quad y_m = h_m(t, x, u^-, d) @f]
+///   where u⁻ is the applied input at the start of the integration step (a measurement with
+///   feedthrough is an algebraic loop; the performance output uses the exact u). Rate limits,
+///   dead time and noise have no continuous form: use run_sampled.
 ///
-/// The runner never writes files; `on_sample(const Sample&)` receives every recorded sample.
+/// Both modes land a step exactly on every breakpoint of the disturbance, the reference and
+/// the plant (`next_breakpoint(t)`, signals.hpp) and on every switch of a delayed input, and
+/// evaluate the step ending there with the left limit. Both stop at the first non-finite plant
+/// or controller state and say so in the RunResult.
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <limits>
+#include <random>
 #include <type_traits>
+#include <utility>
+#include <vector>
 
 #include <Eigen/Core>
 
 #include "dobc/core/integrators.hpp"
 #include "dobc/core/status.hpp"
+#include "dobc/core/traits.hpp"
 #include "dobc/core/validate.hpp"
+#include "dobc/sim/signals.hpp"
 
 namespace dobc {
 namespace sim {
 
-/// The observer to use when a loop has none: no state, an empty estimate.
-template <class Plant>
-struct NoObserver {
-  static constexpr int nz = 0;
-  using State = Eigen::Matrix<double, 0, 1>;
-  using Input = typename Plant::Input;
-  using Measurement = typename Plant::Output;
-  using Estimate = Eigen::Matrix<double, 0, 1>;
-  State derivative(double, const State&, const Input&, const Measurement&) const {
-    return State();
-  }
-  Estimate output(const State&, const Measurement&) const { return Estimate(); }
-  StepStatus step(double, const Input&, const Measurement&) noexcept { return StepStatus::ok; }
-  const Estimate& estimate() const { return est_; }
-  const State& state() const { return z_; }
-  void reset(const State& = State()) {}
+/// The default sensor: the plant's own output, y_m = plant.output(t, x, u, d).
+struct PlantOutput {};
 
- private:
-  State z_;
-  Estimate est_;
-};
+/// How a run ended.
+enum class RunStatus { ok, nonfinite_state };
 
-/// Identity input map (no saturation).
-struct NoSaturation {
-  template <class U>
-  const U& operator()(const U& u) const {
-    return u;
-  }
-};
-
-/// Symmetric or asymmetric elementwise saturation of the input.
-template <class Input>
-struct Saturation {
-  Input lo, hi;
-  Input operator()(const Input& u) const { return u.cwiseMax(lo).cwiseMin(hi); }
+/// What a run returns: the final plant state and what happened.
+template <class X>
+struct RunResult {
+  X x;                       ///< plant state at the end (or at the last finite sample)
+  RunStatus status = RunStatus::ok;
+  double t_end = 0.0;        ///< time of the last recorded sample
+  double t_nonfinite = std::numeric_limits<double>::quiet_NaN();  ///< first non-finite state
+  long samples = 0;          ///< samples recorded
+  long rejected_samples = 0; ///< samples the loop rejected (non-finite measurement, ...)
+  bool ok() const { return status == RunStatus::ok; }
 };
 
 /// What the runner reports at every recorded time.
-template <class Plant, class Observer>
+template <class Plant, class LoopT>
 struct Sample {
-  double t;
+  using Measurement = typename LoopT::Measurement;
+  using Reference = typename LoopT::Reference;
+  double t = 0.0;
   typename Plant::State x;
-  typename Observer::State z;
-  typename Plant::Output y;
-  typename Plant::Input u;  ///< the input applied to the plant (after saturation)
+  typename Plant::Output y;     ///< performance output, plant.output(t, x, u_plant, d)
+  Measurement y_meas;           ///< what the loop measured (sensor map, noise)
+  Reference r{};                ///< reference
+  typename Plant::Input u_cmd;  ///< controller command (before the limits)
+  typename Plant::Input u;      ///< input applied by the loop (after the limits)
+  typename Plant::Input u_plant;  ///< input acting on the plant (after the dead time)
   typename Plant::Disturbance d;
-  typename Observer::Estimate estimate;
+  const LoopT* loop = nullptr;  ///< the loop, its controller and observers at time t
 };
 
-/// A plant, an observer (or NoObserver), a control law `u = law(t, y, estimate)`, a
-/// disturbance signal `d(t)` (a double for nd = 1, or a Disturbance vector) and an optional
-/// input saturation, held by value.
-template <class Plant, class Observer, class Law, class Dist, class Sat = NoSaturation,
+/// Plant + loop + disturbance + reference (+ sensor map), held by value.
+template <class Plant, class LoopT, class Dist, class Ref, class Sensor = PlantOutput,
           class Stepper = Rk4>
-class ClosedLoop {
+class Simulation {
  public:
   using X = typename Plant::State;
-  using Z = typename Observer::State;
   using U = typename Plant::Input;
-  using Y = typename Plant::Output;
+  using Yp = typename Plant::Output;
   using D = typename Plant::Disturbance;
-  using Est = typename Observer::Estimate;
+  using Y = typename LoopT::Measurement;
+  using R = typename LoopT::Reference;
+  using C = typename LoopT::State;
   static constexpr int nx = Plant::nx;
-  static constexpr int nz = Observer::nz;
-  static constexpr int ns =
-      (nx == Eigen::Dynamic || nz == Eigen::Dynamic) ? Eigen::Dynamic : nx + nz;
+  static constexpr int nc = LoopT::nc;
+  static constexpr int ns = detail::size_sum(nx, nc);
   using S = Eigen::Matrix<double, ns, 1>;
-  using SampleT = Sample<Plant, Observer>;
+  using SampleT = Sample<Plant, LoopT>;
 
-  static constexpr bool compatible(int a, int b) {
-    return a == Eigen::Dynamic || b == Eigen::Dynamic || a == b;
-  }
-  static_assert(compatible(Observer::Measurement::RowsAtCompileTime, Plant::ny),
-                "dobc: observer Measurement size must equal the plant output size ny");
-  static_assert(compatible(Observer::Input::RowsAtCompileTime, Plant::nu),
-                "dobc: observer Input size must equal the plant input size nu");
+  static_assert(detail::sizes_compatible(LoopT::Input::RowsAtCompileTime, Plant::nu),
+                "dobc::sim::Simulation: the loop's Input must have the plant's nu channels");
+  static_assert(!std::is_same_v<Sensor, PlantOutput> ||
+                    detail::sizes_compatible(Y::RowsAtCompileTime, Plant::ny),
+                "dobc::sim::Simulation: the loop's Measurement size must equal the plant output "
+                "size ny (or give a sensor map)");
 
-  ClosedLoop(Plant plant, Observer observer, Law law, Dist dist, Sat sat = Sat())
-      : plant_(std::move(plant)),
-        obs_(std::move(observer)),
-        law_(std::move(law)),
-        dist_(std::move(dist)),
-        sat_(std::move(sat)) {}
+  Simulation(Plant plant, LoopT loop, Dist dist, Ref ref, Sensor sensor = Sensor())
+      : plant_(std::move(plant)), loop_(std::move(loop)), dist_(std::move(dist)),
+        ref_(std::move(ref)), sensor_(std::move(sensor)) {}
 
+  Plant& plant() { return plant_; }
   const Plant& plant() const { return plant_; }
-  Observer& observer() { return obs_; }
+  LoopT& loop() { return loop_; }
+  const LoopT& loop() const { return loop_; }
+
+  /// Per-channel input dead time θ_i >= 0 [s] (sampled mode; exact for the held input, any
+  /// fractional delay). @throws dobc::invalid_argument naming "input_delay".
+  Simulation& input_delay(const U& theta) {
+    for (Eigen::Index i = 0; i < theta.size(); ++i)
+      validate::nonnegative(theta(i), "input_delay");
+    delay_ = theta;
+    delayed_ = theta.size() > 0 && theta.maxCoeff() > 0.0;
+    return *this;
+  }
+  Simulation& input_delay(double theta) { return input_delay(U::Constant(plant_nu(), theta)); }
+  /// White Gaussian measurement noise, standard deviation sigma per channel, seeded: the same
+  /// seed gives the same run (sampled mode). @throws naming "noise_sigma".
+  Simulation& measurement_noise(const Y& sigma, std::uint64_t seed) {
+    for (Eigen::Index i = 0; i < sigma.size(); ++i)
+      validate::nonnegative(sigma(i), "noise_sigma");
+    noise_sigma_ = sigma;
+    noise_seed_ = seed;
+    noisy_ = true;
+    return *this;
+  }
 
   /// Disturbance at time t as a Disturbance vector.
   D disturbance(double t) const {
-    using R = decltype(dist_(t));
-    if constexpr (std::is_convertible_v<R, double> && !std::is_base_of_v<Eigen::EigenBase<R>, R>) {
-      D d;
-      d.setConstant(static_cast<double>(dist_(t)));
-      return d;
-    } else {
+    using Rt = std::decay_t<decltype(dist_(t))>;
+    if constexpr (detail::is_eigen_v<Rt>) {
       return D(dist_(t));
+    } else {
+      static_assert(Plant::nd == 1,
+                    "dobc::sim: a scalar disturbance signal needs a plant with nd == 1; "
+                    "give a signal returning a Disturbance vector");
+      return D::Constant(1, static_cast<double>(dist_(t)));
     }
   }
+  /// Reference at time t.
+  R reference(double t) const { return detail_reference(t); }
 
-  /// Continuous mode from t0 to tf with step h; `on_sample` is called at t0 and after every
-  /// `record_every`-th step. Returns the final stacked state [x; z].
+  /// Continuous mode from t0 to tf, recording at t0 and at every `record_every`-th step of
+  /// size h. The controller state starts from the loop's controller as configured; after the
+  /// run the controller holds the final state. @throws dobc::invalid_argument naming "t0",
+  /// "tf", "h" (not > 0, larger than the span, or more than 1e10 steps), "x0",
+  /// "record_every", or "input_delay"/"noise"/"rate" (no continuous form).
   template <class OnSample>
-  S run_continuous(double t0, double tf, double h, const X& x0, const Z& z0,
-                   OnSample&& on_sample, int record_every = 1) {
-    validate::finite(t0, "t0");
-    validate::require(std::isfinite(tf) && tf > t0, "tf", "must be finite and > t0");
-    validate::positive(h, "h");
+  RunResult<X> run_continuous(double t0, double tf, double h, const X& x0, OnSample&& on_sample,
+                              int record_every = 1) {
+    check_run(t0, tf, h, x0);
     validate::require(record_every >= 1, "record_every", "must be >= 1");
-    validate::finite(x0, "x0");
-    validate::finite(z0, "z0");
-    S s(x0.size() + z0.size());
-    s.head(x0.size()) = x0;
-    s.tail(z0.size()) = z0;
-    const Eigen::Index nxr = x0.size(), nzr = z0.size();
-    auto signals_at = [&](double t, const S& st, X& x, Z& z, Y& y, U& u, D& d, Est& e) {
+    validate::require(!has_delay(), "input_delay", "has no continuous form: use run_sampled");
+    validate::require(!noisy_, "noise", "has no continuous form: use run_sampled");
+    validate::require(!loop_.rate_limited(), "rate",
+                      "a rate limit has no continuous form: use run_sampled");
+    loop_.start(t0, zero_u());
+    const C c0 = loop_.state();
+    const Eigen::Index nxr = x0.size(), ncr = c0.size();
+    S s(nxr + ncr);
+    s << x0, c0;
+    // working storage (sized once; no allocation per step with fixed sizes)
+    X x = x0;
+    C c = c0, dc = c0;
+    U cmd = zero_u(), ua = zero_u();
+    U u_hold = zero_u();
+    auto rhs = [&](double tau, const S& st, S& ds) {
       x = st.head(nxr);
-      z = st.tail(nzr);
-      d = disturbance(t);
-      U zero_u;
-      zero_u.setZero(plant_input_size(x));
-      y = plant_.output(t, x, zero_u, d);
-      e = obs_.output(z, y);
-      u = sat_(law_(t, y, e));
-    };
-    auto rhs = [&](double t, const S& st) {
-      X x;
-      Z z;
-      Y y;
-      U u;
-      D d;
-      Est e;
-      signals_at(t, st, x, z, y, u, d, e);
-      S ds(st.size());
-      ds.head(nxr) = plant_.derivative(t, x, u, d);
-      ds.tail(nzr) = obs_.derivative(t, z, u, y);
-      return ds;
+      c = st.tail(ncr);
+      const D d = disturbance(tau);
+      const R r = reference(tau);
+      const Y ym = measure(tau, x, u_hold, d);
+      loop_.output(tau, c, ym, r, cmd, ua);
+      ds.head(nxr) = plant_.derivative(tau, x, ua, d);
+      if (ncr > 0) {
+        loop_.derivative(tau, c, ym, r, ua, dc);
+        ds.tail(ncr) = dc;
+      }
     };
     const long n = static_cast<long>(std::ceil((tf - t0) / h - 1e-9));
     const double hk = (tf - t0) / static_cast<double>(n);
     StepScratch<S> scratch(s);
     SampleT smp;
+    RunResult<X> res;
     auto emit = [&](double t) {
-      smp.t = t;
-      signals_at(t, s, smp.x, smp.z, smp.y, smp.u, smp.d, smp.estimate);
-      on_sample(static_cast<const SampleT&>(smp));
-    };
-    emit(t0);
-    for (long k = 0; k < n; ++k) {
-      const double t = t0 + static_cast<double>(k) * hk;
-      Stepper::step(rhs, t, s, hk, scratch);
-      if ((k + 1) % record_every == 0 || k + 1 == n) emit(t0 + static_cast<double>(k + 1) * hk);
-    }
-    return s;
-  }
-
-  /// Sampled-data mode from t0 to tf with sample time Ts; the plant is integrated with
-  /// `substeps` steps per sample while u is held. The observer starts from z0 (reset) and
-  /// runs its own step(). `on_sample` is called at every sample.
-  template <class OnSample>
-  X run_sampled(double t0, double tf, double Ts, int substeps, const X& x0, const Z& z0,
-                OnSample&& on_sample) {
-    validate::finite(t0, "t0");
-    validate::require(std::isfinite(tf) && tf > t0, "tf", "must be finite and > t0");
-    validate::positive(Ts, "Ts");
-    validate::require(substeps >= 1, "substeps", "must be >= 1");
-    validate::finite(x0, "x0");
-    validate::finite(z0, "z0");
-    obs_.reset(z0);
-    X x = x0;
-    const long n = static_cast<long>(std::ceil((tf - t0) / Ts - 1e-9));
-    const double h = Ts / substeps;
-    StepScratch<X> scratch(x);
-    SampleT smp;
-    U u;
-    for (long k = 0; k <= n; ++k) {
-      const double t = t0 + static_cast<double>(k) * Ts;
+      x = s.head(nxr);
+      c = s.tail(ncr);
       smp.t = t;
       smp.d = disturbance(t);
-      U u_prev = k == 0 ? U(U::Zero(plant_input_size(x))) : u;
-      smp.y = plant_.output(t, x, u_prev, smp.d);
-      if (k == 0) {
-        smp.estimate = obs_.output(obs_.state(), smp.y);
-      } else {
-        obs_.step(Ts, u_prev, smp.y);
-        smp.estimate = obs_.estimate();
-      }
-      u = sat_(law_(t, smp.y, smp.estimate));
+      smp.r = reference(t);
       smp.x = x;
-      smp.z = obs_.state();
-      smp.u = u;
+      smp.y_meas = measure(t, x, u_hold, smp.d);
+      loop_.output(t, c, smp.y_meas, smp.r, smp.u_cmd, smp.u);
+      u_hold = smp.u;
+      smp.u_plant = smp.u;
+      smp.y = plant_.output(t, x, smp.u, smp.d);
+      loop_.set_state(t, c, smp.y_meas);
+      smp.loop = &loop_;
       on_sample(static_cast<const SampleT&>(smp));
-      if (k == n) break;
-      auto rhs = [&](double tt, const X& xx) { return plant_.derivative(tt, xx, u, disturbance(tt)); };
-      for (int j = 0; j < substeps; ++j) Stepper::step(rhs, t + j * h, x, h, scratch);
+      res.t_end = t;
+      ++res.samples;
+    };
+    auto bp = [this](double t) { return next_breakpoint(t); };
+    emit(t0);
+    for (long k = 0; k < n; ++k) {
+      const double ta = t0 + static_cast<double>(k) * hk;
+      const double tb = (k + 1 == n) ? tf : t0 + static_cast<double>(k + 1) * hk;
+      detail::advance<Stepper>(rhs, ta, tb, s, hk, scratch, bp);
+      if (!validate::all_finite(s)) {
+        res.status = RunStatus::nonfinite_state;
+        res.t_nonfinite = tb;
+        break;
+      }
+      // u_hold: the applied input at the start of the next step (measurement feedthrough)
+      {
+        x = s.head(nxr);
+        c = s.tail(ncr);
+        const D d = disturbance(tb);
+        const R r = reference(tb);
+        const Y ym = measure(tb, x, u_hold, d);
+        loop_.output(tb, c, ym, r, cmd, u_hold);
+      }
+      if ((k + 1) % record_every == 0 || k + 1 == n) emit(tb);
     }
-    return x;
+    if (res.ok()) loop_.set_state(res.t_end, C(s.tail(ncr)), smp.y_meas);
+    res.x = s.head(nxr);
+    return res;
+  }
+
+  /// Sampled-data mode from t0 to tf with sample time Ts (the loop's base rate) and `substeps`
+  /// plant integration steps per sample; `on_sample` is called at every sample. `u_prev` is the
+  /// input applied before t0 (0 by default): it is the loop's previous input and fills the
+  /// dead-time history. @throws as run_continuous, naming "Ts", "substeps" or "u_prev".
+  template <class OnSample>
+  RunResult<X> run_sampled(double t0, double tf, double Ts, int substeps, const X& x0,
+                           OnSample&& on_sample) {
+    return run_sampled(t0, tf, Ts, substeps, x0, on_sample, zero_u());
+  }
+  template <class OnSample>
+  RunResult<X> run_sampled(double t0, double tf, double Ts, int substeps, const X& x0,
+                           OnSample&& on_sample, const U& u_prev) {
+    validate::positive(Ts, "Ts");
+    check_run(t0, tf, Ts, x0);
+    validate::require(substeps >= 1 && substeps <= 1000000, "substeps", "must be in [1, 1e6]");
+    validate::finite(u_prev, "u_prev");
+    loop_.start(t0, u_prev);
+    noise_gen_.seed(noise_seed_);
+    noise_dist_.reset();
+    const long n = static_cast<long>(std::ceil((tf - t0) / Ts - 1e-9));
+    const double h = Ts / substeps;
+    const double tf_grid = t0 + static_cast<double>(n) * Ts;
+    // dead-time history: (time the input was applied, input); capacity for the longest delay
+    const double theta_max = has_delay() ? delay_.maxCoeff() : 0.0;
+    const std::size_t cap = static_cast<std::size_t>(std::ceil(theta_max / Ts)) + 3;
+    hist_t_.assign(cap, -std::numeric_limits<double>::infinity());
+    hist_u_.assign(cap, u_prev);
+    hist_head_ = 0;
+    X x = x0;
+    StepScratch<X> scratch(x);
+    SampleT smp;
+    RunResult<X> res;
+    U u_plant = u_prev;
+    auto rhs = [&](double tau, const X& xx, X& dx) {
+      plant_input_at(tau, u_plant);
+      dx = plant_.derivative(tau, xx, u_plant, disturbance(tau));
+    };
+    auto bp = [&](double t) { return std::min(next_breakpoint(t), next_switch(t)); };
+    for (long k = 0; k <= n; ++k) {
+      const double t = (k == n) ? tf_grid : t0 + static_cast<double>(k) * Ts;
+      smp.t = t;
+      smp.d = disturbance(t);
+      smp.r = reference(t);
+      smp.x = x;
+      // the measurement sees the input acting just before t (left limit)
+      plant_input_at(std::nextafter(t, -std::numeric_limits<double>::infinity()), u_plant);
+      smp.y_meas = measure(t, x, u_plant, smp.d);
+      add_noise(smp.y_meas);
+      const U& u = loop_.update(t, smp.y_meas, smp.r);
+      smp.u_cmd = loop_.command();
+      smp.u = u;
+      push_input(t, u);
+      plant_input_at(t, u_plant);
+      smp.u_plant = u_plant;
+      smp.y = plant_.output(t, x, u_plant, smp.d);
+      smp.loop = &loop_;
+      on_sample(static_cast<const SampleT&>(smp));
+      res.t_end = t;
+      ++res.samples;
+      if (k == n) break;
+      detail::advance<Stepper>(rhs, t, t + Ts, x, h, scratch, bp);
+      if (!validate::all_finite(x)) {
+        res.status = RunStatus::nonfinite_state;
+        res.t_nonfinite = t + Ts;
+        break;
+      }
+    }
+    res.rejected_samples = loop_.rejected_samples();
+    res.x = x;
+    return res;
   }
 
  private:
-  Eigen::Index plant_input_size(const X&) const {
+  Eigen::Index plant_nu() const {
     if constexpr (Plant::nu == Eigen::Dynamic) return plant_.nu_runtime();
     else return Plant::nu;
   }
+  U zero_u() const { return U::Zero(plant_nu()); }
+  bool has_delay() const { return delayed_; }
+
+  void check_run(double t0, double tf, double h, const X& x0) const {
+    validate::finite(t0, "t0");
+    validate::require(std::isfinite(tf) && tf > t0, "tf", "must be finite and > t0");
+    validate::positive(h, "h");
+    validate::require(h <= (tf - t0) * (1.0 + 1e-12), "h", "must not exceed the span tf - t0");
+    validate::require((tf - t0) / h <= 1e10, "h", "is too small for the span (more than 1e10 steps)");
+    validate::finite(x0, "x0");
+    if constexpr (nx != Eigen::Dynamic) validate::require(x0.size() == nx, "x0", "wrong size");
+  }
+
+  R detail_reference(double t) const {
+    using Rt = std::decay_t<decltype(ref_(t))>;
+    if constexpr (std::is_arithmetic_v<R>) {
+      if constexpr (detail::is_eigen_v<Rt>) return static_cast<R>(ref_(t)(0));
+      else return static_cast<R>(ref_(t));
+    } else if constexpr (detail::is_eigen_v<Rt>) {
+      return R(ref_(t));
+    } else {
+      return detail::to_vector<R>(static_cast<double>(ref_(t)));
+    }
+  }
+
+  double next_breakpoint(double t) const {
+    return std::min({signals::next_breakpoint(dist_, t), signals::next_breakpoint(ref_, t),
+                     signals::next_breakpoint(plant_, t)});
+  }
+
+  Y measure(double t, const X& x, const U& u, const D& d) const {
+    if constexpr (std::is_same_v<Sensor, PlantOutput>) return Y(plant_.output(t, x, u, d));
+    else return Y(sensor_(t, x, u, d));
+  }
+  void add_noise(Y& y) {
+    if (!noisy_) return;
+    for (Eigen::Index i = 0; i < y.size(); ++i) y(i) += noise_sigma_(i) * noise_dist_(noise_gen_);
+  }
+
+  // ---- dead time: ring buffer of (application time, input) -----------------------------
+  void push_input(double t, const U& u) {
+    hist_head_ = (hist_head_ + 1) % hist_t_.size();
+    hist_t_[hist_head_] = t;
+    hist_u_[hist_head_] = u;
+  }
+  // the input acting on the plant at time tau: per channel the newest entry with
+  // t_j + theta_i <= tau
+  void plant_input_at(double tau, U& out) const {
+    const std::size_t m = hist_t_.size();
+    for (Eigen::Index i = 0; i < out.size(); ++i) {
+      const double th = has_delay() ? delay_(i) : 0.0;
+      std::size_t j = hist_head_;
+      for (std::size_t k = 0; k < m; ++k) {
+        if (hist_t_[j] + th <= tau) break;
+        j = (j + m - 1) % m;
+      }
+      out(i) = hist_u_[j](i);
+    }
+  }
+  // the first switch of a delayed input strictly after t
+  double next_switch(double t) const {
+    if (!has_delay()) return signals::never;
+    double b = signals::never;
+    for (std::size_t j = 0; j < hist_t_.size(); ++j)
+      for (Eigen::Index i = 0; i < delay_.size(); ++i) {
+        const double s = hist_t_[j] + delay_(i);
+        if (s > t && s < b) b = s;
+      }
+    return b;
+  }
+
   Plant plant_;
-  Observer obs_;
-  Law law_;
+  LoopT loop_;
   Dist dist_;
-  Sat sat_;
+  Ref ref_;
+  Sensor sensor_;
+  U delay_;
+  bool delayed_ = false;
+  Y noise_sigma_;
+  bool noisy_ = false;
+  std::uint64_t noise_seed_ = 0;
+  std::mt19937_64 noise_gen_;
+  std::normal_distribution<double> noise_dist_;
+  std::vector<double> hist_t_;
+  std::vector<U> hist_u_;
+  std::size_t hist_head_ = 0;
 };
 
-/// Deduction helper: `auto loop = make_closed_loop(plant, observer, law, dist[, sat]);`
-template <class Plant, class Observer, class Law, class Dist, class Sat = NoSaturation>
-ClosedLoop<Plant, Observer, Law, Dist, Sat> make_closed_loop(Plant p, Observer o, Law l, Dist d,
-                                                              Sat s = Sat()) {
-  return ClosedLoop<Plant, Observer, Law, Dist, Sat>(std::move(p), std::move(o), std::move(l),
-                                                      std::move(d), std::move(s));
+/// `auto sim = dobc::sim::simulate(plant, loop, disturbance, reference[, sensor]);`
+template <class Plant, class LoopT, class Dist, class Ref, class Sensor = PlantOutput>
+Simulation<Plant, LoopT, Dist, Ref, Sensor> simulate(Plant plant, LoopT loop, Dist dist, Ref ref,
+                                                     Sensor sensor = Sensor()) {
+  return Simulation<Plant, LoopT, Dist, Ref, Sensor>(std::move(plant), std::move(loop),
+                                                     std::move(dist), std::move(ref),
+                                                     std::move(sensor));
 }
 
 }  // namespace sim

@@ -3,15 +3,45 @@
 /// The one signal library of dobc: references and disturbances as small value types that are
 /// callables `double operator()(double t) const` (allocation-free, except piecewise_linear,
 /// which owns its table). Compose with `+`, `shifted` and `after`.
+///
+/// Breakpoints: every signal with a discontinuity (in its value or its slope) reports it through
+/// `double next_breakpoint(double t) const`, the first such time strictly after t (+inf if none).
+/// The runner and `integrate` land a step exactly on each breakpoint and evaluate the step that
+/// ends there with the left limit, so a jump costs no accuracy. `signals::next_breakpoint(s, t)`
+/// works for any callable (+inf for those without the member, e.g. a lambda). Signals are
+/// right-continuous: at a breakpoint t_b, s(t_b) is the value after the jump.
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
+#include "dobc/core/traits.hpp"
 #include "dobc/core/validate.hpp"
 
 namespace dobc {
 namespace signals {
+
+/// No breakpoint.
+inline constexpr double never = std::numeric_limits<double>::infinity();
+
+/// The first breakpoint of `s` strictly after t (+inf for signals that declare none).
+template <class S>
+double next_breakpoint(const S& s, double t) {
+  if constexpr (::dobc::detail::has_next_breakpoint<S>::value) return s.next_breakpoint(t);
+  else return never;
+}
+
+namespace detail {
+// the first k*period + offset strictly after t
+inline double next_multiple(double t, double period, double offset) {
+  double k = std::floor((t - offset) / period) + 1.0;
+  double b = offset + k * period;
+  if (b <= t) b = offset + (k + 1.0) * period;
+  return b;
+}
+}  // namespace detail
 
 /// c for all t.
 struct Constant {
@@ -28,6 +58,7 @@ inline Constant constant(double c) {
 struct Step {
   double t0 = 0.0, after = 1.0, before = 0.0;
   double operator()(double t) const noexcept { return t >= t0 ? after : before; }
+  double next_breakpoint(double t) const noexcept { return t < t0 ? t0 : never; }
 };
 inline Step step(double t0, double after, double before = 0.0) {
   validate::finite(t0, "step.t0");
@@ -40,6 +71,7 @@ inline Step step(double t0, double after, double before = 0.0) {
 struct Ramp {
   double t0 = 0.0, slope = 1.0;
   double operator()(double t) const noexcept { return t >= t0 ? slope * (t - t0) : 0.0; }
+  double next_breakpoint(double t) const noexcept { return t < t0 ? t0 : never; }  // the kink
 };
 inline Ramp ramp(double t0, double slope) {
   validate::finite(t0, "ramp.t0");
@@ -70,6 +102,9 @@ struct Square {
     const double ph = t / period - std::floor(t / period);
     return (ph < 0.5 ? amplitude : -amplitude) + offset;
   }
+  double next_breakpoint(double t) const noexcept {
+    return detail::next_multiple(t, 0.5 * period, 0.0);
+  }
 };
 inline Square square(double amplitude, double period, double offset = 0.0) {
   validate::finite(amplitude, "square.amplitude");
@@ -86,6 +121,7 @@ struct Sawtooth {
     const double ph = t / period - std::floor(t / period);
     return low + (high - low) * ph;
   }
+  double next_breakpoint(double t) const noexcept { return detail::next_multiple(t, period, 0.0); }
 };
 inline Sawtooth sawtooth(double low, double high, double period) {
   validate::finite(low, "sawtooth.low");
@@ -119,6 +155,11 @@ class PiecewiseLinear {
     const double w = (t - t_[i - 1]) / (t_[i] - t_[i - 1]);
     return v_[i - 1] + w * (v_[i] - v_[i - 1]);
   }
+  /// The next table time (a kink of the interpolant).
+  double next_breakpoint(double t) const noexcept {
+    const auto it = std::upper_bound(t_.begin(), t_.end(), t);
+    return it == t_.end() ? never : *it;
+  }
 
  private:
   std::vector<double> t_, v_;
@@ -133,6 +174,9 @@ struct Sum {
   A a;
   B b;
   double operator()(double t) const { return a(t) + b(t); }
+  double next_breakpoint(double t) const {
+    return std::min(signals::next_breakpoint(a, t), signals::next_breakpoint(b, t));
+  }
 };
 template <class A, class B>
 Sum<A, B> sum(A a, B b) {
@@ -145,6 +189,7 @@ struct Shifted {
   S s;
   double delay;
   double operator()(double t) const { return s(t - delay); }
+  double next_breakpoint(double t) const { return signals::next_breakpoint(s, t - delay) + delay; }
 };
 template <class S>
 Shifted<S> shifted(S s, double delay) {
@@ -158,6 +203,9 @@ struct After {
   S s;
   double t0;
   double operator()(double t) const { return t >= t0 ? s(t) : 0.0; }
+  double next_breakpoint(double t) const {
+    return t < t0 ? t0 : signals::next_breakpoint(s, t);
+  }
 };
 template <class S>
 After<S> after(double t0, S s) {

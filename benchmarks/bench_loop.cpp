@@ -1,0 +1,150 @@
+// ns per update() of the deployable dobc::Loop, beside a hand-written plain-C++ equivalent in
+// the same binary (the ratio is the figure to report; docs/benchmarks.md keeps the table):
+//  - the Chapter 1 DOBC loop: basic DOBC (1.16), k = 6, a = 0.7, r = 2, with the linear DO
+//    (2.22) l = 10 (PROPOSED) at Ts = 1 ms, saturation |u| <= 50;
+//  - the MAGLEV DOBC loop of Chapter 12: the DO (12.19) with L = 40 I3 at Ts = 1 ms and
+//    u = Kx x + Kd d_hat (Kx, Kd from design::lqr and design::compensation_gain), saturation
+//    |u| <= 400 V.
+// The hand-written versions use the same exact discretisation (lti::c2d_hold, computed once
+// outside the timed region) and the same arithmetic, on doubles / fixed Eigen matrices. A
+// consistency line prints the difference of the two commands, which must be ~1e-12 or 0.
+//
+// Usage: bench_loop [--repeats N] [--scale S]
+#include <cmath>
+#include <cstdio>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "bench.hpp"
+#include "dobc/controllers/composite.hpp"
+#include "dobc/controllers/setpoint_control.hpp"
+#include "dobc/controllers/state_feedback.hpp"
+#include "dobc/design/compensation_gain.hpp"
+#include "dobc/design/lqr.hpp"
+#include "dobc/lti/c2d_hold.hpp"
+#include "dobc/loop/loop.hpp"
+#include "dobc/observers/linear_do.hpp"
+#include "dobc/plants/maglev.hpp"
+
+namespace {
+using V1 = Eigen::Matrix<double, 1, 1>;
+
+// measurement sequence: a deterministic pseudo signal (no plant: update() alone is timed)
+inline double meas(long k) { return 0.5 * std::sin(1e-3 * static_cast<double>(k)); }
+}  // namespace
+
+int main(int argc, char** argv) {
+  dobc_bench::Args args(argc, argv);
+  const long n = static_cast<long>(200000 * args.scale);
+  const double Ts = 1e-3;
+
+  // ---- Chapter 1 DOBC ----------------------------------------------------------------------
+  const double a = 0.7, k = 6.0, l = 10.0, r = 2.0;
+  double u_dobc_last = 0.0, u_hand_last = 0.0;
+  auto make = [&]() {
+    dobc::LinearDo<1, 1, 1> obs(V1(-a), V1(1.0), V1(1.0), V1(l), Ts);
+    obs.initialize(V1::Zero());
+    return dobc::make_loop(dobc::basic_dobc(k, a, obs), dobc::saturation(-50.0, 50.0));
+  };
+  auto loop = make();
+  const auto r1 = dobc_bench::measure(
+      [&] {
+        loop = make();
+        loop.start(0.0, V1::Zero());
+        double acc = 0.0;
+        for (long i = 0; i < n; ++i) acc += loop.update(Ts * static_cast<double>(i), V1(meas(i)), r)(0);
+        dobc_bench::do_not_optimize(acc);
+        u_dobc_last = loop.applied()(0);
+      },
+      n, args.repeats);
+  // hand-written: z' = -l z - l((l - a) x + u), d_hat = z + l x, exact mixed ZOH/FOH update
+  const auto h1 = dobc::lti::c2d_hold(Eigen::MatrixXd::Constant(1, 1, -l), Eigen::MatrixXd::Constant(1, 1, -l),
+                                      Eigen::MatrixXd::Constant(1, 1, -l * (l - a)), Ts);
+  const double phi = h1.Phi(0, 0), gu = h1.Gamma_u(0, 0), gx0 = h1.Gamma_w(0, 0) - h1.Lambda_w(0, 0),
+               lx = h1.Lambda_w(0, 0);
+  const auto r2 = dobc_bench::measure(
+      [&] {
+        double z = 0.0, x_prev = 0.0, u_prev = 0.0, acc = 0.0;
+        bool first = true;
+        for (long i = 0; i < n; ++i) {
+          const double x = meas(i);
+          if (!std::isfinite(x)) continue;
+          if (!first) z = phi * z + gu * u_prev + gx0 * x_prev + lx * x;
+          first = false;
+          const double dh = z + l * x;
+          double u = k * (r - x) + a * r - dh;
+          u = u < -50.0 ? -50.0 : (u > 50.0 ? 50.0 : u);
+          x_prev = x;
+          u_prev = u;
+          acc += u;
+        }
+        dobc_bench::do_not_optimize(acc);
+        u_hand_last = u_prev;
+      },
+      n, args.repeats);
+  dobc_bench::print("Ch1 DOBC loop, dobc::Loop::update", r1, "update");
+  dobc_bench::print("Ch1 DOBC loop, hand-written", r2, "update");
+  std::printf("ratio dobc / hand-written: %.2f   (last u: %.15g vs %.15g)\n\n",
+              r1.median_ns / r2.median_ns, u_dobc_last, u_hand_last);
+
+  // ---- MAGLEV DOBC -------------------------------------------------------------------------
+  const auto m = dobc::plants::linear_model(dobc::plants::MaglevParams{});
+  const Eigen::RowVector3d Kx =
+      dobc::design::lqr(m.A, m.Bu, Eigen::MatrixXd::Identity(3, 3), Eigen::MatrixXd::Constant(1, 1, 0.1)).book_gain();
+  const Eigen::RowVector3d Kd = dobc::design::compensation_gain(m.A, m.Bu, m.C, Kx, m.Bld);
+  const Eigen::Matrix3d L = 40.0 * Eigen::Matrix3d::Identity();
+  auto make_m = [&]() {
+    dobc::LinearDo<3, 1, 3> obs(m.A, m.Bu, m.Bld, L, Ts);
+    obs.initialize(Eigen::Vector3d::Zero());
+    return dobc::make_loop(dobc::make_dobc(obs, dobc::StateFeedback<1, 3>(Kx), Kd),
+                           dobc::saturation(-400.0, 400.0));
+  };
+  auto mloop = make_m();
+  auto xm = [](long i) {
+    const double s = std::sin(1e-3 * static_cast<double>(i));
+    return Eigen::Vector3d(0.1 * s, 0.01 * s, 1e-3 * s);
+  };
+  const auto r3 = dobc_bench::measure(
+      [&] {
+        mloop = make_m();
+        mloop.start(0.0, V1::Zero());
+        double acc = 0.0;
+        for (long i = 0; i < n; ++i)
+          acc += mloop.update(Ts * static_cast<double>(i), xm(i), Eigen::Vector3d::Zero())(0);
+        dobc_bench::do_not_optimize(acc);
+        u_dobc_last = mloop.applied()(0);
+      },
+      n, args.repeats);
+  const Eigen::Matrix3d F = -L * m.Bld;
+  const Eigen::MatrixXd Gu = -L * m.Bu, Gx = -L * (m.Bld * L + m.A);
+  const auto h3 = dobc::lti::c2d_hold(Eigen::MatrixXd(F), Gu, Gx, Ts);
+  const Eigen::Matrix3d Phi = h3.Phi, Gx0 = h3.Gamma_w - h3.Lambda_w, Lx = h3.Lambda_w;
+  const Eigen::Vector3d Gam_u = h3.Gamma_u;
+  const auto r4 = dobc_bench::measure(
+      [&] {
+        Eigen::Vector3d z = -L * Eigen::Vector3d::Zero(), x_prev = Eigen::Vector3d::Zero();
+        double u_prev = 0.0, acc = 0.0;
+        bool first = true;
+        for (long i = 0; i < n; ++i) {
+          const Eigen::Vector3d x = xm(i);
+          if (!x.allFinite()) continue;
+          if (!first) z = Phi * z + Gam_u * u_prev + Gx0 * x_prev + Lx * x;
+          first = false;
+          const Eigen::Vector3d dh = z + L * x;
+          double u = Kx.dot(x) + Kd.dot(dh);
+          u = u < -400.0 ? -400.0 : (u > 400.0 ? 400.0 : u);
+          x_prev = x;
+          u_prev = u;
+          acc += u;
+        }
+        dobc_bench::do_not_optimize(acc);
+        u_hand_last = u_prev;
+      },
+      n, args.repeats);
+  dobc_bench::print("MAGLEV DOBC loop, dobc::Loop::update", r3, "update");
+  dobc_bench::print("MAGLEV DOBC loop, hand-written", r4, "update");
+  std::printf("ratio dobc / hand-written: %.2f   (last u: %.15g vs %.15g)\n",
+              r3.median_ns / r4.median_ns, u_dobc_last, u_hand_last);
+  return 0;
+}

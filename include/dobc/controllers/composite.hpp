@@ -1,0 +1,211 @@
+#pragma once
+/// @file
+/// The composite disturbance-observer-based controller, a template over the observer and the
+/// baseline controller (Figure 1.8 and the composite laws (1.16), (2.31), (6.13), (12.20)):
+/// @f[ u = u_b(t, y_b, r) + K_d\,\hat d , @f]
+/// where @f$ u_b @f$ is any controller of the concept (controllers/controller.hpp) — a pure
+/// law, or a stateful one with integral action — and @f$ \hat d @f$ the estimate of any
+/// observer of the observer concept (docs/design.md). The baseline reads either the measurement
+/// (`feedback::measured`, y_b = y) or the observer's state estimate (`feedback::estimated`,
+/// y_b = x̂, e.g. the ESO-based ADRC law of Chapter 2). @f$ K_d @f$ (n_u x n_d) is the
+/// disturbance compensation gain: −1 (or −I, or −1/b0 for the ESO) for matched disturbances,
+/// design::compensation_gain() for mismatched ones ((6.15), (12.26)).
+///
+/// The controller owns its observer and feeds it the input that was really applied (after the
+/// loop's actuator limits), so the estimate is right when the actuator saturates. The
+/// baseline is told its own share of the applied input, @f$ u - K_d \hat d @f$, for its
+/// anti-windup.
+///
+/// Sampled form, at each sample: observer step with (dt, u_{k-1}, y_k) (skipped on the first
+/// sample, dt = 0), baseline update, @f$ u_k = u_b + K_d \hat d_k @f$. A rejected observer step
+/// (non-finite data, wrong sample time) holds the estimate; `rejected_samples()` counts them.
+/// Continuous form: state @f$ c = [z; c_b] @f$, @f$ \dot z = \phi(t, z, u, y) @f$.
+/// Nominal performance recovery: an observer started with `initialize(y0)` has
+/// @f$ \hat d(t_0) = 0 @f$, so until a disturbance acts the loop is the baseline loop.
+#include <type_traits>
+#include <utility>
+
+#include <Eigen/Core>
+
+#include "dobc/controllers/controller.hpp"
+#include "dobc/core/status.hpp"
+#include "dobc/core/traits.hpp"
+#include "dobc/core/validate.hpp"
+
+namespace dobc {
+
+/// What the baseline of a composite controller reads.
+namespace feedback {
+/// y_b = y, the measurement.
+struct measured {};
+/// y_b = x̂, the observer's state estimate (observers with `state_estimate()`).
+struct estimated {};
+}  // namespace feedback
+
+/// Composite controller u = u_b + K_d d̂ (file comment).
+template <class Observer, class Baseline, class Feedback = feedback::measured>
+class Dobc {
+ public:
+  using Input = typename Baseline::Input;
+  using Measurement = typename Observer::Measurement;
+  using Reference = typename Baseline::Reference;
+  using Disturbance = typename Observer::Disturbance;
+  static constexpr int nu = Input::RowsAtCompileTime;
+  static constexpr int nd = Disturbance::RowsAtCompileTime;
+  static constexpr int nz = Observer::nz;
+  static constexpr int nc = detail::size_sum(Observer::nz, Baseline::nc);
+  using State = Eigen::Matrix<double, nc, 1>;
+  using GainMatrix = Eigen::Matrix<double, nu, nd>;
+
+  static constexpr bool estimated = std::is_same_v<Feedback, feedback::estimated>;
+  static_assert(std::is_same_v<Feedback, feedback::measured> || estimated,
+                "dobc::Dobc: Feedback must be dobc::feedback::measured or dobc::feedback::estimated");
+  static_assert(!estimated || detail::has_state_estimate<Observer>::value,
+                "dobc::Dobc: feedback::estimated needs an observer with state_estimate() "
+                "(e.g. LinearEso, ExtendedHighGainObserver)");
+  static_assert(detail::sizes_compatible(Observer::Input::RowsAtCompileTime, nu),
+                "dobc::Dobc: the observer's Input must have as many channels as the baseline's");
+
+ private:
+  template <class O, bool E>
+  struct BaseMeasurementOf {
+    using type = typename O::Measurement;
+  };
+  template <class O>
+  struct BaseMeasurementOf<O, true> {
+    using type = typename O::StateEstimate;
+  };
+
+ public:
+  using BaselineMeasurement = typename BaseMeasurementOf<Observer, estimated>::type;
+  static_assert(detail::sizes_compatible(BaselineMeasurement::RowsAtCompileTime,
+                                         Baseline::Measurement::RowsAtCompileTime),
+                "dobc::Dobc: the baseline reads a Measurement of another size than the "
+                "observer's Measurement (feedback::measured) or StateEstimate "
+                "(feedback::estimated)");
+
+  /// @param observer the disturbance observer (configure and initialise it first: the
+  ///        controller keeps its state, operating point and clock as they are)
+  /// @param baseline the baseline controller
+  /// @param Kd compensation gain, n_u x n_d
+  /// @throws dobc::invalid_argument naming "Kd" (wrong size or not finite)
+  template <class DK>
+  Dobc(Observer observer, Baseline baseline, const Eigen::MatrixBase<DK>& Kd)
+      : obs_(std::move(observer)), base_(std::move(baseline)) {
+    validate::finite(Kd, "Kd");
+    const Eigen::Index nd_rt = obs_.disturbance_estimate().size();
+    const Eigen::Index nu_rt = nu == Eigen::Dynamic ? Kd.rows() : nu;
+    validate::shape(Kd, nu_rt, nd_rt, "Kd");
+    Kd_ = Kd;
+    comp_.noalias() = Kd_ * obs_.disturbance_estimate();
+    u_ = Input::Zero(nu_rt);
+    base_share_ = u_;
+  }
+  /// A scalar compensation gain for a single input and a single disturbance (−1 in (1.16)).
+  Dobc(Observer observer, Baseline baseline, double kd)
+      : Dobc(std::move(observer), std::move(baseline), Eigen::Matrix<double, 1, 1>(kd)) {}
+
+  // ---- sampled form --------------------------------------------------------------------
+  /// Begins at t0: the observer's clock is set to t0 (its state is kept), the baseline starts.
+  void start(double t0, const Input& u_prev) {
+    if constexpr (detail::has_set_time<Observer>::value) obs_.set_time(t0);
+    comp_.noalias() = Kd_ * obs_.disturbance_estimate();
+    base_share_ = u_prev - comp_;
+    base_.start(t0, base_share_);
+    rejected_ = 0;
+  }
+  const Input& update(double t, double dt, const Measurement& y, const Reference& r,
+                      const Input& u_applied) noexcept {
+    if (dt > 0.0) {
+      last_status_ = obs_.step(dt, u_applied, y);
+      if (last_status_ != StepStatus::ok) ++rejected_;
+    }
+    base_share_ = u_applied - comp_;
+    const Input& ub = base_.update(t, dt, baseline_measurement(y), r, base_share_);
+    comp_.noalias() = Kd_ * obs_.disturbance_estimate();
+    u_ = ub + comp_;
+    return u_;
+  }
+
+  // ---- continuous form -----------------------------------------------------------------
+  State state() const {
+    const auto cb = base_.state();
+    State c(obs_.state().size() + cb.size());
+    c << obs_.state(), cb;
+    return c;
+  }
+  void set_state(double t, const State& c, const Measurement& y) {
+    const Eigen::Index n = obs_.state().size();
+    obs_.set_state(t, detail::segment_as<typename Observer::State>(c, 0, n), y);
+    base_.set_state(t, detail::segment_as<typename Baseline::State>(c, n, c.size() - n),
+                    baseline_measurement(y));
+    comp_.noalias() = Kd_ * obs_.disturbance_estimate();
+  }
+  Input output(double t, const State& c, const Measurement& y, const Reference& r) const {
+    const Eigen::Index n = obs_.state().size();
+    const typename Observer::State z = detail::segment_as<typename Observer::State>(c, 0, n);
+    const typename Baseline::State cb =
+        detail::segment_as<typename Baseline::State>(c, n, c.size() - n);
+    return Input(base_.output(t, cb, baseline_measurement_of(z, y), r) +
+                 Kd_ * obs_.disturbance_output(z, y));
+  }
+  template <class DC>
+  void derivative(double t, const State& c, const Measurement& y, const Reference& r,
+                  const Input& u, DC& dc) const {
+    const Eigen::Index n = obs_.state().size(), nb = c.size() - n;
+    const typename Observer::State z = detail::segment_as<typename Observer::State>(c, 0, n);
+    const typename Baseline::State cb = detail::segment_as<typename Baseline::State>(c, n, nb);
+    dc.head(n) = obs_.derivative(t, z, u, y);
+    if constexpr (Baseline::nc != 0) {
+      typename Baseline::State dcb = cb;
+      const Input share = u - Kd_ * obs_.disturbance_output(z, y);
+      base_.derivative(t, cb, baseline_measurement_of(z, y), r, share, dcb);
+      dc.tail(nb) = dcb;
+    }
+  }
+
+  // ---- access --------------------------------------------------------------------------
+  Observer& observer() { return obs_; }
+  const Observer& observer() const { return obs_; }
+  Baseline& baseline() { return base_; }
+  const Baseline& baseline() const { return base_; }
+  const GainMatrix& compensation_gain() const { return Kd_; }
+  /// d̂ at the newest sample (or at the last write-back of the continuous runner).
+  const Disturbance& disturbance_estimate() const { return obs_.disturbance_estimate(); }
+  /// K_d d̂, the compensation part of the newest command.
+  const Input& compensation() const { return comp_; }
+  /// Observer steps rejected since start() (non-finite data or a wrong sample time).
+  long rejected_samples() const { return rejected_; }
+  StepStatus last_observer_status() const { return last_status_; }
+
+ private:
+  decltype(auto) baseline_measurement(const Measurement& y) const {
+    if constexpr (estimated) return obs_.state_estimate();
+    else return (y);
+  }
+  auto baseline_measurement_of(const typename Observer::State& z, const Measurement& y) const {
+    if constexpr (estimated) return BaselineMeasurement(obs_.state_output(z, y));
+    else return Measurement(y);
+  }
+
+  Observer obs_;
+  Baseline base_;
+  GainMatrix Kd_;
+  Input comp_, u_, base_share_;
+  long rejected_ = 0;
+  StepStatus last_status_ = StepStatus::ok;
+};
+
+/// `auto c = dobc::make_dobc(observer, baseline, Kd);` (measured feedback).
+template <class Observer, class Baseline, class K>
+Dobc<Observer, Baseline> make_dobc(Observer observer, Baseline baseline, const K& Kd) {
+  return Dobc<Observer, Baseline>(std::move(observer), std::move(baseline), Kd);
+}
+/// The baseline reads the observer's state estimate (ESO-based control, Chapter 2).
+template <class Observer, class Baseline, class K>
+Dobc<Observer, Baseline, feedback::estimated> make_dobc_estimated(Observer observer,
+                                                                  Baseline baseline, const K& Kd) {
+  return Dobc<Observer, Baseline, feedback::estimated>(std::move(observer), std::move(baseline), Kd);
+}
+
+}  // namespace dobc

@@ -1,0 +1,290 @@
+#pragma once
+/// @file
+/// The controller concept of dobc and the adapters every controller family builds on.
+///
+/// A controller is a small system, like an observer: it may own state c (integral action,
+/// sliding-surface integrals, move histories, the observers of a composite law) and has
+///
+/// - a **sampled form**, what runs on a target, called once per sample by dobc::Loop:
+///   @code
+///   void  start(double t0, const Input& u_prev);   // begin at t0; u_prev was applied before t0
+///   const Input& update(double t, double dt, const Measurement& y, const Reference& r,
+///                       const Input& u_applied) noexcept;   // the command, held inside
+///   @endcode
+///   `dt` is the time since the previous sample (0 on the first sample after start(): nothing
+///   has elapsed, no state advances) and `u_applied` the input that was really applied over
+///   that interval, after the actuator limits (anti-windup, and what composite controllers
+///   feed their observers). update() never allocates and never throws.
+/// - a **continuous form**, integrated by the runner together with the plant:
+///   @code
+///   static constexpr int nc;  using State = Eigen::Matrix<double, nc, 1>;
+///   State state() const;                                        // c now
+///   void  set_state(double t, const State& c, const Measurement& y);   // write-back
+///   Input output(double t, const State& c, const Measurement& y, const Reference& r) const;
+///   void  derivative(double t, const State& c, const Measurement& y, const Reference& r,
+///                    const Input& u_applied, State& dc) const;
+///   @endcode
+///
+/// A pure law is the stateless special case: dobc::law() adapts any callable
+/// `f(t, y, r)` (and, for SISO loops, `f(t, double y, double r)` returning `double`).
+///
+/// Multi-rate: dobc::Decimated runs a controller at every n-th sample of the loop; dobc::Cascade
+/// feeds an outer controller's output to an inner controller as its reference (Chapters 10, 13).
+#include <cmath>
+#include <type_traits>
+#include <utility>
+
+#include <Eigen/Core>
+
+#include "dobc/core/traits.hpp"
+#include "dobc/core/validate.hpp"
+
+namespace dobc {
+
+/// The empty controller state.
+using NoState = Eigen::Matrix<double, 0, 1>;
+
+namespace detail {
+template <class T>
+struct dependent_false : std::false_type {};
+
+/// The reference as the type R wants it (a double from a 1-vector, a vector from a double).
+template <class R, class T>
+R as_reference(const T& r) {
+  if constexpr (std::is_arithmetic_v<R>) {
+    if constexpr (is_eigen_v<T>) return static_cast<R>(r(0));
+    else return static_cast<R>(r);
+  } else {
+    return to_vector<R>(r);
+  }
+}
+
+/// Copies a block of a stacked state into a controller's own state type (no allocation for
+/// fixed sizes).
+template <class S, class Src>
+S segment_as(const Src& src, Eigen::Index start, Eigen::Index n) {
+  return S(src.segment(start, n));
+}
+}  // namespace detail
+
+/// A stateless control law `u = f(t, y, r)` in the controller concept. `f` may take and return
+/// Eigen vectors, or, when the measurement (and the reference) are single channels, doubles.
+template <class Input_, class Measurement_, class Reference_, class F>
+class Law {
+ public:
+  static constexpr int nc = 0;
+  using Input = Input_;
+  using Measurement = Measurement_;
+  using Reference = Reference_;
+  using State = NoState;
+
+ private:
+  static constexpr bool siso_y =
+      Measurement::RowsAtCompileTime == 1 && Measurement::ColsAtCompileTime == 1;
+  using RScalar = std::conditional_t<detail::is_eigen_v<Reference>, double, Reference>;
+  static constexpr bool vector_form =
+      std::is_invocable_v<const F&, double, const Measurement&, const Reference&>;
+  static constexpr bool scalar_form =
+      siso_y && std::is_invocable_v<const F&, double, double, RScalar>;
+  static_assert(vector_form || scalar_form,
+                "dobc::law: the law must be callable as f(double t, const Measurement& y, "
+                "const Reference& r) (or, for a single measured channel, "
+                "f(double t, double y, double r))");
+  template <class T>
+  static constexpr bool returns_ok() {
+    using Rt = std::decay_t<T>;
+    if constexpr (detail::is_eigen_v<Rt>)
+      return detail::sizes_compatible(Rt::RowsAtCompileTime, Input::RowsAtCompileTime) &&
+             Rt::ColsAtCompileTime == 1;
+    else
+      return std::is_arithmetic_v<Rt> &&
+             detail::sizes_compatible(Input::RowsAtCompileTime, 1);
+  }
+  using Result = std::conditional_t<
+      vector_form, std::invoke_result<const F&, double, const Measurement&, const Reference&>,
+      std::invoke_result<const F&, double, double, RScalar>>;
+  static_assert(returns_ok<typename Result::type>(),
+                "dobc::law: the law must return the plant input: an Eigen column vector with "
+                "as many rows as the input, or a double for a single input");
+
+ public:
+  explicit Law(F f) : f_(std::move(f)) {}
+
+  // sampled form
+  void start(double, const Input&) {}
+  const Input& update(double t, double, const Measurement& y, const Reference& r,
+                      const Input&) noexcept {
+    u_ = eval(t, y, r);
+    return u_;
+  }
+  // continuous form
+  State state() const { return State(); }
+  void set_state(double, const State&, const Measurement&) {}
+  Input output(double t, const State&, const Measurement& y, const Reference& r) const {
+    return eval(t, y, r);
+  }
+  template <class DC>
+  void derivative(double, const State&, const Measurement&, const Reference&, const Input&,
+                  DC&) const {}
+
+  const F& function() const { return f_; }
+
+ private:
+  Input eval(double t, const Measurement& y, const Reference& r) const {
+    if constexpr (vector_form)
+      return detail::to_vector<Input>(f_(t, y, r));
+    else
+      return detail::to_vector<Input>(f_(t, static_cast<double>(y(0)),
+                                         detail::as_reference<RScalar>(r)));
+  }
+  F f_;
+  Input u_ = Input::Zero(Input::RowsAtCompileTime == Eigen::Dynamic ? 0 : Input::RowsAtCompileTime);
+};
+
+/// `dobc::law<Input, Measurement, Reference>(f)`: a stateless controller from a callable.
+template <class Input, class Measurement, class Reference = Measurement, class F>
+Law<Input, Measurement, Reference, F> law(F f) {
+  return Law<Input, Measurement, Reference, F>(std::move(f));
+}
+/// A single-input, single-output law `double f(double t, double y, double r)`.
+template <class F>
+Law<Eigen::Matrix<double, 1, 1>, Eigen::Matrix<double, 1, 1>, double, F> siso_law(F f) {
+  return Law<Eigen::Matrix<double, 1, 1>, Eigen::Matrix<double, 1, 1>, double, F>(std::move(f));
+}
+
+/// Runs controller C at every n-th sample of the loop (dt = the time since its last run) and
+/// holds its output in between. The continuous form is C's own (rates do not exist there).
+template <class C>
+class Decimated {
+ public:
+  static constexpr int nc = C::nc;
+  using Input = typename C::Input;
+  using Measurement = typename C::Measurement;
+  using Reference = typename C::Reference;
+  using State = typename C::State;
+
+  /// @param n the rate divider (>= 1). @throws dobc::invalid_argument naming "n".
+  Decimated(C c, int n) : c_(std::move(c)), n_(n) {
+    validate::require(n >= 1 && n <= 1000000, "n", "the rate divider must be in [1, 1e6]");
+  }
+  void start(double t0, const Input& u_prev) {
+    c_.start(t0, u_prev);
+    held_ = u_prev;
+    count_ = 0;
+    elapsed_ = 0.0;
+  }
+  const Input& update(double t, double dt, const Measurement& y, const Reference& r,
+                      const Input& u_applied) noexcept {
+    elapsed_ += dt;
+    if (count_ == 0) {
+      held_ = c_.update(t, elapsed_, y, r, u_applied);
+      elapsed_ = 0.0;
+    }
+    if (++count_ == n_) count_ = 0;
+    return held_;
+  }
+  State state() const { return c_.state(); }
+  void set_state(double t, const State& c, const Measurement& y) { c_.set_state(t, c, y); }
+  Input output(double t, const State& c, const Measurement& y, const Reference& r) const {
+    return c_.output(t, c, y, r);
+  }
+  template <class DC>
+  void derivative(double t, const State& c, const Measurement& y, const Reference& r,
+                  const Input& u, DC& dc) const {
+    c_.derivative(t, c, y, r, u, dc);
+  }
+  int divider() const { return n_; }
+  C& inner() { return c_; }
+  const C& inner() const { return c_; }
+
+ private:
+  C c_;
+  int n_;
+  int count_ = 0;
+  double elapsed_ = 0.0;
+  Input held_ = Input::Zero(Input::RowsAtCompileTime == Eigen::Dynamic ? 0 : Input::RowsAtCompileTime);
+};
+template <class C>
+Decimated<C> decimated(C c, int n) {
+  return Decimated<C>(std::move(c), n);
+}
+
+/// Cascade (Figures 10.4, 13.2): the outer controller's output is the inner controller's
+/// reference; both read the same measurement. Put the outer one in dobc::Decimated to run it
+/// at a slower rate. State c = [c_outer; c_inner].
+template <class Outer, class Inner>
+class Cascade {
+ public:
+  static constexpr int nc = detail::size_sum(Outer::nc, Inner::nc);
+  using Input = typename Inner::Input;
+  using Measurement = typename Inner::Measurement;
+  using Reference = typename Outer::Reference;
+  using State = Eigen::Matrix<double, nc, 1>;
+  using InnerReference = typename Inner::Reference;
+  using OuterOutput = typename Outer::Input;
+  static_assert(std::is_same_v<typename Outer::Measurement, Measurement>,
+                "dobc::Cascade: outer and inner controllers must read the same Measurement type");
+
+  Cascade(Outer outer, Inner inner) : outer_(std::move(outer)), inner_(std::move(inner)) {}
+
+  void start(double t0, const Input& u_prev) {
+    outer_.start(t0, r_in_);
+    inner_.start(t0, u_prev);
+  }
+  const Input& update(double t, double dt, const Measurement& y, const Reference& r,
+                      const Input& u_applied) noexcept {
+    r_in_ = outer_.update(t, dt, y, r, r_in_);
+    return inner_.update(t, dt, y, detail::as_reference<InnerReference>(r_in_), u_applied);
+  }
+  State state() const {
+    const auto co = outer_.state();
+    const auto ci = inner_.state();
+    State c(co.size() + ci.size());
+    c << co, ci;
+    return c;
+  }
+  void set_state(double t, const State& c, const Measurement& y) {
+    const Eigen::Index no = outer_.state().size();
+    outer_.set_state(t, detail::segment_as<typename Outer::State>(c, 0, no), y);
+    inner_.set_state(t, detail::segment_as<typename Inner::State>(c, no, c.size() - no), y);
+  }
+  Input output(double t, const State& c, const Measurement& y, const Reference& r) const {
+    const Eigen::Index no = outer_.state().size();
+    const OuterOutput ri =
+        outer_.output(t, detail::segment_as<typename Outer::State>(c, 0, no), y, r);
+    return inner_.output(t, detail::segment_as<typename Inner::State>(c, no, c.size() - no), y,
+                         detail::as_reference<InnerReference>(ri));
+  }
+  template <class DC>
+  void derivative(double t, const State& c, const Measurement& y, const Reference& r,
+                  const Input& u, DC& dc) const {
+    const Eigen::Index no = outer_.state().size(), ni = c.size() - no;
+    const typename Outer::State co = detail::segment_as<typename Outer::State>(c, 0, no);
+    const typename Inner::State ci = detail::segment_as<typename Inner::State>(c, no, ni);
+    const OuterOutput ri = outer_.output(t, co, y, r);
+    typename Outer::State dco = co;
+    typename Inner::State dci = ci;
+    outer_.derivative(t, co, y, r, ri, dco);
+    inner_.derivative(t, ci, y, detail::as_reference<InnerReference>(ri), u, dci);
+    dc.head(no) = dco;
+    dc.tail(ni) = dci;
+  }
+  Outer& outer() { return outer_; }
+  Inner& inner() { return inner_; }
+  const Outer& outer() const { return outer_; }
+  const Inner& inner() const { return inner_; }
+  /// The inner reference (the outer controller's output) at the newest sample.
+  const OuterOutput& inner_reference() const { return r_in_; }
+
+ private:
+  Outer outer_;
+  Inner inner_;
+  OuterOutput r_in_ = OuterOutput::Zero(
+      OuterOutput::RowsAtCompileTime == Eigen::Dynamic ? 0 : OuterOutput::RowsAtCompileTime);
+};
+template <class Outer, class Inner>
+Cascade<Outer, Inner> cascade(Outer outer, Inner inner) {
+  return Cascade<Outer, Inner>(std::move(outer), std::move(inner));
+}
+
+}  // namespace dobc

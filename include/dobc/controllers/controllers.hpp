@@ -1,0 +1,8 @@
+#pragma once
+/// @file
+/// Umbrella header of the controllers: the controller concept and its adapters (law, Decimated,
+/// Cascade), the composite DOBC template, state feedback, the Chapter 1 regulators.
+#include "dobc/controllers/composite.hpp"
+#include "dobc/controllers/controller.hpp"
+#include "dobc/controllers/setpoint_control.hpp"
+#include "dobc/controllers/state_feedback.hpp"

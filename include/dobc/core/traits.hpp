@@ -1,0 +1,79 @@
+#pragma once
+/// @file
+/// Small compile-time helpers shared by the composition layer (controllers, loop, runner):
+/// size arithmetic over `Eigen::Dynamic`, scalar <-> 1-vector conversion (so that SISO laws
+/// may take and return `double`), and detection of optional members.
+#include <type_traits>
+#include <utility>
+
+#include <Eigen/Core>
+
+namespace dobc {
+namespace detail {
+
+/// a + b, Dynamic if either is.
+constexpr int size_sum(int a, int b) {
+  return (a == Eigen::Dynamic || b == Eigen::Dynamic) ? Eigen::Dynamic : a + b;
+}
+/// True when two compile-time sizes may agree (equal, or one of them Dynamic).
+constexpr bool sizes_compatible(int a, int b) {
+  return a == Eigen::Dynamic || b == Eigen::Dynamic || a == b;
+}
+
+template <class T>
+struct is_eigen : std::is_base_of<Eigen::EigenBase<std::decay_t<T>>, std::decay_t<T>> {};
+template <class T>
+inline constexpr bool is_eigen_v = is_eigen<T>::value;
+
+/// Converts the value a law returned (a `double`, or any Eigen expression) to the vector type
+/// V. A `double` is accepted only for a 1-vector V (checked at compile time).
+template <class V, class T>
+V to_vector(const T& v) {
+  if constexpr (is_eigen_v<T>) {
+    return V(v);
+  } else {
+    static_assert(std::is_arithmetic_v<T>,
+                  "dobc: a law must return an Eigen vector of the input size, or a double "
+                  "for a single input");
+    static_assert(V::RowsAtCompileTime == 1 || V::RowsAtCompileTime == Eigen::Dynamic,
+                  "dobc: a law returned a double, but the input has more than one channel");
+    V out;
+    if constexpr (V::RowsAtCompileTime == Eigen::Dynamic) out.resize(1);
+    out(0) = static_cast<double>(v);
+    return out;
+  }
+}
+
+/// The scalar view of a 1-vector (for SISO laws written with doubles), else the vector itself.
+template <class V>
+decltype(auto) scalar_if_siso(const V& v) {
+  if constexpr (is_eigen_v<V>) {
+    if constexpr (std::decay_t<V>::RowsAtCompileTime == 1 && std::decay_t<V>::ColsAtCompileTime == 1)
+      return static_cast<double>(v(0));
+    else
+      return (v);
+  } else {
+    return (v);
+  }
+}
+
+// ---- optional members -------------------------------------------------------------------
+template <class T, class = void>
+struct has_set_time : std::false_type {};
+template <class T>
+struct has_set_time<T, std::void_t<decltype(std::declval<T&>().set_time(0.0))>> : std::true_type {};
+
+template <class T, class = void>
+struct has_state_estimate : std::false_type {};
+template <class T>
+struct has_state_estimate<T, std::void_t<decltype(std::declval<const T&>().state_estimate())>>
+    : std::true_type {};
+
+template <class T, class = void>
+struct has_next_breakpoint : std::false_type {};
+template <class T>
+struct has_next_breakpoint<
+    T, std::void_t<decltype(std::declval<const T&>().next_breakpoint(0.0))>> : std::true_type {};
+
+}  // namespace detail
+}  // namespace dobc

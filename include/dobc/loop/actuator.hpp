@@ -1,0 +1,95 @@
+#pragma once
+/// @file
+/// Actuator limits of the deployable loop: magnitude saturation and rate limits per input
+/// channel. The loop applies them to every command and remembers the result as the input
+/// that was really applied (what the controller and its observers are told).
+///
+/// For a command @f$ v_k @f$, the previous applied input @f$ u_{k-1} @f$ and the time since
+/// it, @f$ \Delta t @f$:
+/// @f[ u_k = \mathrm{sat}_{[lo,\,hi]}\big(\mathrm{sat}_{[u_{k-1} + \Delta t\,\rho_-,\;
+///          u_{k-1} + \Delta t\,\rho_+]}(v_k)\big) @f]
+/// (rate first, then magnitude; on the first sample, @f$ \Delta t = 0 @f$, no rate limit acts).
+#include <cmath>
+#include <limits>
+
+#include <Eigen/Core>
+
+#include "dobc/core/validate.hpp"
+
+namespace dobc {
+
+/// No limits: the command is applied as it is.
+struct NoLimits {
+  static constexpr bool has_rate_limit = false;
+  template <class U>
+  void apply(const U& command, const U& /*previous*/, double /*dt*/, U& out) const noexcept {
+    out = command;
+  }
+};
+
+/// Saturation (and optionally a rate limit) of each input channel.
+template <class Input>
+class ActuatorLimits {
+ public:
+  static constexpr bool has_rate_limit = true;
+  /// Elementwise bounds lo <= u <= hi. @throws dobc::invalid_argument naming "lo"/"hi".
+  ActuatorLimits(const Input& lo, const Input& hi) : lo_(lo), hi_(hi) {
+    validate::require(lo.size() == hi.size() && lo.size() >= 1, "hi",
+                      "must have as many channels as lo");
+    for (Eigen::Index i = 0; i < lo.size(); ++i) {
+      validate::require(!std::isnan(lo(i)) && !std::isnan(hi(i)), "lo", "must not be NaN");
+      validate::require(lo(i) <= hi(i), "hi", "must be >= lo in every channel");
+    }
+    rate_lo_ = Input::Constant(lo.size(), -std::numeric_limits<double>::infinity());
+    rate_hi_ = Input::Constant(lo.size(), std::numeric_limits<double>::infinity());
+  }
+  /// Adds a rate limit |du/dt| <= rate (per channel, > 0; +inf for none).
+  /// @throws dobc::invalid_argument naming "rate".
+  ActuatorLimits& rate_limit(const Input& rate) {
+    validate::require(rate.size() == lo_.size(), "rate", "must have as many channels as lo");
+    for (Eigen::Index i = 0; i < rate.size(); ++i)
+      validate::require(rate(i) > 0.0, "rate", "must be > 0 (+inf for no limit)");
+    rate_lo_ = -rate;
+    rate_hi_ = rate;
+    return *this;
+  }
+  ActuatorLimits& rate_limit(double rate) {
+    return rate_limit(Input::Constant(lo_.size(), rate));
+  }
+
+  template <class U>
+  void apply(const U& command, const U& previous, double dt, U& out) const noexcept {
+    for (Eigen::Index i = 0; i < command.size(); ++i) {
+      double v = command(i);
+      if (dt > 0.0) {
+        const double a = previous(i) + dt * rate_lo_(i), b = previous(i) + dt * rate_hi_(i);
+        v = v < a ? a : (v > b ? b : v);
+      }
+      out(i) = v < lo_(i) ? lo_(i) : (v > hi_(i) ? hi_(i) : v);
+    }
+  }
+  /// True when a finite rate limit is set on some channel.
+  bool rate_limited() const {
+    for (Eigen::Index i = 0; i < rate_hi_.size(); ++i)
+      if (std::isfinite(rate_hi_(i))) return true;
+    return false;
+  }
+  const Input& lo() const { return lo_; }
+  const Input& hi() const { return hi_; }
+
+ private:
+  Input lo_, hi_, rate_lo_, rate_hi_;
+};
+
+/// Saturation of a single input to [lo, hi]: `dobc::saturation(-2.0, 2.0)`.
+inline ActuatorLimits<Eigen::Matrix<double, 1, 1>> saturation(double lo, double hi) {
+  return ActuatorLimits<Eigen::Matrix<double, 1, 1>>(Eigen::Matrix<double, 1, 1>(lo),
+                                                     Eigen::Matrix<double, 1, 1>(hi));
+}
+/// Elementwise saturation of an input vector.
+template <class Input>
+ActuatorLimits<Input> saturation(const Input& lo, const Input& hi) {
+  return ActuatorLimits<Input>(lo, hi);
+}
+
+}  // namespace dobc

@@ -1,0 +1,366 @@
+// The composition layer: controller concept, composite controller over an observer, observer
+// bank, deployable loop, actuator limits, multi-rate, the runner's modes, breakpoints, dead
+// time, sensor noise, sweeps. Every check compares against a closed form, an exact solution
+// or an independent hand-written computation.
+#include <cmath>
+#include <vector>
+
+#include "dobc/controllers/composite.hpp"
+#include "dobc/controllers/controller.hpp"
+#include "dobc/controllers/setpoint_control.hpp"
+#include "dobc/controllers/state_feedback.hpp"
+#include "dobc/core/integrators.hpp"
+#include "dobc/loop/loop.hpp"
+#include "dobc/observers/bank.hpp"
+#include "dobc/observers/high_order.hpp"
+#include "dobc/observers/linear_do.hpp"
+#include "dobc/plants/first_order.hpp"
+#include "dobc/plants/linear_plant.hpp"
+#include "dobc/sim/runner.hpp"
+#include "dobc/sim/signals.hpp"
+#include "dobc/sim/sweep.hpp"
+#include "support/alloc_counter.hpp"
+#include "support/check.hpp"
+
+namespace {
+using V1 = Eigen::Matrix<double, 1, 1>;
+using V2 = Eigen::Vector2d;
+using Plant = dobc::plants::FirstOrder;
+constexpr double kA = 0.7;
+
+dobc::LinearDo<1, 1, 1> first_order_do(double l, double Ts = 0.0) {
+  dobc::LinearDo<1, 1, 1> obs(V1(-kA), V1(1.0), V1(1.0), V1(l), Ts);
+  obs.initialize(V1::Zero());
+  return obs;
+}
+
+// x' = sin(t) + u + d: the known part of the model depends on time (high-order DO's f(t, x, u))
+struct SinPlant {
+  static constexpr int nx = 1, nu = 1, nd = 1, ny = 1;
+  using State = V1;
+  using Input = V1;
+  using Disturbance = V1;
+  using Output = V1;
+  double shift = 0.0;
+  State derivative(double t, const State&, const Input& u, const Disturbance& d) const {
+    return State(std::sin(t - shift) + u(0) + d(0));
+  }
+  Output output(double, const State& x, const Input&, const Disturbance&) const { return x; }
+};
+
+// x' = 1000 x + u: blows up
+struct Unstable {
+  static constexpr int nx = 1, nu = 1, nd = 1, ny = 1;
+  using State = V1;
+  using Input = V1;
+  using Disturbance = V1;
+  using Output = V1;
+  State derivative(double, const State& x, const Input& u, const Disturbance&) const {
+    return State(1000.0 * x(0) + u(0));
+  }
+  Output output(double, const State& x, const Input&, const Disturbance&) const { return x; }
+};
+}  // namespace
+
+int main() {
+  namespace sg = dobc::signals;
+
+  // ---- 1. the deployable loop driven by a hand-written loop == the runner's sampled run ----
+  {
+    const double Ts = 0.01, yr = 2.0;
+    const int sub = 10;
+    auto dist = sg::step(10.0, 2.0) + sg::after(20.0, sg::sine(2.0, 1.0));
+    auto sim = dobc::sim::simulate(Plant(), dobc::make_loop(dobc::basic_dobc(6.0, kA, first_order_do(10.0, Ts))),
+                                   dist, sg::constant(yr));
+    std::vector<double> y_runner, u_runner;
+    sim.run_sampled(0.0, 30.0, Ts, sub, V1::Zero(), [&](const auto& s) {
+      y_runner.push_back(s.y(0));
+      u_runner.push_back(s.u(0));
+    });
+    // by hand: the same loop type, no runner
+    auto loop = dobc::make_loop(dobc::basic_dobc(6.0, kA, first_order_do(10.0, Ts)));
+    Plant plant;
+    V1 x = V1::Zero();
+    loop.start(0.0, V1::Zero());
+    std::vector<double> y_hand, u_hand;
+    const long n = 3000;
+    for (long k = 0; k <= n; ++k) {
+      const double t = k * Ts;
+      const V1 y = plant.output(t, x, V1::Zero(), V1::Zero());
+      const V1 u = loop.update(t, y, yr);
+      y_hand.push_back(y(0));
+      u_hand.push_back(u(0));
+      if (k == n) break;
+      auto f = [&](double tt, const V1& xx) { return plant.derivative(tt, xx, u, V1(dist(tt))); };
+      dobc::StepScratch<V1> scratch(x);
+      dobc::integrate<dobc::Rk4>(f, t, t + Ts, x, Ts / sub, scratch,
+                                 [&](double tt) { return sg::next_breakpoint(dist, tt); });
+    }
+    CHECK(y_hand.size() == y_runner.size());
+    double worst = 0.0;
+    for (std::size_t i = 0; i < y_hand.size() && i < y_runner.size(); ++i)
+      worst = std::max({worst, std::abs(y_hand[i] - y_runner[i]), std::abs(u_hand[i] - u_runner[i])});
+    CHECK(worst == 0.0);  // bit for bit
+    // and the loop removed the step: |e| small at 19.99 s, d_hat = 2
+    CHECK_NEAR(y_runner[1999], yr, 1e-5);
+    CHECK_NEAR(loop.controller().disturbance_estimate()(0), dist(30.0), 0.25);
+  }
+
+  // ---- 2. allocation-free update() of the loop and of every controller -----------------
+  {
+    auto loop = dobc::make_loop(dobc::basic_dobc(6.0, kA, first_order_do(10.0, 0.01)),
+                                dobc::saturation(-5.0, 5.0));
+    loop.start(0.0, V1::Zero());
+    auto integ = dobc::make_loop(dobc::IntegralControl(6.0, 15.0, kA, 0.5),
+                                 dobc::saturation(-5.0, 5.0).rate_limit(100.0));
+    integ.start(0.0, V1::Zero());
+    // dynamic sizes: the MAGLEV-sized DO with state feedback, all Eigen::Dynamic
+    Eigen::MatrixXd A(2, 2), Bu(2, 1), Bd(2, 1), L(1, 2), K(1, 2);
+    A << 0, 1, -2, -1;
+    Bu << 0, 1;
+    Bd << 0, 1;
+    L << 0, 10;
+    K << -3, -2;
+    dobc::LinearDo<> ddo(A, Bu, Bd, L, 0.01);
+    ddo.initialize(Eigen::VectorXd::Zero(2));
+    auto dyn = dobc::make_loop(dobc::make_dobc(ddo, dobc::StateFeedback<>(K), Eigen::MatrixXd::Constant(1, 1, -1.0)));
+    dyn.start(0.0, Eigen::VectorXd::Zero(1));
+    const Eigen::VectorXd yd = Eigen::VectorXd::Constant(2, 0.1), rd = Eigen::VectorXd::Zero(2);
+    double sink = 0.0;
+    dobc_test::AllocGuard g;
+    for (int k = 0; k < 100; ++k) {
+      sink += loop.update(k * 0.01, V1(0.01 * k), 2.0)(0);
+      sink += integ.update(k * 0.01, V1(0.01 * k), 2.0)(0);
+      sink += dyn.update(k * 0.01, yd, rd)(0);
+    }
+    CHECK(g.count() == 0);
+    CHECK(std::isfinite(sink));
+    CHECK(dyn.samples() == 100);
+  }
+
+  // ---- 3. a stateful controller: continuous vs sampled converge at order 1 in Ts --------
+  {
+    auto run_c = [&]() {
+      auto sim = dobc::sim::simulate(Plant(), dobc::make_loop(dobc::IntegralControl(6.0, 15.0, kA)),
+                                     sg::step(1.0, 1.0), sg::constant(2.0));
+      double y3 = 0.0;
+      sim.run_continuous(0.0, 3.0, 1e-4, V1::Zero(), [&](const auto& s) { y3 = s.y(0); });
+      return y3;
+    };
+    auto run_s = [&](double Ts) {
+      auto sim = dobc::sim::simulate(Plant(), dobc::make_loop(dobc::IntegralControl(6.0, 15.0, kA)),
+                                     sg::step(1.0, 1.0), sg::constant(2.0));
+      double y3 = 0.0;
+      sim.run_sampled(0.0, 3.0, Ts, 4, V1::Zero(), [&](const auto& s) { y3 = s.y(0); });
+      return y3;
+    };
+    const double yc = run_c();
+    const double e1 = std::abs(run_s(2e-3) - yc), e2 = std::abs(run_s(1e-3) - yc);
+    CHECK(e1 < 1e-2);
+    CHECK_NEAR(e1 / e2, 2.0, 0.1);  // first order (ZOH of the input)
+    // the integral state lives in the controller: with the constant disturbance the error
+    // vanishes (integral action), analytically e(inf) = 0
+    CHECK_NEAR(yc, 2.0, 1e-3);
+  }
+
+  // ---- 4. observer clocks come from the loop: a run from t0 = 10 equals one from 0 -------
+  {
+    // high-order DO (q = 1) on x' = sin(t - shift) + u + d with f(t, x, u) = sin(t - shift) + u
+    auto run = [&](double t0) {
+      const double shift = t0;
+      auto f = [shift](double t, const V1&, const V1& u) { return V1(std::sin(t - shift) + u(0)); };
+      auto obs = dobc::make_high_order_do<1, 1, 1, 1>(V1(1.0), Eigen::Vector2d(20.0, 100.0), f);
+      obs.initialize(V1::Zero(), 0.0);  // the user left the clock at 0: the loop sets it
+      auto zero = dobc::siso_law([](double, double, double) { return 0.0; });
+      auto ctrl = dobc::make_dobc(obs, zero, 0.0);
+      auto sim = dobc::sim::simulate(SinPlant{shift}, dobc::make_loop(ctrl), sg::constant(0.0),
+                                     sg::constant(0.0));
+      std::vector<double> dh;
+      sim.run_sampled(t0, t0 + 5.0, 1e-3, 4, V1::Zero(), [&](const auto& s) {
+        dh.push_back(s.loop->controller().disturbance_estimate()(0));
+      });
+      return dh;
+    };
+    const auto a = run(0.0), b = run(10.0);
+    double worst = 0.0, peak = 0.0;
+    for (std::size_t i = 0; i < a.size(); ++i) {
+      worst = std::max(worst, std::abs(a[i] - b[i]));
+      peak = std::max(peak, std::abs(a[i]));
+    }
+    CHECK(a.size() == b.size());
+    CHECK(worst < 1e-9);
+    CHECK(peak < 1e-3);  // no disturbance, and the model is right: d_hat stays near 0
+  }
+
+  // ---- 5. input dead time (fractional) is exact for the held input ----------------------
+  {
+    // x' = u, u = 1 from t = 0, delay 0.35 s (3.5 samples of 0.1 s): x(t) = max(0, t - 0.35)
+    struct Integrator {
+      static constexpr int nx = 1, nu = 1, nd = 1, ny = 1;
+      using State = V1;
+      using Input = V1;
+      using Disturbance = V1;
+      using Output = V1;
+      State derivative(double, const State&, const Input& u, const Disturbance&) const { return u; }
+      Output output(double, const State& x, const Input&, const Disturbance&) const { return x; }
+    };
+    auto one = dobc::siso_law([](double, double, double) { return 1.0; });
+    auto sim = dobc::sim::simulate(Integrator{}, dobc::make_loop(one), sg::constant(0.0), sg::constant(0.0));
+    sim.input_delay(0.35);
+    double worst = 0.0;
+    sim.run_sampled(0.0, 1.0, 0.1, 3, V1::Zero(), [&](const auto& s) {
+      worst = std::max(worst, std::abs(s.x(0) - std::max(0.0, s.t - 0.35)));
+      CHECK(s.u_plant(0) == (s.t >= 0.35 ? 1.0 : 0.0));
+    });
+    CHECK(worst < 1e-12);
+    CHECK_THROWS_NAMING(sim.run_continuous(0.0, 1.0, 0.01, V1::Zero(), [](const auto&) {}), "input_delay");
+  }
+
+  // ---- 6. actuator limits: rate then magnitude ---------------------------------------------
+  {
+    auto step_cmd = dobc::siso_law([](double, double, double) { return 10.0; });
+    auto loop = dobc::make_loop(step_cmd, dobc::saturation(-1.5, 1.5).rate_limit(2.0));
+    loop.start(0.0, V1::Zero());
+    CHECK_NEAR(loop.update(0.0, V1::Zero(), 0.0)(0), 1.5, 0);  // first sample: magnitude only
+    std::vector<double> got;
+    auto l4 = dobc::make_loop(dobc::siso_law([](double t, double, double) { return t < 0.05 ? 0.0 : 10.0; }),
+                              dobc::saturation(-1.5, 1.5).rate_limit(2.0));
+    l4.start(0.0, V1::Zero());
+    for (int k = 0; k <= 10; ++k) got.push_back(l4.update(0.1 * k, V1::Zero(), 0.0)(0));
+    // 0, then +0.2 per sample until 1.5
+    CHECK_NEAR(got[0], 0.0, 0);
+    CHECK_NEAR(got[1], 0.2, 1e-15);
+    CHECK_NEAR(got[5], 1.0, 1e-14);
+    CHECK_NEAR(got[7], 1.4, 1e-14);
+    CHECK_NEAR(got[8], 1.5, 1e-15);
+    CHECK_NEAR(l4.command()(0), 10.0, 0);
+    CHECK_THROWS_NAMING(dobc::saturation(1.0, -1.0), "hi");
+    CHECK_THROWS_NAMING(dobc::saturation(-1.0, 1.0).rate_limit(0.0), "rate");
+  }
+
+  // ---- 7. non-finite data: rejected before the controller, input held --------------------
+  {
+    auto loop = dobc::make_loop(dobc::basic_dobc(6.0, kA, first_order_do(10.0, 0.01)));
+    loop.start(0.0, V1::Zero());
+    loop.update(0.0, V1(0.0), 2.0);
+    const V1 u1 = loop.update(0.01, V1(0.1), 2.0);
+    const V1 z = loop.controller().observer().state();
+    const V1 u2 = loop.update(0.02, V1(NAN), 2.0);
+    CHECK(u2(0) == u1(0));
+    CHECK(loop.status() == dobc::StepStatus::rejected_nonfinite);
+    CHECK(loop.controller().observer().state()(0) == z(0));
+    CHECK(loop.rejected_samples() == 1);
+    const V1 u3 = loop.update(0.03, V1(0.12), 2.0);  // recovers
+    CHECK(loop.status() == dobc::StepStatus::ok);
+    CHECK(std::isfinite(u3(0)));
+    // a time that does not advance is rejected too
+    loop.update(0.03, V1(0.12), 2.0);
+    CHECK(loop.rejected_samples() == 2);
+    // an unstable plant: the run stops and says when
+    auto sim = dobc::sim::simulate(Unstable{}, dobc::make_loop(dobc::siso_law([](double, double, double) { return 1.0; })),
+                                   sg::constant(0.0), sg::constant(0.0));
+    const auto res = sim.run_continuous(0.0, 5.0, 1e-3, V1::Zero(), [](const auto&) {});
+    CHECK(res.status == dobc::sim::RunStatus::nonfinite_state);
+    CHECK(res.t_nonfinite > 0.5 && res.t_nonfinite < 1.0);
+    CHECK(std::isfinite(res.x(0)) == false || res.x(0) > 1e300);
+    // bad run parameters are named
+    CHECK_THROWS_NAMING(sim.run_continuous(0.0, 1.0, 1e-300, V1::Zero(), [](const auto&) {}), "h");
+    CHECK_THROWS_NAMING(sim.run_continuous(0.0, 1.0, 2.0, V1::Zero(), [](const auto&) {}), "h");
+    CHECK_THROWS_NAMING(sim.run_continuous(0.0, INFINITY, 0.1, V1::Zero(), [](const auto&) {}), "tf");
+    CHECK_THROWS_NAMING(sim.run_sampled(0.0, 1.0, 0.1, 0, V1::Zero(), [](const auto&) {}), "substeps");
+  }
+
+  // ---- 8. multi-rate: a decimated outer controller in a cascade --------------------------
+  {
+    // outer: r_inner = t at its own samples; inner: u = r_inner. Outer at every 5th sample.
+    auto outer = dobc::decimated(dobc::siso_law([](double t, double, double) { return t; }), 5);
+    auto inner = dobc::siso_law([](double, double, double r) { return r; });
+    auto loop = dobc::make_loop(dobc::cascade(outer, inner));
+    loop.start(0.0, V1::Zero());
+    for (int k = 0; k < 12; ++k) {
+      const double u = loop.update(0.1 * k, V1::Zero(), 0.0)(0);
+      CHECK_NEAR(u, 0.1 * (5 * (k / 5)), 1e-12);
+    }
+    CHECK_THROWS_NAMING(dobc::decimated(inner, 0), "n");
+  }
+
+  // ---- 9. observer bank: two SISO DOs on two channels == each run alone -------------------
+  {
+    using In = Eigen::Vector2d;
+    auto bank = dobc::make_observer_bank<In, In>(
+        dobc::channel(first_order_do(10.0, 0.01), dobc::Channels<0>{}, dobc::Channels<0>{}),
+        dobc::channel(first_order_do(30.0, 0.01), dobc::Channels<1>{}, dobc::Channels<1>{}));
+    auto a = first_order_do(10.0, 0.01), b = first_order_do(30.0, 0.01);
+    dobc_test::AllocGuard g;
+    for (int k = 1; k <= 50; ++k) {
+      const In u(std::sin(0.1 * k), 1.0), y(0.01 * k, -0.02 * k);
+      bank.step(0.01, u, y);
+      a.step(0.01, V1(u(0)), V1(y(0)));
+      b.step(0.01, V1(u(1)), V1(y(1)));
+    }
+    CHECK(g.count() == 0);
+    CHECK(bank.disturbance_estimate()(0) == a.disturbance_estimate()(0));
+    CHECK(bank.disturbance_estimate()(1) == b.disturbance_estimate()(0));
+    CHECK(bank.state()(1) == b.state()(0));
+    CHECK(std::abs(bank.disturbance_estimate()(1)) > 1e-3);
+  }
+
+  // ---- 10. sensor slot: a measurement map apart from the performance output; feedthrough --
+  {
+    // plant x' = -x + u, performance y = x + 0.5 u (feedthrough), measured state x
+    Eigen::Matrix<double, 1, 1> A(-1.0), Bu(1.0), Bd(1.0), C(1.0), Du(0.5), Dd(0.0);
+    dobc::plants::LinearPlant<1, 1, 1, 1> plant(A, Bu, Bd, C, Du, Dd);
+    auto sensor = [](double, const V1& x, const V1&, const V1&) { return x; };
+    auto law = dobc::siso_law([](double, double y, double r) { return 2.0 * (r - y); });
+    auto sim = dobc::sim::simulate(plant, dobc::make_loop(law), sg::constant(0.0), sg::constant(1.0), sensor);
+    double worst_s = 0.0, worst_c = 0.0;
+    sim.run_sampled(0.0, 1.0, 0.01, 5, V1::Zero(), [&](const auto& s) {
+      worst_s = std::max(worst_s, std::abs(s.y(0) - (s.x(0) + 0.5 * s.u(0))));
+      CHECK(s.y_meas(0) == s.x(0));
+    });
+    sim.run_continuous(0.0, 1.0, 0.01, V1::Zero(), [&](const auto& s) {
+      worst_c = std::max(worst_c, std::abs(s.y(0) - (s.x(0) + 0.5 * s.u(0))));
+    });
+    CHECK(worst_s < 1e-15);
+    CHECK(worst_c < 1e-15);
+  }
+
+  // ---- 11. reproducible noise and a parallel sweep identical to the serial one -----------
+  {
+    auto run = [](std::size_t i) {
+      auto sim = dobc::sim::simulate(Plant(), dobc::make_loop(dobc::basic_dobc(6.0, kA, first_order_do(10.0, 0.01))),
+                                     sg::step(1.0, 1.0 + 0.01 * static_cast<double>(i)), sg::constant(2.0));
+      sim.measurement_noise(V1(0.01), 1000 + i);
+      double iae = 0.0;
+      sim.run_sampled(0.0, 3.0, 0.01, 2, V1::Zero(), [&](const auto& s) { iae += 0.01 * std::abs(2.0 - s.y(0)); });
+      return iae;
+    };
+    CHECK(run(3) == run(3));
+    CHECK(run(3) != run(4));
+    const auto serial = dobc::sim::sweep(64, run, 1);
+    const auto parallel = dobc::sim::sweep(64, run, 2);
+    bool same = serial.size() == 64 && parallel.size() == 64;
+    for (std::size_t i = 0; same && i < 64; ++i) same = serial[i] == parallel[i];
+    CHECK(same);
+  }
+
+  // ---- 12. the composite controller: nominal recovery and shapes --------------------------
+  {
+    // before any disturbance the DOBC loop is the baseline loop (d_hat(0) = 0)
+    auto base = dobc::make_loop(dobc::high_gain_control(6.0, kA));
+    auto comp = dobc::make_loop(dobc::basic_dobc(6.0, kA, first_order_do(10.0, 0.01)));
+    auto s1 = dobc::sim::simulate(Plant(), base, sg::step(5.0, 1.0), sg::constant(2.0));
+    auto s2 = dobc::sim::simulate(Plant(), comp, sg::step(5.0, 1.0), sg::constant(2.0));
+    std::vector<double> y1, y2;
+    s1.run_sampled(0.0, 6.0, 0.01, 2, V1::Zero(), [&](const auto& s) { y1.push_back(s.y(0)); });
+    s2.run_sampled(0.0, 6.0, 0.01, 2, V1::Zero(), [&](const auto& s) { y2.push_back(s.y(0)); });
+    double worst = 0.0;
+    for (std::size_t i = 0; i < 500; ++i) worst = std::max(worst, std::abs(y1[i] - y2[i]));
+    CHECK(worst < 1e-12);
+    CHECK(std::abs(y1.back() - y2.back()) > 1e-2);
+    CHECK_THROWS_NAMING(dobc::make_dobc(first_order_do(10.0), dobc::high_gain_control(6.0, kA),
+                                        Eigen::Matrix<double, 1, 1>(NAN)),
+                        "Kd");
+  }
+  return dobc_test::report("test_loop");
+}
