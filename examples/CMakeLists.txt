@@ -7,3 +7,11 @@ foreach(src IN LISTS DOBC_EXAMPLE_SOURCES)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_options(${name} PRIVATE -Wall -Wextra)
 endforeach()
+
+# `dobc_examples`: all example binaries, and nothing else (what scripts/reproduce-figures.sh
+# builds). The source list is globbed above, so new chapters join it automatically.
+add_custom_target(dobc_examples)
+foreach(src IN LISTS DOBC_EXAMPLE_SOURCES)
+  get_filename_component(name ${src} NAME_WE)
+  add_dependencies(dobc_examples ${name})
+endforeach()

@@ -4,6 +4,9 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <iomanip>
+#include <limits>
+#include <stdexcept>
 #include <string>
 
 #include "dobc/sim/cli.hpp"
@@ -21,10 +24,24 @@ int main(int argc, char** argv) try {
   // Figure 2.2
   {
     const auto log = ch02::fig_2_2();
-    dobc::sim::write_csv(dir + "/fig_2_2.csv", log);
+    // A frequency response: the CSV's first column is omega in rad/s (the scenario's Log keeps
+    // log10(omega) in its time column), plotted on a log axis by scripts/plot_figures.py.
+    {
+      std::ofstream f(dir + "/fig_2_2.csv");
+      const auto& names = log.names();
+      f << "omega";
+      for (std::size_t i = 1; i < names.size(); ++i) f << ',' << names[i];
+      f << '\n' << std::setprecision(std::numeric_limits<double>::max_digits10);
+      for (std::size_t r = 0; r < log.rows(); ++r) {
+        f << std::pow(10.0, log.time()[r]);
+        for (std::size_t i = 1; i < names.size(); ++i) f << ',' << log.column(i)[r];
+        f << '\n';
+      }
+      if (!f) throw std::runtime_error("cannot write " + dir + "/fig_2_2.csv");
+    }
     std::ofstream(dir + "/fig_2_2.meta")
         << "title = Figure 2.2: |1 - Q(jw)| of the realised DOB, Q = 1/(lambda s + 1)\n"
-        << "xlabel = log10(omega), omega in rad/s\nylabel.mag = Magnitude (dB)\n";
+        << "xlabel = Frequency (rad/s)\nylabel.mag = Magnitude (dB)\n";
     for (double l : {2.0, 0.2, 0.02}) {
       const std::string n = ch02::lam_name(l);
       sum.add("fig2_2.mag_db_at_w1." + n, ch02::value_at(log, "mag_" + n, 0.0));

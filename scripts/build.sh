@@ -1,8 +1,19 @@
 #!/usr/bin/env bash
-# Installs missing dependencies, then configures and builds everything (library header checks,
-# tests, examples, benchmarks) in build/ (Release). Used by run-tests.sh and reproduce-figures.sh.
+# Installs missing dependencies, configures dobc in build/ (Release; override the folder with
+# DOBC_BUILD_DIR) and builds the given targets, or everything (library header checks, tests,
+# docs snippets, examples, benchmarks) when no target is given.
+#   scripts/build.sh                    # everything (scripts/run-tests.sh)
+#   scripts/build.sh dobc_examples      # only the example binaries (scripts/reproduce-figures.sh)
+# ccache is used when it is installed (it only speeds up rebuilds).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/install-deps.sh
-cmake -S . -B build -DCMAKE_BUILD_TYPE=Release
-cmake --build build -j"$(nproc 2>/dev/null || echo 2)"
+build=${DOBC_BUILD_DIR:-build}
+launcher=()
+if command -v ccache >/dev/null 2>&1; then
+  launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
+fi
+cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release "${launcher[@]}"
+targets=()
+for t in "$@"; do targets+=(--target "$t"); done
+cmake --build "$build" -j"$(nproc 2>/dev/null || echo 2)" "${targets[@]}"

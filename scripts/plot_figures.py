@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Render every fig_*.csv under the given directories to a PNG beside it.
 
-Layout convention (docs/design.md): the first column is the x axis (`t`, or `omega` for
+Layout convention (docs/design.md): the first column is the x axis (`t`, or `omega` in rad/s for
 frequency plots, drawn on a log axis); the other columns are grouped into stacked panels by
 their prefix before the first '_' (e.g. `y_k6`, `y_k20` -> panel "y"; `u_k6` -> panel "u").
 An optional `<name>.meta` file beside a CSV may hold `key = value` lines: `title`, and
@@ -54,7 +54,8 @@ def render(csv_path):
         ax.grid(True, alpha=0.3)
         if len(names) > 1 or "_" in names[0]:
             ax.legend(fontsize=8, loc="best")
-    axes[-1, 0].set_xlabel(meta.get("xlabel", "Time, sec" if xname == "t" else xname))
+    default_xlabel = {"t": "Time, sec", "omega": "Frequency (rad/s)"}.get(xname, xname)
+    axes[-1, 0].set_xlabel(meta.get("xlabel", default_xlabel))
     fig.suptitle(meta.get("title", csv_path.stem.replace("fig_", "Figure ").replace("_", ".")))
     fig.tight_layout()
     out = csv_path.with_suffix(".png")

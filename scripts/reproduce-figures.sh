@@ -1,14 +1,16 @@
 #!/usr/bin/env bash
-# The main job: installs missing dependencies, builds dobc's example binaries and reproduces
-# every figure of the book that dobc covers into figures/ (one sub-folder per example binary: CSV files,
-# summary.txt and a PNG per figure rendered by scripts/plot_figures.py).
+# The main job: installs missing dependencies, builds only dobc's example binaries (target
+# dobc_examples: no tests, header checks or benchmarks) and reproduces every figure of the book
+# that dobc covers into figures/ (one sub-folder per example binary: CSV files, summary.txt and
+# a PNG per figure rendered by scripts/plot_figures.py). Usage: reproduce-figures.sh [OUT_DIR]
 set -euo pipefail
 cd "$(dirname "$0")/.."
-scripts/build.sh
+scripts/build.sh dobc_examples
+build=${DOBC_BUILD_DIR:-build}
 out=${1:-figures}
 mkdir -p "$out"
 found=0
-for exe in build/examples/ch*; do
+for exe in "$build"/examples/ch*; do
   [ -x "$exe" ] && [ -f "$exe" ] || continue
   name=$(basename "$exe")
   echo "== $name"
