@@ -15,7 +15,7 @@
 ///     \ddot Z = g - \frac{K_f K_b^2 I^2}{M_s G^2} , \qquad
 ///     \dot G = \dot z_t - \dot Z . @f]
 /// The extracted (12.4) lacks @f$K_b^2@f$; since F = Kf B^2 = Kf Kb^2 I^2/G^2 it must be there
-/// (without it a21 would be about -8.7e5; see /work/shared/spec/parameters.md item a).
+/// (without it a21 would be about -8.7e5; see docs/parameters.md, item a).
 ///
 /// Operating point (Table 12.2): @f$F_o = M_s g@f$, @f$B_o = \sqrt{F_o/K_f}@f$,
 /// @f$I_o = B_o G_o / K_b@f$, @f$V_o = I_o R_c@f$; with @f$L_{eff} = L_c + K_b N_c A_p / G_o@f$
