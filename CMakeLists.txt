@@ -62,6 +62,7 @@ install(FILES ${PROJECT_BINARY_DIR}/dobcConfig.cmake ${PROJECT_BINARY_DIR}/dobcC
 if(DOBC_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+  add_subdirectory(docs/snippets)   # the docs' code examples, built and run by ctest
 endif()
 if(DOBC_BUILD_EXAMPLES)
   add_subdirectory(examples)
