@@ -58,6 +58,30 @@ write_basic_package_version_file(${PROJECT_BINARY_DIR}/dobcConfigVersion.cmake
 install(FILES ${PROJECT_BINARY_DIR}/dobcConfig.cmake ${PROJECT_BINARY_DIR}/dobcConfigVersion.cmake
         cmake/FindDobcSundials.cmake DESTINATION ${DOBC_CMAKE_DIR})
 
+# ---- API reference: `docs` target (only when Doxygen is found; never required) ------------
+# Runs the top-level Doxyfile from the source tree with the output moved into this build tree.
+if(DOBC_IS_TOP_LEVEL)
+  find_package(Doxygen QUIET)
+  if(DOXYGEN_FOUND)
+    set(DOBC_DOXYFILE ${PROJECT_BINARY_DIR}/Doxyfile.dobc)
+    file(CONFIGURE OUTPUT ${DOBC_DOXYFILE} CONTENT
+"@INCLUDE = ${PROJECT_SOURCE_DIR}/Doxyfile
+OUTPUT_DIRECTORY = ${PROJECT_BINARY_DIR}/docs/api
+WARN_LOGFILE = ${PROJECT_BINARY_DIR}/docs/api/warnings.txt
+PROJECT_NUMBER = ${PROJECT_VERSION}
+")
+    add_custom_target(docs
+      COMMAND ${CMAKE_COMMAND} -E make_directory ${PROJECT_BINARY_DIR}/docs/api
+      COMMAND Doxygen::doxygen ${DOBC_DOXYFILE}
+      WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+      COMMENT "dobc: API reference -> ${PROJECT_BINARY_DIR}/docs/api/html/index.html"
+      VERBATIM)
+    message(STATUS "dobc: Doxygen found: target `docs` builds the API reference")
+  else()
+    message(STATUS "dobc: Doxygen not found: no `docs` target")
+  endif()
+endif()
+
 # ---- tests, examples, benchmarks -----------------------------------------------------------
 if(DOBC_BUILD_TESTS)
   enable_testing()

@@ -11,6 +11,7 @@ namespace dobc {
 /// "dobc: dt: must be > 0 (got -0.1)". Run-time `step()` functions never throw.
 class invalid_argument : public std::invalid_argument {
  public:
+  /// @param what the full message, "dobc: <parameter>: <what is wrong>"
   explicit invalid_argument(const std::string& what) : std::invalid_argument(what) {}
 };
 

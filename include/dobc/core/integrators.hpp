@@ -39,12 +39,20 @@ template <class X>
 struct StepScratch {
   X k1, k2, k3, k4, tmp;
   StepScratch() = default;
+  /// @param like a state of the right size (dynamic sizes: allocates here, once)
   explicit StepScratch(const X& like) : k1(like), k2(like), k3(like), k4(like), tmp(like) {}
 };
 
 /// The returning form shared by all steppers: `x1 = Stepper::step(f, t, x0, h)`.
 template <class Derived>
 struct StepperBase {
+  /// One step from t to t + h, returning the new state (allocates its temporaries for
+  /// dynamic sizes; use the scratch form in a real-time loop).
+  /// @param f right-hand side, `f(t, x)` returning dx/dt or `f(t, x, dxdt)` writing it
+  /// @param t time at the start of the step
+  /// @param x state at t
+  /// @param h step size (not checked)
+  /// @return the state at t + h. Never throws unless `f` does.
   template <class F, class X>
   static X step(F&& f, double t, const X& x, double h) {
     X y = x;
@@ -58,6 +66,12 @@ struct StepperBase {
 struct Euler : StepperBase<Euler> {
   using StepperBase<Euler>::step;
   static constexpr int order = 1;
+  /// One step in place with caller-owned temporaries (allocates nothing).
+  /// @param f right-hand side, `f(t, x)` or `f(t, x, dxdt)`
+  /// @param t time at the start of the step
+  /// @param x state, advanced from t to t + h in place
+  /// @param h step size (not checked)
+  /// @param s scratch sized like `x`. Never throws unless `f` does.
   template <class F, class X>
   static void step(F&& f, double t, X& x, double h, StepScratch<X>& s) {
     detail::eval_rhs(f, t, x, s.k1);
@@ -69,6 +83,12 @@ struct Euler : StepperBase<Euler> {
 struct Heun : StepperBase<Heun> {
   using StepperBase<Heun>::step;
   static constexpr int order = 2;
+  /// One step in place with caller-owned temporaries (allocates nothing).
+  /// @param f right-hand side, `f(t, x)` or `f(t, x, dxdt)`
+  /// @param t time at the start of the step
+  /// @param x state, advanced from t to t + h in place
+  /// @param h step size (not checked)
+  /// @param s scratch sized like `x`. Never throws unless `f` does.
   template <class F, class X>
   static void step(F&& f, double t, X& x, double h, StepScratch<X>& s) {
     detail::eval_rhs(f, t, x, s.k1);
@@ -82,6 +102,12 @@ struct Heun : StepperBase<Heun> {
 struct Rk4 : StepperBase<Rk4> {
   using StepperBase<Rk4>::step;
   static constexpr int order = 4;
+  /// One step in place with caller-owned temporaries (allocates nothing).
+  /// @param f right-hand side, `f(t, x)` or `f(t, x, dxdt)`
+  /// @param t time at the start of the step
+  /// @param x state, advanced from t to t + h in place
+  /// @param h step size (not checked)
+  /// @param s scratch sized like `x`. Never throws unless `f` does.
   template <class F, class X>
   static void step(F&& f, double t, X& x, double h, StepScratch<X>& s) {
     const double h2 = 0.5 * h;
@@ -98,6 +124,14 @@ struct Rk4 : StepperBase<Rk4> {
 
 /// Integrates from t0 to t1 in N = ceil((t1 - t0)/h) equal steps (so the last step lands on
 /// t1 exactly and no step exceeds h); `x` is advanced in place. Returns N.
+/// @tparam Stepper Euler, Heun or Rk4
+/// @param f  right-hand side, `f(t, x)` or `f(t, x, dxdt)`
+/// @param t0 start time
+/// @param t1 end time; nothing is done (returns 0) unless t1 > t0
+/// @param x  state at t0, advanced in place to t1
+/// @param h  largest step size; nothing is done (returns 0) unless h > 0
+/// @param s  scratch sized like `x` (the overload without it allocates one)
+/// @return the number of steps N. Never throws unless `f` does.
 template <class Stepper, class F, class X>
 long integrate(F&& f, double t0, double t1, X& x, double h, StepScratch<X>& s) {
   if (!(t1 > t0) || !(h > 0.0)) return 0;
@@ -108,6 +142,7 @@ long integrate(F&& f, double t0, double t1, X& x, double h, StepScratch<X>& s) {
   for (long k = 0; k < n; ++k) Stepper::step(f, t0 + static_cast<double>(k) * hk, x, hk, s);
   return n;
 }
+/// integrate() with its own scratch (allocates it for dynamic sizes); same parameters.
 template <class Stepper, class F, class X>
 long integrate(F&& f, double t0, double t1, X& x, double h) {
   StepScratch<X> s(x);

@@ -17,17 +17,29 @@ namespace dobc {
 namespace validate {
 
 /// Throws dobc::invalid_argument("dobc: <param>: <message>").
+/// @param param   name of the offending parameter, as the user knows it (e.g. "Ts", "L")
+/// @param message what is wrong with it
+/// @throws dobc::invalid_argument always
 [[noreturn]] inline void fail(const std::string& param, const std::string& message) {
   throw ::dobc::invalid_argument("dobc: " + param + ": " + message);
 }
 
 /// Throws unless `condition` holds.
+/// @param condition the requirement on the parameter
+/// @param param     name of the parameter, used in the message
+/// @param message   what is wrong when `condition` is false
+/// @throws dobc::invalid_argument ("dobc: <param>: <message>") if `condition` is false
 inline void require(bool condition, const std::string& param, const std::string& message) {
   if (!condition) fail(param, message);
 }
 
 /// True if every coefficient of a scalar or an Eigen object is finite.
+/// @param v a scalar
+/// @return false if `v` is NaN or +-Inf; never throws
 inline bool all_finite(double v) { return std::isfinite(v); }
+/// True if every coefficient of the dense Eigen object `m` is finite.
+/// @param m any dense Eigen expression
+/// @return false if any entry is NaN or +-Inf; never throws
 template <class Derived>
 bool all_finite(const Eigen::DenseBase<Derived>& m) {
   for (Eigen::Index j = 0; j < m.cols(); ++j)
@@ -37,12 +49,18 @@ bool all_finite(const Eigen::DenseBase<Derived>& m) {
 }
 
 /// Throws unless every entry of `v` is finite.
+/// @param v     a scalar or a dense Eigen object
+/// @param param name of the parameter, used in the message
+/// @throws dobc::invalid_argument naming `param` if an entry is NaN or Inf
 template <class T>
 void finite(const T& v, const std::string& param) {
   if (!all_finite(v)) fail(param, "must be finite (contains NaN or Inf)");
 }
 
 /// Throws unless v > 0 and finite.
+/// @param v     the value
+/// @param param name of the parameter, used in the message
+/// @throws dobc::invalid_argument naming `param` (with the value) if v <= 0, NaN or Inf
 inline void positive(double v, const std::string& param) {
   if (!(std::isfinite(v) && v > 0.0)) {
     std::ostringstream os;
@@ -52,6 +70,9 @@ inline void positive(double v, const std::string& param) {
 }
 
 /// Throws unless v >= 0 and finite.
+/// @param v     the value
+/// @param param name of the parameter, used in the message
+/// @throws dobc::invalid_argument naming `param` (with the value) if v < 0, NaN or Inf
 inline void nonnegative(double v, const std::string& param) {
   if (!(std::isfinite(v) && v >= 0.0)) {
     std::ostringstream os;
@@ -61,6 +82,11 @@ inline void nonnegative(double v, const std::string& param) {
 }
 
 /// Throws unless `m` has the given number of rows and columns (run-time sizes).
+/// @param m     the matrix or vector
+/// @param rows  required number of rows
+/// @param cols  required number of columns
+/// @param param name of the parameter, used in the message
+/// @throws dobc::invalid_argument naming `param` with both sizes if they differ
 template <class Derived>
 void shape(const Eigen::EigenBase<Derived>& m, Eigen::Index rows, Eigen::Index cols,
            const std::string& param) {
@@ -71,7 +97,10 @@ void shape(const Eigen::EigenBase<Derived>& m, Eigen::Index rows, Eigen::Index c
   }
 }
 
-/// Throws unless the square matrix is square.
+/// Throws unless the matrix is square.
+/// @param m     the matrix
+/// @param param name of the parameter, used in the message
+/// @throws dobc::invalid_argument naming `param` if rows != cols
 template <class Derived>
 void square(const Eigen::EigenBase<Derived>& m, const std::string& param) {
   if (m.rows() != m.cols()) {
@@ -82,6 +111,8 @@ void square(const Eigen::EigenBase<Derived>& m, const std::string& param) {
 }
 
 /// Largest real part of the eigenvalues of a square matrix (the spectral abscissa).
+/// @param a a square matrix (not checked: call `square()` first); 0x0 gives -infinity
+/// @return max Re(eig a)
 template <class Derived>
 double spectral_abscissa(const Eigen::MatrixBase<Derived>& a) {
   using M = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic>;
@@ -92,6 +123,12 @@ double spectral_abscissa(const Eigen::MatrixBase<Derived>& a) {
 
 /// Throws unless the square matrix `a` is Hurwitz (all eigenvalues in Re < -margin).
 /// `what` describes the matrix, e.g. "-L*Bd (error dynamics of the observer)".
+/// @param a      the matrix
+/// @param param  name of the parameter the matrix is computed from, used in the message
+/// @param what   description of the matrix, used in the message
+/// @param margin required stability margin (all Re(eig a) < -margin), default 0
+/// @throws dobc::invalid_argument naming `param` if `a` is not square, not finite or not
+///         Hurwitz with the margin (the message gives the spectral abscissa)
 template <class Derived>
 void hurwitz(const Eigen::MatrixBase<Derived>& a, const std::string& param,
              const std::string& what, double margin = 0.0) {

@@ -47,6 +47,11 @@ constexpr int sum_size(int a, int b) {
 /// Zero-order-hold discretisation of (A, B): returns {Ad, Bd} (see the file comment).
 /// Throws dobc::invalid_argument naming "A" (not square / not finite), "B" (rows differ from
 /// A / not finite) or "Ts".
+/// @param A  state matrix (nx x nx)
+/// @param B  input matrix (nx x nu)
+/// @param Ts sampling period, finite and > 0
+/// @return {Ad, Bd}
+/// @throws dobc::invalid_argument naming "A", "B" or "Ts"
 template <class DA, class DB>
 DiscreteAB<DA::RowsAtCompileTime, DB::ColsAtCompileTime> c2d_zoh(const Eigen::MatrixBase<DA>& A,
                                                                 const Eigen::MatrixBase<DB>& B,
@@ -81,6 +86,10 @@ DiscreteAB<DA::RowsAtCompileTime, DB::ColsAtCompileTime> c2d_zoh(const Eigen::Ma
 }
 
 /// Zero-order-hold discretisation of a state-space model: (Ad, Bd, C, D).
+/// @param ss the continuous-time model
+/// @param Ts sampling period, finite and > 0
+/// @return the sampled model (C and D unchanged)
+/// @throws dobc::invalid_argument naming "Ts", or "A"/"B"/"C"/"D" for an invalid model
 template <int Nx, int Nu, int Ny>
 StateSpace<Nx, Nu, Ny> c2d_zoh(const StateSpace<Nx, Nu, Ny>& ss, double Ts) {
   ss.validate();
@@ -96,6 +105,12 @@ StateSpace<Nx, Nu, Ny> c2d_zoh(const StateSpace<Nx, Nu, Ny>& ss, double Ts) {
 /// matches the continuous one exactly at omega = prewarp_w (rad/s, must be < pi/Ts).
 /// Throws dobc::invalid_argument naming "Ts" (not > 0, or A has the eigenvalue 1/alpha so
 /// that I - alpha A is singular) or "prewarp_w".
+/// @param ss        the continuous-time model
+/// @param Ts        sampling period, finite and > 0
+/// @param prewarp_w pre-warping frequency in rad/s (0: none; else 0 < prewarp_w < pi/Ts)
+/// @return the sampled model (Ad, Bd, Cd, Dd)
+/// @throws dobc::invalid_argument naming "Ts", "prewarp_w", or "A"/"B"/"C"/"D" for an
+///         invalid model
 template <int Nx, int Nu, int Ny>
 StateSpace<Nx, Nu, Ny> c2d_tustin(const StateSpace<Nx, Nu, Ny>& ss, double Ts,
                                   double prewarp_w = 0.0) {

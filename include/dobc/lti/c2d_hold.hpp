@@ -44,6 +44,12 @@ struct HoldDiscretization {
 /// Exact discretisation with a zero-order hold on the inputs `Bu` and a first-order (linear
 /// interpolation) hold on the inputs `Bw`; either may have zero columns. Throws
 /// dobc::invalid_argument naming "Ts", "A", "Bu" or "Bw".
+/// @param A  state matrix (n x n)
+/// @param Bu zero-order-held input matrix (n x nu, nu may be 0)
+/// @param Bw first-order-held input matrix (n x nw, nw may be 0)
+/// @param Ts sampling period T, finite and > 0
+/// @return Phi, Gamma_u, Gamma_w, Lambda_w (see the file comment)
+/// @throws dobc::invalid_argument naming "Ts", "A", "Bu" or "Bw" (size, non-finite)
 inline HoldDiscretization c2d_hold(const Eigen::MatrixXd& A, const Eigen::MatrixXd& Bu,
                                    const Eigen::MatrixXd& Bw, double Ts) {
   validate::positive(Ts, "Ts");
@@ -82,6 +88,12 @@ struct DelayedZohDiscretization {
 /// Exact ZOH discretisation of @f$ \dot x = A x + B u(t - \theta) @f$ (see the file comment).
 /// A remainder below 1e-9 T is treated as 0 (an integer number of samples). Throws
 /// dobc::invalid_argument naming "Ts", "theta", "A" or "B".
+/// @param A     state matrix (n x n)
+/// @param B     input matrix (n x nu)
+/// @param Ts    sampling period T, finite and > 0
+/// @param theta input delay, finite and >= 0
+/// @return Phi, Gamma_early, Gamma_late, m and theta_frac (see the file comment)
+/// @throws dobc::invalid_argument naming "Ts", "theta", "A" or "B" (size, non-finite)
 inline DelayedZohDiscretization c2d_zoh_delayed(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
                                                 double Ts, double theta) {
   validate::positive(Ts, "Ts");

@@ -57,6 +57,11 @@ class DelayLine {
   /// Delay of theta seconds at sampling period Ts, n = round(theta/Ts) samples, pre-filled
   /// with `initial`. Throws dobc::invalid_argument naming "theta" (negative, not finite, or
   /// n > Capacity), "Ts" (not > 0) or "initial" (not finite).
+  /// @param theta   the dead time, finite and >= 0 (same time unit as Ts)
+  /// @param Ts      sampling period, finite and > 0
+  /// @param initial the value the line is pre-filled with (the first n outputs)
+  /// @throws dobc::invalid_argument naming "theta" (also for n > Capacity or more than 1e9
+  ///         samples), "Ts" or "initial"
   DelayLine(double theta, double Ts, double initial = 0.0) : ts_(Ts) {
     validate::nonnegative(theta, "theta");
     validate::positive(Ts, "Ts");
@@ -75,6 +80,8 @@ class DelayLine {
   }
 
   /// Pushes the newest sample u_k and returns u_{k-n} (u_k itself when n = 0).
+  /// @param in the newest sample u_k (not inspected: a NaN comes out n samples later)
+  /// @return u_{k-n}; never allocates, never throws
   double push(double in) noexcept {
     if (n_ == 0) return in;
     double* b = storage_.data();
@@ -89,6 +96,7 @@ class DelayLine {
   double next_output() const noexcept { return n_ == 0 ? fill_ : storage_.data()[head_]; }
 
   /// Fills the whole line with `value` (the output of the next n pushes).
+  /// @param value the fill value; never allocates, never throws
   void reset(double value = 0.0) noexcept {
     fill_ = value;
     double* b = storage_.data();

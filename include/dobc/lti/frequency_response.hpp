@@ -27,11 +27,17 @@ namespace dobc {
 namespace lti {
 
 /// G(j w) of a transfer function (including the delay).
+/// @param tf the transfer function
+/// @param w  frequency in rad/s
+/// @return G(j w) (Inf/NaN at a pole on the imaginary axis); never throws
 inline std::complex<double> freqresp(const TransferFunction& tf, double w) {
   return tf.evaluate(std::complex<double>(0.0, w));
 }
 
 /// C (sI - A)^{-1} B + D at a complex point, all inputs and outputs (ny x nu).
+/// @param ss the model (continuous, or sampled with s read as z)
+/// @param s  the point
+/// @return the ny x nu complex gain matrix (Inf/NaN if s is an eigenvalue of A); never throws
 template <int Nx, int Nu, int Ny>
 Eigen::MatrixXcd evaluate(const StateSpace<Nx, Nu, Ny>& ss, std::complex<double> s) {
   const Eigen::Index n = ss.nx();
@@ -56,6 +62,10 @@ void require_siso(const StateSpace<Nx, Nu, Ny>& ss) {
 
 /// G(j w) of a SISO state-space model. Throws dobc::invalid_argument naming "ss" if it is not
 /// SISO (dynamic sizes; fixed sizes fail at compile time).
+/// @param ss a SISO model
+/// @param w  frequency in rad/s
+/// @return G(j w)
+/// @throws dobc::invalid_argument naming "ss" if the model is not SISO
 template <int Nx, int Nu, int Ny>
 std::complex<double> freqresp(const StateSpace<Nx, Nu, Ny>& ss, double w) {
   detail::require_siso(ss);
@@ -63,6 +73,11 @@ std::complex<double> freqresp(const StateSpace<Nx, Nu, Ny>& ss, double w) {
 }
 
 /// G(e^{j w Ts}) of a SISO sampled model (from c2d_zoh()/c2d_tustin()), w in rad/s.
+/// @param ss a SISO sampled model
+/// @param w  frequency in rad/s
+/// @param Ts the model's sampling period, finite and > 0
+/// @return G(e^{j w Ts})
+/// @throws dobc::invalid_argument naming "ss" (not SISO) or "Ts"
 template <int Nx, int Nu, int Ny>
 std::complex<double> freqresp_discrete(const StateSpace<Nx, Nu, Ny>& ss, double w, double Ts) {
   detail::require_siso(ss);
@@ -71,8 +86,12 @@ std::complex<double> freqresp_discrete(const StateSpace<Nx, Nu, Ny>& ss, double 
 }
 
 /// 20 log10 |g|.
+/// @param g a complex gain
+/// @return the magnitude in dB (-Inf for g = 0); never throws
 inline double magnitude_db(std::complex<double> g) { return 20.0 * std::log10(std::abs(g)); }
 /// arg g in degrees, in (-180, 180].
+/// @param g a complex gain
+/// @return the phase in degrees; never throws
 inline double phase_deg(std::complex<double> g) {
   return std::arg(g) * (180.0 / 3.14159265358979323846);
 }
@@ -85,6 +104,7 @@ struct Bode {
 };
 
 /// Brings consecutive differences of a phase sequence (degrees) into (-180, 180] (in place).
+/// @param p phase in degrees, unwrapped in place (the first entry is kept); never throws
 inline void unwrap_deg(Eigen::VectorXd& p) {
   for (Eigen::Index k = 1; k < p.size(); ++k) {
     double d = p(k) - p(k - 1);
@@ -97,6 +117,10 @@ inline void unwrap_deg(Eigen::VectorXd& p) {
 /// `omegas` (sort them increasingly, dense enough that the rational phase moves by less than
 /// 180 degrees between points) and the delay adds exactly -omega*theta (in degrees).
 /// Throws dobc::invalid_argument naming "omegas" if a frequency is negative or not finite.
+/// @param tf     the transfer function
+/// @param omegas frequencies in rad/s, finite and >= 0, increasing
+/// @return omega, magnitude (dB) and unwrapped phase (degrees)
+/// @throws dobc::invalid_argument naming "omegas"
 inline Bode bode(const TransferFunction& tf, const Eigen::VectorXd& omegas) {
   validate::finite(omegas, "omegas");
   validate::require((omegas.array() >= 0.0).all(), "omegas", "must be >= 0 (rad/s)");
@@ -116,6 +140,10 @@ inline Bode bode(const TransferFunction& tf, const Eigen::VectorXd& omegas) {
 }
 
 /// Bode data of a SISO state-space model (phase unwrapped along `omegas`).
+/// @param ss     a SISO model
+/// @param omegas frequencies in rad/s, finite and >= 0, increasing
+/// @return omega, magnitude (dB) and unwrapped phase (degrees)
+/// @throws dobc::invalid_argument naming "ss" (not SISO) or "omegas"
 template <int Nx, int Nu, int Ny>
 Bode bode(const StateSpace<Nx, Nu, Ny>& ss, const Eigen::VectorXd& omegas) {
   detail::require_siso(ss);
@@ -135,6 +163,11 @@ Bode bode(const StateSpace<Nx, Nu, Ny>& ss, const Eigen::VectorXd& omegas) {
 }
 
 /// n logarithmically spaced frequencies from 10^lo to 10^hi (MATLAB logspace), n >= 2.
+/// @param lo log10 of the first frequency (finite)
+/// @param hi log10 of the last frequency (finite)
+/// @param n  number of points, >= 2
+/// @return the n frequencies
+/// @throws dobc::invalid_argument naming "lo", "hi" or "n"
 inline Eigen::VectorXd logspace(double lo, double hi, int n) {
   validate::finite(lo, "lo");
   validate::finite(hi, "hi");

@@ -76,6 +76,10 @@ void fill_canonical(const TransferFunction& tf, SS& ss) {
 
 /// Controllable canonical realisation (see the file comment) with run-time sizes:
 /// nx = deg den, nu = ny = 1.
+/// @param tf a proper transfer function without delay
+/// @return the validated realisation (A, B, C, D)
+/// @throws dobc::invalid_argument naming "tf.delay" (delay > 0), "tf" (improper), or
+///         "num"/"den" (invalid coefficients)
 inline StateSpaceXd realize(const TransferFunction& tf) {
   detail::check_realizable(tf);
   const Eigen::Index n = tf.den_degree();
@@ -91,6 +95,11 @@ inline StateSpaceXd realize(const TransferFunction& tf) {
 
 /// The same realisation with compile-time sizes, `realize<Nx>(tf)`; throws
 /// dobc::invalid_argument naming "tf" unless deg den == Nx.
+/// @tparam Nx the number of states, deg den
+/// @param tf a proper transfer function without delay, deg den == Nx
+/// @return the validated realisation with fixed sizes (Nx, 1, 1)
+/// @throws dobc::invalid_argument naming "tf.delay" (delay > 0), "tf" (improper, or
+///         deg den != Nx), or "num"/"den" (invalid coefficients)
 template <int Nx>
 StateSpace<Nx, 1, 1> realize(const TransferFunction& tf) {
   static_assert(Nx >= 0, "dobc::lti::realize<Nx>: Nx must be a fixed size >= 0 (use realize(tf) for Dynamic)");
@@ -119,6 +128,11 @@ StateSpace<Nx, 1, 1> realize(const TransferFunction& tf) {
 /// are trimmed (default 0: keep rounding noise; e.g. 1e-12 removes it so that the relative
 /// degree is right for models that are not in canonical form). Throws naming "ss" (not
 /// SISO) or "zero_tol".
+/// @param ss       a SISO model (continuous or sampled)
+/// @param zero_tol relative threshold for zeroing numerator coefficients, finite and >= 0
+/// @return num/den (monic den of degree nx, delay 0)
+/// @throws dobc::invalid_argument naming "ss" (not SISO), "zero_tol", or "A"/"B"/"C"/"D"
+///         (invalid model)
 template <int Nx, int Nu, int Ny>
 TransferFunction to_transfer_function(const StateSpace<Nx, Nu, Ny>& ss, double zero_tol = 0.0) {
   static_assert((Nu == Eigen::Dynamic || Nu == 1) && (Ny == Eigen::Dynamic || Ny == 1),

@@ -52,13 +52,21 @@ struct StateSpace {
   }
 
   /// Validating constructor: A square (nx x nx), B nx x nu, C ny x nx, D ny x nu, all finite.
-  /// Throws dobc::invalid_argument naming "A", "B", "C" or "D".
+  /// @param a state matrix A (nx x nx)
+  /// @param b input matrix B (nx x nu, nu >= 1)
+  /// @param c output matrix C (ny x nx, ny >= 1)
+  /// @param d feed-through matrix D (ny x nu)
+  /// @throws dobc::invalid_argument naming "A", "B", "C" or "D" (inconsistent size, non-finite)
   StateSpace(const MatrixA& a, const MatrixB& b, const MatrixC& c, const MatrixD& d)
       : A(a), B(b), C(c), D(d) {
     validate();
   }
 
   /// Converting constructor between fixed and dynamic sizes (validates the run-time sizes).
+  /// Two different fixed sizes are rejected at compile time.
+  /// @param other the model to convert
+  /// @throws dobc::invalid_argument naming "A", "B", "C" or "D" if `other` is invalid or its
+  ///         run-time sizes do not fit the fixed sizes of this type
   template <int Mx, int Mu, int My>
   explicit StateSpace(const StateSpace<Mx, Mu, My>& other) {
     // Size mismatches between two fixed sizes are caught here at compile time.
@@ -85,6 +93,7 @@ struct StateSpace {
   Eigen::Index ny() const { return C.rows(); }
 
   /// Checks the sizes and finiteness of the members (what the constructor does).
+  /// @throws dobc::invalid_argument naming "A", "B", "C" or "D"
   void validate() const {
     validate::square(A, "A");
     const Eigen::Index n = A.rows();
@@ -101,8 +110,9 @@ struct StateSpace {
 
   /// Steady-state (DC) gain of the continuous-time system
   /// @f[ G(0) = D - C A^{-1} B . @f]
-  /// Throws dobc::invalid_argument naming "A" if A is singular (a pole at s = 0: the DC gain
-  /// is infinite or undefined).
+  /// @return G(0), ny x nu (D when there are no states)
+  /// @throws dobc::invalid_argument naming "A" if A is singular (a pole at s = 0: the DC gain
+  ///         is infinite or undefined)
   MatrixD dc_gain() const {
     using Mx = Eigen::Matrix<double, Nx, Nx>;
     if (nx() == 0) return D;
@@ -116,7 +126,8 @@ struct StateSpace {
 
   /// Steady-state gain of the discrete-time system (when (A, B, C, D) is a sampled model)
   /// @f[ G(z{=}1) = D + C (I - A)^{-1} B . @f]
-  /// Throws dobc::invalid_argument naming "A" if I - A is singular (a pole at z = 1).
+  /// @return G(1), ny x nu (D when there are no states)
+  /// @throws dobc::invalid_argument naming "A" if I - A is singular (a pole at z = 1)
   MatrixD dc_gain_discrete() const {
     using Mx = Eigen::Matrix<double, Nx, Nx>;
     if (nx() == 0) return D;
@@ -130,6 +141,7 @@ struct StateSpace {
   }
 
   /// Eigenvalues of A (the poles, including uncontrollable/unobservable modes).
+  /// @return nx complex eigenvalues (empty without states); never throws
   Eigen::VectorXcd poles() const {
     if (nx() == 0) return Eigen::VectorXcd(0);
     Eigen::EigenSolver<Eigen::MatrixXd> es(Eigen::MatrixXd(A), false);
@@ -137,13 +149,14 @@ struct StateSpace {
   }
 
   /// Continuous-time asymptotic stability: every eigenvalue of A has a real part < 0
-  /// (A is Hurwitz). A system with no states is stable.
+  /// (A is Hurwitz). A system with no states is stable. Never throws.
   bool is_stable() const {
     if (nx() == 0) return true;
     return validate::spectral_abscissa(A) < 0.0;
   }
 
   /// Discrete-time asymptotic stability: every eigenvalue of A has modulus < 1 (A is Schur).
+  /// A system with no states is stable. Never throws.
   bool is_stable_discrete() const {
     if (nx() == 0) return true;
     return poles().cwiseAbs().maxCoeff() < 1.0;
@@ -154,6 +167,12 @@ struct StateSpace {
 using StateSpaceXd = StateSpace<Eigen::Dynamic, Eigen::Dynamic, Eigen::Dynamic>;
 
 /// Factory that deduces the sizes from the matrices (fixed or dynamic) and validates.
+/// @param a state matrix A (nx x nx)
+/// @param b input matrix B (nx x nu)
+/// @param c output matrix C (ny x nx)
+/// @param d feed-through matrix D (ny x nu)
+/// @return the validated model, sizes taken from the argument types
+/// @throws dobc::invalid_argument naming "A", "B", "C" or "D" (inconsistent size, non-finite)
 template <class DA, class DB, class DC, class DD>
 StateSpace<DA::RowsAtCompileTime, DB::ColsAtCompileTime, DC::RowsAtCompileTime> make_state_space(
     const Eigen::MatrixBase<DA>& a, const Eigen::MatrixBase<DB>& b, const Eigen::MatrixBase<DC>& c,

@@ -29,6 +29,8 @@ namespace lti {
 // ---- polynomials (coefficient vectors, highest power first) --------------------------------
 
 /// Removes exact leading zeros; the zero polynomial becomes [0] (one coefficient).
+/// @param p coefficients, highest power first (may be empty)
+/// @return the trimmed coefficients (at least one); never throws
 inline Eigen::VectorXd poly_trim(const Eigen::VectorXd& p) {
   if (p.size() == 0) return Eigen::VectorXd::Zero(1);
   Eigen::Index k = 0;
@@ -37,9 +39,11 @@ inline Eigen::VectorXd poly_trim(const Eigen::VectorXd& p) {
 }
 
 /// True for the zero polynomial (all coefficients exactly 0, or no coefficient).
+/// @param p coefficients, highest power first; never throws
 inline bool poly_is_zero(const Eigen::VectorXd& p) { return p.size() == 0 || (p.array() == 0.0).all(); }
 
 /// Degree after trimming leading zeros; -1 for the zero polynomial.
+/// @param p coefficients, highest power first; never throws
 inline int poly_degree(const Eigen::VectorXd& p) {
   if (poly_is_zero(p)) return -1;
   return static_cast<int>(poly_trim(p).size()) - 1;
@@ -47,6 +51,9 @@ inline int poly_degree(const Eigen::VectorXd& p) {
 
 /// Product (convolution) of two polynomials:
 /// @f[ (a b)_k = \sum_{i+j=k} a_i b_j . @f]
+/// @param a coefficients, highest power first (empty counts as 0)
+/// @param b coefficients, highest power first (empty counts as 0)
+/// @return size(a) + size(b) - 1 coefficients (not trimmed); never throws
 inline Eigen::VectorXd poly_multiply(const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
   if (a.size() == 0 || b.size() == 0) return Eigen::VectorXd::Zero(1);
   Eigen::VectorXd c = Eigen::VectorXd::Zero(a.size() + b.size() - 1);
@@ -56,6 +63,9 @@ inline Eigen::VectorXd poly_multiply(const Eigen::VectorXd& a, const Eigen::Vect
 }
 
 /// Sum of two polynomials (aligned at the constant term), leading zeros trimmed.
+/// @param a coefficients, highest power first
+/// @param b coefficients, highest power first
+/// @return a + b, trimmed; never throws
 inline Eigen::VectorXd poly_add(const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
   const Eigen::Index n = std::max(a.size(), b.size());
   Eigen::VectorXd c = Eigen::VectorXd::Zero(n);
@@ -65,11 +75,16 @@ inline Eigen::VectorXd poly_add(const Eigen::VectorXd& a, const Eigen::VectorXd&
 }
 
 /// Difference a - b of two polynomials (aligned at the constant term), leading zeros trimmed.
+/// @param a coefficients, highest power first
+/// @param b coefficients, highest power first
+/// @return a - b, trimmed; never throws
 inline Eigen::VectorXd poly_subtract(const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
   return poly_add(a, -b);
 }
 
 /// Derivative of a polynomial.
+/// @param p coefficients, highest power first
+/// @return dp/ds ([0] for a constant); never throws
 inline Eigen::VectorXd poly_derivative(const Eigen::VectorXd& p) {
   const Eigen::VectorXd q = poly_trim(p);
   const Eigen::Index n = q.size() - 1;  // degree
@@ -80,12 +95,18 @@ inline Eigen::VectorXd poly_derivative(const Eigen::VectorXd& p) {
 }
 
 /// Horner evaluation @f$ p(s) = (\dots(p_0 s + p_1) s + \dots) s + p_n @f$ at a complex point.
+/// @param p coefficients, highest power first (empty: 0)
+/// @param s the point
+/// @return p(s); never throws
 inline std::complex<double> poly_eval(const Eigen::VectorXd& p, std::complex<double> s) {
   std::complex<double> v(0.0, 0.0);
   for (Eigen::Index i = 0; i < p.size(); ++i) v = v * s + p(i);
   return v;
 }
 /// Horner evaluation at a real point.
+/// @param p coefficients, highest power first (empty: 0)
+/// @param s the point
+/// @return p(s); never throws
 inline double poly_eval(const Eigen::VectorXd& p, double s) {
   double v = 0.0;
   for (Eigen::Index i = 0; i < p.size(); ++i) v = v * s + p(i);
@@ -99,6 +120,10 @@ inline double poly_eval(const Eigen::VectorXd& p, double s) {
 /// roots is unspecified. Throws dobc::invalid_argument naming "p" for the zero polynomial or a
 /// non-finite coefficient. Multiple roots are, as always, ill-conditioned (a root of
 /// multiplicity m is accurate to about eps^(1/m)).
+/// @param p_in coefficients, highest power first (leading zeros allowed)
+/// @return the deg(p) roots
+/// @throws dobc::invalid_argument naming "p" for the zero polynomial or a non-finite
+///         coefficient
 inline Eigen::VectorXcd poly_roots(const Eigen::VectorXd& p_in) {
   validate::finite(p_in, "p");
   validate::require(!poly_is_zero(p_in), "p", "the zero polynomial has no well-defined roots");
@@ -152,6 +177,9 @@ inline Eigen::VectorXcd poly_roots(const Eigen::VectorXd& p_in) {
 /// Monic polynomial with the given roots, @f$ \prod_i (s - r_i) @f$, with real coefficients.
 /// Complex roots must come in conjugate pairs; otherwise throws dobc::invalid_argument naming
 /// "roots". An empty root vector gives [1].
+/// @param roots the roots (complex ones in conjugate pairs)
+/// @return the size(roots) + 1 real coefficients, highest power first
+/// @throws dobc::invalid_argument naming "roots" (non-finite, or not in conjugate pairs)
 inline Eigen::VectorXd poly_from_roots(const Eigen::VectorXcd& roots) {
   validate::require(validate::all_finite(roots.real()) && validate::all_finite(roots.imag()),
                     "roots", "must be finite (contains NaN or Inf)");
@@ -171,6 +199,9 @@ inline Eigen::VectorXd poly_from_roots(const Eigen::VectorXcd& roots) {
   return c.real();
 }
 /// Monic polynomial with the given real roots.
+/// @param roots the roots
+/// @return the size(roots) + 1 coefficients, highest power first
+/// @throws dobc::invalid_argument naming "roots" if a root is not finite
 inline Eigen::VectorXd poly_from_roots(const Eigen::VectorXd& roots) {
   return poly_from_roots(Eigen::VectorXcd(roots.cast<std::complex<double>>()));
 }
@@ -186,10 +217,15 @@ struct TransferFunction {
   Eigen::VectorXd den;  ///< denominator coefficients, highest power first (den(0) != 0)
   double delay = 0.0;   ///< input/output dead time theta >= 0 (seconds)
 
-  /// The unit gain G(s) = 1.
+  /// The unit gain G(s) = 1. Never throws (beyond std::bad_alloc).
   TransferFunction() : num(Eigen::VectorXd::Ones(1)), den(Eigen::VectorXd::Ones(1)) {}
 
-  /// Validating constructor; throws dobc::invalid_argument naming "num", "den" or "delay".
+  /// Validating constructor.
+  /// @param numerator   numerator coefficients, highest power first (leading zeros removed)
+  /// @param denominator denominator coefficients, highest power first, leading one nonzero
+  /// @param dead_time   delay theta >= 0 (seconds, or the model's time unit)
+  /// @throws dobc::invalid_argument naming "num" (empty, non-finite), "den" (empty,
+  ///         non-finite, zero leading coefficient) or "delay" (negative, non-finite)
   TransferFunction(const Eigen::VectorXd& numerator, const Eigen::VectorXd& denominator,
                    double dead_time = 0.0)
       : num(numerator), den(denominator), delay(dead_time) {
@@ -200,6 +236,7 @@ struct TransferFunction {
   }
 
   /// Checks the members (what the constructor does, except trimming `num`).
+  /// @throws dobc::invalid_argument naming "num", "den" or "delay"
   void validate() const {
     validate::require(num.size() >= 1, "num", "must have at least one coefficient");
     validate::finite(num, "num");
@@ -223,7 +260,7 @@ struct TransferFunction {
   /// deg(num) < deg(den).
   bool is_strictly_proper() const { return relative_degree() >= 1; }
 
-  /// The rational part num/den without the delay.
+  /// The rational part num/den without the delay. Never throws (beyond std::bad_alloc).
   TransferFunction rational_part() const {
     TransferFunction g = *this;
     g.delay = 0.0;
@@ -232,6 +269,8 @@ struct TransferFunction {
 
   /// @f[ G(s) = \frac{\mathrm{num}(s)}{\mathrm{den}(s)} e^{-\theta s} @f]
   /// at a complex point (a pole gives Inf/NaN, it does not throw).
+  /// @param s the point, e.g. {0, omega} for the frequency response at omega
+  /// @return G(s), delay included; never throws
   std::complex<double> evaluate(std::complex<double> s) const {
     std::complex<double> g = poly_eval(num, s) / poly_eval(den, s);
     if (delay != 0.0) g *= std::exp(-delay * s);
@@ -240,6 +279,8 @@ struct TransferFunction {
 
   /// Steady-state gain G(0) = num(0)/den(0) (the delay does not change it). Throws
   /// dobc::invalid_argument naming "den" if den(0) = 0 (a pole at s = 0).
+  /// @return num(0)/den(0)
+  /// @throws dobc::invalid_argument naming "den" for a pole at s = 0
   double dc_gain() const {
     const double d0 = den(den.size() - 1);
     validate::require(d0 != 0.0, "den", "has a root at s = 0: the DC gain is not finite");
@@ -247,13 +288,15 @@ struct TransferFunction {
   }
 
   /// Roots of the denominator (poles) and of the numerator (zeros; none for a constant).
+  /// Never throw for a valid transfer function (see poly_roots()).
   Eigen::VectorXcd poles() const { return poly_roots(den); }
   Eigen::VectorXcd zeros() const {
     if (is_zero()) return Eigen::VectorXcd(0);
     return poly_roots(num);
   }
 
-  /// The same transfer function with a monic denominator (den(0) = 1).
+  /// The same transfer function with a monic denominator (den(0) = 1). Never throws for a
+  /// valid transfer function.
   TransferFunction normalized() const {
     return TransferFunction(num / den(0), den / den(0), delay);
   }
@@ -263,6 +306,8 @@ struct TransferFunction {
   /// not causal: invert rational_part() and keep the delay separately, as the book's DOBs do).
   /// The inverse of a strictly proper G is improper: filter it with a Q of high enough
   /// relative degree before realising it.
+  /// @return den(s)/num(s), delay 0
+  /// @throws dobc::invalid_argument naming "num" (G = 0) or "delay" (delay > 0)
   TransferFunction inverse() const {
     validate::require(!is_zero(), "num", "is zero: the inverse of G = 0 does not exist");
     validate::require(delay == 0.0, "delay",
@@ -273,11 +318,18 @@ struct TransferFunction {
 
 /// Series connection (product) @f$ G_1 G_2 = \frac{n_1 n_2}{d_1 d_2} e^{-(\theta_1+\theta_2)s} @f$.
 /// Common factors are not cancelled.
+/// @param a G1
+/// @param b G2
+/// @return G1 G2; never throws for valid operands
 inline TransferFunction operator*(const TransferFunction& a, const TransferFunction& b) {
   return TransferFunction(poly_multiply(a.num, b.num), poly_multiply(a.den, b.den),
                           a.delay + b.delay);
 }
-/// Scalar gain k G.
+/// Scalar gain k G (also `g * k`).
+/// @param k the gain
+/// @param g the transfer function
+/// @return k G
+/// @throws dobc::invalid_argument naming "num" if k is not finite
 inline TransferFunction operator*(double k, const TransferFunction& g) {
   validate::finite(k, "k");
   return TransferFunction(k * g.num, g.den, g.delay);
@@ -287,7 +339,12 @@ inline TransferFunction operator*(const TransferFunction& g, double k) { return 
 /// Parallel connection
 /// @f$ G_1 + G_2 = \frac{n_1 d_2 + n_2 d_1}{d_1 d_2} e^{-\theta s} @f$; the delays must be
 /// equal (otherwise the sum is not a rational function times one delay) or one of the terms
-/// must be zero; throws dobc::invalid_argument naming "delay" otherwise.
+/// must be zero; throws dobc::invalid_argument naming "delay" otherwise. Also `-G` and
+/// `G1 - G2` (= G1 + (-G2)).
+/// @param a G1
+/// @param b G2
+/// @return G1 + G2
+/// @throws dobc::invalid_argument naming "delay" if the delays differ
 inline TransferFunction operator+(const TransferFunction& a, const TransferFunction& b) {
   if (a.is_zero()) return b;
   if (b.is_zero()) return a;
@@ -303,6 +360,11 @@ inline TransferFunction operator-(const TransferFunction& a, const TransferFunct
   return a + (-b);
 }
 /// G + k and k - G etc. through the constant transfer function k.
+/// @param a G
+/// @param k the constant
+/// @return G + k (and G - k, k + G, k - G for the overloads below)
+/// @throws dobc::invalid_argument naming "num" if k is not finite, "delay" if G has a delay
+///         and k != 0 (the sum is not a rational function times one delay)
 inline TransferFunction operator+(const TransferFunction& a, double k) {
   return a + TransferFunction(Eigen::VectorXd::Constant(1, k), Eigen::VectorXd::Ones(1));
 }
@@ -315,6 +377,11 @@ inline TransferFunction operator-(double k, const TransferFunction& a) { return 
 /// Both delays must be 0 (throws naming "delay"); sigma must be +1 or -1 (throws naming
 /// "sign"); a singular loop (closed-loop denominator identically zero, e.g. 1 + G = 0) throws
 /// naming "den". Leading coefficients that cancel are dropped (the result may be improper).
+/// @param g    forward path G
+/// @param h    feedback path H
+/// @param sign -1 (negative feedback, default) or +1
+/// @return the closed loop G/(1 - sign G H), delay 0
+/// @throws dobc::invalid_argument naming "sign", "delay" or "den"
 inline TransferFunction feedback(const TransferFunction& g, const TransferFunction& h,
                                  int sign = -1) {
   validate::require(sign == 1 || sign == -1, "sign", "must be +1 or -1");
@@ -335,6 +402,10 @@ inline TransferFunction feedback(const TransferFunction& g, const TransferFuncti
 /// It matches e^{-θs} to order s^{2n} (phase error O((θω)^{2n+1}) at low frequency) and has
 /// |G(jω)| = 1 exactly. θ = 0 gives G = 1. The result has delay 0. Throws
 /// dobc::invalid_argument naming "theta" (negative or not finite) or "order" (not in 1..10).
+/// @param theta the dead time, >= 0
+/// @param order n, 1..10
+/// @return the all-pass approximation, delay 0
+/// @throws dobc::invalid_argument naming "theta" or "order"
 inline TransferFunction pade(double theta, int order) {
   validate::nonnegative(theta, "theta");
   validate::require(order >= 1 && order <= 10, "order", "must be in 1..10");
@@ -354,6 +425,11 @@ inline TransferFunction pade(double theta, int order) {
 }
 
 /// Convenience: `make_tf({9.98}, {11.965, 1}, 1.8)` is 9.98 e^{-1.8 s}/(11.965 s + 1).
+/// @param num   numerator coefficients, highest power first
+/// @param den   denominator coefficients, highest power first
+/// @param delay dead time >= 0
+/// @return the validated transfer function
+/// @throws dobc::invalid_argument naming "num", "den" or "delay" (see the constructor)
 inline TransferFunction make_tf(std::initializer_list<double> num, std::initializer_list<double> den,
                                 double delay = 0.0) {
   Eigen::VectorXd n(static_cast<Eigen::Index>(num.size()));
