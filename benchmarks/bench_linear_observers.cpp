@@ -19,7 +19,7 @@ int main(int argc, char** argv) {
     auto r = dobc_bench::measure([&] {
       for (long k = 0; k < n; ++k) {
         eso.step(Ts, V1(std::sin(1e-3 * k)), V1(std::cos(1e-3 * k)));
-        dobc_bench::do_not_optimize(eso.estimate());
+        dobc_bench::do_not_optimize(eso.state());
       }
     }, n, args.repeats);
     dobc_bench::print(name, r);
@@ -38,7 +38,7 @@ int main(int argc, char** argv) {
         for (long k = 0; k < n; ++k) {
           x(0) = std::sin(1e-3 * k);
           obs.step(Ts, u, x);
-          dobc_bench::do_not_optimize(obs.estimate());
+          dobc_bench::do_not_optimize(obs.disturbance_estimate());
         }
       }, n, args.repeats);
       dobc_bench::print(name, r);
@@ -56,7 +56,7 @@ int main(int argc, char** argv) {
       auto r = dobc_bench::measure([&] {
         for (long k = 0; k < n; ++k) {
           dob.step(Ts, std::sin(1e-3 * k), std::cos(1e-3 * k));
-          dobc_bench::do_not_optimize(dob.estimate());
+          dobc_bench::do_not_optimize(dob.disturbance_estimate());
         }
       }, n, args.repeats);
       dobc_bench::print(name, r);

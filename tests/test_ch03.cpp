@@ -56,7 +56,7 @@ int main() {
     auto loop = dobc::sim::make_closed_loop(ch03::Plant{}, obs, ch03::Law{},
                                             dobc::signals::step(6.0, 5.0));
     double worst = 0.0;
-    loop.run_sampled(0.0, 12.0, 0.01, 20, su.x0, obs.state_for(su.x0), [&](const auto& s) {
+    loop.run_sampled(0.0, 12.0, 0.01, 20, su.x0, [&] { auto o = obs; o.initialize(su.x0); return o.state(); }(), [&](const auto& s) {
       // (the runner resets the observer without a measurement, so its first step holds x:
       // a start-up error of ~0.05 at t = 0.01 that decays like e^{-10t})
       if (s.t > 6.5 || (s.t > 0.5 && s.t < 5.99))

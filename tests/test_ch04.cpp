@@ -94,7 +94,7 @@ int main() {
     auto loop = dobc::sim::make_closed_loop(ch04::Plant440{}, obs, ch04::ZeroLaw{},
                                             [](double t) { return 1.0 + 0.2 * std::sin(2.0 * t); });
     double worst = 0.0;
-    loop.run_sampled(0.0, 8.0, 1e-3, 10, ch04::V2(0.0, 0.0), obs.state_for(ch04::V2(0.0, 0.0)),
+    loop.run_sampled(0.0, 8.0, 1e-3, 10, ch04::V2(0.0, 0.0), [&] { auto o = obs; o.initialize(ch04::V2(0.0, 0.0)); return o.state(); }(),
                      [&](const auto& smp) {
                        if (smp.t >= 4.0) worst = std::max(worst, std::abs(smp.estimate(0) - smp.d(0)));
                      });

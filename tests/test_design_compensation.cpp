@@ -76,7 +76,7 @@ int main() {
     const dobc::LinearDo<3, 1, 3> obs(m.A, m.Bu, m.Bld, L);  // the DO (12.19) = (2.22)
     auto f = [&](double t, const V6& s, bool dobc_on) {
       const Eigen::Vector3d x = s.head<3>(), pz = s.tail<3>();
-      const Eigen::Vector3d dhat = obs.output(pz, x);
+      const Eigen::Vector3d dhat = obs.disturbance_output(pz, x);
       const Eigen::Matrix<double, 1, 1> u(Kx * x + (dobc_on ? (Kd * dhat)(0) : 0.0));
       V6 ds;
       ds.head<3>() = m.A * x + m.Bu * u + m.Bd * track_velocity(t);

@@ -25,6 +25,7 @@
 #include "dobc/plants/example_4_40.hpp"
 #include "support/alloc_counter.hpp"
 #include "support/check.hpp"
+#include "support/conformance.hpp"
 
 namespace {
 using V1 = Eigen::Matrix<double, 1, 1>;
@@ -48,7 +49,7 @@ ContinuousRun run_continuous(D d, D1 d1, D2 d2, double h, double t_split) {
   using S = Eigen::Matrix<double, 10, 1>;
   S s = S::Zero();
   s(0) = 0.5;
-  s.tail<8>() = obs.state_for(V2(0.5, 0.0));
+  s.tail<8>() = dobc_test::initial_state(obs, V2(0.5, 0.0));
   double tk = 0.0;
   auto rhs = [&](double t, const S& st) {
     const V2 x = st.head<2>();
@@ -65,7 +66,7 @@ ContinuousRun run_continuous(D d, D1 d1, D2 d2, double h, double t_split) {
     tk = k * h;
     dobc::Rk4::step(rhs, tk, s, h, sc);
     const double t = (k + 1) * h;
-    const double e = std::abs(obs.output(s.tail<8>(), s.head<2>())(0) - d(t, t));
+    const double e = std::abs(obs.disturbance_output(s.tail<8>(), s.head<2>())(0) - d(t, t));
     if (e > 1e-8) {
       r.t_last_big = t;
       if (t < t_split) r.t_last_big_before = t;
@@ -97,7 +98,7 @@ double sampled_floor(double tau) {
     // the estimate after step k is built from samples up to t_k (Euler with the start-of-
     // interval sample), and estimates w at t_{k+1}
     const double t = tk + tau;
-    if (t >= 10.0) worst = std::max(worst, std::abs(obs.estimate()(0) - d(t)));
+    if (t >= 10.0) worst = std::max(worst, std::abs(obs.disturbance_estimate()(0) - d(t)));
   }
   return worst;
 }
@@ -150,7 +151,7 @@ int main() {
     CHECK_NEAR(obs.pseudo_inverse()(0, 1), 1.0, 1e-15);
     // exactly zero error: z0 = x, all higher states 0 -> dz = [f(x); 0; 0; 0]
     const V2 x(0.3, -0.7);
-    const auto dz = obs.derivative(0.0, obs.state_for(x), V1(0.0), x);
+    const auto dz = obs.derivative(0.0, dobc_test::initial_state(obs, x), V1(0.0), x);
     CHECK(dz.allFinite());
     CHECK_NEAR(dz(0), -0.7, 1e-15);
     CHECK_NEAR(dz(1), -4.0 * 0.3 - 4.0 * -0.7, 1e-15);

@@ -201,7 +201,7 @@ int main() {
     const double dt = 1e-3;
     for (int k = 1; k <= 10000; ++k) obs.step(dt, V1(0.0), V1(1.0 - std::cos(k * dt)));
     const std::complex<double> G = 1.0 / std::pow(std::complex<double>(1.0, 0.05), 3);
-    CHECK_NEAR(obs.disturbance_estimate(), std::abs(G) * std::cos(10.0 + std::arg(G)), 1e-5);
+    CHECK_NEAR(obs.disturbance_estimate()(0), std::abs(G) * std::cos(10.0 + std::arg(G)), 1e-5);
     const V3 s = obs.state();
     CHECK(obs.step(dt, V1(NAN), V1(0.0)) == dobc::StepStatus::rejected_nonfinite);
     CHECK(obs.step(dt, V1(0.0), V1(INFINITY)) == dobc::StepStatus::rejected_nonfinite);
@@ -210,7 +210,7 @@ int main() {
     dobc_test::AllocGuard g;
     double acc = 0.0;
     for (int k = 0; k < 100; ++k) {
-      obs.step(dt, V1(law(obs.estimate())), V1(0.01 * k));
+      obs.step(dt, V1(law(obs.state())), V1(0.01 * k));
       acc += obs.derivative(0.0, obs.state(), V1(0.0), V1(0.0))(0);
     }
     CHECK(g.count() == 0);
@@ -228,7 +228,7 @@ int main() {
                         "alpha");
     CHECK_THROWS_NAMING((dobc::make_saturated_high_gain_law<2>(0.0, b0, a1, b0)), "M");
     auto obs = dobc::make_extended_high_gain_observer<2>(0.1, kAlpha, b0, a1);
-    CHECK_THROWS_NAMING(obs.reset(V3(NAN, 0, 0)), "s0");
+    CHECK_THROWS_NAMING(obs.reset(V3(NAN, 0, 0)), "z0");
   }
   return dobc_test::report("test_high_gain_observer");
 }

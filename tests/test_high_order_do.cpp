@@ -23,6 +23,7 @@
 #include "dobc/plants/example_4_6.hpp"
 #include "support/alloc_counter.hpp"
 #include "support/check.hpp"
+#include "support/conformance.hpp"
 
 namespace {
 using V1 = Eigen::Matrix<double, 1, 1>;
@@ -39,7 +40,7 @@ double max_dev(const Obs& obs, D d, E eref, double T, double h, double* e_end = 
   const V1 x0(0.3);
   S s;
   s(0) = x0(0);
-  s.template tail<nz>() = obs.state_for(x0);
+  s.template tail<nz>() = dobc_test::initial_state(obs, x0);
   auto rhs = [&](double t, const S& st) {
     const V1 x(st(0));
     const typename Obs::State z = st.template tail<nz>();
@@ -54,7 +55,7 @@ double max_dev(const Obs& obs, D d, E eref, double T, double h, double* e_end = 
   const long n = std::lround(T / h);
   for (long k = 0; k <= n; ++k) {
     const double t = k * h;
-    const double e = obs.output(typename Obs::State(s.template tail<nz>()), V1(s(0)))(0) - d(t);
+    const double e = obs.disturbance_output(typename Obs::State(s.template tail<nz>()), V1(s(0)))(0) - d(t);
     worst = std::max(worst, std::abs(e - eref(t)));
     if (e_end) *e_end = e;
     if (k < n) dobc::Rk4::step(rhs, t, s, h, sc);
@@ -175,11 +176,11 @@ int main() {
       obs.step(dt, u, x);
       const double t = tk + dt;
       const double eref = -(0.5 * (1.0 - 10.0 * t) + 2.0 * t) * std::exp(-10.0 * t);
-      worst = std::max(worst, std::abs(obs.estimate()(0) - d(t) - eref));
+      worst = std::max(worst, std::abs(obs.disturbance_estimate()(0) - d(t) - eref));
     }
     // u is ZOH, so only the interpolation of x errs: O(dt^2)
     CHECK(worst < 1e-5);
-    CHECK(std::abs(obs.estimate()(0) - d(2.0)) < 1e-5);
+    CHECK(std::abs(obs.disturbance_estimate()(0) - d(2.0)) < 1e-5);
     // two channels with different gains: F = I2, constant d, each decays at its own rate
     using M2 = Eigen::Matrix<double, 2, 2>;
     auto f2 = [](double, const V2& xx, const V2& u) { return V2(-xx + u); };
@@ -194,8 +195,8 @@ int main() {
       for (int j = 0; j < 10; ++j) xx = dobc::Rk4::step(rhs, 0.0, xx, 1e-4);
       obs2.step(1e-3, V2::Zero(), xx);
     }
-    CHECK_NEAR(obs2.estimate()(0), 1.0 * (1.0 - std::exp(-5.0 * 0.1)), 1e-6);
-    CHECK_NEAR(obs2.estimate()(1), -2.0 * (1.0 - std::exp(-50.0 * 0.1)), 1e-5);
+    CHECK_NEAR(obs2.disturbance_estimate()(0), 1.0 * (1.0 - std::exp(-5.0 * 0.1)), 1e-6);
+    CHECK_NEAR(obs2.disturbance_estimate()(1), -2.0 * (1.0 - std::exp(-50.0 * 0.1)), 1e-5);
   }
   // ---- step(): non-finite data held, no allocation ----------------------------------------
   {

@@ -19,10 +19,12 @@
 #include <Eigen/LU>
 
 #include "dobc/core/integrators.hpp"
+#include "dobc/design/harmonic_gain.hpp"
 #include "dobc/observers/ndo.hpp"
 #include "dobc/plants/example_3_8.hpp"
 #include "support/alloc_counter.hpp"
 #include "support/check.hpp"
+#include "support/conformance.hpp"
 
 namespace {
 using V2 = Eigen::Vector2d;
@@ -67,12 +69,12 @@ void run_stacked(const Obs& obs, const Plant& plant, Dist dist, V2 x0, double T,
   using S = Eigen::Matrix<double, 2 + nz, 1>;
   S s;
   s.template head<2>() = x0;
-  s.template tail<nz>() = obs.state_for(x0);
+  s.template tail<nz>() = dobc_test::initial_state(obs, x0);
   double tk = 0.0;
   auto rhs = [&](double t, const S& st) {
     const V2 x = st.template head<2>();
     const Z z = st.template tail<nz>();
-    const double dh = obs.output(z, x)(0);
+    const double dh = obs.disturbance_output(z, x)(0);
     const Plant::Input u = plant.law(x, dh);
     S ds;
     ds.template head<2>() = plant.derivative(t, x, u, Plant::Disturbance::Constant(dist(t, tk)));
@@ -107,7 +109,7 @@ int main() {
     auto dist = [](double, double tk) { return tk >= 6.0 - 1e-9 ? 5.0 : 0.0; };
     run_stacked(obs, plant, dist, V2(1.0, 0.0), 20.0, 1e-3,
                 [&](double t, const V2& x, const V1& z) {
-                  const double dh = obs.output(z, x)(0);
+                  const double dh = obs.disturbance_output(z, x)(0);
                   const double ref = t < 6.0 - 1e-9 ? 0.0 : 5.0 * (1.0 - std::exp(-lambda * (t - 6.0)));
                   max_err = std::max(max_err, std::abs(dh - ref));
                   if (std::abs(t - 7.0) < 1e-9) d_at_7 = dh;
@@ -128,7 +130,7 @@ int main() {
     const double sx = std::sin(0.7);
     const double by_hand = -10.0 * ((0.3 + 10.0 * -0.4) + 0.7 * -0.4 + (1.0 + sx * sx) * 1.5);
     CHECK_NEAR(a.derivative(0.0, z, u, x)(0), by_hand, 1e-12);
-    CHECK_NEAR(a.output(z, x)(0), 0.3 + 10.0 * -0.4, 1e-15);
+    CHECK_NEAR(a.disturbance_output(z, x)(0), 0.3 + 10.0 * -0.4, 1e-15);
   }
 
   // ---- AutoDiff on a nonlinear p, vector disturbance (Nd = 2) ------------------------------
@@ -160,8 +162,8 @@ int main() {
     const double dt = 1e-3;
     for (int k = 0; k < 500; ++k) obs.step(dt, V2::Zero(), x);
     // RK4 with constant data: exact to O((l dt)^5)
-    CHECK_NEAR(obs.estimate()(0), d(0) * (1.0 - std::exp(-l(0, 0) * 0.5)), 1e-9);
-    CHECK_NEAR(obs.estimate()(1), d(1) * (1.0 - std::exp(-l(1, 1) * 0.5)), 1e-9);
+    CHECK_NEAR(obs.disturbance_estimate()(0), d(0) * (1.0 - std::exp(-l(0, 0) * 0.5)), 1e-9);
+    CHECK_NEAR(obs.disturbance_estimate()(1), d(1) * (1.0 - std::exp(-l(1, 1) * 0.5)), 1e-9);
     CHECK_NEAR(obs.time(), 0.5, 1e-12);
   }
 
@@ -188,7 +190,7 @@ int main() {
     double max_err = 0.0, err_at_1 = 0.0, err_at_6 = 1.0;
     run_stacked(obs, plant, dist, V2(0.5, 0.0), 6.0, 1e-3,
                 [&](double t, const V2& x, const V2& z) {
-                  const double e = obs.output(z, x)(0) - dist(t, t);
+                  const double e = obs.disturbance_output(z, x)(0) - dist(t, t);
                   const double ref = 3.0 * (std::exp(-6.0 * t) - std::exp(-4.0 * t));
                   max_err = std::max(max_err, std::abs(e - ref));
                   if (std::abs(t - 1.0) < 1e-9) err_at_1 = e;
@@ -213,7 +215,7 @@ int main() {
     Eigen::Matrix2d A;
     A << 0, 2, -2, 0;
     const M12 C(1.0, 0.0);
-    const dobc::HarmonicGainDesign g = dobc::design_harmonic_gain(A, C, 1.0, Eigen::Matrix2d::Identity());
+    const dobc::design::HarmonicGainDesign g = dobc::design::design_harmonic_gain(A, C, 1.0, Eigen::Matrix2d::Identity());
     CHECK_NEAR(g.K(0, 0), 0.974417642894041, 1e-10);
     CHECK_NEAR(g.K(1, 0), 0.22474487139159, 1e-10);
     CHECK_NEAR(g.P(0, 0), 1.072853814452416, 1e-10);
@@ -237,8 +239,8 @@ int main() {
       min_re = std::min(min_re, G.real() * (1.0 + w * w));  // Re G ~ 1/w^2 at high frequency
     }
     CHECK(min_re > 0.0);
-    const dobc::HarmonicGainDesign g2 =
-        dobc::design_harmonic_gain(A, C, 0.5, Eigen::Vector2d(2.0, 0.5).asDiagonal().toDenseMatrix());
+    const dobc::design::HarmonicGainDesign g2 =
+        dobc::design::design_harmonic_gain(A, C, 0.5, Eigen::Vector2d(2.0, 0.5).asDiagonal().toDenseMatrix());
     CHECK_NEAR(g2.K(0, 0), 1.576477521006425, 1e-10);
     CHECK_NEAR(g2.K(1, 0), 0.121320343559641, 1e-10);
     // the designed K in the NDO of (3.8): p(x) = K x2 (p0 = L_f h = x2 for h = x1, alpha = 1)
@@ -253,11 +255,11 @@ int main() {
     auto obs = dobc::make_harmonic_ndo<2, 1, 1, 2>(A, C, f38, g138, g238, pK);
     CHECK_NEAR((obs.error_matrix(V2(0.4, -0.3)) - g.A_bar).norm(), 0.0, 1e-12);
     obs.require_hurwitz_at(V2(0.0, 0.0));
-    CHECK_THROWS_NAMING(dobc::design_harmonic_gain(A, C, 0.0, Eigen::Matrix2d::Identity()), "alpha0");
-    CHECK_THROWS_NAMING(dobc::design_harmonic_gain(A, C, 1.0, Eigen::Matrix2d::Zero()), "Q");
+    CHECK_THROWS_NAMING(dobc::design::design_harmonic_gain(A, C, 0.0, Eigen::Matrix2d::Identity()), "alpha0");
+    CHECK_THROWS_NAMING(dobc::design::design_harmonic_gain(A, C, 1.0, Eigen::Matrix2d::Zero()), "Q");
     Eigen::Matrix2d Au;
     Au << 1, 0, 0, 0;  // unstable mode unobservable from C = [0 1]
-    CHECK_THROWS_NAMING(dobc::design_harmonic_gain(Au, M12(0.0, 1.0), 1.0, Eigen::Matrix2d::Identity()),
+    CHECK_THROWS_NAMING(dobc::design::design_harmonic_gain(Au, M12(0.0, 1.0), 1.0, Eigen::Matrix2d::Identity()),
                         "(A, C)");
   }
 
@@ -273,14 +275,14 @@ int main() {
       const int sub = 10;
       for (int k = 0; k < n; ++k) {
         const double tk = k * dt;
-        const Plant::Input u = plant.law(x, obs.estimate()(0));
+        const Plant::Input u = plant.law(x, obs.disturbance_estimate()(0));
         auto rhs = [&](double t, const V2& xx) {
           return plant.derivative(t, xx, u, Plant::Disturbance::Constant(tk >= 6.0 - 1e-9 ? 5.0 : 0.0));
         };
         for (int j = 0; j < sub; ++j) x = dobc::Rk4::step(rhs, tk + j * dt / sub, x, dt / sub);
         obs.step(dt, u, x);
       }
-      return std::abs(obs.estimate()(0) - 5.0 * (1.0 - std::exp(-20.0)));
+      return std::abs(obs.disturbance_estimate()(0) - 5.0 * (1.0 - std::exp(-20.0)));
     };
     const double e1 = err_at(0.01), e2 = err_at(0.005);
     CHECK(e1 < 1e-3);
@@ -296,19 +298,19 @@ int main() {
     obs.initialize(V2(0.1, 0.2));
     obs.step(0.01, V1(0.5), V2(0.11, 0.19));
     const V2 z_before = obs.state();
-    const double e_before = obs.estimate()(0);
+    const double e_before = obs.disturbance_estimate()(0);
     CHECK(obs.step(0.01, V1(0.5), V2(NAN, 0.2)) == dobc::StepStatus::rejected_nonfinite);
     CHECK(obs.step(0.01, V1(INFINITY), V2(0.1, 0.2)) == dobc::StepStatus::rejected_nonfinite);
     CHECK(obs.step(-0.01, V1(0.5), V2(0.1, 0.2)) == dobc::StepStatus::rejected_nonfinite);
     CHECK(obs.state() == z_before);
-    CHECK(obs.estimate()(0) == e_before);
+    CHECK(obs.disturbance_estimate()(0) == e_before);
     CHECK(obs.step(0.01, V1(0.5), V2(0.12, 0.18)) == dobc::StepStatus::ok);
     CHECK(obs.state() != z_before);
 
     dobc_test::AllocGuard g;
     for (int k = 0; k < 100; ++k) obs.step(0.01, V1(0.5), V2(0.1 + 0.001 * k, 0.2));
     const V2 dz = obs.derivative(0.0, obs.state(), V1(0.5), V2(0.1, 0.2));
-    const V1 e = obs.output(obs.state(), V2(0.1, 0.2));
+    const V1 e = obs.disturbance_output(obs.state(), V2(0.1, 0.2));
     CHECK(g.count() == 0);
     CHECK(std::isfinite(dz(0)) && std::isfinite(e(0)));
   }

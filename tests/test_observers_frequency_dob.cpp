@@ -51,7 +51,7 @@ std::vector<double> run_2_10_continuous(const Dob& dob, const std::vector<double
     piece(std::max(t0, 1.0), T, 1.0);
     t0 = T;
     const V1 y(3 * s(0) + s(1));
-    out.push_back(dob.output(s.tail(s.size() - 2), y)(0));
+    out.push_back(dob.disturbance_output(s.tail(s.size() - 2), y)(0));
   }
   return out;
 }
@@ -162,7 +162,7 @@ int main() {
         dobc::integrate<dobc::Rk4>(f, tk, tk + Ts, s, 1e-3);
         if (sampled) dob.step(Ts, u, 3 * s(0) + s(1));
       }
-      return sampled ? dob.estimate()(0) : dob.output(s.tail<3>(), V1(3 * s(0) + s(1)))(0);
+      return sampled ? dob.disturbance_estimate()(0) : dob.disturbance_output(s.tail<3>(), V1(3 * s(0) + s(1)))(0);
     };
     const double e1 = std::abs(run(0.02, true) - run(0.02, false));
     const double e2 = std::abs(run(0.01, true) - run(0.01, false));
@@ -244,7 +244,7 @@ int main() {
         };
         dobc::integrate<dobc::Rk4>(f, tk, tk + Ts, x, Ts / 4);
         dob.step(Ts, uk[k], y_of(x));
-        dh[k + 1] = dob.estimate()(0);
+        dh[k + 1] = dob.disturbance_estimate()(0);
       }
     };
     std::vector<double> d0, du;
@@ -280,7 +280,7 @@ int main() {
       dob.step(Ts, 1.0, 0.0);
       const double t = k * Ts;
       const double ref = t >= theta ? -(1.0 - std::exp(-(t - theta) / lam)) : 0.0;
-      worst = std::max(worst, std::abs(dob.estimate()(0) - ref));
+      worst = std::max(worst, std::abs(dob.disturbance_estimate()(0) - ref));
     }
     CHECK(worst < 1e-12);
     // y path: Q gn^-1 = (11.965 s + 1)/(9.98 (0.3 s + 1)) (proper, D = 11.965/(9.98*0.3))
@@ -297,10 +297,10 @@ int main() {
       dobc::integrate<dobc::Rk4>(f, tk, tk + Tf, x, Tf / 4);
       fine.step(Tf, 0.0, x);
       const double t = tk + Tf, ref = t >= 21.8 ? 5.0 * (1 - std::exp(-(t - 21.8) / lam)) : 0.0;
-      worst2 = std::max(worst2, std::abs(fine.estimate()(0) - ref));
+      worst2 = std::max(worst2, std::abs(fine.disturbance_estimate()(0) - ref));
     }
     CHECK(worst2 < 2e-3);
-    CHECK_NEAR(fine.estimate()(0), 5.0, 1e-4);  // FOH error of the still-moving y (tau = 12 min)
+    CHECK_NEAR(fine.disturbance_estimate()(0), 5.0, 1e-4);  // FOH error of the still-moving y (tau = 12 min)
   }
 
   // ---- operating point (Chapter 10: nominal flow 250 L/h; any consistent y0 = Gn(0) u0):
@@ -308,18 +308,18 @@ int main() {
   // offset y0 = Gn(0) (u0 + 3) gives d_hat = 3 at once
   {
     auto dob = dobc::fopdt_dob(9.98, 11.965, 1.8, 0.3, 1.0 / 6.0);
-    dob.reset_steady_state(250.0, 9.98 * 250.0);
-    CHECK_NEAR(dob.estimate()(0), 0.0, 1e-9);
+    dob.set_operating_point(250.0, 9.98 * 250.0);
+    CHECK_NEAR(dob.disturbance_estimate()(0), 0.0, 1e-9);
     double worst = 0.0;
     for (int k = 0; k < 100; ++k) {
       dob.step(1.0 / 6.0, 250.0, 9.98 * 250.0);
-      worst = std::max(worst, std::abs(dob.estimate()(0)));
+      worst = std::max(worst, std::abs(dob.disturbance_estimate()(0)));
     }
     CHECK(worst < 1e-9);
-    dob.reset_steady_state(250.0, 9.98 * 253.0);
-    CHECK_NEAR(dob.estimate()(0), 3.0, 1e-9);
+    dob.set_operating_point(250.0, 9.98 * 253.0);
+    CHECK_NEAR(dob.disturbance_estimate()(0), 3.0, 1e-9);
     dob.step(1.0 / 6.0, 250.0, 9.98 * 253.0);
-    CHECK_NEAR(dob.estimate()(0), 3.0, 1e-9);
+    CHECK_NEAR(dob.disturbance_estimate()(0), 3.0, 1e-9);
   }
 
   // ---- non-finite data: rejected, state and history held; the observer then continues
@@ -332,16 +332,16 @@ int main() {
       const double u = std::sin(0.7 * k), y = std::cos(0.3 * k);
       if (k == 7) {
         const Eigen::Vector2d z = a.state();
-        const double e = a.estimate()(0);
+        const double e = a.disturbance_estimate()(0);
         CHECK(a.step(0.1, nan, y) == dobc::StepStatus::rejected_nonfinite);
         CHECK(a.step(0.1, u, INFINITY) == dobc::StepStatus::rejected_nonfinite);
         CHECK(a.state() == z);
-        CHECK(a.estimate()(0) == e);
+        CHECK(a.disturbance_estimate()(0) == e);
       }
       a.step(0.1, u, y);
       b.step(0.1, u, y);
     }
-    CHECK_NEAR(a.estimate()(0), b.estimate()(0), 0.0);
+    CHECK_NEAR(a.disturbance_estimate()(0), b.disturbance_estimate()(0), 0.0);
     // a sample time that cannot be discretised (0.25 s delay = 2.5e9 samples) is rejected
     // without throwing from step(), and the configured one keeps working
     const Eigen::Vector2d z = a.state();
@@ -349,7 +349,7 @@ int main() {
     CHECK(a.state() == z);
     a.step(0.1, 0.3, 0.4);
     b.step(0.1, 0.3, 0.4);
-    CHECK_NEAR(a.estimate()(0), b.estimate()(0), 0.0);
+    CHECK_NEAR(a.disturbance_estimate()(0), b.disturbance_estimate()(0), 0.0);
   }
 
   // ---- step() and derivative() allocate nothing (fixed and dynamic, with a delay line)
@@ -366,7 +366,7 @@ int main() {
       dy.derivative(0.0, z, V1(0.1), V1(0.5), dz);
     }
     CHECK(g.count() == 0);
-    CHECK_NEAR(fx.estimate()(0), dy.estimate()(0), 1e-12);
+    CHECK_NEAR(fx.disturbance_estimate()(0), dy.disturbance_estimate()(0), 1e-12);
   }
   return dobc_test::report("test_observers_frequency_dob");
 }

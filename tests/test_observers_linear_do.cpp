@@ -37,7 +37,7 @@ Eigen::VectorXd continuous_error(const Obs& obs, const MA& A, const MBu& Bu, con
   };
   dobc::integrate<dobc::Rk4>(f, 0.0, T, s, 1e-4);
   Eigen::VectorXd x = s.head(nx), z = s.tail(nd);
-  return obs.output(z, x) - d;
+  return obs.disturbance_output(z, x) - d;
 }
 }  // namespace
 
@@ -113,7 +113,7 @@ int main() {
       dobc::LinearDo<2, 1, 2> obs(A, Bu, Bd, L, Ts);
       Eigen::Matrix<double, 4, 1> s = Eigen::Matrix<double, 4, 1>::Zero();
       s(0) = 0.3;
-      obs.reset_estimate(Eigen::Vector2d::Zero(), s.head<2>());
+      obs.initialize(s.head<2>());
       s.tail<2>() = obs.state();
       const int n = static_cast<int>(std::lround(1.0 / Ts));
       for (int k = 0; k < n; ++k) {
@@ -130,7 +130,7 @@ int main() {
         if (sampled) obs.step(Ts, u, s.head<2>());
       }
       Eigen::Vector2d x = s.head<2>();
-      return sampled ? Eigen::Vector2d(obs.estimate()) : Eigen::Vector2d(obs.output(s.tail<2>(), x));
+      return sampled ? Eigen::Vector2d(obs.disturbance_estimate()) : Eigen::Vector2d(obs.disturbance_output(s.tail<2>(), x));
     };
     const double e1 = (run(0.02, true) - run(0.02, false)).norm();
     const double e2 = (run(0.01, true) - run(0.01, false)).norm();
@@ -148,14 +148,14 @@ int main() {
                                 Eigen::Matrix2d::Identity() * 20.0, 0.01);
     Eigen::Matrix<double, 1, 1> u(0.5);
     CHECK(obs.step(0.01, u, Eigen::Vector2d(0.1, 0.2)) == dobc::StepStatus::ok);
-    const Eigen::Vector2d z = obs.state(), e = obs.estimate();
+    const Eigen::Vector2d z = obs.state(), e = obs.disturbance_estimate();
     const double nan = std::numeric_limits<double>::quiet_NaN();
     CHECK(obs.step(0.01, u, Eigen::Vector2d(nan, 0.2)) == dobc::StepStatus::rejected_nonfinite);
     CHECK(obs.step(0.01, Eigen::Matrix<double, 1, 1>(INFINITY), Eigen::Vector2d(0.1, 0.2)) ==
           dobc::StepStatus::rejected_nonfinite);
     CHECK(obs.step(nan, u, Eigen::Vector2d(0.1, 0.2)) == dobc::StepStatus::rejected_nonfinite);
     CHECK(obs.state() == z);
-    CHECK(obs.estimate() == e);
+    CHECK(obs.disturbance_estimate() == e);
     CHECK(obs.step(0.01, u, Eigen::Vector2d(0.1, 0.2)) == dobc::StepStatus::ok);
     CHECK(obs.state() != z);
   }
@@ -203,7 +203,7 @@ int main() {
       dy.derivative(0.0, zd, ud, xd, dzd);
     }
     CHECK(g.count() == 0);
-    CHECK_NEAR((fx.estimate() - Eigen::Vector2d(dy.estimate())).norm(), 0.0, 1e-12);
+    CHECK_NEAR((fx.disturbance_estimate() - Eigen::Vector2d(dy.disturbance_estimate())).norm(), 0.0, 1e-12);
     CHECK_NEAR((dzf - Eigen::Vector2d(fx.derivative(0.0, fx.state(), u, x))).norm(), 0.0, 0.0);
   }
   return dobc_test::report("test_observers_linear_do");

@@ -62,7 +62,7 @@ int main() {
       eso.step(Ts, V1(u), V1(x(0)));
       Mk = M * Mk;
     }
-    CHECK_NEAR(((eso.estimate() - x) - Mk * e0).cwiseAbs().maxCoeff(), 0.0, 1e-12);
+    CHECK_NEAR(((eso.state() - x) - Mk * e0).cwiseAbs().maxCoeff(), 0.0, 1e-12);
     CHECK_NEAR(char_poly_at(M, 0.3), std::pow(0.3 - std::exp(-w * Ts), 2), 1e-13);
   }
 
@@ -122,11 +122,11 @@ int main() {
       eso.step(Ts, V1(u), V1(x(0)));
       Mk = M * Mk;
       if (k == 5 || k == 30) {
-        const Eigen::Vector3d e = eso.estimate() - x;
+        const Eigen::Vector3d e = eso.state() - x;
         CHECK_NEAR((e - Mk * e0).cwiseAbs().maxCoeff(), 0.0, 1e-12);
       }
     }
-    CHECK_NEAR(eso.disturbance(), f, 1e-6);
+    CHECK_NEAR(eso.disturbance_estimate()(0), f, 1e-6);
   }
 
   // ---- stability at any w_o Ts: forward Euler is rejected at w_o Ts = 2.5 (its error
@@ -150,10 +150,10 @@ int main() {
       x(1) += 0.05 * x(2);
       ex.step(0.05, V1(0.0), V1(x(0)));
       dead.step(0.05, V1(0.0), V1(x(0)));
-      if (k == 3) CHECK_NEAR((dead.estimate() - x).norm(), 0.0, 1e-5);  // |e0| = 1.04
+      if (k == 3) CHECK_NEAR((dead.state() - x).norm(), 0.0, 1e-5);  // |e0| = 1.04
     }
-    CHECK_NEAR((ex.estimate() - x).norm(), 0.0, 1e-9);
-    CHECK_NEAR((dead.estimate() - x).norm(), 0.0, 1e-9);
+    CHECK_NEAR((ex.state() - x).norm(), 0.0, 1e-9);
+    CHECK_NEAR((dead.state() - x).norm(), 0.0, 1e-9);
   }
 
   // ---- small w_o Ts (poles clustered near z = 1) and a higher order: the placement in the
@@ -192,7 +192,7 @@ int main() {
         dobc::integrate<dobc::Rk4>(rhs, tk, tk + Ts, s, 1e-3);
         if (sampled) eso.step(Ts, u, V1(s(0)));
       }
-      return sampled ? Eigen::Vector3d(eso.estimate()) : Eigen::Vector3d(s.tail<3>());
+      return sampled ? Eigen::Vector3d(eso.state()) : Eigen::Vector3d(s.tail<3>());
     };
     const double e1 = (run(0.01, true) - run(0.01, false)).norm();
     const double e2 = (run(0.005, true) - run(0.005, false)).norm();
@@ -217,8 +217,8 @@ int main() {
       good.step(Ts, V1(u_app), V1(x(0)));
       bad.step(Ts, V1(u_cmd), V1(x(0)));
     }
-    CHECK_NEAR(good.disturbance(), 0.5, 1e-6);
-    CHECK_NEAR(bad.disturbance(), -3.5, 1e-6);
+    CHECK_NEAR(good.disturbance_estimate()(0), 0.5, 1e-6);
+    CHECK_NEAR(bad.disturbance_estimate()(0), -3.5, 1e-6);
   }
 
   // ---- in the sampled-data runner with input saturation |u| <= 2 on the PROPOSED (2.31)
@@ -290,7 +290,7 @@ int main() {
       dy.derivative(0.0, z, u, y, dz);
     }
     CHECK(g.count() == 0);
-    CHECK_NEAR((fx.estimate() - Eigen::Vector3d(dy.estimate())).norm(), 0.0, 1e-12);
+    CHECK_NEAR((fx.state() - Eigen::Vector3d(dy.state())).norm(), 0.0, 1e-12);
   }
   return dobc_test::report("test_observers_linear_eso");
 }

@@ -31,20 +31,21 @@ struct Lag {
 // An "observer" slot that integrates its measurement: z' = y (tests that the runner stacks z).
 struct YIntegral {
   static constexpr int nz = 1;
+  static constexpr int nd = 1;
   using State = Eigen::Matrix<double, 1, 1>;
   using Input = State;
   using Measurement = State;
-  using Estimate = State;
+  using Disturbance = State;
   State derivative(double, const State&, const Input&, const Measurement& y) const { return y; }
-  Estimate output(const State& z, const Measurement&) const { return z; }
+  Disturbance disturbance_output(const State& z, const Measurement&) const { return z; }
   dobc::StepStatus step(double dt, const Input&, const Measurement& y) noexcept {
     z_ += dt * y;  // forward rectangle with the newest sample
     e_ = z_;
     return dobc::StepStatus::ok;
   }
-  const Estimate& estimate() const { return e_; }
+  const Disturbance& disturbance_estimate() const { return e_; }
   const State& state() const { return z_; }
-  void reset(const State& z0) { z_ = z0; e_ = z0; }
+  void reset(const State& z0, double = 0.0) { z_ = z0; e_ = z0; }
   State z_ = State::Zero(), e_ = State::Zero();
 };
 }  // namespace
@@ -135,7 +136,7 @@ int main() {
   // x(t) = x_inf (1 - e^{-(1+k)t}), x_inf = (k r + 1)/(1+k); z = ∫ x dt analytic too.
   {
     const double k = 4.0, r = 2.0;
-    auto law = [&](double, const Lag::Output& y, const YIntegral::Estimate&) {
+    auto law = [&](double, const Lag::Output& y, const YIntegral::Disturbance&) {
       return Lag::Input(k * (r - y(0)));
     };
     auto loop = dobc::sim::make_closed_loop(Lag{}, YIntegral{}, law, sig::constant(1.0));
@@ -157,7 +158,7 @@ int main() {
   // sampled recursion is x_{k+1} = e^{-Ts} x_k + (1 - e^{-Ts})(u_k + d).
   {
     const double k = 4.0, r = 2.0, Ts = 0.1;
-    auto law = [&](double, const Lag::Output& y, const YIntegral::Estimate&) {
+    auto law = [&](double, const Lag::Output& y, const YIntegral::Disturbance&) {
       return Lag::Input(k * (r - y(0)));
     };
     dobc::sim::Saturation<Lag::Input> sat{Lag::Input(-5.0), Lag::Input(5.0)};
@@ -183,7 +184,7 @@ int main() {
   }
   CHECK_THROWS_NAMING(
       (dobc::sim::make_closed_loop(Lag{}, YIntegral{},
-                                   [](double, const Lag::Output&, const YIntegral::Estimate&) {
+                                   [](double, const Lag::Output&, const YIntegral::Disturbance&) {
                                      return Lag::Input(0.0);
                                    },
                                    sig::constant(0.0))

@@ -123,7 +123,7 @@ inline dobc::sim::Log fig_2_3(double h = 1e-3) {
     const double dlv = (dl.C * st.segment(2, ndl))(0) + dl.D(0, 0) * d(0);
     std::vector<double> row{dlv}, err;
     for (int i = 0; i < 3; ++i) {
-      const double dh = dobs[i].output(st.segment(2 + ndl + 3 * i, 3), y)(0);
+      const double dh = dobs[i].disturbance_output(st.segment(2 + ndl + 3 * i, 3), y)(0);
       row.push_back(dh);
       err.push_back(dlv - dh);
     }
@@ -153,8 +153,8 @@ inline dobc::sim::Log fig_2_5(double Ts = 1e-3) {
   auto rec = [&](double t) {
     std::vector<double> row{dist(t)}, err;
     for (const auto& d : dobs) {
-      row.push_back(d.estimate()(0));
-      err.push_back(dist(t) - d.estimate()(0));
+      row.push_back(d.disturbance_estimate()(0));
+      err.push_back(dist(t) - d.disturbance_estimate()(0));
     }
     row.insert(row.end(), err.begin(), err.end());
     log.record(t, row);
@@ -191,7 +191,7 @@ inline dobc::sim::Log fig_2_7(double h = 1e-4) {
     return ds;
   };
   auto rec = [&](double t, const Vec& st) {
-    const Eigen::Vector2d dh = obs.output(st.tail<2>(), st.head<2>());
+    const Eigen::Vector2d dh = obs.disturbance_output(st.tail<2>(), st.head<2>());
     const P::Disturbance d = P::disturbance(t);
     log.record(t, {d(0), dh(0), d(0) - dh(0), d(1), dh(1), d(1) - dh(1)});
   };
@@ -232,8 +232,8 @@ inline dobc::sim::Log fig_2_9(double Ts = 0.0, double h = 1e-3) {
   Vec s = Vec::Zero(2);
   s(0) = 1.0;
   const long n = std::lround(15.0 / Ts), every = std::max(1L, std::lround(0.01 / Ts));
-  rec_row(0.0, s, eso.estimate());
-  double u = P::law(eso.estimate());
+  rec_row(0.0, s, eso.state());
+  double u = P::law(eso.state());
   for (long k = 0; k < n; ++k) {
     const double tk = k * Ts;
     auto f = [&](double t, const Vec& st) {
@@ -243,8 +243,8 @@ inline dobc::sim::Log fig_2_9(double Ts = 0.0, double h = 1e-3) {
     };
     run_piecewise(f, s, tk, tk + Ts, std::min(h, Ts), Ts, breaks, [](double, const Vec&) {});
     eso.step(Ts, V1(u), V1(s(0)));  // the input applied over the last sample
-    u = P::law(eso.estimate());
-    if ((k + 1) % every == 0) rec_row(tk + Ts, s, eso.estimate());
+    u = P::law(eso.state());
+    if ((k + 1) % every == 0) rec_row(tk + Ts, s, eso.state());
   }
   return log;
 }

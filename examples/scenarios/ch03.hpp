@@ -64,8 +64,8 @@ struct PHarmonic {
     return r;
   }
 };
-using ConstantNdo = dobc::NonlinearDO<2, 1, 1, F, G1, G2, PConstant>;
-using HarmonicNdo = dobc::HarmonicNDO<2, 1, 1, 2, F, G1, G2, PHarmonic>;
+using ConstantNdo = dobc::NonlinearDo<2, 1, 1, F, G1, G2, PConstant>;
+using HarmonicNdo = dobc::HarmonicNdo<2, 1, 1, 2, F, G1, G2, PHarmonic>;
 
 inline ConstantNdo make_constant_ndo(double lambda) {
   return ConstantNdo(F{}, G1{}, G2{}, PConstant{lambda});
@@ -102,7 +102,7 @@ inline Trace run_constant(const Setup& su, double lambda, double T = 20.0) {
     tr.log.record(s.t, {s.x(0), s.x(1), s.u(0), s.d(0), s.estimate(0)});
   };
   auto loop1 = dobc::sim::make_closed_loop(Plant{}, obs, Law{}, dobc::signals::constant(0.0));
-  const auto s1 = loop1.run_continuous(0.0, su.t_step, su.h, su.x0, obs.state_for(su.x0), rec);
+  const auto s1 = loop1.run_continuous(0.0, su.t_step, su.h, su.x0, [&] { auto o = obs; o.initialize(su.x0); return o.state(); }(), rec);
   auto loop2 =
       dobc::sim::make_closed_loop(Plant{}, obs, Law{}, dobc::signals::constant(su.d_step));
   loop2.run_continuous(su.t_step, T, su.h, V2(s1.head<2>()), V1(s1.tail<1>()), rec);
@@ -117,7 +117,7 @@ inline Trace run_harmonic(const Setup& su, double T = 6.0) {
   // ξ(t) = exp(A t) ξ(0) with A = [0 2; -2 0]: ξ1 = ξ1(0) cos 2t + ξ2(0) sin 2t
   auto d = [xi0](double t) { return xi0(0) * std::cos(2.0 * t) + xi0(1) * std::sin(2.0 * t); };
   auto loop = dobc::sim::make_closed_loop(Plant{}, obs, Law{}, d);
-  loop.run_continuous(0.0, T, su.h, su.x0, obs.state_for(su.x0), [&](const auto& s) {
+  loop.run_continuous(0.0, T, su.h, su.x0, [&] { auto o = obs; o.initialize(su.x0); return o.state(); }(), [&](const auto& s) {
     tr.log.record(s.t, {s.x(0), s.x(1), s.u(0), s.d(0), s.estimate(0)});
   });
   return tr;

@@ -39,7 +39,7 @@ struct F46 {
   V1 operator()(double, const V1& x, const V1& u) const { return Plant46{}.f(x, u); }
 };
 template <int Q>
-using Hodo = dobc::HighOrderDO<1, 1, 1, Q, F46>;
+using Hodo = dobc::HighOrderDo<1, 1, 1, Q, F46>;
 
 /// The DO of order q with all error-polynomial roots at -omega.
 template <int Q>
@@ -70,7 +70,7 @@ Trace run_46(double omega, D d, double T = 2.0, double h = 1e-3) {
   const Hodo<Q> obs = make_do<Q>(omega);
   auto loop = dobc::sim::make_closed_loop(Plant46{}, obs, ZeroLaw{}, d);
   const V1 x0(0.0);
-  loop.run_continuous(0.0, T, h, x0, obs.state_for(x0), [&](const auto& s) {
+  loop.run_continuous(0.0, T, h, x0, [&] { auto o = obs; o.initialize(x0); return o.state(); }(), [&](const auto& s) {
     tr.log.record(s.t, {s.d(0), s.estimate(0)});
   });
   return tr;
@@ -154,7 +154,7 @@ using Plant440 = dobc::plants::Example4_40;
 struct F440 {
   V2 operator()(double, const V2& x, const V1& u) const { return Plant440{}.f(x, u); }
 };
-using Ftdo = dobc::FiniteTimeDO<2, 1, 1, 3, F440>;
+using Ftdo = dobc::FiniteTimeDo<2, 1, 1, 3, F440>;
 inline Ftdo make_ftdo() {
   return Ftdo(Eigen::Matrix<double, 2, 1>(0.0, 1.0), Eigen::Vector4d(8.0, 3.0, 1.5, 1.1), 5.0,
               F440{});
@@ -168,7 +168,7 @@ inline FtdoTrace run_ftdo(double h = 1e-4, double T = 15.0) {
                                           [](double t) { return Plant440::disturbance(t); });
   FtdoTrace tr;
   const V2 x0(0.0, 0.0);
-  loop.run_continuous(0.0, T, h, x0, obs.state_for(x0), [&](const auto& s) {
+  loop.run_continuous(0.0, T, h, x0, [&] { auto o = obs; o.initialize(x0); return o.state(); }(), [&](const auto& s) {
     tr.log.record(s.t, {s.x(0), s.x(1), s.d(0), s.estimate(0)});
   }, 10);
   return tr;

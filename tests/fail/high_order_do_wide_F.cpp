@@ -5,7 +5,7 @@
 int main() {
   using V1 = Eigen::Matrix<double, 1, 1>;
   auto f = [](double, const V1& x, const V1&) { return x; };
-  dobc::HighOrderDO<1, 1, 2, 0, decltype(f)> obs(Eigen::Matrix<double, 1, 2>(1.0, 1.0),
+  dobc::HighOrderDo<1, 1, 2, 0, decltype(f)> obs(Eigen::Matrix<double, 1, 2>(1.0, 1.0),
                                                  Eigen::Matrix<double, 2, 1>(1.0, 1.0), f);
   (void)obs;
   return 0;

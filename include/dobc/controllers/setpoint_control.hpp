@@ -69,25 +69,26 @@ struct BasicDobc {
 class ErrorIntegral {
  public:
   static constexpr int nz = 1;
+  static constexpr int nd = 1;
   using State = Scalar1;
   using Input = Scalar1;
   using Measurement = Scalar1;
-  using Estimate = Scalar1;
+  using Disturbance = Scalar1;  ///< the integral, in the observer slot
 
   explicit ErrorIntegral(double yr) : yr_(yr) { validate::finite(yr, "yr"); }
 
   State derivative(double, const State&, const Input&, const Measurement& y) const {
     return State(yr_ - y(0));
   }
-  Estimate output(const State& z, const Measurement&) const { return z; }
+  Disturbance disturbance_output(const State& z, const Measurement&) const { return z; }
   StepStatus step(double dt, const Input&, const Measurement& y) noexcept {
     if (!std::isfinite(y(0)) || !(dt > 0.0)) return StepStatus::rejected_nonfinite;
     z_(0) += dt * (yr_ - y(0));
     return StepStatus::ok;
   }
-  const Estimate& estimate() const { return z_; }
+  const Disturbance& disturbance_estimate() const { return z_; }
   const State& state() const { return z_; }
-  void reset(const State& z0 = State::Zero()) { z_ = z0; }
+  void reset(const State& z0 = State::Zero(), double = 0.0) { z_ = z0; }
 
  private:
   double yr_;

@@ -2,11 +2,13 @@
 /// @file
 /// Umbrella header of the design toolkit (namespace dobc::design): Hurwitz tests and
 /// characteristic polynomials, Lyapunov/Sylvester equations, CARE, LQR (+ integral action),
-/// pole placement, bandwidth (binomial) gains, disturbance compensation gains.
+/// pole placement, bandwidth (binomial) gains, disturbance compensation gains, the harmonic
+/// NDO gain of Theorem 3.2.
 /// See docs/design-toolkit.md.
 #include "dobc/design/bandwidth.hpp"
 #include "dobc/design/care.hpp"
 #include "dobc/design/compensation_gain.hpp"
+#include "dobc/design/harmonic_gain.hpp"
 #include "dobc/design/hurwitz.hpp"
 #include "dobc/design/lqr.hpp"
 #include "dobc/design/lyapunov.hpp"

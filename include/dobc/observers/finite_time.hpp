@@ -52,24 +52,24 @@ namespace dobc {
 /// Finite-time disturbance observer (4.35)-(4.38) of order l = Lorder on all Nx channels.
 /// `Fn` is `f(t, x, u)` -> Nx vector (the known part of (4.34)).
 template <int Nx, int Nu, int Nd, int Lorder, class Fn>
-class FiniteTimeDO {
-  static_assert(Nx > 0 && Nu > 0 && Nd > 0, "dobc::FiniteTimeDO: sizes must be fixed and > 0");
-  static_assert(Nd <= Nx, "dobc::FiniteTimeDO: F must be tall (Nd <= Nx)");
-  static_assert(Lorder >= 1, "dobc::FiniteTimeDO: the differentiator order l must be >= 1");
+class FiniteTimeDo {
+  static_assert(Nx > 0 && Nu > 0 && Nd > 0, "dobc::FiniteTimeDo: sizes must be fixed and > 0");
+  static_assert(Nd <= Nx, "dobc::FiniteTimeDo: F must be tall (Nd <= Nx)");
+  static_assert(Lorder >= 1, "dobc::FiniteTimeDo: the differentiator order l must be >= 1");
 
  public:
   static constexpr int nx = Nx, nu = Nu, nd = Nd, l = Lorder, nz = Nx * (Lorder + 1);
   using State = Eigen::Matrix<double, nz, 1>;  ///< [z_0; z_1; ...; z_l], Nx entries each
   using Input = Eigen::Matrix<double, Nu, 1>;
   using Measurement = Eigen::Matrix<double, Nx, 1>;
-  using Estimate = Eigen::Matrix<double, Nd, 1>;
+  using Disturbance = Eigen::Matrix<double, Nd, 1>;
   using Channels = Eigen::Matrix<double, Nx, 1>;
   using DistMatrix = Eigen::Matrix<double, Nx, Nd>;
   using Lambdas = Eigen::Matrix<double, Lorder + 1, 1>;
 
   /// F (Nx x Nd, full column rank), gains λ0..λl (> 0), Lipschitz bound L (> 0, one per
   /// channel) and the known dynamics f. Throws naming `F`, `lambda` or `L`.
-  FiniteTimeDO(const DistMatrix& F, const Lambdas& lambda, const Channels& L, Fn f)
+  FiniteTimeDo(const DistMatrix& F, const Lambdas& lambda, const Channels& L, Fn f)
       : F_(F), Fp_(detail::left_pseudo_inverse<Nx, Nd>(F, "F")), lambda_(lambda), L_(L),
         f_(std::move(f)) {
     for (int i = 0; i <= Lorder; ++i) validate::positive(lambda(i), "lambda");
@@ -82,8 +82,8 @@ class FiniteTimeDO {
     reset();
   }
   /// The same L on every channel.
-  FiniteTimeDO(const DistMatrix& F, const Lambdas& lambda, double L, Fn f)
-      : FiniteTimeDO(F, lambda, checked_constant(L), std::move(f)) {}
+  FiniteTimeDo(const DistMatrix& F, const Lambdas& lambda, double L, Fn f)
+      : FiniteTimeDo(F, lambda, checked_constant(L), std::move(f)) {}
 
   /// Continuous form (4.35)-(4.36) at the measured x and applied u.
   State derivative(double t, const State& z, const Input& u, const Measurement& x) const {
@@ -109,7 +109,7 @@ class FiniteTimeDO {
     return dz;
   }
   /// d̂ = F^+ ŵ, ŵ = z_1 (4.38).
-  Estimate output(const State& z, const Measurement&) const {
+  Disturbance disturbance_output(const State& z, const Measurement&) const {
     return Fp_ * z.template segment<Nx>(Nx);
   }
 
@@ -145,14 +145,15 @@ class FiniteTimeDO {
     }
     if (!validate::all_finite(z)) return StepStatus::rejected_nonfinite;
     z_ = z;
-    est_ = output(z_, x);
+    est_ = disturbance_output(z_, x);
     x_prev_ = x;
     have_prev_ = true;
     t_ += dt;
     return StepStatus::ok;
   }
 
-  const Estimate& estimate() const { return est_; }
+  /// d̂ = F^+ ŵ at the newest sample.
+  const Disturbance& disturbance_estimate() const { return est_; }
   const State& state() const { return z_; }
   /// ŵ = z_1 (all channels).
   Channels w_estimate() const { return z_.template segment<Nx>(Nx); }
@@ -161,7 +162,14 @@ class FiniteTimeDO {
     if (k < 0 || k >= Lorder) return Channels::Constant(std::nan(""));
     return z_.template segment<Nx>((k + 1) * Nx);
   }
+  /// Observer clock (also the t of f(t, x, u)): t0 of the last reset/initialize/set_state/
+  /// set_time plus the accepted dt.
   double time() const { return t_; }
+  /// Sets the clock (throws naming "t" unless finite).
+  void set_time(double t) {
+    validate::finite(t, "t");
+    t_ = t;
+  }
   const Eigen::Matrix<double, Nd, Nx>& pseudo_inverse() const { return Fp_; }
   const Lambdas& lambda() const { return lambda_; }
   const Channels& lipschitz() const { return L_; }
@@ -172,26 +180,37 @@ class FiniteTimeDO {
     substeps_ = n;
   }
 
+  /// z = z0, clock t0, no previous sample; estimate = disturbance_output(z0, 0). Throws
+  /// naming "z0" or "t0".
   void reset(const State& z0 = State::Zero(), double t0 = 0.0) {
     validate::finite(z0, "z0");
     validate::finite(t0, "t0");
     z_ = z0;
-    est_ = output(z_, Measurement::Zero());
+    est_ = disturbance_output(z_, Measurement::Zero());
     have_prev_ = false;
     t_ = t0;
   }
-  /// z_0 = x0, all derivative estimates zero (Remark 9.5).
+  /// z_0 = x0, all derivative estimates zero (d̂(t0) = 0, Remark 9.5), x0 held as the
+  /// previous sample, clock t0. Throws naming "x0" or "t0".
   void initialize(const Measurement& x0, double t0 = 0.0) {
     validate::finite(x0, "x0");
-    reset(state_for(x0), t0);
+    State z = State::Zero();
+    z.template head<Nx>() = x0;
+    reset(z, t0);
     x_prev_ = x0;
     have_prev_ = true;
   }
-  /// The state with z_0 = x0 and zero estimates, for stacking in a runner.
-  State state_for(const Measurement& x0) const {
-    State z = State::Zero();
-    z.template head<Nx>() = x0;
-    return z;
+  /// Write-back from a continuous runner: z, the clock t, and x as the previous sample;
+  /// the estimate becomes disturbance_output(z, x). Throws naming "t", "z" or "y".
+  void set_state(double t, const State& z, const Measurement& x) {
+    validate::finite(t, "t");
+    validate::finite(z, "z");
+    validate::finite(x, "y");
+    z_ = z;
+    est_ = disturbance_output(z, x);
+    x_prev_ = x;
+    have_prev_ = true;
+    t_ = t;
   }
 
  private:
@@ -207,19 +226,19 @@ class FiniteTimeDO {
   Eigen::Matrix<double, Lorder + 1, 1> expo_;
   Fn f_;
   State z_;
-  Estimate est_;
+  Disturbance est_;
   Measurement x_prev_ = Measurement::Zero();
   bool have_prev_ = false;
   double t_ = 0.0;
   int substeps_ = 1;
 };
 
-/// Builds a FiniteTimeDO<Nx, Nu, Nd, l> with one Lipschitz bound L for all channels.
+/// Builds a FiniteTimeDo<Nx, Nu, Nd, l> with one Lipschitz bound L for all channels.
 template <int Nx, int Nu, int Nd, int Lorder, class Fn>
-FiniteTimeDO<Nx, Nu, Nd, Lorder, Fn> make_finite_time_do(
+FiniteTimeDo<Nx, Nu, Nd, Lorder, Fn> make_finite_time_do(
     const Eigen::Matrix<double, Nx, Nd>& F, const Eigen::Matrix<double, Lorder + 1, 1>& lambda,
     double L, Fn f) {
-  return FiniteTimeDO<Nx, Nu, Nd, Lorder, Fn>(F, lambda, L, std::move(f));
+  return FiniteTimeDo<Nx, Nu, Nd, Lorder, Fn>(F, lambda, L, std::move(f));
 }
 
 }  // namespace dobc

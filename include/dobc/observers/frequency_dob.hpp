@@ -133,10 +133,11 @@ template <int Nzy = Eigen::Dynamic, int Nzu = Eigen::Dynamic>
 class FrequencyDob {
  public:
   static constexpr int nz = (Nzy == Eigen::Dynamic || Nzu == Eigen::Dynamic) ? Eigen::Dynamic : Nzy + Nzu;
+  static constexpr int nd = 1;
   using State = Eigen::Matrix<double, nz, 1>;  ///< z = [z_y; z_u]
   using Input = Eigen::Matrix<double, 1, 1>;
   using Measurement = Eigen::Matrix<double, 1, 1>;
-  using Estimate = Eigen::Matrix<double, 1, 1>;  ///< d_hat (input-equivalent)
+  using Disturbance = Eigen::Matrix<double, 1, 1>;  ///< d_hat (input-equivalent)
 
   /// @param gn nominal model (may have a delay and right-half-plane zeros)
   /// @param q  filter: strictly proper, stable, Q(0) = 1, no delay, relative degree >= that
@@ -210,8 +211,8 @@ class FrequencyDob {
   }
   /// @f$ \hat d = C_y z_y + D_y y - C_u z_u @f$.
   template <class DZ, class DY>
-  Estimate output(const Eigen::MatrixBase<DZ>& z, const Eigen::MatrixBase<DY>& y) const {
-    Estimate e;
+  Disturbance disturbance_output(const Eigen::MatrixBase<DZ>& z, const Eigen::MatrixBase<DY>& y) const {
+    Disturbance e;
     e(0) = Cy_.dot(z.head(ny_)) + Dy_ * y(0) - Cu_.dot(z.segment(ny_, nu_));
     return e;
   }
@@ -250,18 +251,34 @@ class FrequencyDob {
     y_prev_ = y;
     have_prev_ = true;
     est_(0) = Cy_.dot(ty_) + Dy_ * y - Cu_.dot(tu_);
+    t_ += dt;
     return StepStatus::ok;
   }
 
-  const Estimate& estimate() const { return est_; }
+  /// d_hat at the newest sample.
+  const Disturbance& disturbance_estimate() const { return est_; }
   const State& state() const { return z_; }
-  /// Sets z = z0, the estimate to 0, and the input history to `u0` (0 by default).
-  void reset(const State& z0, double u0 = 0.0) {
+  /// Observer clock: t0 of the last reset/set_state/set_time plus the accepted dt.
+  double time() const { return t_; }
+  /// Sets the clock (throws naming "t" unless finite).
+  void set_time(double t) {
+    validate::finite(t, "t");
+    t_ = t;
+  }
+  /// Sets z = z0 (zero by default) and the clock to t0, the input history to 0 and clears
+  /// the measurement hold; the estimate becomes disturbance_output(z0, 0) until the next
+  /// step(). Throws naming "z0" or "t0". (There is no `initialize(y0)`: a d_hat(t0) = 0 start
+  /// from one measurement needs the input that held y0, y0/Gn(0), which is not defined for
+  /// every model (Gn(0) = 0 or an integrator); use set_operating_point(u0, y0).)
+  void reset(const State& z0, double t0 = 0.0) {
+    check_state(z0, "z0");
+    validate::finite(t0, "t0");
     z_ = z0;
-    est_.setZero();
-    line_.reset(u0);
-    u_early_ = u0;
+    line_.reset(0.0);
+    u_early_ = 0.0;
     have_prev_ = false;
+    t_ = t0;
+    est_(0) = Cy_.dot(z_.head(ny_)) - Cu_.dot(z_.segment(ny_, nu_));
   }
   void reset() { reset(State::Zero(ny_ + nu_)); }
   /// Starts at an operating point where the input u0 and the output y0 have been constant
@@ -269,7 +286,8 @@ class FrequencyDob {
   /// states @f$ z_y = -A_y^{-1} B_y y_0 @f$, @f$ z_u = -A_u^{-1} B_u u_0 @f$, the input history
   /// and the measurement hold at u0 and y0, and the estimate
   /// @f$ \hat d = P_y(0) y_0 - P_u(0) u_0 = y_0/G_n(0) - u_0 @f$ (0 when y0 = Gn(0) u0).
-  void reset_steady_state(double u0, double y0) {
+  /// The clock is left as it is. Throws naming "u0" or "y0".
+  void set_operating_point(double u0, double y0) {
     validate::finite(u0, "u0");
     validate::finite(y0, "y0");
     z_.head(ny_) = -(Eigen::MatrixXd(Ay_).partialPivLu().solve(Eigen::VectorXd(By_))) * y0;
@@ -279,6 +297,19 @@ class FrequencyDob {
     y_prev_ = y0;
     have_prev_ = true;
     est_(0) = Cy_.dot(z_.head(ny_)) + Dy_ * y0 - Cu_.dot(z_.segment(ny_, nu_));
+  }
+  /// Write-back from a continuous runner: z, the clock t, and y as the previous sample
+  /// (measurement hold); the estimate becomes disturbance_output(z, y). The input history is
+  /// not touched. Throws naming "t", "z" or "y".
+  void set_state(double t, const State& z, const Measurement& y) {
+    validate::finite(t, "t");
+    check_state(z, "z");
+    validate::finite(y, "y");
+    z_ = z;
+    y_prev_ = y(0);
+    have_prev_ = true;
+    t_ = t;
+    est_(0) = Cy_.dot(z_.head(ny_)) + Dy_ * y(0) - Cu_.dot(z_.segment(ny_, nu_));
   }
 
   /// (Re-)discretises for sample time Ts (configuration; allocates; clears the input
@@ -325,6 +356,13 @@ class FrequencyDob {
     for (Eigen::Index i = 1; i < n; ++i) c(i, i - 1) = 1.0;
     return c;
   }
+  template <class V>
+  void check_state(const V& v, const char* param) const {
+    if (v.size() != ny_ + nu_)
+      validate::fail(param, "must have " + std::to_string(ny_ + nu_) + " entries (got " +
+                                std::to_string(v.size()) + ")");
+    validate::finite(v, param);
+  }
   static void check_order(Eigen::Index got, int want, const char* what) {
     if (want != Eigen::Dynamic && got != want) {
       std::ostringstream os;
@@ -346,13 +384,14 @@ class FrequencyDob {
   VecU Bu_, G_early_, G_late_;
   Eigen::Matrix<double, 1, Nzu> Cu_;
   double ts_ = 0.0;
+  double t_ = 0.0;
   lti::DelayLine<> line_{0.0, 1.0};
   double u_early_ = 0.0, y_prev_ = 0.0;
   bool have_prev_ = false;
   State z_;
   VecY ty_;
   VecU tu_;
-  Estimate est_;
+  Disturbance est_;
 };
 
 /// The first-order-plus-dead-time model @f$ G_n(s) = K e^{-\theta s}/(T s + 1) @f$.

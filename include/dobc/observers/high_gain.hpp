@@ -53,7 +53,9 @@ class ExtendedHighGainObserver {
   using State = Eigen::Matrix<double, N + 1, 1>;  ///< [x̂; x̂_{n+1}]
   using Input = Eigen::Matrix<double, 1, 1>;
   using Measurement = Eigen::Matrix<double, 1, 1>;
-  using Estimate = State;                          ///< [x̂; σ̂]
+  static constexpr int nd = 1;
+  using Disturbance = Eigen::Matrix<double, 1, 1>;  ///< σ̂ = x̂_{n+1}
+  using StateEstimate = Eigen::Matrix<double, N, 1>; ///< x̂
   using ChainState = Eigen::Matrix<double, N, 1>;
   using Alphas = Eigen::Matrix<double, N + 1, 1>;
 
@@ -89,8 +91,10 @@ class ExtendedHighGainObserver {
     ds(N) = h_(N) * e;
     return ds;
   }
-  /// [x̂; σ̂] (the state itself).
-  Estimate output(const State& s, const Measurement&) const { return s; }
+  /// σ̂ = x̂_{n+1}, the lumped disturbance estimate.
+  Disturbance disturbance_output(const State& s, const Measurement&) const { return Disturbance(s(N)); }
+  /// x̂ = the first n entries of the state.
+  StateEstimate state_output(const State& s, const Measurement&) const { return s.template head<N>(); }
 
   StepStatus step(double dt, const Input& u, const Measurement& y) noexcept {
     State s = s_;
@@ -100,13 +104,23 @@ class ExtendedHighGainObserver {
     y_prev_ = y;
     have_prev_ = true;
     t_ += dt;
+    publish();
     return StepStatus::ok;
   }
 
-  const Estimate& estimate() const { return s_; }
+  /// σ̂ at the newest sample (a 1-vector).
+  const Disturbance& disturbance_estimate() const { return sigma_; }
+  /// x̂ at the newest sample.
+  const StateEstimate& state_estimate() const { return xhat_; }
+  /// [x̂; σ̂].
   const State& state() const { return s_; }
-  /// σ̂ = x̂_{n+1}, the lumped disturbance estimate.
-  double disturbance_estimate() const { return s_(N); }
+  /// Observer clock: t0 of the last reset/initialize/set_state/set_time plus the accepted dt.
+  double time() const { return t_; }
+  /// Sets the clock (throws naming "t" unless finite).
+  void set_time(double t) {
+    validate::finite(t, "t");
+    t_ = t;
+  }
   double epsilon() const { return eps_; }
   const Alphas& alpha() const { return alpha_; }
   /// The injection gains [α1/ε, ..., α_{n+1}/ε^{n+1}].
@@ -114,14 +128,43 @@ class ExtendedHighGainObserver {
   /// RK4's stability limit on the real axis for the observer's fastest mode, 2.78 ε/ρ.
   double max_stable_step() const { return 2.785 * eps_ / rho_; }
 
-  void reset(const State& s0 = State::Zero()) {
-    validate::finite(s0, "s0");
-    s_ = s0;
+  /// State z0, clock t0, no previous sample. Throws naming "z0" or "t0".
+  void reset(const State& z0 = State::Zero(), double t0 = 0.0) {
+    validate::finite(z0, "z0");
+    validate::finite(t0, "t0");
+    s_ = z0;
     have_prev_ = false;
-    t_ = 0.0;
+    t_ = t0;
+    publish();
+  }
+  /// Starts from the first measurement: x̂1 = y0, the other states and σ̂ zero, y0 held as the
+  /// previous sample, clock t0. Throws naming "y0" or "t0".
+  void initialize(const Measurement& y0, double t0 = 0.0) {
+    validate::finite(y0, "y0");
+    State s = State::Zero();
+    s(0) = y0(0);
+    reset(s, t0);
+    y_prev_ = y0;
+    have_prev_ = true;
+  }
+  /// Write-back from a continuous runner: z, the clock t, and y as the previous sample.
+  /// Throws naming "t", "z" or "y".
+  void set_state(double t, const State& z, const Measurement& y) {
+    validate::finite(t, "t");
+    validate::finite(z, "z");
+    validate::finite(y, "y");
+    s_ = z;
+    y_prev_ = y;
+    have_prev_ = true;
+    t_ = t;
+    publish();
   }
 
  private:
+  void publish() noexcept {
+    xhat_ = s_.template head<N>();
+    sigma_(0) = s_(N);
+  }
   double eps_;
   Alphas alpha_;
   Alphas h_;
@@ -129,6 +172,8 @@ class ExtendedHighGainObserver {
   An a_;
   double rho_ = 1.0;
   State s_;
+  StateEstimate xhat_ = StateEstimate::Zero();
+  Disturbance sigma_ = Disturbance::Zero();
   Measurement y_prev_ = Measurement::Zero();
   bool have_prev_ = false;
   double t_ = 0.0;

@@ -59,24 +59,24 @@ inline Eigen::VectorXd high_order_do_gains(int q, double omega) {
 /// q-th order disturbance observer (4.15)-(4.16); Q = q (0 constant, 1 ramp, ...).
 /// `Fn` is `f(t, x, u)` -> Nx vector (the known part of (4.1)).
 template <int Nx, int Nu, int Nd, int Q, class Fn>
-class HighOrderDO {
-  static_assert(Nx > 0 && Nu > 0 && Nd > 0, "dobc::HighOrderDO: sizes must be fixed and > 0");
-  static_assert(Nd <= Nx, "dobc::HighOrderDO: F must be tall (Nd <= Nx)");
-  static_assert(Q >= 0, "dobc::HighOrderDO: the polynomial order Q must be >= 0");
+class HighOrderDo {
+  static_assert(Nx > 0 && Nu > 0 && Nd > 0, "dobc::HighOrderDo: sizes must be fixed and > 0");
+  static_assert(Nd <= Nx, "dobc::HighOrderDo: F must be tall (Nd <= Nx)");
+  static_assert(Q >= 0, "dobc::HighOrderDo: the polynomial order Q must be >= 0");
 
  public:
   static constexpr int nx = Nx, nu = Nu, nd = Nd, q = Q, nz = Nd * (Q + 1);
   using State = Eigen::Matrix<double, nz, 1>;
   using Input = Eigen::Matrix<double, Nu, 1>;
   using Measurement = Eigen::Matrix<double, Nx, 1>;
-  using Estimate = Eigen::Matrix<double, Nd, 1>;
+  using Disturbance = Eigen::Matrix<double, Nd, 1>;
   using DistMatrix = Eigen::Matrix<double, Nx, Nd>;
   /// Column k holds the diagonal of Γ_k (k = 0..q); row j the gains of channel j.
   using Gains = Eigen::Matrix<double, Nd, Q + 1>;
 
   /// Throws naming `F` (not finite / not full column rank) or `gammas` (not finite, or a
   /// channel's polynomial s^{q+1} + γ0 s^q + ... + γq not Hurwitz).
-  HighOrderDO(const DistMatrix& F, const Gains& gammas, Fn f)
+  HighOrderDo(const DistMatrix& F, const Gains& gammas, Fn f)
       : F_(F), Fp_(detail::left_pseudo_inverse<Nx, Nd>(F, "F")), G_(gammas), f_(std::move(f)) {
     validate::finite(G_, "gammas");
     for (int j = 0; j < Nd; ++j) {
@@ -90,14 +90,14 @@ class HighOrderDO {
     reset();
   }
   /// Same gains for every channel: `gamma` = (γ0, ..., γq).
-  HighOrderDO(const DistMatrix& F, const Eigen::VectorXd& gamma, Fn f)
-      : HighOrderDO(F, broadcast(gamma), std::move(f)) {}
+  HighOrderDo(const DistMatrix& F, const Eigen::VectorXd& gamma, Fn f)
+      : HighOrderDo(F, broadcast(gamma), std::move(f)) {}
 
   /// Continuous form: d/dt [z; g_1; ...; g_q] at the measured x and applied u.
   State derivative(double t, const State& s, const Input& u, const Measurement& x) const {
     State ds;
-    const Estimate g0 = Fp_ * x - s.template head<Nd>();
-    const Estimate dh = estimate_from(s, g0);
+    const Disturbance g0 = Fp_ * x - s.template head<Nd>();
+    const Disturbance dh = estimate_from(s, g0);
     ds.template head<Nd>() = Fp_ * Measurement(f_(t, x, u)) + dh;
     if constexpr (Q >= 1) {
       ds.template segment<Nd>(Nd) = g0;
@@ -106,15 +106,15 @@ class HighOrderDO {
     return ds;
   }
   /// d̂ = Σ Γ_k g_k with g_0 = F^+ x - z.
-  Estimate output(const State& s, const Measurement& x) const {
-    return estimate_from(s, Estimate(Fp_ * x - s.template head<Nd>()));
+  Disturbance disturbance_output(const State& s, const Measurement& x) const {
+    return estimate_from(s, Disturbance(Fp_ * x - s.template head<Nd>()));
   }
 
   StepStatus step(double dt, const Input& u, const Measurement& x) noexcept {
     State s = s_;
     if (!detail::sampled_rk4_step(*this, t_, dt, u, x_prev_, have_prev_, x, s))
       return StepStatus::rejected_nonfinite;
-    const Estimate e = output(s, x);
+    const Disturbance e = disturbance_output(s, x);
     if (!validate::all_finite(e)) return StepStatus::rejected_nonfinite;
     s_ = s;
     est_ = e;
@@ -124,34 +124,53 @@ class HighOrderDO {
     return StepStatus::ok;
   }
 
-  const Estimate& estimate() const { return est_; }
+  /// d̂ at the newest sample.
+  const Disturbance& disturbance_estimate() const { return est_; }
   const State& state() const { return s_; }
+  /// Observer clock (also the t of f(t, x, u)): t0 of the last reset/initialize/set_state/
+  /// set_time plus the accepted dt.
   double time() const { return t_; }
+  /// Sets the clock (throws naming "t" unless finite).
+  void set_time(double t) {
+    validate::finite(t, "t");
+    t_ = t;
+  }
   const Eigen::Matrix<double, Nd, Nx>& pseudo_inverse() const { return Fp_; }
   const Gains& gains() const { return G_; }
 
-  /// State s0 (z and the integrals), no previous sample (the first step holds its x); the
-  /// observer time restarts at t0; estimate() is 0 until the first step.
-  void reset(const State& s0 = State::Zero(), double t0 = 0.0) {
-    validate::finite(s0, "s0");
+  /// State z0 (z and the integrals), no previous sample (the first step holds its x); the
+  /// clock restarts at t0; the estimate is disturbance_output(z0, 0) until the first step.
+  /// Throws naming "z0" or "t0".
+  void reset(const State& z0 = State::Zero(), double t0 = 0.0) {
+    validate::finite(z0, "z0");
     validate::finite(t0, "t0");
-    s_ = s0;
-    est_.setZero();
+    s_ = z0;
+    est_ = disturbance_output(z0, Measurement::Zero());
     have_prev_ = false;
     t_ = t0;
   }
-  /// Starts from the measured x0 with d̂(0) = 0: z = F^+ x0, integrals zero.
+  /// Starts from the measured x0 with d̂(t0) = 0: z = F^+ x0, integrals zero, x0 held as the
+  /// previous sample. Throws naming "x0" or "t0".
   void initialize(const Measurement& x0, double t0 = 0.0) {
     validate::finite(x0, "x0");
-    reset(state_for(x0), t0);
+    State s = State::Zero();
+    s.template head<Nd>() = Fp_ * x0;
+    reset(s, t0);
+    est_.setZero();
     x_prev_ = x0;
     have_prev_ = true;
   }
-  /// The state with z = F^+ x0 and zero integrals (d̂ = 0), for stacking in a runner.
-  State state_for(const Measurement& x0) const {
-    State s = State::Zero();
-    s.template head<Nd>() = Fp_ * x0;
-    return s;
+  /// Write-back from a continuous runner: z, the clock t, and x as the previous sample;
+  /// the estimate becomes disturbance_output(z, x). Throws naming "t", "z" or "y".
+  void set_state(double t, const State& z, const Measurement& x) {
+    validate::finite(t, "t");
+    validate::finite(z, "z");
+    validate::finite(x, "y");
+    s_ = z;
+    est_ = disturbance_output(z, x);
+    x_prev_ = x;
+    have_prev_ = true;
+    t_ = t;
   }
 
  private:
@@ -161,8 +180,8 @@ class HighOrderDO {
     for (int j = 0; j < Nd; ++j) g.row(j) = gamma.transpose();
     return g;
   }
-  Estimate estimate_from(const State& s, const Estimate& g0) const {
-    Estimate dh = G_.col(0).cwiseProduct(g0);
+  Disturbance estimate_from(const State& s, const Disturbance& g0) const {
+    Disturbance dh = G_.col(0).cwiseProduct(g0);
     for (int k = 1; k <= Q; ++k) dh += G_.col(k).cwiseProduct(s.template segment<Nd>(k * Nd));
     return dh;
   }
@@ -172,24 +191,24 @@ class HighOrderDO {
   Gains G_;
   Fn f_;
   State s_;
-  Estimate est_;
+  Disturbance est_;
   Measurement x_prev_ = Measurement::Zero();
   bool have_prev_ = false;
   double t_ = 0.0;
 };
 
-/// Builds a HighOrderDO<Nx, Nu, Nd, Q> with per-channel gains.
+/// Builds a HighOrderDo<Nx, Nu, Nd, Q> with per-channel gains.
 template <int Nx, int Nu, int Nd, int Q, class Fn>
-HighOrderDO<Nx, Nu, Nd, Q, Fn> make_high_order_do(const Eigen::Matrix<double, Nx, Nd>& F,
+HighOrderDo<Nx, Nu, Nd, Q, Fn> make_high_order_do(const Eigen::Matrix<double, Nx, Nd>& F,
                                                   const Eigen::Matrix<double, Nd, Q + 1>& gammas,
                                                   Fn f) {
-  return HighOrderDO<Nx, Nu, Nd, Q, Fn>(F, gammas, std::move(f));
+  return HighOrderDo<Nx, Nu, Nd, Q, Fn>(F, gammas, std::move(f));
 }
-/// Builds a HighOrderDO<Nx, Nu, Nd, Q> with the same gains (γ0..γq) on every channel.
+/// Builds a HighOrderDo<Nx, Nu, Nd, Q> with the same gains (γ0..γq) on every channel.
 template <int Nx, int Nu, int Nd, int Q, class Fn>
-HighOrderDO<Nx, Nu, Nd, Q, Fn> make_high_order_do(const Eigen::Matrix<double, Nx, Nd>& F,
+HighOrderDo<Nx, Nu, Nd, Q, Fn> make_high_order_do(const Eigen::Matrix<double, Nx, Nd>& F,
                                                   const Eigen::VectorXd& gamma, Fn f) {
-  return HighOrderDO<Nx, Nu, Nd, Q, Fn>(F, gamma, std::move(f));
+  return HighOrderDo<Nx, Nu, Nd, Q, Fn>(F, gamma, std::move(f));
 }
 
 }  // namespace dobc

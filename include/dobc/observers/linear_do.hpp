@@ -38,11 +38,12 @@ namespace dobc {
 template <int Nx = Eigen::Dynamic, int Nu = Eigen::Dynamic, int Nd = Eigen::Dynamic>
 class LinearDo {
  public:
-  static constexpr int nz = Nd;
+  static constexpr int nz = Nd;  ///< internal state size (Eigen::Dynamic allowed)
+  static constexpr int nd = Nd;  ///< size of the disturbance estimate
   using State = Eigen::Matrix<double, Nd, 1>;        ///< internal variable z
   using Input = Eigen::Matrix<double, Nu, 1>;        ///< applied input u
   using Measurement = Eigen::Matrix<double, Nx, 1>;  ///< measured plant state x
-  using Estimate = Eigen::Matrix<double, Nd, 1>;     ///< disturbance estimate d_hat
+  using Disturbance = Eigen::Matrix<double, Nd, 1>;  ///< disturbance estimate d_hat
   using MatrixA = Eigen::Matrix<double, Nx, Nx>;
   using MatrixBu = Eigen::Matrix<double, Nx, Nu>;
   using MatrixBd = Eigen::Matrix<double, Nx, Nd>;
@@ -84,7 +85,7 @@ class LinearDo {
     Gu_ = -(L_ * Bu_);
     const Eigen::Index nd = Bd_.cols();
     z_ = State::Zero(nd);
-    est_ = Estimate::Zero(nd);
+    est_ = Disturbance::Zero(nd);
     tmp_ = State::Zero(nd);
     x_prev_ = Measurement::Zero(n);
     if (Ts > 0.0) discretize(Ts);
@@ -109,15 +110,15 @@ class LinearDo {
   }
   /// @f$ \hat d = z + L x @f$.
   template <class DZ, class DY>
-  Estimate output(const Eigen::MatrixBase<DZ>& z, const Eigen::MatrixBase<DY>& x) const {
-    Estimate e = z;
+  Disturbance disturbance_output(const Eigen::MatrixBase<DZ>& z, const Eigen::MatrixBase<DY>& x) const {
+    Disturbance e = z;
     e.noalias() += L_ * x;
     return e;
   }
 
   /// One sample: `u` is the input that was APPLIED over the last interval (after saturation),
   /// `x` the newest measured state. Exact mixed ZOH/FOH update (file comment), then
-  /// @f$ \hat d_k = z_k + L x_k @f$. Non-finite data (or dt not finite and > 0): returns
+  /// @f$ \hat d_k = z_k + L x_k @f$; the clock advances by dt. Non-finite data (or dt not finite and > 0): returns
   /// StepStatus::rejected_nonfinite and leaves z, the estimate and the held x untouched.
   template <class DU, class DY>
   StepStatus step(double dt, const Eigen::MatrixBase<DU>& u, const Eigen::MatrixBase<DY>& x) noexcept {
@@ -142,28 +143,63 @@ class LinearDo {
     est_.noalias() += L_ * x;
     x_prev_ = x;
     have_prev_ = true;
+    t_ += dt;
     return StepStatus::ok;
   }
 
   /// Estimate @f$ \hat d @f$ at the newest sample.
-  const Estimate& estimate() const { return est_; }
+  const Disturbance& disturbance_estimate() const { return est_; }
   /// Internal variable z.
   const State& state() const { return z_; }
-  /// Sets z = z0 (zero by default); the estimate becomes z0 (that is, z0 + L x with x = 0)
-  /// until the next step(), and the measurement hold is cleared.
-  void reset(const State& z0) {
+  /// Observer clock: t0 of the last reset/initialize/set_state/set_time plus the accepted dt.
+  double time() const { return t_; }
+  /// Sets the clock (throws naming "t" unless finite).
+  void set_time(double t) {
+    validate::finite(t, "t");
+    t_ = t;
+  }
+  /// Sets z = z0 (zero by default) and the clock to t0; the estimate becomes z0 (that is,
+  /// z0 + L x with x = 0) until the next step(), and the measurement hold is cleared.
+  /// Throws naming "z0" (size, non-finite) or "t0".
+  void reset(const State& z0, double t0 = 0.0) {
+    check_vector(z0, F_.rows(), "z0");
+    validate::finite(t0, "t0");
     z_ = z0;
     est_ = z0;
     have_prev_ = false;
+    t_ = t0;
   }
   void reset() { reset(State::Zero(F_.rows())); }
-  /// Starts from a known estimate d_hat0 at the measured state x0: z = d_hat0 - L x0.
-  void reset_estimate(const Estimate& d_hat0, const Measurement& x0) {
+  /// Starts from the first measured state x0 with the estimate d_hat0 (default 0: nominal
+  /// performance recovery): z = d_hat0 - L x0, x0 held as the previous sample, clock t0.
+  /// Throws naming "x0", "t0" or "d_hat0".
+  void initialize(const Measurement& x0, double t0 = 0.0) {
+    initialize(x0, t0, Disturbance::Zero(F_.rows()));
+  }
+  void initialize(const Measurement& x0, double t0, const Disturbance& d_hat0) {
+    check_vector(x0, A_.rows(), "x0");
+    validate::finite(t0, "t0");
+    check_vector(d_hat0, F_.rows(), "d_hat0");
     z_ = d_hat0;
     z_.noalias() -= L_ * x0;
     est_ = d_hat0;
     x_prev_ = x0;
     have_prev_ = true;
+    t_ = t0;
+  }
+  /// Write-back from a continuous runner: z, the clock t, and x as the previous sample
+  /// (measurement hold); the estimate becomes disturbance_output(z, x). Throws naming "t",
+  /// "z" or "y".
+  void set_state(double t, const State& z, const Measurement& x) {
+    validate::finite(t, "t");
+    check_vector(z, F_.rows(), "z");
+    check_vector(x, A_.rows(), "y");
+    z_ = z;
+    est_ = z;
+    est_.noalias() += L_ * x;
+    x_prev_ = x;
+    have_prev_ = true;
+    t_ = t;
   }
 
   /// Re-discretises for the sample time Ts (configuration; allocates). Throws naming "Ts".
@@ -194,6 +230,13 @@ class LinearDo {
     return (r == Eigen::Dynamic || rows == Eigen::Dynamic || r == rows) &&
            (c == Eigen::Dynamic || cols == Eigen::Dynamic || c == cols);
   }
+  template <class V>
+  static void check_vector(const V& v, Eigen::Index n, const char* param) {
+    if (v.size() != n)
+      validate::fail(param, "must have " + std::to_string(n) + " entries (got " +
+                                std::to_string(v.size()) + ")");
+    validate::finite(v, param);
+  }
   static std::string shape_msg(Eigen::Index n, int cols, Eigen::Index r, Eigen::Index c) {
     std::string want = std::to_string(n) + "x" + (cols == Eigen::Dynamic ? std::string("k (k >= 1)")
                                                                           : std::to_string(cols));
@@ -211,8 +254,9 @@ class LinearDo {
   Eigen::Matrix<double, Nd, Nu> Gam_u_;
   Eigen::Matrix<double, Nd, Nx> Gam_x0_, Lam_x_;
   double ts_ = 0.0;
+  double t_ = 0.0;
   State z_, tmp_;
-  Estimate est_;
+  Disturbance est_;
   Measurement x_prev_;
   bool have_prev_ = false;
 };

@@ -40,6 +40,7 @@
 #include <cmath>
 #include <complex>
 #include <sstream>
+#include <string>
 #include <utility>
 
 #include <Eigen/Core>
@@ -50,7 +51,6 @@
 #include "dobc/core/validate.hpp"
 #include "dobc/design/bandwidth.hpp"
 #include "dobc/lti/c2d.hpp"
-#include "dobc/lti/transfer_function.hpp"
 
 namespace dobc {
 
@@ -96,7 +96,9 @@ class LinearEso {
   using State = Eigen::Matrix<double, nz, 1>;        ///< z = [x1_hat .. xn_hat, f_hat]
   using Input = Eigen::Matrix<double, 1, 1>;         ///< applied input u
   using Measurement = Eigen::Matrix<double, 1, 1>;   ///< y = x1
-  using Estimate = State;                            ///< states and the extended state
+  static constexpr int nd = 1;                       ///< f_hat, the lumped disturbance
+  using Disturbance = Eigen::Matrix<double, 1, 1>;   ///< f_hat = z_{n+1}
+  using StateEstimate = Eigen::Matrix<double, N, 1>; ///< x_hat = [z_1 .. z_n]
   using Gains = Eigen::Matrix<double, nz, 1>;
   using Matrix = Eigen::Matrix<double, nz, nz>;
 
@@ -125,6 +127,8 @@ class LinearEso {
     E.col(0) -= beta_;
     validate::hurwitz(E, "beta", "A - beta*C (the ESO error dynamics)");
     z_ = State::Zero(n1_);
+    xhat_ = StateEstimate::Zero(n1_ - 1);
+    fhat_.setZero();
     zp_ = State::Zero(n1_);
     dz_ = State::Zero(n1_);
     if (Ts > 0.0) discretize(Ts);
@@ -163,10 +167,15 @@ class LinearEso {
     dz(n1_ - 1) = beta_(n1_ - 1) * e;
     dz(n1_ - 2) += b0_ * u(0);
   }
-  /// The estimate is the observer state itself: [x1_hat, ..., xn_hat, f_hat].
+  /// The lumped-disturbance estimate f_hat = z_{n+1}.
   template <class DZ, class DY>
-  Estimate output(const Eigen::MatrixBase<DZ>& z, const Eigen::MatrixBase<DY>& /*y*/) const {
-    return z;
+  Disturbance disturbance_output(const Eigen::MatrixBase<DZ>& z, const Eigen::MatrixBase<DY>& /*y*/) const {
+    return Disturbance(z(n1_ - 1));
+  }
+  /// The state estimate x_hat = [z_1 .. z_n].
+  template <class DZ, class DY>
+  StateEstimate state_output(const Eigen::MatrixBase<DZ>& z, const Eigen::MatrixBase<DY>& /*y*/) const {
+    return z.head(n1_ - 1);
   }
 
   /// One sample with the input APPLIED over the last interval (after saturation) and the
@@ -194,16 +203,53 @@ class LinearEso {
       derivative(0.0, z_, u, y, dz_);
       z_ += dt * dz_;
     }
+    t_ += dt;
+    publish();
     return StepStatus::ok;
   }
 
-  /// [x1_hat, ..., xn_hat, f_hat] at the newest sample.
-  const Estimate& estimate() const { return z_; }
+  /// f_hat = z_{n+1} at the newest sample (a 1-vector).
+  const Disturbance& disturbance_estimate() const { return fhat_; }
+  /// x_hat = [z_1 .. z_n] at the newest sample.
+  const StateEstimate& state_estimate() const { return xhat_; }
+  /// z = [x1_hat, ..., xn_hat, f_hat].
   const State& state() const { return z_; }
-  /// The lumped-disturbance estimate f_hat = z_{n+1}.
-  double disturbance() const { return z_(n1_ - 1); }
-  void reset(const State& z0) { z_ = z0; }
-  void reset() { z_.setZero(n1_); }
+  /// Observer clock: t0 of the last reset/initialize/set_state/set_time plus the accepted dt.
+  double time() const { return t_; }
+  /// Sets the clock (throws naming "t" unless finite).
+  void set_time(double t) {
+    validate::finite(t, "t");
+    t_ = t;
+  }
+  /// z = z0 (zero by default), clock t0. Throws naming "z0" (size, non-finite) or "t0".
+  void reset(const State& z0, double t0 = 0.0) {
+    check_state(z0, "z0");
+    validate::finite(t0, "t0");
+    z_ = z0;
+    t_ = t0;
+    publish();
+  }
+  void reset() { reset(State::Zero(n1_)); }
+  /// Starts from the first measurement: x1_hat = y0, the other states and f_hat 0, clock t0.
+  /// Throws naming "y0" or "t0".
+  void initialize(const Measurement& y0, double t0 = 0.0) {
+    validate::finite(y0, "y0");
+    validate::finite(t0, "t0");
+    z_.setZero(n1_);
+    z_(0) = y0(0);
+    t_ = t0;
+    publish();
+  }
+  /// Write-back from a continuous runner: z and the clock t (the ESO keeps no measurement
+  /// history). Throws naming "t", "z" or "y".
+  void set_state(double t, const State& z, const Measurement& y) {
+    validate::finite(t, "t");
+    check_state(z, "z");
+    validate::finite(y, "y");
+    z_ = z;
+    t_ = t;
+    publish();
+  }
 
   /// (Re-)discretises for sample time Ts and validates the discrete error matrix
   /// (configuration; allocates). Throws naming "Ts"; on a throw the observer is unchanged.
@@ -271,6 +317,18 @@ class LinearEso {
   EsoDiscretization method() const { return method_; }
 
  private:
+  // the stored estimates follow z
+  void publish() noexcept {
+    xhat_ = z_.head(n1_ - 1);
+    fhat_(0) = z_(n1_ - 1);
+  }
+  template <class V>
+  void check_state(const V& v, const char* param) const {
+    if (v.size() != n1_)
+      validate::fail(param, "must have n + 1 = " + std::to_string(n1_) + " entries (got " +
+                                std::to_string(v.size()) + ")");
+    validate::finite(v, param);
+  }
   static double spectral_radius(const Matrix& M) {
     Eigen::EigenSolver<Eigen::MatrixXd> es(Eigen::MatrixXd(M), false);
     return es.eigenvalues().cwiseAbs().maxCoeff();
@@ -352,7 +410,10 @@ class LinearEso {
   Matrix Ad_;
   Gains Bd_, Lc_;
   Eigen::VectorXcd zroots_;
+  double t_ = 0.0;
   State z_, zp_, dz_;
+  StateEstimate xhat_;
+  Disturbance fhat_;
 };
 
 }  // namespace dobc

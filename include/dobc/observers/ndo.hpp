@@ -28,7 +28,7 @@
 /// C(sI - Ā)^{-1} K (3.20), Ā = A - K α0 C (3.21), is strictly positive real, i.e. if there is
 /// P > 0 with Ā^T P + P Ā < 0 (3.22) and P K = C^T (3.23); combined (3.27):
 /// @f[ A^T P + P A - 2\alpha_0 C^T C < 0,\qquad K = P^{-1} C^T \qquad (3.27)\text{-}(3.28) @f]
-/// `design_harmonic_gain` solves (3.27) without an LMI solver: with X = P^{-1} the inequality
+/// `design::design_harmonic_gain` (dobc/design/harmonic_gain.hpp) solves (3.27) without an LMI solver: with X = P^{-1} the inequality
 /// is @f$ A X + X A^T - 2\alpha_0 X C^T C X < 0 @f$, which holds with margin Q > 0 for the
 /// stabilising solution of the (dual) Riccati equation
 /// @f[ A X + X A^T - 2\alpha_0 X C^T C X + Q = 0 , @f]
@@ -52,14 +52,12 @@
 #include <type_traits>
 #include <utility>
 
-#include <Eigen/Cholesky>
 #include <Eigen/Core>
 #include <Eigen/LU>
 #include <unsupported/Eigen/AutoDiff>
 
 #include "dobc/core/status.hpp"
 #include "dobc/core/validate.hpp"
-#include "dobc/design/care.hpp"
 #include "dobc/observers/detail/nonlinear_common.hpp"
 
 namespace dobc {
@@ -86,60 +84,20 @@ Eigen::Matrix<double, Ns, Nx> autodiff_jacobian(const P& p, const Eigen::Matrix<
 }
 }  // namespace detail
 
-/// Result of `design_harmonic_gain`: K (Ns x Nd), P = X^{-1} > 0 and Ā = A - α0 K C.
-struct HarmonicGainDesign {
-  Eigen::MatrixXd K, P, A_bar;
-};
-
-/// Theorem 3.2 gain design (see the file documentation): K = P^{-1} C^T (3.28) with P > 0
-/// satisfying A^T P + P A - 2 α0 C^T C = -P Q P < 0 (3.27). Throws naming `A`, `C`, `alpha0`,
-/// `Q` (must be symmetric positive definite) or `(A, C)` (not detectable).
-template <class DA, class DC, class DQ>
-HarmonicGainDesign design_harmonic_gain(const Eigen::MatrixBase<DA>& A,
-                                        const Eigen::MatrixBase<DC>& C, double alpha0,
-                                        const Eigen::MatrixBase<DQ>& Q) {
-  const Eigen::MatrixXd Am = A, Cm = C, Qm = Q;
-  validate::square(Am, "A");
-  validate::finite(Am, "A");
-  validate::finite(Cm, "C");
-  validate::require(Cm.cols() == Am.rows(), "C", "must have as many columns as A has rows");
-  validate::positive(alpha0, "alpha0");
-  validate::shape(Qm, Am.rows(), Am.rows(), "Q");
-  validate::finite(Qm, "Q");
-  validate::require((Qm - Qm.transpose()).norm() <= 1e-12 * (1.0 + Qm.norm()), "Q",
-                    "must be symmetric");
-  validate::require(Eigen::LLT<Eigen::MatrixXd>(Qm).info() == Eigen::Success, "Q",
-                    "must be positive definite (the margin of (3.27))");
-  const Eigen::MatrixXd R =
-      Eigen::MatrixXd::Identity(Cm.rows(), Cm.rows()) / (2.0 * alpha0);
-  Eigen::MatrixXd X;
-  try {
-    X = design::care(Am.transpose(), Cm.transpose(), Qm, R);
-  } catch (const ::dobc::invalid_argument& e) {
-    validate::fail("(A, C)", std::string("no stabilising solution of the dual Riccati equation "
-                                         "(is (A, C) detectable?): ") + e.what());
-  }
-  HarmonicGainDesign d;
-  d.K = X * Cm.transpose();
-  d.P = X.inverse();
-  d.A_bar = Am - alpha0 * d.K * Cm;
-  return d;
-}
-
 /// Harmonic / exosystem nonlinear disturbance observer (3.13) (and, with A = 0, C = I, the
 /// constant NDO (3.5)). See the file documentation for the equations.
 template <int Nx, int Nu, int Nd, int Ns, class Fn, class G1n, class G2n, class Pn,
           class Ln = DeriveGain>
-class HarmonicNDO {
+class HarmonicNdo {
   static_assert(Nx > 0 && Nu > 0 && Nd > 0 && Ns > 0,
-                "dobc::HarmonicNDO: Nx, Nu, Nd, Ns must be fixed positive sizes");
+                "dobc::HarmonicNdo: Nx, Nu, Nd, Ns must be fixed positive sizes");
 
  public:
   static constexpr int nx = Nx, nu = Nu, nd = Nd, ns = Ns, nz = Ns;
   using State = Eigen::Matrix<double, Ns, 1>;
   using Input = Eigen::Matrix<double, Nu, 1>;
   using Measurement = Eigen::Matrix<double, Nx, 1>;
-  using Estimate = Eigen::Matrix<double, Nd, 1>;
+  using Disturbance = Eigen::Matrix<double, Nd, 1>;
   using ExoMatrix = Eigen::Matrix<double, Ns, Ns>;
   using ExoOutput = Eigen::Matrix<double, Nd, Ns>;
   using Gain = Eigen::Matrix<double, Ns, Nx>;
@@ -147,7 +105,7 @@ class HarmonicNDO {
   /// A (Ns x Ns) and C (Nd x Ns) of the exosystem (3.9); the model callables f, g1, g2; the
   /// design function p(x) and its Jacobian l(x) (or `DeriveGain{}`). Throws naming `A` or
   /// `C` if they are not finite.
-  HarmonicNDO(const ExoMatrix& A, const ExoOutput& C, Fn f, G1n g1, G2n g2, Pn p, Ln l = Ln())
+  HarmonicNdo(const ExoMatrix& A, const ExoOutput& C, Fn f, G1n g1, G2n g2, Pn p, Ln l = Ln())
       : A_(A), C_(C), f_(std::move(f)), g1_(std::move(g1)), g2_(std::move(g2)),
         p_(std::move(p)), l_(std::move(l)) {
     validate::finite(A_, "A");
@@ -162,7 +120,7 @@ class HarmonicNDO {
       using R = std::decay_t<std::invoke_result_t<const Pn&, const Eigen::Matrix<AD, Nx, 1>&>>;
       constexpr bool generic = std::is_same_v<typename R::Scalar, AD>;
       static_assert(generic,
-                    "dobc::HarmonicNDO: with DeriveGain, p must be a generic callable "
+                    "dobc::HarmonicNdo: with DeriveGain, p must be a generic callable "
                     "(e.g. [](const auto& x) {...}) so that l(x) = dp/dx can be derived by "
                     "AutoDiff; otherwise supply l(x)");
       if constexpr (generic) {
@@ -203,7 +161,7 @@ class HarmonicNDO {
   /// ξ̂ = z + p(x).
   State exo_output(const State& z, const Measurement& x) const { return z + State(p_(x)); }
   /// d̂ = C (z + p(x)).
-  Estimate output(const State& z, const Measurement& x) const {
+  Disturbance disturbance_output(const State& z, const Measurement& x) const {
     return C_ * (z + State(p_(x)));
   }
 
@@ -213,7 +171,7 @@ class HarmonicNDO {
     State z = z_;
     if (!detail::sampled_rk4_step(*this, t_, dt, u, x_prev_, have_prev_, x, z))
       return StepStatus::rejected_nonfinite;
-    const Estimate e = output(z, x);
+    const Disturbance e = disturbance_output(z, x);
     if (!validate::all_finite(e)) return StepStatus::rejected_nonfinite;
     z_ = z;
     est_ = e;
@@ -223,35 +181,53 @@ class HarmonicNDO {
     return StepStatus::ok;
   }
 
-  const Estimate& estimate() const { return est_; }
+  /// d̂ at the newest sample.
+  const Disturbance& disturbance_estimate() const { return est_; }
   const State& state() const { return z_; }
-  /// Time since the last reset (sum of the accepted dt).
+  /// Observer clock: t0 of the last reset/initialize/set_state/set_time plus the accepted dt.
   double time() const { return t_; }
+  /// Sets the clock (throws naming "t" unless finite).
+  void set_time(double t) {
+    validate::finite(t, "t");
+    t_ = t;
+  }
   const ExoMatrix& A() const { return A_; }
   const ExoOutput& C() const { return C_; }
 
-  /// z = z0, estimate = C z0 (no measurement yet; the first step holds its measurement).
-  void reset(const State& z0 = State::Zero()) {
+  /// z = z0, clock t0, estimate = C z0 (no measurement yet; the first step holds its
+  /// measurement). Throws naming "z0" or "t0".
+  void reset(const State& z0 = State::Zero(), double t0 = 0.0) {
     validate::finite(z0, "z0");
+    validate::finite(t0, "t0");
     z_ = z0;
     est_ = C_ * z0;
     have_prev_ = false;
-    t_ = 0.0;
+    t_ = t0;
   }
-  /// Starts from the measured x0 with the exosystem estimate ξ̂(0) = xi0 (default 0, so
-  /// d̂(0) = C xi0): z = xi0 - p(x0).
-  void initialize(const Measurement& x0, const State& xi0 = State::Zero()) {
+  /// Starts from the measured x0 at time t0 with the exosystem estimate ξ̂(t0) = xi0
+  /// (default 0, so d̂(t0) = 0: nominal performance recovery): z = xi0 - p(x0), x0 held as
+  /// the previous sample. Throws naming "x0", "t0" or "xi0".
+  void initialize(const Measurement& x0, double t0 = 0.0, const State& xi0 = State::Zero()) {
     validate::finite(x0, "x0");
+    validate::finite(t0, "t0");
     validate::finite(xi0, "xi0");
     z_ = xi0 - State(p_(x0));
     est_ = C_ * xi0;
     x_prev_ = x0;
     have_prev_ = true;
-    t_ = 0.0;
+    t_ = t0;
   }
-  /// The z that gives ξ̂ = xi at the state x (for stacking the observer in a runner).
-  State state_for(const Measurement& x, const State& xi = State::Zero()) const {
-    return xi - State(p_(x));
+  /// Write-back from a continuous runner: z, the clock t, and x as the previous sample;
+  /// the estimate becomes disturbance_output(z, x). Throws naming "t", "z" or "y".
+  void set_state(double t, const State& z, const Measurement& x) {
+    validate::finite(t, "t");
+    validate::finite(z, "z");
+    validate::finite(x, "y");
+    z_ = z;
+    est_ = disturbance_output(z, x);
+    x_prev_ = x;
+    have_prev_ = true;
+    t_ = t;
   }
 
  private:
@@ -263,51 +239,51 @@ class HarmonicNDO {
   Pn p_;
   Ln l_;
   State z_;
-  Estimate est_;
+  Disturbance est_;
   Measurement x_prev_ = Measurement::Zero();
   bool have_prev_ = false;
   double t_ = 0.0;
 };
 
-/// The constant-disturbance NDO (3.5): a HarmonicNDO with Ns = Nd, A = 0 and C = I, so that
+/// The constant-disturbance NDO (3.5): a HarmonicNdo with Ns = Nd, A = 0 and C = I, so that
 /// ż = -l(x)[f(x) + g1(x) u + g2(x) d̂], d̂ = z + p(x).
 template <int Nx, int Nu, int Nd, class Fn, class G1n, class G2n, class Pn,
           class Ln = DeriveGain>
-class NonlinearDO : public HarmonicNDO<Nx, Nu, Nd, Nd, Fn, G1n, G2n, Pn, Ln> {
-  using Base = HarmonicNDO<Nx, Nu, Nd, Nd, Fn, G1n, G2n, Pn, Ln>;
+class NonlinearDo : public HarmonicNdo<Nx, Nu, Nd, Nd, Fn, G1n, G2n, Pn, Ln> {
+  using Base = HarmonicNdo<Nx, Nu, Nd, Nd, Fn, G1n, G2n, Pn, Ln>;
 
  public:
-  NonlinearDO(Fn f, G1n g1, G2n g2, Pn p, Ln l = Ln())
+  NonlinearDo(Fn f, G1n g1, G2n g2, Pn p, Ln l = Ln())
       : Base(Base::ExoMatrix::Zero(), Base::ExoOutput::Identity(), std::move(f), std::move(g1),
              std::move(g2), std::move(p), std::move(l)) {}
 };
 
 /// Builds a constant NDO (3.5) with l(x) = ∂p/∂x derived by AutoDiff (p generic).
 template <int Nx, int Nu, int Nd, class Fn, class G1n, class G2n, class Pn>
-NonlinearDO<Nx, Nu, Nd, Fn, G1n, G2n, Pn> make_nonlinear_do(Fn f, G1n g1, G2n g2, Pn p) {
-  return NonlinearDO<Nx, Nu, Nd, Fn, G1n, G2n, Pn>(std::move(f), std::move(g1), std::move(g2),
+NonlinearDo<Nx, Nu, Nd, Fn, G1n, G2n, Pn> make_nonlinear_do(Fn f, G1n g1, G2n g2, Pn p) {
+  return NonlinearDo<Nx, Nu, Nd, Fn, G1n, G2n, Pn>(std::move(f), std::move(g1), std::move(g2),
                                                     std::move(p));
 }
 /// Builds a constant NDO (3.5) with a user-supplied gain l(x).
 template <int Nx, int Nu, int Nd, class Fn, class G1n, class G2n, class Pn, class Ln>
-NonlinearDO<Nx, Nu, Nd, Fn, G1n, G2n, Pn, Ln> make_nonlinear_do(Fn f, G1n g1, G2n g2, Pn p, Ln l) {
-  return NonlinearDO<Nx, Nu, Nd, Fn, G1n, G2n, Pn, Ln>(std::move(f), std::move(g1),
+NonlinearDo<Nx, Nu, Nd, Fn, G1n, G2n, Pn, Ln> make_nonlinear_do(Fn f, G1n g1, G2n g2, Pn p, Ln l) {
+  return NonlinearDo<Nx, Nu, Nd, Fn, G1n, G2n, Pn, Ln>(std::move(f), std::move(g1),
                                                         std::move(g2), std::move(p), std::move(l));
 }
 /// Builds a harmonic NDO (3.13) with l(x) derived by AutoDiff.
 template <int Nx, int Nu, int Nd, int Ns, class Fn, class G1n, class G2n, class Pn>
-HarmonicNDO<Nx, Nu, Nd, Ns, Fn, G1n, G2n, Pn> make_harmonic_ndo(
+HarmonicNdo<Nx, Nu, Nd, Ns, Fn, G1n, G2n, Pn> make_harmonic_ndo(
     const Eigen::Matrix<double, Ns, Ns>& A, const Eigen::Matrix<double, Nd, Ns>& C, Fn f, G1n g1,
     G2n g2, Pn p) {
-  return HarmonicNDO<Nx, Nu, Nd, Ns, Fn, G1n, G2n, Pn>(A, C, std::move(f), std::move(g1),
+  return HarmonicNdo<Nx, Nu, Nd, Ns, Fn, G1n, G2n, Pn>(A, C, std::move(f), std::move(g1),
                                                         std::move(g2), std::move(p));
 }
 /// Builds a harmonic NDO (3.13) with a user-supplied gain l(x).
 template <int Nx, int Nu, int Nd, int Ns, class Fn, class G1n, class G2n, class Pn, class Ln>
-HarmonicNDO<Nx, Nu, Nd, Ns, Fn, G1n, G2n, Pn, Ln> make_harmonic_ndo(
+HarmonicNdo<Nx, Nu, Nd, Ns, Fn, G1n, G2n, Pn, Ln> make_harmonic_ndo(
     const Eigen::Matrix<double, Ns, Ns>& A, const Eigen::Matrix<double, Nd, Ns>& C, Fn f, G1n g1,
     G2n g2, Pn p, Ln l) {
-  return HarmonicNDO<Nx, Nu, Nd, Ns, Fn, G1n, G2n, Pn, Ln>(A, C, std::move(f), std::move(g1),
+  return HarmonicNdo<Nx, Nu, Nd, Ns, Fn, G1n, G2n, Pn, Ln>(A, C, std::move(f), std::move(g1),
                                                             std::move(g2), std::move(p),
                                                             std::move(l));
 }

@@ -31,23 +31,49 @@ namespace sim {
 template <class Plant>
 struct NoObserver {
   static constexpr int nz = 0;
+  static constexpr int nd = 0;
   using State = Eigen::Matrix<double, 0, 1>;
   using Input = typename Plant::Input;
   using Measurement = typename Plant::Output;
-  using Estimate = Eigen::Matrix<double, 0, 1>;
+  using Disturbance = Eigen::Matrix<double, 0, 1>;
   State derivative(double, const State&, const Input&, const Measurement&) const {
     return State();
   }
-  Estimate output(const State&, const Measurement&) const { return Estimate(); }
+  Disturbance disturbance_output(const State&, const Measurement&) const { return Disturbance(); }
   StepStatus step(double, const Input&, const Measurement&) noexcept { return StepStatus::ok; }
-  const Estimate& estimate() const { return est_; }
+  const Disturbance& disturbance_estimate() const { return est_; }
   const State& state() const { return z_; }
-  void reset(const State& = State()) {}
+  void reset(const State& = State(), double = 0.0) {}
 
  private:
   State z_;
-  Estimate est_;
+  Disturbance est_;
 };
+
+namespace detail {
+/// What the law receives as its "estimate" (interim, until the runner is rewritten): the
+/// disturbance estimate d̂, except for observers that also estimate plant states (a
+/// `StateEstimate` type: the ESO and the extended high-gain observer), whose laws use the
+/// whole observer state z = [x̂; d̂].
+template <class Observer, class = void>
+struct LawEstimate {
+  using type = typename Observer::Disturbance;
+  template <class Z, class Y>
+  static type continuous(const Observer& o, const Z& z, const Y& y) {
+    return o.disturbance_output(z, y);
+  }
+  static const type& sampled(const Observer& o) { return o.disturbance_estimate(); }
+};
+template <class Observer>
+struct LawEstimate<Observer, std::void_t<typename Observer::StateEstimate>> {
+  using type = typename Observer::State;
+  template <class Z, class Y>
+  static type continuous(const Observer&, const Z& z, const Y&) {
+    return z;
+  }
+  static const type& sampled(const Observer& o) { return o.state(); }
+};
+}  // namespace detail
 
 /// Identity input map (no saturation).
 struct NoSaturation {
@@ -73,7 +99,7 @@ struct Sample {
   typename Plant::Output y;
   typename Plant::Input u;  ///< the input applied to the plant (after saturation)
   typename Plant::Disturbance d;
-  typename Observer::Estimate estimate;
+  typename detail::LawEstimate<Observer>::type estimate;  ///< see detail::LawEstimate
 };
 
 /// A plant, an observer (or NoObserver), a control law `u = law(t, y, estimate)`, a
@@ -88,7 +114,7 @@ class ClosedLoop {
   using U = typename Plant::Input;
   using Y = typename Plant::Output;
   using D = typename Plant::Disturbance;
-  using Est = typename Observer::Estimate;
+  using Est = typename detail::LawEstimate<Observer>::type;
   static constexpr int nx = Plant::nx;
   static constexpr int nz = Observer::nz;
   static constexpr int ns =
@@ -148,7 +174,7 @@ class ClosedLoop {
       U zero_u;
       zero_u.setZero(plant_input_size(x));
       y = plant_.output(t, x, zero_u, d);
-      e = obs_.output(z, y);
+      e = detail::LawEstimate<Observer>::continuous(obs_, z, y);
       u = sat_(law_(t, y, e));
     };
     auto rhs = [&](double t, const S& st) {
@@ -208,10 +234,10 @@ class ClosedLoop {
       U u_prev = k == 0 ? U(U::Zero(plant_input_size(x))) : u;
       smp.y = plant_.output(t, x, u_prev, smp.d);
       if (k == 0) {
-        smp.estimate = obs_.output(obs_.state(), smp.y);
+        smp.estimate = detail::LawEstimate<Observer>::continuous(obs_, obs_.state(), smp.y);
       } else {
         obs_.step(Ts, u_prev, smp.y);
-        smp.estimate = obs_.estimate();
+        smp.estimate = detail::LawEstimate<Observer>::sampled(obs_);
       }
       u = sat_(law_(t, smp.y, smp.estimate));
       smp.x = x;
