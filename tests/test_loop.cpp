@@ -48,6 +48,17 @@ struct SinPlant {
   Output output(double, const State& x, const Input&, const Disturbance&) const { return x; }
 };
 
+// x' = u
+struct Integrator {
+  static constexpr int nx = 1, nu = 1, nd = 1, ny = 1;
+  using State = V1;
+  using Input = V1;
+  using Disturbance = V1;
+  using Output = V1;
+  State derivative(double, const State&, const Input& u, const Disturbance&) const { return u; }
+  Output output(double, const State& x, const Input&, const Disturbance&) const { return x; }
+};
+
 // x' = 1000 x + u: blows up
 struct Unstable {
   static constexpr int nx = 1, nu = 1, nd = 1, ny = 1;
@@ -140,11 +151,11 @@ int main() {
 
   // ---- 3. a stateful controller: continuous vs sampled converge at order 1 in Ts --------
   {
-    auto run_c = [&]() {
+    auto run_c = [&](double tf = 3.0) {
       auto sim = dobc::sim::simulate(Plant(), dobc::make_loop(dobc::IntegralControl(6.0, 15.0, kA)),
                                      sg::step(1.0, 1.0), sg::constant(2.0));
       double y3 = 0.0;
-      sim.run_continuous(0.0, 3.0, 1e-4, V1::Zero(), [&](const auto& s) { y3 = s.y(0); });
+      sim.run_continuous(0.0, tf, 1e-4, V1::Zero(), [&](const auto& s) { y3 = s.y(0); });
       return y3;
     };
     auto run_s = [&](double Ts) {
@@ -159,8 +170,9 @@ int main() {
     CHECK(e1 < 1e-2);
     CHECK_NEAR(e1 / e2, 2.0, 0.1);  // first order (ZOH of the input)
     // the integral state lives in the controller: with the constant disturbance the error
-    // vanishes (integral action), analytically e(inf) = 0
-    CHECK_NEAR(yc, 2.0, 1e-3);
+    // vanishes (integral action), analytically e(inf) = 0 (slowest pole -0.395: e^-15 by 40 s)
+    CHECK(std::abs(yc - 2.0) > 1e-2);  // still in the transient at 3 s
+    CHECK_NEAR(run_c(40.0), 2.0, 1e-5);
   }
 
   // ---- 4. observer clocks come from the loop: a run from t0 = 10 equals one from 0 -------
@@ -169,7 +181,7 @@ int main() {
     auto run = [&](double t0) {
       const double shift = t0;
       auto f = [shift](double t, const V1&, const V1& u) { return V1(std::sin(t - shift) + u(0)); };
-      auto obs = dobc::make_high_order_do<1, 1, 1, 1>(V1(1.0), Eigen::Vector2d(20.0, 100.0), f);
+      auto obs = dobc::make_high_order_do<1, 1, 1, 1>(V1(1.0), Eigen::Matrix<double, 1, 2>(20.0, 100.0), f);
       obs.initialize(V1::Zero(), 0.0);  // the user left the clock at 0: the loop sets it
       auto zero = dobc::siso_law([](double, double, double) { return 0.0; });
       auto ctrl = dobc::make_dobc(obs, zero, 0.0);
@@ -195,15 +207,6 @@ int main() {
   // ---- 5. input dead time (fractional) is exact for the held input ----------------------
   {
     // x' = u, u = 1 from t = 0, delay 0.35 s (3.5 samples of 0.1 s): x(t) = max(0, t - 0.35)
-    struct Integrator {
-      static constexpr int nx = 1, nu = 1, nd = 1, ny = 1;
-      using State = V1;
-      using Input = V1;
-      using Disturbance = V1;
-      using Output = V1;
-      State derivative(double, const State&, const Input& u, const Disturbance&) const { return u; }
-      Output output(double, const State& x, const Input&, const Disturbance&) const { return x; }
-    };
     auto one = dobc::siso_law([](double, double, double) { return 1.0; });
     auto sim = dobc::sim::simulate(Integrator{}, dobc::make_loop(one), sg::constant(0.0), sg::constant(0.0));
     sim.input_delay(0.35);
@@ -346,14 +349,16 @@ int main() {
 
   // ---- 12. the composite controller: nominal recovery and shapes --------------------------
   {
-    // before any disturbance the DOBC loop is the baseline loop (d_hat(0) = 0)
+    // before any disturbance the DOBC loop is the baseline loop (d_hat(0) = 0); continuous
+    // mode, where the DO (2.22) of the exact model keeps d_hat = 0 exactly (the sampled DO
+    // interpolates x linearly between samples, so its d_hat is O(Ts^2), not 0)
     auto base = dobc::make_loop(dobc::high_gain_control(6.0, kA));
     auto comp = dobc::make_loop(dobc::basic_dobc(6.0, kA, first_order_do(10.0, 0.01)));
     auto s1 = dobc::sim::simulate(Plant(), base, sg::step(5.0, 1.0), sg::constant(2.0));
     auto s2 = dobc::sim::simulate(Plant(), comp, sg::step(5.0, 1.0), sg::constant(2.0));
     std::vector<double> y1, y2;
-    s1.run_sampled(0.0, 6.0, 0.01, 2, V1::Zero(), [&](const auto& s) { y1.push_back(s.y(0)); });
-    s2.run_sampled(0.0, 6.0, 0.01, 2, V1::Zero(), [&](const auto& s) { y2.push_back(s.y(0)); });
+    s1.run_continuous(0.0, 6.0, 0.01, V1::Zero(), [&](const auto& s) { y1.push_back(s.y(0)); });
+    s2.run_continuous(0.0, 6.0, 0.01, V1::Zero(), [&](const auto& s) { y2.push_back(s.y(0)); });
     double worst = 0.0;
     for (std::size_t i = 0; i < 500; ++i) worst = std::max(worst, std::abs(y1[i] - y2[i]));
     CHECK(worst < 1e-12);
