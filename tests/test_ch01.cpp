@@ -98,7 +98,9 @@ int main() {
     CHECK_NEAR(value_at(ob.log, "y", 10.0), s10(0), 1e-9);
     CHECK_NEAR(value_at(ob.log, "y", 20.0), s20(0), 1e-9);
     CHECK_NEAR(value_at(ob.log, "dhat", 20.0), s20(1) + l * s20(0), 1e-9);
-    CHECK(std::abs(s20(0) - s10(0)) > 1e-3);  // the step moved the output
+    const Eigen::Vector4d s105 = (M * 0.5).exp() * s10d;  // mid-transient after the jump
+    CHECK_NEAR(value_at(ob.log, "y", 10.5), s105(0), 1e-9);
+    CHECK(std::abs(s105(0) - r) > 1e-2);  // the step moved the output
     // the same with the jump between two grid points (10.0004 s): the step is split there
     auto d_off = dobc::signals::step(10.0004, 2.0);
     const auto off = ch01::run_dobc(su, 6.0, d_off, 20.0004);
