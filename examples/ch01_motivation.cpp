@@ -1,5 +1,6 @@
 // Chapter 1 end to end: Figures 1.2 (high-gain control), 1.4 (integral control) and 1.6
 // (DOBC vs integral vs high-gain) for system (1.1). Usage: ch01_motivation [--out DIR]
+#include <algorithm>
 #include <cstdio>
 #include <string>
 
@@ -70,19 +71,21 @@ int main(int argc, char** argv) try {
     sum.add("fig1_6.dobc_harmonic_amplitude_analytic",
             ch01::dobc_harmonic_amplitude(su.a, 6.0, su.l, 2.0, 1.0));
     sum.add("fig1_6.highgain_offset_step", su.yr - ch01::value_at(hg.log, "y", 19.99));
-    std::vector<double> e_dobc, e_pi, e_hg;
-    for (std::size_t r = 0; r < t.size(); ++r) {
-      e_dobc.push_back(su.yr - ob.log.column("y")[r]);
-      e_pi.push_back(su.yr - pi.log.column("y")[r]);
-      e_hg.push_back(su.yr - hg.log.column("y")[r]);
-    }
-    std::vector<double> tt(t.begin(), t.end());
-    const std::vector<double> y_pi(pi.log.column("y").begin(),
-                                   pi.log.column("y").begin() + static_cast<long>(t.size()));
-    sum.add("fig1_6.iae_dobc", met::iae(tt, e_dobc));
-    sum.add("fig1_6.iae_integral", met::iae(tt, e_pi));
-    sum.add("fig1_6.iae_highgain", met::iae(tt, e_hg));
-    sum.add("fig1_6.overshoot_percent_integral", met::overshoot_percent(tt, y_pi, 2.0));
+    // IAE of e_y over 0..40 s (the integral run is 50 s long: cut to the same window)
+    dobc::sim::Log pi40{"y"};
+    for (std::size_t r = 0; r < pi.log.rows() && pi.log.time()[r] <= 40.0 + 1e-9; ++r)
+      pi40.record(pi.log.time()[r], {pi.log.column("y")[r]});
+    sum.add("fig1_6.iae_dobc", met::iae(ob.log, "y", su.yr));
+    sum.add("fig1_6.iae_integral", met::iae(pi40, "y", su.yr));
+    sum.add("fig1_6.iae_highgain", met::iae(hg.log, "y", su.yr));
+    // set-point overshoot of integral control (nominal phase, before the disturbance at 10 s)
+    // and, separately, the peak deviation above y_r during the harmonic phase
+    sum.add("fig1_6.setpoint_overshoot_percent_integral",
+            met::overshoot_percent(pi40, "y", su.yr, 0.0, 10.0 - 1e-9));
+    double peak = -1e300;
+    for (std::size_t r = 0; r < pi40.rows(); ++r)
+      if (pi40.time()[r] >= 20.0) peak = std::max(peak, pi40.column("y")[r]);
+    sum.add("fig1_6.harmonic_peak_percent_integral", 100.0 * (peak - su.yr) / su.yr);
   }
   sum.write(dir + "/summary.txt");
   std::printf("ch01_motivation: wrote fig_1_2, fig_1_4, fig_1_6 and summary.txt to %s\n",

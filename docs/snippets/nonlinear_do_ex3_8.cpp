@@ -37,10 +37,10 @@ int main() {
     x = dobc::Rk4::step([&](double tt, const Eigen::Vector2d& s) {
           return plant.derivative(tt, s, u, d); }, t, x, dt);   // u held over the sample
     ndo.step(dt, u, x);                  // the input that was applied, the newest state
-    u = plant.law(x, ndo.estimate()(0));
+    u = plant.law(x, ndo.disturbance_estimate()(0));
   }
-  const double err = std::abs(ndo.estimate()(0) - 5.0);
-  std::printf("d_hat(3 s) = %.9f (d = 5), x(3 s) = (%.4f, %.4f)\n", ndo.estimate()(0), x(0),
+  const double err = std::abs(ndo.disturbance_estimate()(0) - 5.0);
+  std::printf("d_hat(3 s) = %.9f (d = 5), x(3 s) = (%.4f, %.4f)\n", ndo.disturbance_estimate()(0), x(0),
               x(1));
   return err < 1e-3 ? 0 : 1;  // after 2 s at rate 10 the error is far below 1e-3
 }
