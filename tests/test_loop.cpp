@@ -12,6 +12,7 @@
 #include "dobc/core/integrators.hpp"
 #include "dobc/loop/loop.hpp"
 #include "dobc/observers/bank.hpp"
+#include "dobc/observers/frequency_dob.hpp"
 #include "dobc/observers/high_order.hpp"
 #include "dobc/observers/linear_do.hpp"
 #include "dobc/plants/first_order.hpp"
@@ -366,6 +367,31 @@ int main() {
     CHECK_THROWS_NAMING(dobc::make_dobc(first_order_do(10.0), dobc::high_gain_control(6.0, kA),
                                         Eigen::Matrix<double, 1, 1>(NAN)),
                         "Kd");
+  }
+  // ---- 13. run_sampled keeps an observer's operating point and starts from u_prev ----------
+  {
+    // FOPDT process y = K e^{-theta s}/(T s + 1) (u + d) at its operating point u0 = 1, y0 = K:
+    // the FOPDT DOB of Chapter 10 set to that operating point estimates d_hat = 0 exactly until
+    // the disturbance arrives (the dead time is the runner's exact input delay, 3.5 samples)
+    const double K = 2.0, T = 5.0, theta = 0.35, Ts = 0.1, u0 = 1.0;
+    Eigen::Matrix<double, 1, 1> A(-1.0 / T), B(K / T), C(1.0);
+    dobc::plants::LinearPlant<1, 1, 1, 1> plant(A, B, B, C);
+    auto dob = dobc::fopdt_dob(K, T, theta, 1.0, Ts);
+    dob.set_operating_point(u0, K * u0);
+    auto hold = dobc::siso_law([u0](double, double, double) { return u0; });
+    auto sim = dobc::sim::simulate(plant, dobc::make_loop(dobc::make_dobc(dob, hold, 0.0)),
+                                   sg::step(5.0, 0.5), sg::constant(0.0));
+    sim.input_delay(theta);
+    double worst_before = 0.0, last = 0.0;
+    sim.run_sampled(0.0, 40.0, Ts, 5, V1(K * u0), [&](const auto& s) {
+      const double dh = s.loop->controller().disturbance_estimate()(0);
+      if (s.t < 5.0) worst_before = std::max(worst_before, std::abs(dh));
+      last = dh;
+    }, V1(u0));
+    CHECK(worst_before < 1e-12);
+    // d enters the plant undelayed through B_d = B: the input-equivalent estimate of the DOB
+    // (which assumes the model's delay on d as well) still settles at d = 0.5
+    CHECK_NEAR(last, 0.5, 1e-3);
   }
   return dobc_test::report("test_loop");
 }
