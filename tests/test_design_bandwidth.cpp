@@ -1,6 +1,7 @@
 // Bandwidth (binomial) gains (dobc/design/bandwidth.hpp): coefficients of (s + omega)^n,
 // the ESO gains beta_i = C(n, i) omega^i (n = 3, omega = 10: 30, 300, 1000), and that the
 // observer error matrix of a chain of integrators then has all poles at -omega.
+#include <climits>
 #include <cmath>
 
 #include <Eigen/Core>
@@ -51,5 +52,10 @@ int main() {
   CHECK_THROWS_NAMING(dd::bandwidth_gains(3, std::nan("")), "omega");
   CHECK_THROWS_NAMING(dd::bandwidth_gains<2>(0.0), "omega");
   CHECK_THROWS_NAMING(dd::binomial_polynomial(-1, 1.0), "n");
+  // integer edges: bandwidth_gains(2000) returned Inf, huge n overflowed n + 1
+  CHECK_THROWS_NAMING(dobc::design::bandwidth_gains(2000, 1.0), "n");
+  CHECK_THROWS_NAMING(dobc::design::bandwidth_gains(INT_MAX, 1.0), "n");
+  CHECK_THROWS_NAMING(dobc::design::bandwidth_gains(100, 1e10), "omega");
+  CHECK_THROWS_NAMING(dobc::design::bandwidth_gains<3>(1e200), "omega");
   return dobc_test::report("test_design_bandwidth");
 }

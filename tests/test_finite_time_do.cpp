@@ -213,5 +213,10 @@ int main() {
     CHECK_THROWS_NAMING(obs.set_substeps(0), "substeps");
     CHECK_THROWS_NAMING(obs.initialize(V2(INFINITY, 0.0)), "x0");
   }
+  // ---- the conformance suite ------------------------------------------------------------
+  {
+    auto obs = dobc::make_finite_time_do<2, 1, 1, 3>(F, kLambda, 5.0, f440);
+    dobc_test::check_observer_conformance("FiniteTimeDo", obs, 1e-3, V1(0.5), V2(0.1, -0.2));
+  }
   return dobc_test::report("test_finite_time_do");
 }

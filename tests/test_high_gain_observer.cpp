@@ -21,6 +21,7 @@
 #include "dobc/plants/example_4_32.hpp"
 #include "support/alloc_counter.hpp"
 #include "support/check.hpp"
+#include "support/conformance.hpp"
 
 namespace {
 using V1 = Eigen::Matrix<double, 1, 1>;
@@ -229,6 +230,13 @@ int main() {
     CHECK_THROWS_NAMING((dobc::make_saturated_high_gain_law<2>(0.0, b0, a1, b0)), "M");
     auto obs = dobc::make_extended_high_gain_observer<2>(0.1, kAlpha, b0, a1);
     CHECK_THROWS_NAMING(obs.reset(V3(NAN, 0, 0)), "z0");
+  }
+  // ---- the conformance suite ------------------------------------------------------------
+  {
+    auto b = [](const Eigen::Vector2d& x) { return -x(0); };
+    auto a = [](const Eigen::Vector2d&) { return 1.0; };
+    const auto obs = dobc::make_extended_high_gain_observer<2>(0.05, Eigen::Vector3d(3, 3, 1), b, a);
+    dobc_test::check_observer_conformance("ExtendedHighGainObserver", obs, 1e-3, V1(0.5), V1(0.2));
   }
   return dobc_test::report("test_high_gain_observer");
 }

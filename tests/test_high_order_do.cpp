@@ -13,6 +13,8 @@
 //                                        e = [-0.6(t - 5t^2) + 0.35 t^2] e^{-10t}
 //   q = 0 on d = 2t, P = s + 10:        e = -0.2(1 - e^{-10t})   (offset -d1/γ0)
 //   q = 1 on d = t^2, P = (s+10)^2:     e = -2[1/100 - e^{-10t}/100 - t e^{-10t}/10]
+#include <climits>
+#include <cfloat>
 #include <cmath>
 #include <complex>
 
@@ -235,6 +237,15 @@ int main() {
     CHECK_THROWS_NAMING(dobc::high_order_do_gains(r), "roots");
     auto obs = dobc::make_high_order_do<1, 1, 1, 1>(F1, dobc::high_order_do_gains(1, 1.0), f46);
     CHECK_THROWS_NAMING(obs.initialize(V1(INFINITY)), "x0");
+  }
+  // ---- the conformance suite; integer edge of the gain helper -----------------------------
+  {
+    auto f = [](double, const V1& x, const V1& u) { return V1(-x(0) + u(0)); };
+    const auto obs = dobc::make_high_order_do<1, 1, 1, 2>(Eigen::Matrix<double, 1, 1>(1.0),
+                                                          dobc::high_order_do_gains(2, 10.0), f);
+    dobc_test::check_observer_conformance("HighOrderDo<Q=2>", obs, 1e-3, V1(0.5), V1(0.2));
+    CHECK_THROWS_NAMING(dobc::high_order_do_gains(INT_MAX, 10.0), "q");
+    CHECK_THROWS_NAMING(dobc::high_order_do_gains(40, 1e300), "omega");
   }
   return dobc_test::report("test_high_order_do");
 }

@@ -6,6 +6,7 @@
 //  - Tustin of b/(s+a) against the analytic bilinear substitution; Tustin's frequency warping
 //    identity, pre-warping, and the (2.10) nominal model against scipy's 'bilinear' tf;
 //  - DC gain preservation, fixed and dynamic sizes, parameter validation.
+#include <climits>
 #include <cmath>
 #include <complex>
 
@@ -229,6 +230,19 @@ int main() {
     // a system with no states is passed through by both
     const auto s0 = realize(make_tf({4}, {2}));
     CHECK(c2d_zoh(s0, 0.1).nx() == 0 && c2d_tustin(s0, 0.1).D(0, 0) == 2.0);
+  }
+  // bounds of the ZOH: an integrator at Ts = 1e20 gave Ad = 0 (wrong from 1e11), an unstable
+  // A at Ts = 1e3 gave Inf without a word; both now throw naming "Ts"
+  {
+    Eigen::Matrix2d A;
+    A << 0, 1, 0, 0;
+    const Eigen::Vector2d B(0, 1);
+    CHECK_THROWS_NAMING(dobc::lti::c2d_zoh(A, B, 1e20), "Ts");
+    CHECK_THROWS_NAMING(dobc::lti::c2d_zoh(A, B, 1e11), "Ts");
+    const auto ok = dobc::lti::c2d_zoh(A, B, 1e4);
+    CHECK_REL(ok.Ad(0, 1), 1e4, 1e-12);
+    CHECK_REL(ok.Bd(0), 0.5e8, 1e-12);
+    CHECK_THROWS_NAMING(dobc::lti::c2d_zoh(Eigen::Matrix<double, 1, 1>(1.0), Eigen::Matrix<double, 1, 1>(1.0), 1e3), "Ts");
   }
   return dobc_test::report("test_lti_c2d");
 }

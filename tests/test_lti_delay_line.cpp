@@ -3,6 +3,7 @@
 // theta = 1.8 min at Ts = 1/6 min -> n = 11); n = 0 passes through; capacity and parameter
 // validation; reset(); a sampled sine delayed exactly by n Ts; push() allocates nothing; a
 // sampled FOPDT plant (realize + c2d_zoh + DelayLine) against its closed-form step response.
+#include <climits>
 #include <cmath>
 
 #include <Eigen/Core>
@@ -155,5 +156,7 @@ int main() {
     CHECK_THROWS_NAMING(DelayLine<4>(0.5, 0.1), "theta");  // 5 samples > capacity 4
     CHECK_THROWS_NAMING(DelayLine<>(1e6, 1e-6), "theta");  // 1e12 samples
   }
+  // 5e8 samples threw std::bad_alloc: bounded at 1e7 samples, named "theta"
+  CHECK_THROWS_NAMING(dobc::lti::DelayLine<>(5e8, 1.0), "theta");
   return dobc_test::report("test_lti_delay_line");
 }

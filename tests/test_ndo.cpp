@@ -330,5 +330,20 @@ int main() {
     CHECK_THROWS_NAMING(obs.reset(V1(NAN)), "z0");
     CHECK_THROWS_NAMING(obs.initialize(V2(NAN, 0.0)), "x0");
   }
+  // ---- the conformance suite ------------------------------------------------------------
+  {
+    const auto c = dobc::make_nonlinear_do<2, 1, 1>(
+        [](const V2& x) { return V2(x(1), -x(0)); }, [](const V2&) { return V2(0.0, 1.0); },
+        [](const V2&) { return V2(0.0, 1.0); },
+        [](const auto& x) { Eigen::Matrix<typename std::decay_t<decltype(x)>::Scalar, 1, 1> r; r(0) = 10.0 * x(1); return r; });
+    dobc_test::check_observer_conformance("NonlinearDo", c, 0.01, V1(0.5), V2(0.1, -0.2));
+    Eigen::Matrix2d A;
+    A << 0, 2, -2, 0;
+    const auto h = dobc::make_harmonic_ndo<2, 1, 1, 2>(
+        A, Eigen::Matrix<double, 1, 2>(1.0, 0.0), [](const V2& x) { return V2(x(1), -x(0)); },
+        [](const V2&) { return V2(0.0, 1.0); }, [](const V2&) { return V2(0.0, 1.0); },
+        [](const auto& x) { Eigen::Matrix<typename std::decay_t<decltype(x)>::Scalar, 2, 1> r; r(0) = 10.0 * x(1); r(1) = 10.0 * x(1); return r; });
+    dobc_test::check_observer_conformance("HarmonicNdo", h, 0.01, V1(0.5), V2(0.1, -0.2));
+  }
   return dobc_test::report("test_ndo");
 }

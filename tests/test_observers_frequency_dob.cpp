@@ -19,6 +19,7 @@
 #include "dobc/sim/runner.hpp"
 #include "support/alloc_counter.hpp"
 #include "support/check.hpp"
+#include "support/conformance.hpp"
 
 namespace {
 using V1 = Eigen::Matrix<double, 1, 1>;
@@ -342,10 +343,10 @@ int main() {
       b.step(0.1, u, y);
     }
     CHECK_NEAR(a.disturbance_estimate()(0), b.disturbance_estimate()(0), 0.0);
-    // a sample time that cannot be discretised (0.25 s delay = 2.5e9 samples) is rejected
-    // without throwing from step(), and the configured one keeps working
+    // a sample time other than the configured one (here one that could not even be discretised:
+    // 0.25 s delay = 2.5e9 samples) is rejected without throwing, the configured one keeps working
     const Eigen::Vector2d z = a.state();
-    CHECK(a.step(1e-10, 0.1, 0.2) == dobc::StepStatus::rejected_nonfinite);
+    CHECK(a.step(1e-10, 0.1, 0.2) == dobc::StepStatus::rejected_sample_time);
     CHECK(a.state() == z);
     a.step(0.1, 0.3, 0.4);
     b.step(0.1, 0.3, 0.4);
@@ -367,6 +368,60 @@ int main() {
     }
     CHECK(g.count() == 0);
     CHECK_NEAR(fx.disturbance_estimate()(0), dy.disturbance_estimate()(0), 1e-12);
+  }
+  // ---- issue 8 reliability rows and the conformance suite --------------------------------
+  {
+    using V1 = Eigen::Matrix<double, 1, 1>;
+    const double Ts = 1e-3;
+    const auto gn = dobc::lti::make_tf({-0.2, 1}, {0.5, 1.5, 1}, 0.1);  // (2.12)
+    dobc::FrequencyDob<2, 2> fx(gn, dobc::q_binomial(1, 0.2), Ts);
+    dobc::FrequencyDob<> dy(gn, dobc::q_binomial(1, 0.2), Ts);
+    dobc_test::check_observer_conformance("FrequencyDob<2,2>", fx, Ts, V1(0.5), V1(0.2));
+    dobc_test::check_observer_conformance("FrequencyDob<>", dy, Ts, V1(0.5), V1(0.2));
+    dobc_test::check_observer_conformance("FopdtDob", dobc::fopdt_dob(9.98, 11.965, 1.8, 0.3, 1.0 / 6.0),
+                                          1.0 / 6.0, V1(250.0), V1(2495.0));
+    dobc_test::check_fixed_dynamic_agreement(
+        "FrequencyDob fixed vs dynamic", fx, dy, Ts, [](int k) { return V1(std::sin(0.01 * k)); },
+        [](int k) { return V1(std::cos(0.02 * k)); }, [](int k) { return V1(std::sin(0.01 * k)); },
+        [](int k) { return V1(std::cos(0.02 * k)); }, 500, 1e-12);
+    // a jitter of 1e-9 in dt cleared the delay history (|d_hat error| 0.92 with no disturbance)
+    {
+      auto dob = dobc::fopdt_dob(9.98, 11.965, 1.8, 0.3, 1.0 / 6.0);
+      dob.set_operating_point(250.0, 9.98 * 250.0);
+      double worst = 0.0;
+      bool all_ok = true;
+      long allocs = 0;
+      {
+        dobc_test::AllocGuard g;  // no CHECK inside: its message string allocates
+        for (int k = 0; k < 200; ++k) {
+          const double dt = 1.0 / 6.0 + ((k % 2) ? 1e-9 : -1e-9);
+          all_ok = all_ok && dob.step(dt, 250.0, 9.98 * 250.0) == dobc::StepStatus::ok;
+          worst = std::max(worst, std::abs(dob.disturbance_estimate()(0)));
+        }
+        allocs = g.count();
+      }
+      CHECK(all_ok);
+      CHECK(allocs == 0);
+      CHECK(worst < 1e-9);
+      CHECK(dob.step(0.2, 250.0, 9.98 * 250.0) == dobc::StepStatus::rejected_sample_time);
+    }
+    {
+      dobc::FrequencyDob<2, 2> c(gn, dobc::q_binomial(1, 0.2));  // Ts = 0: continuous only
+      CHECK(c.step(Ts, 0.0, 0.0) == dobc::StepStatus::rejected_sample_time);
+      c.discretize(Ts);
+      CHECK(c.step(Ts, 0.0, 0.0) == dobc::StepStatus::ok);
+    }
+    // wrong run-time sizes of the templated step(): rejected_size
+    {
+      auto d = dy;
+      CHECK(d.step(Ts, Eigen::VectorXd::Zero(2), Eigen::VectorXd::Zero(1)) == dobc::StepStatus::rejected_size);
+      CHECK(d.step(Ts, Eigen::VectorXd::Zero(1), Eigen::VectorXd::Zero(0)) == dobc::StepStatus::rejected_size);
+    }
+    CHECK_THROWS_NAMING(fx.reset(Eigen::Vector4d(NAN, 0, 0, 0)), "z0");
+    CHECK_THROWS_NAMING(dy.reset(Eigen::VectorXd::Zero(3)), "z0");
+    // q_binomial: bounded order, named "order"; overflowing coefficients named "lambda"
+    CHECK_THROWS_NAMING(dobc::q_binomial(100000, 0.5), "order");
+    CHECK_THROWS_NAMING(dobc::q_binomial(50, 1e300), "lambda");
   }
   return dobc_test::report("test_observers_frequency_dob");
 }

@@ -11,6 +11,7 @@
 #include "dobc/observers/linear_do.hpp"
 #include "support/alloc_counter.hpp"
 #include "support/check.hpp"
+#include "support/conformance.hpp"
 
 namespace {
 // exp(F t) for the upper-triangular 2x2 F = [a b; 0 c], a != c (closed form).
@@ -205,6 +206,73 @@ int main() {
     CHECK(g.count() == 0);
     CHECK_NEAR((fx.disturbance_estimate() - Eigen::Vector2d(dy.disturbance_estimate())).norm(), 0.0, 1e-12);
     CHECK_NEAR((dzf - Eigen::Vector2d(fx.derivative(0.0, fx.state(), u, x))).norm(), 0.0, 0.0);
+  }
+  // ---- issue 8 reliability rows and the conformance suite --------------------------------
+  {
+    Eigen::Matrix2d A;
+    A << 0, 1, -1, -2;
+    const Eigen::Vector2d Bu(0, 1);
+    const Eigen::Matrix2d Bd = Eigen::Matrix2d::Identity(), L = 20.0 * Eigen::Matrix2d::Identity();
+    const double Ts = 1e-3;
+    using V1 = Eigen::Matrix<double, 1, 1>;
+    dobc::LinearDo<2, 1, 2> fx(A, Bu, Bd, L, Ts);
+    dobc::LinearDo<> dy(Eigen::MatrixXd(A), Eigen::MatrixXd(Bu), Eigen::MatrixXd(Bd), Eigen::MatrixXd(L), Ts);
+    dobc_test::check_observer_conformance("LinearDo<2,1,2>", fx, Ts, V1(0.5), Eigen::Vector2d(0.1, -0.2));
+    dobc_test::check_observer_conformance("LinearDo<>", dy, Ts, Eigen::VectorXd::Constant(1, 0.5),
+                                          Eigen::VectorXd(Eigen::Vector2d(0.1, -0.2)));
+    dobc_test::check_fixed_dynamic_agreement(
+        "LinearDo fixed vs dynamic", fx, dy, Ts, [](int k) { return V1(std::sin(0.01 * k)); },
+        [](int k) { return Eigen::Vector2d(std::cos(0.02 * k), 0.3); },
+        [](int k) { return Eigen::VectorXd::Constant(1, std::sin(0.01 * k)); },
+        [](int k) { return Eigen::VectorXd(Eigen::Vector2d(std::cos(0.02 * k), 0.3)); }, 200, 1e-12);
+    // wrong run-time sizes: rejected_size, nothing read past the buffers, state untouched
+    const Eigen::VectorXd z0 = dy.state();
+    CHECK(dy.step(Ts, Eigen::VectorXd::Constant(1, 0.5), Eigen::VectorXd::Zero(1)) == dobc::StepStatus::rejected_size);
+    CHECK(dy.step(Ts, Eigen::VectorXd::Constant(2, 0.5), Eigen::VectorXd::Zero(2)) == dobc::StepStatus::rejected_size);
+    CHECK(dy.step(Ts, Eigen::VectorXd::Constant(1, 0.5), Eigen::VectorXd::Zero(3)) == dobc::StepStatus::rejected_size);
+    CHECK(dy.state() == z0);
+    // dt rule: a jitter within 1e-6 relative uses the configured matrices, anything else is
+    // rejected_sample_time (never a re-discretisation, never an allocation)
+    {
+      dobc::LinearDo<2, 1, 2> a = fx, b = fx;
+      dobc::StepStatus s[4];
+      Eigen::Vector2d zb1, zb2;
+      long allocs = 0;
+      {
+        dobc_test::AllocGuard g;  // no CHECK inside: its message string allocates
+        s[0] = a.step(Ts * (1 + 5e-7), V1(0.5), Eigen::Vector2d(0.1, 0.2));
+        s[1] = b.step(Ts, V1(0.5), Eigen::Vector2d(0.1, 0.2));
+        zb1 = b.state();
+        s[2] = b.step(2 * Ts, V1(0.5), Eigen::Vector2d(0.1, 0.2));
+        s[3] = b.step(Ts * (1 + 2e-6), V1(0.5), Eigen::Vector2d(0.1, 0.2));
+        zb2 = b.state();
+        allocs = g.count();
+      }
+      CHECK(s[0] == dobc::StepStatus::ok);
+      CHECK(s[1] == dobc::StepStatus::ok);
+      CHECK(a.state() == zb1);
+      CHECK(s[2] == dobc::StepStatus::rejected_sample_time);
+      CHECK(s[3] == dobc::StepStatus::rejected_sample_time);
+      CHECK(zb2 == zb1);
+      CHECK(allocs == 0);
+    }
+    {
+      dobc::LinearDo<2, 1, 2> c(A, Bu, Bd, L);  // Ts = 0: continuous-only until discretize()
+      CHECK(c.step(Ts, V1(0.5), Eigen::Vector2d(0.1, 0.2)) == dobc::StepStatus::rejected_sample_time);
+      c.discretize(Ts);
+      CHECK(c.step(Ts, V1(0.5), Eigen::Vector2d(0.1, 0.2)) == dobc::StepStatus::ok);
+      CHECK_THROWS_NAMING(c.discretize(INFINITY), "Ts");
+      CHECK_THROWS_NAMING(c.discretize(-1.0), "Ts");
+      CHECK(c.sample_time() == Ts);
+    }
+    // reset(NaN) is refused (was accepted, then 100 "ok" steps with a NaN estimate)
+    CHECK_THROWS_NAMING(fx.reset(Eigen::Vector2d(NAN, 0.0)), "z0");
+    CHECK_THROWS_NAMING(dy.reset(Eigen::VectorXd::Zero(3)), "z0");
+    // initialize(x0): z = -L x0, d_hat = 0; with d_hat0: z = d_hat0 - L x0
+    fx.initialize(Eigen::Vector2d(0.1, 0.2), 1.0, Eigen::Vector2d(3.0, -1.0));
+    CHECK_NEAR(fx.state()(0), 3.0 - 2.0, 1e-15);
+    CHECK_NEAR(fx.state()(1), -1.0 - 4.0, 1e-15);
+    CHECK(fx.time() == 1.0);
   }
   return dobc_test::report("test_observers_linear_do");
 }

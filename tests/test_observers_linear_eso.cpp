@@ -3,6 +3,8 @@
 // sampled ESO has the discrete error polynomial (z - e^{-w_o Ts})^(n+1), is exact at the
 // samples for a constant disturbance, stays stable where forward Euler (rejected) diverges,
 // and converges to the continuous ESO as Ts -> 0; the applied (saturated) input must be fed.
+#include <climits>
+#include <cfloat>
 #include <cmath>
 #include <complex>
 #include <limits>
@@ -17,6 +19,7 @@
 #include "dobc/sim/runner.hpp"
 #include "support/alloc_counter.hpp"
 #include "support/check.hpp"
+#include "support/conformance.hpp"
 
 namespace {
 using V1 = Eigen::Matrix<double, 1, 1>;
@@ -291,6 +294,65 @@ int main() {
     }
     CHECK(g.count() == 0);
     CHECK_NEAR((fx.state() - Eigen::Vector3d(dy.state())).norm(), 0.0, 1e-12);
+  }
+  // ---- issue 8 reliability rows and the conformance suite --------------------------------
+  {
+    using V1 = Eigen::Matrix<double, 1, 1>;
+    const double Ts = 0.01;
+    auto fx = dobc::LinearEso<2>::bandwidth(10.0, 1.0, Ts);
+    auto dy = dobc::LinearEso<>::bandwidth(10.0, 1.0, Ts, dobc::EsoDiscretization::exact_zoh, 2);
+    auto eu = dobc::LinearEso<2>::bandwidth(10.0, 1.0, Ts, dobc::EsoDiscretization::forward_euler);
+    dobc_test::check_observer_conformance("LinearEso<2>", fx, Ts, V1(0.5), V1(0.2));
+    dobc_test::check_observer_conformance("LinearEso<>", dy, Ts, V1(0.5), V1(0.2));
+    dobc_test::check_observer_conformance("LinearEso<2> forward_euler", eu, Ts, V1(0.5), V1(0.2));
+    dobc_test::check_fixed_dynamic_agreement(
+        "LinearEso fixed vs dynamic", fx, dy, Ts, [](int k) { return V1(std::sin(0.01 * k)); },
+        [](int k) { return V1(std::cos(0.02 * k)); }, [](int k) { return V1(std::sin(0.01 * k)); },
+        [](int k) { return V1(std::cos(0.02 * k)); }, 300, 1e-9);
+    // step(1e-300) / step(1e300) returned ok and NaN for good: now rejected_sample_time
+    {
+      auto e = fx;
+      const Eigen::Vector3d z = e.state();
+      CHECK(e.step(1e-300, V1(0.0), V1(1.0)) == dobc::StepStatus::rejected_sample_time);
+      CHECK(e.step(1e300, V1(0.0), V1(1.0)) == dobc::StepStatus::rejected_sample_time);
+      CHECK(e.state() == z);
+      // y = DBL_MAX gave [8e307, inf, inf] with status ok: now rejected, state untouched
+      CHECK(e.step(Ts, V1(0.0), V1(DBL_MAX)) == dobc::StepStatus::rejected_nonfinite);
+      CHECK(e.state() == z);
+      CHECK(e.step(Ts, V1(0.0), V1(1.0)) == dobc::StepStatus::ok);
+      CHECK(e.state().allFinite());
+    }
+    // Ts = 1e-300 was accepted with a NaN discrete gain
+    CHECK_THROWS_NAMING(dobc::LinearEso<2>::bandwidth(10.0, 1.0, 1e-300), "Ts");
+    CHECK_THROWS_NAMING(dobc::LinearEso<2>::bandwidth(10.0, 1.0, 1e300), "Ts");
+    // forward Euler built with Ts = 0 and stepped at omega_o dt = 3 (f_hat reached 3e67 with
+    // status ok): now rejected_sample_time, and discretize() validates the bound
+    {
+      auto e = dobc::LinearEso<2>::bandwidth(20.0, 1.0, 0.0, dobc::EsoDiscretization::forward_euler);
+      CHECK(e.step(0.15, V1(0.0), V1(1.0)) == dobc::StepStatus::rejected_sample_time);
+      CHECK(e.state().norm() == 0.0);
+      CHECK_THROWS_NAMING(e.discretize(0.15), "Ts");
+      e.discretize(0.01);
+      for (int k = 0; k < 500; ++k) CHECK(e.step(0.01, V1(0.0), V1(1.0)) == dobc::StepStatus::ok);
+      CHECK_NEAR(e.state()(0), 1.0, 1e-6);
+    }
+    // wrong run-time sizes of the templated step(): rejected_size (element 0 was read)
+    {
+      auto e = dy;
+      CHECK(e.step(Ts, Eigen::VectorXd::Zero(2), Eigen::VectorXd::Zero(1)) == dobc::StepStatus::rejected_size);
+      CHECK(e.step(Ts, Eigen::VectorXd::Zero(1), Eigen::VectorXd::Zero(0)) == dobc::StepStatus::rejected_size);
+      CHECK(e.step(Ts, Eigen::VectorXd::Zero(1), Eigen::VectorXd::Zero(1)) == dobc::StepStatus::ok);
+    }
+    CHECK_THROWS_NAMING(fx.reset(Eigen::Vector3d(NAN, 0, 0)), "z0");
+    CHECK_THROWS_NAMING(dy.reset(Eigen::VectorXd::Zero(2)), "z0");
+    // integer edge: n = INT_MAX overflowed n + 1
+    CHECK_THROWS_NAMING(dobc::LinearEso<>::bandwidth(10.0, 1.0, 0.0, dobc::EsoDiscretization::exact_zoh, INT_MAX), "n");
+    // initialize(y0): x1_hat = y0, rest 0; the estimates are stored members
+    fx.initialize(V1(0.7), 2.0);
+    CHECK(fx.state() == Eigen::Vector3d(0.7, 0, 0));
+    CHECK(fx.state_estimate() == Eigen::Vector2d(0.7, 0));
+    CHECK(fx.disturbance_estimate()(0) == 0.0);
+    CHECK(fx.time() == 2.0);
   }
   return dobc_test::report("test_observers_linear_eso");
 }

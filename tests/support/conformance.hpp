@@ -1,7 +1,27 @@
 #pragma once
-// Shared helpers of the observer tests: the observer concept (docs/design.md) checked the same
-// way for every observer.
+// The observer conformance suite (issue 9): the checks of the observer concept (docs/design.md)
+// that every observer runs the same way, instead of a copy per test file:
+//   - step() is allocation-free, accepted steps advance the clock by dt;
+//   - non-finite u, y or dt (and dt <= 0) are rejected and leave the state, the estimates and
+//     the clock bit-for-bit untouched, also without allocating;
+//   - a huge finite measurement (DBL_MAX) never yields "ok" with a non-finite state;
+//   - reset / initialize / set_state / set_time: the clock, d̂(t0) = 0 after initialize,
+//     set_state's write-back semantics, and validation naming "z0", "t", "z", "y";
+//   - the stored estimates equal the continuous outputs of the stored state;
+//   - fixed and dynamic sizes agree (check_fixed_dynamic_agreement).
+// Include it in the test's one translation unit (it includes the allocation counter).
+#include <cfloat>
+#include <cmath>
+#include <limits>
+#include <string>
+#include <type_traits>
 #include <utility>
+
+#include <Eigen/Core>
+
+#include "dobc/core/status.hpp"
+#include "support/alloc_counter.hpp"
+#include "support/check.hpp"
 
 namespace dobc_test {
 
@@ -12,6 +32,193 @@ typename Obs::State initial_state(const Obs& obs, const Y& y0) {
   Obs o = obs;
   o.initialize(y0);
   return o.state();
+}
+
+namespace detail {
+template <class Obs, class = void>
+struct has_initialize : std::false_type {};
+template <class Obs>
+struct has_initialize<Obs, std::void_t<decltype(std::declval<Obs&>().initialize(
+                               std::declval<const typename Obs::Measurement&>(), 0.0))>>
+    : std::true_type {};
+template <class Obs, class = void>
+struct has_state_estimate : std::false_type {};
+template <class Obs>
+struct has_state_estimate<Obs, std::void_t<typename Obs::StateEstimate>> : std::true_type {};
+
+template <class A, class B>
+bool same_bits(const A& a, const B& b) {
+  if (a.size() != b.size()) return false;
+  for (Eigen::Index i = 0; i < a.size(); ++i)
+    if (!(a(i) == b(i)) && !(std::isnan(a(i)) && std::isnan(b(i)))) return false;
+  return true;
+}
+inline void rec(bool ok, const std::string& name, const std::string& what, int line) {
+  record(ok, "tests/support/conformance.hpp", line, name + ": " + what);
+}
+}  // namespace detail
+
+/// Runs the conformance checks on a copy of `obs` (any state), stepping with dt, the applied
+/// input u and the measurement y (finite, representative values).
+template <class Obs, class U, class Y>
+void check_observer_conformance(const std::string& name, const Obs& obs0, double dt, const U& u_in,
+                                const Y& y_in) {
+  using detail::rec;
+  using U_ = typename Obs::Input;
+  using Y_ = typename Obs::Measurement;
+  const U_ u = u_in;
+  const Y_ y = y_in;
+  using State = typename Obs::State;
+  Obs obs = obs0;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const double inf = std::numeric_limits<double>::infinity();
+
+  // reset + clock
+  obs.reset(State(obs.state()).setZero(), 2.5);
+  rec(obs.time() == 2.5, name, "reset(z0, 2.5) sets the clock to 2.5", __LINE__);
+  rec(obs.step(dt, u, y) == dobc::StepStatus::ok, name, "a finite step is ok", __LINE__);
+  rec(std::abs(obs.time() - (2.5 + dt)) <= 1e-15 * (2.5 + dt), name, "step advances the clock by dt", __LINE__);
+
+  // allocation-free accepted steps
+  {
+    long allocs = 0;
+    bool ok = true;
+    {
+      AllocGuard g;
+      for (int k = 0; k < 10; ++k) ok = ok && obs.step(dt, u, y) == dobc::StepStatus::ok;
+      allocs = g.count();
+    }
+    rec(ok, name, "10 finite steps are ok", __LINE__);
+    rec(allocs == 0, name, "step() allocates nothing (got " + std::to_string(allocs) + ")", __LINE__);
+  }
+  rec((obs.state()).allFinite(), name, "the state is finite after finite steps", __LINE__);
+
+  // rejections leave everything untouched, without allocating
+  {
+    const State z = obs.state();
+    const typename Obs::Disturbance d = obs.disturbance_estimate();
+    const double t = obs.time();
+    U_ un = u;
+    un(0) = nan;
+    Y_ yn = y;
+    yn(0) = nan;
+    Y_ yi = y;
+    yi(0) = -inf;
+    long allocs = 0;
+    dobc::StepStatus s[8];
+    {
+      AllocGuard g;
+      s[0] = obs.step(dt, un, y);
+      s[1] = obs.step(dt, u, yn);
+      s[2] = obs.step(dt, u, yi);
+      s[3] = obs.step(nan, u, y);
+      s[4] = obs.step(inf, u, y);
+      s[5] = obs.step(0.0, u, y);
+      s[6] = obs.step(-dt, u, y);
+      s[7] = obs.step(-inf, u, y);
+      allocs = g.count();
+    }
+    for (int i = 0; i < 8; ++i)
+      rec(s[i] == dobc::StepStatus::rejected_nonfinite, name,
+          "bad step " + std::to_string(i) + " is rejected_nonfinite (got " +
+              std::to_string(static_cast<int>(s[i])) + ")",
+          __LINE__);
+    rec(allocs == 0, name, "rejected steps allocate nothing", __LINE__);
+    rec(detail::same_bits(obs.state(), z), name, "rejected steps leave z untouched", __LINE__);
+    rec(detail::same_bits(obs.disturbance_estimate(), d), name, "rejected steps leave d_hat untouched", __LINE__);
+    rec(obs.time() == t, name, "rejected steps leave the clock untouched", __LINE__);
+  }
+
+  // a huge finite measurement never yields ok with a non-finite state
+  {
+    Obs o = obs;
+    Y_ yb = y;
+    for (Eigen::Index i = 0; i < yb.size(); ++i) yb(i) = DBL_MAX;
+    const State z = o.state();
+    const dobc::StepStatus s = o.step(dt, u, yb);
+    if (s == dobc::StepStatus::ok)
+      rec((o.state()).allFinite() && (o.disturbance_estimate()).allFinite(), name,
+          "y = DBL_MAX: ok only with a finite state", __LINE__);
+    else
+      rec(s == dobc::StepStatus::rejected_nonfinite && detail::same_bits(o.state(), z), name,
+          "y = DBL_MAX: rejected_nonfinite, state untouched", __LINE__);
+  }
+
+  // stored estimates = continuous outputs of the stored state
+  {
+    const typename Obs::Disturbance d = obs.disturbance_output(obs.state(), y);
+    rec((obs.disturbance_estimate() - d).norm() <= 1e-12 * (1.0 + d.norm()), name,
+        "disturbance_estimate() == disturbance_output(state(), y)", __LINE__);
+    if constexpr (detail::has_state_estimate<Obs>::value) {
+      const typename Obs::StateEstimate x = obs.state_output(obs.state(), y);
+      rec((obs.state_estimate() - x).norm() <= 1e-12 * (1.0 + x.norm()), name,
+          "state_estimate() == state_output(state(), y)", __LINE__);
+    }
+  }
+
+  // lifecycle validation
+  {
+    State zn = obs.state();
+    zn(0) = nan;
+    rec(throws_naming([&] { obs.reset(zn); }, "z0"), name, "reset(NaN) throws naming z0", __LINE__);
+    rec(throws_naming([&] { obs.reset(State(zn).setZero(), nan); }, "t0"), name, "reset(z0, NaN) names t0", __LINE__);
+    rec(throws_naming([&] { obs.set_time(inf); }, "t"), name, "set_time(Inf) throws naming t", __LINE__);
+    obs.set_time(7.0);
+    rec(obs.time() == 7.0, name, "set_time(7)", __LINE__);
+    const State z = obs.state();
+    rec(throws_naming([&] { obs.set_state(1.0, zn, y); }, "z"), name, "set_state(NaN z) names z", __LINE__);
+    Y_ yn = y;
+    yn(0) = nan;
+    rec(throws_naming([&] { obs.set_state(1.0, z, yn); }, "y"), name, "set_state(NaN y) names y", __LINE__);
+    rec(throws_naming([&] { obs.set_state(nan, z, y); }, "t"), name, "set_state(NaN t) names t", __LINE__);
+    rec(detail::same_bits(obs.state(), z) && obs.time() == 7.0, name,
+        "a throwing set_state/reset leaves the observer untouched", __LINE__);
+    State z2 = z;
+    for (Eigen::Index i = 0; i < z2.size(); ++i) z2(i) = 0.01 * static_cast<double>(i + 1);
+    obs.set_state(3.0, z2, y);
+    rec(obs.time() == 3.0 && detail::same_bits(obs.state(), z2), name, "set_state sets z and the clock", __LINE__);
+    const typename Obs::Disturbance d = obs.disturbance_output(z2, y);
+    rec((obs.disturbance_estimate() - d).norm() <= 1e-12 * (1.0 + d.norm()), name,
+        "set_state: disturbance_estimate() == disturbance_output(z, y)", __LINE__);
+  }
+
+  // initialize: d̂(t0) = 0 at the first measurement, clock t0
+  if constexpr (detail::has_initialize<Obs>::value) {
+    Obs o = obs;
+    o.initialize(y, 0.5);
+    rec(o.time() == 0.5, name, "initialize(y0, 0.5) sets the clock", __LINE__);
+    rec(o.disturbance_estimate().norm() <= 1e-12, name, "initialize(y0): d_hat(t0) = 0", __LINE__);
+    rec((o.disturbance_output(o.state(), y)).norm() <= 1e-9 * (1.0 + y.norm()), name,
+        "initialize(y0): disturbance_output(state(), y0) = 0", __LINE__);
+    Y_ yn = y;
+    yn(0) = nan;
+    rec(throws_naming([&] { o.initialize(yn); }, "0"), name, "initialize(NaN) throws naming x0/y0", __LINE__);
+  }
+}
+
+/// Steps a fixed-size and a dynamic-size observer with the same data (u(k), y(k) give the
+/// input and measurement of sample k) and checks that their estimates agree to `tol`.
+template <class Fixed, class Dyn, class UF, class YF, class UD, class YD>
+void check_fixed_dynamic_agreement(const std::string& name, Fixed a, Dyn b, double dt, UF uf,
+                                   YF yf, UD ud, YD yd, int steps, double tol) {
+  double worst = 0.0;
+  bool ok = true;
+  long allocs = 0;
+  for (int k = 0; k < steps; ++k) {
+    const auto ua = uf(k);
+    const auto ya = yf(k);
+    const auto ub = ud(k);
+    const auto yb = yd(k);
+    AllocGuard g;
+    ok = ok && a.step(dt, ua, ya) == dobc::StepStatus::ok && b.step(dt, ub, yb) == dobc::StepStatus::ok;
+    allocs += g.count();
+    for (Eigen::Index i = 0; i < a.disturbance_estimate().size(); ++i)
+      worst = std::max(worst, std::abs(a.disturbance_estimate()(i) - b.disturbance_estimate()(i)));
+  }
+  detail::rec(ok, name, "fixed and dynamic steps are ok", __LINE__);
+  detail::rec(allocs == 0, name, "fixed and dynamic step() allocate nothing", __LINE__);
+  detail::rec(worst <= tol, name, "fixed and dynamic estimates agree (worst " + std::to_string(worst) + ")",
+              __LINE__);
 }
 
 }  // namespace dobc_test

@@ -82,8 +82,10 @@ class ErrorIntegral {
   }
   Disturbance disturbance_output(const State& z, const Measurement&) const { return z; }
   StepStatus step(double dt, const Input&, const Measurement& y) noexcept {
-    if (!std::isfinite(y(0)) || !(dt > 0.0)) return StepStatus::rejected_nonfinite;
-    z_(0) += dt * (yr_ - y(0));
+    if (!std::isfinite(y(0)) || !(std::isfinite(dt) && dt > 0.0)) return StepStatus::rejected_nonfinite;
+    const double z = z_(0) + dt * (yr_ - y(0));
+    if (!std::isfinite(z)) return StepStatus::rejected_nonfinite;
+    z_(0) = z;
     return StepStatus::ok;
   }
   const Disturbance& disturbance_estimate() const { return z_; }

@@ -25,20 +25,26 @@ inline double binomial(int n, int k) {
   return std::round(c);
 }
 
+/// Largest order accepted by the bandwidth helpers (C(n, n/2) overflows a double from
+/// n = 1030; such orders have no numerical meaning for a pole placement anyway).
+constexpr int max_bandwidth_order = 1000;
+
 /// Coefficients of (s + omega)^n in descending powers (size n+1, leading 1).
-/// Throws naming `n` (n < 0) or `omega` (not finite and > 0).
+/// Throws naming `n` (not in [0, 1000]) or `omega` (not finite and > 0, or omega^n overflows).
 inline Eigen::VectorXd binomial_polynomial(int n, double omega) {
-  validate::require(n >= 0, "n", "must be >= 0");
+  validate::require(n >= 0 && n <= max_bandwidth_order, "n", "must be in [0, 1000]");
   validate::positive(omega, "omega");
   Eigen::VectorXd c(n + 1);
   for (int i = 0; i <= n; ++i) c(i) = binomial(n, i) * std::pow(omega, i);
+  validate::require(validate::all_finite(c), "omega",
+                    "the coefficients of (s + omega)^n overflow (omega too large for this n)");
   return c;
 }
 
 /// Gains beta_i = C(n, i) omega^i, i = 1..n (size n): all n observer poles at -omega.
-/// Throws naming `n` (n < 1) or `omega`.
+/// Throws naming `n` (not in [1, 1000]) or `omega` (also when the gains overflow).
 inline Eigen::VectorXd bandwidth_gains(int n, double omega) {
-  validate::require(n >= 1, "n", "must be >= 1");
+  validate::require(n >= 1 && n <= max_bandwidth_order, "n", "must be in [1, 1000]");
   return binomial_polynomial(n, omega).tail(n);
 }
 
@@ -49,6 +55,7 @@ Eigen::Matrix<double, N, 1> bandwidth_gains(double omega) {
   validate::positive(omega, "omega");
   Eigen::Matrix<double, N, 1> b;
   for (int i = 1; i <= N; ++i) b(i - 1) = binomial(N, i) * std::pow(omega, i);
+  validate::require(validate::all_finite(b), "omega", "the gains overflow (omega too large for this N)");
   return b;
 }
 

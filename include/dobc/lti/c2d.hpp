@@ -24,6 +24,7 @@
 #include <unsupported/Eigen/MatrixFunctions>
 
 #include <cmath>
+#include <sstream>
 
 #include "dobc/core/validate.hpp"
 #include "dobc/lti/state_space.hpp"
@@ -46,7 +47,7 @@ constexpr int sum_size(int a, int b) {
 
 /// Zero-order-hold discretisation of (A, B): returns {Ad, Bd} (see the file comment).
 /// Throws dobc::invalid_argument naming "A" (not square / not finite), "B" (rows differ from
-/// A / not finite) or "Ts".
+/// A / not finite) or "Ts" (not finite and > 0, ||[A B]||_1 Ts > 1e10, or exp(A Ts) overflows).
 template <class DA, class DB>
 DiscreteAB<DA::RowsAtCompileTime, DB::ColsAtCompileTime> c2d_zoh(const Eigen::MatrixBase<DA>& A,
                                                                 const Eigen::MatrixBase<DB>& B,
@@ -74,9 +75,20 @@ DiscreteAB<DA::RowsAtCompileTime, DB::ColsAtCompileTime> c2d_zoh(const Eigen::Ma
   Block M = Block::Zero(n + m, n + m);
   M.topLeftCorner(n, n) = A * Ts;
   M.topRightCorner(n, m) = B * Ts;
+  // Scaling and squaring loses all accuracy when ||M|| is huge (Ad = 0 for an integrator at
+  // Ts = 1e20): bound it, and refuse an exponential that overflows (unstable A, long Ts).
+  const double norm = M.cwiseAbs().colwise().sum().maxCoeff();
+  if (!(norm <= 1e10)) {
+    std::ostringstream os;
+    os << "||[A B]||_1 * Ts = " << norm << " is too large for an accurate matrix exponential "
+       << "(must be <= 1e10)";
+    validate::fail("Ts", os.str());
+  }
   const Block E = M.exp();
   out.Ad = E.topLeftCorner(n, n);
   out.Bd = E.topRightCorner(n, m);
+  if (!validate::all_finite(out.Ad) || !validate::all_finite(out.Bd))
+    validate::fail("Ts", "exp(A Ts) overflows (A unstable and Ts too long)");
   return out;
 }
 

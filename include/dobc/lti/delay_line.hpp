@@ -55,14 +55,15 @@ template <int Capacity = Eigen::Dynamic>
 class DelayLine {
  public:
   /// Delay of theta seconds at sampling period Ts, n = round(theta/Ts) samples, pre-filled
-  /// with `initial`. Throws dobc::invalid_argument naming "theta" (negative, not finite, or
-  /// n > Capacity), "Ts" (not > 0) or "initial" (not finite).
+  /// with `initial`. Throws dobc::invalid_argument naming "theta" (negative, not finite,
+  /// n > Capacity, or more than 1e7 samples), "Ts" (not > 0) or "initial" (not finite).
   DelayLine(double theta, double Ts, double initial = 0.0) : ts_(Ts) {
     validate::nonnegative(theta, "theta");
     validate::positive(Ts, "Ts");
     validate::finite(initial, "initial");
     const double q = theta / Ts;
-    if (!(q < 1e9)) validate::fail("theta", "theta/Ts is too large (more than 1e9 samples)");
+    // a longer line (more than 80 MB of history) is a units mistake, not a delay
+    if (!(q <= 1e7)) validate::fail("theta", "theta/Ts is too large (more than 1e7 samples)");
     n_ = std::lround(q);
     if (Capacity != Eigen::Dynamic && n_ > static_cast<long>(Capacity)) {
       std::ostringstream os;

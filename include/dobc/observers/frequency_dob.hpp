@@ -37,7 +37,9 @@
 ///     \hat d = C_y z_y + D_y y - C_u z_u . @f]
 /// Continuous form: `derivative(t, z, u, y)` takes, when the model has a delay, the DELAYED
 /// input @f$ u(t - \tau) @f$ as `u` (the runner keeps no history); use the sampled form for
-/// delayed models. Sampled form: `step(dt, u, y)` is exact for a zero-order-held input with
+/// delayed models. Sampled form (sample time configured at construction or by discretize(Ts);
+/// step() accepts dt within a relative 1e-6 of it, rejects any other dt with
+/// StepStatus::rejected_sample_time and never re-discretises): `step(dt, u, y)` is exact for a zero-order-held input with
 /// any (also fractional) delay (lti::c2d_zoh_delayed, history in an lti::DelayLine) and
 /// interpolates y linearly between samples (lti::c2d_hold); it converges to the continuous
 /// observer with order 2 in dt.
@@ -58,20 +60,23 @@
 #include "dobc/lti/realization.hpp"
 #include "dobc/lti/state_space.hpp"
 #include "dobc/lti/transfer_function.hpp"
+#include "dobc/observers/detail/nonlinear_common.hpp"
 
 namespace dobc {
 
 /// Binomial low-pass Q-filter of order r and time constant lambda,
 /// @f[ Q(s) = \frac{1}{(\lambda s + 1)^r} @f]
-/// (r = 1 is (2.11)/(2.13)/(10.18)). Relative degree r, Q(0) = 1. Throws naming "order" or
-/// "lambda".
+/// (r = 1 is (2.11)/(2.13)/(10.18)). Relative degree r, Q(0) = 1. Throws naming "order" (not
+/// in [1, 50]) or "lambda" (not finite and > 0, or the coefficients overflow).
 inline lti::TransferFunction q_binomial(int order, double lambda) {
-  validate::require(order >= 1, "order", "must be >= 1");
+  validate::require(order >= 1 && order <= 50, "order", "must be in [1, 50]");
   validate::positive(lambda, "lambda");
   Eigen::VectorXd den = Eigen::VectorXd::Ones(1);
   Eigen::VectorXd f(2);
   f << lambda, 1.0;
   for (int i = 0; i < order; ++i) den = lti::poly_multiply(den, f);
+  validate::require(validate::all_finite(den), "lambda",
+                    "(lambda s + 1)^order has coefficients that overflow");
   return lti::TransferFunction(Eigen::VectorXd::Ones(1), den, 0.0);
 }
 
@@ -142,8 +147,8 @@ class FrequencyDob {
   /// @param gn nominal model (may have a delay and right-half-plane zeros)
   /// @param q  filter: strictly proper, stable, Q(0) = 1, no delay, relative degree >= that
   ///           of gn
-  /// @param Ts sample time of step() (0: discretised on the first step(); a different dt
-  ///           re-discretises, which allocates and clears the input history)
+  /// @param Ts sample time of step() (0: continuous form only; step() returns
+  ///           StepStatus::rejected_sample_time until discretize(Ts) is called)
   /// @throws dobc::invalid_argument naming "gn", "q" or "Ts".
   FrequencyDob(const lti::TransferFunction& gn, const lti::TransferFunction& q, double Ts = 0.0) {
     gn.validate();
@@ -218,39 +223,42 @@ class FrequencyDob {
   }
 
   /// One sample: `u` the input APPLIED over the last interval (after saturation), `y` the
-  /// newest measurement. Non-finite data (or dt not finite and > 0): rejected, state, input
-  /// history and estimate held.
+  /// newest measurement. Allocation-free for fixed and dynamic orders. Rejected, with z, the
+  /// input history, the held y, the estimate and the clock untouched: u or y not 1-vectors at
+  /// run time (StepStatus::rejected_size; fixed sizes other than 1 do not compile), dt not
+  /// within 1e-6 relative of the configured Ts or no Ts configured (rejected_sample_time;
+  /// a timer jitter therefore never clears the delay history), non-finite dt, u or y, or a
+  /// non-finite result (rejected_nonfinite).
   template <class DU, class DY>
   StepStatus step(double dt, const Eigen::MatrixBase<DU>& u, const Eigen::MatrixBase<DY>& y) noexcept {
-    return step(dt, static_cast<double>(u(0)), static_cast<double>(y(0)));
+    static_assert(detail::size_fits<1, DU>(), "dobc::FrequencyDob::step: u must be a 1-vector");
+    static_assert(detail::size_fits<1, DY>(), "dobc::FrequencyDob::step: y must be a 1-vector");
+    if (!detail::has_size(u, 1) || !detail::has_size(y, 1)) return StepStatus::rejected_size;
+    return step(dt, static_cast<double>(u.coeff(0)), static_cast<double>(y.coeff(0)));
   }
   /// Scalar convenience form of step().
   StepStatus step(double dt, double u, double y) noexcept {
-    if (!(std::isfinite(dt) && dt > 0.0) || !std::isfinite(u) || !std::isfinite(y))
-      return StepStatus::rejected_nonfinite;
-    if (!(std::abs(dt - ts_) <= 1e-12 * dt)) {
-      // a new sample time re-discretises (allocates); one that cannot be discretised
-      // (e.g. a delay of more than 1e7 samples) is rejected like non-finite data
-      try {
-        discretize(dt);
-      } catch (...) {
-        return StepStatus::rejected_nonfinite;
-      }
-    }
-    if (!have_prev_) y_prev_ = y;
-    const double u_late = line_.push(u);  // u_{k-m}
-    tu_.noalias() = Phi_u_ * z_.segment(ny_, nu_);
+    const StepStatus st = detail::check_sample_time(dt, ts_);
+    if (st != StepStatus::ok) return st;
+    if (!std::isfinite(u) || !std::isfinite(y)) return StepStatus::rejected_nonfinite;
+    const double yp = have_prev_ ? y_prev_ : y;
+    const double u_late = line_.delay_samples() == 0 ? u : line_.next_output();  // u_{k-m}
+    detail::matvec<false>(tu_, Phi_u_, z_.segment(ny_, nu_));
     tu_ += G_early_ * u_early_;
     tu_ += G_late_ * u_late;
-    u_early_ = u_late;
-    ty_.noalias() = Phi_y_ * z_.head(ny_);
-    ty_ += G_y0_ * y_prev_;
+    detail::matvec<false>(ty_, Phi_y_, z_.head(ny_));
+    ty_ += G_y0_ * yp;
     ty_ += L_y_ * y;
+    const double e = Cy_.dot(ty_) + Dy_ * y - Cu_.dot(tu_);
+    if (!std::isfinite(e) || !validate::all_finite(ty_) || !validate::all_finite(tu_))
+      return StepStatus::rejected_nonfinite;
+    line_.push(u);
+    u_early_ = u_late;
     z_.head(ny_) = ty_;
     z_.segment(ny_, nu_) = tu_;
     y_prev_ = y;
     have_prev_ = true;
-    est_(0) = Cy_.dot(ty_) + Dy_ * y - Cu_.dot(tu_);
+    est_(0) = e;
     t_ += dt;
     return StepStatus::ok;
   }
@@ -312,14 +320,21 @@ class FrequencyDob {
     est_(0) = Cy_.dot(z_.head(ny_)) + Dy_ * y(0) - Cu_.dot(z_.segment(ny_, nu_));
   }
 
-  /// (Re-)discretises for sample time Ts (configuration; allocates; clears the input
-  /// history to 0). Throws naming "Ts".
+  /// (Re-)discretises for sample time Ts: step() then accepts dt within 1e-6 relative of Ts
+  /// (configuration; allocates; clears the input history to 0). Throws naming "Ts" (also for
+  /// a delay of more than 1e7 samples or a non-finite discretisation); on a throw the
+  /// observer is unchanged.
   void discretize(double Ts) {
     validate::positive(Ts, "Ts");
     const Eigen::MatrixXd Ay = Ay_, By = By_, Au = Au_, Bu = Bu_;
     // everything that can throw first, so that a failed call leaves the observer unchanged
     const lti::HoldDiscretization hy = lti::c2d_hold(Ay, Eigen::MatrixXd(ny_, 0), By, Ts);
     const lti::DelayedZohDiscretization du = lti::c2d_zoh_delayed(Au, Bu, Ts, delay_);
+    validate::require(validate::all_finite(hy.Phi) && validate::all_finite(hy.Gamma_w) &&
+                          validate::all_finite(hy.Lambda_w) && validate::all_finite(du.Phi) &&
+                          validate::all_finite(du.Gamma_early) && validate::all_finite(du.Gamma_late),
+                      "Ts", "the sampled observer is not finite at this sample time");
+    validate::require(du.m <= 10000000L, "Ts", "the delay is more than 1e7 samples");
     lti::DelayLine<> line(static_cast<double>(du.m) * Ts, Ts, 0.0);
     Phi_y_ = hy.Phi;
     G_y0_ = (hy.Gamma_w - hy.Lambda_w).col(0);

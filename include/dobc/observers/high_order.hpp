@@ -33,6 +33,7 @@
 
 #include "dobc/core/status.hpp"
 #include "dobc/core/validate.hpp"
+#include "dobc/design/bandwidth.hpp"
 #include "dobc/design/hurwitz.hpp"
 #include "dobc/observers/detail/nonlinear_common.hpp"
 
@@ -50,10 +51,15 @@ inline Eigen::VectorXd high_order_do_gains(const Eigen::VectorXcd& roots) {
 }
 /// Gains with every root at -omega: @f$(s+\omega)^{q+1}@f$, e.g. q = 1, ω = 10 -> (20, 100);
 /// q = 2, ω = 10 -> (30, 300, 1000) (the book's Fig. 4.2 and 4.4 legends).
+/// Throws naming `q` (not in [0, 50]) or `omega` (not finite and > 0, or the gains overflow).
 inline Eigen::VectorXd high_order_do_gains(int q, double omega) {
-  validate::require(q >= 0, "q", "must be >= 0");
+  validate::require(q >= 0 && q <= 50, "q", "must be in [0, 50]");
   validate::positive(omega, "omega");
-  return high_order_do_gains(Eigen::VectorXcd::Constant(q + 1, std::complex<double>(-omega, 0)));
+  (void)design::binomial_polynomial(q + 1, omega);  // throws naming "omega" if (s+omega)^(q+1) overflows
+  const Eigen::VectorXd g =
+      high_order_do_gains(Eigen::VectorXcd::Constant(q + 1, std::complex<double>(-omega, 0)));
+  validate::require(validate::all_finite(g), "omega", "the gains (s + omega)^(q+1) overflow");
+  return g;
 }
 
 /// q-th order disturbance observer (4.15)-(4.16); Q = q (0 constant, 1 ramp, ...).

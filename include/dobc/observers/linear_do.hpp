@@ -18,7 +18,9 @@
 /// Sampled form: `step(dt, u, x)` advances z by the exact discretisation of (2.22) with the
 /// applied input u held over the sample (zero-order hold, as a ZOH actuator applies it) and
 /// the measured state interpolated linearly between the previous and the newest sample
-/// (first-order hold), lti::c2d_hold(). The discrete observer is therefore stable for every
+/// (first-order hold), lti::c2d_hold(). The sample time is configured (constructor or
+/// discretize(Ts)); step() accepts dt within a relative 1e-6 of it and rejects any other dt
+/// (StepStatus::rejected_sample_time), so that step() never re-discretises or allocates. The discrete observer is therefore stable for every
 /// sample time, and converges to the continuous one with order 2 in dt (order 1 on the very
 /// first sample, where no previous x exists and x is held).
 /// tests/test_observers_linear_do.cpp verifies each formula above.
@@ -30,6 +32,7 @@
 #include "dobc/core/status.hpp"
 #include "dobc/core/validate.hpp"
 #include "dobc/lti/c2d_hold.hpp"
+#include "dobc/observers/detail/nonlinear_common.hpp"
 
 namespace dobc {
 
@@ -51,8 +54,8 @@ class LinearDo {
   using MatrixF = Eigen::Matrix<double, Nd, Nd>;
 
   /// @param A  n_x x n_x,  @param Bu n_x x n_u,  @param Bd n_x x n_d,  @param L n_d x n_x.
-  /// @param Ts sample time for step() (0: discretised on the first step(); any dt that differs
-  ///           from the configured Ts re-discretises, which allocates).
+  /// @param Ts sample time for step() (0: continuous form only, step() returns
+  ///           StepStatus::rejected_sample_time until discretize(Ts) is called).
   /// @throws dobc::invalid_argument naming "A", "Bu", "Bd", "L" (also when -L*Bd is not
   ///         Hurwitz) or "Ts".
   template <class DA, class DBu, class DBd, class DL>
@@ -87,6 +90,7 @@ class LinearDo {
     z_ = State::Zero(nd);
     est_ = Disturbance::Zero(nd);
     tmp_ = State::Zero(nd);
+    etmp_ = Disturbance::Zero(nd);
     x_prev_ = Measurement::Zero(n);
     if (Ts > 0.0) discretize(Ts);
   }
@@ -118,29 +122,32 @@ class LinearDo {
 
   /// One sample: `u` is the input that was APPLIED over the last interval (after saturation),
   /// `x` the newest measured state. Exact mixed ZOH/FOH update (file comment), then
-  /// @f$ \hat d_k = z_k + L x_k @f$; the clock advances by dt. Non-finite data (or dt not finite and > 0): returns
-  /// StepStatus::rejected_nonfinite and leaves z, the estimate and the held x untouched.
+  /// @f$ \hat d_k = z_k + L x_k @f$; the clock advances by dt. Allocation-free for fixed and
+  /// dynamic sizes. Rejected, with z, the estimate, the held x and the clock untouched:
+  /// wrong run-time sizes (StepStatus::rejected_size; wrong fixed sizes do not compile), dt
+  /// not within 1e-6 relative of the configured Ts or no Ts configured
+  /// (rejected_sample_time; call discretize(Ts) to change it), non-finite dt, u or x, or a
+  /// non-finite result (rejected_nonfinite).
   template <class DU, class DY>
   StepStatus step(double dt, const Eigen::MatrixBase<DU>& u, const Eigen::MatrixBase<DY>& x) noexcept {
-    if (!(std::isfinite(dt) && dt > 0.0) || !validate::all_finite(u) || !validate::all_finite(x))
+    static_assert(detail::size_fits<Nu, DU>(), "dobc::LinearDo::step: u must be an Nu-vector");
+    static_assert(detail::size_fits<Nx, DY>(), "dobc::LinearDo::step: x must be an Nx-vector");
+    if (!detail::has_size(u, Gu_.cols()) || !detail::has_size(x, A_.rows()))
+      return StepStatus::rejected_size;
+    const StepStatus st = detail::check_sample_time(dt, ts_);
+    if (st != StepStatus::ok) return st;
+    if (!validate::all_finite(u) || !validate::all_finite(x)) return StepStatus::rejected_nonfinite;
+    if (!have_prev_) x_prev_ = x;  // first sample: x held (x_prev_ is unused until then)
+    detail::matvec<false>(tmp_, Phi_, z_);
+    detail::matvec<true>(tmp_, Gam_u_, u);
+    detail::matvec<true>(tmp_, Gam_x0_, x_prev_);
+    detail::matvec<true>(tmp_, Lam_x_, x);
+    etmp_ = tmp_;
+    detail::matvec<true>(etmp_, L_, x);
+    if (!validate::all_finite(tmp_) || !validate::all_finite(etmp_))
       return StepStatus::rejected_nonfinite;
-    if (!(std::abs(dt - ts_) <= 1e-12 * dt)) {
-      // a new sample time re-discretises (allocates); one that cannot be discretised
-      // (e.g. a delay of more than 1e7 samples) is rejected like non-finite data
-      try {
-        discretize(dt);
-      } catch (...) {
-        return StepStatus::rejected_nonfinite;
-      }
-    }
-    if (!have_prev_) x_prev_ = x;
-    tmp_.noalias() = Phi_ * z_;
-    tmp_.noalias() += Gam_u_ * u;
-    tmp_.noalias() += Gam_x0_ * x_prev_;
-    tmp_.noalias() += Lam_x_ * x;
     z_ = tmp_;
-    est_ = z_;
-    est_.noalias() += L_ * x;
+    est_ = etmp_;
     x_prev_ = x;
     have_prev_ = true;
     t_ += dt;
@@ -202,11 +209,16 @@ class LinearDo {
     t_ = t;
   }
 
-  /// Re-discretises for the sample time Ts (configuration; allocates). Throws naming "Ts".
+  /// (Re-)discretises for the sample time Ts: step() then accepts dt within 1e-6 relative of
+  /// Ts (configuration; allocates). Throws naming "Ts" (also when the discretisation is not
+  /// finite); on a throw the observer is unchanged.
   void discretize(double Ts) {
     validate::positive(Ts, "Ts");
     Eigen::MatrixXd Gu = Gu_, Gx = Gx_;
     const lti::HoldDiscretization h = lti::c2d_hold(Eigen::MatrixXd(F_), Gu, Gx, Ts);
+    validate::require(validate::all_finite(h.Phi) && validate::all_finite(h.Gamma_u) &&
+                          validate::all_finite(h.Gamma_w) && validate::all_finite(h.Lambda_w),
+                      "Ts", "the sampled observer is not finite at this sample time");
     Phi_ = h.Phi;
     Gam_u_ = h.Gamma_u;
     Gam_x0_ = h.Gamma_w - h.Lambda_w;
@@ -256,7 +268,7 @@ class LinearDo {
   double ts_ = 0.0;
   double t_ = 0.0;
   State z_, tmp_;
-  Disturbance est_;
+  Disturbance est_, etmp_;
   Measurement x_prev_;
   bool have_prev_ = false;
 };

@@ -35,7 +35,10 @@
 /// matrix is @f$ I + T(A - \beta C) @f$, whose eigenvalues for bandwidth tuning are
 /// @f$ 1 - \omega_o T @f$: it diverges for @f$ \omega_o T \ge 2 @f$, and the constructor
 /// rejects any configuration whose discrete error matrix has spectral radius >= 1 (naming
-/// "Ts"). Feed step() the input that was actually applied (after saturation).
+/// "Ts"). Both methods use the configured sample time: step() accepts dt within a relative
+/// 1e-6 of it and rejects any other dt (StepStatus::rejected_sample_time; discretize(Ts)
+/// changes it and validates it). Feed step() the input that was actually applied (after
+/// saturation).
 /// tests/test_observers_linear_eso.cpp verifies each formula above.
 #include <cmath>
 #include <complex>
@@ -51,6 +54,7 @@
 #include "dobc/core/validate.hpp"
 #include "dobc/design/bandwidth.hpp"
 #include "dobc/lti/c2d.hpp"
+#include "dobc/observers/detail/nonlinear_common.hpp"
 
 namespace dobc {
 
@@ -103,7 +107,8 @@ class LinearEso {
   using Matrix = Eigen::Matrix<double, nz, nz>;
 
   /// Explicit gains @f$ \beta_1..\beta_{n+1} @f$ (n = beta.size() - 1), nominal gain b0.
-  /// @param Ts sample time of step() (0: discretised, unvalidated, on the first step()).
+  /// @param Ts sample time of step() (0: continuous form only; step() returns
+  ///           StepStatus::rejected_sample_time until discretize(Ts) is called).
   /// @throws dobc::invalid_argument naming "beta" (size, non-finite, or A - beta C not
   ///         Hurwitz), "b0" (zero or non-finite), "Ts" (negative, or the discrete error
   ///         matrix has spectral radius >= 1).
@@ -141,6 +146,7 @@ class LinearEso {
                              EsoDiscretization method = EsoDiscretization::exact_zoh, int n = N) {
     validate::positive(omega_o, "omega_o");
     validate::require(n >= 1, "n", "the plant order must be >= 1 (give n for Eigen::Dynamic)");
+    validate::require(n <= 50, "n", "the plant order must be <= 50");
     validate::require(N == Eigen::Dynamic || n == N, "n", "must equal the template order N");
     LinearEso e(design::bandwidth_gains(n + 1, omega_o), b0, 0.0, method);
     e.omega_o_ = omega_o;
@@ -179,30 +185,32 @@ class LinearEso {
   }
 
   /// One sample with the input APPLIED over the last interval (after saturation) and the
-  /// newest measurement y_k (file comment). Non-finite data, or dt not finite and > 0:
-  /// StepStatus::rejected_nonfinite, state held.
+  /// newest measurement y_k (file comment). Allocation-free for fixed and dynamic N.
+  /// Rejected, with z, the estimates and the clock untouched: u or y not 1-vectors at run time
+  /// (StepStatus::rejected_size; fixed sizes other than 1 do not compile), dt not within 1e-6
+  /// relative of the configured Ts or no Ts configured (rejected_sample_time; both methods:
+  /// the forward-Euler stability bound was validated for that Ts), non-finite dt, u or y, or a
+  /// non-finite new state (rejected_nonfinite).
   template <class DU, class DY>
   StepStatus step(double dt, const Eigen::MatrixBase<DU>& u, const Eigen::MatrixBase<DY>& y) noexcept {
-    if (!(std::isfinite(dt) && dt > 0.0) || !std::isfinite(u(0)) || !std::isfinite(y(0)))
-      return StepStatus::rejected_nonfinite;
-    if (!(std::abs(dt - ts_) <= 1e-12 * dt)) {
-      // a new sample time re-discretises (allocates); one that cannot be discretised
-      // (e.g. a delay of more than 1e7 samples) is rejected like non-finite data
-      try {
-        discretize_unchecked(dt);
-      } catch (...) {
-        return StepStatus::rejected_nonfinite;
-      }
-    }
+    static_assert(detail::size_fits<1, DU>(), "dobc::LinearEso::step: u must be a 1-vector");
+    static_assert(detail::size_fits<1, DY>(), "dobc::LinearEso::step: y must be a 1-vector");
+    if (!detail::has_size(u, 1) || !detail::has_size(y, 1)) return StepStatus::rejected_size;
+    const StepStatus st = detail::check_sample_time(dt, ts_);
+    if (st != StepStatus::ok) return st;
+    const double u0 = u.coeff(0), y0 = y.coeff(0);
+    if (!std::isfinite(u0) || !std::isfinite(y0)) return StepStatus::rejected_nonfinite;
     if (method_ == EsoDiscretization::exact_zoh) {
-      zp_.noalias() = Ad_ * z_;
-      zp_ += Bd_ * u(0);
-      const double innovation = y(0) - zp_(0);
-      z_ = zp_ + Lc_ * innovation;
+      detail::matvec<false>(zp_, Ad_, z_);
+      zp_ += Bd_ * u0;
+      const double innovation = y0 - zp_(0);
+      zp_ += Lc_ * innovation;
     } else {
       derivative(0.0, z_, u, y, dz_);
-      z_ += dt * dz_;
+      zp_ = z_ + ts_ * dz_;
     }
+    if (!validate::all_finite(zp_)) return StepStatus::rejected_nonfinite;
+    z_ = zp_;
     t_ += dt;
     publish();
     return StepStatus::ok;
@@ -277,6 +285,11 @@ class LinearEso {
  private:
   void validate_discretization() const {
     const double Ts = ts_;
+    if (!validate::all_finite(Ad_) || !validate::all_finite(Bd_) || !validate::all_finite(Lc_)) {
+      std::ostringstream os;
+      os << "the sampled ESO is not finite at Ts = " << Ts;
+      validate::fail("Ts", os.str());
+    }
     if (method_ == EsoDiscretization::exact_zoh) {
       // the poles e^{p_i Ts} are inside the unit circle by construction; check that they
       // were placed (an eigenvalue solver is too inaccurate for poles clustered near 1)
@@ -395,7 +408,8 @@ class LinearEso {
       std::complex<double> ref(1.0, 0.0);
       for (Eigen::Index i = 0; i < n1_; ++i) ref *= (z - zroots_(i));
       const double got = (z * Eigen::MatrixXd::Identity(n1_, n1_) - Ms).determinant();
-      worst = std::max(worst, std::abs(got - ref.real()) / std::max(1e-300, std::abs(ref)));
+      const double e = std::abs(got - ref.real()) / std::max(1e-300, std::abs(ref));
+      if (!(e <= worst)) worst = e;  // a NaN is kept (std::max would drop it)
     }
     return worst;
   }

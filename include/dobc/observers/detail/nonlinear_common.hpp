@@ -1,7 +1,8 @@
 #pragma once
 /// @file
-/// Internal helpers shared by the nonlinear observers of Chapters 3-4 (ndo.hpp,
-/// high_order.hpp, high_gain.hpp, finite_time.hpp): the sampled-data RK4 step with the input
+/// Internal helpers shared by the observers: the dt rule and the run-time size checks of the
+/// discretised linear observers, and for the nonlinear observers of Chapters 3-4 (ndo.hpp,
+/// high_order.hpp, high_gain.hpp, finite_time.hpp) the sampled-data RK4 step with the input
 /// held and the measurement interpolated linearly between samples, the signed fractional
 /// power, and the left pseudo-inverse F^+ = (F^T F)^{-1} F^T.
 #include <cmath>
@@ -9,6 +10,7 @@
 #include <Eigen/Core>
 #include <Eigen/LU>
 
+#include "dobc/core/status.hpp"
 #include "dobc/core/validate.hpp"
 
 namespace dobc {
@@ -43,6 +45,55 @@ bool sampled_rk4_step(const Obs& obs, double t, double dt, const Input& u, const
   auto rhs = [&](double tt, const State& zz, const Meas& yy) { return obs.derivative(tt, zz, u, yy); };
   rk4_interpolated(rhs, t, dt, y0, y, z);
   return validate::all_finite(z);
+}
+
+/// Relative tolerance with which an observer that was discretised for a sample time Ts
+/// accepts a step(dt): |dt - Ts| <= sample_time_tolerance * Ts (a timer jitter of 1e-9 s at
+/// Ts = 1 ms passes; a different sample time is rejected, never re-discretised in step()).
+constexpr double sample_time_tolerance = 1e-6;
+
+/// The dt rule shared by the discretised observers (LinearDo, LinearEso, FrequencyDob):
+/// ok, rejected_nonfinite (dt not finite and > 0) or rejected_sample_time (Ts = 0, i.e.
+/// continuous-only, or dt not within sample_time_tolerance of Ts).
+inline StepStatus check_sample_time(double dt, double Ts) noexcept {
+  if (!(std::isfinite(dt) && dt > 0.0)) return StepStatus::rejected_nonfinite;
+  if (!(Ts > 0.0) || !(std::abs(dt - Ts) <= sample_time_tolerance * Ts))
+    return StepStatus::rejected_sample_time;
+  return StepStatus::ok;
+}
+
+/// Run-time size check of a step() argument: fixed sizes are checked at compile time (the
+/// static_assert names the observer), dynamic ones here.
+template <int Want, class D>
+constexpr bool size_fits() {
+  constexpr int r = D::RowsAtCompileTime, c = D::ColsAtCompileTime;
+  return (c == 1 || c == Eigen::Dynamic) &&
+         (r == Eigen::Dynamic || Want == Eigen::Dynamic || r == Want);
+}
+template <class D>
+bool has_size(const Eigen::MatrixBase<D>& v, Eigen::Index n) noexcept {
+  return v.rows() == n && v.cols() == 1;
+}
+
+/// out = M v (Accumulate = false) or out += M v (true), allocation-free. Fixed-size M: Eigen's
+/// fixed-size product; run-time sizes: a plain loop (Eigen's general matrix-vector kernel has a
+/// large constant cost for the small matrices of the observers). `out` must not alias `v`.
+template <bool Accumulate, class DO, class DM, class DV>
+void matvec(const Eigen::MatrixBase<DO>& out_, const Eigen::MatrixBase<DM>& M,
+            const Eigen::MatrixBase<DV>& v) noexcept {
+  Eigen::MatrixBase<DO>& out = const_cast<Eigen::MatrixBase<DO>&>(out_);
+  if constexpr (DM::RowsAtCompileTime != Eigen::Dynamic && DM::ColsAtCompileTime != Eigen::Dynamic) {
+    if constexpr (Accumulate) out.noalias() += M * v;
+    else out.noalias() = M * v;
+  } else {
+    const Eigen::Index r = M.rows(), c = M.cols();
+    if constexpr (!Accumulate)
+      for (Eigen::Index i = 0; i < r; ++i) out.coeffRef(i) = 0.0;
+    for (Eigen::Index j = 0; j < c; ++j) {
+      const double vj = v.coeff(j);
+      for (Eigen::Index i = 0; i < r; ++i) out.coeffRef(i) += M.coeff(i, j) * vj;
+    }
+  }
 }
 
 /// Signed power |e|^a sign(e), with sign(0) = 0: continuous for a > 0, exactly 0 at e = 0
