@@ -8,13 +8,12 @@
 # must also be shown by at least one page. Only unindented ```cpp fences are checked.
 #
 # Pages listed in `unchecked_pages` (relative paths; a trailing / means a folder) are not
-# checked at all: they are being rewritten together with the runner/controller layer. Remove a
-# page from the list to opt it in.
+# checked at all (empty: every page is checked).
 cmake_minimum_required(VERSION 3.25)
 if(NOT SOURCE_DIR)
   message(FATAL_ERROR "usage: cmake -DSOURCE_DIR=<repository root> -P check_snippets.cmake")
 endif()
-set(unchecked_pages docs/design.md docs/runner.md docs/controllers/)
+set(unchecked_pages "")
 file(GLOB_RECURSE all_pages ${SOURCE_DIR}/docs/*.md)
 list(APPEND all_pages ${SOURCE_DIR}/README.md)
 set(pages "")
