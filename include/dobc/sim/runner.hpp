@@ -16,8 +16,9 @@
 ///   are stacked, s = [x; c], and integrated together:
 ///   @f[ \dot x = f(t, x, u, d),\quad \dot c = \kappa_c(t, c, y_m, r, u),\quad
 ///       u = \mathrm{sat}(\kappa_u(t, c, y_m, r)),\quad y_m = h_m(t, x, u^-, d) @f]
-///   where u⁻ is the applied input at the start of the integration step (a measurement with
-///   feedthrough is an algebraic loop; the performance output uses the exact u). Rate limits,
+///   where u⁻ is the applied input of the last stage of the previous integration step (a
+///   measurement with feedthrough is an algebraic loop; the performance output uses the exact
+///   u, and at every recorded sample u⁻ is the exact u). Rate limits,
 ///   dead time and noise have no continuous form: use run_sampled.
 ///
 /// Both modes land a step exactly on every breakpoint of the disturbance, the reference and
@@ -220,15 +221,9 @@ class Simulation {
         res.t_nonfinite = tb;
         break;
       }
-      // u_hold: the applied input at the start of the next step (measurement feedthrough)
-      {
-        x = s.head(nxr);
-        c = s.tail(ncr);
-        const D d = disturbance(tb);
-        const R r = reference(tb);
-        const Y ym = measure(tb, x, u_hold, d);
-        loop_.output(tb, c, ym, r, cmd, u_hold);
-      }
+      // u_hold: the applied input of the last stage (at the end of the step), used by the
+      // measurement of the next step (feedthrough; no effect when y_m does not depend on u)
+      u_hold = ua;
       if ((k + 1) % record_every == 0 || k + 1 == n) emit(tb);
     }
     if (res.ok()) loop_.set_state(res.t_end, C(s.tail(ncr)), smp.y_meas);
