@@ -46,13 +46,17 @@
 #include "dobc/core/status.hpp"
 #include "dobc/core/validate.hpp"
 #include "dobc/observers/detail/nonlinear_common.hpp"
+#include "dobc/observers/detail/sampled_core.hpp"
 
 namespace dobc {
 
 /// Finite-time disturbance observer (4.35)-(4.38) of order l = Lorder on all Nx channels.
 /// `Fn` is `f(t, x, u)` -> Nx vector (the known part of (4.34)).
 template <int Nx, int Nu, int Nd, int Lorder, class Fn>
-class FiniteTimeDo {
+class FiniteTimeDo
+    : public detail::SampledCore<FiniteTimeDo<Nx, Nu, Nd, Lorder, Fn>,
+                                 Eigen::Matrix<double, Nx*(Lorder + 1), 1>,
+                                 Eigen::Matrix<double, Nx, 1>, Eigen::Matrix<double, Nd, 1>> {
   static_assert(Nx > 0 && Nu > 0 && Nd > 0, "dobc::FiniteTimeDo: sizes must be fixed and > 0");
   static_assert(Nd <= Nx, "dobc::FiniteTimeDo: F must be tall (Nd <= Nx)");
   static_assert(Lorder >= 1, "dobc::FiniteTimeDo: the differentiator order l must be >= 1");
@@ -119,15 +123,16 @@ class FiniteTimeDo {
     if (!(dt > 0.0) || !validate::all_finite(dt) || !validate::all_finite(u) ||
         !validate::all_finite(x))
       return StepStatus::rejected_nonfinite;
-    const Measurement x0 = have_prev_ ? x_prev_ : x;
-    State z = z_;
+    const Measurement x0 = this->have_prev_ ? this->y_prev_ : x;
+    State z = this->z_;
+    const double t0 = this->t_;
     const double h = dt / substeps_;
     Measurement xa = x0;
-    Measurement fa = f_(t_, xa, u);
+    Measurement fa = f_(t0, xa, u);
     for (int k = 0; k < substeps_; ++k) {
       const double w = static_cast<double>(k + 1) / substeps_;
       const Measurement xb = x0 + w * (x - x0);
-      const Measurement fb = f_(t_ + (k + 1) * h, xb, u);
+      const Measurement fb = f_(t0 + (k + 1) * h, xb, u);
       const State v = differentiator_rhs(z, xa);
       State zn = z + h * v;
       // Taylor terms of the integrator chain (Livne & Levant 2014): z_i += Σ_{j>=2} h^j/j! z_{i+j}
@@ -143,32 +148,17 @@ class FiniteTimeDo {
       xa = xb;
       fa = fb;
     }
-    if (!validate::all_finite(z)) return StepStatus::rejected_nonfinite;
-    z_ = z;
-    est_ = disturbance_output(z_, x);
-    x_prev_ = x;
-    have_prev_ = true;
-    t_ += dt;
-    return StepStatus::ok;
+    return this->commit(z, dt, x);
   }
 
-  /// d̂ = F^+ ŵ at the newest sample.
-  const Disturbance& disturbance_estimate() const { return est_; }
-  const State& state() const { return z_; }
+  // disturbance_estimate() (d̂ = F^+ ŵ at the newest sample), state(), time() (also the t
+  // of f(t, x, u)), set_time(), set_state(): detail::SampledCore
   /// ŵ = z_1 (all channels).
-  Channels w_estimate() const { return z_.template segment<Nx>(Nx); }
+  Channels w_estimate() const { return this->z_.template segment<Nx>(Nx); }
   /// ŵ^{(k)} = z_{k+1}, k = 0..l-1 (all channels).
   Channels w_derivative_estimate(int k) const {
     if (k < 0 || k >= Lorder) return Channels::Constant(std::nan(""));
-    return z_.template segment<Nx>((k + 1) * Nx);
-  }
-  /// Observer clock (also the t of f(t, x, u)): t0 of the last reset/initialize/set_state/
-  /// set_time plus the accepted dt.
-  double time() const { return t_; }
-  /// Sets the clock (throws naming "t" unless finite).
-  void set_time(double t) {
-    validate::finite(t, "t");
-    t_ = t;
+    return this->z_.template segment<Nx>((k + 1) * Nx);
   }
   const Eigen::Matrix<double, Nd, Nx>& pseudo_inverse() const { return Fp_; }
   const Lambdas& lambda() const { return lambda_; }
@@ -185,32 +175,17 @@ class FiniteTimeDo {
   void reset(const State& z0 = State::Zero(), double t0 = 0.0) {
     validate::finite(z0, "z0");
     validate::finite(t0, "t0");
-    z_ = z0;
-    est_ = disturbance_output(z_, Measurement::Zero());
-    have_prev_ = false;
-    t_ = t0;
+    this->restart(z0, disturbance_output(z0, Measurement::Zero()), t0);
   }
   /// z_0 = x0, all derivative estimates zero (d̂(t0) = 0, Remark 9.5), x0 held as the
   /// previous sample, clock t0. Throws naming "x0" or "t0".
   void initialize(const Measurement& x0, double t0 = 0.0) {
     validate::finite(x0, "x0");
+    validate::finite(t0, "t0");
     State z = State::Zero();
     z.template head<Nx>() = x0;
-    reset(z, t0);
-    x_prev_ = x0;
-    have_prev_ = true;
-  }
-  /// Write-back from a continuous runner: z, the clock t, and x as the previous sample;
-  /// the estimate becomes disturbance_output(z, x). Throws naming "t", "z" or "y".
-  void set_state(double t, const State& z, const Measurement& x) {
-    validate::finite(t, "t");
-    validate::finite(z, "z");
-    validate::finite(x, "y");
-    z_ = z;
-    est_ = disturbance_output(z, x);
-    x_prev_ = x;
-    have_prev_ = true;
-    t_ = t;
+    this->restart(z, Disturbance::Zero(), t0);
+    this->hold(x0);
   }
 
  private:
@@ -225,11 +200,6 @@ class FiniteTimeDo {
   Eigen::Matrix<double, Nx, Lorder + 1> gain_;
   Eigen::Matrix<double, Lorder + 1, 1> expo_;
   Fn f_;
-  State z_;
-  Disturbance est_;
-  Measurement x_prev_ = Measurement::Zero();
-  bool have_prev_ = false;
-  double t_ = 0.0;
   int substeps_ = 1;
 };
 

@@ -39,13 +39,19 @@
 #include "dobc/core/validate.hpp"
 #include "dobc/design/hurwitz.hpp"
 #include "dobc/observers/detail/nonlinear_common.hpp"
+#include "dobc/observers/detail/sampled_core.hpp"
 
 namespace dobc {
 
 /// Extended high-gain observer (4.29) of an n-th order chain (N = n). `Bn` is b̂(x̂) and `An`
 /// is â(x̂), callables taking the N-vector x̂ and returning double.
 template <int N, class Bn, class An>
-class ExtendedHighGainObserver {
+class ExtendedHighGainObserver
+    : public detail::SampledCore<ExtendedHighGainObserver<N, Bn, An>, Eigen::Matrix<double, N + 1, 1>,
+                                 Eigen::Matrix<double, 1, 1>, Eigen::Matrix<double, 1, 1>> {
+  using Core = detail::SampledCore<ExtendedHighGainObserver<N, Bn, An>, Eigen::Matrix<double, N + 1, 1>,
+                                   Eigen::Matrix<double, 1, 1>, Eigen::Matrix<double, 1, 1>>;
+  friend Core;
   static_assert(N >= 1, "dobc::ExtendedHighGainObserver: the chain order N must be >= 1");
 
  public:
@@ -97,30 +103,13 @@ class ExtendedHighGainObserver {
   StateEstimate state_output(const State& s, const Measurement&) const { return s.template head<N>(); }
 
   StepStatus step(double dt, const Input& u, const Measurement& y) noexcept {
-    State s = s_;
-    if (!detail::sampled_rk4_step(*this, t_, dt, u, y_prev_, have_prev_, y, s))
-      return StepStatus::rejected_nonfinite;
-    s_ = s;
-    y_prev_ = y;
-    have_prev_ = true;
-    t_ += dt;
-    publish();
-    return StepStatus::ok;
+    return this->rk4_step(dt, u, y);
   }
 
-  /// σ̂ at the newest sample (a 1-vector).
-  const Disturbance& disturbance_estimate() const { return sigma_; }
+  // disturbance_estimate() (σ̂, a 1-vector), state() ([x̂; σ̂]), time(), set_time(),
+  // set_state(): detail::SampledCore
   /// x̂ at the newest sample.
   const StateEstimate& state_estimate() const { return xhat_; }
-  /// [x̂; σ̂].
-  const State& state() const { return s_; }
-  /// Observer clock: t0 of the last reset/initialize/set_state/set_time plus the accepted dt.
-  double time() const { return t_; }
-  /// Sets the clock (throws naming "t" unless finite).
-  void set_time(double t) {
-    validate::finite(t, "t");
-    t_ = t;
-  }
   double epsilon() const { return eps_; }
   const Alphas& alpha() const { return alpha_; }
   /// The injection gains [α1/ε, ..., α_{n+1}/ε^{n+1}].
@@ -132,51 +121,29 @@ class ExtendedHighGainObserver {
   void reset(const State& z0 = State::Zero(), double t0 = 0.0) {
     validate::finite(z0, "z0");
     validate::finite(t0, "t0");
-    s_ = z0;
-    have_prev_ = false;
-    t_ = t0;
-    publish();
+    this->restart(z0, Disturbance(z0(N)), t0);
   }
   /// Starts from the first measurement: x̂1 = y0, the other states and σ̂ zero, y0 held as the
   /// previous sample, clock t0. Throws naming "y0" or "t0".
   void initialize(const Measurement& y0, double t0 = 0.0) {
     validate::finite(y0, "y0");
+    validate::finite(t0, "t0");
     State s = State::Zero();
     s(0) = y0(0);
-    reset(s, t0);
-    y_prev_ = y0;
-    have_prev_ = true;
-  }
-  /// Write-back from a continuous runner: z, the clock t, and y as the previous sample.
-  /// Throws naming "t", "z" or "y".
-  void set_state(double t, const State& z, const Measurement& y) {
-    validate::finite(t, "t");
-    validate::finite(z, "z");
-    validate::finite(y, "y");
-    s_ = z;
-    y_prev_ = y;
-    have_prev_ = true;
-    t_ = t;
-    publish();
+    this->restart(s, Disturbance::Zero(), t0);
+    this->hold(y0);
   }
 
  private:
-  void publish() noexcept {
-    xhat_ = s_.template head<N>();
-    sigma_(0) = s_(N);
-  }
+  // SampledCore hook: x̂ follows z (σ̂ is the core's stored disturbance estimate)
+  void published() noexcept { xhat_ = this->z_.template head<N>(); }
   double eps_;
   Alphas alpha_;
   Alphas h_;
   Bn b_;
   An a_;
   double rho_ = 1.0;
-  State s_;
   StateEstimate xhat_ = StateEstimate::Zero();
-  Disturbance sigma_ = Disturbance::Zero();
-  Measurement y_prev_ = Measurement::Zero();
-  bool have_prev_ = false;
-  double t_ = 0.0;
 };
 
 template <int N, class Bn, class An>

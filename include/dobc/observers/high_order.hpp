@@ -36,6 +36,7 @@
 #include "dobc/design/bandwidth.hpp"
 #include "dobc/design/hurwitz.hpp"
 #include "dobc/observers/detail/nonlinear_common.hpp"
+#include "dobc/observers/detail/sampled_core.hpp"
 
 namespace dobc {
 
@@ -65,7 +66,9 @@ inline Eigen::VectorXd high_order_do_gains(int q, double omega) {
 /// q-th order disturbance observer (4.15)-(4.16); Q = q (0 constant, 1 ramp, ...).
 /// `Fn` is `f(t, x, u)` -> Nx vector (the known part of (4.1)).
 template <int Nx, int Nu, int Nd, int Q, class Fn>
-class HighOrderDo {
+class HighOrderDo
+    : public detail::SampledCore<HighOrderDo<Nx, Nu, Nd, Q, Fn>, Eigen::Matrix<double, Nd*(Q + 1), 1>,
+                                 Eigen::Matrix<double, Nx, 1>, Eigen::Matrix<double, Nd, 1>> {
   static_assert(Nx > 0 && Nu > 0 && Nd > 0, "dobc::HighOrderDo: sizes must be fixed and > 0");
   static_assert(Nd <= Nx, "dobc::HighOrderDo: F must be tall (Nd <= Nx)");
   static_assert(Q >= 0, "dobc::HighOrderDo: the polynomial order Q must be >= 0");
@@ -117,30 +120,11 @@ class HighOrderDo {
   }
 
   StepStatus step(double dt, const Input& u, const Measurement& x) noexcept {
-    State s = s_;
-    if (!detail::sampled_rk4_step(*this, t_, dt, u, x_prev_, have_prev_, x, s))
-      return StepStatus::rejected_nonfinite;
-    const Disturbance e = disturbance_output(s, x);
-    if (!validate::all_finite(e)) return StepStatus::rejected_nonfinite;
-    s_ = s;
-    est_ = e;
-    x_prev_ = x;
-    have_prev_ = true;
-    t_ += dt;
-    return StepStatus::ok;
+    return this->rk4_step(dt, u, x);
   }
 
-  /// d̂ at the newest sample.
-  const Disturbance& disturbance_estimate() const { return est_; }
-  const State& state() const { return s_; }
-  /// Observer clock (also the t of f(t, x, u)): t0 of the last reset/initialize/set_state/
-  /// set_time plus the accepted dt.
-  double time() const { return t_; }
-  /// Sets the clock (throws naming "t" unless finite).
-  void set_time(double t) {
-    validate::finite(t, "t");
-    t_ = t;
-  }
+  // disturbance_estimate(), state(), time() (also the t of f(t, x, u)), set_time(),
+  // set_state(): detail::SampledCore
   const Eigen::Matrix<double, Nd, Nx>& pseudo_inverse() const { return Fp_; }
   const Gains& gains() const { return G_; }
 
@@ -150,33 +134,17 @@ class HighOrderDo {
   void reset(const State& z0 = State::Zero(), double t0 = 0.0) {
     validate::finite(z0, "z0");
     validate::finite(t0, "t0");
-    s_ = z0;
-    est_ = disturbance_output(z0, Measurement::Zero());
-    have_prev_ = false;
-    t_ = t0;
+    this->restart(z0, disturbance_output(z0, Measurement::Zero()), t0);
   }
   /// Starts from the measured x0 with d̂(t0) = 0: z = F^+ x0, integrals zero, x0 held as the
   /// previous sample. Throws naming "x0" or "t0".
   void initialize(const Measurement& x0, double t0 = 0.0) {
     validate::finite(x0, "x0");
+    validate::finite(t0, "t0");
     State s = State::Zero();
     s.template head<Nd>() = Fp_ * x0;
-    reset(s, t0);
-    est_.setZero();
-    x_prev_ = x0;
-    have_prev_ = true;
-  }
-  /// Write-back from a continuous runner: z, the clock t, and x as the previous sample;
-  /// the estimate becomes disturbance_output(z, x). Throws naming "t", "z" or "y".
-  void set_state(double t, const State& z, const Measurement& x) {
-    validate::finite(t, "t");
-    validate::finite(z, "z");
-    validate::finite(x, "y");
-    s_ = z;
-    est_ = disturbance_output(z, x);
-    x_prev_ = x;
-    have_prev_ = true;
-    t_ = t;
+    this->restart(s, Disturbance::Zero(), t0);
+    this->hold(x0);
   }
 
  private:
@@ -196,11 +164,6 @@ class HighOrderDo {
   Eigen::Matrix<double, Nd, Nx> Fp_;
   Gains G_;
   Fn f_;
-  State s_;
-  Disturbance est_;
-  Measurement x_prev_ = Measurement::Zero();
-  bool have_prev_ = false;
-  double t_ = 0.0;
 };
 
 /// Builds a HighOrderDo<Nx, Nu, Nd, Q> with per-channel gains.

@@ -59,6 +59,7 @@
 #include "dobc/core/status.hpp"
 #include "dobc/core/validate.hpp"
 #include "dobc/observers/detail/nonlinear_common.hpp"
+#include "dobc/observers/detail/sampled_core.hpp"
 
 namespace dobc {
 
@@ -88,7 +89,10 @@ Eigen::Matrix<double, Ns, Nx> autodiff_jacobian(const P& p, const Eigen::Matrix<
 /// constant NDO (3.5)). See the file documentation for the equations.
 template <int Nx, int Nu, int Nd, int Ns, class Fn, class G1n, class G2n, class Pn,
           class Ln = DeriveGain>
-class HarmonicNdo {
+class HarmonicNdo
+    : public detail::SampledCore<HarmonicNdo<Nx, Nu, Nd, Ns, Fn, G1n, G2n, Pn, Ln>,
+                                 Eigen::Matrix<double, Ns, 1>, Eigen::Matrix<double, Nx, 1>,
+                                 Eigen::Matrix<double, Nd, 1>> {
   static_assert(Nx > 0 && Nu > 0 && Nd > 0 && Ns > 0,
                 "dobc::HarmonicNdo: Nx, Nu, Nd, Ns must be fixed positive sizes");
 
@@ -168,29 +172,10 @@ class HarmonicNdo {
   /// Sampled form (see the file documentation): u applied over the last interval, x the
   /// newest measured state.
   StepStatus step(double dt, const Input& u, const Measurement& x) noexcept {
-    State z = z_;
-    if (!detail::sampled_rk4_step(*this, t_, dt, u, x_prev_, have_prev_, x, z))
-      return StepStatus::rejected_nonfinite;
-    const Disturbance e = disturbance_output(z, x);
-    if (!validate::all_finite(e)) return StepStatus::rejected_nonfinite;
-    z_ = z;
-    est_ = e;
-    x_prev_ = x;
-    have_prev_ = true;
-    t_ += dt;
-    return StepStatus::ok;
+    return this->rk4_step(dt, u, x);
   }
 
-  /// d̂ at the newest sample.
-  const Disturbance& disturbance_estimate() const { return est_; }
-  const State& state() const { return z_; }
-  /// Observer clock: t0 of the last reset/initialize/set_state/set_time plus the accepted dt.
-  double time() const { return t_; }
-  /// Sets the clock (throws naming "t" unless finite).
-  void set_time(double t) {
-    validate::finite(t, "t");
-    t_ = t;
-  }
+  // disturbance_estimate(), state(), time(), set_time(), set_state(): detail::SampledCore
   const ExoMatrix& A() const { return A_; }
   const ExoOutput& C() const { return C_; }
 
@@ -199,10 +184,7 @@ class HarmonicNdo {
   void reset(const State& z0 = State::Zero(), double t0 = 0.0) {
     validate::finite(z0, "z0");
     validate::finite(t0, "t0");
-    z_ = z0;
-    est_ = C_ * z0;
-    have_prev_ = false;
-    t_ = t0;
+    this->restart(z0, C_ * z0, t0);
   }
   /// Starts from the measured x0 at time t0 with the exosystem estimate ξ̂(t0) = xi0
   /// (default 0, so d̂(t0) = 0: nominal performance recovery): z = xi0 - p(x0), x0 held as
@@ -211,23 +193,8 @@ class HarmonicNdo {
     validate::finite(x0, "x0");
     validate::finite(t0, "t0");
     validate::finite(xi0, "xi0");
-    z_ = xi0 - State(p_(x0));
-    est_ = C_ * xi0;
-    x_prev_ = x0;
-    have_prev_ = true;
-    t_ = t0;
-  }
-  /// Write-back from a continuous runner: z, the clock t, and x as the previous sample;
-  /// the estimate becomes disturbance_output(z, x). Throws naming "t", "z" or "y".
-  void set_state(double t, const State& z, const Measurement& x) {
-    validate::finite(t, "t");
-    validate::finite(z, "z");
-    validate::finite(x, "y");
-    z_ = z;
-    est_ = disturbance_output(z, x);
-    x_prev_ = x;
-    have_prev_ = true;
-    t_ = t;
+    this->restart(State(xi0 - State(p_(x0))), C_ * xi0, t0);
+    this->hold(x0);
   }
 
  private:
@@ -238,11 +205,6 @@ class HarmonicNdo {
   G2n g2_;
   Pn p_;
   Ln l_;
-  State z_;
-  Disturbance est_;
-  Measurement x_prev_ = Measurement::Zero();
-  bool have_prev_ = false;
-  double t_ = 0.0;
 };
 
 /// The constant-disturbance NDO (3.5): a HarmonicNdo with Ns = Nd, A = 0 and C = I, so that

@@ -1,0 +1,95 @@
+#pragma once
+/// @file
+/// Internal: the sampled-observer core shared by the nonlinear observers (ndo.hpp,
+/// high_order.hpp, high_gain.hpp, finite_time.hpp) -- one implementation of the observer
+/// concept's bookkeeping: the state z, the stored disturbance estimate, the measurement hold,
+/// the clock, the commit of an accepted step (finiteness of the new state and estimate
+/// checked first, nothing touched otherwise), reset/initialize's restart, set_time and
+/// set_state. `Derived` provides `Disturbance disturbance_output(const State&, const
+/// Measurement&) const` and may provide `void published() noexcept` to update further stored
+/// estimates whenever z changes (the EHGO's x_hat and sigma_hat).
+#include <Eigen/Core>
+
+#include "dobc/core/status.hpp"
+#include "dobc/core/validate.hpp"
+#include "dobc/observers/detail/nonlinear_common.hpp"
+
+namespace dobc {
+namespace detail {
+
+template <class Derived, class StateT, class MeasT, class DistT>
+class SampledCore {
+ public:
+  /// d̂ at the newest sample.
+  const DistT& disturbance_estimate() const { return est_; }
+  /// The internal state z.
+  const StateT& state() const { return z_; }
+  /// Observer clock: t0 of the last reset/initialize/set_state/set_time plus the accepted dt.
+  double time() const { return t_; }
+  /// Sets the clock (throws naming "t" unless finite).
+  void set_time(double t) {
+    validate::finite(t, "t");
+    t_ = t;
+  }
+  /// Write-back from a continuous runner: z, the clock t, and y as the previous sample
+  /// (measurement hold); the stored estimates become the outputs of (z, y). Throws naming
+  /// "t", "z" or "y" (and then changes nothing).
+  void set_state(double t, const StateT& z, const MeasT& y) {
+    validate::finite(t, "t");
+    validate::finite(z, "z");
+    validate::finite(y, "y");
+    restart(z, self().disturbance_output(z, y), t);
+    hold(y);
+  }
+
+ protected:
+  const Derived& self() const { return static_cast<const Derived&>(*this); }
+  Derived& self() { return static_cast<Derived&>(*this); }
+
+  /// z = z0, stored estimate e, clock t0, no previous sample (reset / initialize).
+  void restart(const StateT& z0, const DistT& e, double t0) {
+    z_ = z0;
+    est_ = e;
+    have_prev_ = false;
+    t_ = t0;
+    self().published();
+  }
+  /// y becomes the previous sample (initialize / set_state).
+  void hold(const MeasT& y) {
+    y_prev_ = y;
+    have_prev_ = true;
+  }
+  /// Commits a candidate state of an accepted step of length dt with the newest measurement
+  /// y, or rejects it (nothing touched) when the state or its estimate is not finite.
+  StepStatus commit(const StateT& z, double dt, const MeasT& y) noexcept {
+    const DistT e = self().disturbance_output(z, y);
+    if (!validate::all_finite(z) || !validate::all_finite(e)) return StepStatus::rejected_nonfinite;
+    z_ = z;
+    est_ = e;
+    y_prev_ = y;
+    have_prev_ = true;
+    t_ += dt;
+    self().published();
+    return StepStatus::ok;
+  }
+  /// The sampled RK4 step (detail::sampled_rk4_step: u held, y interpolated linearly from the
+  /// previous sample) followed by commit().
+  template <class InputT>
+  StepStatus rk4_step(double dt, const InputT& u, const MeasT& y) noexcept {
+    StateT z = z_;
+    if (!sampled_rk4_step(self(), t_, dt, u, y_prev_, have_prev_, y, z))
+      return StepStatus::rejected_nonfinite;
+    return commit(z, dt, y);
+  }
+  /// Default hook: nothing else is stored.
+  void published() noexcept {}
+
+  StateT z_ = StateT::Zero();
+  DistT est_ = DistT::Zero();
+  MeasT y_prev_ = MeasT::Zero();
+  bool have_prev_ = false;
+  double t_ = 0.0;
+};
+
+}  // namespace detail
+}  // namespace dobc
