@@ -17,6 +17,13 @@ foreach(src IN LISTS DOBC_TEST_SOURCES)
   add_test(NAME ${name} COMMAND ${name})
 endforeach()
 
+# DOBC_BUILD_HEADER_CHECKS=OFF (the "sanitize" preset) skips the header, compile-fail and
+# install checks below: they only compile, so a sanitizer build has nothing to add there.
+option(DOBC_BUILD_HEADER_CHECKS "Header self-containment, compile-fail and install checks" ON)
+if(NOT DOBC_BUILD_HEADER_CHECKS)
+  return()
+endif()
+
 # Every public header compiles on its own (one translation unit per header).
 file(GLOB_RECURSE DOBC_PUBLIC_HEADERS CONFIGURE_DEPENDS
      RELATIVE ${PROJECT_SOURCE_DIR}/include ${PROJECT_SOURCE_DIR}/include/dobc/*.hpp)

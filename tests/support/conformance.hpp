@@ -73,6 +73,19 @@ void check_observer_conformance(const std::string& name, const Obs& obs0, double
   const double nan = std::numeric_limits<double>::quiet_NaN();
   const double inf = std::numeric_limits<double>::infinity();
 
+  // positive control: the counter sees a heap allocation (else "allocates nothing" is void)
+  {
+    long allocs = 0;
+    {
+      AllocGuard g;
+      Eigen::VectorXd v = Eigen::VectorXd::Constant(64, 1.0);
+      volatile double sink = v.sum();
+      (void)sink;
+      allocs = g.count();
+    }
+    rec(allocs >= 1, name, "the allocation counter counts a VectorXd(64)", __LINE__);
+  }
+
   // reset + clock
   obs.reset(State(obs.state()).setZero(), 2.5);
   rec(obs.time() == 2.5, name, "reset(z0, 2.5) sets the clock to 2.5", __LINE__);

@@ -1,0 +1,23 @@
+#!/usr/bin/env bash
+# Builds the test suite with AddressSanitizer + UndefinedBehaviorSanitizer (gcc, -O1; preset
+# "sanitize" in CMakePresets.json: no examples, benchmarks, header or compile-fail checks) in
+# build-sanitize/ and runs it. Any ASan/UBSan report fails the run. The allocation counter of
+# tests/support/alloc_counter.hpp counts through the sanitizer allocator's hook there, so the
+# heap and leak checks stay on in the tests that include it.
+# Usage: scripts/run-sanitizers.sh [ctest -R regex]
+set -euo pipefail
+cd "$(dirname "$0")/.."
+jobs="$(nproc 2>/dev/null || echo 2)"
+start=$(date +%s)
+launcher=()
+if command -v ccache >/dev/null 2>&1; then launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache); fi
+cmake --preset sanitize "${launcher[@]}" >/dev/null
+cmake --build build-sanitize -j"$jobs"
+built=$(date +%s)
+export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:strict_string_checks=1"
+export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
+args=(--test-dir build-sanitize --output-on-failure -j"$jobs")
+if [ $# -ge 1 ]; then args+=(-R "$1"); fi
+ctest "${args[@]}"
+end=$(date +%s)
+echo "run-sanitizers: build $((built - start)) s, tests $((end - built)) s"
