@@ -13,6 +13,8 @@ foreach(src IN LISTS DOBC_TEST_SOURCES)
     target_link_libraries(${name} PRIVATE dobc::sundials)
   endif()
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  # tests/data (recorded reference data, e.g. SciPy's own test cases) for support/scipy_cases.hpp
+  target_compile_definitions(${name} PRIVATE DOBC_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
   target_compile_options(${name} PRIVATE -Wall -Wextra -Wpedantic)
   add_test(NAME ${name} COMMAND ${name})
 endforeach()

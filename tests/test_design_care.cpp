@@ -229,9 +229,19 @@ int main() {
     MatrixXd Qns = I2;
     Qns(0, 1) = 0.5;  // not symmetric
     CHECK_THROWS_NAMING(dd::care(A, B, Qns, R1), "Q: must be symmetric");
+    // an indefinite Q is no longer refused as such (CAREX 3, 4, tests/test_design_scipy_care).
+    // Q = diag(-1, 1): the Hamiltonian polynomial s^4 - s^2 - 1 has roots +-1.272 and +-0.786i
+    // (on the axis): no stabilising solution, refused with that cause
     MatrixXd Qneg = I2;
-    Qneg(1, 1) = -1.0;  // indefinite
-    CHECK_THROWS_NAMING(dd::care(A, B, Qneg, R1), "Q: must be positive semidefinite");
+    Qneg(0, 0) = -1.0;
+    CHECK_THROWS_NAMING(dd::care(A, B, Qneg, R1), "(A, B, Q, R): no stabilising solution");
+    // Q = diag(1, -1): Hamiltonian s^4 + s^2 + 1, roots +-0.5 +- 0.866i: solved, and verified by
+    // the residual and the closed loop
+    MatrixXd Qind = I2;
+    Qind(1, 1) = -1.0;
+    const MatrixXd Pind = dd::care(A, B, Qind, R1);
+    CHECK(dd::care_relative_residual(A, B, Qind, R1, Pind) < 1e-14);
+    CHECK(dd::is_hurwitz(MatrixXd(A - B * B.transpose() * Pind)));
     CHECK_THROWS_NAMING(dd::care(A, B, I2, MatrixXd::Zero(1, 1)), "R: must be positive definite");
     CHECK_THROWS_NAMING(dd::care(A, B, I2, MatrixXd::Identity(2, 2)), "R");
     MatrixXd Anan = A;

@@ -133,7 +133,10 @@ int main() {
     CHECK_THROWS_NAMING(dd::lqr_integral(m.A, m.Bu, m.C, MatrixXd::Identity(3, 3), R), "Q_aug");
     MatrixXd Qneg = Qa;
     Qneg(3, 3) = -1.0;
-    CHECK_THROWS_NAMING(dd::lqr_integral(m.A, m.Bu, m.C, Qneg, R), "Q_aug");
+    // an indefinite weight is not refused as such (care accepts indefinite Q whenever a
+    // stabilising solution exists); this one puts a Hamiltonian eigenvalue on the imaginary axis
+    CHECK_THROWS_NAMING(dd::lqr_integral(m.A, m.Bu, m.C, Qneg, R),
+                        "(A, B, Q, R): no stabilising solution");
     CHECK_THROWS_NAMING(dd::lqr_integral(m.A, m.Bu, MatrixXd::Ones(1, 2), Qa, R), "C");
     // A = 0, B = 1, C = 0: [A B; C 0] = [0 1; 0 0] has rank 1 < 2, the integral of y is
     // uncontrollable

@@ -87,7 +87,7 @@ int main() {
     CHECK_NEAR(cp(3), 58.0, 1e-10);
     CHECK_NEAR(cp(4), 40.0, 1e-10);
   }
-  // multi-input (Sylvester method): 4 states, 2 inputs, the fixed random system of
+  // multi-input (KNV robust eigenstructure assignment): 4 states, 2 inputs, the fixed random system of
   // test_design_care; real and complex requested poles, and a pole of multiplicity 2 = m
   {
     MatrixXd A(4, 4), B(4, 2);
@@ -135,7 +135,7 @@ int main() {
     CHECK(std::isinf(dd::controllability_condition(A, b)) || dd::controllability_condition(A, b) > 1e15);
     CHECK_THROWS_NAMING(dd::place(A, b, Eigen::VectorXd(Eigen::Vector2d(-1, -2))), "(A, B)");
     CHECK_THROWS_NAMING(dd::place(A, b, Eigen::VectorXd(Eigen::Vector2d(-1, -2))),
-                        "condition number");
+                        "(A, B): not controllable: the mode at s = 2 + 0i is uncontrollable (PBH margin");
     MatrixXd bb(2, 1);
     bb << 1, 1;
     CHECK_THROWS_NAMING(dd::place(A, bb, Eigen::VectorXd(Eigen::Vector3d(-1, -2, -3))), "poles");

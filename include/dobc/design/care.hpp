@@ -10,28 +10,48 @@
 ///     @f[ H = \begin{bmatrix} A & -B R^{-1} B^T \\ -Q & -A^T \end{bmatrix} , @f]
 ///     whose eigenvalues are symmetric about the imaginary axis; with (A, B) stabilisable and
 ///     no unobservable mode of (Q, A) on the imaginary axis, exactly n lie in Re s < 0.
-///  2. Complex Schur form @f$H = U T U^H@f$ (Eigen's ComplexSchur), reordered by Givens swaps
+///  2. Diagonal balancing @f$H_b = D^{-1} H D@f$ (powers of two, exact), complex Schur form
+///     @f$H_b = U T U^H@f$ (Eigen's ComplexSchur), reordered by Givens swaps
 ///     of adjacent diagonal entries (as LAPACK's ztrexc) so that the n stable eigenvalues come
-///     first; the first n Schur vectors @f$[U_{11}; U_{21}]@f$ span the stable invariant
-///     subspace and @f$P = U_{21} U_{11}^{-1}@f$.
+///     first; the first n Schur vectors, scaled back by D, @f$[U_{11}; U_{21}]@f$ span the
+///     stable invariant subspace of H and @f$P = U_{21} U_{11}^{-1}@f$.
 ///  3. Newton-Kleinman refinement: with @f$K = R^{-1} B^T P@f$ and the residual
 ///     @f$\mathcal R(P)@f$, solve @f$(A-BK)^T \Delta + \Delta (A-BK) + \mathcal R(P) = 0@f$
 ///     and set @f$P \leftarrow P + \Delta@f$, while the residual decreases (at most
 ///     `refinement_steps` times).
 ///
-/// Errors (dobc::invalid_argument, at call time):
-///  - `A` not square / not finite; `B` with a row count different from A's; `Q` not n x n,
-///    not symmetric or not positive semidefinite; `R` not m x m, not symmetric or not positive
-///    definite;
-///  - "(A, B)": not stabilisable (PBH test: a mode with Re s >= 0 is uncontrollable);
-///  - "(Q, A)": an unobservable mode of (Q, A) on the imaginary axis (PBH test on the eigenvalues
-///    of A with zero real part, and the Hamiltonian's eigenvalues: none may have a damping ratio
-///    below 1e-7), so no stabilising solution exists.
+/// Existence (no sign condition on Q): for R positive definite and Q symmetric, a stabilising
+/// solution exists iff (A, B) is stabilisable, the Hamiltonian has no eigenvalue on the
+/// imaginary axis and the stable invariant subspace is a graph (U11 invertible). For
+/// @f$Q \succeq 0@f$ the last two follow from "no unobservable mode of (Q, A) on the axis"; for an
+/// indefinite Q (CAREX 3, 4) they are checked directly and the result is verified
+/// (A - B R^-1 B^T P Hurwitz) instead of assuming it.
 ///
-/// `care_residual` returns @f$\|\mathcal R(P)\|_F@f$ and `care_relative_residual` divides it by
-/// @f$\|Q\|_F + 2\|A^T P\|_F + \|P B R^{-1} B^T P\|_F@f$.
-/// (tests/test_design_care.cpp: MAGLEV, double integrator with analytic P, a fixed random
-/// 4-state 2-input system, an unstable system; references from SciPy.)
+/// Imaginary-axis bound (documented, used for the refusal): every Hamiltonian eigenvalue
+/// @f$\lambda@f$ must satisfy
+/// @f[ |\operatorname{Re}\lambda| > 2n\,\epsilon\,\|H_b\|_F\,\kappa(\lambda) , @f]
+/// @f$\kappa(\lambda) = \|x\|\|y\|/|y^H x|@f$ its condition number (left and right
+/// eigenvectors of the Schur factor T, by triangular substitution): the first-order bound on how
+/// far a backward-stable Schur form can move it. Otherwise the stable/unstable split cannot be
+/// resolved: either there is no stabilising solution (an eigenvalue exactly on the axis, e.g.
+/// CAREX 11 whose Hamiltonian polynomial is @f$(s^2+1)^2@f$: a defective pair, computed at
+/// @f$\pm 2.4\cdot 10^{-9} \pm i@f$ with @f$\kappa \approx 10^8@f$), or its closed-loop
+/// margin is below what double precision can resolve. A well-conditioned eigenvalue close to
+/// the axis is fine (CAREX 14: closed-loop poles @f$-5\cdot 10^{-13} \pm i@f$, @f$\kappa = 1@f$,
+/// bound 1.1e-14).
+///
+/// Errors (dobc::invalid_argument, at call time):
+///  - `A` not square / not finite; `B` with a row count different from A's; `Q` not n x n or
+///    not symmetric; `R` not m x m, not symmetric or not positive definite;
+///  - "(A, B)": not stabilisable (the PBH test of controllability.hpp on the modes with
+///    Re s >= 0 to working accuracy; the message gives the mode and its normalised margin);
+///  - "(Q, A)": Q is positive semidefinite and the Hamiltonian has an eigenvalue on the
+///    imaginary axis (within the bound above): (Q, A) has an unobservable mode on the axis, no
+///    stabilising solution (the PBH margin of that mode is printed);
+///  - "(A, B, Q, R)": Q is indefinite and the Hamiltonian has an eigenvalue on the axis (within
+///    the bound), or U11 is singular, or the verified closed loop is not Hurwitz: no
+///    stabilising solution (or its margin is below the bound; the message prints both numbers).
+///
 #include <algorithm>
 #include <cmath>
 #include <complex>
@@ -47,6 +67,7 @@
 #include <Eigen/Jacobi>
 
 #include "dobc/core/validate.hpp"
+#include "dobc/design/controllability.hpp"
 #include "dobc/design/lyapunov.hpp"
 
 namespace dobc {
@@ -104,76 +125,12 @@ inline void validate_care(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
   validate::finite(R, "R");
   check_symmetric(R, "R");
   {
-    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(0.5 * (Q + Q.transpose()), Eigen::EigenvaluesOnly);
-    const double qmax = std::max(1.0, es.eigenvalues().cwiseAbs().maxCoeff());
-    if (!(es.eigenvalues().minCoeff() >= -1e-12 * qmax)) {
-      std::ostringstream os;
-      os << "must be positive semidefinite (smallest eigenvalue " << es.eigenvalues().minCoeff() << ")";
-      validate::fail(qname, os.str());
-    }
-  }
-  {
     Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(0.5 * (R + R.transpose()), Eigen::EigenvaluesOnly);
     const double rmax = es.eigenvalues().cwiseAbs().maxCoeff();
     if (!(es.eigenvalues().minCoeff() > 1e-14 * rmax && rmax > 0.0)) {
       std::ostringstream os;
       os << "must be positive definite (smallest eigenvalue " << es.eigenvalues().minCoeff() << ")";
       validate::fail("R", os.str());
-    }
-  }
-}
-
-/// PBH stabilisability test: throws naming "(A, B)" if a mode with Re s >= -tol is
-/// uncontrollable.
-inline void require_stabilisable(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B) {
-  const Eigen::Index n = A.rows(), m = B.cols();
-  const double scale = std::max(1.0, std::max(A.norm(), B.norm()));
-  Eigen::EigenSolver<Eigen::MatrixXd> es(A, false);
-  for (Eigen::Index k = 0; k < n; ++k) {
-    const std::complex<double> lam = es.eigenvalues()(k);
-    if (lam.real() < -1e-10 * scale) continue;
-    Eigen::MatrixXcd M(n, n + m);
-    M.leftCols(n) = A.cast<std::complex<double>>();
-    M.leftCols(n).diagonal().array() -= lam;
-    M.rightCols(m) = B.cast<std::complex<double>>();
-    Eigen::JacobiSVD<Eigen::MatrixXcd> svd(M);
-    const double smin = svd.singularValues()(n - 1);
-    if (!(smin > 1e-10 * scale)) {
-      std::ostringstream os;
-      os << "not stabilisable: the mode at s = " << lam.real()
-         << (lam.imag() >= 0 ? " + " : " - ") << std::abs(lam.imag())
-         << "i (Re s >= 0) is uncontrollable (PBH: smallest singular value of [A - sI, B] = "
-         << smin << ")";
-      validate::fail("(A, B)", os.str());
-    }
-  }
-}
-
-/// PBH detectability test restricted to the imaginary axis: throws naming "(Q, A)" if an
-/// eigenvalue of A with (numerically) zero real part has an eigenvector in the kernel of Q.
-/// (Defective eigenvalues split by about sqrt(eps), hence the loose tolerances.)
-inline void require_no_unobservable_axis_mode(const Eigen::MatrixXd& A, const Eigen::MatrixXd& Q) {
-  const Eigen::Index n = A.rows();
-  // each block normalised by its own norm, so that a large weight does not hide A
-  const double sa = A.norm() > 0.0 ? A.norm() : 1.0;
-  const double sq = Q.norm() > 0.0 ? Q.norm() : 1.0;
-  Eigen::EigenSolver<Eigen::MatrixXd> es(A, false);
-  for (Eigen::Index k = 0; k < n; ++k) {
-    const std::complex<double> lam = es.eigenvalues()(k);
-    if (std::abs(lam.real()) > 1e-6 * std::max(1.0, std::abs(lam))) continue;
-    const std::complex<double> s(0.0, lam.imag());  // project onto the axis
-    Eigen::MatrixXcd M(2 * n, n);
-    M.topRows(n) = A.cast<std::complex<double>>() / sa;
-    M.topRows(n).diagonal().array() -= s / sa;
-    M.bottomRows(n) = Q.cast<std::complex<double>>() / sq;
-    Eigen::JacobiSVD<Eigen::MatrixXcd> svd(M);
-    const double smin = svd.singularValues()(n - 1);
-    if (!(smin > 1e-7)) {
-      std::ostringstream os;
-      os << "not detectable on the imaginary axis: the mode at s = " << lam.imag()
-         << "i is unobservable through Q (PBH: smallest singular value of "
-         << "[(A - sI)/|A|; Q/|Q|] = " << smin << "), no stabilising solution";
-      validate::fail("(Q, A)", os.str());
     }
   }
 }
@@ -203,11 +160,78 @@ inline Eigen::Index reorder_stable_first(Eigen::MatrixXcd& T, Eigen::MatrixXcd& 
   return next;
 }
 
+/// Condition number kappa = |x| |y| / |y^H x| of the eigenvalue T(i, i) of the upper triangular
+/// T, from its right and left eigenvectors by triangular substitution (an exactly repeated
+/// diagonal entry is perturbed by eps |T|, as LAPACK's ztrsna does, giving a huge kappa).
+inline double schur_eigenvalue_condition(const Eigen::MatrixXcd& T, Eigen::Index i, double tnorm) {
+  const Eigen::Index N = T.rows();
+  const std::complex<double> lam = T(i, i);
+  const double tiny = std::numeric_limits<double>::epsilon() * tnorm;
+  auto piv = [&](Eigen::Index j) {
+    std::complex<double> d = T(j, j) - lam;
+    if (std::abs(d) < tiny) d = tiny;
+    return d;
+  };
+  Eigen::VectorXcd x = Eigen::VectorXcd::Zero(i + 1);  // right: x_i = 1, x_j = 0 for j > i
+  x(i) = 1.0;
+  for (Eigen::Index j = i - 1; j >= 0; --j) {
+    std::complex<double> s = 0.0;
+    for (Eigen::Index k = j + 1; k <= i; ++k) s += T(j, k) * x(k);
+    x(j) = -s / piv(j);
+  }
+  Eigen::VectorXcd w = Eigen::VectorXcd::Zero(N - i);  // left (row): w T = lam w, w_i = 1
+  w(0) = 1.0;
+  for (Eigen::Index j = i + 1; j < N; ++j) {
+    std::complex<double> s = 0.0;
+    for (Eigen::Index k = i; k < j; ++k) s += w(k - i) * T(k, j);
+    w(j - i) = -s / piv(j);
+  }
+  return x.norm() * w.norm();  // w x = w_i x_i = 1
+}
+
+/// The refusal when the Hamiltonian eigenvalue `lam` is on the imaginary axis to working
+/// accuracy (|Re lam| <= bound): names the true cause.
+[[noreturn]] inline void fail_axis_eigenvalue(const Eigen::MatrixXd& A, const Eigen::MatrixXd& Q,
+                                              std::complex<double> lam, double bound,
+                                              double kappa) {
+  std::ostringstream where;
+  where << "the Hamiltonian eigenvalue s = " << format_mode(lam)
+        << " cannot be separated from the imaginary axis in double precision (|Re s| = "
+        << std::abs(lam.real()) << " <= 2n eps |H_b|_F kappa = " << bound
+        << ", eigenvalue condition kappa = " << kappa << ")";
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(Q, Eigen::EigenvaluesOnly);
+  const double qmax = std::max(1.0, es.eigenvalues().cwiseAbs().maxCoeff());
+  std::ostringstream os;
+  if (es.eigenvalues().minCoeff() >= -1e-12 * qmax) {
+    // Q >= 0 and (A, B) stabilisable: an axis eigenvalue means an unobservable axis mode of
+    // (Q, A); say so only when the PBH test finds one (modes of A within 1e-6 |s| of the axis:
+    // a defective axis pair splits by ~sqrt(eps); the cluster mean is tested too)
+    const PbhMode w = pbh_weakest(Eigen::MatrixXd(A.transpose()), Q, [](std::complex<double> s) {
+      return std::abs(s.real()) <= 1e-6 * std::abs(s);
+    });
+    if (w.tested && w.margin <= pbh_tolerance) {
+      os << "no stabilising solution: (Q, A) has the unobservable mode s = " << format_mode(w.mode)
+         << " on the imaginary axis (PBH margin of [A - sI; Q] normalised = " << w.margin
+         << " <= " << pbh_tolerance << "); " << where.str();
+      validate::fail("(Q, A)", os.str());
+    }
+    os << "closed-loop margin below the documented bound: a stabilising solution exists ((A, B) "
+          "is stabilisable, Q >= 0 and no mode of A on the axis is unobservable through Q), but "
+       << where.str();
+  } else {
+    os << "no stabilising solution to working accuracy: " << where.str()
+       << "; Q is indefinite: either no stabilising solution exists or its closed-loop margin is "
+          "below the bound";
+  }
+  validate::fail("(A, B, Q, R)", os.str());
+}
+
 }  // namespace detail
 
 /// Stabilising solution P of the CARE @f$A^T P + P A - P B R^{-1} B^T P + Q = 0@f$
-/// (A n x n, B n x m, Q n x n symmetric PSD, R m x m symmetric PD). See the file comment for
-/// the method and the errors. `refinement_steps` bounds the Newton-Kleinman steps (>= 0).
+/// (A n x n, B n x m, Q n x n symmetric (indefinite allowed), R m x m symmetric PD). See the
+/// file comment for the method, the existence test and the errors. `refinement_steps` bounds
+/// the Newton-Kleinman steps (>= 0).
 template <class DA, class DB, class DQ, class DR>
 Eigen::MatrixXd care(const Eigen::MatrixBase<DA>& A_, const Eigen::MatrixBase<DB>& B_,
                      const Eigen::MatrixBase<DQ>& Q_, const Eigen::MatrixBase<DR>& R_,
@@ -215,8 +239,7 @@ Eigen::MatrixXd care(const Eigen::MatrixBase<DA>& A_, const Eigen::MatrixBase<DB
   validate::require(refinement_steps >= 0, "refinement_steps", "must be >= 0");
   const Eigen::MatrixXd A = A_, B = B_, Q = Q_, R = R_;
   detail::validate_care(A, B, Q, R);
-  detail::require_stabilisable(A, B);
-  detail::require_no_unobservable_axis_mode(A, Q);
+  detail::require_pbh(stabilisability_margin(A, B), "(A, B)", "stabilisable");
   const Eigen::Index n = A.rows();
   const Eigen::MatrixXd Rs = 0.5 * (R + R.transpose());
   const Eigen::MatrixXd Qs = 0.5 * (Q + Q.transpose());
@@ -225,32 +248,36 @@ Eigen::MatrixXd care(const Eigen::MatrixBase<DA>& A_, const Eigen::MatrixBase<DB
 
   Eigen::MatrixXd H(2 * n, 2 * n);
   H << A, -G, -Qs, -A.transpose();
-  Eigen::ComplexSchur<Eigen::MatrixXcd> schur(H.cast<std::complex<double>>());
+  // diagonal (power-of-two, exact) balancing Hb = D^-1 H D: the Schur form and the axis bound
+  // are computed on Hb (for badly scaled weights, e.g. Q = diag(1, 1, 1, 1e9), |H|_F kappa is
+  // far more pessimistic than |Hb|_F kappa_b); the stable subspace of H is D times that of Hb
+  const Eigen::VectorXd dh = detail::balancing_scales(H);
+  const Eigen::MatrixXd Hb = dh.cwiseInverse().asDiagonal() * H * dh.asDiagonal();
+  Eigen::ComplexSchur<Eigen::MatrixXcd> schur(Hb.cast<std::complex<double>>());
   if (schur.info() != Eigen::Success) validate::fail("A", "Schur decomposition of the Hamiltonian did not converge");
   Eigen::MatrixXcd T = schur.matrixT();
   Eigen::MatrixXcd U = schur.matrixU();
-  const double hscale = std::max(1.0, H.cwiseAbs().maxCoeff());
+  const double hnorm = Hb.norm();
+  const double eps = std::numeric_limits<double>::epsilon();
   for (Eigen::Index i = 0; i < 2 * n; ++i) {
-    // "on the axis": damping ratio below 1e-7 (a defective imaginary pair splits by about
-    // sqrt(eps) in floating point), or an (almost) exact zero
     const std::complex<double> lam = T(i, i);
-    if (std::abs(lam.real()) <= 1e-7 * std::abs(lam) + 1e-13 * hscale) {
-      std::ostringstream os;
-      os << "the Hamiltonian matrix has an eigenvalue on the imaginary axis (" << lam.real()
-         << (lam.imag() >= 0 ? " + " : " - ") << std::abs(lam.imag())
-         << "i): (Q, A) has an unobservable mode on the imaginary axis, no stabilising solution";
-      validate::fail("(Q, A)", os.str());
-    }
+    const double kappa = detail::schur_eigenvalue_condition(T, i, hnorm);
+    const double bound = 2.0 * static_cast<double>(n) * eps * hnorm * kappa;
+    if (!(std::abs(lam.real()) > bound)) detail::fail_axis_eigenvalue(A, Qs, lam, bound, kappa);
   }
   const Eigen::Index ns = detail::reorder_stable_first(T, U);
-  if (ns != n) validate::fail("(A, B)", "the Hamiltonian does not have n stable eigenvalues");
-  const Eigen::MatrixXcd U11 = U.topLeftCorner(n, n);
-  const Eigen::MatrixXcd U21 = U.bottomLeftCorner(n, n);
+  if (ns != n) validate::fail("(A, B, Q, R)", "the Hamiltonian does not have n stable eigenvalues");
+  const Eigen::MatrixXcd U11 = dh.head(n).cast<std::complex<double>>().asDiagonal() * U.topLeftCorner(n, n);
+  const Eigen::MatrixXcd U21 = dh.tail(n).cast<std::complex<double>>().asDiagonal() * U.bottomLeftCorner(n, n);
   Eigen::JacobiSVD<Eigen::MatrixXcd> svd(U11);
   const double rc = svd.singularValues()(n - 1) / svd.singularValues()(0);
-  if (!(rc > 1e-13))
-    validate::fail("(A, B)", "the stable invariant subspace of the Hamiltonian is not a graph "
-                             "(U11 singular): (A, B) is not stabilisable");
+  if (!(rc > 1e-13)) {
+    std::ostringstream os;
+    os << "no stabilising solution: the stable invariant subspace of the Hamiltonian is not a "
+          "graph (U11 singular, reciprocal condition "
+       << rc << " <= 1e-13)";
+    validate::fail("(A, B, Q, R)", os.str());
+  }
   // P U11 = U21  ->  U11^T P^T = U21^T
   Eigen::MatrixXd P = Eigen::MatrixXcd(U11.transpose().fullPivLu().solve(U21.transpose()))
                           .transpose()
@@ -272,8 +299,13 @@ Eigen::MatrixXd care(const Eigen::MatrixBase<DA>& A_, const Eigen::MatrixBase<DB
     res = rn;
   }
   K = Rf.solve(B.transpose() * P);
-  if (!(validate::spectral_abscissa(Eigen::MatrixXd(A - B * K)) < 0.0))
-    validate::fail("(A, B)", "no stabilising solution found (A - B R^-1 B^T P is not Hurwitz)");
+  const double alpha = validate::spectral_abscissa(Eigen::MatrixXd(A - B * K));
+  if (!(alpha < 0.0)) {
+    std::ostringstream os;
+    os << "no stabilising solution found: A - B R^-1 B^T P is not Hurwitz (largest real part "
+       << alpha << ")";
+    validate::fail("(A, B, Q, R)", os.str());
+  }
   return P;
 }
 

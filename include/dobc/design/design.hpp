@@ -1,12 +1,14 @@
 #pragma once
 /// @file
-/// Umbrella header of the design toolkit (namespace dobc::design): Hurwitz tests and
-/// characteristic polynomials, Lyapunov/Sylvester equations, CARE, LQR (+ integral action),
-/// pole placement, bandwidth (binomial) gains, disturbance compensation gains.
+/// Umbrella header of the design toolkit (namespace dobc::design): PBH controllability tests,
+/// Hurwitz tests and characteristic polynomials, Lyapunov/Sylvester equations, CARE, LQR
+/// (+ integral action), pole placement, bandwidth (binomial) gains, disturbance compensation
+/// gains.
 /// See docs/design-toolkit.md.
 #include "dobc/design/bandwidth.hpp"
 #include "dobc/design/care.hpp"
 #include "dobc/design/compensation_gain.hpp"
+#include "dobc/design/controllability.hpp"
 #include "dobc/design/hurwitz.hpp"
 #include "dobc/design/lqr.hpp"
 #include "dobc/design/lyapunov.hpp"

@@ -1,25 +1,30 @@
 #pragma once
 /// @file
-/// Pole placement for u = -K x (the closed loop is A - B K; the book's u = Kx x has Kx = -K).
+/// Pole placement for u = -K x (the closed loop is A - B K; the book's u = Kx x has Kx = -K),
+/// and its dual for observer gains (A - L C).
 ///
-/// Single input (B = b, n x 1): Ackermann's formula
-/// @f[ K = e_n^T\, \mathcal C^{-1}\, \phi(A) , \qquad
-///     \mathcal C = [\, b,\ A b,\ \dots,\ A^{n-1} b \,] , \qquad
-///     \phi(s) = \prod_{i=1}^n (s - p_i) , @f]
-/// the unique gain giving @f$\det(sI - A + bK) = \phi(s)@f$.
+/// Controllability (observability) is decided by the scale-invariant PBH test of
+/// controllability.hpp (normalised margin of every mode > `pbh_tolerance`), the one test shared
+/// with `care`; the message names the weakest mode and its margin.
 ///
-/// Multi input (m > 1): the Sylvester-equation method. With a real matrix
-/// @f$\Lambda@f$ having the requested poles as eigenvalues (real 1x1 and 2x2
-/// @f$[\sigma\ \omega; -\omega\ \sigma]@f$ blocks) and a fixed full-rank G (m x n), solve
-/// @f[ A X - X \Lambda = B G , \qquad K = G X^{-1} , @f]
-/// so that @f$(A - BK) X = X \Lambda@f$. Requires the requested poles to differ from the
-/// eigenvalues of A and at most m repetitions of one pole; other choices of G are tried when X
-/// is badly conditioned. The gain is not unique for m > 1.
-///
-/// Controllability (both cases): the controllability matrix must have full rank; the check uses
-/// its 2-norm condition number @f$\kappa(\mathcal C) = \sigma_{max}/\sigma_{min}@f$ and
-/// rejects @f$\kappa > 10^{12}@f$ naming "(A, B)" and printing the condition number.
-/// (tests/test_design_place.cpp.)
+/// With B = U_0 Z (column-pivoted QR, r = rank B, U = [U_0 U_1] orthogonal):
+///  - r = 1: Ackermann's formula on b = U_0,
+///    @f$K_b = e_n^T\, \mathcal C^{-1}\, \phi(A)@f$, @f$\mathcal C = [b, Ab, \dots, A^{n-1}b]@f$,
+///    @f$\phi(s) = \prod (s - p_i)@f$ (the unique gain; repeated poles allowed);
+///  - r = n: @f$K = Z^{-1} U_0^T (A - \Lambda)@f$, @f$\Lambda@f$ real block diagonal with the poles;
+///  - 1 < r < n: the robust eigenstructure assignment of Kautsky, Nichols and Van Dooren
+///    ("method 0", extended to complex conjugate pairs as in SciPy's place_poles): for each pole
+///    @f$p_j@f$ the admissible eigenvectors span @f$S_j = \ker U_1^T (A - p_j I)@f$ (dimension r);
+///    the eigenvector matrix X (unit columns @f$x_j \in S_j@f$, @f$x_{j'} = \bar x_j@f$ for a
+///    conjugate pair) is improved column by column, @f$x_j \leftarrow S_j S_j^H y_j@f$ with
+///    @f$y_j \perp x_k\ (k \ne j)@f$, which increases |det X| and so decreases the sensitivity
+///    of the placed poles; then @f$M = X \,\mathrm{diag}(p)\, X^{-1}@f$ (real) and
+///    @f$K = Z^{+} U_0^T (A - M)@f$. Poles equal or close to eigenvalues of A, and a pole
+///    repeated up to r times, are fine; a pole repeated more than r times cannot be placed with
+///    a diagonalisable closed loop and is refused (naming `poles`).
+/// The gain is not unique for r > 1. Every result is verified: the eigenvalues of A - B K must
+/// match the poles to @f$10^{-6}(1 + |p|)@f$, otherwise "(A, B)" (placement failed) is thrown.
+/// (tests/test_design_place.cpp, tests/test_design_scipy_place.cpp: SciPy's TestPlacePoles.)
 #include <algorithm>
 #include <cmath>
 #include <complex>
@@ -29,12 +34,14 @@
 #include <vector>
 
 #include <Eigen/Core>
+#include <Eigen/Eigenvalues>
 #include <Eigen/LU>
+#include <Eigen/QR>
 #include <Eigen/SVD>
 
 #include "dobc/core/validate.hpp"
+#include "dobc/design/controllability.hpp"
 #include "dobc/design/hurwitz.hpp"
-#include "dobc/design/lyapunov.hpp"
 
 namespace dobc {
 namespace design {
@@ -55,8 +62,8 @@ Eigen::MatrixXd controllability_matrix(const Eigen::MatrixBase<DA>& A,
 }
 
 /// 2-norm condition number sigma_max / sigma_min of the controllability matrix (its n-th
-/// singular value); +infinity when it is rank deficient. Scale dependent: balance the state
-/// units before reading much into it.
+/// singular value); +infinity when it is rank deficient. Scale dependent (it grows like
+/// ||A||^(n-1)): informative only; no decision uses it (see controllability_margin).
 template <class DA, class DB>
 double controllability_condition(const Eigen::MatrixBase<DA>& A, const Eigen::MatrixBase<DB>& B) {
   const Eigen::MatrixXd W = controllability_matrix(A, B);
@@ -69,17 +76,6 @@ double controllability_condition(const Eigen::MatrixBase<DA>& A, const Eigen::Ma
 }
 
 namespace detail {
-inline void require_controllable(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B) {
-  const double kappa = controllability_condition(A, B);
-  if (!(kappa <= 1e12)) {
-    std::ostringstream os;
-    os << "not controllable: the controllability matrix [B AB ... A^(n-1)B] has condition "
-          "number "
-       << kappa << " (> 1e12)";
-    validate::fail("(A, B)", os.str());
-  }
-}
-
 /// Real block-diagonal matrix with the given eigenvalues (conjugate pairs -> 2x2 blocks).
 inline Eigen::MatrixXd real_pole_matrix(const Eigen::VectorXcd& p) {
   const Eigen::Index n = p.size();
@@ -112,108 +108,294 @@ inline Eigen::MatrixXd real_pole_matrix(const Eigen::VectorXcd& p) {
   }
   return L;
 }
-}  // namespace detail
 
-/// Gain K (m x n) such that the eigenvalues of A - B K are `poles` (u = -K x; book: Kx = -K).
-/// `poles` (size n): any real or complex Eigen column vector; complex poles in conjugate pairs. Single input: Ackermann; multi input:
-/// Sylvester method (see the file comment). Throws naming `A`, `B`, `poles` (wrong size, not
-/// finite, unpaired complex pole) or "(A, B)" (not controllable, or the multi-input method
-/// failed for these poles).
-template <class DA, class DB, class DP>
-Eigen::MatrixXd place(const Eigen::MatrixBase<DA>& A_, const Eigen::MatrixBase<DB>& B_,
-                      const Eigen::MatrixBase<DP>& poles_) {
+/// Converts the poles argument (real or complex Eigen column) to complex.
+template <class DP>
+Eigen::VectorXcd poles_as_complex(const Eigen::MatrixBase<DP>& poles_) {
   static_assert(DP::ColsAtCompileTime == 1 || DP::ColsAtCompileTime == Eigen::Dynamic,
                 "dobc::design::place: poles must be a column vector (real or complex)");
-  Eigen::VectorXcd poles;
   if constexpr (Eigen::NumTraits<typename DP::Scalar>::IsComplex) {
-    poles = poles_;
+    return Eigen::VectorXcd(poles_);
   } else {
-    poles = poles_.template cast<std::complex<double>>();
+    return Eigen::VectorXcd(poles_.template cast<std::complex<double>>());
   }
-  validate::square(A_, "A");
-  validate::require(A_.rows() >= 1, "A", "must have at least one row");
-  validate::finite(A_, "A");
-  const Eigen::MatrixXd A = A_, B = B_;
+}
+
+/// Poles ordered as the eigenvector iteration needs them: conjugate pairs adjacent (Im > 0
+/// first), exact conjugates enforced. Returns the partner index of each entry (itself if real).
+inline std::vector<Eigen::Index> pair_poles(Eigen::VectorXcd& p) {
+  const Eigen::Index n = p.size();
+  const double scale = std::max(1.0, p.cwiseAbs().maxCoeff());
+  std::vector<std::complex<double>> out;
+  std::vector<bool> used(static_cast<std::size_t>(n), false);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    if (used[static_cast<std::size_t>(i)]) continue;
+    used[static_cast<std::size_t>(i)] = true;
+    if (std::abs(p(i).imag()) <= 1e-12 * scale) {
+      out.emplace_back(p(i).real(), 0.0);
+      continue;
+    }
+    for (Eigen::Index j = i + 1; j < n; ++j)
+      if (!used[static_cast<std::size_t>(j)] && std::abs(p(j) - std::conj(p(i))) <= 1e-10 * scale) {
+        used[static_cast<std::size_t>(j)] = true;
+        break;
+      }
+    const std::complex<double> z(p(i).real(), std::abs(p(i).imag()));
+    out.push_back(z);
+    out.push_back(std::conj(z));
+  }
+  std::vector<Eigen::Index> partner(static_cast<std::size_t>(n));
+  for (Eigen::Index i = 0; i < n; ++i) {
+    p(i) = out[static_cast<std::size_t>(i)];
+    partner[static_cast<std::size_t>(i)] = i;
+  }
+  for (Eigen::Index i = 0; i + 1 < n; ++i)
+    if (p(i).imag() > 0.0) {
+      partner[static_cast<std::size_t>(i)] = i + 1;
+      partner[static_cast<std::size_t>(i + 1)] = i;
+      ++i;
+    }
+  return partner;
+}
+
+/// Real orthonormal basis (n x 1 for a real pole j, n x 2 for a complex pair) of the
+/// complement of the span of the eigenvector columns other than j and its conjugate partner
+/// (that span is closed under conjugation, so its complement has a real basis): the real
+/// representation of the other columns (Re, Im of one member of each pair), then a real QR.
+inline Eigen::MatrixXd complement_of_others(const Eigen::MatrixXcd& X, const Eigen::VectorXcd& p,
+                                            Eigen::Index j, Eigen::Index pj) {
+  const Eigen::Index n = X.rows();
+  const Eigen::Index d = (pj == j) ? 1 : 2;
+  Eigen::MatrixXd Y(n, n - d);
+  Eigen::Index c = 0;
+  for (Eigen::Index k = 0; k < n; ++k) {
+    if (k == j || k == pj) continue;
+    if (p(k).imag() == 0.0) {
+      Y.col(c++) = X.col(k).real();
+    } else if (p(k).imag() > 0.0) {
+      Y.col(c++) = X.col(k).real();
+      Y.col(c++) = X.col(k).imag();
+    }
+  }
+  Eigen::HouseholderQR<Eigen::MatrixXd> qr(Y);
+  const Eigen::MatrixXd Qf = qr.householderQ();
+  return Qf.rightCols(d);
+}
+
+/// The placement itself, after validation and the controllability test. `pair` names the
+/// pair in errors ("(A, B)" or "(A, C)").
+inline Eigen::MatrixXd place_unchecked(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
+                                       Eigen::VectorXcd p, const std::string& pair) {
+  using C = std::complex<double>;
   const Eigen::Index n = A.rows();
-  validate::require(B.rows() == n && B.cols() >= 1, "B",
-                    "must have as many rows as A and at least one column");
-  validate::finite(B, "B");
-  validate::require(poles.size() == n, "poles", "must have as many entries as A has rows");
-  const Eigen::VectorXd phi = polynomial_from_roots(poles);  // validates pairs and finiteness
-  detail::require_controllable(A, B);
-  const Eigen::Index m = B.cols();
-  if (m == 1) {
-    // phi(A) by Horner
+  const std::vector<Eigen::Index> partner = pair_poles(p);
+  Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qrb(B);
+  qrb.setThreshold(1e-12);
+  const Eigen::Index r = qrb.rank();
+  const Eigen::MatrixXd U = qrb.householderQ();
+  const Eigen::MatrixXd U0 = U.leftCols(r), U1 = U.rightCols(n - r);
+  // Z (r x m) with B = U0 Z
+  const Eigen::MatrixXd Z = Eigen::MatrixXd(qrb.matrixR().topRows(r).template triangularView<Eigen::Upper>()) *
+                            qrb.colsPermutation().transpose();
+  const Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd> zf(Z);
+  Eigen::MatrixXd K;
+  if (r == 1) {
+    // Ackermann on b = U0: K_b = e_n^T W^-1 phi(A), then K = Z^+ K_b
+    const Eigen::VectorXd phi = polynomial_from_roots(p);
     Eigen::MatrixXd phiA = Eigen::MatrixXd::Identity(n, n) * phi(0);
     for (Eigen::Index k = 1; k <= n; ++k)
       phiA = (A * phiA + phi(k) * Eigen::MatrixXd::Identity(n, n)).eval();
-    const Eigen::MatrixXd W = controllability_matrix(A, B);
-    // K = e_n^T W^-1 phi(A): solve W^T w = e_n
+    const Eigen::MatrixXd W = controllability_matrix(A, U0);
     Eigen::VectorXd en = Eigen::VectorXd::Zero(n);
     en(n - 1) = 1.0;
     const Eigen::VectorXd w = W.transpose().fullPivLu().solve(en);
-    return w.transpose() * phiA;
-  }
-  const Eigen::MatrixXd L = detail::real_pole_matrix(poles);
-  // deterministic G sequence: [I 0]-like patterns mixed with a fixed pseudo-random one
-  Eigen::MatrixXd best;
-  double best_cond = std::numeric_limits<double>::infinity();
-  unsigned long long seed = 0x9E3779B97F4A7C15ull;
-  for (int attempt = 0; attempt < 8; ++attempt) {
-    Eigen::MatrixXd G(m, n);
-    for (Eigen::Index j = 0; j < n; ++j)
-      for (Eigen::Index i = 0; i < m; ++i) {
-        seed = seed * 6364136223846793005ull + 1442695040888963407ull;
-        G(i, j) = static_cast<double>((seed >> 11) & 0xFFFFF) / 1048576.0 - 0.5;
+    K = zf.solve(Eigen::MatrixXd(w.transpose() * phiA));
+  } else if (r == n) {
+    K = zf.solve(Eigen::MatrixXd(U0.transpose() * (A - real_pole_matrix(p))));
+  } else {
+    // a pole repeated more than r times cannot be given r independent eigenvectors
+    const double ps = std::max(1.0, p.cwiseAbs().maxCoeff());
+    for (Eigen::Index i = 0; i < n; ++i) {
+      Eigen::Index k = 0;
+      for (Eigen::Index j = 0; j < n; ++j)
+        if (std::abs(p(j) - p(i)) <= 1e-12 * ps) ++k;
+      if (k > r) {
+        std::ostringstream os;
+        os << "the pole " << format_mode(p(i)) << " is repeated " << k
+           << " times, more than rank(B) = " << r
+           << " (a diagonalisable closed loop cannot have it; perturb the repeated poles)";
+        validate::fail("poles", os.str());
       }
-    Eigen::MatrixXd X;
-    if (!detail::sylvester_unchecked(A, -L, B * G, X)) continue;
-    Eigen::JacobiSVD<Eigen::MatrixXd> svd(X);
-    const double smin = svd.singularValues()(n - 1);
-    const double cond = smin > 0.0 ? svd.singularValues()(0) / smin
-                                   : std::numeric_limits<double>::infinity();
-    if (cond < best_cond) {
-      best_cond = cond;
-      best = G * X.inverse();
     }
-    if (best_cond < 1e6) break;
+    // admissible eigenvector spaces S_j = ker U1^T (A - p_j I), orthonormal bases (n x r)
+    std::vector<Eigen::MatrixXcd> S(static_cast<std::size_t>(n));
+    const Eigen::MatrixXcd U1tA = (U1.transpose() * A).cast<C>();
+    for (Eigen::Index j = 0; j < n; ++j) {
+      if (p(j).imag() < 0.0) {
+        S[static_cast<std::size_t>(j)] = S[static_cast<std::size_t>(j - 1)].conjugate();
+        continue;
+      }
+      if (p(j).imag() == 0.0) {  // real pole: real basis
+        const Eigen::MatrixXd Mj = U1.transpose() * A - p(j).real() * U1.transpose();
+        Eigen::HouseholderQR<Eigen::MatrixXd> qr(Eigen::MatrixXd(Mj.transpose()));
+        const Eigen::MatrixXd Qf = qr.householderQ();
+        S[static_cast<std::size_t>(j)] = Qf.rightCols(r).cast<C>();
+        continue;
+      }
+      const Eigen::MatrixXcd Mj = U1tA - p(j) * U1.transpose().cast<C>();
+      Eigen::HouseholderQR<Eigen::MatrixXcd> qr(Eigen::MatrixXcd(Mj.adjoint()));
+      const Eigen::MatrixXcd Qf = qr.householderQ();
+      S[static_cast<std::size_t>(j)] = Qf.rightCols(r);
+    }
+    // KNV from a few deterministic starts (the iteration finds a local optimum): for the k-th
+    // repetition of a pole, start (a) from the k-th basis vector of S_j, (b) from the
+    // (r-1-k)-th, (c) from an alternating-sign sum; keep the gain whose closed loop has the
+    // smallest worst eigenvalue condition times |A - B K|_F (the first-order pole error).
+    Eigen::MatrixXcd X(n, n);
+    double best_metric = std::numeric_limits<double>::infinity();
+    for (int start = 0; start < 3; ++start) {
+      for (Eigen::Index j = 0; j < n; ++j) {
+        if (p(j).imag() < 0.0) continue;
+        Eigen::Index rep = 0;
+        for (Eigen::Index i = 0; i < j; ++i)
+          if (std::abs(p(i) - p(j)) <= 1e-12 * ps) ++rep;
+        const Eigen::MatrixXcd& Sj = S[static_cast<std::size_t>(j)];
+        Eigen::VectorXcd x;
+        if (start == 0) {
+          x = Sj.col(rep % r);
+        } else if (start == 1) {
+          x = Sj.col(r - 1 - (rep % r));
+        } else {
+          x = Eigen::VectorXcd::Zero(n);
+          for (Eigen::Index k = 0; k < r; ++k) x += ((k + rep) % 2 == 0 ? 1.0 : -1.0) * Sj.col(k);
+          x.normalize();
+        }
+        X.col(j) = x;
+        const Eigen::Index pj = partner[static_cast<std::size_t>(j)];
+        if (pj != j) X.col(pj) = x.conjugate();
+      }
+      // KNV method 0 sweeps. Real pole: x_j = S_j S_j^T r, r spanning the complement of the other
+      // columns. Complex pair (x_j, conj x_j): the complement is a real plane (r1, r2) and
+      // y = r1 + i r2 is orthogonal to conj(y); x_j = S_j S_j^H y (or with conj(y), whichever
+      // projects better), so the pair itself is kept well conditioned.
+      double detx = std::abs(X.partialPivLu().determinant());
+      for (int sweep = 0; sweep < 100; ++sweep) {
+        for (Eigen::Index j = 0; j < n; ++j) {
+          if (p(j).imag() < 0.0) continue;
+          const Eigen::MatrixXcd& Sj = S[static_cast<std::size_t>(j)];
+          const Eigen::Index pj = partner[static_cast<std::size_t>(j)];
+          const Eigen::MatrixXd Rc = complement_of_others(X, p, j, pj);
+          Eigen::VectorXcd y;
+          if (pj == j) {
+            y = Rc.col(0).cast<C>();
+          } else {
+            y = Rc.col(0).cast<C>() + C(0.0, 1.0) * Rc.col(1).cast<C>();
+            if ((Sj.adjoint() * y.conjugate()).norm() > (Sj.adjoint() * y).norm()) y = y.conjugate().eval();
+          }
+          Eigen::VectorXcd x = Sj * (Sj.adjoint() * y);
+          if (pj == j) x = x.real().cast<C>();
+          const double nx = x.norm();
+          if (!(nx > 1e-300)) continue;  // S_j orthogonal to the complement: keep the column
+          x /= nx;
+          X.col(j) = x;
+          if (pj != j) X.col(pj) = x.conjugate();
+        }
+        const double dn = std::abs(X.partialPivLu().determinant());
+        const bool done = std::abs(dn - detx) <= 1e-10 * std::max(dn, detx);
+        detx = dn;
+        if (done) break;
+      }
+      // M = X diag(p) X^-1 (real up to rounding): X^T M^T = (X diag(p))^T
+      const Eigen::MatrixXcd XL = X * p.asDiagonal();
+      const Eigen::FullPivLU<Eigen::MatrixXcd> xf(X.transpose());
+      if (!xf.isInvertible()) continue;
+      const Eigen::MatrixXcd Mt = xf.solve(XL.transpose());
+      const Eigen::MatrixXd M = Mt.transpose().real();
+      const Eigen::MatrixXd Kc = zf.solve(Eigen::MatrixXd(U0.transpose() * (A - M)));
+      // eigenvalue condition numbers of A - B Kc: rows of X^-1 (unit columns of X)
+      const Eigen::MatrixXcd Xi = X.partialPivLu().inverse();
+      const double kmax = Xi.rowwise().norm().maxCoeff();
+      const double metric = kmax * Eigen::MatrixXd(A - B * Kc).norm();
+      if (Kc.allFinite() && metric < best_metric) {
+        best_metric = metric;
+        K = Kc;
+      }
+    }
   }
-  if (!(best_cond < 1e12))
-    validate::fail("(A, B)", "pole placement failed: the requested poles coincide with "
-                             "eigenvalues of A or are repeated more than rank(B) times");
-  return best;
+  if (K.rows() != B.cols() || K.cols() != n)
+    validate::fail(pair, "pole placement failed: no nonsingular eigenvector matrix was found");
+  // verification
+  Eigen::EigenSolver<Eigen::MatrixXd> es(Eigen::MatrixXd(A - B * K), false);
+  double worst = es.info() == Eigen::Success ? 0.0 : std::numeric_limits<double>::infinity();
+  std::vector<bool> used(static_cast<std::size_t>(n), false);
+  for (Eigen::Index j = 0; j < n && std::isfinite(worst); ++j) {
+    double best = std::numeric_limits<double>::infinity();
+    Eigen::Index bi = 0;
+    for (Eigen::Index i = 0; i < n; ++i)
+      if (!used[static_cast<std::size_t>(i)] && std::abs(es.eigenvalues()(i) - p(j)) < best) {
+        best = std::abs(es.eigenvalues()(i) - p(j));
+        bi = i;
+      }
+    used[static_cast<std::size_t>(bi)] = true;
+    worst = std::max(worst, best / (1.0 + std::abs(p(j))));
+  }
+  // a defective repeated pole (r = 1) splits by ~eps^(1/k): allow it
+  const double allowed = r == 1 ? 1e-6 * std::pow(2.0, static_cast<double>(n)) : 1e-6;
+  if (!(worst <= allowed) || !K.allFinite()) {
+    std::ostringstream os;
+    os << "pole placement failed: the eigenvalues of the closed loop differ from the requested "
+          "poles by "
+       << worst << " (relative to 1 + |p|) (the poles are too sensitive for this system)";
+    validate::fail(pair, os.str());
+  }
+  return K;
+}
+
+inline void validate_place(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
+                           const Eigen::VectorXcd& poles, const std::string& bname) {
+  validate::square(A, "A");
+  validate::require(A.rows() >= 1, "A", "must have at least one row");
+  validate::finite(A, "A");
+  validate::finite(B, bname);
+  validate::require(poles.size() == A.rows(), "poles", "must have as many entries as A has rows");
+  polynomial_from_roots(poles);  // validates conjugate pairs and finiteness (names `roots`)
+}
+}  // namespace detail
+
+/// Gain K (m x n) such that the eigenvalues of A - B K are `poles` (u = -K x; book: Kx = -K).
+/// `poles` (size n): any real or complex Eigen column vector; complex poles in conjugate pairs.
+/// Method: see the file comment. Throws naming `A`, `B`, `poles` (wrong size, not finite, a
+/// pole repeated more than rank(B) times), `roots` (unpaired complex pole), or "(A, B)" (not
+/// controllable: the PBH mode and margin; or the verified placement failed).
+template <class DA, class DB, class DP>
+Eigen::MatrixXd place(const Eigen::MatrixBase<DA>& A_, const Eigen::MatrixBase<DB>& B_,
+                      const Eigen::MatrixBase<DP>& poles_) {
+  const Eigen::VectorXcd poles = detail::poles_as_complex(poles_);
+  validate::square(A_, "A");
+  validate::require(B_.rows() == A_.rows() && B_.cols() >= 1, "B",
+                    "must have as many rows as A and at least one column");
+  const Eigen::MatrixXd A = A_, B = B_;
+  detail::validate_place(A, B, poles, "B");
+  detail::require_pbh(controllability_margin(A, B), "(A, B)", "controllable");
+  return detail::place_unchecked(A, B, poles, "(A, B)");
 }
 
 /// Observer gain by duality: L (n x p) such that the eigenvalues of A - L C are `poles`,
 /// @f$L = \mathrm{place}(A^T, C^T, p)^T@f$. Throws as `place`, naming "(A, C)" when (A, C) is
-/// not observable (the observability matrix [C; CA; ...; CA^(n-1)] has condition > 1e12) and
-/// `C` for a wrong shape.
+/// not observable (PBH: the unobservable mode and its margin) and `C` for a wrong shape.
 template <class DA, class DC, class DP>
-Eigen::MatrixXd place_observer(const Eigen::MatrixBase<DA>& A, const Eigen::MatrixBase<DC>& C,
-                               const Eigen::MatrixBase<DP>& poles) {
-  validate::square(A, "A");
-  validate::require(C.cols() == A.rows() && C.rows() >= 1, "C",
+Eigen::MatrixXd place_observer(const Eigen::MatrixBase<DA>& A_, const Eigen::MatrixBase<DC>& C_,
+                               const Eigen::MatrixBase<DP>& poles_) {
+  const Eigen::VectorXcd poles = detail::poles_as_complex(poles_);
+  validate::square(A_, "A");
+  validate::require(C_.cols() == A_.rows() && C_.rows() >= 1, "C",
                     "must have as many columns as A and at least one row");
-  validate::finite(C, "C");
-  try {
-    return place(Eigen::MatrixXd(A.transpose()), Eigen::MatrixXd(C.transpose()), poles)
-        .transpose();
-  } catch (const ::dobc::invalid_argument& e) {
-    const std::string m = e.what();
-    const std::string ab = "dobc: (A, B): ";
-    if (m.rfind(ab, 0) == 0) {
-      std::string rest = m.substr(ab.size());
-      const std::string cm = "controllability matrix [B AB ... A^(n-1)B]";
-      const std::size_t k = rest.find(cm);
-      if (k != std::string::npos)
-        rest.replace(k, cm.size(), "observability matrix [C; CA; ...; CA^(n-1)]");
-      const std::string nc = "not controllable";
-      const std::size_t j = rest.find(nc);
-      if (j != std::string::npos) rest.replace(j, nc.size(), "not observable");
-      validate::fail("(A, C)", rest);
-    }
-    throw;
-  }
+  const Eigen::MatrixXd A = A_, C = C_;
+  detail::validate_place(A, C, poles, "C");
+  detail::require_pbh(observability_margin(A, C), "(A, C)", "observable");
+  return detail::place_unchecked(Eigen::MatrixXd(A.transpose()), Eigen::MatrixXd(C.transpose()),
+                                 poles, "(A, C)")
+      .transpose();
 }
 
 }  // namespace design
