@@ -8,7 +8,9 @@
 // the residual of the double P evaluated in long double (x87 extended, 64-bit mantissa), so that
 // the evaluation itself does not cap the digits. Each graded case asserts digits > SciPy's
 // min_decimal, a Hurwitz closed loop and the closed-loop poles against SciPy's (rel 1e-6); the
-// ill-posed one (carex11) asserts the named refusal. docs/design-toolkit.md has the table.
+// ill-posed one (carex11) asserts the named refusal; carex20 (SciPy's known failure, not graded)
+// asserts the "margin below the documented bound" refusal (about 4 s of the run, Release).
+// docs/design-toolkit.md has the table.
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -62,8 +64,13 @@ int main() {
       P = dd::care(A, B, Q, R);
     } catch (const std::exception& e) {
       std::printf("%-8s refused: %s\n", c.name.c_str(), e.what());
-      CHECK(c.min_decimal < 0);  // only an ungraded case may be refused...
-      CHECK(std::string(e.what()).find("no stabilising solution") != std::string::npos);
+      // only an ungraded case may be refused: carex20 (421 x 211, A Hurwitz, Q >= 0; SciPy's
+      // known failure, its X has -4.6 digits), with the true cause: the solution exists, its
+      // margin is below the documented bound
+      CHECK(c.min_decimal < 0);
+      CHECK(std::string(e.what()).rfind(
+                "dobc: (A, B, Q, R): closed-loop margin below the documented bound: a stabilising "
+                "solution exists", 0) == 0);
       continue;
     }
     const double secs =

@@ -11,7 +11,7 @@
 ///     whose eigenvalues are symmetric about the imaginary axis; with (A, B) stabilisable and
 ///     no unobservable mode of (Q, A) on the imaginary axis, exactly n lie in Re s < 0.
 ///  2. Diagonal balancing @f$H_b = D^{-1} H D@f$ (powers of two, exact), complex Schur form
-///     @f$H_b = U T U^H@f$ (Eigen's ComplexSchur), reordered by Givens swaps
+///     @f$H_b = U T U^H@f$ (Eigen's RealSchur, then MATLAB's rsf2csf), reordered by Givens swaps
 ///     of adjacent diagonal entries (as LAPACK's ztrexc) so that the n stable eigenvalues come
 ///     first; the first n Schur vectors, scaled back by D, @f$[U_{11}; U_{21}]@f$ span the
 ///     stable invariant subspace of H and @f$P = U_{21} U_{11}^{-1}@f$.
@@ -135,6 +135,46 @@ inline void validate_care(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
   }
 }
 
+/// Complex Schur form H = U T U^H of a real matrix through the (faster, real-arithmetic) real
+/// Schur form and MATLAB's rsf2csf: each 2x2 block of a complex pair is triangularised by one
+/// complex Givens rotation. Returns false if the QR iteration did not converge.
+inline bool complex_schur_of_real(const Eigen::MatrixXd& H, Eigen::MatrixXcd& T,
+                                  Eigen::MatrixXcd& U) {
+  using C = std::complex<double>;
+  Eigen::RealSchur<Eigen::MatrixXd> rs(H);
+  if (rs.info() != Eigen::Success) return false;
+  T = rs.matrixT().cast<C>();
+  U = rs.matrixU().cast<C>();
+  const Eigen::Index N = T.rows();
+  for (Eigen::Index m = N - 1; m >= 1; --m) {
+    if (T(m, m - 1) == C(0.0)) continue;
+    const C a = T(m - 1, m - 1), b = T(m - 1, m), c = T(m, m - 1), d = T(m, m);
+    const C disc = std::sqrt(0.25 * (a - d) * (a - d) + b * c);
+    const C mu = 0.5 * (a + d) + disc - d;  // an eigenvalue of the block minus T(m, m)
+    const double r = std::hypot(std::abs(mu), std::abs(c));
+    const C cs = mu / r, sn = c / r;
+    // G = [conj(cs) sn; -sn cs]: rows (m-1, m) from column m-1 on, then columns (m-1, m)
+    for (Eigen::Index j = m - 1; j < N; ++j) {
+      const C t1 = T(m - 1, j), t2 = T(m, j);
+      T(m - 1, j) = std::conj(cs) * t1 + sn * t2;
+      T(m, j) = -sn * t1 + cs * t2;
+    }
+    // right multiplication by G^H = [cs -conj(sn); conj(sn) conj(cs)]
+    for (Eigen::Index i = 0; i <= m; ++i) {
+      const C t1 = T(i, m - 1), t2 = T(i, m);
+      T(i, m - 1) = cs * t1 + std::conj(sn) * t2;
+      T(i, m) = -std::conj(sn) * t1 + std::conj(cs) * t2;
+    }
+    for (Eigen::Index i = 0; i < N; ++i) {
+      const C t1 = U(i, m - 1), t2 = U(i, m);
+      U(i, m - 1) = cs * t1 + std::conj(sn) * t2;
+      U(i, m) = -std::conj(sn) * t1 + std::conj(cs) * t2;
+    }
+    T(m, m - 1) = 0.0;
+  }
+  return true;
+}
+
 /// Moves the eigenvalues of the upper triangular T with Re < 0 to the leading positions by
 /// unitary swaps of adjacent diagonal entries, accumulating the rotations in U. Returns the
 /// number of stable eigenvalues.
@@ -253,10 +293,9 @@ Eigen::MatrixXd care(const Eigen::MatrixBase<DA>& A_, const Eigen::MatrixBase<DB
   // far more pessimistic than |Hb|_F kappa_b); the stable subspace of H is D times that of Hb
   const Eigen::VectorXd dh = detail::balancing_scales(H);
   const Eigen::MatrixXd Hb = dh.cwiseInverse().asDiagonal() * H * dh.asDiagonal();
-  Eigen::ComplexSchur<Eigen::MatrixXcd> schur(Hb.cast<std::complex<double>>());
-  if (schur.info() != Eigen::Success) validate::fail("A", "Schur decomposition of the Hamiltonian did not converge");
-  Eigen::MatrixXcd T = schur.matrixT();
-  Eigen::MatrixXcd U = schur.matrixU();
+  Eigen::MatrixXcd T, U;
+  if (!detail::complex_schur_of_real(Hb, T, U))
+    validate::fail("A", "Schur decomposition of the Hamiltonian did not converge");
   const double hnorm = Hb.norm();
   const double eps = std::numeric_limits<double>::epsilon();
   for (Eigen::Index i = 0; i < 2 * n; ++i) {

@@ -36,6 +36,7 @@
 
 #include <Eigen/Core>
 #include <Eigen/Eigenvalues>
+#include <Eigen/QR>
 #include <Eigen/SVD>
 
 #include "dobc/core/validate.hpp"
@@ -96,10 +97,30 @@ inline double pbh_margin_at(const Eigen::MatrixXd& An, const Eigen::MatrixXd& Bn
   M.leftCols(n) = An.cast<std::complex<double>>();
   M.leftCols(n).diagonal().array() -= s;
   M.rightCols(m) = Bn.cast<std::complex<double>>();
-  // sigma_min of the wide n x (n+m) matrix = sigma_min of the n x n Hermitian-free R^H factor;
-  // JacobiSVD preconditions a non-square matrix by a QR itself
-  Eigen::JacobiSVD<Eigen::MatrixXcd> svd(M.adjoint());
-  return svd.singularValues()(n - 1);
+  const Eigen::MatrixXcd Mh = M.adjoint();  // (n+m) x n, same singular values
+  if (n <= 48) {
+    Eigen::JacobiSVD<Eigen::MatrixXcd> svd(Mh);
+    return svd.singularValues()(n - 1);
+  }
+  // large n: sigma_min(Mh) = sigma_min(R) of its QR factor, by inverse iteration on R^H R
+  // (O(n^2) per step; the estimate ||R v|| is an upper bound that converges quickly when the
+  // smallest singular value is separated, i.e. exactly when it is small)
+  Eigen::HouseholderQR<Eigen::MatrixXcd> qr(Mh);
+  const Eigen::MatrixXcd R = qr.matrixQR().topRows(n).template triangularView<Eigen::Upper>();
+  Eigen::VectorXcd v = Eigen::VectorXcd::Ones(n) / std::sqrt(static_cast<double>(n));
+  double est = std::numeric_limits<double>::infinity();
+  for (int it = 0; it < 50; ++it) {
+    Eigen::VectorXcd z = R.adjoint().template triangularView<Eigen::Lower>().solve(v);
+    z = R.template triangularView<Eigen::Upper>().solve(z);
+    const double nz = z.norm();
+    if (!(nz > 0.0) || !std::isfinite(nz)) return 0.0;  // R singular
+    v = z / nz;
+    const double sv = (R * v).norm();
+    const bool done = std::abs(sv - est) <= 1e-8 * sv;
+    est = sv;
+    if (done) break;
+  }
+  return est;
 }
 
 /// The one PBH implementation: the weakest mode of (A, B) among the eigenvalues s of A with
