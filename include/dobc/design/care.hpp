@@ -45,12 +45,14 @@
 ///    not symmetric; `R` not m x m, not symmetric or not positive definite;
 ///  - "(A, B)": not stabilisable (the PBH test of controllability.hpp on the modes with
 ///    Re s >= 0 to working accuracy; the message gives the mode and its normalised margin);
-///  - "(Q, A)": Q is positive semidefinite and the Hamiltonian has an eigenvalue on the
-///    imaginary axis (within the bound above): (Q, A) has an unobservable mode on the axis, no
-///    stabilising solution (the PBH margin of that mode is printed);
-///  - "(A, B, Q, R)": Q is indefinite and the Hamiltonian has an eigenvalue on the axis (within
-///    the bound), or U11 is singular, or the verified closed loop is not Hurwitz: no
-///    stabilising solution (or its margin is below the bound; the message prints both numbers).
+///  - "(Q, A)": Q is positive semidefinite, a Hamiltonian eigenvalue is within the bound above
+///    and the PBH test finds an unobservable mode of (Q, A) on the axis: "no stabilising
+///    solution: (Q, A) has the unobservable mode s = ..." (with its margin);
+///  - "(A, B, Q, R)": an eigenvalue within the bound and Q indefinite ("no stabilising solution
+///    to working accuracy: ..."); within the bound, Q >= 0 and no unobservable axis mode
+///    ("closed-loop margin below the documented bound: a stabilising solution exists ..." —
+///    CAREX 20); U11 singular; or the verified closed loop is not Hurwitz. The messages print
+///    the eigenvalue, |Re s|, the bound and kappa.
 ///
 #include <algorithm>
 #include <cmath>
