@@ -15,7 +15,7 @@
 #include "dobc/core/integrators.hpp"
 #include "dobc/lti/frequency_response.hpp"
 #include "dobc/observers/frequency_dob.hpp"
-#include "dobc/plants/ex2_10.hpp"
+#include "dobc/plants/example_2_10.hpp"
 #include "dobc/sim/runner.hpp"
 #include "support/alloc_counter.hpp"
 #include "support/check.hpp"

@@ -13,7 +13,7 @@
 
 #include "dobc/core/integrators.hpp"
 #include "dobc/observers/linear_eso.hpp"
-#include "dobc/plants/ex2_31.hpp"
+#include "dobc/plants/example_2_31.hpp"
 #include "dobc/sim/runner.hpp"
 #include "support/alloc_counter.hpp"
 #include "support/check.hpp"

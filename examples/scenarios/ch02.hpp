@@ -21,10 +21,10 @@
 #include "dobc/observers/frequency_dob.hpp"
 #include "dobc/observers/linear_do.hpp"
 #include "dobc/observers/linear_eso.hpp"
-#include "dobc/plants/ex2_10.hpp"
-#include "dobc/plants/ex2_12.hpp"
-#include "dobc/plants/ex2_21.hpp"
-#include "dobc/plants/ex2_31.hpp"
+#include "dobc/plants/example_2_10.hpp"
+#include "dobc/plants/example_2_12.hpp"
+#include "dobc/plants/example_2_21.hpp"
+#include "dobc/plants/example_2_31.hpp"
 #include "dobc/sim/log.hpp"
 
 namespace ch02 {
