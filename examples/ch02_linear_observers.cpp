@@ -64,7 +64,11 @@ int main(int argc, char** argv) try {
     dobc::sim::write_csv(dir + "/fig_2_5.csv", log);
     for (double l : ch02::lambdas()) {
       const std::string n = ch02::lam_name(l);
-      sum.add("fig2_5.min_d_hat." + n, ch02::min_of(log, "d_hat_" + n));
+      // the minimum of the recorded curve (0.01 s grid) and the closed-form undershoot 3 s(t*)
+      const double b = dobc::plants::Example2_12::Params{}.beta;
+      sum.add("fig2_5.min_d_hat_on_0.01s_grid." + n, ch02::min_of(log, "d_hat_" + n));
+      sum.add("fig2_5.min_d_hat_closed_form." + n,
+              3.0 * ch02::allpass_step(ch02::allpass_step_argmin(b, l), b, l));
       sum.add("fig2_5.d_hat_at_20s." + n, ch02::value_at(log, "d_hat_" + n, 20.0));
     }
   }

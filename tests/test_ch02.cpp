@@ -6,15 +6,6 @@
 #include "../examples/scenarios/ch02.hpp"
 #include "support/check.hpp"
 
-namespace {
-// Closed-form unit-step response of Q Gn+ = (1 - b s)/((1 + b s)(1 + l s)).
-double allpass_step(double t, double b, double l) {
-  if (t < 0) return 0.0;
-  if (std::abs(l - b) < 1e-12) return 1.0 - std::exp(-t / b) - 2.0 * (t / b) * std::exp(-t / b);
-  return 1.0 - 2 * b / (b - l) * std::exp(-t / b) - (l + b) / (l - b) * std::exp(-t / l);
-}
-}  // namespace
-
 int main() {
   // Figure 2.2: |1 - Q(jw)| in dB = -10 log10(1 + 1/(lambda w)^2) at every frequency
   {
@@ -62,13 +53,13 @@ int main() {
       const std::string n = "d_hat_" + ch02::lam_name(l);
       double worst = 0.0, mn_ref = 0.0;
       for (std::size_t i = 0; i < log.rows(); ++i) {
-        const double ref = 3.0 * allpass_step(log.time()[i] - 2.1, 0.2, l);
+        const double ref = 3.0 * ch02::allpass_step(log.time()[i] - 2.1, 0.2, l);
         worst = std::max(worst, std::abs(log.column(n)[i] - ref));
         mn_ref = std::min(mn_ref, ref);
       }
       CHECK(worst < 2e-4);  // O(Ts^2) first-order hold of y, Ts = 1 ms
       CHECK_NEAR(ch02::min_of(log, n), mn_ref, 2e-4);
-      CHECK_NEAR(ch02::value_at(log, n, 20.0), 3.0 * allpass_step(17.9, 0.2, l), 1e-6);
+      CHECK_NEAR(ch02::value_at(log, n, 20.0), 3.0 * ch02::allpass_step(17.9, 0.2, l), 1e-6);
     }
     CHECK_NEAR(ch02::value_at(log, "d_hat_lambda0.02", 20.0), 3.0, 1e-9);
     CHECK(ch02::min_of(log, "d_hat_lambda0.02") < ch02::min_of(log, "d_hat_lambda0.2"));

@@ -52,18 +52,19 @@ int main() {
   // 6 s follows 5(1 - e^{-10(t-6)}) up to the sampled-form error (O(Ts^2)) and the one-sample
   // delay of the step in the samples
   {
-    const auto obs = ch03::make_constant_ndo(10.0);
-    auto loop = dobc::sim::make_closed_loop(ch03::Plant{}, obs, ch03::Law{},
-                                            dobc::signals::step(6.0, 5.0));
-    double worst = 0.0;
-    loop.run_sampled(0.0, 12.0, 0.01, 20, su.x0, [&] { auto o = obs; o.initialize(su.x0); return o.state(); }(), [&](const auto& s) {
-      // (the runner resets the observer without a measurement, so its first step holds x:
-      // a start-up error of ~0.05 at t = 0.01 that decays like e^{-10t})
-      if (s.t > 6.5 || (s.t > 0.5 && s.t < 5.99))
-        worst = std::max(worst, std::abs(s.estimate(0) -
-                                         ch03::constant_estimate_analytic(su, 10.0, s.t)));
+    auto sim = dobc::sim::simulate(ch03::Plant{}, ch03::make_loop(su, ch03::make_constant_ndo(10.0)),
+                                   dobc::signals::step(6.0, 5.0), dobc::signals::constant(0.0));
+    double worst = 0.0, worst_start = 0.0;
+    sim.run_sampled(0.0, 12.0, 0.01, 20, su.x0, [&](const auto& s) {
+      const double e = std::abs(s.loop->controller().disturbance_estimate()(0) -
+                                ch03::constant_estimate_analytic(su, 10.0, s.t));
+      if (s.t > 6.5 || (s.t > 0.5 && s.t < 5.99)) worst = std::max(worst, e);
+      if (s.t < 5.99) worst_start = std::max(worst_start, e);
     });
     CHECK(worst < 0.01);  // one-sample lag after the step: 5·10·Ts·e^{-5} = 3.4e-3 at 6.5 s
+    // started with initialize(x0) the observer knows the first measurement: no start-up error
+    // before the step (d = 0, d̂ stays at the sampled-form error of the nominal loop)
+    CHECK(worst_start < 1e-3);
   }
   return dobc_test::report("test_ch03");
 }

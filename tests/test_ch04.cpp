@@ -12,6 +12,7 @@
 //  - Fig. 4.6 (PROPOSED scenario): σ̂ tracks d = 2 sin t to ~6ε, |u| <= M = 10 while ψ peaks;
 //  - Fig. 4.7: the FTDO error is below 1e-8 within 2 s after each jump of d (finite time).
 #include <cmath>
+#include <utility>
 
 #include "../examples/scenarios/ch04.hpp"
 #include "support/check.hpp"
@@ -90,25 +91,25 @@ int main() {
   // the same observers in the sampled-data runner (their own step(), ZOH input)
   {
     // FTDO at Ts = 1e-3 on (4.40) with d = 1 + 0.2 sin 2t from t = 0: accuracy ~ 700 Ts^3
-    const ch04::Ftdo obs = ch04::make_ftdo();
-    auto loop = dobc::sim::make_closed_loop(ch04::Plant440{}, obs, ch04::ZeroLaw{},
-                                            [](double t) { return 1.0 + 0.2 * std::sin(2.0 * t); });
+    ch04::Ftdo obs = ch04::make_ftdo();
+    obs.initialize(ch04::V2(0.0, 0.0));
+    auto sim = dobc::sim::simulate(ch04::Plant440{}, ch04::estimation_only(std::move(obs)),
+                                   dobc::signals::sine(0.2, 2.0, 0.0, 1.0), dobc::signals::constant(0.0));
     double worst = 0.0;
-    loop.run_sampled(0.0, 8.0, 1e-3, 10, ch04::V2(0.0, 0.0), [&] { auto o = obs; o.initialize(ch04::V2(0.0, 0.0)); return o.state(); }(),
-                     [&](const auto& smp) {
-                       if (smp.t >= 4.0) worst = std::max(worst, std::abs(smp.estimate(0) - smp.d(0)));
-                     });
+    sim.run_sampled(0.0, 8.0, 1e-3, 10, ch04::V2(0.0, 0.0), [&](const auto& smp) {
+      if (smp.t >= 4.0)
+        worst = std::max(worst, std::abs(smp.loop->controller().disturbance_estimate()(0) - smp.d(0)));
+    });
     CHECK(worst < 2e-6);  // measured 6.9e-7
     // EHGO at Ts = 1e-3 (ε = 0.01, Ts ρ/ε = 0.1) with the saturated law: σ̂ tracks 2 sin t
     const ch04::Plant432 plant{};
-    const ch04::Ehgo ehgo(0.01, ch04::V3(3.0, 3.0, 1.0), ch04::BHat{}, ch04::AHat{});
-    const ch04::SatLaw law(plant.p.M, ch04::BHat{}, ch04::AHat{}, ch04::Phi{});
-    auto loop2 = dobc::sim::make_closed_loop(plant, ehgo, ch04::EhgoLaw{law},
-                                             [](double t) { return 2.0 * std::sin(t); });
+    auto sim2 = dobc::sim::simulate(plant, ch04::make_ehgo_loop(ch04::make_ehgo(0.01), plant.p.M),
+                                    ch04::ehgo_disturbance(), dobc::signals::constant(0.0));
     double worst2 = 0.0, umax = 0.0;
-    loop2.run_sampled(0.0, 10.0, 1e-3, 10, ch04::V2(0.3, 0.0), ch04::V3::Zero(), [&](const auto& smp) {
+    sim2.run_sampled(0.0, 10.0, 1e-3, 10, ch04::V2(0.3, 0.0), [&](const auto& smp) {
       umax = std::max(umax, std::abs(smp.u(0)));
-      if (smp.t >= 2.0) worst2 = std::max(worst2, std::abs(smp.estimate(2) - smp.d(0)));
+      if (smp.t >= 2.0)
+        worst2 = std::max(worst2, std::abs(smp.loop->controller().disturbance_estimate()(0) - smp.d(0)));
     });
     CHECK(umax <= 10.0);
     CHECK(worst2 < 0.065);  // measured 0.05999, as the continuous form (2|1 - G(jε)| = 0.05999)

@@ -12,7 +12,11 @@
 
 #include <Eigen/Core>
 
+#include "dobc/controllers/composite.hpp"
+#include "dobc/controllers/controller.hpp"
 #include "dobc/core/integrators.hpp"
+#include "dobc/loop/actuator.hpp"
+#include "dobc/loop/loop.hpp"
 #include "dobc/lti/frequency_response.hpp"
 #include "dobc/observers/frequency_dob.hpp"
 #include "dobc/plants/example_2_10.hpp"
@@ -177,11 +181,12 @@ int main() {
   {
     using P = dobc::plants::Example2_10;
     dobc::FrequencyDob<2, 1> dob(P::nominal(), dobc::q_binomial(1, 0.2), 0.005);
-    auto law = [](double, const V1&, const V1&) { return V1(0.0); };
-    auto loop = dobc::sim::make_closed_loop(P{}, dob, law, [](double t) { return P::disturbance(t); });
+    auto zero = dobc::siso_law([](double, double, double) { return 0.0; });
+    auto sim = dobc::sim::simulate(P{}, dobc::make_loop(dobc::make_dobc(dob, zero, 0.0)),
+                                   P::disturbance(), dobc::signals::constant(0.0));
     double at3 = 0.0;
-    loop.run_sampled(0.0, 3.0, 0.005, 20, P::State::Zero(), Eigen::Vector3d::Zero(), [&](const auto& s) {
-      if (std::abs(s.t - 3.0) < 1e-9) at3 = s.estimate(0);
+    sim.run_sampled(0.0, 3.0, 0.005, 20, P::State::Zero(), [&](const auto& s) {
+      if (std::abs(s.t - 3.0) < 1e-9) at3 = s.loop->controller().disturbance_estimate()(0);
     });
     CHECK_NEAR(at3, 1.071767394000, 5e-5);  // 6.8e-6 here
   }

@@ -11,7 +11,11 @@
 #include <Eigen/LU>
 #include <unsupported/Eigen/MatrixFunctions>
 
+#include "dobc/controllers/composite.hpp"
+#include "dobc/controllers/controller.hpp"
 #include "dobc/core/integrators.hpp"
+#include "dobc/loop/actuator.hpp"
+#include "dobc/loop/loop.hpp"
 #include "dobc/observers/linear_eso.hpp"
 #include "dobc/plants/example_2_31.hpp"
 #include "dobc/sim/runner.hpp"
@@ -227,13 +231,19 @@ int main() {
   {
     using P = dobc::plants::Example2_31;
     auto eso = dobc::LinearEso<2>::bandwidth(10.0, 1.0, 0.01);
-    auto law = [](double, const V1&, const Eigen::Vector3d& z) { return V1(P::law(z)); };
-    dobc::sim::Saturation<V1> sat{V1(-2.0), V1(2.0)};
-    auto loop = dobc::sim::make_closed_loop(P{}, eso, law, [](double t) { return P::disturbance(t); }, sat);
+    eso.reset(Eigen::Vector3d::Zero(), 0.0);
+    // u = -4 z1 - 4 z2 - z3: baseline on x̂ = [z1, z2], compensation -z3 (K_d = -1/b, b = 1)
+    auto baseline = dobc::law<V1, Eigen::Vector2d, double>(
+        [](double, const Eigen::Vector2d& xh, double) { return V1(-4.0 * xh(0) - 4.0 * xh(1)); });
+    auto sim = dobc::sim::simulate(
+        P{}, dobc::make_loop(dobc::make_dobc_estimated(eso, baseline, -1.0), dobc::saturation(-2.0, 2.0)),
+        P::disturbance(), dobc::signals::constant(0.0));
     double worst = 0.0;
     int saturated = 0;
-    loop.run_sampled(0.0, 6.0, 0.01, 10, P::State(1.0, 0.0), Eigen::Vector3d::Zero(), [&](const auto& s) {
-      if (s.t > 3.0) worst = std::max(worst, std::abs(P::lumped(s.t, s.x, s.d(0)) - s.estimate(2)));
+    sim.run_sampled(0.0, 6.0, 0.01, 10, P::State(1.0, 0.0), [&](const auto& s) {
+      if (s.t > 3.0)
+        worst = std::max(worst, std::abs(P::lumped(s.t, s.x, s.d(0)) -
+                                         s.loop->controller().disturbance_estimate()(0)));
       if (std::abs(s.u(0)) >= 2.0 - 1e-12) ++saturated;
     });
     CHECK(saturated >= 5);

@@ -11,13 +11,17 @@
 #include <algorithm>
 #include <cmath>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
 
-#include "dobc/core/integrators.hpp"
+#include "dobc/controllers/composite.hpp"
+#include "dobc/controllers/controller.hpp"
+#include "dobc/loop/loop.hpp"
 #include "dobc/lti/frequency_response.hpp"
 #include "dobc/lti/realization.hpp"
+#include "dobc/observers/bank.hpp"
 #include "dobc/observers/frequency_dob.hpp"
 #include "dobc/observers/linear_do.hpp"
 #include "dobc/observers/linear_eso.hpp"
@@ -25,36 +29,34 @@
 #include "dobc/plants/example_2_12.hpp"
 #include "dobc/plants/example_2_21.hpp"
 #include "dobc/plants/example_2_31.hpp"
+#include "dobc/plants/linear_plant.hpp"
 #include "dobc/sim/log.hpp"
+#include "dobc/sim/runner.hpp"
+#include "dobc/sim/signals.hpp"
 
 namespace ch02 {
 
 using V1 = Eigen::Matrix<double, 1, 1>;
+using V2 = Eigen::Vector2d;
+using V3 = Eigen::Vector3d;
 using Vec = Eigen::VectorXd;
 
-/// Integrates s' = f(t, s) from t0 to t1 with RK4 (step <= h), recording every dt_rec, and
-/// splitting the integration at the breakpoints (jumps of the signals). Inside each
-/// sub-interval [a, b] the right-hand side is evaluated at t clamped to (a, b), so a signal
-/// that jumps at a breakpoint is seen from the correct side.
-template <class F, class Rec>
-void run_piecewise(F&& f, Vec& s, double t0, double t1, double h, double dt_rec,
-                   std::vector<double> breaks, Rec&& rec) {
-  const long nrec = std::lround((t1 - t0) / dt_rec);
-  rec(t0, s);
-  std::sort(breaks.begin(), breaks.end());
-  for (long k = 0; k < nrec; ++k) {
-    const double ra = t0 + k * dt_rec, rb = t0 + (k + 1) * dt_rec;
-    std::vector<double> pts{ra};
-    for (double b : breaks)
-      if (b > ra + 1e-12 && b < rb - 1e-12) pts.push_back(b);
-    pts.push_back(rb);
-    for (std::size_t i = 0; i + 1 < pts.size(); ++i) {
-      const double a = pts[i], b = pts[i + 1], eps = 1e-9 * (b - a);
-      auto g = [&](double t, const Vec& x) { return f(std::min(std::max(t, a + eps), b - eps), x); };
-      dobc::integrate<dobc::Rk4>(g, a, b, s, h);
-    }
-    rec(rb, s);
-  }
+/// u = 0: the zero law of the estimation-only runs (Figs. 2.3, 2.5), a SISO law.
+inline auto zero_law() {
+  return dobc::siso_law([](double, double, double) { return 0.0; });
+}
+/// Estimation only: the observer (or bank) runs beside the baseline law without compensation
+/// (K_d = 0, n_u x n_d).
+template <class Observer, class Baseline>
+auto estimation_only(Observer obs, Baseline baseline) {
+  using Kd = Eigen::Matrix<double, 1, Observer::Disturbance::RowsAtCompileTime>;
+  return dobc::make_loop(dobc::make_dobc(std::move(obs), std::move(baseline), Kd::Zero().eval()));
+}
+/// Three observers (one per λ of lambdas()), all on the single input and output.
+template <class Obs>
+auto bank_of_three(Obs a, Obs b, Obs c) {
+  return dobc::make_observer_bank<V1, V1>(dobc::channel(std::move(a)), dobc::channel(std::move(b)),
+                                          dobc::channel(std::move(c)));
 }
 
 inline const std::vector<double>& lambdas() {
@@ -90,53 +92,61 @@ inline dobc::sim::Log fig_2_2() {
 
 // ---- Figure 2.3: (2.10), continuous DOB on the true plant Gp, u = 0 -------------------------
 /// Columns: d_lumped (d_l of (2.2)), d_hat_<lambda> (3), ed_<lambda> = d_l - d_hat (3);
-/// t in [0, 10], every 0.01 s.
+/// t in [0, 10], every 0.01 s (RK4 at h; the runner lands a step on the disturbance jump).
 inline dobc::sim::Log fig_2_3(double h = 1e-3) {
   using P = dobc::plants::Example2_10;
-  const P plant;
   const auto gn = P::nominal();
-  // d_l = Gn^-1 Gp d (u = 0), realised independently of the observer
+  const int every = static_cast<int>(std::lround(0.01 / h));
+  // d_l = Gn^-1 Gp d (u = 0), realised independently of the observer: a plant driven by d
   const dobc::lti::StateSpaceXd dl = dobc::lti::realize(gn.inverse() * P::true_plant());
+  using DlPlant = dobc::plants::LinearPlant<3, 1, 1, 1>;
+  const DlPlant dl_plant(dl.A, Eigen::Vector3d::Zero(), dl.B, dl.C, V1::Zero(), dl.D);
+  std::vector<double> d_l;
+  {
+    auto sim = dobc::sim::simulate(dl_plant, dobc::make_loop(zero_law()), P::disturbance(),
+                                   dobc::signals::constant(0.0));
+    sim.run_continuous(0.0, 10.0, h, DlPlant::State::Zero(),
+                       [&](const auto& s) { d_l.push_back(s.y(0)); }, every);
+  }
   std::vector<std::string> names{"d_lumped"};
   for (double l : lambdas()) names.push_back("d_hat_" + lam_name(l));
   for (double l : lambdas()) names.push_back("ed_" + lam_name(l));
   dobc::sim::Log log(names);
-  std::vector<dobc::FrequencyDob<2, 1>> dobs;
-  for (double l : lambdas()) dobs.emplace_back(gn, dobc::q_binomial(1, l));
-  const Eigen::Index ndl = dl.nx();
-  Vec s = Vec::Zero(2 + ndl + 3 * 3);
-  auto f = [&](double t, const Vec& st) {
-    Vec ds(st.size());
-    const P::State x = st.head<2>();
-    const V1 u(0.0), d(P::disturbance(t));
-    ds.head<2>() = plant.derivative(t, x, u, d);
-    ds.segment(2, ndl) = dl.A * st.segment(2, ndl) + dl.B * d(0);
-    const V1 y = plant.output(t, x, u, d);
-    for (int i = 0; i < 3; ++i)
-      ds.segment(2 + ndl + 3 * i, 3) = dobs[i].derivative(t, st.segment(2 + ndl + 3 * i, 3), u, y);
-    return ds;
-  };
-  auto rec = [&](double t, const Vec& st) {
-    const P::State x = st.head<2>();
-    const V1 u(0.0), d(P::disturbance(t));
-    const V1 y = plant.output(t, x, u, d);
-    const double dlv = (dl.C * st.segment(2, ndl))(0) + dl.D(0, 0) * d(0);
-    std::vector<double> row{dlv}, err;
-    for (int i = 0; i < 3; ++i) {
-      const double dh = dobs[i].disturbance_output(st.segment(2 + ndl + 3 * i, 3), y)(0);
-      row.push_back(dh);
-      err.push_back(dlv - dh);
-    }
-    row.insert(row.end(), err.begin(), err.end());
-    log.record(t, row);
-  };
-  run_piecewise(f, s, 0.0, 10.0, h, 0.01, {1.0}, rec);
+  using Dob = dobc::FrequencyDob<2, 1>;
+  auto dob = [&](double l) { return Dob(gn, dobc::q_binomial(1, l)); };
+  auto sim = dobc::sim::simulate(
+      P{}, estimation_only(bank_of_three(dob(lambdas()[0]), dob(lambdas()[1]), dob(lambdas()[2])),
+                           zero_law()),
+      P::disturbance(), dobc::signals::constant(0.0));
+  std::size_t row = 0;
+  sim.run_continuous(0.0, 10.0, h, P::State::Zero(), [&](const auto& s) {
+    const auto& dh = s.loop->controller().disturbance_estimate();
+    const double dlv = d_l.at(row++);
+    log.record(s.t, {dlv, dh(0), dh(1), dh(2), dlv - dh(0), dlv - dh(1), dlv - dh(2)});
+  }, every);
   return log;
 }
 
 // ---- Figure 2.5: (2.12), NMP + delay, sampled DOB (Ts = 1 ms), Gp = Gn, d = 3 from 2 s -----
+/// The disturbance of Fig. 2.5 (before the dead time of (2.12)).
+inline dobc::signals::Step fig_2_5_disturbance() { return dobc::signals::step(2.0, 3.0); }
+
+/// Closed-form unit-step response of Q Gn+ = (1 - b s)/((1 + b s)(1 + l s)) (the estimate of a
+/// unit step of d, Gp = Gn, shifted by the dead time).
+inline double allpass_step(double t, double b, double l) {
+  if (t < 0) return 0.0;
+  if (std::abs(l - b) < 1e-12) return 1.0 - std::exp(-t / b) - 2.0 * (t / b) * std::exp(-t / b);
+  return 1.0 - 2 * b / (b - l) * std::exp(-t / b) - (l + b) / (l - b) * std::exp(-t / l);
+}
+/// Time of the undershoot minimum of allpass_step (its derivative vanishes):
+/// 2 l e^{-t/b} = (l + b) e^{-t/l}, i.e. t* = ln((l + b)/(2 l)) / (1/l - 1/b); t* = b/2 for l = b.
+inline double allpass_step_argmin(double b, double l) {
+  if (std::abs(l - b) < 1e-12) return 0.5 * b;
+  return std::log((l + b) / (2.0 * l)) / (1.0 / l - 1.0 / b);
+}
+
 /// Columns: d_true, d_hat_<lambda> (3), ed_<lambda> = d - d_hat (3); t in [0, 20], every
-/// 0.01 s.
+/// 0.01 s. The plant sees d(t - tau) and u(t - tau) (the dead time of (2.12)).
 inline dobc::sim::Log fig_2_5(double Ts = 1e-3) {
   using P = dobc::plants::Example2_12;
   const P plant;
@@ -145,107 +155,82 @@ inline dobc::sim::Log fig_2_5(double Ts = 1e-3) {
   for (double l : lambdas()) names.push_back("d_hat_" + lam_name(l));
   for (double l : lambdas()) names.push_back("ed_" + lam_name(l));
   dobc::sim::Log log(names);
-  std::vector<dobc::FrequencyDob<2, 2>> dobs;
-  for (double l : lambdas()) dobs.emplace_back(gn, dobc::q_binomial(1, l), Ts);
-  auto dist = [](double t) { return t >= 2.0 - 1e-12 ? 3.0 : 0.0; };
-  P::State x = P::State::Zero();
-  const long n = std::lround(20.0 / Ts), every = std::lround(0.01 / Ts);
-  auto rec = [&](double t) {
-    std::vector<double> row{dist(t)}, err;
-    for (const auto& d : dobs) {
-      row.push_back(d.disturbance_estimate()(0));
-      err.push_back(dist(t) - d.disturbance_estimate()(0));
-    }
-    row.insert(row.end(), err.begin(), err.end());
-    log.record(t, row);
-  };
-  rec(0.0);
-  for (long k = 0; k < n; ++k) {
-    const double tk = k * Ts;
-    const double u = 0.0;                       // u = 0 (Figure 2.5 shows estimation only)
-    const V1 ud(0.0), dd(dist(tk - plant.p.tau));  // delayed input and disturbance, held
-    auto f = [&](double t, const P::State& s) { return plant.derivative(t, s, ud, dd); };
-    dobc::integrate<dobc::Rk4>(f, tk, tk + Ts, x, Ts / 4);
-    const double y = plant.output(tk + Ts, x, ud, dd)(0);
-    for (auto& d : dobs) d.step(Ts, u, y);
-    if ((k + 1) % every == 0) rec(tk + Ts);
-  }
+  using Dob = dobc::FrequencyDob<2, 2>;
+  auto dob = [&](double l) { return Dob(gn, dobc::q_binomial(1, l), Ts); };
+  const auto dist = fig_2_5_disturbance();
+  // u = 0 (Figure 2.5 shows estimation only)
+  auto sim = dobc::sim::simulate(
+      plant,
+      estimation_only(bank_of_three(dob(lambdas()[0]), dob(lambdas()[1]), dob(lambdas()[2])),
+                      zero_law()),
+      dobc::signals::shifted(dist, plant.p.tau), dobc::signals::constant(0.0));
+  sim.input_delay(plant.p.tau);
+  const long every = std::lround(0.01 / Ts);
+  long k = 0;
+  sim.run_sampled(0.0, 20.0, Ts, 4, P::State::Zero(), [&](const auto& s) {
+    if (k++ % every != 0) return;
+    const auto& dh = s.loop->controller().disturbance_estimate();
+    const double d = dist(s.t);
+    log.record(s.t, {d, dh(0), dh(1), dh(2), d - dh(0), d - dh(1), d - dh(2)});
+  });
   return log;
 }
 
 // ---- Figure 2.7: (2.21), time-domain DO (2.22), continuous ---------------------------------
 /// Columns: d1_d1, d1_dhat1, d1_ed1, d2_d2, d2_dhat2, d2_ed2 (ed = d - d_hat); t in [0, 2],
-/// every 0.002 s.
+/// every 0.002 s. The known input u = sin t is the baseline law; the DO runs beside it (K_d = 0).
 inline dobc::sim::Log fig_2_7(double h = 1e-4) {
   using P = dobc::plants::Example2_21;
-  const P plant;
   dobc::LinearDo<2, 1, 2> obs(P::A(), P::Bu(), P::Bd(), P::L());
+  obs.reset(V2::Zero(), 0.0);
+  auto input = dobc::law<V1, V2, double>([](double t, const V2&, double) { return V1(P::input(t)); });
   dobc::sim::Log log{"d1_d1", "d1_dhat1", "d1_ed1", "d2_d2", "d2_dhat2", "d2_ed2"};
-  Vec s = Vec::Zero(4);
-  auto f = [&](double t, const Vec& st) {
-    Vec ds(4);
-    const P::State x = st.head<2>();
-    const V1 u(P::input(t));
-    ds.head<2>() = plant.derivative(t, x, u, P::disturbance(t));
-    ds.tail<2>() = obs.derivative(t, st.tail<2>(), u, x);
-    return ds;
-  };
-  auto rec = [&](double t, const Vec& st) {
-    const Eigen::Vector2d dh = obs.disturbance_output(st.tail<2>(), st.head<2>());
-    const P::Disturbance d = P::disturbance(t);
-    log.record(t, {d(0), dh(0), d(0) - dh(0), d(1), dh(1), d(1) - dh(1)});
-  };
-  run_piecewise(f, s, 0.0, 2.0, h, 0.002, {0.5, 1.0}, rec);
+  auto sim = dobc::sim::simulate(P{}, estimation_only(std::move(obs), std::move(input)),
+                                 P::disturbance(), dobc::signals::constant(0.0));
+  sim.run_continuous(0.0, 2.0, h, P::State::Zero(), [&](const auto& s) {
+    const auto& dh = s.loop->controller().disturbance_estimate();
+    log.record(s.t, {s.d(0), dh(0), s.d(0) - dh(0), s.d(1), dh(1), s.d(1) - dh(1)});
+  }, static_cast<int>(std::lround(0.002 / h)));
   return log;
 }
 
 // ---- Figure 2.9: (2.31), linear ESO w_o = 10 in the loop u = -4 z1 - 4 z2 - z3 ------------
+/// The ESO-based law of (2.31) as a composite: the baseline reads x̂ = [z1, z2] and gives
+/// -4 z1 - 4 z2, the compensation is K_d f̂ = -z3/b with b = 1.
+template <class Eso>
+auto fig_2_9_loop(Eso eso, double b) {
+  auto baseline = dobc::law<V1, V2, double>(
+      [](double, const V2& xh, double) { return V1(-4.0 * xh(0) - 4.0 * xh(1)); });
+  return dobc::make_loop(dobc::make_dobc_estimated(std::move(eso), std::move(baseline), -1.0 / b));
+}
+
 /// Columns: x1_x1, x1_z1, x1_e1, x2_x2, x2_z2, x2_e2, x3_x3, x3_z3, x3_e3 (x3 = f, e = x - z);
-/// t in [0, 15], every 0.01 s. `Ts` > 0 runs the sampled exact-ZOH ESO instead (u held).
+/// t in [0, 15], every 0.01 s. `Ts` > 0 runs the sampled exact-ZOH ESO instead (u held, the
+/// plant integrated with RK4 steps of at most h).
 inline dobc::sim::Log fig_2_9(double Ts = 0.0, double h = 1e-3) {
   using P = dobc::plants::Example2_31;
   const P plant;
   auto eso = dobc::LinearEso<2>::bandwidth(10.0, plant.p.b, Ts);
+  eso.reset(V3::Zero(), 0.0);  // z(0) = 0
   dobc::sim::Log log{"x1_x1", "x1_z1", "x1_e1", "x2_x2", "x2_z2", "x2_e2", "x3_x3", "x3_z3", "x3_e3"};
-  const double pi = std::acos(-1.0);
-  const std::vector<double> breaks{2 * pi, 4 * pi};
-  auto rec_row = [&](double t, const P::State& x, const Eigen::Vector3d& z) {
-    const double f = P::lumped(t, x, P::disturbance(t));
-    log.record(t, {x(0), z(0), x(0) - z(0), x(1), z(1), x(1) - z(1), f, z(2), f - z(2)});
+  auto rec = [&](const auto& s) {
+    const V3 z = s.loop->controller().observer().state();
+    const double f = P::lumped(s.t, s.x, s.d(0));
+    log.record(s.t, {s.x(0), z(0), s.x(0) - z(0), s.x(1), z(1), s.x(1) - z(1), f, z(2), f - z(2)});
   };
+  auto sim = dobc::sim::simulate(plant, fig_2_9_loop(eso, plant.p.b), P::disturbance(),
+                                 dobc::signals::constant(0.0));
+  const P::State x0(1.0, 0.0);
   if (Ts <= 0.0) {
-    Vec s = Vec::Zero(5);
-    s(0) = 1.0;  // x(0) = [1, 0], z(0) = 0
-    auto f = [&](double t, const Vec& st) {
-      Vec ds(5);
-      const P::State x = st.head<2>();
-      const Eigen::Vector3d z = st.tail<3>();
-      const V1 u(P::law(z));
-      ds.head<2>() = plant.derivative(t, x, u, V1(P::disturbance(t)));
-      ds.tail<3>() = eso.derivative(t, z, u, V1(x(0)));
-      return ds;
-    };
-    run_piecewise(f, s, 0.0, 15.0, h, 0.01, breaks,
-                  [&](double t, const Vec& st) { rec_row(t, st.head<2>(), st.tail<3>()); });
+    sim.run_continuous(0.0, 15.0, h, x0, rec, static_cast<int>(std::lround(0.01 / h)));
     return log;
   }
-  Vec s = Vec::Zero(2);
-  s(0) = 1.0;
-  const long n = std::lround(15.0 / Ts), every = std::max(1L, std::lround(0.01 / Ts));
-  rec_row(0.0, s, eso.state());
-  double u = P::law(eso.state());
-  for (long k = 0; k < n; ++k) {
-    const double tk = k * Ts;
-    auto f = [&](double t, const Vec& st) {
-      Vec ds(2);
-      ds = plant.derivative(t, st, V1(u), V1(P::disturbance(t)));
-      return ds;
-    };
-    run_piecewise(f, s, tk, tk + Ts, std::min(h, Ts), Ts, breaks, [](double, const Vec&) {});
-    eso.step(Ts, V1(u), V1(s(0)));  // the input applied over the last sample
-    u = P::law(eso.state());
-    if ((k + 1) % every == 0) rec_row(tk + Ts, s, eso.state());
-  }
+  const long every = std::max(1L, std::lround(0.01 / Ts));
+  const int substeps = static_cast<int>(std::max(1L, std::lround(std::ceil(Ts / h - 1e-9))));
+  long k = 0;
+  sim.run_sampled(0.0, 15.0, Ts, substeps, x0, [&](const auto& s) {
+    if (k++ % every == 0) rec(s);
+  });
   return log;
 }
 

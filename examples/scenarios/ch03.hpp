@@ -10,9 +10,11 @@
 // (ξ̂(0) = 0); exosystem initial state ξ(0) = [0, 3], i.e. d = 3 sin 2t (consistent with
 // the -3..4 axis of Fig. 3.4); RK4 step h = 1e-3 s.
 #include <cmath>
+#include <utility>
 
 #include <Eigen/Core>
 
+#include "dobc/loop/loop.hpp"
 #include "dobc/observers/ndo.hpp"
 #include "dobc/plants/example_3_8.hpp"
 #include "dobc/sim/log.hpp"
@@ -80,47 +82,88 @@ inline HarmonicNdo make_harmonic_ndo(double l1 = 10.0, double l2 = 10.0) {
   return HarmonicNdo(exo_A(), exo_C(), F{}, G1{}, G2{}, PHarmonic{l1, l2});
 }
 
-/// The book's composite law u = (-k1 x1 - k2 x2 - x1 x2 - d̂)/(1 + sin^2 x1).
-struct Law {
-  Plant plant;
-  Plant::Input operator()(double, const Plant::Output& y, const V1& dhat) const {
-    return plant.law(y, dhat(0));
+/// The book's composite law of (3.8), u = (-k1 x1 - k2 x2 - x1 x2 - d̂)/(1 + sin^2 x1), as a
+/// controller of the concept (controllers/controller.hpp) owning its NDO: the observer is fed
+/// the input the loop applied. The compensation gain -1/(1 + sin^2 x1) = -g1(x)^+ g2(x)
+/// depends on the state, so dobc::Dobc (a constant K_d) does not express it.
+template <class Observer>
+class BookLaw {
+ public:
+  static constexpr int nc = Observer::nz;
+  using Input = Plant::Input;
+  using Measurement = Plant::Output;
+  using Reference = double;
+  using State = typename Observer::State;
+
+  explicit BookLaw(Observer obs, Plant plant = Plant{}) : obs_(std::move(obs)), plant_(plant) {}
+
+  // sampled form
+  void start(double t0, const Input&) { obs_.set_time(t0); }
+  const Input& update(double, double dt, const Measurement& y, const Reference&,
+                      const Input& u_applied) noexcept {
+    if (dt > 0.0) obs_.step(dt, u_applied, y);
+    u_ = plant_.law(y, obs_.disturbance_estimate()(0));
+    return u_;
   }
+  // continuous form
+  State state() const { return obs_.state(); }
+  void set_state(double t, const State& c, const Measurement& y) { obs_.set_state(t, c, y); }
+  Input output(double, const State& c, const Measurement& y, const Reference&) const {
+    return plant_.law(y, obs_.disturbance_output(c, y)(0));
+  }
+  template <class DC>
+  void derivative(double t, const State& c, const Measurement& y, const Reference&,
+                  const Input& u, DC& dc) const {
+    dc = obs_.derivative(t, c, u, y);
+  }
+
+  const Observer& observer() const { return obs_; }
+  const typename Observer::Disturbance& disturbance_estimate() const {
+    return obs_.disturbance_estimate();
+  }
+
+ private:
+  Observer obs_;
+  Plant plant_;
+  Input u_ = Input::Zero();
 };
 
 struct Trace {
   dobc::sim::Log log{"x1", "x2", "u", "d", "dhat"};
 };
 
-/// Fig. 3.2: constant NDO with p = λ x2, d = 5 from 6 s, 0..T. The run is split at the
-/// disturbance step so that the integrator never straddles the discontinuity.
-inline Trace run_constant(const Setup& su, double lambda, double T = 20.0) {
+/// The loop of Figs. 3.2 and 3.4: the book's law with the observer `obs` started from x(0)
+/// with d̂(0) = 0.
+template <class Observer>
+auto make_loop(const Setup& su, Observer obs) {
+  obs.initialize(su.x0, 0.0);
+  return dobc::make_loop(BookLaw<Observer>(std::move(obs)));
+}
+
+/// Runs the loop on (3.8) in continuous mode (RK4 at su.h), 0..T, recording every step.
+template <class Observer, class Dist>
+Trace run(const Setup& su, Observer obs, Dist d, double T) {
   Trace tr;
-  const ConstantNdo obs = make_constant_ndo(lambda);
-  auto rec = [&](const auto& s) {
-    if (!tr.log.time().empty() && s.t <= tr.log.time().back()) return;  // segment seam
-    tr.log.record(s.t, {s.x(0), s.x(1), s.u(0), s.d(0), s.estimate(0)});
-  };
-  auto loop1 = dobc::sim::make_closed_loop(Plant{}, obs, Law{}, dobc::signals::constant(0.0));
-  const auto s1 = loop1.run_continuous(0.0, su.t_step, su.h, su.x0, [&] { auto o = obs; o.initialize(su.x0); return o.state(); }(), rec);
-  auto loop2 =
-      dobc::sim::make_closed_loop(Plant{}, obs, Law{}, dobc::signals::constant(su.d_step));
-  loop2.run_continuous(su.t_step, T, su.h, V2(s1.head<2>()), V1(s1.tail<1>()), rec);
+  auto sim = dobc::sim::simulate(Plant{}, make_loop(su, std::move(obs)), std::move(d), dobc::signals::constant(0.0));
+  sim.run_continuous(0.0, T, su.h, su.x0, [&](const auto& s) {
+    tr.log.record(s.t, {s.x(0), s.x(1), s.u(0), s.d(0),
+                        s.loop->controller().disturbance_estimate()(0)});
+  });
   return tr;
+}
+
+/// Fig. 3.2: constant NDO with p = λ x2, d = 5 from 6 s, 0..T. The runner lands a step on the
+/// disturbance step at 6 s (a breakpoint of signals::step).
+inline Trace run_constant(const Setup& su, double lambda, double T = 20.0) {
+  return run(su, make_constant_ndo(lambda), dobc::signals::step(su.t_step, su.d_step), T);
 }
 
 /// Fig. 3.4: harmonic NDO, d = C ξ with ξ(0) = xi0 (d = 3 sin 2t), 0..T.
 inline Trace run_harmonic(const Setup& su, double T = 6.0) {
-  Trace tr;
-  const HarmonicNdo obs = make_harmonic_ndo();
   const V2 xi0 = su.xi0;
   // ξ(t) = exp(A t) ξ(0) with A = [0 2; -2 0]: ξ1 = ξ1(0) cos 2t + ξ2(0) sin 2t
   auto d = [xi0](double t) { return xi0(0) * std::cos(2.0 * t) + xi0(1) * std::sin(2.0 * t); };
-  auto loop = dobc::sim::make_closed_loop(Plant{}, obs, Law{}, d);
-  loop.run_continuous(0.0, T, su.h, su.x0, [&] { auto o = obs; o.initialize(su.x0); return o.state(); }(), [&](const auto& s) {
-    tr.log.record(s.t, {s.x(0), s.x(1), s.u(0), s.d(0), s.estimate(0)});
-  });
-  return tr;
+  return run(su, make_harmonic_ndo(), d, T);
 }
 
 /// Analytic estimate of Fig. 3.2: d̂ = 5(1 - e^{-λ(t-6)}) for t >= 6, else 0.

@@ -14,9 +14,14 @@
 // the PROPOSED disturbance 0 / 1 / 1 + 0.2 sin 2t switching at 5 and 10 s; x(0) = 0.
 #include <cmath>
 #include <string>
+#include <utility>
 
 #include <Eigen/Core>
 
+#include "dobc/controllers/composite.hpp"
+#include "dobc/controllers/controller.hpp"
+#include "dobc/loop/actuator.hpp"
+#include "dobc/loop/loop.hpp"
 #include "dobc/observers/finite_time.hpp"
 #include "dobc/observers/high_gain.hpp"
 #include "dobc/observers/high_order.hpp"
@@ -47,15 +52,21 @@ Hodo<Q> make_do(double omega) {
   return Hodo<Q>(Eigen::Matrix<double, 1, 1>::Ones(), dobc::high_order_do_gains(Q, omega), F46{});
 }
 
-struct ZeroLaw {
-  template <class Y, class E>
-  V1 operator()(double, const Y&, const E&) const {
-    return V1::Zero();
-  }
-};
+/// u = 0: the observers of Figs. 4.1-4.5 and 4.7 run beside a zero law without compensation
+/// (an estimation-only composite, K_d = 0).
+template <class Y>
+auto zero_law() {
+  return dobc::law<V1, Y, double>([](double, const Y&, double) { return V1::Zero(); });
+}
+template <class Observer>
+auto estimation_only(Observer obs) {
+  return dobc::make_loop(
+      dobc::make_dobc(std::move(obs), zero_law<typename Observer::Measurement>(), 0.0));
+}
 
-inline double square_wave(double t) { return dobc::signals::square(1.0, 0.5)(t); }
-inline double sawtooth(double t) { return dobc::signals::sawtooth(-0.5, 1.5, 0.5)(t); }
+// The disturbances, as signals (their jumps are breakpoints of the runner).
+inline const dobc::signals::Square square_wave = dobc::signals::square(1.0, 0.5);
+inline const dobc::signals::Sawtooth sawtooth = dobc::signals::sawtooth(-0.5, 1.5, 0.5);
 inline double high_order(double t) { return 0.6 * t - 0.35 * t * t; }
 
 struct Trace {
@@ -67,11 +78,12 @@ struct Trace {
 template <int Q, class D>
 Trace run_46(double omega, D d, double T = 2.0, double h = 1e-3) {
   Trace tr;
-  const Hodo<Q> obs = make_do<Q>(omega);
-  auto loop = dobc::sim::make_closed_loop(Plant46{}, obs, ZeroLaw{}, d);
   const V1 x0(0.0);
-  loop.run_continuous(0.0, T, h, x0, [&] { auto o = obs; o.initialize(x0); return o.state(); }(), [&](const auto& s) {
-    tr.log.record(s.t, {s.d(0), s.estimate(0)});
+  Hodo<Q> obs = make_do<Q>(omega);
+  obs.initialize(x0);
+  auto sim = dobc::sim::simulate(Plant46{}, estimation_only(std::move(obs)), d, dobc::signals::constant(0.0));
+  sim.run_continuous(0.0, T, h, x0, [&](const auto& s) {
+    tr.log.record(s.t, {s.d(0), s.loop->controller().disturbance_estimate()(0)});
   });
   return tr;
 }
@@ -126,25 +138,39 @@ struct Phi {
   double operator()(const V2& x) const { return -x(0) - 2.0 * x(1); }
 };
 using Ehgo = dobc::ExtendedHighGainObserver<2, BHat, AHat>;
-using SatLaw = dobc::SaturatedHighGainLaw<2, BHat, AHat, Phi>;
-struct EhgoLaw {
-  SatLaw law;
-  V1 operator()(double, const Plant432::Output&, const V3& est) const { return V1(law(est)); }
-};
+
+/// The output-feedback law (4.30)-(4.31) as a composite: the baseline reads x̂ and gives
+/// (φ(x̂) - b̂(x̂))/â, the compensation is K_d σ̂ with K_d = -1/â, and the loop's actuator
+/// saturates at ±M. With â constant (here 1) u = sat_M(u_b + K_d σ̂) = M sat(ψ/M), ψ of (4.30).
+inline auto ehgo_baseline() {
+  return dobc::law<V1, V2, double>([](double, const V2& xh, double) {
+    return V1((Phi{}(xh) - BHat{}(xh)) / AHat{}(xh));
+  });
+}
+inline auto make_ehgo_loop(const Ehgo& obs, double M) {
+  return dobc::make_loop(dobc::make_dobc_estimated(obs, ehgo_baseline(), -1.0 / AHat{}(V2::Zero())),
+                         dobc::saturation(-M, M));
+}
+/// The observer of Fig. 4.6: ε, α = (3, 3, 1), started at x̂(0) = 0, σ̂(0) = 0.
+inline Ehgo make_ehgo(double eps) {
+  Ehgo obs(eps, V3(3.0, 3.0, 1.0), BHat{}, AHat{});
+  obs.reset(V3::Zero(), 0.0);
+  return obs;
+}
+inline auto ehgo_disturbance() { return dobc::signals::sine(2.0, 1.0); }
 
 struct EhgoTrace {
   dobc::sim::Log log{"x1", "x2", "x1hat", "x2hat", "d", "dhat", "u", "psi"};
 };
-inline EhgoTrace run_ehgo(double eps = 0.01, double T = 10.0) {
+/// Fig. 4.6 in continuous mode, RK4 at h = ε/20 by default, 0..T.
+inline EhgoTrace run_ehgo(double eps = 0.01, double T = 10.0, double h = 0.0) {
   const Plant432 plant{};
-  const Ehgo obs(eps, V3(3.0, 3.0, 1.0), BHat{}, AHat{});
-  const SatLaw law(plant.p.M, BHat{}, AHat{}, Phi{});
-  auto loop = dobc::sim::make_closed_loop(plant, obs, EhgoLaw{law},
-                                          [](double t) { return 2.0 * std::sin(t); });
+  auto sim = dobc::sim::simulate(plant, make_ehgo_loop(make_ehgo(eps), plant.p.M),
+                                 ehgo_disturbance(), dobc::signals::constant(0.0));
   EhgoTrace tr;
-  loop.run_continuous(0.0, T, eps / 20.0, V2(0.3, 0.0), V3::Zero(), [&](const auto& s) {
-    tr.log.record(s.t, {s.x(0), s.x(1), s.estimate(0), s.estimate(1), s.d(0), s.estimate(2),
-                        s.u(0), law.psi(s.estimate)});
+  sim.run_continuous(0.0, T, h > 0.0 ? h : eps / 20.0, V2(0.3, 0.0), [&](const auto& s) {
+    const V3 z = s.loop->controller().observer().state();
+    tr.log.record(s.t, {s.x(0), s.x(1), z(0), z(1), s.d(0), z(2), s.u(0), s.u_cmd(0)});
   });
   return tr;
 }
@@ -163,13 +189,14 @@ struct FtdoTrace {
   dobc::sim::Log log{"x1", "x2", "d", "dhat"};
 };
 inline FtdoTrace run_ftdo(double h = 1e-4, double T = 15.0) {
-  const Ftdo obs = make_ftdo();
-  auto loop = dobc::sim::make_closed_loop(Plant440{}, obs, ZeroLaw{},
-                                          [](double t) { return Plant440::disturbance(t); });
-  FtdoTrace tr;
   const V2 x0(0.0, 0.0);
-  loop.run_continuous(0.0, T, h, x0, [&] { auto o = obs; o.initialize(x0); return o.state(); }(), [&](const auto& s) {
-    tr.log.record(s.t, {s.x(0), s.x(1), s.d(0), s.estimate(0)});
+  Ftdo obs = make_ftdo();
+  obs.initialize(x0);
+  auto sim = dobc::sim::simulate(Plant440{}, estimation_only(std::move(obs)),
+                                 Plant440::disturbance(), dobc::signals::constant(0.0));
+  FtdoTrace tr;
+  sim.run_continuous(0.0, T, h, x0, [&](const auto& s) {
+    tr.log.record(s.t, {s.x(0), s.x(1), s.d(0), s.loop->controller().disturbance_estimate()(0)});
   }, 10);
   return tr;
 }

@@ -13,6 +13,7 @@
 #include <Eigen/Core>
 
 #include "dobc/lti/transfer_function.hpp"
+#include "dobc/sim/signals.hpp"
 
 namespace dobc {
 namespace plants {
@@ -37,8 +38,9 @@ struct Example2_10 {
   static lti::TransferFunction nominal() { return lti::make_tf({1, 1}, {1, 2.5, 1}); }
   /// True plant Gp of (2.10).
   static lti::TransferFunction true_plant() { return lti::make_tf({1, 3}, {1, 5, 4}); }
-  /// External disturbance of Figure 2.3: sin t for t <= 1, 1 + sin t for t > 1.
-  static double disturbance(double t) { return std::sin(t) + (t > 1.0 ? 1.0 : 0.0); }
+  /// External disturbance of Figure 2.3: sin t before 1 s, 1 + sin t from 1 s (a signal with
+  /// its jump at 1 s as a breakpoint; the book writes t > 1, signals are right-continuous).
+  static auto disturbance() { return signals::sine(1.0, 1.0) + signals::step(1.0, 1.0); }
 };
 
 }  // namespace plants

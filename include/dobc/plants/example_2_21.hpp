@@ -9,7 +9,11 @@
 /// d1 = 2·1(t >= 0.5), d2 = 3·1(t >= 1).
 #include <cmath>
 
+#include <algorithm>
+
 #include <Eigen/Core>
+
+#include "dobc/sim/signals.hpp"
 
 namespace dobc {
 namespace plants {
@@ -37,9 +41,15 @@ struct Example2_21 {
   /// u = sin t (PROPOSED).
   static double input(double t) { return std::sin(t); }
   /// d1 = 2 for t >= 0.5, d2 = 3 for t >= 1 (PROPOSED).
-  static Disturbance disturbance(double t) {
-    return Disturbance(t >= 0.5 ? 2.0 : 0.0, t >= 1.0 ? 3.0 : 0.0);
-  }
+  /// The two disturbance steps as one vector signal with their breakpoints.
+  struct DisturbanceSignal {
+    signals::Step d1 = signals::step(0.5, 2.0), d2 = signals::step(1.0, 3.0);
+    Disturbance operator()(double t) const { return Disturbance(d1(t), d2(t)); }
+    double next_breakpoint(double t) const {
+      return std::min(d1.next_breakpoint(t), d2.next_breakpoint(t));
+    }
+  };
+  static DisturbanceSignal disturbance() { return DisturbanceSignal{}; }
 };
 
 }  // namespace plants

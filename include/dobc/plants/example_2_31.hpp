@@ -13,6 +13,8 @@
 
 #include <Eigen/Core>
 
+#include "dobc/sim/signals.hpp"
+
 namespace dobc {
 namespace plants {
 
@@ -38,10 +40,7 @@ struct Example2_31 {
     return Output(x(0));
   }
   /// d(t) = 0.5 sign(sin(0.5 t)) (PROPOSED); jumps at t = 2 pi k.
-  static double disturbance(double t) {
-    const double s = std::sin(0.5 * t);
-    return s > 0 ? 0.5 : (s < 0 ? -0.5 : 0.0);
-  }
+  static signals::Square disturbance() { return signals::square(0.5, 4.0 * std::acos(-1.0)); }
   /// The book's control law (2.31) context: u = -4 z1 - 4 z2 - z3.
   template <class Z>
   static double law(const Z& z) { return -4.0 * z(0) - 4.0 * z(1) - z(2); }

@@ -11,6 +11,8 @@
 
 #include <Eigen/Core>
 
+#include "dobc/sim/signals.hpp"
+
 namespace dobc {
 namespace plants {
 
@@ -35,11 +37,10 @@ struct Example4_40 {
   }
   Output output(double, const State& x, const Input&, const Disturbance&) const { return x; }
 
-  /// The PROPOSED disturbance of Fig. 4.7.
-  static double disturbance(double t) {
-    if (t < 5.0) return 0.0;
-    if (t < 10.0) return 1.0;
-    return 1.0 + 0.2 * std::sin(2.0 * t);
+  /// The PROPOSED disturbance of Fig. 4.7 as a signal, with its jumps at 5 s and 10 s as
+  /// breakpoints (the runner lands a step on each).
+  static auto disturbance() {
+    return signals::step(5.0, 1.0) + signals::after(10.0, signals::sine(0.2, 2.0));
   }
 };
 
