@@ -19,7 +19,7 @@ int main(int argc, char** argv) try {
                     "2 s, and u = -4z1-4z2-z3 of (2.31): book. PROPOSED: u = 0 in Fig 2.3; "
                     "kp = 1, beta = 0.2, tau = 0.1, tau_p1 = 1, tau_p2 = 0.5, Gp = Gn of (2.12); "
                     "A, Bu, Bd, u = sin t, L = 20 I, d1, d2 of (2.21); plant, d, x(0), w_o = 10 "
-                    "of (2.31)");
+                    "of (2.31); d = sin t / 1 (from 1 s) in Fig 2.3; ESO z(0) = [y(0), 0, 0] in Fig 2.9");
 
   // Figure 2.2
   {
@@ -94,7 +94,7 @@ int main(int argc, char** argv) try {
     sum.add("fig2_9.beta3", eso.gains()(2));
     sum.add("fig2_9.x1_at_15s", ch02::value_at(log, "x1_x1", 15.0));
     sum.add("fig2_9.max_abs_e1_2_15s", ch02::max_abs(log, "x1_e1", 2.0, 15.0));
-    sum.add("fig2_9.max_abs_e3_2_6s", ch02::max_abs(log, "x3_e3", 2.0, 6.0));
+    sum.add("fig2_9.max_abs_e3_3_6s", ch02::max_abs(log, "x3_e3", 3.0, 6.0));
     const auto ls = ch02::fig_2_9(0.01);
     double dmax = 0.0;
     for (std::size_t i = 0; i < ls.rows() && i < log.rows(); ++i)

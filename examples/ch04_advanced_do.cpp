@@ -28,7 +28,8 @@ int main(int argc, char** argv) try {
                     "(4.6) x' = -x + u + d, u = 0; constant DO gains 10, 20; square wave, "
                     "sawtooth -0.5..1.5 (period 0.5 s), d = 0.6t - 0.35t^2; (4.32) scenario "
                     "alpha = (3,3,1), eps = 0.01, phi = -x1 - 2x2, M = 10, d = 2 sin t, "
-                    "x(0) = [0.3, 0]; (4.40) d = 0 / 1 / 1 + 0.2 sin 2t at 5, 10 s");
+                    "x(0) = [0.3, 0], x_hat(0) = [y(0), 0]; (4.40) d = 0 / 0.4 / 0.8 + 0.2 sin 2(t - 10) "
+                    "at 5, 10 s");
   for (int q = 0; q <= 2; ++q)
     for (double w : {10.0, 20.0}) {
       const Eigen::VectorXd g = dobc::high_order_do_gains(q, w);
@@ -105,19 +106,13 @@ int main(int argc, char** argv) try {
   // Figure 4.6: extended high-gain observer on (4.32)
   {
     const auto tr = ch04::run_ehgo();
-    dobc::sim::Log fig{"x1_state", "x1_estimate", "x1_error", "x2_state", "x2_estimate",
-                       "x2_error", "x3_disturbance", "x3_estimate", "x3_error"};
+    const dobc::sim::Log fig = ch04::fig_4_6_log(tr);
     const auto& L = tr.log;
     double m = 0.0, umax = 0.0, psimax = 0.0;
     for (std::size_t r = 0; r < L.rows(); ++r) {
-      const double t = L.time()[r];
-      if (t >= 2.0) m = std::max(m, std::abs(L.column("dhat")[r] - L.column("d")[r]));
+      if (L.time()[r] >= 2.0) m = std::max(m, std::abs(L.column("dhat")[r] - L.column("d")[r]));
       umax = std::max(umax, std::abs(L.column("u")[r]));
       psimax = std::max(psimax, std::abs(L.column("psi")[r]));
-      if (r % 10 && r > 400) continue;  // thin out after the peaking transient
-      fig.record(t, {L.column("x1")[r], L.column("x1hat")[r], L.column("x1")[r] - L.column("x1hat")[r],
-                     L.column("x2")[r], L.column("x2hat")[r], L.column("x2")[r] - L.column("x2hat")[r],
-                     L.column("d")[r], L.column("dhat")[r], L.column("d")[r] - L.column("dhat")[r]});
     }
     dobc::sim::write_csv(dir + "/fig_4_6.csv", fig);
     meta(dir + "/fig_4_6.meta", "Figure 4.6: extended high-gain observer on (4.32), eps = 0.01",
@@ -130,10 +125,7 @@ int main(int argc, char** argv) try {
   // Figure 4.7: finite-time DO on (4.40)
   {
     const auto tr = ch04::run_ftdo();
-    dobc::sim::Log fig{"d_disturbance", "d_estimate", "d_error"};
-    const auto& L = tr.log;
-    for (std::size_t r = 0; r < L.rows(); r += 5)
-      fig.record(L.time()[r], {L.column("d")[r], L.column("dhat")[r], L.column("dhat")[r] - L.column("d")[r]});
+    const dobc::sim::Log fig = ch04::fig_4_7_log(tr);
     dobc::sim::write_csv(dir + "/fig_4_7.csv", fig);
     meta(dir + "/fig_4_7.meta", "Figure 4.7: finite-time DO on (4.40), l = 3, L = 5",
          "ylabel.d = Disturbance and estimation\n");

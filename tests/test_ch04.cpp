@@ -12,9 +12,11 @@
 //  - Fig. 4.6 (PROPOSED scenario): σ̂ tracks d = 2 sin t to ~6ε, |u| <= M = 10 while ψ peaks;
 //  - Fig. 4.7: the FTDO error is below 1e-8 within 2 s after each jump of d (finite time).
 #include <cmath>
+#include <cstdio>
 #include <utility>
 
 #include "../examples/scenarios/ch04.hpp"
+#include "support/axis_range.hpp"
 #include "support/check.hpp"
 
 int main() {
@@ -73,9 +75,37 @@ int main() {
     }
     CHECK_REL(m, 6.0 * 0.01, 0.03);  // 2|1 - G(jε)| ≈ 6ε
     CHECK(umax <= 10.0 + 1e-12);
-    CHECK(psimax > 100.0);
+    // started from the first measurement there is no peaking: ψ of (4.30) stays below M, the
+    // saturation never acts (the loop is smooth, so the fixed step has its full order below)
+    CHECK(psimax < 10.0);
     // residual output ripple ≈ |3ε jω/(jω+1)^2| · 2 = 0.03 at ω = 1 (from σ - σ̂ ≈ 3ε ṡ)
     CHECK(std::abs(tr.log.column("x1").back()) < 0.035);
+    // issue 9: the curves stay inside the book's axes of Fig. 4.6
+    const dobc::sim::Log fig = ch04::fig_4_6_log(tr);
+    CHECK_AXIS_RANGE("Fig. 4.6(a)", fig, -0.1, 0.3,
+                     "x1_state", "x1_estimate", "x1_error");
+    CHECK_AXIS_RANGE("Fig. 4.6(b)", fig, -0.5, 1.0,
+                     "x2_state", "x2_estimate", "x2_error");
+    CHECK_AXIS_RANGE("Fig. 4.6(c)", fig, -4.0, 2.0,
+                     "x3_disturbance", "x3_estimate", "x3_error");
+    // convergence at RK4's order: the error of x1, x2, σ̂ at 10 s against a run at h = ε/80
+    // (coarse steps: at the figure's ε/20 the error is already at round-off, ~1e-13)
+    const ch04::EhgoTrace ref = ch04::run_ehgo(0.01, 10.0, 0.01 / 80.0);
+    auto err = [&](double h) {
+      const ch04::EhgoTrace r = ch04::run_ehgo(0.01, 10.0, h);
+      double e = 0.0;
+      for (const char* c : {"x1", "x2", "dhat"})
+        e = std::max(e, std::abs(r.log.column(c).back() - ref.log.column(c).back()));
+      return e;
+    };
+    const double e2 = err(0.01 / 2.0), e4 = err(0.01 / 4.0), e8 = err(0.01 / 8.0);
+    const double e20 = err(0.01 / 20.0);
+    std::printf("Fig. 4.6 fixed-step error at 10 s: h = eps/2 %.3g, eps/4 %.3g, eps/8 %.3g "
+                "(orders %.3f, %.3f), eps/20 %.3g\n", e2, e4, e8, std::log2(e2 / e4),
+                std::log2(e4 / e8), e20);
+    CHECK(std::log2(e2 / e4) > 3.5);
+    CHECK(std::log2(e4 / e8) > 3.5);
+    CHECK(e20 < 1e-11);  // the figure's step h = ε/20
   }
   // Fig. 4.7
   {
@@ -87,6 +117,9 @@ int main() {
     CHECK(ch04::max_abs_error(tr, 0.0, 5.0) < 1e-8);  // d = 0 and x(0) = 0: nothing to estimate
     CHECK(ch04::max_abs_error(tr, 7.0, 10.0) < 1e-8);
     CHECK(ch04::max_abs_error(tr, 12.0, 15.0) < 1e-8);
+    // issue 9: d, d̂ and d̂ - d stay inside the book's -0.5..1.5 axis of Fig. 4.7
+    CHECK_AXIS_RANGE("Fig. 4.7", ch04::fig_4_7_log(tr), -0.5, 1.5,
+                     "d_disturbance", "d_estimate", "d_error");
   }
   // the same observers in the sampled-data runner (their own step(), ZOH input)
   {
@@ -101,17 +134,20 @@ int main() {
         worst = std::max(worst, std::abs(smp.loop->controller().disturbance_estimate()(0) - smp.d(0)));
     });
     CHECK(worst < 2e-6);  // measured 6.9e-7
-    // EHGO at Ts = 1e-3 (ε = 0.01, Ts ρ/ε = 0.1) with the saturated law: σ̂ tracks 2 sin t
+    // EHGO at Ts = 1e-3 (ε = 0.01, Ts ρ/ε = 0.1) started at x̂(0) = 0 (peaking) with the
+    // saturated law: |u| <= M while ψ peaks, and σ̂ tracks 2 sin t
     const ch04::Plant432 plant{};
-    auto sim2 = dobc::sim::simulate(plant, ch04::make_ehgo_loop(ch04::make_ehgo(0.01), plant.p.M),
+    auto sim2 = dobc::sim::simulate(plant, ch04::make_ehgo_loop(ch04::make_ehgo_zero_start(0.01), plant.p.M),
                                     ch04::ehgo_disturbance(), dobc::signals::constant(0.0));
-    double worst2 = 0.0, umax = 0.0;
-    sim2.run_sampled(0.0, 10.0, 1e-3, 10, ch04::V2(0.3, 0.0), [&](const auto& smp) {
+    double worst2 = 0.0, umax = 0.0, cmdmax = 0.0;
+    sim2.run_sampled(0.0, 10.0, 1e-3, 10, ch04::ehgo_x0(), [&](const auto& smp) {
       umax = std::max(umax, std::abs(smp.u(0)));
+      cmdmax = std::max(cmdmax, std::abs(smp.u_cmd(0)));
       if (smp.t >= 2.0)
         worst2 = std::max(worst2, std::abs(smp.loop->controller().disturbance_estimate()(0) - smp.d(0)));
     });
     CHECK(umax <= 10.0);
+    CHECK(cmdmax > 100.0);  // ψ peaks: the saturation acts
     CHECK(worst2 < 0.065);  // measured 0.05999, as the continuous form (2|1 - G(jε)| = 0.05999)
   }
   return dobc_test::report("test_ch04");

@@ -91,6 +91,14 @@ inline dobc::sim::Log fig_2_2() {
 }
 
 // ---- Figure 2.3: (2.10), continuous DOB on the true plant Gp, u = 0 -------------------------
+/// The disturbance of Fig. 2.3 (PROPOSED, parameters.md): d = sin t for t < 1 s, d = 1 from
+/// 1 s. The extracted formula (book l.631, "1 + sin t for t > 1", the plant's disturbance())
+/// drives d_l up to 1.81 and the errors from -0.77 to 1.58, outside both panels' -0.2..1.2
+/// axes; with d = 1 after 1 s every curve fits (d_l in [0, 0.93], errors in [-0.01, 0.75]).
+inline auto fig_2_3_disturbance() {
+  namespace s = dobc::signals;
+  return s::sine(1.0, 1.0) + s::after(1.0, s::sine(-1.0, 1.0) + s::constant(1.0));
+}
 /// Columns: d_lumped (d_l of (2.2)), d_hat_<lambda> (3), ed_<lambda> = d_l - d_hat (3);
 /// t in [0, 10], every 0.01 s (RK4 at h; the runner lands a step on the disturbance jump).
 inline dobc::sim::Log fig_2_3(double h = 1e-3) {
@@ -103,7 +111,7 @@ inline dobc::sim::Log fig_2_3(double h = 1e-3) {
   const DlPlant dl_plant(dl.A, Eigen::Vector3d::Zero(), dl.B, dl.C, V1::Zero(), dl.D);
   std::vector<double> d_l;
   {
-    auto sim = dobc::sim::simulate(dl_plant, dobc::make_loop(zero_law()), P::disturbance(),
+    auto sim = dobc::sim::simulate(dl_plant, dobc::make_loop(zero_law()), fig_2_3_disturbance(),
                                    dobc::signals::constant(0.0));
     sim.run_continuous(0.0, 10.0, h, DlPlant::State::Zero(),
                        [&](const auto& s) { d_l.push_back(s.y(0)); }, every);
@@ -117,7 +125,7 @@ inline dobc::sim::Log fig_2_3(double h = 1e-3) {
   auto sim = dobc::sim::simulate(
       P{}, estimation_only(bank_of_three(dob(lambdas()[0]), dob(lambdas()[1]), dob(lambdas()[2])),
                            zero_law()),
-      P::disturbance(), dobc::signals::constant(0.0));
+      fig_2_3_disturbance(), dobc::signals::constant(0.0));
   std::size_t row = 0;
   sim.run_continuous(0.0, 10.0, h, P::State::Zero(), [&](const auto& s) {
     const auto& dh = s.loop->controller().disturbance_estimate();
@@ -206,12 +214,15 @@ auto fig_2_9_loop(Eso eso, double b) {
 
 /// Columns: x1_x1, x1_z1, x1_e1, x2_x2, x2_z2, x2_e2, x3_x3, x3_z3, x3_e3 (x3 = f, e = x - z);
 /// t in [0, 15], every 0.01 s. `Ts` > 0 runs the sampled exact-ZOH ESO instead (u held, the
-/// plant integrated with RK4 steps of at most h).
+/// plant integrated with RK4 steps of at most h). The ESO starts from the first measurement,
+/// z(0) = [y(0), 0, 0] (PROPOSED: from z(0) = 0 the peaking drives z3 to 23 and e3 to -22,
+/// outside the -5..10 axis of panel (c)).
 inline dobc::sim::Log fig_2_9(double Ts = 0.0, double h = 1e-3) {
   using P = dobc::plants::Example2_31;
   const P plant;
   auto eso = dobc::LinearEso<2>::bandwidth(10.0, plant.p.b, Ts);
-  eso.reset(V3::Zero(), 0.0);  // z(0) = 0
+  const P::State x0(1.0, 0.0);
+  eso.initialize(V1(x0(0)), 0.0);  // z(0) = [y(0), 0, 0]
   dobc::sim::Log log{"x1_x1", "x1_z1", "x1_e1", "x2_x2", "x2_z2", "x2_e2", "x3_x3", "x3_z3", "x3_e3"};
   auto rec = [&](const auto& s) {
     const V3 z = s.loop->controller().observer().state();
@@ -220,7 +231,6 @@ inline dobc::sim::Log fig_2_9(double Ts = 0.0, double h = 1e-3) {
   };
   auto sim = dobc::sim::simulate(plant, fig_2_9_loop(eso, plant.p.b), P::disturbance(),
                                  dobc::signals::constant(0.0));
-  const P::State x0(1.0, 0.0);
   if (Ts <= 0.0) {
     sim.run_continuous(0.0, 15.0, h, x0, rec, static_cast<int>(std::lround(0.01 / h)));
     return log;

@@ -9,9 +9,10 @@
 // pattern). Disturbances (PROPOSED): square wave sign(sin(2πt/0.5)); sawtooth from -0.5 to 1.5
 // with period 0.5 s; d = 0.6 t - 0.35 t^2.
 // Figure 4.6: example (4.32) (FOUND model) with the PROPOSED scenario of parameters.md:
-// α = (3, 3, 1), ε = 0.01, φ = -x1 - 2x2, |u| <= 10, d = 2 sin t, x(0) = [0.3, 0], x̂(0) = 0.
+// α = (3, 3, 1), ε = 0.01, φ = -x1 - 2x2, |u| <= 10, d = 2 sin t, x(0) = [0.3, 0],
+// x̂(0) = [y(0), 0] (observer started from the first measurement; issue 9: fits the axes).
 // Figure 4.7: example (4.40) (FOUND model and gains l = 3, λ = (8, 3, 1.5, 1.1), L = 5) with
-// the PROPOSED disturbance 0 / 1 / 1 + 0.2 sin 2t switching at 5 and 10 s; x(0) = 0.
+// the PROPOSED disturbance 0 / 0.4 / 0.8 + 0.2 sin 2(t - 10) switching at 5 and 10 s; x(0) = 0.
 #include <cmath>
 #include <string>
 #include <utility>
@@ -151,12 +152,23 @@ inline auto make_ehgo_loop(const Ehgo& obs, double M) {
   return dobc::make_loop(dobc::make_dobc_estimated(obs, ehgo_baseline(), -1.0 / AHat{}(V2::Zero())),
                          dobc::saturation(-M, M));
 }
-/// The observer of Fig. 4.6: ε, α = (3, 3, 1), started at x̂(0) = 0, σ̂(0) = 0.
-inline Ehgo make_ehgo(double eps) {
+/// The observer of Fig. 4.6: ε, α = (3, 3, 1), started from the first measurement,
+/// x̂(0) = [y(0), 0], σ̂(0) = 0 (PROPOSED: from x̂(0) = 0 the peaking drives x̂2 to 24 and σ̂ to
+/// 692, far outside the book's 0.3, 1 and 2 axes; the saturation then switches during the
+/// peaking and the fixed step converges at first order only).
+inline Ehgo make_ehgo(double eps, double y0) {
+  Ehgo obs(eps, V3(3.0, 3.0, 1.0), BHat{}, AHat{});
+  obs.initialize(V1(y0), 0.0);
+  return obs;
+}
+/// The same observer started at x̂(0) = 0, σ̂(0) = 0: the peaking start that the saturation
+/// of (4.31) exists for (tests of the saturated loop).
+inline Ehgo make_ehgo_zero_start(double eps) {
   Ehgo obs(eps, V3(3.0, 3.0, 1.0), BHat{}, AHat{});
   obs.reset(V3::Zero(), 0.0);
   return obs;
 }
+inline V2 ehgo_x0() { return V2(0.3, 0.0); }
 inline auto ehgo_disturbance() { return dobc::signals::sine(2.0, 1.0); }
 
 struct EhgoTrace {
@@ -165,14 +177,29 @@ struct EhgoTrace {
 /// Fig. 4.6 in continuous mode, RK4 at h = ε/20 by default, 0..T.
 inline EhgoTrace run_ehgo(double eps = 0.01, double T = 10.0, double h = 0.0) {
   const Plant432 plant{};
-  auto sim = dobc::sim::simulate(plant, make_ehgo_loop(make_ehgo(eps), plant.p.M),
+  auto sim = dobc::sim::simulate(plant, make_ehgo_loop(make_ehgo(eps, ehgo_x0()(0)), plant.p.M),
                                  ehgo_disturbance(), dobc::signals::constant(0.0));
   EhgoTrace tr;
-  sim.run_continuous(0.0, T, h > 0.0 ? h : eps / 20.0, V2(0.3, 0.0), [&](const auto& s) {
+  sim.run_continuous(0.0, T, h > 0.0 ? h : eps / 20.0, ehgo_x0(), [&](const auto& s) {
     const V3 z = s.loop->controller().observer().state();
     tr.log.record(s.t, {s.x(0), s.x(1), z(0), z(1), s.d(0), z(2), s.u(0), s.u_cmd(0)});
   });
   return tr;
+}
+
+/// The CSV of Fig. 4.6 (panels x1, x2, x3 = d): every sample of the first 0.2 s (the fast
+/// observer transient), every 10th after.
+inline dobc::sim::Log fig_4_6_log(const EhgoTrace& tr) {
+  dobc::sim::Log fig{"x1_state", "x1_estimate", "x1_error", "x2_state", "x2_estimate",
+                     "x2_error", "x3_disturbance", "x3_estimate", "x3_error"};
+  const auto& L = tr.log;
+  for (std::size_t r = 0; r < L.rows(); ++r) {
+    if (r % 10 && r > 400) continue;  // thin out after the transient
+    fig.record(L.time()[r], {L.column("x1")[r], L.column("x1hat")[r], L.column("x1")[r] - L.column("x1hat")[r],
+                             L.column("x2")[r], L.column("x2hat")[r], L.column("x2")[r] - L.column("x2hat")[r],
+                             L.column("d")[r], L.column("dhat")[r], L.column("d")[r] - L.column("dhat")[r]});
+  }
+  return fig;
 }
 
 // ---- Figure 4.7: finite-time DO on (4.40) ----------------------------------------------------
@@ -199,6 +226,14 @@ inline FtdoTrace run_ftdo(double h = 1e-4, double T = 15.0) {
     tr.log.record(s.t, {s.x(0), s.x(1), s.d(0), s.loop->controller().disturbance_estimate()(0)});
   }, 10);
   return tr;
+}
+/// The CSV of Fig. 4.7: d, d̂, d̂ - d every 5th record (5 ms).
+inline dobc::sim::Log fig_4_7_log(const FtdoTrace& tr) {
+  dobc::sim::Log fig{"d_disturbance", "d_estimate", "d_error"};
+  const auto& L = tr.log;
+  for (std::size_t r = 0; r < L.rows(); r += 5)
+    fig.record(L.time()[r], {L.column("d")[r], L.column("dhat")[r], L.column("dhat")[r] - L.column("d")[r]});
+  return fig;
 }
 /// Last recorded time in [t_from, t_to) with |d̂ - d| > tol (t_from if none).
 inline double last_time_above(const FtdoTrace& tr, double tol, double t_from, double t_to) {

@@ -39,5 +39,6 @@ inline void check_axis_range(const char* file, int line, const std::string& pane
 
 }  // namespace dobc_test
 
-#define CHECK_AXIS_RANGE(panel, log, cols, lo, hi) \
-  ::dobc_test::check_axis_range(__FILE__, __LINE__, panel, log, cols, lo, hi)
+// CHECK_AXIS_RANGE(panel, log, lo, hi, "column", ...)
+#define CHECK_AXIS_RANGE(panel, log, lo, hi, ...) \
+  ::dobc_test::check_axis_range(__FILE__, __LINE__, panel, log, {__VA_ARGS__}, lo, hi)

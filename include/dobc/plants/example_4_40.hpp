@@ -6,7 +6,8 @@
 /// (FOUND: the book prints the model without an input; dobc adds u on the x2 channel for the
 /// plant concept, and the example uses u = 0). y = x. Observer (FOUND, book l.1463):
 /// l = 3, λ = (8, 3, 1.5, 1.1), L = 5, on the x2 channel. Disturbance (PROPOSED,
-/// parameters.md item i): d = 0 for t < 5, 1 for 5 <= t < 10, 1 + 0.2 sin 2t for t >= 10.
+/// parameters.md item i): d = 0 for t < 5, 0.4 for 5 <= t < 10, 0.8 + 0.2 sin 2(t - 10) for
+/// t >= 10.
 #include <cmath>
 
 #include <Eigen/Core>
@@ -38,9 +39,12 @@ struct Example4_40 {
   Output output(double, const State& x, const Input&, const Disturbance&) const { return x; }
 
   /// The PROPOSED disturbance of Fig. 4.7 as a signal, with its jumps at 5 s and 10 s as
-  /// breakpoints (the runner lands a step on each).
+  /// breakpoints (the runner lands a step on each): 0 before 5 s, 0.4 from 5 s, 0.8 +
+  /// 0.2 sin 2(t - 10) from 10 s. Jumps of 0.4 keep d_hat - d (= -0.4 at each jump) inside the
+  /// book's -0.5..1.5 axis.
   static auto disturbance() {
-    return signals::step(5.0, 1.0) + signals::after(10.0, signals::sine(0.2, 2.0));
+    return signals::step(5.0, 0.4) + signals::step(10.0, 0.4) +
+           signals::after(10.0, signals::sine(0.2, 2.0, -20.0));
   }
 };
 
