@@ -19,7 +19,7 @@ int main(int argc, char** argv) try {
                     "2 s, and u = -4z1-4z2-z3 of (2.31): book. PROPOSED: u = 0 in Fig 2.3; "
                     "kp = 1, beta = 0.2, tau = 0.1, tau_p1 = 1, tau_p2 = 0.5, Gp = Gn of (2.12); "
                     "A, Bu, Bd, u = sin t, L = 20 I, d1, d2 of (2.21); plant, d, x(0), w_o = 10 "
-                    "of (2.31)");
+                    "of (2.31); d = sin t / 1 (from 1 s) in Fig 2.3; ESO z(0) = [y(0), 0, 0] in Fig 2.9");
 
   // Figure 2.2
   {
@@ -64,7 +64,11 @@ int main(int argc, char** argv) try {
     dobc::sim::write_csv(dir + "/fig_2_5.csv", log);
     for (double l : ch02::lambdas()) {
       const std::string n = ch02::lam_name(l);
-      sum.add("fig2_5.min_d_hat." + n, ch02::min_of(log, "d_hat_" + n));
+      // the minimum of the recorded curve (0.01 s grid) and the closed-form undershoot 3 s(t*)
+      const double b = dobc::plants::Example2_12::Params{}.beta;
+      sum.add("fig2_5.min_d_hat_on_0.01s_grid." + n, ch02::min_of(log, "d_hat_" + n));
+      sum.add("fig2_5.min_d_hat_closed_form." + n,
+              3.0 * ch02::allpass_step(ch02::allpass_step_argmin(b, l), b, l));
       sum.add("fig2_5.d_hat_at_20s." + n, ch02::value_at(log, "d_hat_" + n, 20.0));
     }
   }
@@ -90,7 +94,7 @@ int main(int argc, char** argv) try {
     sum.add("fig2_9.beta3", eso.gains()(2));
     sum.add("fig2_9.x1_at_15s", ch02::value_at(log, "x1_x1", 15.0));
     sum.add("fig2_9.max_abs_e1_2_15s", ch02::max_abs(log, "x1_e1", 2.0, 15.0));
-    sum.add("fig2_9.max_abs_e3_2_6s", ch02::max_abs(log, "x3_e3", 2.0, 6.0));
+    sum.add("fig2_9.max_abs_e3_3_6s", ch02::max_abs(log, "x3_e3", 3.0, 6.0));
     const auto ls = ch02::fig_2_9(0.01);
     double dmax = 0.0;
     for (std::size_t i = 0; i < ls.rows() && i < log.rows(); ++i)

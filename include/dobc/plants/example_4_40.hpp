@@ -6,10 +6,13 @@
 /// (FOUND: the book prints the model without an input; dobc adds u on the x2 channel for the
 /// plant concept, and the example uses u = 0). y = x. Observer (FOUND, book l.1463):
 /// l = 3, λ = (8, 3, 1.5, 1.1), L = 5, on the x2 channel. Disturbance (PROPOSED,
-/// parameters.md item i): d = 0 for t < 5, 1 for 5 <= t < 10, 1 + 0.2 sin 2t for t >= 10.
+/// parameters.md item i): d = 0 for t < 5, 0.4 for 5 <= t < 10, 0.8 + 0.2 sin 2(t - 10) for
+/// t >= 10.
 #include <cmath>
 
 #include <Eigen/Core>
+
+#include "dobc/sim/signals.hpp"
 
 namespace dobc {
 namespace plants {
@@ -35,11 +38,13 @@ struct Example4_40 {
   }
   Output output(double, const State& x, const Input&, const Disturbance&) const { return x; }
 
-  /// The PROPOSED disturbance of Fig. 4.7.
-  static double disturbance(double t) {
-    if (t < 5.0) return 0.0;
-    if (t < 10.0) return 1.0;
-    return 1.0 + 0.2 * std::sin(2.0 * t);
+  /// The PROPOSED disturbance of Fig. 4.7 as a signal, with its jumps at 5 s and 10 s as
+  /// breakpoints (the runner lands a step on each): 0 before 5 s, 0.4 from 5 s, 0.8 +
+  /// 0.2 sin 2(t - 10) from 10 s. Jumps of 0.4 keep d_hat - d (= -0.4 at each jump) inside the
+  /// book's -0.5..1.5 axis.
+  static auto disturbance() {
+    return signals::step(5.0, 0.4) + signals::step(10.0, 0.4) +
+           signals::after(10.0, signals::sine(0.2, 2.0, -20.0));
   }
 };
 
