@@ -5,6 +5,8 @@
 # tests/support/alloc_counter.hpp counts through the sanitizer allocator's hook there, so the
 # heap and leak checks stay on in the tests that include it.
 # Usage: scripts/run-sanitizers.sh [ctest -R regex]
+#   DOBC_SANITIZE_TARGETS="test_a test_b" builds only those test executables (CI uses this to
+#   keep within its time budget: the real-time components, see .ci/run); default: all tests.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 jobs="$(nproc 2>/dev/null || echo 2)"
@@ -12,12 +14,18 @@ start=$(date +%s)
 launcher=()
 if command -v ccache >/dev/null 2>&1; then launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache); fi
 cmake --preset sanitize "${launcher[@]}" >/dev/null
-cmake --build build-sanitize -j"$jobs"
+targets=()
+for t in ${DOBC_SANITIZE_TARGETS:-}; do targets+=(--target "$t"); done
+cmake --build build-sanitize -j"$jobs" "${targets[@]}"
 built=$(date +%s)
 export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:strict_string_checks=1"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
 args=(--test-dir build-sanitize --output-on-failure -j"$jobs")
-if [ $# -ge 1 ]; then args+=(-R "$1"); fi
+if [ $# -ge 1 ]; then
+  args+=(-R "$1")
+elif [ -n "${DOBC_SANITIZE_TARGETS:-}" ]; then
+  args+=(-R "^($(echo ${DOBC_SANITIZE_TARGETS} | tr ' ' '|'))\$")
+fi
 ctest "${args[@]}"
 end=$(date +%s)
 echo "run-sanitizers: build $((built - start)) s, tests $((end - built)) s"
