@@ -9,7 +9,7 @@
 #   keep within its time budget: the real-time components, see .ci/run); default: all tests.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-jobs="$(nproc 2>/dev/null || echo 2)"
+jobs="${DOBC_JOBS:-$(nproc 2>/dev/null || echo 2)}"
 start=$(date +%s)
 launcher=()
 if command -v ccache >/dev/null 2>&1; then launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache); fi
