@@ -139,6 +139,10 @@ int main() {
     dyn.start(0.0, Eigen::VectorXd::Zero(1));
     const Eigen::VectorXd yd = Eigen::VectorXd::Constant(2, 0.1), rd = Eigen::VectorXd::Zero(2);
     double sink = 0.0;
+    // a run-time-sized loop used before start(t0, u_prev) rejects (its input size is unknown)
+    auto unstarted = dobc::make_loop(dobc::make_dobc(ddo, dobc::StateFeedback<>(K), Eigen::MatrixXd::Constant(1, 1, -1.0)));
+    CHECK(unstarted.update(0.0, yd, rd).size() == 0);
+    CHECK(unstarted.status() == dobc::StepStatus::rejected_size);
     dobc_test::AllocGuard g;
     for (int k = 0; k < 100; ++k) {
       sink += loop.update(k * 0.01, V1(0.01 * k), 2.0)(0);

@@ -56,13 +56,24 @@ class Loop {
     samples_ = 0;
     status_ = StepStatus::ok;
   }
-  void start(double t0) { start(t0, zero_input()); }
+  /// Begins at t0 with u_prev = 0 (fixed-size inputs; a run-time-sized input needs u_prev).
+  void start(double t0) {
+    static_assert(nu != Eigen::Dynamic,
+                  "dobc::Loop::start(t0): with a run-time-sized Input, call start(t0, u_prev)");
+    start(t0, zero_input());
+  }
 
   /// One sample at time t with the measurement y and the reference r: returns the input to
   /// apply now (limited). Never allocates, never throws (see the file comment for rejection).
   const Input& update(double t, const Measurement& y, const Reference& r) noexcept {
     if (!started_) {
-      // first use without start(): begin here with u_prev = 0 (no validation can fail)
+      // first use without start(): begin here with u_prev = 0 (no validation can fail); a
+      // run-time-sized input has no known size before start(t0, u_prev): rejected
+      if constexpr (nu == Eigen::Dynamic) {
+        status_ = StepStatus::rejected_size;
+        ++rejected_;
+        return u_;
+      }
       u_ = zero_input();
       cmd_ = u_;
       ctrl_.start(t, u_);
@@ -130,10 +141,7 @@ class Loop {
     if constexpr (detail::is_eigen_v<Reference>) return validate::all_finite(r);
     else return std::isfinite(static_cast<double>(r));
   }
-  Input zero_input() const {
-    if constexpr (nu == Eigen::Dynamic) return Input::Zero(u_.size());
-    else return Input::Zero();
-  }
+  Input zero_input() const { return Input::Zero(nu == Eigen::Dynamic ? u_.size() : nu); }
 
   Controller ctrl_;
   Limits lim_;
