@@ -6,7 +6,7 @@
 // A - B K computed in long double (Eigen's EigenSolver on x87 extended precision) from the
 // double K, matched greedily to the requested poles p. SciPy's test requires closeness to 1e-8
 // (rtol = atol = 1e-8): 8 digits. Each case asserts 8 digits and at least SciPy's own digits
-// (computed by the script with mpmath) minus 0.3; the dual observer problem
+// (computed by the script with mpmath); the dual observer problem
 // (A^T, B^T) -> place_observer asserts the same; the ill-posed ones assert the named error.
 #include <cmath>
 #include <cstdio>
@@ -70,7 +70,8 @@ int main() {
                 c.scipy_digits, dig, dob, K.norm());
     CHECK(dig >= c.min_decimal);
     CHECK(dob >= c.min_decimal);
-    CHECK(dig >= c.scipy_digits - 0.3);
+    CHECK(dig >= c.scipy_digits);  // at least as accurate as SciPy on its own cases
+    CHECK(dob >= c.scipy_digits);
   }
   return dobc_test::report("test_design_scipy_place");
 }

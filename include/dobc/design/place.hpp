@@ -22,6 +22,9 @@
 ///    @f$K = Z^{+} U_0^T (A - M)@f$. Poles equal or close to eigenvalues of A, and a pole
 ///    repeated up to r times, are fine; a pole repeated more than r times cannot be placed with
 ///    a diagonalisable closed loop and is refused (naming `poles`).
+/// Every gain is then refined by Newton steps in long double on the eigenvalues of A - B K
+/// (`detail::refine_placement`, kept only while the worst pole error decreases), which brings the
+/// placed poles to the rounding floor of double.
 /// The gain is not unique for r > 1. Every result is verified: the eigenvalues of A - B K must
 /// match the poles to @f$10^{-6}(1 + |p|)@f$, otherwise "(A, B)" (placement failed) is thrown.
 /// (tests/test_design_place.cpp, tests/test_design_scipy_place.cpp: SciPy's TestPlacePoles.)
@@ -31,6 +34,7 @@
 #include <limits>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -184,7 +188,100 @@ inline Eigen::MatrixXd complement_of_others(const Eigen::MatrixXcd& X, const Eig
 
 /// The placement itself, after validation and the controllability test. `pair` names the
 /// pair in errors ("(A, B)" or "(A, C)").
-inline Eigen::MatrixXd place_unchecked(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
+/// Newton refinement of a placed gain in long double (design time only). With
+/// @f$A - BK = V \mathrm{diag}(\lambda) V^{-1}@f$ and @f$W = V^{-1}@f$, a change @f$\delta K@f$
+/// moves @f$\lambda_j@f$ by @f$-(W B\, \delta K\, V)_{jj}@f$ to first order; the minimum-norm
+/// real @f$\delta K@f$ that moves every @f$\lambda_j@f$ onto its pole @f$p_j@f$ (greedy
+/// matching) is the least-squares solution of those n complex equations. A step is kept only while
+/// it reduces the worst relative pole error (evaluated in long double), so the result is never
+/// worse than the input; it takes the gain to the rounding floor of double
+/// (tests/test_design_scipy_place.cpp grades it on SciPy's own cases).
+// (templates only so that the heavy Eigen instantiations are paid by translation units that
+// call `place`, not by every one that includes this header)
+template <int = 0>
+Eigen::MatrixXd refine_placement(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
+                                        const Eigen::MatrixXd& K0, const Eigen::VectorXcd& p) {
+  using L = long double;
+  using CL = std::complex<L>;
+  using ML = Eigen::Matrix<L, Eigen::Dynamic, Eigen::Dynamic>;
+  using MCL = Eigen::Matrix<CL, Eigen::Dynamic, Eigen::Dynamic>;
+  using VL = Eigen::Matrix<L, Eigen::Dynamic, 1>;
+  const Eigen::Index n = A.rows(), m = B.cols();
+  const ML Bl = B.cast<L>();
+  // worst relative pole error of A - B K as a user forms it (in double), its eigenvalues in long
+  // double; V and lam: eigenvectors and eigenvalues in the order of p
+  auto assess = [&](const Eigen::MatrixXd& K, MCL& V, Eigen::Matrix<CL, Eigen::Dynamic, 1>& lam) {
+    const Eigen::EigenSolver<ML> es(ML(Eigen::MatrixXd(A - B * K).cast<L>()), true);
+    if (es.info() != Eigen::Success) return std::numeric_limits<L>::infinity();
+    std::vector<bool> used(static_cast<std::size_t>(n), false);
+    V.resize(n, n);
+    lam.resize(n);
+    L worst = 0;
+    for (Eigen::Index j = 0; j < n; ++j) {
+      const CL pj(static_cast<L>(p(j).real()), static_cast<L>(p(j).imag()));
+      L best = std::numeric_limits<L>::infinity();
+      Eigen::Index bi = 0;
+      for (Eigen::Index i = 0; i < n; ++i)
+        if (!used[static_cast<std::size_t>(i)] && std::abs(es.eigenvalues()(i) - pj) < best) {
+          best = std::abs(es.eigenvalues()(i) - pj);
+          bi = i;
+        }
+      used[static_cast<std::size_t>(bi)] = true;
+      V.col(j) = es.eigenvectors().col(bi);
+      lam(j) = es.eigenvalues()(bi);
+      worst = std::max(worst, best / (1 + std::abs(pj)));
+    }
+    return worst;
+  };
+  Eigen::MatrixXd K = K0;
+  MCL V;
+  Eigen::Matrix<CL, Eigen::Dynamic, 1> lam;
+  L err = assess(K, V, lam);
+  for (int it = 0; it < 3 && err > 0 && err < 1; ++it) {
+    const Eigen::PartialPivLU<MCL> vf(V);
+    const MCL WB = vf.inverse() * Bl.cast<CL>();
+    // a repeated pole p_i = p_j (semisimple, r > 1): the whole block (W (A - BK) V)_ij of the
+    // cluster must become p_j I, so its off-diagonal entries get an equation too
+    const double ps = std::max(1.0, p.cwiseAbs().maxCoeff());
+    std::vector<std::pair<Eigen::Index, Eigen::Index>> eqs;
+    for (Eigen::Index j = 0; j < n; ++j)
+      for (Eigen::Index i = 0; i < n; ++i)
+        if (i == j || std::abs(p(i) - p(j)) <= 1e-12 * ps) eqs.emplace_back(i, j);
+    const Eigen::Index ne = static_cast<Eigen::Index>(eqs.size());
+    ML G(2 * ne, m * n);  // dK(a, b) is unknown a * n + b
+    VL rhs(2 * ne);
+    for (Eigen::Index e = 0; e < ne; ++e) {
+      const Eigen::Index i = eqs[static_cast<std::size_t>(e)].first, j = eqs[static_cast<std::size_t>(e)].second;
+      const CL d = i == j ? CL(static_cast<L>(p(j).real()), static_cast<L>(p(j).imag())) - lam(j) : CL(0);
+      for (Eigen::Index a = 0; a < m; ++a)
+        for (Eigen::Index b = 0; b < n; ++b) {
+          const CL g = -WB(i, a) * V(b, j);
+          G(2 * e, a * n + b) = g.real();
+          G(2 * e + 1, a * n + b) = g.imag();
+        }
+      rhs(2 * e) = d.real();
+      rhs(2 * e + 1) = d.imag();
+    }
+    const VL dk = Eigen::CompleteOrthogonalDecomposition<ML>(G).solve(rhs);
+    Eigen::MatrixXd Kn = K;
+    for (Eigen::Index a = 0; a < m; ++a)
+      for (Eigen::Index b = 0; b < n; ++b)
+        Kn(a, b) = static_cast<double>(static_cast<L>(K(a, b)) + dk(a * n + b));
+    if (!Kn.allFinite()) break;
+    MCL Vn;
+    Eigen::Matrix<CL, Eigen::Dynamic, 1> ln;
+    const L en = assess(Kn, Vn, ln);
+    if (!(en < err)) break;
+    K = Kn;
+    V = Vn;
+    lam = ln;
+    err = en;
+  }
+  return K;
+}
+
+template <int = 0>
+Eigen::MatrixXd place_unchecked(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
                                        Eigen::VectorXcd p, const std::string& pair) {
   using C = std::complex<double>;
   const Eigen::Index n = A.rows();
@@ -324,6 +421,7 @@ inline Eigen::MatrixXd place_unchecked(const Eigen::MatrixXd& A, const Eigen::Ma
   }
   if (K.rows() != B.cols() || K.cols() != n)
     validate::fail(pair, "pole placement failed: no nonsingular eigenvector matrix was found");
+  K = refine_placement(A, B, K, p);
   // verification
   Eigen::EigenSolver<Eigen::MatrixXd> es(Eigen::MatrixXd(A - B * K), false);
   double worst = es.info() == Eigen::Success ? 0.0 : std::numeric_limits<double>::infinity();
