@@ -1,6 +1,6 @@
 // Hurwitz tests and polynomials (dobc/design/hurwitz.hpp): spectral abscissa (shared with
 // dobc::validate), is_hurwitz with margin, characteristic polynomial against companion matrices
-// and the Faddeev-LeVerrier recursion (an independent algorithm), polynomial_from_roots,
+// and the Faddeev-LeVerrier recursion (an independent algorithm), poly_from_roots,
 // Routh-Hurwitz.
 #include <cmath>
 #include <complex>
@@ -52,20 +52,20 @@ int main() {
     CHECK_NEAR(c(1), -A.trace(), 1e-12);
     CHECK_NEAR(c(3), -A.determinant(), 1e-12);
   }
-  // polynomial_from_roots: (s+1)(s+2)(s+3) = s^3 + 6 s^2 + 11 s + 6; (s+1 +- 2i) -> s^2+2s+5
+  // poly_from_roots: (s+1)(s+2)(s+3) = s^3 + 6 s^2 + 11 s + 6; (s+1 +- 2i) -> s^2+2s+5
   {
-    const Eigen::VectorXd c = dd::polynomial_from_roots(Eigen::VectorXd(Eigen::Vector3d(-1, -2, -3)));
+    const Eigen::VectorXd c = dobc::poly_from_roots(Eigen::VectorXd(Eigen::Vector3d(-1, -2, -3)));
     CHECK_NEAR(c(1), 6.0, 1e-14);
     CHECK_NEAR(c(2), 11.0, 1e-14);
     CHECK_NEAR(c(3), 6.0, 1e-14);
     Eigen::VectorXcd z(2);
     z << std::complex<double>(-1, 2), std::complex<double>(-1, -2);
-    const Eigen::VectorXd q = dd::polynomial_from_roots(z);
+    const Eigen::VectorXd q = dobc::poly_from_roots(z);
     CHECK_NEAR(q(1), 2.0, 1e-14);
     CHECK_NEAR(q(2), 5.0, 1e-14);
     Eigen::VectorXcd unpaired(1);
     unpaired << std::complex<double>(-1, 2);
-    CHECK_THROWS_NAMING(dd::polynomial_from_roots(unpaired), "roots");
+    CHECK_THROWS_NAMING(dobc::poly_from_roots(unpaired), "roots");
   }
   // spectral abscissa and is_hurwitz with a margin
   {

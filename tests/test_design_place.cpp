@@ -9,6 +9,7 @@
 #include <Eigen/Core>
 #include <Eigen/Eigenvalues>
 
+#include "dobc/design/ackermann.hpp"
 #include "dobc/design/hurwitz.hpp"
 #include "dobc/design/place.hpp"
 #include "dobc/plants/maglev.hpp"
@@ -38,6 +39,50 @@ double pole_error(const MatrixXd& Acl, const Eigen::VectorXcd& want) {
 }  // namespace
 
 int main() {
+  // design::ackermann / ackermann_observer (ackermann.hpp, product form): closed forms and
+  // clustered roots. Double integrator, poles -1, -2: s^2 + 3 s + 2, so k = [2 3] (u = -k x)
+  // and the dual l = [3; 2] for c = [1 0].
+  {
+    const MatrixXd A = (MatrixXd(2, 2) << 0, 1, 0, 0).finished();
+    const Eigen::VectorXcd r = (Eigen::VectorXcd(2) << -1.0, -2.0).finished();
+    const Eigen::RowVectorXd k = dobc::design::ackermann(A, Eigen::Vector2d(0, 1), r);
+    CHECK_NEAR(k(0), 2.0, 1e-14);
+    CHECK_NEAR(k(1), 3.0, 1e-14);
+    const Eigen::VectorXd l = dobc::design::ackermann_observer(A, Eigen::RowVector2d(1, 0), r);
+    CHECK_NEAR(l(0), 3.0, 1e-14);
+    CHECK_NEAR(l(1), 2.0, 1e-14);
+    // complex pair -1 +- 2i: s^2 + 2 s + 5 -> k = [5 2]
+    const Eigen::VectorXcd rc = (Eigen::VectorXcd(2) << std::complex<double>(-1, 2),
+                                 std::complex<double>(-1, -2)).finished();
+    const Eigen::RowVectorXd kc = dobc::design::ackermann(A, Eigen::Vector2d(0, 1), rc);
+    CHECK_NEAR(kc(0), 5.0, 1e-14);
+    CHECK_NEAR(kc(1), 2.0, 1e-14);
+    // five poles clustered at z = 0.999 on the scaled chain (the sampled ESO's case): the
+    // product form keeps det(zI - (A - l c)) = (z - 0.999)^5 to 1e-10 relative at z = 2, -1
+    MatrixXd M = MatrixXd::Zero(5, 5);
+    for (int a = 0; a < 5; ++a) {
+      double f = 1.0;
+      for (int b = a; b < 5; ++b) {
+        if (b > a) f /= (b - a);
+        M(a, b) = f;
+      }
+    }
+    Eigen::RowVectorXd c = Eigen::RowVectorXd::Zero(5);
+    c(0) = 1.0;
+    const Eigen::VectorXd lz = dobc::design::ackermann_observer(M, c, Eigen::VectorXcd::Constant(5, 0.999));
+    const MatrixXd E = M - lz * c;
+    for (double z : {2.0, -1.0}) {
+      const double got = (z * MatrixXd::Identity(5, 5) - E).determinant();
+      const double want = std::pow(z - 0.999, 5);
+      CHECK(std::abs(got - want) <= 1e-10 * std::abs(want));
+    }
+    CHECK_THROWS_NAMING(dobc::design::ackermann(MatrixXd::Identity(2, 2), Eigen::Vector2d(1, 1), r), "(A, b)");
+    CHECK_THROWS_NAMING(dobc::design::ackermann_observer(MatrixXd::Identity(2, 2), Eigen::RowVector2d(1, 1), r),
+                        "(A, c)");
+    CHECK_THROWS_NAMING(dobc::design::ackermann(A, Eigen::Vector3d(0, 1, 0), r), "b");
+    CHECK_THROWS_NAMING(dobc::design::ackermann(A, Eigen::Vector2d(0, 1), Eigen::VectorXcd::Constant(3, -1.0)),
+                        "roots");
+  }
   namespace dd = dobc::design;
   using C = std::complex<double>;
 
@@ -103,7 +148,7 @@ int main() {
     p2 << C(-2, 0), C(-2, 0), C(-5, 0), C(-6, 0);
     const MatrixXd K2 = dd::place(A, B, p2);
     const Eigen::VectorXd cp = dd::characteristic_polynomial(MatrixXd(A - B * K2));
-    const Eigen::VectorXd want = dd::polynomial_from_roots(p2);
+    const Eigen::VectorXd want = dobc::poly_from_roots(p2);
     for (int k = 1; k <= 4; ++k) CHECK_NEAR(cp(k), want(k), 1e-8 * std::abs(want(k)));
   }
   // observer gain by duality: ESO of a double integrator with bandwidth poles at -10:

@@ -1,8 +1,9 @@
 #pragma once
 /// @file
-/// Umbrella header of the core: errors, validation, fixed-step integrators.
+/// Umbrella header of the core: errors, validation, polynomials, fixed-step integrators.
 #include "dobc/core/error.hpp"
 #include "dobc/core/integrators.hpp"
+#include "dobc/core/polynomial.hpp"
 #include "dobc/core/status.hpp"
 #include "dobc/core/traits.hpp"
 #include "dobc/core/validate.hpp"

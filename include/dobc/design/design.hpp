@@ -1,10 +1,11 @@
 #pragma once
 /// @file
-/// Umbrella header of the design toolkit (namespace dobc::design): PBH controllability tests,
+/// Umbrella header of the design toolkit (namespace dobc::design): Ackermann, PBH controllability tests,
 /// Hurwitz tests and characteristic polynomials, Lyapunov/Sylvester equations, CARE, LQR
 /// (+ integral action), pole placement, bandwidth (binomial) gains, disturbance compensation
 /// gains, the harmonic NDO gain of Theorem 3.2.
 /// See docs/design-toolkit.md.
+#include "dobc/design/ackermann.hpp"
 #include "dobc/design/bandwidth.hpp"
 #include "dobc/design/care.hpp"
 #include "dobc/design/compensation_gain.hpp"

@@ -8,9 +8,9 @@
 /// with `care`; the message names the weakest mode and its margin.
 ///
 /// With B = U_0 Z (column-pivoted QR, r = rank B, U = [U_0 U_1] orthogonal):
-///  - r = 1: Ackermann's formula on b = U_0,
-///    @f$K_b = e_n^T\, \mathcal C^{-1}\, \phi(A)@f$, @f$\mathcal C = [b, Ab, \dots, A^{n-1}b]@f$,
-///    @f$\phi(s) = \prod (s - p_i)@f$ (the unique gain; repeated poles allowed);
+///  - r = 1: Ackermann's formula (ackermann.hpp, product form) on b = U_0,
+///    @f$K_b = e_n^T\, \mathcal C^{-1}\, \prod_i (A - p_i I)@f$, @f$\mathcal C = [b, Ab, \dots, A^{n-1}b]@f$
+///    (the unique gain; repeated poles allowed);
 ///  - r = n: @f$K = Z^{-1} U_0^T (A - \Lambda)@f$, @f$\Lambda@f$ real block diagonal with the poles;
 ///  - 1 < r < n: the robust eigenstructure assignment of Kautsky, Nichols and Van Dooren
 ///    ("method 0", extended to complex conjugate pairs as in SciPy's place_poles): for each pole
@@ -44,6 +44,7 @@
 #include <Eigen/SVD>
 
 #include "dobc/core/validate.hpp"
+#include "dobc/design/ackermann.hpp"
 #include "dobc/design/controllability.hpp"
 #include "dobc/design/hurwitz.hpp"
 
@@ -297,16 +298,8 @@ Eigen::MatrixXd place_unchecked(const Eigen::MatrixXd& A, const Eigen::MatrixXd&
   const Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd> zf(Z);
   Eigen::MatrixXd K;
   if (r == 1) {
-    // Ackermann on b = U0: K_b = e_n^T W^-1 phi(A), then K = Z^+ K_b
-    const Eigen::VectorXd phi = polynomial_from_roots(p);
-    Eigen::MatrixXd phiA = Eigen::MatrixXd::Identity(n, n) * phi(0);
-    for (Eigen::Index k = 1; k <= n; ++k)
-      phiA = (A * phiA + phi(k) * Eigen::MatrixXd::Identity(n, n)).eval();
-    const Eigen::MatrixXd W = controllability_matrix(A, U0);
-    Eigen::VectorXd en = Eigen::VectorXd::Zero(n);
-    en(n - 1) = 1.0;
-    const Eigen::VectorXd w = W.transpose().fullPivLu().solve(en);
-    K = zf.solve(Eigen::MatrixXd(w.transpose() * phiA));
+    // Ackermann (product form, ackermann.hpp) on b = U0: K_b, then K = Z^+ K_b
+    K = zf.solve(Eigen::MatrixXd(ackermann(A, Eigen::VectorXd(U0.col(0)), p)));
   } else if (r == n) {
     K = zf.solve(Eigen::MatrixXd(U0.transpose() * (A - real_pole_matrix(p))));
   } else {
@@ -456,7 +449,7 @@ inline void validate_place(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
   validate::finite(A, "A");
   validate::finite(B, bname);
   validate::require(poles.size() == A.rows(), "poles", "must have as many entries as A has rows");
-  polynomial_from_roots(poles);  // validates conjugate pairs and finiteness (names `roots`)
+  poly_from_roots(poles);  // validates conjugate pairs and finiteness (names `roots`)
 }
 }  // namespace detail
 

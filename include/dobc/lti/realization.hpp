@@ -31,7 +31,6 @@
 #include <sstream>
 
 #include "dobc/core/validate.hpp"
-#include "dobc/design/hurwitz.hpp"
 #include "dobc/lti/state_space.hpp"
 #include "dobc/lti/transfer_function.hpp"
 
@@ -119,7 +118,7 @@ StateSpace<Nx, 1, 1> realize(const TransferFunction& tf) {
 /// Transfer function of a SISO state-space model (the inverse of realize(), up to the
 /// choice of coordinates), num/den with den = det(sI - A) (monic) and the numerator from the
 /// Markov parameters @f$ h_0 = D,\ h_k = C A^{k-1} B @f$ (den from
-/// dobc::design::characteristic_polynomial, i.e. from the eigenvalues of A):
+/// dobc::characteristic_polynomial of core/polynomial.hpp, i.e. from the eigenvalues of A):
 /// @f[ \mathrm{den}(s) = \sum_{j=0}^n a_j s^{n-j},\quad
 ///     \mathrm{num}(s) = \sum_{m=0}^{n} \Big(\sum_{j=0}^{m} a_j h_{m-j}\Big) s^{n-m} , @f]
 /// (the coefficients of den(s) G(s), G(s) = sum_k h_k s^{-k}). Nothing is cancelled, so
@@ -141,7 +140,7 @@ TransferFunction to_transfer_function(const StateSpace<Nx, Nu, Ny>& ss, double z
   validate::require(ss.nu() == 1 && ss.ny() == 1, "ss", "must be SISO (one input, one output)");
   validate::nonnegative(zero_tol, "zero_tol");
   const Eigen::Index n = ss.nx();
-  const Eigen::VectorXd a = design::characteristic_polynomial(ss.A);
+  const Eigen::VectorXd a = characteristic_polynomial(ss.A);
   Eigen::VectorXd h(n + 1);
   h(0) = ss.D(0, 0);
   Eigen::MatrixXd akb = ss.B;  // A^{k-1} B

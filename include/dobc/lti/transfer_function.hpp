@@ -3,9 +3,8 @@
 /// SISO transfer functions with an optional input/output delay,
 /// @f[ G(s) = \frac{b_0 s^m + b_1 s^{m-1} + \dots + b_m}{a_0 s^n + a_1 s^{n-1} + \dots + a_n}
 ///     \, e^{-\theta s}, @f]
-/// coefficients stored highest power first (MATLAB `tf` order), and the polynomial helpers
-/// they are built on (product, sum, evaluation, roots via the companion matrix, polynomial
-/// from roots).
+/// coefficients stored highest power first (MATLAB `tf` order). The polynomial helpers they are
+/// built on live in core/polynomial.hpp and are re-exported here (`lti::poly_roots`, ...).
 ///
 /// This is the model of the book's frequency-domain chapters: e.g. the nominal model
 /// @f$ G_n(s) = 9.98 e^{-1.8 s}/(11.965 s + 1) @f$ and the Q-filter @f$ Q = 1/(\lambda s+1) @f$
@@ -21,190 +20,26 @@
 #include <limits>
 #include <sstream>
 
+#include "dobc/core/polynomial.hpp"
 #include "dobc/core/validate.hpp"
 
 namespace dobc {
 namespace lti {
 
-// ---- polynomials (coefficient vectors, highest power first) --------------------------------
-
-/// Removes exact leading zeros; the zero polynomial becomes [0] (one coefficient).
-/// @param p coefficients, highest power first (may be empty)
-/// @return the trimmed coefficients (at least one); never throws
-inline Eigen::VectorXd poly_trim(const Eigen::VectorXd& p) {
-  if (p.size() == 0) return Eigen::VectorXd::Zero(1);
-  Eigen::Index k = 0;
-  while (k + 1 < p.size() && p(k) == 0.0) ++k;
-  return p.tail(p.size() - k);
-}
-
-/// True for the zero polynomial (all coefficients exactly 0, or no coefficient).
-/// @param p coefficients, highest power first; never throws
-inline bool poly_is_zero(const Eigen::VectorXd& p) { return p.size() == 0 || (p.array() == 0.0).all(); }
-
-/// Degree after trimming leading zeros; -1 for the zero polynomial.
-/// @param p coefficients, highest power first; never throws
-inline int poly_degree(const Eigen::VectorXd& p) {
-  if (poly_is_zero(p)) return -1;
-  return static_cast<int>(poly_trim(p).size()) - 1;
-}
-
-/// Product (convolution) of two polynomials:
-/// @f[ (a b)_k = \sum_{i+j=k} a_i b_j . @f]
-/// @param a coefficients, highest power first (empty counts as 0)
-/// @param b coefficients, highest power first (empty counts as 0)
-/// @return size(a) + size(b) - 1 coefficients (not trimmed); never throws
-inline Eigen::VectorXd poly_multiply(const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
-  if (a.size() == 0 || b.size() == 0) return Eigen::VectorXd::Zero(1);
-  Eigen::VectorXd c = Eigen::VectorXd::Zero(a.size() + b.size() - 1);
-  for (Eigen::Index i = 0; i < a.size(); ++i)
-    for (Eigen::Index j = 0; j < b.size(); ++j) c(i + j) += a(i) * b(j);
-  return c;
-}
-
-/// Sum of two polynomials (aligned at the constant term), leading zeros trimmed.
-/// @param a coefficients, highest power first
-/// @param b coefficients, highest power first
-/// @return a + b, trimmed; never throws
-inline Eigen::VectorXd poly_add(const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
-  const Eigen::Index n = std::max(a.size(), b.size());
-  Eigen::VectorXd c = Eigen::VectorXd::Zero(n);
-  c.tail(a.size()) += a;
-  c.tail(b.size()) += b;
-  return poly_trim(c);
-}
-
-/// Difference a - b of two polynomials (aligned at the constant term), leading zeros trimmed.
-/// @param a coefficients, highest power first
-/// @param b coefficients, highest power first
-/// @return a - b, trimmed; never throws
-inline Eigen::VectorXd poly_subtract(const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
-  return poly_add(a, -b);
-}
-
-/// Derivative of a polynomial.
-/// @param p coefficients, highest power first
-/// @return dp/ds ([0] for a constant); never throws
-inline Eigen::VectorXd poly_derivative(const Eigen::VectorXd& p) {
-  const Eigen::VectorXd q = poly_trim(p);
-  const Eigen::Index n = q.size() - 1;  // degree
-  if (n <= 0) return Eigen::VectorXd::Zero(1);
-  Eigen::VectorXd d(n);
-  for (Eigen::Index i = 0; i < n; ++i) d(i) = q(i) * static_cast<double>(n - i);
-  return d;
-}
-
-/// Horner evaluation @f$ p(s) = (\dots(p_0 s + p_1) s + \dots) s + p_n @f$ at a complex point.
-/// @param p coefficients, highest power first (empty: 0)
-/// @param s the point
-/// @return p(s); never throws
-inline std::complex<double> poly_eval(const Eigen::VectorXd& p, std::complex<double> s) {
-  std::complex<double> v(0.0, 0.0);
-  for (Eigen::Index i = 0; i < p.size(); ++i) v = v * s + p(i);
-  return v;
-}
-/// Horner evaluation at a real point.
-/// @param p coefficients, highest power first (empty: 0)
-/// @param s the point
-/// @return p(s); never throws
-inline double poly_eval(const Eigen::VectorXd& p, double s) {
-  double v = 0.0;
-  for (Eigen::Index i = 0; i < p.size(); ++i) v = v * s + p(i);
-  return v;
-}
-
-/// Roots of a polynomial as the eigenvalues of its (balanced) companion matrix
-/// @f[ \mathcal{C} = \begin{bmatrix} -p_1/p_0 & -p_2/p_0 & \cdots & -p_n/p_0
-///     \\     1 & 0 & \cdots & 0 \\ & \ddots & & \vdots \\ 0 & \cdots & 1 & 0 \end{bmatrix}, @f]
-/// (as MATLAB's `roots`). Trailing zero coefficients give exact roots at 0. The order of the
-/// roots is unspecified. Throws dobc::invalid_argument naming "p" for the zero polynomial or a
-/// non-finite coefficient. Multiple roots are, as always, ill-conditioned (a root of
-/// multiplicity m is accurate to about eps^(1/m)).
-/// @param p_in coefficients, highest power first (leading zeros allowed)
-/// @return the deg(p) roots
-/// @throws dobc::invalid_argument naming "p" for the zero polynomial or a non-finite
-///         coefficient
-inline Eigen::VectorXcd poly_roots(const Eigen::VectorXd& p_in) {
-  validate::finite(p_in, "p");
-  validate::require(!poly_is_zero(p_in), "p", "the zero polynomial has no well-defined roots");
-  const Eigen::VectorXd p = poly_trim(p_in);
-  Eigen::Index n = p.size() - 1;
-  Eigen::Index zeros_at_origin = 0;
-  while (n > 0 && p(n) == 0.0) {
-    --n;
-    ++zeros_at_origin;
-  }
-  Eigen::VectorXcd r = Eigen::VectorXcd::Zero(n + zeros_at_origin);
-  if (n == 0) return r;
-  Eigen::MatrixXd c = Eigen::MatrixXd::Zero(n, n);
-  for (Eigen::Index j = 0; j < n; ++j) c(0, j) = -p(j + 1) / p(0);
-  for (Eigen::Index i = 1; i < n; ++i) c(i, i - 1) = 1.0;
-  // Parlett-Reinsch balancing (powers of 2, so exact) improves the eigenvalue accuracy.
-  for (bool converged = false; !converged;) {
-    converged = true;
-    for (Eigen::Index i = 0; i < n; ++i) {
-      double col = 0.0, row = 0.0;
-      for (Eigen::Index k = 0; k < n; ++k)
-        if (k != i) {
-          col += std::abs(c(k, i));
-          row += std::abs(c(i, k));
-        }
-      if (col == 0.0 || row == 0.0) continue;
-      double f = 1.0;
-      const double s = col + row;
-      while (col < row / 2.0) {
-        col *= 2.0;
-        row /= 2.0;
-        f *= 2.0;
-      }
-      while (col >= row * 2.0) {
-        col /= 2.0;
-        row *= 2.0;
-        f /= 2.0;
-      }
-      if ((col + row) < 0.95 * s) {
-        converged = false;
-        c.col(i) *= f;
-        c.row(i) /= f;
-      }
-    }
-  }
-  Eigen::EigenSolver<Eigen::MatrixXd> es(c, false);
-  r.head(n) = es.eigenvalues();
-  return r;
-}
-
-/// Monic polynomial with the given roots, @f$ \prod_i (s - r_i) @f$, with real coefficients.
-/// Complex roots must come in conjugate pairs; otherwise throws dobc::invalid_argument naming
-/// "roots". An empty root vector gives [1].
-/// @param roots the roots (complex ones in conjugate pairs)
-/// @return the size(roots) + 1 real coefficients, highest power first
-/// @throws dobc::invalid_argument naming "roots" (non-finite, or not in conjugate pairs)
-inline Eigen::VectorXd poly_from_roots(const Eigen::VectorXcd& roots) {
-  validate::require(validate::all_finite(roots.real()) && validate::all_finite(roots.imag()),
-                    "roots", "must be finite (contains NaN or Inf)");
-  Eigen::VectorXcd c = Eigen::VectorXcd::Zero(roots.size() + 1);
-  c(0) = 1.0;
-  for (Eigen::Index k = 0; k < roots.size(); ++k) {
-    // multiply by (s - r_k): c_new(i) = c(i) - r_k c(i-1)
-    for (Eigen::Index i = k + 1; i >= 1; --i) c(i) -= roots(k) * c(i - 1);
-  }
-  double scale = 0.0;
-  for (Eigen::Index i = 0; i < c.size(); ++i) scale = std::max(scale, std::abs(c(i)));
-  const double tol = 1e-9 * std::max(1.0, scale);
-  for (Eigen::Index i = 0; i < c.size(); ++i)
-    validate::require(std::abs(c(i).imag()) <= tol, "roots",
-                      "complex roots must come in conjugate pairs (the polynomial would have "
-                      "complex coefficients)");
-  return c.real();
-}
-/// Monic polynomial with the given real roots.
-/// @param roots the roots
-/// @return the size(roots) + 1 coefficients, highest power first
-/// @throws dobc::invalid_argument naming "roots" if a root is not finite
-inline Eigen::VectorXd poly_from_roots(const Eigen::VectorXd& roots) {
-  return poly_from_roots(Eigen::VectorXcd(roots.cast<std::complex<double>>()));
-}
+// ---- polynomials: the one implementation is core/polynomial.hpp (same functions) ----------
+using ::dobc::poly_trim;
+using ::dobc::poly_is_zero;
+using ::dobc::poly_degree;
+using ::dobc::poly_multiply;
+using ::dobc::poly_add;
+using ::dobc::poly_subtract;
+using ::dobc::poly_derivative;
+using ::dobc::poly_eval;
+using ::dobc::companion_matrix;
+using ::dobc::poly_roots;
+using ::dobc::poly_from_roots;
+using ::dobc::characteristic_polynomial;
+using ::dobc::is_hurwitz_polynomial;
 
 // ---- transfer functions -------------------------------------------------------------------
 

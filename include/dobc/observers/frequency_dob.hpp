@@ -156,7 +156,7 @@ class FrequencyDob {
     validate::require(q.delay == 0.0, "q", "must have no delay");
     validate::require(q.is_strictly_proper(), "q", "must be strictly proper (a low-pass filter)");
     validate::require(!q.is_zero(), "q", "is zero");
-    validate::require(validate::spectral_abscissa(companion(q.den)) < 0.0, "q", "must be stable");
+    validate::require(validate::spectral_abscissa(companion_matrix(q.den)) < 0.0, "q", "must be stable");
     const double q0 = q.dc_gain();
     if (!(std::abs(q0 - 1.0) <= 1e-9)) {
       std::ostringstream os;
@@ -364,13 +364,6 @@ class FrequencyDob {
   using VecY = Eigen::Matrix<double, Nzy, 1>;
   using VecU = Eigen::Matrix<double, Nzu, 1>;
 
-  static Eigen::MatrixXd companion(const Eigen::VectorXd& den) {
-    const Eigen::Index n = den.size() - 1;
-    Eigen::MatrixXd c = Eigen::MatrixXd::Zero(n, n);
-    for (Eigen::Index j = 0; j < n; ++j) c(0, j) = -den(j + 1) / den(0);
-    for (Eigen::Index i = 1; i < n; ++i) c(i, i - 1) = 1.0;
-    return c;
-  }
   template <class V>
   void check_state(const V& v, const char* param) const {
     if (v.size() != ny_ + nu_)

@@ -37,7 +37,7 @@
 
 #include "dobc/core/status.hpp"
 #include "dobc/core/validate.hpp"
-#include "dobc/design/hurwitz.hpp"
+#include "dobc/core/polynomial.hpp"
 #include "dobc/observers/detail/nonlinear_common.hpp"
 #include "dobc/observers/detail/sampled_core.hpp"
 
@@ -74,15 +74,12 @@ class ExtendedHighGainObserver
     Eigen::VectorXd c(N + 2);
     c(0) = 1.0;
     for (int i = 0; i <= N; ++i) c(i + 1) = alpha(i);
-    validate::require(design::is_hurwitz_polynomial(c), "alpha",
+    validate::require(is_hurwitz_polynomial(c), "alpha",
                       "s^(n+1) + alpha1 s^n + ... + alpha_(n+1) must be Hurwitz");
     for (int i = 0; i <= N; ++i) h_(i) = alpha_(i) / std::pow(eps_, i + 1);
     validate::finite(h_, "epsilon");
-    // largest root modulus of the α-polynomial (companion matrix)
-    Eigen::MatrixXd comp = Eigen::MatrixXd::Zero(N + 1, N + 1);
-    comp.row(0) = -alpha_.transpose();
-    for (int i = 1; i <= N; ++i) comp(i, i - 1) = 1.0;
-    rho_ = comp.eigenvalues().cwiseAbs().maxCoeff();
+    // largest root modulus of the α-polynomial (eigenvalues of its companion matrix)
+    rho_ = companion_matrix(c).eigenvalues().cwiseAbs().maxCoeff();
     reset();
   }
 

@@ -34,7 +34,7 @@
 #include "dobc/core/status.hpp"
 #include "dobc/core/validate.hpp"
 #include "dobc/design/bandwidth.hpp"
-#include "dobc/design/hurwitz.hpp"
+#include "dobc/core/polynomial.hpp"
 #include "dobc/observers/detail/nonlinear_common.hpp"
 #include "dobc/observers/detail/sampled_core.hpp"
 
@@ -47,7 +47,7 @@ inline Eigen::VectorXd high_order_do_gains(const Eigen::VectorXcd& roots) {
   validate::require(roots.size() >= 1, "roots", "need q+1 >= 1 roots");
   for (Eigen::Index i = 0; i < roots.size(); ++i)
     validate::require(roots(i).real() < 0.0, "roots", "must lie in the open left half plane");
-  const Eigen::VectorXd c = design::polynomial_from_roots(roots);
+  const Eigen::VectorXd c = poly_from_roots(roots);
   return c.tail(c.size() - 1);
 }
 /// Gains with every root at -omega: @f$(s+\omega)^{q+1}@f$, e.g. q = 1, ω = 10 -> (20, 100);
@@ -92,7 +92,7 @@ class HighOrderDo
       Eigen::VectorXd c(Q + 2);
       c(0) = 1.0;
       for (int k = 0; k <= Q; ++k) c(k + 1) = G_(j, k);
-      validate::require(design::is_hurwitz_polynomial(c), "gammas",
+      validate::require(is_hurwitz_polynomial(c), "gammas",
                         "error polynomial s^(q+1) + g0 s^q + ... + gq of channel " +
                             std::to_string(j) + " is not Hurwitz");
     }

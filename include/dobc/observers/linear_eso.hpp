@@ -52,6 +52,7 @@
 
 #include "dobc/core/status.hpp"
 #include "dobc/core/validate.hpp"
+#include "dobc/design/ackermann.hpp"
 #include "dobc/design/bandwidth.hpp"
 #include "dobc/lti/c2d.hpp"
 #include "dobc/observers/detail/nonlinear_common.hpp"
@@ -61,34 +62,6 @@ namespace dobc {
 /// How LinearEso::step() discretises (2.29); see the file comment.
 enum class EsoDiscretization { exact_zoh, forward_euler };
 
-namespace detail {
-/// Observer gain by Ackermann's formula for the pair (M, C) (C a row): the gain L with
-/// det(zI - (M - L C)) = prod_i (z - r_i). The polynomial is applied in product form,
-/// prod (M - r_i I), which does not lose accuracy to cancellation when the roots cluster near
-/// z = 1 (small omega_o Ts). Throws naming "Ts" if (M, C) is numerically unobservable.
-inline Eigen::VectorXd ackermann_observer(const Eigen::MatrixXd& M, const Eigen::RowVectorXd& C,
-                                          const Eigen::VectorXcd& roots) {
-  const Eigen::Index n = M.rows();
-  Eigen::MatrixXd O(n, n);
-  Eigen::RowVectorXd r = C;
-  for (Eigen::Index i = 0; i < n; ++i) {
-    O.row(i) = r;
-    r = r * M;
-  }
-  Eigen::FullPivLU<Eigen::MatrixXd> lu(O);
-  validate::require(lu.isInvertible(), "Ts", "the sampled ESO model is not observable");
-  Eigen::MatrixXcd phi = Eigen::MatrixXcd::Identity(n, n);
-  const Eigen::MatrixXcd Mc = M.cast<std::complex<double>>();
-  for (Eigen::Index i = 0; i < roots.size(); ++i) {
-    Eigen::MatrixXcd f = Mc;
-    f.diagonal().array() -= roots(i);
-    phi = phi * f;
-  }
-  Eigen::VectorXd en = Eigen::VectorXd::Zero(n);
-  en(n - 1) = 1.0;
-  return phi.real() * lu.solve(en);
-}
-}  // namespace detail
 
 /// Linear ESO (2.29) of an n-th order integrator chain. `N` is the plant order n (fixed, or
 /// `Eigen::Dynamic` with n given at construction); the observer has n + 1 states.
@@ -368,7 +341,7 @@ class LinearEso {
       const Eigen::MatrixXd As = scaled_chain(n1_);
       Eigen::RowVectorXd C = Eigen::RowVectorXd::Zero(n1_);
       C(0) = 1.0;
-      const Eigen::VectorXd Ls = detail::ackermann_observer(As, C, zroots);
+      const Eigen::VectorXd Ls = design::ackermann_observer(As, C, zroots);
       Eigen::VectorXd Lp(n1_);
       for (Eigen::Index i = 0; i < n1_; ++i) Lp(i) = Ls(i) / std::pow(Ts, static_cast<double>(i));
       Lc = ab.Ad.partialPivLu().solve(Lp);
