@@ -137,7 +137,7 @@ int main() {
     // EHGO at Ts = 1e-3 (ε = 0.01, Ts ρ/ε = 0.1) started at x̂(0) = 0 (peaking) with the
     // saturated law: |u| <= M while ψ peaks, and σ̂ tracks 2 sin t
     const ch04::Plant432 plant{};
-    auto sim2 = dobc::sim::simulate(plant, ch04::make_ehgo_loop(ch04::make_ehgo_zero_start(0.01), plant.p.M),
+    auto sim2 = dobc::sim::simulate(plant, ch04::make_ehgo_loop(ch04::make_ehgo_zero_start(0.01), ch04::kSaturation432),
                                     ch04::ehgo_disturbance(), dobc::signals::constant(0.0));
     double worst2 = 0.0, umax = 0.0, cmdmax = 0.0;
     sim2.run_sampled(0.0, 10.0, 1e-3, 10, ch04::ehgo_x0(), [&](const auto& smp) {

@@ -80,7 +80,8 @@ Run4_32 run_4_32(double eps) {
   auto ah = [](const V2&) { return 1.0; };
   auto phi = [](const V2& x) { return -x(0) - 2.0 * x(1); };
   auto obs = dobc::make_extended_high_gain_observer<2>(eps, kAlpha, bh, ah);
-  auto law = dobc::make_saturated_high_gain_law<2>(plant.p.M, bh, ah, phi);
+  const double M = 10.0;  // saturation level of (4.31), as examples/scenarios/ch04.hpp (PROPOSED)
+  auto law = dobc::make_saturated_high_gain_law<2>(M, bh, ah, phi);
   using S = Eigen::Matrix<double, 7, 1>;  // [x; x̂, σ̂; x_target]
   S s = S::Zero();
   s(0) = 0.3;

@@ -22,6 +22,7 @@
 #include "dobc/design/harmonic_gain.hpp"
 #include "dobc/observers/ndo.hpp"
 #include "dobc/plants/example_3_8.hpp"
+#include "../examples/scenarios/ch03.hpp"  // the book's composite law of (3.8)
 #include "support/alloc_counter.hpp"
 #include "support/check.hpp"
 #include "support/conformance.hpp"
@@ -75,7 +76,7 @@ void run_stacked(const Obs& obs, const Plant& plant, Dist dist, V2 x0, double T,
     const V2 x = st.template head<2>();
     const Z z = st.template tail<nz>();
     const double dh = obs.disturbance_output(z, x)(0);
-    const Plant::Input u = plant.law(x, dh);
+    const Plant::Input u = ch03::book_law(x, dh);
     S ds;
     ds.template head<2>() = plant.derivative(t, x, u, Plant::Disturbance::Constant(dist(t, tk)));
     ds.template tail<nz>() = obs.derivative(t, z, u, x);
@@ -275,7 +276,7 @@ int main() {
       const int sub = 10;
       for (int k = 0; k < n; ++k) {
         const double tk = k * dt;
-        const Plant::Input u = plant.law(x, obs.disturbance_estimate()(0));
+        const Plant::Input u = ch03::book_law(x, obs.disturbance_estimate()(0));
         auto rhs = [&](double t, const V2& xx) {
           return plant.derivative(t, xx, u, Plant::Disturbance::Constant(tk >= 6.0 - 1e-9 ? 5.0 : 0.0));
         };

@@ -21,6 +21,11 @@ struct P {  // p(x) = lambda x2, generic in the scalar type (AutoDiff derives l(
 int main() {
   using Plant = dobc::plants::Example3_8;
   const Plant plant;
+  // the book's composite law u = (-k1 x1 - k2 x2 - x1 x2 - d_hat)/(1 + sin^2 x1), k1 = 10, k2 = 30
+  auto law = [](const Eigen::Vector2d& x, double d_hat) {
+    const double s = std::sin(x(0));
+    return Plant::Input((-10.0 * x(0) - 30.0 * x(1) - x(0) * x(1) - d_hat) / (1.0 + s * s));
+  };
   auto f = [](const Eigen::Vector2d& x) { return Plant::f(x); };
   auto g1 = [](const Eigen::Vector2d& x) { return Plant::g1(x); };
   auto g2 = [](const Eigen::Vector2d& x) { return Plant::g2(x); };
@@ -30,14 +35,14 @@ int main() {
   ndo.require_hurwitz_at(x);  // -l(x) g2(x) = -10: throws naming "p" otherwise
   ndo.initialize(x);          // d_hat(0) = 0
   const double dt = 1e-3;
-  Plant::Input u = plant.law(x, 0.0);
+  Plant::Input u = law(x, 0.0);
   for (int k = 0; k < 3000; ++k) {  // 0 .. 3 s
     const double t = k * dt;
     const Plant::Disturbance d = Plant::Disturbance::Constant(t >= 1.0 ? 5.0 : 0.0);
     x = dobc::Rk4::step([&](double tt, const Eigen::Vector2d& s) {
           return plant.derivative(tt, s, u, d); }, t, x, dt);   // u held over the sample
     ndo.step(dt, u, x);                  // the input that was applied, the newest state
-    u = plant.law(x, ndo.disturbance_estimate()(0));
+    u = law(x, ndo.disturbance_estimate()(0));
   }
   const double err = std::abs(ndo.disturbance_estimate()(0) - 5.0);
   std::printf("d_hat(3 s) = %.9f (d = 5), x(3 s) = (%.4f, %.4f)\n", ndo.disturbance_estimate()(0), x(0),

@@ -189,7 +189,9 @@ inline dobc::sim::Log fig_2_5(double Ts = 1e-3) {
 /// every 0.002 s. The known input u = sin t is the baseline law; the DO runs beside it (K_d = 0).
 inline dobc::sim::Log fig_2_7(double h = 1e-4) {
   using P = dobc::plants::Example2_21;
-  dobc::LinearDo<2, 1, 2> obs(P::A(), P::Bu(), P::Bd(), P::L());
+  // observer gain L = 20 I (PROPOSED): error dynamics -L Bd = -20 I
+  const Eigen::Matrix2d L = 20.0 * Eigen::Matrix2d::Identity();
+  dobc::LinearDo<2, 1, 2> obs(P::A(), P::Bu(), P::Bd(), L);
   obs.reset(V2::Zero(), 0.0);
   auto input = dobc::law<V1, V2, double>([](double t, const V2&, double) { return V1(P::input(t)); });
   dobc::sim::Log log{"d1_d1", "d1_dhat1", "d1_ed1", "d2_d2", "d2_dhat2", "d2_ed2"};

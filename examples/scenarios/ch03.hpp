@@ -82,6 +82,15 @@ inline HarmonicNdo make_harmonic_ndo(double l1 = 10.0, double l2 = 10.0) {
   return HarmonicNdo(exo_A(), exo_C(), F{}, G1{}, G2{}, PHarmonic{l1, l2});
 }
 
+/// The book's composite law of (3.8), u = (-k1 x1 - k2 x2 - x1 x2 - d̂)/(1 + sin^2 x1), with
+/// k1 = 10, k2 = 30 (FOUND, book l.1036-1041).
+inline Plant::Input book_law(const V2& x, double d_hat, double k1 = 10.0, double k2 = 30.0) {
+  const double s = std::sin(x(0));
+  Plant::Input u;
+  u(0) = (-k1 * x(0) - k2 * x(1) - x(0) * x(1) - d_hat) / (1.0 + s * s);
+  return u;
+}
+
 /// The book's composite law of (3.8), u = (-k1 x1 - k2 x2 - x1 x2 - d̂)/(1 + sin^2 x1), as a
 /// controller of the concept (controllers/controller.hpp) owning its NDO: the observer is fed
 /// the input the loop applied. The compensation gain -1/(1 + sin^2 x1) = -g1(x)^+ g2(x)
@@ -95,21 +104,21 @@ class BookLaw {
   using Reference = double;
   using State = typename Observer::State;
 
-  explicit BookLaw(Observer obs, Plant plant = Plant{}) : obs_(std::move(obs)), plant_(plant) {}
+  explicit BookLaw(Observer obs) : obs_(std::move(obs)) {}
 
   // sampled form
   void start(double t0, const Input&) { obs_.set_time(t0); }
   const Input& update(double, double dt, const Measurement& y, const Reference&,
                       const Input& u_applied) noexcept {
     if (dt > 0.0) obs_.step(dt, u_applied, y);
-    u_ = plant_.law(y, obs_.disturbance_estimate()(0));
+    u_ = book_law(y, obs_.disturbance_estimate()(0));
     return u_;
   }
   // continuous form
   State state() const { return obs_.state(); }
   void set_state(double t, const State& c, const Measurement& y) { obs_.set_state(t, c, y); }
   Input output(double, const State& c, const Measurement& y, const Reference&) const {
-    return plant_.law(y, obs_.disturbance_output(c, y)(0));
+    return book_law(y, obs_.disturbance_output(c, y)(0));
   }
   template <class DC>
   void derivative(double t, const State& c, const Measurement& y, const Reference&,
@@ -124,7 +133,6 @@ class BookLaw {
 
  private:
   Observer obs_;
-  Plant plant_;
   Input u_ = Input::Zero();
 };
 

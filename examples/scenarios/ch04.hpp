@@ -129,6 +129,8 @@ inline double rms_error(const Trace& tr, double t_from = 0.0) {
 
 // ---- Figure 4.6: extended high-gain observer on (4.32) ---------------------------------------
 using Plant432 = dobc::plants::Example4_32;
+/// Saturation level M of (4.31), |u| <= M (PROPOSED).
+inline constexpr double kSaturation432 = 10.0;
 struct BHat {
   double operator()(const V2& x) const { return std::sin(x(0)) + std::exp(x(0)); }
 };
@@ -177,7 +179,7 @@ struct EhgoTrace {
 /// Fig. 4.6 in continuous mode, RK4 at h = ε/20 by default, 0..T.
 inline EhgoTrace run_ehgo(double eps = 0.01, double T = 10.0, double h = 0.0) {
   const Plant432 plant{};
-  auto sim = dobc::sim::simulate(plant, make_ehgo_loop(make_ehgo(eps, ehgo_x0()(0)), plant.p.M),
+  auto sim = dobc::sim::simulate(plant, make_ehgo_loop(make_ehgo(eps, ehgo_x0()(0)), kSaturation432),
                                  ehgo_disturbance(), dobc::signals::constant(0.0));
   EhgoTrace tr;
   sim.run_continuous(0.0, T, h > 0.0 ? h : eps / 20.0, ehgo_x0(), [&](const auto& s) {

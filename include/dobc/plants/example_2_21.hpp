@@ -5,8 +5,9 @@
 /// below are PROPOSED (parameters.md item i), consistent with Figure 2.7 (two disturbances
 /// over 0-2 s, d1 up to about 2, d2 up to about 3-4):
 /// @f[ A = \begin{bmatrix} 0 & 1 \\ -1 & -2 \end{bmatrix},\; B_u = \begin{bmatrix}0\\1
-///     \end{bmatrix},\; B_d = I_2,\; C = I_2,\; u = \sin t,\; L = 20 I_2, @f]
-/// d1 = 2·1(t >= 0.5), d2 = 3·1(t >= 1).
+///     \end{bmatrix},\; B_d = I_2,\; C = I_2,\; u = \sin t, @f]
+/// d1 = 2·1(t >= 0.5), d2 = 3·1(t >= 1). The observer gain of Fig. 2.7 (L = 20 I, PROPOSED) is
+/// a scenario value: examples/scenarios/ch02.hpp.
 #include <cmath>
 
 #include <algorithm>
@@ -30,8 +31,6 @@ struct Example2_21 {
   static Eigen::Matrix2d A() { return (Eigen::Matrix2d() << 0, 1, -1, -2).finished(); }
   static Eigen::Vector2d Bu() { return Eigen::Vector2d(0, 1); }
   static Eigen::Matrix2d Bd() { return Eigen::Matrix2d::Identity(); }
-  /// Observer gain L = 20 I (PROPOSED): -L Bd = -20 I.
-  static Eigen::Matrix2d L() { return 20.0 * Eigen::Matrix2d::Identity(); }
 
   State derivative(double, const State& x, const Input& u, const Disturbance& d) const {
     return A() * x + Bu() * u(0) + Bd() * d;

@@ -4,8 +4,8 @@
 /// @f[ \dot x_1 = x_2,\qquad \dot x_2 = x_1 x_2 + (1 + \sin^2 x_1)\,u + d \qquad (3.8) @f]
 /// i.e. f(x) = [x2, x1 x2]^T, g1(x) = [0, 1 + sin^2 x1]^T, g2(x) = [0, 1]^T (FOUND: the book
 /// prints the model). The whole state is measured (y = x), as the NDO (3.5) requires.
-/// The book's composite law is u = (-k1 x1 - k2 x2 - x1 x2 - d̂)/(1 + sin^2 x1) with
-/// k1 = 10, k2 = 30 (FOUND, l.1036-1041); see `Example3_8::law`.
+/// The book's composite law u = (-k1 x1 - k2 x2 - x1 x2 - d̂)/(1 + sin^2 x1) (k1 = 10, k2 = 30,
+/// FOUND, l.1036-1041) is scenario code: `ch03::book_law` in examples/scenarios/ch03.hpp.
 #include <cmath>
 
 #include <Eigen/Core>
@@ -20,10 +20,7 @@ struct Example3_8 {
   using Input = Eigen::Matrix<double, nu, 1>;
   using Disturbance = Eigen::Matrix<double, nd, 1>;
   using Output = Eigen::Matrix<double, ny, 1>;
-  struct Params {
-    double k1 = 10.0;  ///< feedback gain on x1 (FOUND, book l.1041)
-    double k2 = 30.0;  ///< feedback gain on x2 (FOUND, book l.1041)
-  };
+  struct Params {};  ///< the model has no parameters
   Params p;
 
   /// f(x) = [x2, x1 x2]^T (3.8).
@@ -40,14 +37,6 @@ struct Example3_8 {
     return f(x) + g1(x) * u(0) + g2(x) * d(0);
   }
   Output output(double, const State& x, const Input&, const Disturbance&) const { return x; }
-
-  /// The book's composite control u = (-k1 x1 - k2 x2 - x1 x2 - d̂)/(1 + sin^2 x1).
-  Input law(const State& x, double d_hat) const {
-    const double s = std::sin(x(0));
-    Input u;
-    u(0) = (-p.k1 * x(0) - p.k2 * x(1) - x(0) * x(1) - d_hat) / (1.0 + s * s);
-    return u;
-  }
 };
 
 }  // namespace plants

@@ -3,9 +3,9 @@
 /// Numerical example (4.32) of Chapter 4 (book l.1395-1440, Figure 4.6), the extended
 /// high-gain observer example:
 /// @f[ \dot x_1 = x_2,\qquad \dot x_2 = \sin x_1 + e^{x_1} + u + d,\qquad y = x_1 \qquad (4.32) @f]
-/// (FOUND: the book prints the model). Scenario values are PROPOSED (parameters.md item i):
-/// observer α = (3, 3, 1), ε = 0.01; target feedback φ(x) = -x1 - 2x2; saturation |u| <= 10;
-/// d(t) = 2 sin t; x(0) = [0.3, 0], x̂(0) = 0.
+/// (FOUND: the book prints the model). The scenario of Fig. 4.6 (observer α = (3, 3, 1),
+/// ε = 0.01, target feedback φ(x) = -x1 - 2x2, saturation |u| <= M = 10, d(t) = 2 sin t,
+/// x(0) = [0.3, 0]; all PROPOSED, docs/parameters.md) lives in examples/scenarios/ch04.hpp.
 #include <cmath>
 
 #include <Eigen/Core>
@@ -20,11 +20,7 @@ struct Example4_32 {
   using Input = Eigen::Matrix<double, nu, 1>;
   using Disturbance = Eigen::Matrix<double, nd, 1>;
   using Output = Eigen::Matrix<double, ny, 1>;
-  struct Params {
-    double epsilon = 0.01;  ///< observer ε (PROPOSED)
-    double M = 10.0;        ///< input saturation level of (4.31) (PROPOSED)
-    double k1 = 1.0, k2 = 2.0;  ///< target feedback φ = -k1 x1 - k2 x2 (PROPOSED)
-  };
+  struct Params {};  ///< the model has no parameters (scenario values: examples/scenarios/ch04.hpp)
   Params p;
 
   /// b(x) = sin x1 + e^{x1} (known), a(x) = 1.
