@@ -5,4 +5,5 @@
 #include "dobc/controllers/composite.hpp"
 #include "dobc/controllers/controller.hpp"
 #include "dobc/controllers/setpoint_control.hpp"
+#include "dobc/controllers/sliding_mode.hpp"
 #include "dobc/controllers/state_feedback.hpp"

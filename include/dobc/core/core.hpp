@@ -3,6 +3,7 @@
 /// Umbrella header of the core: errors, validation, fixed-step integrators.
 #include "dobc/core/error.hpp"
 #include "dobc/core/integrators.hpp"
+#include "dobc/core/power.hpp"
 #include "dobc/core/status.hpp"
 #include "dobc/core/traits.hpp"
 #include "dobc/core/validate.hpp"

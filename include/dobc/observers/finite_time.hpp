@@ -160,6 +160,16 @@ class FiniteTimeDo
     if (k < 0 || k >= Lorder) return Channels::Constant(std::nan(""));
     return this->z_.template segment<Nx>((k + 1) * Nx);
   }
+  /// v_i of (4.35)-(4.36) (i = 0..l-1, all channels) at the state z and the measurement x:
+  /// the differentiator's estimate of w^{(i)} (v_0 ≈ w, v_1 ≈ ẇ = the rate of ŵ = z_1; the
+  /// term v_1 of the FTDO-based laws (9.31)-(9.34)). NaN for i outside 0..l-1.
+  Channels v_output(const State& z, const Measurement& x, int i) const {
+    if (i < 0 || i >= Lorder) return Channels::Constant(std::nan(""));
+    return differentiator_rhs(z, x).template segment<Nx>(i * Nx);
+  }
+  /// v_i at the newest sample: the stored z and the measurement the observer holds (the
+  /// newest accepted one, or the one given to initialize()/set_state()).
+  Channels v_estimate(int i) const { return v_output(this->z_, this->y_prev_, i); }
   const Eigen::Matrix<double, Nd, Nx>& pseudo_inverse() const { return Fp_; }
   const Lambdas& lambda() const { return lambda_; }
   const Channels& lipschitz() const { return L_; }

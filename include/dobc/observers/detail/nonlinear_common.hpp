@@ -10,6 +10,7 @@
 #include <Eigen/Core>
 #include <Eigen/LU>
 
+#include "dobc/core/power.hpp"
 #include "dobc/core/status.hpp"
 #include "dobc/core/validate.hpp"
 
@@ -96,13 +97,9 @@ void matvec(const Eigen::MatrixBase<DO>& out_, const Eigen::MatrixBase<DM>& M,
   }
 }
 
-/// Signed power |e|^a sign(e), with sign(0) = 0: continuous for a > 0, exactly 0 at e = 0
-/// (no NaN, no division), a = 0 gives sign(e).
-inline double signed_pow(double e, double a) noexcept {
-  if (e > 0.0) return a == 0.0 ? 1.0 : std::pow(e, a);
-  if (e < 0.0) return a == 0.0 ? -1.0 : -std::pow(-e, a);
-  return 0.0;
-}
+/// Signed power |e|^a sign(e), with sign(0) = 0: dobc::signed_power (core/power.hpp), the one
+/// implementation.
+inline double signed_pow(double e, double a) noexcept { return ::dobc::signed_power(e, a); }
 
 /// Left pseudo-inverse (F^T F)^{-1} F^T of a full-column-rank F; throws naming `param` if F
 /// is not finite or not of full column rank.

@@ -1,0 +1,478 @@
+#pragma once
+/// @file
+/// The sliding-mode family of Chapter 9 for the second-order system with a mismatched
+/// disturbance d (and, in (9.26), a matched one d0)
+/// @f[ \dot x_1 = x_2 + d,\qquad \dot x_2 = a(x) + b(x)\,u\;(+\,d_0),\qquad y = x_1
+///     \qquad (9.1),\ (9.26) @f]
+/// regulated to the origin (the reference argument of the controller concept is ignored).
+/// `Model` is any type with `double a(const Eigen::Vector2d&) const` and
+/// `double b(const Eigen::Vector2d&) const` (the plants plants::Example9_25 / Example9_26 are
+/// models). The measurement is the state x = [x1, x2].
+///
+/// | type | surface | law | book |
+/// |---|---|---|---|
+/// | Smc | s = x2 + c x1 | u = -b⁻¹[a + c x2 + k sgn(s)] | (9.2) |
+/// | IntegralSmc | s = x2 + c1 x1 + c2 ∫x1 | u = -b⁻¹[a + c1 x2 + c2 x1 + k sgn(s)] | (9.5)-(9.6) |
+/// | DobSmc<Obs> | s = x2 + c x1 + d̂ | u = -b⁻¹[a + c (x2 + d̂) + k sgn(s)] | (9.10)-(9.12) |
+/// | Ntsmc | s = x1 + β⁻¹ x2^{p/q} | u = -b⁻¹[a + β (q/p) x2^{2-p/q} + k sgn(s)] | (9.27)-(9.28) |
+/// | FtdoNtsmc<Obs> | s = x1 + β⁻¹ (x2 + d̂)^{p/q} | u = -b⁻¹[a (+ d̂0) + β (q/p)(x2 + d̂)^{2-p/q} + v1 + k sgn(s)\|s\|^α] | (9.31)-(9.34), (9.43) |
+///
+/// The conventional SMC on its sliding surface obeys (9.4), x1' = -c x1 + d: a constant
+/// mismatched d leaves the offset x1 = d/c (Smc::sliding_offset). DobSmc's sliding motion is
+/// x1' = -c x1 + e_d with e_d = d - d̂ (9.21), so the offset vanishes with the estimation
+/// error; its reaching condition (Theorem 9.1) is k > (c + l g2) e_d* where e_d* bounds |e_d|,
+/// checked at construction when the bound is given (SmcErrorBound). DO-LSMC, the comparison of
+/// Figures 9.7-9.8, is DobSmc (a linear surface) with the NDO of Section 9.2.
+///
+/// Switching: sgn(s) (sgn(0) = 0), or with a boundary layer φ > 0 (off by default) the
+/// saturation sat(s/φ). Fractional powers are the real branch of odd-rational powers, evaluated
+/// with the one helper dobc::signed_power(x, a) (core/power.hpp) = sgn(x)|x|^a (0 at 0, never pow of a negative base):
+/// with p, q odd, x^{p/q} and x^{2-p/q} are odd functions (2q - p is odd), so they are
+/// signed_power(x, p/q) and signed_power(x, 2 - p/q). No term with a negative exponent is
+/// evaluated, so nothing is infinite at x = 0 (the slope of x^{2-p/q} is, but it is never
+/// computed).
+///
+/// Sampled form (what a target runs, the reference of the book's figures in
+/// examples/ch09_sliding_mode.cpp): the law at the sample with the newest measurement and the
+/// newest estimate (observers stepped first with the input applied over the last interval);
+/// IntegralSmc's ∫x1 by the trapezoidal rule between samples. Continuous form: the observer's
+/// state (and ∫x1) integrated by the runner with the plant; with a discontinuous law a
+/// fixed-step integrator chatters at its own step size, so its results at h and h/2 agree only
+/// to O(h) (tests/test_sliding_mode.cpp measures it).
+///
+/// Bad gains (c <= 0, k <= 0, β <= 0, p or q not positive odd integers, p/q outside (1, 2),
+/// α outside (0, 1), φ < 0, anything non-finite) throw dobc::invalid_argument naming the gain.
+/// update() never allocates and never throws.
+#include <cmath>
+#include <optional>
+#include <string>
+#include <utility>
+
+#include <Eigen/Core>
+
+#include "dobc/controllers/controller.hpp"
+#include "dobc/core/power.hpp"
+#include "dobc/core/status.hpp"
+#include "dobc/core/traits.hpp"
+#include "dobc/core/validate.hpp"
+
+namespace dobc {
+
+/// The switching function: sgn(s) for phi = 0, sat(s / phi) for a boundary layer phi > 0.
+inline double switching(double s, double phi) noexcept {
+  if (phi > 0.0) {
+    const double r = s / phi;
+    return r > 1.0 ? 1.0 : (r < -1.0 ? -1.0 : r);
+  }
+  return s > 0.0 ? 1.0 : (s < 0.0 ? -1.0 : 0.0);
+}
+
+/// The estimation-error bound of Theorem 9.1: l g2 (> 0, Lemma 9.1) and e_d* >= sup|d - d̂|.
+struct SmcErrorBound {
+  double lg2;     ///< the observer gain product l g2 of (9.10) (l for example (9.25))
+  double ed_max;  ///< e_d*, the bound of |d - d̂|
+};
+
+namespace detail {
+inline void smc_gain(double v, const char* name) { validate::positive(v, name); }
+inline void smc_layer(double phi) { validate::nonnegative(phi, "boundary_layer"); }
+inline void smc_pq(int p, int q) {
+  validate::require(p > 0 && p % 2 == 1, "p", "must be a positive odd integer (got " +
+                                                   std::to_string(p) + ")");
+  validate::require(q > 0 && q % 2 == 1, "q", "must be a positive odd integer (got " +
+                                                   std::to_string(q) + ")");
+  validate::require(p > q && p < 2 * q, "p/q",
+                    "must lie in (1, 2) (got " + std::to_string(p) + "/" + std::to_string(q) + ")");
+}
+inline void smc_alpha(double alpha) {
+  validate::require(std::isfinite(alpha) && alpha > 0.0 && alpha < 1.0, "alpha",
+                    "must lie in (0, 1) (got " + std::to_string(alpha) + ")");
+}
+}  // namespace detail
+
+/// Conventional SMC (9.2): s = x2 + c x1, u = -b⁻¹[a(x) + c x2 + k sgn(s)]. Stateless.
+template <class Model>
+class Smc {
+ public:
+  static constexpr int nc = 0;
+  using Input = Eigen::Matrix<double, 1, 1>;
+  using Measurement = Eigen::Vector2d;
+  using Reference = double;
+  using State = NoState;
+
+  /// @throws dobc::invalid_argument naming "c", "k" or "boundary_layer".
+  Smc(Model model, double c, double k, double boundary_layer = 0.0)
+      : m_(std::move(model)), c_(c), k_(k), phi_(boundary_layer) {
+    detail::smc_gain(c, "c");
+    detail::smc_gain(k, "k");
+    detail::smc_layer(boundary_layer);
+  }
+  void start(double, const Input&) {}
+  const Input& update(double, double, const Measurement& x, const Reference&,
+                      const Input&) noexcept {
+    u_(0) = law(x);
+    return u_;
+  }
+  State state() const { return State(); }
+  void set_state(double, const State&, const Measurement&) {}
+  Input output(double, const State&, const Measurement& x, const Reference&) const {
+    return Input(law(x));
+  }
+  template <class DC>
+  void derivative(double, const State&, const Measurement&, const Reference&, const Input&,
+                  DC&) const {}
+
+  /// s = x2 + c x1.
+  double surface(const Measurement& x) const { return x(1) + c_ * x(0); }
+  /// The offset of the sliding motion (9.4), x1' = -c x1 + d, under a constant d: x1 = d/c
+  /// (and x2 = -d).
+  double sliding_offset(double d) const { return d / c_; }
+  double c() const { return c_; }
+  double k() const { return k_; }
+  double boundary_layer() const { return phi_; }
+  const Model& model() const { return m_; }
+
+ private:
+  double law(const Measurement& x) const noexcept {
+    return -(m_.a(x) + c_ * x(1) + k_ * switching(surface(x), phi_)) / m_.b(x);
+  }
+  Model m_;
+  double c_, k_, phi_;
+  Input u_ = Input::Zero();
+};
+
+/// Integral SMC (9.5)-(9.6): s = x2 + c1 x1 + c2 η, η = ∫ x1 (controller state),
+/// u = -b⁻¹[a(x) + c1 x2 + c2 x1 + k sgn(s)]. On s = 0: x1'' + c1 x1' + c2 x1 = ḋ (9.7).
+template <class Model>
+class IntegralSmc {
+ public:
+  static constexpr int nc = 1;
+  using Input = Eigen::Matrix<double, 1, 1>;
+  using Measurement = Eigen::Vector2d;
+  using Reference = double;
+  using State = Eigen::Matrix<double, 1, 1>;
+
+  /// @throws dobc::invalid_argument naming "c1", "c2", "k" or "boundary_layer".
+  IntegralSmc(Model model, double c1, double c2, double k, double boundary_layer = 0.0)
+      : m_(std::move(model)), c1_(c1), c2_(c2), k_(k), phi_(boundary_layer) {
+    detail::smc_gain(c1, "c1");
+    detail::smc_gain(c2, "c2");
+    detail::smc_gain(k, "k");
+    detail::smc_layer(boundary_layer);
+  }
+  /// Keeps the configured integral (set_integral, 0 by default).
+  void start(double, const Input&) { first_ = true; }
+  const Input& update(double, double dt, const Measurement& x, const Reference&,
+                      const Input&) noexcept {
+    if (!first_ && dt > 0.0) eta_(0) += 0.5 * dt * (x1_prev_ + x(0));
+    first_ = false;
+    x1_prev_ = x(0);
+    u_(0) = law(eta_(0), x);
+    return u_;
+  }
+  State state() const { return eta_; }
+  void set_state(double, const State& c, const Measurement& x) {
+    eta_ = c;
+    x1_prev_ = x(0);
+  }
+  Input output(double, const State& c, const Measurement& x, const Reference&) const {
+    return Input(law(c(0), x));
+  }
+  template <class DC>
+  void derivative(double, const State&, const Measurement& x, const Reference&, const Input&,
+                  DC& dc) const {
+    dc(0) = x(0);
+  }
+
+  /// s = x2 + c1 x1 + c2 η.
+  double surface(double eta, const Measurement& x) const {
+    return x(1) + c1_ * x(0) + c2_ * eta;
+  }
+  void set_integral(double eta) {
+    validate::finite(eta, "eta");
+    eta_(0) = eta;
+  }
+  double integral() const { return eta_(0); }
+  double c1() const { return c1_; }
+  double c2() const { return c2_; }
+  double k() const { return k_; }
+
+ private:
+  double law(double eta, const Measurement& x) const noexcept {
+    return -(m_.a(x) + c1_ * x(1) + c2_ * x(0) + k_ * switching(surface(eta, x), phi_)) /
+           m_.b(x);
+  }
+  Model m_;
+  double c1_, c2_, k_, phi_;
+  State eta_ = State::Zero();
+  Input u_ = Input::Zero();
+  double x1_prev_ = 0.0;
+  bool first_ = true;
+};
+
+/// Shared bookkeeping of the observer-based sliding-mode controllers: the owned observer, fed
+/// the input the loop applied; rejected observer steps counted.
+template <class Observer>
+class SmcObserverSlot {
+ public:
+  using Input = Eigen::Matrix<double, 1, 1>;
+  using Measurement = Eigen::Vector2d;
+  static constexpr int nc = Observer::nz;
+  using State = typename Observer::State;
+  static_assert(Observer::Measurement::RowsAtCompileTime == 2,
+                "dobc sliding-mode controllers: the observer must measure the state x = [x1, x2]");
+  static_assert(Observer::Input::RowsAtCompileTime == 1,
+                "dobc sliding-mode controllers: the observer must take the single input u");
+
+  Observer& observer() { return obs_; }
+  const Observer& observer() const { return obs_; }
+  /// d̂ of the mismatched channel at the newest sample.
+  double disturbance_estimate() const { return obs_.disturbance_estimate()(0); }
+  long rejected_samples() const { return rejected_; }
+  StepStatus last_observer_status() const { return last_; }
+
+  State state() const { return obs_.state(); }
+  void set_state(double t, const State& c, const Measurement& x) { obs_.set_state(t, c, x); }
+  template <class DC>
+  void derivative(double t, const State& c, const Measurement& x, const double&,
+                  const Input& u, DC& dc) const {
+    dc = obs_.derivative(t, c, u, x);
+  }
+
+ protected:
+  explicit SmcObserverSlot(Observer obs) : obs_(std::move(obs)) {}
+  void start_observer(double t0) {
+    if constexpr (detail::has_set_time<Observer>::value) obs_.set_time(t0);
+    rejected_ = 0;
+  }
+  void step_observer(double dt, const Input& u_applied, const Measurement& x) noexcept {
+    if (dt > 0.0) {
+      last_ = obs_.step(dt, u_applied, x);
+      if (last_ != StepStatus::ok) ++rejected_;
+    }
+  }
+  Observer obs_;
+  long rejected_ = 0;
+  StepStatus last_ = StepStatus::ok;
+};
+
+/// DOB-SMC (9.10)-(9.12), a template over the observer: s = x2 + c x1 + d̂,
+/// u = -b⁻¹[a(x) + c (x2 + d̂) + k sgn(s)], d̂ the observer's estimate of the mismatched d
+/// (the NDO (9.10) in the book: d̂ = p + l x1, ṗ = -l p - l (x2 + l x1)). Initialise the
+/// observer with d̂(0) = 0 (initialize(x0)): until a disturbance acts DOB-SMC is the SMC (9.2)
+/// (Remark 9.4). Also DO-LSMC (Figures 9.7-9.8).
+template <class Observer, class Model>
+class DobSmc : public SmcObserverSlot<Observer> {
+  using Slot = SmcObserverSlot<Observer>;
+
+ public:
+  using typename Slot::Input;
+  using typename Slot::Measurement;
+  using typename Slot::State;
+  using Reference = double;
+  static constexpr int nc = Slot::nc;
+
+  /// @param bound the estimation-error bound of Theorem 9.1, if known: then k > (c + l g2) e_d*
+  ///        is required.
+  /// @throws dobc::invalid_argument naming "c", "k" (also when Theorem 9.1's condition fails),
+  ///         "boundary_layer", "lg2" or "ed_max".
+  DobSmc(Observer obs, Model model, double c, double k, double boundary_layer = 0.0,
+         std::optional<SmcErrorBound> bound = std::nullopt)
+      : Slot(std::move(obs)), m_(std::move(model)), c_(c), k_(k), phi_(boundary_layer) {
+    detail::smc_gain(c, "c");
+    detail::smc_gain(k, "k");
+    detail::smc_layer(boundary_layer);
+    if (bound) {
+      validate::positive(bound->lg2, "lg2");
+      validate::nonnegative(bound->ed_max, "ed_max");
+      const double need = (c + bound->lg2) * bound->ed_max;
+      validate::require(k > need, "k",
+                        "Theorem 9.1 needs k > (c + l g2) e_d* = " + std::to_string(need) +
+                            " (got " + std::to_string(k) + ")");
+    }
+  }
+  void start(double t0, const Input&) { this->start_observer(t0); }
+  const Input& update(double, double dt, const Measurement& x, const Reference&,
+                      const Input& u_applied) noexcept {
+    this->step_observer(dt, u_applied, x);
+    u_(0) = law(x, this->obs_.disturbance_estimate()(0));
+    return u_;
+  }
+  Input output(double, const State& z, const Measurement& x, const Reference&) const {
+    return Input(law(x, this->obs_.disturbance_output(z, x)(0)));
+  }
+
+  /// s = x2 + c x1 + d̂ (9.11).
+  double surface(const Measurement& x, double dhat) const { return x(1) + c_ * x(0) + dhat; }
+  double c() const { return c_; }
+  double k() const { return k_; }
+  double boundary_layer() const { return phi_; }
+
+ private:
+  double law(const Measurement& x, double dhat) const noexcept {
+    return -(m_.a(x) + c_ * (x(1) + dhat) + k_ * switching(surface(x, dhat), phi_)) / m_.b(x);
+  }
+  Model m_;
+  double c_, k_, phi_;
+  Input u_ = Input::Zero();
+};
+
+/// The NTSMC gains shared by Ntsmc and FtdoNtsmc: β > 0, p, q positive odd with 1 < p/q < 2,
+/// k > 0.
+struct NtsmcGains {
+  double beta = 1.0;
+  int p = 5, q = 3;
+  double k = 3.0;
+};
+
+namespace detail {
+inline void check_ntsmc(const NtsmcGains& g) {
+  validate::positive(g.beta, "beta");
+  smc_pq(g.p, g.q);
+  validate::positive(g.k, "k");
+}
+}  // namespace detail
+
+/// Nonsingular terminal SMC (9.27)-(9.28): s = x1 + β⁻¹ x2^{p/q},
+/// u = -b⁻¹[a(x) + β (q/p) x2^{2-p/q} + k sgn(s)]. On s = 0: x1' = -(β x1)^{q/p} + d (9.30).
+template <class Model>
+class Ntsmc {
+ public:
+  static constexpr int nc = 0;
+  using Input = Eigen::Matrix<double, 1, 1>;
+  using Measurement = Eigen::Vector2d;
+  using Reference = double;
+  using State = NoState;
+
+  /// @throws dobc::invalid_argument naming "beta", "p", "q", "p/q", "k" or "boundary_layer".
+  Ntsmc(Model model, NtsmcGains g, double boundary_layer = 0.0)
+      : m_(std::move(model)), g_(g), phi_(boundary_layer) {
+    detail::check_ntsmc(g);
+    detail::smc_layer(boundary_layer);
+    r_ = static_cast<double>(g.p) / g.q;
+  }
+  void start(double, const Input&) {}
+  const Input& update(double, double, const Measurement& x, const Reference&,
+                      const Input&) noexcept {
+    u_(0) = law(x);
+    return u_;
+  }
+  State state() const { return State(); }
+  void set_state(double, const State&, const Measurement&) {}
+  Input output(double, const State&, const Measurement& x, const Reference&) const {
+    return Input(law(x));
+  }
+  template <class DC>
+  void derivative(double, const State&, const Measurement&, const Reference&, const Input&,
+                  DC&) const {}
+
+  /// s = x1 + β⁻¹ x2^{p/q} (9.27).
+  double surface(const Measurement& x) const {
+    return x(0) + signed_power(x(1), r_) / g_.beta;
+  }
+  const NtsmcGains& gains() const { return g_; }
+
+ private:
+  double law(const Measurement& x) const noexcept {
+    return -(m_.a(x) + g_.beta / r_ * signed_power(x(1), 2.0 - r_) +
+             g_.k * switching(surface(x), phi_)) /
+           m_.b(x);
+  }
+  Model m_;
+  NtsmcGains g_;
+  double phi_, r_ = 5.0 / 3.0;
+  Input u_ = Input::Zero();
+};
+
+/// FTDO-based continuous NTSMC (9.31)-(9.34), a template over a finite-time observer that
+/// exposes the derivative estimate v1 (FiniteTimeDo::v_estimate / v_output, channel 0 = the
+/// x1 channel): s = x1 + β⁻¹ x̄2^{p/q} with x̄2 = x2 + d̂ (9.33),
+/// u = -b⁻¹[a(x) + β (q/p) x̄2^{2-p/q} + v1 + k sgn(s)|s|^α] (9.34), 0 < α < 1.
+/// With `matched = true` the law is the extension (9.43) for matched plus mismatched
+/// disturbances, u = -b⁻¹[a(x) + d̂0 + ...], with d̂0 the observer's second estimate (an FTDO
+/// with F = I2 on example (9.26) estimates [d, d0]). Remark 9.5: started with z0 = x1(0) and
+/// zero derivative estimates, d̂ = v1 = 0 until a disturbance acts and the law is NTSMC's
+/// with the continuous reaching law.
+template <class Observer, class Model>
+class FtdoNtsmc : public SmcObserverSlot<Observer> {
+  using Slot = SmcObserverSlot<Observer>;
+  static_assert(Observer::l >= 2,
+                "dobc::FtdoNtsmc: the finite-time observer must be of order l >= 2 so that its "
+                "derivative estimate v1 exists");
+
+ public:
+  using typename Slot::Input;
+  using typename Slot::Measurement;
+  using typename Slot::State;
+  using Reference = double;
+  static constexpr int nc = Slot::nc;
+
+  /// @throws dobc::invalid_argument naming "beta", "p", "q", "p/q", "k", "alpha" or "matched"
+  ///         (the observer estimates no matched disturbance).
+  FtdoNtsmc(Observer obs, Model model, NtsmcGains g, double alpha, bool matched = false)
+      : Slot(std::move(obs)), m_(std::move(model)), g_(g), alpha_(alpha), matched_(matched) {
+    detail::check_ntsmc(g);
+    detail::smc_alpha(alpha);
+    validate::require(!matched || Observer::nd >= 2, "matched",
+                      "(9.43) needs an observer whose second estimate is the matched d0");
+    r_ = static_cast<double>(g.p) / g.q;
+  }
+  void start(double t0, const Input&) { this->start_observer(t0); }
+  const Input& update(double, double dt, const Measurement& x, const Reference&,
+                      const Input& u_applied) noexcept {
+    this->step_observer(dt, u_applied, x);
+    const auto& e = this->obs_.disturbance_estimate();
+    u_(0) = law(x, e(0), matched_estimate(e), this->obs_.v_estimate(1)(0));
+    return u_;
+  }
+  Input output(double, const State& z, const Measurement& x, const Reference&) const {
+    const auto e = this->obs_.disturbance_output(z, x);
+    return Input(law(x, e(0), matched_estimate(e), this->obs_.v_output(z, x, 1)(0)));
+  }
+
+  /// s = x1 + β⁻¹ (x2 + d̂)^{p/q} (9.33).
+  double surface(const Measurement& x, double dhat) const {
+    return x(0) + signed_power(x(1) + dhat, r_) / g_.beta;
+  }
+  /// v1 (≈ the rate of d̂) at the newest sample.
+  double v1() const { return this->obs_.v_estimate(1)(0); }
+  const NtsmcGains& gains() const { return g_; }
+  double alpha() const { return alpha_; }
+  bool matched() const { return matched_; }
+
+ private:
+  template <class E>
+  double matched_estimate(const E& e) const noexcept {
+    if constexpr (Observer::nd >= 2) return matched_ ? static_cast<double>(e(1)) : 0.0;
+    else return 0.0;
+  }
+  double law(const Measurement& x, double dhat, double dhat0, double v1) const noexcept {
+    const double xb = x(1) + dhat;
+    const double s = x(0) + signed_power(xb, r_) / g_.beta;
+    return -(m_.a(x) + dhat0 + g_.beta / r_ * signed_power(xb, 2.0 - r_) + v1 +
+             g_.k * signed_power(s, alpha_)) /
+           m_.b(x);
+  }
+  Model m_;
+  NtsmcGains g_;
+  double alpha_;
+  bool matched_;
+  double r_ = 5.0 / 3.0;
+  Input u_ = Input::Zero();
+};
+
+/// `dobc::make_dob_smc(observer, model, c, k[, boundary_layer[, bound]])`.
+template <class Observer, class Model>
+DobSmc<Observer, Model> make_dob_smc(Observer obs, Model model, double c, double k,
+                                     double boundary_layer = 0.0,
+                                     std::optional<SmcErrorBound> bound = std::nullopt) {
+  return DobSmc<Observer, Model>(std::move(obs), std::move(model), c, k, boundary_layer, bound);
+}
+/// `dobc::make_ftdo_ntsmc(observer, model, gains, alpha[, matched])`.
+template <class Observer, class Model>
+FtdoNtsmc<Observer, Model> make_ftdo_ntsmc(Observer obs, Model model, NtsmcGains g,
+                                           double alpha, bool matched = false) {
+  return FtdoNtsmc<Observer, Model>(std::move(obs), std::move(model), g, alpha, matched);
+}
+
+}  // namespace dobc

@@ -1,0 +1,47 @@
+#pragma once
+/// @file
+/// Numerical example (9.25) of Chapter 9 (book l.2985-3150; Yang, Li, Yu, IEEE TIE 60(1),
+/// 2013), used for Figures 9.2-9.5: the system class (9.1) with a mismatched disturbance,
+/// @f[ \dot x_1 = x_2 + d,\qquad \dot x_2 = a(x) + b(x)\,u,\qquad y = x_1 \qquad (9.1) @f]
+/// The structure (9.1) is FOUND (the book prints it). The example's a(x) and b(x) are lost in
+/// the extracted text; PROPOSED (the plant family of (6.30), the same group's papers):
+/// @f[ a(x) = -2 x_1 - x_2 + e^{x_1},\qquad b(x) = 1 \qquad (9.25) @f]
+/// chosen so that the curves of Figures 9.2-9.5 stay inside the book's axis ranges
+/// (tests/test_ch09.cpp checks them). The whole state is measured (`output` = x, the NDO (9.10)
+/// and the surfaces need x1 and x2); the book's output y = x1 is `output(...)(0)`.
+#include <cmath>
+
+#include <Eigen/Core>
+
+namespace dobc {
+namespace plants {
+
+/// Example (9.25): x1' = x2 + d, x2' = a(x) + b u (mismatched disturbance d).
+struct Example9_25 {
+  static constexpr int nx = 2, nu = 1, nd = 1, ny = 2;
+  using State = Eigen::Matrix<double, nx, 1>;
+  using Input = Eigen::Matrix<double, nu, 1>;
+  using Disturbance = Eigen::Matrix<double, nd, 1>;
+  using Output = Eigen::Matrix<double, ny, 1>;
+  /// a(x) = a1 x1 + a2 x2 + a3 e^{x1}, b(x) = b.
+  struct Params {
+    double a1 = -2.0;  ///< PROPOSED (book's a(x) lost)
+    double a2 = -1.0;  ///< PROPOSED
+    double a3 = 1.0;   ///< PROPOSED (coefficient of e^{x1})
+    double b = 1.0;    ///< PROPOSED (input gain b(x), constant)
+  };
+  Params p;
+
+  /// a(x) of (9.1) (PROPOSED form above).
+  double a(const State& x) const { return p.a1 * x(0) + p.a2 * x(1) + p.a3 * std::exp(x(0)); }
+  /// b(x) of (9.1).
+  double b(const State&) const { return p.b; }
+
+  State derivative(double, const State& x, const Input& u, const Disturbance& d) const {
+    return State(x(1) + d(0), a(x) + b(x) * u(0));
+  }
+  Output output(double, const State& x, const Input&, const Disturbance&) const { return x; }
+};
+
+}  // namespace plants
+}  // namespace dobc
