@@ -92,7 +92,8 @@ int main(int argc, char** argv) try {
     meta(dir + "/fig_9_2.meta", "Figure 9.2: states, x(0) = [-1, 1], d = 0.5 from 6 s (Table 9.1)",
          {{"x1", "State, x1"}, {"x2", "State, x2"}});
     meta(dir + "/fig_9_3.meta", "Figure 9.3: control, scenario 1 (k = 3)",
-         {{"DOB-SMC", "Control, u"}, {"SMC", "Control, u"}, {"I-SMC", "Control, u"}});
+         {{"DOB-SMC", "DOB-SMC: control, u"}, {"SMC", "SMC: control, u"},
+          {"I-SMC", "I-SMC: control, u"}});
     table(sum, md, "scenario1", "Scenario 1 (Table 9.1 gains, k = 3; x(0) = [-1, 1], d = 0.5 from 6 s; steady state over 9-10 s)",
           {{"DOB-SMC", &r1.dobsmc}, {"I-SMC", &r1.ismc}, {"SMC", &r1.smc}}, s1.t_d, 9.0);
     sum.add("scenario1.SMC.sliding_offset_closed_form_d_over_c", s1.d / su.c);
@@ -154,8 +155,8 @@ int main(int argc, char** argv) try {
          "Figure 9.7: states of (9.26), d = 0 / 0.6 / 0.6 + 0.2 sin 2 pi t from 5 s / 10 s",
          {{"x1", "State, x1"}, {"x2", "State, x2"}});
     meta(dir + "/fig_9_8.meta", "Figure 9.8: control of (9.26)",
-         {{"FTDO-NTSMC", "Control, u"}, {"NTSMC", "Control, u"}, {"DO-LSMC", "Control, u"},
-          {"I-SMC", "Control, u"}});
+         {{"FTDO-NTSMC", "FTDO-NTSMC: u"}, {"NTSMC", "NTSMC: u"}, {"DO-LSMC", "DO-LSMC: u"},
+          {"I-SMC", "I-SMC: u"}});
     table(sum, md, "fig9_7", "Example (9.26) (Figures 9.7-9.8; settling after the step at 5 s; steady state = max |x1| over 12-15 s, under the harmonic disturbance)",
           {{"FTDO-NTSMC", &r3.ftdo_ntsmc}, {"NTSMC", &r3.ntsmc}, {"DO-LSMC", &r3.dolsmc},
            {"I-SMC", &r3.ismc}},

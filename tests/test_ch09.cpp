@@ -46,11 +46,15 @@ bool all_finite(const ch09::Trace& tr) {
 }
 /// The samples of `tr` with t <= t_to, columns renamed col -> name (for an axis check of a
 /// part of a curve).
-dobc::sim::Log until(const ch09::Trace& tr, const char* col, double t_to) {
+dobc::sim::Log window(const ch09::Trace& tr, const char* col, double t_from, double t_to) {
   dobc::sim::Log l{"v"};
   const auto& t = tr.log.time();
-  for (std::size_t i = 0; i < t.size() && t[i] <= t_to; ++i) l.record(t[i], {tr.log.column(col)[i]});
+  for (std::size_t i = 0; i < t.size() && t[i] <= t_to; ++i)
+    if (t[i] >= t_from) l.record(t[i], {tr.log.column(col)[i]});
   return l;
+}
+dobc::sim::Log until(const ch09::Trace& tr, const char* col, double t_to) {
+  return window(tr, col, 0.0, t_to);
 }
 
 }  // namespace
@@ -184,6 +188,12 @@ int main() {
     for (const ch09::Trace* tr : {&r3.ftdo_ntsmc, &r3.ntsmc, &r3.dolsmc, &r3.ismc}) {
       CHECK_AXIS_RANGE("Fig. 9.7(a)", tr->log, -0.5, 1.0, "x1");
       CHECK_AXIS_RANGE("Fig. 9.7(b)", tr->log, -1.5, 0.5, "x2");
+    }
+    // the insets of Fig. 9.7(a): 4.5-6.5 s in [-0.1, 0.2] and 10-14 s in [-0.05, 0.1] (zooms on
+    // the curves near zero; NTSMC's offset lies outside them by design)
+    for (const ch09::Trace* tr : {&r3.ftdo_ntsmc, &r3.dolsmc, &r3.ismc}) {
+      CHECK_AXIS_RANGE("Fig. 9.7(a) inset 4.5-6.5 s", window(*tr, "x1", 4.5, 6.5), -0.1, 0.2, "v");
+      CHECK_AXIS_RANGE("Fig. 9.7(a) inset 10-14 s", window(*tr, "x1", 10.0, 14.0), -0.05, 0.1, "v");
     }
     CHECK_AXIS_RANGE("Fig. 9.8(a)", r3.ftdo_ntsmc.log, -6.0, 2.0, "u");
     CHECK_AXIS_RANGE("Fig. 9.8(c)", r3.dolsmc.log, -5.0, 5.0, "u");
