@@ -4,6 +4,7 @@
 #include "dobc/core/error.hpp"
 #include "dobc/core/integrators.hpp"
 #include "dobc/core/polynomial.hpp"
+#include "dobc/core/power.hpp"
 #include "dobc/core/status.hpp"
 #include "dobc/core/traits.hpp"
 #include "dobc/core/validate.hpp"
