@@ -9,6 +9,7 @@
 /// @f[ u_k = \mathrm{sat}_{[lo,\,hi]}\big(\mathrm{sat}_{[u_{k-1} + \Delta t\,\rho_-,\;
 ///          u_{k-1} + \Delta t\,\rho_+]}(v_k)\big) @f]
 /// (rate first, then magnitude; on the first sample, @f$ \Delta t = 0 @f$, no rate limit acts).
+/// dobc::MagnitudeLimit limits the Euclidean norm of the input vector instead (voltage limit).
 #include <cmath>
 #include <limits>
 
@@ -80,6 +81,30 @@ class ActuatorLimits {
  private:
   Input lo_, hi_, rate_lo_, rate_hi_;
 };
+
+/// Vector-magnitude limit (an inverter's voltage limit on (ud, uq), Chapter 13):
+/// @f[ u = v \ \text{if } \|v\|_2 \le u_{max}, \qquad
+///     u = v\,\frac{u_{max}}{\|v\|_2} \ \text{otherwise} @f]
+/// (the direction of the command is kept). No rate limit.
+class MagnitudeLimit {
+ public:
+  static constexpr bool has_rate_limit = false;
+  /// @throws dobc::invalid_argument naming "umax" (not finite and > 0).
+  explicit MagnitudeLimit(double umax) : umax_(umax) { validate::positive(umax, "umax"); }
+  template <class U>
+  void apply(const U& command, const U& /*previous*/, double /*dt*/, U& out) const noexcept {
+    const double n = command.norm();
+    if (n > umax_) out = command * (umax_ / n);
+    else out = command;
+  }
+  bool rate_limited() const { return false; }
+  double max_magnitude() const { return umax_; }
+
+ private:
+  double umax_;
+};
+/// `dobc::magnitude_limit(umax)`: |u|_2 <= umax.
+inline MagnitudeLimit magnitude_limit(double umax) { return MagnitudeLimit(umax); }
 
 /// Saturation of a single input to [lo, hi]: `dobc::saturation(-2.0, 2.0)`.
 inline ActuatorLimits<Eigen::Matrix<double, 1, 1>> saturation(double lo, double hi) {

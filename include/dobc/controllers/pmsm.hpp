@@ -1,0 +1,232 @@
+#pragma once
+/// @file
+/// ESO-based composite speed control of a PMSM (Chapter 13, Figures 13.2-13.3), composed from
+/// dobc parts: the linear ESO (observers/linear_eso.hpp, n = 1, double pole), the composite
+/// law dobc::Dobc, the integral controller (controllers/setpoint_control.hpp) as the PI, the
+/// multi-rate dobc::Cascade / dobc::Decimated and the inverter's voltage limit
+/// dobc::MagnitudeLimit in the slot of dobc::Loop. Documentation: docs/controllers/pmsm.md.
+///
+/// Speed loop (outer, every `speed_divider`-th sample), (13.7)-(13.9): with
+/// @f$\dot\omega = b\,i_q^* + a(t)@f$, @f$b = 3 n_p\psi_f/(2J)@f$, the ESO
+/// @f[ \dot z_1 = z_2 - 2p(z_1 - \omega) + b\,i_q^*, \qquad \dot z_2 = -p^2 (z_1 - \omega) @f]
+/// and the law @f$ i_q^* = k(\omega^* - \omega) - z_2/b @f$, limited to |iq*| <= i_max (the ESO
+/// is fed the limited iq*).
+///
+/// q-axis current loop (inner, every sample), (13.10)-(13.12), "current ESOC": with
+/// @f$\dot i_q = a_q(t) + u_q/L@f$, the ESO
+/// @f[ \dot z_{11} = z_{12} - 2p_q(z_{11} - i_q) + u_q/L, \qquad
+///     \dot z_{12} = -p_q^2 (z_{11} - i_q) @f]
+/// and the law @f$ u_q = k_q(i_q^* - i_q) - L z_{12} @f$; "speed ESOC": a PI
+/// @f$u_q = k_{p,q}(i_q^* - i_q) + k_{i,q}\int(i_q^* - i_q)@f$ instead.
+///
+/// d-axis (inner, every sample): a PI with @f$i_d^* = 0@f$,
+/// @f$u_d = -k_{p,d}\, i_d + k_{i,d}\,\eta@f$, @f$\dot\eta = -i_d + k_t(u_{d,applied} - u_d)@f$
+/// (back-calculation from the applied input, @f$k_t = 1/k_p@f$; the same for the q-axis PI).
+///
+/// The loop's limit scales (ud, uq) to the magnitude V_dc/sqrt(3) when it is exceeded; the
+/// PIs and the current ESO are told the applied (limited) voltages.
+///
+/// The sampled ESOs are LinearEso's exact ZOH discretisation (poles e^{-p Ts}).
+#include <cmath>
+#include <utility>
+
+#include <Eigen/Core>
+
+#include "dobc/controllers/adapters.hpp"
+#include "dobc/controllers/composite.hpp"
+#include "dobc/controllers/controller.hpp"
+#include "dobc/controllers/setpoint_control.hpp"
+#include "dobc/core/traits.hpp"
+#include "dobc/core/validate.hpp"
+#include "dobc/loop/actuator.hpp"
+#include "dobc/loop/loop.hpp"
+#include "dobc/observers/linear_eso.hpp"
+#include "dobc/plants/pmsm.hpp"
+
+namespace dobc {
+
+/// The d-q current loop: a d-axis controller (reference i_d* = 0) and a q-axis controller
+/// (reference iq*, the outer loop's output) side by side. Measurement [id, iq, ω], input
+/// [ud, uq]; each axis reads its own current and is told its own applied voltage.
+/// State c = [c_d; c_q].
+template <class DAxis, class QAxis>
+class DqCurrentLoop {
+ public:
+  static constexpr int nc = detail::size_sum(DAxis::nc, QAxis::nc);
+  using Input = Eigen::Vector2d;
+  using Measurement = Eigen::Vector3d;
+  using Reference = double;
+  using State = Eigen::Matrix<double, nc, 1>;
+  using V1 = Eigen::Matrix<double, 1, 1>;
+
+  DqCurrentLoop(DAxis d, QAxis q) : d_(std::move(d)), q_(std::move(q)) {}
+
+  void start(double t0, const Input& u_prev) {
+    d_.start(t0, V1(u_prev(0)));
+    q_.start(t0, V1(u_prev(1)));
+  }
+  const Input& update(double t, double dt, const Measurement& y, const Reference& iq_ref,
+                      const Input& u_applied) noexcept {
+    yd_(0) = y(0);
+    yq_(0) = y(1);
+    ud_(0) = u_applied(0);
+    uq_(0) = u_applied(1);
+    u_(0) = d_.update(t, dt, yd_, detail::as_reference<typename DAxis::Reference>(0.0), ud_)(0);
+    u_(1) = q_.update(t, dt, yq_, detail::as_reference<typename QAxis::Reference>(iq_ref), uq_)(0);
+    return u_;
+  }
+  State state() const {
+    const auto cd = d_.state();
+    const auto cq = q_.state();
+    State c(cd.size() + cq.size());
+    c << cd, cq;
+    return c;
+  }
+  void set_state(double t, const State& c, const Measurement& y) {
+    const Eigen::Index n = d_.state().size();
+    d_.set_state(t, detail::segment_as<typename DAxis::State>(c, 0, n), V1(y(0)));
+    q_.set_state(t, detail::segment_as<typename QAxis::State>(c, n, c.size() - n), V1(y(1)));
+  }
+  Input output(double t, const State& c, const Measurement& y, const Reference& iq_ref) const {
+    const Eigen::Index n = d_.state().size();
+    Input u;
+    u(0) = d_.output(t, detail::segment_as<typename DAxis::State>(c, 0, n), V1(y(0)),
+                     detail::as_reference<typename DAxis::Reference>(0.0))(0);
+    u(1) = q_.output(t, detail::segment_as<typename QAxis::State>(c, n, c.size() - n), V1(y(1)),
+                     detail::as_reference<typename QAxis::Reference>(iq_ref))(0);
+    return u;
+  }
+  template <class DC>
+  void derivative(double t, const State& c, const Measurement& y, const Reference& iq_ref,
+                  const Input& u, DC& dc) const {
+    const Eigen::Index n = d_.state().size(), nq = c.size() - n;
+    const typename DAxis::State cd = detail::segment_as<typename DAxis::State>(c, 0, n);
+    const typename QAxis::State cq = detail::segment_as<typename QAxis::State>(c, n, nq);
+    typename DAxis::State dcd = cd;
+    typename QAxis::State dcq = cq;
+    d_.derivative(t, cd, V1(y(0)), detail::as_reference<typename DAxis::Reference>(0.0),
+                  V1(u(0)), dcd);
+    q_.derivative(t, cq, V1(y(1)), detail::as_reference<typename QAxis::Reference>(iq_ref),
+                  V1(u(1)), dcq);
+    if (n > 0) dc.head(n) = dcd;
+    if (nq > 0) dc.tail(nq) = dcq;
+  }
+  DAxis& d_axis() { return d_; }
+  QAxis& q_axis() { return q_; }
+  const DAxis& d_axis() const { return d_; }
+  const QAxis& q_axis() const { return q_; }
+
+ private:
+  DAxis d_;
+  QAxis q_;
+  V1 yd_ = V1::Zero(), yq_ = V1::Zero(), ud_ = V1::Zero(), uq_ = V1::Zero();
+  Input u_ = Input::Zero();
+};
+
+/// Gains and rates of the two ESO-based composite controllers of Chapter 13.
+struct PmsmEsocGains {
+  double k = 1.2;        ///< speed-loop proportional gain of (13.9) [A s/rad] (FOUND, l.4962)
+  double p = 330.0;      ///< speed ESO double pole (13.8) [rad/s] (FOUND, l.4963)
+  double kq = 25.0;      ///< q-axis proportional gain of (13.12) [V/A] (FOUND, l.4962)
+  double pq = 870.0;     ///< q-axis ESO double pole (13.11) [rad/s] (FOUND, l.4962)
+  double kp_d = 25.0;    ///< d-axis PI proportional gain [V/A] (PROPOSED)
+  double ki_d = 5000.0;  ///< d-axis PI integral gain [V/(A s)] (PROPOSED)
+  double kp_q = 25.0;    ///< q-axis PI of the speed ESOC, proportional [V/A] (PROPOSED)
+  double ki_q = 5000.0;  ///< q-axis PI of the speed ESOC, integral [V/(A s)] (PROPOSED)
+  double Ts = 5e-5;      ///< current-loop sample time [s] (PROPOSED: 20 kHz)
+  int speed_divider = 2; ///< speed loop every n-th current sample (PROPOSED: 10 kHz)
+};
+
+/// Throws dobc::invalid_argument naming the first bad gain (k, p, kq, pq, kp_d, ki_d, kp_q,
+/// ki_q, Ts: finite and > 0; speed_divider >= 1).
+inline void validate_gains(const PmsmEsocGains& g) {
+  validate::positive(g.k, "k");
+  validate::positive(g.p, "p");
+  validate::positive(g.kq, "kq");
+  validate::positive(g.pq, "pq");
+  validate::positive(g.kp_d, "kp_d");
+  validate::positive(g.ki_d, "ki_d");
+  validate::positive(g.kp_q, "kp_q");
+  validate::positive(g.ki_q, "ki_q");
+  validate::positive(g.Ts, "Ts");
+  validate::require(g.speed_divider >= 1, "speed_divider", "must be >= 1");
+}
+
+/// u = k (r - y), for dobc::siso_law().
+struct ProportionalLaw {
+  double k;
+  double operator()(double, double y, double r) const noexcept { return k * (r - y); }
+};
+using ProportionalControl =
+    Law<Eigen::Matrix<double, 1, 1>, Eigen::Matrix<double, 1, 1>, double, ProportionalLaw>;
+/// (13.8)-(13.9) (before the current limit) and (13.11)-(13.12): ESO + proportional law.
+using EsoProportional = Dobc<LinearEso<1>, ProportionalControl>;
+/// The speed loop: (13.8)-(13.9) on ω = y(2), |iq*| <= i_max, at its own rate.
+using PmsmSpeedLoop = Decimated<OnChannel<Clamped<EsoProportional>, 2, Eigen::Vector3d>>;
+/// Speed loop + current loop with the q-axis controller Q.
+template <class Q>
+using PmsmCascade = Cascade<PmsmSpeedLoop, DqCurrentLoop<IntegralControl, Q>>;
+/// "Speed ESOC": ESO on the speed loop, PI current loops.
+using PmsmSpeedEsoc = Loop<PmsmCascade<IntegralControl>, MagnitudeLimit>;
+/// "Current ESOC": ESO on the speed loop and on the q-axis current loop.
+using PmsmCurrentEsoc = Loop<PmsmCascade<EsoProportional>, MagnitudeLimit>;
+
+namespace detail {
+inline PmsmSpeedLoop pmsm_speed_loop(const plants::Pmsm& m, const PmsmEsocGains& g, double w0) {
+  const double Ts_w = g.Ts * g.speed_divider;
+  LinearEso<1> eso = LinearEso<1>::bandwidth(g.p, m.b(), Ts_w);
+  eso.initialize(Eigen::Matrix<double, 1, 1>(w0));
+  EsoProportional law(std::move(eso), ProportionalControl(ProportionalLaw{g.k}), -1.0 / m.b());
+  const double imax = m.params().i_max;
+  return PmsmSpeedLoop(on_channel<2, Eigen::Vector3d>(clamped(std::move(law), -imax, imax)),
+                       g.speed_divider);
+}
+inline IntegralControl pmsm_pi(double kp, double ki) {
+  return IntegralControl(ki, kp, 0.0, 1.0 / kp);
+}
+}  // namespace detail
+
+/// The speed ESOC for motor `m` started at x0 = [id, iq, ω] (the ESO from the first
+/// measurement, zero disturbance estimates). @throws dobc::invalid_argument naming the bad
+/// gain or motor parameter (validate_gains, plants::validate_params) or "x0".
+inline PmsmSpeedEsoc make_speed_esoc(const plants::Pmsm& m, const PmsmEsocGains& g,
+                                     const Eigen::Vector3d& x0 = Eigen::Vector3d::Zero()) {
+  validate_gains(g);
+  validate::finite(x0, "x0");
+  auto cas = cascade(detail::pmsm_speed_loop(m, g, x0(2)),
+                     DqCurrentLoop<IntegralControl, IntegralControl>(
+                         detail::pmsm_pi(g.kp_d, g.ki_d), detail::pmsm_pi(g.kp_q, g.ki_q)));
+  return PmsmSpeedEsoc(std::move(cas), magnitude_limit(m.voltage_limit()));
+}
+
+/// The current ESOC for motor `m` started at x0 (as make_speed_esoc).
+inline PmsmCurrentEsoc make_current_esoc(const plants::Pmsm& m, const PmsmEsocGains& g,
+                                         const Eigen::Vector3d& x0 = Eigen::Vector3d::Zero()) {
+  validate_gains(g);
+  validate::finite(x0, "x0");
+  const double L = m.params().L;
+  LinearEso<1> eso = LinearEso<1>::bandwidth(g.pq, 1.0 / L, g.Ts);
+  eso.initialize(Eigen::Matrix<double, 1, 1>(x0(1)));
+  EsoProportional q(std::move(eso), ProportionalControl(ProportionalLaw{g.kq}), -L);
+  auto cas = cascade(detail::pmsm_speed_loop(m, g, x0(2)),
+                     DqCurrentLoop<IntegralControl, EsoProportional>(
+                         detail::pmsm_pi(g.kp_d, g.ki_d), std::move(q)));
+  return PmsmCurrentEsoc(std::move(cas), magnitude_limit(m.voltage_limit()));
+}
+
+/// The speed ESO (13.8) inside either controller (z = [z1, z2], z2 the estimate of a(t)).
+template <class Q>
+const LinearEso<1>& speed_observer(const PmsmCascade<Q>& c) {
+  return c.outer().inner().inner().inner().observer();
+}
+/// The q-axis current ESO (13.11) of the current ESOC (z = [z11, z12], z12 of a_q(t)).
+inline const LinearEso<1>& current_observer(const PmsmCascade<EsoProportional>& c) {
+  return c.inner().q_axis().observer();
+}
+/// The q-axis reference current iq* (the speed loop's output, limited) at the newest sample.
+template <class Q>
+double iq_reference(const PmsmCascade<Q>& c) {
+  return c.inner_reference()(0);
+}
+
+}  // namespace dobc

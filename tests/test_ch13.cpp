@@ -1,0 +1,252 @@
+// Chapter 13 end to end (PMSM speed regulation, speed ESOC vs current ESOC), from the same
+// scenario code as examples/ch13_pmsm.cpp:
+//  - the speed ESO (13.8) and the current ESO (13.11) converge to the true lumped disturbances
+//    a(t) of (13.7) and a_q(t) of (13.10), computed from the plant state;
+//  - the load dips at 1000 rpm (the book's experiment: 20 rpm speed ESOC, 13.25 rpm current
+//    ESOC) and what the ideal averaged model shows instead (see docs/chapters/ch13.md);
+//  - currents and voltages within their limits at every sample; the book's axis ranges;
+//  - update() allocates nothing; bad motor parameters and gains rejected with named errors.
+// Motor, PIs, rates and load: PROPOSED (docs/parameters.md, Chapter 13); kq, pq, k, p: FOUND.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+
+#include "../examples/scenarios/ch13.hpp"
+#include "dobc/controllers/pmsm.hpp"
+#include "support/alloc_counter.hpp"
+#include "support/axis_range.hpp"
+#include "support/check.hpp"
+
+namespace {
+
+// max |col - ref| over rows with t in [t0, t1]
+double max_dev(const ch13::Trace& tr, const char* col, const char* ref, double t0, double t1) {
+  const auto [a, b] = ch13::window(tr, t0, t1);
+  double m = 0.0;
+  for (std::size_t k = a; k < b; ++k)
+    m = std::max(m, std::abs(tr.log.column(col)[k] - tr.log.column(ref)[k]));
+  return m;
+}
+double max_abs(const ch13::Trace& tr, const char* col, double t0, double t1) {
+  const auto [a, b] = ch13::window(tr, t0, t1);
+  double m = 0.0;
+  for (std::size_t k = a; k < b; ++k) m = std::max(m, std::abs(tr.log.column(col)[k]));
+  return m;
+}
+// a sub-log of the columns `cols` (scaled by s) over [t0, t1], for the axis-range checks
+dobc::sim::Log sub(const ch13::Trace& tr, std::initializer_list<const char*> cols, double t0,
+                   double t1, double s = 1.0) {
+  std::vector<std::string> names;
+  for (const char* c : cols) names.emplace_back(c);
+  dobc::sim::Log l(names);
+  const auto [a, b] = ch13::window(tr, t0, t1);
+  std::vector<double> row(names.size());
+  for (std::size_t k = a; k < b; ++k) {
+    for (std::size_t j = 0; j < names.size(); ++j) row[j] = s * tr.log.column(names[j])[k];
+    l.record(tr.log.time()[k], row);
+  }
+  return l;
+}
+
+}  // namespace
+
+int main() {
+  const ch13::Setup su;
+  const dobc::plants::Pmsm motor(su.motor);
+  const double b = motor.b();
+  CHECK_NEAR(b, 1312.5, 1e-9);  // 3 np psi_f / (2 J) with the PROPOSED motor
+
+  for (double rpm : {1000.0, 500.0, 1500.0}) {
+    const ch13::Trace s = ch13::run(su, ch13::Method::speed_esoc, rpm);
+    const ch13::Trace c = ch13::run(su, ch13::Method::current_esoc, rpm);
+    CHECK(s.log.rows() == 3001);
+    for (const ch13::Trace* tr : {&s, &c}) {
+      // limits at every sample: current magnitude <= i_max, voltage magnitude <= V_dc/sqrt(3),
+      // |iq*| <= i_max
+      double imax = 0.0, umax = 0.0, iref = 0.0;
+      for (std::size_t k = 0; k < tr->log.rows(); ++k) {
+        imax = std::max(imax, std::hypot(tr->log.column("id")[k], tr->log.column("iq")[k]));
+        umax = std::max(umax, tr->log.column("u_norm")[k]);
+        iref = std::max(iref, std::abs(tr->log.column("iq_ref")[k]));
+      }
+      CHECK(imax <= su.motor.i_max);
+      CHECK(umax <= motor.voltage_limit() * (1.0 + 1e-12));
+      CHECK(iref <= su.motor.i_max);
+      CHECK(umax > 0.99 * motor.voltage_limit());  // the voltage limit does act at start-up
+      // offset-free: speed at the reference 50 ms after the load (ESO integral action)
+      CHECK(std::abs(tr->log.column("w_rpm").back() - rpm) < 0.01);
+      // ESO (13.8) -> a(t) of (13.7), |a| ~ 65-200 rad/s^2 before the load: within 2 rad/s^2
+      // from 50 ms on
+      CHECK(max_dev(*tr, "z2", "a", 0.06, 0.0999) < 2.0);
+      // after the load jump of a by -TL/J the ESO error decays like the double pole p:
+      // |e(t_L + s)| = (TL/J)(1 + p s) e^{-p s} for a pure step (10 % allowed for the
+      // simultaneous change of b (iq - iq*))
+      for (double s_after : {0.005, 0.02}) {
+        const double p = su.gains.p;
+        const double bound = 1.1 * su.TL / su.motor.J * (1.0 + p * s_after) * std::exp(-p * s_after);
+        CHECK(max_dev(*tr, "z2", "a", su.t_load + s_after, 0.15) < bound);
+      }
+      CHECK(std::abs(tr->log.column("z2").back() - tr->log.column("a").back()) < 0.5);
+    }
+    // ESO (13.11) -> a_q(t) of (13.10) (current ESOC): |a_q| ~ 2e4-6e4 A/s
+    CHECK(max_dev(c, "z12", "aq", 0.03, 0.0999) < 10.0);
+    CHECK(max_dev(c, "z12", "aq", 0.05, 0.0999) < 0.1);
+    CHECK(max_dev(c, "z12", "aq", 0.12, 0.15) < 2.0);
+    CHECK(max_dev(c, "z12", "aq", 0.1, 0.15) < 0.1 * max_abs(c, "aq", 0.1, 0.15));
+    // the current ESO makes iq follow iq* much more closely at constant speed (book l.4966:
+    // "it takes a shorter settling time for the q-axis current to track its reference")
+    const double eq_s = max_dev(s, "iq", "iq_ref", 0.05, 0.0999);
+    const double eq_c = max_dev(c, "iq", "iq_ref", 0.05, 0.0999);
+    std::printf("rpm %4.0f: |iq - iq*| at constant speed: speed ESOC %.4f A, current ESOC %.5f A\n",
+                rpm, eq_s, eq_c);
+    CHECK(eq_c < 0.05 * eq_s);
+
+    const ch13::Metrics ms = ch13::metrics(s), mc = ch13::metrics(c);
+    std::printf("rpm %4.0f: load dip speed ESOC %.3f rpm, current ESOC %.3f rpm; overshoot %.3f / "
+                "%.3f rpm\n", rpm, ms.load_dip_rpm, mc.load_dip_rpm, ms.overshoot_rpm,
+                mc.overshoot_rpm);
+    // DISAGREEMENT with the book (docs/chapters/ch13.md): in the ideal averaged model with the
+    // PROPOSED PI (kp = 25, ki = 5000) the two dips agree within 3 % (the dip is set by the
+    // speed loop; the current loops differ only in how they reject the small back-EMF change)
+    CHECK(std::abs(mc.load_dip_rpm - ms.load_dip_rpm) < 0.03 * ms.load_dip_rpm);
+    // and the dip is close to the TL step's first-order estimate: the ESO (p = 330) lags a jump
+    // of TL/J; both dips lie in [10, 20] rpm
+    CHECK(ms.load_dip_rpm > 10.0 && ms.load_dip_rpm < 20.0);
+
+    // axis ranges of the book's figures (tick labels around the captions)
+    if (rpm == 1000.0) {
+      // Fig. 13.4(a)/(b): iq, iq* in [0, 12] A over [0, 0.15] s (lower end: start-up dip of
+      // iq* after the overshoot, allowed to -0.5 A as in panels (e)/(f))
+      CHECK_AXIS_RANGE("Fig. 13.4(a)", sub(s, {"iq", "iq_ref"}, 0.0, 0.15), -0.5, 12.0, "iq", "iq_ref");
+      CHECK_AXIS_RANGE("Fig. 13.4(b)", sub(c, {"iq", "iq_ref"}, 0.0, 0.15), -0.5, 12.0, "iq", "iq_ref");
+      // Fig. 13.4(e)/(f): [0.099, 0.103] s, [-0.5, 3] A
+      CHECK_AXIS_RANGE("Fig. 13.4(e)", sub(s, {"iq", "iq_ref"}, 0.099, 0.103), -0.5, 3.0, "iq", "iq_ref");
+      CHECK_AXIS_RANGE("Fig. 13.4(f)", sub(c, {"iq", "iq_ref"}, 0.099, 0.103), -0.5, 3.0, "iq", "iq_ref");
+      // Fig. 13.5(a): speed <= 1010 rpm over [0, 0.12] s (lower end 950 cuts the start-up)
+      CHECK_AXIS_RANGE("Fig. 13.5(a) upper", sub(s, {"w_rpm"}, 0.0, 0.12), 0.0, 1010.0, "w_rpm");
+      CHECK_AXIS_RANGE("Fig. 13.5(a) upper", sub(c, {"w_rpm"}, 0.0, 0.12), 0.0, 1010.0, "w_rpm");
+      // Fig. 13.5(c): [0.098, 0.105] s, [970, 1010] rpm
+      CHECK_AXIS_RANGE("Fig. 13.5(c)", sub(s, {"w_rpm"}, 0.098, 0.105), 970.0, 1010.0, "w_rpm");
+      CHECK_AXIS_RANGE("Fig. 13.5(c)", sub(c, {"w_rpm"}, 0.098, 0.105), 970.0, 1010.0, "w_rpm");
+      // Fig. 13.6(e): -a/b, -z2/b (current units, the book's sign) in [-1, 3] over [0.099, 0.103]
+      CHECK_AXIS_RANGE("Fig. 13.6(e)", sub(c, {"a", "z2"}, 0.099, 0.103, -1.0 / b), -1.0, 3.0, "a", "z2");
+      // Fig. 13.6(f): -aq, -z12 in [4.0e4, 4.5e4] A/s over [0.099, 0.106]
+      CHECK_AXIS_RANGE("Fig. 13.6(f)", sub(c, {"aq", "z12"}, 0.099, 0.106, -1.0), 4.0e4, 4.5e4, "aq", "z12");
+    }
+  }
+
+  // experiment scenarios (Figs. 13.8-13.10): resistive load T = c_r ω from 1 s
+  {
+    const double lo[3] = {970.0, 490.0, 1470.0}, hi[3] = {1010.0, 505.0, 1520.0};
+    const double t0[3] = {1.0, 1.0, 0.5}, t1[3] = {2.0, 2.0, 2.5};
+    const double rpms[3] = {1000.0, 500.0, 1500.0};
+    for (int i = 0; i < 3; ++i)
+      for (ch13::Method m : {ch13::Method::speed_esoc, ch13::Method::current_esoc}) {
+        const ch13::Trace tr = ch13::run(su, m, rpms[i], true);
+        CHECK_AXIS_RANGE(std::string("Figs. 13.8(c)/13.9(b)/13.10(b) ") + ch13::name(m),
+                         sub(tr, {"w_rpm"}, t0[i], t1[i]), lo[i], hi[i], "w_rpm");
+        if (rpms[i] == 1000.0)
+          CHECK_AXIS_RANGE("Fig. 13.8(a)", sub(tr, {"iq", "iq_ref"}, 0.0, 0.5), -5.0, 15.0, "iq", "iq_ref");
+        // resistive load: the dip scales with the speed (T = c_r ω)
+        const ch13::Metrics mt = ch13::metrics(tr);
+        CHECK(mt.load_dip_rpm > 0.5 * 14.0 * rpms[i] / 1000.0 &&
+              mt.load_dip_rpm < 1.5 * 14.0 * rpms[i] / 1000.0);
+      }
+  }
+
+  // the q-axis PI baseline decides the ordering of the dips: with a weaker PI (kp = 10,
+  // ki = 2000, PROPOSED sensitivity case) the speed ESOC's dip and overshoot exceed the
+  // current ESOC's, as in the book
+  {
+    ch13::Setup weak = su;
+    weak.gains.kp_q = 10.0;
+    weak.gains.ki_q = 2000.0;
+    const ch13::Metrics ms = ch13::metrics(ch13::run(weak, ch13::Method::speed_esoc, 1000.0));
+    const ch13::Metrics mc = ch13::metrics(ch13::run(weak, ch13::Method::current_esoc, 1000.0));
+    std::printf("weak q-axis PI: load dip speed ESOC %.3f rpm, current ESOC %.3f rpm\n",
+                ms.load_dip_rpm, mc.load_dip_rpm);
+    CHECK(mc.load_dip_rpm < ms.load_dip_rpm);
+    CHECK(mc.overshoot_rpm < ms.overshoot_rpm);
+  }
+
+  // update() allocates nothing (both loops, with the ESOs stepping and the limits acting)
+  {
+    auto ls = dobc::make_speed_esoc(motor, su.gains);
+    auto lc = dobc::make_current_esoc(motor, su.gains);
+    ls.start(0.0);
+    lc.start(0.0);
+    dobc::plants::Pmsm::Output y(0.0, 0.0, 0.0);
+    const double r = dobc::plants::rpm_to_rad_s(1000.0);
+    const long n0 = dobc_test::alloc_count().load();
+    double acc = 0.0;
+    for (int k = 0; k < 200; ++k) {
+      const double t = k * su.gains.Ts;
+      y(1) = 0.01 * k;
+      y(2) = 0.5 * k;
+      acc += ls.update(t, y, r)(1) + lc.update(t, y, r)(1);
+    }
+    const long n_alloc = dobc_test::alloc_count().load() - n0;
+    if (n_alloc != 0) std::printf("update(): %ld allocations\n", n_alloc);
+    CHECK(n_alloc == 0);
+    CHECK(std::isfinite(acc));
+    // a non-finite measurement is rejected and the applied input held
+    const Eigen::Vector2d u_before = lc.applied();
+    y(2) = std::numeric_limits<double>::quiet_NaN();
+    lc.update(200 * su.gains.Ts, y, r);
+    CHECK(lc.status() == dobc::StepStatus::rejected_nonfinite);
+    CHECK((lc.applied() - u_before).norm() == 0.0);
+    y(2) = 100.0;
+    lc.update(201 * su.gains.Ts, y, r);
+    CHECK(lc.status() == dobc::StepStatus::ok);
+  }
+
+  // named errors
+  {
+    auto bad = [](auto f) {
+      dobc::plants::PmsmParams p;
+      f(p);
+      return p;
+    };
+    CHECK_THROWS_NAMING(dobc::plants::Pmsm(bad([](auto& p) { p.L = 0.0; })), "L");
+    CHECK_THROWS_NAMING(dobc::plants::Pmsm(bad([](auto& p) { p.L = -1e-3; })), "L");
+    CHECK_THROWS_NAMING(dobc::plants::Pmsm(bad([](auto& p) { p.J = 0.0; })), "J");
+    CHECK_THROWS_NAMING(dobc::plants::Pmsm(bad([](auto& p) { p.i_max = 0.0; })), "i_max");
+    CHECK_THROWS_NAMING(dobc::plants::Pmsm(bad([](auto& p) { p.i_max = -5.0; })), "i_max");
+    CHECK_THROWS_NAMING(
+        dobc::plants::Pmsm(bad([](auto& p) { p.Rs = std::numeric_limits<double>::quiet_NaN(); })), "Rs");
+    CHECK_THROWS_NAMING(
+        dobc::plants::Pmsm(bad([](auto& p) { p.psi_f = std::numeric_limits<double>::infinity(); })), "psi_f");
+    CHECK_THROWS_NAMING(dobc::plants::Pmsm(bad([](auto& p) { p.np = 0.0; })), "np");
+    CHECK_THROWS_NAMING(dobc::plants::Pmsm(bad([](auto& p) { p.V_dc = 0.0; })), "V_dc");
+    CHECK_THROWS_NAMING(dobc::plants::Pmsm(bad([](auto& p) { p.B = -1.0; })), "B");
+    dobc::PmsmEsocGains g;
+    g.kq = 0.0;
+    CHECK_THROWS_NAMING(dobc::make_current_esoc(motor, g), "kq");
+    g = dobc::PmsmEsocGains{};
+    g.pq = -1.0;
+    CHECK_THROWS_NAMING(dobc::make_current_esoc(motor, g), "pq");
+    g = dobc::PmsmEsocGains{};
+    g.p = std::numeric_limits<double>::quiet_NaN();
+    CHECK_THROWS_NAMING(dobc::make_speed_esoc(motor, g), "p");
+    g = dobc::PmsmEsocGains{};
+    g.speed_divider = 0;
+    CHECK_THROWS_NAMING(dobc::make_speed_esoc(motor, g), "speed_divider");
+    g = dobc::PmsmEsocGains{};
+    g.Ts = 0.0;
+    CHECK_THROWS_NAMING(dobc::make_speed_esoc(motor, g), "Ts");
+    CHECK_THROWS_NAMING(dobc::magnitude_limit(0.0), "umax");
+  }
+  // the magnitude limit keeps the direction and scales to umax
+  {
+    const auto lim = dobc::magnitude_limit(5.0);
+    Eigen::Vector2d out;
+    const Eigen::Vector2d zero = Eigen::Vector2d::Zero();
+    lim.apply(Eigen::Vector2d(6.0, 8.0), zero, 0.0, out);
+    CHECK_NEAR(out(0), 3.0, 1e-14);
+    CHECK_NEAR(out(1), 4.0, 1e-14);
+    lim.apply(Eigen::Vector2d(3.0, -4.0), zero, 0.0, out);
+    CHECK(out(0) == 3.0 && out(1) == -4.0);
+  }
+  return dobc_test::report("test_ch13");
+}
