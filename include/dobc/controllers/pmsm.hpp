@@ -79,7 +79,8 @@ class DqCurrentLoop {
     const auto cd = d_.state();
     const auto cq = q_.state();
     State c(cd.size() + cq.size());
-    c << cd, cq;
+    for (Eigen::Index i = 0; i < cd.size(); ++i) c(i) = cd(i);  // (no comma initialiser:
+    for (Eigen::Index i = 0; i < cq.size(); ++i) c(cd.size() + i) = cq(i);  // GCC 12 -Warray-bounds)
     return c;
   }
   void set_state(double t, const State& c, const Measurement& y) {
