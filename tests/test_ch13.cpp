@@ -98,7 +98,7 @@ int main() {
     // "it takes a shorter settling time for the q-axis current to track its reference")
     const double eq_s = max_dev(s, "iq", "iq_ref", 0.05, 0.0999);
     const double eq_c = max_dev(c, "iq", "iq_ref", 0.05, 0.0999);
-    std::printf("rpm %4.0f: |iq - iq*| at constant speed: speed ESOC %.4f A, current ESOC %.5f A\n",
+    std::printf("rpm %4.0f: |iq - iq*| at constant speed: speed ESOC %.3e A, current ESOC %.3e A\n",
                 rpm, eq_s, eq_c);
     CHECK(eq_c < 0.05 * eq_s);
 
@@ -120,6 +120,9 @@ int main() {
       // iq* after the overshoot, allowed to -0.5 A as in panels (e)/(f))
       CHECK_AXIS_RANGE("Fig. 13.4(a)", sub(s, {"iq", "iq_ref"}, 0.0, 0.15), -0.5, 12.0, "iq", "iq_ref");
       CHECK_AXIS_RANGE("Fig. 13.4(b)", sub(c, {"iq", "iq_ref"}, 0.0, 0.15), -0.5, 12.0, "iq", "iq_ref");
+      // Fig. 13.4(c)/(d): start-up windows [0, 0.01] s and [0, 0.004] s, [0, 12] A
+      CHECK_AXIS_RANGE("Fig. 13.4(c)", sub(s, {"iq", "iq_ref"}, 0.0, 0.01), 0.0, 12.0, "iq", "iq_ref");
+      CHECK_AXIS_RANGE("Fig. 13.4(d)", sub(c, {"iq", "iq_ref"}, 0.0, 0.004), 0.0, 12.0, "iq", "iq_ref");
       // Fig. 13.4(e)/(f): [0.099, 0.103] s, [-0.5, 3] A
       CHECK_AXIS_RANGE("Fig. 13.4(e)", sub(s, {"iq", "iq_ref"}, 0.099, 0.103), -0.5, 3.0, "iq", "iq_ref");
       CHECK_AXIS_RANGE("Fig. 13.4(f)", sub(c, {"iq", "iq_ref"}, 0.099, 0.103), -0.5, 3.0, "iq", "iq_ref");
