@@ -204,6 +204,28 @@ int main() {
     CHECK(lc.status() == dobc::StepStatus::ok);
   }
 
+  // the continuous form of the composition (OnChannel, Clamped, DqCurrentLoop, Cascade) gives
+  // the sampled command from the controller state at a sample where both loops have just run
+  {
+    auto ls = dobc::make_speed_esoc(motor, su.gains);
+    auto lc = dobc::make_current_esoc(motor, su.gains);
+    const double r = dobc::plants::rpm_to_rad_s(1000.0);
+    dobc::plants::Pmsm::Output y(0.0, 0.0, 0.0);
+    double t = 0.0;
+    for (int k = 0; k <= 10; ++k) {
+      t = k * su.gains.Ts;
+      y << 0.02 * std::sin(0.3 * k), 0.05 * k, 2.0 * k;
+      ls.update(t, y, r);
+      lc.update(t, y, r);
+    }
+    const Eigen::Vector2d us = ls.controller().output(t, ls.controller().state(), y, r);
+    const Eigen::Vector2d uc = lc.controller().output(t, lc.controller().state(), y, r);
+    CHECK((us - ls.command()).norm() < 1e-9 * (1.0 + ls.command().norm()));
+    CHECK((uc - lc.command()).norm() < 1e-9 * (1.0 + lc.command().norm()));
+    CHECK(ls.controller().state().size() == 4);  // [z1 z2 | eta_d | eta_q]
+    CHECK(lc.controller().state().size() == 5);  // [z1 z2 | eta_d | z11 z12]
+  }
+
   // named errors
   {
     auto bad = [](auto f) {
