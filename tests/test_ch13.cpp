@@ -132,6 +132,9 @@ int main() {
       // Fig. 13.5(c): [0.098, 0.105] s, [970, 1010] rpm
       CHECK_AXIS_RANGE("Fig. 13.5(c)", sub(s, {"w_rpm"}, 0.098, 0.105), 970.0, 1010.0, "w_rpm");
       CHECK_AXIS_RANGE("Fig. 13.5(c)", sub(c, {"w_rpm"}, 0.098, 0.105), 970.0, 1010.0, "w_rpm");
+      // Fig. 13.6(a): -a/b, -z2/b within the panel's [0, 20] A over [0, 0.15] s, except a dip of
+      // -a/b to -0.8 A at the end of the start-up (allowed to -1, docs/chapters/ch13.md)
+      CHECK_AXIS_RANGE("Fig. 13.6(a)", sub(c, {"a", "z2"}, 0.0, 0.15, -1.0 / b), -1.0, 20.0, "a", "z2");
       // Fig. 13.6(e): -a/b, -z2/b (current units, the book's sign) in [-1, 3] over [0.099, 0.103]
       CHECK_AXIS_RANGE("Fig. 13.6(e)", sub(c, {"a", "z2"}, 0.099, 0.103, -1.0 / b), -1.0, 3.0, "a", "z2");
       // Fig. 13.6(f): -aq, -z12 in [4.0e4, 4.5e4] A/s over [0.099, 0.106]
