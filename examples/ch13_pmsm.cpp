@@ -31,8 +31,10 @@ int main(int argc, char** argv) try {
   sum.add("labels", "kq = 25, pq = 870, k = 1.2, p = 330, id* = 0, references 1000/500/1500 rpm, "
                     "load at 0.1 s (simulation) / about 1 s (experiment): book (FOUND). PROPOSED: "
                     "motor np = 4, Rs = 2.875 Ohm, L = 1.8 mH, psi_f = 0.175 Wb, J = 0.8e-3 kg m^2, "
-                    "B = 1e-3 N m s, i_max = 12 A, V_dc = 311 V (|u| <= V_dc/sqrt 3); PIs kp = 25, "
-                    "ki = 5000, back-calculation kt = 1/kp; current loop 20 kHz, speed loop 10 kHz; "
+                    "B = 1e-3 N m s, i_max = 12 A, V_dc = 311 V (|u| <= V_dc/sqrt 3); d-axis PI kp = 25, "
+                    "ki = 5000, q-axis PI of the speed ESOC kp = 15, ki = 3000 (reproduces the "
+                    "book's ordering of the dips and overshoots at 1000 rpm), back-calculation "
+                    "kt = 1/kp; current loop 20 kHz, speed loop 10 kHz; "
                     "TL = 2 N m step; experiment load T = c_r w, c_r = 2 N m per 1000 rpm, from 1 s");
   sum.add("b = 3 np psi_f/(2J) [rad/s^2/A]", b);
   sum.add("voltage_limit_V", motor.voltage_limit());

@@ -3,7 +3,8 @@
 //  - the speed ESO (13.8) and the current ESO (13.11) converge to the true lumped disturbances
 //    a(t) of (13.7) and a_q(t) of (13.10), computed from the plant state;
 //  - the load dips at 1000 rpm (the book's experiment: 20 rpm speed ESOC, 13.25 rpm current
-//    ESOC) and what the ideal averaged model shows instead (see docs/chapters/ch13.md);
+//    ESOC): the current ESOC's is the smaller, as in the book, with the PROPOSED q-axis PI of
+//    the speed ESOC; its dependence on that unpublished PI (docs/chapters/ch13.md);
 //  - currents and voltages within their limits at every sample; the book's axis ranges;
 //  - update() allocates nothing; bad motor parameters and gains rejected with named errors.
 // Motor, PIs, rates and load: PROPOSED (docs/parameters.md, Chapter 13); kq, pq, k, p: FOUND.
@@ -106,10 +107,13 @@ int main() {
     std::printf("rpm %4.0f: load dip speed ESOC %.3f rpm, current ESOC %.3f rpm; overshoot %.3f / "
                 "%.3f rpm\n", rpm, ms.load_dip_rpm, mc.load_dip_rpm, ms.overshoot_rpm,
                 mc.overshoot_rpm);
-    // DISAGREEMENT with the book (docs/chapters/ch13.md): in the ideal averaged model with the
-    // PROPOSED PI (kp = 25, ki = 5000) the two dips agree within 3 % (the dip is set by the
-    // speed loop; the current loops differ only in how they reject the small back-EMF change)
-    CHECK(std::abs(mc.load_dip_rpm - ms.load_dip_rpm) < 0.03 * ms.load_dip_rpm);
+    // the book's ordering (experiment at 1000 rpm: 20 rpm speed ESOC vs 13.25 rpm current
+    // ESOC; "the proposed method can reduce the overshoot"), reproduced with the PROPOSED
+    // q-axis PI of the speed ESOC (kp = 15, ki = 3000; the book prints no PI gains): the current
+    // ESOC's dip is the smaller at every speed, its overshoot at 1000 and 1500 rpm (at 500 rpm
+    // the speed ESOC's is smaller: 4.5 vs 5.2 rpm, docs/chapters/ch13.md)
+    CHECK(mc.load_dip_rpm < ms.load_dip_rpm);
+    if (rpm != 500.0) CHECK(mc.overshoot_rpm < ms.overshoot_rpm);
     // and the dip is close to the TL step's first-order estimate: the ESO (p = 330) lags a jump
     // of TL/J; both dips lie in [10, 20] rpm
     CHECK(ms.load_dip_rpm > 10.0 && ms.load_dip_rpm < 20.0);
@@ -147,6 +151,7 @@ int main() {
     const double lo[3] = {970.0, 490.0, 1470.0}, hi[3] = {1010.0, 505.0, 1520.0};
     const double t0[3] = {1.0, 1.0, 0.5}, t1[3] = {2.0, 2.0, 2.5};
     const double rpms[3] = {1000.0, 500.0, 1500.0};
+    double dip[3][2] = {};
     for (int i = 0; i < 3; ++i)
       for (ch13::Method m : {ch13::Method::speed_esoc, ch13::Method::current_esoc}) {
         const ch13::Trace tr = ch13::run(su, m, rpms[i], true);
@@ -158,22 +163,46 @@ int main() {
         const ch13::Metrics mt = ch13::metrics(tr);
         CHECK(mt.load_dip_rpm > 0.5 * 14.0 * rpms[i] / 1000.0 &&
               mt.load_dip_rpm < 1.5 * 14.0 * rpms[i] / 1000.0);
+        dip[i][m == ch13::Method::speed_esoc ? 0 : 1] = mt.load_dip_rpm;
       }
+    std::printf("experiment 1000 rpm: load dip speed ESOC %.2f rpm (book 20), current ESOC %.2f "
+                "rpm (book 13.25)\n", dip[0][0], dip[0][1]);
+    // the book's ordering (l.4969-4970) at every speed
+    for (int i = 0; i < 3; ++i) CHECK(dip[i][1] < dip[i][0]);
   }
 
-  // the q-axis PI baseline decides the ordering of the dips: with a weaker PI (kp = 10,
-  // ki = 2000, PROPOSED sensitivity case) the speed ESOC's dip and overshoot exceed the
-  // current ESOC's, as in the book
+  // sensitivity to the unpublished q-axis PI of the speed ESOC (docs/chapters/ch13.md):
+  //  - strong PI (kp = 25, ki = 5000, the d axis's): both current loops follow iq* almost
+  //    equally well during the load transient; the dips agree within 3 % (simulation and
+  //    experiment scenario) and the book's ordering is lost;
+  //  - weak PI (kp = 10, ki = 2000): the ordering holds, but the speed ESOC's start-up
+  //    overshoot leaves Fig. 13.5(a)'s axis (1010 rpm), which is why it is not the default.
   {
+    ch13::Setup strong = su;
+    strong.gains.kp_q = 25.0;
+    strong.gains.ki_q = 5000.0;
+    for (bool experiment : {false, true}) {
+      const ch13::Metrics ms =
+          ch13::metrics(ch13::run(strong, ch13::Method::speed_esoc, 1000.0, experiment));
+      const ch13::Metrics mc =
+          ch13::metrics(ch13::run(strong, ch13::Method::current_esoc, 1000.0, experiment));
+      std::printf("strong q-axis PI (25, 5000), %s: load dip speed ESOC %.2f rpm, current ESOC "
+                  "%.2f rpm; overshoot %.2f / %.2f rpm\n", experiment ? "experiment" : "simulation",
+                  ms.load_dip_rpm, mc.load_dip_rpm, ms.overshoot_rpm, mc.overshoot_rpm);
+      CHECK(std::abs(mc.load_dip_rpm - ms.load_dip_rpm) < 0.03 * ms.load_dip_rpm);
+    }
     ch13::Setup weak = su;
     weak.gains.kp_q = 10.0;
     weak.gains.ki_q = 2000.0;
-    const ch13::Metrics ms = ch13::metrics(ch13::run(weak, ch13::Method::speed_esoc, 1000.0));
+    const ch13::Trace ts = ch13::run(weak, ch13::Method::speed_esoc, 1000.0);
+    const ch13::Metrics ms = ch13::metrics(ts);
     const ch13::Metrics mc = ch13::metrics(ch13::run(weak, ch13::Method::current_esoc, 1000.0));
-    std::printf("weak q-axis PI: load dip speed ESOC %.3f rpm, current ESOC %.3f rpm\n",
-                ms.load_dip_rpm, mc.load_dip_rpm);
+    std::printf("weak q-axis PI (10, 2000): load dip speed ESOC %.2f rpm, current ESOC %.2f rpm; "
+                "overshoot %.2f / %.2f rpm\n", ms.load_dip_rpm, mc.load_dip_rpm,
+                ms.overshoot_rpm, mc.overshoot_rpm);
     CHECK(mc.load_dip_rpm < ms.load_dip_rpm);
     CHECK(mc.overshoot_rpm < ms.overshoot_rpm);
+    CHECK(max_abs(ts, "w_rpm", 0.0, 0.12) > 1010.0);
   }
 
   // update() allocates nothing (both loops, with the ESOs stepping and the limits acting)

@@ -132,8 +132,14 @@ struct PmsmEsocGains {
   double pq = 870.0;     ///< q-axis ESO double pole (13.11) [rad/s] (FOUND, l.4962)
   double kp_d = 25.0;    ///< d-axis PI proportional gain [V/A] (PROPOSED)
   double ki_d = 5000.0;  ///< d-axis PI integral gain [V/(A s)] (PROPOSED)
-  double kp_q = 25.0;    ///< q-axis PI of the speed ESOC, proportional [V/A] (PROPOSED)
-  double ki_q = 5000.0;  ///< q-axis PI of the speed ESOC, integral [V/(A s)] (PROPOSED)
+  /// q-axis PI of the speed ESOC [V/A], [V/(A s)] (PROPOSED: the book prints no PI gains).
+  /// kp_q = 15, ki_q = 3000 (zero at ki/kp = 200 rad/s, as the d axis) reproduce the book's
+  /// ordering at 1000 rpm: the current ESOC's load dip and overshoot are the smaller, with the
+  /// speed inside Fig. 13.5(a)'s axis (<= 1010 rpm). Sensitivity (docs/chapters/ch13.md): with
+  /// kp = 25, ki = 5000 the dips agree within 3 %; with kp = 10, ki = 2000 the ordering holds
+  /// but the speed ESOC overshoots Fig. 13.5(a)'s axis (1011.7 rpm).
+  double kp_q = 15.0;
+  double ki_q = 3000.0;  ///< (the integral gain of the q-axis PI above, PROPOSED)
   double Ts = 5e-5;      ///< current-loop sample time [s] (PROPOSED: 20 kHz)
   int speed_divider = 2; ///< speed loop every n-th current sample (PROPOSED: 10 kHz)
 };
