@@ -68,4 +68,109 @@ StateFeedback<DK::RowsAtCompileTime, DK::ColsAtCompileTime> state_feedback(
   return StateFeedback<DK::RowsAtCompileTime, DK::ColsAtCompileTime>(K);
 }
 
+/// State feedback with integral action on selected outputs (the LQR+I baseline of Chapter
+/// 12, designed by design::lqr_integral()), in the book's sign convention:
+/// @f[ u = K_x (y - r) + K_i\,\eta , \qquad \dot\eta = C_i (y - r) , @f]
+/// with y the measured state, r a state reference (zero for regulation) and η (n_i) the
+/// integral of the selected outputs C_i(y − r) — controller state (the runner integrates it in
+/// continuous mode; the sampled form uses the trapezoidal rule between samples). For the
+/// augmented LQR gain K_a = [K_x K_i] of lqr_integral (book sign, u = K_a [x; ∫Cx]), C_i is
+/// the C of the design. update() allocates nothing and never throws.
+template <int Nu = Eigen::Dynamic, int Ny = Eigen::Dynamic, int Ni = Eigen::Dynamic>
+class StateFeedbackIntegral {
+ public:
+  static constexpr int nc = Ni;
+  using Input = Eigen::Matrix<double, Nu, 1>;
+  using Measurement = Eigen::Matrix<double, Ny, 1>;
+  using Reference = Measurement;
+  using State = Eigen::Matrix<double, Ni, 1>;
+  using GainX = Eigen::Matrix<double, Nu, Ny>;
+  using GainI = Eigen::Matrix<double, Nu, Ni>;
+  using Selector = Eigen::Matrix<double, Ni, Ny>;
+
+  /// @param Kx n_u x n_y state gain, @param Ki n_u x n_i integral gain,
+  /// @param Ci n_i x n_y selection of the integrated outputs.
+  /// @throws dobc::invalid_argument naming "Kx", "Ki" or "Ci" (not finite or wrong size).
+  template <class DX, class DI, class DC>
+  StateFeedbackIntegral(const Eigen::MatrixBase<DX>& Kx, const Eigen::MatrixBase<DI>& Ki,
+                        const Eigen::MatrixBase<DC>& Ci) {
+    validate::finite(Kx, "Kx");
+    validate::finite(Ki, "Ki");
+    validate::finite(Ci, "Ci");
+    validate::require((Nu == Eigen::Dynamic || Kx.rows() == Nu) &&
+                          (Ny == Eigen::Dynamic || Kx.cols() == Ny) && Kx.size() > 0,
+                      "Kx", "must be Nu x Ny");
+    validate::require(Ki.rows() == Kx.rows() && (Ni == Eigen::Dynamic || Ki.cols() == Ni) &&
+                          Ki.cols() > 0,
+                      "Ki", "must be Nu x Ni (as many rows as Kx)");
+    validate::require(Ci.rows() == Ki.cols() && Ci.cols() == Kx.cols(), "Ci",
+                      "must be Ni x Ny (as many rows as Ki has columns, as many columns as Kx)");
+    Kx_ = Kx;
+    Ki_ = Ki;
+    Ci_ = Ci;
+    eta_ = State::Zero(Ki_.cols());
+    ie_ = eta_;
+    ie_prev_ = eta_;
+    e_ = Measurement::Zero(Kx_.cols());
+    u_ = Input::Zero(Kx_.rows());
+  }
+
+  // sampled form: trapezoidal integral of C_i (y - r) between samples
+  void start(double, const Input&) { first_ = true; }
+  const Input& update(double, double dt, const Measurement& y, const Reference& r,
+                      const Input&) noexcept {
+    e_ = y - r;
+    ie_.noalias() = Ci_ * e_;
+    if (!first_ && dt > 0.0) eta_ += (0.5 * dt) * (ie_prev_ + ie_);
+    first_ = false;
+    ie_prev_ = ie_;
+    u_.noalias() = Kx_ * e_;
+    u_.noalias() += Ki_ * eta_;
+    return u_;
+  }
+  // continuous form
+  State state() const { return eta_; }
+  /// Writes the integral back; y is taken as the previous sample with r = 0.
+  void set_state(double, const State& c, const Measurement& y) {
+    eta_ = c;
+    ie_prev_.noalias() = Ci_ * y;
+  }
+  Input output(double, const State& c, const Measurement& y, const Reference& r) const {
+    return Input(Kx_ * (y - r) + Ki_ * c);
+  }
+  template <class DCo>
+  void derivative(double, const State&, const Measurement& y, const Reference& r, const Input&,
+                  DCo& dc) const {
+    dc = Ci_ * (y - r);
+  }
+
+  /// Sets the integral η (e.g. to start at a steady state). @throws naming "eta".
+  void set_integral(const State& eta) {
+    validate::finite(eta, "eta");
+    validate::require(eta.size() == eta_.size(), "eta", "must have Ni entries");
+    eta_ = eta;
+  }
+  const State& integral() const { return eta_; }
+  const GainX& state_gain() const { return Kx_; }
+  const GainI& integral_gain() const { return Ki_; }
+  const Selector& selector() const { return Ci_; }
+
+ private:
+  GainX Kx_;
+  GainI Ki_;
+  Selector Ci_;
+  State eta_, ie_, ie_prev_;
+  Measurement e_;
+  Input u_;
+  bool first_ = true;
+};
+
+template <class DX, class DI, class DC>
+StateFeedbackIntegral<DX::RowsAtCompileTime, DX::ColsAtCompileTime, DI::ColsAtCompileTime>
+state_feedback_integral(const Eigen::MatrixBase<DX>& Kx, const Eigen::MatrixBase<DI>& Ki,
+                        const Eigen::MatrixBase<DC>& Ci) {
+  return StateFeedbackIntegral<DX::RowsAtCompileTime, DX::ColsAtCompileTime,
+                               DI::ColsAtCompileTime>(Kx, Ki, Ci);
+}
+
 }  // namespace dobc

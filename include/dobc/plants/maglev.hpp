@@ -34,6 +34,7 @@
 /// Bd = [634.9206; 0; 1]. (tests/test_plant_maglev.cpp checks these numbers, the Jacobian of the
 /// nonlinear model against them, and the equilibrium.) Documentation: docs/plants/maglev.md.
 #include <cmath>
+#include <limits>
 
 #include <Eigen/Core>
 
@@ -206,6 +207,16 @@ class MaglevNonlinear {
     return p_.Ms + s * (load_.Ms_final - p_.Ms);
   }
 
+  /// The kinks of the load ramp (t_start, t_end), for the runner, which lands a step on each
+  /// (+inf after the last one, or without a load variation).
+  double next_breakpoint(double t) const noexcept {
+    if (load_.Ms_final > 0.0) {
+      if (t < load_.t_start) return load_.t_start;
+      if (t < load_.t_end) return load_.t_end;
+    }
+    return std::numeric_limits<double>::infinity();
+  }
+
   State derivative(double t, const State& x, const Input& u, const Disturbance& d) const {
     const double I = o_.Io + x(0);
     const double Zdot = x(1);
@@ -229,6 +240,86 @@ class MaglevNonlinear {
   MaglevOperatingPoint o_;
   MaglevLoad load_;
 };
+
+/// The deterministic track input of Figure 12.3 (vehicle speed 15 m/s, 5 % gradient; FOUND:
+/// Castillo's reproduction script of Yang et al. 2011, docs/parameters.md item a): the rail
+/// vertical acceleration is a trapezoid, ramping 0 -> a_max over t_ramp (jerk a_max/t_ramp),
+/// held for t_hold, ramping back to 0 over t_ramp, then 0, so the rail velocity reaches
+/// v_end = a_max (t_ramp + t_hold) = 0.75 m/s (= 15 m/s x 5 %) at t0 + 2 t_ramp + t_hold and
+/// stays there. The call operator is the disturbance of the plant, d = zt' (rail velocity,
+/// m/s); `acceleration` and `position` are its derivative and integral (exact piecewise
+/// polynomials). `scale` multiplies the whole profile (1: the book's input). Breakpoints (kinks
+/// of the acceleration) are reported for the runner. Make it with maglev_track_input().
+struct MaglevTrackInput {
+  double t0 = 0.0;      ///< start time [s] (book: 0 in Fig. 12.4, 15 s in Fig. 12.7)
+  double scale = 1.0;   ///< profile multiplier [-]
+  double a_max = 0.5;   ///< peak rail acceleration [m/s^2] (FOUND)
+  double t_ramp = 0.5;  ///< ramp time, up and down [s] (FOUND; jerk 1 m/s^3)
+  double t_hold = 1.0;  ///< hold time at a_max [s] (FOUND)
+
+  /// End of the transient, t0 + 2 t_ramp + t_hold (2 s after t0 for the FOUND profile).
+  double t_end() const noexcept { return t0 + 2.0 * t_ramp + t_hold; }
+  /// Final rail velocity scale a_max (t_ramp + t_hold) [m/s] (0.75 m/s).
+  double v_end() const noexcept { return scale * a_max * (t_ramp + t_hold); }
+
+  /// Rail vertical acceleration zt'' [m/s^2].
+  double acceleration(double t) const noexcept {
+    const double s = t - t0, j = a_max / t_ramp;
+    double a = 0.0;
+    if (s <= 0.0) a = 0.0;
+    else if (s <= t_ramp) a = j * s;
+    else if (s <= t_ramp + t_hold) a = a_max;
+    else if (s <= 2.0 * t_ramp + t_hold) a = j * (2.0 * t_ramp + t_hold - s);
+    return scale * a;
+  }
+  /// Rail vertical velocity zt' [m/s]: the disturbance d of the plant.
+  double operator()(double t) const noexcept {
+    const double s = t - t0, j = a_max / t_ramp, T2 = t_ramp + t_hold, T3 = T2 + t_ramp;
+    double v = 0.0;
+    if (s <= 0.0) v = 0.0;
+    else if (s <= t_ramp) v = 0.5 * j * s * s;
+    else if (s <= T2) v = 0.5 * a_max * t_ramp + a_max * (s - t_ramp);
+    else if (s <= T3) v = a_max * T2 - 0.5 * j * (T3 - s) * (T3 - s);
+    else v = a_max * T2;
+    return scale * v;
+  }
+  /// Rail vertical position zt - zt(t0) [m].
+  double position(double t) const noexcept {
+    const double s = t - t0, j = a_max / t_ramp, T1 = t_ramp, T2 = T1 + t_hold, T3 = T2 + T1;
+    const double p1 = j * T1 * T1 * T1 / 6.0, v1 = 0.5 * a_max * T1;
+    const double p2 = p1 + v1 * t_hold + 0.5 * a_max * t_hold * t_hold, v2 = v1 + a_max * t_hold;
+    const double p3 = p2 + v2 * T1 + 0.5 * a_max * T1 * T1 - j * T1 * T1 * T1 / 6.0;
+    double p = 0.0;
+    if (s <= 0.0) p = 0.0;
+    else if (s <= T1) p = j * s * s * s / 6.0;
+    else if (s <= T2) p = p1 + v1 * (s - T1) + 0.5 * a_max * (s - T1) * (s - T1);
+    else if (s <= T3) {
+      const double r = s - T2;
+      p = p2 + v2 * r + 0.5 * a_max * r * r - j * r * r * r / 6.0;
+    } else {
+      p = p3 + a_max * T2 * (s - T3);
+    }
+    return scale * p;
+  }
+  /// The first kink of the acceleration strictly after t (+inf after the last).
+  double next_breakpoint(double t) const noexcept {
+    const double b[4] = {t0, t0 + t_ramp, t0 + t_ramp + t_hold, t_end()};
+    for (double x : b)
+      if (x > t) return x;
+    return std::numeric_limits<double>::infinity();
+  }
+};
+
+/// The FOUND track input of Fig. 12.3 starting at t0, multiplied by `scale`.
+/// @throws dobc::invalid_argument naming "track.t0" or "track.scale" (not finite).
+inline MaglevTrackInput maglev_track_input(double t0 = 0.0, double scale = 1.0) {
+  validate::finite(t0, "track.t0");
+  validate::finite(scale, "track.scale");
+  MaglevTrackInput s;
+  s.t0 = t0;
+  s.scale = scale;
+  return s;
+}
 
 }  // namespace plants
 }  // namespace dobc
