@@ -5,7 +5,8 @@ Layout convention (docs/design.md): the first column is the x axis (`t`, or `ome
 frequency plots, drawn on a log axis); the other columns are grouped into stacked panels by
 their prefix before the first '_' (e.g. `y_k6`, `y_k20` -> panel "y"; `u_k6` -> panel "u").
 An optional `<name>.meta` file beside a CSV may hold `key = value` lines: `title`, and
-`ylabel.<panel>` for panel labels.
+`ylabel.<panel>` for panel labels, `ylim.<panel> = lo, hi` for a panel's y range (the book's
+axis, e.g. when a diverging baseline would hide the other curves).
 """
 import csv
 import pathlib
@@ -51,6 +52,9 @@ def render(csv_path):
         if xname in ("omega", "w", "frequency"):
             ax.set_xscale("log")
         ax.set_ylabel(meta.get("ylabel." + panel, panel))
+        if "ylim." + panel in meta:
+            lo, hi = (float(v) for v in meta["ylim." + panel].split(","))
+            ax.set_ylim(lo, hi)
         ax.grid(True, alpha=0.3)
         if len(names) > 1 or "_" in names[0]:
             ax.legend(fontsize=8, loc="best")
