@@ -195,6 +195,22 @@ int main() {
     CHECK_AXIS_RANGE("Fig. 12.8(b) vertical velocity", both, -0.1, 0.8, "z_d", "z_i");
   }
 
+  // the RK4 step h = 1e-4 s (PROPOSED) is converged: halving it changes the curves by less
+  // than 1e-9 m (air gap) and 1e-6 V (voltage), far below the figures' resolution
+  for (ch12::Method meth : {ch12::Method::dobc, ch12::Method::lqri}) {
+    ch12::Setup fine = su;
+    fine.h = 0.5e-4;
+    fine.record_every = 2 * su.record_every;
+    const ch12::Trace a = ch12::run(su, meth, ch12::track_scenario(), g);
+    const ch12::Trace b = ch12::run(fine, meth, ch12::track_scenario(), g);
+    CHECK(a.log.rows() == b.log.rows());
+    const double eg = max_abs_diff(a.log, b.log, "gap"), eu = max_abs_diff(a.log, b.log, "u");
+    CHECK(eg < 1e-9);
+    CHECK(eu < 1e-6);
+    std::printf("%s: h = 1e-4 vs 5e-5: max |gap diff| %.2e m, |u diff| %.2e V\n",
+                ch12::name(meth), eg, eu);
+  }
+
   // first-order agreement of the nonlinear and the linear model for small track inputs
   // (DOBC and LQR+I): with the input scaled by a, nonlinear - linear = O(a^2), so halving a
   // quarters the difference and halves the deviation up to O(a^2)
