@@ -13,13 +13,19 @@ namespace dobc_test {
 inline int& passed() { static int n = 0; return n; }
 inline int& failed() { static int n = 0; return n; }
 
-inline void record(bool ok, const char* file, int line, const std::string& msg) {
+// The message is a plain `const char*` (CHECK passes the expression's text): a check allocates
+// nothing of its own, so `CHECK(guard.count() == 0)` in an allocation test counts only what the
+// code under test allocates (a std::string of the text could be built before the count is read).
+inline void record(bool ok, const char* file, int line, const char* msg) {
   if (ok) {
     ++passed();
   } else {
     ++failed();
-    std::printf("FAIL %s:%d: %s\n", file, line, msg.c_str());
+    std::printf("FAIL %s:%d: %s\n", file, line, msg);
   }
+}
+inline void record(bool ok, const char* file, int line, const std::string& msg) {
+  record(ok, file, line, msg.c_str());
 }
 
 inline bool near(double a, double b, double abs_tol, double rel_tol = 0.0) {
