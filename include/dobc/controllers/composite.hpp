@@ -102,11 +102,20 @@ class Dobc {
     base_share_ = u_;
   }
   /// A scalar compensation gain for a single input and a single disturbance (−1 in (1.16)).
+  /// @param observer the disturbance observer (configured and initialised)
+  /// @param baseline the baseline controller
+  /// @param kd       the compensation gain
+  /// @throws dobc::invalid_argument naming "Kd" (kd not finite, or the input or the
+  ///         disturbance has more than one channel)
   Dobc(Observer observer, Baseline baseline, double kd)
       : Dobc(std::move(observer), std::move(baseline), Eigen::Matrix<double, 1, 1>(kd)) {}
 
   // ---- sampled form --------------------------------------------------------------------
   /// Begins at t0: the observer's clock is set to t0 (its state is kept), the baseline starts.
+  /// @param t0     start time
+  /// @param u_prev input applied before t0 (the baseline is started with its share
+  ///               u_prev - K_d d̂)
+  /// @throws whatever the baseline's start() throws (the adapters of dobc do not throw)
   void start(double t0, const Input& u_prev) {
     if constexpr (detail::has_set_time<Observer>::value) obs_.set_time(t0);
     comp_.noalias() = Kd_ * obs_.disturbance_estimate();
@@ -114,6 +123,15 @@ class Dobc {
     base_.start(t0, base_share_);
     rejected_ = 0;
   }
+  /// One sample (file comment): observer step (skipped when dt = 0), baseline update,
+  /// u = u_b + K_d d̂.
+  /// @param t         sample time
+  /// @param dt        time since the previous sample (0 on the first sample after start())
+  /// @param y         measurement
+  /// @param r         reference
+  /// @param u_applied input really applied over the last interval (after the actuator limits)
+  /// @return the command u, valid until the next update(); never throws (noexcept); a rejected
+  ///         observer step holds the estimate and is counted in rejected_samples()
   const Input& update(double t, double dt, const Measurement& y, const Reference& r,
                       const Input& u_applied) noexcept {
     if (dt > 0.0) {
@@ -128,12 +146,17 @@ class Dobc {
   }
 
   // ---- continuous form -----------------------------------------------------------------
+  /// @return the stacked state c = [z; c_b]
   State state() const {
     const auto cb = base_.state();
     State c(obs_.state().size() + cb.size());
     c << obs_.state(), cb;
     return c;
   }
+  /// Writes back the stacked state (continuous form) and refreshes compensation().
+  /// @param t time
+  /// @param c the stacked state [z; c_b]
+  /// @param y measurement
   void set_state(double t, const State& c, const Measurement& y) {
     const Eigen::Index n = obs_.state().size();
     obs_.set_state(t, detail::segment_as<typename Observer::State>(c, 0, n), y);
@@ -141,6 +164,12 @@ class Dobc {
                     baseline_measurement(y));
     comp_.noalias() = Kd_ * obs_.disturbance_estimate();
   }
+  /// Continuous-form output u = u_b(t, c_b, y_b, r) + K_d d̂(z, y).
+  /// @param t time
+  /// @param c the stacked state [z; c_b]
+  /// @param y measurement
+  /// @param r reference
+  /// @return the command
   Input output(double t, const State& c, const Measurement& y, const Reference& r) const {
     const Eigen::Index n = obs_.state().size();
     const typename Observer::State z = detail::segment_as<typename Observer::State>(c, 0, n);
@@ -149,6 +178,14 @@ class Dobc {
     return Input(base_.output(t, cb, baseline_measurement_of(z, y), r) +
                  Kd_ * obs_.disturbance_output(z, y));
   }
+  /// Continuous-form derivative: dz = phi(t, z, u, y) and the baseline's dc_b (fed its share
+  /// u - K_d d̂ of the applied input).
+  /// @param t  time
+  /// @param c  the stacked state [z; c_b]
+  /// @param y  measurement
+  /// @param r  reference
+  /// @param u  input applied
+  /// @param dc receives [dz; dc_b]
   template <class DC>
   void derivative(double t, const State& c, const Measurement& y, const Reference& r,
                   const Input& u, DC& dc) const {
@@ -165,17 +202,23 @@ class Dobc {
   }
 
   // ---- access --------------------------------------------------------------------------
+  /// @return the observer and the baseline controller; never throw
   Observer& observer() { return obs_; }
   const Observer& observer() const { return obs_; }
   Baseline& baseline() { return base_; }
   const Baseline& baseline() const { return base_; }
+  /// @return K_d (n_u x n_d); never throws
   const GainMatrix& compensation_gain() const { return Kd_; }
   /// d̂ at the newest sample (or at the last write-back of the continuous runner).
+  /// @return d̂; never throws
   const Disturbance& disturbance_estimate() const { return obs_.disturbance_estimate(); }
   /// K_d d̂, the compensation part of the newest command.
+  /// @return K_d d̂; never throws
   const Input& compensation() const { return comp_; }
   /// Observer steps rejected since start() (non-finite data or a wrong sample time).
+  /// @return the count; never throws
   long rejected_samples() const { return rejected_; }
+  /// @return the status of the newest observer step (ok before the first one); never throws
   StepStatus last_observer_status() const { return last_status_; }
 
  private:
@@ -197,11 +240,21 @@ class Dobc {
 };
 
 /// `auto c = dobc::make_dobc(observer, baseline, Kd);` (measured feedback).
+/// @param observer the disturbance observer
+/// @param baseline the baseline controller (reads the measurement)
+/// @param Kd       compensation gain, n_u x n_d matrix or a double
+/// @return the composite controller
+/// @throws dobc::invalid_argument naming "Kd" (wrong size or not finite)
 template <class Observer, class Baseline, class K>
 Dobc<Observer, Baseline> make_dobc(Observer observer, Baseline baseline, const K& Kd) {
   return Dobc<Observer, Baseline>(std::move(observer), std::move(baseline), Kd);
 }
 /// The baseline reads the observer's state estimate (ESO-based control, Chapter 2).
+/// @param observer the disturbance observer (with state_estimate())
+/// @param baseline the baseline controller (reads x̂)
+/// @param Kd       compensation gain, n_u x n_d matrix or a double
+/// @return the composite controller
+/// @throws dobc::invalid_argument naming "Kd" (wrong size or not finite)
 template <class Observer, class Baseline, class K>
 Dobc<Observer, Baseline, feedback::estimated> make_dobc_estimated(Observer observer,
                                                                   Baseline baseline, const K& Kd) {

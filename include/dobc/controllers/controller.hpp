@@ -108,25 +108,42 @@ class Law {
                 "as many rows as the input, or a double for a single input");
 
  public:
+  /// @param f the law, callable as f(t, y, r) (Eigen) or f(t, double y, double r) (SISO)
+  /// @throws only what moving `f` throws
   explicit Law(F f) : f_(std::move(f)) {}
 
   // sampled form
+  /// Sampled form: nothing to initialise (the law has no state). Never throws.
   void start(double, const Input&) {}
+  /// One sample: u = f(t, y, r), held inside.
+  /// @param t         sample time
+  /// @param y         measurement
+  /// @param r         reference
+  /// @return the command u, valid until the next update(); noexcept (f must not throw)
   const Input& update(double t, double, const Measurement& y, const Reference& r,
                       const Input&) noexcept {
     u_ = eval(t, y, r);
     return u_;
   }
   // continuous form
+  /// @return the empty state; never throws
   State state() const { return State(); }
+  /// Continuous form: nothing to write back (no state); never throws.
   void set_state(double, const State&, const Measurement&) {}
+  /// Continuous form: u = f(t, y, r).
+  /// @param t time
+  /// @param y measurement
+  /// @param r reference
+  /// @return the command; throws only what `f` throws
   Input output(double t, const State&, const Measurement& y, const Reference& r) const {
     return eval(t, y, r);
   }
+  /// Continuous form: no state, dc is left unchanged; never throws.
   template <class DC>
   void derivative(double, const State&, const Measurement&, const Reference&, const Input&,
                   DC&) const {}
 
+  /// @return the wrapped callable; never throws
   const F& function() const { return f_; }
 
  private:
@@ -141,12 +158,20 @@ class Law {
   Input u_ = Input::Zero(Input::RowsAtCompileTime == Eigen::Dynamic ? 0 : Input::RowsAtCompileTime);
 };
 
+/// @tparam Input       plant input vector type
+/// @tparam Measurement measurement vector type
+/// @tparam Reference   reference type (vector or double), default Measurement
+/// @param f the law, callable as f(t, y, r) (or f(t, double y, double r) for a SISO loop)
+/// @return the Law; throws only what moving `f` throws
 /// `dobc::law<Input, Measurement, Reference>(f)`: a stateless controller from a callable.
 template <class Input, class Measurement, class Reference = Measurement, class F>
 Law<Input, Measurement, Reference, F> law(F f) {
   return Law<Input, Measurement, Reference, F>(std::move(f));
 }
 /// A single-input, single-output law `double f(double t, double y, double r)`.
+/// @param f the law, double f(double t, double y, double r)
+/// @return the Law with 1x1 input and measurement and a double reference; throws only what
+///         moving `f` throws
 template <class F>
 Law<Eigen::Matrix<double, 1, 1>, Eigen::Matrix<double, 1, 1>, double, F> siso_law(F f) {
   return Law<Eigen::Matrix<double, 1, 1>, Eigen::Matrix<double, 1, 1>, double, F>(std::move(f));
@@ -163,16 +188,30 @@ class Decimated {
   using Reference = typename C::Reference;
   using State = typename C::State;
 
-  /// @param n the rate divider (>= 1). @throws dobc::invalid_argument naming "n".
+  /// @param c the controller to run at the slower rate
+  /// @param n the rate divider (run at every n-th sample), in [1, 1e6]
+  /// @throws dobc::invalid_argument naming "n" (n < 1 or n > 1e6)
   Decimated(C c, int n) : c_(std::move(c)), n_(n) {
     validate::require(n >= 1 && n <= 1000000, "n", "the rate divider must be in [1, 1e6]");
   }
+  /// Starts C at t0 and holds u_prev until C's first run (at the first sample).
+  /// @param t0     start time
+  /// @param u_prev input applied before t0
+  /// @throws whatever C::start throws
   void start(double t0, const Input& u_prev) {
     c_.start(t0, u_prev);
     held_ = u_prev;
     count_ = 0;
     elapsed_ = 0.0;
   }
+  /// One loop sample: runs C (with dt = the time since its last run) at every n-th call,
+  /// otherwise returns the held output.
+  /// @param t         sample time
+  /// @param dt        time since the previous loop sample
+  /// @param y         measurement
+  /// @param r         reference
+  /// @param u_applied input applied over the last interval (passed to C when it runs)
+  /// @return the held command; never throws (noexcept)
   const Input& update(double t, double dt, const Measurement& y, const Reference& r,
                       const Input& u_applied) noexcept {
     elapsed_ += dt;
@@ -183,17 +222,37 @@ class Decimated {
     if (++count_ == n_) count_ = 0;
     return held_;
   }
+  /// @return C's state; throws what C::state throws
   State state() const { return c_.state(); }
+  /// Writes back C's state (continuous form).
+  /// @param t time
+  /// @param c the state
+  /// @param y measurement
   void set_state(double t, const State& c, const Measurement& y) { c_.set_state(t, c, y); }
+  /// C's continuous-form output.
+  /// @param t time
+  /// @param c the state
+  /// @param y measurement
+  /// @param r reference
+  /// @return C::output(t, c, y, r)
   Input output(double t, const State& c, const Measurement& y, const Reference& r) const {
     return c_.output(t, c, y, r);
   }
+  /// C's continuous-form derivative.
+  /// @param t  time
+  /// @param c  the state
+  /// @param y  measurement
+  /// @param r  reference
+  /// @param u  input applied
+  /// @param dc receives dc/dt
   template <class DC>
   void derivative(double t, const State& c, const Measurement& y, const Reference& r,
                   const Input& u, DC& dc) const {
     c_.derivative(t, c, y, r, u, dc);
   }
+  /// @return the rate divider n; never throws
   int divider() const { return n_; }
+  /// @return the wrapped controller C; never throws
   C& inner() { return c_; }
   const C& inner() const { return c_; }
 
@@ -204,6 +263,10 @@ class Decimated {
   double elapsed_ = 0.0;
   Input held_ = Input::Zero(Input::RowsAtCompileTime == Eigen::Dynamic ? 0 : Input::RowsAtCompileTime);
 };
+/// @param c the controller
+/// @param n the rate divider, in [1, 1e6]
+/// @return Decimated<C>(c, n)
+/// @throws dobc::invalid_argument naming "n" (n < 1 or n > 1e6)
 template <class C>
 Decimated<C> decimated(C c, int n) {
   return Decimated<C>(std::move(c), n);
@@ -225,17 +288,33 @@ class Cascade {
   static_assert(std::is_same_v<typename Outer::Measurement, Measurement>,
                 "dobc::Cascade: outer and inner controllers must read the same Measurement type");
 
+  /// @param outer the outer controller (its Input is the inner reference)
+  /// @param inner the inner controller (its Input is the plant input)
+  /// @throws only what moving the controllers throws
   Cascade(Outer outer, Inner inner) : outer_(std::move(outer)), inner_(std::move(inner)) {}
 
+  /// Starts the outer controller (with the current inner reference as its "previous input")
+  /// and the inner one.
+  /// @param t0     start time
+  /// @param u_prev plant input applied before t0 (for the inner controller)
+  /// @throws whatever Outer::start or Inner::start throws
   void start(double t0, const Input& u_prev) {
     outer_.start(t0, r_in_);
     inner_.start(t0, u_prev);
   }
+  /// One sample: the outer controller computes the inner reference, the inner one the command.
+  /// @param t         sample time
+  /// @param dt        time since the previous sample
+  /// @param y         measurement (read by both)
+  /// @param r         outer reference
+  /// @param u_applied input applied over the last interval (for the inner controller)
+  /// @return the inner controller's command; never throws (noexcept)
   const Input& update(double t, double dt, const Measurement& y, const Reference& r,
                       const Input& u_applied) noexcept {
     r_in_ = outer_.update(t, dt, y, r, r_in_);
     return inner_.update(t, dt, y, detail::as_reference<InnerReference>(r_in_), u_applied);
   }
+  /// @return the stacked state [c_outer; c_inner]
   State state() const {
     const auto co = outer_.state();
     const auto ci = inner_.state();
@@ -243,11 +322,21 @@ class Cascade {
     c << co, ci;
     return c;
   }
+  /// Writes back both states (continuous form).
+  /// @param t time
+  /// @param c the stacked state [c_outer; c_inner]
+  /// @param y measurement
   void set_state(double t, const State& c, const Measurement& y) {
     const Eigen::Index no = outer_.state().size();
     outer_.set_state(t, detail::segment_as<typename Outer::State>(c, 0, no), y);
     inner_.set_state(t, detail::segment_as<typename Inner::State>(c, no, c.size() - no), y);
   }
+  /// Continuous-form output: the inner controller's output for the outer one's reference.
+  /// @param t time
+  /// @param c the stacked state
+  /// @param y measurement
+  /// @param r outer reference
+  /// @return the plant input
   Input output(double t, const State& c, const Measurement& y, const Reference& r) const {
     const Eigen::Index no = outer_.state().size();
     const OuterOutput ri =
@@ -255,6 +344,13 @@ class Cascade {
     return inner_.output(t, detail::segment_as<typename Inner::State>(c, no, c.size() - no), y,
                          detail::as_reference<InnerReference>(ri));
   }
+  /// Continuous-form derivative of the stacked state.
+  /// @param t  time
+  /// @param c  the stacked state
+  /// @param y  measurement
+  /// @param r  outer reference
+  /// @param u  plant input applied (for the inner controller)
+  /// @param dc receives [dc_outer; dc_inner]
   template <class DC>
   void derivative(double t, const State& c, const Measurement& y, const Reference& r,
                   const Input& u, DC& dc) const {
@@ -269,11 +365,13 @@ class Cascade {
     dc.head(no) = dco;
     dc.tail(ni) = dci;
   }
+  /// @return the outer and inner controllers; never throw
   Outer& outer() { return outer_; }
   Inner& inner() { return inner_; }
   const Outer& outer() const { return outer_; }
   const Inner& inner() const { return inner_; }
   /// The inner reference (the outer controller's output) at the newest sample.
+  /// @return the inner reference; never throws
   const OuterOutput& inner_reference() const { return r_in_; }
 
  private:
@@ -282,6 +380,9 @@ class Cascade {
   OuterOutput r_in_ = OuterOutput::Zero(
       OuterOutput::RowsAtCompileTime == Eigen::Dynamic ? 0 : OuterOutput::RowsAtCompileTime);
 };
+/// @param outer the outer controller
+/// @param inner the inner controller
+/// @return Cascade<Outer, Inner>(outer, inner)
 template <class Outer, class Inner>
 Cascade<Outer, Inner> cascade(Outer outer, Inner inner) {
   return Cascade<Outer, Inner>(std::move(outer), std::move(inner));

@@ -25,18 +25,30 @@ namespace dobc {
 /// High-gain (proportional) control law (1.3), u = k (r - y) + a r, for dobc::siso_law().
 struct HighGainControl {
   double k, a;
-  /// @throws dobc::invalid_argument naming "k" (also when a + k <= 0) or "a".
+  /// @param k_ the proportional gain k
+  /// @param a_ the plant parameter a of (1.1)
+  /// @throws dobc::invalid_argument naming "k" (not finite, or a + k <= 0) or "a" (not finite)
   HighGainControl(double k_, double a_) : k(k_), a(a_) {
     validate::finite(k, "k");
     validate::finite(a, "a");
     validate::require(a + k > 0.0, "k", "a + k must be > 0 for a stable loop");
   }
+  /// The law (1.3).
+  /// @param y the measurement
+  /// @param r the set-point
+  /// @return k (r - y) + a r; never throws
   double operator()(double /*t*/, double y, double r) const noexcept { return k * (r - y) + a * r; }
   /// Steady-state tracking error (1.9) under a constant disturbance d_c.
+  /// @param dc the constant disturbance d_c
+  /// @return -d_c/(a + k); never throws
   double offset(double dc) const noexcept { return -dc / (a + k); }
 };
 
 /// The high-gain law (1.3) as a controller.
+/// @param k the proportional gain
+/// @param a the plant parameter a of (1.1)
+/// @return the SISO Law
+/// @throws dobc::invalid_argument naming "k" (not finite, or a + k <= 0) or "a" (not finite)
 inline auto high_gain_control(double k, double a) { return siso_law(HighGainControl(k, a)); }
 
 /// Integral control (1.4), a controller with state η = ∫ e_y (SISO).
@@ -48,8 +60,13 @@ class IntegralControl {
   using Reference = double;
   using State = Eigen::Matrix<double, 1, 1>;
 
+  /// @param k0 integral gain, > 0
+  /// @param k1 proportional gain, a + k1 > 0
+  /// @param a  the plant parameter a of (1.1)
   /// @param kt back-calculation anti-windup gain (>= 0; 0: none).
-  /// @throws dobc::invalid_argument naming "k0", "k1" (A of (1.12) not Hurwitz), "a", "kt".
+  /// @throws dobc::invalid_argument naming "k0" (not finite, or k0 <= 0), "k1" (not finite,
+  ///         or a + k1 <= 0: A of (1.12) not Hurwitz), "a" (not finite) or "kt" (negative, not
+  ///         finite)
   IntegralControl(double k0, double k1, double a, double kt = 0.0)
       : k0_(k0), k1_(k1), a_(a), kt_(kt) {
     validate::finite(k0, "k0");
@@ -61,7 +78,16 @@ class IntegralControl {
   }
 
   // sampled form: trapezoidal integral of e_y between samples
+  /// Begins a run: the next update() does not integrate (the integral η is kept). Never throws.
   void start(double, const Input&) { first_ = true; }
+  /// One sample: trapezoidal update of η over dt (skipped on the first sample after start()
+  /// and when dt = 0), with anti-windup k_t (u_applied - u), then u = k1 e + k0 η + a r.
+  /// @param dt        time since the previous sample
+  /// @param y         measurement
+  /// @param r         set-point
+  /// @param u_applied input applied over the last interval (anti-windup)
+  /// @return the command, valid until the next update(); never throws (noexcept), allocates
+  ///         nothing
   const Input& update(double, double dt, const Measurement& y, const Reference& r,
                       const Input& u_applied) noexcept {
     const double e = r - y(0);
@@ -73,14 +99,29 @@ class IntegralControl {
     return u_;
   }
   // continuous form
+  /// @return the state η; never throws
   State state() const { return eta_; }
+  /// Writes back η (continuous form).
+  /// @param c the state η
+  /// @param y the measurement (kept for the next trapezoid); never throws
   void set_state(double, const State& c, const Measurement& y) {
     eta_ = c;
     y_prev_ = y(0);
   }
+  /// Continuous form: u = k1 (r - y) + k0 η + a r.
+  /// @param c the state η
+  /// @param y measurement
+  /// @param r set-point
+  /// @return the command; never throws
   Input output(double, const State& c, const Measurement& y, const Reference& r) const {
     return Input(law(c(0), r - y(0), r));
   }
+  /// Continuous form: dη = e_y + k_t (u_applied - u).
+  /// @param c         the state η
+  /// @param y         measurement
+  /// @param r         set-point
+  /// @param u_applied input applied
+  /// @param dc        receives dη/dt; never throws
   template <class DC>
   void derivative(double, const State& c, const Measurement& y, const Reference& r,
                   const Input& u_applied, DC& dc) const {
@@ -89,10 +130,13 @@ class IntegralControl {
   }
 
   /// Sets the integral η (e.g. to start at a steady state).
+  /// @param eta the integral
+  /// @throws dobc::invalid_argument naming "eta" if it is not finite
   void set_integral(double eta) {
     validate::finite(eta, "eta");
     eta_(0) = eta;
   }
+  /// @return η; never throws
   double integral() const { return eta_(0); }
 
  private:
@@ -108,6 +152,12 @@ class IntegralControl {
 
 /// Basic DOBC (1.16): u = k (r - y) - d̂ + a r, the composite controller over the observer
 /// `obs` (e.g. LinearDo<1, 1, 1> for (1.1), the DO (1.26)) and the high-gain baseline.
+/// @param k   the proportional gain
+/// @param a   the plant parameter a of (1.1)
+/// @param obs the disturbance observer (single input, single disturbance)
+/// @return the composite controller Dobc with K_d = -1
+/// @throws dobc::invalid_argument naming "k" (not finite, or a + k <= 0), "a" (not finite)
+///         or "Kd" (the observer's input or disturbance has more than one channel)
 template <class Observer>
 auto basic_dobc(double k, double a, Observer obs) {
   return make_dobc(std::move(obs), high_gain_control(k, a), -1.0);

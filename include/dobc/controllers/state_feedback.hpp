@@ -27,7 +27,9 @@ class StateFeedback {
   using State = NoState;
   using Gain = Eigen::Matrix<double, Nu, Ny>;
 
-  /// @throws dobc::invalid_argument naming "K" (not finite, or of a size other than Nu x Ny).
+  /// @param K the gain, Nu x Ny (nonempty)
+  /// @throws dobc::invalid_argument naming "K" (not finite, empty, or of a size other than
+  ///         Nu x Ny)
   template <class DK>
   explicit StateFeedback(const Eigen::MatrixBase<DK>& K) {
     validate::finite(K, "K");
@@ -39,21 +41,35 @@ class StateFeedback {
     u_ = Input::Zero(K_.rows());
   }
 
+  /// Sampled form: nothing to initialise (no state). Never throws.
   void start(double, const Input&) {}
+  /// One sample: u = K (y - r).
+  /// @param y         measured (or estimated) state
+  /// @param r         state reference
+  /// @return the command, valid until the next update(); never throws (noexcept), allocates
+  ///         nothing
   const Input& update(double, double, const Measurement& y, const Reference& r,
                       const Input&) noexcept {
     e_ = y - r;
     u_.noalias() = K_ * e_;
     return u_;
   }
+  /// @return the empty state; never throws
   State state() const { return State(); }
+  /// Continuous form: nothing to write back (no state); never throws.
   void set_state(double, const State&, const Measurement&) {}
+  /// Continuous form: u = K (y - r).
+  /// @param y measured (or estimated) state
+  /// @param r state reference
+  /// @return the command
   Input output(double, const State&, const Measurement& y, const Reference& r) const {
     return Input(K_ * (y - r));
   }
+  /// Continuous form: no state, dc is left unchanged; never throws.
   template <class DC>
   void derivative(double, const State&, const Measurement&, const Reference&, const Input&,
                   DC&) const {}
+  /// @return K; never throws
   const Gain& gain() const { return K_; }
 
  private:
@@ -62,6 +78,10 @@ class StateFeedback {
   Input u_;
 };
 
+/// u = K (y - r), sizes taken from K's compile-time sizes.
+/// @param K the gain, Nu x Ny (nonempty)
+/// @return the controller
+/// @throws dobc::invalid_argument naming "K" (not finite or empty)
 template <class DK>
 StateFeedback<DK::RowsAtCompileTime, DK::ColsAtCompileTime> state_feedback(
     const Eigen::MatrixBase<DK>& K) {
