@@ -37,11 +37,16 @@ class Loop {
   static constexpr int nc = Controller::nc;
   static constexpr int nu = Input::RowsAtCompileTime;
 
+  /// @param controller the controller (configured: observers initialised, gains set)
+  /// @param limits     the actuator limits (NoLimits by default)
+  /// @throws only what moving the controller and the limits throws
   explicit Loop(Controller controller, Limits limits = Limits())
       : ctrl_(std::move(controller)), lim_(std::move(limits)) {}
 
   /// Begins operation at t0 with u_prev the input applied before t0 (0 if not given). The
   /// controller keeps its configured state (observer operating points included).
+  /// @param t0     start time
+  /// @param u_prev input applied before t0
   /// @throws dobc::invalid_argument naming "t0" or "u_prev" when not finite.
   void start(double t0, const Input& u_prev) {
     validate::finite(t0, "t0");
@@ -56,6 +61,8 @@ class Loop {
     samples_ = 0;
     status_ = StepStatus::ok;
   }
+  /// @param t0 start time
+  /// @throws dobc::invalid_argument naming "t0" when not finite
   /// Begins at t0 with u_prev = 0 (fixed-size inputs; a run-time-sized input needs u_prev).
   void start(double t0) {
     static_assert(nu != Eigen::Dynamic,
@@ -65,6 +72,12 @@ class Loop {
 
   /// One sample at time t with the measurement y and the reference r: returns the input to
   /// apply now (limited). Never allocates, never throws (see the file comment for rejection).
+  /// @param t time of the sample (must advance: a sample at or before the previous one is
+  ///          rejected)
+  /// @param y measurement
+  /// @param r reference
+  /// @return the applied input u_k (after the limits; the held one for a rejected sample),
+  ///         valid until the next update(); never throws (noexcept)
   const Input& update(double t, const Measurement& y, const Reference& r) noexcept {
     if (!started_) {
       // first use without start(): begin here with u_prev = 0 (no validation can fail); a
@@ -106,31 +119,58 @@ class Loop {
   }
 
   /// The controller's command at the newest sample (before the limits).
+  /// @return the unlimited command; never throws
   const Input& command() const { return cmd_; }
   /// The input applied at the newest sample (after the limits).
+  /// @return the applied input; never throws
   const Input& applied() const { return u_; }
   /// Status of the newest sample; `rejected_samples()` counts the rejected ones since start.
+  /// @return StepStatus::ok, rejected_nonfinite or rejected_size; never throws
   StepStatus status() const { return status_; }
+  /// @return the number of rejected samples since start(); never throws
   long rejected_samples() const { return rejected_; }
+  /// @return the number of accepted samples since start(); never throws
   long samples() const { return samples_; }
+  /// @return the controller; never throws
   Controller& controller() { return ctrl_; }
   const Controller& controller() const { return ctrl_; }
+  /// @return the actuator limits; never throws
   const Limits& limits() const { return lim_; }
 
   // ---- continuous form (used by the runner's continuous mode) ---------------------------
+  /// @return the controller's state (continuous form)
   State state() const { return ctrl_.state(); }
+  /// Writes back the controller's state (continuous form).
+  /// @param t time
+  /// @param c the controller state
+  /// @param y measurement
   void set_state(double t, const State& c, const Measurement& y) { ctrl_.set_state(t, c, y); }
   /// Command and applied input (saturated; rate limits have no continuous form).
+  /// @param t       time
+  /// @param c       the controller state
+  /// @param y       measurement
+  /// @param r       reference
+  /// @param cmd     receives the controller's command
+  /// @param applied receives the saturated command
   void output(double t, const State& c, const Measurement& y, const Reference& r, Input& cmd,
               Input& applied) const {
     cmd = ctrl_.output(t, c, y, r);
     lim_.apply(cmd, cmd, 0.0, applied);
   }
+  /// The controller's continuous-form derivative.
+  /// @param t       time
+  /// @param c       the controller state
+  /// @param y       measurement
+  /// @param r       reference
+  /// @param applied the input applied
+  /// @param dc      receives dc/dt
   template <class DC>
   void derivative(double t, const State& c, const Measurement& y, const Reference& r,
                   const Input& applied, DC& dc) const {
     ctrl_.derivative(t, c, y, r, applied, dc);
   }
+  /// @return true when the limits have a finite rate limit on some channel (always false for
+  ///         limits without rate limits); never throws
   bool rate_limited() const {
     if constexpr (Limits::has_rate_limit) return lim_.rate_limited();
     else return false;
@@ -154,6 +194,9 @@ class Loop {
 };
 
 /// `auto loop = dobc::make_loop(controller[, limits]);`
+/// @param c the controller
+/// @param l the actuator limits (NoLimits by default)
+/// @return Loop<Controller, Limits>(c, l)
 template <class Controller, class Limits = NoLimits>
 Loop<Controller, Limits> make_loop(Controller c, Limits l = Limits()) {
   return Loop<Controller, Limits>(std::move(c), std::move(l));
