@@ -21,6 +21,8 @@ namespace dobc {
 
 /// Selector of a whole vector (the default: the observer sees all channels).
 struct AllChannels {
+  /// @param v the vector
+  /// @return v itself; never throws
   template <class V>
   const V& operator()(const V& v) const noexcept {
     return v;
@@ -30,6 +32,8 @@ struct AllChannels {
 template <int... I>
 struct Channels {
   static constexpr int size = static_cast<int>(sizeof...(I));
+  /// @param v the vector (at least max(I...) + 1 entries)
+  /// @return [v(I)...]; never throws
   template <class V>
   Eigen::Matrix<double, size, 1> operator()(const V& v) const noexcept {
     Eigen::Matrix<double, size, 1> out;
@@ -47,6 +51,10 @@ struct Channel {
   MeasSel measurement{};
 };
 /// `dobc::channel(obs, dobc::Channels<0>{}, dobc::Channels<1>{})`.
+/// @param obs the observer
+/// @param u   selector of the entries of the loop's input the observer sees (all by default)
+/// @param y   selector of the entries of the measurement the observer sees (all by default)
+/// @return the Channel; throws only what moving the observer throws
 template <class Observer, class InputSel = AllChannels, class MeasSel = AllChannels>
 Channel<Observer, InputSel, MeasSel> channel(Observer obs, InputSel u = {}, MeasSel y = {}) {
   return Channel<Observer, InputSel, MeasSel>{std::move(obs), u, y};
@@ -85,9 +93,17 @@ class ObserverBank {
   using State = Eigen::Matrix<double, nz, 1>;
   using Disturbance = Eigen::Matrix<double, nd, 1>;
 
+  /// @param chans the observers with their selectors (dobc::channel())
+  /// @throws only what moving the observers throws
   explicit ObserverBank(Chans... chans) : ch_(std::move(chans)...) { refresh(); }
 
   // continuous form
+  /// Continuous form: the stacked derivative [dz_1; ...; dz_m].
+  /// @param t time
+  /// @param z the stacked state
+  /// @param u the loop's input (each observer gets its selection)
+  /// @param y the loop's measurement (each observer gets its selection)
+  /// @return dz/dt
   State derivative(double t, const State& z, const Input& u, const Measurement& y) const {
     State dz;
     each([&](auto k, const auto& c) {
@@ -99,6 +115,10 @@ class ObserverBank {
     });
     return dz;
   }
+  /// Continuous form: the stacked estimate [d̂_1(z_1, y_1); ...; d̂_m(z_m, y_m)].
+  /// @param z the stacked state
+  /// @param y the loop's measurement
+  /// @return d̂
   Disturbance disturbance_output(const State& z, const Measurement& y) const {
     Disturbance d;
     each([&](auto k, const auto& c) {
@@ -113,6 +133,12 @@ class ObserverBank {
   }
 
   // sampled form
+  /// Steps every observer; each holds its own state when it rejects its data.
+  /// @param dt sample time
+  /// @param u  the loop's input applied over the interval
+  /// @param y  the loop's measurement
+  /// @return the first status that is not ok (ok if all observers accepted the sample); never
+  ///         throws (noexcept), allocation-free for fixed sizes
   StepStatus step(double dt, const Input& u, const Measurement& y) noexcept {
     StepStatus st = StepStatus::ok;
     each_mut([&](auto, auto& c) {
@@ -124,12 +150,23 @@ class ObserverBank {
     refresh();
     return st;
   }
+  /// @return the stacked estimate d̂ at the newest sample; never throws
   const Disturbance& disturbance_estimate() const { return dist_; }
+  /// @return the stacked state z; never throws
   const State& state() const { return z_; }
+  /// @return the first observer's clock; never throws
   double time() const { return std::get<0>(ch_).observer.time(); }
+  /// Sets every observer's clock.
+  /// @param t the time
+  /// @throws whatever the observers' set_time() throws
   void set_time(double t) {
     each_mut([&](auto, auto& c) { c.observer.set_time(t); });
   }
+  /// Writes back the stacked state (continuous form).
+  /// @param t time
+  /// @param z the stacked state [z_1; ...; z_m]
+  /// @param y the loop's measurement
+  /// @throws whatever the observers' set_state() throws
   void set_state(double t, const State& z, const Measurement& y) {
     each_mut([&](auto k, auto& c) {
       constexpr std::size_t K = decltype(k)::value;
@@ -141,6 +178,7 @@ class ObserverBank {
   }
 
   /// The k-th observer.
+  /// @return a reference to it; never throws
   template <std::size_t K>
   auto& observer() {
     return std::get<K>(ch_).observer;
@@ -183,6 +221,8 @@ class ObserverBank {
 };
 
 /// `auto bank = dobc::make_observer_bank<Input, Measurement>(dobc::channel(...), ...);`
+/// @param chans the observers with their selectors (dobc::channel())
+/// @return the bank; throws only what moving the observers throws
 template <class Input, class Measurement, class... Chans>
 ObserverBank<Input, Measurement, Chans...> make_observer_bank(Chans... chans) {
   return ObserverBank<Input, Measurement, Chans...>(std::move(chans)...);

@@ -68,6 +68,11 @@ namespace dobc {
 /// @f[ Q(s) = \frac{1}{(\lambda s + 1)^r} @f]
 /// (r = 1 is (2.11)/(2.13)/(10.18)). Relative degree r, Q(0) = 1. Throws naming "order" (not
 /// in [1, 50]) or "lambda" (not finite and > 0, or the coefficients overflow).
+/// @param order  the order r, in [1, 50]
+/// @param lambda the time constant λ > 0
+/// @return 1/(λ s + 1)^r, delay 0
+/// @throws dobc::invalid_argument naming "order" (not in [1, 50]) or "lambda" (not finite
+///         and > 0, or the coefficients overflow)
 inline lti::TransferFunction q_binomial(int order, double lambda) {
   validate::require(order >= 1 && order <= 50, "order", "must be in [1, 50]");
   validate::positive(lambda, "lambda");
@@ -90,6 +95,10 @@ struct AllpassFactorization {
 
 /// All-pass factorisation (2.15) of a nominal model (see the file comment). Zeros on the
 /// imaginary axis (|Re z| <= 1e-9 max(1, |z|)) cannot be factorised: throws naming "gn".
+/// @param gn the nominal model (nonzero; may have a delay and RHP zeros)
+/// @return G_{n-}, G_{n+} and the number of reflected RHP zeros
+/// @throws dobc::invalid_argument naming "gn" (zero, or a zero on the imaginary axis), or
+///         "num"/"den"/"delay" if gn is not a valid transfer function (gn.validate())
 inline AllpassFactorization allpass_factorize(const lti::TransferFunction& gn) {
   gn.validate();
   validate::require(!gn.is_zero(), "gn", "is zero");
@@ -149,7 +158,11 @@ class FrequencyDob {
   ///           of gn
   /// @param Ts sample time of step() (0: continuous form only; step() returns
   ///           StepStatus::rejected_sample_time until discretize(Ts) is called)
-  /// @throws dobc::invalid_argument naming "gn", "q" or "Ts".
+  /// @throws dobc::invalid_argument naming "gn" (zero, a zero on the imaginary axis, or a
+  ///         filter order other than the template's Nzy/Nzu), "q" (delayed, not strictly
+  ///         proper, zero, unstable, Q(0) != 1, or relative degree below that of gn), "Ts"
+  ///         (negative, or the discretisation fails: see discretize()), or "num"/"den"/"delay"
+  ///         if gn or q is not a valid transfer function.
   FrequencyDob(const lti::TransferFunction& gn, const lti::TransferFunction& q, double Ts = 0.0) {
     gn.validate();
     q.validate();
@@ -197,6 +210,11 @@ class FrequencyDob {
 
   /// Continuous form: @f$ \dot z_y = A_y z_y + B_y y @f$, @f$ \dot z_u = A_u z_u + B_u u @f$,
   /// where `u` must be the delayed input u(t - delay()) when the model has a delay.
+  /// @param t the time (unused: the filters are time-invariant)
+  /// @param z the state [z_y; z_u]
+  /// @param u the input (the delayed input u(t - delay()) for a delayed model)
+  /// @param y the measurement
+  /// @return dz/dt; never throws (beyond std::bad_alloc for dynamic sizes)
   template <class DZ, class DU, class DY>
   State derivative(double t, const Eigen::MatrixBase<DZ>& z, const Eigen::MatrixBase<DU>& u,
                    const Eigen::MatrixBase<DY>& y) const {
@@ -205,6 +223,10 @@ class FrequencyDob {
     return dz;
   }
   /// In-place continuous form (allocation-free for dynamic sizes too).
+  /// @param z      the state [z_y; z_u]
+  /// @param u      the input (delayed, see above)
+  /// @param y      the measurement
+  /// @param dz_out receives dz/dt (not resized); never throws
   template <class DZ, class DU, class DY, class DD>
   void derivative(double /*t*/, const Eigen::MatrixBase<DZ>& z, const Eigen::MatrixBase<DU>& u,
                   const Eigen::MatrixBase<DY>& y, const Eigen::MatrixBase<DD>& dz_out) const {
@@ -215,6 +237,9 @@ class FrequencyDob {
     dz.segment(ny_, nu_) += Bu_ * u(0);
   }
   /// @f$ \hat d = C_y z_y + D_y y - C_u z_u @f$.
+  /// @param z the state [z_y; z_u]
+  /// @param y the measurement
+  /// @return d_hat; never throws
   template <class DZ, class DY>
   Disturbance disturbance_output(const Eigen::MatrixBase<DZ>& z, const Eigen::MatrixBase<DY>& y) const {
     Disturbance e;
@@ -229,6 +254,11 @@ class FrequencyDob {
   /// within 1e-6 relative of the configured Ts or no Ts configured (rejected_sample_time;
   /// a timer jitter therefore never clears the delay history), non-finite dt, u or y, or a
   /// non-finite result (rejected_nonfinite).
+  /// @param dt the time since the previous sample (the configured Ts)
+  /// @param u  the input applied over the last interval
+  /// @param y  the newest measurement
+  /// @return StepStatus::ok, rejected_size, rejected_sample_time or rejected_nonfinite; never
+  ///         throws (noexcept)
   template <class DU, class DY>
   StepStatus step(double dt, const Eigen::MatrixBase<DU>& u, const Eigen::MatrixBase<DY>& y) noexcept {
     static_assert(detail::size_fits<1, DU>(), "dobc::FrequencyDob::step: u must be a 1-vector");
@@ -237,6 +267,11 @@ class FrequencyDob {
     return step(dt, static_cast<double>(u.coeff(0)), static_cast<double>(y.coeff(0)));
   }
   /// Scalar convenience form of step().
+  /// @param dt the time since the previous sample (the configured Ts)
+  /// @param u  the input applied over the last interval
+  /// @param y  the newest measurement
+  /// @return StepStatus::ok, rejected_sample_time or rejected_nonfinite; never throws
+  ///         (noexcept), allocates nothing
   StepStatus step(double dt, double u, double y) noexcept {
     const StepStatus st = detail::check_sample_time(dt, ts_);
     if (st != StepStatus::ok) return st;
@@ -264,11 +299,16 @@ class FrequencyDob {
   }
 
   /// d_hat at the newest sample.
+  /// @return d_hat; never throws
   const Disturbance& disturbance_estimate() const { return est_; }
+  /// @return the state z = [z_y; z_u]; never throws
   const State& state() const { return z_; }
   /// Observer clock: t0 of the last reset/set_state/set_time plus the accepted dt.
+  /// @return the clock; never throws
   double time() const { return t_; }
   /// Sets the clock (throws naming "t" unless finite).
+  /// @param t the time
+  /// @throws dobc::invalid_argument naming "t" if not finite
   void set_time(double t) {
     validate::finite(t, "t");
     t_ = t;
@@ -278,6 +318,9 @@ class FrequencyDob {
   /// step(). Throws naming "z0" or "t0". (There is no `initialize(y0)`: a d_hat(t0) = 0 start
   /// from one measurement needs the input that held y0, y0/Gn(0), which is not defined for
   /// every model (Gn(0) = 0 or an integrator); use set_operating_point(u0, y0).)
+  /// @param z0 the state [z_y; z_u]
+  /// @param t0 the clock (0 by default)
+  /// @throws dobc::invalid_argument naming "z0" (wrong size, not finite) or "t0" (not finite)
   void reset(const State& z0, double t0 = 0.0) {
     check_state(z0, "z0");
     validate::finite(t0, "t0");
@@ -288,6 +331,7 @@ class FrequencyDob {
     t_ = t0;
     est_(0) = Cy_.dot(z_.head(ny_)) - Cu_.dot(z_.segment(ny_, nu_));
   }
+  /// z = 0, clock 0 (see above). Never throws (beyond std::bad_alloc).
   void reset() { reset(State::Zero(ny_ + nu_)); }
   /// Starts at an operating point where the input u0 and the output y0 have been constant
   /// for ever (e.g. a process at its nominal level and flow): both filters at their steady
@@ -295,6 +339,9 @@ class FrequencyDob {
   /// and the measurement hold at u0 and y0, and the estimate
   /// @f$ \hat d = P_y(0) y_0 - P_u(0) u_0 = y_0/G_n(0) - u_0 @f$ (0 when y0 = Gn(0) u0).
   /// The clock is left as it is. Throws naming "u0" or "y0".
+  /// @param u0 the constant input
+  /// @param y0 the constant output
+  /// @throws dobc::invalid_argument naming "u0" or "y0" if not finite
   void set_operating_point(double u0, double y0) {
     validate::finite(u0, "u0");
     validate::finite(y0, "y0");
@@ -309,6 +356,11 @@ class FrequencyDob {
   /// Write-back from a continuous runner: z, the clock t, and y as the previous sample
   /// (measurement hold); the estimate becomes disturbance_output(z, y). The input history is
   /// not touched. Throws naming "t", "z" or "y".
+  /// @param t the time
+  /// @param z the state [z_y; z_u]
+  /// @param y the measurement
+  /// @throws dobc::invalid_argument naming "t" (not finite), "z" (wrong size, not finite) or
+  ///         "y" (not finite)
   void set_state(double t, const State& z, const Measurement& y) {
     validate::finite(t, "t");
     check_state(z, "z");
@@ -324,6 +376,9 @@ class FrequencyDob {
   /// (configuration; allocates; clears the input history to 0). Throws naming "Ts" (also for
   /// a delay of more than 1e7 samples or a non-finite discretisation); on a throw the
   /// observer is unchanged.
+  /// @param Ts the sample time, > 0
+  /// @throws dobc::invalid_argument naming "Ts" (not finite and > 0, the sampled observer not
+  ///         finite, or a delay of more than 1e7 samples)
   void discretize(double Ts) {
     validate::positive(Ts, "Ts");
     const Eigen::MatrixXd Ay = Ay_, By = By_, Au = Au_, Bu = Bu_;
@@ -348,16 +403,22 @@ class FrequencyDob {
   }
 
   /// @f$ Q G_{n-}^{-1} @f$ (y path) and @f$ Q G_{n+} @f$ without its delay (u path).
+  /// @return the transfer function; never throws
   const lti::TransferFunction& y_path() const { return py_tf_; }
   const lti::TransferFunction& u_path() const { return pu_tf_; }
   /// Their realisations (A_y, B_y, C_y, D_y) and (A_u, B_u, C_u, 0).
+  /// @return the state-space realisation; never throws
   const lti::StateSpaceXd& y_filter() const { return sy_; }
   const lti::StateSpaceXd& u_filter() const { return su_; }
+  /// @return the all-pass factorisation of gn; never throws
   const AllpassFactorization& factorization() const { return factors_; }
   /// The delay of the nominal model, applied to u.
+  /// @return the delay (>= 0); never throws
   double delay() const { return delay_; }
+  /// @return Ts (0 if none configured); never throws
   double sample_time() const { return ts_; }
   /// Whole samples of delay in the sampled form.
+  /// @return the number of whole samples; never throws
   long delay_samples() const { return line_.delay_samples(); }
 
  private:
@@ -404,6 +465,12 @@ class FrequencyDob {
 
 /// The first-order-plus-dead-time model @f$ G_n(s) = K e^{-\theta s}/(T s + 1) @f$.
 /// Throws naming "K" (zero / not finite), "T" or "theta".
+/// @param K     the gain, finite and nonzero
+/// @param T     the time constant, > 0
+/// @param theta the dead time, >= 0
+/// @return K e^{-θ s}/(T s + 1)
+/// @throws dobc::invalid_argument naming "K" (zero, not finite), "T" (not finite and > 0) or
+///         "theta" (negative, not finite)
 inline lti::TransferFunction fopdt(double K, double T, double theta) {
   validate::require(std::isfinite(K) && K != 0.0, "K", "must be finite and nonzero");
   validate::positive(T, "T");
@@ -419,6 +486,13 @@ inline lti::TransferFunction fopdt(double K, double T, double theta) {
 /// @f$ Q = 1/(\lambda s+1) @f$ (10.18); a first-order model and filter, so
 /// FrequencyDob<1, 1>. The composite law is @f$ U = C - \hat D_f @f$ (10.23).
 /// Example (10.29)-(10.30): `fopdt_dob(9.98, 11.965, 1.8, 0.3, 1.0 / 6.0)` (minutes).
+/// @param K      the model gain, finite and nonzero
+/// @param T      the model time constant, > 0
+/// @param theta  the model dead time, >= 0
+/// @param lambda the filter time constant λ > 0
+/// @param Ts     sample time of step() (0: continuous form only)
+/// @return the observer
+/// @throws dobc::invalid_argument naming "K", "T", "theta", "lambda" or "Ts"
 inline FrequencyDob<1, 1> fopdt_dob(double K, double T, double theta, double lambda, double Ts = 0.0) {
   return FrequencyDob<1, 1>(fopdt(K, T, theta), q_binomial(1, lambda), Ts);
 }

@@ -67,6 +67,12 @@ class ExtendedHighGainObserver
 
   /// ε > 0 and α = (α1, ..., α_{n+1}) with s^{n+1} + α1 s^n + ... + α_{n+1} Hurwitz. Throws
   /// naming `epsilon` or `alpha`.
+  /// @param epsilon the small parameter ε > 0
+  /// @param alpha   (α1, ..., α_{n+1}), s^{n+1} + α1 s^n + ... + α_{n+1} Hurwitz
+  /// @param b_hat   the nominal b̂(x̂), callable on the N-vector x̂, returning double
+  /// @param a_hat   the nominal â(x̂), callable on the N-vector x̂, returning double
+  /// @throws dobc::invalid_argument naming "epsilon" (not finite and > 0, or so small that
+  ///         α_i/ε^i overflows) or "alpha" (not finite, or the polynomial not Hurwitz)
   ExtendedHighGainObserver(double epsilon, const Alphas& alpha, Bn b_hat, An a_hat)
       : eps_(epsilon), alpha_(alpha), b_(std::move(b_hat)), a_(std::move(a_hat)) {
     validate::positive(epsilon, "epsilon");
@@ -84,6 +90,10 @@ class ExtendedHighGainObserver
   }
 
   /// Continuous form (4.29).
+  /// @param s the state [x̂; x̂_{n+1}]
+  /// @param u the input
+  /// @param y the measurement y = x1
+  /// @return ds/dt; throws only what b̂ and â throw
   State derivative(double /*t*/, const State& s, const Input& u, const Measurement& y) const {
     const double e = y(0) - s(0);
     const ChainState xh = s.template head<N>();
@@ -95,10 +105,20 @@ class ExtendedHighGainObserver
     return ds;
   }
   /// σ̂ = x̂_{n+1}, the lumped disturbance estimate.
+  /// @param s the state [x̂; x̂_{n+1}]
+  /// @return σ̂ = s(n); never throws
   Disturbance disturbance_output(const State& s, const Measurement&) const { return Disturbance(s(N)); }
   /// x̂ = the first n entries of the state.
+  /// @param s the state [x̂; x̂_{n+1}]
+  /// @return x̂; never throws
   StateEstimate state_output(const State& s, const Measurement&) const { return s.template head<N>(); }
 
+  /// One RK4 step over dt (u held, y interpolated linearly from the previous sample).
+  /// @param dt the time since the previous sample, > 0
+  /// @param u  the input held over the interval
+  /// @param y  the newest measurement
+  /// @return StepStatus::ok, or rejected_nonfinite (dt not finite and > 0, u, y or the new state
+  ///         not finite: the state is then unchanged); never throws (noexcept), allocates nothing
   StepStatus step(double dt, const Input& u, const Measurement& y) noexcept {
     return this->rk4_step(dt, u, y);
   }
@@ -106,15 +126,23 @@ class ExtendedHighGainObserver
   // disturbance_estimate() (σ̂, a 1-vector), state() ([x̂; σ̂]), time(), set_time(),
   // set_state(): detail::SampledCore
   /// x̂ at the newest sample.
+  /// @return x̂; never throws
   const StateEstimate& state_estimate() const { return xhat_; }
+  /// @return ε; never throws
   double epsilon() const { return eps_; }
+  /// @return α; never throws
   const Alphas& alpha() const { return alpha_; }
   /// The injection gains [α1/ε, ..., α_{n+1}/ε^{n+1}].
+  /// @return the gains; never throws
   const Alphas& injection_gains() const { return h_; }
   /// RK4's stability limit on the real axis for the observer's fastest mode, 2.78 ε/ρ.
+  /// @return 2.785 ε/ρ; never throws
   double max_stable_step() const { return 2.785 * eps_ / rho_; }
 
   /// State z0, clock t0, no previous sample. Throws naming "z0" or "t0".
+  /// @param z0 the state [x̂; x̂_{n+1}] (zero by default)
+  /// @param t0 the clock (0 by default)
+  /// @throws dobc::invalid_argument naming "z0" or "t0" if not finite
   void reset(const State& z0 = State::Zero(), double t0 = 0.0) {
     validate::finite(z0, "z0");
     validate::finite(t0, "t0");
@@ -122,6 +150,9 @@ class ExtendedHighGainObserver
   }
   /// Starts from the first measurement: x̂1 = y0, the other states and σ̂ zero, y0 held as the
   /// previous sample, clock t0. Throws naming "y0" or "t0".
+  /// @param y0 the first measurement
+  /// @param t0 the clock (0 by default)
+  /// @throws dobc::invalid_argument naming "y0" or "t0" if not finite
   void initialize(const Measurement& y0, double t0 = 0.0) {
     validate::finite(y0, "y0");
     validate::finite(t0, "t0");
@@ -143,6 +174,12 @@ class ExtendedHighGainObserver
   StateEstimate xhat_ = StateEstimate::Zero();
 };
 
+/// @param epsilon the small parameter ε > 0
+/// @param alpha   (α1, ..., α_{n+1}), the polynomial Hurwitz
+/// @param b_hat   the nominal b̂(x̂)
+/// @param a_hat   the nominal â(x̂)
+/// @return the observer
+/// @throws dobc::invalid_argument naming "epsilon" or "alpha" (see the constructor)
 template <int N, class Bn, class An>
 ExtendedHighGainObserver<N, Bn, An> make_extended_high_gain_observer(
     double epsilon, const Eigen::Matrix<double, N + 1, 1>& alpha, Bn b_hat, An a_hat) {
@@ -157,22 +194,32 @@ class SaturatedHighGainLaw {
   using Estimate = Eigen::Matrix<double, N + 1, 1>;
   using ChainState = Eigen::Matrix<double, N, 1>;
   /// M > 0 (throws naming `M`).
+  /// @param M     the bound M > 0
+  /// @param b_hat the nominal b̂(x̂)
+  /// @param a_hat the nominal â(x̂)
+  /// @param phi   the target-system feedback φ(x̂)
+  /// @throws dobc::invalid_argument naming "M" (not finite and > 0)
   SaturatedHighGainLaw(double M, Bn b_hat, An a_hat, Phi phi)
       : M_(M), b_(std::move(b_hat)), a_(std::move(a_hat)), phi_(std::move(phi)) {
     validate::positive(M, "M");
   }
   /// ψ of (4.30) (unsaturated).
+  /// @param est the estimate [x̂; x̂_{n+1}]
+  /// @return ψ (Inf or NaN when â(x̂) = 0; does not throw itself, only what b̂, â, φ throw)
   double psi(const Estimate& est) const {
     const ChainState xh = est.template head<N>();
     return (-est(N) - static_cast<double>(b_(xh)) + static_cast<double>(phi_(xh))) /
            static_cast<double>(a_(xh));
   }
   /// u = M sat(ψ/M) (4.31); a non-finite ψ gives 0.
+  /// @param est the estimate [x̂; x̂_{n+1}]
+  /// @return u in [-M, M]; never throws (noexcept)
   double operator()(const Estimate& est) const noexcept {
     const double p = psi(est);
     if (!std::isfinite(p)) return 0.0;
     return p > M_ ? M_ : (p < -M_ ? -M_ : p);
   }
+  /// @return M; never throws
   double bound() const { return M_; }
 
  private:
@@ -182,6 +229,12 @@ class SaturatedHighGainLaw {
   Phi phi_;
 };
 
+/// @param M     the bound M > 0
+/// @param b_hat the nominal b̂(x̂)
+/// @param a_hat the nominal â(x̂)
+/// @param phi   the target-system feedback φ(x̂)
+/// @return the law
+/// @throws dobc::invalid_argument naming "M" (not finite and > 0)
 template <int N, class Bn, class An, class Phi>
 SaturatedHighGainLaw<N, Bn, An, Phi> make_saturated_high_gain_law(double M, Bn b_hat, An a_hat,
                                                                   Phi phi) {

@@ -43,6 +43,10 @@ namespace dobc {
 /// Gains (γ0, ..., γq) of one channel from the q+1 roots of the error polynomial (4.21):
 /// @f$ \prod_i (s - r_i) = s^{q+1} + \gamma_0 s^q + \dots + \gamma_q @f$. Throws naming
 /// `roots` unless the roots are finite, in conjugate pairs and in the open left half plane.
+/// @param roots the q+1 roots (complex ones in conjugate pairs), Re < 0
+/// @return (γ0, ..., γq), q+1 entries
+/// @throws dobc::invalid_argument naming "roots" (empty, not finite, not in conjugate pairs,
+///         or Re >= 0)
 inline Eigen::VectorXd high_order_do_gains(const Eigen::VectorXcd& roots) {
   validate::require(roots.size() >= 1, "roots", "need q+1 >= 1 roots");
   for (Eigen::Index i = 0; i < roots.size(); ++i)
@@ -53,6 +57,11 @@ inline Eigen::VectorXd high_order_do_gains(const Eigen::VectorXcd& roots) {
 /// Gains with every root at -omega: @f$(s+\omega)^{q+1}@f$, e.g. q = 1, ω = 10 -> (20, 100);
 /// q = 2, ω = 10 -> (30, 300, 1000) (the book's Fig. 4.2 and 4.4 legends).
 /// Throws naming `q` (not in [0, 50]) or `omega` (not finite and > 0, or the gains overflow).
+/// @param q     the polynomial order of the disturbance, in [0, 50]
+/// @param omega the common root modulus ω > 0
+/// @return (γ0, ..., γq), the coefficients of (s + ω)^{q+1} after the leading 1
+/// @throws dobc::invalid_argument naming "q" (not in [0, 50]) or "omega" (not finite and
+///         > 0, or the gains overflow)
 inline Eigen::VectorXd high_order_do_gains(int q, double omega) {
   validate::require(q >= 0 && q <= 50, "q", "must be in [0, 50]");
   validate::positive(omega, "omega");
@@ -85,6 +94,11 @@ class HighOrderDo
 
   /// Throws naming `F` (not finite / not full column rank) or `gammas` (not finite, or a
   /// channel's polynomial s^{q+1} + γ0 s^q + ... + γq not Hurwitz).
+  /// @param F      the disturbance matrix, Nx x Nd, full column rank
+  /// @param gammas the gains, column k the diagonal of Γ_k
+  /// @param f      the known part f(t, x, u) of (4.1), returning an Nx vector
+  /// @throws dobc::invalid_argument naming "F" (not finite, or not of full column rank) or
+  ///         "gammas" (not finite, or a channel's polynomial not Hurwitz)
   HighOrderDo(const DistMatrix& F, const Gains& gammas, Fn f)
       : F_(F), Fp_(detail::left_pseudo_inverse<Nx, Nd>(F, "F")), G_(gammas), f_(std::move(f)) {
     validate::finite(G_, "gammas");
@@ -99,10 +113,20 @@ class HighOrderDo
     reset();
   }
   /// Same gains for every channel: `gamma` = (γ0, ..., γq).
+  /// @param F     the disturbance matrix, Nx x Nd, full column rank
+  /// @param gamma (γ0, ..., γq), used on every channel
+  /// @param f     the known part f(t, x, u) of (4.1)
+  /// @throws dobc::invalid_argument naming "gammas" (not q+1 entries, not finite, or the
+  ///         polynomial not Hurwitz) or "F" (not finite, or not of full column rank)
   HighOrderDo(const DistMatrix& F, const Eigen::VectorXd& gamma, Fn f)
       : HighOrderDo(F, broadcast(gamma), std::move(f)) {}
 
   /// Continuous form: d/dt [z; g_1; ...; g_q] at the measured x and applied u.
+  /// @param t time (the t of f(t, x, u))
+  /// @param s the state [z; g_1; ...; g_q]
+  /// @param u the input
+  /// @param x the measured state
+  /// @return ds/dt; throws only what f throws
   State derivative(double t, const State& s, const Input& u, const Measurement& x) const {
     State ds;
     const Disturbance g0 = Fp_ * x - s.template head<Nd>();
@@ -115,22 +139,36 @@ class HighOrderDo
     return ds;
   }
   /// d̂ = Σ Γ_k g_k with g_0 = F^+ x - z.
+  /// @param s the state [z; g_1; ...; g_q]
+  /// @param x the measured state
+  /// @return d̂; never throws
   Disturbance disturbance_output(const State& s, const Measurement& x) const {
     return estimate_from(s, Disturbance(Fp_ * x - s.template head<Nd>()));
   }
 
+  /// One RK4 step over dt (u held, x interpolated linearly from the previous sample).
+  /// @param dt the time since the previous sample, > 0
+  /// @param u  the input held over the interval
+  /// @param x  the newest measured state
+  /// @return StepStatus::ok, or rejected_nonfinite (dt not finite and > 0, u, x or the new state
+  ///         not finite: the state is then unchanged); never throws (noexcept), allocates nothing
   StepStatus step(double dt, const Input& u, const Measurement& x) noexcept {
     return this->rk4_step(dt, u, x);
   }
 
   // disturbance_estimate(), state(), time() (also the t of f(t, x, u)), set_time(),
   // set_state(): detail::SampledCore
+  /// @return F^+ = (F^T F)^{-1} F^T; never throws
   const Eigen::Matrix<double, Nd, Nx>& pseudo_inverse() const { return Fp_; }
+  /// @return the gains (column k the diagonal of Γ_k); never throws
   const Gains& gains() const { return G_; }
 
   /// State z0 (z and the integrals), no previous sample (the first step holds its x); the
   /// clock restarts at t0; the estimate is disturbance_output(z0, 0) until the first step.
   /// Throws naming "z0" or "t0".
+  /// @param z0 the state [z; g_1; ...; g_q] (zero by default)
+  /// @param t0 the clock (0 by default)
+  /// @throws dobc::invalid_argument naming "z0" or "t0" if not finite
   void reset(const State& z0 = State::Zero(), double t0 = 0.0) {
     validate::finite(z0, "z0");
     validate::finite(t0, "t0");
@@ -138,6 +176,9 @@ class HighOrderDo
   }
   /// Starts from the measured x0 with d̂(t0) = 0: z = F^+ x0, integrals zero, x0 held as the
   /// previous sample. Throws naming "x0" or "t0".
+  /// @param x0 the first measured state
+  /// @param t0 the clock (0 by default)
+  /// @throws dobc::invalid_argument naming "x0" or "t0" if not finite
   void initialize(const Measurement& x0, double t0 = 0.0) {
     validate::finite(x0, "x0");
     validate::finite(t0, "t0");
@@ -167,6 +208,11 @@ class HighOrderDo
 };
 
 /// Builds a HighOrderDo<Nx, Nu, Nd, Q> with per-channel gains.
+/// @param F      the disturbance matrix, full column rank
+/// @param gammas the per-channel gains
+/// @param f      the known part f(t, x, u)
+/// @return the observer
+/// @throws dobc::invalid_argument naming "F" or "gammas" (see the constructor)
 template <int Nx, int Nu, int Nd, int Q, class Fn>
 HighOrderDo<Nx, Nu, Nd, Q, Fn> make_high_order_do(const Eigen::Matrix<double, Nx, Nd>& F,
                                                   const Eigen::Matrix<double, Nd, Q + 1>& gammas,
@@ -174,6 +220,11 @@ HighOrderDo<Nx, Nu, Nd, Q, Fn> make_high_order_do(const Eigen::Matrix<double, Nx
   return HighOrderDo<Nx, Nu, Nd, Q, Fn>(F, gammas, std::move(f));
 }
 /// Builds a HighOrderDo<Nx, Nu, Nd, Q> with the same gains (γ0..γq) on every channel.
+/// @param F     the disturbance matrix, full column rank
+/// @param gamma (γ0, ..., γq)
+/// @param f     the known part f(t, x, u)
+/// @return the observer
+/// @throws dobc::invalid_argument naming "F" or "gammas" (see the constructor)
 template <int Nx, int Nu, int Nd, int Q, class Fn>
 HighOrderDo<Nx, Nu, Nd, Q, Fn> make_high_order_do(const Eigen::Matrix<double, Nx, Nd>& F,
                                                   const Eigen::VectorXd& gamma, Fn f) {

@@ -80,8 +80,11 @@ class LinearEso {
   using Matrix = Eigen::Matrix<double, nz, nz>;
 
   /// Explicit gains @f$ \beta_1..\beta_{n+1} @f$ (n = beta.size() - 1), nominal gain b0.
+  /// @param beta   the gains β1..β_{n+1} (n + 1 >= 2 entries; n + 1 = N + 1 for fixed N)
+  /// @param b0     the nominal input gain, finite and nonzero
   /// @param Ts sample time of step() (0: continuous form only; step() returns
   ///           StepStatus::rejected_sample_time until discretize(Ts) is called).
+  /// @param method how step() discretises (2.29) (exact_zoh by default)
   /// @throws dobc::invalid_argument naming "beta" (size, non-finite, or A - beta C not
   ///         Hurwitz), "b0" (zero or non-finite), "Ts" (negative, or the discrete error
   ///         matrix has spectral radius >= 1).
@@ -115,6 +118,14 @@ class LinearEso {
   /// Bandwidth tuning: all n + 1 error poles at -omega_o,
   /// @f$ \beta_i = \binom{n+1}{i}\omega_o^i @f$. `n` is needed only for N = Dynamic.
   /// @throws as the gain constructor, and naming "omega_o" or "n".
+  /// @param omega_o the observer bandwidth, > 0
+  /// @param b0      the nominal input gain, finite and nonzero
+  /// @param Ts      sample time of step() (0: continuous form only)
+  /// @param method  how step() discretises (2.29)
+  /// @param n       the plant order (needed only for N = Dynamic; 1..50)
+  /// @return the tuned observer
+  /// @throws dobc::invalid_argument naming "omega_o" (not finite and > 0), "n" (not in 1..50,
+  ///         or != N), "omega" (the gains overflow), "b0" or "Ts" (as the gain constructor)
   static LinearEso bandwidth(double omega_o, double b0, double Ts = 0.0,
                              EsoDiscretization method = EsoDiscretization::exact_zoh, int n = N) {
     validate::positive(omega_o, "omega_o");
@@ -129,6 +140,11 @@ class LinearEso {
   }
 
   /// Right-hand side of (2.29), continuous form.
+  /// @param t the time (unused by the time-invariant ESO)
+  /// @param z the state, n + 1 entries
+  /// @param u the input
+  /// @param y the measurement
+  /// @return dz/dt; never throws
   template <class DZ, class DU, class DY>
   State derivative(double t, const Eigen::MatrixBase<DZ>& z, const Eigen::MatrixBase<DU>& u,
                    const Eigen::MatrixBase<DY>& y) const {
@@ -137,6 +153,10 @@ class LinearEso {
     return dz;
   }
   /// In-place right-hand side (allocation-free for dynamic sizes too).
+  /// @param z      the state, n + 1 entries
+  /// @param u      the input
+  /// @param y      the measurement
+  /// @param dz_out receives dz/dt (n + 1 entries, not resized); never throws
   template <class DZ, class DU, class DY, class DD>
   void derivative(double /*t*/, const Eigen::MatrixBase<DZ>& z, const Eigen::MatrixBase<DU>& u,
                   const Eigen::MatrixBase<DY>& y, const Eigen::MatrixBase<DD>& dz_out) const {
@@ -147,11 +167,15 @@ class LinearEso {
     dz(n1_ - 2) += b0_ * u(0);
   }
   /// The lumped-disturbance estimate f_hat = z_{n+1}.
+  /// @param z the state, n + 1 entries
+  /// @return f_hat; never throws
   template <class DZ, class DY>
   Disturbance disturbance_output(const Eigen::MatrixBase<DZ>& z, const Eigen::MatrixBase<DY>& /*y*/) const {
     return Disturbance(z(n1_ - 1));
   }
   /// The state estimate x_hat = [z_1 .. z_n].
+  /// @param z the state, n + 1 entries
+  /// @return x_hat; never throws
   template <class DZ, class DY>
   StateEstimate state_output(const Eigen::MatrixBase<DZ>& z, const Eigen::MatrixBase<DY>& /*y*/) const {
     return z.head(n1_ - 1);
@@ -164,6 +188,11 @@ class LinearEso {
   /// relative of the configured Ts or no Ts configured (rejected_sample_time; both methods:
   /// the forward-Euler stability bound was validated for that Ts), non-finite dt, u or y, or a
   /// non-finite new state (rejected_nonfinite).
+  /// @param dt the time since the previous sample (the configured Ts)
+  /// @param u  the input applied over the last interval
+  /// @param y  the newest measurement y_k
+  /// @return StepStatus::ok, rejected_size, rejected_sample_time or rejected_nonfinite; never
+  ///         throws (noexcept)
   template <class DU, class DY>
   StepStatus step(double dt, const Eigen::MatrixBase<DU>& u, const Eigen::MatrixBase<DY>& y) noexcept {
     static_assert(detail::size_fits<1, DU>(), "dobc::LinearEso::step: u must be a 1-vector");
@@ -190,19 +219,28 @@ class LinearEso {
   }
 
   /// f_hat = z_{n+1} at the newest sample (a 1-vector).
+  /// @return f_hat; never throws
   const Disturbance& disturbance_estimate() const { return fhat_; }
   /// x_hat = [z_1 .. z_n] at the newest sample.
+  /// @return x_hat; never throws
   const StateEstimate& state_estimate() const { return xhat_; }
   /// z = [x1_hat, ..., xn_hat, f_hat].
+  /// @return z; never throws
   const State& state() const { return z_; }
   /// Observer clock: t0 of the last reset/initialize/set_state/set_time plus the accepted dt.
+  /// @return the clock; never throws
   double time() const { return t_; }
   /// Sets the clock (throws naming "t" unless finite).
+  /// @param t the time
+  /// @throws dobc::invalid_argument naming "t" if not finite
   void set_time(double t) {
     validate::finite(t, "t");
     t_ = t;
   }
   /// z = z0 (zero by default), clock t0. Throws naming "z0" (size, non-finite) or "t0".
+  /// @param z0 the state, n + 1 entries
+  /// @param t0 the clock (0 by default)
+  /// @throws dobc::invalid_argument naming "z0" (wrong size, not finite) or "t0" (not finite)
   void reset(const State& z0, double t0 = 0.0) {
     check_state(z0, "z0");
     validate::finite(t0, "t0");
@@ -210,9 +248,13 @@ class LinearEso {
     t_ = t0;
     publish();
   }
+  /// z = 0, clock 0. Never throws (beyond std::bad_alloc).
   void reset() { reset(State::Zero(n1_)); }
   /// Starts from the first measurement: x1_hat = y0, the other states and f_hat 0, clock t0.
   /// Throws naming "y0" or "t0".
+  /// @param y0 the first measurement
+  /// @param t0 the clock (0 by default)
+  /// @throws dobc::invalid_argument naming "y0" or "t0" if not finite
   void initialize(const Measurement& y0, double t0 = 0.0) {
     validate::finite(y0, "y0");
     validate::finite(t0, "t0");
@@ -223,6 +265,11 @@ class LinearEso {
   }
   /// Write-back from a continuous runner: z and the clock t (the ESO keeps no measurement
   /// history). Throws naming "t", "z" or "y".
+  /// @param t the time
+  /// @param z the state, n + 1 entries
+  /// @param y the measurement (checked, not stored)
+  /// @throws dobc::invalid_argument naming "t" (not finite), "z" (wrong size, not finite) or
+  ///         "y" (not finite); nothing is changed then
   void set_state(double t, const State& z, const Measurement& y) {
     validate::finite(t, "t");
     check_state(z, "z");
@@ -234,6 +281,10 @@ class LinearEso {
 
   /// (Re-)discretises for sample time Ts and validates the discrete error matrix
   /// (configuration; allocates). Throws naming "Ts"; on a throw the observer is unchanged.
+  /// @param Ts the new sample time, > 0
+  /// @throws dobc::invalid_argument naming "Ts" (not finite and > 0, the sampled observer not
+  ///         finite, its pole placement failed numerically, or (forward_euler) its error matrix
+  ///         has spectral radius >= 1)
   void discretize(double Ts) {
     validate::positive(Ts, "Ts");
     LinearEso trial = *this;
@@ -244,6 +295,8 @@ class LinearEso {
 
   /// Error matrix of the sampled observer: @f$ (I - L_c C) A_d @f$ (exact_zoh) or
   /// @f$ I + T(A - \beta C) @f$ (forward_euler).
+  /// @return the (n+1) x (n+1) error matrix (meaningful once a Ts is configured); never throws
+  ///         (beyond std::bad_alloc)
   Matrix discrete_error_matrix() const {
     if (method_ == EsoDiscretization::exact_zoh) {
       Matrix M = Ad_;
@@ -288,18 +341,27 @@ class LinearEso {
 
  public:
   /// Continuous error matrix A - beta C.
+  /// @return A - beta C; never throws (beyond std::bad_alloc)
   Matrix error_matrix() const {
     Matrix M = A_;
     M.col(0) -= beta_;
     return M;
   }
+  /// @return the continuous gains β; never throws
   const Gains& gains() const { return beta_; }
+  /// @return the current-estimator gain L_c (exact_zoh; zero for forward_euler); never throws
   const Gains& discrete_gain() const { return Lc_; }
+  /// @return A_d = e^{A T}; never throws
   const Matrix& Ad() const { return Ad_; }
+  /// @return B_d; never throws
   const Gains& Bd() const { return Bd_; }
+  /// @return b0; never throws
   double b0() const { return b0_; }
+  /// @return the plant order n; never throws
   int order() const { return static_cast<int>(n1_ - 1); }
+  /// @return Ts (0 if none configured); never throws
   double sample_time() const { return ts_; }
+  /// @return the discretisation method; never throws
   EsoDiscretization method() const { return method_; }
 
  private:

@@ -109,6 +109,14 @@ class HarmonicNdo
   /// A (Ns x Ns) and C (Nd x Ns) of the exosystem (3.9); the model callables f, g1, g2; the
   /// design function p(x) and its Jacobian l(x) (or `DeriveGain{}`). Throws naming `A` or
   /// `C` if they are not finite.
+  /// @param A  exosystem matrix (3.9), Ns x Ns
+  /// @param C  exosystem output matrix (3.9), Nd x Ns
+  /// @param f  f(x) -> Nx vector
+  /// @param g1 g1(x) -> Nx x Nu
+  /// @param g2 g2(x) -> Nx x Nd
+  /// @param p  the design function p(x) -> Ns vector
+  /// @param l  its Jacobian l(x) -> Ns x Nx, or DeriveGain{} (AutoDiff; p generic)
+  /// @throws dobc::invalid_argument naming "A" or "C" (not finite)
   HarmonicNdo(const ExoMatrix& A, const ExoOutput& C, Fn f, G1n g1, G2n g2, Pn p, Ln l = Ln())
       : A_(A), C_(C), f_(std::move(f)), g1_(std::move(g1)), g2_(std::move(g2)),
         p_(std::move(p)), l_(std::move(l)) {
@@ -118,6 +126,8 @@ class HarmonicNdo
   }
 
   /// l(x) = ∂p/∂x (3.6): the supplied gain, or the AutoDiff Jacobian of p.
+  /// @param x the measured state
+  /// @return l(x), Ns x Nx; throws only what p or l throws
   Gain gain(const Measurement& x) const {
     if constexpr (std::is_same_v<Ln, DeriveGain>) {
       using AD = Eigen::AutoDiffScalar<Eigen::Matrix<double, Nx, 1>>;
@@ -137,9 +147,13 @@ class HarmonicNdo
     }
   }
   /// p(x).
+  /// @param x the measured state
+  /// @return p(x); throws only what p throws
   State p(const Measurement& x) const { return State(p_(x)); }
 
   /// Error-dynamics matrix A - l(x) g2(x) C of (3.14) at x (-l(x) g2(x) for the constant NDO).
+  /// @param x the measured state
+  /// @return A - l(x) g2(x) C; throws only what the callables throw
   ExoMatrix error_matrix(const Measurement& x) const {
     const Eigen::Matrix<double, Nx, Nd> g2 = g2_(x);
     return A_ - gain(x) * g2 * C_;
@@ -148,12 +162,19 @@ class HarmonicNdo
   /// Configuration-time check that the error dynamics (3.14) are Hurwitz at the state x (for
   /// designs where A - l(x) g2(x) C is constant, one point proves it everywhere). Throws
   /// dobc::invalid_argument naming `p` (the design function that sets l(x)) otherwise.
+  /// @param x the state at which to check
+  /// @throws dobc::invalid_argument naming "x" (not finite) or "p" (the error matrix not
+  ///         finite or not Hurwitz)
   void require_hurwitz_at(const Measurement& x) const {
     validate::finite(x, "x");
     validate::hurwitz(error_matrix(x), "p", "A - l(x) g2(x) C (error dynamics (3.14))");
   }
 
   /// Continuous form: dz/dt of (3.13) at the measured state x and the applied input u.
+  /// @param z the state
+  /// @param u the applied input
+  /// @param x the measured state
+  /// @return dz/dt; throws only what the callables throw
   State derivative(double /*t*/, const State& z, const Input& u, const Measurement& x) const {
     const State xi = z + State(p_(x));
     const Eigen::Matrix<double, Nx, Nd> g2 = g2_(x);
@@ -163,24 +184,40 @@ class HarmonicNdo
     return A_ * xi - gain(x) * r;
   }
   /// ξ̂ = z + p(x).
+  /// @param z the state
+  /// @param x the measured state
+  /// @return ξ̂; throws only what p throws
   State exo_output(const State& z, const Measurement& x) const { return z + State(p_(x)); }
   /// d̂ = C (z + p(x)).
+  /// @param z the state
+  /// @param x the measured state
+  /// @return d̂; throws only what p throws
   Disturbance disturbance_output(const State& z, const Measurement& x) const {
     return C_ * (z + State(p_(x)));
   }
 
   /// Sampled form (see the file documentation): u applied over the last interval, x the
   /// newest measured state.
+  /// @param dt the time since the previous sample, > 0
+  /// @param u  the input applied over the interval (held)
+  /// @param x  the newest measured state
+  /// @return StepStatus::ok, or rejected_nonfinite (dt not finite and > 0, u, x or the new state
+  ///         not finite: state and estimate are then held); never throws (noexcept)
   StepStatus step(double dt, const Input& u, const Measurement& x) noexcept {
     return this->rk4_step(dt, u, x);
   }
 
   // disturbance_estimate(), state(), time(), set_time(), set_state(): detail::SampledCore
+  /// @return the exosystem matrix A; never throws
   const ExoMatrix& A() const { return A_; }
+  /// @return the exosystem output matrix C; never throws
   const ExoOutput& C() const { return C_; }
 
   /// z = z0, clock t0, estimate = C z0 (no measurement yet; the first step holds its
   /// measurement). Throws naming "z0" or "t0".
+  /// @param z0 the state (zero by default)
+  /// @param t0 the clock (0 by default)
+  /// @throws dobc::invalid_argument naming "z0" or "t0" if not finite
   void reset(const State& z0 = State::Zero(), double t0 = 0.0) {
     validate::finite(z0, "z0");
     validate::finite(t0, "t0");
@@ -189,6 +226,10 @@ class HarmonicNdo
   /// Starts from the measured x0 at time t0 with the exosystem estimate ξ̂(t0) = xi0
   /// (default 0, so d̂(t0) = 0: nominal performance recovery): z = xi0 - p(x0), x0 held as
   /// the previous sample. Throws naming "x0", "t0" or "xi0".
+  /// @param x0  the first measured state
+  /// @param t0  the clock (0 by default)
+  /// @param xi0 the initial exosystem estimate ξ̂(t0) (0 by default)
+  /// @throws dobc::invalid_argument naming "x0", "t0" or "xi0" if not finite
   void initialize(const Measurement& x0, double t0 = 0.0, const State& xi0 = State::Zero()) {
     validate::finite(x0, "x0");
     validate::finite(t0, "t0");
@@ -215,24 +256,49 @@ class NonlinearDo : public HarmonicNdo<Nx, Nu, Nd, Nd, Fn, G1n, G2n, Pn, Ln> {
   using Base = HarmonicNdo<Nx, Nu, Nd, Nd, Fn, G1n, G2n, Pn, Ln>;
 
  public:
+  /// @param f  f(x) -> Nx vector
+  /// @param g1 g1(x) -> Nx x Nu
+  /// @param g2 g2(x) -> Nx x Nd
+  /// @param p  the design function p(x) -> Nd vector
+  /// @param l  its Jacobian l(x) -> Nd x Nx, or DeriveGain{} (AutoDiff; p generic)
+  /// @throws only what moving the callables throws (A = 0 and C = I are finite)
   NonlinearDo(Fn f, G1n g1, G2n g2, Pn p, Ln l = Ln())
       : Base(Base::ExoMatrix::Zero(), Base::ExoOutput::Identity(), std::move(f), std::move(g1),
              std::move(g2), std::move(p), std::move(l)) {}
 };
 
 /// Builds a constant NDO (3.5) with l(x) = ∂p/∂x derived by AutoDiff (p generic).
+/// @param f  f(x)
+/// @param g1 g1(x)
+/// @param g2 g2(x)
+/// @param p  the design function p(x), a generic callable
+/// @return the observer; throws only what moving the callables throws
 template <int Nx, int Nu, int Nd, class Fn, class G1n, class G2n, class Pn>
 NonlinearDo<Nx, Nu, Nd, Fn, G1n, G2n, Pn> make_nonlinear_do(Fn f, G1n g1, G2n g2, Pn p) {
   return NonlinearDo<Nx, Nu, Nd, Fn, G1n, G2n, Pn>(std::move(f), std::move(g1), std::move(g2),
                                                     std::move(p));
 }
 /// Builds a constant NDO (3.5) with a user-supplied gain l(x).
+/// @param f  f(x)
+/// @param g1 g1(x)
+/// @param g2 g2(x)
+/// @param p  the design function p(x)
+/// @param l  its Jacobian l(x)
+/// @return the observer; throws only what moving the callables throws
 template <int Nx, int Nu, int Nd, class Fn, class G1n, class G2n, class Pn, class Ln>
 NonlinearDo<Nx, Nu, Nd, Fn, G1n, G2n, Pn, Ln> make_nonlinear_do(Fn f, G1n g1, G2n g2, Pn p, Ln l) {
   return NonlinearDo<Nx, Nu, Nd, Fn, G1n, G2n, Pn, Ln>(std::move(f), std::move(g1),
                                                         std::move(g2), std::move(p), std::move(l));
 }
 /// Builds a harmonic NDO (3.13) with l(x) derived by AutoDiff.
+/// @param A  exosystem matrix, Ns x Ns
+/// @param C  exosystem output matrix, Nd x Ns
+/// @param f  f(x)
+/// @param g1 g1(x)
+/// @param g2 g2(x)
+/// @param p  the design function p(x), a generic callable
+/// @return the observer
+/// @throws dobc::invalid_argument naming "A" or "C" (not finite)
 template <int Nx, int Nu, int Nd, int Ns, class Fn, class G1n, class G2n, class Pn>
 HarmonicNdo<Nx, Nu, Nd, Ns, Fn, G1n, G2n, Pn> make_harmonic_ndo(
     const Eigen::Matrix<double, Ns, Ns>& A, const Eigen::Matrix<double, Nd, Ns>& C, Fn f, G1n g1,
@@ -241,6 +307,15 @@ HarmonicNdo<Nx, Nu, Nd, Ns, Fn, G1n, G2n, Pn> make_harmonic_ndo(
                                                         std::move(g2), std::move(p));
 }
 /// Builds a harmonic NDO (3.13) with a user-supplied gain l(x).
+/// @param A  exosystem matrix, Ns x Ns
+/// @param C  exosystem output matrix, Nd x Ns
+/// @param f  f(x)
+/// @param g1 g1(x)
+/// @param g2 g2(x)
+/// @param p  the design function p(x)
+/// @param l  its Jacobian l(x)
+/// @return the observer
+/// @throws dobc::invalid_argument naming "A" or "C" (not finite)
 template <int Nx, int Nu, int Nd, int Ns, class Fn, class G1n, class G2n, class Pn, class Ln>
 HarmonicNdo<Nx, Nu, Nd, Ns, Fn, G1n, G2n, Pn, Ln> make_harmonic_ndo(
     const Eigen::Matrix<double, Ns, Ns>& A, const Eigen::Matrix<double, Nd, Ns>& C, Fn f, G1n g1,
