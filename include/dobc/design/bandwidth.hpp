@@ -18,6 +18,9 @@ namespace dobc {
 namespace design {
 
 /// Binomial coefficient C(n, k) as a double (exact for the sizes used here).
+/// @param n the upper index
+/// @param k the lower index
+/// @return C(n, k) (0 if k < 0 or k > n); never throws
 inline double binomial(int n, int k) {
   if (k < 0 || k > n) return 0.0;
   double c = 1.0;
@@ -31,6 +34,11 @@ constexpr int max_bandwidth_order = 1000;
 
 /// Coefficients of (s + omega)^n in descending powers (size n+1, leading 1).
 /// Throws naming `n` (not in [0, 1000]) or `omega` (not finite and > 0, or omega^n overflows).
+/// @param n     the order, in [0, 1000]
+/// @param omega the root modulus ω > 0
+/// @return the n + 1 coefficients, highest power first (leading 1)
+/// @throws dobc::invalid_argument naming "n" (not in [0, 1000]) or "omega" (not finite and
+///         > 0, or the coefficients overflow)
 inline Eigen::VectorXd binomial_polynomial(int n, double omega) {
   validate::require(n >= 0 && n <= max_bandwidth_order, "n", "must be in [0, 1000]");
   validate::positive(omega, "omega");
@@ -43,12 +51,21 @@ inline Eigen::VectorXd binomial_polynomial(int n, double omega) {
 
 /// Gains beta_i = C(n, i) omega^i, i = 1..n (size n): all n observer poles at -omega.
 /// Throws naming `n` (not in [1, 1000]) or `omega` (also when the gains overflow).
+/// @param n     the number of gains, in [1, 1000]
+/// @param omega the pole modulus ω > 0
+/// @return (β_1, ..., β_n)
+/// @throws dobc::invalid_argument naming "n" (not in [1, 1000]) or "omega" (not finite and
+///         > 0, or the gains overflow)
 inline Eigen::VectorXd bandwidth_gains(int n, double omega) {
   validate::require(n >= 1 && n <= max_bandwidth_order, "n", "must be in [1, 1000]");
   return binomial_polynomial(n, omega).tail(n);
 }
 
 /// Fixed-size variant: `bandwidth_gains<3>(10.0)` = (30, 300, 1000).
+/// @tparam N the number of gains, >= 1 (compile-time)
+/// @param omega the pole modulus ω > 0
+/// @return (β_1, ..., β_N)
+/// @throws dobc::invalid_argument naming "omega" (not finite and > 0, or the gains overflow)
 template <int N>
 Eigen::Matrix<double, N, 1> bandwidth_gains(double omega) {
   static_assert(N >= 1, "dobc::design::bandwidth_gains<N>: N must be >= 1");

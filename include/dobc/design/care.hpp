@@ -76,6 +76,12 @@ namespace dobc {
 namespace design {
 
 /// Frobenius norm of @f$A^T P + P A - P B R^{-1} B^T P + Q@f$.
+/// @param A n x n
+/// @param B n x m
+/// @param Q n x n
+/// @param R m x m, invertible
+/// @param P the candidate solution, n x n
+/// @return the residual norm; sizes are not checked; never throws (beyond std::bad_alloc)
 template <class DA, class DB, class DQ, class DR, class DP>
 double care_residual(const Eigen::MatrixBase<DA>& A, const Eigen::MatrixBase<DB>& B,
                      const Eigen::MatrixBase<DQ>& Q, const Eigen::MatrixBase<DR>& R,
@@ -88,6 +94,13 @@ double care_residual(const Eigen::MatrixBase<DA>& A, const Eigen::MatrixBase<DB>
 }
 
 /// @f$\|\mathcal R(P)\|_F / (\|Q\|_F + 2\|A^T P\|_F + \|P B R^{-1} B^T P\|_F)@f$.
+/// @param A n x n
+/// @param B n x m
+/// @param Q n x n
+/// @param R m x m, invertible
+/// @param P the candidate solution, n x n
+/// @return the relative residual (the denominator is replaced by 1 when it is 0); sizes are
+///         not checked; never throws (beyond std::bad_alloc)
 template <class DA, class DB, class DQ, class DR, class DP>
 double care_relative_residual(const Eigen::MatrixBase<DA>& A, const Eigen::MatrixBase<DB>& B,
                               const Eigen::MatrixBase<DQ>& Q, const Eigen::MatrixBase<DR>& R,
@@ -274,6 +287,18 @@ inline double schur_eigenvalue_condition(const Eigen::MatrixXcd& T, Eigen::Index
 /// (A n x n, B n x m, Q n x n symmetric (indefinite allowed), R m x m symmetric PD). See the
 /// file comment for the method, the existence test and the errors. `refinement_steps` bounds
 /// the Newton-Kleinman steps (>= 0).
+/// @param A_ the state matrix, n x n (n >= 1), finite
+/// @param B_ the input matrix, n x m (m >= 1), finite
+/// @param Q_ the state weight, n x n, symmetric (indefinite allowed)
+/// @param R_ the input weight, m x m, symmetric positive definite
+/// @param refinement_steps the largest number of Newton-Kleinman steps, >= 0 (4 by default)
+/// @return the stabilising solution P (symmetric)
+/// @throws dobc::invalid_argument naming "refinement_steps" (negative), "A" (not square,
+///         empty, not finite, or the Schur iteration did not converge), "B" (wrong rows, no
+///         column, not finite), "Q" (wrong size, not finite, not symmetric), "R" (wrong size,
+///         not finite, not symmetric, not positive definite), "(A, B)" (not stabilisable),
+///         "(Q, A)" (an unobservable mode on the imaginary axis) or "(A, B, Q, R)" (no
+///         stabilising solution to working accuracy; see the file comment)
 template <class DA, class DB, class DQ, class DR>
 Eigen::MatrixXd care(const Eigen::MatrixBase<DA>& A_, const Eigen::MatrixBase<DB>& B_,
                      const Eigen::MatrixBase<DQ>& Q_, const Eigen::MatrixBase<DR>& R_,

@@ -58,6 +58,15 @@ inline void require_nonsingular_square(const Eigen::MatrixXd& M, const std::stri
 /// Shapes: A n x n, Bu n x m, C m x n (as many outputs as inputs), Kx m x n, Bd n x q;
 /// result m x q. Throws dobc::invalid_argument naming the offending argument, "A + Bu*Kx"
 /// when it is not Hurwitz and "C*(A + Bu*Kx)^-1*Bu" when it is singular.
+/// @param A  state matrix, n x n
+/// @param Bu input matrix, n x m
+/// @param C  output matrix, m x n
+/// @param Kx state-feedback gain, m x n (u = Kx x)
+/// @param Bd disturbance matrix, n x q
+/// @return K_d, m x q
+/// @throws dobc::invalid_argument naming "A" (not square, not finite), "Bu", "C", "Kx" or "Bd"
+///         (wrong size, not finite), "A + Bu*Kx" (not Hurwitz) or "C*(A + Bu*Kx)^-1*Bu" (not
+///         square, or singular)
 template <class DA, class DBu, class DC, class DK, class DBd>
 Eigen::MatrixXd compensation_gain(const Eigen::MatrixBase<DA>& A, const Eigen::MatrixBase<DBu>& Bu,
                                   const Eigen::MatrixBase<DC>& C, const Eigen::MatrixBase<DK>& Kx,
@@ -96,6 +105,17 @@ struct OutputCompensationGains {
 /// @f$K_{dx} = -M^{-1}(C + D_u K_x)(A + B_u K_x)^{-1} B_d@f$, @f$K_{dy} = M^{-1} D_d@f$.
 /// Throws naming the offending argument, "A + Bu*Kx" (not Hurwitz) or
 /// "(C + Du*Kx)*(A + Bu*Kx)^-1*Bu - Du" (singular).
+/// @param A  state matrix, n x n
+/// @param Bu input matrix, n x m
+/// @param Bd state-disturbance matrix, n x q_x
+/// @param C  output matrix, p x n
+/// @param Du input feedthrough, p x m
+/// @param Dd output-disturbance matrix, p x q_y
+/// @param Kx state-feedback gain, m x n (u = Kx x + ...)
+/// @return K_dx (m x q_x) and K_dy (m x q_y)
+/// @throws dobc::invalid_argument naming "A" (not square, not finite), "Bu", "Bd", "C", "Du",
+///         "Dd" or "Kx" (wrong size, not finite), "A + Bu*Kx" (not Hurwitz) or
+///         "(C + Du*Kx)*(A + Bu*Kx)^-1*Bu - Du" (not square, or singular)
 template <class DA, class DBu, class DBd, class DC, class DDu, class DDd, class DK>
 OutputCompensationGains output_compensation_gains(
     const Eigen::MatrixBase<DA>& A, const Eigen::MatrixBase<DBu>& Bu,

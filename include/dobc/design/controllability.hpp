@@ -210,6 +210,11 @@ inline void require_pbh(const PbhMode& w, const std::string& pair, const std::st
 }  // namespace detail
 
 /// Weakest mode over all eigenvalues of A: (A, B) is controllable iff margin > pbh_tolerance.
+/// @param A the state matrix, n x n
+/// @param B the input matrix, n x m (m >= 1)
+/// @return the weakest mode and its normalised margin (not tested for n = 0)
+/// @throws dobc::invalid_argument naming "A" (not square, or its eigenvalue computation did
+///         not converge) or "B" (wrong number of rows, no column)
 template <class DA, class DB>
 PbhMode controllability_margin(const Eigen::MatrixBase<DA>& A, const Eigen::MatrixBase<DB>& B) {
   validate::square(A, "A");
@@ -220,6 +225,11 @@ PbhMode controllability_margin(const Eigen::MatrixBase<DA>& A, const Eigen::Matr
 
 /// Weakest mode among the unstable / imaginary-axis eigenvalues of A (Re s >= -1e-9 |s|):
 /// (A, B) is stabilisable iff margin > pbh_tolerance (margin = +inf for a Hurwitz A).
+/// @param A the state matrix, n x n
+/// @param B the input matrix, n x m (m >= 1)
+/// @return the weakest unstable / axis mode and its margin (+inf, not tested, if none)
+/// @throws dobc::invalid_argument naming "A" (not square, or its eigenvalue computation did
+///         not converge) or "B" (wrong number of rows, no column)
 template <class DA, class DB>
 PbhMode stabilisability_margin(const Eigen::MatrixBase<DA>& A, const Eigen::MatrixBase<DB>& B) {
   validate::square(A, "A");
@@ -229,6 +239,11 @@ PbhMode stabilisability_margin(const Eigen::MatrixBase<DA>& A, const Eigen::Matr
 }
 
 /// Observability margin of (A, C): controllability margin of (A^T, C^T).
+/// @param A the state matrix, n x n
+/// @param C the output matrix, p x n (p >= 1)
+/// @return the weakest mode and its normalised margin
+/// @throws dobc::invalid_argument naming "A" (not square, or its eigenvalue computation did
+///         not converge) or "C" (wrong number of columns, no row)
 template <class DA, class DC>
 PbhMode observability_margin(const Eigen::MatrixBase<DA>& A, const Eigen::MatrixBase<DC>& C) {
   validate::square(A, "A");
@@ -239,6 +254,11 @@ PbhMode observability_margin(const Eigen::MatrixBase<DA>& A, const Eigen::Matrix
 }
 
 /// Detectability margin of (A, C): stabilisability margin of (A^T, C^T).
+/// @param A the state matrix, n x n
+/// @param C the output matrix, p x n (p >= 1)
+/// @return the weakest unstable / axis mode and its margin (+inf, not tested, if none)
+/// @throws dobc::invalid_argument naming "A" (not square, or its eigenvalue computation did
+///         not converge) or "C" (wrong number of columns, no row)
 template <class DA, class DC>
 PbhMode detectability_margin(const Eigen::MatrixBase<DA>& A, const Eigen::MatrixBase<DC>& C) {
   validate::square(A, "A");
@@ -249,21 +269,41 @@ PbhMode detectability_margin(const Eigen::MatrixBase<DA>& A, const Eigen::Matrix
 }
 
 /// True when every mode of (A, B) has PBH margin > pbh_tolerance.
+/// @param A the state matrix, n x n
+/// @param B the input matrix, n x m (m >= 1)
+/// @return true if (A, B) is controllable
+/// @throws dobc::invalid_argument naming "A" (not square, or its eigenvalue computation did
+///         not converge) or "B" (wrong number of rows, no column)
 template <class DA, class DB>
 bool is_controllable(const Eigen::MatrixBase<DA>& A, const Eigen::MatrixBase<DB>& B) {
   return !(controllability_margin(A, B).margin <= pbh_tolerance);
 }
 /// True when every unstable / axis mode of (A, B) has PBH margin > pbh_tolerance.
+/// @param A the state matrix, n x n
+/// @param B the input matrix, n x m (m >= 1)
+/// @return true if (A, B) is stabilisable
+/// @throws dobc::invalid_argument naming "A" (not square, or its eigenvalue computation did
+///         not converge) or "B" (wrong number of rows, no column)
 template <class DA, class DB>
 bool is_stabilisable(const Eigen::MatrixBase<DA>& A, const Eigen::MatrixBase<DB>& B) {
   return !(stabilisability_margin(A, B).margin <= pbh_tolerance);
 }
 /// True when every mode of (A, C) has PBH margin > pbh_tolerance.
+/// @param A the state matrix, n x n
+/// @param C the output matrix, p x n (p >= 1)
+/// @return true if (A, C) is observable
+/// @throws dobc::invalid_argument naming "A" (not square, or its eigenvalue computation did
+///         not converge) or "C" (wrong number of columns, no row)
 template <class DA, class DC>
 bool is_observable(const Eigen::MatrixBase<DA>& A, const Eigen::MatrixBase<DC>& C) {
   return !(observability_margin(A, C).margin <= pbh_tolerance);
 }
 /// True when every unstable / axis mode of (A, C) has PBH margin > pbh_tolerance.
+/// @param A the state matrix, n x n
+/// @param C the output matrix, p x n (p >= 1)
+/// @return true if (A, C) is detectable
+/// @throws dobc::invalid_argument naming "A" (not square, or its eigenvalue computation did
+///         not converge) or "C" (wrong number of columns, no row)
 template <class DA, class DC>
 bool is_detectable(const Eigen::MatrixBase<DA>& A, const Eigen::MatrixBase<DC>& C) {
   return !(detectability_margin(A, C).margin <= pbh_tolerance);

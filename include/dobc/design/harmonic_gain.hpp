@@ -32,6 +32,15 @@ struct HarmonicGainDesign {
 /// Theorem 3.2 gain design (see the file documentation): K = P^{-1} C^T (3.28) with P > 0
 /// satisfying A^T P + P A - 2 α0 C^T C = -P Q P < 0 (3.27). Throws naming `A`, `C`, `alpha0`,
 /// `Q` (must be symmetric positive definite) or `(A, C)` (not detectable).
+/// @param A      the exosystem matrix, Ns x Ns, finite
+/// @param C      the exosystem output matrix, Nd x Ns, finite
+/// @param alpha0 the lower bound α0 > 0 of α(x)
+/// @param Q      the margin of (3.27), Ns x Ns, symmetric positive definite
+/// @return K, P and Ā
+/// @throws dobc::invalid_argument naming "A" (not square, not finite), "C" (not finite, wrong
+///         number of columns), "alpha0" (not finite and > 0), "Q" (wrong size, not finite, not
+///         symmetric, not positive definite) or "(A, C)" (no stabilising solution of the dual
+///         Riccati equation)
 template <class DA, class DC, class DQ>
 HarmonicGainDesign design_harmonic_gain(const Eigen::MatrixBase<DA>& A,
                                         const Eigen::MatrixBase<DC>& C, double alpha0,

@@ -37,6 +37,10 @@ using ::dobc::validate::spectral_abscissa;
 /// True when the square matrix `A` is Hurwitz with margin `margin`: @f$\alpha(A) < -m@f$.
 /// Returns false for a matrix containing NaN/Inf. Throws dobc::invalid_argument (naming `A`)
 /// if `A` is not square, and (naming `margin`) if `margin` is negative or not finite.
+/// @param A      a square matrix
+/// @param margin the margin m >= 0 (0 by default)
+/// @return true if α(A) < -m (false for a non-finite A)
+/// @throws dobc::invalid_argument naming "A" (not square) or "margin" (negative, not finite)
 template <class Derived>
 bool is_hurwitz(const Eigen::MatrixBase<Derived>& A, double margin = 0.0) {
   validate::square(A, "A");

@@ -42,16 +42,26 @@ struct LqrResult {
   Eigen::MatrixXd P;         ///< n x n, stabilising CARE solution
   Eigen::VectorXcd poles;    ///< eigenvalues of A - B K
   /// The book's gain @f$K_x = -K@f$ for u = Kx x.
+  /// @return -K; never throws (beyond std::bad_alloc)
   Eigen::MatrixXd book_gain() const { return -K; }
 };
 
 /// The book's gain @f$K_x = -K@f$ (u = Kx x) from a gain K for u = -K x (and vice versa).
+/// @param K a gain for u = -K x
+/// @return -K; never throws (beyond std::bad_alloc)
 template <class D>
 Eigen::MatrixXd book_gain(const Eigen::MatrixBase<D>& K) {
   return -Eigen::MatrixXd(K);
 }
 
 /// Continuous LQR: K = R^-1 B^T P for u = -K x (book: Kx = -K). Errors as `care`.
+/// @param A the state matrix, n x n
+/// @param B the input matrix, n x m
+/// @param Q the state weight, n x n, symmetric
+/// @param R the input weight, m x m, symmetric positive definite
+/// @return K (m x n, u = -K x), P and the closed-loop poles eig(A - B K)
+/// @throws dobc::invalid_argument naming "A", "B", "Q", "R", "(A, B)", "(Q, A)" or
+///         "(A, B, Q, R)" (see care())
 template <class DA, class DB, class DQ, class DR>
 LqrResult lqr(const Eigen::MatrixBase<DA>& A, const Eigen::MatrixBase<DB>& B,
               const Eigen::MatrixBase<DQ>& Q, const Eigen::MatrixBase<DR>& R) {
@@ -73,6 +83,13 @@ struct IntegralAugmented {
 /// Builds [A 0; C 0], [B; 0]. Throws naming `A`, `B`, `C` for inconsistent shapes and
 /// "(A, B, C)" when [A B; C 0] is rank deficient (C has a transmission zero at s = 0 or p > m),
 /// in which case the augmented system is not stabilisable.
+/// @param A the state matrix, n x n
+/// @param B the input matrix, n x m
+/// @param C the output matrix to integrate, p x n
+/// @return Aa = [A 0; C 0] and Ba = [B; 0]
+/// @throws dobc::invalid_argument naming "A" (not square, not finite), "B" (wrong rows, no
+///         column, not finite), "C" (wrong columns, no row, not finite) or "(A, B, C)"
+///         ([A B; C 0] rank deficient)
 template <class DA, class DB, class DC>
 IntegralAugmented augment_with_integral(const Eigen::MatrixBase<DA>& A,
                                         const Eigen::MatrixBase<DB>& B,
@@ -107,6 +124,15 @@ IntegralAugmented augment_with_integral(const Eigen::MatrixBase<DA>& A,
 /// LQR with integral action on x_a = [x; int(C x) dt]: returns K_a (m x (n+p)) for
 /// u = -K_a x_a, P ((n+p) x (n+p)) and the closed-loop poles. K_a.leftCols(n) is the state
 /// part, K_a.rightCols(p) the integral part. Book: Kx = -K_a (u = Kx x_a).
+/// @param A     the state matrix, n x n
+/// @param B     the input matrix, n x m
+/// @param C     the output matrix to integrate, p x n
+/// @param Q_aug the augmented state weight, (n+p) x (n+p), symmetric
+/// @param R     the input weight, m x m, symmetric positive definite
+/// @return K_a (m x (n+p), u = -K_a x_a), P and the closed-loop poles
+/// @throws dobc::invalid_argument naming "A", "B", "C" or "(A, B, C)" (see
+///         augment_with_integral()), "Q_aug" (wrong size, not finite, not symmetric), "R", or
+///         "(A, B)", "(Q, A)", "(A, B, Q, R)" (see care())
 template <class DA, class DB, class DC, class DQ, class DR>
 LqrResult lqr_integral(const Eigen::MatrixBase<DA>& A, const Eigen::MatrixBase<DB>& B,
                        const Eigen::MatrixBase<DC>& C, const Eigen::MatrixBase<DQ>& Q_aug,

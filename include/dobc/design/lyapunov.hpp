@@ -77,6 +77,12 @@ inline bool lyapunov_unchecked(const Eigen::MatrixXd& A, const Eigen::MatrixXd& 
 /// Solves the Sylvester equation @f$A X + X B = C@f$ (A n x n, B m x m, C n x m).
 /// Throws dobc::invalid_argument naming `A`, `B` or `C` for wrong shapes or non-finite entries,
 /// and naming "(A, B)" when A and -B share an eigenvalue (no unique solution).
+/// @param A n x n
+/// @param B m x m
+/// @param C n x m
+/// @return X, n x m
+/// @throws dobc::invalid_argument naming "A" or "B" (not square, not finite), "C" (not
+///         n x m, not finite) or "(A, B)" (A and -B share an eigenvalue)
 template <class DA, class DB, class DC>
 Eigen::MatrixXd sylvester(const Eigen::MatrixBase<DA>& A, const Eigen::MatrixBase<DB>& B,
                           const Eigen::MatrixBase<DC>& C) {
@@ -96,6 +102,11 @@ Eigen::MatrixXd sylvester(const Eigen::MatrixBase<DA>& A, const Eigen::MatrixBas
 /// If Q is symmetric the returned X is exactly symmetric.
 /// Throws dobc::invalid_argument naming `A` (not square, not finite, not Hurwitz) or `Q`
 /// (wrong shape, not finite).
+/// @param A a Hurwitz n x n matrix
+/// @param Q n x n
+/// @return X, n x n
+/// @throws dobc::invalid_argument naming "A" (not square, not finite, not Hurwitz, or the
+///         equation numerically singular) or "Q" (not n x n, not finite)
 template <class DA, class DQ>
 Eigen::MatrixXd lyapunov(const Eigen::MatrixBase<DA>& A, const Eigen::MatrixBase<DQ>& Q) {
   validate::hurwitz(A, "A", "A (Lyapunov equation A^T X + X A + Q = 0)");
@@ -108,6 +119,10 @@ Eigen::MatrixXd lyapunov(const Eigen::MatrixBase<DA>& A, const Eigen::MatrixBase
 }
 
 /// Frobenius norm of the Lyapunov residual @f$\|A^T X + X A + Q\|_F@f$.
+/// @param A n x n
+/// @param Q n x n
+/// @param X the candidate solution, n x n
+/// @return the residual norm; sizes are not checked; never throws (beyond std::bad_alloc)
 template <class DA, class DQ, class DX>
 double lyapunov_residual(const Eigen::MatrixBase<DA>& A, const Eigen::MatrixBase<DQ>& Q,
                          const Eigen::MatrixBase<DX>& X) {
@@ -116,6 +131,11 @@ double lyapunov_residual(const Eigen::MatrixBase<DA>& A, const Eigen::MatrixBase
 
 /// Residual relative to the size of the terms:
 /// @f$\|A^T X + X A + Q\|_F / (2\|A^T X\|_F + \|Q\|_F)@f$.
+/// @param A n x n
+/// @param Q n x n
+/// @param X the candidate solution, n x n
+/// @return the relative residual (the denominator is replaced by 1 when it is 0); sizes are
+///         not checked; never throws (beyond std::bad_alloc)
 template <class DA, class DQ, class DX>
 double lyapunov_relative_residual(const Eigen::MatrixBase<DA>& A, const Eigen::MatrixBase<DQ>& Q,
                                   const Eigen::MatrixBase<DX>& X) {

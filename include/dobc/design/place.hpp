@@ -52,6 +52,11 @@ namespace dobc {
 namespace design {
 
 /// Controllability matrix [B, AB, ..., A^(n-1) B] (n x n m).
+/// @param A the state matrix, n x n
+/// @param B the input matrix, n x m (m >= 1)
+/// @return [B, AB, ..., A^(n-1) B], n x n m
+/// @throws dobc::invalid_argument naming "A" (not square) or "B" (wrong number of rows, no
+///         column)
 template <class DA, class DB>
 Eigen::MatrixXd controllability_matrix(const Eigen::MatrixBase<DA>& A,
                                        const Eigen::MatrixBase<DB>& B) {
@@ -69,6 +74,11 @@ Eigen::MatrixXd controllability_matrix(const Eigen::MatrixBase<DA>& A,
 /// 2-norm condition number sigma_max / sigma_min of the controllability matrix (its n-th
 /// singular value); +infinity when it is rank deficient. Scale dependent (it grows like
 /// ||A||^(n-1)): informative only; no decision uses it (see controllability_margin).
+/// @param A the state matrix, n x n
+/// @param B the input matrix, n x m (m >= 1)
+/// @return the condition number (1 for n = 0, +inf when rank deficient)
+/// @throws dobc::invalid_argument naming "A" (not square) or "B" (wrong number of rows, no
+///         column)
 template <class DA, class DB>
 double controllability_condition(const Eigen::MatrixBase<DA>& A, const Eigen::MatrixBase<DB>& B) {
   const Eigen::MatrixXd W = controllability_matrix(A, B);
@@ -458,6 +468,15 @@ inline void validate_place(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
 /// Method: see the file comment. Throws naming `A`, `B`, `poles` (wrong size, not finite, a
 /// pole repeated more than rank(B) times), `roots` (unpaired complex pole), or "(A, B)" (not
 /// controllable: the PBH mode and margin; or the verified placement failed).
+/// @param A_     the state matrix, n x n (n >= 1), finite
+/// @param B_     the input matrix, n x m (m >= 1), finite
+/// @param poles_ the n desired closed-loop poles (real or complex column)
+/// @return K, m x n
+/// @throws dobc::invalid_argument naming "A" (not square, empty, not finite), "B" (wrong
+///         rows, no column, not finite), "poles" (not n entries, a pole repeated more than
+///         rank(B) times, or complex poles not in conjugate pairs), "roots" (a pole not finite
+///         or unpaired, from poly_from_roots) or "(A, B)" (not controllable, or the verified
+///         placement failed)
 template <class DA, class DB, class DP>
 Eigen::MatrixXd place(const Eigen::MatrixBase<DA>& A_, const Eigen::MatrixBase<DB>& B_,
                       const Eigen::MatrixBase<DP>& poles_) {
@@ -474,6 +493,13 @@ Eigen::MatrixXd place(const Eigen::MatrixBase<DA>& A_, const Eigen::MatrixBase<D
 /// Observer gain by duality: L (n x p) such that the eigenvalues of A - L C are `poles`,
 /// @f$L = \mathrm{place}(A^T, C^T, p)^T@f$. Throws as `place`, naming "(A, C)" when (A, C) is
 /// not observable (PBH: the unobservable mode and its margin) and `C` for a wrong shape.
+/// @param A_     the state matrix, n x n (n >= 1), finite
+/// @param C_     the output matrix, p x n (p >= 1), finite
+/// @param poles_ the n desired observer poles (real or complex column)
+/// @return L, n x p
+/// @throws dobc::invalid_argument naming "A" (not square, empty, not finite), "C" (wrong
+///         columns, no row, not finite), "poles" or "roots" (as place()) or "(A, C)" (not
+///         observable, or the verified placement failed)
 template <class DA, class DC, class DP>
 Eigen::MatrixXd place_observer(const Eigen::MatrixBase<DA>& A_, const Eigen::MatrixBase<DC>& C_,
                                const Eigen::MatrixBase<DP>& poles_) {
