@@ -60,6 +60,7 @@ struct RunResult {
   double t_nonfinite = std::numeric_limits<double>::quiet_NaN();  ///< first non-finite state
   long samples = 0;          ///< samples recorded
   long rejected_samples = 0; ///< samples the loop rejected (non-finite measurement, ...)
+  /// @return true if the run reached tf with finite states; never throws
   bool ok() const { return status == RunStatus::ok; }
 };
 
@@ -105,17 +106,28 @@ class Simulation {
                 "dobc::sim::Simulation: the loop's Measurement size must equal the plant output "
                 "size ny (or give a sensor map)");
 
+  /// @param plant  the plant model
+  /// @param loop   the deployable loop (controller configured, observers initialised)
+  /// @param dist   the disturbance signal, d(t) (a double for nd = 1, or a Disturbance vector)
+  /// @param ref    the reference signal, r(t)
+  /// @param sensor the measurement map y_m = sensor(t, x, u, d) (PlantOutput by default)
+  /// @throws only what moving the arguments throws
   Simulation(Plant plant, LoopT loop, Dist dist, Ref ref, Sensor sensor = Sensor())
       : plant_(std::move(plant)), loop_(std::move(loop)), dist_(std::move(dist)),
         ref_(std::move(ref)), sensor_(std::move(sensor)) {}
 
+  /// @return the plant; never throws
   Plant& plant() { return plant_; }
   const Plant& plant() const { return plant_; }
+  /// @return the loop; never throws
   LoopT& loop() { return loop_; }
   const LoopT& loop() const { return loop_; }
 
   /// Per-channel input dead time θ_i >= 0 [s] (sampled mode; exact for the held input, any
-  /// fractional delay). @throws dobc::invalid_argument naming "input_delay".
+  /// fractional delay).
+  /// @param theta the dead time of each input channel, >= 0
+  /// @return *this
+  /// @throws dobc::invalid_argument naming "input_delay" (an entry negative or not finite)
   Simulation& input_delay(const U& theta) {
     for (Eigen::Index i = 0; i < theta.size(); ++i)
       validate::nonnegative(theta(i), "input_delay");
@@ -123,9 +135,17 @@ class Simulation {
     delayed_ = theta.size() > 0 && theta.maxCoeff() > 0.0;
     return *this;
   }
+  /// The same dead time θ >= 0 on every input channel.
+  /// @param theta the dead time, >= 0
+  /// @return *this
+  /// @throws dobc::invalid_argument naming "input_delay" (negative or not finite)
   Simulation& input_delay(double theta) { return input_delay(U::Constant(plant_nu(), theta)); }
   /// White Gaussian measurement noise, standard deviation sigma per channel, seeded: the same
-  /// seed gives the same run (sampled mode). @throws naming "noise_sigma".
+  /// seed gives the same run (sampled mode).
+  /// @param sigma the standard deviation of each measured channel, >= 0
+  /// @param seed  the seed of the generator (reseeded at every run_sampled())
+  /// @return *this
+  /// @throws dobc::invalid_argument naming "noise_sigma" (an entry negative or not finite)
   Simulation& measurement_noise(const Y& sigma, std::uint64_t seed) {
     for (Eigen::Index i = 0; i < sigma.size(); ++i)
       validate::nonnegative(sigma(i), "noise_sigma");
@@ -136,6 +156,8 @@ class Simulation {
   }
 
   /// Disturbance at time t as a Disturbance vector.
+  /// @param t the time
+  /// @return d(t); throws only what the signal throws
   D disturbance(double t) const {
     using Rt = std::decay_t<decltype(dist_(t))>;
     if constexpr (detail::is_eigen_v<Rt>) {
@@ -148,6 +170,8 @@ class Simulation {
     }
   }
   /// Reference at time t.
+  /// @param t the time
+  /// @return r(t) as the loop's Reference type; throws only what the signal throws
   R reference(double t) const { return detail_reference(t); }
 
   /// Continuous mode from t0 to tf, recording at t0 and at every `record_every`-th step of
@@ -155,6 +179,15 @@ class Simulation {
   /// run the controller holds the final state. @throws dobc::invalid_argument naming "t0",
   /// "tf", "h" (not > 0, larger than the span, or more than 1e10 steps), "x0",
   /// "record_every", or "input_delay"/"noise"/"rate" (no continuous form).
+  /// @param t0           start time
+  /// @param tf           end time, > t0
+  /// @param h            integration step, > 0 (rounded down so that the steps fill [t0, tf])
+  /// @param x0           initial plant state
+  /// @param on_sample    called as on_sample(const Sample&) at every recorded time
+  /// @param record_every record every record_every-th step (>= 1; 1 by default)
+  /// @return the final state and how the run ended (a non-finite state stops it: status
+  ///         nonfinite_state, not an exception); exceptions of on_sample, the plant or the
+  ///         signals propagate
   template <class OnSample>
   RunResult<X> run_continuous(double t0, double tf, double h, const X& x0, OnSample&& on_sample,
                               int record_every = 1) {
@@ -234,12 +267,35 @@ class Simulation {
   /// Sampled-data mode from t0 to tf with sample time Ts (the loop's base rate) and `substeps`
   /// plant integration steps per sample; `on_sample` is called at every sample. `u_prev` is the
   /// input applied before t0 (0 by default): it is the loop's previous input and fills the
-  /// dead-time history. @throws as run_continuous, naming "Ts", "substeps" or "u_prev".
+  /// dead-time history.
+  /// @param t0        start time
+  /// @param tf        end time, > t0
+  /// @param Ts        sample time, > 0
+  /// @param substeps  plant integration steps per sample, in [1, 1e6]
+  /// @param x0        initial plant state
+  /// @param on_sample called as on_sample(const Sample&) at every sample
+  /// @return the final state, how the run ended (a non-finite state stops it: status
+  ///         nonfinite_state, not an exception) and the number of samples the loop rejected;
+  ///         exceptions of on_sample, the plant or the signals propagate
+  /// @throws dobc::invalid_argument naming "Ts" (not finite and > 0), "t0" (not finite), "tf"
+  ///         (not finite and > t0), "h" (Ts larger than the span, or more than 1e10 samples),
+  ///         "x0" (not finite, wrong size), "substeps" (not in [1, 1e6]) or "u_prev" (not finite)
   template <class OnSample>
   RunResult<X> run_sampled(double t0, double tf, double Ts, int substeps, const X& x0,
                            OnSample&& on_sample) {
     return run_sampled(t0, tf, Ts, substeps, x0, on_sample, zero_u());
   }
+  /// Sampled-data mode with the input u_prev applied before t0 (see above).
+  /// @param t0        start time
+  /// @param tf        end time, > t0
+  /// @param Ts        sample time, > 0
+  /// @param substeps  plant integration steps per sample, in [1, 1e6]
+  /// @param x0        initial plant state
+  /// @param on_sample called as on_sample(const Sample&) at every sample
+  /// @param u_prev    the input applied before t0
+  /// @return as above
+  /// @throws dobc::invalid_argument naming "Ts", "t0", "tf", "h", "x0", "substeps" or "u_prev"
+  ///         (as above)
   template <class OnSample>
   RunResult<X> run_sampled(double t0, double tf, double Ts, int substeps, const X& x0,
                            OnSample&& on_sample, const U& u_prev) {
@@ -397,6 +453,12 @@ class Simulation {
 };
 
 /// `auto sim = dobc::sim::simulate(plant, loop, disturbance, reference[, sensor]);`
+/// @param plant  the plant model
+/// @param loop   the deployable loop
+/// @param dist   the disturbance signal
+/// @param ref    the reference signal
+/// @param sensor the measurement map (PlantOutput by default)
+/// @return the Simulation; throws only what moving the arguments throws
 template <class Plant, class LoopT, class Dist, class Ref, class Sensor = PlantOutput>
 Simulation<Plant, LoopT, Dist, Ref, Sensor> simulate(Plant plant, LoopT loop, Dist dist, Ref ref,
                                                      Sensor sensor = Sensor()) {

@@ -27,6 +27,9 @@ namespace signals {
 inline constexpr double never = std::numeric_limits<double>::infinity();
 
 /// The first breakpoint of `s` strictly after t (+inf for signals that declare none).
+/// @param s any callable signal
+/// @param t the time
+/// @return the breakpoint (+inf if none); throws only what s.next_breakpoint throws
 template <class S>
 double next_breakpoint(const S& s, double t) {
   if constexpr (::dobc::detail::has_next_breakpoint<S>::value) return s.next_breakpoint(t);
@@ -46,8 +49,12 @@ inline double next_multiple(double t, double period, double offset) {
 /// c for all t.
 struct Constant {
   double value = 0.0;
+  /// @return the constant; never throws
   double operator()(double) const noexcept { return value; }
 };
+/// @param c the value
+/// @return the constant signal
+/// @throws dobc::invalid_argument naming "constant.value" if c is not finite
 inline Constant constant(double c) {
   validate::finite(c, "constant.value");
   return Constant{c};
@@ -57,9 +64,19 @@ inline Constant constant(double c) {
 /// @f[ s(t) = \text{before} + (\text{after}-\text{before})\,1(t - t_0) @f]
 struct Step {
   double t0 = 0.0, after = 1.0, before = 0.0;
+  /// @param t the time
+  /// @return the value at t; never throws
   double operator()(double t) const noexcept { return t >= t0 ? after : before; }
+  /// @param t the time
+  /// @return t0 if t < t0, +inf otherwise; never throws
   double next_breakpoint(double t) const noexcept { return t < t0 ? t0 : never; }
 };
+/// @param t0     the switching time
+/// @param after  the value from t0 on
+/// @param before the value before t0 (0 by default)
+/// @return the step
+/// @throws dobc::invalid_argument naming "step.t0", "step.after" or "step.before" if not
+///         finite
 inline Step step(double t0, double after, double before = 0.0) {
   validate::finite(t0, "step.t0");
   validate::finite(after, "step.after");
@@ -70,9 +87,17 @@ inline Step step(double t0, double after, double before = 0.0) {
 /// Ramp: 0 for t < t0, slope (t - t0) afterwards.
 struct Ramp {
   double t0 = 0.0, slope = 1.0;
+  /// @param t the time
+  /// @return the value at t; never throws
   double operator()(double t) const noexcept { return t >= t0 ? slope * (t - t0) : 0.0; }
+  /// @param t the time
+  /// @return t0 if t < t0, +inf otherwise; never throws
   double next_breakpoint(double t) const noexcept { return t < t0 ? t0 : never; }  // the kink
 };
+/// @param t0    the start time
+/// @param slope the slope
+/// @return the ramp
+/// @throws dobc::invalid_argument naming "ramp.t0" or "ramp.slope" if not finite
 inline Ramp ramp(double t0, double slope) {
   validate::finite(t0, "ramp.t0");
   validate::finite(slope, "ramp.slope");
@@ -82,10 +107,19 @@ inline Ramp ramp(double t0, double slope) {
 /// @f[ s(t) = A \sin(\omega t + \varphi) + \text{offset} @f]
 struct Sine {
   double amplitude = 1.0, omega = 1.0, phase = 0.0, offset = 0.0;
+  /// @param t the time
+  /// @return the value at t; never throws
   double operator()(double t) const noexcept {
     return amplitude * std::sin(omega * t + phase) + offset;
   }
 };
+/// @param amplitude A
+/// @param omega     ω (rad per time unit)
+/// @param phase     φ (0 by default)
+/// @param offset    the offset (0 by default)
+/// @return the sine
+/// @throws dobc::invalid_argument naming "sine.amplitude", "sine.omega", "sine.phase" or
+///         "sine.offset" if not finite
 inline Sine sine(double amplitude, double omega, double phase = 0.0, double offset = 0.0) {
   validate::finite(amplitude, "sine.amplitude");
   validate::finite(omega, "sine.omega");
@@ -98,14 +132,24 @@ inline Sine sine(double amplitude, double omega, double phase = 0.0, double offs
 /// (i.e. A·sign(sin(2πt/period)) with the value +A at the switching instants t = k·period).
 struct Square {
   double amplitude = 1.0, period = 1.0, offset = 0.0;
+  /// @param t the time
+  /// @return the value at t; never throws
   double operator()(double t) const noexcept {
     const double ph = t / period - std::floor(t / period);
     return (ph < 0.5 ? amplitude : -amplitude) + offset;
   }
+  /// @param t the time
+  /// @return the next switching instant (a multiple of period/2) after t; never throws
   double next_breakpoint(double t) const noexcept {
     return detail::next_multiple(t, 0.5 * period, 0.0);
   }
 };
+/// @param amplitude A
+/// @param period    the period, > 0
+/// @param offset    the offset (0 by default)
+/// @return the square wave
+/// @throws dobc::invalid_argument naming "square.amplitude" or "square.offset" (not finite)
+///         or "square.period" (not finite and > 0)
 inline Square square(double amplitude, double period, double offset = 0.0) {
   validate::finite(amplitude, "square.amplitude");
   validate::positive(period, "square.period");
@@ -117,12 +161,22 @@ inline Square square(double amplitude, double period, double offset = 0.0) {
 /// @f[ s(t) = \text{low} + (\text{high}-\text{low})\,\frac{\operatorname{mod}(t, T)}{T} @f]
 struct Sawtooth {
   double low = 0.0, high = 1.0, period = 1.0;
+  /// @param t the time
+  /// @return the value at t; never throws
   double operator()(double t) const noexcept {
     const double ph = t / period - std::floor(t / period);
     return low + (high - low) * ph;
   }
+  /// @param t the time
+  /// @return the next multiple of the period after t; never throws
   double next_breakpoint(double t) const noexcept { return detail::next_multiple(t, period, 0.0); }
 };
+/// @param low    the value at the start of each period
+/// @param high   the value approached at the end of each period
+/// @param period the period T, > 0
+/// @return the sawtooth
+/// @throws dobc::invalid_argument naming "sawtooth.low" or "sawtooth.high" (not finite) or
+///         "sawtooth.period" (not finite and > 0)
 inline Sawtooth sawtooth(double low, double high, double period) {
   validate::finite(low, "sawtooth.low");
   validate::finite(high, "sawtooth.high");
@@ -134,6 +188,10 @@ inline Sawtooth sawtooth(double low, double high, double period) {
 /// held constant before the first and after the last breakpoint.
 class PiecewiseLinear {
  public:
+  /// @param times  the breakpoint times, non-empty, finite, strictly increasing
+  /// @param values the values, as many as times, finite
+  /// @throws dobc::invalid_argument naming "piecewise_linear.times" (empty, not finite, not
+  ///         strictly increasing) or "piecewise_linear.values" (wrong size, not finite)
   PiecewiseLinear(std::vector<double> times, std::vector<double> values)
       : t_(std::move(times)), v_(std::move(values)) {
     validate::require(!t_.empty(), "piecewise_linear.times", "must not be empty");
@@ -147,6 +205,8 @@ class PiecewiseLinear {
                           "must be strictly increasing");
     }
   }
+  /// @param t the time
+  /// @return the interpolated value; never throws
   double operator()(double t) const noexcept {
     if (t <= t_.front()) return v_.front();
     if (t >= t_.back()) return v_.back();
@@ -156,6 +216,8 @@ class PiecewiseLinear {
     return v_[i - 1] + w * (v_[i] - v_[i - 1]);
   }
   /// The next table time (a kink of the interpolant).
+  /// @param t the time
+  /// @return the first table time after t (+inf if none); never throws
   double next_breakpoint(double t) const noexcept {
     const auto it = std::upper_bound(t_.begin(), t_.end(), t);
     return it == t_.end() ? never : *it;
@@ -164,6 +226,11 @@ class PiecewiseLinear {
  private:
   std::vector<double> t_, v_;
 };
+/// @param times  the breakpoint times, non-empty, finite, strictly increasing
+/// @param values the values, as many as times, finite
+/// @return the signal
+/// @throws dobc::invalid_argument naming "piecewise_linear.times" or
+///         "piecewise_linear.values" (see the constructor)
 inline PiecewiseLinear piecewise_linear(std::vector<double> times, std::vector<double> values) {
   return PiecewiseLinear(std::move(times), std::move(values));
 }
@@ -173,11 +240,18 @@ template <class A, class B>
 struct Sum {
   A a;
   B b;
+  /// @param t the time
+  /// @return a(t) + b(t); throws only what a or b throws
   double operator()(double t) const { return a(t) + b(t); }
+  /// @param t the time
+  /// @return the earlier of the two signals' next breakpoints
   double next_breakpoint(double t) const {
     return std::min(signals::next_breakpoint(a, t), signals::next_breakpoint(b, t));
   }
 };
+/// @param a the first signal
+/// @param b the second signal
+/// @return a + b; throws only what copying the signals throws
 template <class A, class B>
 Sum<A, B> sum(A a, B b) {
   return Sum<A, B>{std::move(a), std::move(b)};
@@ -188,9 +262,17 @@ template <class S>
 struct Shifted {
   S s;
   double delay;
+  /// @param t the time
+  /// @return s(t - delay); throws only what s throws
   double operator()(double t) const { return s(t - delay); }
+  /// @param t the time
+  /// @return s's next breakpoint after t - delay, plus delay
   double next_breakpoint(double t) const { return signals::next_breakpoint(s, t - delay) + delay; }
 };
+/// @param s     the signal
+/// @param delay the delay (may be negative: an advance)
+/// @return s(t - delay)
+/// @throws dobc::invalid_argument naming "shifted.delay" if not finite
 template <class S>
 Shifted<S> shifted(S s, double delay) {
   validate::finite(delay, "shifted.delay");
@@ -202,11 +284,19 @@ template <class S>
 struct After {
   S s;
   double t0;
+  /// @param t the time
+  /// @return s(t) for t >= t0, 0 before; throws only what s throws
   double operator()(double t) const { return t >= t0 ? s(t) : 0.0; }
+  /// @param t the time
+  /// @return t0 if t < t0, otherwise s's next breakpoint
   double next_breakpoint(double t) const {
     return t < t0 ? t0 : signals::next_breakpoint(s, t);
   }
 };
+/// @param t0 the switch-on time
+/// @param s  the signal
+/// @return the switched-on signal
+/// @throws dobc::invalid_argument naming "after.t0" if not finite
 template <class S>
 After<S> after(double t0, S s) {
   validate::finite(t0, "after.t0");
@@ -214,6 +304,9 @@ After<S> after(double t0, S s) {
 }
 
 /// Any two signal types add with `+`.
+/// @param a the first signal
+/// @param b the second signal
+/// @return Sum{a, b}; throws only what copying the signals throws
 template <class A, class B,
           class = decltype(std::declval<const A&>()(0.0) + std::declval<const B&>()(0.0))>
 Sum<A, B> operator+(A a, B b) {

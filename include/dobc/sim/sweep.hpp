@@ -20,7 +20,14 @@ namespace sim {
 
 /// Runs `run(i)` for i = 0..n-1 on `threads` threads (0: std::thread::hardware_concurrency())
 /// and returns the results in index order. The first exception thrown by a run is rethrown
-/// after all threads have joined. @throws dobc::invalid_argument naming "threads" (> 1024).
+/// after all threads have joined.
+/// @param n       the number of runs
+/// @param run     the run, callable as run(std::size_t i), its result default-constructible
+/// @param threads the number of threads (0: std::thread::hardware_concurrency()), at most
+///                1024; never more than n are started
+/// @return the n results, out[i] = run(i)
+/// @throws dobc::invalid_argument naming "threads" (> 1024); otherwise the first exception
+///         thrown by a run (the remaining runs are not started)
 template <class F>
 auto sweep(std::size_t n, F run, unsigned threads = 0)
     -> std::vector<std::decay_t<std::invoke_result_t<F&, std::size_t>>> {
