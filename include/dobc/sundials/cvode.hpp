@@ -120,6 +120,7 @@ struct Statistics {
   int last_order = 0;                ///< order of the last internal step
   double last_step = 0.0;            ///< size of the last internal step
   /// All calls of f: rhs_evals + rhs_evals_jacobian.
+  /// @return rhs_evals + rhs_evals_jacobian; never throws
   long total_rhs_evals() const { return rhs_evals + rhs_evals_jacobian; }
 };
 
@@ -183,6 +184,13 @@ class Cvode {
   /// Sets up CVODE for `f` from `(t0, x0)`. Throws dobc::invalid_argument naming `t0`, `x0`,
   /// `rtol`, `atol`, `atol_vector`, `max_steps`, `initial_step`, `max_step`, `stop_time` or
   /// `max_order` when invalid, std::runtime_error if SUNDIALS fails to allocate.
+  /// @param f    the right-hand side, f(t, x) returning dx/dt or f(t, x, dxdt) in place
+  /// @param t0   initial time, finite
+  /// @param x0   initial state, finite, at least one component
+  /// @param opts the solver configuration (checked)
+  /// @throws dobc::invalid_argument naming "t0" (not finite), "x0" (not finite, no component),
+  ///         "rtol", "atol", "atol_vector", "max_steps", "initial_step", "max_step",
+  ///         "stop_time" or "max_order" (see Options); std::runtime_error if SUNDIALS fails
   template <class F>
   Cvode(F f, double t0, const X& x0, const Options& opts = Options())
       : impl_(std::make_unique<Impl>()) {
@@ -218,6 +226,10 @@ class Cvode {
   /// finite or lies before `time()`; std::runtime_error with CVODE's flag (e.g.
   /// CV_TOO_MUCH_WORK, CV_CONV_FAILURE, CV_RHSFUNC_FAIL) if CVODE fails, after moving
   /// `time()`/`state()` to the last point CVODE reached; exceptions thrown by `f` propagate.
+  /// @param t the output time, finite and >= time()
+  /// @return the state at time() (t, or an active stop time before t)
+  /// @throws dobc::invalid_argument naming "t" (not finite, or before time());
+  ///         std::runtime_error if CVODE fails; whatever f or the Jacobian throws
   const X& advance_to(double t) {
     Impl& s = *impl_;
     validate::finite(t, "t");
@@ -251,6 +263,10 @@ class Cvode {
   /// Restarts the integration from `(t0, x0)` (CVodeReInit), keeping `f`, the options and the
   /// accumulated statistics; the use is a restart after a discontinuity of `f`. A previously
   /// set stop time stays active if it lies after `t0`.
+  /// @param t0 the new initial time, finite
+  /// @param x0 the new initial state, finite, of the solver's size
+  /// @throws dobc::invalid_argument naming "t0" (not finite) or "x0" (not finite, other size);
+  ///         std::runtime_error if SUNDIALS fails
   void reinit(double t0, const X& x0) {
     Impl& s = *impl_;
     validate::finite(t0, "t0");
@@ -277,6 +293,9 @@ class Cvode {
   /// iteration (`Method::bdf` with `automatic`, or `NonlinearSolver::newton`); otherwise throws
   /// dobc::invalid_argument naming `jacobian`. Exceptions thrown by `jac` propagate from
   /// `advance_to()` like those of `f`.
+  /// @param jac the Jacobian, callable as jac(t, x, J) with Eigen::MatrixXd& J (n x n)
+  /// @throws dobc::invalid_argument naming "jacobian" (no Newton iteration);
+  ///         std::runtime_error if SUNDIALS fails
   template <class J>
   void set_jacobian(J jac) {
     Impl& s = *impl_;
@@ -287,6 +306,9 @@ class Cvode {
   }
 
   /// Sets (or moves) the stop time: CVODE will not step past `t_stop` (> time()).
+  /// @param t_stop the stop time, finite and > time()
+  /// @throws dobc::invalid_argument naming "t_stop" (not finite, or not after time());
+  ///         std::runtime_error if SUNDIALS fails
   void set_stop_time(double t_stop) {
     Impl& s = *impl_;
     validate::finite(t_stop, "t_stop");
@@ -297,15 +319,20 @@ class Cvode {
   }
 
   /// State at `time()`.
+  /// @return the state; never throws
   const X& state() const { return impl_->x; }
   /// Time of `state()` (the last output time, not CVODE's internal time).
+  /// @return the time; never throws
   double time() const { return impl_->t; }
   /// Number of state components.
+  /// @return n; never throws
   Eigen::Index size() const { return static_cast<Eigen::Index>(impl_->n); }
   /// Options the solver was built with.
+  /// @return the options; never throws
   const Options& options() const { return impl_->opts; }
 
   /// Work counters since construction (accumulated over `reinit()`).
+  /// @return the accumulated counters
   Statistics statistics() const {
     Statistics st = impl_->current();
     const Statistics& a = impl_->acc;
@@ -551,6 +578,14 @@ class Cvode {
 /// Integrates `x` in place from `t0` to `t1` (> t0) with CVODE, with a stop time at `t1` (so
 /// `f` is never evaluated beyond `t1`: safe for piecewise integration across
 /// discontinuities). Returns the work statistics. Throws like `Cvode`.
+/// @param f    the right-hand side, f(t, x) or f(t, x, dxdt)
+/// @param t0   initial time, finite
+/// @param t1   final time, finite and > t0
+/// @param x    the state: x(t0) on entry, x(t1) on return
+/// @param opts the solver configuration (its stop time is lowered to t1)
+/// @return the work statistics
+/// @throws dobc::invalid_argument naming "t1" (not finite, or not after t0) or as the Cvode
+///         constructor; std::runtime_error if CVODE fails; whatever f throws
 template <class F, class X>
 Statistics integrate_cvode(F&& f, double t0, double t1, X& x, const Options& opts = Options()) {
   validate::finite(t1, "t1");
@@ -574,6 +609,14 @@ struct Trajectory {
 /// a sample at t0 returns x0). One CVODE run; the samples are CVODE's interpolated outputs
 /// (CV_NORMAL), so the step sizes do not depend on the sampling. Throws like `Cvode`, and
 /// dobc::invalid_argument naming `times` if they are not finite or decrease.
+/// @param f     the right-hand side, f(t, x) or f(t, x, dxdt)
+/// @param t0    initial time, finite
+/// @param x0    initial state
+/// @param times the sample times, finite, non-decreasing and >= t0
+/// @param opts  the solver configuration
+/// @return the samples (t = times, x the states there) and the work statistics
+/// @throws dobc::invalid_argument naming "times" (not finite, decreasing, or before t0) or as
+///         the Cvode constructor; std::runtime_error if CVODE fails; whatever f throws
 template <class F, class X>
 Trajectory<X> solve_at(F&& f, double t0, const X& x0, const std::vector<double>& times,
                        const Options& opts = Options()) {
