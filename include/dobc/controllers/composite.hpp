@@ -146,7 +146,8 @@ class Dobc {
   }
 
   // ---- continuous form -----------------------------------------------------------------
-  /// @return the stacked state c = [z; c_b]
+  /// @return the stacked state c = [z; c_b]; throws only what the observer's and the
+  ///         baseline's state() throw
   State state() const {
     const auto cb = base_.state();
     State c(obs_.state().size() + cb.size());
@@ -157,6 +158,8 @@ class Dobc {
   /// @param t time
   /// @param c the stacked state [z; c_b]
   /// @param y measurement
+  /// @throws whatever the observer's and the baseline's set_state() throw (the observers of
+  ///         dobc name "t", "z" or "y" for non-finite data)
   void set_state(double t, const State& c, const Measurement& y) {
     const Eigen::Index n = obs_.state().size();
     obs_.set_state(t, detail::segment_as<typename Observer::State>(c, 0, n), y);
@@ -169,7 +172,8 @@ class Dobc {
   /// @param c the stacked state [z; c_b]
   /// @param y measurement
   /// @param r reference
-  /// @return the command
+  /// @return the command; throws only what the observer's and the baseline's
+  ///         continuous-form functions throw
   Input output(double t, const State& c, const Measurement& y, const Reference& r) const {
     const Eigen::Index n = obs_.state().size();
     const typename Observer::State z = detail::segment_as<typename Observer::State>(c, 0, n);
@@ -185,7 +189,8 @@ class Dobc {
   /// @param y  measurement
   /// @param r  reference
   /// @param u  input applied
-  /// @param dc receives [dz; dc_b]
+  /// @param dc receives [dz; dc_b]; throws only what the observer's and the baseline's
+  ///           derivative() throw
   template <class DC>
   void derivative(double t, const State& c, const Measurement& y, const Reference& r,
                   const Input& u, DC& dc) const {
@@ -204,8 +209,11 @@ class Dobc {
   // ---- access --------------------------------------------------------------------------
   /// @return the observer and the baseline controller; never throw
   Observer& observer() { return obs_; }
+  /// @return the observer; never throws
   const Observer& observer() const { return obs_; }
+  /// @return the baseline controller; never throws
   Baseline& baseline() { return base_; }
+  /// @return the baseline controller; never throws
   const Baseline& baseline() const { return base_; }
   /// @return K_d (n_u x n_d); never throws
   const GainMatrix& compensation_gain() const { return Kd_; }

@@ -228,13 +228,14 @@ class Decimated {
   /// @param t time
   /// @param c the state
   /// @param y measurement
+  /// @throws whatever C::set_state throws
   void set_state(double t, const State& c, const Measurement& y) { c_.set_state(t, c, y); }
   /// C's continuous-form output.
   /// @param t time
   /// @param c the state
   /// @param y measurement
   /// @param r reference
-  /// @return C::output(t, c, y, r)
+  /// @return C::output(t, c, y, r); throws only what it throws
   Input output(double t, const State& c, const Measurement& y, const Reference& r) const {
     return c_.output(t, c, y, r);
   }
@@ -244,7 +245,7 @@ class Decimated {
   /// @param y  measurement
   /// @param r  reference
   /// @param u  input applied
-  /// @param dc receives dc/dt
+  /// @param dc receives dc/dt; throws only what C::derivative throws
   template <class DC>
   void derivative(double t, const State& c, const Measurement& y, const Reference& r,
                   const Input& u, DC& dc) const {
@@ -254,6 +255,7 @@ class Decimated {
   int divider() const { return n_; }
   /// @return the wrapped controller C; never throws
   C& inner() { return c_; }
+  /// @return the wrapped controller C; never throws
   const C& inner() const { return c_; }
 
  private:
@@ -314,7 +316,8 @@ class Cascade {
     r_in_ = outer_.update(t, dt, y, r, r_in_);
     return inner_.update(t, dt, y, detail::as_reference<InnerReference>(r_in_), u_applied);
   }
-  /// @return the stacked state [c_outer; c_inner]
+  /// @return the stacked state [c_outer; c_inner]; throws only what the controllers'
+  ///         state() throw
   State state() const {
     const auto co = outer_.state();
     const auto ci = inner_.state();
@@ -326,6 +329,7 @@ class Cascade {
   /// @param t time
   /// @param c the stacked state [c_outer; c_inner]
   /// @param y measurement
+  /// @throws whatever Outer::set_state or Inner::set_state throws
   void set_state(double t, const State& c, const Measurement& y) {
     const Eigen::Index no = outer_.state().size();
     outer_.set_state(t, detail::segment_as<typename Outer::State>(c, 0, no), y);
@@ -336,7 +340,7 @@ class Cascade {
   /// @param c the stacked state
   /// @param y measurement
   /// @param r outer reference
-  /// @return the plant input
+  /// @return the plant input; throws only what the controllers' output() throw
   Input output(double t, const State& c, const Measurement& y, const Reference& r) const {
     const Eigen::Index no = outer_.state().size();
     const OuterOutput ri =
@@ -350,7 +354,8 @@ class Cascade {
   /// @param y  measurement
   /// @param r  outer reference
   /// @param u  plant input applied (for the inner controller)
-  /// @param dc receives [dc_outer; dc_inner]
+  /// @param dc receives [dc_outer; dc_inner]; throws only what the controllers'
+  ///           output() and derivative() throw
   template <class DC>
   void derivative(double t, const State& c, const Measurement& y, const Reference& r,
                   const Input& u, DC& dc) const {
@@ -367,8 +372,11 @@ class Cascade {
   }
   /// @return the outer and inner controllers; never throw
   Outer& outer() { return outer_; }
+  /// @return the inner controller; never throws
   Inner& inner() { return inner_; }
+  /// @return the outer controller; never throws
   const Outer& outer() const { return outer_; }
+  /// @return the inner controller; never throws
   const Inner& inner() const { return inner_; }
   /// The inner reference (the outer controller's output) at the newest sample.
   /// @return the inner reference; never throws
@@ -382,7 +390,7 @@ class Cascade {
 };
 /// @param outer the outer controller
 /// @param inner the inner controller
-/// @return Cascade<Outer, Inner>(outer, inner)
+/// @return Cascade<Outer, Inner>(outer, inner); throws only what moving the controllers throws
 template <class Outer, class Inner>
 Cascade<Outer, Inner> cascade(Outer outer, Inner inner) {
   return Cascade<Outer, Inner>(std::move(outer), std::move(inner));

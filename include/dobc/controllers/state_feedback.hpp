@@ -61,7 +61,7 @@ class StateFeedback {
   /// Continuous form: u = K (y - r).
   /// @param y measured (or estimated) state
   /// @param r state reference
-  /// @return the command
+  /// @return the command; never throws (beyond std::bad_alloc for dynamic sizes)
   Input output(double, const State&, const Measurement& y, const Reference& r) const {
     return Input(K_ * (y - r));
   }
