@@ -133,17 +133,20 @@ class Loop {
   long samples() const { return samples_; }
   /// @return the controller; never throws
   Controller& controller() { return ctrl_; }
+  /// @return the controller; never throws
   const Controller& controller() const { return ctrl_; }
   /// @return the actuator limits; never throws
   const Limits& limits() const { return lim_; }
 
   // ---- continuous form (used by the runner's continuous mode) ---------------------------
-  /// @return the controller's state (continuous form)
+  /// @return the controller's state (continuous form); throws only what the controller's
+  ///         state() throws
   State state() const { return ctrl_.state(); }
   /// Writes back the controller's state (continuous form).
   /// @param t time
   /// @param c the controller state
   /// @param y measurement
+  /// @throws whatever the controller's set_state() throws
   void set_state(double t, const State& c, const Measurement& y) { ctrl_.set_state(t, c, y); }
   /// Command and applied input (saturated; rate limits have no continuous form).
   /// @param t       time
@@ -151,7 +154,8 @@ class Loop {
   /// @param y       measurement
   /// @param r       reference
   /// @param cmd     receives the controller's command
-  /// @param applied receives the saturated command
+  /// @param applied receives the saturated command; throws only what the controller's
+  ///                output() throws
   void output(double t, const State& c, const Measurement& y, const Reference& r, Input& cmd,
               Input& applied) const {
     cmd = ctrl_.output(t, c, y, r);
@@ -163,7 +167,7 @@ class Loop {
   /// @param y       measurement
   /// @param r       reference
   /// @param applied the input applied
-  /// @param dc      receives dc/dt
+  /// @param dc      receives dc/dt; throws only what the controller's derivative() throws
   template <class DC>
   void derivative(double t, const State& c, const Measurement& y, const Reference& r,
                   const Input& applied, DC& dc) const {
@@ -196,7 +200,7 @@ class Loop {
 /// `auto loop = dobc::make_loop(controller[, limits]);`
 /// @param c the controller
 /// @param l the actuator limits (NoLimits by default)
-/// @return Loop<Controller, Limits>(c, l)
+/// @return Loop<Controller, Limits>(c, l); throws only what moving c and l throws
 template <class Controller, class Limits = NoLimits>
 Loop<Controller, Limits> make_loop(Controller c, Limits l = Limits()) {
   return Loop<Controller, Limits>(std::move(c), std::move(l));
