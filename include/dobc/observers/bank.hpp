@@ -103,7 +103,7 @@ class ObserverBank {
   /// @param z the stacked state
   /// @param u the loop's input (each observer gets its selection)
   /// @param y the loop's measurement (each observer gets its selection)
-  /// @return dz/dt
+  /// @return dz/dt; throws only what the observers' derivative() throws
   State derivative(double t, const State& z, const Input& u, const Measurement& y) const {
     State dz;
     each([&](auto k, const auto& c) {
@@ -118,7 +118,7 @@ class ObserverBank {
   /// Continuous form: the stacked estimate [d̂_1(z_1, y_1); ...; d̂_m(z_m, y_m)].
   /// @param z the stacked state
   /// @param y the loop's measurement
-  /// @return d̂
+  /// @return d̂; throws only what the observers' disturbance_output() throws
   Disturbance disturbance_output(const State& z, const Measurement& y) const {
     Disturbance d;
     each([&](auto k, const auto& c) {
@@ -183,6 +183,8 @@ class ObserverBank {
   auto& observer() {
     return std::get<K>(ch_).observer;
   }
+  /// The k-th observer (const).
+  /// @return a reference to it; never throws
   template <std::size_t K>
   const auto& observer() const {
     return std::get<K>(ch_).observer;

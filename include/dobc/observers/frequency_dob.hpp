@@ -405,10 +405,12 @@ class FrequencyDob {
   /// @f$ Q G_{n-}^{-1} @f$ (y path) and @f$ Q G_{n+} @f$ without its delay (u path).
   /// @return the transfer function; never throws
   const lti::TransferFunction& y_path() const { return py_tf_; }
+  /// @return the transfer function; never throws
   const lti::TransferFunction& u_path() const { return pu_tf_; }
   /// Their realisations (A_y, B_y, C_y, D_y) and (A_u, B_u, C_u, 0).
   /// @return the state-space realisation; never throws
   const lti::StateSpaceXd& y_filter() const { return sy_; }
+  /// @return the state-space realisation; never throws
   const lti::StateSpaceXd& u_filter() const { return su_; }
   /// @return the all-pass factorisation of gn; never throws
   const AllpassFactorization& factorization() const { return factors_; }
