@@ -79,7 +79,8 @@ class Log {
   /// @return the number of rows recorded; never throws
   std::size_t rows() const { return cols_[0].size(); }
   /// Reserves room for n rows in every column (no reallocation while recording them).
-  /// @param n the number of rows
+  /// @param n the number of rows; throws std::length_error or std::bad_alloc as
+  ///          std::vector::reserve
   void reserve(std::size_t n) {
     for (auto& c : cols_) c.reserve(n);
   }
@@ -130,7 +131,7 @@ class Summary {
  public:
   /// Adds `key = value` with 10 significant digits.
   /// @param key   the key
-  /// @param value the value
+  /// @param value the value; never throws (beyond std::bad_alloc)
   void add(const std::string& key, double value) {
     std::ostringstream os;
     os << std::setprecision(10) << value;
@@ -138,7 +139,7 @@ class Summary {
   }
   /// Adds `key = value` verbatim.
   /// @param key   the key
-  /// @param value the value
+  /// @param value the value; never throws (beyond std::bad_alloc)
   void add(const std::string& key, const std::string& value) { lines_.emplace_back(key, value); }
   /// Writes the lines to a file (replacing it).
   /// @param path the file to write

@@ -118,9 +118,11 @@ class Simulation {
 
   /// @return the plant; never throws
   Plant& plant() { return plant_; }
+  /// @return the plant; never throws
   const Plant& plant() const { return plant_; }
   /// @return the loop; never throws
   LoopT& loop() { return loop_; }
+  /// @return the loop; never throws
   const LoopT& loop() const { return loop_; }
 
   /// Per-channel input dead time θ_i >= 0 [s] (sampled mode; exact for the held input, any

@@ -244,7 +244,7 @@ struct Sum {
   /// @return a(t) + b(t); throws only what a or b throws
   double operator()(double t) const { return a(t) + b(t); }
   /// @param t the time
-  /// @return the earlier of the two signals' next breakpoints
+  /// @return the earlier of the two signals' next breakpoints; throws only what theirs throw
   double next_breakpoint(double t) const {
     return std::min(signals::next_breakpoint(a, t), signals::next_breakpoint(b, t));
   }
@@ -266,7 +266,7 @@ struct Shifted {
   /// @return s(t - delay); throws only what s throws
   double operator()(double t) const { return s(t - delay); }
   /// @param t the time
-  /// @return s's next breakpoint after t - delay, plus delay
+  /// @return s's next breakpoint after t - delay, plus delay; throws only what s's throws
   double next_breakpoint(double t) const { return signals::next_breakpoint(s, t - delay) + delay; }
 };
 /// @param s     the signal
@@ -288,7 +288,7 @@ struct After {
   /// @return s(t) for t >= t0, 0 before; throws only what s throws
   double operator()(double t) const { return t >= t0 ? s(t) : 0.0; }
   /// @param t the time
-  /// @return t0 if t < t0, otherwise s's next breakpoint
+  /// @return t0 if t < t0, otherwise s's next breakpoint; throws only what s's throws
   double next_breakpoint(double t) const {
     return t < t0 ? t0 : signals::next_breakpoint(s, t);
   }
