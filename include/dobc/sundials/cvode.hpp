@@ -332,7 +332,7 @@ class Cvode {
   const Options& options() const { return impl_->opts; }
 
   /// Work counters since construction (accumulated over `reinit()`).
-  /// @return the accumulated counters
+  /// @return the accumulated counters; never throws (it only calls CVODE's C getters)
   Statistics statistics() const {
     Statistics st = impl_->current();
     const Statistics& a = impl_->acc;
