@@ -474,9 +474,9 @@ inline void validate_place(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
 /// @return K, m x n
 /// @throws dobc::invalid_argument naming "A" (not square, empty, not finite), "B" (wrong
 ///         rows, no column, not finite), "poles" (not n entries, a pole repeated more than
-///         rank(B) times, or complex poles not in conjugate pairs), "roots" (a pole not finite
-///         or unpaired, from poly_from_roots) or "(A, B)" (not controllable, or the verified
-///         placement failed)
+///         rank(B) times, or a complex pole whose partner is conjugate only to within 1e-9),
+///         "roots" (a pole not finite, or complex poles not in conjugate pairs: checked by
+///         poly_from_roots) or "(A, B)" (not controllable, or the verified placement failed)
 template <class DA, class DB, class DP>
 Eigen::MatrixXd place(const Eigen::MatrixBase<DA>& A_, const Eigen::MatrixBase<DB>& B_,
                       const Eigen::MatrixBase<DP>& poles_) {
