@@ -465,9 +465,9 @@ inline void validate_place(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
 
 /// Gain K (m x n) such that the eigenvalues of A - B K are `poles` (u = -K x; book: Kx = -K).
 /// `poles` (size n): any real or complex Eigen column vector; complex poles in conjugate pairs.
-/// Method: see the file comment. Throws naming `A`, `B`, `poles` (wrong size, not finite, a
-/// pole repeated more than rank(B) times), `roots` (unpaired complex pole), or "(A, B)" (not
-/// controllable: the PBH mode and margin; or the verified placement failed).
+/// Method: see the file comment. Throws naming `A`, `B`, `poles` (wrong size, a pole repeated
+/// more than rank(B) times), `roots` (a pole not finite, or an unpaired complex pole), or
+/// "(A, B)" (not controllable: the PBH mode and margin; or the verified placement failed).
 /// @param A_     the state matrix, n x n (n >= 1), finite
 /// @param B_     the input matrix, n x m (m >= 1), finite
 /// @param poles_ the n desired closed-loop poles (real or complex column)
