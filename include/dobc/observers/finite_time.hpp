@@ -73,6 +73,12 @@ class FiniteTimeDo
 
   /// F (Nx x Nd, full column rank), gains λ0..λl (> 0), Lipschitz bound L (> 0, one per
   /// channel) and the known dynamics f. Throws naming `F`, `lambda` or `L`.
+  /// @param F      the disturbance matrix, Nx x Nd, full column rank
+  /// @param lambda the gains (λ0, ..., λl), each finite and > 0
+  /// @param L      the Lipschitz bound of each channel, each finite and > 0
+  /// @param f      the known part f(t, x, u) of (4.34), returning an Nx vector
+  /// @throws dobc::invalid_argument naming "F" (not finite, or not of full column rank),
+  ///         "lambda" (an entry not finite and > 0) or "L" (an entry not finite and > 0)
   FiniteTimeDo(const DistMatrix& F, const Lambdas& lambda, const Channels& L, Fn f)
       : F_(F), Fp_(detail::left_pseudo_inverse<Nx, Nd>(F, "F")), lambda_(lambda), L_(L),
         f_(std::move(f)) {
@@ -86,16 +92,30 @@ class FiniteTimeDo
     reset();
   }
   /// The same L on every channel.
+  /// @param F      the disturbance matrix, Nx x Nd, full column rank
+  /// @param lambda the gains (λ0, ..., λl), each finite and > 0
+  /// @param L      the Lipschitz bound of every channel, finite and > 0
+  /// @param f      the known part f(t, x, u) of (4.34)
+  /// @throws dobc::invalid_argument naming "L" (not finite and > 0; checked first), "F" (not
+  ///         finite, or not of full column rank) or "lambda" (an entry not finite and > 0)
   FiniteTimeDo(const DistMatrix& F, const Lambdas& lambda, double L, Fn f)
       : FiniteTimeDo(F, lambda, checked_constant(L), std::move(f)) {}
 
   /// Continuous form (4.35)-(4.36) at the measured x and applied u.
+  /// @param t time (the t of f(t, x, u))
+  /// @param z the state [z_0; z_1; ...; z_l]
+  /// @param u the applied input
+  /// @param x the measured state
+  /// @return dz/dt; throws only what f throws
   State derivative(double t, const State& z, const Input& u, const Measurement& x) const {
     State dz = differentiator_rhs(z, x);
     dz.template head<Nx>() += Measurement(f_(t, x, u));
     return dz;
   }
   /// The right-hand side without the known dynamics f (f enters only the z_0 equation).
+  /// @param z the state [z_0; z_1; ...; z_l]
+  /// @param x the measured state
+  /// @return dz/dt without f; never throws, allocates nothing
   State differentiator_rhs(const State& z, const Measurement& x) const {
     State dz;
     for (int j = 0; j < Nx; ++j) {
@@ -113,12 +133,21 @@ class FiniteTimeDo
     return dz;
   }
   /// d̂ = F^+ ŵ, ŵ = z_1 (4.38).
+  /// The measurement argument (unnamed) is not used.
+  /// @param z the state [z_0; z_1; ...; z_l]
+  /// @return d̂ = F^+ z_1; never throws
   Disturbance disturbance_output(const State& z, const Measurement&) const {
     return Fp_ * z.template segment<Nx>(Nx);
   }
 
   /// Sampled form (see the file documentation): `substeps` explicit-Euler steps over dt with
   /// x interpolated linearly from the previous sample to the newest, f by the trapezoidal rule.
+  /// @param dt the time since the previous sample, > 0
+  /// @param u  the input held over the interval
+  /// @param x  the newest measured state
+  /// @return StepStatus::ok, or rejected_nonfinite (dt not finite and > 0, u, x, the new state
+  ///         or its estimate not finite: the state is then unchanged); never throws (noexcept),
+  ///         allocates nothing (unless f does)
   StepStatus step(double dt, const Input& u, const Measurement& x) noexcept {
     if (!(dt > 0.0) || !validate::all_finite(dt) || !validate::all_finite(u) ||
         !validate::all_finite(x))
@@ -154,8 +183,12 @@ class FiniteTimeDo
   // disturbance_estimate() (d̂ = F^+ ŵ at the newest sample), state(), time() (also the t
   // of f(t, x, u)), set_time(), set_state(): detail::SampledCore
   /// ŵ = z_1 (all channels).
+  /// @return ŵ = z_1; never throws
   Channels w_estimate() const { return this->z_.template segment<Nx>(Nx); }
   /// ŵ^{(k)} = z_{k+1}, k = 0..l-1 (all channels).
+  /// NaN on every channel for k outside 0..l-1.
+  /// @param k the derivative order, 0..l-1
+  /// @return ŵ^{(k)} = z_{k+1}, or NaN; never throws
   Channels w_derivative_estimate(int k) const {
     if (k < 0 || k >= Lorder) return Channels::Constant(std::nan(""));
     return this->z_.template segment<Nx>((k + 1) * Nx);
@@ -163,18 +196,31 @@ class FiniteTimeDo
   /// v_i of (4.35)-(4.36) (i = 0..l-1, all channels) at the state z and the measurement x:
   /// the differentiator's estimate of w^{(i)} (v_0 ≈ w, v_1 ≈ ẇ = the rate of ŵ = z_1; the
   /// term v_1 of the FTDO-based laws (9.31)-(9.34)). NaN for i outside 0..l-1.
+  /// @param z the state [z_0; z_1; ...; z_l]
+  /// @param x the measured state
+  /// @param i the index, 0..l-1
+  /// @return v_i, or NaN on every channel for i outside 0..l-1; never throws
   Channels v_output(const State& z, const Measurement& x, int i) const {
     if (i < 0 || i >= Lorder) return Channels::Constant(std::nan(""));
     return differentiator_rhs(z, x).template segment<Nx>(i * Nx);
   }
   /// v_i at the newest sample: the stored z and the measurement the observer holds (the
-  /// newest accepted one, or the one given to initialize()/set_state()).
+  /// newest accepted one, or the one given to initialize()/set_state(); reset() does not clear
+  /// it, so after a reset() it is the one held before, or 0 if none ever was).
+  /// @param i the index, 0..l-1
+  /// @return v_i, or NaN on every channel for i outside 0..l-1; never throws
   Channels v_estimate(int i) const { return v_output(this->z_, this->y_prev_, i); }
+  /// @return F^+ = (F^T F)^{-1} F^T; never throws
   const Eigen::Matrix<double, Nd, Nx>& pseudo_inverse() const { return Fp_; }
+  /// @return the gains (λ0, ..., λl); never throws
   const Lambdas& lambda() const { return lambda_; }
+  /// @return the Lipschitz bound L of each channel; never throws
   const Channels& lipschitz() const { return L_; }
+  /// @return the number of sub-steps per step() (1 by default); never throws
   int substeps() const { return substeps_; }
   /// Number of explicit-Euler sub-steps per `step()` (>= 1; throws naming `substeps`).
+  /// @param n the number of sub-steps, >= 1
+  /// @throws dobc::invalid_argument naming "substeps" if n < 1
   void set_substeps(int n) {
     validate::require(n >= 1, "substeps", "must be >= 1");
     substeps_ = n;
@@ -182,6 +228,9 @@ class FiniteTimeDo
 
   /// z = z0, clock t0, no previous sample; estimate = disturbance_output(z0, 0). Throws
   /// naming "z0" or "t0".
+  /// @param z0 the state [z_0; z_1; ...; z_l] (zero by default)
+  /// @param t0 the clock (0 by default)
+  /// @throws dobc::invalid_argument naming "z0" or "t0" if not finite
   void reset(const State& z0 = State::Zero(), double t0 = 0.0) {
     validate::finite(z0, "z0");
     validate::finite(t0, "t0");
@@ -189,6 +238,9 @@ class FiniteTimeDo
   }
   /// z_0 = x0, all derivative estimates zero (d̂(t0) = 0, Remark 9.5), x0 held as the
   /// previous sample, clock t0. Throws naming "x0" or "t0".
+  /// @param x0 the first measured state
+  /// @param t0 the clock (0 by default)
+  /// @throws dobc::invalid_argument naming "x0" or "t0" if not finite
   void initialize(const Measurement& x0, double t0 = 0.0) {
     validate::finite(x0, "x0");
     validate::finite(t0, "t0");
@@ -214,6 +266,12 @@ class FiniteTimeDo
 };
 
 /// Builds a FiniteTimeDo<Nx, Nu, Nd, l> with one Lipschitz bound L for all channels.
+/// @param F      the disturbance matrix, Nx x Nd, full column rank
+/// @param lambda the gains (λ0, ..., λl), each finite and > 0
+/// @param L      the Lipschitz bound of every channel, finite and > 0
+/// @param f      the known part f(t, x, u) of (4.34)
+/// @return the observer
+/// @throws dobc::invalid_argument naming "L", "F" or "lambda" (see the constructor)
 template <int Nx, int Nu, int Nd, int Lorder, class Fn>
 FiniteTimeDo<Nx, Nu, Nd, Lorder, Fn> make_finite_time_do(
     const Eigen::Matrix<double, Nx, Nd>& F, const Eigen::Matrix<double, Lorder + 1, 1>& lambda,

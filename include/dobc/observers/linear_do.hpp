@@ -56,8 +56,10 @@ class LinearDo {
   /// @param A  n_x x n_x,  @param Bu n_x x n_u,  @param Bd n_x x n_d,  @param L n_d x n_x.
   /// @param Ts sample time for step() (0: continuous form only, step() returns
   ///           StepStatus::rejected_sample_time until discretize(Ts) is called).
-  /// @throws dobc::invalid_argument naming "A", "Bu", "Bd", "L" (also when -L*Bd is not
-  ///         Hurwitz) or "Ts".
+  /// @throws dobc::invalid_argument naming "A" (not square, wrong fixed size, not finite),
+  ///         "Bu" or "Bd" (not n_x rows, no column, wrong fixed size, not finite), "L" (not
+  ///         n_d x n_x, not finite, or -L*Bd not Hurwitz) or "Ts" (negative or not finite; for
+  ///         Ts > 0 also as discretize(Ts), including its "Bu" / "Bw" overflow case).
   template <class DA, class DBu, class DBd, class DL>
   LinearDo(const Eigen::MatrixBase<DA>& A, const Eigen::MatrixBase<DBu>& Bu,
            const Eigen::MatrixBase<DBd>& Bd, const Eigen::MatrixBase<DL>& L, double Ts = 0.0) {
@@ -96,6 +98,12 @@ class LinearDo {
   }
 
   /// Right-hand side of (2.22) (continuous form, for the runner).
+  /// The time argument (unnamed) is not used; sizes are not checked.
+  /// @param z the state, n_d entries
+  /// @param u the applied input, n_u entries
+  /// @param x the measured state, n_x entries
+  /// @return dz/dt; never throws (beyond std::bad_alloc for dynamic sizes: the result is
+  ///         allocated; the in-place overload allocates nothing)
   template <class DZ, class DU, class DY>
   State derivative(double /*t*/, const Eigen::MatrixBase<DZ>& z, const Eigen::MatrixBase<DU>& u,
                    const Eigen::MatrixBase<DY>& x) const {
@@ -104,6 +112,11 @@ class LinearDo {
     return dz;
   }
   /// In-place right-hand side (allocation-free for dynamic sizes too).
+  /// The time argument (unnamed) is not used; sizes are not checked.
+  /// @param z      the state, n_d entries
+  /// @param u      the applied input, n_u entries
+  /// @param x      the measured state, n_x entries
+  /// @param dz_out receives dz/dt (n_d entries); never throws
   template <class DZ, class DU, class DY, class DD>
   void derivative(double /*t*/, const Eigen::MatrixBase<DZ>& z, const Eigen::MatrixBase<DU>& u,
                   const Eigen::MatrixBase<DY>& x, const Eigen::MatrixBase<DD>& dz_out) const {
@@ -113,6 +126,10 @@ class LinearDo {
     dz.noalias() += Gu_ * u;
   }
   /// @f$ \hat d = z + L x @f$.
+  /// Sizes are not checked.
+  /// @param z the state, n_d entries
+  /// @param x the measured state, n_x entries
+  /// @return d̂; never throws (beyond std::bad_alloc for dynamic sizes)
   template <class DZ, class DY>
   Disturbance disturbance_output(const Eigen::MatrixBase<DZ>& z, const Eigen::MatrixBase<DY>& x) const {
     Disturbance e = z;
@@ -128,6 +145,11 @@ class LinearDo {
   /// not within 1e-6 relative of the configured Ts or no Ts configured
   /// (rejected_sample_time; call discretize(Ts) to change it), non-finite dt, u or x, or a
   /// non-finite result (rejected_nonfinite).
+  /// @param dt the time since the previous sample (must match the configured Ts)
+  /// @param u  the input applied over the interval (held)
+  /// @param x  the newest measured state
+  /// @return StepStatus::ok, rejected_size, rejected_sample_time or rejected_nonfinite (see
+  ///         above); never throws (noexcept), allocates nothing
   template <class DU, class DY>
   StepStatus step(double dt, const Eigen::MatrixBase<DU>& u, const Eigen::MatrixBase<DY>& x) noexcept {
     static_assert(detail::size_fits<Nu, DU>(), "dobc::LinearDo::step: u must be an Nu-vector");
@@ -155,12 +177,17 @@ class LinearDo {
   }
 
   /// Estimate @f$ \hat d @f$ at the newest sample.
+  /// @return d̂; never throws
   const Disturbance& disturbance_estimate() const { return est_; }
   /// Internal variable z.
+  /// @return z; never throws
   const State& state() const { return z_; }
   /// Observer clock: t0 of the last reset/initialize/set_state/set_time plus the accepted dt.
+  /// @return the clock; never throws
   double time() const { return t_; }
   /// Sets the clock (throws naming "t" unless finite).
+  /// @param t the clock
+  /// @throws dobc::invalid_argument naming "t" if not finite
   void set_time(double t) {
     validate::finite(t, "t");
     t_ = t;
@@ -168,6 +195,10 @@ class LinearDo {
   /// Sets z = z0 (zero by default) and the clock to t0; the estimate becomes z0 (that is,
   /// z0 + L x with x = 0) until the next step(), and the measurement hold is cleared.
   /// Throws naming "z0" (size, non-finite) or "t0".
+  /// @param z0 the state, n_d entries
+  /// @param t0 the clock (0 by default)
+  /// @throws dobc::invalid_argument naming "z0" (wrong size, not finite) or "t0" (not finite);
+  ///         on a throw nothing is changed
   void reset(const State& z0, double t0 = 0.0) {
     check_vector(z0, F_.rows(), "z0");
     validate::finite(t0, "t0");
@@ -176,13 +207,25 @@ class LinearDo {
     have_prev_ = false;
     t_ = t0;
   }
+  /// z = 0, clock 0, the estimate 0, the measurement hold cleared.
+  /// Never throws (beyond std::bad_alloc for dynamic sizes).
   void reset() { reset(State::Zero(F_.rows())); }
   /// Starts from the first measured state x0 with the estimate d_hat0 (default 0: nominal
   /// performance recovery): z = d_hat0 - L x0, x0 held as the previous sample, clock t0.
   /// Throws naming "x0", "t0" or "d_hat0".
+  /// @param x0 the first measured state, n_x entries
+  /// @param t0 the clock (0 by default)
+  /// @throws dobc::invalid_argument naming "x0" (wrong size, not finite) or "t0" (not
+  ///         finite); on a throw nothing is changed
   void initialize(const Measurement& x0, double t0 = 0.0) {
     initialize(x0, t0, Disturbance::Zero(F_.rows()));
   }
+  /// The same with the initial estimate d_hat0: z = d_hat0 - L x0, d̂(t0) = d_hat0.
+  /// @param x0     the first measured state, n_x entries
+  /// @param t0     the clock
+  /// @param d_hat0 the initial disturbance estimate, n_d entries
+  /// @throws dobc::invalid_argument naming "x0" (wrong size, not finite), "t0" (not finite) or
+  ///         "d_hat0" (wrong size, not finite); on a throw nothing is changed
   void initialize(const Measurement& x0, double t0, const Disturbance& d_hat0) {
     check_vector(x0, A_.rows(), "x0");
     validate::finite(t0, "t0");
@@ -197,6 +240,12 @@ class LinearDo {
   /// Write-back from a continuous runner: z, the clock t, and x as the previous sample
   /// (measurement hold); the estimate becomes disturbance_output(z, x). Throws naming "t",
   /// "z" or "y".
+  /// @param t the clock
+  /// @param z the state, n_d entries
+  /// @param x the measured state, n_x entries (named "y" in the message, as in the other
+  ///          observers)
+  /// @throws dobc::invalid_argument naming "t" (not finite), "z" (wrong size, not finite) or
+  ///         "y" (x of the wrong size or not finite); on a throw nothing is changed
   void set_state(double t, const State& z, const Measurement& x) {
     validate::finite(t, "t");
     check_vector(z, F_.rows(), "z");
@@ -212,6 +261,10 @@ class LinearDo {
   /// (Re-)discretises for the sample time Ts: step() then accepts dt within 1e-6 relative of
   /// Ts (configuration; allocates). Throws naming "Ts" (also when the discretisation is not
   /// finite); on a throw the observer is unchanged.
+  /// @param Ts the sample time, finite and > 0
+  /// @throws dobc::invalid_argument naming "Ts" (not finite and > 0, or the sampled observer
+  ///         not finite at this Ts), or "Bu" / "Bw" from lti::c2d_hold when L Bu or
+  ///         L (Bd L + A) overflows to Inf (gains near the double range)
   void discretize(double Ts) {
     validate::positive(Ts, "Ts");
     Eigen::MatrixXd Gu = Gu_, Gx = Gx_;
@@ -227,11 +280,15 @@ class LinearDo {
   }
 
   /// -L Bd, the error matrix of (2.24) (Hurwitz by construction).
+  /// @return -L Bd; never throws
   const MatrixF& error_matrix() const { return F_; }
+  /// @return the gain L, n_d x n_x; never throws
   const MatrixL& gain() const { return L_; }
   /// Sample time of the current discretisation (0 before the first one).
+  /// @return Ts (0 before the first discretisation); never throws
   double sample_time() const { return ts_; }
   /// Discrete error transition @f$ e^{-L B_d T_s} @f$ of the sampled observer.
+  /// @return Φ = e^{-L B_d T_s} (meaningful only once a Ts is configured); never throws
   const MatrixF& transition() const { return Phi_; }
 
  private:
