@@ -22,6 +22,9 @@ namespace dobc {
 /// No limits: the command is applied as it is.
 struct NoLimits {
   static constexpr bool has_rate_limit = false;
+  /// out = command. The previous input and the time step (unnamed) are not used.
+  /// @param command the controller's command
+  /// @param out     receives the applied input; never throws (noexcept)
   template <class U>
   void apply(const U& command, const U& /*previous*/, double /*dt*/, U& out) const noexcept {
     out = command;
@@ -33,7 +36,12 @@ template <class Input>
 class ActuatorLimits {
  public:
   static constexpr bool has_rate_limit = true;
-  /// Elementwise bounds lo <= u <= hi. @throws dobc::invalid_argument naming "lo"/"hi".
+  /// Elementwise bounds lo <= u <= hi (infinite bounds allowed); no rate limit until
+  /// rate_limit() is called.
+  /// @param lo the lower bound of each channel (may be -inf)
+  /// @param hi the upper bound of each channel (may be +inf), >= lo
+  /// @throws dobc::invalid_argument naming "hi" (sizes differ, or no channel), "lo" (an entry
+  ///         of lo or hi NaN) or "hi" (lo > hi in a channel)
   ActuatorLimits(const Input& lo, const Input& hi) : lo_(lo), hi_(hi) {
     validate::require(lo.size() == hi.size() && lo.size() >= 1, "hi",
                       "must have as many channels as lo");
@@ -45,7 +53,10 @@ class ActuatorLimits {
     rate_hi_ = Input::Constant(lo.size(), std::numeric_limits<double>::infinity());
   }
   /// Adds a rate limit |du/dt| <= rate (per channel, > 0; +inf for none).
-  /// @throws dobc::invalid_argument naming "rate".
+  /// @param rate the rate bound of each channel, > 0 (+inf: none on that channel)
+  /// @return *this
+  /// @throws dobc::invalid_argument naming "rate" (not as many channels as lo, or an entry not
+  ///         > 0 or NaN); nothing is changed then
   ActuatorLimits& rate_limit(const Input& rate) {
     validate::require(rate.size() == lo_.size(), "rate", "must have as many channels as lo");
     for (Eigen::Index i = 0; i < rate.size(); ++i)
@@ -54,10 +65,21 @@ class ActuatorLimits {
     rate_hi_ = rate;
     return *this;
   }
+  /// The same rate limit on every channel.
+  /// @param rate the rate bound, > 0 (+inf: none)
+  /// @return *this
+  /// @throws dobc::invalid_argument naming "rate" (not > 0, or NaN); nothing is changed then
   ActuatorLimits& rate_limit(double rate) {
     return rate_limit(Input::Constant(lo_.size(), rate));
   }
 
+  /// The limits of the file comment: rate first (only when dt > 0), then magnitude; a NaN
+  /// command entry passes through as NaN.
+  /// @param command  the controller's command
+  /// @param previous the input applied at the previous sample
+  /// @param dt       the time since the previous sample (0 on the first sample: no rate limit)
+  /// @param out      receives the applied input (as many entries as command, not resized);
+  ///                 never throws (noexcept), allocates nothing
   template <class U>
   void apply(const U& command, const U& previous, double dt, U& out) const noexcept {
     for (Eigen::Index i = 0; i < command.size(); ++i) {
@@ -70,12 +92,15 @@ class ActuatorLimits {
     }
   }
   /// True when a finite rate limit is set on some channel.
+  /// @return true if some channel has a finite rate limit; never throws
   bool rate_limited() const {
     for (Eigen::Index i = 0; i < rate_hi_.size(); ++i)
       if (std::isfinite(rate_hi_(i))) return true;
     return false;
   }
+  /// @return the lower bounds; never throws
   const Input& lo() const { return lo_; }
+  /// @return the upper bounds; never throws
   const Input& hi() const { return hi_; }
 
  private:
@@ -89,29 +114,48 @@ class ActuatorLimits {
 class MagnitudeLimit {
  public:
   static constexpr bool has_rate_limit = false;
+  /// @param umax the largest Euclidean norm of the applied input
   /// @throws dobc::invalid_argument naming "umax" (not finite and > 0).
   explicit MagnitudeLimit(double umax) : umax_(umax) { validate::positive(umax, "umax"); }
+  /// out = command, scaled down to the norm umax when it is longer (file comment). The previous
+  /// input and the time step (unnamed) are not used.
+  /// @param command the controller's command
+  /// @param out     receives the applied input; never throws (noexcept)
   template <class U>
   void apply(const U& command, const U& /*previous*/, double /*dt*/, U& out) const noexcept {
     const double n = command.norm();
     if (n > umax_) out = command * (umax_ / n);
     else out = command;
   }
+  /// @return false (no rate limit); never throws
   bool rate_limited() const { return false; }
+  /// @return umax; never throws
   double max_magnitude() const { return umax_; }
 
  private:
   double umax_;
 };
 /// `dobc::magnitude_limit(umax)`: |u|_2 <= umax.
+/// @param umax the largest Euclidean norm of the applied input
+/// @return the limit
+/// @throws dobc::invalid_argument naming "umax" (not finite and > 0)
 inline MagnitudeLimit magnitude_limit(double umax) { return MagnitudeLimit(umax); }
 
 /// Saturation of a single input to [lo, hi]: `dobc::saturation(-2.0, 2.0)`.
+/// @param lo the lower bound (may be -inf)
+/// @param hi the upper bound (may be +inf), >= lo
+/// @return the limits (no rate limit)
+/// @throws dobc::invalid_argument naming "lo" (lo or hi NaN) or "hi" (lo > hi)
 inline ActuatorLimits<Eigen::Matrix<double, 1, 1>> saturation(double lo, double hi) {
   return ActuatorLimits<Eigen::Matrix<double, 1, 1>>(Eigen::Matrix<double, 1, 1>(lo),
                                                      Eigen::Matrix<double, 1, 1>(hi));
 }
 /// Elementwise saturation of an input vector.
+/// @param lo the lower bound of each channel (may be -inf)
+/// @param hi the upper bound of each channel (may be +inf), >= lo
+/// @return the limits (no rate limit)
+/// @throws dobc::invalid_argument naming "hi" (sizes differ, or no channel), "lo" (an entry
+///         of lo or hi NaN) or "hi" (lo > hi in a channel)
 template <class Input>
 ActuatorLimits<Input> saturation(const Input& lo, const Input& hi) {
   return ActuatorLimits<Input>(lo, hi);
