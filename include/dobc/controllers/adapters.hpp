@@ -38,27 +38,61 @@ class OnChannel {
   static_assert(InnerMeasurement::RowsAtCompileTime == 1,
                 "dobc::OnChannel: C must read a single measured channel");
 
+  /// @param c the single-measurement controller
+  /// @throws only what moving `c` throws
   explicit OnChannel(C c) : c_(std::move(c)) {}
 
+  /// Starts C.
+  /// @param t0     start time
+  /// @param u_prev input applied before t0
+  /// @throws whatever C::start throws
   void start(double t0, const Input& u_prev) { c_.start(t0, u_prev); }
+  /// One sample of C with the measurement y(I).
+  /// @param t         sample time
+  /// @param dt        time since the previous sample
+  /// @param y         the whole measurement (C reads channel I)
+  /// @param r         reference
+  /// @param u_applied input applied over the last interval
+  /// @return C's command; never throws (noexcept), allocates nothing
   const Input& update(double t, double dt, const Measurement& y, const Reference& r,
                       const Input& u_applied) noexcept {
     yc_(0) = y(I);
     return c_.update(t, dt, yc_, r, u_applied);
   }
+  /// @return C's state; throws only what C::state throws
   State state() const { return c_.state(); }
+  /// Writes back C's state (continuous form) with the measurement y(I).
+  /// @param t time
+  /// @param c the state
+  /// @param y the whole measurement
+  /// @throws whatever C::set_state throws
   void set_state(double t, const State& c, const Measurement& y) {
     c_.set_state(t, c, pick(y));
   }
+  /// C's continuous-form output with the measurement y(I).
+  /// @param t time
+  /// @param c the state
+  /// @param y the whole measurement
+  /// @param r reference
+  /// @return C::output(t, c, y(I), r); throws only what it throws
   Input output(double t, const State& c, const Measurement& y, const Reference& r) const {
     return c_.output(t, c, pick(y), r);
   }
+  /// C's continuous-form derivative with the measurement y(I).
+  /// @param t  time
+  /// @param c  the state
+  /// @param y  the whole measurement
+  /// @param r  reference
+  /// @param u  input applied
+  /// @param dc receives dc/dt; throws only what C::derivative throws
   template <class DC>
   void derivative(double t, const State& c, const Measurement& y, const Reference& r,
                   const Input& u, DC& dc) const {
     c_.derivative(t, c, pick(y), r, u, dc);
   }
+  /// @return C; never throws
   C& inner() { return c_; }
+  /// @return C; never throws
   const C& inner() const { return c_; }
 
  private:
@@ -66,6 +100,9 @@ class OnChannel {
   C c_;
   InnerMeasurement yc_ = InnerMeasurement::Zero();
 };
+/// `dobc::on_channel<I, Measurement>(c)`.
+/// @param c the single-measurement controller
+/// @return the adapter; throws only what moving `c` throws
 template <int I, class Measurement, class C>
 OnChannel<C, I, Measurement> on_channel(C c) {
   return OnChannel<C, I, Measurement>(std::move(c));
@@ -81,34 +118,73 @@ class Clamped {
   using Reference = typename C::Reference;
   using State = typename C::State;
 
-  /// The same bounds on every channel. @throws dobc::invalid_argument naming "lo"/"hi" (NaN,
-  /// or hi < lo).
+  /// The same bounds on every channel.
+  /// @param c  the controller
+  /// @param lo the lower bound of every channel (may be -inf)
+  /// @param hi the upper bound of every channel (may be +inf), >= lo
+  /// @throws dobc::invalid_argument naming "lo" (NaN) or "hi" (NaN, or hi < lo)
   Clamped(C c, double lo, double hi) : c_(std::move(c)), lo_(lo), hi_(hi) {
     validate::require(!std::isnan(lo), "lo", "must not be NaN");
     validate::require(!std::isnan(hi) && hi >= lo, "hi", "must be >= lo");
   }
+  /// Starts C.
+  /// @param t0     start time
+  /// @param u_prev input applied before t0
+  /// @throws whatever C::start throws
   void start(double t0, const Input& u_prev) { c_.start(t0, u_prev); }
+  /// One sample of C, its command clamped to [lo, hi] (a NaN entry stays NaN).
+  /// @param t         sample time
+  /// @param dt        time since the previous sample
+  /// @param y         measurement
+  /// @param r         reference
+  /// @param u_applied input applied over the last interval (passed to C as it is)
+  /// @return the clamped command, valid until the next update(); never throws (noexcept);
+  ///         allocates nothing (for a dynamic-size Input, the first update() sizes the held
+  ///         command)
   const Input& update(double t, double dt, const Measurement& y, const Reference& r,
                       const Input& u_applied) noexcept {
     u_ = c_.update(t, dt, y, r, u_applied);
     clamp(u_);
     return u_;
   }
+  /// @return C's state; throws only what C::state throws
   State state() const { return c_.state(); }
+  /// Writes back C's state (continuous form).
+  /// @param t time
+  /// @param c the state
+  /// @param y measurement
+  /// @throws whatever C::set_state throws
   void set_state(double t, const State& c, const Measurement& y) { c_.set_state(t, c, y); }
+  /// C's continuous-form output, clamped to [lo, hi].
+  /// @param t time
+  /// @param c the state
+  /// @param y measurement
+  /// @param r reference
+  /// @return the clamped command; throws only what C::output throws
   Input output(double t, const State& c, const Measurement& y, const Reference& r) const {
     Input u = c_.output(t, c, y, r);
     clamp(u);
     return u;
   }
+  /// C's continuous-form derivative (u passed to C as it is).
+  /// @param t  time
+  /// @param c  the state
+  /// @param y  measurement
+  /// @param r  reference
+  /// @param u  input applied
+  /// @param dc receives dc/dt; throws only what C::derivative throws
   template <class DC>
   void derivative(double t, const State& c, const Measurement& y, const Reference& r,
                   const Input& u, DC& dc) const {
     c_.derivative(t, c, y, r, u, dc);
   }
+  /// @return the lower bound; never throws
   double lo() const { return lo_; }
+  /// @return the upper bound; never throws
   double hi() const { return hi_; }
+  /// @return C; never throws
   C& inner() { return c_; }
+  /// @return C; never throws
   const C& inner() const { return c_; }
 
  private:
@@ -119,6 +195,12 @@ class Clamped {
   double lo_, hi_;
   Input u_ = Input::Zero(Input::RowsAtCompileTime == Eigen::Dynamic ? 0 : Input::RowsAtCompileTime);
 };
+/// `dobc::clamped(c, lo, hi)`.
+/// @param c  the controller
+/// @param lo the lower bound of every channel (may be -inf)
+/// @param hi the upper bound of every channel (may be +inf), >= lo
+/// @return the adapter
+/// @throws dobc::invalid_argument naming "lo" (NaN) or "hi" (NaN, or hi < lo)
 template <class C>
 Clamped<C> clamped(C c, double lo, double hi) {
   return Clamped<C>(std::move(c), lo, hi);

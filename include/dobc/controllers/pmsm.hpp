@@ -59,12 +59,26 @@ class DqCurrentLoop {
   using State = Eigen::Matrix<double, nc, 1>;
   using V1 = Eigen::Matrix<double, 1, 1>;
 
+  /// @param d the d-axis controller (reference i_d* = 0)
+  /// @param q the q-axis controller (reference iq*)
+  /// @throws only what moving the controllers throws
   DqCurrentLoop(DAxis d, QAxis q) : d_(std::move(d)), q_(std::move(q)) {}
 
+  /// Starts both axes, each with its share of u_prev.
+  /// @param t0     start time
+  /// @param u_prev [ud, uq] applied before t0
+  /// @throws whatever DAxis::start or QAxis::start throws
   void start(double t0, const Input& u_prev) {
     d_.start(t0, V1(u_prev(0)));
     q_.start(t0, V1(u_prev(1)));
   }
+  /// One sample of both axes.
+  /// @param t         sample time
+  /// @param dt        time since the previous sample
+  /// @param y         the measurement [id, iq, ω]
+  /// @param iq_ref    the q-axis reference iq*
+  /// @param u_applied [ud, uq] applied over the last interval
+  /// @return [ud, uq], valid until the next update(); never throws (noexcept)
   const Input& update(double t, double dt, const Measurement& y, const Reference& iq_ref,
                       const Input& u_applied) noexcept {
     yd_(0) = y(0);
@@ -75,6 +89,7 @@ class DqCurrentLoop {
     u_(1) = q_.update(t, dt, yq_, detail::as_reference<typename QAxis::Reference>(iq_ref), uq_)(0);
     return u_;
   }
+  /// @return the stacked state [c_d; c_q]; throws only what the axes' state() throw
   State state() const {
     const auto cd = d_.state();
     const auto cq = q_.state();
@@ -83,11 +98,22 @@ class DqCurrentLoop {
     for (Eigen::Index i = 0; i < cq.size(); ++i) c(cd.size() + i) = cq(i);  // GCC 12 -Warray-bounds)
     return c;
   }
+  /// Writes back both axes' states (continuous form).
+  /// @param t time
+  /// @param c the stacked state [c_d; c_q]
+  /// @param y the measurement [id, iq, ω]
+  /// @throws whatever DAxis::set_state or QAxis::set_state throws
   void set_state(double t, const State& c, const Measurement& y) {
     const Eigen::Index n = d_.state().size();
     d_.set_state(t, detail::segment_as<typename DAxis::State>(c, 0, n), V1(y(0)));
     q_.set_state(t, detail::segment_as<typename QAxis::State>(c, n, c.size() - n), V1(y(1)));
   }
+  /// Continuous-form output of both axes.
+  /// @param t      time
+  /// @param c      the stacked state [c_d; c_q]
+  /// @param y      the measurement [id, iq, ω]
+  /// @param iq_ref the q-axis reference iq*
+  /// @return [ud, uq]; throws only what the axes' output() throw
   Input output(double t, const State& c, const Measurement& y, const Reference& iq_ref) const {
     const Eigen::Index n = d_.state().size();
     Input u;
@@ -97,6 +123,13 @@ class DqCurrentLoop {
                      detail::as_reference<typename QAxis::Reference>(iq_ref))(0);
     return u;
   }
+  /// Continuous-form derivative of both axes, each told its own applied voltage.
+  /// @param t      time
+  /// @param c      the stacked state [c_d; c_q]
+  /// @param y      the measurement [id, iq, ω]
+  /// @param iq_ref the q-axis reference iq*
+  /// @param u      [ud, uq] applied
+  /// @param dc     receives [dc_d; dc_q]; throws only what the axes' derivative() throw
   template <class DC>
   void derivative(double t, const State& c, const Measurement& y, const Reference& iq_ref,
                   const Input& u, DC& dc) const {
@@ -112,9 +145,13 @@ class DqCurrentLoop {
     if (n > 0) dc.head(n) = dcd;
     if (nq > 0) dc.tail(nq) = dcq;
   }
+  /// @return the d-axis controller; never throws
   DAxis& d_axis() { return d_; }
+  /// @return the q-axis controller; never throws
   QAxis& q_axis() { return q_; }
+  /// @return the d-axis controller; never throws
   const DAxis& d_axis() const { return d_; }
+  /// @return the q-axis controller; never throws
   const QAxis& q_axis() const { return q_; }
 
  private:
@@ -146,6 +183,9 @@ struct PmsmEsocGains {
 
 /// Throws dobc::invalid_argument naming the first bad gain (k, p, kq, pq, kp_d, ki_d, kp_q,
 /// ki_q, Ts: finite and > 0; speed_divider >= 1).
+/// @param g the gains
+/// @throws dobc::invalid_argument naming "k", "p", "kq", "pq", "kp_d", "ki_d", "kp_q",
+///         "ki_q", "Ts" (not finite and > 0) or "speed_divider" (< 1)
 inline void validate_gains(const PmsmEsocGains& g) {
   validate::positive(g.k, "k");
   validate::positive(g.p, "p");
@@ -162,6 +202,10 @@ inline void validate_gains(const PmsmEsocGains& g) {
 /// u = k (r - y), for dobc::siso_law().
 struct ProportionalLaw {
   double k;
+  /// The time (unnamed) is not used.
+  /// @param y the measurement
+  /// @param r the reference
+  /// @return k (r - y); never throws (noexcept)
   double operator()(double, double y, double r) const noexcept { return k * (r - y); }
 };
 using ProportionalControl =
@@ -194,8 +238,17 @@ inline IntegralControl pmsm_pi(double kp, double ki) {
 }  // namespace detail
 
 /// The speed ESOC for motor `m` started at x0 = [id, iq, ω] (the ESO from the first
-/// measurement, zero disturbance estimates). @throws dobc::invalid_argument naming the bad
-/// gain or motor parameter (validate_gains, plants::validate_params) or "x0".
+/// measurement, zero disturbance estimates). No motor parameter is named: a plants::Pmsm
+/// checks its parameters (plants::validate_params) when it is constructed.
+/// @param m  the motor
+/// @param g  the gains and rates
+/// @param x0 the initial state [id, iq, ω] (zero by default)
+/// @return the loop (not started)
+/// @throws dobc::invalid_argument naming a gain of validate_gains() or "x0" (not finite);
+///         beyond validate_gains(), the parts name "n" (speed_divider > 1e6, dobc::Decimated)
+///         and, for gains at the edge of the double range, "omega" (p so large that the ESO
+///         gains overflow), "Ts" (Ts * speed_divider overflows) or "kt" (kp_d or kp_q so small
+///         that 1/kp overflows)
 inline PmsmSpeedEsoc make_speed_esoc(const plants::Pmsm& m, const PmsmEsocGains& g,
                                      const Eigen::Vector3d& x0 = Eigen::Vector3d::Zero()) {
   validate_gains(g);
@@ -207,6 +260,12 @@ inline PmsmSpeedEsoc make_speed_esoc(const plants::Pmsm& m, const PmsmEsocGains&
 }
 
 /// The current ESOC for motor `m` started at x0 (as make_speed_esoc).
+/// @param m  the motor
+/// @param g  the gains and rates
+/// @param x0 the initial state [id, iq, ω] (zero by default)
+/// @return the loop (not started)
+/// @throws dobc::invalid_argument as make_speed_esoc() (here "omega" also for pq so large
+///         that the current ESO's gains overflow)
 inline PmsmCurrentEsoc make_current_esoc(const plants::Pmsm& m, const PmsmEsocGains& g,
                                          const Eigen::Vector3d& x0 = Eigen::Vector3d::Zero()) {
   validate_gains(g);
@@ -222,15 +281,21 @@ inline PmsmCurrentEsoc make_current_esoc(const plants::Pmsm& m, const PmsmEsocGa
 }
 
 /// The speed ESO (13.8) inside either controller (z = [z1, z2], z2 the estimate of a(t)).
+/// @param c the cascade of either controller (`loop.controller()`)
+/// @return the speed ESO; never throws
 template <class Q>
 const LinearEso<1>& speed_observer(const PmsmCascade<Q>& c) {
   return c.outer().inner().inner().inner().observer();
 }
 /// The q-axis current ESO (13.11) of the current ESOC (z = [z11, z12], z12 of a_q(t)).
+/// @param c the cascade of the current ESOC (`loop.controller()`)
+/// @return the q-axis current ESO; never throws
 inline const LinearEso<1>& current_observer(const PmsmCascade<EsoProportional>& c) {
   return c.inner().q_axis().observer();
 }
 /// The q-axis reference current iq* (the speed loop's output, limited) at the newest sample.
+/// @param c the cascade of either controller (`loop.controller()`)
+/// @return iq*; never throws
 template <class Q>
 double iq_reference(const PmsmCascade<Q>& c) {
   return c.inner_reference()(0);

@@ -59,6 +59,9 @@
 namespace dobc {
 
 /// The switching function: sgn(s) for phi = 0, sat(s / phi) for a boundary layer phi > 0.
+/// @param s   the sliding variable
+/// @param phi the boundary-layer width (0 or less: sgn)
+/// @return sgn(s) or sat(s/phi), in [-1, 1]; never throws (noexcept)
 inline double switching(double s, double phi) noexcept {
   if (phi > 0.0) {
     const double r = s / phi;
@@ -100,6 +103,10 @@ class Smc {
   using Reference = double;
   using State = NoState;
 
+  /// @param model          the model a(x), b(x) of (9.1)
+  /// @param c              the surface gain, > 0
+  /// @param k              the switching gain, > 0
+  /// @param boundary_layer the boundary-layer width φ, >= 0 (0: sgn, the default)
   /// @throws dobc::invalid_argument naming "c", "k" or "boundary_layer".
   Smc(Model model, double c, double k, double boundary_layer = 0.0)
       : m_(std::move(model)), c_(c), k_(k), phi_(boundary_layer) {
@@ -107,29 +114,49 @@ class Smc {
     detail::smc_gain(k, "k");
     detail::smc_layer(boundary_layer);
   }
+  /// Sampled form: nothing to initialise (stateless); the arguments (unnamed) are not used.
+  /// Never throws.
   void start(double, const Input&) {}
+  /// One sample: u of (9.2) at x. The time, the time step, the reference (regulation to the
+  /// origin) and the applied input (all unnamed) are not used.
+  /// @param x the measured state [x1, x2]
+  /// @return the command u, valid until the next update(); never throws (noexcept)
   const Input& update(double, double, const Measurement& x, const Reference&,
                       const Input&) noexcept {
     u_(0) = law(x);
     return u_;
   }
+  /// @return the empty state; never throws
   State state() const { return State(); }
+  /// Continuous form: nothing to write back (no state); never throws.
   void set_state(double, const State&, const Measurement&) {}
+  /// Continuous form: u of (9.2) at x (the other arguments, unnamed, are not used).
+  /// @param x the measured state [x1, x2]
+  /// @return the command; never throws
   Input output(double, const State&, const Measurement& x, const Reference&) const {
     return Input(law(x));
   }
+  /// Continuous form: no state, dc is left unchanged; never throws.
   template <class DC>
   void derivative(double, const State&, const Measurement&, const Reference&, const Input&,
                   DC&) const {}
 
   /// s = x2 + c x1.
+  /// @param x the state [x1, x2]
+  /// @return s; never throws
   double surface(const Measurement& x) const { return x(1) + c_ * x(0); }
   /// The offset of the sliding motion (9.4), x1' = -c x1 + d, under a constant d: x1 = d/c
   /// (and x2 = -d).
+  /// @param d the constant mismatched disturbance
+  /// @return d/c; never throws
   double sliding_offset(double d) const { return d / c_; }
+  /// @return c; never throws
   double c() const { return c_; }
+  /// @return k; never throws
   double k() const { return k_; }
+  /// @return φ (0: sgn); never throws
   double boundary_layer() const { return phi_; }
+  /// @return the model; never throws
   const Model& model() const { return m_; }
 
  private:
@@ -152,6 +179,11 @@ class IntegralSmc {
   using Reference = double;
   using State = Eigen::Matrix<double, 1, 1>;
 
+  /// @param model          the model a(x), b(x) of (9.1)
+  /// @param c1             the surface gain of x1, > 0
+  /// @param c2             the surface gain of η = ∫x1, > 0
+  /// @param k              the switching gain, > 0
+  /// @param boundary_layer the boundary-layer width φ, >= 0 (0: sgn, the default)
   /// @throws dobc::invalid_argument naming "c1", "c2", "k" or "boundary_layer".
   IntegralSmc(Model model, double c1, double c2, double k, double boundary_layer = 0.0)
       : m_(std::move(model)), c1_(c1), c2_(c2), k_(k), phi_(boundary_layer) {
@@ -161,7 +193,14 @@ class IntegralSmc {
     detail::smc_layer(boundary_layer);
   }
   /// Keeps the configured integral (set_integral, 0 by default).
+  /// The trapezoidal rule restarts: the first update() adds nothing to η. The arguments
+  /// (unnamed) are not used; never throws.
   void start(double, const Input&) { first_ = true; }
+  /// One sample: η += dt (x1_prev + x1)/2 (when dt > 0, not on the first sample after start()), then u of
+  /// (9.6). The time, the reference and the applied input (unnamed) are not used.
+  /// @param dt the time since the previous sample
+  /// @param x  the measured state [x1, x2]
+  /// @return the command u, valid until the next update(); never throws (noexcept)
   const Input& update(double, double dt, const Measurement& x, const Reference&,
                       const Input&) noexcept {
     if (!first_ && dt > 0.0) eta_(0) += 0.5 * dt * (x1_prev_ + x(0));
@@ -170,14 +209,26 @@ class IntegralSmc {
     u_(0) = law(eta_(0), x);
     return u_;
   }
+  /// @return η; never throws
   State state() const { return eta_; }
+  /// Write-back (continuous form): η = c, x1 the previous sample of the trapezoidal rule. The
+  /// time (unnamed) is not used; nothing is checked.
+  /// @param c the state η
+  /// @param x the measured state [x1, x2]; never throws
   void set_state(double, const State& c, const Measurement& x) {
     eta_ = c;
     x1_prev_ = x(0);
   }
+  /// Continuous form: u of (9.6) with η = c (time and reference, unnamed, are not used).
+  /// @param c the state η
+  /// @param x the measured state [x1, x2]
+  /// @return the command; never throws
   Input output(double, const State& c, const Measurement& x, const Reference&) const {
     return Input(law(c(0), x));
   }
+  /// Continuous form: dη/dt = x1 (the other arguments, unnamed, are not used).
+  /// @param x  the measured state [x1, x2]
+  /// @param dc receives dη/dt; never throws
   template <class DC>
   void derivative(double, const State&, const Measurement& x, const Reference&, const Input&,
                   DC& dc) const {
@@ -185,16 +236,26 @@ class IntegralSmc {
   }
 
   /// s = x2 + c1 x1 + c2 η.
+  /// @param eta the integral η = ∫x1
+  /// @param x   the state [x1, x2]
+  /// @return s; never throws
   double surface(double eta, const Measurement& x) const {
     return x(1) + c1_ * x(0) + c2_ * eta;
   }
+  /// Sets η (kept by start()).
+  /// @param eta the integral
+  /// @throws dobc::invalid_argument naming "eta" if not finite
   void set_integral(double eta) {
     validate::finite(eta, "eta");
     eta_(0) = eta;
   }
+  /// @return η; never throws
   double integral() const { return eta_(0); }
+  /// @return c1; never throws
   double c1() const { return c1_; }
+  /// @return c2; never throws
   double c2() const { return c2_; }
+  /// @return k; never throws
   double k() const { return k_; }
 
  private:
@@ -224,15 +285,35 @@ class SmcObserverSlot {
   static_assert(Observer::Input::RowsAtCompileTime == 1,
                 "dobc sliding-mode controllers: the observer must take the single input u");
 
+  /// @return the observer; never throws
   Observer& observer() { return obs_; }
+  /// @return the observer; never throws
   const Observer& observer() const { return obs_; }
   /// d̂ of the mismatched channel at the newest sample.
+  /// @return d̂ (the observer's first estimate); never throws
   double disturbance_estimate() const { return obs_.disturbance_estimate()(0); }
+  /// Observer steps rejected since start() (non-finite data or a wrong sample time).
+  /// @return the count; never throws
   long rejected_samples() const { return rejected_; }
+  /// @return the status of the newest observer step (ok before the first one); never throws
   StepStatus last_observer_status() const { return last_; }
 
+  /// @return the observer's state z; throws only what the observer's state() throws
   State state() const { return obs_.state(); }
+  /// Writes back the observer's state (continuous form).
+  /// @param t time
+  /// @param c the observer's state z
+  /// @param x the measured state [x1, x2]
+  /// @throws whatever the observer's set_state() throws (the observers of dobc name "t", "z"
+  ///         or "y" for non-finite data)
   void set_state(double t, const State& c, const Measurement& x) { obs_.set_state(t, c, x); }
+  /// Continuous form: dc = the observer's dz/dt at (t, c, u, x); the reference (unnamed) is not
+  /// used.
+  /// @param t  time
+  /// @param c  the observer's state z
+  /// @param x  the measured state [x1, x2]
+  /// @param u  the applied input
+  /// @param dc receives dz/dt; throws only what the observer's derivative() throws
   template <class DC>
   void derivative(double t, const State& c, const Measurement& x, const double&,
                   const Input& u, DC& dc) const {
@@ -272,6 +353,11 @@ class DobSmc : public SmcObserverSlot<Observer> {
   using Reference = double;
   static constexpr int nc = Slot::nc;
 
+  /// @param obs            the disturbance observer of d (configured and initialised)
+  /// @param model          the model a(x), b(x) of (9.1)
+  /// @param c              the surface gain, > 0
+  /// @param k              the switching gain, > 0
+  /// @param boundary_layer the boundary-layer width φ, >= 0 (0: sgn, the default)
   /// @param bound the estimation-error bound of Theorem 9.1, if known: then k > (c + l g2) e_d*
   ///        is required.
   /// @throws dobc::invalid_argument naming "c", "k" (also when Theorem 9.1's condition fails),
@@ -291,21 +377,44 @@ class DobSmc : public SmcObserverSlot<Observer> {
                             " (got " + std::to_string(k) + ")");
     }
   }
+  /// Begins at t0: the observer's clock is set to t0 (if it has set_time(); its state is kept)
+  /// and the rejected-step count restarts. The previous input (unnamed) is not used.
+  /// @param t0 start time
+  /// @throws whatever the observer's set_time() throws (the observers of dobc name "t" if not
+  ///         finite)
   void start(double t0, const Input&) { this->start_observer(t0); }
+  /// One sample: observer step with (dt, u_applied, x) (skipped when dt = 0), then u of (9.12)
+  /// with the newest d̂. The time and the reference (unnamed) are not used.
+  /// @param dt        the time since the previous sample (0 on the first sample)
+  /// @param x         the measured state [x1, x2]
+  /// @param u_applied the input applied over the last interval
+  /// @return the command u, valid until the next update(); never throws (noexcept); a rejected
+  ///         observer step holds the estimate and is counted in rejected_samples()
   const Input& update(double, double dt, const Measurement& x, const Reference&,
                       const Input& u_applied) noexcept {
     this->step_observer(dt, u_applied, x);
     u_(0) = law(x, this->obs_.disturbance_estimate()(0));
     return u_;
   }
+  /// Continuous form: u of (9.12) with d̂ = the observer's disturbance_output(z, x) (time and
+  /// reference, unnamed, are not used).
+  /// @param z the observer's state
+  /// @param x the measured state [x1, x2]
+  /// @return the command; throws only what the observer's disturbance_output() throws
   Input output(double, const State& z, const Measurement& x, const Reference&) const {
     return Input(law(x, this->obs_.disturbance_output(z, x)(0)));
   }
 
   /// s = x2 + c x1 + d̂ (9.11).
+  /// @param x    the state [x1, x2]
+  /// @param dhat the estimate d̂
+  /// @return s; never throws
   double surface(const Measurement& x, double dhat) const { return x(1) + c_ * x(0) + dhat; }
+  /// @return c; never throws
   double c() const { return c_; }
+  /// @return k; never throws
   double k() const { return k_; }
+  /// @return φ (0: sgn); never throws
   double boundary_layer() const { return phi_; }
 
  private:
@@ -344,6 +453,9 @@ class Ntsmc {
   using Reference = double;
   using State = NoState;
 
+  /// @param model          the model a(x), b(x) of (9.1)
+  /// @param g              the gains β, p, q, k
+  /// @param boundary_layer the boundary-layer width φ, >= 0 (0: sgn, the default)
   /// @throws dobc::invalid_argument naming "beta", "p", "q", "p/q", "k" or "boundary_layer".
   Ntsmc(Model model, NtsmcGains g, double boundary_layer = 0.0)
       : m_(std::move(model)), g_(g), phi_(boundary_layer) {
@@ -351,25 +463,40 @@ class Ntsmc {
     detail::smc_layer(boundary_layer);
     r_ = static_cast<double>(g.p) / g.q;
   }
+  /// Sampled form: nothing to initialise (stateless); the arguments (unnamed) are not used.
+  /// Never throws.
   void start(double, const Input&) {}
+  /// One sample: u of (9.28) at x. The time, the time step, the reference (regulation to the
+  /// origin) and the applied input (all unnamed) are not used.
+  /// @param x the measured state [x1, x2]
+  /// @return the command u, valid until the next update(); never throws (noexcept)
   const Input& update(double, double, const Measurement& x, const Reference&,
                       const Input&) noexcept {
     u_(0) = law(x);
     return u_;
   }
+  /// @return the empty state; never throws
   State state() const { return State(); }
+  /// Continuous form: nothing to write back (no state); never throws.
   void set_state(double, const State&, const Measurement&) {}
+  /// Continuous form: u of (9.28) at x (the other arguments, unnamed, are not used).
+  /// @param x the measured state [x1, x2]
+  /// @return the command; never throws
   Input output(double, const State&, const Measurement& x, const Reference&) const {
     return Input(law(x));
   }
+  /// Continuous form: no state, dc is left unchanged; never throws.
   template <class DC>
   void derivative(double, const State&, const Measurement&, const Reference&, const Input&,
                   DC&) const {}
 
   /// s = x1 + β⁻¹ x2^{p/q} (9.27).
+  /// @param x the state [x1, x2]
+  /// @return s; never throws
   double surface(const Measurement& x) const {
     return x(0) + signed_power(x(1), r_) / g_.beta;
   }
+  /// @return the gains; never throws
   const NtsmcGains& gains() const { return g_; }
 
  private:
@@ -407,6 +534,11 @@ class FtdoNtsmc : public SmcObserverSlot<Observer> {
   using Reference = double;
   static constexpr int nc = Slot::nc;
 
+  /// @param obs     the finite-time observer (order l >= 2; configured and initialised)
+  /// @param model   the model a(x), b(x) of (9.1)
+  /// @param g       the gains β, p, q, k
+  /// @param alpha   the exponent α of the reaching law, in (0, 1)
+  /// @param matched true for the law (9.43) with the observer's second estimate d̂0
   /// @throws dobc::invalid_argument naming "beta", "p", "q", "p/q", "k", "alpha" or "matched"
   ///         (the observer estimates no matched disturbance).
   FtdoNtsmc(Observer obs, Model model, NtsmcGains g, double alpha, bool matched = false)
@@ -417,7 +549,19 @@ class FtdoNtsmc : public SmcObserverSlot<Observer> {
                       "(9.43) needs an observer whose second estimate is the matched d0");
     r_ = static_cast<double>(g.p) / g.q;
   }
+  /// Begins at t0: the observer's clock is set to t0 (if it has set_time(); its state is kept)
+  /// and the rejected-step count restarts. The previous input (unnamed) is not used.
+  /// @param t0 start time
+  /// @throws whatever the observer's set_time() throws (the observers of dobc name "t" if not
+  ///         finite)
   void start(double t0, const Input&) { this->start_observer(t0); }
+  /// One sample: observer step with (dt, u_applied, x) (skipped when dt = 0), then u of (9.34)
+  /// (or (9.43)) with the newest d̂ and v1. The time and the reference (unnamed) are not used.
+  /// @param dt        the time since the previous sample (0 on the first sample)
+  /// @param x         the measured state [x1, x2]
+  /// @param u_applied the input applied over the last interval
+  /// @return the command u, valid until the next update(); never throws (noexcept); a rejected
+  ///         observer step holds the estimate and is counted in rejected_samples()
   const Input& update(double, double dt, const Measurement& x, const Reference&,
                       const Input& u_applied) noexcept {
     this->step_observer(dt, u_applied, x);
@@ -425,19 +569,32 @@ class FtdoNtsmc : public SmcObserverSlot<Observer> {
     u_(0) = law(x, e(0), matched_estimate(e), this->obs_.v_estimate(1)(0));
     return u_;
   }
+  /// Continuous form: u of (9.34) (or (9.43)) with d̂ and v1 from the observer's state z (time
+  /// and reference, unnamed, are not used).
+  /// @param z the observer's state
+  /// @param x the measured state [x1, x2]
+  /// @return the command; throws only what the observer's disturbance_output() and v_output()
+  ///         throw
   Input output(double, const State& z, const Measurement& x, const Reference&) const {
     const auto e = this->obs_.disturbance_output(z, x);
     return Input(law(x, e(0), matched_estimate(e), this->obs_.v_output(z, x, 1)(0)));
   }
 
   /// s = x1 + β⁻¹ (x2 + d̂)^{p/q} (9.33).
+  /// @param x    the state [x1, x2]
+  /// @param dhat the estimate d̂
+  /// @return s; never throws
   double surface(const Measurement& x, double dhat) const {
     return x(0) + signed_power(x(1) + dhat, r_) / g_.beta;
   }
   /// v1 (≈ the rate of d̂) at the newest sample.
+  /// @return v1 of the x1 channel; throws only what the observer's v_estimate() throws
   double v1() const { return this->obs_.v_estimate(1)(0); }
+  /// @return the gains; never throws
   const NtsmcGains& gains() const { return g_; }
+  /// @return α; never throws
   double alpha() const { return alpha_; }
+  /// @return true for the law (9.43); never throws
   bool matched() const { return matched_; }
 
  private:
@@ -462,6 +619,15 @@ class FtdoNtsmc : public SmcObserverSlot<Observer> {
 };
 
 /// `dobc::make_dob_smc(observer, model, c, k[, boundary_layer[, bound]])`.
+/// @param obs            the disturbance observer of d
+/// @param model          the model a(x), b(x)
+/// @param c              the surface gain, > 0
+/// @param k              the switching gain, > 0
+/// @param boundary_layer the boundary-layer width φ, >= 0
+/// @param bound          the estimation-error bound of Theorem 9.1, if known
+/// @return the controller
+/// @throws dobc::invalid_argument naming "c", "k", "boundary_layer", "lg2" or "ed_max" (see
+///         the constructor)
 template <class Observer, class Model>
 DobSmc<Observer, Model> make_dob_smc(Observer obs, Model model, double c, double k,
                                      double boundary_layer = 0.0,
@@ -469,6 +635,14 @@ DobSmc<Observer, Model> make_dob_smc(Observer obs, Model model, double c, double
   return DobSmc<Observer, Model>(std::move(obs), std::move(model), c, k, boundary_layer, bound);
 }
 /// `dobc::make_ftdo_ntsmc(observer, model, gains, alpha[, matched])`.
+/// @param obs     the finite-time observer (order l >= 2)
+/// @param model   the model a(x), b(x)
+/// @param g       the gains β, p, q, k
+/// @param alpha   the exponent α, in (0, 1)
+/// @param matched true for the law (9.43)
+/// @return the controller
+/// @throws dobc::invalid_argument naming "beta", "p", "q", "p/q", "k", "alpha" or "matched"
+///         (see the constructor)
 template <class Observer, class Model>
 FtdoNtsmc<Observer, Model> make_ftdo_ntsmc(Observer obs, Model model, NtsmcGains g,
                                            double alpha, bool matched = false) {

@@ -136,7 +136,17 @@ class StateFeedbackIntegral {
   }
 
   // sampled form: trapezoidal integral of C_i (y - r) between samples
+  /// Sampled form: the trapezoidal rule restarts (the first update() adds nothing to η, which
+  /// is kept). The arguments (unnamed) are not used; never throws.
   void start(double, const Input&) { first_ = true; }
+  /// One sample: η += dt (C_i e_prev + C_i e)/2 with e = y - r (when dt > 0, not on the first
+  /// sample after start()), then u = K_x e + K_i η. The time and the applied input (unnamed)
+  /// are not used.
+  /// @param dt time since the previous sample
+  /// @param y  measured (or estimated) state
+  /// @param r  state reference
+  /// @return the command, valid until the next update(); never throws (noexcept), allocates
+  ///         nothing
   const Input& update(double, double dt, const Measurement& y, const Reference& r,
                       const Input&) noexcept {
     e_ = y - r;
@@ -149,30 +159,51 @@ class StateFeedbackIntegral {
     return u_;
   }
   // continuous form
+  /// @return η; never throws (beyond std::bad_alloc for dynamic sizes)
   State state() const { return eta_; }
   /// Writes the integral back; y is taken as the previous sample with r = 0.
+  /// The time (unnamed) is not used; sizes and finiteness are not checked.
+  /// @param c the integral η
+  /// @param y measured (or estimated) state; never throws (beyond std::bad_alloc for dynamic
+  ///          sizes)
   void set_state(double, const State& c, const Measurement& y) {
     eta_ = c;
     ie_prev_.noalias() = Ci_ * y;
   }
+  /// Continuous form: u = K_x (y - r) + K_i c. The time (unnamed) is not used.
+  /// @param c the integral η
+  /// @param y measured (or estimated) state
+  /// @param r state reference
+  /// @return the command; never throws (beyond std::bad_alloc for dynamic sizes)
   Input output(double, const State& c, const Measurement& y, const Reference& r) const {
     return Input(Kx_ * (y - r) + Ki_ * c);
   }
+  /// Continuous form: dη/dt = C_i (y - r). The time, the state and the applied input (unnamed)
+  /// are not used.
+  /// @param y  measured (or estimated) state
+  /// @param r  state reference
+  /// @param dc receives dη/dt; never throws (beyond std::bad_alloc for dynamic sizes)
   template <class DCo>
   void derivative(double, const State&, const Measurement& y, const Reference& r, const Input&,
                   DCo& dc) const {
     dc = Ci_ * (y - r);
   }
 
-  /// Sets the integral η (e.g. to start at a steady state). @throws naming "eta".
+  /// Sets the integral η (e.g. to start at a steady state).
+  /// @param eta the integral, n_i entries
+  /// @throws dobc::invalid_argument naming "eta" (not finite, or not n_i entries)
   void set_integral(const State& eta) {
     validate::finite(eta, "eta");
     validate::require(eta.size() == eta_.size(), "eta", "must have Ni entries");
     eta_ = eta;
   }
+  /// @return η; never throws
   const State& integral() const { return eta_; }
+  /// @return K_x; never throws
   const GainX& state_gain() const { return Kx_; }
+  /// @return K_i; never throws
   const GainI& integral_gain() const { return Ki_; }
+  /// @return C_i; never throws
   const Selector& selector() const { return Ci_; }
 
  private:
@@ -185,6 +216,12 @@ class StateFeedbackIntegral {
   bool first_ = true;
 };
 
+/// u = K_x (y - r) + K_i η, sizes taken from the gains' compile-time sizes.
+/// @param Kx the state gain, n_u x n_y
+/// @param Ki the integral gain, n_u x n_i
+/// @param Ci the selection of the integrated outputs, n_i x n_y
+/// @return the controller
+/// @throws dobc::invalid_argument naming "Kx", "Ki" or "Ci" (not finite or wrong size)
 template <class DX, class DI, class DC>
 StateFeedbackIntegral<DX::RowsAtCompileTime, DX::ColsAtCompileTime, DI::ColsAtCompileTime>
 state_feedback_integral(const Eigen::MatrixBase<DX>& Kx, const Eigen::MatrixBase<DI>& Ki,
