@@ -28,18 +28,29 @@ struct Example2_10 {
   Params p;
 
   /// Gp of (2.10) in phase-variable form.
+  /// The time (unnamed) is not used.
+  /// @param x the state
+  /// @param u the input
+  /// @param d the input disturbance
+  /// @return dx/dt; never throws
   State derivative(double, const State& x, const Input& u, const Disturbance& d) const {
     return State(x(1), -4.0 * x(0) - 5.0 * x(1) + u(0) + d(0));
   }
+  /// y = 3 x1 + x2; the time, the input and the disturbance (unnamed) are not used.
+  /// @param x the state
+  /// @return y; never throws
   Output output(double, const State& x, const Input&, const Disturbance&) const {
     return Output(3.0 * x(0) + x(1));
   }
   /// Nominal model Gn of (2.10).
+  /// @return Gn; never throws (beyond std::bad_alloc)
   static lti::TransferFunction nominal() { return lti::make_tf({1, 1}, {1, 2.5, 1}); }
   /// True plant Gp of (2.10).
+  /// @return Gp; never throws (beyond std::bad_alloc)
   static lti::TransferFunction true_plant() { return lti::make_tf({1, 3}, {1, 5, 4}); }
   /// External disturbance of Figure 2.3: sin t before 1 s, 1 + sin t from 1 s (a signal with
   /// its jump at 1 s as a breakpoint; the book writes t > 1, signals are right-continuous).
+  /// @return the signal d(t); never throws
   static auto disturbance() { return signals::sine(1.0, 1.0) + signals::step(1.0, 1.0); }
 };
 

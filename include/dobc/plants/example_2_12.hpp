@@ -36,7 +36,12 @@ struct Example2_12 {
     double tau_p2 = 0.5; ///< time constant [s] (PROPOSED)
   };
   Params p;
+  /// The PROPOSED default parameters; never throws.
   Example2_12() = default;
+  /// Checks the parameters (the default constructor uses the PROPOSED defaults).
+  /// @param q the parameters
+  /// @throws dobc::invalid_argument naming "kp" (zero or not finite), "beta", "tau_p1" or
+  ///         "tau_p2" (not finite and > 0) or "tau" (negative or not finite)
   explicit Example2_12(const Params& q) : p(q) {
     validate::require(std::isfinite(p.kp) && p.kp != 0.0, "kp", "must be finite and nonzero");
     validate::positive(p.beta, "beta");
@@ -46,14 +51,26 @@ struct Example2_12 {
   }
 
   /// Rational part, driven by the delayed input u(t - tau) and disturbance d(t - tau).
+  /// The time (unnamed) is not used.
+  /// @param x         the state
+  /// @param u_delayed the input u(t - tau)
+  /// @param d_delayed the disturbance d(t - tau)
+  /// @return dx/dt; never throws
   State derivative(double, const State& x, const Input& u_delayed, const Disturbance& d_delayed) const {
     const double v = u_delayed(0) + d_delayed(0);
     return State((-x(0) + v) / p.tau_p1, (-x(1) + x(0)) / p.tau_p2);
   }
+  /// y = kp (x2 - β x2'); the time, the input and the disturbance (unnamed) are not used.
+  /// @param x the state
+  /// @return y; never throws
   Output output(double, const State& x, const Input&, const Disturbance&) const {
     return Output(p.kp * (x(1) - p.beta * (-x(1) + x(0)) / p.tau_p2));
   }
   /// Gn of (2.12) with the delay.
+  /// @return Gn with its delay tau
+  /// @throws dobc::invalid_argument naming "num", "den" or "delay" (lti::make_tf) only if the
+  ///         public member p was set to bad values after construction (kp or beta not finite,
+  ///         tau_p1 tau_p2 = 0, tau negative or not finite)
   lti::TransferFunction nominal() const {
     return lti::make_tf({-p.kp * p.beta, p.kp}, {p.tau_p1 * p.tau_p2, p.tau_p1 + p.tau_p2, 1.0}, p.tau);
   }

@@ -30,18 +30,33 @@ struct Example2_31 {
   Params p;
 
   /// The lumped disturbance f(x, d, t) (the ESO's extended state x3).
+  /// @param t time
+  /// @param x the state
+  /// @param d the disturbance d(t)
+  /// @return f; never throws
   static double lumped(double t, const State& x, double d) {
     return -(1.0 + 0.5 * std::cos(t)) * x(0) - (1.0 - 0.5 * std::sin(t)) * x(1) + d;
   }
+  /// @param t time
+  /// @param x the state
+  /// @param u the input
+  /// @param d the disturbance
+  /// @return dx/dt; never throws
   State derivative(double t, const State& x, const Input& u, const Disturbance& d) const {
     return State(x(1), lumped(t, x, d(0)) + p.b * u(0));
   }
+  /// y = x1; the time, the input and the disturbance (unnamed) are not used.
+  /// @param x the state
+  /// @return y; never throws
   Output output(double, const State& x, const Input&, const Disturbance&) const {
     return Output(x(0));
   }
   /// d(t) = 0.5 sign(sin(0.5 t)) (PROPOSED); jumps at t = 2 pi k.
+  /// @return the signal d(t); never throws
   static signals::Square disturbance() { return signals::square(0.5, 4.0 * std::acos(-1.0)); }
   /// The book's control law (2.31) context: u = -4 z1 - 4 z2 - z3.
+  /// @param z the ESO state [z1, z2, z3]
+  /// @return u; never throws
   template <class Z>
   static double law(const Z& z) { return -4.0 * z(0) - 4.0 * z(1) - z(2); }
 };

@@ -24,18 +24,32 @@ struct Example3_8 {
   Params p;
 
   /// f(x) = [x2, x1 x2]^T (3.8).
+  /// @param x the state
+  /// @return f(x); never throws
   static State f(const State& x) { return State(x(1), x(0) * x(1)); }
   /// g1(x) = [0, 1 + sin^2 x1]^T (3.8).
+  /// @param x the state
+  /// @return g1(x); never throws
   static State g1(const State& x) {
     const double s = std::sin(x(0));
     return State(0.0, 1.0 + s * s);
   }
   /// g2(x) = [0, 1]^T (3.8).
+  /// The state argument (unnamed) is not used (g2 is constant).
+  /// @return g2; never throws
   static State g2(const State&) { return State(0.0, 1.0); }
 
+  /// (3.8); the time (unnamed) is not used.
+  /// @param x the state
+  /// @param u the input
+  /// @param d the matched disturbance
+  /// @return dx/dt; never throws
   State derivative(double, const State& x, const Input& u, const Disturbance& d) const {
     return f(x) + g1(x) * u(0) + g2(x) * d(0);
   }
+  /// The time, the input and the disturbance (unnamed) are not used.
+  /// @param x the state
+  /// @return y = x; never throws
   Output output(double, const State& x, const Input&, const Disturbance&) const { return x; }
 };
 

@@ -24,10 +24,20 @@ struct Example4_32 {
   Params p;
 
   /// b(x) = sin x1 + e^{x1} (known), a(x) = 1.
+  /// @param x the state
+  /// @return sin x1 + e^{x1}; never throws
   static double b(const State& x) { return std::sin(x(0)) + std::exp(x(0)); }
+  /// (4.32); the time (unnamed) is not used.
+  /// @param x the state
+  /// @param u the input
+  /// @param d the disturbance
+  /// @return dx/dt; never throws
   State derivative(double, const State& x, const Input& u, const Disturbance& d) const {
     return State(x(1), b(x) + u(0) + d(0));
   }
+  /// y = x1; the time, the input and the disturbance (unnamed) are not used.
+  /// @param x the state
+  /// @return y; never throws
   Output output(double, const State& x, const Input&, const Disturbance&) const {
     return Output(x(0));
   }

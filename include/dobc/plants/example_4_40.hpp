@@ -30,18 +30,30 @@ struct Example4_40 {
   Params p;
 
   /// Known part f(x, u) of (4.34): [x2, -a1 x1 - a2 x2 + u].
+  /// @param x the state
+  /// @param u the input
+  /// @return f(x, u); never throws
   State f(const State& x, const Input& u) const {
     return State(x(1), -p.a1 * x(0) - p.a2 * x(1) + u(0));
   }
+  /// (4.40) with u; the time (unnamed) is not used.
+  /// @param x the state
+  /// @param u the input
+  /// @param d the matched disturbance
+  /// @return dx/dt; never throws
   State derivative(double, const State& x, const Input& u, const Disturbance& d) const {
     return f(x, u) + State(0.0, d(0));
   }
+  /// The time, the input and the disturbance (unnamed) are not used.
+  /// @param x the state
+  /// @return y = x; never throws
   Output output(double, const State& x, const Input&, const Disturbance&) const { return x; }
 
   /// The PROPOSED disturbance of Fig. 4.7 as a signal, with its jumps at 5 s and 10 s as
   /// breakpoints (the runner lands a step on each): 0 before 5 s, 0.4 from 5 s, 0.8 +
   /// 0.2 sin 2(t - 10) from 10 s. Jumps of 0.4 keep d_hat - d (= -0.4 at each jump) inside the
   /// book's -0.5..1.5 axis.
+  /// @return the signal d(t); never throws
   static auto disturbance() {
     return signals::step(5.0, 0.4) + signals::step(10.0, 0.4) +
            signals::after(10.0, signals::sine(0.2, 2.0, -20.0));

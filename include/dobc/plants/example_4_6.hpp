@@ -24,10 +24,21 @@ struct Example4_6 {
   Params p;
 
   /// The known part f(x, u) = -a x + b u of (4.1) (F = 1).
+  /// @param x the state
+  /// @param u the input
+  /// @return f(x, u); never throws
   State f(const State& x, const Input& u) const { return State(-p.a * x(0) + p.b * u(0)); }
+  /// x' = f(x, u) + d; the time (unnamed) is not used.
+  /// @param x the state
+  /// @param u the input
+  /// @param d the disturbance
+  /// @return dx/dt; never throws
   State derivative(double, const State& x, const Input& u, const Disturbance& d) const {
     return State(f(x, u)(0) + d(0));
   }
+  /// The time, the input and the disturbance (unnamed) are not used.
+  /// @param x the state
+  /// @return y = x; never throws
   Output output(double, const State& x, const Input&, const Disturbance&) const { return x; }
 };
 

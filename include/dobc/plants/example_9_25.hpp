@@ -33,13 +33,25 @@ struct Example9_25 {
   Params p;
 
   /// a(x) of (9.1) (PROPOSED form above).
+  /// @param x the state
+  /// @return a(x); never throws
   double a(const State& x) const { return p.a1 * x(0) + p.a2 * x(1) + p.a3 * std::exp(x(0)); }
   /// b(x) of (9.1).
+  /// The state argument (unnamed) is not used (b is constant).
+  /// @return b; never throws
   double b(const State&) const { return p.b; }
 
+  /// The time (unnamed) is not used.
+  /// @param x the state
+  /// @param u the input
+  /// @param d the mismatched disturbance
+  /// @return dx/dt; never throws
   State derivative(double, const State& x, const Input& u, const Disturbance& d) const {
     return State(x(1) + d(0), a(x) + b(x) * u(0));
   }
+  /// The time, the input and the disturbance (unnamed) are not used.
+  /// @param x the state
+  /// @return y = x; never throws
   Output output(double, const State& x, const Input&, const Disturbance&) const { return x; }
 };
 

@@ -32,12 +32,24 @@ struct Example9_26 {
   };
   Params p;
 
+  /// @param x the state
+  /// @return a(x); never throws
   double a(const State& x) const { return p.a1 * x(0) + p.a2 * x(1) + p.a3 * std::exp(x(0)); }
+  /// The state argument (unnamed) is not used (b is constant).
+  /// @return b; never throws
   double b(const State&) const { return p.b; }
 
+  /// The time (unnamed) is not used.
+  /// @param x the state
+  /// @param u the input
+  /// @param d the disturbances [d (mismatched), d0 (matched)]
+  /// @return dx/dt; never throws
   State derivative(double, const State& x, const Input& u, const Disturbance& d) const {
     return State(x(1) + d(0), a(x) + b(x) * u(0) + d(1));
   }
+  /// The time, the input and the disturbance (unnamed) are not used.
+  /// @param x the state
+  /// @return y = x; never throws
   Output output(double, const State& x, const Input&, const Disturbance&) const { return x; }
 };
 

@@ -21,11 +21,26 @@ class LinearPlant {
   using Disturbance = Eigen::Matrix<double, Nd, 1>;
   using Output = Eigen::Matrix<double, Ny, 1>;
 
-  /// @throws dobc::invalid_argument naming "A", "Bu", "Bd", "C", "Du" or "Dd" (shape, finite).
+  /// With Du = 0 and Dd = 0.
+  /// @param A  n_x x n_x
+  /// @param Bu n_x x n_u
+  /// @param Bd n_x x n_d
+  /// @param C  n_y x n_x
+  /// @throws dobc::invalid_argument naming "A", "Bu", "Bd" or "C" (shape, finite; the zero Du
+  ///         and Dd built here always pass).
   LinearPlant(const Eigen::Matrix<double, Nx, Nx>& A, const Eigen::Matrix<double, Nx, Nu>& Bu,
               const Eigen::Matrix<double, Nx, Nd>& Bd, const Eigen::Matrix<double, Ny, Nx>& C)
       : LinearPlant(A, Bu, Bd, C, Eigen::Matrix<double, Ny, Nu>::Zero(C.rows(), Bu.cols()),
                     Eigen::Matrix<double, Ny, Nd>::Zero(C.rows(), Bd.cols())) {}
+  /// @param A  n_x x n_x
+  /// @param Bu n_x x n_u
+  /// @param Bd n_x x n_d
+  /// @param C  n_y x n_x
+  /// @param Du n_y x n_u
+  /// @param Dd n_y x n_d
+  /// @throws dobc::invalid_argument naming "A" (not square), "Bu" or "Bd" (not n_x rows), "C"
+  ///         (not n_x columns), "Du" or "Dd" (not n_y x n_u, n_y x n_d); once the shapes pass,
+  ///         the first of "A", "Bu", "Bd", "C", "Du", "Dd" that is not finite
   LinearPlant(const Eigen::Matrix<double, Nx, Nx>& A, const Eigen::Matrix<double, Nx, Nu>& Bu,
               const Eigen::Matrix<double, Nx, Nd>& Bd, const Eigen::Matrix<double, Ny, Nx>& C,
               const Eigen::Matrix<double, Ny, Nu>& Du, const Eigen::Matrix<double, Ny, Nd>& Dd)
@@ -45,24 +60,40 @@ class LinearPlant {
     validate::finite(Dd, "Dd");
   }
 
+  /// dx/dt = A x + Bu u + Bd d; the time (unnamed) is not used; sizes are not checked.
+  /// @param x the state
+  /// @param u the input
+  /// @param d the disturbance
+  /// @return dx/dt; never throws (beyond std::bad_alloc for dynamic sizes)
   State derivative(double, const State& x, const Input& u, const Disturbance& d) const {
     State dx = A_ * x;
     dx.noalias() += Bu_ * u;
     dx.noalias() += Bd_ * d;
     return dx;
   }
+  /// y = C x + Du u + Dd d; the time (unnamed) is not used; sizes are not checked.
+  /// @param x the state
+  /// @param u the input
+  /// @param d the disturbance
+  /// @return y; never throws (beyond std::bad_alloc for dynamic sizes)
   Output output(double, const State& x, const Input& u, const Disturbance& d) const {
     Output y = C_ * x;
     y.noalias() += Du_ * u;
     y.noalias() += Dd_ * d;
     return y;
   }
+  /// @return the number of inputs n_u (run time); never throws
   Eigen::Index nu_runtime() const { return Bu_.cols(); }
 
+  /// @return A; never throws
   const Eigen::Matrix<double, Nx, Nx>& A() const { return A_; }
+  /// @return Bu; never throws
   const Eigen::Matrix<double, Nx, Nu>& Bu() const { return Bu_; }
+  /// @return Bd; never throws
   const Eigen::Matrix<double, Nx, Nd>& Bd() const { return Bd_; }
+  /// @return C; never throws
   const Eigen::Matrix<double, Ny, Nx>& C() const { return C_; }
+  /// @return Du; never throws
   const Eigen::Matrix<double, Ny, Nu>& Du() const { return Du_; }
 
  private:

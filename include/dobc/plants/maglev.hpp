@@ -103,6 +103,9 @@ inline MaglevLinearModel maglev_linear_unchecked(const MaglevParams& p) noexcept
 }  // namespace detail
 
 /// Throws dobc::invalid_argument naming the first parameter that is not finite and > 0.
+/// @param p the parameters
+/// @throws dobc::invalid_argument naming "Ms", "Rc", "Lc", "Nc", "Ap", "Kb", "Kf", "g" or "Go"
+///         (the first that is not finite and > 0)
 inline void validate_params(const MaglevParams& p) {
   validate::positive(p.Ms, "Ms");
   validate::positive(p.Rc, "Rc");
@@ -116,12 +119,18 @@ inline void validate_params(const MaglevParams& p) {
 }
 
 /// Operating point of Table 12.2 (Fo, Bo, Io, Vo) and Leff. Validates the parameters.
+/// @param p the parameters
+/// @return the operating point
+/// @throws dobc::invalid_argument naming the first bad parameter (validate_params)
 inline MaglevOperatingPoint operating_point(const MaglevParams& p) {
   validate_params(p);
   return detail::maglev_operating_point_unchecked(p);
 }
 
 /// The linear model (A, Bu, Bd, C, Bld = I3) of (12.12)-(12.17). Validates the parameters.
+/// @param p the parameters
+/// @return the linear model
+/// @throws dobc::invalid_argument naming the first bad parameter (validate_params)
 inline MaglevLinearModel linear_model(const MaglevParams& p) {
   validate_params(p);
   return detail::maglev_linear_unchecked(p);
@@ -139,20 +148,36 @@ class MaglevLinear {
   using Output = Eigen::Matrix<double, ny, 1>;
   using Params = MaglevParams;
 
+  /// @param p the parameters (Table 12.1 by default)
+  /// @throws dobc::invalid_argument naming the first bad parameter (validate_params)
   explicit MaglevLinear(const Params& p = Params{}) : p_(p), m_(linear_model(p)) {}
+  /// Recomputes the matrices from p.
+  /// @param p the parameters
+  /// @throws dobc::invalid_argument naming the first bad parameter (validate_params); the plant
+  ///         is then unchanged
   void set_params(const Params& p) {
     m_ = linear_model(p);
     p_ = p;
   }
+  /// @return the parameters; never throws
   const Params& params() const { return p_; }
+  /// @return the linear model; never throws
   const MaglevLinearModel& model() const { return m_; }
 
+  /// The time (unnamed) is not used.
+  /// @param x the state [I - Io, Z', G - Go]
+  /// @param u the input Vc - Vo
+  /// @param d the rail velocity zt'
+  /// @return dx/dt; never throws, allocates nothing
   State derivative(double /*t*/, const State& x, const Input& u, const Disturbance& d) const {
     State dx;
     dx.noalias() = m_.A * x;
     dx += m_.Bu * u(0) + m_.Bd * d(0);
     return dx;
   }
+  /// y = C x = G - Go; the time, the input and the disturbance (unnamed) are not used.
+  /// @param x the state
+  /// @return y; never throws
   Output output(double /*t*/, const State& x, const Input& /*u*/,
                 const Disturbance& /*d*/) const {
     return Output(m_.C * x);
@@ -187,6 +212,11 @@ class MaglevNonlinear {
   using Output = Eigen::Matrix<double, ny, 1>;
   using Params = MaglevParams;
 
+  /// @param p    the parameters (Table 12.1 by default)
+  /// @param load the load variation (none by default)
+  /// @throws dobc::invalid_argument naming the first bad parameter (validate_params), then
+  ///         "load.t_start", "load.t_end" or "load.Ms_final" (not finite), or "load.t_end"
+  ///         (not > load.t_start when Ms_final > 0)
   explicit MaglevNonlinear(const Params& p = Params{}, const MaglevLoad& load = MaglevLoad{})
       : p_(p), o_(operating_point(p)), load_(load) {
     validate::finite(load.t_start, "load.t_start");
@@ -195,11 +225,16 @@ class MaglevNonlinear {
     if (load.Ms_final > 0.0)
       validate::require(load.t_end > load.t_start, "load.t_end", "must be > load.t_start");
   }
+  /// @return the parameters; never throws
   const Params& params() const { return p_; }
+  /// @return the operating point (Io, Vo, ...); never throws
   const MaglevOperatingPoint& operating_point_values() const { return o_; }
+  /// @return the load variation; never throws
   const MaglevLoad& load() const { return load_; }
 
   /// Carriage mass at time t [kg].
+  /// @param t time
+  /// @return the mass; never throws (noexcept)
   double mass(double t) const noexcept {
     if (!(load_.Ms_final > 0.0) || t <= load_.t_start) return p_.Ms;
     if (t >= load_.t_end) return load_.Ms_final;
@@ -209,6 +244,8 @@ class MaglevNonlinear {
 
   /// The kinks of the load ramp (t_start, t_end), for the runner, which lands a step on each
   /// (+inf after the last one, or without a load variation).
+  /// @param t time
+  /// @return t_start or t_end, whichever is the next after t, or +inf; never throws (noexcept)
   double next_breakpoint(double t) const noexcept {
     if (load_.Ms_final > 0.0) {
       if (t < load_.t_start) return load_.t_start;
@@ -217,6 +254,11 @@ class MaglevNonlinear {
     return std::numeric_limits<double>::infinity();
   }
 
+  /// @param t time (for the mass)
+  /// @param x the state [I - Io, Z', G - Go]
+  /// @param u the input Vc - Vo
+  /// @param d the rail velocity zt'
+  /// @return dx/dt; never throws, allocates nothing
   State derivative(double t, const State& x, const Input& u, const Disturbance& d) const {
     const double I = o_.Io + x(0);
     const double Zdot = x(1);
@@ -230,6 +272,9 @@ class MaglevNonlinear {
     dx(2) = gap_rate;
     return dx;
   }
+  /// y = G - Go; the time, the input and the disturbance (unnamed) are not used.
+  /// @param x the state
+  /// @return y; never throws
   Output output(double /*t*/, const State& x, const Input& /*u*/,
                 const Disturbance& /*d*/) const {
     return Output(x(2));
@@ -258,11 +303,15 @@ struct MaglevTrackInput {
   double t_hold = 1.0;  ///< hold time at a_max [s] (FOUND)
 
   /// End of the transient, t0 + 2 t_ramp + t_hold (2 s after t0 for the FOUND profile).
+  /// @return t0 + 2 t_ramp + t_hold; never throws (noexcept)
   double t_end() const noexcept { return t0 + 2.0 * t_ramp + t_hold; }
   /// Final rail velocity scale a_max (t_ramp + t_hold) [m/s] (0.75 m/s).
+  /// @return scale a_max (t_ramp + t_hold); never throws (noexcept)
   double v_end() const noexcept { return scale * a_max * (t_ramp + t_hold); }
 
   /// Rail vertical acceleration zt'' [m/s^2].
+  /// @param t time
+  /// @return zt''(t); never throws (noexcept)
   double acceleration(double t) const noexcept {
     const double s = t - t0, j = a_max / t_ramp;
     double a = 0.0;
@@ -273,6 +322,8 @@ struct MaglevTrackInput {
     return scale * a;
   }
   /// Rail vertical velocity zt' [m/s]: the disturbance d of the plant.
+  /// @param t time
+  /// @return zt'(t); never throws (noexcept)
   double operator()(double t) const noexcept {
     const double s = t - t0, j = a_max / t_ramp, T2 = t_ramp + t_hold, T3 = T2 + t_ramp;
     double v = 0.0;
@@ -284,6 +335,8 @@ struct MaglevTrackInput {
     return scale * v;
   }
   /// Rail vertical position zt - zt(t0) [m].
+  /// @param t time
+  /// @return zt(t) - zt(t0); never throws (noexcept)
   double position(double t) const noexcept {
     const double s = t - t0, j = a_max / t_ramp, T1 = t_ramp, T2 = T1 + t_hold, T3 = T2 + T1;
     const double p1 = j * T1 * T1 * T1 / 6.0, v1 = 0.5 * a_max * T1;
@@ -302,6 +355,8 @@ struct MaglevTrackInput {
     return scale * p;
   }
   /// The first kink of the acceleration strictly after t (+inf after the last).
+  /// @param t time
+  /// @return the next kink after t, or +inf; never throws (noexcept)
   double next_breakpoint(double t) const noexcept {
     const double b[4] = {t0, t0 + t_ramp, t0 + t_ramp + t_hold, t_end()};
     for (double x : b)
@@ -311,6 +366,9 @@ struct MaglevTrackInput {
 };
 
 /// The FOUND track input of Fig. 12.3 starting at t0, multiplied by `scale`.
+/// @param t0    start time
+/// @param scale profile multiplier (1: the book's input)
+/// @return the track input
 /// @throws dobc::invalid_argument naming "track.t0" or "track.scale" (not finite).
 inline MaglevTrackInput maglev_track_input(double t0 = 0.0, double scale = 1.0) {
   validate::finite(t0, "track.t0");

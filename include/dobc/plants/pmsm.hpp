@@ -50,6 +50,10 @@ struct PmsmParams {
 
 /// Throws dobc::invalid_argument naming the first bad parameter: np (>= 1), Rs, L, psi_f, J,
 /// i_max, V_dc (finite and > 0), B, c_r (finite and >= 0), t_r (not NaN).
+/// @param p the parameters
+/// @throws dobc::invalid_argument naming "np" (not finite or < 1), "Rs", "L", "psi_f", "J",
+///         "i_max", "V_dc" (not finite and > 0), "B", "c_r" (negative or not finite) or "t_r"
+///         (NaN)
 inline void validate_params(const PmsmParams& p) {
   validate::require(std::isfinite(p.np) && p.np >= 1.0, "np", "must be finite and >= 1");
   validate::positive(p.Rs, "Rs");
@@ -65,7 +69,11 @@ inline void validate_params(const PmsmParams& p) {
 
 /// rpm <-> rad/s of the mechanical speed.
 inline constexpr double rpm_per_rad_s = 60.0 / (2.0 * 3.14159265358979323846);
+/// @param rpm speed [rpm]
+/// @return the speed [rad/s]; never throws
 inline double rpm_to_rad_s(double rpm) { return rpm / rpm_per_rad_s; }
+/// @param w speed [rad/s]
+/// @return the speed [rpm]; never throws
 inline double rad_s_to_rpm(double w) { return w * rpm_per_rad_s; }
 
 /// The averaged d-q model (13.1) with the load of the file comment.
@@ -78,19 +86,33 @@ class Pmsm {
   using Output = Eigen::Matrix<double, ny, 1>;
   using Params = PmsmParams;
 
+  /// @param p the parameters (the PROPOSED defaults by default)
   /// @throws dobc::invalid_argument naming the bad parameter (validate_params).
   explicit Pmsm(const Params& p = Params{}) : p_(p) { validate_params(p); }
+  /// @return the parameters; never throws
   const Params& params() const { return p_; }
 
   /// Speed-loop control gain b = 3 np psi_f / (2 J) of (13.7) [rad/s^2 per A].
+  /// @return b; never throws (noexcept)
   double b() const noexcept { return 1.5 * p_.np * p_.psi_f / p_.J; }
   /// Voltage-magnitude limit of the inverter, V_dc / sqrt(3) (SVPWM linear range) [V].
+  /// @return V_dc / sqrt(3); never throws (noexcept)
   double voltage_limit() const noexcept { return p_.V_dc / std::sqrt(3.0); }
   /// Total load torque at t: d + c_r omega after t_r.
+  /// @param t     time
+  /// @param omega the speed [rad/s]
+  /// @param d     the external load torque [N m]
+  /// @return T_L [N m]; never throws (noexcept)
   double load_torque(double t, double omega, double d) const noexcept {
     return d + (t >= p_.t_r ? p_.c_r * omega : 0.0);
   }
 
+  /// (13.1) with the load of the file comment.
+  /// @param t time
+  /// @param x the state [id, iq, ω]
+  /// @param u the input [ud, uq]
+  /// @param d the external load torque
+  /// @return dx/dt; never throws (noexcept)
   State derivative(double t, const State& x, const Input& u, const Disturbance& d) const noexcept {
     const double id = x(0), iq = x(1), w = x(2);
     State dx;
@@ -99,19 +121,31 @@ class Pmsm {
     dx(2) = (1.5 * p_.np * p_.psi_f * iq - p_.B * w - load_torque(t, w, d(0))) / p_.J;
     return dx;
   }
+  /// The time, the input and the disturbance (unnamed) are not used.
+  /// @param x the state
+  /// @return y = x; never throws (noexcept)
   Output output(double, const State& x, const Input&, const Disturbance&) const noexcept {
     return x;
   }
   /// The switch-on of the resistive load.
+  /// @param t time
+  /// @return t_r if t < t_r, otherwise +inf; never throws (noexcept)
   double next_breakpoint(double t) const noexcept {
     return t < p_.t_r ? p_.t_r : std::numeric_limits<double>::infinity();
   }
 
   /// Lumped disturbance a(t) of the speed loop (13.7) for the reference current iq_ref.
+  /// @param t      time
+  /// @param x      the state [id, iq, ω]
+  /// @param iq_ref the reference current iq*
+  /// @param d      the external load torque
+  /// @return a(t); never throws (noexcept)
   double lumped_speed_disturbance(double t, const State& x, double iq_ref, double d) const noexcept {
     return b() * (x(1) - iq_ref) - p_.B / p_.J * x(2) - load_torque(t, x(2), d) / p_.J;
   }
   /// Lumped disturbance a_q(t) of the q-axis current loop (13.10).
+  /// @param x the state [id, iq, ω]
+  /// @return a_q(t); never throws (noexcept)
   double lumped_current_disturbance(const State& x) const noexcept {
     return -p_.np * x(2) * x(0) - p_.Rs / p_.L * x(1) - p_.np * p_.psi_f / p_.L * x(2);
   }
