@@ -42,11 +42,14 @@ class OnChannel {
   /// @throws only what moving `c` throws
   explicit OnChannel(C c) : c_(std::move(c)) {}
 
-  /// Starts C.
+  /// Starts C and sizes the held command (so that update() allocates nothing at any size).
   /// @param t0     start time
   /// @param u_prev input applied before t0
   /// @throws whatever C::start throws
-  void start(double t0, const Input& u_prev) { c_.start(t0, u_prev); }
+  void start(double t0, const Input& u_prev) {
+    c_.start(t0, u_prev);
+    u_ = u_prev;
+  }
   /// One sample of C with the measurement y(I).
   /// @param t         sample time
   /// @param dt        time since the previous sample
@@ -127,11 +130,14 @@ class Clamped {
     validate::require(!std::isnan(lo), "lo", "must not be NaN");
     validate::require(!std::isnan(hi) && hi >= lo, "hi", "must be >= lo");
   }
-  /// Starts C.
+  /// Starts C and sizes the held command (so that update() allocates nothing at any size).
   /// @param t0     start time
   /// @param u_prev input applied before t0
   /// @throws whatever C::start throws
-  void start(double t0, const Input& u_prev) { c_.start(t0, u_prev); }
+  void start(double t0, const Input& u_prev) {
+    c_.start(t0, u_prev);
+    u_ = u_prev;
+  }
   /// One sample of C, its command clamped to [lo, hi] (a NaN entry stays NaN).
   /// @param t         sample time
   /// @param dt        time since the previous sample
@@ -139,8 +145,7 @@ class Clamped {
   /// @param r         reference
   /// @param u_applied input applied over the last interval (passed to C as it is)
   /// @return the clamped command, valid until the next update(); never throws (noexcept);
-  ///         allocates nothing (for a dynamic-size Input, the first update() sizes the held
-  ///         command)
+  ///         allocates nothing (the held command was sized by start())
   const Input& update(double t, double dt, const Measurement& y, const Reference& r,
                       const Input& u_applied) noexcept {
     u_ = c_.update(t, dt, y, r, u_applied);
