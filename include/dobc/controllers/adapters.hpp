@@ -42,14 +42,11 @@ class OnChannel {
   /// @throws only what moving `c` throws
   explicit OnChannel(C c) : c_(std::move(c)) {}
 
-  /// Starts C and sizes the held command (so that update() allocates nothing at any size).
+  /// Starts C.
   /// @param t0     start time
   /// @param u_prev input applied before t0
   /// @throws whatever C::start throws
-  void start(double t0, const Input& u_prev) {
-    c_.start(t0, u_prev);
-    u_ = u_prev;
-  }
+  void start(double t0, const Input& u_prev) { c_.start(t0, u_prev); }
   /// One sample of C with the measurement y(I).
   /// @param t         sample time
   /// @param dt        time since the previous sample
