@@ -91,17 +91,59 @@ inline void smc_alpha(double alpha) {
   validate::require(std::isfinite(alpha) && alpha > 0.0 && alpha < 1.0, "alpha",
                     "must lie in (0, 1) (got " + std::to_string(alpha) + ")");
 }
-}  // namespace detail
 
-/// Conventional SMC (9.2): s = x2 + c x1, u = -b⁻¹[a(x) + c x2 + k sgn(s)]. Stateless.
-template <class Model>
-class Smc {
+/// The controller-concept members of a stateless sliding-mode law on x = [x1, x2] (Smc, Ntsmc):
+/// `Derived` provides `double law(const Eigen::Vector2d& x) const noexcept`, the one place the
+/// law is written; the sampled and the continuous forms both call it.
+template <class Derived>
+class StatelessSmc {
  public:
   static constexpr int nc = 0;
   using Input = Eigen::Matrix<double, 1, 1>;
   using Measurement = Eigen::Vector2d;
   using Reference = double;
   using State = NoState;
+
+  /// Sampled form: nothing to initialise (stateless); the arguments (unnamed) are not used.
+  /// Never throws.
+  void start(double, const Input&) {}
+  /// One sample: the law at x. The time, the time step, the reference (regulation to the
+  /// origin) and the applied input (all unnamed) are not used.
+  /// @param x the measured state [x1, x2]
+  /// @return the command u, valid until the next update(); never throws (noexcept), allocates
+  ///         nothing
+  const Input& update(double, double, const Measurement& x, const Reference&,
+                      const Input&) noexcept {
+    u_(0) = static_cast<const Derived&>(*this).law(x);
+    return u_;
+  }
+  /// @return the empty state; never throws
+  State state() const { return State(); }
+  /// Continuous form: nothing to write back (no state); never throws.
+  void set_state(double, const State&, const Measurement&) {}
+  /// Continuous form: the law at x (the other arguments, unnamed, are not used).
+  /// @param x the measured state [x1, x2]
+  /// @return the command; never throws
+  Input output(double, const State&, const Measurement& x, const Reference&) const {
+    return Input(static_cast<const Derived&>(*this).law(x));
+  }
+  /// Continuous form: no state, dc is left unchanged; never throws.
+  template <class DC>
+  void derivative(double, const State&, const Measurement&, const Reference&, const Input&,
+                  DC&) const {}
+
+ private:
+  Input u_ = Input::Zero();
+};
+}  // namespace detail
+
+/// Conventional SMC (9.2): s = x2 + c x1, u = -b⁻¹[a(x) + c x2 + k sgn(s)]. Stateless.
+template <class Model>
+class Smc : public detail::StatelessSmc<Smc<Model>> {
+  friend class detail::StatelessSmc<Smc<Model>>;
+
+ public:
+  using Measurement = Eigen::Vector2d;
 
   /// @param model          the model a(x), b(x) of (9.1)
   /// @param c              the surface gain, > 0
@@ -114,33 +156,6 @@ class Smc {
     detail::smc_gain(k, "k");
     detail::smc_layer(boundary_layer);
   }
-  /// Sampled form: nothing to initialise (stateless); the arguments (unnamed) are not used.
-  /// Never throws.
-  void start(double, const Input&) {}
-  /// One sample: u of (9.2) at x. The time, the time step, the reference (regulation to the
-  /// origin) and the applied input (all unnamed) are not used.
-  /// @param x the measured state [x1, x2]
-  /// @return the command u, valid until the next update(); never throws (noexcept)
-  const Input& update(double, double, const Measurement& x, const Reference&,
-                      const Input&) noexcept {
-    u_(0) = law(x);
-    return u_;
-  }
-  /// @return the empty state; never throws
-  State state() const { return State(); }
-  /// Continuous form: nothing to write back (no state); never throws.
-  void set_state(double, const State&, const Measurement&) {}
-  /// Continuous form: u of (9.2) at x (the other arguments, unnamed, are not used).
-  /// @param x the measured state [x1, x2]
-  /// @return the command; never throws
-  Input output(double, const State&, const Measurement& x, const Reference&) const {
-    return Input(law(x));
-  }
-  /// Continuous form: no state, dc is left unchanged; never throws.
-  template <class DC>
-  void derivative(double, const State&, const Measurement&, const Reference&, const Input&,
-                  DC&) const {}
-
   /// s = x2 + c x1.
   /// @param x the state [x1, x2]
   /// @return s; never throws
@@ -165,7 +180,6 @@ class Smc {
   }
   Model m_;
   double c_, k_, phi_;
-  Input u_ = Input::Zero();
 };
 
 /// Integral SMC (9.5)-(9.6): s = x2 + c1 x1 + c2 η, η = ∫ x1 (controller state),
@@ -445,13 +459,11 @@ inline void check_ntsmc(const NtsmcGains& g) {
 /// Nonsingular terminal SMC (9.27)-(9.28): s = x1 + β⁻¹ x2^{p/q},
 /// u = -b⁻¹[a(x) + β (q/p) x2^{2-p/q} + k sgn(s)]. On s = 0: x1' = -(β x1)^{q/p} + d (9.30).
 template <class Model>
-class Ntsmc {
+class Ntsmc : public detail::StatelessSmc<Ntsmc<Model>> {
+  friend class detail::StatelessSmc<Ntsmc<Model>>;
+
  public:
-  static constexpr int nc = 0;
-  using Input = Eigen::Matrix<double, 1, 1>;
   using Measurement = Eigen::Vector2d;
-  using Reference = double;
-  using State = NoState;
 
   /// @param model          the model a(x), b(x) of (9.1)
   /// @param g              the gains β, p, q, k
@@ -463,33 +475,6 @@ class Ntsmc {
     detail::smc_layer(boundary_layer);
     r_ = static_cast<double>(g.p) / g.q;
   }
-  /// Sampled form: nothing to initialise (stateless); the arguments (unnamed) are not used.
-  /// Never throws.
-  void start(double, const Input&) {}
-  /// One sample: u of (9.28) at x. The time, the time step, the reference (regulation to the
-  /// origin) and the applied input (all unnamed) are not used.
-  /// @param x the measured state [x1, x2]
-  /// @return the command u, valid until the next update(); never throws (noexcept)
-  const Input& update(double, double, const Measurement& x, const Reference&,
-                      const Input&) noexcept {
-    u_(0) = law(x);
-    return u_;
-  }
-  /// @return the empty state; never throws
-  State state() const { return State(); }
-  /// Continuous form: nothing to write back (no state); never throws.
-  void set_state(double, const State&, const Measurement&) {}
-  /// Continuous form: u of (9.28) at x (the other arguments, unnamed, are not used).
-  /// @param x the measured state [x1, x2]
-  /// @return the command; never throws
-  Input output(double, const State&, const Measurement& x, const Reference&) const {
-    return Input(law(x));
-  }
-  /// Continuous form: no state, dc is left unchanged; never throws.
-  template <class DC>
-  void derivative(double, const State&, const Measurement&, const Reference&, const Input&,
-                  DC&) const {}
-
   /// s = x1 + β⁻¹ x2^{p/q} (9.27).
   /// @param x the state [x1, x2]
   /// @return s; never throws
@@ -508,7 +493,6 @@ class Ntsmc {
   Model m_;
   NtsmcGains g_;
   double phi_, r_ = 5.0 / 3.0;
-  Input u_ = Input::Zero();
 };
 
 /// FTDO-based continuous NTSMC (9.31)-(9.34), a template over a finite-time observer that
