@@ -27,21 +27,18 @@ int main(int argc, char** argv) try {
     // A frequency response: the CSV's first column is omega in rad/s (the scenario's Log keeps
     // log10(omega) in its time column), plotted on a log axis by scripts/plot_figures.py.
     {
-      std::ofstream f(dir + "/fig_2_2.csv");
       const auto& names = log.names();
-      f << "omega";
-      for (std::size_t i = 1; i < names.size(); ++i) f << ',' << names[i];
-      f << '\n' << std::setprecision(std::numeric_limits<double>::max_digits10);
+      dobc::sim::Log fig(std::vector<std::string>(names.begin() + 1, names.end()));
+      std::vector<double> row(names.size() - 1);
       for (std::size_t r = 0; r < log.rows(); ++r) {
-        f << std::pow(10.0, log.time()[r]);
-        for (std::size_t i = 1; i < names.size(); ++i) f << ',' << log.column(i)[r];
-        f << '\n';
+        for (std::size_t i = 1; i < names.size(); ++i) row[i - 1] = log.column(i)[r];
+        fig.record(std::pow(10.0, log.time()[r]), row);
       }
-      if (!f) throw std::runtime_error("cannot write " + dir + "/fig_2_2.csv");
+      dobc::sim::write_csv(dir + "/fig_2_2.csv", fig, "omega");
     }
-    std::ofstream(dir + "/fig_2_2.meta")
-        << "title = Figure 2.2: |1 - Q(jw)| of the realised DOB, Q = 1/(lambda s + 1)\n"
-        << "xlabel = Frequency (rad/s)\nylabel.mag = Magnitude (dB)\n";
+    dobc::sim::write_meta(dir + "/fig_2_2.meta",
+                          "Figure 2.2: |1 - Q(jw)| of the realised DOB, Q = 1/(lambda s + 1)",
+                          "xlabel = Frequency (rad/s)\nylabel.mag = Magnitude (dB)\n");
     for (double l : {2.0, 0.2, 0.02}) {
       const std::string n = ch02::lam_name(l);
       sum.add("fig2_2.mag_db_at_w1." + n, ch02::value_at(log, "mag_" + n, 0.0));

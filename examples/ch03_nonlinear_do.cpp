@@ -28,9 +28,8 @@ int main(int argc, char** argv) try {
     for (std::size_t r = 0; r < t.size(); r += 10)
       fig.record(t[r], {t1.log.column("d")[r], t1.log.column("dhat")[r], t10.log.column("dhat")[r]});
     dobc::sim::write_csv(dir + "/fig_3_2.csv", fig);
-    std::ofstream(dir + "/fig_3_2.meta")
-        << "title = Figure 3.2: constant NDO on (3.8), d = 5 from 6 s\n"
-        << "ylabel.d = Disturbance and estimation\n";
+    dobc::sim::write_meta(dir + "/fig_3_2.meta", "Figure 3.2: constant NDO on (3.8), d = 5 from 6 s",
+                          "ylabel.d = Disturbance and estimation\n");
     for (double lam : {1.0, 10.0}) {
       const ch03::Trace& tr = lam == 1.0 ? t1 : t10;
       const std::string n = lam == 1.0 ? "lambda1" : "lambda10";
@@ -52,9 +51,9 @@ int main(int argc, char** argv) try {
       fig.record(t[r], {tr.log.column("d")[r], tr.log.column("dhat")[r],
                         tr.log.column("dhat")[r] - tr.log.column("d")[r]});
     dobc::sim::write_csv(dir + "/fig_3_4.csv", fig);
-    std::ofstream(dir + "/fig_3_4.meta")
-        << "title = Figure 3.4: harmonic NDO on (3.8), d = C xi, A = [0 2; -2 0]\n"
-        << "ylabel.d = Disturbance, estimate, error\n";
+    dobc::sim::write_meta(dir + "/fig_3_4.meta",
+                          "Figure 3.4: harmonic NDO on (3.8), d = C xi, A = [0 2; -2 0]",
+                          "ylabel.d = Disturbance, estimate, error\n");
     const auto obs = ch03::make_harmonic_ndo();
     const Eigen::Matrix2d Axi = obs.error_matrix(su.x0);
     Eigen::Vector2d ev = Axi.eigenvalues().real();

@@ -12,9 +12,6 @@
 #include "scenarios/ch04.hpp"
 
 namespace {
-void meta(const std::string& path, const std::string& title, const std::string& labels) {
-  std::ofstream(path) << "title = " << title << "\n" << labels;
-}
 double err_at(const ch04::Trace& tr, std::size_t i) {
   return tr.log.column("dhat")[i] - tr.log.column("d")[i];
 }
@@ -45,7 +42,7 @@ int main(int argc, char** argv) try {
     for (std::size_t r = 0; r < a.log.rows(); ++r)
       fig.record(a.log.time()[r], {a.log.column("d")[r], a.log.column("dhat")[r], b.log.column("dhat")[r]});
     dobc::sim::write_csv(dir + "/fig_4_1.csv", fig);
-    meta(dir + "/fig_4_1.meta", "Figure 4.1: constant DO, square-wave disturbance",
+    dobc::sim::write_meta(dir + "/fig_4_1.meta", "Figure 4.1: constant DO, square-wave disturbance",
          "ylabel.d = Disturbance and estimation\n");
     sum.add("fig4_1.rms_error.g10", ch04::rms_error(a));
     sum.add("fig4_1.rms_error.g20", ch04::rms_error(b));
@@ -63,8 +60,8 @@ int main(int argc, char** argv) try {
     }
     dobc::sim::write_csv(dir + "/fig_4_2.csv", f2);
     dobc::sim::write_csv(dir + "/fig_4_3.csv", f3);
-    meta(dir + "/fig_4_2.meta", "Figure 4.2: ramp DO, sawtooth disturbance", "ylabel.d = Disturbance and estimation\n");
-    meta(dir + "/fig_4_3.meta", "Figure 4.3: ramp DO vs constant DO, sawtooth", "ylabel.d = Disturbance and estimation\n");
+    dobc::sim::write_meta(dir + "/fig_4_2.meta", "Figure 4.2: ramp DO, sawtooth disturbance", "ylabel.d = Disturbance and estimation\n");
+    dobc::sim::write_meta(dir + "/fig_4_3.meta", "Figure 4.3: ramp DO vs constant DO, sawtooth", "ylabel.d = Disturbance and estimation\n");
     sum.add("fig4_2.rms_error.g20_100", ch04::rms_error(r10));
     sum.add("fig4_2.rms_error.g40_400", ch04::rms_error(r20));
     sum.add("fig4_3.rms_error.rampDO", ch04::rms_error(r10));
@@ -89,9 +86,9 @@ int main(int argc, char** argv) try {
     }
     dobc::sim::write_csv(dir + "/fig_4_4.csv", f4);
     dobc::sim::write_csv(dir + "/fig_4_5.csv", f5);
-    meta(dir + "/fig_4_4.meta", "Figure 4.4: high-order DO, d = 0.6t - 0.35t^2",
+    dobc::sim::write_meta(dir + "/fig_4_4.meta", "Figure 4.4: high-order DO, d = 0.6t - 0.35t^2",
          "ylabel.d = Disturbance and estimation\nylabel.e = Estimation error\n");
-    meta(dir + "/fig_4_5.meta", "Figure 4.5: high-order vs ramp vs constant DO",
+    dobc::sim::write_meta(dir + "/fig_4_5.meta", "Figure 4.5: high-order vs ramp vs constant DO",
          "ylabel.d = Disturbance and estimation\nylabel.e = Estimation error\n");
     sum.add("fig4_4.max_dev_from_analytic.g30_300_1000",
             ch04::max_dev(h10, [](double t) { return ch04::e_high_order(10.0, t); }));
@@ -115,7 +112,7 @@ int main(int argc, char** argv) try {
       psimax = std::max(psimax, std::abs(L.column("psi")[r]));
     }
     dobc::sim::write_csv(dir + "/fig_4_6.csv", fig);
-    meta(dir + "/fig_4_6.meta", "Figure 4.6: extended high-gain observer on (4.32), eps = 0.01",
+    dobc::sim::write_meta(dir + "/fig_4_6.meta", "Figure 4.6: extended high-gain observer on (4.32), eps = 0.01",
          "ylabel.x1 = State x1\nylabel.x2 = State x2\nylabel.x3 = State x3 = d\n");
     sum.add("fig4_6.max_abs_dhat_minus_d_after_2s", m);
     sum.add("fig4_6.linear_theory_2|1-G(j eps)|", 2.0 * std::abs(1.0 - 1.0 / std::pow(std::complex<double>(1.0, 0.01), 3)));
@@ -127,7 +124,7 @@ int main(int argc, char** argv) try {
     const auto tr = ch04::run_ftdo();
     const dobc::sim::Log fig = ch04::fig_4_7_log(tr);
     dobc::sim::write_csv(dir + "/fig_4_7.csv", fig);
-    meta(dir + "/fig_4_7.meta", "Figure 4.7: finite-time DO on (4.40), l = 3, L = 5",
+    dobc::sim::write_meta(dir + "/fig_4_7.meta", "Figure 4.7: finite-time DO on (4.40), l = 3, L = 5",
          "ylabel.d = Disturbance and estimation\n");
     sum.add("fig4_7.last_time_error_above_1e-8_after_jump_at_5s", ch04::last_time_above(tr, 1e-8, 5.0, 10.0));
     sum.add("fig4_7.last_time_error_above_1e-8_after_jump_at_10s", ch04::last_time_above(tr, 1e-8, 10.0, 15.0));

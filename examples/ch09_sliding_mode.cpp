@@ -51,11 +51,12 @@ void table(dobc::sim::Summary& sum, std::ofstream& md, const std::string& key,
   }
 }
 
+// the .meta of a figure with its panel labels
 void meta(const std::string& path, const std::string& title,
           const std::vector<std::pair<std::string, std::string>>& labels) {
-  std::ofstream f(path);
-  f << "title = " << title << "\n";
-  for (const auto& l : labels) f << "ylabel." << l.first << " = " << l.second << "\n";
+  std::string lines;
+  for (const auto& l : labels) lines += "ylabel." + l.first + " = " + l.second + "\n";
+  dobc::sim::write_meta(path, title, lines);
 }
 
 }  // namespace

@@ -14,9 +14,6 @@
 #include "scenarios/ch12.hpp"
 
 namespace {
-void meta(const std::string& path, const std::string& title, const std::string& lines) {
-  std::ofstream(path) << "title = " << title << "\n" << lines;
-}
 std::string row(const Eigen::RowVectorXd& v, int prec = 6) {
   std::ostringstream os;
   os.precision(prec);
@@ -99,7 +96,7 @@ int main(int argc, char** argv) try {
       fig.record(t, {tr(t), tr.acceleration(t)});
     }
     dobc::sim::write_csv(dir + "/fig_12_3.csv", fig);
-    meta(dir + "/fig_12_3.meta",
+    dobc::sim::write_meta(dir + "/fig_12_3.meta",
          "Figure 12.3: track input, 15 m/s and 5 % gradient (d = rail velocity, m/s; "
          "acceleration, m/s^2)",
          "ylabel.track = Track input\nylim.track = 0, 2.5\n");
@@ -114,12 +111,12 @@ int main(int argc, char** argv) try {
                                ch12::run(su, ch12::Method::lqri, sc, g),
                                ch12::run(su, ch12::Method::lqr, sc, g)};
     write_pair(dir + "/fig_12_4.csv", tr, "gap", "gap", "u", "voltage", 1, 6.0);
-    meta(dir + "/fig_12_4.meta",
+    dobc::sim::write_meta(dir + "/fig_12_4.meta",
          "Figure 12.4: track input, (a) air gap zt - z, (b) coil voltage uc",
          "ylabel.gap = Airgap (m)\nylabel.voltage = The voltage (V)\n"
          "ylim.gap = -0.001, 0.007\nylim.voltage = -10, 50\n");
     write_pair(dir + "/fig_12_5.csv", tr, "i", "current", "zdot", "velocity", 1, 6.0);
-    meta(dir + "/fig_12_5.meta",
+    dobc::sim::write_meta(dir + "/fig_12_5.meta",
          "Figure 12.5: track input, (a) current i, (b) electromagnet vertical velocity",
          "ylabel.current = Current (A)\nylabel.velocity = Vertical velocity (m/s)\n"
          "ylim.current = -1, 5\nylim.velocity = 0, 0.8\n");
@@ -151,16 +148,16 @@ int main(int argc, char** argv) try {
       for (std::size_t k = 0; k < tr[0].log.rows(); k += 5)
         fig.record(tr[0].log.time()[k], {tr[0].log.column("mass")[k]});
       dobc::sim::write_csv(dir + "/fig_12_6.csv", fig);
-      meta(dir + "/fig_12_6.meta", "Figure 12.6: load variation (PROPOSED linear ramp)",
+      dobc::sim::write_meta(dir + "/fig_12_6.meta", "Figure 12.6: load variation (PROPOSED linear ramp)",
            "ylabel.mass = Mass, kg\nylim.mass = 1000, 1500\n");
     }
     write_pair(dir + "/fig_12_7.csv", tr, "gap", "gap", "u", "voltage", 5, 20.0);
-    meta(dir + "/fig_12_7.meta",
+    dobc::sim::write_meta(dir + "/fig_12_7.meta",
          "Figure 12.7: load variation, (a) air gap zt - z, (b) coil voltage uc",
          "ylabel.gap = Airgap (m)\nylabel.voltage = The voltage (V)\n"
          "ylim.gap = -0.001, 0.007\nylim.voltage = -10, 70\n");
     write_pair(dir + "/fig_12_8.csv", tr, "i", "current", "zdot", "velocity", 5, 20.0);
-    meta(dir + "/fig_12_8.meta",
+    dobc::sim::write_meta(dir + "/fig_12_8.meta",
          "Figure 12.8: load variation, (a) current i, (b) electromagnet vertical velocity",
          "ylabel.current = Current (A)\nylabel.velocity = Vertical velocity (m/s)\n"
          "ylim.current = -1, 7\nylim.velocity = -0.1, 0.8\n");

@@ -66,10 +66,10 @@ int main(int argc, char** argv) try {
       fig.record(s.time()[k], {s.column("iq")[k], s.column("iq_ref")[k], c.column("iq")[k],
                                c.column("iq_ref")[k]});
     dobc::sim::write_csv(dir + "/fig_13_4.csv", fig);
-    std::ofstream(dir + "/fig_13_4.meta")
-        << "title = Figure 13.4: iq, iq* under speed ESOC and current ESOC, 1000 rpm, TL at 0.1 s\n"
-        << "ylabel.speedESOC = iq, iq* [A] (speed ESOC)\n"
-        << "ylabel.currentESOC = iq, iq* [A] (current ESOC)\n";
+    dobc::sim::write_meta(dir + "/fig_13_4.meta",
+        "Figure 13.4: iq, iq* under speed ESOC and current ESOC, 1000 rpm, TL at 0.1 s",
+        "ylabel.speedESOC = iq, iq* [A] (speed ESOC)\n"
+        "ylabel.currentESOC = iq, iq* [A] (current ESOC)\n");
   }
   // Figure 13.5: speed (1000 rpm as in the book; 500 and 1500 rpm added)
   {
@@ -81,9 +81,9 @@ int main(int argc, char** argv) try {
                         sim[1][0].log.column("w_rpm")[k], sim[1][1].log.column("w_rpm")[k],
                         sim[2][0].log.column("w_rpm")[k], sim[2][1].log.column("w_rpm")[k]});
     dobc::sim::write_csv(dir + "/fig_13_5.csv", fig);
-    std::ofstream(dir + "/fig_13_5.meta")
-        << "title = Figure 13.5: speed under speed ESOC and current ESOC, TL = 2 N m at 0.1 s\n"
-        << "ylabel.rpm1000 = Speed [rpm]\nylabel.rpm500 = Speed [rpm]\nylabel.rpm1500 = Speed [rpm]\n";
+    dobc::sim::write_meta(dir + "/fig_13_5.meta",
+        "Figure 13.5: speed under speed ESOC and current ESOC, TL = 2 N m at 0.1 s",
+        "ylabel.rpm1000 = Speed [rpm]\nylabel.rpm500 = Speed [rpm]\nylabel.rpm1500 = Speed [rpm]\n");
   }
   // Figure 13.6: lumped disturbances and estimates under current ESOC (1000 rpm), in the
   // book's sign: -a/b, -z2/b [A] and -aq, -z12 [A/s]
@@ -94,9 +94,9 @@ int main(int argc, char** argv) try {
       fig.record(c.time()[k], {-c.column("a")[k] / b, -c.column("z2")[k] / b, -c.column("aq")[k],
                                -c.column("z12")[k]});
     dobc::sim::write_csv(dir + "/fig_13_6.csv", fig);
-    std::ofstream(dir + "/fig_13_6.meta")
-        << "title = Figure 13.6: lumped disturbances and ESO estimates (current ESOC, 1000 rpm)\n"
-        << "ylabel.a = -a/b, -z2/b [A]\nylabel.aq = -aq, -z12 [A/s]\n";
+    dobc::sim::write_meta(dir + "/fig_13_6.meta",
+        "Figure 13.6: lumped disturbances and ESO estimates (current ESOC, 1000 rpm)",
+        "ylabel.a = -a/b, -z2/b [A]\nylabel.aq = -aq, -z12 [A/s]\n");
   }
   // Figures 13.8-13.10: experiment scenarios, every 10th sample (0.5 ms)
   const char* fig_exp[3] = {"fig_13_8", "fig_13_9", "fig_13_10"};
@@ -110,11 +110,10 @@ int main(int argc, char** argv) try {
       fig.record(s.time()[k], {s.column("w_rpm")[k], c.column("w_rpm")[k], s.column("iq")[k],
                                s.column("iq_ref")[k], c.column("iq")[k], c.column("iq_ref")[k]});
     dobc::sim::write_csv(dir + "/" + fig_exp[i] + ".csv", fig);
-    std::ofstream(dir + "/" + fig_exp[i] + ".meta")
-        << "title = Figure " << fig_name[i]
-        << " (experiment scenario simulated): " << static_cast<int>(rpms[i])
-        << " rpm, resistive load from 1 s\n"
-        << "ylabel.speed = Speed [rpm]\nylabel.iq = iq, iq* [A]\n";
+    dobc::sim::write_meta(dir + "/" + fig_exp[i] + ".meta",
+        std::string("Figure ") + fig_name[i] + " (experiment scenario simulated): " +
+            std::to_string(static_cast<int>(rpms[i])) + " rpm, resistive load from 1 s",
+        "ylabel.speed = Speed [rpm]\nylabel.iq = iq, iq* [A]\n");
   }
   sum.write(dir + "/summary.txt");
 

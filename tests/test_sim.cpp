@@ -136,6 +136,26 @@ int main() {
     std::istringstream(row2) >> t2 >> c1 >> a2 >> c2 >> b2;
     CHECK(t2 == 0.5 && a2 == 3.0 && b2 == 0.1);  // full precision round trip
     CHECK_THROWS_NAMING(dobc::sim::write_csv("/nonexistent/dir/x.csv", log), "path");
+    // x_name renames the first column only (a frequency response: omega)
+    dobc::sim::write_csv(path, log, "omega");
+    std::ifstream g(path);
+    std::getline(g, header);
+    std::getline(g, row1);
+    CHECK(header == "omega,a,b");
+    CHECK(row1 == "0,1,2");
+    // the figure's .meta file: the title line, then the lines verbatim
+    const std::string mpath = "test_sim_log.meta";
+    dobc::sim::write_meta(mpath, "Figure 0.1: a test", "ylabel.a = A\nylim.a = -1, 1\n");
+    std::ifstream m(mpath);
+    std::string m1, m2, m3, m4;
+    std::getline(m, m1);
+    std::getline(m, m2);
+    std::getline(m, m3);
+    CHECK(m1 == "title = Figure 0.1: a test");
+    CHECK(m2 == "ylabel.a = A");
+    CHECK(m3 == "ylim.a = -1, 1");
+    CHECK(!std::getline(m, m4));
+    CHECK_THROWS_NAMING(dobc::sim::write_meta("/nonexistent/dir/x.meta", "t"), "path");
   }
 
   // ---- runner, continuous: x' = -x + u + d, u = k (r - x), d = 1 from t = 0.

@@ -108,21 +108,40 @@ class Log {
   std::vector<std::vector<double>> cols_;
 };
 
-/// Writes a Log as CSV: a header row of column names (`t` first), then one row per sample,
-/// full double precision. Throws dobc::invalid_argument naming `path` if it cannot be written.
-/// @param path the file to write
-/// @param log  the log
+/// Writes a Log as CSV: a header row of column names (`t` first, or `x_name`), then one row per
+/// sample, full double precision. Throws dobc::invalid_argument naming `path` if it cannot be
+/// written.
+/// @param path   the file to write
+/// @param log    the log
+/// @param x_name the name of the first column in the header (`omega` for a frequency response
+///               whose "time" column holds ω; default the log's own `t`)
 /// @throws dobc::invalid_argument naming "path" (cannot be opened, or the write failed)
-inline void write_csv(const std::string& path, const Log& log) {
+inline void write_csv(const std::string& path, const Log& log, const std::string& x_name = "") {
   std::ofstream f(path);
   validate::require(static_cast<bool>(f), "path", "cannot open " + path + " for writing");
   const auto& names = log.names();
-  for (std::size_t i = 0; i < names.size(); ++i) f << (i ? "," : "") << names[i];
+  for (std::size_t i = 0; i < names.size(); ++i)
+    f << (i ? "," : "") << (i == 0 && !x_name.empty() ? x_name : names[i]);
   f << '\n' << std::setprecision(std::numeric_limits<double>::max_digits10);
   for (std::size_t r = 0; r < log.rows(); ++r) {
     for (std::size_t i = 0; i < names.size(); ++i) f << (i ? "," : "") << log.column(i)[r];
     f << '\n';
   }
+  validate::require(static_cast<bool>(f), "path", "write failed for " + path);
+}
+
+/// Writes the `.meta` file beside a figure's CSV (read by scripts/plot_figures.py): a line
+/// `title = <title>`, then `lines` verbatim (further `key = value` lines: `ylabel.<panel>`,
+/// `ylim.<panel> = lo, hi`, `xlabel`), each ending in a newline.
+/// @param path  the file to write
+/// @param title the figure title
+/// @param lines further `key = value` lines (may be empty)
+/// @throws dobc::invalid_argument naming "path" (cannot be opened, or the write failed)
+inline void write_meta(const std::string& path, const std::string& title,
+                       const std::string& lines = "") {
+  std::ofstream f(path);
+  validate::require(static_cast<bool>(f), "path", "cannot open " + path + " for writing");
+  f << "title = " << title << '\n' << lines;
   validate::require(static_cast<bool>(f), "path", "write failed for " + path);
 }
 
