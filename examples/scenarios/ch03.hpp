@@ -14,6 +14,7 @@
 
 #include <Eigen/Core>
 
+#include "dobc/controllers/ndobc.hpp"
 #include "dobc/loop/loop.hpp"
 #include "dobc/observers/ndo.hpp"
 #include "dobc/plants/example_3_8.hpp"
@@ -91,49 +92,14 @@ inline Plant::Input book_law(const V2& x, double d_hat, double k1 = 10.0, double
   return u;
 }
 
-/// The book's composite law of (3.8), u = (-k1 x1 - k2 x2 - x1 x2 - d̂)/(1 + sin^2 x1), as a
-/// controller of the concept (controllers/controller.hpp) owning its NDO: the observer is fed
-/// the input the loop applied. The compensation gain -1/(1 + sin^2 x1) = -g1(x)^+ g2(x)
-/// depends on the state, so dobc::Dobc (a constant K_d) does not express it.
-template <class Observer>
-class BookLaw {
- public:
-  static constexpr int nc = Observer::nz;
-  using Input = Plant::Input;
-  using Measurement = Plant::Output;
-  using Reference = double;
-  using State = typename Observer::State;
-
-  explicit BookLaw(Observer obs) : obs_(std::move(obs)) {}
-
-  // sampled form
-  void start(double t0, const Input&) { obs_.set_time(t0); }
-  const Input& update(double, double dt, const Measurement& y, const Reference&,
-                      const Input& u_applied) noexcept {
-    if (dt > 0.0) obs_.step(dt, u_applied, y);
-    u_ = book_law(y, obs_.disturbance_estimate()(0));
-    return u_;
+/// The book's composite law as dobc::Ndobc's κ(t, x, r, d̂): the compensation gain
+/// -1/(1 + sin^2 x1) = -g1(x)^+ g2(x) depends on the state, so dobc::Dobc (a constant K_d) does
+/// not express it.
+struct BookKappa {
+  template <class D>
+  Plant::Input operator()(double, const V2& x, double, const D& d_hat) const noexcept {
+    return book_law(x, d_hat(0));
   }
-  // continuous form
-  State state() const { return obs_.state(); }
-  void set_state(double t, const State& c, const Measurement& y) { obs_.set_state(t, c, y); }
-  Input output(double, const State& c, const Measurement& y, const Reference&) const {
-    return book_law(y, obs_.disturbance_output(c, y)(0));
-  }
-  template <class DC>
-  void derivative(double t, const State& c, const Measurement& y, const Reference&,
-                  const Input& u, DC& dc) const {
-    dc = obs_.derivative(t, c, u, y);
-  }
-
-  const Observer& observer() const { return obs_; }
-  const typename Observer::Disturbance& disturbance_estimate() const {
-    return obs_.disturbance_estimate();
-  }
-
- private:
-  Observer obs_;
-  Input u_ = Input::Zero();
 };
 
 struct Trace {
@@ -145,7 +111,7 @@ struct Trace {
 template <class Observer>
 auto make_loop(const Setup& su, Observer obs) {
   obs.initialize(su.x0, 0.0);
-  return dobc::make_loop(BookLaw<Observer>(std::move(obs)));
+  return dobc::make_loop(dobc::make_ndobc<double>(std::move(obs), BookKappa{}));
 }
 
 /// Runs the loop on (3.8) in continuous mode (RK4 at su.h), 0..T, recording every step.

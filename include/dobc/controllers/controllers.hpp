@@ -1,9 +1,10 @@
 #pragma once
 /// @file
 /// Umbrella header of the controllers: the controller concept and its adapters (law, Decimated,
-/// Cascade), the composite DOBC template, state feedback, the Chapter 1 regulators.
+/// Cascade), the composite DOBC templates (Dobc: u = u_b + K_d d̂; Ndobc: u = κ(x, d̂)), state feedback, the Chapter 1 regulators.
 #include "dobc/controllers/composite.hpp"
 #include "dobc/controllers/controller.hpp"
+#include "dobc/controllers/ndobc.hpp"
 #include "dobc/controllers/setpoint_control.hpp"
 #include "dobc/controllers/sliding_mode.hpp"
 #include "dobc/controllers/state_feedback.hpp"
