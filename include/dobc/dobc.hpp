@@ -7,5 +7,6 @@
 #include "dobc/design/design.hpp"
 #include "dobc/lti/lti.hpp"
 #include "dobc/loop/loop.hpp"
+#include "dobc/mpc/mpc.hpp"
 #include "dobc/sim/sim.hpp"
 #include "dobc/observers/observers.hpp"

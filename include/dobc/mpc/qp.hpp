@@ -1,0 +1,342 @@
+#pragma once
+/// @file
+/// A dense, strictly convex quadratic program solved by a dual active-set method (Goldfarb and
+/// Idnani, "A numerically stable dual method for solving strictly convex quadratic programs",
+/// Math. Programming 27, 1983), the solver behind dobc's model predictive controllers
+/// (Chapters 10, 11):
+/// @f[ \min_x \tfrac12 x^T H x + g^T x \quad \text{s.t.} \quad C x \le d , @f]
+/// H (n x n) symmetric positive definite, C (m x n). Bounds lb <= x <= ub, rate limits and the
+/// output constraints of DMC are rows of C (`box_rows` builds the rows of a bound).
+///
+/// The method starts from the unconstrained minimum x = -H^-1 g (dual feasible, primal
+/// infeasible) and adds the most violated constraint p at each iteration. For an active set W
+/// (linearly independent rows, multipliers λ_W >= 0) the iterate is the minimiser subject to
+/// C_W x = d_W. Raising λ_p by t moves
+/// @f[ x(t) = x + t\,\delta x,\quad \delta x = -H^{-1}(c_p + C_W^T \delta\lambda),\quad
+///     \delta\lambda = -S^{-1} C_W H^{-1} c_p,\quad S = C_W H^{-1} C_W^T , @f]
+/// and λ_W(t) = λ_W + t δλ. The full step t₂ = v_p / (−c_p^T δx) makes constraint p active
+/// (v_p = c_p^T x − d_p, its violation); the partial step t₁ = min λ_j / (−δλ_j) over δλ_j < 0
+/// drops the blocking constraint j first. If neither exists (c_p^T δx = 0 and no multiplier
+/// decreases) the problem is infeasible (Goldfarb-Idnani's infeasibility test). The
+/// constant products H^-1 C^T and C H^-1 C^T are formed once at construction, so an iteration
+/// costs one Cholesky factorisation of S (|W| <= n rows) and O(n m) work.
+///
+/// Warm start: solve() starts from the active set of the previous optimal solve (its multipliers
+/// recomputed for the new g, d; negative ones dropped), which is what consecutive MPC problems
+/// share. Real time: after construction solve() allocates nothing (fixed or Eigen::Dynamic
+/// sizes; the work arrays are sized by the constructor), never throws, and stops after
+/// max_iterations active-set changes with QpStatus::max_iterations. Non-finite or wrongly sized
+/// data are rejected (QpStatus::rejected_nonfinite / rejected_size) and leave the previous
+/// solution and active set untouched. (tests/test_qp.cpp: closed forms, brute-force
+/// enumeration of active sets, Octave's `qp` on random problems.)
+#include <cmath>
+#include <limits>
+
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+
+#include "dobc/core/validate.hpp"
+
+namespace dobc {
+
+/// How a QP solve ended.
+///  - `optimal`: the KKT conditions hold (primal feasible to the tolerance, λ >= 0).
+///  - `infeasible`: no x satisfies C x <= d (the dual is unbounded); solution() is the last
+///    iterate, not feasible.
+///  - `max_iterations`: the cap was reached; solution() is the last (dual feasible, primal
+///    infeasible) iterate.
+///  - `numerical_failure`: the active set's matrix S lost positive definiteness.
+///  - `rejected_nonfinite`, `rejected_size`: bad g or d; nothing was changed.
+enum class QpStatus {
+  optimal,
+  infeasible,
+  max_iterations,
+  numerical_failure,
+  rejected_nonfinite,
+  rejected_size
+};
+
+/// @return a short name of the status ("optimal", "infeasible", ...); never throws
+inline const char* to_string(QpStatus s) noexcept {
+  switch (s) {
+    case QpStatus::optimal: return "optimal";
+    case QpStatus::infeasible: return "infeasible";
+    case QpStatus::max_iterations: return "max_iterations";
+    case QpStatus::numerical_failure: return "numerical_failure";
+    case QpStatus::rejected_nonfinite: return "rejected_nonfinite";
+    case QpStatus::rejected_size: return "rejected_size";
+  }
+  return "unknown";
+}
+
+/// Dense strictly convex QP min ½ xᵀHx + gᵀx s.t. Cx <= d (file comment). `N` variables and
+/// `M` constraints, fixed or Eigen::Dynamic. H and C are fixed at construction; g and d are
+/// given to each solve().
+template <int N = Eigen::Dynamic, int M = Eigen::Dynamic>
+class DenseQp {
+ public:
+  static_assert(N == Eigen::Dynamic || N >= 1, "dobc::DenseQp<N, M>: N must be >= 1");
+  static_assert(M == Eigen::Dynamic || M >= 1,
+                "dobc::DenseQp<N, M>: M must be >= 1 (an unconstrained QP: M = Eigen::Dynamic "
+                "with a 0 x n C)");
+  using Vector = Eigen::Matrix<double, N, 1>;            ///< x, g
+  using ConstraintVector = Eigen::Matrix<double, M, 1>;  ///< d, the multipliers λ
+  using Hessian = Eigen::Matrix<double, N, N>;
+  using ConstraintMatrix = Eigen::Matrix<double, M, N>;
+
+  /// @param H symmetric positive definite Hessian, n x n
+  /// @param C constraint matrix, m x n (m = 0 allowed: an unconstrained QP)
+  /// @param max_iterations cap on active-set changes per solve (>= 1; 0 picks 5 (n + m) + 10)
+  /// @param feasibility_tolerance a constraint counts as violated when
+  ///        c_iᵀx − d_i > tol (1 + |d_i|) (> 0, finite; 1e-10 by default)
+  /// @throws dobc::invalid_argument naming "H" (not square, not finite, not symmetric to
+  ///         1e-10 relative, or not positive definite), "C" (wrong column count or not
+  ///         finite), "max_iterations" (negative) or "feasibility_tolerance"
+  template <class DH, class DC>
+  DenseQp(const Eigen::MatrixBase<DH>& H, const Eigen::MatrixBase<DC>& C, int max_iterations = 0,
+          double feasibility_tolerance = 1e-10) {
+    validate::square(H, "H");
+    validate::finite(H, "H");
+    n_ = H.rows();
+    validate::require(n_ >= 1, "H", "must have at least one row");
+    validate::require(N == Eigen::Dynamic || n_ == N, "H", "must be N x N");
+    validate::require(C.cols() == n_ || (C.rows() == 0), "C",
+                      "must have as many columns as H (" + std::to_string(n_) + ")");
+    validate::require(M == Eigen::Dynamic || C.rows() == M, "C", "must have M rows");
+    validate::finite(C, "C");
+    const double hn = H.cwiseAbs().maxCoeff();
+    validate::require((H - H.transpose()).cwiseAbs().maxCoeff() <= 1e-10 * hn, "H",
+                      "must be symmetric");
+    validate::require(max_iterations >= 0, "max_iterations", "must be >= 0");
+    validate::require(std::isfinite(feasibility_tolerance) && feasibility_tolerance > 0.0,
+                      "feasibility_tolerance", "must be finite and > 0");
+    m_ = C.rows();
+    H_ = H;
+    C_.setZero(m_, n_);
+    if (m_ > 0) C_ = C;
+    const Eigen::LLT<Eigen::MatrixXd> llt{Eigen::MatrixXd(H_)};
+    validate::require(llt.info() == Eigen::Success, "H", "must be positive definite");
+    // positive definite well beyond round-off: the smallest pivot of L against the largest
+    const Eigen::VectorXd piv = Eigen::MatrixXd(llt.matrixL()).diagonal();
+    validate::require(piv.minCoeff() > 1e-7 * piv.maxCoeff(), "H",
+                      "must be positive definite (condition number above 1e14)");
+    Hinv_ = Hessian(llt.solve(Eigen::MatrixXd::Identity(n_, n_)));
+    Hinv_ = 0.5 * (Hinv_ + Hinv_.transpose()).eval();
+    HinvCt_.setZero(n_, m_);
+    G_.setZero(m_, m_);
+    if (m_ > 0) {
+      HinvCt_.noalias() = Hinv_ * C_.transpose();
+      G_.noalias() = C_ * HinvCt_;
+    }
+    max_iter_ = max_iterations > 0 ? max_iterations : static_cast<int>(5 * (n_ + m_) + 10);
+    tol_ = feasibility_tolerance;
+    x_ = Vector::Zero(n_);
+    lambda_ = ConstraintVector::Zero(m_);
+    active_ = Eigen::Matrix<int, N, 1>::Constant(n_, -1);
+    in_set_ = Eigen::Matrix<int, M, 1>::Zero(m_);
+    S_ = Hessian::Zero(n_, n_);
+    rhs_ = Vector::Zero(n_);
+    dlam_ = Vector::Zero(n_);
+    lam_w_ = Vector::Zero(n_);
+    dx_ = Vector::Zero(n_);
+  }
+
+  /// Solves for the linear term g and the bounds d, warm-started from the previous optimal
+  /// active set (file comment).
+  /// @param g linear cost, n entries
+  /// @param d constraint bounds, m entries
+  /// @return how it ended; never throws, allocates nothing. On rejected_* nothing changes.
+  template <class DG, class DD>
+  QpStatus solve(const Eigen::MatrixBase<DG>& g, const Eigen::MatrixBase<DD>& d) noexcept {
+    if (g.size() != n_ || d.size() != m_) return QpStatus::rejected_size;
+    if (!validate::all_finite(g) || !validate::all_finite(d)) return QpStatus::rejected_nonfinite;
+    iterations_ = 0;
+    if (!(warm_ && last_ == QpStatus::optimal)) q_ = 0;
+    // warm start: multipliers of the kept set for the new data, λ_W = -S^-1 (C_W H^-1 g + d_W);
+    // drop the most negative one until all are >= 0
+    for (;;) {
+      if (q_ == 0) break;
+      for (Eigen::Index a = 0; a < q_; ++a) {
+        const int j = active_(a);
+        rhs_(a) = -(HinvCt_.col(j).dot(g) + d(j));
+      }
+      if (!factor_and_solve(rhs_, lam_w_)) {
+        q_ = 0;
+        break;
+      }
+      Eigen::Index worst = -1;
+      double most = 0.0;
+      for (Eigen::Index a = 0; a < q_; ++a)
+        if (lam_w_(a) < most) most = lam_w_(a), worst = a;
+      if (worst < 0) break;
+      remove_at(worst, lam_w_);
+    }
+    in_set_.setZero();
+    lambda_.setZero();
+    for (Eigen::Index a = 0; a < q_; ++a) {
+      in_set_(active_(a)) = 1;
+      lambda_(active_(a)) = lam_w_(a);
+    }
+    // x = -H^-1 (g + C_W^T λ_W)
+    x_.noalias() = -Hinv_ * g;
+    for (Eigen::Index a = 0; a < q_; ++a) x_ -= lam_w_(a) * HinvCt_.col(active_(a));
+
+    for (;;) {
+      // the most violated constraint (relative to 1 + |d_i|)
+      Eigen::Index p = -1;
+      double worst = 0.0, vp = 0.0;
+      for (Eigen::Index i = 0; i < m_; ++i) {
+        if (in_set_(i)) continue;
+        const double v = C_.row(i).dot(x_) - d(i);
+        const double scaled = v / (1.0 + std::abs(d(i)));
+        if (scaled > tol_ && scaled > worst) worst = scaled, p = i, vp = v;
+      }
+      if (p < 0) return finish(QpStatus::optimal);
+      double lam_p = 0.0;
+      for (;;) {  // raise λ_p until p is active (full step) or a multiplier hits 0 (drop)
+        if (iterations_ >= max_iter_) return finish(QpStatus::max_iterations);
+        ++iterations_;
+        for (Eigen::Index a = 0; a < q_; ++a) rhs_(a) = G_(active_(a), p);
+        if (!factor_and_solve(rhs_, dlam_)) return finish(QpStatus::numerical_failure);
+        for (Eigen::Index a = 0; a < q_; ++a) dlam_(a) = -dlam_(a);
+        dx_ = -HinvCt_.col(p);
+        double slope = -G_(p, p);
+        for (Eigen::Index a = 0; a < q_; ++a) {
+          dx_ -= dlam_(a) * HinvCt_.col(active_(a));
+          slope -= G_(p, active_(a)) * dlam_(a);
+        }
+        const double inf = std::numeric_limits<double>::infinity();
+        // c_p in the span of the active rows: slope ~ 0 (round-off of G(p, p))
+        const double t2 = slope < -1e-12 * G_(p, p) ? vp / -slope : inf;
+        double t1 = inf;
+        Eigen::Index block = -1;
+        for (Eigen::Index a = 0; a < q_; ++a)
+          if (dlam_(a) < 0.0) {
+            const double ta = lam_w_(a) / -dlam_(a);
+            if (ta < t1) t1 = ta, block = a;
+          }
+        if (t1 == inf && t2 == inf) return finish(QpStatus::infeasible);
+        const double t = t2 <= t1 ? t2 : t1;
+        if (t2 < inf) {
+          x_ += t * dx_;
+          vp += t * slope;
+        }
+        for (Eigen::Index a = 0; a < q_; ++a) lam_w_(a) += t * dlam_(a);
+        lam_p += t;
+        if (t2 <= t1) {  // full step: p joins the active set
+          active_(q_) = static_cast<int>(p);
+          lam_w_(q_) = lam_p;
+          ++q_;
+          in_set_(p) = 1;
+          break;
+        }
+        // partial step: the blocking constraint leaves (its multiplier is 0)
+        in_set_(active_(block)) = 0;
+        remove_at(block, lam_w_);
+      }
+    }
+  }
+
+  /// Forgets the active set: the next solve() starts from the unconstrained minimum.
+  void reset_active_set() noexcept { q_ = 0; }
+  /// Warm start on (default) or off.
+  /// @param on start each solve from the previous optimal active set
+  void set_warm_start(bool on) noexcept { warm_ = on; }
+
+  /// @return x of the newest solve (the last iterate if it was not optimal); never throws
+  const Vector& solution() const noexcept { return x_; }
+  /// @return the multipliers λ (m entries, zero for inactive constraints); never throws
+  const ConstraintVector& multipliers() const noexcept { return lambda_; }
+  /// @return the number of active constraints; never throws
+  Eigen::Index active_count() const noexcept { return q_; }
+  /// @param a index in [0, active_count())
+  /// @return the constraint index of the a-th active constraint; never throws
+  int active(Eigen::Index a) const noexcept { return active_(a); }
+  /// @return active-set changes of the newest solve; never throws
+  int iterations() const noexcept { return iterations_; }
+  /// @return the status of the newest solve (optimal before the first); never throws
+  QpStatus status() const noexcept { return last_; }
+  /// @return n, the number of variables; never throws
+  Eigen::Index variables() const noexcept { return n_; }
+  /// @return m, the number of constraints; never throws
+  Eigen::Index constraints() const noexcept { return m_; }
+  /// @return H; never throws
+  const Hessian& hessian() const noexcept { return H_; }
+  /// @return C; never throws
+  const ConstraintMatrix& constraint_matrix() const noexcept { return C_; }
+
+ private:
+  QpStatus finish(QpStatus s) noexcept {
+    lambda_.setZero();
+    for (Eigen::Index a = 0; a < q_; ++a) lambda_(active_(a)) = lam_w_(a);
+    if (s != QpStatus::optimal) q_ = 0;  // do not warm-start from a failed solve
+    last_ = s;
+    return s;
+  }
+  // removes the a-th active constraint (and its entry of lam)
+  void remove_at(Eigen::Index a, Vector& lam) noexcept {
+    for (Eigen::Index b = a; b + 1 < q_; ++b) {
+      active_(b) = active_(b + 1);
+      lam(b) = lam(b + 1);
+    }
+    --q_;
+  }
+  // S = G[W, W] (q x q), Cholesky in place (lower), out = S^-1 rhs; false if not positive
+  // definite beyond round-off
+  bool factor_and_solve(const Vector& rhs, Vector& out) noexcept {
+    const Eigen::Index q = q_;
+    if (q == 0) return true;
+    for (Eigen::Index i = 0; i < q; ++i)
+      for (Eigen::Index j = 0; j <= i; ++j) S_(i, j) = G_(active_(i), active_(j));
+    double dmax = 0.0;
+    for (Eigen::Index i = 0; i < q; ++i) dmax = std::max(dmax, S_(i, i));
+    for (Eigen::Index j = 0; j < q; ++j) {
+      double s = S_(j, j);
+      for (Eigen::Index k = 0; k < j; ++k) s -= S_(j, k) * S_(j, k);
+      if (!(s > 1e-14 * dmax)) return false;
+      const double l = std::sqrt(s);
+      S_(j, j) = l;
+      for (Eigen::Index i = j + 1; i < q; ++i) {
+        double v = S_(i, j);
+        for (Eigen::Index k = 0; k < j; ++k) v -= S_(i, k) * S_(j, k);
+        S_(i, j) = v / l;
+      }
+    }
+    for (Eigen::Index i = 0; i < q; ++i) {  // L y = rhs
+      double v = rhs(i);
+      for (Eigen::Index k = 0; k < i; ++k) v -= S_(i, k) * out(k);
+      out(i) = v / S_(i, i);
+    }
+    for (Eigen::Index i = q - 1; i >= 0; --i) {  // L^T out = y
+      double v = out(i);
+      for (Eigen::Index k = i + 1; k < q; ++k) v -= S_(k, i) * out(k);
+      out(i) = v / S_(i, i);
+    }
+    return true;
+  }
+
+  Eigen::Index n_ = 0, m_ = 0, q_ = 0;
+  Hessian H_, Hinv_, S_;
+  ConstraintMatrix C_;
+  Eigen::Matrix<double, N, M> HinvCt_;
+  Eigen::Matrix<double, M, M> G_;
+  Vector x_, rhs_, dlam_, lam_w_, dx_;
+  ConstraintVector lambda_;
+  Eigen::Matrix<int, N, 1> active_;
+  Eigen::Matrix<int, M, 1> in_set_;
+  int max_iter_ = 0, iterations_ = 0;
+  double tol_ = 1e-10;
+  bool warm_ = true;
+  QpStatus last_ = QpStatus::optimal;
+};
+
+/// The rows of a bound lb <= x <= ub as C x <= d: C = [I; -I], d = [ub; -lb].
+/// @param n the number of variables
+/// @return C (2n x n); never throws except std::bad_alloc
+inline Eigen::MatrixXd box_rows(Eigen::Index n) {
+  Eigen::MatrixXd C(2 * n, n);
+  C << Eigen::MatrixXd::Identity(n, n), -Eigen::MatrixXd::Identity(n, n);
+  return C;
+}
+
+}  // namespace dobc
