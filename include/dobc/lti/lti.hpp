@@ -9,4 +9,5 @@
 #include "dobc/lti/frequency_response.hpp"
 #include "dobc/lti/realization.hpp"
 #include "dobc/lti/state_space.hpp"
+#include "dobc/lti/step_response.hpp"
 #include "dobc/lti/transfer_function.hpp"
