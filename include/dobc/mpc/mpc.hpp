@@ -1,5 +1,6 @@
 #pragma once
 /// @file
-/// Umbrella header of the model-predictive-control building blocks: the dense dual active-set
-/// QP solver (Chapters 10, 11).
+/// Umbrella header of the model-predictive-control building blocks (Chapters 10, 11): the
+/// dense dual active-set QP solver and dynamic matrix control.
+#include "dobc/mpc/dmc.hpp"
 #include "dobc/mpc/qp.hpp"

@@ -1,0 +1,346 @@
+#pragma once
+/// @file
+/// Dynamic matrix control (DMC; Cutler and Ramaker 1980), the model predictive controller of
+/// Chapters 10 and 11, as a controller of the concept (controllers/controller.hpp), sampled
+/// form only.
+///
+/// Model: the step-response coefficients a_1..a_N (ny x nu, lti/step_response.hpp), a_i = a_N
+/// for i > N. Prediction (10.13) with the correction ξ(t) = y(t) − ŷ(t) from the measured
+/// output: the free response (no future moves) at t + i is
+/// @f[ y_f(t+i) = y(t) + \sum_{k=1}^{N-1} (a_{k+i} - a_k)\,\Delta u(t-k), \quad i = 1..P , @f]
+/// and the prediction with the moves ΔU = [Δu(t); ..; Δu(t+M−1)] is Y = Y_f + A ΔU, A the
+/// dynamic matrix (P ny x M nu, block (i, j) = a_{i−j+1} for i >= j). Cost (10.14):
+/// @f[ J = \sum_{j=1}^{P} e^T(t+j) W_e e(t+j) + \sum_{j=0}^{M-1} \Delta u^T(t+j) W_u
+///     \Delta u(t+j),\qquad e = \hat y - r , @f]
+/// the reference held over the horizon. Without constraints the minimiser is the closed form
+/// @f[ \Delta U^* = (A^T \bar W_e A + \bar W_u)^{-1} A^T \bar W_e (R - Y_f) , @f]
+/// and the controller applies its first move, Δu(t) = K (R − Y_f) (`unconstrained_gain()`, K
+/// the first nu rows). With constraints — input magnitude u_min <= u <= u_max, rate
+/// |Δu| <= Δu_max, output y_min <= ŷ(t+j) <= y_max, each optional per channel (infinite bounds
+/// are dropped) — ΔU solves the QP min ½ΔUᵀHΔU + gᵀΔU, H = AᵀW̄_eA + W̄_u,
+/// g = AᵀW̄_e(Y_f − R), by dobc::DenseQp (warm-started from the previous sample's active set).
+///
+/// Fallback (documented behaviour when the QP does not return `optimal`): the output
+/// constraints are dropped and the QP with the input constraints only is solved (feasible
+/// whenever the last input is within its bounds); if that fails too, the last applied input is
+/// held (Δu = 0). `fallbacks()` / `holds()` count these samples, `last_qp_status()` tells the
+/// status of the full QP.
+///
+/// The controller keeps the past N − 1 moves, computed from the input that was really applied
+/// (`u_applied`, after the loop's limits: no windup). update() at dt = 0 (the first sample
+/// after start()) moves from the held history; at dt > 0 dt must equal the model's Ts (to a
+/// relative 1e-6; run DMC at a slower rate than the loop with dobc::Decimated). A sample with a
+/// wrong dt or a non-finite measurement or reference holds the last command and is counted in
+/// rejected_samples(). After construction update() allocates nothing and never throws.
+/// (tests/test_dmc.cpp.)
+#include <cmath>
+#include <limits>
+#include <vector>
+
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+
+#include "dobc/controllers/controller.hpp"
+#include "dobc/core/validate.hpp"
+#include "dobc/lti/step_response.hpp"
+#include "dobc/mpc/qp.hpp"
+
+namespace dobc {
+
+/// Horizons, weights and constraints of a DMC controller. Vectors of bounds have one entry per
+/// channel (an empty vector: no bound); ±infinity drops a bound on one channel.
+struct DmcSettings {
+  int P = 10;            ///< prediction horizon (samples), >= 1
+  int M = 2;             ///< control horizon (moves), 1..P
+  Eigen::MatrixXd We;    ///< output error weight (ny x ny, symmetric positive definite; empty: I)
+  Eigen::MatrixXd Wu;    ///< move weight (nu x nu, symmetric positive definite; empty: I)
+  Eigen::VectorXd u_min, u_max;  ///< input magnitude bounds (nu entries each, or empty)
+  Eigen::VectorXd du_max;        ///< rate bound |Δu| per sample (nu entries, > 0, or empty)
+  Eigen::VectorXd y_min, y_max;  ///< output bounds over the horizon (ny entries, or empty)
+  int max_iterations = 0;        ///< QP active-set change cap (0: DenseQp's default)
+};
+
+/// Dynamic matrix control (file comment). `Ny`, `Nu`: the numbers of outputs and inputs (fixed
+/// or Eigen::Dynamic) of the controller's interface; the horizons are run-time sizes.
+template <int Ny = Eigen::Dynamic, int Nu = Eigen::Dynamic>
+class Dmc {
+ public:
+  static constexpr int nc = 0;
+  using Input = Eigen::Matrix<double, Nu, 1>;
+  using Measurement = Eigen::Matrix<double, Ny, 1>;
+  using Reference = Eigen::Matrix<double, Ny, 1>;
+  using State = NoState;
+
+  /// @param model the step-response model (lti::step_response_model), its Ts the sample time
+  /// @param s     horizons, weights, constraints
+  /// @throws dobc::invalid_argument naming "model" (empty, non-finite, sizes other than Ny x
+  ///         Nu), "P", "M" (M > P or < 1), "We", "Wu" (wrong size, not symmetric, not positive
+  ///         definite), "u_min"/"u_max"/"du_max"/"y_min"/"y_max" (wrong size, NaN, u_min >
+  ///         u_max, du_max <= 0) or "max_iterations"
+  Dmc(const lti::StepResponseModel& model, const DmcSettings& s) {
+    validate::require(model.horizon() >= 1, "model", "must have at least one coefficient");
+    validate::positive(model.Ts, "model.Ts");
+    ny_ = model.outputs();
+    nu_ = model.inputs();
+    validate::require(ny_ >= 1 && nu_ >= 1, "model", "must have at least one input and output");
+    validate::require(Ny == Eigen::Dynamic || ny_ == Ny, "model", "must have Ny outputs");
+    validate::require(Nu == Eigen::Dynamic || nu_ == Nu, "model", "must have Nu inputs");
+    for (const auto& a : model.a) {
+      validate::require(a.rows() == ny_ && a.cols() == nu_, "model",
+                        "all coefficients must have the same size");
+      validate::finite(a, "model");
+    }
+    validate::require(s.P >= 1 && s.P <= 10000, "P", "the prediction horizon must be in 1..10000");
+    validate::require(s.M >= 1 && s.M <= s.P, "M", "the control horizon must be in 1..P");
+    const Eigen::MatrixXd We =
+        s.We.size() == 0 ? Eigen::MatrixXd::Identity(ny_, ny_) : s.We;
+    const Eigen::MatrixXd Wu =
+        s.Wu.size() == 0 ? Eigen::MatrixXd::Identity(nu_, nu_) : s.Wu;
+    require_spd(We, ny_, "We");
+    require_spd(Wu, nu_, "Wu");
+    check_bounds(s.u_min, nu_, "u_min");
+    check_bounds(s.u_max, nu_, "u_max");
+    check_bounds(s.du_max, nu_, "du_max");
+    check_bounds(s.y_min, ny_, "y_min");
+    check_bounds(s.y_max, ny_, "y_max");
+    if (s.u_min.size() && s.u_max.size())
+      validate::require((s.u_min.array() <= s.u_max.array()).all(), "u_min",
+                        "must be <= u_max");
+    if (s.y_min.size() && s.y_max.size())
+      validate::require((s.y_min.array() <= s.y_max.array()).all(), "y_min",
+                        "must be <= y_max");
+    if (s.du_max.size())
+      validate::require((s.du_max.array() > 0.0).all(), "du_max", "must be > 0");
+    validate::require(s.max_iterations >= 0, "max_iterations", "must be >= 0");
+
+    Ts_ = model.Ts;
+    N_ = model.horizon();
+    P_ = s.P;
+    M_ = s.M;
+    const Eigen::Index nY = P_ * ny_, nU = M_ * nu_, nPast = (N_ - 1) * nu_;
+    // dynamic matrix A and free-response matrix F
+    A_ = Eigen::MatrixXd::Zero(nY, nU);
+    for (int i = 1; i <= P_; ++i)
+      for (int j = 1; j <= std::min(i, M_); ++j)
+        A_.block((i - 1) * ny_, (j - 1) * nu_, ny_, nu_) = model.at(i - j + 1);
+    F_ = Eigen::MatrixXd::Zero(nY, nPast);
+    for (int i = 1; i <= P_; ++i)
+      for (int k = 1; k <= N_ - 1; ++k)
+        F_.block((i - 1) * ny_, (k - 1) * nu_, ny_, nu_) = model.at(k + i) - model.at(k);
+    Eigen::MatrixXd WeBar = Eigen::MatrixXd::Zero(nY, nY), WuBar = Eigen::MatrixXd::Zero(nU, nU);
+    for (int i = 0; i < P_; ++i) WeBar.block(i * ny_, i * ny_, ny_, ny_) = We;
+    for (int j = 0; j < M_; ++j) WuBar.block(j * nu_, j * nu_, nu_, nu_) = Wu;
+    AtWe_ = A_.transpose() * WeBar;
+    Eigen::MatrixXd H = AtWe_ * A_ + WuBar;
+    H = (0.5 * (H + H.transpose())).eval();
+    const Eigen::LLT<Eigen::MatrixXd> llt(H);
+    validate::require(llt.info() == Eigen::Success, "Wu", "A^T We A + Wu must be positive definite");
+    Kfull_ = llt.solve(AtWe_);
+    K_ = Kfull_.topRows(nu_);
+
+    // constraint rows in ΔU: rate (±I), magnitude (±lower-triangular sums), output (±A)
+    std::vector<Row> rows;
+    for (int j = 0; j < M_; ++j)
+      for (Eigen::Index c = 0; c < nu_; ++c) {
+        if (s.du_max.size() && std::isfinite(s.du_max(c))) {
+          rows.push_back({Kind::rate_up, j, c, s.du_max(c)});
+          rows.push_back({Kind::rate_down, j, c, s.du_max(c)});
+        }
+        if (s.u_max.size() && std::isfinite(s.u_max(c)))
+          rows.push_back({Kind::u_up, j, c, s.u_max(c)});
+        if (s.u_min.size() && std::isfinite(s.u_min(c)))
+          rows.push_back({Kind::u_down, j, c, s.u_min(c)});
+      }
+    n_input_rows_ = static_cast<Eigen::Index>(rows.size());
+    for (int i = 0; i < P_; ++i)
+      for (Eigen::Index c = 0; c < ny_; ++c) {
+        if (s.y_max.size() && std::isfinite(s.y_max(c)))
+          rows.push_back({Kind::y_up, i, c, s.y_max(c)});
+        if (s.y_min.size() && std::isfinite(s.y_min(c)))
+          rows.push_back({Kind::y_down, i, c, s.y_min(c)});
+      }
+    rows_ = rows;
+    const Eigen::Index m = static_cast<Eigen::Index>(rows.size());
+    Eigen::MatrixXd C = Eigen::MatrixXd::Zero(m, nU);
+    for (Eigen::Index r = 0; r < m; ++r) {
+      const Row& w = rows[r];
+      switch (w.kind) {
+        case Kind::rate_up: C(r, w.j * nu_ + w.c) = 1.0; break;
+        case Kind::rate_down: C(r, w.j * nu_ + w.c) = -1.0; break;
+        case Kind::u_up:
+          for (int l = 0; l <= w.j; ++l) C(r, l * nu_ + w.c) = 1.0;
+          break;
+        case Kind::u_down:
+          for (int l = 0; l <= w.j; ++l) C(r, l * nu_ + w.c) = -1.0;
+          break;
+        case Kind::y_up: C.row(r) = A_.row(w.j * ny_ + w.c); break;
+        case Kind::y_down: C.row(r) = -A_.row(w.j * ny_ + w.c); break;
+      }
+    }
+    if (m > 0) qp_all_.emplace_back(H, C, s.max_iterations);
+    if (n_input_rows_ > 0 && n_input_rows_ < m)
+      qp_inputs_.emplace_back(H, C.topRows(n_input_rows_), s.max_iterations);
+    d_ = Eigen::VectorXd::Zero(m);
+    past_ = Eigen::VectorXd::Zero(nPast);
+    Yf_ = Eigen::VectorXd::Zero(nY);
+    E_ = Eigen::VectorXd::Zero(nY);
+    g_ = Eigen::VectorXd::Zero(nU);
+    u_ = Input::Zero(nu_);
+    u_last_ = Input::Zero(nu_);
+  }
+
+  /// Begins at t0: no past moves (the process at rest at the input u_prev).
+  /// @param t0     start time
+  /// @param u_prev input applied before t0 (the command until the first update)
+  /// @throws dobc::invalid_argument naming "u_prev" (wrong size or not finite)
+  void start(double, const Input& u_prev) {
+    validate::require(u_prev.size() == nu_, "u_prev", "must have nu entries");
+    validate::finite(u_prev, "u_prev");
+    past_.setZero();
+    u_ = u_prev;
+    u_last_ = u_prev;
+    rejected_ = fallbacks_ = holds_ = 0;
+    for (auto& q : qp_all_) q.reset_active_set();
+    for (auto& q : qp_inputs_) q.reset_active_set();
+    last_status_ = QpStatus::optimal;
+  }
+
+  /// One DMC sample (file comment): record the last applied move, predict, optimise, apply
+  /// the first move.
+  /// @param dt        0 on the first sample after start(), else the model's Ts
+  /// @param y         measured outputs
+  /// @param r         set-points (held over the horizon)
+  /// @param u_applied input really applied over the last interval
+  /// @return the command u = u_applied + Δu(t); never throws, allocates nothing
+  const Input& update(double, double dt, const Measurement& y, const Reference& r,
+                      const Input& u_applied) noexcept {
+    if (dt != 0.0 && !(std::abs(dt - Ts_) <= 1e-6 * Ts_)) {
+      ++rejected_;
+      return u_;
+    }
+    if (y.size() != ny_ || r.size() != ny_ || u_applied.size() != nu_ ||
+        !validate::all_finite(u_applied)) {
+      ++rejected_;
+      return u_;
+    }
+    if (dt > 0.0) {  // the move applied at the previous sample enters the history
+      const Eigen::Index np = past_.size();
+      for (Eigen::Index k = np - 1; k >= nu_; --k) past_(k) = past_(k - nu_);
+      if (np > 0)
+        for (Eigen::Index c = 0; c < nu_; ++c) past_(c) = u_applied(c) - u_last_(c);
+      u_last_ = u_applied;
+    }
+    if (!validate::all_finite(y) || !validate::all_finite(r)) {
+      ++rejected_;
+      return u_;
+    }
+    // free response and the error to the reference over the horizon
+    Yf_.noalias() = F_ * past_;
+    for (int i = 0; i < P_; ++i)
+      for (Eigen::Index c = 0; c < ny_; ++c) {
+        Yf_(i * ny_ + c) += y(c);
+        E_(i * ny_ + c) = Yf_(i * ny_ + c) - r(c);
+      }
+    if (qp_all_.empty()) {
+      for (Eigen::Index c = 0; c < nu_; ++c) u_(c) = u_applied(c) - K_.row(c).dot(E_);
+      return u_;
+    }
+    g_.noalias() = AtWe_ * E_;
+    fill_bounds(u_applied);
+    last_status_ = qp_all_[0].solve(g_, d_);
+    const Eigen::VectorXd* sol = nullptr;
+    if (last_status_ == QpStatus::optimal) {
+      sol = &qp_all_[0].solution();
+    } else if (!qp_inputs_.empty() &&
+               qp_inputs_[0].solve(g_, d_.head(n_input_rows_)) == QpStatus::optimal) {
+      ++fallbacks_;
+      sol = &qp_inputs_[0].solution();
+    }
+    if (sol == nullptr) {
+      ++holds_;
+      u_ = u_applied;
+      return u_;
+    }
+    for (Eigen::Index c = 0; c < nu_; ++c) u_(c) = u_applied(c) + (*sol)(c);
+    return u_;
+  }
+
+  /// @return the empty controller state (sampled form only); never throws
+  State state() const { return State(); }
+  /// Nothing to write back (sampled form only); never throws.
+  void set_state(double, const State&, const Measurement&) {}
+
+  /// @return the first-move gain K (nu x P ny): Δu(t) = K (R − Y_f) without constraints
+  const Eigen::MatrixXd& unconstrained_gain() const noexcept { return K_; }
+  /// @return the full unconstrained gain (M nu x P ny): ΔU* = Kfull (R − Y_f)
+  const Eigen::MatrixXd& unconstrained_gain_full() const noexcept { return Kfull_; }
+  /// @return the dynamic matrix A (P ny x M nu)
+  const Eigen::MatrixXd& dynamic_matrix() const noexcept { return A_; }
+  /// @return the free-response matrix F (P ny x (N − 1) nu): Y_f = 1 ⊗ y + F ΔU_past
+  const Eigen::MatrixXd& free_response_matrix() const noexcept { return F_; }
+  /// @return Y_f of the newest sample (P ny)
+  const Eigen::VectorXd& free_response() const noexcept { return Yf_; }
+  /// @return the past moves ΔU_past ((N − 1) nu entries, the newest first)
+  const Eigen::VectorXd& past_moves() const noexcept { return past_; }
+  /// @return the status of the newest full QP (optimal without constraints)
+  QpStatus last_qp_status() const noexcept { return last_status_; }
+  /// @return samples that fell back to the input-constrained QP
+  long fallbacks() const noexcept { return fallbacks_; }
+  /// @return samples that held the last input
+  long holds() const noexcept { return holds_; }
+  /// @return samples rejected (wrong dt, non-finite or wrongly sized data)
+  long rejected_samples() const noexcept { return rejected_; }
+  /// @return the model's sample time
+  double sample_time() const noexcept { return Ts_; }
+  /// @return the number of constraint rows of the full QP
+  Eigen::Index constraint_rows() const noexcept { return static_cast<Eigen::Index>(rows_.size()); }
+
+ private:
+  enum class Kind { rate_up, rate_down, u_up, u_down, y_up, y_down };
+  struct Row {
+    Kind kind;
+    int j;           // move index (input rows) or prediction index (output rows)
+    Eigen::Index c;  // channel
+    double bound;
+  };
+  static void require_spd(const Eigen::MatrixXd& W, Eigen::Index n, const char* name) {
+    validate::require(W.rows() == n && W.cols() == n, name, "has the wrong size");
+    validate::finite(W, name);
+    validate::require((W - W.transpose()).cwiseAbs().maxCoeff() <=
+                          1e-12 * std::max(1.0, W.cwiseAbs().maxCoeff()),
+                      name, "must be symmetric");
+    const Eigen::LLT<Eigen::MatrixXd> llt(W);
+    validate::require(llt.info() == Eigen::Success, name, "must be positive definite");
+  }
+  static void check_bounds(const Eigen::VectorXd& v, Eigen::Index n, const char* name) {
+    if (v.size() == 0) return;
+    validate::require(v.size() == n, name, "must have one entry per channel (or be empty)");
+    validate::require(!v.array().isNaN().any(), name, "must not be NaN");
+  }
+  void fill_bounds(const Input& u_last) noexcept {
+    for (Eigen::Index r = 0; r < d_.size(); ++r) {
+      const Row& w = rows_[static_cast<std::size_t>(r)];
+      switch (w.kind) {
+        case Kind::rate_up:
+        case Kind::rate_down: d_(r) = w.bound; break;
+        case Kind::u_up: d_(r) = w.bound - u_last(w.c); break;
+        case Kind::u_down: d_(r) = u_last(w.c) - w.bound; break;
+        case Kind::y_up: d_(r) = w.bound - Yf_(w.j * ny_ + w.c); break;
+        case Kind::y_down: d_(r) = Yf_(w.j * ny_ + w.c) - w.bound; break;
+      }
+    }
+  }
+
+  double Ts_ = 0.0;
+  int N_ = 0, P_ = 0, M_ = 0;
+  Eigen::Index ny_ = 0, nu_ = 0, n_input_rows_ = 0;
+  Eigen::MatrixXd A_, F_, AtWe_, Kfull_, K_;
+  std::vector<Row> rows_;
+  std::vector<DenseQp<>> qp_all_, qp_inputs_;  // zero or one each
+  Eigen::VectorXd d_, past_, Yf_, E_, g_;
+  Input u_, u_last_;
+  long rejected_ = 0, fallbacks_ = 0, holds_ = 0;
+  QpStatus last_status_ = QpStatus::optimal;
+};
+
+}  // namespace dobc
