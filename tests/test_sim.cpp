@@ -8,6 +8,7 @@
 
 #include <Eigen/Core>
 
+#include "dobc/controllers/controller.hpp"
 #include "dobc/loop/loop.hpp"
 #include "dobc/sim/sim.hpp"
 #include "support/check.hpp"
@@ -53,6 +54,18 @@ struct PWithIntegral {
   }
   State z_ = State::Zero();
   Input u_ = Input::Zero();
+};
+// x1' = 1, x2' = 2 with y = x: ramps, to read off the measurement dead time
+struct Ramps {
+  static constexpr int nx = 2, nu = 1, nd = 1, ny = 2;
+  using State = Eigen::Vector2d;
+  using Input = Eigen::Matrix<double, 1, 1>;
+  using Disturbance = Eigen::Matrix<double, 1, 1>;
+  using Output = Eigen::Vector2d;
+  State derivative(double, const State&, const Input&, const Disturbance&) const {
+    return State(1.0, 2.0);
+  }
+  Output output(double, const State& x, const Input&, const Disturbance&) const { return x; }
 };
 }  // namespace
 
@@ -230,6 +243,33 @@ int main() {
     dobc::integrate<dobc::Rk4>([&](double t, const Eigen::Matrix<double, 1, 1>&) {
       return Eigen::Matrix<double, 1, 1>(d(t)); }, 0.0, 1.0, x2, 1e-3);
     CHECK(std::abs(x2(0) - (1.0 - 0.30005)) > 1e-6);  // without breakpoints: off by O(h)
+  }
+  // ---- measurement dead time: channel 2 lags 0.3 s = 3 samples, channel 1 is not delayed
+  {
+    using Y2 = Eigen::Vector2d;
+    using U1 = Eigen::Matrix<double, 1, 1>;
+    auto zero = dobc::law<U1, Y2, Y2>([](double, const Y2&, const Y2&) { return U1::Zero(); });
+    auto sim = dobc::sim::simulate(Ramps{}, dobc::make_loop(zero), sig::constant(0.0),
+                                   [](double) { return Y2::Zero(); });
+    sim.measurement_delay(Y2(0.0, 0.3));
+    double worst = 0.0;
+    long n = 0;
+    sim.run_sampled(0.0, 2.0, 0.1, 4, Y2(0.5, 1.0), [&](const auto& smp) {
+      const double t = smp.t;
+      worst = std::max(worst, std::abs(smp.y_meas(0) - (0.5 + t)));
+      // before 0.3 s the delayed channel reads the initial value (at rest before t0)
+      worst = std::max(worst, std::abs(smp.y_meas(1) - (1.0 + 2.0 * std::max(0.0, t - 0.3))));
+      worst = std::max(worst, std::abs(smp.y(1) - (1.0 + 2.0 * t)));  // the plant output is not
+      ++n;
+    });
+    CHECK(n == 21);
+    CHECK(worst < 1e-12);
+    CHECK_THROWS_NAMING(sim.measurement_delay(Y2(0.0, -1.0)), "measurement_delay");
+    sim.measurement_delay(Y2(0.0, 0.25));  // 2.5 samples of 0.1
+    CHECK_THROWS_NAMING(sim.run_sampled(0.0, 1.0, 0.1, 4, Y2::Zero(), [](const auto&) {}),
+                        "measurement_delay");
+    CHECK_THROWS_NAMING(sim.run_continuous(0.0, 1.0, 0.01, Y2::Zero(), [](const auto&) {}),
+                        "measurement_delay");
   }
   return dobc_test::report("test_sim");
 }

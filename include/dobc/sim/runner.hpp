@@ -2,7 +2,8 @@
 /// @file
 /// The closed-loop simulator: a plant driven by the deployable dobc::Loop (loop/loop.hpp),
 /// with a disturbance signal, a reference signal, a sensor slot (a measurement map separate
-/// from the performance output, optional seeded measurement noise) and an actuator slot
+/// from the performance output, optional seeded measurement noise, per-channel measurement dead
+/// time in whole samples) and an actuator slot
 /// (per-channel input dead time; the magnitude and rate limits belong to the loop, which
 /// knows what it applied). See docs/runner.md.
 ///
@@ -142,6 +143,23 @@ class Simulation {
   /// @return *this
   /// @throws dobc::invalid_argument naming "input_delay" (negative or not finite)
   Simulation& input_delay(double theta) { return input_delay(U::Constant(plant_nu(), theta)); }
+  /// Per-channel measurement dead time θ_i >= 0 [s] (sampled mode): the loop measures
+  /// channel i as it was θ_i earlier, y_m,i(t_k) = y_m,i(t_k − θ_i), and before t0 + θ_i as at
+  /// t0 (the process at rest before the run). Each θ_i must be a whole number of samples of the
+  /// run's Ts (run_sampled() checks it). A transport delay between the plant's input and one
+  /// measured output, e.g. the level of Chapter 10 behind a fast inner flow loop, whose
+  /// measurement must not be delayed (input_delay() delays every loop through that input).
+  /// @param theta the dead time of each measured channel, >= 0
+  /// @return *this
+  /// @throws dobc::invalid_argument naming "measurement_delay" (an entry negative or not
+  ///         finite)
+  Simulation& measurement_delay(const Y& theta) {
+    for (Eigen::Index i = 0; i < theta.size(); ++i)
+      validate::nonnegative(theta(i), "measurement_delay");
+    y_delay_ = theta;
+    y_delayed_ = theta.size() > 0 && theta.maxCoeff() > 0.0;
+    return *this;
+  }
   /// White Gaussian measurement noise, standard deviation sigma per channel, seeded: the same
   /// seed gives the same run (sampled mode).
   /// @param sigma the standard deviation of each measured channel, >= 0
@@ -196,6 +214,7 @@ class Simulation {
     check_run(t0, tf, h, x0);
     validate::require(record_every >= 1, "record_every", "must be >= 1");
     validate::require(!has_delay(), "input_delay", "has no continuous form: use run_sampled");
+    validate::require(!y_delayed_, "measurement_delay", "has no continuous form: use run_sampled");
     validate::require(!noisy_, "noise", "has no continuous form: use run_sampled");
     validate::require(!loop_.rate_limited(), "rate",
                       "a rate limit has no continuous form: use run_sampled");
@@ -317,6 +336,21 @@ class Simulation {
     hist_t_.assign(cap, -std::numeric_limits<double>::infinity());
     hist_u_.assign(cap, u_prev);
     hist_head_ = 0;
+    // measurement dead time: whole samples per channel, a ring of past measurements
+    Eigen::Matrix<long, Eigen::Dynamic, 1> y_lag;
+    std::vector<Y> y_hist;
+    if (y_delayed_) {
+      y_lag.resize(y_delay_.size());
+      for (Eigen::Index i = 0; i < y_delay_.size(); ++i) {
+        const double q = y_delay_(i) / Ts;
+        y_lag(i) = std::lround(q);
+        validate::require(std::abs(q - static_cast<double>(y_lag(i))) <= 1e-9 * std::max(1.0, q) &&
+                              y_lag(i) <= 10000000L,
+                          "measurement_delay",
+                          "must be a whole number of samples of Ts (at most 1e7)");
+      }
+      y_hist.resize(static_cast<std::size_t>(y_lag.maxCoeff()) + 1);
+    }
     X x = x0;
     StepScratch<X> scratch(x);
     SampleT smp;
@@ -337,6 +371,16 @@ class Simulation {
       plant_input_at(std::nextafter(t, -std::numeric_limits<double>::infinity()), u_plant);
       smp.y_meas = measure(t, x, u_plant, smp.d);
       add_noise(smp.y_meas);
+      if (y_delayed_) {
+        const std::size_t L = y_hist.size();
+        if (k == 0)
+          for (auto& v : y_hist) v = smp.y_meas;  // at rest before t0
+        y_hist[static_cast<std::size_t>(k) % L] = smp.y_meas;
+        for (Eigen::Index i = 0; i < y_lag.size(); ++i) {
+          const long j = std::max(0L, k - y_lag(i));
+          smp.y_meas(i) = y_hist[static_cast<std::size_t>(j) % L](i);
+        }
+      }
       const U& u = loop_.update(t, smp.y_meas, smp.r);
       smp.u_cmd = loop_.command();
       smp.u = u;
@@ -444,6 +488,8 @@ class Simulation {
   Sensor sensor_;
   U delay_;
   bool delayed_ = false;
+  Y y_delay_;
+  bool y_delayed_ = false;
   Y noise_sigma_;
   bool noisy_ = false;
   std::uint64_t noise_seed_ = 0;
