@@ -5,9 +5,9 @@
 ///
 /// For G(s) = num(s)/den(s) e^{-θs} and a sample time Ts, the model coefficients are the
 /// continuous step response at the sample instants,
-/// @f[ a_i = y(i T_s), \qquad y(t) = \begin{cases} 0 & t < \theta \\
-///     C \int_0^{t-\theta} e^{A\sigma}\,d\sigma\, B + D & t \ge \theta \end{cases},
-///     \qquad i = 1..N , @f]
+/// @f[ a_i = y(i T_s),\quad i = 1..N, \qquad
+///     y(t) = C \int_0^{t-\theta} e^{A\sigma}\,d\sigma\, B + D \;\; (t \ge \theta),
+///     \quad y(t) = 0 \;\; (t < \theta) , @f]
 /// (A, B, C, D) the controllable canonical realisation of the rational part. The delay is
 /// exact, not rounded to whole samples: with i₀ = ⌈θ/Ts⌉ the state at the first instant after
 /// the delay is x(i₀Ts − θ) = B_d(i₀Ts − θ) (a ZOH over the fraction of a sample), and from

@@ -282,6 +282,12 @@ class Dmc {
   const Eigen::VectorXd& free_response() const noexcept { return Yf_; }
   /// @return the past moves ΔU_past ((N − 1) nu entries, the newest first)
   const Eigen::VectorXd& past_moves() const noexcept { return past_; }
+  /// @return the full QP (H, C) of the controller, or nullptr without constraints
+  const DenseQp<>* qp() const noexcept { return qp_all_.empty() ? nullptr : &qp_all_[0]; }
+  /// @return g of the newest sample's QP (M nu entries)
+  const Eigen::VectorXd& qp_linear_term() const noexcept { return g_; }
+  /// @return d of the newest sample's QP (one entry per constraint row)
+  const Eigen::VectorXd& qp_bounds() const noexcept { return d_; }
   /// @return the status of the newest full QP (optimal without constraints)
   QpStatus last_qp_status() const noexcept { return last_status_; }
   /// @return samples that fell back to the input-constrained QP
