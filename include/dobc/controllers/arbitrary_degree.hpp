@@ -1,0 +1,434 @@
+#pragma once
+/// @file
+/// Chapter 8: NDOBC for systems with arbitrary disturbance relative degrees, and its two
+/// baselines, for the square input-affine system (8.34)
+/// @f[ \dot x = f(x) + g(x) u + p(x) d,\qquad y = h(x),\qquad u, y \in R^m,\ d \in R^q . @f]
+///
+/// **Relative degrees** (Definition 8.2): the input relative degree σ_i of output i is the
+/// smallest k + 1 with the row @f$ L_g L_f^k h_i(x_0) \ne 0 @f$ (and the rows below vanish near
+/// x0); the disturbance relative degree ν_i the smallest k + 1 with
+/// @f$ L_p L_f^k h_i(x_0) \ne 0 @f$. Both are computed here from f, g, p, h by nested AutoDiff
+/// (dobc::lie_derivative, core/lie.hpp), never typed in.
+///
+/// **The law** (8.39)/(8.51), with the decoupling matrix (8.35)
+/// @f$ A_{ij}(x) = L_{g_j} L_f^{\sigma_i - 1} h_i @f$ and
+/// @f[ u = A^{-1}(x)\left[-b(x) + v + \Gamma(x)\hat d\right],\quad b_i = L_f^{\sigma_i} h_i,\quad
+///     v_i = -c_0^i (h_i - r_i) - \sum_{k=1}^{\sigma_i - 1} c_k^i L_f^k h_i , @f]
+/// @f[ \gamma_{ij}(x) = -\sum_{k=0}^{\sigma_i - 2} c_{k+1}^i L_{p_j} L_f^k h_i
+///     - L_{p_j} L_f^{\sigma_i - 1} h_i \qquad (8.39) @f]
+/// where @f$ p_0^i(s) = c_0^i + c_1^i s + \dots + c_{\sigma_i-1}^i s^{\sigma_i-1} + s^{\sigma_i} @f$
+/// (8.40) must be Hurwitz. The book regulates to the equilibrium (h_i in v_i); with a constant
+/// set-point r the same law with h_i - r_i removes the disturbance from the output in steady
+/// state, y_s = r ((8.49)-(8.50): C^i (A^i)^{-1} D^i(x) = 0). For m = 1 this is the SISO law
+/// (8.19)-(8.21): u = α(x) + β(x) v + γ(x) d̂ with γ = Γ/A (8.20). With p = g (matched,
+/// Remarks 8.3, 8.4, 8.7) Γ(x) = -A(x), so γ = -1 and u = A^{-1}(-b + v) - d̂.
+///
+/// Family members (all take the design by value):
+/// - `make_arbitrary_degree_ndobc(observer, design)`: the NDOBC (8.51), a dobc::Ndobc over any
+///   disturbance observer of d (the NDO (8.36) is dobc::NonlinearDo with the design function
+///   λ(x), observers/ndo.hpp), u = κ(t, x, r, d̂).
+/// - `make_feedback_linearisation(design)`: the baseline (8.65), u = A^{-1}(-b + v), a
+///   stateless dobc::Law.
+/// - `DecouplingIntegralControl`: integral control (8.66), the baseline plus
+///   u_int = -c_i ∫(y - r) dt per channel, placed inside A^{-1}(x) so that each channel's
+///   integral acts on its own output whatever the sign of A (controller state η ∈ R^m).
+///
+/// All are fixed-size and allocation-free at run time; outside the region where A(x) is
+/// invertible the laws return u = 0 (never a NaN, never a throw).
+///
+/// The callables f, g, p, h must be generic in the scalar type (see core/lie.hpp): f(x) ->
+/// Nx column, g(x) -> Nx x m, p(x) -> Nx x q, h(x) -> m column.
+#include <array>
+#include <cmath>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/LU>
+
+#include "dobc/controllers/controller.hpp"
+#include "dobc/controllers/ndobc.hpp"
+#include "dobc/core/lie.hpp"
+#include "dobc/core/polynomial.hpp"
+#include "dobc/core/validate.hpp"
+
+namespace dobc {
+
+/// The design of Chapter 8 for ẋ = f + g u + p d, y = h (file comment): relative degrees,
+/// decoupling matrix, compensation gain and the laws (8.39)/(8.51), (8.65).
+/// @tparam Nx        states
+/// @tparam M         inputs = outputs (square system)
+/// @tparam Nd        disturbances (columns of p)
+/// @tparam MaxDegree the largest relative degree searched (the cap: each order is one level of
+///                   nested AutoDiff evaluated at every sample, so keep it at the largest σ_i)
+template <int Nx, int M, int Nd, int MaxDegree, class F, class G, class P, class H>
+class ArbitraryDegreeDesign {
+  static_assert(Nx > 0 && M > 0 && Nd > 0, "dobc::ArbitraryDegreeDesign: fixed positive sizes");
+  static_assert(MaxDegree >= 1 && MaxDegree <= Nx,
+                "dobc::ArbitraryDegreeDesign: 1 <= MaxDegree <= Nx");
+
+ public:
+  static constexpr int nx = Nx, m = M, nd = Nd, max_degree = MaxDegree;
+  using State = Eigen::Matrix<double, Nx, 1>;
+  using Input = Eigen::Matrix<double, M, 1>;
+  using Output = Eigen::Matrix<double, M, 1>;
+  using Disturbance = Eigen::Matrix<double, Nd, 1>;
+  using Square = Eigen::Matrix<double, M, M>;
+  using Compensation = Eigen::Matrix<double, M, Nd>;
+  using Gains = std::vector<std::vector<double>>;
+
+  /// Everything the laws need at one state (8.35), (8.39), (8.45).
+  struct Terms {
+    Square A;            ///< decoupling matrix (8.35), A_ij = L_{g_j} L_f^{σ_i-1} h_i
+    Output b;            ///< b_i = L_f^{σ_i} h_i
+    Output v;            ///< v_i = -c_0^i (h_i - r_i) - Σ_{k>=1} c_k^i L_f^k h_i
+    Compensation Gamma;  ///< compensation gain Γ(x) (8.39)
+    Compensation D;      ///< D(x), D_ij = L_{p_j} L_f^{σ_i-1} h_i (8.45)
+    Output y;            ///< h(x)
+  };
+
+  /// Computes the relative degrees at x0 and checks the design.
+  /// @param f   drift f(x) (generic callable)
+  /// @param g   input matrix g(x), Nx x M
+  /// @param p   disturbance matrix p(x), Nx x Nd
+  /// @param h   output map h(x), M column
+  /// @param x0  the equilibrium / design point at which the relative degrees are defined
+  /// @param c   per output i, the σ_i coefficients c_0^i .. c_{σ_i-1}^i of p_0^i(s) (8.40)
+  /// @param tol a Lie derivative row with max |entry| <= tol counts as zero
+  /// @throws dobc::invalid_argument naming "x0" or "tol" (not finite / not > 0), "h" (an output
+  ///         has no input relative degree <= MaxDegree, or it is not defined at x0: the row
+  ///         L_g L_f^k h_i vanishes at x0 but not near it), "A(x0)" (decoupling matrix (8.35)
+  ///         singular at x0) or "c" (wrong count, not finite, p_0^i(s) not Hurwitz)
+  ArbitraryDegreeDesign(F f, G g, P p, H h, const State& x0, const Gains& c, double tol = 1e-9)
+      : f_(std::move(f)), g_(std::move(g)), p_(std::move(p)), h_(std::move(h)) {
+    validate::finite(x0, "x0");
+    validate::positive(tol, "tol");
+    // relative degrees at x0, with the lower rows checked to vanish near x0 as well
+    const Derivatives d0 = derivatives(x0);
+    std::array<Derivatives, 3> probes;
+    for (int j = 0; j < 3; ++j) {
+      State xp = x0;
+      for (int i = 0; i < Nx; ++i) xp(i) += 0.1 * std::sin(1.3 * (i + 1) * (j + 1) + 0.4 * j);
+      probes[j] = derivatives(xp);
+    }
+    const Eigen::Matrix<double, Nx, M> g0 = g_(x0);
+    const Eigen::Matrix<double, Nx, Nd> p0 = p_(x0);
+    for (int i = 0; i < M; ++i) {
+      sigma_[i] = 0;
+      nu_[i] = 0;
+      for (int k = 0; k < MaxDegree && sigma_[i] == 0; ++k)
+        if ((d0.J[k].row(i) * g0).cwiseAbs().maxCoeff() > tol) sigma_[i] = k + 1;
+      for (int k = 0; k < MaxDegree && nu_[i] == 0; ++k)
+        if ((d0.J[k].row(i) * p0).cwiseAbs().maxCoeff() > tol) nu_[i] = k + 1;
+      if (sigma_[i] == 0)
+        validate::fail("h", "output " + std::to_string(i + 1) +
+                                " has no input relative degree <= MaxDegree = " +
+                                std::to_string(MaxDegree) + " (L_g L_f^k h_" +
+                                std::to_string(i + 1) + " = 0 at x0 for every k < " +
+                                std::to_string(MaxDegree) + ")");
+      for (int j = 0; j < 3; ++j) {
+        const Eigen::Matrix<double, Nx, M> gj = g_(probes[j].x);
+        for (int k = 0; k + 1 < sigma_[i]; ++k)
+          if ((probes[j].J[k].row(i) * gj).cwiseAbs().maxCoeff() > tol)
+            validate::fail("h", "output " + std::to_string(i + 1) +
+                                    ": the input relative degree is not defined at x0 (L_g L_f^" +
+                                    std::to_string(k) + " h vanishes at x0 but not near it)");
+      }
+    }
+    // gains (8.40)
+    validate::require(static_cast<int>(c.size()) == M, "c",
+                      "needs one coefficient list per output (" + std::to_string(M) + "), got " +
+                          std::to_string(c.size()));
+    c_.setZero();
+    for (int i = 0; i < M; ++i) {
+      validate::require(static_cast<int>(c[i].size()) == sigma_[i], "c",
+                        "output " + std::to_string(i + 1) + " has relative degree sigma = " +
+                            std::to_string(sigma_[i]) + ": needs " + std::to_string(sigma_[i]) +
+                            " coefficients c_0..c_{sigma-1}, got " + std::to_string(c[i].size()));
+      Eigen::VectorXd poly(sigma_[i] + 1);  // highest power first: s^σ + c_{σ-1} s^{σ-1} + ...
+      poly(0) = 1.0;
+      for (int k = 0; k < sigma_[i]; ++k) {
+        validate::finite(c[i][k], "c");
+        c_(i, k) = c[i][k];
+        poly(sigma_[i] - k) = c[i][k];
+      }
+      validate::require(is_hurwitz_polynomial(poly), "c",
+                        "p_0(s) (8.40) of output " + std::to_string(i + 1) + " is not Hurwitz");
+    }
+    // decoupling matrix (8.35) at x0
+    const Square A0 = assemble(d0, x0, Output::Zero()).A;
+    Eigen::FullPivLU<Square> lu(A0);
+    lu.setThreshold(1e-10);
+    validate::require(lu.isInvertible(), "A(x0)",
+                      "the decoupling matrix (8.35) is singular at x0 (rank " +
+                          std::to_string(lu.rank()) + " of " + std::to_string(M) + ")");
+  }
+
+  /// @return the input relative degrees σ_i (Definition 8.2); never throws
+  const std::array<int, M>& input_relative_degrees() const { return sigma_; }
+  /// @return the disturbance relative degrees ν_i (0: d does not reach output i within
+  ///         MaxDegree derivatives); never throws
+  const std::array<int, M>& disturbance_relative_degrees() const { return nu_; }
+  /// @return c_k^i in row i, column k (zero beyond σ_i); never throws
+  const Eigen::Matrix<double, M, MaxDegree>& gains() const { return c_; }
+
+  /// A(x), b(x), v(x, r), Γ(x), D(x), h(x) at one state.
+  /// @param x the state
+  /// @param r the set-point (constant; 0 gives the book's regulation form)
+  /// @return the terms; never throws, allocates nothing
+  Terms terms(const State& x, const Output& r) const noexcept { return assemble(derivatives(x), x, r); }
+  /// @param x the state
+  /// @return the decoupling matrix A(x) (8.35); never throws
+  Square decoupling_matrix(const State& x) const noexcept { return terms(x, Output::Zero()).A; }
+  /// @param x the state
+  /// @return the compensation gain Γ(x) (8.39); never throws
+  Compensation compensation_gain(const State& x) const noexcept {
+    return terms(x, Output::Zero()).Gamma;
+  }
+  /// The gain of d̂ in u: A^{-1}(x) Γ(x); for m = 1 this is γ(x) of (8.20) (-1 when p = g).
+  /// @param x the state
+  /// @return A^{-1} Γ; never throws
+  Compensation input_compensation_gain(const State& x) const noexcept {
+    const Terms t = terms(x, Output::Zero());
+    return solve(t.A, t.Gamma);
+  }
+  /// @param x the state
+  /// @return h(x); never throws beyond what h throws
+  Output output(const State& x) const { return Output(h_(x)); }
+
+  /// The NDOBC law (8.51): u = A^{-1}(x)[-b(x) + v + Γ(x) d̂] (d̂ = d: (8.39)).
+  /// @param x     the state
+  /// @param r     the set-point
+  /// @param d_hat the disturbance estimate
+  /// @return u (0 where A(x) is singular); never throws, allocates nothing
+  Input ndobc(const State& x, const Output& r, const Disturbance& d_hat) const noexcept {
+    const Terms t = terms(x, r);
+    return solve(t.A, Output(-t.b + t.v + t.Gamma * d_hat));
+  }
+  /// The feedback-linearisation baseline (8.65): u = A^{-1}(x)[-b(x) + v].
+  /// @param x the state
+  /// @param r the set-point
+  /// @return u (0 where A(x) is singular); never throws, allocates nothing
+  Input baseline(const State& x, const Output& r) const noexcept {
+    const Terms t = terms(x, r);
+    return solve(t.A, Output(-t.b + t.v));
+  }
+  /// The baseline with an extra term w inside: u = A^{-1}(x)[-b(x) + v + w].
+  /// @param x the state
+  /// @param r the set-point
+  /// @param w the extra term (integral action of (8.66))
+  /// @return u (0 where A(x) is singular); never throws
+  Input baseline_plus(const State& x, const Output& r, const Output& w) const noexcept {
+    const Terms t = terms(x, r);
+    return solve(t.A, Output(-t.b + t.v + w));
+  }
+
+ private:
+  struct Derivatives {
+    State x;
+    std::array<Eigen::Matrix<double, M, Nx>, MaxDegree> J;  // ∂(L_f^k h)/∂x, k < MaxDegree
+    std::array<Output, MaxDegree + 1> L;                    // L_f^k h, k <= MaxDegree
+  };
+  template <int K>
+  void collect(Derivatives& d) const {
+    if constexpr (K < MaxDegree) {
+      const auto vj = lie::value_jacobian(
+          [this](const auto& y) { return lie_derivative<K>(f_, h_, y); }, d.x);
+      d.L[K] = vj.value;
+      d.J[K] = vj.jacobian;
+      collect<K + 1>(d);
+    }
+  }
+  Derivatives derivatives(const State& x) const {
+    Derivatives d;
+    d.x = x;
+    collect<0>(d);
+    const State fx = f_(x);
+    d.L[MaxDegree] = d.J[MaxDegree - 1] * fx;
+    return d;
+  }
+  Terms assemble(const Derivatives& d, const State& x, const Output& r) const {
+    const Eigen::Matrix<double, Nx, M> gx = g_(x);
+    const Eigen::Matrix<double, Nx, Nd> px = p_(x);
+    Terms t;
+    t.y = d.L[0];
+    for (int i = 0; i < M; ++i) {
+      const int s = sigma_[i];
+      t.A.row(i) = d.J[s - 1].row(i) * gx;
+      t.b(i) = d.L[s](i);
+      double v = -c_(i, 0) * (d.L[0](i) - r(i));
+      for (int k = 1; k < s; ++k) v -= c_(i, k) * d.L[k](i);
+      t.v(i) = v;
+      t.D.row(i) = d.J[s - 1].row(i) * px;
+      t.Gamma.row(i) = -t.D.row(i);
+      for (int k = 0; k + 2 <= s; ++k) t.Gamma.row(i) -= c_(i, k + 1) * (d.J[k].row(i) * px);
+    }
+    return t;
+  }
+  template <class Rhs>
+  static Rhs solve(const Square& A, const Rhs& rhs) noexcept {
+    Rhs u;
+    if constexpr (M <= 4) {
+      Square Ai;
+      bool ok = false;
+      double det = 0.0;
+      A.computeInverseAndDetWithCheck(Ai, det, ok, 0.0);
+      if (ok && std::isfinite(det) && det != 0.0) u = Ai * rhs;
+      else u.setZero();
+    } else {
+      u = A.partialPivLu().solve(rhs);
+    }
+    if (!u.allFinite()) u.setZero();
+    return u;
+  }
+
+  F f_;
+  G g_;
+  P p_;
+  H h_;
+  std::array<int, M> sigma_{};
+  std::array<int, M> nu_{};
+  Eigen::Matrix<double, M, MaxDegree> c_;
+};
+
+/// Builds the design (class comment); the sizes come from the template arguments.
+/// @tparam Nx, M, Nd, MaxDegree see ArbitraryDegreeDesign
+/// @return the design; throws what the constructor throws
+template <int Nx, int M, int Nd, int MaxDegree, class F, class G, class P, class H>
+ArbitraryDegreeDesign<Nx, M, Nd, MaxDegree, F, G, P, H> make_arbitrary_degree_design(
+    F f, G g, P p, H h, const Eigen::Matrix<double, Nx, 1>& x0,
+    const std::vector<std::vector<double>>& c, double tol = 1e-9) {
+  return ArbitraryDegreeDesign<Nx, M, Nd, MaxDegree, F, G, P, H>(
+      std::move(f), std::move(g), std::move(p), std::move(h), x0, c, tol);
+}
+
+/// The NDOBC law (8.51) as dobc::Ndobc's κ(t, x, r, d̂).
+template <class Design>
+struct ArbitraryDegreeKappa {
+  Design design;  ///< the design
+  /// @return u = A^{-1}(x)[-b + v + Γ d̂]; never throws
+  template <class D>
+  typename Design::Input operator()(double, const typename Design::State& x,
+                                    const typename Design::Output& r, const D& d_hat) const noexcept {
+    return design.ndobc(x, r, typename Design::Disturbance(d_hat));
+  }
+};
+
+/// The NDOBC (8.51): dobc::Ndobc over `observer` (an observer of d from the full state, e.g.
+/// the NDO (8.36) = dobc::NonlinearDo) with the law of `design`.
+/// @param observer the disturbance observer (configured and initialised)
+/// @param design   the design
+/// @return the composite controller (Reference = Design::Output); throws what copying throws
+template <class Observer, class Design>
+auto make_arbitrary_degree_ndobc(Observer observer, Design design) {
+  return make_ndobc<typename Design::Output>(std::move(observer),
+                                             ArbitraryDegreeKappa<Design>{std::move(design)});
+}
+
+/// The feedback-linearisation baseline (8.65) as a stateless controller (measurement = x).
+/// @param design the design
+/// @return the Law u = A^{-1}(x)[-b + v]; throws what copying throws
+template <class Design>
+auto make_feedback_linearisation(Design design) {
+  using X = typename Design::State;
+  using Y = typename Design::Output;
+  return law<typename Design::Input, X, Y>(
+      [design = std::move(design)](double, const X& x, const Y& r) noexcept {
+        return design.baseline(x, r);
+      });
+}
+
+/// Integral control (8.66): u = A^{-1}(x)[-b + v - c_i ∘ η], η̇ = h(x) - r (per channel, c_i > 0).
+/// Sampled form: trapezoidal η over each interval. Continuous form: η is the controller state.
+template <class Design>
+class DecouplingIntegralControl {
+ public:
+  static constexpr int nc = Design::m;
+  using Input = typename Design::Input;
+  using Measurement = typename Design::State;
+  using Reference = typename Design::Output;
+  using State = Eigen::Matrix<double, Design::m, 1>;
+
+  /// @param design the design (the baseline (8.65))
+  /// @param ci     the integral gains c_i, one per output, > 0
+  /// @throws dobc::invalid_argument naming "ci" (not finite or not > 0, or the nominal
+  ///         channel s^{σ+1} + c_{σ-1} s^σ + ... + c_0 s + c_i not Hurwitz)
+  DecouplingIntegralControl(Design design, const State& ci) : design_(std::move(design)), ci_(ci) {
+    for (int i = 0; i < nc; ++i) {
+      validate::positive(ci(i), "ci");
+      const int s = design_.input_relative_degrees()[i];
+      Eigen::VectorXd poly(s + 2);  // s^{σ+1} + c_{σ-1} s^σ + ... + c_0 s + c_i
+      poly(0) = 1.0;
+      for (int k = 0; k < s; ++k) poly(s - k) = design_.gains()(i, k);
+      poly(s + 1) = ci(i);
+      validate::require(is_hurwitz_polynomial(poly), "ci",
+                        "the nominal integral loop of output " + std::to_string(i + 1) +
+                            " is not Hurwitz (c_i too large for the gains c)");
+    }
+    eta_.setZero();
+    u_.setZero();
+  }
+
+  /// Begins a run (η kept). Never throws.
+  void start(double, const Input& u_prev) {
+    first_ = true;
+    u_ = u_prev;
+  }
+  /// One sample: η += dt (e_prev + e)/2 (skipped on the first sample), u from (8.66).
+  /// @return the command; never throws, allocates nothing
+  const Input& update(double, double dt, const Measurement& x, const Reference& r,
+                      const Input&) noexcept {
+    if (!x.allFinite()) return u_;  // hold: a non-finite measurement does not poison η
+    const Reference e = design_.output(x) - r;
+    if (!first_ && dt > 0.0) eta_ += 0.5 * dt * (e_prev_ + e);
+    first_ = false;
+    e_prev_ = e;
+    u_ = law(eta_, x, r);
+    return u_;
+  }
+  /// @return η; never throws
+  State state() const { return eta_; }
+  /// Writes back η (continuous form). Never throws.
+  void set_state(double, const State& c, const Measurement& x) {
+    eta_ = c;
+    e_prev_ = design_.output(x);
+  }
+  /// Continuous-form output. Never throws.
+  Input output(double, const State& c, const Measurement& x, const Reference& r) const {
+    return law(c, x, r);
+  }
+  /// Continuous form: η̇ = h(x) - r.
+  template <class DC>
+  void derivative(double, const State&, const Measurement& x, const Reference& r, const Input&,
+                  DC& dc) const {
+    dc = design_.output(x) - r;
+  }
+  /// @return the design; never throws
+  const Design& design() const { return design_; }
+  /// @return the integral gains; never throws
+  const State& integral_gains() const { return ci_; }
+
+ private:
+  Input law(const State& eta, const Measurement& x, const Reference& r) const noexcept {
+    return design_.baseline_plus(x, r, Reference(-ci_.cwiseProduct(eta)));
+  }
+  Design design_;
+  State ci_;
+  State eta_;
+  Reference e_prev_ = Reference::Zero();
+  Input u_;
+  bool first_ = true;
+};
+
+/// Integral control (8.66) (class comment).
+/// @param design the design
+/// @param ci     integral gains, one per output
+/// @return the controller; throws what its constructor throws
+template <class Design>
+DecouplingIntegralControl<Design> make_decoupling_integral_control(
+    Design design, const typename DecouplingIntegralControl<Design>::State& ci) {
+  return DecouplingIntegralControl<Design>(std::move(design), ci);
+}
+
+}  // namespace dobc
