@@ -1,8 +1,10 @@
 #pragma once
 /// @file
-/// Umbrella header of the core: errors, validation, polynomials, fixed-step integrators.
+/// Umbrella header of the core: errors, validation, polynomials, fixed-step integrators, Lie
+/// derivatives (nested AutoDiff).
 #include "dobc/core/error.hpp"
 #include "dobc/core/integrators.hpp"
+#include "dobc/core/lie.hpp"
 #include "dobc/core/polynomial.hpp"
 #include "dobc/core/power.hpp"
 #include "dobc/core/status.hpp"
