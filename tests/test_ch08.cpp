@@ -190,6 +190,12 @@ void rejections(const ch08::Setup& su) {
                           Fs{}, Gvanishing{}, Gvanishing{}, Hs{}, Eigen::Vector2d::Zero(),
                           {{10.0, 30.0}})),
                       "not defined at x0");
+  // the NDO (8.36) with λ(x) = -10 (x1, x2): error dynamics -l p = +10 I not Hurwitz
+  {
+    ch08::Setup bad = su;
+    bad.lambda = -10.0;
+    CHECK_THROWS_NAMING(ch08::make_ndo(bad), "p");
+  }
   // integral gains: s^3 + 14 s^2 + 49 s + ci is Hurwitz iff ci < 686
   const ch08::Design d = ch08::make_design(su);
   CHECK_THROWS_NAMING(dobc::make_decoupling_integral_control(d, V2(25.0, 690.0)), "ci");

@@ -72,9 +72,11 @@ inline Design make_design(const Setup& su, const Plant& plant = Plant{}) {
   return Design(plant.f(), Plant::G{}, Plant::P{}, Plant::H{}, su.x0,
                 {{su.c0, su.c1}, {su.c0, su.c1}});
 }
-/// The NDO (8.36) started at x(0) with d̂(0) = 0 (Remark 8.8).
+/// The NDO (8.36), its error dynamics (8.38) checked Hurwitz, started at x(0) with d̂(0) = 0
+/// (Remark 8.8).
 inline Ndo make_ndo(const Setup& su, const Plant& plant = Plant{}) {
   Ndo obs(plant.f(), Plant::G{}, Plant::P{}, Lambda{su.lambda});
+  obs.require_hurwitz_at(su.x0);  // -l(x) p(x) = -lambda I (constant): throws naming "p" if not
   obs.initialize(su.x0, 0.0);
   return obs;
 }

@@ -292,8 +292,15 @@ class ArbitraryDegreeDesign {
   Eigen::Matrix<double, M, MaxDegree> c_;
 };
 
-/// Builds the design (class comment); the sizes come from the template arguments.
-/// @tparam Nx, M, Nd, MaxDegree see ArbitraryDegreeDesign
+/// Builds the design (class comment); the sizes come from the template arguments
+/// (Nx, M, Nd, MaxDegree: see ArbitraryDegreeDesign).
+/// @param f   drift f(x)
+/// @param g   input matrix g(x)
+/// @param p   disturbance matrix p(x)
+/// @param h   output map h(x)
+/// @param x0  the design point
+/// @param c   the gains, one list of σ_i coefficients per output
+/// @param tol zero threshold of the Lie derivative rows
 /// @return the design; throws what the constructor throws
 template <int Nx, int M, int Nd, int MaxDegree, class F, class G, class P, class H>
 ArbitraryDegreeDesign<Nx, M, Nd, MaxDegree, F, G, P, H> make_arbitrary_degree_design(
@@ -307,6 +314,10 @@ ArbitraryDegreeDesign<Nx, M, Nd, MaxDegree, F, G, P, H> make_arbitrary_degree_de
 template <class Design>
 struct ArbitraryDegreeKappa {
   Design design;  ///< the design
+  /// The time (unnamed) is not used.
+  /// @param x     the measured state
+  /// @param r     the set-point
+  /// @param d_hat the disturbance estimate
   /// @return u = A^{-1}(x)[-b + v + Γ d̂]; never throws
   template <class D>
   typename Design::Input operator()(double, const typename Design::State& x,
@@ -370,12 +381,19 @@ class DecouplingIntegralControl {
     u_.setZero();
   }
 
-  /// Begins a run (η kept). Never throws.
+  /// Begins a run (η kept); the start time (unnamed) is not used.
+  /// @param u_prev the input applied before the start (held until the first update). Never
+  ///        throws.
   void start(double, const Input& u_prev) {
     first_ = true;
     u_ = u_prev;
   }
-  /// One sample: η += dt (e_prev + e)/2 (skipped on the first sample), u from (8.66).
+  /// One sample: η += dt (e_prev + e)/2 (skipped on the first sample and when dt = 0), u from
+  /// (8.66); a non-finite measurement holds η and the command. The time and the applied input
+  /// (unnamed) are not used (no anti-windup).
+  /// @param dt time since the previous sample
+  /// @param x  the measured state
+  /// @param r  the set-point
   /// @return the command; never throws, allocates nothing
   const Input& update(double, double dt, const Measurement& x, const Reference& r,
                       const Input&) noexcept {
@@ -389,16 +407,25 @@ class DecouplingIntegralControl {
   }
   /// @return η; never throws
   State state() const { return eta_; }
-  /// Writes back η (continuous form). Never throws.
+  /// Writes back η (continuous form); the time (unnamed) is not used.
+  /// @param c the state η
+  /// @param x the measured state. Never throws.
   void set_state(double, const State& c, const Measurement& x) {
     eta_ = c;
     e_prev_ = design_.output(x);
   }
-  /// Continuous-form output. Never throws.
+  /// Continuous-form output u = A^{-1}(x)[-b + v - c_i ∘ η]; the time (unnamed) is not used.
+  /// @param c the state η
+  /// @param x the measured state
+  /// @param r the set-point
+  /// @return the command; never throws
   Input output(double, const State& c, const Measurement& x, const Reference& r) const {
     return law(c, x, r);
   }
-  /// Continuous form: η̇ = h(x) - r.
+  /// Continuous form: η̇ = h(x) - r (time, η and the applied input unnamed: not used).
+  /// @param x  the measured state
+  /// @param r  the set-point
+  /// @param dc receives η̇; never throws
   template <class DC>
   void derivative(double, const State&, const Measurement& x, const Reference& r, const Input&,
                   DC& dc) const {
