@@ -17,7 +17,7 @@ std::string matrix_string(const Eigen::MatrixXd& m) {
   os.precision(6);
   os << "[";
   for (Eigen::Index i = 0; i < m.rows(); ++i) {
-    for (Eigen::Index j = 0; j < m.cols(); ++j) os << (j ? " " : "") << m(i, j);
+    for (Eigen::Index j = 0; j < m.cols(); ++j) os << (j ? " " : "") << m(i, j) + 0.0;  // no "-0"
     os << (i + 1 < m.rows() ? "; " : "");
   }
   os << "]";
