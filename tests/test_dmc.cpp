@@ -55,11 +55,13 @@ struct Fopdt {
 int main() {
   const double Ts = 0.5;
   const auto model = dobc::lti::step_response_model(plant_2x2(), Ts, 120);
-  // ---- free response and unconstrained move against independent computations ----
-  {
+  // ---- free response and unconstrained move against independent computations, with the
+  // ---- horizon starting at t + 1 and after an offset of 3 samples ----
+  for (int off : {0, 3}) {
     dobc::DmcSettings s;
     s.P = 20;
     s.M = 2;
+    s.horizon_offset = off;
     s.We = Eigen::Matrix2d(Eigen::Vector2d(1.0, 2.0).asDiagonal());
     s.Wu = 0.3 * Eigen::Matrix2d::Identity();
     dobc::Dmc<2, 2> dmc(model, s);
@@ -85,16 +87,16 @@ int main() {
         V2 yi = y;
         for (std::size_t kk = 0; kk < moves.size(); ++kk) {
           const long lag = static_cast<long>(kk) + 1;
-          yi += (model.at(lag + i) - model.at(lag)) * moves[kk];
+          yi += (model.at(lag + off + i) - model.at(lag)) * moves[kk];
         }
         Yf.segment(2 * (i - 1), 2) = yi;
       }
       worst_yf = std::max(worst_yf, (Yf - dmc.free_response()).cwiseAbs().maxCoeff());
       // least squares by QR: [We^½ A; Wu^½] ΔU ≈ [We^½ (R - Yf); 0]
       Eigen::MatrixXd A = Eigen::MatrixXd::Zero(2 * s.P, 2 * s.M);
-      for (int i = 1; i <= s.P; ++i)
-        for (int j = 1; j <= std::min(i, s.M); ++j)
-          A.block(2 * (i - 1), 2 * (j - 1), 2, 2) = model.at(i - j + 1);
+      for (int i = 1; i <= s.P; ++i)  // y(t + off + i) = ... + sum_j a_{off+i-j+1} Δu(t+j-1)
+        for (int j = 1; j <= std::min(i + off, s.M); ++j)
+          A.block(2 * (i - 1), 2 * (j - 1), 2, 2) = model.at(off + i - j + 1);
       Eigen::MatrixXd L(2 * s.P + 2 * s.M, 2 * s.M);
       Eigen::VectorXd b = Eigen::VectorXd::Zero(2 * s.P + 2 * s.M);
       const Eigen::Matrix2d we_h = We.cwiseSqrt(), wu_h = Wu.cwiseSqrt();  // diagonal weights
@@ -107,8 +109,8 @@ int main() {
       const Eigen::VectorXd dU = L.colPivHouseholderQr().solve(b);
       worst_du = std::max(worst_du, (cmd - u_applied - dU.head(2)).cwiseAbs().maxCoeff());
     }
-    std::printf("unconstrained DMC: max |Y_f - hand| %.2e, max |du - du_LS| %.2e\n", worst_yf,
-                worst_du);
+    std::printf("unconstrained DMC (offset %d): max |Y_f - hand| %.2e, max |du - du_LS| %.2e\n",
+                off, worst_yf, worst_du);
     CHECK(worst_yf < 1e-12);
     CHECK(worst_du < 1e-10);
     CHECK(dmc.rejected_samples() == 0);
@@ -265,6 +267,9 @@ int main() {
     s.du_max = V2(0.0, 1.0);
     CHECK_THROWS_NAMING((dobc::Dmc<>(model, s)), "du_max");
     s.du_max.resize(0);
+    s.horizon_offset = -1;
+    CHECK_THROWS_NAMING((dobc::Dmc<>(model, s)), "horizon_offset");
+    s.horizon_offset = 0;
     CHECK_THROWS_NAMING((dobc::Dmc<1, 1>(model, s)), "model");  // a 2 x 2 model
     dobc::lti::StepResponseModel ragged = model;
     ragged.a[3] = Eigen::MatrixXd::Zero(2, 3);

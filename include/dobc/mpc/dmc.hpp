@@ -7,10 +7,12 @@
 /// Model: the step-response coefficients a_1..a_N (ny x nu, lti/step_response.hpp), a_i = a_N
 /// for i > N. Prediction (10.13) with the correction ξ(t) = y(t) − ŷ(t) from the measured
 /// output: the free response (no future moves) at t + i is
-/// @f[ y_f(t+i) = y(t) + \sum_{k=1}^{N-1} (a_{k+i} - a_k)\,\Delta u(t-k), \quad i = 1..P , @f]
+/// @f[ y_f(t+i) = y(t) + \sum_{k=1}^{N-1} (a_{k+i} - a_k)\,\Delta u(t-k), \quad
+///     i = o + 1..o + P , @f]
 /// and the prediction with the moves ΔU = [Δu(t); ..; Δu(t+M−1)] is Y = Y_f + A ΔU, A the
-/// dynamic matrix (P ny x M nu, block (i, j) = a_{i−j+1} for i >= j). Cost (10.14):
-/// @f[ J = \sum_{j=1}^{P} e^T(t+j) W_e e(t+j) + \sum_{j=0}^{M-1} \Delta u^T(t+j) W_u
+/// dynamic matrix (P ny x M nu, block (i, j) = a_{o+i−j+1}, zero where o + i − j + 1 < 1);
+/// the horizon offset o (default 0) skips the instants within a dead time. Cost (10.14):
+/// @f[ J = \sum_{j=o+1}^{o+P} e^T(t+j) W_e e(t+j) + \sum_{j=0}^{M-1} \Delta u^T(t+j) W_u
 ///     \Delta u(t+j),\qquad e = \hat y - r , @f]
 /// the reference held over the horizon. Without constraints the minimiser is the closed form
 /// @f[ \Delta U^* = (A^T \bar W_e A + \bar W_u)^{-1} A^T \bar W_e (R - Y_f) , @f]
@@ -52,6 +54,10 @@ namespace dobc {
 struct DmcSettings {
   int P = 10;            ///< prediction horizon (samples), >= 1
   int M = 2;             ///< control horizon (moves), 1..P
+  /// samples skipped before the prediction horizon (>= 0): predictions at t + offset + 1 ..
+  /// t + offset + P. With a dead time of d whole samples, offset = d leaves out the instants no
+  /// move can reach (the Chapter 10 tank: θ/Ts = 10.8, P = 8 counts from t + 11).
+  int horizon_offset = 0;
   Eigen::MatrixXd We;    ///< output error weight (ny x ny, symmetric positive definite; empty: I)
   Eigen::MatrixXd Wu;    ///< move weight (nu x nu, symmetric positive definite; empty: I)
   Eigen::VectorXd u_min, u_max;  ///< input magnitude bounds (nu entries each, or empty)
@@ -75,7 +81,7 @@ class Dmc {
   /// @param s     horizons, weights, constraints
   /// @throws dobc::invalid_argument naming "model" (empty, non-finite, sizes other than Ny x
   ///         Nu), "P", "M" (M > P or < 1), "We", "Wu" (wrong size, not symmetric, not positive
-  ///         definite), "u_min"/"u_max"/"du_max"/"y_min"/"y_max" (wrong size, NaN, u_min >
+  ///         definite), "horizon_offset" (negative), "u_min"/"u_max"/"du_max"/"y_min"/"y_max" (wrong size, NaN, u_min >
   ///         u_max, du_max <= 0) or "max_iterations"
   Dmc(const lti::StepResponseModel& model, const DmcSettings& s) {
     validate::require(model.horizon() >= 1, "model", "must have at least one coefficient");
@@ -92,6 +98,8 @@ class Dmc {
     }
     validate::require(s.P >= 1 && s.P <= 10000, "P", "the prediction horizon must be in 1..10000");
     validate::require(s.M >= 1 && s.M <= s.P, "M", "the control horizon must be in 1..P");
+    validate::require(s.horizon_offset >= 0 && s.horizon_offset <= 100000, "horizon_offset",
+                      "must be in 0..100000");
     const Eigen::MatrixXd We =
         s.We.size() == 0 ? Eigen::MatrixXd::Identity(ny_, ny_) : s.We;
     const Eigen::MatrixXd Wu =
@@ -117,16 +125,18 @@ class Dmc {
     N_ = model.horizon();
     P_ = s.P;
     M_ = s.M;
+    off_ = s.horizon_offset;
     const Eigen::Index nY = P_ * ny_, nU = M_ * nu_, nPast = (N_ - 1) * nu_;
     // dynamic matrix A and free-response matrix F
     A_ = Eigen::MatrixXd::Zero(nY, nU);
     for (int i = 1; i <= P_; ++i)
-      for (int j = 1; j <= std::min(i, M_); ++j)
-        A_.block((i - 1) * ny_, (j - 1) * nu_, ny_, nu_) = model.at(i - j + 1);
+      for (int j = 1; j <= std::min(i + off_, M_); ++j)
+        A_.block((i - 1) * ny_, (j - 1) * nu_, ny_, nu_) = model.at(off_ + i - j + 1);
     F_ = Eigen::MatrixXd::Zero(nY, nPast);
     for (int i = 1; i <= P_; ++i)
       for (int k = 1; k <= N_ - 1; ++k)
-        F_.block((i - 1) * ny_, (k - 1) * nu_, ny_, nu_) = model.at(k + i) - model.at(k);
+        F_.block((i - 1) * ny_, (k - 1) * nu_, ny_, nu_) =
+            model.at(k + off_ + i) - model.at(k);
     Eigen::MatrixXd WeBar = Eigen::MatrixXd::Zero(nY, nY), WuBar = Eigen::MatrixXd::Zero(nU, nU);
     for (int i = 0; i < P_; ++i) WeBar.block(i * ny_, i * ny_, ny_, ny_) = We;
     for (int j = 0; j < M_; ++j) WuBar.block(j * nu_, j * nu_, nu_, nu_) = Wu;
@@ -338,7 +348,7 @@ class Dmc {
   }
 
   double Ts_ = 0.0;
-  int N_ = 0, P_ = 0, M_ = 0;
+  int N_ = 0, P_ = 0, M_ = 0, off_ = 0;
   Eigen::Index ny_ = 0, nu_ = 0, n_input_rows_ = 0;
   Eigen::MatrixXd A_, F_, AtWe_, Kfull_, K_;
   std::vector<Row> rows_;
