@@ -2,9 +2,13 @@
 /// @file
 /// Two small controller adapters of the controller concept (controllers/controller.hpp):
 ///
-/// - dobc::OnChannel<C, I, Measurement>: runs a single-measurement controller C on channel I
-///   of a wider measurement vector (the speed loop of Chapter 13 reads ω out of [id, iq, ω]),
-///   so that it can sit in a dobc::Cascade with an inner controller reading the whole vector;
+/// - dobc::OnChannel<C, I, Measurement, IApplied>: runs a single-measurement controller C on
+///   channel I of a wider measurement vector (the speed loop of Chapter 13 reads ω out of
+///   [id, iq, ω]), so that it can sit in a dobc::Cascade with an inner controller reading the
+///   whole vector. With IApplied >= 0 (a single-input C) C is told that the input applied over
+///   the last interval is the measured channel IApplied instead of what it commanded: the outer
+///   loop of a cascade whose inner loop's output is measured (the flow of the Chapter 10 tank,
+///   which the valve limits, feeds the level DOB and DMC; Figure 10.4 "flow measurement");
 /// - dobc::Clamped<C>: limits C's command elementwise to [lo, hi] inside the controller (the
 ///   current reference limit |iq*| <= i_max of a speed loop). The clamped value is the
 ///   controller's output, so a dobc::Cascade passes it back as the "applied" input of the outer
@@ -23,7 +27,7 @@
 namespace dobc {
 
 /// Controller C on channel I of the measurement vector `Measurement_` (file comment).
-template <class C, int I, class Measurement_>
+template <class C, int I, class Measurement_, int IApplied = -1>
 class OnChannel {
  public:
   static constexpr int nc = C::nc;
@@ -37,6 +41,11 @@ class OnChannel {
                 "dobc::OnChannel: the channel index I must be a channel of the Measurement");
   static_assert(InnerMeasurement::RowsAtCompileTime == 1,
                 "dobc::OnChannel: C must read a single measured channel");
+  static_assert(IApplied < 0 || ((Measurement::RowsAtCompileTime == Eigen::Dynamic ||
+                                  IApplied < Measurement::RowsAtCompileTime) &&
+                                 Input::RowsAtCompileTime == 1),
+                "dobc::OnChannel: IApplied must be a channel of the Measurement, and C must have "
+                "a single input");
 
   /// @param c the single-measurement controller
   /// @throws only what moving `c` throws
@@ -52,12 +61,18 @@ class OnChannel {
   /// @param dt        time since the previous sample
   /// @param y         the whole measurement (C reads channel I)
   /// @param r         reference
-  /// @param u_applied input applied over the last interval
+  /// @param u_applied input applied over the last interval (replaced by y(IApplied) when
+  ///                  IApplied >= 0)
   /// @return C's command; never throws (noexcept), allocates nothing
   const Input& update(double t, double dt, const Measurement& y, const Reference& r,
                       const Input& u_applied) noexcept {
     yc_(0) = y(I);
-    return c_.update(t, dt, yc_, r, u_applied);
+    if constexpr (IApplied >= 0) {
+      ua_(0) = y(IApplied);
+      return c_.update(t, dt, yc_, r, ua_);
+    } else {
+      return c_.update(t, dt, yc_, r, u_applied);
+    }
   }
   /// @return C's state; throws only what C::state throws
   State state() const { return c_.state(); }
@@ -88,7 +103,8 @@ class OnChannel {
   template <class DC>
   void derivative(double t, const State& c, const Measurement& y, const Reference& r,
                   const Input& u, DC& dc) const {
-    c_.derivative(t, c, pick(y), r, u, dc);
+    if constexpr (IApplied >= 0) c_.derivative(t, c, pick(y), r, Input(y(IApplied)), dc);
+    else c_.derivative(t, c, pick(y), r, u, dc);
   }
   /// @return C; never throws
   C& inner() { return c_; }
@@ -99,6 +115,7 @@ class OnChannel {
   static InnerMeasurement pick(const Measurement& y) { return InnerMeasurement(y(I)); }
   C c_;
   InnerMeasurement yc_ = InnerMeasurement::Zero();
+  Input ua_ = Input::Zero(Input::RowsAtCompileTime == Eigen::Dynamic ? 1 : Input::RowsAtCompileTime);
 };
 /// `dobc::on_channel<I, Measurement>(c)`.
 /// @param c the single-measurement controller
@@ -106,6 +123,14 @@ class OnChannel {
 template <int I, class Measurement, class C>
 OnChannel<C, I, Measurement> on_channel(C c) {
   return OnChannel<C, I, Measurement>(std::move(c));
+}
+/// `dobc::on_channel_measured_input<I, IApplied, Measurement>(c)`: C reads channel I and is told
+/// that the applied input was the measured channel IApplied.
+/// @param c the single-measurement, single-input controller
+/// @return the adapter; throws only what moving `c` throws
+template <int I, int IApplied, class Measurement, class C>
+OnChannel<C, I, Measurement, IApplied> on_channel_measured_input(C c) {
+  return OnChannel<C, I, Measurement, IApplied>(std::move(c));
 }
 
 /// C with its command clamped elementwise to [lo, hi] (file comment).

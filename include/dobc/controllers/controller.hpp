@@ -381,6 +381,17 @@ class Cascade {
   /// The inner reference (the outer controller's output) at the newest sample.
   /// @return the inner reference; never throws
   const OuterOutput& inner_reference() const { return r_in_; }
+  /// Sets the inner reference held before the outer controller's first output (and handed to
+  /// the outer controller's start() as its previous output): the operating point of a
+  /// cascade started in steady state (the flow set-point of the Chapter 10 tank).
+  /// @param r the inner reference
+  /// @throws dobc::invalid_argument naming "r" (wrong size or not finite)
+  void set_inner_reference(const OuterOutput& r) {
+    validate::require(OuterOutput::RowsAtCompileTime == Eigen::Dynamic || r.size() == r_in_.size(),
+                      "r", "must have the outer controller's output size");
+    validate::finite(r, "r");
+    r_in_ = r;
+  }
 
  private:
   Outer outer_;
