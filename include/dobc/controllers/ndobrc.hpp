@@ -1,0 +1,436 @@
+#pragma once
+/// @file
+/// Nonlinear disturbance-observer-based robust control (NDOBRC) of Chapter 7 for systems with
+/// mismatched disturbances, and its baselines, nonlinear dynamic inversion (NDIC (7.31)) and
+/// NDIC with integral action (NDIC+I (7.52)); the second-order reference prefilter that
+/// supplies ω, ω̇, ω̈ (Fig. 7.1).
+///
+/// System (7.1): ẋ = f(x) + g1(x) u + g2(x) d, y = h(x), written in state-dependent
+/// coefficients (7.17): f(x) = f̄(x) x, h(x) = h̄(x) x, and a feedback law u = α(x) = ᾱ(x) x
+/// (+ reference terms). Composite law (7.5)/(7.50):
+/// @f[ u = \alpha(x) + \beta(x)\,\hat d @f]
+/// with d̂ from the NDO (7.2) (dobc::NonlinearDo) and the compensation gain (7.19)
+/// @f[ \beta(x) = -\left[\bar h(x)\,M(x)^{-1} g_1(x)\right]^{-1}\bar h(x)\,M(x)^{-1} g_2(x),
+///     \qquad M(x) = \bar f(x) + g_1(x)\,\bar\alpha(x) \qquad (7.19) @f]
+/// evaluated on line (compensation_gain()). In the matched case g2 = g1 it is −I (Remark 7.5).
+///
+/// NDIC (7.31) for an output of relative degree 2 (the missile, y = α + kq q):
+/// @f[ u = \frac{\ddot\omega - k_2(L_f h - \dot\omega) - k_1(h - \omega) - L_f^2 h}
+///              {L_{g_1} L_f h} @f]
+/// giving ÿ − ω̈ + k2(ẏ − ω̇) + k1(y − ω) = 0 without disturbances. Its SDC form is
+/// α = ᾱ(x) x + γ(ω, ω̇, ω̈) with
+/// @f[ \bar\alpha(x) = -\frac{k_1\bar h + k_2\ell_1(x) + \ell_2(x)}{L_{g_1}L_f h},\quad
+///     \gamma = \frac{k_1\omega + k_2\dot\omega + \ddot\omega}{L_{g_1}L_f h}
+///     \qquad (7.45)\text{-}(7.49) @f]
+/// where L_f h = ℓ1(x) x and L_f² h = ℓ2(x) x. NDIC+I (7.52) adds −k0 ∫(y − ω) / L_g1 L_f h, the
+/// integral being the controller's state (error dynamics (7.53)).
+///
+/// The model is a class with (for Nx states, one input, Nd disturbances; Model::State an
+/// Nx vector): `h(x)`, `lfh(x)`, `lf2h(x)`, `lglfh(x)` (doubles), `hbar(x)`, `lfh_bar(x)`,
+/// `lf2h_bar(x)` (1 x Nx), `fbar(x)` (Nx x Nx), `g1(x)` (Nx x 1), `g2(x)` (Nx x Nd) and, optionally,
+/// `min_input_gain()` (the smallest |L_g1 L_f h| over its envelope, checked at construction).
+/// dobc::plants::MissilePitchModel (plants/missile_pitch.hpp) is one.
+///
+/// The reference of the inversion laws is the triple r = [ω, ω̇, ω̈] (Eigen::Vector3d); the
+/// prefilter SecondOrderPrefilter is a controller of the concept whose "input" is that triple,
+/// so `dobc::cascade(prefilter, law)` turns the command ω_cmd into the triple (controller
+/// state, integrated with the loop in both forms).
+///
+/// Real time: all laws are allocation-free and never throw (fixed sizes). Near-singular
+/// conditions at run time: |L_g1 L_f h| below the configured floor uses the floor (with the
+/// sign) instead of dividing by ~0; a singular M(x) or h̄ M^{-1} g1 gives β = 0 for that
+/// sample (the baseline law) and compensation_gain() returns false. Construction checks both
+/// with named errors.
+#include <cmath>
+#include <type_traits>
+#include <utility>
+
+#include <Eigen/Core>
+#include <Eigen/LU>
+
+#include "dobc/controllers/controller.hpp"
+#include "dobc/core/validate.hpp"
+
+namespace dobc {
+
+/// Reference triple [ω, ω̇, ω̈] of the relative-degree-2 inversion laws.
+using ReferenceTriple = Eigen::Vector3d;
+
+/// Relative condition number floor below which compensation_gain() calls a matrix singular.
+inline constexpr double kNdobrcRcondFloor = 1e-12;
+
+/// The compensation gain β of (7.19), β = −(h̄ M⁻¹ g1)⁻¹ h̄ M⁻¹ g2, M = f̄ + g1 ᾱ (fixed sizes,
+/// allocation-free).
+/// @param fbar  f̄(x), Nx x Nx
+/// @param g1    g1(x), Nx x Nu
+/// @param g2    g2(x), Nx x Nd
+/// @param hbar  h̄(x), Ny x Nx (Ny = Nu)
+/// @param abar  ᾱ(x), Nu x Nx
+/// @param beta  receives β, Nu x Nd (set to zero when the result is false)
+/// @return false if M or h̄ M⁻¹ g1 is singular (reciprocal condition below kNdobrcRcondFloor)
+///         or the result is not finite; never throws
+template <class FB, class G1, class G2, class HB, class AB, class B>
+bool compensation_gain(const FB& fbar, const G1& g1, const G2& g2, const HB& hbar,
+                       const AB& abar, B& beta) noexcept {
+  constexpr int Nx = FB::RowsAtCompileTime, Nu = G1::ColsAtCompileTime,
+                Nd = G2::ColsAtCompileTime, Ny = HB::RowsAtCompileTime;
+  static_assert(Nx > 0 && Nu > 0 && Nd > 0 && Ny > 0,
+                "dobc::compensation_gain: fixed sizes only (Nx, Nu, Nd, Ny > 0)");
+  static_assert(Ny == Nu, "dobc::compensation_gain: (7.19) needs as many outputs as inputs");
+  using Mx = Eigen::Matrix<double, Nx, Nx>;
+  using Su = Eigen::Matrix<double, Nu, Nu>;
+  const Mx M = fbar + g1 * abar;
+  const Eigen::PartialPivLU<Mx> lu(M);
+  if (!(lu.rcond() > kNdobrcRcondFloor)) {
+    beta.setZero();
+    return false;
+  }
+  const Eigen::Matrix<double, Nx, Nu> mg1 = lu.solve(g1);
+  const Eigen::Matrix<double, Nx, Nd> mg2 = lu.solve(g2);
+  const Su S = hbar * mg1;
+  const Eigen::PartialPivLU<Su> ls(S);
+  if (!(ls.rcond() > kNdobrcRcondFloor)) {
+    beta.setZero();
+    return false;
+  }
+  beta = -ls.solve(Eigen::Matrix<double, Ny, Nd>(hbar * mg2));
+  if (!beta.allFinite()) {
+    beta.setZero();
+    return false;
+  }
+  return true;
+}
+
+namespace detail {
+template <class M, class = void>
+struct has_min_input_gain : std::false_type {};
+template <class M>
+struct has_min_input_gain<M, std::void_t<decltype(std::declval<const M&>().min_input_gain())>>
+    : std::true_type {};
+}  // namespace detail
+
+/// NDIC (7.31): relative-degree-2 dynamic inversion u = [ω̈ − k2(L_f h − ω̇) − k1(h − ω) −
+/// L_f²h] / L_g1 L_f h, a pure law f(t, x, r) (wrap it with ndic_control() or dobc::law()).
+template <class Model>
+class Ndic {
+ public:
+  using State = typename Model::State;
+  static constexpr int nx = Model::nx;
+  using Row = Eigen::Matrix<double, 1, nx>;
+
+  /// @param model      the nominal design model (file comment)
+  /// @param k1         error-dynamics gain k1 > 0 (s² + k2 s + k1 Hurwitz)
+  /// @param k2         error-dynamics gain k2 > 0
+  /// @param gain_floor |L_g1 L_f h| below this is replaced by the floor at run time, > 0; the
+  ///                   model's min_input_gain() (if it has one) must exceed it
+  /// @throws dobc::invalid_argument naming "k1", "k2" (not finite or <= 0), "gain_floor"
+  ///         (not finite or <= 0) or "model" (the input gain L_g1 L_f h of the inversion
+  ///         falls below gain_floor in the model's envelope: the inversion is singular)
+  Ndic(Model model, double k1, double k2, double gain_floor = 1e-3)
+      : model_(std::move(model)), k1_(k1), k2_(k2), floor_(gain_floor) {
+    validate::positive(k1, "k1");
+    validate::positive(k2, "k2");
+    validate::positive(gain_floor, "gain_floor");
+    if constexpr (detail::has_min_input_gain<Model>::value)
+      validate::require(model_.min_input_gain() > floor_, "model",
+                        "the input gain L_g1 L_f h of the inversion (7.31) is (near) zero in "
+                        "the model's envelope (below gain_floor): the inversion is singular");
+  }
+  /// The input gain L_g1 L_f h at x, limited away from zero by the floor (sign kept).
+  /// @param x the state
+  /// @return the gain used by the law; never throws
+  double input_gain(const State& x) const noexcept {
+    const double g = model_.lglfh(x);
+    if (std::abs(g) >= floor_) return g;
+    return g < 0.0 ? -floor_ : floor_;
+  }
+  /// The law (7.31).
+  /// @param x the state
+  /// @param r the reference triple [ω, ω̇, ω̈]
+  /// @return u; never throws
+  double operator()(double, const State& x, const ReferenceTriple& r) const noexcept {
+    return (r(2) - k2_ * (model_.lfh(x) - r(1)) - k1_ * (model_.h(x) - r(0)) - model_.lf2h(x)) /
+           input_gain(x);
+  }
+  /// ᾱ(x) of (7.45)-(7.48): α = ᾱ(x) x + γ.
+  /// @param x the state
+  /// @return ᾱ(x); never throws
+  Row alpha_bar(const State& x) const noexcept {
+    return Row(-(k1_ * model_.hbar(x) + k2_ * model_.lfh_bar(x) + model_.lf2h_bar(x)) /
+               input_gain(x));
+  }
+  /// γ(ω, ω̇, ω̈) of (7.49).
+  /// @param x the state (the input gain depends on it)
+  /// @param r the reference triple
+  /// @return γ; never throws
+  double gamma(const State& x, const ReferenceTriple& r) const noexcept {
+    return (k1_ * r(0) + k2_ * r(1) + r(2)) / input_gain(x);
+  }
+  /// @return the model; never throws
+  const Model& model() const { return model_; }
+  /// @return k1; never throws
+  double k1() const { return k1_; }
+  /// @return k2; never throws
+  double k2() const { return k2_; }
+
+ private:
+  Model model_;
+  double k1_, k2_, floor_;
+};
+
+/// NDIC (7.31) as a controller of the concept (stateless; measurement x, reference the triple).
+/// @param model the nominal design model
+/// @param k1    gain k1 > 0
+/// @param k2    gain k2 > 0
+/// @return dobc::law over Ndic
+/// @throws dobc::invalid_argument as Ndic's constructor
+template <class Model>
+auto ndic_control(Model model, double k1, double k2) {
+  return law<Eigen::Matrix<double, 1, 1>, typename Model::State, ReferenceTriple>(
+      Ndic<Model>(std::move(model), k1, k2));
+}
+
+/// NDIC+I (7.52): u = u_ndic − k0 η / L_g1 L_f h with η = ∫(y − ω) the controller's state
+/// (nc = 1); error dynamics (7.53) e''' + k2 e'' + k1 e' + k0 e = 0 without disturbances.
+template <class Model>
+class NdicIntegral {
+ public:
+  static constexpr int nc = 1;
+  using Input = Eigen::Matrix<double, 1, 1>;
+  using Measurement = typename Model::State;
+  using Reference = ReferenceTriple;
+  using State = Eigen::Matrix<double, 1, 1>;
+
+  /// @param model the nominal design model
+  /// @param k0    integral gain > 0 (the book's k0 = 20, l.2168)
+  /// @param k1    gain k1 > 0
+  /// @param k2    gain k2 > 0 (s³ + k2 s² + k1 s + k0 Hurwitz: k1 k2 > k0)
+  /// @throws dobc::invalid_argument naming "k0" (not finite, <= 0, or k1 k2 <= k0: (7.53) not
+  ///         Hurwitz), or what Ndic's constructor throws
+  NdicIntegral(Model model, double k0, double k1, double k2)
+      : ndic_(std::move(model), k1, k2), k0_(k0) {
+    validate::positive(k0, "k0");
+    validate::require(k1 * k2 > k0, "k0",
+                      "k1 k2 must exceed k0 (s^3 + k2 s^2 + k1 s + k0 of (7.53) Hurwitz)");
+  }
+  // sampled form: trapezoidal integral of y − ω between samples
+  /// Begins a run; the next update() does not integrate (η is kept). Never throws.
+  void start(double, const Input&) { first_ = true; }
+  /// One sample: η += dt (e_prev + e)/2 (skipped on the first sample and when dt = 0), then
+  /// the law.
+  /// @param t  sample time
+  /// @param dt time since the previous sample
+  /// @param x  measured state
+  /// @param r  reference triple
+  /// @return the command; never throws, allocates nothing
+  const Input& update(double t, double dt, const Measurement& x, const Reference& r,
+                      const Input&) noexcept {
+    const double e = ndic_.model().h(x) - r(0);
+    if (!first_ && dt > 0.0) eta_(0) += 0.5 * dt * (e_prev_ + e);
+    first_ = false;
+    e_prev_ = e;
+    u_(0) = law(t, eta_(0), x, r);
+    return u_;
+  }
+  // continuous form
+  /// @return η; never throws
+  State state() const { return eta_; }
+  /// Writes back η (continuous form). Never throws.
+  /// @param c the state η
+  void set_state(double, const State& c, const Measurement&) { eta_ = c; }
+  /// @param t time
+  /// @param c the state η
+  /// @param x measured state
+  /// @param r reference triple
+  /// @return u = u_ndic − k0 η / L_g1 L_f h; never throws
+  Input output(double t, const State& c, const Measurement& x, const Reference& r) const {
+    return Input(law(t, c(0), x, r));
+  }
+  /// dη = h(x) − ω.
+  /// @param x  measured state
+  /// @param r  reference triple
+  /// @param dc receives dη/dt; never throws
+  template <class DC>
+  void derivative(double, const State&, const Measurement& x, const Reference& r, const Input&,
+                  DC& dc) const {
+    dc(0) = ndic_.model().h(x) - r(0);
+  }
+  /// @return η; never throws
+  double integral() const { return eta_(0); }
+  /// @return the inner NDIC law; never throws
+  const Ndic<Model>& ndic() const { return ndic_; }
+  /// @return k0; never throws
+  double k0() const { return k0_; }
+
+ private:
+  double law(double t, double eta, const Measurement& x, const Reference& r) const noexcept {
+    return ndic_(t, x, r) - k0_ * eta / ndic_.input_gain(x);
+  }
+  Ndic<Model> ndic_;
+  double k0_;
+  State eta_ = State::Zero();
+  Input u_ = Input::Zero();
+  double e_prev_ = 0.0;
+  bool first_ = true;
+};
+
+/// The NDOBRC law (7.50) as the κ of dobc::Ndobc (controllers/ndobc.hpp):
+/// κ(t, x, r, d̂) = u_ndic(x, r) + β(x) d̂, β(x) of (7.19) from the model's f̄, h̄, g1, g2 and
+/// the NDIC's ᾱ(x), on line.
+template <class Model>
+class NdobrcLaw {
+ public:
+  using State = typename Model::State;
+  static constexpr int nx = Model::nx, nd = Model::nd;
+  using Beta = Eigen::Matrix<double, 1, nd>;
+
+  /// @param ndic the baseline NDIC (7.31)
+  /// @param x_check states at which M(x) and h̄ M⁻¹ g1 must be regular (e.g. the initial state
+  ///        and the trim of the envelope); may be empty
+  /// @throws dobc::invalid_argument naming "x_check" (not finite), "alpha_bar" (M(x) = f̄ +
+  ///         g1 ᾱ singular at a checked state) or "hbar" (h̄ M⁻¹ g1 singular there)
+  template <class... X>
+  explicit NdobrcLaw(Ndic<Model> ndic, const X&... x_check) : ndic_(std::move(ndic)) {
+    (require_regular_at(x_check), ...);
+  }
+  /// Throws unless (7.19) is well defined at x.
+  /// @param x the state
+  /// @throws dobc::invalid_argument naming "x_check", "alpha_bar" or "hbar" (constructor)
+  void require_regular_at(const State& x) const {
+    validate::finite(x, "x_check");
+    const auto& m = ndic_.model();
+    using Mx = Eigen::Matrix<double, nx, nx>;
+    const Mx M = m.fbar(x) + m.g1(x) * ndic_.alpha_bar(x);
+    validate::require(Eigen::PartialPivLU<Mx>(M).rcond() > kNdobrcRcondFloor, "alpha_bar",
+                      "M(x) = fbar(x) + g1(x) alpha_bar(x) is singular: (7.19) undefined");
+    Beta b;
+    validate::require(compensation_gain(m.fbar(x), m.g1(x), m.g2(x), m.hbar(x),
+                                        ndic_.alpha_bar(x), b),
+                      "hbar", "hbar(x) M(x)^-1 g1(x) is singular: (7.19) undefined");
+  }
+  /// β(x) of (7.19).
+  /// @param x  the state
+  /// @param ok receives false if (7.19) is singular at x (β = 0 then)
+  /// @return β(x); never throws
+  Beta beta(const State& x, bool& ok) const noexcept {
+    const auto& m = ndic_.model();
+    Beta b;
+    ok = compensation_gain(m.fbar(x), m.g1(x), m.g2(x), m.hbar(x), ndic_.alpha_bar(x), b);
+    return b;
+  }
+  /// β(x) of (7.19) (zero where singular).
+  /// @param x the state
+  /// @return β(x); never throws
+  Beta beta(const State& x) const noexcept {
+    bool ok = true;
+    return beta(x, ok);
+  }
+  /// κ(t, x, r, d̂) = u_ndic + β(x) d̂ (7.50).
+  /// @param t     time
+  /// @param x     the state
+  /// @param r     reference triple
+  /// @param d_hat the NDO's estimate
+  /// @return u; never throws
+  template <class D>
+  double operator()(double t, const State& x, const ReferenceTriple& r,
+                    const D& d_hat) const noexcept {
+    return ndic_(t, x, r) + (beta(x) * d_hat)(0);
+  }
+  /// @return the baseline NDIC; never throws
+  const Ndic<Model>& ndic() const { return ndic_; }
+
+ private:
+  Ndic<Model> ndic_;
+};
+
+/// Second-order reference prefilter ω/ω_cmd = ωn² / (s² + 2ζωn s + ωn²) (Fig. 7.1), a
+/// controller of the concept whose output ("Input") is the triple [ω, ω̇, ω̈] and whose
+/// reference is ω_cmd: the outer controller of `dobc::cascade(prefilter, law)`. State [ω, ω̇].
+/// Sampled form: one RK4 step over the sample interval with ω_cmd of the previous sample held
+/// (ZOH), then the triple at the new sample. Continuous form: integrated with the loop.
+/// @tparam Measurement_ the measurement type of the loop (the prefilter ignores it)
+template <class Measurement_>
+class SecondOrderPrefilter {
+ public:
+  static constexpr int nc = 2;
+  using Input = ReferenceTriple;
+  using Measurement = Measurement_;
+  using Reference = double;
+  using State = Eigen::Vector2d;
+
+  /// @param wn   natural frequency ωn [rad/s], > 0
+  /// @param zeta damping ratio ζ, > 0
+  /// @throws dobc::invalid_argument naming "wn" or "zeta" (not finite or <= 0)
+  SecondOrderPrefilter(double wn, double zeta) : wn_(wn), zeta_(zeta) {
+    validate::positive(wn, "wn");
+    validate::positive(zeta, "zeta");
+  }
+  /// Sets [ω, ω̇].
+  /// @param w  ω
+  /// @param wd ω̇
+  /// @throws dobc::invalid_argument naming "w" or "wd" (not finite)
+  void reset(double w = 0.0, double wd = 0.0) {
+    validate::finite(w, "w");
+    validate::finite(wd, "wd");
+    c_ = State(w, wd);
+  }
+  /// Begins a run (the state is kept; the next update holds its ω_cmd for the first
+  /// interval). Never throws.
+  void start(double, const Input&) { first_ = true; }
+  /// One sample (class comment).
+  /// @param dt   time since the previous sample
+  /// @param wcmd the command ω_cmd
+  /// @return the triple [ω, ω̇, ω̈]; never throws, allocates nothing
+  const Input& update(double, double dt, const Measurement&, const Reference& wcmd,
+                      const Input&) noexcept {
+    if (first_) r_prev_ = wcmd;
+    if (!first_ && dt > 0.0 && std::isfinite(wcmd)) {
+      const State k1 = f(c_, r_prev_), k2 = f(c_ + 0.5 * dt * k1, r_prev_),
+                  k3 = f(c_ + 0.5 * dt * k2, r_prev_), k4 = f(c_ + dt * k3, r_prev_);
+      c_ += dt / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+    }
+    first_ = false;
+    if (std::isfinite(wcmd)) r_prev_ = wcmd;
+    out_ = triple(c_, r_prev_);
+    return out_;
+  }
+  /// @return [ω, ω̇]; never throws
+  State state() const { return c_; }
+  /// Writes back [ω, ω̇]. Never throws.
+  /// @param c the state
+  void set_state(double, const State& c, const Measurement&) { c_ = c; }
+  /// @param c    the state
+  /// @param wcmd the command
+  /// @return the triple; never throws
+  Input output(double, const State& c, const Measurement&, const Reference& wcmd) const {
+    return triple(c, wcmd);
+  }
+  /// @param c    the state
+  /// @param wcmd the command
+  /// @param dc   receives [ω̇, ω̈]; never throws
+  template <class DC>
+  void derivative(double, const State& c, const Measurement&, const Reference& wcmd,
+                  const Input&, DC& dc) const {
+    dc = f(c, wcmd);
+  }
+  /// @return ωn; never throws
+  double wn() const { return wn_; }
+  /// @return ζ; never throws
+  double zeta() const { return zeta_; }
+
+ private:
+  State f(const State& c, double r) const noexcept {
+    return State(c(1), wn_ * wn_ * (r - c(0)) - 2.0 * zeta_ * wn_ * c(1));
+  }
+  Input triple(const State& c, double r) const noexcept {
+    const State d = f(c, r);
+    return Input(c(0), c(1), d(1));
+  }
+  double wn_, zeta_;
+  State c_ = State::Zero();
+  double r_prev_ = 0.0;
+  Input out_ = Input::Zero();
+  bool first_ = true;
+};
+
+}  // namespace dobc
