@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/Eigenvalues>
+
 #include "dobc/sim/cli.hpp"
 #include "scenarios/ch07.hpp"
 
@@ -86,15 +88,25 @@ int main(int argc, char** argv) try {
         c == ch07::Case::external ? "external disturbances"
         : c == ch07::Case::plus20 ? "f1, f2 +20 %"
                                   : "f1 -20 %, f2 -7 %";
+    // the book's axis ranges (tick labels around each caption)
+    const char* lim_a[3] = {"ylim.output = -2, 12\nylim.fin = -8, 2\n",
+                            "ylim.output = 0, 12\nylim.fin = -8, 2\n",
+                            "ylim.output = -100, 150\nylim.fin = -150, 50\n"};
+    const char* lim_b[3] = {
+        "ylim.alpha = -2, 12\nylim.pitchrate = -10, 30\nylim.delta = -8, 2\n",
+        "ylim.alpha = 0, 12\nylim.pitchrate = -10, 30\nylim.delta = -8, 2\n",
+        "ylim.alpha = -50, 100\nylim.pitchrate = -50, 100\nylim.delta = -100, 50\n"};
     write_fig(dir + "/fig_7_" + fo + ".csv", tr, {{"y", "output"}, {"u", "fin"}}, true);
     dobc::sim::write_meta(dir + "/fig_7_" + fo + ".meta",
                           "Figure 7." + fo + ": output and commanded fin deflection, " + what,
-                          "ylabel.output = Output y (deg)\nylabel.fin = Commanded fin u (deg)\n");
+                          std::string("ylabel.output = Output y (deg)\nylabel.fin = Commanded fin "
+                                      "u (deg)\n") + lim_a[ci]);
     write_fig(dir + "/fig_7_" + fs + ".csv", tr,
               {{"alpha", "alpha"}, {"q", "pitchrate"}, {"delta", "delta"}}, false);
     dobc::sim::write_meta(dir + "/fig_7_" + fs + ".meta", "Figure 7." + fs + ": states, " + what,
-                          "ylabel.alpha = Angle of attack (deg)\nylabel.pitchrate = Pitch rate "
-                          "(deg/s)\nylabel.delta = Tail fin deflection (deg)\n");
+                          std::string("ylabel.alpha = Angle of attack (deg)\nylabel.pitchrate = "
+                                      "Pitch rate (deg/s)\nylabel.delta = Tail fin deflection "
+                                      "(deg)\n") + lim_b[ci]);
     const std::string pre = std::string("fig7_") + fo + "." + ch07::name(c) + ".";
     for (int j = 0; j < 3; ++j) {
       const std::string pm = pre + ch07::name(methods[j]) + ".";
@@ -116,7 +128,27 @@ int main(int argc, char** argv) try {
         sum.add(pm + "peak_deviation_deg", w.peak);
       }
     }
+    if (c != ch07::Case::external) {
+      // NDIC's offset: the true plant's closed-loop steady state, and the gain formula with the
+      // lumped disturbance [Δf1(x), Δf2(x), 0] there
+      const auto p = ch07::case_params(su, c);
+      const Eigen::Vector3d xs = ch07::ndic_steady_state(su, p, Eigen::Vector3d::Zero(), su.wcmd);
+      const dobc::plants::MissileAero a(su.p);
+      const Eigen::Vector3d dl((p.f1_scale - 1.0) * a.f1(xs(0)), (p.f2_scale - 1.0) * a.f2(xs(0)), 0.0);
+      sum.add(pre + "NDIC.offset_predicted_deg", ch07::ndic_offset_predicted(su, xs, dl));
+      sum.add(pre + "NDIC.offset_steady_state_solve_deg", xs(0) + su.p.kq * xs(1) - su.wcmd);
+      for (int j : {0, 2})
+        sum.add(pre + ch07::name(methods[j]) + ".peak_deviation_percent_of_step",
+                100.0 * ch07::window(tr[j], 0.0, 10.0).peak / su.wcmd);
+    }
     if (c == ch07::Case::external) {
+      Eigen::Matrix3d C;  // companion matrix of s^3 + k2 s^2 + k1 s + k0 (7.53)
+      C << -su.k2, -su.k1, -su.k0, 1, 0, 0, 0, 1, 0;
+      const Eigen::Vector3cd ev = C.eigenvalues();
+      std::ostringstream os;
+      os.precision(5);
+      for (int i = 0; i < 3; ++i) os << (i ? " " : "") << ev(i).real();
+      sum.add("ndici.roots_of_7_53", os.str());
       const Eigen::Vector3d d = su.dist(1e9);
       const Eigen::Vector3d xs = ch07::ndic_steady_state(su, su.p, d, su.wcmd);
       sum.add(pre + "NDIC.offset_predicted_deg", ch07::ndic_offset_predicted(su, xs, d));

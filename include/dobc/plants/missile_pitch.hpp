@@ -34,6 +34,10 @@
 namespace dobc {
 namespace plants {
 
+namespace detail {
+inline constexpr double missile_pi = 3.14159265358979323846;
+}  // namespace detail
+
 /// Physical data of the missile (book l.2095-2099, FOUND) and the uncertainty scales.
 struct MissilePitchParams {
   double W = 4410.0;      ///< mass [kg] (FOUND; the book calls it W)
@@ -65,9 +69,9 @@ struct MissilePitchParams {
     validate::finite(f2_scale, "f2_scale");
   }
   /// @return K_α = 180 g Q S / (π W V) [1/s] (1.612508 for the FOUND data); never throws
-  double k_alpha() const { return 180.0 * g * Q * S / (M_PI * W * V); }
+  double k_alpha() const { return 180.0 * g * Q * S / (detail::missile_pi * W * V); }
   /// @return K_q = 180 Q S d / (π Iyy) [1/s^2] (636.3633 for the FOUND data); never throws
-  double k_q() const { return 180.0 * Q * S * d / (M_PI * Iyy); }
+  double k_q() const { return 180.0 * Q * S * d / (detail::missile_pi * Iyy); }
 };
 
 /// The nominal aerodynamics (7.26)-(7.28) and their derivatives in α (the derivatives are
@@ -75,8 +79,8 @@ struct MissilePitchParams {
 struct MissileAero {
   double Ka = 0.0, Kq = 0.0;
   explicit MissileAero(const MissilePitchParams& p) : Ka(p.k_alpha()), Kq(p.k_q()) {}
-  static double c(double a) { return std::cos(M_PI * a / 180.0); }
-  static double s(double a) { return std::sin(M_PI * a / 180.0); }
+  static double c(double a) { return std::cos(detail::missile_pi * a / 180.0); }
+  static double s(double a) { return std::sin(detail::missile_pi * a / 180.0); }
   /// Normal-force polynomial and its derivative (degree-3, odd).
   static double pn(double a) { return 1.03e-4 * a * a * a - 9.45e-3 * a * std::abs(a) - 0.170 * a; }
   static double pn_d(double a) { return 3.09e-4 * a * a - 1.89e-2 * std::abs(a) - 0.170; }
@@ -89,7 +93,7 @@ struct MissileAero {
   /// @return f1(α) (7.26); never throws
   double f1(double a) const { return Ka * c(a) * pn(a); }
   /// @return df1/dα; never throws
-  double f1_d(double a) const { return Ka * (c(a) * pn_d(a) - (M_PI / 180.0) * s(a) * pn(a)); }
+  double f1_d(double a) const { return Ka * (c(a) * pn_d(a) - (detail::missile_pi / 180.0) * s(a) * pn(a)); }
   /// @return f1(α)/α (7.43) (finite at α = 0); never throws
   double f1_bar(double a) const { return Ka * c(a) * pn_bar(a); }
   /// @return f2(α) (7.26); never throws
@@ -101,7 +105,7 @@ struct MissileAero {
   /// @return b1(α) (7.27); never throws
   double b1(double a) const { return -3.4e-2 * Ka * c(a); }
   /// @return db1/dα; never throws
-  double b1_d(double a) const { return 3.4e-2 * Ka * (M_PI / 180.0) * s(a); }
+  double b1_d(double a) const { return 3.4e-2 * Ka * (detail::missile_pi / 180.0) * s(a); }
   /// @return b2 (7.28); never throws
   double b2() const { return -0.206 * Kq; }
 };
