@@ -251,6 +251,47 @@ int main() {
     }
   }
 
+  // Figs. 7.6-7.7's wide axes (book: y −100…150, u −150…50): in the second case the −7 % f2
+  // destabilises NDIC when k1 is small. With the PROPOSED k1 = 100, k2 = 20 the NDIC steady
+  // state near the trim is stable (largest real part of the closed-loop Jacobian's
+  // eigenvalues −4.13); with k1 = 16, k2 = 10 it has an eigenvalue at +1.64 and the simulated NDIC leaves the model's envelope |α| <= 20 deg (it settles near
+  // y ≈ 79 deg), the magnitude of the book's axes (chapters/ch07.md)
+  {
+    const pl::MissilePitchParams p2 = ch07::case_params(su, ch07::Case::minus20_7);
+    auto max_re = [&](const ch07::Setup& s) {
+      const V3 xs = ch07::ndic_steady_state(s, p2, V3::Zero(), s.wcmd);
+      CHECK_NEAR(xs(0) + s.p.kq * xs(1), s.wcmd + ch07::ndic_offset_predicted(
+          s, xs, V3((p2.f1_scale - 1.0) * pl::MissileAero(s.p).f1(xs(0)),
+                    (p2.f2_scale - 1.0) * pl::MissileAero(s.p).f2(xs(0)), 0.0)), 1e-9);
+      return ch07::ndic_closed_loop_jacobian(s, p2, xs, s.wcmd).eigenvalues().real().maxCoeff();
+    };
+    const double re_proposed = max_re(su);
+    ch07::Setup low = su;
+    low.k1 = 16.0;
+    low.k2 = 10.0;
+    const double re_low = max_re(low);
+    std::printf("case 2, NDIC near-trim steady state: max Re(eig) = %.4f (k1 = 100, k2 = 20), "
+                "%.4f (k1 = 16, k2 = 10)\n", re_proposed, re_low);
+    CHECK(re_proposed < -1.0);
+    CHECK(re_low > 0.0);
+    const ch07::Trace tl = ch07::run_method(low, ch07::Method::ndic, p2, ch07::NoDisturbance{}, 10.0);
+    CHECK(tl.ok);
+    const double a_end = tl.log.column("alpha").back();
+    CHECK(a_end > 20.0);
+    CHECK(tl.log.column("y").back() < 150.0);  // still inside the book's Fig. 7.6 axis
+  }
+
+  // the inversion's input gain (b1 + kq b2)/t1 vanishes at α = 0 for kq = −b1(0)/b2: rejected
+  {
+    pl::MissilePitchParams bad = su.p;
+    bad.kq = -pl::MissileAero(su.p).b1(0.0) / pl::MissileAero(su.p).b2();
+    CHECK_THROWS_NAMING(dobc::Ndic<ch07::Model>(ch07::Model(bad), su.k1, su.k2), "model");
+    CHECK(ch07::Model(su.p).min_input_gain() > 70.0);  // |b1 + kq b2|/t1 >= 78.9 1/s^2
+    pl::MissilePitchParams neg = su.p;
+    neg.t1 = -0.1;
+    CHECK_THROWS_NAMING(pl::MissilePitch{neg}, "t1");
+  }
+
   // update() of the three deployed loops allocates nothing
   {
     auto l0 = dobc::make_loop(ch07::make_ndobrc(su));

@@ -252,6 +252,26 @@ inline V3 ndic_steady_state(const Setup& su, const pl::MissilePitchParams& p, co
   };
   return newton3(fn, trim(su.p, w));
 }
+/// Jacobian of the NDIC closed loop ẋ = f_true(x) + g1 u_ndic(x, [ω, 0, 0]) at x (forward
+/// differences): its eigenvalues decide the local stability of a steady state.
+inline Eigen::Matrix3d ndic_closed_loop_jacobian(const Setup& su, const pl::MissilePitchParams& p,
+                                                 const V3& x, double w) {
+  const pl::MissilePitch plant(p);
+  const dobc::Ndic<Model> ndic = make_ndic(su);
+  auto fn = [&](const V3& z) {
+    const double u = ndic(0.0, z, dobc::ReferenceTriple(w, 0.0, 0.0));
+    return V3(plant.derivative(0.0, z, pl::MissilePitch::Input(u), V3::Zero()));
+  };
+  Eigen::Matrix3d J;
+  const V3 f0 = fn(x);
+  for (int j = 0; j < 3; ++j) {
+    V3 z = x;
+    z(j) += 1e-6;
+    J.col(j) = (fn(z) - f0) / 1e-6;
+  }
+  return J;
+}
+
 /// NDIC offset its closed-loop gains predict for constant d (from ÿ of (7.31) with the
 /// disturbance; derivation on docs/chapters/ch07.md):
 /// y − ω = [k2 (d1 + kq d2) + m1(x) d1 + d2 + (b1 + kq b2) d3] / k1 at the steady state x.
