@@ -1,11 +1,12 @@
 #pragma once
 /// @file
 /// Umbrella header of the controllers: the controller concept and its adapters (law, Decimated,
-/// Cascade), the composite DOBC templates (Dobc: u = u_b + K_d d̂; Ndobc: u = κ(x, d̂)), state feedback, the Chapter 1 regulators, the Chapter 8 arbitrary-relative-degree NDOBC.
+/// Cascade), the composite DOBC templates (Dobc: u = u_b + K_d d̂; Ndobc: u = κ(x, d̂)), state feedback, the Chapter 1 regulators, the Chapter 7 NDOBRC family (NDIC, NDIC+I, prefilter), the Chapter 8 arbitrary-relative-degree NDOBC.
 #include "dobc/controllers/arbitrary_degree.hpp"
 #include "dobc/controllers/composite.hpp"
 #include "dobc/controllers/controller.hpp"
 #include "dobc/controllers/ndobc.hpp"
+#include "dobc/controllers/ndobrc.hpp"
 #include "dobc/controllers/setpoint_control.hpp"
 #include "dobc/controllers/sliding_mode.hpp"
 #include "dobc/controllers/state_feedback.hpp"
