@@ -77,7 +77,7 @@ int main() {
     H << 1, 0, 0, 0, 1, 1;
     A << -0.5, 0.2, 0.1, 0.3, -1.0, 0.4;
     Eigen::Matrix2d B;
-    CHECK(dobc::compensation_gain(F, G, G, H, A, B));
+    CHECK(dobc::ndobrc_gain(F, G, G, H, A, B));
     CHECK((B + Eigen::Matrix2d::Identity()).norm() < 1e-12);
   }
 

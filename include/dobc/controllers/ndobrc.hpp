@@ -12,7 +12,7 @@
 /// with d̂ from the NDO (7.2) (dobc::NonlinearDo) and the compensation gain (7.19)
 /// @f[ \beta(x) = -\left[\bar h(x)\,M(x)^{-1} g_1(x)\right]^{-1}\bar h(x)\,M(x)^{-1} g_2(x),
 ///     \qquad M(x) = \bar f(x) + g_1(x)\,\bar\alpha(x) \qquad (7.19) @f]
-/// evaluated on line (compensation_gain()). In the matched case g2 = g1 it is −I (Remark 7.5).
+/// evaluated on line (ndobrc_gain()). In the matched case g2 = g1 it is −I (Remark 7.5).
 ///
 /// NDIC (7.31) for an output of relative degree 2 (the missile, y = α + kq q):
 /// @f[ u = \frac{\ddot\omega - k_2(L_f h - \dot\omega) - k_1(h - \omega) - L_f^2 h}
@@ -39,7 +39,7 @@
 /// Real time: all laws are allocation-free and never throw (fixed sizes). Near-singular
 /// conditions at run time: |L_g1 L_f h| below the configured floor uses the floor (with the
 /// sign) instead of dividing by ~0; a singular M(x) or h̄ M^{-1} g1 gives β = 0 for that
-/// sample (the baseline law) and compensation_gain() returns false. Construction checks both
+/// sample (the baseline law) and ndobrc_gain() returns false. Construction checks both
 /// with named errors.
 #include <cmath>
 #include <type_traits>
@@ -56,7 +56,7 @@ namespace dobc {
 /// Reference triple [ω, ω̇, ω̈] of the relative-degree-2 inversion laws.
 using ReferenceTriple = Eigen::Vector3d;
 
-/// Relative condition number floor below which compensation_gain() calls a matrix singular.
+/// Relative condition number floor below which ndobrc_gain() calls a matrix singular.
 inline constexpr double kNdobrcRcondFloor = 1e-12;
 
 /// The compensation gain β of (7.19), β = −(h̄ M⁻¹ g1)⁻¹ h̄ M⁻¹ g2, M = f̄ + g1 ᾱ (fixed sizes,
@@ -70,13 +70,13 @@ inline constexpr double kNdobrcRcondFloor = 1e-12;
 /// @return false if M or h̄ M⁻¹ g1 is singular (reciprocal condition below kNdobrcRcondFloor)
 ///         or the result is not finite; never throws
 template <class FB, class G1, class G2, class HB, class AB, class B>
-bool compensation_gain(const FB& fbar, const G1& g1, const G2& g2, const HB& hbar,
+bool ndobrc_gain(const FB& fbar, const G1& g1, const G2& g2, const HB& hbar,
                        const AB& abar, B& beta) noexcept {
   constexpr int Nx = FB::RowsAtCompileTime, Nu = G1::ColsAtCompileTime,
                 Nd = G2::ColsAtCompileTime, Ny = HB::RowsAtCompileTime;
   static_assert(Nx > 0 && Nu > 0 && Nd > 0 && Ny > 0,
-                "dobc::compensation_gain: fixed sizes only (Nx, Nu, Nd, Ny > 0)");
-  static_assert(Ny == Nu, "dobc::compensation_gain: (7.19) needs as many outputs as inputs");
+                "dobc::ndobrc_gain: fixed sizes only (Nx, Nu, Nd, Ny > 0)");
+  static_assert(Ny == Nu, "dobc::ndobrc_gain: (7.19) needs as many outputs as inputs");
   using Mx = Eigen::Matrix<double, Nx, Nx>;
   using Su = Eigen::Matrix<double, Nu, Nu>;
   const Mx M = fbar + g1 * abar;
@@ -304,7 +304,7 @@ class NdobrcLaw {
     validate::require(Eigen::PartialPivLU<Mx>(M).rcond() > kNdobrcRcondFloor, "alpha_bar",
                       "M(x) = fbar(x) + g1(x) alpha_bar(x) is singular: (7.19) undefined");
     Beta b;
-    validate::require(compensation_gain(m.fbar(x), m.g1(x), m.g2(x), m.hbar(x),
+    validate::require(ndobrc_gain(m.fbar(x), m.g1(x), m.g2(x), m.hbar(x),
                                         ndic_.alpha_bar(x), b),
                       "hbar", "hbar(x) M(x)^-1 g1(x) is singular: (7.19) undefined");
   }
@@ -315,7 +315,7 @@ class NdobrcLaw {
   Beta beta(const State& x, bool& ok) const noexcept {
     const auto& m = ndic_.model();
     Beta b;
-    ok = compensation_gain(m.fbar(x), m.g1(x), m.g2(x), m.hbar(x), ndic_.alpha_bar(x), b);
+    ok = ndobrc_gain(m.fbar(x), m.g1(x), m.g2(x), m.hbar(x), ndic_.alpha_bar(x), b);
     return b;
   }
   /// β(x) of (7.19) (zero where singular).
