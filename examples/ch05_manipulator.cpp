@@ -20,7 +20,7 @@ int main(int argc, char** argv) try {
           "J(theta) theta'' + G = u + c2 d, c2 = [0; 1], CTC (5.23) kp = 30, kv = 7.5, "
           "A = [0 2; -2 0], C = [1 0]: book (FOUND). PROPOSED: point-mass arm m1 = 10 kg, "
           "m2 = 2 kg, l1 = l2 = 1 m, g = 9.81; d = 10 sin 2t from t = 0; theta_d1 = "
-          "0.75(1 - cos(pi t/5)) then 1.5, theta_d2 = 1 - exp(-t); x(0) = 0; "
+          "0.75(1 - cos(pi t/5)) then 1.5, theta_d2 = 1 - (1 + 2t) exp(-2t); x(0) = 0; "
           "p(x) = K c2^T J(theta) theta', K = [10; 10]; xi_hat(0) = 0; RK4 h = 1e-3 s");
 
   // observer gain: Theorem 3.2 (3.27)-(3.28) with alpha0 = 1, Q = diag(160, 240)

@@ -115,8 +115,12 @@ int main() {
     std::printf("continuous nominal: max |NDOBC - CTC| = %.3g, max |d_hat| = %.3g\n", diff, dh);
     CHECK(diff < 1e-9);
     CHECK(dh < 1e-9);
-    // the nominal CTC follows the reference: e'' + 7.5 e' + 30 e = 0 from e'(0) = -1 (link 2)
-    CHECK(ch05::stats_after(ctc.log, ch05::tracking_error(ctc, 2), 5.0).peak < 1e-6);
+    // the reference starts at rest like the arm (e(0) = ė(0) = 0), so the nominal CTC loop
+    // ë + 7.5 ė + 30 e = 0 tracks it exactly (round-off and RK4 error only)
+    const double e1 = ch05::stats_after(ctc.log, ch05::tracking_error(ctc, 1), 0.0).peak;
+    const double e2 = ch05::stats_after(ctc.log, ch05::tracking_error(ctc, 2), 0.0).peak;
+    std::printf("nominal CTC tracking error: %.3g, %.3g rad\n", e1, e2);
+    CHECK(e1 < 1e-9 && e2 < 1e-9);
   }
   {
     double du[2];

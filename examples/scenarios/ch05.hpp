@@ -5,10 +5,10 @@
 //
 // FOUND (book l.1560-1650): J(θ)θ̈ + G(θ, θ̇) = u + c2 d with c2 = [0; 1] (the torque on link 2);
 // the CTC law (5.23) with kp_i = 30, kv_i = 7.5 (l.1603); the exosystem ξ' = A ξ, d = C ξ with
-// A = [0 2; -2 0], C = [1 0] (l.1610-1613); observer gain K = [k1; k2] (values lost).
+// A = [0 2; -2 0], C = [1 0] (l.1612–1614); observer gain K = [k1; k2] (values lost).
 // PROPOSED (docs/parameters.md, Chapter 5): the arm (plants/two_link_manipulator.hpp:
 // m1 = 10 kg, m2 = 2 kg, l1 = l2 = 1 m); d = 10 sin 2t N m from t = 0 (ξ(0) = [0; 10]); the
-// reference θd1 = 0.75(1 - cos(πt/5)) for t <= 5 s then 1.5 rad, θd2 = 1 - e^{-t}; θ(0) = 0,
+// reference θd1 = 0.75(1 - cos(πt/5)) for t < 5 s then 1.5 rad, θd2 = 1 - (1 + 2t)e^{-2t}; θ(0) = 0,
 // θ̇(0) = 0; the design function p(x) = K c2ᵀ J(θ) θ̇ (the link-2 row of the generalised
 // momentum), which makes l(x) g2(x) = K exactly (α(x) ≡ α0 = 1); K = [10; 10], the Theorem 3.2
 // design (3.27)-(3.28) with α0 = 1 and Q = diag(160, 240); RK4 step 1e-3 s.
@@ -45,7 +45,7 @@ struct Setup {
   dobc::plants::TwoLinkParams arm;  // PROPOSED (plant header)
   double kp = 30.0;                 // FOUND, l.1603
   double kv = 7.5;                  // FOUND, l.1603
-  double omega = 2.0;               // FOUND: A = [0 2; -2 0] (l.1610-1613)
+  double omega = 2.0;               // FOUND: A = [0 2; -2 0] (l.1612–1614)
   double amplitude = 10.0;          // PROPOSED: d = 10 sin 2t (Fig. 5.4 axis)
   V2 K = V2(10.0, 10.0);            // PROPOSED: Theorem 3.2 with alpha0 = 1, Q = diag(160, 240)
   V4 x0 = V4::Zero();               // PROPOSED
@@ -62,9 +62,12 @@ inline Eigen::Matrix2d exo_A(double omega = 2.0) {
 inline Eigen::Matrix<double, 1, 2> exo_C() { return Eigen::Matrix<double, 1, 2>(1.0, 0.0); }
 
 /// The reference trajectory (PROPOSED) with its derivatives, as a signal returning
-/// r = [θd1, θd2, θ̇d1, θ̇d2, θ̈d1, θ̈d2]. θ̈d1 jumps at t = 5 s (declared as a breakpoint).
+/// r = [θd1, θd2, θ̇d1, θ̇d2, θ̈d1, θ̈d2]: θd1 = 0.75(1 - cos(πt/5)) for t < 5 s, then 1.5;
+/// θd2 = 1 - (1 + t/τ)e^{-t/τ}, τ = 0.5 s. Both start at rest (θd(0) = θ̇d(0) = 0), so the
+/// nominal CTC from θ(0) = θ̇(0) = 0 follows the reference exactly. θ̈d1 jumps at t = 5 s
+/// (declared as a breakpoint).
 struct Trajectory {
-  double t_rise = 5.0, theta1_final = 1.5, theta2_final = 1.0, tau2 = 1.0;
+  double t_rise = 5.0, theta1_final = 1.5, theta2_final = 1.0, tau2 = 0.5;
   Ref operator()(double t) const noexcept {
     Ref r;
     const double w = pi / t_rise, a = 0.5 * theta1_final;
@@ -77,10 +80,10 @@ struct Trajectory {
       r(2) = 0.0;
       r(4) = 0.0;
     }
-    const double e = std::exp(-t / tau2);
-    r(1) = theta2_final * (1.0 - e);
-    r(3) = theta2_final * e / tau2;
-    r(5) = -theta2_final * e / (tau2 * tau2);
+    const double e = std::exp(-t / tau2), s = t / tau2;
+    r(1) = theta2_final * (1.0 - (1.0 + s) * e);
+    r(3) = theta2_final * s * e / tau2;
+    r(5) = theta2_final * (1.0 - s) * e / (tau2 * tau2);
     return r;
   }
   double next_breakpoint(double t) const noexcept {

@@ -5,7 +5,7 @@
 /// vertical plane, with a disturbance torque d acting on link 2:
 /// @f[ J(\theta)\,\ddot\theta + G(\theta, \dot\theta) = u + c_2\, d,\qquad
 ///     c_2 = \begin{bmatrix} 0 \\ 1 \end{bmatrix} @f]
-/// (FOUND: the structure and c2, l.1575-1580). The book's inertia matrix and its parameters are
+/// (FOUND: the structure and c2, l.1585–1589). The book's inertia matrix and its parameters are
 /// lost in the extraction; the model here is the standard arm with point masses m1, m2 at the
 /// link ends (lengths l1, l2), angles measured from the horizontal (θ2 relative to link 1):
 /// @f[ J(\theta) = \begin{bmatrix}
