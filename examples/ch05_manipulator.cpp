@@ -3,10 +3,9 @@
 // link-2 torque with the exosystem A = [0 2; -2 0], C = [1 0], and the NDOBC κ(t, x, r, d̂):
 // Figure 5.2 (link 1), Figure 5.3 (link 2), Figure 5.4 (disturbance and its estimate).
 // Usage: ch05_manipulator [--out DIR]
+#include <cmath>
 #include <cstdio>
 #include <string>
-
-#include <Eigen/Eigenvalues>
 
 #include "dobc/design/harmonic_gain.hpp"
 #include "dobc/sim/cli.hpp"
@@ -33,8 +32,9 @@ int main(int argc, char** argv) try {
     sum.add("observer.K_used.k2", su.K(1));
     const auto obs = ch05::make_ndo(su);
     const Eigen::Matrix2d Abar = obs.error_matrix(su.x0);  // = A - K C at every state
-    Eigen::Vector2d ev = Abar.eigenvalues().real();
-    if (ev(0) > ev(1)) std::swap(ev(0), ev(1));
+    // eigenvalues of the 2x2 matrix from its trace and determinant (real for this design)
+    const double tr = Abar.trace(), disc = std::sqrt(tr * tr / 4.0 - Abar.determinant());
+    const Eigen::Vector2d ev(tr / 2.0 - disc, tr / 2.0 + disc);
     sum.add("observer.error_matrix", "[" + std::to_string(Abar(0, 0)) + " " +
                                          std::to_string(Abar(0, 1)) + "; " +
                                          std::to_string(Abar(1, 0)) + " " +

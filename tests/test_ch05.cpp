@@ -4,7 +4,8 @@
 // docs/parameters.md, Chapter 5):
 //  - the plant against energy conservation of the unforced arm (an independent check of J and G);
 //  - the gain K = [10; 10] is the Theorem 3.2 design (3.27)-(3.28) with alpha0 = 1,
-//    Q = diag(160, 240); A - l(x) g2(x) C = [-10 2; -12 0] at every state (eigenvalues -4, -6);
+//    Q = diag(160, 240) (closed-form X checked against the Riccati equation);
+//    A - l(x) g2(x) C = [-10 2; -12 0] at every state (eigenvalues -4, -6);
 //  - nominal performance recovery: without disturbance the NDOBC and CTC runs coincide to 1e-9
 //    (continuous form), and up to the NDO's O(Ts^2) sampled-step error in the sampled form;
 //  - with d = 10 sin 2t: d̂ - d = 10(e^{-6t} - e^{-4t}); the NDOBC tracking error stays below the
@@ -15,15 +16,11 @@
 //    bad parameters are rejected with named errors.
 #include <algorithm>
 #include <cmath>
-#include <complex>
 #include <cstdio>
 #include <limits>
 
-#include <Eigen/Eigenvalues>
-
 #include "../examples/scenarios/ch05.hpp"
 #include "dobc/core/integrators.hpp"
-#include "dobc/design/harmonic_gain.hpp"
 #include "support/alloc_counter.hpp"
 #include "support/axis_range.hpp"
 #include "support/check.hpp"
@@ -77,21 +74,35 @@ int main() {
   }
 
   // ---- observer gain: Theorem 3.2 design and the error dynamics ----
+  // (3.27)-(3.28) with alpha0 = 1, Q = diag(160, 240): X = P^{-1} = [10 10; 10 110] solves
+  // A X + X A^T - 2 alpha0 X C^T C X + Q = 0 and is stabilising (A - 2 alpha0 K C Hurwitz), so
+  // A^T P + P A - 2 alpha0 C^T C = -P Q P < 0 and K = X C^T = [10; 10]. (The example computes
+  // K with design::design_harmonic_gain and prints it; here the closed form is checked, which
+  // keeps the CARE solver out of this test's compile time.)
   {
-    const Eigen::Matrix2d Q = Eigen::Vector2d(160.0, 240.0).asDiagonal();
-    const auto des = dobc::design::design_harmonic_gain(ch05::exo_A(), ch05::exo_C(), 1.0, Q);
-    CHECK_NEAR(des.K(0, 0), 10.0, 1e-8);
-    CHECK_NEAR(des.K(1, 0), 10.0, 1e-8);
-    CHECK_NEAR(des.P.inverse()(1, 1), 110.0, 1e-7);  // X = [10 10; 10 110] by hand
+    const Eigen::Matrix2d A = ch05::exo_A(), Q = Eigen::Vector2d(160.0, 240.0).asDiagonal();
+    const Eigen::RowVector2d C = ch05::exo_C();
+    Eigen::Matrix2d X;
+    X << 10.0, 10.0, 10.0, 110.0;
+    CHECK((A * X + X * A.transpose() - 2.0 * X * C.transpose() * C * X + Q).norm() < 1e-12);
+    const Eigen::Vector2d K = X * C.transpose();
+    CHECK((K - su.K).norm() < 1e-14);
+    const Eigen::Matrix2d P = X.inverse();
+    const Eigen::Matrix2d lhs = A.transpose() * P + P * A - 2.0 * C.transpose() * C;
+    CHECK((lhs + P * Q * P).norm() < 1e-12);
+    CHECK(lhs.trace() < 0.0 && lhs.determinant() > 0.0);  // negative definite
+    const Eigen::Matrix2d Acl = A - 2.0 * K * C;        // stabilising: trace < 0, det > 0
+    CHECK(Acl.trace() < 0.0 && Acl.determinant() > 0.0);
     const auto obs = ch05::make_ndo(su);
     Eigen::Matrix2d Abar;
     Abar << -10.0, 2.0, -12.0, 0.0;
     for (const V4& x : {V4(0, 0, 0, 0), V4(0.3, 1.2, -0.7, 2.0), V4(-1.0, 2.5, 3.0, -1.0)})
       CHECK((obs.error_matrix(x) - Abar).norm() < 1e-12);  // l(x) g2(x) = K exactly
-    Eigen::Vector2d ev = Abar.eigenvalues().real();
-    std::sort(ev.data(), ev.data() + 2);
-    CHECK_NEAR(ev(0), -6.0, 1e-12);
-    CHECK_NEAR(ev(1), -4.0, 1e-12);
+    // eigenvalues of the 2x2 error matrix from its trace and determinant: s^2 + 10 s + 24
+    const double tr = Abar.trace(), det = Abar.determinant();
+    const double disc = std::sqrt(tr * tr / 4.0 - det);
+    CHECK_NEAR(tr / 2.0 - disc, -6.0, 1e-12);
+    CHECK_NEAR(tr / 2.0 + disc, -4.0, 1e-12);
     // the supplied l(x) is the Jacobian of p(x) (central differences)
     const V4 x(0.3, 1.2, -0.7, 2.0);
     const Eigen::Matrix<double, 2, 4> L = ch05::LMomentum{arm, su.K}(x);
@@ -105,7 +116,7 @@ int main() {
   }
 
   // ---- nominal recovery ----
-  const auto none = dobc::signals::constant(0.0);
+  const auto none = ch05::no_disturbance();
   {
     const ch05::Trace ctc = ch05::run(su, ch05::ctc_loop(su), none, ch05::NoEstimate{});
     const ch05::Trace dob = ch05::run(su, ch05::ndobc_loop(su), none, ch05::Estimate{});

@@ -95,6 +95,9 @@ struct Trajectory {
 inline dobc::signals::Sine disturbance(const Setup& su) {
   return dobc::signals::sine(su.amplitude, su.omega);
 }
+/// No disturbance, of the same signal type (one Simulation instantiation per loop type keeps
+/// the compile time down).
+inline dobc::signals::Sine no_disturbance() { return dobc::signals::sine(0.0, 2.0); }
 
 /// The computed-torque law (5.23) with the disturbance torque as an argument,
 ///   u = J(θ)(θ̈d - Kp(θ - θd) - Kv(θ̇ - θ̇d)) + G(θ, θ̇) - c2 d,
@@ -218,8 +221,7 @@ struct Runs {
   Trace ctc_nominal, ctc_disturbed, ndobc_disturbed;
 };
 inline Runs run_all(const Setup& su) {
-  const auto none = dobc::signals::constant(0.0);
-  return Runs{run(su, ctc_loop(su), none, NoEstimate{}),
+  return Runs{run(su, ctc_loop(su), no_disturbance(), NoEstimate{}),
               run(su, ctc_loop(su), disturbance(su), NoEstimate{}),
               run(su, ndobc_loop(su), disturbance(su), Estimate{})};
 }
