@@ -1,13 +1,16 @@
 #pragma once
 /// @file
 /// Internal: the sampled-observer core shared by the nonlinear observers (ndo.hpp,
-/// high_order.hpp, high_gain.hpp, finite_time.hpp) -- one implementation of the observer
-/// concept's bookkeeping: the state z, the stored disturbance estimate, the measurement hold,
-/// the clock, the commit of an accepted step (finiteness of the new state and estimate
-/// checked first, nothing touched otherwise), reset/initialize's restart, set_time and
-/// set_state. `Derived` provides `Disturbance disturbance_output(const State&, const
+/// high_order.hpp, high_gain.hpp, finite_time.hpp) and the generalized ESO (geso.hpp) -- one
+/// implementation of the observer concept's bookkeeping: the state z, the stored disturbance
+/// estimate, the measurement hold, the clock, the commit of an accepted step (finiteness of the
+/// new state and estimate checked first, nothing touched otherwise), reset/initialize's
+/// restart, set_time and set_state. `Derived` provides `Disturbance disturbance_output(const State&, const
 /// Measurement&) const` and may provide `void published() noexcept` to update further stored
 /// estimates whenever z changes (the EHGO's x_hat and sigma_hat).
+/// Run-time sizes (Eigen::Dynamic; the linear GESO of observers/geso.hpp): the derived class
+/// calls `size_core(nz, nd, ny)` in its constructor and commits with the overload that takes
+/// the new estimate computed into its own buffer, so that an accepted step allocates nothing.
 #include <Eigen/Core>
 
 #include "dobc/core/status.hpp"
@@ -16,6 +19,13 @@
 
 namespace dobc {
 namespace detail {
+
+/// Zero for a fixed-size vector, empty for a run-time-sized one (sized later by size_core).
+template <class V>
+V zero_or_empty() {
+  if constexpr (V::SizeAtCompileTime == Eigen::Dynamic) return V();
+  else return V::Zero();
+}
 
 template <class Derived, class StateT, class MeasT, class DistT>
 class SampledCore {
@@ -81,12 +91,30 @@ class SampledCore {
       return StepStatus::rejected_nonfinite;
     return commit(z, dt, y);
   }
+  /// The same with the new estimate e already computed (by the derived class, into its own
+  /// buffer): allocation-free for run-time sizes too (z and e must have the configured sizes).
+  StepStatus commit(const StateT& z, const DistT& e, double dt, const MeasT& y) noexcept {
+    if (!validate::all_finite(z) || !validate::all_finite(e)) return StepStatus::rejected_nonfinite;
+    z_ = z;
+    est_ = e;
+    y_prev_ = y;
+    have_prev_ = true;
+    t_ += dt;
+    self().published();
+    return StepStatus::ok;
+  }
+  /// Sizes the stored vectors (zero) for run-time sizes: z (nz), d̂ (nd), the held y (ny).
+  void size_core(Eigen::Index nz, Eigen::Index nd, Eigen::Index ny) {
+    z_ = StateT::Zero(nz);
+    est_ = DistT::Zero(nd);
+    y_prev_ = MeasT::Zero(ny);
+  }
   /// Default hook: nothing else is stored.
   void published() noexcept {}
 
-  StateT z_ = StateT::Zero();
-  DistT est_ = DistT::Zero();
-  MeasT y_prev_ = MeasT::Zero();
+  StateT z_ = zero_or_empty<StateT>();
+  DistT est_ = zero_or_empty<DistT>();
+  MeasT y_prev_ = zero_or_empty<MeasT>();
   bool have_prev_ = false;
   double t_ = 0.0;
 };
