@@ -118,6 +118,16 @@ int main(int argc, char** argv) try {
     sum.add(m + ".iae_6_12s", w1.iae);
     sum.add(m + ".peak_abs_y_6_12s", w1.peak);
   }
+  // the same runs to 40 s: the matched DOBC is still settling at 12 s
+  {
+    ch06::Setup lng = su;
+    lng.T = 40.0;
+    for (const ch06::Method m : methods) {
+      const ch06::Trace tl = ch06::run(lng, m);
+      if (!tl.ok) throw std::runtime_error(std::string("40 s run failed: ") + ch06::name(m));
+      sum.add(std::string(ch06::name(m)) + ".y_at_40s", tl.log.column("x1").back());
+    }
+  }
   sum.write(dir + "/summary.txt");
   std::printf("ch06_geso: wrote %s/{fig_6_2..fig_6_5,fig_6_comparison}.csv and summary.txt\n", dir.c_str());
   return 0;

@@ -10,6 +10,7 @@
 #include <Eigen/Eigenvalues>
 
 #include "dobc/design/ackermann.hpp"
+#include "dobc/design/geso.hpp"
 #include "dobc/design/hurwitz.hpp"
 #include "dobc/design/place.hpp"
 #include "dobc/plants/maglev.hpp"
@@ -191,6 +192,30 @@ int main() {
                         "B");
     CHECK_THROWS_NAMING(dd::place(MatrixXd::Ones(2, 3), bb, Eigen::VectorXd(Eigen::Vector2d(-1, -2))),
                         "A");
+  }
+  // the multi-output GESO gain of Chapter 6 (design::geso_gain with r = 2 outputs, q = 2
+  // disturbances: the robust placement on the extended pair (Abar, Cbar) of (6.7))
+  {
+    MatrixXd A(3, 3), Bd(3, 2), Cm(2, 3);
+    A << 0, 1, 0, -1, -2, 1, 0, 0, -3;
+    Bd << 1, 0, 0, 0, 0, 1;
+    Cm << 1, 0, 0, 0, 0, 1;
+    Eigen::VectorXd poles(5);
+    poles << -4, -5, -6, -7, -8;
+    const MatrixXd L = dd::geso_gain(A, Bd, Cm, poles);
+    CHECK(L.rows() == 5 && L.cols() == 2);
+    const auto m = dd::extended_model(A, MatrixXd::Zero(3, 1), Bd, Cm);
+    Eigen::VectorXd ev = Eigen::EigenSolver<MatrixXd>(MatrixXd(m.A - L * m.C), false).eigenvalues().real();
+    std::sort(ev.data(), ev.data() + ev.size());
+    for (int i = 0; i < 5; ++i) CHECK_NEAR(ev(i), -8.0 + i, 1e-8);
+    // a disturbance that y cannot see: d2 on a state no output measures
+    MatrixXd Cu(2, 3);
+    Cu << 1, 0, 0, 0, 1, 0;
+    MatrixXd Ad = MatrixXd::Zero(3, 3);
+    Ad(0, 0) = -1;
+    Ad(1, 1) = -2;
+    Ad(2, 2) = -3;
+    CHECK_THROWS_NAMING(dd::geso_gain(Ad, Bd, Cu, poles), "(Abar, Cbar)");
   }
   return dobc_test::report("test_design_place");
 }

@@ -4,6 +4,8 @@
 //   - the sampled step() is the exact solution of the continuous observer with u held and y
 //     linear between samples (against a fine RK4 of derivative());
 //   - constant d: d_hat -> d and x_hat -> x, single- and multi-output (MIMO, q = 2, r = 2);
+//   - MIMO GESOBC (6.14) with the 2 x 2 gain (6.15): offset-free, the Kd = 0 loop keeps
+//     -C Af^-1 Bd d;
 //   - conformance suite, fixed = dynamic sizes, named errors.
 #include <cmath>
 #include <complex>
@@ -11,7 +13,11 @@
 #include <Eigen/Eigenvalues>
 #include <unsupported/Eigen/MatrixFunctions>
 
+#include "dobc/controllers/composite.hpp"
+#include "dobc/controllers/state_feedback.hpp"
+#include "dobc/design/compensation_gain.hpp"
 #include "dobc/design/geso.hpp"
+#include "dobc/lti/c2d.hpp"
 #include "dobc/observers/geso.hpp"
 #include "dobc/plants/example_6_30.hpp"
 #include "support/check.hpp"
@@ -33,6 +39,28 @@ double charpoly_error(const Eigen::MatrixXd& M, const Eigen::VectorXcd& p) {
     worst = std::max(worst, std::abs(got - ref.real()) / std::max(1.0, std::abs(ref)));
   }
   return worst;
+}
+// The GESO gain of the MIMO example below without the multi-output placement (design::geso_gain
+// with several outputs instantiates design::place_observer, about 80 s of compile time; that
+// path is tested in tests/test_design_place.cpp): x3 and d2 only see y2 = x3, so with
+// L(x3, y1) = L(d2, y1) = 0 the error matrix is block triangular and its eigenvalues are those of
+// the two single-output GESOs on (A1 = [0 1; -1 -2], bd1 = [1; 0], c1 = [1 0]) (poles p1) and
+// (A2 = -3, bd2 = 1, c2 = 1) (poles p2), each placed by design::geso_gain (Ackermann).
+Eigen::Matrix<double, 5, 2> mimo_gain(const Eigen::Vector3d& p1, const Eigen::Vector2d& p2) {
+  Eigen::Matrix2d A1;
+  A1 << 0, 1, -1, -2;
+  const Eigen::VectorXd l1 =
+      dobc::design::geso_gain(A1, Eigen::Vector2d(1, 0), Eigen::RowVector2d(1, 0), p1);
+  const Eigen::VectorXd l2 = dobc::design::geso_gain(Eigen::Matrix<double, 1, 1>(-3.0),
+                                                     Eigen::Matrix<double, 1, 1>(1.0),
+                                                     Eigen::Matrix<double, 1, 1>(1.0), p2);
+  Eigen::Matrix<double, 5, 2> L = Eigen::Matrix<double, 5, 2>::Zero();  // rows x1 x2 x3 d1 d2
+  L(0, 0) = l1(0);
+  L(1, 0) = l1(1);
+  L(3, 0) = l1(2);
+  L(2, 1) = l2(0);
+  L(4, 1) = l2(1);
+  return L;
 }
 }  // namespace
 
@@ -131,8 +159,7 @@ int main() {
     C << 1, 0, 0, 0, 0, 1;
     Eigen::VectorXd poles(5);
     poles << -4, -5, -6, -7, -8;
-    const Eigen::MatrixXd L = dobc::design::geso_gain(A, Bd, C, poles);
-    CHECK(L.rows() == 5 && L.cols() == 2);
+    const Eigen::MatrixXd L = mimo_gain(Eigen::Vector3d(-4, -5, -6), Eigen::Vector2d(-7, -8));
     using G5 = dobc::GeneralizedEso<3, 2, 2, 2>;
     const double Ts = 0.01;
     G5 g(A, Bu, Bd, C, Eigen::Matrix<double, 5, 2>(L), Ts);
@@ -165,6 +192,51 @@ int main() {
         400, 1e-12);
     CHECK(gd.step(Ts, Eigen::VectorXd::Zero(3), Eigen::VectorXd::Zero(2)) == dobc::StepStatus::rejected_size);
     CHECK(gd.step(Ts, Eigen::VectorXd::Zero(2), Eigen::VectorXd::Zero(1)) == dobc::StepStatus::rejected_size);
+  }
+
+  // ---- multi-input multi-output GESOBC (6.14): u = Kx x_hat + Kd d_hat, Kd (2 x 2) of (6.15) ----
+  {
+    Eigen::Matrix3d A;
+    A << 0, 1, 0, -1, -2, 1, 0, 0, -3;
+    Eigen::Matrix<double, 3, 2> Bu, Bd;
+    Bu << 0, 0, 1, 0, 0, 1;
+    Bd << 1, 0, 0, 0, 0, 1;  // d1 on x1: not in the input channels (mismatched)
+    Eigen::Matrix<double, 2, 3> C;
+    C << 1, 0, 0, 0, 0, 1;
+    Eigen::Matrix<double, 2, 3> Kx;
+    Kx << -2, -2, 0, 0, 0, -2;  // A + Bu Kx: eigenvalues -1, -3, -5
+    const Eigen::MatrixXd Kd = dobc::design::compensation_gain(A, Bu, C, Kx, Bd);
+    using G5 = dobc::GeneralizedEso<3, 2, 2, 2>;
+    const double Ts = 0.01;
+    const Eigen::Vector2d d(0.4, -0.8);
+    Eigen::MatrixXd B(3, 4);
+    B << Bu, Bd;
+    const auto ab = dobc::lti::c2d_zoh(Eigen::MatrixXd(A), B, Ts);  // exact plant samples
+    const Eigen::Matrix3d Af = A + Bu * Kx;
+    for (int with_kd = 0; with_kd < 2; ++with_kd) {
+      G5 g(A, Bu, Bd, C, mimo_gain(Eigen::Vector3d(-6, -7, -8), Eigen::Vector2d(-9, -10)), Ts);
+      g.initialize(Eigen::Vector2d::Zero());
+      const Eigen::Matrix2d K = with_kd ? Eigen::Matrix2d(Kd) : Eigen::Matrix2d::Zero();
+      auto c = dobc::make_dobc_estimated(g, dobc::StateFeedback<2, 3>(Kx), K);
+      c.start(0.0, Eigen::Vector2d::Zero());
+      Eigen::Vector3d x = Eigen::Vector3d::Zero();
+      Eigen::Vector2d u = Eigen::Vector2d::Zero();
+      for (int k = 0; k <= 4000; ++k) {
+        u = c.update(k * Ts, k == 0 ? 0.0 : Ts, Eigen::Vector2d(C * x), Eigen::Vector3d::Zero(), u);
+        Eigen::Vector4d ud;
+        ud << u, d;
+        x = ab.Ad * x + ab.Bd * ud;
+      }
+      const Eigen::Vector2d y = C * x;
+      if (with_kd) {
+        CHECK(y.norm() < 1e-9);  // offset-free in both outputs
+        CHECK((c.disturbance_estimate() - d).norm() < 1e-9);
+      } else {
+        // Kd = 0: the offset -C Af^-1 Bd d of the baseline (with x_hat -> x)
+        CHECK((y + C * Af.inverse() * Bd * d).norm() < 1e-9);
+        CHECK(y.norm() > 0.1);
+      }
+    }
   }
 
   // ---- initialize: x_hat = C^+ y0, d_hat = 0 --------------------------------------------------

@@ -5,9 +5,10 @@
 /// implementation of the observer concept's bookkeeping: the state z, the stored disturbance
 /// estimate, the measurement hold, the clock, the commit of an accepted step (finiteness of the
 /// new state and estimate checked first, nothing touched otherwise), reset/initialize's
-/// restart, set_time and set_state. `Derived` provides `Disturbance disturbance_output(const State&, const
-/// Measurement&) const` and may provide `void published() noexcept` to update further stored
-/// estimates whenever z changes (the EHGO's x_hat and sigma_hat).
+/// restart, set_time and set_state. `Derived` provides
+/// `Disturbance disturbance_output(const State&, const Measurement&) const` and may provide
+/// `void published() noexcept` to update further stored estimates whenever z changes (the
+/// EHGO's x_hat and sigma_hat).
 /// Run-time sizes (Eigen::Dynamic; the linear GESO of observers/geso.hpp): the derived class
 /// calls `size_core(nz, nd, ny)` in its constructor and commits with the overload that takes
 /// the new estimate computed into its own buffer, so that an accepted step allocates nothing.
@@ -73,14 +74,7 @@ class SampledCore {
   /// y, or rejects it (nothing touched) when the state or its estimate is not finite.
   StepStatus commit(const StateT& z, double dt, const MeasT& y) noexcept {
     const DistT e = self().disturbance_output(z, y);
-    if (!validate::all_finite(z) || !validate::all_finite(e)) return StepStatus::rejected_nonfinite;
-    z_ = z;
-    est_ = e;
-    y_prev_ = y;
-    have_prev_ = true;
-    t_ += dt;
-    self().published();
-    return StepStatus::ok;
+    return commit(z, e, dt, y);
   }
   /// The sampled RK4 step (detail::sampled_rk4_step: u held, y interpolated linearly from the
   /// previous sample) followed by commit().
