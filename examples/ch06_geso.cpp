@@ -66,11 +66,12 @@ int main(int argc, char** argv) try {
     const char* est;
     const char* title;
     const char* ylabel;
+    const char* ylim;  // the book's axis (tick labels; chapters/ch06.md)
   };
   const Panel panels[] = {
-      {"fig_6_2", "x1", "x1hat", "Figure 6.2 (number inferred): GESOBC on (6.30), state x1", "State x1"},
-      {"fig_6_3", "x2", "x2hat", "Figure 6.3 (number inferred): GESOBC on (6.30), state x2", "State x2"},
-      {"fig_6_4", "f", "fhat", "Figure 6.4 (number inferred): GESOBC on (6.30), extended state x3 = f", "State x3"},
+      {"fig_6_2", "x1", "x1hat", "Figure 6.2 (number inferred): GESOBC on (6.30), state x1", "State x1", "-1, 1.5"},
+      {"fig_6_3", "x2", "x2hat", "Figure 6.3 (number inferred): GESOBC on (6.30), state x2", "State x2", "-8, 2"},
+      {"fig_6_4", "f", "fhat", "Figure 6.4 (number inferred): GESOBC on (6.30), extended state x3 = f", "State x3", "-2, 8"},
   };
   for (const Panel& p : panels) {
     dobc::sim::Log fig{"x_real", "x_estimate", "x_error"};
@@ -78,14 +79,15 @@ int main(int argc, char** argv) try {
       fig.record(t[r], {g.log.column(p.real)[r], g.log.column(p.est)[r],
                         g.log.column(p.est)[r] - g.log.column(p.real)[r]});
     dobc::sim::write_csv(dir + "/" + p.file + ".csv", fig);
-    dobc::sim::write_meta(dir + "/" + p.file + ".meta", p.title, std::string("ylabel.x = ") + p.ylabel + "\n");
+    dobc::sim::write_meta(dir + "/" + p.file + ".meta", p.title,
+                          std::string("ylabel.x = ") + p.ylabel + "\nylim.x = " + p.ylim + "\n");
   }
   {
     dobc::sim::Log fig{"u_gesobc"};
     for (std::size_t r = 0; r < t.size(); r += 10) fig.record(t[r], {g.log.column("u")[r]});
     dobc::sim::write_csv(dir + "/fig_6_5.csv", fig);
     dobc::sim::write_meta(dir + "/fig_6_5.meta", "Figure 6.5 (number inferred): GESOBC on (6.30), control input",
-                          "ylabel.u = Control input u\n");
+                          "ylabel.u = Control input u\nylim.u = -15, 2\n");
   }
   // comparison (not a book figure): output and input of the three methods
   {
