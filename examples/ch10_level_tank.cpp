@@ -37,13 +37,12 @@ int main(int argc, char** argv) try {
     write_pair(dir + "/fig_10_5.csv", "level_DOB-MPC", dob.level, "level_MPC", mpc.level, dob.t,
                1.0, 10);
     dobc::sim::write_meta(dir + "/fig_10_5.meta",
-                          "Figure 10.5: tank level, MPC and DOB-MPC (simulation), inflow +80 L/h "
-                          "at 20 min",
+                          "Figure 10.5: tank level (simulation), inflow +80 L/h at 20 min",
                           "xlabel = Time, min\nylabel.level = Level, mm\nylim.level = 200, 450\n");
     write_pair(dir + "/fig_10_6.csv", "flow_DOB-MPC", dob.flow, "flow_MPC", mpc.flow, dob.t, 1.0,
                10);
     dobc::sim::write_meta(dir + "/fig_10_6.meta",
-                          "Figure 10.6: input flow rate, MPC and DOB-MPC (simulation)",
+                          "Figure 10.6: input flow rate (simulation)",
                           "xlabel = Time, min\nylabel.flow = Flow rate, L/h\nylim.flow = 50, 300\n");
     const auto rm = ch10::rejection_metrics(mpc, nominal.p.h0, su.t_qd);
     const auto rd = ch10::rejection_metrics(dob, nominal.p.h0, su.t_qd);
@@ -63,8 +62,7 @@ int main(int argc, char** argv) try {
     write_pair(dir + "/fig_10_7.csv", "level_DOB-MPC", dob.level, "level_MPC", mpc.level, dob.t,
                60.0, 1);
     dobc::sim::write_meta(dir + "/fig_10_7.meta",
-                          "Figure 10.7: tank level, set-point 327 -> 360 mm, inflow +20 L/h at 240 s "
-                          "(experiment, simulated on a tank with 15 % more gain)",
+                          "Figure 10.7: tank level (experiment, simulated)",
                           "xlabel = Time, sec\nylabel.level = Level, mm\nylim.level = 300, 440\n");
     write_pair(dir + "/fig_10_8.csv", "flow_DOB-MPC", dob.flow, "flow_MPC", mpc.flow, dob.t, 60.0,
                1);
