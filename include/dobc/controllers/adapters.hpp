@@ -14,8 +14,15 @@
 ///   controller's output, so a dobc::Cascade passes it back as the "applied" input of the outer
 ///   controller: a composite law's observer is fed the limited reference.
 ///
-/// Both have the sampled and the continuous form of C, allocate nothing in update() and never
-/// throw there.
+/// - dobc::InputCopies<C, J...>: fans C's inputs out to a plant whose input holds one copy per
+///   (output, input) pair, entry k = u(J_k) (the ball mill of Chapter 11, whose dead times
+///   differ per pair: each copy gets its own dead time through the runner's input_delay; see
+///   plants/ball_mill.hpp). C is told the applied input from the first copy of each channel.
+///   Sampled form only.
+///
+/// OnChannel and Clamped have the sampled and the continuous form of C; all three allocate
+/// nothing in update() and never throw there.
+#include <array>
 #include <cmath>
 #include <utility>
 
@@ -231,6 +238,85 @@ class Clamped {
 template <class C>
 Clamped<C> clamped(C c, double lo, double hi) {
   return Clamped<C>(std::move(c), lo, hi);
+}
+
+/// C with its inputs fanned out to copies, entry k of the plant input = u(J_k) (file comment).
+/// Sampled form only (update()); C must have fixed-size inputs.
+template <class C, int... J>
+class InputCopies {
+ public:
+  static constexpr int nc = C::nc;
+  using Inner = typename C::Input;
+  using Input = Eigen::Matrix<double, static_cast<int>(sizeof...(J)), 1>;
+  using Measurement = typename C::Measurement;
+  using Reference = typename C::Reference;
+  using State = typename C::State;
+  static constexpr int nu_inner = Inner::RowsAtCompileTime;
+  static_assert(nu_inner != Eigen::Dynamic && nu_inner >= 1,
+                "dobc::InputCopies: C must have a fixed-size input");
+  static_assert(((J >= 0 && J < nu_inner) && ...),
+                "dobc::InputCopies: every J must be an input channel of C");
+
+  /// @param c the controller
+  /// @throws dobc::invalid_argument naming "J" (an input channel of C without a copy)
+  explicit InputCopies(C c) : c_(std::move(c)) {
+    first_.fill(-1);
+    int k = 0;
+    ((first_[J] = first_[J] < 0 ? k : first_[J], ++k), ...);
+    for (int j = 0; j < nu_inner; ++j)
+      validate::require(first_[j] >= 0, "J", "every input channel of C needs a copy");
+  }
+  /// Starts C with the first copy of each channel.
+  /// @param t0     start time
+  /// @param u_prev the copies applied before t0
+  /// @throws whatever C::start throws
+  void start(double t0, const Input& u_prev) {
+    c_.start(t0, pick(u_prev));
+    out_ = u_prev;
+  }
+  /// One sample of C; the applied input it is told is the first copy of each channel.
+  /// @param t         sample time
+  /// @param dt        time since the previous sample
+  /// @param y         measurement
+  /// @param r         reference
+  /// @param u_applied the copies applied over the last interval
+  /// @return the copies of C's command; never throws (noexcept), allocates nothing
+  const Input& update(double t, double dt, const Measurement& y, const Reference& r,
+                      const Input& u_applied) noexcept {
+    ua_ = pick(u_applied);
+    fan(c_.update(t, dt, y, r, ua_));
+    return out_;
+  }
+  /// @return C's state; throws only what C::state throws
+  State state() const { return c_.state(); }
+  /// @return C's rejected samples; never throws
+  long rejected_samples() const { return c_.rejected_samples(); }
+  /// @return C; never throws
+  C& inner() { return c_; }
+  /// @return C; never throws
+  const C& inner() const { return c_; }
+
+ private:
+  Inner pick(const Input& u) const {
+    Inner v;
+    for (int j = 0; j < nu_inner; ++j) v(j) = u(first_[j]);
+    return v;
+  }
+  void fan(const Inner& u) {
+    int k = 0;
+    ((out_(k++) = u(J)), ...);
+  }
+  C c_;
+  std::array<int, nu_inner> first_{};
+  Inner ua_ = Inner::Zero();
+  Input out_ = Input::Zero();
+};
+/// `dobc::input_copies<0, 0, 1, 1>(c)`: plant input (u1, u1, u2, u2).
+/// @param c the controller
+/// @return the adapter; throws only what moving `c` throws
+template <int... J, class C>
+InputCopies<C, J...> input_copies(C c) {
+  return InputCopies<C, J...>(std::move(c));
 }
 
 }  // namespace dobc
