@@ -15,6 +15,7 @@
 #include <cmath>
 #include <complex>
 #include <cstdio>
+#include <string>
 
 #include "dobc/lti/step_response.hpp"
 #include "../examples/scenarios/ch11.hpp"
@@ -33,8 +34,11 @@ struct StepInput {
   using Reference = V2;
   using State = dobc::NoState;
   V2 u;
+  V2 seen = V2::Zero();  // the applied input it was told
   void start(double, const Input&) {}
-  const Input& update(double, double, const Measurement&, const Reference&, const Input&) noexcept {
+  const Input& update(double, double, const Measurement&, const Reference&,
+                      const Input& u_applied) noexcept {
+    seen = u_applied;
     return u;
   }
   State state() const { return {}; }
@@ -176,6 +180,21 @@ int main() {
       CHECK(std::abs(e1 / a1 - rho1) < 0.05 * rho1);
       CHECK(std::abs(e2 / a2 - rho2) < 0.1 * rho2);
     }
+  }
+  // ---- the input-copy adapter ----
+  {
+    bool threw = false;
+    try {
+      dobc::input_copies<0, 0>(StepInput{V2(1.0, 2.0)});  // input 1 has no copy
+    } catch (const dobc::invalid_argument& e) {
+      threw = std::string(e.what()).find("J") != std::string::npos;
+    }
+    CHECK(threw);
+    auto c = dobc::input_copies<1, 0, 1>(StepInput{V2(1.0, 2.0)});
+    c.start(0.0, Eigen::Vector3d(5.0, 6.0, 7.0));
+    const Eigen::Vector3d u = c.update(0.0, 0.0, V2::Zero(), V2::Zero(), Eigen::Vector3d(5.0, 6.0, 7.0));
+    CHECK(u == Eigen::Vector3d(2.0, 1.0, 2.0));
+    CHECK(c.inner().seen == V2(6.0, 5.0));  // channel 0 from copy 1, channel 1 from copy 0
   }
   // ---- allocation-free update() of the 2x2 DOB-MPC ----
   {
