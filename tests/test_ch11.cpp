@@ -12,6 +12,9 @@
 //  - sinusoidal cases (II, IV): DOB-MPC has the lower IAE on both outputs (Figs 11.9);
 //  - the curves stay inside the book's axis ranges (Figs 11.6-11.11);
 //  - update() of the 2x2 DOB-MPC allocates nothing.
+// Eigen's bounds checks on in this TU (also in Release): the DenseQp regression below writes
+// out of bounds without the fix, which only an assertion reliably shows
+#undef NDEBUG
 #include <cmath>
 #include <complex>
 #include <cstdio>
@@ -180,6 +183,31 @@ int main() {
       CHECK(std::abs(e1 / a1 - rho1) < 0.05 * rho1);
       CHECK(std::abs(e2 / a2 - rho2) < 0.1 * rho2);
     }
+  }
+  // ---- regression (DenseQp): DOBs fed absolute values (d̂ = y*/G(0) − u0, −186 t/h) put
+  // the DMC's share far outside its input bounds: the QP is infeasible at every sample; with
+  // a loose rate bound the dual active-set step once took a round-off slope for a full step
+  // and added an (n+1)-th active row (an out-of-bounds write, found here; fixed in qp.hpp;
+  // without the fix Eigen's index assertion aborts this test)
+  {
+    Setup sx;
+    sx.du_max = V2(10.0, 10.0);
+    const Plant::Params g = Plant::nominal();
+    dobc::FopdtDob d1 = dobc::fopdt_dob(g.g[0][0].K, g.g[0][0].T, g.g[0][0].theta, 0.5, sx.Ts);
+    dobc::FopdtDob d2 = dobc::fopdt_dob(g.g[1][1].K, g.g[1][1].T, g.g[1][1].theta, 0.5, sx.Ts);
+    d1.set_operating_point(g.u0(0), g.y0(0));
+    d2.set_operating_point(g.u0(1), g.y0(1));
+    auto bank = dobc::make_observer_bank<V2, V2>(
+        dobc::channel(std::move(d1), dobc::Channels<0>{}, dobc::Channels<0>{}),
+        dobc::channel(std::move(d2), dobc::Channels<1>{}, dobc::Channels<1>{}));
+    const Run r = run(sx, Case::I,
+                      dobc::make_loop(dobc::input_copies<0, 0, 1, 1>(dobc::make_dobc(
+                                          std::move(bank), make_dmc(sx),
+                                          (-Eigen::Matrix2d::Identity()).eval())),
+                                      limits(sx)));
+    std::printf("absolute-variable DOBs: %ld of %zu DMC samples held (no out-of-bounds write)\n",
+                r.holds, r.t.size());
+    CHECK(r.holds == static_cast<long>(r.t.size()));
   }
   // ---- the input-copy adapter ----
   {

@@ -206,8 +206,9 @@ class DenseQp {
           slope -= G_(p, active_(a)) * dlam_(a);
         }
         const double inf = std::numeric_limits<double>::infinity();
-        // c_p in the span of the active rows: slope ~ 0 (round-off of G(p, p))
-        const double t2 = slope < -1e-12 * G_(p, p) ? vp / -slope : inf;
+        // c_p in the span of the active rows: slope ~ 0 (round-off of G(p, p)); with n active
+        // rows it always is (a slope left by round-off must not add an (n+1)-th row)
+        const double t2 = q_ < n_ && slope < -1e-12 * G_(p, p) ? vp / -slope : inf;
         double t1 = inf;
         Eigen::Index block = -1;
         for (Eigen::Index a = 0; a < q_; ++a)
