@@ -27,10 +27,10 @@ int main() {
   dobc::DmcSettings s;
   s.P = 15;                 // prediction horizon
   s.M = 2;                  // control horizon
-  s.Wu = V1(0.5);           // move weight (We defaults to I)
-  s.u_min = V1(-1.0);
-  s.u_max = V1(1.0);
-  s.du_max = V1(0.2);       // |Δu| <= 0.2 per sample
+  s.Wu = Eigen::MatrixXd::Constant(1, 1, 0.5);    // move weight (We defaults to I)
+  s.u_min = Eigen::VectorXd::Constant(1, -1.0);
+  s.u_max = Eigen::VectorXd::Constant(1, 1.0);
+  s.du_max = Eigen::VectorXd::Constant(1, 0.2);   // |Δu| <= 0.2 per sample
   auto loop = dobc::make_loop(dobc::Dmc<1, 1>(model, s));
 
   auto sim = dobc::sim::simulate(Fopdt{}, loop, dobc::signals::step(40.0, 0.3),
