@@ -67,5 +67,29 @@ int main() {
     CHECK_THROWS_NAMING(dobc::lti::c2d_zoh_delayed(A, B, 0.0, 1.0), "Ts");
     CHECK_THROWS_NAMING(dobc::lti::c2d_hold(A, Eigen::MatrixXd::Zero(2, 1), B, 0.1), "Bu");
   }
+  {
+    // the bounds of the exponential (issue 8: c2d_hold had none). An integrator x' = u + w:
+    // Phi = 1, Gamma_u = T, Gamma_w = T, Lambda_w = T/2 exactly, as long as ||M||_1 T <= 1e10;
+    // beyond, scaling and squaring would return garbage: the call throws naming "Ts"
+    const Eigen::MatrixXd A = Eigen::MatrixXd::Zero(1, 1), B = Eigen::MatrixXd::Ones(1, 1);
+    const double T = 1e9;
+    const auto h = dobc::lti::c2d_hold(A, B, B, T);
+    CHECK_NEAR(h.Phi(0, 0), 1.0, 0.0);
+    CHECK_NEAR(h.Gamma_u(0, 0) / T, 1.0, 1e-12);
+    CHECK_NEAR(h.Gamma_w(0, 0) / T, 1.0, 1e-12);
+    CHECK_NEAR(h.Lambda_w(0, 0) / T, 0.5, 1e-12);
+    CHECK_THROWS_NAMING(dobc::lti::c2d_hold(A, B, B, 1e11), "Ts");
+    CHECK_THROWS_NAMING(dobc::lti::c2d_hold(A, B, B, 1e20), "Ts");
+    CHECK_THROWS_NAMING(dobc::lti::c2d_zoh_delayed(A, B, 1e20, 0.0), "Ts");
+    // an unstable A over a long sample overflows: exp(1000) = Inf
+    const Eigen::MatrixXd U = Eigen::MatrixXd::Ones(1, 1);
+    CHECK_THROWS_NAMING(dobc::lti::c2d_hold(U, B, B, 1e3), "Ts");
+    CHECK_THROWS_NAMING(dobc::lti::c2d_zoh_delayed(U, B, 1e3, 0.5), "Ts");
+    // ... and a moderate one is exact: Phi = e^T, Gamma_u = e^T - 1, Lambda_w = (e^T - 1 - T)/T
+    const auto g = dobc::lti::c2d_hold(U, B, B, 2.0);
+    CHECK_NEAR(g.Phi(0, 0), std::exp(2.0), 1e-13);
+    CHECK_NEAR(g.Gamma_u(0, 0), std::exp(2.0) - 1.0, 1e-13);
+    CHECK_NEAR(g.Lambda_w(0, 0), (std::exp(2.0) - 3.0) / 2.0, 1e-13);
+  }
   return dobc_test::report("test_lti_c2d_hold");
 }

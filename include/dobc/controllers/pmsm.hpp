@@ -223,7 +223,8 @@ using PmsmSpeedEsoc = Loop<PmsmCascade<IntegralControl>, MagnitudeLimit>;
 using PmsmCurrentEsoc = Loop<PmsmCascade<EsoProportional>, MagnitudeLimit>;
 
 namespace detail {
-inline PmsmSpeedLoop pmsm_speed_loop(const plants::Pmsm& m, const PmsmEsocGains& g, double w0) {
+template <int = 0>
+PmsmSpeedLoop pmsm_speed_loop(const plants::Pmsm& m, const PmsmEsocGains& g, double w0) {
   const double Ts_w = g.Ts * g.speed_divider;
   LinearEso<1> eso = LinearEso<1>::bandwidth(g.p, m.b(), Ts_w);
   eso.initialize(Eigen::Matrix<double, 1, 1>(w0));
@@ -249,8 +250,9 @@ inline IntegralControl pmsm_pi(double kp, double ki) {
 ///         and, for gains at the edge of the double range, "omega" (p so large that the ESO
 ///         gains overflow), "Ts" (Ts * speed_divider overflows) or "kt" (kp_d or kp_q so small
 ///         that 1/kp overflows)
-inline PmsmSpeedEsoc make_speed_esoc(const plants::Pmsm& m, const PmsmEsocGains& g,
-                                     const Eigen::Vector3d& x0 = Eigen::Vector3d::Zero()) {
+template <int = 0>
+PmsmSpeedEsoc make_speed_esoc(const plants::Pmsm& m, const PmsmEsocGains& g,
+                              const Eigen::Vector3d& x0 = Eigen::Vector3d::Zero()) {
   validate_gains(g);
   validate::finite(x0, "x0");
   auto cas = cascade(detail::pmsm_speed_loop(m, g, x0(2)),
@@ -266,8 +268,9 @@ inline PmsmSpeedEsoc make_speed_esoc(const plants::Pmsm& m, const PmsmEsocGains&
 /// @return the loop (not started)
 /// @throws dobc::invalid_argument as make_speed_esoc() (here "omega" also for pq so large
 ///         that the current ESO's gains overflow)
-inline PmsmCurrentEsoc make_current_esoc(const plants::Pmsm& m, const PmsmEsocGains& g,
-                                         const Eigen::Vector3d& x0 = Eigen::Vector3d::Zero()) {
+template <int = 0>
+PmsmCurrentEsoc make_current_esoc(const plants::Pmsm& m, const PmsmEsocGains& g,
+                                  const Eigen::Vector3d& x0 = Eigen::Vector3d::Zero()) {
   validate_gains(g);
   validate::finite(x0, "x0");
   const double L = m.params().L;

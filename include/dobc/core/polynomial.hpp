@@ -136,7 +136,8 @@ inline Eigen::MatrixXd companion_matrix(const Eigen::VectorXd& p) {
 /// @return the deg(p) roots
 /// @throws dobc::invalid_argument naming "p" for the zero polynomial or a non-finite
 ///         coefficient
-inline Eigen::VectorXcd poly_roots(const Eigen::VectorXd& p_in) {
+template <int = 0>
+Eigen::VectorXcd poly_roots(const Eigen::VectorXd& p_in) {
   validate::finite(p_in, "p");
   validate::require(!poly_is_zero(p_in), "p", "the zero polynomial has no well-defined roots");
   const Eigen::VectorXd p = poly_trim(p_in);

@@ -22,10 +22,13 @@ namespace dobc {
 namespace design {
 
 namespace detail {
-// k^T = e_n^T W^-1 prod (A - r_i I), W = [b, Ab, ...]; `pair` and `fault` name a singular W
-inline Eigen::RowVectorXd ackermann_product(const Eigen::MatrixXd& A, const Eigen::VectorXd& b,
-                                            const Eigen::VectorXcd& roots, const char* pair,
-                                            const char* fault) {
+// k^T = e_n^T W^-1 prod (A - r_i I), W = [b, Ab, ...]; `pair` and `fault` name a singular W.
+// (These three are templates only so that the LU and complex products are compiled by the
+// translation units that call them, not by every one that includes an observer header.)
+template <int = 0>
+Eigen::RowVectorXd ackermann_product(const Eigen::MatrixXd& A, const Eigen::VectorXd& b,
+                                     const Eigen::VectorXcd& roots, const char* pair,
+                                     const char* fault) {
   const Eigen::Index n = A.rows();
   validate::require(roots.size() == n, "roots", "must have as many entries as A has rows");
   validate::require(validate::all_finite(roots.real()) && validate::all_finite(roots.imag()),
@@ -60,8 +63,9 @@ inline Eigen::RowVectorXd ackermann_product(const Eigen::MatrixXd& A, const Eige
 /// @return k as a row vector
 /// @throws dobc::invalid_argument naming "A" (not square), "b" (wrong size), "roots" (wrong
 ///         size, non-finite) or "(A, b)" (the controllability matrix is singular)
-inline Eigen::RowVectorXd ackermann(const Eigen::MatrixXd& A, const Eigen::VectorXd& b,
-                                    const Eigen::VectorXcd& roots) {
+template <int = 0>
+Eigen::RowVectorXd ackermann(const Eigen::MatrixXd& A, const Eigen::VectorXd& b,
+                             const Eigen::VectorXcd& roots) {
   validate::square(A, "A");
   validate::require(b.size() == A.rows(), "b", "must have as many entries as A has rows");
   return detail::ackermann_product(A, b, roots, "(A, b)",
@@ -74,8 +78,9 @@ inline Eigen::RowVectorXd ackermann(const Eigen::MatrixXd& A, const Eigen::Vecto
 /// @param roots the n desired observer poles
 /// @return l as a column vector
 /// @throws as `ackermann`, naming "c" (wrong size) and "(A, c)" (not observable)
-inline Eigen::VectorXd ackermann_observer(const Eigen::MatrixXd& A, const Eigen::RowVectorXd& c,
-                                          const Eigen::VectorXcd& roots) {
+template <int = 0>
+Eigen::VectorXd ackermann_observer(const Eigen::MatrixXd& A, const Eigen::RowVectorXd& c,
+                                   const Eigen::VectorXcd& roots) {
   validate::square(A, "A");
   validate::require(c.size() == A.rows(), "c", "must have as many entries as A has rows");
   return detail::ackermann_product(Eigen::MatrixXd(A.transpose()), Eigen::VectorXd(c.transpose()), roots,

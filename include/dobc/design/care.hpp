@@ -115,16 +115,18 @@ double care_relative_residual(const Eigen::MatrixBase<DA>& A, const Eigen::Matri
 
 namespace detail {
 
-inline void check_symmetric(const Eigen::MatrixXd& M, const std::string& param) {
+template <int = 0>
+void check_symmetric(const Eigen::MatrixXd& M, const std::string& param) {
   const double s = std::max(1.0, M.cwiseAbs().maxCoeff());
   if (!((M - M.transpose()).cwiseAbs().maxCoeff() <= 1e-10 * s))
     validate::fail(param, "must be symmetric");
 }
 
 /// Validates the CARE data; returns nothing, throws with the parameter named.
-inline void validate_care(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
-                          const Eigen::MatrixXd& Q, const Eigen::MatrixXd& R,
-                          const std::string& qname = "Q") {
+template <int = 0>
+void validate_care(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
+                   const Eigen::MatrixXd& Q, const Eigen::MatrixXd& R,
+                   const std::string& qname = "Q") {
   validate::square(A, "A");
   validate::require(A.rows() >= 1, "A", "must have at least one row");
   validate::finite(A, "A");
@@ -153,8 +155,9 @@ inline void validate_care(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
 /// Complex Schur form H = U T U^H of a real matrix through the (faster, real-arithmetic) real
 /// Schur form and MATLAB's rsf2csf: each 2x2 block of a complex pair is triangularised by one
 /// complex Givens rotation. Returns false if the QR iteration did not converge.
-inline bool complex_schur_of_real(const Eigen::MatrixXd& H, Eigen::MatrixXcd& T,
-                                  Eigen::MatrixXcd& U) {
+template <int = 0>
+bool complex_schur_of_real(const Eigen::MatrixXd& H, Eigen::MatrixXcd& T,
+                           Eigen::MatrixXcd& U) {
   using C = std::complex<double>;
   Eigen::RealSchur<Eigen::MatrixXd> rs(H);
   if (rs.info() != Eigen::Success) return false;
@@ -193,7 +196,8 @@ inline bool complex_schur_of_real(const Eigen::MatrixXd& H, Eigen::MatrixXcd& T,
 /// Moves the eigenvalues of the upper triangular T with Re < 0 to the leading positions by
 /// unitary swaps of adjacent diagonal entries, accumulating the rotations in U. Returns the
 /// number of stable eigenvalues.
-inline Eigen::Index reorder_stable_first(Eigen::MatrixXcd& T, Eigen::MatrixXcd& U) {
+template <int = 0>
+Eigen::Index reorder_stable_first(Eigen::MatrixXcd& T, Eigen::MatrixXcd& U) {
   const Eigen::Index N = T.rows();
   Eigen::Index next = 0;
   for (Eigen::Index i = 0; i < N; ++i) {
@@ -218,7 +222,8 @@ inline Eigen::Index reorder_stable_first(Eigen::MatrixXcd& T, Eigen::MatrixXcd& 
 /// Condition number kappa = |x| |y| / |y^H x| of the eigenvalue T(i, i) of the upper triangular
 /// T, from its right and left eigenvectors by triangular substitution (an exactly repeated
 /// diagonal entry is perturbed by eps |T|, as LAPACK's ztrsna does, giving a huge kappa).
-inline double schur_eigenvalue_condition(const Eigen::MatrixXcd& T, Eigen::Index i, double tnorm) {
+template <int = 0>
+double schur_eigenvalue_condition(const Eigen::MatrixXcd& T, Eigen::Index i, double tnorm) {
   const Eigen::Index N = T.rows();
   const std::complex<double> lam = T(i, i);
   const double tiny = std::numeric_limits<double>::epsilon() * tnorm;
@@ -246,9 +251,9 @@ inline double schur_eigenvalue_condition(const Eigen::MatrixXcd& T, Eigen::Index
 
 /// The refusal when the Hamiltonian eigenvalue `lam` is on the imaginary axis to working
 /// accuracy (|Re lam| <= bound): names the true cause.
-[[noreturn]] inline void fail_axis_eigenvalue(const Eigen::MatrixXd& A, const Eigen::MatrixXd& Q,
-                                              std::complex<double> lam, double bound,
-                                              double kappa) {
+template <int = 0>
+[[noreturn]] void fail_axis_eigenvalue(const Eigen::MatrixXd& A, const Eigen::MatrixXd& Q,
+                                       std::complex<double> lam, double bound, double kappa) {
   std::ostringstream where;
   where << "the Hamiltonian eigenvalue s = " << format_mode(lam)
         << " cannot be separated from the imaginary axis in double precision (|Re s| = "

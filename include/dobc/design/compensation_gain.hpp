@@ -34,8 +34,9 @@ namespace dobc {
 namespace design {
 
 namespace detail {
-inline void require_nonsingular_square(const Eigen::MatrixXd& M, const std::string& param,
-                                       const std::string& what) {
+template <int = 0>
+void require_nonsingular_square(const Eigen::MatrixXd& M, const std::string& param,
+                                const std::string& what) {
   if (M.rows() != M.cols()) {
     std::ostringstream os;
     os << what << " must be square (as many outputs as inputs), got " << M.rows() << "x"

@@ -59,7 +59,8 @@ namespace detail {
 
 /// Diagonal power-of-two balancing of a square matrix (Parlett-Reinsch, as LAPACK gebal
 /// without permutations): returns d with D^-1 A D better balanced, D = diag(d).
-inline Eigen::VectorXd balancing_scales(const Eigen::MatrixXd& A) {
+template <int = 0>
+Eigen::VectorXd balancing_scales(const Eigen::MatrixXd& A) {
   const Eigen::Index n = A.rows();
   Eigen::VectorXd d = Eigen::VectorXd::Ones(n);
   Eigen::MatrixXd M = A;
@@ -90,8 +91,9 @@ inline Eigen::VectorXd balancing_scales(const Eigen::MatrixXd& A) {
 }
 
 /// Normalised PBH margin sigma_min([(A - sI)/a, B/b]) for a single test point s.
-inline double pbh_margin_at(const Eigen::MatrixXd& An, const Eigen::MatrixXd& Bn,
-                            std::complex<double> s) {
+template <int = 0>
+double pbh_margin_at(const Eigen::MatrixXd& An, const Eigen::MatrixXd& Bn,
+                     std::complex<double> s) {
   const Eigen::Index n = An.rows(), m = Bn.cols();
   Eigen::MatrixXcd M(n, n + m);
   M.leftCols(n) = An.cast<std::complex<double>>();
@@ -195,7 +197,8 @@ inline std::string format_mode(std::complex<double> s) {
 
 /// Throws naming `pair` ("(A, B)" or "(A, C)") when the weakest mode has margin <= pbh_tolerance.
 /// `what` is "controllable", "stabilisable", "observable" or "detectable".
-inline void require_pbh(const PbhMode& w, const std::string& pair, const std::string& what) {
+template <int = 0>
+void require_pbh(const PbhMode& w, const std::string& pair, const std::string& what) {
   if (!w.tested || w.margin > pbh_tolerance) return;
   const bool dual = (what == "observable" || what == "detectable");
   std::ostringstream os;

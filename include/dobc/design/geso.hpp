@@ -74,8 +74,9 @@ namespace detail {
 /// poles, as in bandwidth tuning, are fine), verified on the characteristic polynomial -- an
 /// eigenvalue solver is too inaccurate for clustered poles (a triple root moves by
 /// ~eps^(1/3)). Throws naming "(Abar, Cbar)" when the pair is not observable or the check fails.
-inline Eigen::MatrixXd geso_gain_single_output(const Eigen::MatrixXd& Abar, const Eigen::MatrixXd& Cbar,
-                                               const Eigen::VectorXcd& p) {
+template <int = 0>
+Eigen::MatrixXd geso_gain_single_output(const Eigen::MatrixXd& Abar, const Eigen::MatrixXd& Cbar,
+                                        const Eigen::VectorXcd& p) {
   Eigen::VectorXd L;
   try {
     L = ackermann_observer(Abar, Eigen::RowVectorXd(Cbar), p);

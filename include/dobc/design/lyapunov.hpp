@@ -33,8 +33,9 @@ namespace design {
 namespace detail {
 /// Bartels-Stewart without validation. Returns false if a diagonal pivot vanishes (the
 /// equation is singular); `X` is then unspecified.
-inline bool sylvester_unchecked(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
-                                const Eigen::MatrixXd& C, Eigen::MatrixXd& X) {
+template <int = 0>
+bool sylvester_unchecked(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
+                         const Eigen::MatrixXd& C, Eigen::MatrixXd& X) {
   using CM = Eigen::MatrixXcd;
   const Eigen::Index n = A.rows(), m = B.rows();
   X.resize(n, m);
@@ -66,8 +67,9 @@ inline bool sylvester_unchecked(const Eigen::MatrixXd& A, const Eigen::MatrixXd&
 }
 
 /// Solves A^T X + X A + Q = 0 without validation (used by the CARE refinement).
-inline bool lyapunov_unchecked(const Eigen::MatrixXd& A, const Eigen::MatrixXd& Q,
-                               Eigen::MatrixXd& X) {
+template <int = 0>
+bool lyapunov_unchecked(const Eigen::MatrixXd& A, const Eigen::MatrixXd& Q,
+                        Eigen::MatrixXd& X) {
   const bool ok = sylvester_unchecked(A.transpose(), A, -Q, X);
   if (ok && (Q - Q.transpose()).cwiseAbs().maxCoeff() == 0.0) X = 0.5 * (X + X.transpose()).eval();
   return ok;

@@ -92,7 +92,8 @@ double controllability_condition(const Eigen::MatrixBase<DA>& A, const Eigen::Ma
 
 namespace detail {
 /// Real block-diagonal matrix with the given eigenvalues (conjugate pairs -> 2x2 blocks).
-inline Eigen::MatrixXd real_pole_matrix(const Eigen::VectorXcd& p) {
+template <int = 0>
+Eigen::MatrixXd real_pole_matrix(const Eigen::VectorXcd& p) {
   const Eigen::Index n = p.size();
   Eigen::MatrixXd L = Eigen::MatrixXd::Zero(n, n);
   std::vector<bool> used(static_cast<std::size_t>(n), false);
@@ -138,7 +139,8 @@ Eigen::VectorXcd poles_as_complex(const Eigen::MatrixBase<DP>& poles_) {
 
 /// Poles ordered as the eigenvector iteration needs them: conjugate pairs adjacent (Im > 0
 /// first), exact conjugates enforced. Returns the partner index of each entry (itself if real).
-inline std::vector<Eigen::Index> pair_poles(Eigen::VectorXcd& p) {
+template <int = 0>
+std::vector<Eigen::Index> pair_poles(Eigen::VectorXcd& p) {
   const Eigen::Index n = p.size();
   const double scale = std::max(1.0, p.cwiseAbs().maxCoeff());
   std::vector<std::complex<double>> out;
@@ -177,8 +179,9 @@ inline std::vector<Eigen::Index> pair_poles(Eigen::VectorXcd& p) {
 /// complement of the span of the eigenvector columns other than j and its conjugate partner
 /// (that span is closed under conjugation, so its complement has a real basis): the real
 /// representation of the other columns (Re, Im of one member of each pair), then a real QR.
-inline Eigen::MatrixXd complement_of_others(const Eigen::MatrixXcd& X, const Eigen::VectorXcd& p,
-                                            Eigen::Index j, Eigen::Index pj) {
+template <int = 0>
+Eigen::MatrixXd complement_of_others(const Eigen::MatrixXcd& X, const Eigen::VectorXcd& p,
+                                     Eigen::Index j, Eigen::Index pj) {
   const Eigen::Index n = X.rows();
   const Eigen::Index d = (pj == j) ? 1 : 2;
   Eigen::MatrixXd Y(n, n - d);
@@ -452,8 +455,9 @@ Eigen::MatrixXd place_unchecked(const Eigen::MatrixXd& A, const Eigen::MatrixXd&
   return K;
 }
 
-inline void validate_place(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
-                           const Eigen::VectorXcd& poles, const std::string& bname) {
+template <int = 0>
+void validate_place(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
+                    const Eigen::VectorXcd& poles, const std::string& bname) {
   validate::square(A, "A");
   validate::require(A.rows() >= 1, "A", "must have at least one row");
   validate::finite(A, "A");

@@ -24,9 +24,9 @@
 #include <unsupported/Eigen/MatrixFunctions>
 
 #include <cmath>
-#include <sstream>
 
 #include "dobc/core/validate.hpp"
+#include "dobc/lti/c2d_hold.hpp"
 #include "dobc/lti/state_space.hpp"
 
 namespace dobc {
@@ -81,20 +81,9 @@ DiscreteAB<DA::RowsAtCompileTime, DB::ColsAtCompileTime> c2d_zoh(const Eigen::Ma
   Block M = Block::Zero(n + m, n + m);
   M.topLeftCorner(n, n) = A * Ts;
   M.topRightCorner(n, m) = B * Ts;
-  // Scaling and squaring loses all accuracy when ||M|| is huge (Ad = 0 for an integrator at
-  // Ts = 1e20): bound it, and refuse an exponential that overflows (unstable A, long Ts).
-  const double norm = M.cwiseAbs().colwise().sum().maxCoeff();
-  if (!(norm <= 1e10)) {
-    std::ostringstream os;
-    os << "||[A B]||_1 * Ts = " << norm << " is too large for an accurate matrix exponential "
-       << "(must be <= 1e10)";
-    validate::fail("Ts", os.str());
-  }
-  const Block E = M.exp();
+  const Block E = detail::bounded_exp(Block(M), "Ts");
   out.Ad = E.topLeftCorner(n, n);
   out.Bd = E.topRightCorner(n, m);
-  if (!validate::all_finite(out.Ad) || !validate::all_finite(out.Bd))
-    validate::fail("Ts", "exp(A Ts) overflows (A unstable and Ts too long)");
   return out;
 }
 

@@ -26,6 +26,7 @@
 /// Configuration-time code (allocates). tests/test_lti_c2d_hold.cpp checks both against
 /// closed forms.
 #include <cmath>
+#include <sstream>
 
 #include <Eigen/Core>
 #include <unsupported/Eigen/MatrixFunctions>
@@ -34,6 +35,30 @@
 
 namespace dobc {
 namespace lti {
+
+namespace detail {
+/// The matrix exponential of `MT` (a block matrix already multiplied by the sampling period),
+/// the one place where every exact discretisation of lti/ takes it. Scaling and squaring loses
+/// all accuracy when the 1-norm is huge (Ad = 0 for an integrator at Ts = 1e20, wrong from
+/// 1e11), and an unstable A over a long Ts overflows: both throw naming `param`.
+/// @param MT    square matrix, finite
+/// @param param name of the parameter that made it large (normally "Ts")
+/// @return exp(MT), finite
+/// @throws dobc::invalid_argument naming `param` when ||MT||_1 > 1e10 or exp(MT) is not finite
+template <class M>
+M bounded_exp(const M& MT, const char* param) {
+  const double norm = MT.size() == 0 ? 0.0 : MT.cwiseAbs().colwise().sum().maxCoeff();
+  if (!(norm <= 1e10)) {
+    std::ostringstream os;
+    os << "gives ||M||_1 * Ts = " << norm << ", too large for an accurate matrix exponential "
+       << "(must be <= 1e10)";
+    validate::fail(param, os.str());
+  }
+  M E = MT.exp();
+  if (!validate::all_finite(E)) validate::fail(param, "makes exp(A Ts) overflow (A unstable and Ts too long)");
+  return E;
+}
+}  // namespace detail
 
 /// Result of c2d_hold(): @f$ x_k = \Phi x_{k-1} + \Gamma_u u_k + \Gamma_w w_{k-1} +
 /// \Lambda_w (w_k - w_{k-1}) @f$.
@@ -49,9 +74,11 @@ struct HoldDiscretization {
 /// @param Bw first-order-held input matrix (n x nw, nw may be 0)
 /// @param Ts sampling period T, finite and > 0
 /// @return Phi, Gamma_u, Gamma_w, Lambda_w (see the file comment)
-/// @throws dobc::invalid_argument naming "Ts", "A", "Bu" or "Bw" (size, non-finite)
-inline HoldDiscretization c2d_hold(const Eigen::MatrixXd& A, const Eigen::MatrixXd& Bu,
-                                   const Eigen::MatrixXd& Bw, double Ts) {
+/// @throws dobc::invalid_argument naming "Ts", "A", "Bu" or "Bw" (size, non-finite), or "Ts"
+///         when the exponential is out of range (detail::bounded_exp)
+template <int = 0>  // a template so that translation units that never call it do not compile it
+HoldDiscretization c2d_hold(const Eigen::MatrixXd& A, const Eigen::MatrixXd& Bu,
+                            const Eigen::MatrixXd& Bw, double Ts) {
   validate::positive(Ts, "Ts");
   validate::square(A, "A");
   validate::finite(A, "A");
@@ -68,7 +95,7 @@ inline HoldDiscretization c2d_hold(const Eigen::MatrixXd& A, const Eigen::Matrix
     M.block(0, n + nu, n, nw) = Bw;
     M.block(n + nu, n + nu + nw, nw, nw) = Eigen::MatrixXd::Identity(nw, nw);
   }
-  const Eigen::MatrixXd E = (M * Ts).exp();
+  const Eigen::MatrixXd E = detail::bounded_exp(Eigen::MatrixXd(M * Ts), "Ts");
   HoldDiscretization h;
   h.Phi = E.topLeftCorner(n, n);
   h.Gamma_u = E.block(0, n, n, nu);
@@ -93,9 +120,11 @@ struct DelayedZohDiscretization {
 /// @param Ts    sampling period T, finite and > 0
 /// @param theta input delay, finite and >= 0
 /// @return Phi, Gamma_early, Gamma_late, m and theta_frac (see the file comment)
-/// @throws dobc::invalid_argument naming "Ts", "theta", "A" or "B" (size, non-finite)
-inline DelayedZohDiscretization c2d_zoh_delayed(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
-                                                double Ts, double theta) {
+/// @throws dobc::invalid_argument naming "Ts", "theta", "A" or "B" (size, non-finite), or "Ts"
+///         when the exponential is out of range (detail::bounded_exp)
+template <int = 0>
+DelayedZohDiscretization c2d_zoh_delayed(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
+                                         double Ts, double theta) {
   validate::positive(Ts, "Ts");
   validate::nonnegative(theta, "theta");
   validate::square(A, "A");
@@ -113,7 +142,7 @@ inline DelayedZohDiscretization c2d_zoh_delayed(const Eigen::MatrixXd& A, const 
   const Eigen::Index n = A.rows(), nu = B.cols();
   Eigen::MatrixXd empty(n, 0);
   const HoldDiscretization late = c2d_hold(A, B, empty, Ts - frac);
-  r.Phi = (A * Ts).exp();
+  r.Phi = detail::bounded_exp(Eigen::MatrixXd(A * Ts), "Ts");
   r.Gamma_late = late.Gamma_u;
   if (frac > 0.0) {
     const HoldDiscretization early = c2d_hold(A, B, empty, frac);

@@ -30,7 +30,8 @@ namespace lti {
 /// @param tf the transfer function
 /// @param w  frequency in rad/s
 /// @return G(j w) (Inf/NaN at a pole on the imaginary axis); never throws
-inline std::complex<double> freqresp(const TransferFunction& tf, double w) {
+template <int = 0>
+std::complex<double> freqresp(const TransferFunction& tf, double w) {
   return tf.evaluate(std::complex<double>(0.0, w));
 }
 
@@ -121,7 +122,8 @@ inline void unwrap_deg(Eigen::VectorXd& p) {
 /// @param omegas frequencies in rad/s, finite and >= 0, increasing
 /// @return omega, magnitude (dB) and unwrapped phase (degrees)
 /// @throws dobc::invalid_argument naming "omegas"
-inline Bode bode(const TransferFunction& tf, const Eigen::VectorXd& omegas) {
+template <int = 0>
+Bode bode(const TransferFunction& tf, const Eigen::VectorXd& omegas) {
   validate::finite(omegas, "omegas");
   validate::require((omegas.array() >= 0.0).all(), "omegas", "must be >= 0 (rad/s)");
   const TransferFunction r = tf.rational_part();

@@ -38,7 +38,8 @@ namespace dobc {
 namespace lti {
 
 namespace detail {
-inline void check_realizable(const TransferFunction& tf) {
+template <int = 0>
+void check_realizable(const TransferFunction& tf) {
   tf.validate();
   validate::require(tf.delay == 0.0, "tf.delay",
                     "must be 0 to realise (a dead time has no finite state-space realisation; "
@@ -79,7 +80,8 @@ void fill_canonical(const TransferFunction& tf, SS& ss) {
 /// @return the validated realisation (A, B, C, D)
 /// @throws dobc::invalid_argument naming "tf.delay" (delay > 0), "tf" (improper), or
 ///         "num"/"den" (invalid coefficients)
-inline StateSpaceXd realize(const TransferFunction& tf) {
+template <class = void>  // a template (not `int`: realize<Nx> below is the fixed-size overload)
+StateSpaceXd realize(const TransferFunction& tf) {
   detail::check_realizable(tf);
   const Eigen::Index n = tf.den_degree();
   StateSpaceXd ss;

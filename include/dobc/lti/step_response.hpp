@@ -37,7 +37,8 @@ namespace lti {
 /// @param N  model horizon, number of coefficients (1..100000)
 /// @return a (N entries), a(i - 1) = y(i Ts)
 /// @throws dobc::invalid_argument naming "Ts", "N", "tf" (improper) or "num"/"den"/"delay"
-inline Eigen::VectorXd step_response(const TransferFunction& g, double Ts, int N) {
+template <int = 0>
+Eigen::VectorXd step_response(const TransferFunction& g, double Ts, int N) {
   g.validate();
   validate::positive(Ts, "Ts");
   validate::require(N >= 1 && N <= 100000, "N", "the model horizon must be in 1..100000");
@@ -91,8 +92,9 @@ struct StepResponseModel {
 /// @param N  model horizon (1..100000)
 /// @return the model
 /// @throws dobc::invalid_argument naming "G" (empty or ragged), or as step_response()
-inline StepResponseModel step_response_model(const std::vector<std::vector<TransferFunction>>& G,
-                                             double Ts, int N) {
+template <int = 0>
+StepResponseModel step_response_model(const std::vector<std::vector<TransferFunction>>& G,
+                                      double Ts, int N) {
   validate::require(!G.empty() && !G[0].empty(), "G", "must have at least one row and column");
   const std::size_t ny = G.size(), nu = G[0].size();
   for (const auto& row : G)
@@ -114,7 +116,8 @@ inline StepResponseModel step_response_model(const std::vector<std::vector<Trans
 /// @param N  model horizon
 /// @return the 1 x 1 model
 /// @throws as step_response()
-inline StepResponseModel step_response_model(const TransferFunction& g, double Ts, int N) {
+template <int = 0>
+StepResponseModel step_response_model(const TransferFunction& g, double Ts, int N) {
   return step_response_model(std::vector<std::vector<TransferFunction>>{{g}}, Ts, N);
 }
 

@@ -123,8 +123,11 @@ struct TransferFunction {
   }
 
   /// Roots of the denominator (poles) and of the numerator (zeros; none for a constant).
-  /// Never throw for a valid transfer function (see poly_roots()).
+  /// Never throw for a valid transfer function (see poly_roots()). (Templates only so that the
+  /// eigenvalue solver is compiled where they are called.)
+  template <int = 0>
   Eigen::VectorXcd poles() const { return poly_roots(den); }
+  template <int = 0>
   Eigen::VectorXcd zeros() const {
     if (is_zero()) return Eigen::VectorXcd(0);
     return poly_roots(num);

@@ -334,7 +334,8 @@ class DenseQp {
 /// The rows of a bound lb <= x <= ub as C x <= d: C = [I; -I], d = [ub; -lb].
 /// @param n the number of variables
 /// @return C (2n x n); never throws except std::bad_alloc
-inline Eigen::MatrixXd box_rows(Eigen::Index n) {
+template <int = 0>
+Eigen::MatrixXd box_rows(Eigen::Index n) {
   Eigen::MatrixXd C(2 * n, n);
   C << Eigen::MatrixXd::Identity(n, n), -Eigen::MatrixXd::Identity(n, n);
   return C;

@@ -73,7 +73,8 @@ namespace dobc {
 /// @return 1/(λ s + 1)^r, delay 0
 /// @throws dobc::invalid_argument naming "order" (not in [1, 50]) or "lambda" (not finite
 ///         and > 0, or the coefficients overflow)
-inline lti::TransferFunction q_binomial(int order, double lambda) {
+template <int = 0>
+lti::TransferFunction q_binomial(int order, double lambda) {
   validate::require(order >= 1 && order <= 50, "order", "must be in [1, 50]");
   validate::positive(lambda, "lambda");
   Eigen::VectorXd den = Eigen::VectorXd::Ones(1);
@@ -99,7 +100,8 @@ struct AllpassFactorization {
 /// @return G_{n-}, G_{n+} and the number of reflected RHP zeros
 /// @throws dobc::invalid_argument naming "gn" (zero, or a zero on the imaginary axis), or
 ///         "num"/"den"/"delay" if gn is not a valid transfer function (gn.validate())
-inline AllpassFactorization allpass_factorize(const lti::TransferFunction& gn) {
+template <int = 0>
+AllpassFactorization allpass_factorize(const lti::TransferFunction& gn) {
   gn.validate();
   validate::require(!gn.is_zero(), "gn", "is zero");
   AllpassFactorization f;
@@ -473,7 +475,8 @@ class FrequencyDob {
 /// @return K e^{-θ s}/(T s + 1)
 /// @throws dobc::invalid_argument naming "K" (zero, not finite), "T" (not finite and > 0) or
 ///         "theta" (negative, not finite)
-inline lti::TransferFunction fopdt(double K, double T, double theta) {
+template <int = 0>
+lti::TransferFunction fopdt(double K, double T, double theta) {
   validate::require(std::isfinite(K) && K != 0.0, "K", "must be finite and nonzero");
   validate::positive(T, "T");
   validate::nonnegative(theta, "theta");
@@ -495,7 +498,8 @@ inline lti::TransferFunction fopdt(double K, double T, double theta) {
 /// @param Ts     sample time of step() (0: continuous form only)
 /// @return the observer
 /// @throws dobc::invalid_argument naming "K", "T", "theta", "lambda" or "Ts"
-inline FrequencyDob<1, 1> fopdt_dob(double K, double T, double theta, double lambda, double Ts = 0.0) {
+template <int = 0>
+FrequencyDob<1, 1> fopdt_dob(double K, double T, double theta, double lambda, double Ts = 0.0) {
   return FrequencyDob<1, 1>(fopdt(K, T, theta), q_binomial(1, lambda), Ts);
 }
 /// Alias for the Chapter 10-11 observer type.
