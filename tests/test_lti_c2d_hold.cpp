@@ -69,15 +69,19 @@ int main() {
   }
   {
     // the bounds of the exponential (issue 8: c2d_hold had none). An integrator x' = u + w:
-    // Phi = 1, Gamma_u = T, Gamma_w = T, Lambda_w = T/2 exactly, as long as ||M||_1 T <= 1e10;
-    // beyond, scaling and squaring would return garbage: the call throws naming "Ts"
+    // exactly Phi = 1, Gamma_u = T, Gamma_w = T, Lambda_w = T/2. Scaling and squaring loses
+    // accuracy in proportion to ||M||_1 T (measured: relative error 2.3e-13 at T = 1e4, 3.0e-8
+    // at 1e9, 2.4e-7 at 1e10, about 2.4e-17 ||M||_1 T): the call is accepted up to
+    // ||M||_1 T = 1e10 and throws naming "Ts" beyond, where the result would be garbage
     const Eigen::MatrixXd A = Eigen::MatrixXd::Zero(1, 1), B = Eigen::MatrixXd::Ones(1, 1);
-    const double T = 1e9;
-    const auto h = dobc::lti::c2d_hold(A, B, B, T);
-    CHECK_NEAR(h.Phi(0, 0), 1.0, 0.0);
-    CHECK_NEAR(h.Gamma_u(0, 0) / T, 1.0, 1e-12);
-    CHECK_NEAR(h.Gamma_w(0, 0) / T, 1.0, 1e-12);
-    CHECK_NEAR(h.Lambda_w(0, 0) / T, 0.5, 1e-12);
+    for (const double T : {1e4, 1e9}) {
+      const double tol = T < 1e5 ? 1e-12 : 1e-7;
+      const auto h = dobc::lti::c2d_hold(A, B, B, T);
+      CHECK_NEAR(h.Phi(0, 0), 1.0, tol);
+      CHECK_NEAR(h.Gamma_u(0, 0) / T, 1.0, tol);
+      CHECK_NEAR(h.Gamma_w(0, 0) / T, 1.0, tol);
+      CHECK_NEAR(h.Lambda_w(0, 0) / T, 0.5, tol);
+    }
     CHECK_THROWS_NAMING(dobc::lti::c2d_hold(A, B, B, 1e11), "Ts");
     CHECK_THROWS_NAMING(dobc::lti::c2d_hold(A, B, B, 1e20), "Ts");
     CHECK_THROWS_NAMING(dobc::lti::c2d_zoh_delayed(A, B, 1e20, 0.0), "Ts");

@@ -40,7 +40,9 @@ namespace detail {
 /// The matrix exponential of `MT` (a block matrix already multiplied by the sampling period),
 /// the one place where every exact discretisation of lti/ takes it. Scaling and squaring loses
 /// all accuracy when the 1-norm is huge (Ad = 0 for an integrator at Ts = 1e20, wrong from
-/// 1e11), and an unstable A over a long Ts overflows: both throw naming `param`.
+/// 1e11; below the bound the relative error is about 2.4e-17 ||MT||_1, measured in
+/// tests/test_lti_c2d_hold.cpp), and an unstable A over a long Ts overflows: both throw naming
+/// `param`.
 /// @param MT    square matrix, finite
 /// @param param name of the parameter that made it large (normally "Ts")
 /// @return exp(MT), finite
