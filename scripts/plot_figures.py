@@ -11,6 +11,7 @@ axis, e.g. when a diverging baseline would hide the other curves).
 import csv
 import pathlib
 import sys
+import textwrap
 
 import matplotlib
 
@@ -60,7 +61,10 @@ def render(csv_path):
             ax.legend(fontsize=8, loc="best")
     default_xlabel = {"t": "Time, sec", "omega": "Frequency (rad/s)"}.get(xname, xname)
     axes[-1, 0].set_xlabel(meta.get("xlabel", default_xlabel))
-    fig.suptitle(meta.get("title", csv_path.stem.replace("fig_", "Figure ").replace("_", ".")))
+    title = meta.get("title", csv_path.stem.replace("fig_", "Figure ").replace("_", "."))
+    # long titles wrap instead of running off the figure (the width follows the figure's)
+    width = max(40, int(fig.get_figwidth() * 10))
+    fig.suptitle("\n".join(textwrap.wrap(title, width)))
     fig.tight_layout()
     out = csv_path.with_suffix(".png")
     fig.savefig(out, dpi=110)
