@@ -29,6 +29,12 @@ int main() {
     const double step = h.Phi(0, 0) * x0 + h.Gamma_u(0, 0) * u + h.Gamma_w(0, 0) * w0 +
                         h.Lambda_w(0, 0) * (w1 - w0);
     CHECK_NEAR(step, exact, 1e-14);
+    // the same update on the two samples, as the sampled observers store it:
+    // x_k = Phi x + Gamma_u u + (Gamma_w - Lambda_w) w0 + Lambda_w w1
+    CHECK_NEAR(h.Gamma_w_previous()(0, 0), c * ((eaT - 1.0) / a - (eaT - 1.0 - a * T) / (a * a * T)), 1e-14);
+    const double step2 = h.Phi(0, 0) * x0 + h.Gamma_u(0, 0) * u + h.Gamma_w_previous()(0, 0) * w0 +
+                         h.Lambda_w(0, 0) * w1;
+    CHECK_NEAR(step2, exact, 1e-14);
   }
   // double integrator with a first-order-held input: Gamma = [T^2/2; T], Lambda = [T^2/6; T/2]
   {

@@ -66,6 +66,11 @@ M bounded_exp(const M& MT, const char* param) {
 /// \Lambda_w (w_k - w_{k-1}) @f$.
 struct HoldDiscretization {
   Eigen::MatrixXd Phi, Gamma_u, Gamma_w, Lambda_w;
+  /// The weight of the previous sample in the update written on the two samples of w,
+  /// @f$ x_k = \Phi x_{k-1} + \Gamma_u u_k + (\Gamma_w - \Lambda_w) w_{k-1} + \Lambda_w w_k @f$
+  /// (the form the sampled observers store).
+  /// @return @f$ \Gamma_w - \Lambda_w @f$ (n x nw); never throws (beyond std::bad_alloc)
+  Eigen::MatrixXd Gamma_w_previous() const { return Gamma_w - Lambda_w; }
 };
 
 /// Exact discretisation with a zero-order hold on the inputs `Bu` and a first-order (linear
@@ -77,7 +82,8 @@ struct HoldDiscretization {
 /// @param Ts sampling period T, finite and > 0
 /// @return Phi, Gamma_u, Gamma_w, Lambda_w (see the file comment)
 /// @throws dobc::invalid_argument naming "Ts", "A", "Bu" or "Bw" (size, non-finite), or "Ts"
-///         when the exponential is out of range (detail::bounded_exp)
+///         when the exponential is out of range (detail::bounded_exp) or a result is not finite
+///         (so every returned matrix is finite: the sampled observers rely on it)
 template <int = 0>  // a template so that translation units that never call it do not compile it
 HoldDiscretization c2d_hold(const Eigen::MatrixXd& A, const Eigen::MatrixXd& Bu,
                             const Eigen::MatrixXd& Bw, double Ts) {
@@ -103,6 +109,8 @@ HoldDiscretization c2d_hold(const Eigen::MatrixXd& A, const Eigen::MatrixXd& Bu,
   h.Gamma_u = E.block(0, n, n, nu);
   h.Gamma_w = E.block(0, n + nu, n, nw);
   h.Lambda_w = E.block(0, n + nu + nw, n, nw) / Ts;
+  validate::require(validate::all_finite(h.Lambda_w), "Ts",
+                    "gives a first-order-hold weight that is not finite");
   return h;
 }
 
@@ -123,7 +131,7 @@ struct DelayedZohDiscretization {
 /// @param theta input delay, finite and >= 0
 /// @return Phi, Gamma_early, Gamma_late, m and theta_frac (see the file comment)
 /// @throws dobc::invalid_argument naming "Ts", "theta", "A" or "B" (size, non-finite), or "Ts"
-///         when the exponential is out of range (detail::bounded_exp)
+///         when the exponential is out of range (detail::bounded_exp) or a result is not finite
 template <int = 0>
 DelayedZohDiscretization c2d_zoh_delayed(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
                                          double Ts, double theta) {
@@ -149,6 +157,8 @@ DelayedZohDiscretization c2d_zoh_delayed(const Eigen::MatrixXd& A, const Eigen::
   if (frac > 0.0) {
     const HoldDiscretization early = c2d_hold(A, B, empty, frac);
     r.Gamma_early = late.Phi * early.Gamma_u;
+    validate::require(validate::all_finite(r.Gamma_early), "Ts",
+                      "gives a delayed-input weight that is not finite");
   } else {
     r.Gamma_early = Eigen::MatrixXd::Zero(n, nu);
   }

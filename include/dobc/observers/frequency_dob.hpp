@@ -385,16 +385,13 @@ class FrequencyDob {
     validate::positive(Ts, "Ts");
     const Eigen::MatrixXd Ay = Ay_, By = By_, Au = Au_, Bu = Bu_;
     // everything that can throw first, so that a failed call leaves the observer unchanged
+    // (both results are finite, or the calls throw naming "Ts")
     const lti::HoldDiscretization hy = lti::c2d_hold(Ay, Eigen::MatrixXd(ny_, 0), By, Ts);
     const lti::DelayedZohDiscretization du = lti::c2d_zoh_delayed(Au, Bu, Ts, delay_);
-    validate::require(validate::all_finite(hy.Phi) && validate::all_finite(hy.Gamma_w) &&
-                          validate::all_finite(hy.Lambda_w) && validate::all_finite(du.Phi) &&
-                          validate::all_finite(du.Gamma_early) && validate::all_finite(du.Gamma_late),
-                      "Ts", "the sampled observer is not finite at this sample time");
     validate::require(du.m <= 10000000L, "Ts", "the delay is more than 1e7 samples");
     lti::DelayLine<> line(static_cast<double>(du.m) * Ts, Ts, 0.0);
     Phi_y_ = hy.Phi;
-    G_y0_ = (hy.Gamma_w - hy.Lambda_w).col(0);
+    G_y0_ = hy.Gamma_w_previous().col(0);
     L_y_ = hy.Lambda_w.col(0);
     Phi_u_ = du.Phi;
     G_early_ = du.Gamma_early.col(0);

@@ -263,13 +263,10 @@ class GeneralizedEso
   void discretize(double Ts) {
     validate::positive(Ts, "Ts");
     const lti::HoldDiscretization h = lti::c2d_hold(Eigen::MatrixXd(Ae_), Eigen::MatrixXd(Bbar_),
-                                                    Eigen::MatrixXd(L_), Ts);
-    validate::require(validate::all_finite(h.Phi) && validate::all_finite(h.Gamma_u) &&
-                          validate::all_finite(h.Gamma_w) && validate::all_finite(h.Lambda_w),
-                      "Ts", "the sampled observer is not finite at this sample time");
+                                                    Eigen::MatrixXd(L_), Ts);  // finite
     Phi_ = h.Phi;
     Gam_u_ = h.Gamma_u;
-    Gam_y0_ = h.Gamma_w - h.Lambda_w;
+    Gam_y0_ = h.Gamma_w_previous();
     Lam_y_ = h.Lambda_w;
     ts_ = Ts;
   }

@@ -268,13 +268,10 @@ class LinearDo {
   void discretize(double Ts) {
     validate::positive(Ts, "Ts");
     Eigen::MatrixXd Gu = Gu_, Gx = Gx_;
-    const lti::HoldDiscretization h = lti::c2d_hold(Eigen::MatrixXd(F_), Gu, Gx, Ts);
-    validate::require(validate::all_finite(h.Phi) && validate::all_finite(h.Gamma_u) &&
-                          validate::all_finite(h.Gamma_w) && validate::all_finite(h.Lambda_w),
-                      "Ts", "the sampled observer is not finite at this sample time");
+    const lti::HoldDiscretization h = lti::c2d_hold(Eigen::MatrixXd(F_), Gu, Gx, Ts);  // finite
     Phi_ = h.Phi;
     Gam_u_ = h.Gamma_u;
-    Gam_x0_ = h.Gamma_w - h.Lambda_w;
+    Gam_x0_ = h.Gamma_w_previous();
     Lam_x_ = h.Lambda_w;
     ts_ = Ts;
   }
