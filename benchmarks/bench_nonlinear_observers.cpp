@@ -51,20 +51,37 @@ void line(const char* name, double dobc_ns, double hand_ns, double diff) {
 // the known part of the model, written once for both sides
 inline double f2(double x1, double x2) { return -std::sin(x1) - 0.5 * x2; }
 
-// hand-written sampled RK4 step of a scalar-state observer dz/dt = rhs(z, x1, x2): x held at the
-// previous sample x0 on the first step, interpolated linearly afterwards
+// hand-written sampled RK4 step of a (up to) two-state observer dz/dt = rhs(z, x1, x2, dz) over
+// [x0, x] (the measured state interpolated linearly); the candidate is committed only if finite
 template <class Rhs>
-bool hand_rk4(const Rhs& rhs, double& z, const double x0[2], const double x[2]) {
+bool hand_rk4(const Rhs& rhs, double z[2], const double x0[2], const double x[2]) {
   const double h = Ts, h2 = 0.5 * Ts;
   const double m1 = 0.5 * (x0[0] + x[0]), m2 = 0.5 * (x0[1] + x[1]);
-  const double k1 = rhs(z, x0[0], x0[1]);
-  const double k2 = rhs(z + h2 * k1, m1, m2);
-  const double k3 = rhs(z + h2 * k2, m1, m2);
-  const double k4 = rhs(z + h * k3, x[0], x[1]);
-  const double zn = z + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
-  if (!std::isfinite(zn)) return false;
-  z = zn;
+  double k1[2], k2[2], k3[2], k4[2];
+  rhs(z[0], z[1], x0[0], x0[1], k1);
+  rhs(z[0] + h2 * k1[0], z[1] + h2 * k1[1], m1, m2, k2);
+  rhs(z[0] + h2 * k2[0], z[1] + h2 * k2[1], m1, m2, k3);
+  rhs(z[0] + h * k3[0], z[1] + h * k3[1], x[0], x[1], k4);
+  const double n0 = z[0] + (h / 6.0) * (k1[0] + 2.0 * k2[0] + 2.0 * k3[0] + k4[0]);
+  const double n1 = z[1] + (h / 6.0) * (k1[1] + 2.0 * k2[1] + 2.0 * k3[1] + k4[1]);
+  if (!std::isfinite(n0) || !std::isfinite(n1)) return false;
+  z[0] = n0, z[1] = n1;
   return true;
+}
+// the hand-written sampled loop: finite u and x only, x held at the first sample, the previous
+// sample kept; `step(u, x_prev, x)` returns whether it committed
+template <class Step>
+void hand_run(long n, const Step& step) {
+  double xp[2] = {0.0, 0.0};
+  bool have = false;
+  for (long k = 0; k < n; ++k) {
+    const double u = u_tab[k], x[2] = {x1_tab[k], x2_tab[k]};
+    if (!have) xp[0] = x[0], xp[1] = x[1];
+    if (std::isfinite(u) && std::isfinite(x[0]) && std::isfinite(x[1]) && step(u, xp, x)) {
+      xp[0] = x[0], xp[1] = x[1];
+      have = true;
+    }
+  }
 }
 }  // namespace
 
@@ -74,6 +91,16 @@ int main(int argc, char** argv) {
   tabulate(n);
   auto f = [](const V2& x) { return V2(x(1), f2(x(0), x(1))); };
   auto g = [](const V2&) { return V2(0.0, 1.0); };
+  // the timed dobc side, the same for every observer
+  auto run = [&](auto& obs) {
+    return dobc_bench::measure([&] {
+      obs.reset();
+      for (long k = 0; k < n; ++k) {
+        obs.step(Ts, V1(input(k)), meas(k));
+        dobc_bench::do_not_optimize(obs.disturbance_estimate());
+      }
+    }, n, args.repeats);
+  };
 
   // ---- constant NDO (3.5), supplied l and AutoDiff l ----------------------------------------
   {
@@ -84,36 +111,20 @@ int main(int argc, char** argv) {
     auto l = [](const V2&) { return Eigen::RowVector2d(0.0, lambda); };
     auto ndo = dobc::make_nonlinear_do<2, 1, 1>(f, g, g, p, l);
     auto ndo_ad = dobc::make_nonlinear_do<2, 1, 1>(f, g, g, p);
-    auto run = [&](auto& obs) {
-      return dobc_bench::measure([&] {
-        obs.reset();
-        for (long k = 0; k < n; ++k) {
-          obs.step(Ts, V1(input(k)), meas(k));
-          dobc_bench::do_not_optimize(obs.disturbance_estimate());
-        }
-      }, n, args.repeats);
-    };
     // z' = -l [f + g1 u + g2 (z + p)] = -lambda (f2 + u + z + lambda x2); d_hat = z + lambda x2
-    double z = 0.0, dh = 0.0;
+    double z[2] = {0.0, 0.0}, dh = 0.0;  // z[1] unused (scalar state)
     auto hand = dobc_bench::measure([&] {
-      z = 0.0;
-      double xp[2] = {0.0, 0.0};
-      bool have = false;
-      for (long k = 0; k < n; ++k) {
-        const double u = input(k);
-        const V2 xm = meas(k);
-        const double x[2] = {xm(0), xm(1)};
-        if (!have) xp[0] = x[0], xp[1] = x[1];
-        auto rhs = [u](double zz, double x1, double x2) {
-          return -lambda * (f2(x1, x2) + u + zz + lambda * x2);
+      z[0] = 0.0;
+      hand_run(n, [&](double u, const double* xp, const double* x) {
+        auto rhs = [u](double zz, double, double x1, double x2, double* dz) {
+          dz[0] = -lambda * (f2(x1, x2) + u + zz + lambda * x2);
+          dz[1] = 0.0;
         };
-        if (std::isfinite(u) && std::isfinite(x[0]) && std::isfinite(x[1]) && hand_rk4(rhs, z, xp, x)) {
-          dh = z + lambda * x[1];
-          xp[0] = x[0], xp[1] = x[1];
-          have = true;
-        }
+        if (!hand_rk4(rhs, z, xp, x)) return false;
+        dh = z[0] + lambda * x[1];
         dobc_bench::do_not_optimize(dh);
-      }
+        return true;
+      });
     }, n, args.repeats);
     const auto rd = run(ndo);
     line("NonlinearDo (3.5), supplied l", rd.median_ns, hand.median_ns,
@@ -136,48 +147,23 @@ int main(int argc, char** argv) {
       return L;
     };
     auto h = dobc::make_harmonic_ndo<2, 1, 1, 2>(A, C, f, g, g, p, l);
-    auto rd = dobc_bench::measure([&] {
-      h.reset();
-      for (long k = 0; k < n; ++k) {
-        h.step(Ts, V1(input(k)), meas(k));
-        dobc_bench::do_not_optimize(h.disturbance_estimate());
-      }
-    }, n, args.repeats);
+    const auto rd = run(h);
     // xi = z + p; r2 = f2 + u + xi1; z' = A xi - [l1; l2] r2; d_hat = xi1
-    double z1 = 0.0, z2 = 0.0, dh = 0.0;
+    double z[2] = {0.0, 0.0}, dh = 0.0;
     auto hand = dobc_bench::measure([&] {
-      z1 = z2 = 0.0;
-      double xp[2] = {0.0, 0.0};
-      bool have = false;
-      for (long k = 0; k < n; ++k) {
-        const double u = input(k);
-        const V2 xm = meas(k);
-        const double x[2] = {xm(0), xm(1)};
-        if (!have) xp[0] = x[0], xp[1] = x[1];
-        auto rhs = [&](double a, double b, double x1, double x2, double& da, double& db) {
+      z[0] = z[1] = 0.0;
+      hand_run(n, [&](double u, const double* xp, const double* x) {
+        auto rhs = [&](double a, double b, double x1, double x2, double* dz) {
           const double xi1 = a + l1 * x2, xi2 = b + l2 * x2;
           const double r2 = f2(x1, x2) + u + xi1;
-          da = xi2 - l1 * r2;
-          db = -w * w * xi1 - l2 * r2;
+          dz[0] = xi2 - l1 * r2;
+          dz[1] = -w * w * xi1 - l2 * r2;
         };
-        const double hh = Ts, h2 = 0.5 * Ts;
-        const double m1 = 0.5 * (xp[0] + x[0]), m2 = 0.5 * (xp[1] + x[1]);
-        double a1, b1, a2, b2, a3, b3, a4, b4;
-        rhs(z1, z2, xp[0], xp[1], a1, b1);
-        rhs(z1 + h2 * a1, z2 + h2 * b1, m1, m2, a2, b2);
-        rhs(z1 + h2 * a2, z2 + h2 * b2, m1, m2, a3, b3);
-        rhs(z1 + hh * a3, z2 + hh * b3, x[0], x[1], a4, b4);
-        const double n1 = z1 + (hh / 6.0) * (a1 + 2.0 * a2 + 2.0 * a3 + a4);
-        const double n2 = z2 + (hh / 6.0) * (b1 + 2.0 * b2 + 2.0 * b3 + b4);
-        if (std::isfinite(u) && std::isfinite(x[0]) && std::isfinite(x[1]) && std::isfinite(n1) &&
-            std::isfinite(n2)) {
-          z1 = n1, z2 = n2;
-          dh = z1 + l1 * x[1];
-          xp[0] = x[0], xp[1] = x[1];
-          have = true;
-        }
+        if (!hand_rk4(rhs, z, xp, x)) return false;
+        dh = z[0] + l1 * x[1];
         dobc_bench::do_not_optimize(dh);
-      }
+        return true;
+      });
     }, n, args.repeats);
     line("HarmonicNdo (3.13), Ns = 2", rd.median_ns, hand.median_ns,
          std::abs(h.disturbance_estimate()(0) - dh));
@@ -188,47 +174,22 @@ int main(int argc, char** argv) {
     const double g0 = 20.0, g1 = 100.0;
     auto fk = [](double, const V2& x, const V1& u) { return V2(x(1), f2(x(0), x(1)) + u(0)); };
     dobc::HighOrderDo<2, 1, 1, 1, decltype(fk)> hod(V2(0.0, 1.0), Eigen::VectorXd(Eigen::Vector2d(g0, g1)), fk);
-    auto rd = dobc_bench::measure([&] {
-      hod.reset();
-      for (long k = 0; k < n; ++k) {
-        hod.step(Ts, V1(input(k)), meas(k));
-        dobc_bench::do_not_optimize(hod.disturbance_estimate());
-      }
-    }, n, args.repeats);
+    const auto rd = run(hod);
     // F+ = [0 1]: g0 = x2 - z; d_hat = g0 g0 + g1 s1; z' = f2 + u + d_hat; s1' = g0
-    double z = 0.0, s1 = 0.0, dh = 0.0;
+    double z[2] = {0.0, 0.0}, dh = 0.0;  // [z, s1]
     auto hand = dobc_bench::measure([&] {
-      z = s1 = 0.0;
-      double xp[2] = {0.0, 0.0};
-      bool have = false;
-      for (long k = 0; k < n; ++k) {
-        const double u = input(k);
-        const V2 xm = meas(k);
-        const double x[2] = {xm(0), xm(1)};
-        if (!have) xp[0] = x[0], xp[1] = x[1];
-        auto rhs = [&](double a, double b, double x1, double x2, double& da, double& db) {
+      z[0] = z[1] = 0.0;
+      hand_run(n, [&](double u, const double* xp, const double* x) {
+        auto rhs = [&](double a, double b, double x1, double x2, double* dz) {
           const double e = x2 - a;
-          da = f2(x1, x2) + u + g0 * e + g1 * b;
-          db = e;
+          dz[0] = f2(x1, x2) + u + g0 * e + g1 * b;
+          dz[1] = e;
         };
-        const double hh = Ts, h2 = 0.5 * Ts;
-        const double m1 = 0.5 * (xp[0] + x[0]), m2 = 0.5 * (xp[1] + x[1]);
-        double a1, b1, a2, b2, a3, b3, a4, b4;
-        rhs(z, s1, xp[0], xp[1], a1, b1);
-        rhs(z + h2 * a1, s1 + h2 * b1, m1, m2, a2, b2);
-        rhs(z + h2 * a2, s1 + h2 * b2, m1, m2, a3, b3);
-        rhs(z + hh * a3, s1 + hh * b3, x[0], x[1], a4, b4);
-        const double nz = z + (hh / 6.0) * (a1 + 2.0 * a2 + 2.0 * a3 + a4);
-        const double ns = s1 + (hh / 6.0) * (b1 + 2.0 * b2 + 2.0 * b3 + b4);
-        if (std::isfinite(u) && std::isfinite(x[0]) && std::isfinite(x[1]) && std::isfinite(nz) &&
-            std::isfinite(ns)) {
-          z = nz, s1 = ns;
-          dh = g0 * (x[1] - z) + g1 * s1;
-          xp[0] = x[0], xp[1] = x[1];
-          have = true;
-        }
+        if (!hand_rk4(rhs, z, xp, x)) return false;
+        dh = g0 * (x[1] - z[0]) + g1 * z[1];
         dobc_bench::do_not_optimize(dh);
-      }
+        return true;
+      });
     }, n, args.repeats);
     line("HighOrderDo<2,1,1,1> (4.9), ramp", rd.median_ns, hand.median_ns,
          std::abs(hod.disturbance_estimate()(0) - dh));
