@@ -37,6 +37,13 @@ int main(int argc, char** argv) {
   const long n = static_cast<long>(100000 * args.scale);
   using V1 = Eigen::Matrix<double, 1, 1>;
   const double Ts = 1e-3;
+  // inputs tabulated before the timed regions (as in bench_nonlinear_observers): the timings
+  // are the steps, not std::sin
+  std::vector<double> sin_k(n), cos_k(n);
+  for (long k = 0; k < n; ++k) {
+    sin_k[k] = std::sin(1e-3 * k);
+    cos_k[k] = std::cos(1e-3 * k);
+  }
 
   // ---- LinearEso, n = 2, exact ZOH -------------------------------------------------------
   {
@@ -45,7 +52,7 @@ int main(int argc, char** argv) {
     auto run = [&](auto& eso) {
       return dobc_bench::measure([&] {
         for (long k = 0; k < n; ++k) {
-          eso.step(Ts, V1(std::sin(1e-3 * k)), V1(std::cos(1e-3 * k)));
+          eso.step(Ts, V1(sin_k[k]), V1(cos_k[k]));
           dobc_bench::do_not_optimize(eso.state());
         }
       }, n, args.repeats);
@@ -56,7 +63,7 @@ int main(int argc, char** argv) {
     const long m = 3;
     auto hand = dobc_bench::measure([&] {
       for (long k = 0; k < n; ++k) {
-        const double u = std::sin(1e-3 * k), y = std::cos(1e-3 * k);
+        const double u = sin_k[k], y = cos_k[k];
         mv(Ad.data(), m, m, z.data(), zp.data(), false);
         for (long i = 0; i < m; ++i) zp[i] += Bd(i) * u;
         const double e = y - zp[0];
@@ -91,7 +98,7 @@ int main(int argc, char** argv) {
     auto run = [&](auto& obs, auto u, auto x) {
       return dobc_bench::measure([&] {
         for (long k = 0; k < n; ++k) {
-          x(0) = std::sin(1e-3 * k);
+          x(0) = sin_k[k];
           obs.step(Ts, u, x);
           dobc_bench::do_not_optimize(obs.disturbance_estimate());
         }
@@ -110,7 +117,7 @@ int main(int argc, char** argv) {
     const double u = 0.5;
     auto hand = dobc_bench::measure([&] {
       for (long k = 0; k < n; ++k) {
-        x[0] = std::sin(1e-3 * k);
+        x[0] = sin_k[k];
         if (!have) xp = x;
         mv(h.Phi.data(), 2, 2, z.data(), t.data(), false);
         for (long i = 0; i < 2; ++i) t[i] += h.Gamma_u(i, 0) * u;
@@ -137,7 +144,7 @@ int main(int argc, char** argv) {
     auto run = [&](auto& dob) {
       return dobc_bench::measure([&] {
         for (long k = 0; k < n; ++k) {
-          dob.step(dob.sample_time(), std::sin(1e-3 * k), std::cos(1e-3 * k));
+          dob.step(dob.sample_time(), sin_k[k], cos_k[k]);
           dobc_bench::do_not_optimize(dob.disturbance_estimate());
         }
       }, n, args.repeats);

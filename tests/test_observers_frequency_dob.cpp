@@ -389,6 +389,22 @@ int main() {
         "FrequencyDob fixed vs dynamic", fx, dy, Ts, [](int k) { return V1(std::sin(0.01 * k)); },
         [](int k) { return V1(std::cos(0.02 * k)); }, [](int k) { return V1(std::sin(0.01 * k)); },
         [](int k) { return V1(std::cos(0.02 * k)); }, 500, 1e-12);
+    // run-time sizes take one packed pass over [z_y; z_u; d_hat] (detail::PackedProduct): 5 rows
+    // above (fixed-size registers); a 6th-order Q gives 7 + 7 states, 15 rows (the plain loop)
+    {
+      dobc::FrequencyDob<7, 7> f6(gn, dobc::q_binomial(6, 0.05), Ts);
+      dobc::FrequencyDob<> d6(gn, dobc::q_binomial(6, 0.05), Ts);
+      CHECK(d6.state().size() == 14);
+      dobc_test::check_fixed_dynamic_agreement(
+          "FrequencyDob<7,7> fixed vs dynamic (15 packed rows)", f6, d6, Ts, [](int k) { return V1(std::sin(0.01 * k)); },
+          [](int k) { return V1(std::cos(0.02 * k)); }, [](int k) { return V1(std::sin(0.01 * k)); },
+          [](int k) { return V1(std::cos(0.02 * k)); }, 500, 1e-12);
+      const Eigen::VectorXd z6 = d6.state();
+      const double e6 = d6.disturbance_estimate()(0);
+      CHECK(d6.step(Ts, 0.0, std::numeric_limits<double>::infinity()) == dobc::StepStatus::rejected_nonfinite);
+      CHECK(d6.state() == z6);
+      CHECK(d6.disturbance_estimate()(0) == e6);
+    }
     // a jitter of 1e-9 in dt cleared the delay history (|d_hat error| 0.92 with no disturbance)
     {
       auto dob = dobc::fopdt_dob(9.98, 11.965, 1.8, 0.3, 1.0 / 6.0);

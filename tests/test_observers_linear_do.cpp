@@ -225,6 +225,45 @@ int main() {
         [](int k) { return Eigen::Vector2d(std::cos(0.02 * k), 0.3); },
         [](int k) { return Eigen::VectorXd::Constant(1, std::sin(0.01 * k)); },
         [](int k) { return Eigen::VectorXd(Eigen::Vector2d(std::cos(0.02 * k), 0.3)); }, 200, 1e-12);
+    // run-time sizes take one packed pass over [z; d_hat] (detail::PackedProduct): up to 8
+    // rows in fixed-size registers (2/1/2 above: 4 rows), more in a plain loop (5/2/5 here:
+    // 10 rows); both agree with the fixed sizes and allocate nothing
+    {
+      Eigen::Matrix<double, 5, 5> A5;
+      Eigen::Matrix<double, 5, 2> B5;
+      for (int i = 0; i < 5; ++i)
+        for (int j = 0; j < 5; ++j) A5(i, j) = (i == j ? -1.0 : 0.1 * std::sin(1.0 + i + 3.0 * j));
+      for (int i = 0; i < 5; ++i) B5.row(i) << 0.2 * i, 1.0 - 0.1 * i;
+      const Eigen::Matrix<double, 5, 5> Bd5 = Eigen::Matrix<double, 5, 5>::Identity(), L5 = 15.0 * Bd5;
+      dobc::LinearDo<5, 2, 5> f5(A5, B5, Bd5, L5, Ts);
+      dobc::LinearDo<> d5(Eigen::MatrixXd(A5), Eigen::MatrixXd(B5), Eigen::MatrixXd(Bd5), Eigen::MatrixXd(L5), Ts);
+      using V2 = Eigen::Vector2d;
+      using V5 = Eigen::Matrix<double, 5, 1>;
+      auto uf = [](int k) { return V2(std::sin(0.01 * k), 0.5); };
+      auto xf = [](int k) { V5 x; for (int i = 0; i < 5; ++i) x(i) = std::cos(0.02 * k + i); return x; };
+      dobc_test::check_fixed_dynamic_agreement(
+          "LinearDo<5,2,5> fixed vs dynamic (10 packed rows)", f5, d5, Ts, uf, xf,
+          [&](int k) { return Eigen::VectorXd(uf(k)); }, [&](int k) { return Eigen::VectorXd(xf(k)); }, 300, 1e-12);
+      // a non-finite x is rejected, the state and the estimate untouched (10-row path)
+      const Eigen::VectorXd zs = d5.state(), es = d5.disturbance_estimate();
+      Eigen::VectorXd xbad = Eigen::VectorXd(xf(0));
+      xbad(4) = std::numeric_limits<double>::infinity();
+      CHECK(d5.step(Ts, Eigen::VectorXd(uf(0)), xbad) == dobc::StepStatus::rejected_nonfinite);
+      CHECK(d5.state() == zs);
+      CHECK(d5.disturbance_estimate() == es);
+      // u and x as a strided view and as an expression give the numbers of plain vectors
+      dobc::LinearDo<> a = dy, b = dy;
+      Eigen::MatrixXd U(3, 4), X(2, 2);
+      U.setZero();
+      for (int k = 0; k < 50; ++k) {
+        U(0, 1) = std::sin(0.01 * k);
+        X << std::cos(0.02 * k), 0.0, 0.3, 0.0;
+        CHECK(a.step(Ts, U.col(1).head(1), X.col(0)) == dobc::StepStatus::ok);
+        CHECK(b.step(Ts, U.row(0).segment(1, 1).transpose(), 2.0 * X.col(0) - X.col(0)) == dobc::StepStatus::ok);
+      }
+      CHECK(a.state() == b.state());
+      CHECK(a.disturbance_estimate() == b.disturbance_estimate());
+    }
     // wrong run-time sizes: rejected_size, nothing read past the buffers, state untouched
     const Eigen::VectorXd z0 = dy.state();
     CHECK(dy.step(Ts, Eigen::VectorXd::Constant(1, 0.5), Eigen::VectorXd::Zero(1)) == dobc::StepStatus::rejected_size);

@@ -319,6 +319,21 @@ int main() {
         "LinearEso fixed vs dynamic", fx, dy, Ts, [](int k) { return V1(std::sin(0.01 * k)); },
         [](int k) { return V1(std::cos(0.02 * k)); }, [](int k) { return V1(std::sin(0.01 * k)); },
         [](int k) { return V1(std::cos(0.02 * k)); }, 300, 1e-9);
+    // a run-time n takes one packed pass (detail::PackedProduct): n = 2 above (3 rows, fixed-size
+    // registers), n = 8 here (9 rows, the plain loop); both agree with the fixed sizes
+    {
+      auto f8 = dobc::LinearEso<8>::bandwidth(10.0, 1.0, Ts);
+      auto d8 = dobc::LinearEso<>::bandwidth(10.0, 1.0, Ts, dobc::EsoDiscretization::exact_zoh, 8);
+      dobc_test::check_fixed_dynamic_agreement(
+          "LinearEso<8> fixed vs dynamic (9 packed rows)", f8, d8, Ts, [](int k) { return V1(std::sin(0.01 * k)); },
+          [](int k) { return V1(std::cos(0.02 * k)); }, [](int k) { return V1(std::sin(0.01 * k)); },
+          [](int k) { return V1(std::cos(0.02 * k)); }, 300, 1e-9);
+      CHECK(f8.state() == d8.state());  // the same two stages in the same order: bitwise
+      CHECK(d8.state_estimate() == d8.state().head(8));
+      const Eigen::VectorXd z8 = d8.state();
+      CHECK(d8.step(Ts, V1(0.0), V1(std::numeric_limits<double>::quiet_NaN())) == dobc::StepStatus::rejected_nonfinite);
+      CHECK(d8.state() == z8);
+    }
     // step(1e-300) / step(1e300) returned ok and NaN for good: now rejected_sample_time
     {
       auto e = fx;

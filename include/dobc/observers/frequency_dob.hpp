@@ -280,6 +280,19 @@ class FrequencyDob {
     if (!std::isfinite(u) || !std::isfinite(y)) return StepStatus::rejected_nonfinite;
     const double yp = have_prev_ ? y_prev_ : y;
     const double u_late = line_.delay_samples() == 0 ? u : line_.next_output();  // u_{k-m}
+    if constexpr (nz == Eigen::Dynamic) {
+      // run-time sizes: [z_y; z_u; d_hat] of the next sample in one pass of the packed update
+      // (pack_runtime) over ([y_prev, y, u_early, u_late], z)
+      const double w[4] = {yp, y, u_early_, u_late};
+      const double* in[2] = {w, z_.data()};
+      if (!upd_.apply(in, z_.data(), ny_ + nu_, est_.data())) return StepStatus::rejected_nonfinite;
+      line_.push(u);
+      u_early_ = u_late;
+      y_prev_ = y;
+      have_prev_ = true;
+      t_ += dt;
+      return StepStatus::ok;
+    }
     detail::matvec<false>(tu_, Phi_u_, z_.segment(ny_, nu_));
     tu_ += G_early_ * u_early_;
     tu_ += G_late_ * u_late;
@@ -399,6 +412,7 @@ class FrequencyDob {
     line_ = std::move(line);
     u_early_ = 0.0;
     ts_ = Ts;
+    if constexpr (nz == Eigen::Dynamic) pack_runtime();
   }
 
   /// @f$ Q G_{n-}^{-1} @f$ (y path) and @f$ Q G_{n+} @f$ without its delay (u path).
@@ -441,6 +455,28 @@ class FrequencyDob {
     }
   }
 
+  // Run-time sizes: the sampled update with the estimate folded in,
+  //   [t_y; t_u; d_hat] = M1 [y_prev, y, u_early, u_late]^T + M2 [z_y; z_u], with
+  //   M1 = [G_y0 L_y 0 0; 0 0 G_early G_late; Cy G_y0, Cy L_y + Dy, -Cu G_early, -Cu G_late],
+  //   M2 = [Phi_y 0; 0 Phi_u; Cy Phi_y, -Cu Phi_u] (d_hat = Cy t_y + Dy y - Cu t_u).
+  void pack_runtime() {
+    const Eigen::Index m = ny_ + nu_;
+    Eigen::MatrixXd M1 = Eigen::MatrixXd::Zero(m + 1, 4), M2 = Eigen::MatrixXd::Zero(m + 1, m);
+    M1.block(0, 0, ny_, 1) = G_y0_;
+    M1.block(0, 1, ny_, 1) = L_y_;
+    M1.block(ny_, 2, nu_, 1) = G_early_;
+    M1.block(ny_, 3, nu_, 1) = G_late_;
+    M1(m, 0) = Cy_.dot(G_y0_);
+    M1(m, 1) = Cy_.dot(L_y_) + Dy_;
+    M1(m, 2) = -Cu_.dot(G_early_);
+    M1(m, 3) = -Cu_.dot(G_late_);
+    M2.block(0, 0, ny_, ny_) = Phi_y_;
+    M2.block(ny_, ny_, nu_, nu_) = Phi_u_;
+    M2.block(m, 0, 1, ny_) = Cy_ * Phi_y_;
+    M2.block(m, ny_, 1, nu_) = -Cu_ * Phi_u_;
+    upd_.pack(M1, M2);
+  }
+
   AllpassFactorization factors_;
   lti::TransferFunction py_tf_, pu_tf_;
   lti::StateSpaceXd sy_, su_;
@@ -462,6 +498,7 @@ class FrequencyDob {
   VecY ty_;
   VecU tu_;
   Disturbance est_;
+  detail::PackedProduct upd_;  // run-time sizes: pack_runtime()
 };
 
 /// The first-order-plus-dead-time model @f$ G_n(s) = K e^{-\theta s}/(T s + 1) @f$.

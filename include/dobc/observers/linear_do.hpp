@@ -94,6 +94,8 @@ class LinearDo {
     tmp_ = State::Zero(nd);
     etmp_ = Disturbance::Zero(nd);
     x_prev_ = Measurement::Zero(n);
+    xk_ = Measurement::Zero(n);
+    uk_ = Input::Zero(Bu_.cols());
     if (Ts > 0.0) discretize(Ts);
   }
 
@@ -158,6 +160,7 @@ class LinearDo {
       return StepStatus::rejected_size;
     const StepStatus st = detail::check_sample_time(dt, ts_);
     if (st != StepStatus::ok) return st;
+    if constexpr (kRuntimeSized) return step_runtime(dt, u, x);  // one packed pass (below)
     if (!validate::all_finite(u) || !validate::all_finite(x)) return StepStatus::rejected_nonfinite;
     if (!have_prev_) x_prev_ = x;  // first sample: x held (x_prev_ is unused until then)
     detail::matvec<false>(tmp_, Phi_, z_);
@@ -273,6 +276,16 @@ class LinearDo {
     Gam_u_ = h.Gamma_u;
     Gam_x0_ = h.Gamma_w_previous();
     Lam_x_ = h.Lambda_w;
+    if constexpr (kRuntimeSized) {
+      const Eigen::Index nd = F_.rows();
+      Eigen::MatrixXd gu(2 * nd, Gam_u_.cols()), g0(2 * nd, Gam_x0_.cols()), lx(2 * nd, Lam_x_.cols()),
+          ph(2 * nd, nd);
+      gu << Gam_u_, Gam_u_;
+      g0 << Gam_x0_, Gam_x0_;
+      lx << Lam_x_, Lam_x_ + L_;
+      ph << Phi_, Phi_;
+      upd_.pack(gu, g0, lx, ph);  // the state's own term last: the shortest dependency z_k -> z_k+1
+    }
     ts_ = Ts;
   }
 
@@ -289,6 +302,26 @@ class LinearDo {
   const MatrixF& transition() const { return Phi_; }
 
  private:
+  static constexpr bool kRuntimeSized = Nx == Eigen::Dynamic || Nu == Eigen::Dynamic || Nd == Eigen::Dynamic;
+
+  // step() for run-time sizes: z_{k+1} and d_hat_{k+1} = z_{k+1} + L x_k in one pass of the
+  // packed [Gam_u Gam_x0 Lam_x Phi; Gam_u Gam_x0 Lam_x+L Phi] over (u, x_prev, x, z)
+  // (detail::PackedProduct). A non-finite u or x makes every new entry non-finite (a dense
+  // product propagates NaN and Inf, 0 * Inf included), so the finiteness check of the result
+  // rejects it as the fixed-size path's check of the inputs does.
+  template <class DU, class DY>
+  StepStatus step_runtime(double dt, const Eigen::MatrixBase<DU>& u, const Eigen::MatrixBase<DY>& x) noexcept {
+    const Eigen::Index n = A_.rows(), nd = F_.rows();
+    const double* uk = detail::contiguous(u, uk_);
+    const double* xk = detail::contiguous(x, xk_);
+    const double* in[4] = {uk, have_prev_ ? x_prev_.data() : xk, xk, z_.data()};  // x held first
+    if (!upd_.apply(in, z_.data(), nd, est_.data())) return StepStatus::rejected_nonfinite;
+    detail::copy_n(xk, n, x_prev_.data());
+    have_prev_ = true;
+    t_ += dt;
+    return StepStatus::ok;
+  }
+
   // A compile-time size that is fixed on both sides must agree.
   template <class D>
   static constexpr bool fits(int rows, int cols) {
@@ -324,6 +357,9 @@ class LinearDo {
   State z_, tmp_;
   Disturbance est_, etmp_;
   Measurement x_prev_;
+  Measurement xk_;                   // run-time sizes: x or u copied when not contiguous
+  Input uk_;
+  detail::PackedProduct upd_;        // run-time sizes: see step_runtime
   bool have_prev_ = false;
 };
 

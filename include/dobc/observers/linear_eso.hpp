@@ -202,6 +202,9 @@ class LinearEso {
     if (st != StepStatus::ok) return st;
     const double u0 = u.coeff(0), y0 = y.coeff(0);
     if (!std::isfinite(u0) || !std::isfinite(y0)) return StepStatus::rejected_nonfinite;
+    if constexpr (N == Eigen::Dynamic) {
+      if (method_ == EsoDiscretization::exact_zoh) return step_runtime(dt, u0, y0);
+    }
     if (method_ == EsoDiscretization::exact_zoh) {
       detail::matvec<false>(zp_, Ad_, z_);
       zp_ += Bd_ * u0;
@@ -309,6 +312,24 @@ class LinearEso {
   }
 
  private:
+  // Exact-ZOH step() for a run-time n: the same two stages as the fixed-size path,
+  // p = Ad z_k + Bd u in one pass of the packed [Ad, Bd] over (z, u) (detail::PackedProduct),
+  // then z_{k+1} = p + Lc (y - p_1). (Folding Lc into one matrix, (I - Lc C)(Ad z + Bd u) + Lc y,
+  // would cancel terms of the size of Lc, which grows like Ts^-n: 3.7e-8 off at n = 8.)
+  StepStatus step_runtime(double dt, double u0, double y0) noexcept {
+    const double* in[2] = {z_.data(), &u0};
+    const double* lc = Lc_.data();
+    auto inject = [y0, lc](auto& p) {  // p += Lc (y - p_1)
+      const double innovation = y0 - p(0);
+      for (Eigen::Index i = 0; i < p.size(); ++i) p(i) += lc[i] * innovation;
+    };
+    if (!upd_.apply(in, z_.data(), n1_, nullptr, inject)) return StepStatus::rejected_nonfinite;
+    detail::copy_n(z_.data(), n1_ - 1, xhat_.data());
+    fhat_(0) = z_(n1_ - 1);
+    t_ += dt;
+    return StepStatus::ok;
+  }
+
   void validate_discretization() const {
     const double Ts = ts_;
     if (!validate::all_finite(Ad_) || !validate::all_finite(Bd_) || !validate::all_finite(Lc_)) {
@@ -413,6 +434,11 @@ class LinearEso {
     Bd_ = ab.Bd.col(0);
     Lc_ = Lc;
     zroots_ = zroots;
+    if constexpr (N == Eigen::Dynamic) {
+      if (method_ == EsoDiscretization::exact_zoh) {
+        upd_.pack(Ad_, Bd_);
+      }
+    }
   }
 
   // S Ad S^-1 for the (n1)-chain: entries 1/(j-i)! on and above the diagonal.
@@ -463,6 +489,7 @@ class LinearEso {
   State z_, zp_, dz_;
   StateEstimate xhat_;
   Disturbance fhat_;
+  detail::PackedProduct upd_;  // run-time n, exact ZOH: see step_runtime
 };
 
 }  // namespace dobc

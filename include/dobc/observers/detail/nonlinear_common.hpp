@@ -6,6 +6,8 @@
 /// held and the measurement interpolated linearly between samples, the signed fractional
 /// power, and the left pseudo-inverse F^+ = (F^T F)^{-1} F^T.
 #include <cmath>
+#include <type_traits>
+#include <utility>
 
 #include <Eigen/Core>
 #include <Eigen/LU>
@@ -95,6 +97,149 @@ void matvec(const Eigen::MatrixBase<DO>& out_, const Eigen::MatrixBase<DM>& M,
       for (Eigen::Index i = 0; i < r; ++i) out.coeffRef(i) += M.coeff(i, j) * vj;
     }
   }
+}
+
+/// The run-time-sized kernel of the sampled linear observers (LinearDo, LinearEso,
+/// FrequencyDob with Eigen::Dynamic sizes). Their update is a sum of products
+/// M_1 v_1 + M_2 v_2 + ...; with run-time sizes one Eigen expression (or one loop) per product
+/// costs more in loop set-up, copies and finiteness scans than in arithmetic at the observers'
+/// small sizes. PackedProduct packs the blocks side by side, P = [M_1 M_2 ...] (column-major),
+/// and computes M_1 v_1 + M_2 v_2 + ... (each v_k its own contiguous vector) in one pass over the
+/// columns: each product summed on its own, then added in term order (the rounding of Eigen's
+/// `out += M * v` statements; independent products for the CPU to overlap). The result is
+/// written only if every entry is finite (the observer's commit rule), rows [0, split) to `out`
+/// and rows [split, rows()) to `out2`, so that the observer's own state is the destination.
+/// Up to 8 rows the accumulators are fixed-size Eigen vectors (registers and SIMD; one dispatch
+/// per call); more rows take a plain loop into a scratch vector. pack() allocates
+/// (configuration); apply() does not.
+class PackedProduct {
+ public:
+  /// No second stage (apply's default).
+  struct NoPost {
+    template <class V>
+    void operator()(V&) const noexcept {}
+  };
+  static constexpr int max_terms = 6;  ///< blocks per pack()
+  /// P = [blocks...] side by side (all with the same number of rows).
+  template <class... M>
+  void pack(const M&... blocks) {
+    static_assert(sizeof...(M) >= 1 && sizeof...(M) <= max_terms, "PackedProduct: 1 to 6 blocks");
+    const Eigen::Index r = first_rows(blocks...);
+    const Eigen::Index c = (Eigen::Index(0) + ... + blocks.cols());
+    Eigen::MatrixXd P(r, c);
+    Eigen::Index col = 0;
+    int t = 0;
+    Eigen::Index end[max_terms] = {};
+    ((P.middleCols(col, blocks.cols()) = blocks, col += blocks.cols(), end[t++] = col), ...);
+    scratch_ = Eigen::VectorXd::Zero(r > 8 ? r : 0);
+    P_ = std::move(P);
+    for (int k = 0; k < max_terms; ++k) end_[k] = end[k];
+    terms_ = t;
+  }
+  /// y = M_1 v[0] + M_2 v[1] + ...; `v` holds one pointer per packed block, to that block's
+  /// cols() entries. If every entry of y is finite, writes y[0, split) to out and
+  /// y[split, rows()) to out2 (split >= rows(): all to out) and returns true; otherwise writes
+  /// nothing and returns false. out and out2 may be inputs (every input is read before the
+  /// first store).
+  /// `post(y)`, if given, changes y (an Eigen vector of rows() entries) before the finite check:
+  /// a second stage that reads the first (the ESO's output injection).
+  template <class Post = NoPost>
+  bool apply(const double* const* v, double* out, Eigen::Index split, double* out2 = nullptr,
+             Post post = Post()) const noexcept {
+    switch (P_.rows()) {
+      case 1: return apply_rows<1>(v, out, split, out2, post);
+      case 2: return apply_rows<2>(v, out, split, out2, post);
+      case 3: return apply_rows<3>(v, out, split, out2, post);
+      case 4: return apply_rows<4>(v, out, split, out2, post);
+      case 5: return apply_rows<5>(v, out, split, out2, post);
+      case 6: return apply_rows<6>(v, out, split, out2, post);
+      case 7: return apply_rows<7>(v, out, split, out2, post);
+      case 8: return apply_rows<8>(v, out, split, out2, post);
+      default: {
+        const Eigen::Index r = P_.rows();
+        double* y = scratch_.data();
+        for (Eigen::Index i = 0; i < r; ++i) {
+          const double* p = P_.data() + i;
+          double acc = 0.0;
+          Eigen::Index j = 0;
+          for (int t = 0; t < terms_; ++t) {
+            const double* vt = v[t] - j;
+            double part = 0.0;
+            for (; j < end_[t]; ++j) part += p[j * r] * vt[j];
+            acc += part;
+          }
+          y[i] = acc;
+        }
+        Eigen::Map<Eigen::VectorXd> ym(y, r);
+        post(ym);
+        if (!((ym - ym).sum() == 0.0)) return false;  // NaN if an entry is NaN or +-Inf
+        store(y, r, out, split, out2);
+        return true;
+      }
+    }
+  }
+  Eigen::Index rows() const noexcept { return P_.rows(); }
+  Eigen::Index cols() const noexcept { return P_.cols(); }
+
+ private:
+  template <int R, class Post>
+  bool apply_rows(const double* const* v, double* out, Eigen::Index split, double* out2,
+                  Post& post) const noexcept {
+    using Vec = Eigen::Matrix<double, R, 1>;  // fixed-size: registers, SIMD where it fits
+    Vec acc = Vec::Zero();
+    const double* p = P_.data();
+    Eigen::Index j = 0;
+    for (int t = 0; t < terms_; ++t) {
+      const double* vt = v[t] - j;
+      Vec part = Vec::Zero();
+      for (; j < end_[t]; ++j, p += R) part += Eigen::Map<const Vec>(p) * vt[j];
+      acc += part;
+    }
+    post(acc);
+    if (!((acc - acc).sum() == 0.0)) return false;  // NaN if an entry is NaN or +-Inf
+    if (split >= R) {
+      Eigen::Map<Vec> dst(out);
+      dst = acc;
+    } else {
+      for (int i = 0; i < R; ++i) (i < split ? out[i] : out2[i - split]) = acc(i);
+    }
+    return true;
+  }
+  static void store(const double* y, Eigen::Index r, double* out, Eigen::Index split, double* out2) noexcept {
+    const Eigen::Index k = split < r ? split : r;
+    for (Eigen::Index i = 0; i < k; ++i) out[i] = y[i];
+    for (Eigen::Index i = k; i < r; ++i) out2[i - k] = y[i];
+  }
+  template <class M, class... R>
+  static Eigen::Index first_rows(const M& m, const R&...) { return m.rows(); }
+  Eigen::MatrixXd P_;
+  mutable Eigen::VectorXd scratch_;  // more than 8 rows: the result before the finite check
+  Eigen::Index end_[max_terms] = {};  // one past the last column of each block
+  int terms_ = 0;
+};
+
+/// A pointer to the entries of v (contiguous): v's own storage when it has one with unit
+/// stride, otherwise a copy of v in `buf` (which must have v's size; allocation-free).
+template <class D, class Buf>
+const double* contiguous(const Eigen::MatrixBase<D>& v, Buf& buf) noexcept {
+  if constexpr ((int(D::Flags) & Eigen::DirectAccessBit) != 0 && int(D::InnerStrideAtCompileTime) == 1 &&
+                std::is_same<typename D::Scalar, double>::value) {
+    return v.derived().data();
+  } else {
+    for (Eigen::Index j = 0; j < v.size(); ++j) buf.coeffRef(j) = v.coeff(j);
+    return buf.data();
+  }
+}
+
+/// dst[0..n) = src[0..n) (a plain loop: no resize check, no vectorised prologue).
+inline void copy_n(const double* src, Eigen::Index n, double* dst) noexcept {
+  Eigen::Index j = 0;
+  for (; j + 2 <= n; j += 2) {
+    const double a = src[j], b = src[j + 1];
+    dst[j] = a;
+    dst[j + 1] = b;
+  }
+  if (j < n) dst[j] = src[j];
 }
 
 /// Signed power |e|^a sign(e), with sign(0) = 0: dobc::signed_power (core/power.hpp), the one
