@@ -42,14 +42,21 @@
 namespace {
 using V1 = Eigen::Matrix<double, 1, 1>;
 
-// measurement sequence: a deterministic pseudo signal (no plant: update() alone is timed)
-inline double meas(long k) { return 0.5 * std::sin(1e-3 * static_cast<double>(k)); }
+// measurement sequence: a deterministic pseudo signal (no plant: update() alone is timed),
+// tabulated before the timed regions so that the timings are the updates, not std::sin
+std::vector<double> sine_table(long n) {
+  std::vector<double> s(static_cast<std::size_t>(n));
+  for (long k = 0; k < n; ++k) s[static_cast<std::size_t>(k)] = std::sin(1e-3 * static_cast<double>(k));
+  return s;
+}
 }  // namespace
 
 int main(int argc, char** argv) {
   dobc_bench::Args args(argc, argv);
   const long n = static_cast<long>(200000 * args.scale);
   const double Ts = 1e-3;
+  const std::vector<double> sine = sine_table(n);
+  auto meas = [&](long k) { return 0.5 * sine[static_cast<std::size_t>(k)]; };
 
   // ---- Chapter 1 DOBC ----------------------------------------------------------------------
   const double a = 0.7, k = 6.0, l = 10.0, r = 2.0;
@@ -113,8 +120,8 @@ int main(int argc, char** argv) {
                            dobc::saturation(-400.0, 400.0));
   };
   auto mloop = make_m();
-  auto xm = [](long i) {
-    const double s = std::sin(1e-3 * static_cast<double>(i));
+  auto xm = [&](long i) {
+    const double s = sine[static_cast<std::size_t>(i)];
     return Eigen::Vector3d(0.1 * s, 0.01 * s, 1e-3 * s);
   };
   const auto r3 = dobc_bench::measure(

@@ -3,6 +3,7 @@
 // time, sensor noise, sweeps. Every check compares against a closed form, an exact solution
 // or an independent hand-written computation.
 #include <cmath>
+#include <limits>
 #include <vector>
 
 #include "dobc/controllers/composite.hpp"
@@ -244,6 +245,27 @@ int main() {
     CHECK_NEAR(l4.command()(0), 10.0, 0);
     CHECK_THROWS_NAMING(dobc::saturation(1.0, -1.0), "hi");
     CHECK_THROWS_NAMING(dobc::saturation(-1.0, 1.0).rate_limit(0.0), "rate");
+    // apply() skips the rate clamp unless a finite rate is set: a +inf rate is magnitude only,
+    // and per channel an infinite rate leaves that channel to the magnitude bound
+    using V2 = Eigen::Vector2d;
+    const double inf = std::numeric_limits<double>::infinity();
+    const auto none = dobc::ActuatorLimits<V2>(V2(-1.5, -1.5), V2(1.5, 1.5)).rate_limit(inf);
+    CHECK(!none.rate_limited());
+    V2 out;
+    none.apply(V2(10.0, -0.3), V2(0.0, 0.0), 0.1, out);
+    CHECK(out == V2(1.5, -0.3));
+    const auto mixed = dobc::ActuatorLimits<V2>(V2(-1.5, -1.5), V2(1.5, 1.5)).rate_limit(V2(inf, 2.0));
+    CHECK(mixed.rate_limited());
+    mixed.apply(V2(10.0, 10.0), V2(0.0, 0.0), 0.1, out);
+    CHECK(out == V2(1.5, 0.2));
+    mixed.apply(V2(std::nan(""), 1.0), V2(0.0, 0.0), 0.1, out);  // NaN passes through
+    CHECK(std::isnan(out(0)));
+    CHECK(out(1) == 0.2);
+    // a finite rate set after an infinite one takes effect
+    auto later = dobc::ActuatorLimits<V2>(V2(-1.5, -1.5), V2(1.5, 1.5)).rate_limit(inf);
+    later.rate_limit(1.0);
+    later.apply(V2(10.0, -10.0), V2(0.0, 0.0), 0.1, out);
+    CHECK_NEAR((out - V2(0.1, -0.1)).cwiseAbs().maxCoeff(), 0.0, 1e-16);
   }
 
   // ---- 7. non-finite data: rejected before the controller, input held --------------------

@@ -63,6 +63,7 @@ class ActuatorLimits {
       validate::require(rate(i) > 0.0, "rate", "must be > 0 (+inf for no limit)");
     rate_lo_ = -rate;
     rate_hi_ = rate;
+    rated_ = rate_limited();
     return *this;
   }
   /// The same rate limit on every channel.
@@ -84,7 +85,7 @@ class ActuatorLimits {
   void apply(const U& command, const U& previous, double dt, U& out) const noexcept {
     for (Eigen::Index i = 0; i < command.size(); ++i) {
       double v = command(i);
-      if (dt > 0.0) {
+      if (rated_ && dt > 0.0) {  // (no finite rate: the clamp would be to +-inf)
         const double a = previous(i) + dt * rate_lo_(i), b = previous(i) + dt * rate_hi_(i);
         v = v < a ? a : (v > b ? b : v);
       }
@@ -105,6 +106,7 @@ class ActuatorLimits {
 
  private:
   Input lo_, hi_, rate_lo_, rate_hi_;
+  bool rated_ = false;  // rate_limited(), kept by rate_limit()
 };
 
 /// Vector-magnitude limit (an inverter's voltage limit on (ud, uq), Chapter 13):
