@@ -178,9 +178,6 @@ class PackedProduct {
       }
     }
   }
-  Eigen::Index rows() const noexcept { return P_.rows(); }
-  Eigen::Index cols() const noexcept { return P_.cols(); }
-
  private:
   template <int R, class Post>
   bool apply_rows(const double* const* v, double* out, Eigen::Index split, double* out2,
@@ -231,15 +228,9 @@ const double* contiguous(const Eigen::MatrixBase<D>& v, Buf& buf) noexcept {
   }
 }
 
-/// dst[0..n) = src[0..n) (a plain loop: no resize check, no vectorised prologue).
+/// dst[0..n) = src[0..n) (a plain loop: no resize check, no call for a few entries).
 inline void copy_n(const double* src, Eigen::Index n, double* dst) noexcept {
-  Eigen::Index j = 0;
-  for (; j + 2 <= n; j += 2) {
-    const double a = src[j], b = src[j + 1];
-    dst[j] = a;
-    dst[j + 1] = b;
-  }
-  if (j < n) dst[j] = src[j];
+  for (Eigen::Index j = 0; j < n; ++j) dst[j] = src[j];
 }
 
 /// Signed power |e|^a sign(e), with sign(0) = 0: dobc::signed_power (core/power.hpp), the one
