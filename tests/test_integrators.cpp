@@ -111,6 +111,30 @@ int main() {
     CHECK(g.count() >= 1);
     CHECK(v.sum() == 50.0);
   }
+  // Rk4 combines the stages of a fixed-size state of up to 8 entries entry by entry and those
+  // of larger or run-time-sized states as Eigen expressions: the same rounding, so the same
+  // bits. A chain x_i' = -i x_i + x_{i-1} (+ sin t on x_0), 100 steps, breakpoint at 0.505
+  // (the stage clock's path), for n = 3 (entry by entry) and n = 9 (expressions) against
+  // VectorXd of the same size.
+  {
+    auto chain = [](double t, const auto& x, auto& dx) {
+      for (Eigen::Index i = 0; i < x.size(); ++i)
+        dx(i) = -static_cast<double>(i + 1) * x(i) + (i == 0 ? std::sin(t) + (t >= 0.505 ? 1.0 : 0.0) : x(i - 1));
+    };
+    auto bp = [](double t) { return t < 0.505 ? 0.505 : INFINITY; };
+    auto run = [&](auto x) {
+      for (Eigen::Index i = 0; i < x.size(); ++i) x(i) = 1.0 / static_cast<double>(i + 1);
+      dobc::StepScratch<decltype(x)> s(x);
+      dobc::integrate<dobc::Rk4>(chain, 0.0, 1.0, x, 0.01, s, bp);
+      return Eigen::VectorXd(x);
+    };
+    const Eigen::VectorXd a3 = run(Eigen::Vector3d()), b3 = run(Eigen::VectorXd(3));
+    const Eigen::VectorXd a9 = run(Eigen::Matrix<double, 9, 1>()), b9 = run(Eigen::VectorXd(9));
+    CHECK(a3 == b3);
+    CHECK(a9 == b9);
+    CHECK(a3 == a9.head(3));  // the chain is triangular: its first 3 entries do not see the rest
+    CHECK(std::abs(a3(0) - 1.0) > 1e-3);  // it moved
+  }
   // integrate() names bad spans instead of overflowing or hanging
   {
     double xs = 1.0;

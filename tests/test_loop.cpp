@@ -419,5 +419,46 @@ int main() {
     // (which assumes the model's delay on d as well) still settles at d = 0.5
     CHECK_NEAR(last, 0.5, 1e-3);
   }
+  // ---- 14. run_continuous: compile-time sizes and run-time sizes give the same run --------
+  {
+    // plant x1' = x2, x2' = -2 x1 - x2 + u + d, measured state; DO (2.22) with L = [0 10];
+    // u = K x - d_hat. Fixed sizes take the runner's register path (compile-time segments),
+    // Eigen::Dynamic the path over storage sized once; the arithmetic is the same, so the runs
+    // must agree to the last bit. The step of d at 0.505 s falls inside a step of h = 0.01:
+    // both paths land on it with the left limit.
+    Eigen::Matrix2d A;
+    A << 0, 1, -2, -1;
+    const V2 Bu(0, 1), Bd(0, 1);
+    const Eigen::RowVector2d L(0, 10), K(-3, -2);
+    using P2 = dobc::plants::LinearPlant<2, 1, 1, 2>;
+    dobc::LinearDo<2, 1, 1> fdo(A, Bu, Bd, L);
+    fdo.initialize(V2::Zero());
+    auto fsim = dobc::sim::simulate(P2(A, Bu, Bd, Eigen::Matrix2d::Identity()),
+                                    dobc::make_loop(dobc::make_dobc(fdo, dobc::StateFeedback<1, 2>(K), -1.0)),
+                                    sg::step(0.505, 1.0), [](double) { return V2::Zero(); });
+    const Eigen::MatrixXd Ad = A, Bud = Bu, Bdd = Bd, Ld = L, Kdyn = K;
+    dobc::LinearDo<> ddo(Ad, Bud, Bdd, Ld);
+    ddo.initialize(Eigen::VectorXd::Zero(2));
+    struct DynStep {  // sg::step(0.505, 1.0) as a run-time-sized Disturbance
+      Eigen::VectorXd operator()(double t) const { return Eigen::VectorXd::Constant(1, t >= 0.505 ? 1.0 : 0.0); }
+      double next_breakpoint(double t) const { return t < 0.505 ? 0.505 : std::numeric_limits<double>::infinity(); }
+    };
+    std::vector<double> f, d;
+    fsim.run_continuous(0.0, 3.0, 0.01, V2(0.1, 0.0), [&](const auto& s) {
+      f.insert(f.end(), {s.t, s.x(0), s.x(1), s.u(0), s.loop->controller().disturbance_estimate()(0)});
+    });
+    auto dsim = dobc::sim::simulate(
+        dobc::plants::LinearPlant<>(Ad, Bud, Bdd, Eigen::MatrixXd::Identity(2, 2)),
+        dobc::make_loop(dobc::make_dobc(ddo, dobc::StateFeedback<>(Kdyn),
+                                        Eigen::MatrixXd::Constant(1, 1, -1.0))),
+        DynStep{}, [](double) { return Eigen::VectorXd::Zero(2); });
+    dsim.run_continuous(0.0, 3.0, 0.01, Eigen::VectorXd(V2(0.1, 0.0)), [&](const auto& s) {
+      d.insert(d.end(), {s.t, s.x(0), s.x(1), s.u(0), s.loop->controller().disturbance_estimate()(0)});
+    });
+    CHECK(f.size() == 5u * 301u);
+    CHECK(f == d);
+    // the estimate has converged to the step (d_hat -> d = 1: the DO pole is -10)
+    CHECK_NEAR(f[f.size() - 1], 1.0, 1e-6);
+  }
   return dobc_test::report("test_loop");
 }

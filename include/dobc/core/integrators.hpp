@@ -41,6 +41,39 @@ inline void eval_rhs(F& f, double t, const X& x, X& dx) {
     dx = f(t, x);
   }
 }
+/// Fixed sizes up to this many entries combine the stages entry by entry (as odeint's
+/// std::array algebra): a right-hand side writes its entries one by one, and whole-vector
+/// (SIMD) reads of them cost a register shuffle or a store-to-load forwarding stall per stage.
+constexpr int kScalarStages = 8;
+template <class X>
+constexpr bool scalar_stages() {
+  if constexpr (std::is_arithmetic_v<X>) return true;
+  else return X::SizeAtCompileTime != -1 && X::SizeAtCompileTime <= kScalarStages;
+}
+/// y = x + a k (entry by entry for small fixed sizes, else as an Eigen expression: the same
+/// operations, so the same bits).
+template <class X>
+inline void axpy(X& y, const X& x, double a, const X& k) {
+  if constexpr (std::is_arithmetic_v<X>) {
+    y = x + a * k;
+  } else if constexpr (scalar_stages<X>()) {
+    for (int i = 0; i < X::SizeAtCompileTime; ++i) y.coeffRef(i) = x.coeff(i) + a * k.coeff(i);
+  } else {
+    y = x + a * k;
+  }
+}
+/// x += a (k1 + 2 k2 + 2 k3 + k4), summed left to right.
+template <class X>
+inline void rk4_sum(X& x, double a, const X& k1, const X& k2, const X& k3, const X& k4) {
+  if constexpr (std::is_arithmetic_v<X>) {
+    x += a * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+  } else if constexpr (scalar_stages<X>()) {
+    for (int i = 0; i < X::SizeAtCompileTime; ++i)
+      x.coeffRef(i) += a * (k1.coeff(i) + 2.0 * k2.coeff(i) + 2.0 * k3.coeff(i) + k4.coeff(i));
+  } else {
+    x += a * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+  }
+}
 }  // namespace detail
 
 /// Caller-owned temporaries for the steppers (sized like the state).
@@ -110,7 +143,9 @@ struct Heun : StepperBase<Heun> {
 /// Classic fourth-order Runge-Kutta, order 4.
 ///
 /// For fixed-size states (and double) the stage vectors are locals, which the compiler keeps
-/// in registers; the scratch is used for dynamic sizes only (no allocation per step).
+/// in registers, and up to 8 entries the stages are combined entry by entry
+/// (detail::axpy, detail::rk4_sum); the scratch is used for dynamic sizes only (no allocation
+/// per step). Both forms perform the same operations in the same order.
 struct Rk4 : StepperBase<Rk4> {
   using StepperBase<Rk4>::step;
   static constexpr int order = 4;
@@ -133,15 +168,15 @@ struct Rk4 : StepperBase<Rk4> {
  private:
   template <class F, class X>
   static void body(F& f, double t, X& x, double h, X& k1, X& k2, X& k3, X& k4, X& tmp) {
-    const double h2 = 0.5 * h;
+    const double h2 = 0.5 * h, h6 = h / 6.0;
     detail::eval_rhs(f, t, x, k1);
-    tmp = x + h2 * k1;
+    detail::axpy(tmp, x, h2, k1);
     detail::eval_rhs(f, t + h2, tmp, k2);
-    tmp = x + h2 * k2;
+    detail::axpy(tmp, x, h2, k2);
     detail::eval_rhs(f, t + h2, tmp, k3);
-    tmp = x + h * k3;
+    detail::axpy(tmp, x, h, k3);
     detail::eval_rhs(f, t + h, tmp, k4);
-    x += (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+    detail::rk4_sum(x, h6, k1, k2, k3, k4);
   }
 };
 
@@ -169,12 +204,16 @@ long advance(F& f, double ta, double tb, X& x, double h, StepScratch<X>& s, cons
     if (!(bp > a)) bp = tb;  // a breakpoint that does not advance (rounding): ignore it
     const bool at_bp = bp <= tb;
     const double b = at_bp ? bp : tb;
-    StageClock clock{b, std::nextafter(b, -std::numeric_limits<double>::infinity()), at_bp};
-    auto fl = [&f, &clock](double tau, const X& xx, X& dx) { eval_rhs(f, clock(tau), xx, dx); };
     long n = static_cast<long>(std::ceil((b - a) / h - 1e-9));
     if (n < 1) n = 1;
     const double hk = (b - a) / static_cast<double>(n);
-    for (long k = 0; k < n; ++k) Stepper::step(fl, a + static_cast<double>(k) * hk, x, hk, s);
+    if (at_bp) {
+      StageClock clock{b, std::nextafter(b, -std::numeric_limits<double>::infinity()), true};
+      auto fl = [&f, &clock](double tau, const X& xx, X& dx) { eval_rhs(f, clock(tau), xx, dx); };
+      for (long k = 0; k < n; ++k) Stepper::step(fl, a + static_cast<double>(k) * hk, x, hk, s);
+    } else {  // no breakpoint up to tb: the clock would be the identity
+      for (long k = 0; k < n; ++k) Stepper::step(f, a + static_cast<double>(k) * hk, x, hk, s);
+    }
     steps += n;
     a = b;
   }

@@ -228,17 +228,35 @@ class Simulation {
     C c = c0, dc = c0;
     U cmd = zero_u(), ua = zero_u();
     U u_hold = zero_u();
+    // the right-hand side of the stacked state. With fixed sizes the stage values are locals
+    // and the segments compile-time ones, so the compiler keeps a stage in registers; run-time
+    // segments were written element by element and read back as one vector by the stepper,
+    // a store-to-load forwarding stall per stage on the integration's dependency chain. With
+    // run-time sizes the working storage sized once above (no allocation per stage).
     auto rhs = [&](double tau, const S& st, S& ds) {
-      x = st.head(nxr);
-      c = st.tail(ncr);
       const D d = disturbance(tau);
       const R r = reference(tau);
-      const Y ym = measure(tau, x, u_hold, d);
-      loop_.output(tau, c, ym, r, cmd, ua);
-      ds.head(nxr) = plant_.derivative(tau, x, ua, d);
-      if (ncr > 0) {
-        loop_.derivative(tau, c, ym, r, ua, dc);
-        ds.tail(ncr) = dc;
+      if constexpr (ns != Eigen::Dynamic) {
+        const X xs = st.template head<nx>();
+        const C cs = st.template tail<nc>();
+        const Y ym = measure(tau, xs, u_hold, d);
+        loop_.output(tau, cs, ym, r, cmd, ua);
+        ds.template head<nx>() = plant_.derivative(tau, xs, ua, d);
+        if constexpr (nc > 0) {
+          C dcs;
+          loop_.derivative(tau, cs, ym, r, ua, dcs);
+          ds.template tail<nc>() = dcs;
+        }
+      } else {
+        x = st.head(nxr);
+        c = st.tail(ncr);
+        const Y ym = measure(tau, x, u_hold, d);
+        loop_.output(tau, c, ym, r, cmd, ua);
+        ds.head(nxr) = plant_.derivative(tau, x, ua, d);
+        if (ncr > 0) {
+          loop_.derivative(tau, c, ym, r, ua, dc);
+          ds.tail(ncr) = dc;
+        }
       }
     };
     const long n = static_cast<long>(std::ceil((tf - t0) / h - 1e-9));
@@ -266,6 +284,7 @@ class Simulation {
     };
     auto bp = [this](double t) { return next_breakpoint(t); };
     emit(t0);
+    int to_record = record_every;  // steps until the next recorded one (no division per step)
     for (long k = 0; k < n; ++k) {
       const double ta = t0 + static_cast<double>(k) * hk;
       const double tb = (k + 1 == n) ? tf : t0 + static_cast<double>(k + 1) * hk;
@@ -278,7 +297,10 @@ class Simulation {
       // u_hold: the applied input of the last stage (at the end of the step), used by the
       // measurement of the next step (feedthrough; no effect when y_m does not depend on u)
       u_hold = ua;
-      if ((k + 1) % record_every == 0 || k + 1 == n) emit(tb);
+      if (--to_record == 0 || k + 1 == n) {
+        emit(tb);
+        to_record = record_every;
+      }
     }
     if (res.ok()) loop_.set_state(res.t_end, C(s.tail(ncr)), smp.y_meas);
     res.x = s.head(nxr);
