@@ -22,6 +22,7 @@
 #include <type_traits>
 #include <utility>
 
+#include "dobc/core/traits.hpp"
 #include "dobc/core/validate.hpp"
 
 namespace dobc {
@@ -34,7 +35,7 @@ constexpr bool fixed_size() {
   else return X::SizeAtCompileTime != -1;  // Eigen::Dynamic
 }
 template <class F, class X>
-inline void eval_rhs(F& f, double t, const X& x, X& dx) {
+DOBC_ALWAYS_INLINE inline void eval_rhs(F& f, double t, const X& x, X& dx) {
   if constexpr (std::is_invocable_v<F&, double, const X&, X&>) {
     f(t, x, dx);
   } else {
@@ -156,7 +157,7 @@ struct Rk4 : StepperBase<Rk4> {
   /// @param h step size (not checked)
   /// @param s scratch sized like `x`. Never throws unless `f` does.
   template <class F, class X>
-  static void step(F&& f, double t, X& x, double h, StepScratch<X>& s) {
+  DOBC_ALWAYS_INLINE static void step(F&& f, double t, X& x, double h, StepScratch<X>& s) {
     if constexpr (detail::fixed_size<X>()) {
       X k1, k2, k3, k4, tmp;
       body(f, t, x, h, k1, k2, k3, k4, tmp);
@@ -167,7 +168,8 @@ struct Rk4 : StepperBase<Rk4> {
 
  private:
   template <class F, class X>
-  static void body(F& f, double t, X& x, double h, X& k1, X& k2, X& k3, X& k4, X& tmp) {
+  DOBC_ALWAYS_INLINE static void body(F& f, double t, X& x, double h, X& k1, X& k2, X& k3, X& k4,
+                                      X& tmp) {
     const double h2 = 0.5 * h, h6 = h / 6.0;
     detail::eval_rhs(f, t, x, k1);
     detail::axpy(tmp, x, h2, k1);

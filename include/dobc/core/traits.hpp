@@ -2,11 +2,22 @@
 /// @file
 /// Small compile-time helpers shared by the composition layer (controllers, loop, runner):
 /// size arithmetic over `Eigen::Dynamic`, scalar <-> 1-vector conversion (so that SISO laws
-/// may take and return `double`), and detection of optional members.
+/// may take and return `double`), detection of optional members, and DOBC_ALWAYS_INLINE.
 #include <type_traits>
 #include <utility>
 
 #include <Eigen/Core>
+
+/// Asks GCC and Clang to inline a function (or a lambda: `[&](...) DOBC_ALWAYS_INLINE {...}`)
+/// at every call; empty for other compilers. Used where a composed function is called at
+/// several sites of a hot loop (the runner's right-hand side, four RK4 stages): at -O2 GCC
+/// does not inline a body of that size called from several places, and each stage then
+/// passes the state through memory.
+#if defined(__GNUC__) || defined(__clang__)
+#define DOBC_ALWAYS_INLINE __attribute__((always_inline))
+#else
+#define DOBC_ALWAYS_INLINE
+#endif
 
 namespace dobc {
 namespace detail {

@@ -233,7 +233,7 @@ class Simulation {
     // segments were written element by element and read back as one vector by the stepper,
     // a store-to-load forwarding stall per stage on the integration's dependency chain. With
     // run-time sizes the working storage sized once above (no allocation per stage).
-    auto rhs = [&](double tau, const S& st, S& ds) {
+    auto rhs = [&](double tau, const S& st, S& ds) DOBC_ALWAYS_INLINE {
       const D d = disturbance(tau);
       const R r = reference(tau);
       if constexpr (ns != Eigen::Dynamic) {
