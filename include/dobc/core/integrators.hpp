@@ -46,18 +46,17 @@ DOBC_ALWAYS_INLINE inline void eval_rhs(F& f, double t, const X& x, X& dx) {
 /// std::array algebra): a right-hand side writes its entries one by one, and whole-vector
 /// (SIMD) reads of them cost a register shuffle or a store-to-load forwarding stall per stage.
 constexpr int kScalarStages = 8;
+/// True for a fixed-size Eigen vector of at most kScalarStages entries.
 template <class X>
 constexpr bool scalar_stages() {
-  if constexpr (std::is_arithmetic_v<X>) return true;
+  if constexpr (std::is_arithmetic_v<X>) return false;
   else return X::SizeAtCompileTime != -1 && X::SizeAtCompileTime <= kScalarStages;
 }
-/// y = x + a k (entry by entry for small fixed sizes, else as an Eigen expression: the same
+/// y = x + a k (entry by entry for small fixed sizes, else as an expression: the same
 /// operations, so the same bits).
 template <class X>
 inline void axpy(X& y, const X& x, double a, const X& k) {
-  if constexpr (std::is_arithmetic_v<X>) {
-    y = x + a * k;
-  } else if constexpr (scalar_stages<X>()) {
+  if constexpr (scalar_stages<X>()) {
     for (int i = 0; i < X::SizeAtCompileTime; ++i) y.coeffRef(i) = x.coeff(i) + a * k.coeff(i);
   } else {
     y = x + a * k;
@@ -66,9 +65,7 @@ inline void axpy(X& y, const X& x, double a, const X& k) {
 /// x += a (k1 + 2 k2 + 2 k3 + k4), summed left to right.
 template <class X>
 inline void rk4_sum(X& x, double a, const X& k1, const X& k2, const X& k3, const X& k4) {
-  if constexpr (std::is_arithmetic_v<X>) {
-    x += a * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
-  } else if constexpr (scalar_stages<X>()) {
+  if constexpr (scalar_stages<X>()) {
     for (int i = 0; i < X::SizeAtCompileTime; ++i)
       x.coeffRef(i) += a * (k1.coeff(i) + 2.0 * k2.coeff(i) + 2.0 * k3.coeff(i) + k4.coeff(i));
   } else {

@@ -282,33 +282,28 @@ class FrequencyDob {
     const double u_late = line_.delay_samples() == 0 ? u : line_.next_output();  // u_{k-m}
     if constexpr (nz == Eigen::Dynamic) {
       // run-time sizes: [z_y; z_u; d_hat] of the next sample in one pass of the packed update
-      // (pack_runtime) over ([y_prev, y, u_early, u_late], z)
+      // (pack_runtime) over ([y_prev, y, u_early, u_late], z), stored only if finite
       const double w[4] = {yp, y, u_early_, u_late};
       const double* in[2] = {w, z_.data()};
       if (!upd_.apply(in, z_.data(), ny_ + nu_, est_.data())) return StepStatus::rejected_nonfinite;
-      line_.push(u);
-      u_early_ = u_late;
-      y_prev_ = y;
-      have_prev_ = true;
-      t_ += dt;
-      return StepStatus::ok;
+    } else {
+      detail::matvec<false>(tu_, Phi_u_, z_.segment(ny_, nu_));
+      tu_ += G_early_ * u_early_;
+      tu_ += G_late_ * u_late;
+      detail::matvec<false>(ty_, Phi_y_, z_.head(ny_));
+      ty_ += G_y0_ * yp;
+      ty_ += L_y_ * y;
+      const double e = Cy_.dot(ty_) + Dy_ * y - Cu_.dot(tu_);
+      if (!std::isfinite(e) || !validate::all_finite(ty_) || !validate::all_finite(tu_))
+        return StepStatus::rejected_nonfinite;
+      z_.head(ny_) = ty_;
+      z_.segment(ny_, nu_) = tu_;
+      est_(0) = e;
     }
-    detail::matvec<false>(tu_, Phi_u_, z_.segment(ny_, nu_));
-    tu_ += G_early_ * u_early_;
-    tu_ += G_late_ * u_late;
-    detail::matvec<false>(ty_, Phi_y_, z_.head(ny_));
-    ty_ += G_y0_ * yp;
-    ty_ += L_y_ * y;
-    const double e = Cy_.dot(ty_) + Dy_ * y - Cu_.dot(tu_);
-    if (!std::isfinite(e) || !validate::all_finite(ty_) || !validate::all_finite(tu_))
-      return StepStatus::rejected_nonfinite;
     line_.push(u);
     u_early_ = u_late;
-    z_.head(ny_) = ty_;
-    z_.segment(ny_, nu_) = tu_;
     y_prev_ = y;
     have_prev_ = true;
-    est_(0) = e;
     t_ += dt;
     return StepStatus::ok;
   }

@@ -324,9 +324,8 @@ class LinearEso {
       for (Eigen::Index i = 0; i < p.size(); ++i) p(i) += lc[i] * innovation;
     };
     if (!upd_.apply(in, z_.data(), n1_, nullptr, inject)) return StepStatus::rejected_nonfinite;
-    detail::copy_n(z_.data(), n1_ - 1, xhat_.data());
-    fhat_(0) = z_(n1_ - 1);
     t_ += dt;
+    publish();
     return StepStatus::ok;
   }
 
@@ -388,7 +387,8 @@ class LinearEso {
  private:
   // the stored estimates follow z
   void publish() noexcept {
-    xhat_ = z_.head(n1_ - 1);
+    if constexpr (N == Eigen::Dynamic) detail::copy_n(z_.data(), n1_ - 1, xhat_.data());  // sized once
+    else xhat_ = z_.head(n1_ - 1);
     fhat_(0) = z_(n1_ - 1);
   }
   template <class V>

@@ -232,7 +232,8 @@ class Simulation {
     // and the segments compile-time ones, so the compiler keeps a stage in registers; run-time
     // segments were written element by element and read back as one vector by the stepper,
     // a store-to-load forwarding stall per stage on the integration's dependency chain. With
-    // run-time sizes the working storage sized once above (no allocation per stage).
+    // run-time sizes the working storage sized once above (no allocation per stage). (One
+    // stage function over both kinds of storage was tried: 28.5 -> 33.5 ns per step.)
     auto rhs = [&](double tau, const S& st, S& ds) DOBC_ALWAYS_INLINE {
       const D d = disturbance(tau);
       const R r = reference(tau);
