@@ -12,7 +12,10 @@
 /// at every call; empty for other compilers. Used where a composed function is called at
 /// several sites of a hot loop (the runner's right-hand side, four RK4 stages): at -O2 GCC
 /// does not inline a body of that size called from several places, and each stage then
-/// passes the state through memory.
+/// passes the state through memory; and on the fixed-size products of the observers'
+/// sampled steps (detail::matvec, LinearDo::step), which GCC otherwise inlined or not
+/// depending on the rest of the translation unit. A function template marked with it must
+/// also be declared `inline` (GCC warns otherwise).
 #if defined(__GNUC__) || defined(__clang__)
 #define DOBC_ALWAYS_INLINE __attribute__((always_inline))
 #else

@@ -30,6 +30,7 @@
 #include <Eigen/Core>
 
 #include "dobc/core/status.hpp"
+#include "dobc/core/traits.hpp"
 #include "dobc/core/validate.hpp"
 #include "dobc/lti/c2d_hold.hpp"
 #include "dobc/observers/detail/nonlinear_common.hpp"
@@ -152,8 +153,12 @@ class LinearDo {
   /// @param x  the newest measured state
   /// @return StepStatus::ok, rejected_size, rejected_sample_time or rejected_nonfinite (see
   ///         above); never throws (noexcept), allocates nothing
+  // Always inlined: left to GCC, whether this step and its 3 x 3 products became calls
+  // depended on the rest of the translation unit (bench_loop's MAGLEV update, one call per
+  // sample: 25 ns with the products out of line, 14.8 ns inlined).
   template <class DU, class DY>
-  StepStatus step(double dt, const Eigen::MatrixBase<DU>& u, const Eigen::MatrixBase<DY>& x) noexcept {
+  DOBC_ALWAYS_INLINE StepStatus step(double dt, const Eigen::MatrixBase<DU>& u,
+                                     const Eigen::MatrixBase<DY>& x) noexcept {
     static_assert(detail::size_fits<Nu, DU>(), "dobc::LinearDo::step: u must be an Nu-vector");
     static_assert(detail::size_fits<Nx, DY>(), "dobc::LinearDo::step: x must be an Nx-vector");
     if (!detail::has_size(u, Gu_.cols()) || !detail::has_size(x, A_.rows()))

@@ -14,6 +14,7 @@
 
 #include "dobc/core/power.hpp"
 #include "dobc/core/status.hpp"
+#include "dobc/core/traits.hpp"
 #include "dobc/core/validate.hpp"
 
 namespace dobc {
@@ -81,9 +82,12 @@ bool has_size(const Eigen::MatrixBase<D>& v, Eigen::Index n) noexcept {
 /// out = M v (Accumulate = false) or out += M v (true), allocation-free. Fixed-size M: Eigen's
 /// fixed-size product; run-time sizes: a plain loop (Eigen's general matrix-vector kernel has a
 /// large constant cost for the small matrices of the observers). `out` must not alias `v`.
+/// Always inlined (a call passes the operands of each product through memory; the fixed-size
+/// FrequencyDob<2,2> step, bench_linear_observers: 12.4 -> 9.2 ns).
 template <bool Accumulate, class DO, class DM, class DV>
-void matvec(const Eigen::MatrixBase<DO>& out_, const Eigen::MatrixBase<DM>& M,
-            const Eigen::MatrixBase<DV>& v) noexcept {
+DOBC_ALWAYS_INLINE inline void matvec(const Eigen::MatrixBase<DO>& out_,
+                                      const Eigen::MatrixBase<DM>& M,
+                                      const Eigen::MatrixBase<DV>& v) noexcept {
   Eigen::MatrixBase<DO>& out = const_cast<Eigen::MatrixBase<DO>&>(out_);
   if constexpr (DM::RowsAtCompileTime != Eigen::Dynamic && DM::ColsAtCompileTime != Eigen::Dynamic) {
     if constexpr (Accumulate) out.noalias() += M * v;
