@@ -12,6 +12,7 @@
 #include "dobc/controllers/state_feedback.hpp"
 #include "dobc/core/integrators.hpp"
 #include "dobc/loop/loop.hpp"
+#include "dobc/lti/c2d.hpp"
 #include "dobc/observers/bank.hpp"
 #include "dobc/observers/frequency_dob.hpp"
 #include "dobc/observers/high_order.hpp"
@@ -459,6 +460,38 @@ int main() {
     CHECK(f == d);
     // the estimate has converged to the step (d_hat -> d = 1: the DO pole is -10)
     CHECK_NEAR(f[f.size() - 1], 1.0, 1e-6);
+  }
+  // ---- 15. run_continuous: a breakpoint that ends a step, against the closed form ---------
+  {
+    // The Chapter 1 loop: (1.1) with the basic DOBC (1.16), k = 6, a = 0.7, and the linear DO
+    // (2.22), l = 10; r = 2, d = 2 from 1 s, h = 1e-4, so that the jump ends the 10000th step.
+    // With s = [x, z] (d_hat = z + l x) the loop is linear,
+    //   x' = -(a + k + l) x - z + (k + a) r + d,   z' = l (a + k) (x - r),
+    // with an input constant on [0, 1) and on [1, 2]: its closed form is two ZOH steps. RK4 at
+    // this h is within 1e-12 of it. The steps without a breakpoint are taken directly, the one
+    // ending on the jump through detail::advance, which evaluates its last stage with the left
+    // limit; the same signal without next_breakpoint (a plain lambda) is O(h) off.
+    const double k = 6.0, l = 10.0, r = 2.0;
+    Eigen::Matrix2d M;
+    M << -(kA + k + l), -1.0, l * (kA + k), 0.0;
+    auto leg = [&](const V2& s0, double d) {
+      const V2 b((k + kA) * r + d, -l * (kA + k) * r);
+      const auto ab = dobc::lti::c2d_zoh(M, b, 1.0);
+      return V2(ab.Ad * s0 + ab.Bd);
+    };
+    const V2 s_closed = leg(leg(V2::Zero(), 0.0), 2.0);
+    auto run = [&](auto dist) {
+      auto sim = dobc::sim::simulate(Plant(), dobc::make_loop(dobc::basic_dobc(k, kA, first_order_do(l))),
+                                     dist, sg::constant(r));
+      const auto res = sim.run_continuous(0.0, 2.0, 1e-4, V1::Zero(), [](const auto&) {}, 1000);
+      CHECK(res.ok());
+      return V2(res.x(0), sim.loop().controller().state()(0));
+    };
+    const V2 s_bp = run(sg::step(1.0, 2.0));
+    CHECK_NEAR(s_bp(0), s_closed(0), 1e-12);
+    CHECK_NEAR(s_bp(1), s_closed(1), 1e-11);
+    const V2 s_plain = run([](double t) { return t >= 1.0 ? 2.0 : 0.0; });
+    CHECK(std::abs(s_plain(0) - s_closed(0)) > 1e-9);
   }
   return dobc_test::report("test_loop");
 }

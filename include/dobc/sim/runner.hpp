@@ -27,6 +27,7 @@
 /// evaluate the step ending there with the left limit. Both stop at the first non-finite plant
 /// or controller state and say so in the RunResult.
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -286,10 +287,37 @@ class Simulation {
     auto bp = [this](double t) { return next_breakpoint(t); };
     emit(t0);
     int to_record = record_every;  // steps until the next recorded one (no division per step)
+    // A step with no breakpoint in (ta, tb] is one step of the stepper, taken here; one that
+    // has goes through detail::advance (the same arithmetic: one step of tb - ta when the step
+    // does not end on a breakpoint). bp_next: the first breakpoint after the last one passed,
+    // asked again only once a step has reached it.
+    double bp_next = t0;
+    // Small fixed sizes carry the state from one step to the next in plain doubles, which
+    // the compiler keeps in registers; `s` (which emit and advance see) is a copy, written
+    // at every step off the dependency chain. Stepping `s` itself, GCC kept the state in memory
+    // (a store and a reload on the chain at every step).
+    constexpr bool carry = detail::scalar_stages<S>();
+    std::array<double, carry ? ns : 1> sc{};
+    if constexpr (carry)
+      for (int i = 0; i < ns; ++i) sc[i] = s.coeff(i);
     for (long k = 0; k < n; ++k) {
       const double ta = t0 + static_cast<double>(k) * hk;
       const double tb = (k + 1 == n) ? tf : t0 + static_cast<double>(k + 1) * hk;
-      detail::advance<Stepper>(rhs, ta, tb, s, hk, scratch, bp);
+      if (!(bp_next > ta)) bp_next = next_breakpoint(ta);
+      if (bp_next > tb) {
+        if constexpr (carry) {
+          S sl;
+          for (int i = 0; i < ns; ++i) sl.coeffRef(i) = sc[i];
+          Stepper::step(rhs, ta, sl, tb - ta, scratch);
+          for (int i = 0; i < ns; ++i) s.coeffRef(i) = sc[i] = sl.coeff(i);
+        } else {
+          Stepper::step(rhs, ta, s, tb - ta, scratch);
+        }
+      } else {
+        detail::advance<Stepper>(rhs, ta, tb, s, hk, scratch, bp);
+        if constexpr (carry)
+          for (int i = 0; i < ns; ++i) sc[i] = s.coeff(i);
+      }
       if (!validate::all_finite(s)) {
         res.status = RunStatus::nonfinite_state;
         res.t_nonfinite = tb;
