@@ -288,9 +288,10 @@ class Simulation {
     emit(t0);
     int to_record = record_every;  // steps until the next recorded one (no division per step)
     // A step with no breakpoint in (ta, tb] is one step of the stepper, taken here; one that
-    // has goes through detail::advance (the same arithmetic: one step of tb - ta when the step
-    // does not end on a breakpoint). bp_next: the first breakpoint after the last one passed,
-    // asked again only once a step has reached it.
+    // has goes through detail::advance. Both do the same arithmetic (advance takes one sub-step
+    // of (tb - ta)/1; only where t0/h is of several million, so that tb - ta rounds above
+    // h (1 + 1e-9), would it split the step in two). bp_next: the first breakpoint after the
+    // last one passed, asked again only once a step has reached it.
     double bp_next = t0;
     // Small fixed sizes carry the state from one step to the next in plain doubles, which
     // the compiler keeps in registers; `s` (which emit and advance see) is a copy, written
@@ -298,8 +299,11 @@ class Simulation {
     // (a store and a reload on the chain at every step).
     constexpr bool carry = detail::scalar_stages<S>();
     std::array<double, carry ? ns : 1> sc{};
-    if constexpr (carry)
-      for (int i = 0; i < ns; ++i) sc[i] = s.coeff(i);
+    auto carry_from_s = [&] {
+      if constexpr (carry)
+        for (int i = 0; i < ns; ++i) sc[i] = s.coeff(i);
+    };
+    carry_from_s();
     for (long k = 0; k < n; ++k) {
       const double ta = t0 + static_cast<double>(k) * hk;
       const double tb = (k + 1 == n) ? tf : t0 + static_cast<double>(k + 1) * hk;
@@ -315,8 +319,7 @@ class Simulation {
         }
       } else {
         detail::advance<Stepper>(rhs, ta, tb, s, hk, scratch, bp);
-        if constexpr (carry)
-          for (int i = 0; i < ns; ++i) sc[i] = s.coeff(i);
+        carry_from_s();
       }
       if (!validate::all_finite(s)) {
         res.status = RunStatus::nonfinite_state;
