@@ -52,22 +52,54 @@ constexpr bool scalar_stages() {
   if constexpr (std::is_arithmetic_v<X>) return false;
   else return X::SizeAtCompileTime != -1 && X::SizeAtCompileTime <= kScalarStages;
 }
+/// Keeps a stage entry a scalar in a register: an empty asm statement (no instruction) that
+/// the compiler must assume reads and writes `v`. Without it, GCC's basic-block vectorizer
+/// (-O3, and -O2 since GCC 12) packs the entries of a small state into one SIMD register
+/// and unpacks them again for the right-hand side, a shuffle on the integration's dependency
+/// chain at every stage (benchmarks/bench_loop.cpp, run_continuous on the 2-state Chapter 1
+/// loop, GCC 12: -O3 30.6 -> 27.8 ns per step, -O2 32.0 -> 24.9 ns). The arithmetic, and so
+/// every result, is unchanged. Other compilers and targets: nothing.
+DOBC_ALWAYS_INLINE inline void keep_scalar(double& v) {
+#if (defined(__GNUC__) || defined(__clang__)) && (defined(__x86_64__) || defined(__SSE2__))
+  __asm__("" : "+x"(v));
+#elif (defined(__GNUC__) || defined(__clang__)) && defined(__aarch64__)
+  __asm__("" : "+w"(v));
+#else
+  (void)v;
+#endif
+}
+/// f(0), f(1), ..., f(N - 1), unrolled at compile time (no loop left for the optimiser to
+/// keep or vectorise).
+template <class F, std::size_t... I>
+DOBC_ALWAYS_INLINE inline void for_each_entry(F& f, std::index_sequence<I...>) {
+  (f(static_cast<int>(I)), ...);
+}
 /// y = x + a k (entry by entry for small fixed sizes, else as an expression: the same
 /// operations, so the same bits).
 template <class X>
-inline void axpy(X& y, const X& x, double a, const X& k) {
+DOBC_ALWAYS_INLINE inline void axpy(X& y, const X& x, double a, const X& k) {
   if constexpr (scalar_stages<X>()) {
-    for (int i = 0; i < X::SizeAtCompileTime; ++i) y.coeffRef(i) = x.coeff(i) + a * k.coeff(i);
+    auto entry = [&](int i) DOBC_ALWAYS_INLINE {
+      double v = x.coeff(i) + a * k.coeff(i);
+      keep_scalar(v);
+      y.coeffRef(i) = v;
+    };
+    for_each_entry(entry, std::make_index_sequence<X::SizeAtCompileTime>());
   } else {
     y = x + a * k;
   }
 }
 /// x += a (k1 + 2 k2 + 2 k3 + k4), summed left to right.
 template <class X>
-inline void rk4_sum(X& x, double a, const X& k1, const X& k2, const X& k3, const X& k4) {
+DOBC_ALWAYS_INLINE inline void rk4_sum(X& x, double a, const X& k1, const X& k2, const X& k3,
+                                       const X& k4) {
   if constexpr (scalar_stages<X>()) {
-    for (int i = 0; i < X::SizeAtCompileTime; ++i)
-      x.coeffRef(i) += a * (k1.coeff(i) + 2.0 * k2.coeff(i) + 2.0 * k3.coeff(i) + k4.coeff(i));
+    auto entry = [&](int i) DOBC_ALWAYS_INLINE {
+      double v = x.coeff(i) + a * (k1.coeff(i) + 2.0 * k2.coeff(i) + 2.0 * k3.coeff(i) + k4.coeff(i));
+      keep_scalar(v);
+      x.coeffRef(i) = v;
+    };
+    for_each_entry(entry, std::make_index_sequence<X::SizeAtCompileTime>());
   } else {
     x += a * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
   }
