@@ -287,6 +287,25 @@ int main() {
     // a time that does not advance is rejected too
     loop.update(0.03, V1(0.12), 2.0);
     CHECK(loop.rejected_samples() == 2);
+    // a loop used without start() whose first time is not finite: rejected, the loop stays
+    // unstarted (its observer's clock is not set from it; update() is noexcept, so a throw
+    // from the observer's set_time would end the program), and the next finite time starts it
+    {
+      auto fresh = dobc::make_loop(dobc::basic_dobc(6.0, kA, first_order_do(10.0, 0.01)));
+      const V1 z0 = fresh.controller().observer().state();
+      fresh.update(NAN, V1(0.1), 2.0);
+      CHECK(fresh.status() == dobc::StepStatus::rejected_nonfinite);
+      CHECK(fresh.rejected_samples() == 1);
+      CHECK(fresh.controller().observer().state()(0) == z0(0));
+      fresh.update(INFINITY, V1(0.1), 2.0);
+      CHECK(fresh.rejected_samples() == 2);
+      const V1 uf = fresh.update(0.5, V1(0.1), 2.0);
+      auto clean = dobc::make_loop(dobc::basic_dobc(6.0, kA, first_order_do(10.0, 0.01)));
+      const double u_first = clean.update(0.5, V1(0.1), 2.0)(0);  // no rejected sample before
+      CHECK(fresh.status() == dobc::StepStatus::ok);
+      CHECK(uf(0) == u_first && std::isfinite(u_first));
+      CHECK(fresh.controller().observer().time() == 0.5);
+    }
     // an unstable plant: the run stops and says when
     auto sim = dobc::sim::simulate(Unstable{}, dobc::make_loop(dobc::siso_law([](double, double, double) { return 1.0; })),
                                    sg::constant(0.0), sg::constant(0.0));

@@ -79,9 +79,14 @@ class Loop {
   /// @return the applied input u_k (after the limits; the held one for a rejected sample),
   ///         valid until the next update(); never throws (noexcept)
   const Input& update(double t, const Measurement& y, const Reference& r) noexcept {
+    if (!std::isfinite(t)) {  // first: a first use without start() must not start from it
+      status_ = StepStatus::rejected_nonfinite;
+      ++rejected_;
+      return u_;
+    }
     if (!started_) {
-      // first use without start(): begin here with u_prev = 0 (no validation can fail); a
-      // run-time-sized input has no known size before start(t0, u_prev): rejected
+      // first use without start(): begin here with u_prev = 0 (t is finite: no validation can
+      // fail); a run-time-sized input has no known size before start(t0, u_prev): rejected
       if constexpr (nu == Eigen::Dynamic) {
         status_ = StepStatus::rejected_size;
         ++rejected_;
@@ -95,7 +100,7 @@ class Loop {
       first_ = true;
     }
     const double dt = first_ ? 0.0 : t - t_last_;
-    if (!std::isfinite(t) || !(first_ || dt > 0.0) || !validate::all_finite(y) ||
+    if (!(first_ || dt > 0.0) || !validate::all_finite(y) ||
         !finite_reference(r)) {
       status_ = StepStatus::rejected_nonfinite;
       ++rejected_;
