@@ -14,10 +14,8 @@
 // interrupt handler runs the loop). The Ch.1 measurements come from the plant in closed loop,
 // recorded before the timed regions (see main).
 //
-// Third: ns per step of the simulator's continuous mode (sim::Simulation::run_continuous, RK4)
-// on the Chapter 1 DOBC closed loop (plant (1.1) + DO + law, state [x; z], d = 2 from 1 s,
-// t in [0, 2] s, h = 0.1 ms, recording every 100th step) beside a hand-written RK4 loop of the
-// same right-hand side (and odeint's runge_kutta4 when its headers are available).
+// The simulator's continuous mode is timed in bench_runner.cpp (its own translation unit:
+// what else a translation unit holds changes what GCC inlines, see docs/benchmarks.md).
 //
 // Usage: bench_loop [--repeats N] [--scale S]
 #include <algorithm>
@@ -38,14 +36,7 @@
 #include "dobc/lti/c2d_hold.hpp"
 #include "dobc/loop/loop.hpp"
 #include "dobc/observers/linear_do.hpp"
-#include "dobc/plants/first_order.hpp"
 #include "dobc/plants/maglev.hpp"
-#include "dobc/sim/runner.hpp"
-#include "dobc/sim/signals.hpp"
-#if defined(DOBC_BENCH_HAVE_ODEINT)
-#include <array>
-#include <boost/numeric/odeint.hpp>
-#endif
 
 namespace {
 using V1 = Eigen::Matrix<double, 1, 1>;
@@ -163,6 +154,7 @@ void time_update(const char* name, const MakeLoop& make, const Hand& hand0, cons
   time_form<true>(name, make, hand0, meas, r, Ts, n, repeats);
   std::printf("\n");
 }
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -227,63 +219,5 @@ int main(int argc, char** argv) {
   const HandMaglev handm{h3.Phi, h3.Gamma_w - h3.Lambda_w, h3.Lambda_w, L, h3.Gamma_u, Kx, Kd};
   time_update("MAGLEV DOBC loop", make_m, handm, xm, Eigen::Vector3d::Zero().eval(), Ts, n, args.repeats);
 
-  // ---- the simulator's continuous mode ------------------------------------------------------
-  const double h = 1e-4;
-  const long steps = static_cast<long>(20000 * args.scale);
-  const double tf = h * static_cast<double>(steps);
-  double x_sim = 0.0, x_hand = 0.0;
-  const auto r5 = dobc_bench::measure(
-      [&] {
-        dobc::LinearDo<1, 1, 1> obs(V1(-a), V1(1.0), V1(1.0), V1(l));
-        obs.initialize(V1::Zero());
-        auto sim = dobc::sim::simulate(dobc::plants::FirstOrder(), dobc::make_loop(dobc::basic_dobc(k, a, obs)),
-                                       dobc::signals::step(1.0, 2.0), dobc::signals::constant(r));
-        const auto res = sim.run_continuous(0.0, tf, h, V1::Zero(), [](const auto&) {}, 100);
-        x_sim = res.x(0);
-      },
-      steps, args.repeats);
-  auto rhs = [&](double t, const Eigen::Vector2d& s2) {
-    const double x = s2(0), z = s2(1), dh = z + l * x;
-    const double u = k * (r - x) + a * r - dh;
-    return Eigen::Vector2d(-a * x + u + (t >= 1.0 ? 2.0 : 0.0), -l * z - l * ((l - a) * x + u));
-  };
-  const auto r6 = dobc_bench::measure(
-      [&] {
-        Eigen::Vector2d s2(0.0, 0.0);
-        for (long i = 0; i < steps; ++i) {
-          const double t = h * static_cast<double>(i);
-          const Eigen::Vector2d k1 = rhs(t, s2), k2 = rhs(t + 0.5 * h, s2 + 0.5 * h * k1),
-                                k3 = rhs(t + 0.5 * h, s2 + 0.5 * h * k2), k4 = rhs(t + h, s2 + h * k3);
-          s2 += (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
-        }
-        dobc_bench::do_not_optimize(s2);
-        x_hand = s2(0);
-      },
-      steps, args.repeats);
-  dobc_bench::print("Ch1 DOBC, sim::run_continuous (RK4)", r5, "step");
-  dobc_bench::print("Ch1 DOBC, hand-written RK4 loop", r6, "step");
-  std::printf("ratio dobc / hand-written: %.2f   (x(tf): %.12f vs %.12f; the runner lands on the "
-              "jump at 1 s with the left limit, the hand loop does not)\n",
-              r5.median_ns / r6.median_ns, x_sim, x_hand);
-#if defined(DOBC_BENCH_HAVE_ODEINT)
-  {
-    using St = std::array<double, 2>;
-    boost::numeric::odeint::runge_kutta4<St> rk;
-    auto sys = [&](const St& s2, St& d2, double t) {
-      const Eigen::Vector2d dd = rhs(t, Eigen::Vector2d(s2[0], s2[1]));
-      d2[0] = dd(0);
-      d2[1] = dd(1);
-    };
-    const auto r7 = dobc_bench::measure(
-        [&] {
-          St s2{0.0, 0.0};
-          for (long i = 0; i < steps; ++i) rk.do_step(sys, s2, h * static_cast<double>(i), h);
-          dobc_bench::do_not_optimize(s2);
-        },
-        steps, args.repeats);
-    dobc_bench::print("Ch1 DOBC, odeint runge_kutta4 (std::array)", r7, "step");
-    std::printf("ratio dobc / odeint: %.2f\n", r5.median_ns / r7.median_ns);
-  }
-#endif
   return 0;
 }
