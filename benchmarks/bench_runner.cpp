@@ -41,14 +41,13 @@
 namespace {
 using V1 = Eigen::Matrix<double, 1, 1>;
 // ns per step of sim::Simulation::run_continuous (RK4, h, recording every 100th step; run()
-// builds the simulation and returns a state entry at tf) beside a hand-written RK4 loop over
+// builds the simulation and returns the state entry `entry` at tf) beside a hand-written RK4 loop over
 // the closed loop's right-hand side rhs(t, s) (a fixed-size Eigen vector), and odeint's
 // runge_kutta4 over std::array calling the same rhs (when its headers are available).
 template <class Run, class Rhs, class S>
-void time_continuous(const std::string& name, const Run& run, const Rhs& rhs, const S& s0, double h,
-                     long steps, int repeats) {
+void time_continuous(const std::string& name, const Run& run, const Rhs& rhs, const S& s0, int entry,
+                     double h, long steps, int repeats) {
   constexpr int N = S::SizeAtCompileTime;
-  const int last = N == 2 ? 0 : 2;  // the entry printed: x (Ch.1), G - Go (MAGLEV)
   double x_sim = 0.0, x_hand = 0.0;
   const auto rd = dobc_bench::measure([&] { x_sim = run(); }, steps, repeats);
   const auto rh = dobc_bench::measure(
@@ -61,14 +60,14 @@ void time_continuous(const std::string& name, const Run& run, const Rhs& rhs, co
           st += (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
         }
         dobc_bench::do_not_optimize(st);
-        x_hand = st(last);
+        x_hand = st(entry);
       },
       steps, repeats);
   dobc_bench::print(name + ", sim::run_continuous (RK4)", rd, "step");
   dobc_bench::print(name + ", hand-written RK4 loop", rh, "step");
   std::printf("ratio dobc / hand-written: %.2f   (state entry %d at tf: %.12g vs %.12g; the runner lands "
               "on the step of d with the left limit, the hand loop does not)\n",
-              rd.median_ns / rh.median_ns, last, x_sim, x_hand);
+              rd.median_ns / rh.median_ns, entry, x_sim, x_hand);
 #if defined(DOBC_BENCH_HAVE_ODEINT)
   using St = std::array<double, N>;
   boost::numeric::odeint::runge_kutta4<St> rk;
@@ -83,11 +82,11 @@ void time_continuous(const std::string& name, const Run& run, const Rhs& rhs, co
         for (int i = 0; i < N; ++i) sa[i] = s0(i);
         for (long i = 0; i < steps; ++i) rk.do_step(sys, sa, h * static_cast<double>(i), h);
         dobc_bench::do_not_optimize(sa);
-        x_odeint = sa[last];
+        x_odeint = sa[static_cast<std::size_t>(entry)];
       },
       steps, repeats);
   dobc_bench::print(name + ", odeint runge_kutta4 (std::array)", ro, "step");
-  std::printf("ratio dobc / odeint: %.2f   (state entry %d at tf: %.12g)\n", rd.median_ns / ro.median_ns, last,
+  std::printf("ratio dobc / odeint: %.2f   (state entry %d at tf: %.12g)\n", rd.median_ns / ro.median_ns, entry,
               x_odeint);
 #endif
   std::printf("\n");
@@ -121,7 +120,7 @@ int main(int argc, char** argv) {
     const double u = k * (r - x) + a * r - dh;
     return Eigen::Vector2d(-a * x + u + (t >= 1.0 ? 2.0 : 0.0), -l * z - l * ((l - a) * x + u));
   };
-  time_continuous("Ch1 DOBC", run1, rhs1, Eigen::Vector2d::Zero().eval(), h, steps, args.repeats);
+  time_continuous("Ch1 DOBC", run1, rhs1, Eigen::Vector2d::Zero().eval(), 0, h, steps, args.repeats);  // x
 
   // MAGLEV (Chapter 12, the linear model (12.4)): plant + DO (12.19), L = 40 I3, + law (12.20)
   // u = Kx x + Kd d_hat, |u| <= 400, the full state measured (a sensor map), state [x; z]
@@ -150,6 +149,6 @@ int main(int argc, char** argv) {
     ds.tail<3>() = F * z + Gxm * x + Gum * u;
     return ds;
   };
-  time_continuous("MAGLEV DOBC", runm, rhsm, V6::Zero().eval(), h, steps, args.repeats);
+  time_continuous("MAGLEV DOBC", runm, rhsm, V6::Zero().eval(), 2, h, steps, args.repeats);  // G - Go
   return 0;
 }

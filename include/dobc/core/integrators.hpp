@@ -56,8 +56,8 @@ constexpr bool scalar_stages() {
 /// the compiler must assume reads and writes `v`. Without it, GCC's basic-block vectorizer
 /// (-O3, and -O2 since GCC 12) packs the entries of a small state into one SIMD register
 /// and unpacks them again for the right-hand side, a shuffle on the integration's dependency
-/// chain at every stage (benchmarks/bench_loop.cpp, run_continuous on the 2-state Chapter 1
-/// loop, GCC 12: -O3 30.6 -> 27.8 ns per step, -O2 32.0 -> 24.9 ns). The arithmetic, and so
+/// chain at every stage (benchmarks/bench_runner.cpp, run_continuous on the 2-state Chapter 1
+/// loop, GCC 12: -O3 31.4 -> 27.4 ns per step, -O2 33.7 -> 29.4 ns). The arithmetic, and so
 /// every result, is unchanged. Other compilers and targets: nothing.
 DOBC_ALWAYS_INLINE inline void keep_scalar(double& v) {
 #if (defined(__GNUC__) || defined(__clang__)) && (defined(__x86_64__) || defined(__SSE2__))
