@@ -200,6 +200,43 @@ int main() {
     CHECK_NEAR(obs2.disturbance_estimate()(0), 1.0 * (1.0 - std::exp(-5.0 * 0.1)), 1e-6);
     CHECK_NEAR(obs2.disturbance_estimate()(1), -2.0 * (1.0 - std::exp(-50.0 * 0.1)), 1e-5);
   }
+  // ---- the known part frozen at a point; the sampled step's 3 model evaluations ------------
+  {
+    using V2 = Eigen::Vector2d;
+    Eigen::Matrix<double, 2, 1> F;
+    F << 1.0, 2.0;  // F^+ = [0.2 0.4]
+    int f_calls = 0;
+    auto f = [&f_calls](double t, const V2& x, const V1& u) {
+      ++f_calls;
+      return V2(-x(0) + u(0) + t, -2.0 * x(1));
+    };
+    auto obs = dobc::make_high_order_do<2, 1, 1, 1>(F, dobc::high_order_do_gains(1, 10.0), f);
+    const V2 x(0.5, -0.25);
+    const V1 u(0.3);
+    // F^+ x = 0.2 0.5 + 0.4 (-0.25) = 0; F^+ f(1, x, u) = 0.2 (0.8) + 0.4 (0.5) = 0.36
+    const auto pt = obs.at(1.0, u, x);
+    CHECK_NEAR(pt.Fpx(0), 0.0, 1e-15);
+    CHECK_NEAR(pt.Fpf(0), 0.36, 1e-15);
+    // s = [z, g1] = [0.1, 0.05]: g0 = F^+ x - z = -0.1, d̂ = 20 g0 + 100 g1 = 3,
+    // z' = F^+ f + d̂ = 3.36, g1' = g0 = -0.1 ((4.9); gains (20, 100) of (s + 10)^2)
+    const V2 s(0.1, 0.05);
+    CHECK_NEAR(obs.derivative_at(pt, s)(0), 3.36, 1e-14);
+    CHECK_NEAR(obs.derivative_at(pt, s)(1), -0.1, 1e-15);
+    CHECK((obs.derivative_at(pt, s) - obs.derivative(1.0, s, u, x)).norm() == 0.0);
+    CHECK_NEAR(obs.output_at(pt, s)(0), 3.0, 1e-14);
+    // the sampled step = RK4 of derivative() with x interpolated linearly, f evaluated 3 times
+    const V2 x0(0.1, 0.2), x1(0.12, 0.17);
+    obs.initialize(x0, 0.5);
+    V2 sr = obs.state();
+    dobc::detail::rk4_interpolated(
+        [&](double t, const V2& ss, const V2& xx) { return obs.derivative(t, ss, u, xx); }, 0.5,
+        0.01, x0, x1, sr);
+    f_calls = 0;
+    CHECK(obs.step(0.01, u, x1) == dobc::StepStatus::ok);
+    CHECK(f_calls == 3);
+    CHECK_NEAR((obs.state() - sr).norm(), 0.0, 1e-15);
+    CHECK_NEAR(obs.disturbance_estimate()(0), obs.disturbance_output(sr, x1)(0), 1e-14);
+  }
   // ---- step(): non-finite data held, no allocation ----------------------------------------
   {
     auto obs = dobc::make_high_order_do<1, 1, 1, 2>(F1, dobc::high_order_do_gains(2, 10.0), f46);

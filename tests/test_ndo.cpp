@@ -290,6 +290,47 @@ int main() {
     CHECK_NEAR(std::log2(e1 / e2), 2.0, 0.3);
   }
 
+  // ---- the model frozen at a point: (3.13) as dz/dt = E z + b; the sampled step's 3 points ---
+  {
+    // at x = (0.7, -0.4), u = 1.5, for (3.8): p = [10 x2, 10 x2] = [-4, -4], l = [0 10; 0 10],
+    // A p = [2(-4), -2(-4)] = [-8, 8]; g2 C p + f + g1 u has second entry
+    // r2 = -4 + 0.7(-0.4) + (1 + sin^2 0.7) 1.5, so b = A p - l r = [-8 - 10 r2, 8 - 10 r2]
+    // and E = A - l g2 C = [-10 2; -12 0] (the error matrix, (3.14)).
+    Eigen::Matrix2d A;
+    A << 0, 2, -2, 0;
+    int f_calls = 0;
+    auto fc = [&f_calls](const V2& x) { ++f_calls; return Plant::f(x); };
+    auto obs = dobc::make_harmonic_ndo<2, 1, 1, 2>(A, M12(1.0, 0.0), fc, g138, g238, PHarm{10.0, 10.0});
+    const V2 x(0.7, -0.4);
+    const V1 u(1.5);
+    const auto pt = obs.at(0.0, u, x);
+    const double sx = std::sin(0.7);
+    const double r2 = -4.0 + 0.7 * -0.4 + (1.0 + sx * sx) * 1.5;
+    CHECK_NEAR(pt.b(0), -8.0 - 10.0 * r2, 1e-13);
+    CHECK_NEAR(pt.b(1), 8.0 - 10.0 * r2, 1e-13);
+    CHECK_NEAR(pt.p(0), -4.0, 1e-15);
+    CHECK_NEAR(pt.p(1), -4.0, 1e-15);
+    CHECK_NEAR((pt.E - obs.error_matrix(x)).norm(), 0.0, 1e-15);
+    CHECK_NEAR(pt.E(1, 0), -12.0, 1e-14);
+    const V2 z(0.3, -0.2);
+    CHECK((obs.derivative_at(pt, z) - obs.derivative(0.0, z, u, x)).norm() == 0.0);
+    CHECK_NEAR(obs.derivative(0.0, z, u, x)(0), -10.0 * 0.3 + 2.0 * -0.2 + pt.b(0), 1e-13);
+    CHECK_NEAR(obs.output_at(pt, z)(0), 0.3 - 4.0, 1e-15);
+    // the sampled step is the RK4 step of derivative() with x interpolated linearly (the
+    // shared rk4_interpolated), the model evaluated at the 3 distinct points, not 4 times
+    const V2 x0(0.1, 0.2), x1(0.12, 0.17);
+    obs.initialize(x0);
+    V2 zr = obs.state();
+    dobc::detail::rk4_interpolated(
+        [&](double t, const V2& zz, const V2& xx) { return obs.derivative(t, zz, u, xx); }, 0.0,
+        0.01, x0, x1, zr);
+    f_calls = 0;
+    CHECK(obs.step(0.01, u, x1) == dobc::StepStatus::ok);
+    CHECK(f_calls == 3);
+    CHECK_NEAR((obs.state() - zr).norm(), 0.0, 1e-15);
+    CHECK_NEAR(obs.disturbance_estimate()(0), obs.disturbance_output(zr, x1)(0), 1e-15);
+  }
+
   // ---- non-finite data held; allocation-free step() and derivative() ------------------------
   {
     Eigen::Matrix2d A;

@@ -121,22 +121,54 @@ class HighOrderDo
   HighOrderDo(const DistMatrix& F, const Eigen::VectorXd& gamma, Fn f)
       : HighOrderDo(F, broadcast(gamma), std::move(f)) {}
 
-  /// Continuous form: d/dt [z; g_1; ...; g_q] at the measured x and applied u.
+  /// The known part frozen at one (t, x, u): F^+ x and F^+ f(t, x, u), the parts of (4.9)
+  /// that do not depend on the observer state. The sampled step evaluates it at the three
+  /// points of an RK4 step (detail::has_point_model).
+  struct Point {
+    Disturbance Fpx;  ///< F^+ x
+    Disturbance Fpf;  ///< F^+ f(t, x, u)
+  };
+  /// The known part at (t, x, u).
+  /// @param t time (the t of f(t, x, u))
+  /// @param u the input
+  /// @param x the measured state
+  /// @return F^+ x and F^+ f(t, x, u); throws only what f throws
+  DOBC_ALWAYS_INLINE Point at(double t, const Input& u, const Measurement& x) const {
+    return Point{Fp_ * x, Fp_ * Measurement(f_(t, x, u))};
+  }
+  /// d/dt [z; g_1; ...; g_q] at a frozen point: z' = F^+ f + d̂, g_1' = g_0 = F^+ x - z,
+  /// g_k' = g_{k-1}.
+  /// @param pt the known part at (t, x, u)
+  /// @param s  the state [z; g_1; ...; g_q]
+  /// @return ds/dt; never throws
+  DOBC_ALWAYS_INLINE State derivative_at(const Point& pt, const State& s) const {
+    State ds;
+    const Disturbance g0 = pt.Fpx - s.template head<Nd>();
+    const Disturbance dh = estimate_from(s, g0);
+    ds.template head<Nd>() = pt.Fpf + dh;
+    if constexpr (Q >= 1) {
+      ds.template segment<Nd>(Nd) = g0;
+      for (int k = 2; k <= Q; ++k) ds.template segment<Nd>(k * Nd) = s.template segment<Nd>((k - 1) * Nd);
+    }
+    return ds;
+  }
+  /// d̂ = Σ Γ_k g_k at a frozen point.
+  /// @param pt the known part at x
+  /// @param s  the state [z; g_1; ...; g_q]
+  /// @return d̂; never throws
+  DOBC_ALWAYS_INLINE Disturbance output_at(const Point& pt, const State& s) const {
+    return estimate_from(s, Disturbance(pt.Fpx - s.template head<Nd>()));
+  }
+
+  /// Continuous form: d/dt [z; g_1; ...; g_q] at the measured x and applied u
+  /// (derivative_at(at(t, u, x), s)).
   /// @param t time (the t of f(t, x, u))
   /// @param s the state [z; g_1; ...; g_q]
   /// @param u the input
   /// @param x the measured state
   /// @return ds/dt; throws only what f throws
   State derivative(double t, const State& s, const Input& u, const Measurement& x) const {
-    State ds;
-    const Disturbance g0 = Fp_ * x - s.template head<Nd>();
-    const Disturbance dh = estimate_from(s, g0);
-    ds.template head<Nd>() = Fp_ * Measurement(f_(t, x, u)) + dh;
-    if constexpr (Q >= 1) {
-      ds.template segment<Nd>(Nd) = g0;
-      for (int k = 2; k <= Q; ++k) ds.template segment<Nd>(k * Nd) = s.template segment<Nd>((k - 1) * Nd);
-    }
-    return ds;
+    return derivative_at(at(t, u, x), s);
   }
   /// d̂ = Σ Γ_k g_k with g_0 = F^+ x - z.
   /// @param s the state [z; g_1; ...; g_q]

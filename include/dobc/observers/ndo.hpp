@@ -46,8 +46,11 @@
 /// Sampled form: `step(dt, u, x)` advances z with one classic RK4 step over the sample
 /// interval, with the applied input u held (ZOH) and the measured state interpolated
 /// linearly between the previous sample and the newest one (held on the first step after
-/// `reset`). Non-finite data (or a non-finite result) -> `StepStatus::rejected_nonfinite`,
-/// state and estimate held.
+/// `reset`). For a frozen measurement the right-hand side is affine in z, dz/dt = E z + b
+/// (`Point`, `at`: E = A - l g2 C, b = A p - l[g2 C p + f + g1 u], the form of (3.13)), and
+/// the model is evaluated at the three distinct points of the RK4 step (the stages 2 and 3
+/// share the midpoint), not four times. Non-finite data (or a non-finite result) ->
+/// `StepStatus::rejected_nonfinite`, state and estimate held.
 #include <string>
 #include <type_traits>
 #include <utility>
@@ -68,9 +71,11 @@ namespace dobc {
 struct DeriveGain {};
 
 namespace detail {
-/// Jacobian ∂p/∂x at x of a generic callable p, by Eigen::AutoDiffScalar.
+/// Jacobian ∂p/∂x at x of a generic callable p, by Eigen::AutoDiffScalar; p(x) itself into
+/// `*value` if given (the same evaluation).
 template <int Ns, int Nx, class P>
-Eigen::Matrix<double, Ns, Nx> autodiff_jacobian(const P& p, const Eigen::Matrix<double, Nx, 1>& x) {
+Eigen::Matrix<double, Ns, Nx> autodiff_jacobian(const P& p, const Eigen::Matrix<double, Nx, 1>& x,
+                                                Eigen::Matrix<double, Ns, 1>* value = nullptr) {
   using Der = Eigen::Matrix<double, Nx, 1>;
   using AD = Eigen::AutoDiffScalar<Der>;
   Eigen::Matrix<AD, Nx, 1> xa;
@@ -81,6 +86,8 @@ Eigen::Matrix<double, Ns, Nx> autodiff_jacobian(const P& p, const Eigen::Matrix<
   const Eigen::Matrix<AD, Ns, 1> pa = p(xa);
   Eigen::Matrix<double, Ns, Nx> J;
   for (int r = 0; r < Ns; ++r) J.row(r) = pa(r).derivatives().transpose();
+  if (value)
+    for (int r = 0; r < Ns; ++r) (*value)(r) = pa(r).value();
   return J;
 }
 }  // namespace detail
@@ -128,24 +135,7 @@ class HarmonicNdo
   /// l(x) = ∂p/∂x (3.6): the supplied gain, or the AutoDiff Jacobian of p.
   /// @param x the measured state
   /// @return l(x), Ns x Nx; throws only what p or l throws
-  Gain gain(const Measurement& x) const {
-    if constexpr (std::is_same_v<Ln, DeriveGain>) {
-      using AD = Eigen::AutoDiffScalar<Eigen::Matrix<double, Nx, 1>>;
-      using R = std::decay_t<std::invoke_result_t<const Pn&, const Eigen::Matrix<AD, Nx, 1>&>>;
-      constexpr bool generic = std::is_same_v<typename R::Scalar, AD>;
-      static_assert(generic,
-                    "dobc::HarmonicNdo: with DeriveGain, p must be a generic callable "
-                    "(e.g. [](const auto& x) {...}) so that l(x) = dp/dx can be derived by "
-                    "AutoDiff; otherwise supply l(x)");
-      if constexpr (generic) {
-        return detail::autodiff_jacobian<Ns, Nx>(p_, x);
-      } else {
-        return Gain::Zero();
-      }
-    } else {
-      return Gain(l_(x));
-    }
-  }
+  Gain gain(const Measurement& x) const { return gain(x, nullptr); }
   /// p(x).
   /// @param x the measured state
   /// @return p(x); throws only what p throws
@@ -170,18 +160,51 @@ class HarmonicNdo
     validate::hurwitz(error_matrix(x), "p", "A - l(x) g2(x) C (error dynamics (3.14))");
   }
 
-  /// Continuous form: dz/dt of (3.13) at the measured state x and the applied input u.
+  /// The model of (3.13) frozen at one measured state x and input u: the error-dynamics
+  /// matrix E = A - l(x) g2(x) C of (3.14), b = A p(x) - l(x)[g2(x) C p(x) + f(x) + g1(x) u]
+  /// and p(x), so that (3.13) reads dz/dt = E z + b and ξ̂ = z + p(x). The sampled step
+  /// evaluates it at the three points of an RK4 step (detail::has_point_model).
+  struct Point {
+    ExoMatrix E;  ///< A - l(x) g2(x) C
+    State b;      ///< A p(x) - l(x)[g2(x) C p(x) + f(x) + g1(x) u]
+    State p;      ///< p(x)
+  };
+  /// The model at (x, u) (the observer does not depend on t).
+  /// @param u the applied input
+  /// @param x the measured state
+  /// @return E, b and p(x) of Point; throws only what the callables throw
+  DOBC_ALWAYS_INLINE Point at(double /*t*/, const Input& u, const Measurement& x) const {
+    Point pt;
+    const Gain l = gain(x, &pt.p);
+    const Eigen::Matrix<double, Nx, Nd> g2 = g2_(x);
+    const Eigen::Matrix<double, Nx, Nu> g1 = g1_(x);
+    const Measurement f = f_(x);
+    const Eigen::Matrix<double, Ns, Nd> lg2 = l * g2;
+    pt.E = A_ - lg2 * C_;
+    const Measurement r = g2 * (C_ * pt.p) + f + g1 * u;
+    pt.b = A_ * pt.p - l * r;
+    return pt;
+  }
+  /// dz/dt = E z + b of (3.13) at a frozen model point.
+  /// @param pt the model at (x, u)
+  /// @param z  the state
+  /// @return dz/dt; never throws
+  DOBC_ALWAYS_INLINE State derivative_at(const Point& pt, const State& z) const { return pt.E * z + pt.b; }
+  /// d̂ = C (z + p(x)) at a frozen model point.
+  /// @param pt the model at x
+  /// @param z  the state
+  /// @return d̂; never throws
+  DOBC_ALWAYS_INLINE Disturbance output_at(const Point& pt, const State& z) const { return C_ * (z + pt.p); }
+
+  /// Continuous form: dz/dt of (3.13) at the measured state x and the applied input u,
+  /// [A - l g2 C] z + A p - l [g2 C p + f + g1 u] (derivative_at(at(t, u, x), z)).
+  /// @param t the time (unused: the observer is time-invariant)
   /// @param z the state
   /// @param u the applied input
   /// @param x the measured state
   /// @return dz/dt; throws only what the callables throw
-  State derivative(double /*t*/, const State& z, const Input& u, const Measurement& x) const {
-    const State xi = z + State(p_(x));
-    const Eigen::Matrix<double, Nx, Nd> g2 = g2_(x);
-    const Eigen::Matrix<double, Nx, Nu> g1 = g1_(x);
-    const Measurement f = f_(x);
-    const Measurement r = f + g1 * u + g2 * (C_ * xi);
-    return A_ * xi - gain(x) * r;
+  State derivative(double t, const State& z, const Input& u, const Measurement& x) const {
+    return derivative_at(at(t, u, x), z);
   }
   /// ξ̂ = z + p(x).
   /// @param z the state
@@ -246,6 +269,27 @@ class HarmonicNdo
   G2n g2_;
   Pn p_;
   Ln l_;
+
+  // l(x), and p(x) into *p if given (with AutoDiff from the same evaluation of p)
+  Gain gain(const Measurement& x, State* p) const {
+    if constexpr (std::is_same_v<Ln, DeriveGain>) {
+      using AD = Eigen::AutoDiffScalar<Eigen::Matrix<double, Nx, 1>>;
+      using R = std::decay_t<std::invoke_result_t<const Pn&, const Eigen::Matrix<AD, Nx, 1>&>>;
+      constexpr bool generic = std::is_same_v<typename R::Scalar, AD>;
+      static_assert(generic,
+                    "dobc::HarmonicNdo: with DeriveGain, p must be a generic callable "
+                    "(e.g. [](const auto& x) {...}) so that l(x) = dp/dx can be derived by "
+                    "AutoDiff; otherwise supply l(x)");
+      if constexpr (generic) {
+        return detail::autodiff_jacobian<Ns, Nx>(p_, x, p);
+      } else {
+        return Gain::Zero();
+      }
+    } else {
+      if (p) *p = State(p_(x));
+      return Gain(l_(x));
+    }
+  }
 };
 
 /// The constant-disturbance NDO (3.5): a HarmonicNdo with Ns = Nd, A = 0 and C = I, so that

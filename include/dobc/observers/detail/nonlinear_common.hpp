@@ -35,6 +35,26 @@ void rk4_interpolated(const Rhs& rhs, double t, double h, const Meas& y0, const 
   z += (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
 }
 
+/// The right-hand side frozen at one (t, u, y): an observer whose z-independent part of
+/// dz/dt (the model callables, the gains) is worth evaluating once per point defines
+/// `Point at(double t, const Input& u, const Meas& y) const`,
+/// `State derivative_at(const Point&, const State& z) const` and
+/// `Disturbance output_at(const Point&, const State& z) const` (d̂ at that point), with
+/// derivative(t, z, u, y) == derivative_at(at(t, u, y), z) and
+/// disturbance_output(z, y) == output_at(at(t, u, y), z). The sampled step then evaluates
+/// the model at the three distinct points of an RK4 step (the stages 2 and 3 share the
+/// midpoint), not four times, and the new estimate from the last point.
+template <class T, class = void>
+struct has_point_model : std::false_type {};
+template <class T>
+struct has_point_model<T, std::void_t<typename T::Point>> : std::true_type {};
+
+/// dt > 0 and finite, u and y finite: the data a sampled step accepts.
+template <class Input, class Meas>
+bool sampled_data_ok(double dt, const Input& u, const Meas& y) noexcept {
+  return dt > 0.0 && std::isfinite(dt) && validate::all_finite(u) && validate::all_finite(y);
+}
+
 /// The sampled step shared by the nonlinear observers (ndo.hpp, high_order.hpp,
 /// high_gain.hpp): one RK4 step of `obs.derivative(t, z, u, y)` over [t, t+dt] with u held and
 /// the measurement interpolated linearly from the previous sample `y_prev` to the newest `y`
@@ -43,12 +63,34 @@ void rk4_interpolated(const Rhs& rhs, double t, double h, const Meas& y0, const 
 template <class Obs, class State, class Input, class Meas>
 bool sampled_rk4_step(const Obs& obs, double t, double dt, const Input& u, const Meas& y_prev,
                       bool have_prev, const Meas& y, State& z) noexcept {
-  if (!(dt > 0.0) || !std::isfinite(dt) || !validate::all_finite(u) || !validate::all_finite(y))
-    return false;
+  if (!sampled_data_ok(dt, u, y)) return false;
   const Meas y0 = have_prev ? y_prev : y;
   auto rhs = [&](double tt, const State& zz, const Meas& yy) { return obs.derivative(tt, zz, u, yy); };
   rk4_interpolated(rhs, t, dt, y0, y, z);
   return validate::all_finite(z);
+}
+
+/// The same step for an observer with a point model (has_point_model): the model evaluated
+/// at the three points t, t + dt/2, t + dt (RK4's stages 2 and 3 share the midpoint), and `e`
+/// set to the estimate at the candidate state and the newest sample (output_at of the last
+/// point). Same stages and the same rounding of the stage sums as sampled_rk4_step. Returns
+/// false only for rejected data (dt, u, y); the caller's commit checks the candidate and e.
+template <class Obs, class State, class Input, class Meas, class Dist>
+bool sampled_rk4_step_at(const Obs& obs, double t, double dt, const Input& u, const Meas& y_prev,
+                         bool have_prev, const Meas& y, State& z, Dist& e) noexcept {
+  if (!sampled_data_ok(dt, u, y)) return false;
+  const Meas y0 = have_prev ? y_prev : y;
+  const double h = dt, h2 = 0.5 * dt;
+  const auto p0 = obs.at(t, u, y0);
+  const auto pm = obs.at(t + h2, u, Meas(0.5 * (y0 + y)));
+  const auto p1 = obs.at(t + h, u, y);
+  const State k1 = obs.derivative_at(p0, z);
+  const State k2 = obs.derivative_at(pm, State(z + h2 * k1));
+  const State k3 = obs.derivative_at(pm, State(z + h2 * k2));
+  const State k4 = obs.derivative_at(p1, State(z + h * k3));
+  z += (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+  e = obs.output_at(p1, z);
+  return true;
 }
 
 /// Relative tolerance with which an observer that was discretised for a sample time Ts

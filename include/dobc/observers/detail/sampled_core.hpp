@@ -77,13 +77,21 @@ class SampledCore {
     return commit(z, e, dt, y);
   }
   /// The sampled RK4 step (detail::sampled_rk4_step: u held, y interpolated linearly from the
-  /// previous sample) followed by commit().
+  /// previous sample; with a point model, sampled_rk4_step_at: the model at three points and the
+  /// new estimate from the last) followed by commit().
   template <class InputT>
   StepStatus rk4_step(double dt, const InputT& u, const MeasT& y) noexcept {
     StateT z = z_;
-    if (!sampled_rk4_step(self(), t_, dt, u, y_prev_, have_prev_, y, z))
-      return StepStatus::rejected_nonfinite;
-    return commit(z, dt, y);
+    if constexpr (has_point_model<Derived>::value) {
+      DistT e;
+      if (!sampled_rk4_step_at(self(), t_, dt, u, y_prev_, have_prev_, y, z, e))
+        return StepStatus::rejected_nonfinite;
+      return commit(z, e, dt, y);
+    } else {
+      if (!sampled_rk4_step(self(), t_, dt, u, y_prev_, have_prev_, y, z))
+        return StepStatus::rejected_nonfinite;
+      return commit(z, dt, y);
+    }
   }
   /// The same with the new estimate e already computed (by the derived class, into its own
   /// buffer): allocation-free for run-time sizes too (z and e must have the configured sizes).
