@@ -135,6 +135,36 @@ int main() {
     CHECK(a3 == a9.head(3));  // the chain is triangular: its first 3 entries do not see the rest
     CHECK(std::abs(a3(0) - 1.0) > 1e-3);  // it moved
   }
+  // Rk4::step_points: the right-hand side at the three points of a step (start, midpoint for
+  // the stages 2 and 3, end); with f(point, x) = g(t + point h/2, x) it is step() bit for bit,
+  // for a fixed (entry by entry) and a run-time-sized state; the points are evaluated 1, 2, 1
+  // times.
+  {
+    auto g = [](double t, const auto& x, auto& dx) {
+      dx(0) = x(1) + std::sin(3.0 * t);
+      dx(1) = -x(0) - 0.2 * x(1) * x(1);
+    };
+    auto compare = [&](auto x) {
+      using X = decltype(x);
+      x(0) = 0.3, x(1) = -0.7;
+      X y = x;
+      dobc::StepScratch<X> s(x), s2(x);
+      int calls[3] = {0, 0, 0};
+      const double h = 0.05;
+      bool same = true;
+      for (int k = 0; k < 40; ++k) {
+        const double t = k * h, tp[3] = {t, t + 0.5 * h, t + h};
+        dobc::Rk4::step(g, t, x, h, s);
+        dobc::Rk4::step_points([&](int point, const X& z, X& dz) { ++calls[point]; g(tp[point], z, dz); }, y, h, s2);
+        same = same && x == y;
+      }
+      CHECK(same);
+      CHECK(calls[0] == 40 && calls[1] == 80 && calls[2] == 40);
+      CHECK(std::abs(x(0) - 0.3) > 1e-2);  // it moved
+    };
+    compare(V2());
+    compare(VX(2));
+  }
   // integrate() names bad spans instead of overflowing or hanging
   {
     double xs = 1.0;

@@ -34,9 +34,9 @@ constexpr bool fixed_size() {
   if constexpr (std::is_arithmetic_v<X>) return true;
   else return X::SizeAtCompileTime != -1;  // Eigen::Dynamic
 }
-template <class F, class X>
-DOBC_ALWAYS_INLINE inline void eval_rhs(F& f, double t, const X& x, X& dx) {
-  if constexpr (std::is_invocable_v<F&, double, const X&, X&>) {
+template <class F, class T, class X>
+DOBC_ALWAYS_INLINE inline void eval_rhs(F& f, T t, const X& x, X& dx) {
+  if constexpr (std::is_invocable_v<F&, T, const X&, X&>) {
     f(t, x, dx);
   } else {
     dx = f(t, x);
@@ -187,6 +187,35 @@ struct Rk4 : StepperBase<Rk4> {
   /// @param s scratch sized like `x`. Never throws unless `f` does.
   template <class F, class X>
   DOBC_ALWAYS_INLINE static void step(F&& f, double t, X& x, double h, StepScratch<X>& s) {
+    stages(f, t, x, h, s);
+  }
+  /// One step of a right-hand side that changes only between the three points of the step,
+  /// its start, its midpoint (shared by the stages 2 and 3) and its end: `f(point, x)` or
+  /// `f(point, x, dxdt)` with point = 0, 1, 2 for t, t + h/2, t + h. The same stages as
+  /// step() (which is this with f evaluated at t + point h/2); for a right-hand side whose
+  /// costly part depends on the point only (a model evaluated at a sampled, interpolated
+  /// measurement: the nonlinear observers' sampled step), evaluated once per point.
+  /// @param f right-hand side, `f(int point, x)` or `f(int point, x, dxdt)`
+  /// @param x state, advanced over the step in place
+  /// @param h step size (not checked)
+  /// @param s scratch sized like `x`. Never throws unless `f` does.
+  template <class F, class X>
+  DOBC_ALWAYS_INLINE static void step_points(F&& f, X& x, double h, StepScratch<X>& s) {
+    stages(f, Points{}, x, h, s);
+  }
+
+ private:
+  // step_points' clock: the stages' "times" are the points 0, 1, 2
+  struct Points {};
+  static double start(double t) { return t; }
+  static double mid(double t, double h2) { return t + h2; }
+  static double end(double t, double h) { return t + h; }
+  static int start(Points) { return 0; }
+  static int mid(Points, double) { return 1; }
+  static int end(Points, double) { return 2; }
+
+  template <class F, class T, class X>
+  DOBC_ALWAYS_INLINE static void stages(F& f, T t, X& x, double h, StepScratch<X>& s) {
     if constexpr (detail::fixed_size<X>()) {
       X k1, k2, k3, k4, tmp;
       body(f, t, x, h, k1, k2, k3, k4, tmp);
@@ -194,19 +223,17 @@ struct Rk4 : StepperBase<Rk4> {
       body(f, t, x, h, s.k1, s.k2, s.k3, s.k4, s.tmp);
     }
   }
-
- private:
-  template <class F, class X>
-  DOBC_ALWAYS_INLINE static void body(F& f, double t, X& x, double h, X& k1, X& k2, X& k3, X& k4,
+  template <class F, class T, class X>
+  DOBC_ALWAYS_INLINE static void body(F& f, T t, X& x, double h, X& k1, X& k2, X& k3, X& k4,
                                       X& tmp) {
     const double h2 = 0.5 * h, h6 = h / 6.0;
-    detail::eval_rhs(f, t, x, k1);
+    detail::eval_rhs(f, start(t), x, k1);
     detail::axpy(tmp, x, h2, k1);
-    detail::eval_rhs(f, t + h2, tmp, k2);
+    detail::eval_rhs(f, mid(t, h2), tmp, k2);
     detail::axpy(tmp, x, h2, k2);
-    detail::eval_rhs(f, t + h2, tmp, k3);
+    detail::eval_rhs(f, mid(t, h2), tmp, k3);
     detail::axpy(tmp, x, h, k3);
-    detail::eval_rhs(f, t + h, tmp, k4);
+    detail::eval_rhs(f, end(t, h), tmp, k4);
     detail::rk4_sum(x, h6, k1, k2, k3, k4);
   }
 };

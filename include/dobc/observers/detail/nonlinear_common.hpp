@@ -12,6 +12,7 @@
 #include <Eigen/Core>
 #include <Eigen/LU>
 
+#include "dobc/core/integrators.hpp"
 #include "dobc/core/power.hpp"
 #include "dobc/core/status.hpp"
 #include "dobc/core/traits.hpp"
@@ -21,18 +22,20 @@ namespace dobc {
 namespace detail {
 
 /// One RK4 step of z' = rhs(t, z, y(t)) over [t, t+h], with y(t + s) = y0 + (s/h)(y1 - y0)
-/// (linear interpolation between the previous sample y0 and the newest sample y1). `rhs` is
+/// (linear interpolation between the previous sample y0 and the newest sample y1): the
+/// stages of dobc::Rk4 at y0, ym = (y0 + y1)/2 and y1. `rhs` is
 /// `State rhs(double t, const State& z, const Meas& y)`. Fixed sizes: allocates nothing.
 template <class State, class Meas, class Rhs>
 void rk4_interpolated(const Rhs& rhs, double t, double h, const Meas& y0, const Meas& y1,
                       State& z) {
-  const double h2 = 0.5 * h;
+  static_assert(fixed_size<State>(), "rk4_interpolated: fixed-size states only");
   const Meas ym = 0.5 * (y0 + y1);
-  const State k1 = rhs(t, z, y0);
-  const State k2 = rhs(t + h2, State(z + h2 * k1), ym);
-  const State k3 = rhs(t + h2, State(z + h2 * k2), ym);
-  const State k4 = rhs(t + h, State(z + h * k3), y1);
-  z += (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+  const double tp[3] = {t, t + 0.5 * h, t + h};
+  const Meas* yp[3] = {&y0, &ym, &y1};
+  StepScratch<State> unused;  // fixed sizes: the stages are locals
+  Rk4::step_points([&](int point, const State& zz) DOBC_ALWAYS_INLINE {
+    return State(rhs(tp[point], zz, *yp[point]));
+  }, z, h, unused);
 }
 
 /// The right-hand side frozen at one (t, u, y): an observer whose z-independent part of
@@ -73,22 +76,21 @@ bool sampled_rk4_step(const Obs& obs, double t, double dt, const Input& u, const
 /// The same step for an observer with a point model (has_point_model): the model evaluated
 /// at the three points t, t + dt/2, t + dt (RK4's stages 2 and 3 share the midpoint), and `e`
 /// set to the estimate at the candidate state and the newest sample (output_at of the last
-/// point). Same stages and the same rounding of the stage sums as sampled_rk4_step. Returns
+/// point). The stages of dobc::Rk4 (Rk4::step_points), as in sampled_rk4_step. Returns
 /// false only for rejected data (dt, u, y); the caller's commit checks the candidate and e.
 template <class Obs, class State, class Input, class Meas, class Dist>
 bool sampled_rk4_step_at(const Obs& obs, double t, double dt, const Input& u, const Meas& y_prev,
                          bool have_prev, const Meas& y, State& z, Dist& e) noexcept {
+  static_assert(fixed_size<State>(), "sampled_rk4_step_at: fixed-size states only");
   if (!sampled_data_ok(dt, u, y)) return false;
   const Meas y0 = have_prev ? y_prev : y;
-  const double h = dt, h2 = 0.5 * dt;
   const auto p0 = obs.at(t, u, y0);
-  const auto pm = obs.at(t + h2, u, Meas(0.5 * (y0 + y)));
-  const auto p1 = obs.at(t + h, u, y);
-  const State k1 = obs.derivative_at(p0, z);
-  const State k2 = obs.derivative_at(pm, State(z + h2 * k1));
-  const State k3 = obs.derivative_at(pm, State(z + h2 * k2));
-  const State k4 = obs.derivative_at(p1, State(z + h * k3));
-  z += (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+  const auto pm = obs.at(t + 0.5 * dt, u, Meas(0.5 * (y0 + y)));
+  const auto p1 = obs.at(t + dt, u, y);
+  StepScratch<State> unused;  // fixed sizes: the stages are locals
+  Rk4::step_points([&](int point, const State& zz) DOBC_ALWAYS_INLINE {
+    return State(obs.derivative_at(point == 0 ? p0 : point == 1 ? pm : p1, zz));
+  }, z, dt, unused);
   e = obs.output_at(p1, z);
   return true;
 }
