@@ -180,7 +180,7 @@ class HarmonicNdo
     const Eigen::Matrix<double, Nx, Nu> g1 = g1_(x);
     const Measurement f = f_(x);
     const Eigen::Matrix<double, Ns, Nd> lg2 = l * g2;
-    pt.E = A_ - lg2 * C_;
+    pt.E = A_ - lg2.lazyProduct(C_);  // coefficient-wise: Eigen's outer product is a call at -O2
     const Measurement r = g2 * (C_ * pt.p) + f + g1 * u;
     pt.b = A_ * pt.p - l * r;
     return pt;
