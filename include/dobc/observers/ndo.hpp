@@ -145,8 +145,7 @@ class HarmonicNdo
   /// @param x the measured state
   /// @return A - l(x) g2(x) C; throws only what the callables throw
   ExoMatrix error_matrix(const Measurement& x) const {
-    const Eigen::Matrix<double, Nx, Nd> g2 = g2_(x);
-    return A_ - gain(x) * g2 * C_;
+    return error_matrix_of(gain(x), g2_(x));
   }
 
   /// Configuration-time check that the error dynamics (3.14) are Hurwitz at the state x (for
@@ -179,8 +178,7 @@ class HarmonicNdo
     const Eigen::Matrix<double, Nx, Nd> g2 = g2_(x);
     const Eigen::Matrix<double, Nx, Nu> g1 = g1_(x);
     const Measurement f = f_(x);
-    const Eigen::Matrix<double, Ns, Nd> lg2 = l * g2;
-    pt.E = A_ - lg2.lazyProduct(C_);  // coefficient-wise: Eigen's outer product is a call at -O2
+    pt.E = error_matrix_of(l, g2);
     const Measurement r = g2 * (C_ * pt.p) + f + g1 * u;
     pt.b = A_ * pt.p - l * r;
     return pt;
@@ -270,6 +268,12 @@ class HarmonicNdo
   Pn p_;
   Ln l_;
 
+  // A - l g2 C of (3.14), the one place it is formed (error_matrix, at); the product with C
+  // coefficient-wise: Eigen's outer-product assignment stays a call at -O2
+  DOBC_ALWAYS_INLINE ExoMatrix error_matrix_of(const Gain& l, const Eigen::Matrix<double, Nx, Nd>& g2) const {
+    const Eigen::Matrix<double, Ns, Nd> lg2 = l * g2;
+    return A_ - lg2.lazyProduct(C_);
+  }
   // l(x), and p(x) into *p if given (with AutoDiff from the same evaluation of p)
   Gain gain(const Measurement& x, State* p) const {
     if constexpr (std::is_same_v<Ln, DeriveGain>) {
