@@ -31,11 +31,13 @@
 /// Multi-rate: dobc::Decimated runs a controller at every n-th sample of the loop; dobc::Cascade
 /// feeds an outer controller's output to an inner controller as its reference (Chapters 10, 13).
 #include <cmath>
+#include <sstream>
 #include <type_traits>
 #include <utility>
 
 #include <Eigen/Core>
 
+#include "dobc/core/status.hpp"
 #include "dobc/core/traits.hpp"
 #include "dobc/core/validate.hpp"
 
@@ -64,6 +66,108 @@ R as_reference(const T& r) {
 template <class S, class Src>
 S segment_as(const Src& src, Eigen::Index start, Eigen::Index n) {
   return S(src.segment(start, n));
+}
+
+// ---- the run-time contract (docs/design.md, "The run-time contract") --------------------
+template <class T, class = void>
+struct has_status : std::false_type {};
+template <class T>
+struct has_status<T, std::void_t<decltype(std::declval<const T&>().status())>> : std::true_type {};
+
+template <class T, class = void>
+struct has_snapshot : std::false_type {};
+template <class T>
+struct has_snapshot<T, std::void_t<typename T::Snapshot,
+                                   decltype(std::declval<const T&>().snapshot()),
+                                   decltype(std::declval<const T&>().save(
+                                       std::declval<typename T::Snapshot&>())),
+                                   decltype(std::declval<T&>().restore(
+                                       std::declval<const typename T::Snapshot&>()))>>
+    : std::true_type {};
+
+template <class T, class = void>
+struct has_sample_time : std::false_type {};
+template <class T>
+struct has_sample_time<T, std::void_t<decltype(std::declval<const T&>().sample_time())>>
+    : std::true_type {};
+
+template <class T, class = void>
+struct has_check_sample_time : std::false_type {};
+template <class T>
+struct has_check_sample_time<
+    T, std::void_t<decltype(std::declval<const T&>().check_sample_time(0.0))>> : std::true_type {};
+
+/// The status of a controller's newest update(): its status() where it has one, else ok.
+/// @param c the controller
+/// @return the status; never throws
+template <class C>
+StepStatus status_of(const C& c) noexcept {
+  if constexpr (has_status<C>::value) return c.status();
+  else return StepStatus::ok;
+}
+
+/// One-level rollback of a component's run-time state, allocation-free after construction:
+/// T::Snapshot (save / restore) where T has one, else a full copy of T (correct for any
+/// copy-assignable component; a Law's callable is not copied: a Law has no state).
+/// Composites hold one per child and restore the children they stepped when the sample is
+/// rejected after them.
+template <class T, bool = has_snapshot<T>::value>
+class Checkpoint {
+ public:
+  /// @param obj the component whose state is saved (sizes taken from it; may allocate)
+  explicit Checkpoint(const T& obj) : s_(obj.snapshot()) {}
+  /// @param obj saved now (no allocation); never throws
+  void save(const T& obj) noexcept { obj.save(s_); }
+  /// @param obj restored to the last save(); never throws
+  void restore(T& obj) const noexcept { obj.restore(s_); }
+
+ private:
+  typename T::Snapshot s_;
+};
+template <class T>
+class Checkpoint<T, false> {
+  static_assert(std::is_copy_assignable_v<T>,
+                "dobc: a stateful component must be copy-assignable or provide Snapshot, "
+                "snapshot(), save(Snapshot&) and restore(const Snapshot&)");
+
+ public:
+  explicit Checkpoint(const T& obj) : copy_(obj) {}
+  void save(const T& obj) noexcept { copy_ = obj; }
+  void restore(T& obj) const noexcept { obj = copy_; }
+
+ private:
+  T copy_;
+};
+
+/// Checks the sample time of a component against the loop's Ts (throws naming "Ts"): a
+/// component with check_sample_time(Ts) checks itself (composites: their children); one with
+/// sample_time() must have been discretised for exactly Ts; any other has no sample time.
+/// @param c    the component
+/// @param Ts   the sample time it will be stepped at
+/// @param what the component's name in the message
+/// @throws dobc::invalid_argument naming "Ts"
+template <class C>
+void check_sample_time_of(const C& c, double Ts, const char* what) {
+  if constexpr (has_check_sample_time<C>::value) {
+    c.check_sample_time(Ts);
+  } else if constexpr (has_sample_time<C>::value) {
+    const double ts = c.sample_time();
+    if (!(ts > 0.0)) {
+      std::ostringstream os;
+      os << what << " has no sample time (constructed with Ts = 0: continuous-only); "
+         << "construct it with the loop's Ts = " << Ts << " or call discretize(" << Ts << ")";
+      validate::fail("Ts", os.str());
+    }
+    if (!(std::abs(ts - Ts) <= sample_time_tolerance * Ts)) {
+      std::ostringstream os;
+      os << what << " was discretised for Ts = " << ts << ", but runs at Ts = " << Ts;
+      validate::fail("Ts", os.str());
+    }
+  } else {
+    (void)c;
+    (void)Ts;
+    (void)what;
+  }
 }
 }  // namespace detail
 

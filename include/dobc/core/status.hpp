@@ -1,18 +1,74 @@
 #pragma once
 /// @file
-/// Run-time status of a sampled `step()`: steps never throw; they report.
+/// Run-time status of a sampled `step()` / `update()`: steps never throw; they report.
+/// The run-time contract every observer and controller follows (docs/design.md, "The
+/// run-time contract"): a sample is accepted whole or rejected whole.
+#include <cmath>
+
 namespace dobc {
 
-/// Result of an observer's or controller's `step()`. In every rejected case the internal
-/// state, the clock and the estimates are left exactly as they were (held), nothing is
-/// allocated, and the next acceptable step continues from the held state.
+/// Result of an observer's `step()`, a controller's `update()` (its `status()`) and the loop's
+/// `update()`. In every rejected case every internal state, the clock and the estimates are
+/// left exactly as they were (held), nothing is allocated, and the next acceptable step
+/// continues from the held state.
 ///  - `ok`: the state was advanced with the given data.
 ///  - `rejected_nonfinite`: dt was not finite and > 0, an input or measurement was NaN/Inf, or
-///    the new state would not be finite (the step would poison the estimate).
-///  - `rejected_sample_time`: dt is not the sample time the observer was discretised for
-///    (observers with a discretisation accept dt within a relative 1e-6 of their configured
-///    Ts; with Ts = 0 they are continuous-only until discretize(Ts) is called).
-///  - `rejected_size`: a run-time-sized input or measurement has the wrong number of entries.
+///    the new state or the command would not be finite (the step would poison the estimate).
+///  - `rejected_sample_time`: dt is not a whole number m of the sample time the component was
+///    discretised for, with 1 <= m <= max_catch_up_samples (relative tolerance 1e-6); with
+///    Ts = 0 (continuous-only) every dt is rejected until discretize(Ts) is called. For a
+///    continuous-form observer stepped by any dt: dt needs more stable sub-steps than it takes.
+///  - `rejected_size`: a run-time-sized input, measurement or reference has the wrong number
+///    of entries.
 enum class StepStatus { ok, rejected_nonfinite, rejected_sample_time, rejected_size };
+
+/// The name of a status, for messages and logs (a string literal: no allocation).
+/// @param s the status
+/// @return "ok", "rejected_nonfinite", "rejected_sample_time" or "rejected_size"; never throws
+constexpr const char* to_string(StepStatus s) noexcept {
+  switch (s) {
+    case StepStatus::ok: return "ok";
+    case StepStatus::rejected_nonfinite: return "rejected_nonfinite";
+    case StepStatus::rejected_sample_time: return "rejected_sample_time";
+    case StepStatus::rejected_size: return "rejected_size";
+  }
+  return "unknown";
+}
+
+/// The largest whole number of sample times a discretised component catches up in one step:
+/// after the loop rejected m - 1 samples (and held its input), the next good sample arrives
+/// with dt = m Ts and is taken as m steps of Ts with the input held and the newest
+/// measurement, so that a glitch costs one sample and the clock never lags. A longer gap is
+/// rejected with `rejected_sample_time` (the bound keeps one step's cost bounded).
+inline constexpr long max_catch_up_samples = 1000;
+
+namespace detail {
+/// Relative tolerance of the sample-time rule: |dt - m Ts| <= sample_time_tolerance * Ts.
+inline constexpr double sample_time_tolerance = 1e-6;
+
+/// The sample-time rule of every discretised component.
+/// @param dt the time since the previous accepted sample
+/// @param Ts the configured sample time (0: continuous-only)
+/// @return m in [1, max_catch_up_samples] when dt = m Ts (within sample_time_tolerance * Ts);
+///         0 when Ts is not > 0 or dt is no such multiple; -1 when dt is not finite and > 0.
+///         Never throws.
+inline long whole_samples(double dt, double Ts) noexcept {
+  if (!(std::isfinite(dt) && dt > 0.0)) return -1;
+  if (!(Ts > 0.0)) return 0;
+  const double q = dt / Ts;
+  if (!(q < static_cast<double>(max_catch_up_samples) + 0.5)) return 0;
+  const long m = static_cast<long>(std::lround(q));
+  if (m < 1 || !(std::abs(dt - static_cast<double>(m) * Ts) <= sample_time_tolerance * Ts))
+    return 0;
+  return m;
+}
+/// The StepStatus of whole_samples(): ok for m >= 1.
+/// @param m the result of whole_samples()
+/// @return ok, rejected_sample_time (m = 0) or rejected_nonfinite (m < 0); never throws
+constexpr StepStatus whole_samples_status(long m) noexcept {
+  return m > 0 ? StepStatus::ok
+               : (m == 0 ? StepStatus::rejected_sample_time : StepStatus::rejected_nonfinite);
+}
+}  // namespace detail
 
 }  // namespace dobc

@@ -95,10 +95,7 @@ bool sampled_rk4_step_at(const Obs& obs, double t, double dt, const Input& u, co
   return true;
 }
 
-/// Relative tolerance with which an observer that was discretised for a sample time Ts
-/// accepts a step(dt): |dt - Ts| <= sample_time_tolerance * Ts (a timer jitter of 1e-9 s at
-/// Ts = 1 ms passes; a different sample time is rejected, never re-discretised in step()).
-constexpr double sample_time_tolerance = 1e-6;
+// sample_time_tolerance and whole_samples(): core/status.hpp (the one sample-time rule).
 
 /// The dt rule shared by the discretised observers (LinearDo, LinearEso, FrequencyDob):
 /// ok, rejected_nonfinite (dt not finite and > 0) or rejected_sample_time (Ts = 0, i.e.
