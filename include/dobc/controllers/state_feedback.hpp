@@ -7,16 +7,42 @@
 /// feedback::estimated) and r a state reference (zero for regulation). The baseline of the
 /// MAGLEV DOBC (12.20) and of the LQR comparisons. Sizes fixed or Eigen::Dynamic; update()
 /// allocates nothing in either case.
+#include <cmath>
+#include <sstream>
+#include <string>
 #include <utility>
 
 #include <Eigen/Core>
+#include <Eigen/LU>
 
 #include "dobc/controllers/controller.hpp"
+#include "dobc/core/status.hpp"
 #include "dobc/core/validate.hpp"
 
 namespace dobc {
 
+namespace detail {
+/// A compile-time size in a message: the number, or "any" for Eigen::Dynamic.
+inline std::string size_text(int n) { return n == Eigen::Dynamic ? std::string("any") : std::to_string(n); }
+/// Throws naming `param` with the sizes expected and got ("must be a nonempty Nu x Ny =
+/// 1 x 3 matrix (got 2 x 3)") unless `ok`.
+inline void require_gain_shape(bool ok, Eigen::Index rows, Eigen::Index cols,
+                               const std::string& want_rows, const std::string& want_cols,
+                               const char* param, const char* dims, const char* why = "") {
+  if (ok) return;
+  std::ostringstream os;
+  os << "must be a nonempty " << dims << " = " << want_rows << " x " << want_cols << " matrix"
+     << why << " (got " << rows << " x " << cols << ")";
+  validate::fail(param, os.str());
+}
+}  // namespace detail
+
 /// u = K (y - r); K is Nu x Ny.
+///
+/// Run-time contract (docs/design.md): update() rejects a sample whose y or r has not K's
+/// number of columns (`rejected_size`, run-time sizes only; fixed sizes are checked at compile
+/// time) or whose y, r or command is not finite (`rejected_nonfinite`); it then returns the
+/// previous command unchanged, and status() says why.
 template <int Nu = Eigen::Dynamic, int Ny = Eigen::Dynamic>
 class StateFeedback {
  public:
@@ -29,31 +55,71 @@ class StateFeedback {
 
   /// @param K the gain, Nu x Ny (nonempty)
   /// @throws dobc::invalid_argument naming "K" (not finite, empty, or of a size other than
-  ///         Nu x Ny)
+  ///         Nu x Ny: the message gives the sizes expected and got)
   template <class DK>
   explicit StateFeedback(const Eigen::MatrixBase<DK>& K) {
+    detail::require_gain_shape((Nu == Eigen::Dynamic || K.rows() == Nu) &&
+                                   (Ny == Eigen::Dynamic || K.cols() == Ny) && K.size() > 0,
+                               K.rows(), K.cols(), detail::size_text(Nu), detail::size_text(Ny),
+                               "K", "Nu x Ny");
     validate::finite(K, "K");
-    validate::require((Nu == Eigen::Dynamic || K.rows() == Nu) &&
-                          (Ny == Eigen::Dynamic || K.cols() == Ny) && K.size() > 0,
-                      "K", "must be Nu x Ny");
     K_ = K;
     e_ = Measurement::Zero(K_.cols());
     u_ = Input::Zero(K_.rows());
+    cand_ = u_;
   }
 
-  /// Sampled form: nothing to initialise (no state). Never throws.
-  void start(double, const Input&) {}
-  /// One sample: u = K (y - r).
+  /// Sampled form: nothing to initialise (no state); the status is ok again. Never throws.
+  void start(double, const Input&) noexcept { status_ = StepStatus::ok; }
+  /// One sample: u = K (y - r) (see the class comment for rejected samples).
   /// @param y         measured (or estimated) state
   /// @param r         state reference
-  /// @return the command, valid until the next update(); never throws (noexcept), allocates
-  ///         nothing
+  /// @return the command (the previous one for a rejected sample), valid until the next
+  ///         update(); never throws (noexcept), allocates nothing
   const Input& update(double, double, const Measurement& y, const Reference& r,
                       const Input&) noexcept {
+    if constexpr (Ny == Eigen::Dynamic) {
+      if (y.size() != K_.cols() || r.size() != K_.cols()) {
+        status_ = StepStatus::rejected_size;
+        return u_;
+      }
+    }
+    if (!validate::all_finite(y) || !validate::all_finite(r)) {
+      status_ = StepStatus::rejected_nonfinite;
+      return u_;
+    }
     e_ = y - r;
-    u_.noalias() = K_ * e_;
+    cand_.noalias() = K_ * e_;
+    if (!validate::all_finite(cand_)) {
+      status_ = StepStatus::rejected_nonfinite;
+      return u_;
+    }
+    u_ = cand_;
+    status_ = StepStatus::ok;
     return u_;
   }
+  /// @return the status of the newest update() (ok before the first and after start());
+  ///         never throws
+  StepStatus status() const noexcept { return status_; }
+
+  /// The run-time state of the contract's one-level rollback: the held command and status.
+  struct Snapshot {
+    Input u;
+    StepStatus status = StepStatus::ok;
+  };
+  /// @return a snapshot sized for this controller (may allocate: construction time)
+  Snapshot snapshot() const { return Snapshot{u_, status_}; }
+  /// @param s receives the run-time state (from snapshot(): no allocation); never throws
+  void save(Snapshot& s) const noexcept {
+    s.u = u_;
+    s.status = status_;
+  }
+  /// @param s the state to return to (from save()); never throws
+  void restore(const Snapshot& s) noexcept {
+    u_ = s.u;
+    status_ = s.status;
+  }
+
   /// @return the empty state; never throws
   State state() const { return State(); }
   /// Continuous form: nothing to write back (no state); never throws.
@@ -75,7 +141,8 @@ class StateFeedback {
  private:
   Gain K_;
   Measurement e_;
-  Input u_;
+  Input u_, cand_;
+  StepStatus status_ = StepStatus::ok;
 };
 
 /// u = K (y - r), sizes taken from K's compile-time sizes.
@@ -86,6 +153,213 @@ template <class DK>
 StateFeedback<DK::RowsAtCompileTime, DK::ColsAtCompileTime> state_feedback(
     const Eigen::MatrixBase<DK>& K) {
   return StateFeedback<DK::RowsAtCompileTime, DK::ColsAtCompileTime>(K);
+}
+
+/// Whether a plant model (A, B, C) is a differential equation x' = A x + B u or a difference
+/// equation x_{k+1} = A x_k + B u_k (output_reference_gain()).
+enum class PlantTime { continuous, discrete };
+
+/// The reference feedforward gain N of u = K x + N r for the plant (A, B, C) under state
+/// feedback u = K x (book sign: closed loop A + B K), such that the DC gain from r to y = C x
+/// is the identity (the steady state of a constant r has y = r):
+/// @f[ \text{continuous: } N = \big(C\,(-(A + B K))^{-1} B\big)^{-1}, \qquad
+///     \text{discrete: } N = \big(C\,(I - (A + B K))^{-1} B\big)^{-1} . @f]
+/// Design-time (dynamic-size double, allocates).
+/// @param A    the state matrix, n x n
+/// @param B    the input matrix, n x m
+/// @param C    the output matrix of the referenced outputs, m x n (as many outputs as inputs)
+/// @param K    the state-feedback gain, m x n (u = K x)
+/// @param time whether (A, B) is continuous (default) or discrete
+/// @return N, m x m
+/// @throws dobc::invalid_argument naming "A" (not square, not finite), "B", "C" or "K" (sizes,
+///         expected and got; not finite), "K" (A + B K has an eigenvalue at 0, continuous, or
+///         at 1, discrete: the closed loop has no finite DC gain) or "C" (the DC gain
+///         C (-(A + B K))^-1 B is singular: a zero of the plant at s = 0 (z = 1), or outputs
+///         that the inputs cannot move independently)
+template <class DA, class DB, class DC, class DK>
+Eigen::MatrixXd output_reference_gain(const Eigen::MatrixBase<DA>& A, const Eigen::MatrixBase<DB>& B,
+                                      const Eigen::MatrixBase<DC>& C, const Eigen::MatrixBase<DK>& K,
+                                      PlantTime time = PlantTime::continuous) {
+  validate::square(A, "A");
+  validate::require(A.rows() >= 1, "A", "must have at least one state (got 0 x 0)");
+  const Eigen::Index n = A.rows(), m = B.cols();
+  detail::require_gain_shape(B.rows() == n && m >= 1, B.rows(), B.cols(), std::to_string(n),
+                             "any", "B", "n x m");
+  detail::require_gain_shape(C.rows() == m && C.cols() == n, C.rows(), C.cols(),
+                             std::to_string(m), std::to_string(n), "C", "m x n",
+                             " (as many referenced outputs as inputs)");
+  detail::require_gain_shape(K.rows() == m && K.cols() == n, K.rows(), K.cols(),
+                             std::to_string(m), std::to_string(n), "K", "m x n");
+  validate::finite(A, "A");
+  validate::finite(B, "B");
+  validate::finite(C, "C");
+  validate::finite(K, "K");
+  const Eigen::MatrixXd Acl = Eigen::MatrixXd(A) + Eigen::MatrixXd(B) * Eigen::MatrixXd(K);
+  const bool discrete = time == PlantTime::discrete;
+  const Eigen::MatrixXd M =
+      discrete ? Eigen::MatrixXd(Eigen::MatrixXd::Identity(n, n) - Acl) : Eigen::MatrixXd(-Acl);
+  const Eigen::PartialPivLU<Eigen::MatrixXd> lu(M);
+  const double rc = lu.rcond();
+  if (!(rc > 1e-12)) {
+    std::ostringstream os;
+    os << "the closed loop A + B K has an eigenvalue at " << (discrete ? "1" : "0")
+       << " (reciprocal condition number of " << (discrete ? "I - (A + B K)" : "-(A + B K)")
+       << " = " << rc << "): its DC gain is not finite, no feedforward gain exists";
+    validate::fail("K", os.str());
+  }
+  const Eigen::MatrixXd G = Eigen::MatrixXd(C) * lu.solve(Eigen::MatrixXd(B));
+  const Eigen::PartialPivLU<Eigen::MatrixXd> lug(G);
+  const double rcg = lug.rcond();
+  if (!(rcg > 1e-12) || !validate::all_finite(G)) {
+    std::ostringstream os;
+    os << "the DC gain C (" << (discrete ? "I - (A + B K)" : "-(A + B K)")
+       << ")^-1 B from the reference to y is singular (reciprocal condition number " << rcg
+       << "): the plant has a zero at " << (discrete ? "z = 1" : "s = 0")
+       << ", or the inputs cannot move these outputs independently";
+    validate::fail("C", os.str());
+  }
+  return lug.solve(Eigen::MatrixXd::Identity(m, m));
+}
+
+/// State feedback with an output reference: u = K x + N r, with r the reference of the
+/// outputs y = C x (Nr of them, as many as inputs) and N the feedforward gain that makes the
+/// DC gain from r to y the identity (output_reference_gain(); built by
+/// state_feedback_output_reference()). x is the measured state (or the observer's estimate
+/// inside dobc::Dobc with feedback::estimated).
+///
+/// Run-time contract (docs/design.md): update() rejects a sample whose x or r has the wrong
+/// number of entries (`rejected_size`, run-time sizes) or whose x, r or command is not finite
+/// (`rejected_nonfinite`); it then returns the previous command unchanged, and status() says
+/// why.
+template <int Nu = Eigen::Dynamic, int Ny = Eigen::Dynamic, int Nr = Nu>
+class StateFeedbackOutputReference {
+ public:
+  static constexpr int nc = 0;
+  using Input = Eigen::Matrix<double, Nu, 1>;
+  using Measurement = Eigen::Matrix<double, Ny, 1>;
+  using Reference = Eigen::Matrix<double, Nr, 1>;
+  using State = NoState;
+  using Gain = Eigen::Matrix<double, Nu, Ny>;
+  using FeedforwardGain = Eigen::Matrix<double, Nu, Nr>;
+
+  /// @param K  the state gain, Nu x Ny (nonempty)
+  /// @param Nf the feedforward gain, Nu x Nr (as many rows as K)
+  /// @throws dobc::invalid_argument naming "K" or "N" (not finite, or a size other than
+  ///         expected: the message gives the sizes expected and got)
+  template <class DK, class DN>
+  StateFeedbackOutputReference(const Eigen::MatrixBase<DK>& K, const Eigen::MatrixBase<DN>& Nf) {
+    detail::require_gain_shape((Nu == Eigen::Dynamic || K.rows() == Nu) &&
+                                   (Ny == Eigen::Dynamic || K.cols() == Ny) && K.size() > 0,
+                               K.rows(), K.cols(), detail::size_text(Nu), detail::size_text(Ny),
+                               "K", "Nu x Ny");
+    detail::require_gain_shape(Nf.rows() == K.rows() && (Nr == Eigen::Dynamic || Nf.cols() == Nr) &&
+                                   Nf.cols() > 0,
+                               Nf.rows(), Nf.cols(), std::to_string(K.rows()),
+                               detail::size_text(Nr), "N", "Nu x Nr", " (as many rows as K)");
+    validate::finite(K, "K");
+    validate::finite(Nf, "N");
+    K_ = K;
+    N_ = Nf;
+    u_ = Input::Zero(K_.rows());
+    cand_ = u_;
+  }
+
+  /// Sampled form: nothing to initialise (no state); the status is ok again. Never throws.
+  void start(double, const Input&) noexcept { status_ = StepStatus::ok; }
+  /// One sample: u = K x + N r (see the class comment for rejected samples).
+  /// @param x measured (or estimated) state
+  /// @param r output reference
+  /// @return the command (the previous one for a rejected sample), valid until the next
+  ///         update(); never throws (noexcept), allocates nothing
+  const Input& update(double, double, const Measurement& x, const Reference& r,
+                      const Input&) noexcept {
+    if constexpr (Ny == Eigen::Dynamic || Nr == Eigen::Dynamic) {
+      if (x.size() != K_.cols() || r.size() != N_.cols()) {
+        status_ = StepStatus::rejected_size;
+        return u_;
+      }
+    }
+    if (!validate::all_finite(x) || !validate::all_finite(r)) {
+      status_ = StepStatus::rejected_nonfinite;
+      return u_;
+    }
+    cand_.noalias() = K_ * x;
+    cand_.noalias() += N_ * r;
+    if (!validate::all_finite(cand_)) {
+      status_ = StepStatus::rejected_nonfinite;
+      return u_;
+    }
+    u_ = cand_;
+    status_ = StepStatus::ok;
+    return u_;
+  }
+  /// @return the status of the newest update() (ok before the first); never throws
+  StepStatus status() const noexcept { return status_; }
+
+  /// The run-time state of the contract's one-level rollback: the held command and status.
+  struct Snapshot {
+    Input u;
+    StepStatus status = StepStatus::ok;
+  };
+  /// @return a snapshot sized for this controller (may allocate: construction time)
+  Snapshot snapshot() const { return Snapshot{u_, status_}; }
+  /// @param s receives the run-time state (from snapshot(): no allocation); never throws
+  void save(Snapshot& s) const noexcept {
+    s.u = u_;
+    s.status = status_;
+  }
+  /// @param s the state to return to (from save()); never throws
+  void restore(const Snapshot& s) noexcept {
+    u_ = s.u;
+    status_ = s.status;
+  }
+
+  /// @return the empty state; never throws
+  State state() const { return State(); }
+  /// Continuous form: nothing to write back (no state); never throws.
+  void set_state(double, const State&, const Measurement&) {}
+  /// Continuous form: u = K x + N r.
+  /// @param x measured (or estimated) state
+  /// @param r output reference
+  /// @return the command; never throws (beyond std::bad_alloc for dynamic sizes)
+  Input output(double, const State&, const Measurement& x, const Reference& r) const {
+    return Input(K_ * x + N_ * r);
+  }
+  /// Continuous form: no state, dc is left unchanged; never throws.
+  template <class DC>
+  void derivative(double, const State&, const Measurement&, const Reference&, const Input&,
+                  DC&) const {}
+  /// @return K; never throws
+  const Gain& gain() const { return K_; }
+  /// @return N; never throws
+  const FeedforwardGain& feedforward_gain() const { return N_; }
+
+ private:
+  Gain K_;
+  FeedforwardGain N_;
+  Input u_, cand_;
+  StepStatus status_ = StepStatus::ok;
+};
+
+/// u = K x + N r with N = output_reference_gain(A, B, C, K, time): state feedback whose
+/// outputs y = C x follow a constant reference r with zero steady-state offset (for the
+/// nominal plant; a disturbance or a model error leaves an offset: add integral action or a
+/// disturbance observer). Sizes from K's compile-time sizes (Nr = Nu).
+/// @param A    the state matrix, n x n
+/// @param B    the input matrix, n x m
+/// @param C    the output matrix of the referenced outputs, m x n
+/// @param K    the state-feedback gain, m x n (u = K x)
+/// @param time whether (A, B) is continuous (default) or discrete
+/// @return the controller
+/// @throws dobc::invalid_argument as output_reference_gain()
+template <class DA, class DB, class DC, class DK>
+StateFeedbackOutputReference<DK::RowsAtCompileTime, DK::ColsAtCompileTime, DK::RowsAtCompileTime>
+state_feedback_output_reference(const Eigen::MatrixBase<DA>& A, const Eigen::MatrixBase<DB>& B,
+                                const Eigen::MatrixBase<DC>& C, const Eigen::MatrixBase<DK>& K,
+                                PlantTime time = PlantTime::continuous) {
+  const Eigen::MatrixXd Nf = output_reference_gain(A, B, C, K, time);
+  return StateFeedbackOutputReference<DK::RowsAtCompileTime, DK::ColsAtCompileTime,
+                                      DK::RowsAtCompileTime>(K, Nf);
 }
 
 /// State feedback with integral action on selected outputs (the LQR+I baseline of Chapter
@@ -110,53 +384,118 @@ class StateFeedbackIntegral {
 
   /// @param Kx n_u x n_y state gain, @param Ki n_u x n_i integral gain,
   /// @param Ci n_i x n_y selection of the integrated outputs.
-  /// @throws dobc::invalid_argument naming "Kx", "Ki" or "Ci" (not finite or wrong size).
+  /// @throws dobc::invalid_argument naming "Kx", "Ki" or "Ci" (not finite or wrong size: the
+  ///         message gives the sizes expected and got).
   template <class DX, class DI, class DC>
   StateFeedbackIntegral(const Eigen::MatrixBase<DX>& Kx, const Eigen::MatrixBase<DI>& Ki,
                         const Eigen::MatrixBase<DC>& Ci) {
+    detail::require_gain_shape((Nu == Eigen::Dynamic || Kx.rows() == Nu) &&
+                                   (Ny == Eigen::Dynamic || Kx.cols() == Ny) && Kx.size() > 0,
+                               Kx.rows(), Kx.cols(), detail::size_text(Nu),
+                               detail::size_text(Ny), "Kx", "Nu x Ny");
+    detail::require_gain_shape(Ki.rows() == Kx.rows() &&
+                                   (Ni == Eigen::Dynamic || Ki.cols() == Ni) && Ki.cols() > 0,
+                               Ki.rows(), Ki.cols(), std::to_string(Kx.rows()),
+                               detail::size_text(Ni), "Ki", "Nu x Ni", " (as many rows as Kx)");
+    detail::require_gain_shape(Ci.rows() == Ki.cols() && Ci.cols() == Kx.cols(), Ci.rows(),
+                               Ci.cols(), std::to_string(Ki.cols()), std::to_string(Kx.cols()),
+                               "Ci", "Ni x Ny",
+                               " (as many rows as Ki has columns, as many columns as Kx)");
     validate::finite(Kx, "Kx");
     validate::finite(Ki, "Ki");
     validate::finite(Ci, "Ci");
-    validate::require((Nu == Eigen::Dynamic || Kx.rows() == Nu) &&
-                          (Ny == Eigen::Dynamic || Kx.cols() == Ny) && Kx.size() > 0,
-                      "Kx", "must be Nu x Ny");
-    validate::require(Ki.rows() == Kx.rows() && (Ni == Eigen::Dynamic || Ki.cols() == Ni) &&
-                          Ki.cols() > 0,
-                      "Ki", "must be Nu x Ni (as many rows as Kx)");
-    validate::require(Ci.rows() == Ki.cols() && Ci.cols() == Kx.cols(), "Ci",
-                      "must be Ni x Ny (as many rows as Ki has columns, as many columns as Kx)");
     Kx_ = Kx;
     Ki_ = Ki;
     Ci_ = Ci;
     eta_ = State::Zero(Ki_.cols());
+    eta_c_ = eta_;
     ie_ = eta_;
     ie_prev_ = eta_;
     e_ = Measurement::Zero(Kx_.cols());
     u_ = Input::Zero(Kx_.rows());
+    cand_ = u_;
   }
 
   // sampled form: trapezoidal integral of C_i (y - r) between samples
   /// Sampled form: the trapezoidal rule restarts (the first update() adds nothing to η, which
-  /// is kept). The arguments (unnamed) are not used; never throws.
-  void start(double, const Input&) { first_ = true; }
+  /// is kept); the status is ok again. The arguments (unnamed) are not used; never throws.
+  void start(double, const Input&) noexcept {
+    first_ = true;
+    status_ = StepStatus::ok;
+  }
   /// One sample: η += dt (C_i e_prev + C_i e)/2 with e = y - r (when dt > 0, not on the first
   /// sample after start()), then u = K_x e + K_i η. The time and the applied input (unnamed)
-  /// are not used.
-  /// @param dt time since the previous sample
+  /// are not used. All or nothing (docs/design.md, "The run-time contract"): a sample whose y
+  /// or r has not K_x's number of columns (`rejected_size`, run-time sizes), whose dt is not
+  /// finite and >= 0, whose y or r is not finite, or whose new η or command would not be
+  /// finite (`rejected_nonfinite`) changes nothing: η, the previous sample and the command
+  /// stay as they were, update() returns the previous command and status() says why.
+  /// @param dt time since the previous sample (0 on the first sample after start())
   /// @param y  measured (or estimated) state
   /// @param r  state reference
-  /// @return the command, valid until the next update(); never throws (noexcept), allocates
-  ///         nothing
+  /// @return the command (the previous one for a rejected sample), valid until the next
+  ///         update(); never throws (noexcept), allocates nothing
   const Input& update(double, double dt, const Measurement& y, const Reference& r,
                       const Input&) noexcept {
+    if constexpr (Ny == Eigen::Dynamic) {
+      if (y.size() != Kx_.cols() || r.size() != Kx_.cols()) {
+        status_ = StepStatus::rejected_size;
+        return u_;
+      }
+    }
+    if (!(std::isfinite(dt) && dt >= 0.0) || !validate::all_finite(y) ||
+        !validate::all_finite(r)) {
+      status_ = StepStatus::rejected_nonfinite;
+      return u_;
+    }
     e_ = y - r;
     ie_.noalias() = Ci_ * e_;
-    if (!first_ && dt > 0.0) eta_ += (0.5 * dt) * (ie_prev_ + ie_);
-    first_ = false;
+    eta_c_ = eta_;
+    if (!first_ && dt > 0.0) eta_c_ += (0.5 * dt) * (ie_prev_ + ie_);
+    cand_.noalias() = Kx_ * e_;
+    cand_.noalias() += Ki_ * eta_c_;
+    if (!validate::all_finite(ie_) || !validate::all_finite(eta_c_) ||
+        !validate::all_finite(cand_)) {
+      status_ = StepStatus::rejected_nonfinite;
+      return u_;
+    }
+    eta_ = eta_c_;
     ie_prev_ = ie_;
-    u_.noalias() = Kx_ * e_;
-    u_.noalias() += Ki_ * eta_;
+    first_ = false;
+    u_ = cand_;
+    status_ = StepStatus::ok;
     return u_;
+  }
+  /// @return the status of the newest update() (ok before the first and after start());
+  ///         never throws
+  StepStatus status() const noexcept { return status_; }
+
+  /// The run-time state of the contract's one-level rollback (docs/design.md, item 3): η, the
+  /// previous sample's C_i e, the held command, the first-sample flag and the status (not the
+  /// gains).
+  struct Snapshot {
+    State eta, ie_prev;
+    Input u;
+    bool first = true;
+    StepStatus status = StepStatus::ok;
+  };
+  /// @return a snapshot sized for this controller (may allocate: construction time)
+  Snapshot snapshot() const { return Snapshot{eta_, ie_prev_, u_, first_, status_}; }
+  /// @param s receives the run-time state (from snapshot(): no allocation); never throws
+  void save(Snapshot& s) const noexcept {
+    s.eta = eta_;
+    s.ie_prev = ie_prev_;
+    s.u = u_;
+    s.first = first_;
+    s.status = status_;
+  }
+  /// @param s the state to return to (from save() of this controller); never throws
+  void restore(const Snapshot& s) noexcept {
+    eta_ = s.eta;
+    ie_prev_ = s.ie_prev;
+    u_ = s.u;
+    first_ = s.first;
+    status_ = s.status;
   }
   // continuous form
   /// @return η; never throws (beyond std::bad_alloc for dynamic sizes)
@@ -210,10 +549,11 @@ class StateFeedbackIntegral {
   GainX Kx_;
   GainI Ki_;
   Selector Ci_;
-  State eta_, ie_, ie_prev_;
+  State eta_, eta_c_, ie_, ie_prev_;
   Measurement e_;
-  Input u_;
+  Input u_, cand_;
   bool first_ = true;
+  StepStatus status_ = StepStatus::ok;
 };
 
 /// u = K_x (y - r) + K_i η, sizes taken from the gains' compile-time sizes.
