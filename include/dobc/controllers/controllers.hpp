@@ -1,7 +1,8 @@
 #pragma once
 /// @file
 /// Umbrella header of the controllers: the controller concept and its adapters (law, Decimated,
-/// Cascade), the composite DOBC templates (Dobc: u = u_b + K_d d̂; Ndobc: u = κ(x, d̂)), state feedback, the Chapter 1 regulators, the Chapter 7 NDOBRC family (NDIC, NDIC+I, prefilter), the Chapter 8 arbitrary-relative-degree NDOBC.
+/// Cascade), the composite DOBC templates (Dobc: u = u_b + K_d d̂; Ndobc: u = κ(x, d̂)), state feedback, the Chapter 1 regulators, the Chapter 7 NDOBRC family (NDIC, NDIC+I, prefilter), the Chapter 8 arbitrary-relative-degree NDOBC, the linear ADRC builder (make_adrc_loop).
+#include "dobc/controllers/adrc.hpp"
 #include "dobc/controllers/arbitrary_degree.hpp"
 #include "dobc/controllers/composite.hpp"
 #include "dobc/controllers/controller.hpp"
