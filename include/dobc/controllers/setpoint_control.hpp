@@ -18,6 +18,7 @@
 
 #include "dobc/controllers/composite.hpp"
 #include "dobc/controllers/controller.hpp"
+#include "dobc/core/status.hpp"
 #include "dobc/core/validate.hpp"
 
 namespace dobc {
@@ -52,6 +53,22 @@ struct HighGainControl {
 inline auto high_gain_control(double k, double a) { return siso_law(HighGainControl(k, a)); }
 
 /// Integral control (1.4), a controller with state η = ∫ e_y (SISO).
+///
+/// Sampled form (update(), docs/controllers/setpoint_control.md): at the sample t_k, with
+/// e_k = r_k − y_k, dt = t_k − t_{k−1} and u^a_k the input the loop applied over
+/// [t_{k−1}, t_k] (after its limits),
+/// @f[ \eta_k = \eta_{k-1} + dt\,\Big[\tfrac12\big(e_{k-1} + e_k\big)
+///     + k_t\,\big(u^a_k - u_{k-1}\big)\Big], \qquad u_k = k_1 e_k + k_0 \eta_k + a\,r_k @f]
+/// with e_{k−1} = r_{k−1} − y_{k−1}, the error of the previous sample with the reference of that
+/// sample (the trapezoidal rule applied to e_y), and u_{k−1} the previous command. The
+/// anti-windup term is the exact integral of k_t (u_applied − u) over the interval: both the
+/// applied input and the command are held (zero-order hold) between samples. The first
+/// sample after start() (or dt = 0) does not integrate.
+///
+/// Run-time contract (docs/design.md): update() commits only when the new η and the command
+/// are finite; otherwise (a non-finite y, r, u_applied or dt, or a finite but huge y that
+/// would overflow them) every state is kept, the previous command is returned and status()
+/// says rejected_nonfinite.
 class IntegralControl {
  public:
   static constexpr int nc = 1;
@@ -78,11 +95,18 @@ class IntegralControl {
   }
 
   // sampled form: trapezoidal integral of e_y between samples
-  /// Begins a run: the next update() does not integrate (the integral η is kept). Never throws.
-  void start(double, const Input&) { first_ = true; }
-  /// One sample: trapezoidal update of η over dt (skipped on the first sample after start()
-  /// and when dt = 0), with anti-windup k_t (u_applied - u), then u = k1 e + k0 η + a r.
-  /// @param dt        time since the previous sample
+  /// Begins a run: the next update() does not integrate (the integral η is kept); status()
+  /// is ok. Never throws.
+  void start(double, const Input&) noexcept {
+    first_ = true;
+    status_ = StepStatus::ok;
+  }
+  /// One sample: the trapezoidal update of η over dt (see the class documentation; skipped on
+  /// the first sample after start() and when dt = 0) with the anti-windup
+  /// k_t (u_applied − u_{k−1}), then u = k1 e + k0 η + a r. Commits only when η and u are
+  /// finite; otherwise nothing changes, the previous command is returned and status() is
+  /// rejected_nonfinite.
+  /// @param dt        time since the previous sample (ignored on the first sample after start())
   /// @param y         measurement
   /// @param r         set-point
   /// @param u_applied input applied over the last interval (anti-windup)
@@ -90,23 +114,90 @@ class IntegralControl {
   ///         nothing
   const Input& update(double, double dt, const Measurement& y, const Reference& r,
                       const Input& u_applied) noexcept {
+    const bool integrate = !first_ && dt != 0.0;
+    if (!std::isfinite(y(0)) || !std::isfinite(r) || !std::isfinite(u_applied(0)) ||
+        (!first_ && !(std::isfinite(dt) && dt >= 0.0))) {
+      status_ = StepStatus::rejected_nonfinite;
+      return u_;
+    }
     const double e = r - y(0);
-    if (!first_ && dt > 0.0)
-      eta_(0) += dt * (0.5 * ((r - y_prev_) + e) + kt_ * (u_applied(0) - u_(0)));
-    first_ = false;
+    double eta = eta_(0);
+    if (integrate) {
+      // e_{k-1} with the reference of its own sample (after set_state(), which carries no
+      // reference: with r_k)
+      const double e_prev = (have_r_prev_ ? r_prev_ : r) - y_prev_;
+      eta += dt * (0.5 * (e_prev + e) + kt_ * (u_applied(0) - u_(0)));
+    }
+    const double u = law(eta, e, r);
+    if (!std::isfinite(eta) || !std::isfinite(u)) {
+      status_ = StepStatus::rejected_nonfinite;
+      return u_;
+    }
+    eta_(0) = eta;
+    u_(0) = u;
     y_prev_ = y(0);
-    u_(0) = law(eta_(0), e, r);
+    r_prev_ = r;
+    have_r_prev_ = true;
+    first_ = false;
+    status_ = StepStatus::ok;
     return u_;
   }
+  /// The status of the newest update() (ok before the first and after start()).
+  /// @return ok or rejected_nonfinite; never throws
+  StepStatus status() const noexcept { return status_; }
+
+  /// The run-time state (not the gains): η, the held command, the previous sample (y, r),
+  /// whether the next update() integrates, and the status; a one-level rollback
+  /// (docs/design.md, the run-time contract, item 3; detail::Checkpoint).
+  struct Snapshot {
+    State eta = State::Zero();
+    Input u = Input::Zero();
+    double y_prev = 0.0, r_prev = 0.0;
+    bool have_r_prev = false, first = true;
+    StepStatus status = StepStatus::ok;
+  };
+  /// @return a snapshot of the run-time state; never throws
+  Snapshot snapshot() const noexcept {
+    Snapshot s;
+    save(s);
+    return s;
+  }
+  /// Saves the run-time state into s (no allocation).
+  /// @param s receives η, the command, the previous sample, the flags and the status; never
+  ///          throws
+  void save(Snapshot& s) const noexcept {
+    s.eta = eta_;
+    s.u = u_;
+    s.y_prev = y_prev_;
+    s.r_prev = r_prev_;
+    s.have_r_prev = have_r_prev_;
+    s.first = first_;
+    s.status = status_;
+  }
+  /// Restores the run-time state saved in s: every accessor returns what it returned at
+  /// save(s), and the next update() continues from there.
+  /// @param s a snapshot of an IntegralControl; never throws
+  void restore(const Snapshot& s) noexcept {
+    eta_ = s.eta;
+    u_ = s.u;
+    y_prev_ = s.y_prev;
+    r_prev_ = s.r_prev;
+    have_r_prev_ = s.have_r_prev;
+    first_ = s.first;
+    status_ = s.status;
+  }
+
   // continuous form
   /// @return the state η; never throws
   State state() const { return eta_; }
   /// Writes back η (continuous form).
   /// @param c the state η
-  /// @param y the measurement (kept for the next trapezoid); never throws
+  /// @param y the measurement (kept for the next trapezoid, whose previous error then uses
+  ///          the reference of that next sample: set_state() carries none); never throws
   void set_state(double, const State& c, const Measurement& y) {
     eta_ = c;
     y_prev_ = y(0);
+    have_r_prev_ = false;
   }
   /// Continuous form: u = k1 (r - y) + k0 η + a r.
   /// @param c the state η
@@ -138,6 +229,8 @@ class IntegralControl {
   }
   /// @return η; never throws
   double integral() const { return eta_(0); }
+  /// @return the command of the newest accepted update(); never throws
+  const Input& command() const noexcept { return u_; }
 
  private:
   double law(double eta, double e, double r) const noexcept {
@@ -146,8 +239,10 @@ class IntegralControl {
   double k0_, k1_, a_, kt_;
   State eta_ = State::Zero();
   Input u_ = Input::Zero();
-  double y_prev_ = 0.0;
+  double y_prev_ = 0.0, r_prev_ = 0.0;
+  bool have_r_prev_ = false;
   bool first_ = true;
+  StepStatus status_ = StepStatus::ok;
 };
 
 /// Basic DOBC (1.16): u = k (r - y) - d̂ + a r, the composite controller over the observer
