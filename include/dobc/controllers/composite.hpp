@@ -17,8 +17,13 @@
 /// anti-windup.
 ///
 /// Sampled form, at each sample: observer step with (dt, u_{k-1}, y_k) (skipped on the first
-/// sample, dt = 0), baseline update, @f$ u_k = u_b + K_d \hat d_k @f$. A rejected observer step
-/// (non-finite data, wrong sample time) holds the estimate; `rejected_samples()` counts them.
+/// sample, dt = 0), baseline update, @f$ u_k = u_b + K_d \hat d_k @f$. The sample is accepted
+/// whole or rejected whole (docs/design.md, "The run-time contract"): a rejected observer step
+/// (non-finite data, wrong sample time, wrong size) rejects the sample before the baseline
+/// runs (no command from a stale estimate); a rejected baseline update or a non-finite
+/// command restores the observer. A rejected sample returns the previous command, leaves the
+/// observer and the baseline as they were, says why in `status()` and is counted in
+/// `rejected_samples()`.
 /// Continuous form: state @f$ c = [z; c_b] @f$, @f$ \dot z = \phi(t, z, u, y) @f$.
 /// Nominal performance recovery: an observer started with `initialize(y0)` has
 /// @f$ \hat d(t_0) = 0 @f$, so until a disturbance acts the loop is the baseline loop.
@@ -100,6 +105,8 @@ class Dobc {
     comp_.noalias() = Kd_ * obs_.disturbance_estimate();
     u_ = Input::Zero(nu_rt);
     base_share_ = u_;
+    cand_ = u_;
+    comp_cand_ = comp_;
   }
   /// A scalar compensation gain for a single input and a single disturbance (−1 in (1.16)).
   /// @param observer the disturbance observer (configured and initialised)
@@ -121,7 +128,10 @@ class Dobc {
     comp_.noalias() = Kd_ * obs_.disturbance_estimate();
     base_share_ = u_prev - comp_;
     base_.start(t0, base_share_);
+    u_ = u_prev;
     rejected_ = 0;
+    status_ = StepStatus::ok;
+    last_status_ = StepStatus::ok;
   }
   /// One sample (file comment): observer step (skipped when dt = 0), baseline update,
   /// u = u_b + K_d d̂.
@@ -130,19 +140,79 @@ class Dobc {
   /// @param y         measurement
   /// @param r         reference
   /// @param u_applied input really applied over the last interval (after the actuator limits)
-  /// @return the command u, valid until the next update(); never throws (noexcept); a rejected
-  ///         observer step holds the estimate and is counted in rejected_samples()
+  /// @return the command u, valid until the next update(); the previous command when the
+  ///         sample is rejected (file comment: status() says why, rejected_samples() counts
+  ///         it); never throws (noexcept)
   const Input& update(double t, double dt, const Measurement& y, const Reference& r,
                       const Input& u_applied) noexcept {
-    if (dt > 0.0) {
+    const bool stepped = dt > 0.0;
+    if (stepped) {
+      obs_ck_.save(obs_);
       last_status_ = obs_.step(dt, u_applied, y);
-      if (last_status_ != StepStatus::ok) ++rejected_;
+      if (last_status_ != StepStatus::ok) return reject(last_status_);
     }
+    base_ck_.save(base_);
     base_share_ = u_applied - comp_;
     const Input& ub = base_.update(t, dt, baseline_measurement(y), r, base_share_);
-    comp_.noalias() = Kd_ * obs_.disturbance_estimate();
-    u_ = ub + comp_;
-    return u_;
+    const StepStatus sb = detail::status_of(base_);
+    if (sb == StepStatus::ok) {
+      comp_cand_.noalias() = Kd_ * obs_.disturbance_estimate();
+      cand_ = ub + comp_cand_;  // not finite if either part is not
+      if (validate::all_finite(cand_)) {
+        comp_ = comp_cand_;
+        u_ = cand_;
+        status_ = StepStatus::ok;
+        return u_;
+      }
+      base_ck_.restore(base_);
+    }
+    if (stepped) obs_ck_.restore(obs_);
+    return reject(sb != StepStatus::ok ? sb : StepStatus::rejected_nonfinite);
+  }
+  /// @return the status of the newest update: ok, or why it was rejected (the observer's
+  ///         status, the baseline's, or rejected_nonfinite for a non-finite command); never
+  ///         throws
+  StepStatus status() const noexcept { return status_; }
+  /// Checks the observer's and the baseline's sample times against the loop's Ts.
+  /// @param Ts the loop's sample time
+  /// @throws dobc::invalid_argument naming "Ts" (an observer discretised for another Ts, or
+  ///         not discretised: constructed with Ts = 0)
+  void check_sample_time(double Ts) const {
+    detail::check_sample_time_of(obs_, Ts, "the observer");
+    detail::check_sample_time_of(base_, Ts, "the baseline controller");
+  }
+  /// The run-time state: the observer's and the baseline's, the command and its parts.
+  struct Snapshot {
+    detail::snapshot_t<Observer> obs;
+    detail::snapshot_t<Baseline> base;
+    Input comp, u;
+    StepStatus status, last;
+    long rejected;
+  };
+  /// @return the run-time state; may allocate (run-time sizes)
+  Snapshot snapshot() const {
+    return Snapshot{detail::take_snapshot(obs_), detail::take_snapshot(base_), comp_, u_,
+                    status_, last_status_, rejected_};
+  }
+  /// @param s receives the run-time state; never throws
+  void save(Snapshot& s) const noexcept {
+    detail::save_snapshot(obs_, s.obs);
+    detail::save_snapshot(base_, s.base);
+    s.comp = comp_;
+    s.u = u_;
+    s.status = status_;
+    s.last = last_status_;
+    s.rejected = rejected_;
+  }
+  /// @param s the saved run-time state; never throws
+  void restore(const Snapshot& s) noexcept {
+    detail::restore_snapshot(obs_, s.obs);
+    detail::restore_snapshot(base_, s.base);
+    comp_ = s.comp;
+    u_ = s.u;
+    status_ = s.status;
+    last_status_ = s.last;
+    rejected_ = s.rejected;
   }
 
   // ---- continuous form -----------------------------------------------------------------
@@ -223,7 +293,7 @@ class Dobc {
   /// K_d d̂, the compensation part of the newest command.
   /// @return K_d d̂; never throws
   const Input& compensation() const { return comp_; }
-  /// Observer steps rejected since start() (non-finite data or a wrong sample time).
+  /// Samples rejected since start() (by the observer, the baseline, or a non-finite command).
   /// @return the count; never throws
   long rejected_samples() const { return rejected_; }
   /// @return the status of the newest observer step (ok before the first one); never throws
@@ -239,11 +309,20 @@ class Dobc {
     else return Measurement(y);
   }
 
+  const Input& reject(StepStatus st) noexcept {
+    status_ = st;
+    ++rejected_;
+    return u_;
+  }
+
   Observer obs_;
   Baseline base_;
+  detail::Checkpoint<Observer> obs_ck_{obs_};
+  detail::Checkpoint<Baseline> base_ck_{base_};
   GainMatrix Kd_;
-  Input comp_, u_, base_share_;
+  Input comp_, u_, base_share_, cand_, comp_cand_;  // cand_: the command before it is committed
   long rejected_ = 0;
+  StepStatus status_ = StepStatus::ok;
   StepStatus last_status_ = StepStatus::ok;
 };
 

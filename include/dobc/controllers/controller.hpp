@@ -14,7 +14,11 @@
 ///   `dt` is the time since the previous sample (0 on the first sample after start(): nothing
 ///   has elapsed, no state advances) and `u_applied` the input that was really applied over
 ///   that interval, after the actuator limits (anti-windup, and what composite controllers
-///   feed their observers). update() never allocates and never throws.
+///   feed their observers). update() never allocates and never throws. It accepts the sample
+///   whole or rejects it whole (docs/design.md, "The run-time contract"): a rejected sample
+///   leaves every state as it was, returns the previous command and says why in
+///   `StepStatus status() const noexcept`; `Snapshot` / `snapshot()` / `save()` / `restore()`
+///   give a one-level rollback; `check_sample_time(Ts)` checks the components' sample times.
 /// - a **continuous form**, integrated by the runner together with the plant:
 ///   @code
 ///   static constexpr int nc;  using State = Eigen::Matrix<double, nc, 1>;
@@ -106,37 +110,58 @@ StepStatus status_of(const C& c) noexcept {
   else return StepStatus::ok;
 }
 
-/// One-level rollback of a component's run-time state, allocation-free after construction:
-/// T::Snapshot (save / restore) where T has one, else a full copy of T (correct for any
-/// copy-assignable component; a Law's callable is not copied: a Law has no state).
-/// Composites hold one per child and restore the children they stepped when the sample is
-/// rejected after them.
+/// The type that holds a saved run-time state of T: T::Snapshot where T has one, else T
+/// itself (a full copy: correct for any copy-assignable component).
 template <class T, bool = has_snapshot<T>::value>
-class Checkpoint {
- public:
-  /// @param obj the component whose state is saved (sizes taken from it; may allocate)
-  explicit Checkpoint(const T& obj) : s_(obj.snapshot()) {}
-  /// @param obj saved now (no allocation); never throws
-  void save(const T& obj) noexcept { obj.save(s_); }
-  /// @param obj restored to the last save(); never throws
-  void restore(T& obj) const noexcept { obj.restore(s_); }
-
- private:
-  typename T::Snapshot s_;
+struct snapshot_type {
+  using type = typename T::Snapshot;
 };
 template <class T>
-class Checkpoint<T, false> {
+struct snapshot_type<T, false> {
   static_assert(std::is_copy_assignable_v<T>,
                 "dobc: a stateful component must be copy-assignable or provide Snapshot, "
                 "snapshot(), save(Snapshot&) and restore(const Snapshot&)");
+  using type = T;
+};
+template <class T>
+using snapshot_t = typename snapshot_type<T>::type;
 
+/// A snapshot of x sized for it (may allocate: construction time).
+template <class T>
+snapshot_t<T> take_snapshot(const T& x) {
+  if constexpr (has_snapshot<T>::value) return x.snapshot();
+  else return x;
+}
+/// Saves x into s (no allocation when s came from take_snapshot()); never throws.
+template <class T>
+void save_snapshot(const T& x, snapshot_t<T>& s) noexcept {
+  if constexpr (has_snapshot<T>::value) x.save(s);
+  else s = x;
+}
+/// Restores x from s; never throws.
+template <class T>
+void restore_snapshot(T& x, const snapshot_t<T>& s) noexcept {
+  if constexpr (has_snapshot<T>::value) x.restore(s);
+  else x = s;
+}
+
+/// One-level rollback of a component's run-time state, allocation-free after construction
+/// (snapshot_t<T>). Composites hold one per child and restore the children they stepped when
+/// the sample is rejected after them.
+template <class T>
+class Checkpoint {
  public:
-  explicit Checkpoint(const T& obj) : copy_(obj) {}
-  void save(const T& obj) noexcept { copy_ = obj; }
-  void restore(T& obj) const noexcept { obj = copy_; }
+  /// @param obj the component whose state is saved (sizes taken from it; may allocate)
+  explicit Checkpoint(const T& obj) : s_(take_snapshot(obj)) {}
+  /// @param obj saved now (no allocation); never throws
+  void save(const T& obj) noexcept { save_snapshot(obj, s_); }
+  /// @param obj restored to the last save(); never throws
+  void restore(T& obj) const noexcept { restore_snapshot(obj, s_); }
+  /// @return the saved state; never throws
+  const snapshot_t<T>& saved() const noexcept { return s_; }
 
  private:
-  T copy_;
+  snapshot_t<T> s_;
 };
 
 /// Checks the sample time of a component against the loop's Ts (throws naming "Ts"): a
@@ -226,8 +251,33 @@ class Law {
   /// @return the command u, valid until the next update(); noexcept (f must not throw)
   const Input& update(double t, double, const Measurement& y, const Reference& r,
                       const Input&) noexcept {
-    u_ = eval(t, y, r);
+    const Input u = eval(t, y, r);
+    if (!validate::all_finite(u)) {  // the previous command stays (all or nothing)
+      status_ = StepStatus::rejected_nonfinite;
+      return u_;
+    }
+    u_ = u;
+    status_ = StepStatus::ok;
     return u_;
+  }
+  /// @return ok, or rejected_nonfinite when the newest command was not finite; never throws
+  StepStatus status() const noexcept { return status_; }
+  /// The run-time state of a law: its held command (the law itself has no state).
+  struct Snapshot {
+    Input u;
+    StepStatus status;
+  };
+  /// @return the held command and status; may allocate (run-time-sized Input)
+  Snapshot snapshot() const { return Snapshot{u_, status_}; }
+  /// @param s receives the held command and status; never throws
+  void save(Snapshot& s) const noexcept {
+    s.u = u_;
+    s.status = status_;
+  }
+  /// @param s the saved command and status; never throws
+  void restore(const Snapshot& s) noexcept {
+    u_ = s.u;
+    status_ = s.status;
   }
   // continuous form
   /// @return the empty state; never throws
@@ -260,6 +310,7 @@ class Law {
   }
   F f_;
   Input u_ = Input::Zero(Input::RowsAtCompileTime == Eigen::Dynamic ? 0 : Input::RowsAtCompileTime);
+  StepStatus status_ = StepStatus::ok;
 };
 
 /// @tparam Input       plant input vector type
@@ -283,6 +334,14 @@ Law<Eigen::Matrix<double, 1, 1>, Eigen::Matrix<double, 1, 1>, double, F> siso_la
 
 /// Runs controller C at every n-th sample of the loop (dt = the time since its last run) and
 /// holds its output in between. The continuous form is C's own (rates do not exist there).
+///
+/// C runs on its own grid, every n base samples. Once the loop's sample time is known
+/// (`check_sample_time(Ts)`, called by Loop::start(t0, u_prev, Ts) and run_sampled), a dt of
+/// m base samples (after m - 1 samples the loop rejected) advances the phase by m; a grid
+/// point of C that falls on a rejected sample is skipped, and C runs at its next grid point with
+/// dt = 2 n Ts (which a discretised C takes as two of its steps). Without a known Ts every
+/// call counts as one base sample. A sample C rejects is rejected whole (phase, held output and
+/// C as they were).
 template <class C>
 class Decimated {
  public:
@@ -305,8 +364,10 @@ class Decimated {
   void start(double t0, const Input& u_prev) {
     c_.start(t0, u_prev);
     held_ = u_prev;
-    count_ = 0;
+    phase_ = 0;
     elapsed_ = 0.0;
+    first_ = true;
+    status_ = StepStatus::ok;
   }
   /// One loop sample: runs C (with dt = the time since its last run) at every n-th call,
   /// otherwise returns the held output.
@@ -318,13 +379,77 @@ class Decimated {
   /// @return the held command; never throws (noexcept)
   const Input& update(double t, double dt, const Measurement& y, const Reference& r,
                       const Input& u_applied) noexcept {
-    elapsed_ += dt;
-    if (count_ == 0) {
-      held_ = c_.update(t, elapsed_, y, r, u_applied);
-      elapsed_ = 0.0;
+    long m = 0, phase = 0;  // base samples elapsed; the phase after this sample
+    if (!first_) {
+      m = 1;
+      if (base_ts_ > 0.0) {
+        m = detail::whole_samples(dt, base_ts_);
+        if (m <= 0) {
+          status_ = detail::whole_samples_status(m);
+          return held_;
+        }
+      }
+      phase = (phase_ + m) % n_;
     }
-    if (++count_ == n_) count_ = 0;
+    if (phase == 0) {  // C's grid point: run it with the time since its last run
+      const Input& u = c_.update(t, elapsed_ + dt, y, r, u_applied);
+      const StepStatus st = detail::status_of(c_);
+      if (st != StepStatus::ok || !validate::all_finite(u)) {
+        status_ = st != StepStatus::ok ? st : StepStatus::rejected_nonfinite;
+        return held_;
+      }
+      held_ = u;
+      elapsed_ = 0.0;
+    } else {
+      elapsed_ += dt;
+    }
+    phase_ = phase;
+    first_ = false;
+    status_ = StepStatus::ok;
     return held_;
+  }
+  /// @return the status of the newest update (C's when C rejected it); never throws
+  StepStatus status() const noexcept { return status_; }
+  /// Checks C against the rate n Ts (throws naming "Ts") and remembers the loop's sample
+  /// time Ts for the phase (see the class comment).
+  /// @param Ts the loop's sample time
+  /// @throws dobc::invalid_argument naming "Ts" (not finite and > 0, or C's sample time is not
+  ///         n Ts)
+  void check_sample_time(double Ts) const {
+    validate::positive(Ts, "Ts");
+    detail::check_sample_time_of(c_, static_cast<double>(n_) * Ts, "the decimated controller");
+    base_ts_ = Ts;
+  }
+  /// The run-time state: C's and the phase, the time since C's last run, the held output.
+  struct Snapshot {
+    detail::snapshot_t<C> c;
+    long phase;
+    double elapsed;
+    bool first;
+    Input held;
+    StepStatus status;
+  };
+  /// @return the run-time state; may allocate (run-time sizes)
+  Snapshot snapshot() const {
+    return Snapshot{detail::take_snapshot(c_), phase_, elapsed_, first_, held_, status_};
+  }
+  /// @param s receives the run-time state; never throws
+  void save(Snapshot& s) const noexcept {
+    detail::save_snapshot(c_, s.c);
+    s.phase = phase_;
+    s.elapsed = elapsed_;
+    s.first = first_;
+    s.held = held_;
+    s.status = status_;
+  }
+  /// @param s the saved run-time state; never throws
+  void restore(const Snapshot& s) noexcept {
+    detail::restore_snapshot(c_, s.c);
+    phase_ = s.phase;
+    elapsed_ = s.elapsed;
+    first_ = s.first;
+    held_ = s.held;
+    status_ = s.status;
   }
   /// @return C's state; throws what C::state throws
   State state() const { return c_.state(); }
@@ -356,7 +481,7 @@ class Decimated {
     c_.derivative(t, c, y, r, u, dc);
   }
   /// @return the rate divider n; never throws
-  int divider() const { return n_; }
+  int divider() const { return static_cast<int>(n_); }
   /// @return the wrapped controller C; never throws
   C& inner() { return c_; }
   /// @return the wrapped controller C; never throws
@@ -364,10 +489,13 @@ class Decimated {
 
  private:
   C c_;
-  int n_;
-  int count_ = 0;
+  long n_;
+  long phase_ = 0;  // base samples since C's last grid point, in [0, n)
   double elapsed_ = 0.0;
+  bool first_ = true;
+  mutable double base_ts_ = 0.0;  // the loop's sample time, once check_sample_time() told it
   Input held_ = Input::Zero(Input::RowsAtCompileTime == Eigen::Dynamic ? 0 : Input::RowsAtCompileTime);
+  StepStatus status_ = StepStatus::ok;
 };
 /// @param c the controller
 /// @param n the rate divider, in [1, 1e6]
@@ -397,7 +525,8 @@ class Cascade {
   /// @param outer the outer controller (its Input is the inner reference)
   /// @param inner the inner controller (its Input is the plant input)
   /// @throws only what moving the controllers throws
-  Cascade(Outer outer, Inner inner) : outer_(std::move(outer)), inner_(std::move(inner)) {}
+  Cascade(Outer outer, Inner inner)
+      : outer_(std::move(outer)), inner_(std::move(inner)), outer_ck_(outer_), inner_ck_(inner_) {}
 
   /// Starts the outer controller (with the current inner reference as its "previous input")
   /// and the inner one.
@@ -407,6 +536,8 @@ class Cascade {
   void start(double t0, const Input& u_prev) {
     outer_.start(t0, r_in_);
     inner_.start(t0, u_prev);
+    u_ = u_prev;
+    status_ = StepStatus::ok;
   }
   /// One sample: the outer controller computes the inner reference, the inner one the command.
   /// @param t         sample time
@@ -414,11 +545,72 @@ class Cascade {
   /// @param y         measurement (read by both)
   /// @param r         outer reference
   /// @param u_applied input applied over the last interval (for the inner controller)
-  /// @return the inner controller's command; never throws (noexcept)
+  /// @return the inner controller's command (the previous one when the sample is rejected:
+  ///         by either controller, or a non-finite output; both controllers then as they
+  ///         were); never throws (noexcept)
   const Input& update(double t, double dt, const Measurement& y, const Reference& r,
                       const Input& u_applied) noexcept {
-    r_in_ = outer_.update(t, dt, y, r, r_in_);
-    return inner_.update(t, dt, y, detail::as_reference<InnerReference>(r_in_), u_applied);
+    outer_ck_.save(outer_);
+    const OuterOutput& ro = outer_.update(t, dt, y, r, r_in_);
+    StepStatus st = detail::status_of(outer_);
+    if (st != StepStatus::ok || !validate::all_finite(ro)) {
+      if (st == StepStatus::ok) outer_ck_.restore(outer_);
+      status_ = st != StepStatus::ok ? st : StepStatus::rejected_nonfinite;
+      return u_;
+    }
+    inner_ck_.save(inner_);
+    const Input& ui = inner_.update(t, dt, y, detail::as_reference<InnerReference>(ro), u_applied);
+    st = detail::status_of(inner_);
+    if (st != StepStatus::ok || !validate::all_finite(ui)) {
+      outer_ck_.restore(outer_);
+      if (st == StepStatus::ok) inner_ck_.restore(inner_);
+      status_ = st != StepStatus::ok ? st : StepStatus::rejected_nonfinite;
+      return u_;
+    }
+    r_in_ = ro;
+    u_ = ui;
+    status_ = StepStatus::ok;
+    return u_;
+  }
+  /// @return the status of the newest update (the first controller's that rejected it);
+  ///         never throws
+  StepStatus status() const noexcept { return status_; }
+  /// Checks both controllers' sample times (throws naming "Ts"; dobc::Decimated checks its
+  /// slower rate).
+  /// @param Ts the loop's sample time
+  /// @throws dobc::invalid_argument naming "Ts"
+  void check_sample_time(double Ts) const {
+    detail::check_sample_time_of(outer_, Ts, "the outer controller");
+    detail::check_sample_time_of(inner_, Ts, "the inner controller");
+  }
+  /// The run-time state: both controllers', the inner reference, the command.
+  struct Snapshot {
+    detail::snapshot_t<Outer> outer;
+    detail::snapshot_t<Inner> inner;
+    OuterOutput r_in;
+    Input u;
+    StepStatus status;
+  };
+  /// @return the run-time state; may allocate (run-time sizes)
+  Snapshot snapshot() const {
+    return Snapshot{detail::take_snapshot(outer_), detail::take_snapshot(inner_), r_in_, u_,
+                    status_};
+  }
+  /// @param s receives the run-time state; never throws
+  void save(Snapshot& s) const noexcept {
+    detail::save_snapshot(outer_, s.outer);
+    detail::save_snapshot(inner_, s.inner);
+    s.r_in = r_in_;
+    s.u = u_;
+    s.status = status_;
+  }
+  /// @param s the saved run-time state; never throws
+  void restore(const Snapshot& s) noexcept {
+    detail::restore_snapshot(outer_, s.outer);
+    detail::restore_snapshot(inner_, s.inner);
+    r_in_ = s.r_in;
+    u_ = s.u;
+    status_ = s.status;
   }
   /// @return the stacked state [c_outer; c_inner]; throws only what the controllers'
   ///         state() throw
@@ -500,8 +692,12 @@ class Cascade {
  private:
   Outer outer_;
   Inner inner_;
+  detail::Checkpoint<Outer> outer_ck_;
+  detail::Checkpoint<Inner> inner_ck_;
   OuterOutput r_in_ = OuterOutput::Zero(
       OuterOutput::RowsAtCompileTime == Eigen::Dynamic ? 0 : OuterOutput::RowsAtCompileTime);
+  Input u_ = Input::Zero(Input::RowsAtCompileTime == Eigen::Dynamic ? 0 : Input::RowsAtCompileTime);
+  StepStatus status_ = StepStatus::ok;
 };
 /// @param outer the outer controller
 /// @param inner the inner controller

@@ -112,7 +112,8 @@ class ActuatorLimits {
 /// Vector-magnitude limit (an inverter's voltage limit on (ud, uq), Chapter 13):
 /// @f[ u = v \ \text{if } \|v\|_2 \le u_{max}, \qquad
 ///     u = v\,\frac{u_{max}}{\|v\|_2} \ \text{otherwise} @f]
-/// (the direction of the command is kept). No rate limit.
+/// (the direction of the command is kept, also for a finite command whose norm would overflow:
+/// it is scaled by its largest entry first). No rate limit.
 class MagnitudeLimit {
  public:
   static constexpr bool has_rate_limit = false;
@@ -126,8 +127,19 @@ class MagnitudeLimit {
   template <class U>
   void apply(const U& command, const U& /*previous*/, double /*dt*/, U& out) const noexcept {
     const double n = command.norm();
-    if (n > umax_) out = command * (umax_ / n);
-    else out = command;
+    if (n > umax_) {
+      if (std::isfinite(n)) {
+        out = command * (umax_ / n);
+      } else {
+        // a finite command whose norm overflows (entries above ~1.3e154): scale by the
+        // largest entry first, then by the norm of the scaled vector (no overflow)
+        const double m = command.cwiseAbs().maxCoeff();
+        out = command / m;
+        out *= umax_ / out.norm();
+      }
+    } else {
+      out = command;
+    }
   }
   /// @return false (no rate limit); never throws
   bool rate_limited() const { return false; }

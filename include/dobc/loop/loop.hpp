@@ -8,16 +8,25 @@
 /// as one object with `update(t, y, r) -> u` (WPILib's LinearSystemLoop is the anchor). The
 /// simulator (sim/runner.hpp) drives this same type; nothing in it knows about simulation.
 ///
-/// Non-finite data: a sample whose time, measurement or reference is not finite, or whose time
-/// does not advance, is rejected before it reaches the controller: the loop holds the last
-/// applied input, the controller and its observers are untouched, and `status()` /
-/// `rejected_samples()` report it. A command that comes out non-finite is not applied either
-/// (the last applied input is held).
+/// Rejected samples (docs/design.md, "The run-time contract"): a sample whose time, measurement
+/// or reference is not finite, or whose time does not advance by a finite dt > 0 (two finite
+/// times whose difference overflows included), is rejected before it reaches the controller. A
+/// sample the controller rejects (an observer's wrong sample time, wrong sizes, a non-finite
+/// command: `status()` of the controller) is rejected too. In every case the loop holds the
+/// last applied input, every state of the controller and its observers is as it was, the
+/// loop's clock (the time of the last accepted sample) does not move, and `status()` /
+/// `rejected_samples()` report it. The next good sample then brings dt = m Ts, which the
+/// discretised components take as m steps (core/status.hpp).
+///
+/// Sample time: `start(t0, u_prev, Ts)` checks every component's sample time against Ts
+/// (throws naming "Ts": an observer constructed with Ts = 0 or for another Ts), as
+/// sim::Simulation::run_sampled does.
 #include <cmath>
 #include <utility>
 
 #include <Eigen/Core>
 
+#include "dobc/controllers/controller.hpp"
 #include "dobc/core/status.hpp"
 #include "dobc/core/traits.hpp"
 #include "dobc/core/validate.hpp"
@@ -61,6 +70,19 @@ class Loop {
     samples_ = 0;
     status_ = StepStatus::ok;
   }
+  /// Begins operation at t0 at the sample time Ts: first checks that every component of the
+  /// controller runs at Ts (detail::check_sample_time_of: an observer discretised for another
+  /// Ts, or constructed with Ts = 0, is a named error), then start(t0, u_prev).
+  /// @param t0     start time
+  /// @param u_prev input applied before t0
+  /// @param Ts     the sample time the loop will be updated at
+  /// @throws dobc::invalid_argument naming "Ts" (not finite and > 0, or a component's sample
+  ///         time is not Ts), "t0" or "u_prev" (not finite)
+  void start(double t0, const Input& u_prev, double Ts) {
+    validate::positive(Ts, "Ts");
+    detail::check_sample_time_of(ctrl_, Ts, "the controller");
+    start(t0, u_prev);
+  }
   /// @param t0 start time
   /// @throws dobc::invalid_argument naming "t0" when not finite
   /// Begins at t0 with u_prev = 0 (fixed-size inputs; a run-time-sized input needs u_prev).
@@ -79,19 +101,12 @@ class Loop {
   /// @return the applied input u_k (after the limits; the held one for a rejected sample),
   ///         valid until the next update(); never throws (noexcept)
   const Input& update(double t, const Measurement& y, const Reference& r) noexcept {
-    if (!std::isfinite(t)) {  // first: a first use without start() must not start from it
-      status_ = StepStatus::rejected_nonfinite;
-      ++rejected_;
-      return u_;
-    }
+    // first: a first use without start() must not start from a non-finite time
+    if (!std::isfinite(t)) return reject(StepStatus::rejected_nonfinite);
     if (!started_) {
       // first use without start(): begin here with u_prev = 0 (t is finite: no validation can
       // fail); a run-time-sized input has no known size before start(t0, u_prev): rejected
-      if constexpr (nu == Eigen::Dynamic) {
-        status_ = StepStatus::rejected_size;
-        ++rejected_;
-        return u_;
-      }
+      if constexpr (nu == Eigen::Dynamic) return reject(StepStatus::rejected_size);
       u_ = zero_input();
       cmd_ = u_;
       ctrl_.start(t, u_);
@@ -100,20 +115,16 @@ class Loop {
       first_ = true;
     }
     const double dt = first_ ? 0.0 : t - t_last_;
-    if (!(first_ || dt > 0.0) || !validate::all_finite(y) ||
-        !finite_reference(r)) {
-      status_ = StepStatus::rejected_nonfinite;
-      ++rejected_;
-      return u_;
-    }
+    // dt finite and > 0 (two finite times can differ by +Inf), finite data
+    if (!(first_ || (std::isfinite(dt) && dt > 0.0)) || !validate::all_finite(y) ||
+        !finite_reference(r))
+      return reject(StepStatus::rejected_nonfinite);
     const Input& cmd = ctrl_.update(t, dt, y, r, u_);
-    if (!validate::all_finite(cmd)) {
-      status_ = StepStatus::rejected_nonfinite;
-      ++rejected_;
-      t_last_ = t;
-      first_ = false;
-      return u_;
-    }
+    // the controller rejected the sample (its states as they were), or, for a controller
+    // without status(), a non-finite command
+    const StepStatus st = detail::status_of(ctrl_);
+    if (st != StepStatus::ok) return reject(st);
+    if (!validate::all_finite(cmd)) return reject(StepStatus::rejected_nonfinite);
     cmd_ = cmd;
     lim_.apply(cmd_, u_, dt, u_);
     t_last_ = t;
@@ -130,7 +141,9 @@ class Loop {
   /// @return the applied input; never throws
   const Input& applied() const { return u_; }
   /// Status of the newest sample; `rejected_samples()` counts the rejected ones since start.
-  /// @return StepStatus::ok, rejected_nonfinite or rejected_size; never throws
+  /// @return StepStatus::ok, or why the newest sample was rejected (rejected_nonfinite,
+  ///         rejected_sample_time, rejected_size: the loop's own checks or the controller's
+  ///         status()); never throws
   StepStatus status() const { return status_; }
   /// @return the number of rejected samples since start(); never throws
   long rejected_samples() const { return rejected_; }
@@ -178,6 +191,47 @@ class Loop {
                   const Input& applied, DC& dc) const {
     ctrl_.derivative(t, c, y, r, applied, dc);
   }
+  /// The run-time state of the loop: the controller's, the applied input and command, the
+  /// clock and the counters (one-level rollback, allocation-free into a snapshot from
+  /// snapshot(); sim::Simulation starts every run from the one taken at its first run).
+  struct Snapshot {
+    detail::snapshot_t<Controller> ctrl;
+    Input u, cmd;
+    double t_last;
+    bool started, first;
+    long rejected, samples;
+    StepStatus status;
+  };
+  /// @return the run-time state; may allocate (run-time sizes)
+  Snapshot snapshot() const {
+    return Snapshot{detail::take_snapshot(ctrl_), u_, cmd_, t_last_, started_, first_,
+                    rejected_, samples_, status_};
+  }
+  /// @param s receives the run-time state; never throws
+  void save(Snapshot& s) const noexcept {
+    detail::save_snapshot(ctrl_, s.ctrl);
+    s.u = u_;
+    s.cmd = cmd_;
+    s.t_last = t_last_;
+    s.started = started_;
+    s.first = first_;
+    s.rejected = rejected_;
+    s.samples = samples_;
+    s.status = status_;
+  }
+  /// @param s the saved run-time state; never throws
+  void restore(const Snapshot& s) noexcept {
+    detail::restore_snapshot(ctrl_, s.ctrl);
+    u_ = s.u;
+    cmd_ = s.cmd;
+    t_last_ = s.t_last;
+    started_ = s.started;
+    first_ = s.first;
+    rejected_ = s.rejected;
+    samples_ = s.samples;
+    status_ = s.status;
+  }
+
   /// @return true when the limits have a finite rate limit on some channel (always false for
   ///         limits without rate limits); never throws
   bool rate_limited() const {
@@ -186,6 +240,11 @@ class Loop {
   }
 
  private:
+  const Input& reject(StepStatus st) noexcept {
+    status_ = st;
+    ++rejected_;
+    return u_;
+  }
   static bool finite_reference(const Reference& r) {
     if constexpr (detail::is_eigen_v<Reference>) return validate::all_finite(r);
     else return std::isfinite(static_cast<double>(r));

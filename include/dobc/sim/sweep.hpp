@@ -26,8 +26,9 @@ namespace sim {
 /// @param threads the number of threads (0: std::thread::hardware_concurrency()), at most
 ///                1024; never more than n are started
 /// @return the n results, out[i] = run(i)
-/// @throws dobc::invalid_argument naming "threads" (> 1024); otherwise the first exception
-///         thrown by a run (the remaining runs are not started)
+/// @throws dobc::invalid_argument naming "threads" (> 1024); std::system_error when a thread
+///         cannot be created (the threads already started are joined first); otherwise the
+///         first exception thrown by a run (the remaining runs are not started)
 template <class F>
 auto sweep(std::size_t n, F run, unsigned threads = 0)
     -> std::vector<std::decay_t<std::invoke_result_t<F&, std::size_t>>> {
@@ -59,7 +60,16 @@ auto sweep(std::size_t n, F run, unsigned threads = 0)
   };
   std::vector<std::thread> pool;
   pool.reserve(threads);
-  for (unsigned k = 0; k < threads; ++k) pool.emplace_back(worker);
+  try {
+    for (unsigned k = 0; k < threads; ++k) pool.emplace_back(worker);
+  } catch (...) {
+    // creating a thread failed (std::system_error): stop the workers that started, join
+    // them (a joinable std::thread destroyed by the unwinding would call std::terminate),
+    // then report the failure
+    next.store(n);
+    for (auto& th : pool) th.join();
+    throw;
+  }
   for (auto& th : pool) th.join();
   if (error) std::rethrow_exception(error);
   return out;
