@@ -11,7 +11,9 @@
 //    only the ordering);
 //  - sinusoidal cases (II, IV): DOB-MPC has the lower IAE on both outputs (Figs 11.9);
 //  - the curves stay inside the book's axis ranges (Figs 11.6-11.11);
-//  - update() of the 2x2 DOB-MPC allocates nothing.
+//  - update() of the 2x2 DOB-MPC allocates nothing;
+//  - the disturbance's jumps are breakpoints at the delayed times, and the Case I / III table
+//    numbers are the exact solution's (SciPy, scripts/ch11_reference.py).
 // Eigen's bounds checks on in this TU (also in Release): the DenseQp regression below writes
 // out of bounds without the fix, which only an assertion reliably shows
 #undef NDEBUG
@@ -19,6 +21,7 @@
 #include <complex>
 #include <cstdio>
 #include <string>
+#include <vector>
 
 #include "dobc/lti/step_response.hpp"
 #include "../examples/scenarios/ch11.hpp"
@@ -55,8 +58,9 @@ double realisation_error(const Plant::Params& p, int j) {
   const double Ts = 0.1;
   const int N = 200;
   auto loop = dobc::make_loop(dobc::input_copies<0, 0, 1, 1>(StepInput{u}));
-  auto sim = dobc::sim::simulate(plant, std::move(loop), [](double) { return V4::Zero().eval(); },
-                                 [](double) { return V2::Zero().eval(); });
+  auto sim = dobc::sim::simulate(plant, std::move(loop),
+                                 dobc::signals::smooth([](double) { return V4::Zero().eval(); }),
+                                 dobc::signals::smooth([](double) { return V2::Zero().eval(); }));
   sim.input_delay(plant.input_delays());
   std::vector<V2> y;
   sim.run_sampled(0.0, N * Ts, Ts, 50, Plant::State::Zero(),
@@ -121,6 +125,49 @@ int main() {
       // back at the set-point at the end of the run (100 min after the last step)
       CHECK(std::abs(d1.final_error) < 1e-3 && std::abs(d2.final_error) < 1e-2);
       CHECK(std::abs(m1.final_error) < 1e-2 && std::abs(m2.final_error) < 5e-2);
+    }
+  }
+  // ---- the exact solution (issue 27 item 14) ----
+  // The disturbance copies are delayed signals: their jumps are breakpoints at the delayed
+  // times, where the runner lands a step (a plain lambda was integrated across them).
+  {
+    const Plant pn;
+    const auto d = step_disturbance(su, pn);
+    const auto& h = pn.p.h;
+    double b = 0.0;
+    std::vector<double> bps;
+    while (std::isfinite(b = d.next_breakpoint(b))) bps.push_back(b);
+    CHECK(bps.size() == 4);
+    if (bps.size() == 4) {
+      CHECK(bps[0] == su.t_oh + h[1][0].theta && bps[1] == su.t_oh + h[0][0].theta);
+      CHECK(bps[2] == su.t_fps + h[0][1].theta && bps[3] == su.t_fps + h[1][1].theta);
+      CHECK(std::abs(bps[0] - 20.46) < 1e-12 && std::abs(bps[1] - 20.52) < 1e-12 &&
+            std::abs(bps[2] - 100.58) < 1e-12 && std::abs(bps[3] - 100.63) < 1e-12);
+    }
+    CHECK(d(20.52)(0) == su.d_oh && d(std::nextafter(20.52, 0.0))(0) == 0.0);
+    const auto w = sine_disturbance(su, pn);
+    CHECK(w.next_breakpoint(0.0) == h[1][0].theta);  // the sinusoid's switch-on (a kink)
+  }
+  // Tables 11.2 / 11.3 against an independent computation: scripts/ch11_reference.py
+  // integrates the plant with SciPy's solve_ivp (DOP853, rtol 1e-12), split at every switch of
+  // a delayed input and at the exact delayed disturbance jumps, driven by the inputs this
+  // scenario applied; its outputs agree with the run's to 8e-10 at every sample, and these are
+  // its numbers. With the jumps integrated across (before the fix) the run was up to 0.9 % off
+  // (DOB-MPC particle-size peak 0.3384 instead of 0.3413; 14 of the 16 numbers by > 1e-4).
+  {
+    const struct {
+      const Run& r;
+      double size_peak, size_iae, load_peak, load_iae;
+    } ref[] = {{step.mpc_nom, 0.3927477305, 5.1932815008, 0.9231266165, 9.6083234903},
+               {step.dob_nom, 0.3413363383, 2.3126918636, 0.7886354930, 4.7704184332},
+               {step.mpc_mis, 0.5594809633, 7.8836283996, 1.3646654754, 22.1335283081},
+               {step.dob_mis, 0.4025708126, 5.0209293703, 0.9852540286, 8.2777475980}};
+    for (const auto& e : ref) {
+      const Metrics m1 = metrics(e.r.t, e.r.y1, 70.0), m2 = metrics(e.r.t, e.r.y2, 150.0);
+      CHECK_NEAR(m1.peak, e.size_peak, 1e-8);
+      CHECK_NEAR(m1.iae, e.size_iae, 1e-8);
+      CHECK_NEAR(m2.peak, e.load_peak, 1e-8);
+      CHECK_NEAR(m2.iae, e.load_iae, 1e-8);
     }
   }
   // ---- the book's axis ranges (tick labels around the captions) ----

@@ -28,6 +28,7 @@
 #include "dobc/sim/log.hpp"
 #include "dobc/sim/metrics.hpp"
 #include "dobc/sim/runner.hpp"
+#include "dobc/sim/signals.hpp"
 
 namespace ch11 {
 using V2 = Eigen::Vector2d;
@@ -119,15 +120,29 @@ enum class Case { I = 1, II = 2, III = 3, IV = 4 };
 inline bool mismatched(Case c) { return c == Case::III || c == Case::IV; }
 inline bool sinusoidal(Case c) { return c == Case::II || c == Case::IV; }
 
-/// (d_oh, d_fps) of a case (zero before t = 0).
-struct Dist {
-  Setup su;
-  bool sine = false;
-  V2 operator()(double t) const {
-    if (sine) return V2(t >= 0.0 ? su.A * std::sin(su.w * t) : 0.0, 0.0);
-    return V2(t >= su.t_oh ? su.d_oh : 0.0, t >= su.t_fps ? su.d_fps : 0.0);
-  }
-};
+/// The plant's four disturbance copies (d_oh(t−θh11), d_oh(t−θh21), d_fps(t−θh12),
+/// d_fps(t−θh22)) (plants/ball_mill.hpp, `delayed_disturbance`) as signals: each a delayed
+/// signal, so its jump (or, for the sinusoid switched on at 0, its kink) is a breakpoint at the
+/// delayed time (20.52 / 20.46 / 100.58 / 100.63 min for the steps, θh_ij for the sinusoid),
+/// where the runner lands a step. (A plain lambda was integrated across the jumps: effective
+/// jump times 20.508 / 20.462 / 100.592 min, up to 0.9 % on the table numbers; issue 27.)
+/// Cases I, III: ore hardness +d_oh from t_oh, feed size d_fps from t_fps.
+inline auto step_disturbance(const Setup& su, const Plant& plant) {
+  namespace sg = dobc::signals;
+  const auto& h = plant.p.h;
+  return sg::stacked(sg::delayed(sg::step(su.t_oh, su.d_oh), h[0][0].theta),
+                     sg::delayed(sg::step(su.t_oh, su.d_oh), h[1][0].theta),
+                     sg::delayed(sg::step(su.t_fps, su.d_fps), h[0][1].theta),
+                     sg::delayed(sg::step(su.t_fps, su.d_fps), h[1][1].theta));
+}
+/// Cases II, IV: ore hardness A sin(w t) from t = 0 (zero before), feed size 0.
+inline auto sine_disturbance(const Setup& su, const Plant& plant) {
+  namespace sg = dobc::signals;
+  const auto& h = plant.p.h;
+  const auto d_oh = sg::after(0.0, sg::sine(su.A, su.w));
+  return sg::stacked(sg::delayed(d_oh, h[0][0].theta), sg::delayed(d_oh, h[1][0].theta),
+                     sg::constant(0.0), sg::constant(0.0));
+}
 
 struct Run {
   std::vector<double> t, y1, y2, u1, u2;  // outputs, applied inputs
@@ -139,13 +154,11 @@ struct Run {
   bool ok = false;
 };
 
-/// One case under a loop (make_mpc_loop or make_dob_mpc_loop).
-template <class LoopT>
-Run run(const Setup& su, Case c, LoopT loop) {
-  const Plant plant(mismatched(c) ? Plant::mismatch() : Plant::nominal());
-  const Dist base{su, sinusoidal(c)};
-  auto dist = [plant, base](double t) { return plant.delayed_disturbance(base, t); };
-  auto sim = dobc::sim::simulate(plant, std::move(loop), dist, [y0 = plant.p.y0](double) { return y0; });
+/// One case under a loop and a disturbance signal (step_disturbance or sine_disturbance).
+template <class LoopT, class DistT>
+Run run_with(const Setup& su, LoopT loop, const Plant& plant, DistT dist) {
+  auto sim = dobc::sim::simulate(plant, std::move(loop), std::move(dist),
+                                 dobc::signals::smooth([y0 = plant.p.y0](double) { return y0; }));
   sim.input_delay(plant.input_delays());
   const V4 u0(plant.p.u0(0), plant.p.u0(0), plant.p.u0(1), plant.p.u0(1));
   const double K1 = Plant::nominal().g[0][0].K, K2 = Plant::nominal().g[1][1].K;
@@ -207,6 +220,13 @@ Run run(const Setup& su, Case c, LoopT loop) {
   }
   r.ok = res.ok();
   return r;
+}
+/// One case under a loop (make_mpc_loop or make_dob_mpc_loop).
+template <class LoopT>
+Run run(const Setup& su, Case c, LoopT loop) {
+  const Plant plant(mismatched(c) ? Plant::mismatch() : Plant::nominal());
+  if (sinusoidal(c)) return run_with(su, std::move(loop), plant, sine_disturbance(su, plant));
+  return run_with(su, std::move(loop), plant, step_disturbance(su, plant));
 }
 
 /// Table 11.2 / 11.3 numbers of one output: the peak deviation from the set-point (the

@@ -10,12 +10,25 @@
 /// ends there with the left limit, so a jump costs no accuracy. `signals::next_breakpoint(s, t)`
 /// works for any callable (+inf for those without the member, e.g. a lambda). Signals are
 /// right-continuous: at a breakpoint t_b, s(t_b) is the value after the jump.
+///
+/// Every signal here declares its breakpoints (the smooth ones, `constant` and `sine`, declare
+/// none). A raw callable (a lambda, a struct without `next_breakpoint`) says how it treats
+/// them: `with_breakpoints(f, {t1, t2, ...})` (its jumps and kinks) or `smooth(f)` (none);
+/// `sim::simulate` and the compositions here (`+`, `shifted`, `delayed`, `after`, `stacked`)
+/// refuse a raw callable at compile time (`declares_breakpoints`), so a jump is never
+/// integrated across by mistake. `stacked(s1, ..., sn)` is the vector signal
+/// (s1(t), ..., sn(t)) of a plant with n_d > 1; `delayed(s, θ)` is s(t − θ) with its
+/// breakpoints shifted by θ.
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <limits>
+#include <tuple>
 #include <type_traits>
 #include <utility>
 #include <vector>
+
+#include <Eigen/Core>
 
 #include "dobc/core/traits.hpp"
 #include "dobc/core/validate.hpp"
@@ -36,6 +49,11 @@ double next_breakpoint(const S& s, double t) {
   else return never;
 }
 
+/// True if S declares its breakpoints (has `double next_breakpoint(double) const`): every
+/// signal of this file, `smooth(f)` and `with_breakpoints(f, ...)`; false for a raw callable.
+template <class S>
+inline constexpr bool declares_breakpoints = ::dobc::detail::has_next_breakpoint<S>::value;
+
 namespace detail {
 // the first k*period + offset strictly after t
 inline double next_multiple(double t, double period, double offset) {
@@ -51,6 +69,8 @@ struct Constant {
   double value = 0.0;
   /// @return the constant; never throws
   double operator()(double) const noexcept { return value; }
+  /// @return +inf (smooth); never throws
+  double next_breakpoint(double) const noexcept { return never; }
 };
 /// @param c the value
 /// @return the constant signal
@@ -112,6 +132,8 @@ struct Sine {
   double operator()(double t) const noexcept {
     return amplitude * std::sin(omega * t + phase) + offset;
   }
+  /// @return +inf (smooth); never throws
+  double next_breakpoint(double) const noexcept { return never; }
 };
 /// @param amplitude A
 /// @param omega     ω (rad per time unit)
@@ -238,6 +260,8 @@ inline PiecewiseLinear piecewise_linear(std::vector<double> times, std::vector<d
 /// a(t) + b(t).
 template <class A, class B>
 struct Sum {
+  static_assert(declares_breakpoints<A> && declares_breakpoints<B>,
+                "dobc::signals::sum: a raw callable does not say how it treats breakpoints: wrap it in signals::with_breakpoints(f, {t1, ...}) (its jumps and kinks) or signals::smooth(f) (none)");
   A a;
   B b;
   /// @param t the time
@@ -260,6 +284,8 @@ Sum<A, B> sum(A a, B b) {
 /// s(t - delay).
 template <class S>
 struct Shifted {
+  static_assert(declares_breakpoints<S>,
+                "dobc::signals::shifted: a raw callable does not say how it treats breakpoints: wrap it in signals::with_breakpoints(f, {t1, ...}) (its jumps and kinks) or signals::smooth(f) (none)");
   S s;
   double delay;
   /// @param t the time
@@ -279,9 +305,23 @@ Shifted<S> shifted(S s, double delay) {
   return Shifted<S>{std::move(s), delay};
 }
 
+/// A dead time: s(t - theta), theta >= 0, with s's breakpoints shifted by theta (a step of s
+/// at t_b is a breakpoint at t_b + theta). The same type as shifted().
+/// @param s     the signal (declaring its breakpoints)
+/// @param theta the dead time, >= 0
+/// @return s(t - theta)
+/// @throws dobc::invalid_argument naming "delayed.theta" if negative or not finite
+template <class S>
+Shifted<S> delayed(S s, double theta) {
+  validate::nonnegative(theta, "delayed.theta");
+  return Shifted<S>{std::move(s), theta};
+}
+
 /// s(t) for t >= t0, 0 before ("switched on at t0", not shifted).
 template <class S>
 struct After {
+  static_assert(declares_breakpoints<S>,
+                "dobc::signals::after: a raw callable does not say how it treats breakpoints: wrap it in signals::with_breakpoints(f, {t1, ...}) (its jumps and kinks) or signals::smooth(f) (none)");
   S s;
   double t0;
   /// @param t the time
@@ -301,6 +341,105 @@ template <class S>
 After<S> after(double t0, S s) {
   validate::finite(t0, "after.t0");
   return After<S>{std::move(s), t0};
+}
+
+/// A raw callable declared smooth: f(t), no breakpoint (its value and slope are continuous for
+/// all t; the integration error of a step is then that of the stepper's order).
+template <class F>
+struct Smooth {
+  static_assert(!declares_breakpoints<F>,
+                "dobc::signals::smooth: the callable declares its own breakpoints (next_breakpoint): "
+                "pass it as it is");
+  F f;
+  /// @param t the time
+  /// @return f(t); throws only what f throws
+  auto operator()(double t) const { return f(t); }
+  /// @return +inf: declared smooth; never throws
+  double next_breakpoint(double) const noexcept { return never; }
+};
+/// @param f a callable f(t) (double or an Eigen vector), smooth in t
+/// @return the signal f, declaring no breakpoint; throws only what copying f throws
+template <class F>
+Smooth<F> smooth(F f) {
+  return Smooth<F>{std::move(f)};
+}
+
+/// A raw callable with a declared list of breakpoints (the times of its jumps and kinks; the
+/// list is sorted, repeated times count once). Owns its list (allocated at construction).
+template <class F>
+class WithBreakpoints {
+ public:
+  /// @param f     the callable f(t) (double or an Eigen vector)
+  /// @param times its breakpoints, finite (any order)
+  /// @throws dobc::invalid_argument naming "with_breakpoints.times" if one is not finite
+  WithBreakpoints(F f, std::vector<double> times) : f_(std::move(f)), t_(std::move(times)) {
+    for (double b : t_) validate::finite(b, "with_breakpoints.times");
+    std::sort(t_.begin(), t_.end());
+    t_.erase(std::unique(t_.begin(), t_.end()), t_.end());
+  }
+  /// @param t the time
+  /// @return f(t); throws only what f throws
+  auto operator()(double t) const { return f_(t); }
+  /// @param t the time
+  /// @return the first declared time strictly after t (+inf if none; or f's own, if earlier);
+  ///         throws only what f's next_breakpoint throws
+  double next_breakpoint(double t) const {
+    const auto it = std::upper_bound(t_.begin(), t_.end(), t);
+    const double b = it == t_.end() ? never : *it;
+    return std::min(b, signals::next_breakpoint(f_, t));
+  }
+  /// @return the declared breakpoints, sorted; never throws
+  const std::vector<double>& breakpoints() const noexcept { return t_; }
+
+ private:
+  F f_;
+  std::vector<double> t_;
+};
+/// @param f     the callable f(t)
+/// @param times the times of its jumps and kinks, finite
+/// @return f with the declared breakpoints
+/// @throws dobc::invalid_argument naming "with_breakpoints.times" if one is not finite
+template <class F>
+WithBreakpoints<F> with_breakpoints(F f, std::vector<double> times) {
+  return WithBreakpoints<F>(std::move(f), std::move(times));
+}
+
+/// The vector signal (s1(t), ..., sn(t)) (an Eigen::Matrix<double, n, 1>) of scalar signals,
+/// with the breakpoints of all of them: the disturbance of a plant with n_d = n channels.
+template <class... S>
+struct Stacked {
+  static_assert(sizeof...(S) >= 1, "dobc::signals::stacked: at least one signal");
+  static_assert((declares_breakpoints<S> && ...),
+                "dobc::signals::stacked: a raw callable does not say how it treats breakpoints: "
+                "wrap it in signals::with_breakpoints(f, {t1, ...}) (its jumps and kinks) or "
+                "signals::smooth(f) (none)");
+  static constexpr int n = static_cast<int>(sizeof...(S));
+  using Value = Eigen::Matrix<double, n, 1>;
+  std::tuple<S...> s;
+  /// @param t the time
+  /// @return (s1(t), ..., sn(t)); throws only what the signals throw
+  Value operator()(double t) const {
+    return std::apply(
+        [t](const S&... si) {
+          Value v;
+          int i = 0;
+          ((v.coeffRef(i++) = static_cast<double>(si(t))), ...);
+          return v;
+        },
+        s);
+  }
+  /// @param t the time
+  /// @return the earliest of the signals' next breakpoints; throws only what theirs throw
+  double next_breakpoint(double t) const {
+    return std::apply(
+        [t](const S&... si) { return std::min({never, signals::next_breakpoint(si, t)...}); }, s);
+  }
+};
+/// @param s the scalar signals, in channel order
+/// @return the vector signal; throws only what copying the signals throws
+template <class... S>
+Stacked<S...> stacked(S... s) {
+  return Stacked<S...>{std::tuple<S...>(std::move(s)...)};
 }
 
 /// Any two signal types add with `+`.
