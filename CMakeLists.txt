@@ -11,7 +11,14 @@ else()
   set(DOBC_IS_TOP_LEVEL OFF)
 endif()
 
-option(DOBC_BUILD_TESTS "Build the dobc tests" ${DOBC_IS_TOP_LEVEL})
+# Tests: on by default at the top level, unless CMake's standard BUILD_TESTING is OFF (a parent
+# project's -DBUILD_TESTING=OFF, or the command line's); an explicit DOBC_BUILD_TESTS wins.
+set(DOBC_BUILD_TESTS_DEFAULT ${DOBC_IS_TOP_LEVEL})
+if(DEFINED BUILD_TESTING AND NOT BUILD_TESTING)
+  set(DOBC_BUILD_TESTS_DEFAULT OFF)
+endif()
+option(DOBC_BUILD_TESTS "Build the dobc tests (default: top level and BUILD_TESTING not OFF)"
+       ${DOBC_BUILD_TESTS_DEFAULT})
 option(DOBC_BUILD_EXAMPLES "Build the dobc example binaries (figures)" ${DOBC_IS_TOP_LEVEL})
 option(DOBC_BUILD_BENCHMARKS "Build the dobc benchmarks" ${DOBC_IS_TOP_LEVEL})
 option(DOBC_WITH_SUNDIALS "Provide dobc::sundials when SUNDIALS (CVODE) is found" ON)

@@ -7,9 +7,13 @@ function(run)
     message(FATAL_ERROR "consumer check failed: ${ARGN}")
   endif()
 endfunction()
+# the README's install recipe; CMake's standard BUILD_TESTING=OFF must switch dobc's tests off
 run(${CMAKE_COMMAND} -S ${SOURCE_DIR} -B ${BINARY_DIR}/dobc -G ${GENERATOR}
-    -DCMAKE_INSTALL_PREFIX=${prefix} -DDOBC_BUILD_TESTS=OFF -DDOBC_BUILD_EXAMPLES=OFF
+    -DCMAKE_INSTALL_PREFIX=${prefix} -DBUILD_TESTING=OFF -DDOBC_BUILD_EXAMPLES=OFF
     -DDOBC_BUILD_BENCHMARKS=OFF)
+if(EXISTS ${BINARY_DIR}/dobc/tests OR EXISTS ${BINARY_DIR}/dobc/docs/snippets)
+  message(FATAL_ERROR "consumer check failed: -DBUILD_TESTING=OFF still configured dobc's tests")
+endif()
 run(${CMAKE_COMMAND} --install ${BINARY_DIR}/dobc)
 run(${CMAKE_COMMAND} -S ${SOURCE_DIR}/tests/consumer -B ${BINARY_DIR}/app -G ${GENERATOR}
     -DCMAKE_PREFIX_PATH=${prefix})
