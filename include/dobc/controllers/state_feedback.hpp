@@ -5,8 +5,13 @@
 /// @f[ u = K\,(y - r) @f]
 /// with y the measured state (or the observer's state estimate inside dobc::Dobc with
 /// feedback::estimated) and r a state reference (zero for regulation). The baseline of the
-/// MAGLEV DOBC (12.20) and of the LQR comparisons. Sizes fixed or Eigen::Dynamic; update()
-/// allocates nothing in either case.
+/// MAGLEV DOBC (12.20) and of the LQR comparisons. With an output reference (outputs y = C x
+/// following r): u = K x + N r, N = output_reference_gain() (StateFeedbackOutputReference,
+/// state_feedback_output_reference()). StateFeedbackIntegral adds integral action. Sizes fixed
+/// or Eigen::Dynamic; update() allocates nothing in either case, never throws, and follows the
+/// run-time contract (docs/design.md): status(), rejected_size for run-time sizes that do not
+/// match, a rejected sample changes nothing, Snapshot / save / restore.
+/// Documentation: docs/controllers/state_feedback.md.
 #include <cmath>
 #include <sstream>
 #include <string>
@@ -176,10 +181,9 @@ enum class PlantTime { continuous, discrete };
 ///         at 1, discrete: the closed loop has no finite DC gain) or "C" (the DC gain
 ///         C (-(A + B K))^-1 B is singular: a zero of the plant at s = 0 (z = 1), or outputs
 ///         that the inputs cannot move independently)
-template <class DA, class DB, class DC, class DK>
-Eigen::MatrixXd output_reference_gain(const Eigen::MatrixBase<DA>& A, const Eigen::MatrixBase<DB>& B,
-                                      const Eigen::MatrixBase<DC>& C, const Eigen::MatrixBase<DK>& K,
-                                      PlantTime time = PlantTime::continuous) {
+inline Eigen::MatrixXd output_reference_gain(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
+                                             const Eigen::MatrixXd& C, const Eigen::MatrixXd& K,
+                                             PlantTime time = PlantTime::continuous) {
   validate::square(A, "A");
   validate::require(A.rows() >= 1, "A", "must have at least one state (got 0 x 0)");
   const Eigen::Index n = A.rows(), m = B.cols();
@@ -194,7 +198,7 @@ Eigen::MatrixXd output_reference_gain(const Eigen::MatrixBase<DA>& A, const Eige
   validate::finite(B, "B");
   validate::finite(C, "C");
   validate::finite(K, "K");
-  const Eigen::MatrixXd Acl = Eigen::MatrixXd(A) + Eigen::MatrixXd(B) * Eigen::MatrixXd(K);
+  const Eigen::MatrixXd Acl = A + B * K;
   const bool discrete = time == PlantTime::discrete;
   const Eigen::MatrixXd M =
       discrete ? Eigen::MatrixXd(Eigen::MatrixXd::Identity(n, n) - Acl) : Eigen::MatrixXd(-Acl);
@@ -207,7 +211,7 @@ Eigen::MatrixXd output_reference_gain(const Eigen::MatrixBase<DA>& A, const Eige
        << " = " << rc << "): its DC gain is not finite, no feedforward gain exists";
     validate::fail("K", os.str());
   }
-  const Eigen::MatrixXd G = Eigen::MatrixXd(C) * lu.solve(Eigen::MatrixXd(B));
+  const Eigen::MatrixXd G = C * lu.solve(B);
   const Eigen::PartialPivLU<Eigen::MatrixXd> lug(G);
   const double rcg = lug.rcond();
   if (!(rcg > 1e-12) || !validate::all_finite(G)) {
