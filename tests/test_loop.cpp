@@ -2,8 +2,17 @@
 // bank, deployable loop, actuator limits, multi-rate, the runner's modes, breakpoints, dead
 // time, sensor noise, sweeps. Every check compares against a closed form, an exact solution
 // or an independent hand-written computation.
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <limits>
+#include <string>
+#include <system_error>
+#include <thread>
 #include <vector>
 
 #include "dobc/controllers/composite.hpp"
@@ -451,13 +460,13 @@ int main() {
     const V2 Bu(0, 1), Bd(0, 1);
     const Eigen::RowVector2d L(0, 10), K(-3, -2);
     using P2 = dobc::plants::LinearPlant<2, 1, 1, 2>;
-    dobc::LinearDo<2, 1, 1> fdo(A, Bu, Bd, L);
+    dobc::LinearDo<2, 1, 1> fdo(A, Bu, Bd, L, 0.0);  // continuous form
     fdo.initialize(V2::Zero());
     auto fsim = dobc::sim::simulate(P2(A, Bu, Bd, Eigen::Matrix2d::Identity()),
                                     dobc::make_loop(dobc::make_dobc(fdo, dobc::StateFeedback<1, 2>(K), -1.0)),
-                                    sg::step(0.505, 1.0), [](double) { return V2::Zero(); });
+                                    sg::step(0.505, 1.0), sg::smooth([](double) { return V2::Zero(); }));
     const Eigen::MatrixXd Ad = A, Bud = Bu, Bdd = Bd, Ld = L, Kdyn = K;
-    dobc::LinearDo<> ddo(Ad, Bud, Bdd, Ld);
+    dobc::LinearDo<> ddo(Ad, Bud, Bdd, Ld, 0.0);
     ddo.initialize(Eigen::VectorXd::Zero(2));
     struct DynStep {  // sg::step(0.505, 1.0) as a run-time-sized Disturbance
       Eigen::VectorXd operator()(double t) const { return Eigen::VectorXd::Constant(1, t >= 0.505 ? 1.0 : 0.0); }
@@ -471,7 +480,7 @@ int main() {
         dobc::plants::LinearPlant<>(Ad, Bud, Bdd, Eigen::MatrixXd::Identity(2, 2)),
         dobc::make_loop(dobc::make_dobc(ddo, dobc::StateFeedback<>(Kdyn),
                                         Eigen::MatrixXd::Constant(1, 1, -1.0))),
-        DynStep{}, [](double) { return Eigen::VectorXd::Zero(2); });
+        DynStep{}, sg::smooth([](double) { return Eigen::VectorXd::Zero(2); }));
     dsim.run_continuous(0.0, 3.0, 0.01, Eigen::VectorXd(V2(0.1, 0.0)), [&](const auto& s) {
       d.insert(d.end(), {s.t, s.x(0), s.x(1), s.u(0), s.loop->controller().disturbance_estimate()(0)});
     });
@@ -489,7 +498,7 @@ int main() {
     // with an input constant on [0, 1) and on [1, 2]: its closed form is two ZOH steps. RK4 at
     // this h is within 1e-12 of it. The steps without a breakpoint are taken directly, the one
     // ending on the jump through detail::advance, which evaluates its last stage with the left
-    // limit; the same signal without next_breakpoint (a plain lambda) is O(h) off.
+    // limit; the same signal declared smooth (no breakpoint) is O(h) off.
     const double k = 6.0, l = 10.0, r = 2.0;
     Eigen::Matrix2d M;
     M << -(kA + k + l), -1.0, l * (kA + k), 0.0;
@@ -509,8 +518,258 @@ int main() {
     const V2 s_bp = run(sg::step(1.0, 2.0));
     CHECK_NEAR(s_bp(0), s_closed(0), 1e-12);
     CHECK_NEAR(s_bp(1), s_closed(1), 1e-11);
-    const V2 s_plain = run([](double t) { return t >= 1.0 ? 2.0 : 0.0; });
+    // the jump declared smooth (the mistake signals::smooth makes possible, on purpose)
+    const V2 s_plain = run(sg::smooth([](double t) { return t >= 1.0 ? 2.0 : 0.0; }));
     CHECK(std::abs(s_plain(0) - s_closed(0)) > 1e-9);
+  }
+
+  // ---- 16. sample time (issue 27 item 1): no silent Ts; a component's rejection is reported --
+  {
+    const auto none = [](const auto&) {};
+    auto sim0 = dobc::sim::simulate(Plant(), dobc::make_loop(dobc::basic_dobc(6.0, kA, first_order_do(10.0, 0.0))),
+                                    sg::constant(0.0), sg::constant(1.0));
+    CHECK_THROWS_NAMING(sim0.run_sampled(0.0, 1.0, 0.01, 4, V1::Zero(), none), "Ts");
+    auto sim1 = dobc::sim::simulate(Plant(), dobc::make_loop(dobc::basic_dobc(6.0, kA, first_order_do(10.0, 0.02))),
+                                    sg::constant(0.0), sg::constant(1.0));
+    CHECK_THROWS_NAMING(sim1.run_sampled(0.0, 1.0, 0.01, 4, V1::Zero(), none), "Ts");
+    auto loop = dobc::make_loop(dobc::basic_dobc(6.0, kA, first_order_do(10.0, 0.02)));
+    CHECK_THROWS_NAMING(loop.start(0.0, V1::Zero(), 0.01), "Ts");
+    loop.start(0.0, V1::Zero(), 0.02);  // the right Ts
+    CHECK(loop.status() == dobc::StepStatus::ok);
+    // a decimated controller is checked at its own rate n Ts; a cascade checks both parts
+    auto dec = dobc::make_loop(dobc::decimated(dobc::basic_dobc(6.0, kA, first_order_do(10.0, 0.05)), 5));
+    dec.start(0.0, V1::Zero(), 0.01);
+    CHECK_THROWS_NAMING(dec.start(0.0, V1::Zero(), 0.02), "Ts");
+    auto cas = dobc::make_loop(dobc::cascade(dobc::siso_law([](double, double, double r) { return r; }),
+                                             dobc::basic_dobc(6.0, kA, first_order_do(10.0, 0.02))));
+    CHECK_THROWS_NAMING(cas.start(0.0, V1::Zero(), 0.01), "Ts");
+    // started without Ts (nothing checked): the observer's rejection of dt = 1.5 Ts reaches
+    // the loop's status and count, the input is held and the observer is untouched
+    auto l2 = dobc::make_loop(dobc::basic_dobc(6.0, kA, first_order_do(10.0, 0.01)));
+    l2.start(0.0, V1::Zero());
+    l2.update(0.0, V1(0.0), 1.0);
+    const V1 u1 = l2.update(0.01, V1(0.1), 1.0);
+    const double z = l2.controller().observer().state()(0);
+    const V1 u2 = l2.update(0.025, V1(0.2), 1.0);
+    CHECK(l2.status() == dobc::StepStatus::rejected_sample_time);
+    CHECK(l2.controller().status() == dobc::StepStatus::rejected_sample_time);
+    CHECK(l2.rejected_samples() == 1 && l2.controller().rejected_samples() == 1);
+    CHECK(u2(0) == u1(0));
+    CHECK(l2.controller().observer().state()(0) == z);
+    CHECK(std::string(dobc::to_string(l2.status())) == "rejected_sample_time");
+    // and in the run result of run_sampled: a measurement that is NaN on [0.5, 0.52]
+    auto glitchy = [](double t, const V1& x, const V1&, const V1&) {
+      return V1(t >= 0.5 - 1e-9 && t <= 0.52 + 1e-9 ? NAN : x(0));
+    };
+    auto sim2 = dobc::sim::simulate(Plant(), dobc::make_loop(dobc::basic_dobc(6.0, kA, first_order_do(10.0, 0.01))),
+                                    sg::constant(0.0), sg::constant(1.0), glitchy);
+    const auto res2 = sim2.run_sampled(0.0, 1.0, 0.01, 4, V1::Zero(), none);
+    CHECK(res2.rejected_samples == 3);
+    CHECK(res2.finished() && !res2.ok());
+  }
+
+  // ---- 17. a burst of bad samples costs those samples only (issue 27 item 2) ---------------
+  {
+    // the closed loop of Chapter 1 with a load step, measured by a clean sensor and by one
+    // that gives NaN at the samples 0.50, 0.51, 0.52 s: the loop holds its input there; the
+    // next good sample (dt = 4 Ts) is taken as four observer steps, and the glitched run
+    // rejoins the clean one
+    const double Ts = 0.01;
+    auto glitchy = [](double t, const V1& x, const V1&, const V1&) {
+      return V1(t >= 0.5 - 1e-9 && t <= 0.52 + 1e-9 ? NAN : x(0));
+    };
+    auto clean = dobc::sim::simulate(Plant(), dobc::make_loop(dobc::basic_dobc(6.0, kA, first_order_do(10.0, Ts))),
+                                     sg::step(0.2, 1.0), sg::constant(2.0));
+    auto glitch = dobc::sim::simulate(Plant(), dobc::make_loop(dobc::basic_dobc(6.0, kA, first_order_do(10.0, Ts))),
+                                      sg::step(0.2, 1.0), sg::constant(2.0), glitchy);
+    std::vector<double> dc, dg, tg, tc;
+    const auto rc = clean.run_sampled(0.0, 4.0, Ts, 10, V1::Zero(), [&](const auto& s) {
+      dc.push_back(s.loop->controller().disturbance_estimate()(0));
+      tc.push_back(s.loop->controller().observer().time());
+    });
+    const auto rg = glitch.run_sampled(0.0, 4.0, Ts, 10, V1::Zero(), [&](const auto& s) {
+      dg.push_back(s.loop->controller().disturbance_estimate()(0));
+      tg.push_back(s.loop->controller().observer().time());
+    });
+    CHECK(rc.ok() && rg.rejected_samples == 3 && rg.finished());
+    CHECK(dc.size() == dg.size() && dc.size() == 401);
+    int k_rejoin = -1;
+    double worst_after = 0.0, worst_clock = 0.0;
+    for (std::size_t k = 53; k < dc.size() && k < dg.size(); ++k) {
+      const double e = std::abs(dg[k] - dc[k]);
+      if (k_rejoin < 0 && e < 1e-6) k_rejoin = static_cast<int>(k) - 53;
+      if (k >= 53 + 150) worst_after = std::max(worst_after, e);
+      worst_clock = std::max(worst_clock, std::abs(tg[k] - tc[k]));
+    }
+    CHECK(worst_clock < 1e-12);               // the observer's clock does not lag
+    CHECK(k_rejoin > 0 && k_rejoin <= 150);   // within 1e-6 of the clean estimate
+    CHECK(worst_after < 1e-6);
+    std::printf("test_loop 17: glitch of 3 samples: d_hat within 1e-6 of the clean run %d samples after\n",
+                k_rejoin);
+  }
+
+  // ---- 18. a rejected sample leaves every state as it was (issue 27 item 3) ----------------
+  {
+    // a baseline whose command overflows for a huge but finite measurement: the observer has
+    // already taken the sample when the command comes out -inf; the composite restores it
+    auto big = dobc::siso_law([](double, double y, double r) { return 1e300 * (r - y); });
+    auto a = dobc::make_loop(dobc::make_dobc(first_order_do(10.0, 0.01), big, -1.0));
+    a.start(0.0, V1::Zero(), 0.01);
+    for (int k = 0; k < 5; ++k) a.update(0.01 * k, V1(0.1 * k), 1.0);
+    auto before = a;
+    const V1 u_bad = a.update(0.05, V1(1e10), 1.0);
+    CHECK(a.status() == dobc::StepStatus::rejected_nonfinite);
+    CHECK(u_bad(0) == before.applied()(0));
+    CHECK(a.controller().observer().state()(0) == before.controller().observer().state()(0));
+    CHECK(a.controller().observer().time() == before.controller().observer().time());
+    CHECK(a.controller().disturbance_estimate()(0) == before.controller().disturbance_estimate()(0));
+    CHECK(a.controller().compensation()(0) == before.controller().compensation()(0));
+    // the next good samples: the same numbers as the loop that never saw the bad one
+    for (int k = 6; k < 20; ++k) {
+      const double ua = a.update(0.01 * k, V1(0.4), 1.0)(0);
+      const double ub = before.update(0.01 * k, V1(0.4), 1.0)(0);
+      CHECK(ua == ub);
+    }
+    CHECK(a.status() == dobc::StepStatus::ok);
+    // the composite called directly: the same rule
+    auto c = dobc::make_dobc(first_order_do(10.0, 0.01), big, -1.0);
+    c.start(0.0, V1::Zero());
+    c.update(0.0, 0.0, V1(0.1), 1.0, V1::Zero());
+    const double zc = c.observer().state()(0);
+    const V1 uc = c.update(0.01, 0.01, V1(1e10), 1.0, V1::Zero());
+    CHECK(c.status() == dobc::StepStatus::rejected_nonfinite);
+    CHECK(c.observer().state()(0) == zc && std::isfinite(uc(0)));
+    // save / restore of the whole loop
+    auto snap = a.snapshot();
+    a.save(snap);
+    const double u_next = a.update(0.2, V1(0.5), 1.0)(0);
+    a.update(0.21, V1(0.6), 1.0);
+    a.restore(snap);
+    CHECK(a.update(0.2, V1(0.5), 1.0)(0) == u_next);
+  }
+
+  // ---- 19. two finite times whose difference overflows (issue 27 item 4) ------------------
+  {
+    auto l = dobc::make_loop(dobc::IntegralControl(6.0, 15.0, kA, 0.5));
+    l.start(-1.7e308, V1::Zero());
+    l.update(-1.7e308, V1(0.1), 1.0);
+    const auto eta = l.controller().state();
+    const V1 u = l.update(1.7e308, V1(0.1), 1.0);  // dt = +Inf
+    CHECK(l.status() == dobc::StepStatus::rejected_nonfinite);
+    CHECK(l.controller().state() == eta && std::isfinite(u(0)));
+  }
+
+  // ---- 20. a run repeated gives the same numbers; resume() continues (issue 27 item 20) -----
+  {
+    auto sim = dobc::sim::simulate(Plant(), dobc::make_loop(dobc::basic_dobc(6.0, kA, first_order_do(10.0, 0.01))),
+                                   sg::step(0.5, 1.0), sg::constant(2.0));
+    std::vector<double> r1, r2, r3;
+    sim.run_sampled(0.0, 1.0, 0.01, 4, V1::Zero(), [&](const auto& s) { r1.push_back(s.u(0)); });
+    sim.run_sampled(0.0, 1.0, 0.01, 4, V1::Zero(), [&](const auto& s) { r2.push_back(s.u(0)); });
+    CHECK(r1 == r2);
+    sim.resume().run_sampled(0.0, 1.0, 0.01, 4, V1::Zero(), [&](const auto& s) { r3.push_back(s.u(0)); });
+    CHECK(r3.size() == r1.size() && r3[0] != r1[0]);  // started from the estimate d_hat ~ 1
+    std::vector<double> r4;
+    sim.run_sampled(0.0, 1.0, 0.01, 4, V1::Zero(), [&](const auto& s) { r4.push_back(s.u(0)); });
+    CHECK(r4 == r1);  // resume() holds for one run
+    // continuous runs
+    auto simc = dobc::sim::simulate(Plant(), dobc::make_loop(dobc::basic_dobc(6.0, kA, first_order_do(10.0, 0.0))),
+                                    sg::step(0.5, 1.0), sg::constant(2.0));
+    const auto c1 = simc.run_continuous(0.0, 1.0, 1e-3, V1::Zero(), [](const auto&) {});
+    const double z1 = simc.loop().controller().observer().state()(0);
+    const auto c2 = simc.run_continuous(0.0, 1.0, 1e-3, V1::Zero(), [](const auto&) {});
+    CHECK(c1.x(0) == c2.x(0) && z1 == simc.loop().controller().observer().state()(0));
+  }
+
+  // ---- 21. the magnitude limit scales a command whose norm overflows (issue 27 item 8) ------
+  {
+    const auto lim = dobc::magnitude_limit(1.0);
+    const V2 cmd(1e200, -1e200);
+    V2 out;
+    lim.apply(cmd, cmd, 0.0, out);
+    CHECK_NEAR(out(0), std::sqrt(0.5), 1e-15);
+    CHECK_NEAR(out(1), -std::sqrt(0.5), 1e-15);
+    lim.apply(V2(0.3, 0.4), cmd, 0.0, out);  // inside: unchanged
+    CHECK(out(0) == 0.3 && out(1) == 0.4);
+    lim.apply(V2(3.0, 4.0), cmd, 0.0, out);
+    CHECK(out(0) == 3.0 * (1.0 / 5.0) && out(1) == 4.0 * (1.0 / 5.0));
+  }
+
+  // ---- 22. sweep: a thread that cannot be created is an exception, not std::terminate ------
+  // (issue 27 item 11). In a child process whose address space leaves room for a few thread
+  // stacks only; not under ASan (its shadow memory needs the address space).
+#if !defined(__SANITIZE_ADDRESS__)
+  {
+    const pid_t pid = fork();
+    if (pid == 0) {
+      long pages = 0;
+      if (FILE* f = std::fopen("/proc/self/statm", "r")) {
+        if (std::fscanf(f, "%ld", &pages) != 1) pages = 0;
+        std::fclose(f);
+      }
+      struct rlimit rl;
+      getrlimit(RLIMIT_AS, &rl);
+      rl.rlim_cur = static_cast<rlim_t>(pages) * static_cast<rlim_t>(sysconf(_SC_PAGESIZE)) +
+                    (64u << 20);
+      setrlimit(RLIMIT_AS, &rl);
+      try {
+        dobc::sim::sweep(
+            1000,
+            [](std::size_t i) {
+              std::this_thread::sleep_for(std::chrono::milliseconds(2));
+              return static_cast<double>(i);
+            },
+            1000);
+        _exit(2);  // every thread started: the limit did not bite
+      } catch (const std::system_error&) {
+        _exit(0);
+      } catch (...) {
+        _exit(3);
+      }
+    }
+    int st = 0;
+    waitpid(pid, &st, 0);
+    CHECK(WIFEXITED(st) && WEXITSTATUS(st) == 0);
+  }
+#endif
+
+  // ---- 23. run parameters with a named bound (issue 27 items 12, 13) ------------------------
+  {
+    const auto none = [](const auto&) {};
+    auto sim = dobc::sim::simulate(Plant(), dobc::make_loop(dobc::basic_dobc(6.0, kA, first_order_do(10.0, 0.01))),
+                                   sg::constant(0.0), sg::constant(1.0));
+    sim.input_delay(1e300);
+    CHECK_THROWS_NAMING(sim.run_sampled(0.0, 1.0, 0.01, 4, V1::Zero(), none), "input_delay");
+    sim.input_delay(1e9);
+    CHECK_THROWS_NAMING(sim.run_sampled(0.0, 1.0, 0.01, 4, V1::Zero(), none), "input_delay");
+    sim.input_delay(0.0);
+    CHECK(sim.run_sampled(0.0, 1.0, 0.01, 4, V1::Zero(), none).ok());
+    CHECK_THROWS_NAMING(sim.run_continuous(-1e308, 1e308, 1.0, V1::Zero(), none), "tf");
+  }
+
+  // ---- 24. run-time sizes: a measurement or reference of the wrong size (issue 27 item 10) ---
+  {
+    Eigen::MatrixXd A(2, 2), Bu(2, 1), Bd(2, 1), L(1, 2), K(1, 2);
+    A << 0, 1, -2, -1;
+    Bu << 0, 1;
+    Bd << 0, 1;
+    L << 0, 10;
+    K << -3, -2;
+    dobc::LinearDo<> ddo(A, Bu, Bd, L, 0.01);
+    ddo.initialize(Eigen::VectorXd::Zero(2));
+    auto dyn = dobc::make_loop(dobc::make_dobc(ddo, dobc::StateFeedback<>(K), Eigen::MatrixXd::Constant(1, 1, -1.0)));
+    dyn.start(0.0, Eigen::VectorXd::Zero(1), 0.01);
+    const Eigen::VectorXd y2 = Eigen::VectorXd::Constant(2, 0.1), r2 = Eigen::VectorXd::Zero(2);
+    dyn.update(0.0, y2, r2);
+    const Eigen::VectorXd u1 = dyn.update(0.01, y2, r2);
+    const Eigen::VectorXd z = dyn.controller().observer().state();
+    const Eigen::VectorXd y3 = Eigen::VectorXd::Constant(3, 0.1), r3 = Eigen::VectorXd::Zero(3);
+    CHECK(dyn.update(0.02, y3, r2) == u1);
+    CHECK(dyn.status() == dobc::StepStatus::rejected_size);
+    CHECK(dyn.update(0.02, y2, r3) == u1);
+    CHECK(dyn.status() == dobc::StepStatus::rejected_size);
+    CHECK(dyn.controller().observer().state() == z);
+    CHECK(dyn.rejected_samples() == 2);
   }
   return dobc_test::report("test_loop");
 }

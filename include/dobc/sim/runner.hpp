@@ -26,11 +26,18 @@
 /// the plant (`next_breakpoint(t)`, signals.hpp) and on every switch of a delayed input, and
 /// evaluate the step ending there with the left limit. Both stop at the first non-finite plant
 /// or controller state and say so in the RunResult.
+///
+/// Runs repeat: every run starts from the loop's run-time state as it was when the first run
+/// of this Simulation began (the configured state, a Loop::Snapshot), so two runs of one
+/// object give the same numbers. `resume()` makes the next run continue from the state the
+/// last run ended in instead; `reconfigure()` takes the loop's present state as the new
+/// configured state (after changing it through loop()).
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <optional>
 #include <random>
 #include <type_traits>
 #include <utility>
@@ -42,6 +49,8 @@
 #include "dobc/core/status.hpp"
 #include "dobc/core/traits.hpp"
 #include "dobc/core/validate.hpp"
+#include "dobc/loop/loop.hpp"
+#include "dobc/sim/discontinuity.hpp"
 #include "dobc/sim/signals.hpp"
 
 namespace dobc {
@@ -61,9 +70,20 @@ struct RunResult {
   double t_end = 0.0;        ///< time of the last recorded sample
   double t_nonfinite = std::numeric_limits<double>::quiet_NaN();  ///< first non-finite state
   long samples = 0;          ///< samples recorded
-  long rejected_samples = 0; ///< samples the loop rejected (non-finite measurement, ...)
-  /// @return true if the run reached tf with finite states; never throws
-  bool ok() const { return status == RunStatus::ok; }
+  /// check_discontinuities(true) only: the start t of the first integration step whose local
+  /// error estimate jumped by orders of magnitude (a discontinuity that no breakpoint declared,
+  /// in [t, t + h]; NaN if none), and the number of such steps (sim/discontinuity.hpp)
+  double t_suspected_discontinuity = std::numeric_limits<double>::quiet_NaN();
+  long suspected_discontinuities = 0;  ///< see t_suspected_discontinuity
+  /// samples the loop rejected (a non-finite measurement, an observer's wrong sample time, a
+  /// non-finite command, ...: Loop::status())
+  long rejected_samples = 0;
+  /// @return true if the run reached tf with finite states and the loop rejected no sample;
+  ///         never throws
+  bool ok() const { return status == RunStatus::ok && rejected_samples == 0; }
+  /// @return true if the run reached tf with finite states (rejected samples or not); never
+  ///         throws
+  bool finished() const { return status == RunStatus::ok; }
 };
 
 /// What the runner reports at every recorded time.
@@ -107,6 +127,16 @@ class Simulation {
                     detail::sizes_compatible(Y::RowsAtCompileTime, Plant::ny),
                 "dobc::sim::Simulation: the loop's Measurement size must equal the plant output "
                 "size ny (or give a sensor map)");
+  // a jump the runner does not know of is integrated across (issue 27 item 14): a raw callable
+  // must say how it treats breakpoints
+  static_assert(signals::declares_breakpoints<Dist>,
+                "dobc::sim::Simulation: the disturbance is a raw callable that does not say how it "
+                "treats breakpoints: wrap it in signals::with_breakpoints(f, {t1, ...}) (the times "
+                "of its jumps and kinks) or signals::smooth(f) (none)");
+  static_assert(signals::declares_breakpoints<Ref>,
+                "dobc::sim::Simulation: the reference is a raw callable that does not say how it "
+                "treats breakpoints: wrap it in signals::with_breakpoints(f, {t1, ...}) (the times "
+                "of its jumps and kinks) or signals::smooth(f) (none)");
 
   /// @param plant  the plant model
   /// @param loop   the deployable loop (controller configured, observers initialised)
@@ -126,6 +156,20 @@ class Simulation {
   LoopT& loop() { return loop_; }
   /// @return the loop; never throws
   const LoopT& loop() const { return loop_; }
+  /// The next run continues from the state the last run ended in (once; later runs start
+  /// from the configured state again). Without it every run starts from the configured state.
+  /// @return *this
+  Simulation& resume() {
+    resume_ = true;
+    return *this;
+  }
+  /// Takes the loop's present run-time state (after changes made through loop()) as the
+  /// configured state that every later run starts from.
+  /// @return *this; throws only what copying the loop's state throws (run-time sizes)
+  Simulation& reconfigure() {
+    configured_.reset();
+    return *this;
+  }
 
   /// Per-channel input dead time θ_i >= 0 [s] (sampled mode; exact for the held input, any
   /// fractional delay).
@@ -176,6 +220,18 @@ class Simulation {
     return *this;
   }
 
+  /// The optional check for a discontinuity between breakpoints (off by default, and then
+  /// one test per step): each integration step is taken a second time, by RK4 on a copy, and
+  /// the second difference of its stages watched (sim/discontinuity.hpp); the RunResult
+  /// reports the first step whose local error estimate jumps by orders of magnitude
+  /// (t_suspected_discontinuity) and how many did (suspected_discontinuities).
+  /// @param on check or not
+  /// @return *this; never throws
+  Simulation& check_discontinuities(bool on = true) noexcept {
+    check_disc_ = on;
+    return *this;
+  }
+
   /// Disturbance at time t as a Disturbance vector.
   /// @param t the time
   /// @return d(t); throws only what the signal throws
@@ -219,6 +275,7 @@ class Simulation {
     validate::require(!noisy_, "noise", "has no continuous form: use run_sampled");
     validate::require(!loop_.rate_limited(), "rate",
                       "a rate limit has no continuous form: use run_sampled");
+    begin_run();
     loop_.start(t0, zero_u());
     const C c0 = loop_.state();
     const Eigen::Index nxr = x0.size(), ncr = c0.size();
@@ -285,6 +342,17 @@ class Simulation {
       ++res.samples;
     };
     auto bp = [this](double t) { return next_breakpoint(t); };
+    // check_discontinuities: the step again on a copy, its stages to the monitor
+    const bool check = check_disc_;
+    std::optional<detail::DiscontinuityMonitor<S>> mon;
+    if (check) mon.emplace(s);
+    S s_probe = check ? s : S();
+    StepScratch<S> probe_scratch = check ? StepScratch<S>(s) : StepScratch<S>();
+    auto probe = [&](double ta, double tb) {
+      auto fm = [&](double tau, const S& st, S& ds) { rhs(tau, st, ds); mon->record(tau, ds); };
+      s_probe = s;
+      detail::advance<Rk4>(fm, ta, tb, s_probe, hk, probe_scratch, bp);
+    };
     emit(t0);
     int to_record = record_every;  // steps until the next recorded one (no division per step)
     // A step with no breakpoint in (ta, tb] is one step of the stepper, taken here; one that
@@ -308,6 +376,7 @@ class Simulation {
       const double ta = t0 + static_cast<double>(k) * hk;
       const double tb = (k + 1 == n) ? tf : t0 + static_cast<double>(k + 1) * hk;
       if (!(bp_next > ta)) bp_next = next_breakpoint(ta);
+      if (check) probe(ta, tb);
       if (bp_next > tb) {
         if constexpr (carry) {
           S sl;
@@ -335,6 +404,10 @@ class Simulation {
       }
     }
     if (res.ok()) loop_.set_state(res.t_end, C(s.tail(ncr)), smp.y_meas);
+    if (check) {
+      res.t_suspected_discontinuity = mon->first();
+      res.suspected_discontinuities = mon->count();
+    }
     res.x = s.head(nxr);
     return res;
   }
@@ -352,7 +425,9 @@ class Simulation {
   /// @return the final state, how the run ended (a non-finite state stops it: status
   ///         nonfinite_state, not an exception) and the number of samples the loop rejected;
   ///         exceptions of on_sample, the plant or the signals propagate
-  /// @throws dobc::invalid_argument naming "Ts" (not finite and > 0), "t0" (not finite), "tf"
+  /// @throws dobc::invalid_argument naming "Ts" (not finite and > 0, or a component of the
+  ///         loop discretised for another sample time or not at all: Loop::start(t0, u_prev,
+  ///         Ts)), "input_delay" (more than 1e7 samples), "t0" (not finite), "tf"
   ///         (not finite and > t0), "h" (Ts larger than the span, or more than 1e10 samples),
   ///         "x0" (not finite, wrong size), "substeps" (not in [1, 1e6]) or "u_prev" (not finite)
   template <class OnSample>
@@ -369,7 +444,8 @@ class Simulation {
   /// @param on_sample called as on_sample(const Sample&) at every sample
   /// @param u_prev    the input applied before t0
   /// @return as above
-  /// @throws dobc::invalid_argument naming "Ts", "t0", "tf", "h", "x0", "substeps" or "u_prev"
+  /// @throws dobc::invalid_argument naming "Ts", "input_delay", "t0", "tf", "h", "x0",
+  ///         "substeps" or "u_prev"
   ///         (as above)
   template <class OnSample>
   RunResult<X> run_sampled(double t0, double tf, double Ts, int substeps, const X& x0,
@@ -378,7 +454,12 @@ class Simulation {
     check_run(t0, tf, Ts, x0);
     validate::require(substeps >= 1 && substeps <= 1000000, "substeps", "must be in [1, 1e6]");
     validate::finite(u_prev, "u_prev");
-    loop_.start(t0, u_prev);
+    if (has_delay())
+      validate::require(delay_.maxCoeff() / Ts <= 1e7, "input_delay",
+                        "must be at most 1e7 samples of Ts (the dead-time history holds every "
+                        "input applied within the delay)");
+    begin_run();
+    loop_.start(t0, u_prev, Ts);  // checks the components' sample times (named error "Ts")
     noise_gen_.seed(noise_seed_);
     noise_dist_.reset();
     const long n = static_cast<long>(std::ceil((tf - t0) / Ts - 1e-9));
@@ -415,6 +496,17 @@ class Simulation {
       dx = plant_.derivative(tau, xx, u_plant, disturbance(tau));
     };
     auto bp = [&](double t) { return std::min(next_breakpoint(t), next_switch(t)); };
+    // check_discontinuities: the sample's steps again on a copy, their stages to the monitor
+    const bool check = check_disc_;
+    std::optional<detail::DiscontinuityMonitor<X>> mon;
+    if (check) mon.emplace(x);
+    X x_probe = check ? x : X();
+    StepScratch<X> probe_scratch = check ? StepScratch<X>(x) : StepScratch<X>();
+    auto probe = [&](double ta, double tb) {
+      auto fm = [&](double tau, const X& xx, X& dx) { rhs(tau, xx, dx); mon->record(tau, dx); };
+      x_probe = x;
+      detail::advance<Rk4>(fm, ta, tb, x_probe, h, probe_scratch, bp);
+    };
     for (long k = 0; k <= n; ++k) {
       const double t = (k == n) ? tf_grid : t0 + static_cast<double>(k) * Ts;
       smp.t = t;
@@ -423,7 +515,7 @@ class Simulation {
       smp.x = x;
       // the measurement sees the input acting just before t (left limit)
       plant_input_at(std::nextafter(t, -std::numeric_limits<double>::infinity()), u_plant);
-      smp.y_meas = measure(t, x, u_plant, smp.d);
+      measure_into(t, x, u_plant, smp.d, smp.y_meas);  // no allocation after the first sample
       add_noise(smp.y_meas);
       if (y_delayed_) {
         const std::size_t L = y_hist.size();
@@ -447,6 +539,7 @@ class Simulation {
       res.t_end = t;
       ++res.samples;
       if (k == n) break;
+      if (check) probe(t, t + Ts);
       detail::advance<Stepper>(rhs, t, t + Ts, x, h, scratch, bp);
       if (!validate::all_finite(x)) {
         res.status = RunStatus::nonfinite_state;
@@ -455,6 +548,10 @@ class Simulation {
       }
     }
     res.rejected_samples = loop_.rejected_samples();
+    if (check) {
+      res.t_suspected_discontinuity = mon->first();
+      res.suspected_discontinuities = mon->count();
+    }
     res.x = x;
     return res;
   }
@@ -470,6 +567,7 @@ class Simulation {
   void check_run(double t0, double tf, double h, const X& x0) const {
     validate::finite(t0, "t0");
     validate::require(std::isfinite(tf) && tf > t0, "tf", "must be finite and > t0");
+    validate::require(std::isfinite(tf - t0), "tf", "the span tf - t0 must be finite");
     validate::positive(h, "h");
     validate::require(h <= (tf - t0) * (1.0 + 1e-12), "h", "must not exceed the span tf - t0");
     validate::require((tf - t0) / h <= 1e10, "h", "is too small for the span (more than 1e10 steps)");
@@ -497,6 +595,15 @@ class Simulation {
   Y measure(double t, const X& x, const U& u, const D& d) const {
     if constexpr (std::is_same_v<Sensor, PlantOutput>) return Y(plant_.output(t, x, u, d));
     else return Y(sensor_(t, x, u, d));
+  }
+  // the same into y (a run-time-sized y of the right size is not reallocated)
+  void measure_into(double t, const X& x, const U& u, const D& d, Y& y) const {
+    auto assign = [&y](const auto& v) {
+      if constexpr (detail::is_eigen_v<std::decay_t<decltype(v)>>) y = v;
+      else y = Y(v);
+    };
+    if constexpr (std::is_same_v<Sensor, PlantOutput>) assign(plant_.output(t, x, u, d));
+    else assign(sensor_(t, x, u, d));
   }
   void add_noise(Y& y) {
     if (!noisy_) return;
@@ -535,8 +642,17 @@ class Simulation {
     return b;
   }
 
+  // every run starts from the configured state (taken at the first run), unless resume()
+  void begin_run() {
+    if (!configured_) configured_.emplace(detail::take_snapshot(loop_));
+    else if (!resume_) detail::restore_snapshot(loop_, *configured_);
+    resume_ = false;
+  }
+
   Plant plant_;
   LoopT loop_;
+  std::optional<detail::snapshot_t<LoopT>> configured_;
+  bool resume_ = false;
   Dist dist_;
   Ref ref_;
   Sensor sensor_;
@@ -546,6 +662,7 @@ class Simulation {
   bool y_delayed_ = false;
   Y noise_sigma_;
   bool noisy_ = false;
+  bool check_disc_ = false;  // check_discontinuities()
   std::uint64_t noise_seed_ = 0;
   std::mt19937_64 noise_gen_;
   std::normal_distribution<double> noise_dist_;
