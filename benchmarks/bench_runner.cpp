@@ -132,7 +132,7 @@ int main(int argc, char** argv) {
     auto loop = dobc::make_loop(dobc::make_dobc(obs, dobc::StateFeedback<1, 3>(Kx), Kd),
                                 dobc::saturation(-400.0, 400.0));
     auto sim = dobc::sim::simulate(mplant, loop, dobc::signals::step(0.5, 0.05),
-                                   [](double) { return Eigen::Vector3d::Zero().eval(); },
+                                   dobc::signals::smooth([](double) { return Eigen::Vector3d::Zero().eval(); }),
                                    [](double, const Eigen::Vector3d& x, const V1&, const V1&) { return x; });
     return sim.run_continuous(0.0, tf, h, Eigen::Vector3d::Zero(), [](const auto&) {}, 100).x(2);
   };

@@ -324,7 +324,7 @@ void integral_long_run(const ch08::Setup& su) {
   };
   const V2 r = su.r;
   auto sim = dobc::sim::simulate(Plant{}, ch08::make_integral_loop(su), ConstantW{},
-                                 [r](double) { return r; });
+                                 dobc::signals::smooth([r](double) { return r; }));
   X xf = X::Zero();
   double e1 = 0.0;
   sim.run_continuous(0.0, 40.0, 1e-2, su.x0, [&](const auto& s) {
@@ -343,10 +343,10 @@ double sampled_nominal_gap(const ch08::Setup& su, double Ts) {
   const V2 r = su.r;
   std::vector<V2> yb, yn;
   auto sb = dobc::sim::simulate(Plant{}, ch08::make_baseline_loop(su), ch08::Disturbance867{},
-                                [r](double) { return r; });
+                                dobc::signals::smooth([r](double) { return r; }));
   sb.run_sampled(0.0, 3.99, Ts, 10, su.x0, [&](const auto& s) { yb.push_back(s.x.template head<2>()); });
   auto sn = dobc::sim::simulate(Plant{}, ch08::make_ndobc_loop(su), ch08::Disturbance867{},
-                                [r](double) { return r; });
+                                dobc::signals::smooth([r](double) { return r; }));
   sn.run_sampled(0.0, 3.99, Ts, 10, su.x0, [&](const auto& s) { yn.push_back(s.x.template head<2>()); });
   double gap = 0.0;
   for (std::size_t i = 0; i < std::min(yb.size(), yn.size()); ++i)

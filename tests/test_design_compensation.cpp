@@ -91,9 +91,11 @@ int main() {
                              dobc_on ? Eigen::RowVector3d(Kd) : Eigen::RowVector3d::Zero());
     };
     auto run = [&](bool dobc_on, double& peak, Eigen::Vector3d& dhat_end) {
-      auto sim = dobc::sim::simulate(plant, dobc::make_loop(make_ctrl(dobc_on)), track_velocity,
-                                     [](double) { return Eigen::Vector3d::Zero().eval(); },
-                                     full_state);
+      // the velocity's kinks (the acceleration's jumps) and the jerk's: declared breakpoints
+      auto sim = dobc::sim::simulate(
+          plant, dobc::make_loop(make_ctrl(dobc_on)),
+          dobc::signals::with_breakpoints(track_velocity, {0.0, 0.5, 1.5, 2.0}),
+          dobc::signals::smooth([](double) { return Eigen::Vector3d::Zero().eval(); }), full_state);
       peak = 0.0;
       const auto res = sim.run_continuous(0.0, 8.0, 1e-4, Eigen::Vector3d::Zero(), [&](const auto& smp) {
         peak = std::max(peak, std::abs(smp.y(0)));

@@ -5,6 +5,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include <Eigen/Core>
 
@@ -68,6 +69,8 @@ struct Ramps {
   Output output(double, const State& x, const Input&, const Disturbance&) const { return x; }
 };
 }  // namespace
+
+void signal_breakpoints();  // at the end of the file (issue 27 item 14)
 
 int main() {
   // ---- signals
@@ -250,7 +253,7 @@ int main() {
     using U1 = Eigen::Matrix<double, 1, 1>;
     auto zero = dobc::law<U1, Y2, Y2>([](double, const Y2&, const Y2&) { return U1::Zero(); });
     auto sim = dobc::sim::simulate(Ramps{}, dobc::make_loop(zero), sig::constant(0.0),
-                                   [](double) { return Y2::Zero(); });
+                                   sig::smooth([](double) { return Y2::Zero(); }));
     sim.measurement_delay(Y2(0.0, 0.3));
     double worst = 0.0;
     long n = 0;
@@ -271,5 +274,90 @@ int main() {
     CHECK_THROWS_NAMING(sim.run_continuous(0.0, 1.0, 0.01, Y2::Zero(), [](const auto&) {}),
                         "measurement_delay");
   }
+  signal_breakpoints();
   return dobc_test::report("test_sim");
+}
+
+// ---- issue 27 item 14: every discontinuity is a breakpoint --------------------------------
+// A raw callable says how it treats breakpoints (smooth / with_breakpoints; a raw one does not
+// compile: tests/fail/runner_raw_callable.cpp), a delayed signal carries its breakpoints shifted
+// by the delay, and the optional check reports a jump hidden in smooth() at its time.
+void signal_breakpoints() {
+  auto jump = [](double t) { return t < 1.5 ? 0.0 : 1.0; };
+  static_assert(!sig::declares_breakpoints<decltype(jump)>);
+  static_assert(sig::declares_breakpoints<sig::Sine> && sig::declares_breakpoints<sig::Constant>);
+  static_assert(sig::declares_breakpoints<decltype(sig::smooth(jump))>);
+  {
+    const auto w = sig::with_breakpoints(jump, {3.0, 1.5, 1.5});  // sorted, repeats once
+    CHECK(w.breakpoints() == std::vector<double>({1.5, 3.0}));
+    CHECK(w.next_breakpoint(0.0) == 1.5 && w.next_breakpoint(1.5) == 3.0);
+    CHECK(std::isinf(w.next_breakpoint(3.0)));
+    CHECK(w(1.4) == 0.0 && w(1.5) == 1.0);
+    CHECK(std::isinf(sig::smooth(jump).next_breakpoint(0.0)) && sig::smooth(jump)(2.0) == 1.0);
+    CHECK_THROWS_NAMING(sig::with_breakpoints(jump, {1.0, std::nan("")}), "with_breakpoints.times");
+    // a delayed signal: value and breakpoints shifted by the dead time
+    const auto d = sig::delayed(sig::step(1.0, 2.0), 0.25);
+    CHECK(d.next_breakpoint(0.0) == 1.25 && std::isinf(d.next_breakpoint(1.25)));
+    CHECK(d(1.25) == 2.0 && d(std::nextafter(1.25, 0.0)) == 0.0);
+    CHECK_THROWS_NAMING(sig::delayed(sig::step(1.0, 2.0), -0.1), "delayed.theta");
+    CHECK(sig::delayed(sig::after(0.0, sig::sine(1.0, 1.0)), 0.5).next_breakpoint(0.0) == 0.5);
+    // a vector of signals: the values in channel order, the breakpoints of all
+    const auto v = sig::stacked(sig::step(1.0, 1.0), sig::delayed(sig::step(2.0, 1.0), 0.5),
+                                sig::constant(3.0));
+    CHECK(v(1.2) == Eigen::Vector3d(1.0, 0.0, 3.0) && v(2.5) == Eigen::Vector3d(1.0, 1.0, 3.0));
+    CHECK(v.next_breakpoint(0.0) == 1.0 && v.next_breakpoint(1.0) == 2.5);
+    CHECK(std::isinf(v.next_breakpoint(2.5)));
+  }
+  // x' = -x + d, u = 0, d a unit jump at tj (off the grid of h = 1e-3): exactly
+  // x(t) = 1 - e^{-(t - tj)} after tj
+  using U1 = Eigen::Matrix<double, 1, 1>;
+  const double tj = 0.50037, h = 1e-3, tf = 1.0;
+  const double x_exact = 1.0 - std::exp(-(tf - tj));
+  auto unit_jump = [tj](double t) { return t < tj ? 0.0 : 1.0; };
+  auto zero = [] {
+    return dobc::make_loop(
+        dobc::law<U1, U1, double>([](double, const U1&, double) { return U1::Zero(); }));
+  };
+  {
+    // declared: landed exactly, nothing suspected
+    auto sim = dobc::sim::simulate(Lag{}, zero(), sig::with_breakpoints(unit_jump, {tj}),
+                                   sig::constant(0.0));
+    sim.check_discontinuities(true);
+    const auto rc = sim.run_continuous(0.0, tf, h, Lag::State::Zero(), [](const auto&) {});
+    CHECK_NEAR(rc.x(0), x_exact, 1e-12);
+    CHECK(rc.suspected_discontinuities == 0 && std::isnan(rc.t_suspected_discontinuity));
+    const auto rs = sim.run_sampled(0.0, tf, 0.01, 10, Lag::State::Zero(), [](const auto&) {});
+    CHECK_NEAR(rs.x(0), x_exact, 1e-12);
+    CHECK(rs.suspected_discontinuities == 0 && std::isnan(rs.t_suspected_discontinuity));
+  }
+  {
+    // hidden in smooth(): integrated across (an O(h) error), and reported in the step that
+    // holds it, [t, t + h] with t <= tj <= t + h, both modes
+    auto sim = dobc::sim::simulate(Lag{}, zero(), sig::smooth(unit_jump), sig::constant(0.0));
+    const auto off = sim.run_continuous(0.0, tf, h, Lag::State::Zero(), [](const auto&) {});
+    CHECK(off.suspected_discontinuities == 0 && std::isnan(off.t_suspected_discontinuity));
+    CHECK(std::abs(off.x(0) - x_exact) > 1e-5);  // the jump integrated across
+    sim.check_discontinuities(true);
+    const auto rc = sim.run_continuous(0.0, tf, h, Lag::State::Zero(), [](const auto&) {});
+    std::printf("hidden jump at %.5f: suspected at %.5f (continuous, %ld step(s))\n", tj,
+                rc.t_suspected_discontinuity, rc.suspected_discontinuities);
+    CHECK(rc.suspected_discontinuities == 1);
+    CHECK(rc.t_suspected_discontinuity <= tj && rc.t_suspected_discontinuity >= tj - h * (1 + 1e-9));
+    CHECK(rc.x(0) == off.x(0));  // the check does not change the run
+    const auto rs = sim.run_sampled(0.0, tf, 0.01, 10, Lag::State::Zero(), [](const auto&) {});
+    std::printf("hidden jump at %.5f: suspected at %.5f (sampled, %ld step(s))\n", tj,
+                rs.t_suspected_discontinuity, rs.suspected_discontinuities);
+    CHECK(rs.suspected_discontinuities == 1);
+    CHECK(rs.t_suspected_discontinuity <= tj && rs.t_suspected_discontinuity >= tj - h * (1 + 1e-9));
+  }
+  {
+    // smooth signals (a sine, a declared step) are not reported, both modes
+    auto sim = dobc::sim::simulate(Lag{}, zero(), sig::sine(1.0, 5.0) + sig::step(0.3, 1.0),
+                                   sig::constant(0.0));
+    sim.check_discontinuities();
+    const auto rc = sim.run_continuous(0.0, 3.0, h, Lag::State::Zero(), [](const auto&) {});
+    const auto rs = sim.run_sampled(0.0, 3.0, 0.01, 10, Lag::State::Zero(), [](const auto&) {});
+    CHECK(rc.suspected_discontinuities == 0 && rs.suspected_discontinuities == 0);
+    CHECK(std::isnan(rc.t_suspected_discontinuity) && std::isnan(rs.t_suspected_discontinuity));
+  }
 }

@@ -41,8 +41,10 @@ int main() {
   auto loop = dobc::make_loop(dobc::make_arbitrary_degree_ndobc(ndo, design));
 
   const Eigen::Vector2d r(10.0, 20.0);
-  auto w = [](double t) { return t < 2.0 ? Eigen::Vector2d(0.0, 0.0) : Eigen::Vector2d(2.0, -3.0); };
-  auto sim = dobc::sim::simulate(plant, loop, w, [r](double) { return r; });
+  // a jump at 2 s: declared, so that the runner lands a step on it
+  auto w = dobc::signals::with_breakpoints(
+      [](double t) { return t < 2.0 ? Eigen::Vector2d(0.0, 0.0) : Eigen::Vector2d(2.0, -3.0); }, {2.0});
+  auto sim = dobc::sim::simulate(plant, loop, w, dobc::signals::smooth([r](double) { return r; }));
   Plant::State x = x0;
   sim.run_continuous(0.0, 8.0, 1e-3, x0, [&](const auto& s) { x = s.x; });
 

@@ -29,7 +29,7 @@ int main() {
     Eigen::Vector2d operator()(double) const { return Eigen::Vector2d::Zero(); }
   };
   // w = 1 from t = 6 s; the lumped disturbance f = e^x1 + w is mismatched (bd != bu)
-  auto sim = dobc::sim::simulate(P{}, loop, dobc::signals::step(6.0, 1.0), Zero{});
+  auto sim = dobc::sim::simulate(P{}, loop, dobc::signals::step(6.0, 1.0), dobc::signals::smooth(Zero{}));
   double y_end = 0.0, f_hat = 0.0, peak = 0.0;
   const auto res = sim.run_sampled(0.0, 12.0, Ts, 4, Eigen::Vector2d::Zero(), [&](const auto& s) {
     y_end = s.y(0);

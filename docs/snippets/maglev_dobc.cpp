@@ -29,7 +29,7 @@ int main() {
 
   // the whole state is measured (sensor map); the air gap zt - z is the plant's output
   auto full_state = [](double, const Eigen::Vector3d& x, const auto&, const auto&) { return x; };
-  auto zero_ref = [](double) { return Eigen::Vector3d::Zero().eval(); };
+  auto zero_ref = dobc::signals::smooth([](double) { return Eigen::Vector3d::Zero().eval(); });
   auto sim = dobc::sim::simulate(pl::MaglevNonlinear{}, loop, pl::maglev_track_input(), zero_ref,
                                  full_state);
   double peak = 0.0, late = 0.0;

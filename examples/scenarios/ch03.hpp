@@ -136,7 +136,8 @@ inline Trace run_constant(const Setup& su, double lambda, double T = 20.0) {
 inline Trace run_harmonic(const Setup& su, double T = 6.0) {
   const V2 xi0 = su.xi0;
   // ξ(t) = exp(A t) ξ(0) with A = [0 2; -2 0]: ξ1 = ξ1(0) cos 2t + ξ2(0) sin 2t
-  auto d = [xi0](double t) { return xi0(0) * std::cos(2.0 * t) + xi0(1) * std::sin(2.0 * t); };
+  auto d = dobc::signals::smooth(
+      [xi0](double t) { return xi0(0) * std::cos(2.0 * t) + xi0(1) * std::sin(2.0 * t); });
   return run(su, make_harmonic_ndo(), d, T);
 }
 

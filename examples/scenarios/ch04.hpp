@@ -68,7 +68,8 @@ auto estimation_only(Observer obs) {
 // The disturbances, as signals (their jumps are breakpoints of the runner).
 inline const dobc::signals::Square square_wave = dobc::signals::square(1.0, 0.5);
 inline const dobc::signals::Sawtooth sawtooth = dobc::signals::sawtooth(-0.5, 1.5, 0.5);
-inline double high_order(double t) { return 0.6 * t - 0.35 * t * t; }
+// a polynomial: declared smooth (a raw callable must say how it treats breakpoints)
+inline const auto high_order = dobc::signals::smooth([](double t) { return 0.6 * t - 0.35 * t * t; });
 
 struct Trace {
   dobc::sim::Log log{"d", "dhat"};

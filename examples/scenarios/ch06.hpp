@@ -122,6 +122,7 @@ struct FullState {  // sensor of the baseline: the whole state is measured
 };
 struct ZeroReference {
   V2 operator()(double) const { return V2::Zero(); }
+  double next_breakpoint(double) const { return dobc::signals::never; }  // smooth (constant)
 };
 
 inline auto disturbance(const Setup& su) { return dobc::signals::step(su.t_step, su.w_step); }

@@ -108,7 +108,7 @@ Trace run_loop(const Setup& su, LoopT loop, double T) {
   Trace tr;
   const V2 r = su.r;
   auto sim = dobc::sim::simulate(Plant{}, std::move(loop), Disturbance867{},
-                                 [r](double) { return r; });
+                                 dobc::signals::smooth([r](double) { return r; }));
   sim.run_continuous(0.0, T, su.h, su.x0, [&](const auto& s) {
     const V2 dh = disturbance_estimate_of(s.loop->controller());
     tr.log.record(s.t, {s.x(0), s.x(1), s.u(0), s.u(1), s.d(0), s.d(1), dh(0), dh(1)});

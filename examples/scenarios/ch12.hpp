@@ -139,6 +139,7 @@ struct FullState {  // sensor: the whole state x is measured (Fig. 12.2)
 };
 struct ZeroReference {
   V3 operator()(double) const { return V3::Zero(); }
+  double next_breakpoint(double) const { return dobc::signals::never; }  // smooth (constant)
 };
 template <class C>
 auto estimate_of(const C& c, int) -> decltype(V3(c.disturbance_estimate())) {

@@ -15,7 +15,7 @@ int main() {
                               Eigen::Vector2d(0, 1), Eigen::RowVector2d(0, 10));
   auto ctrl = dobc::make_dobc(obs, dobc::StateFeedback<1, 2>(Eigen::RowVector2d(-1, -1)), -1.0);
   auto sim = dobc::sim::simulate(P{}, dobc::make_loop(ctrl), dobc::signals::constant(0.0),
-                                 [](double) { return Eigen::Vector2d::Zero().eval(); });
+                                 dobc::signals::smooth([](double) { return Eigen::Vector2d::Zero().eval(); }));
   (void)sim;
   return 0;
 }
