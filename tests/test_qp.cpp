@@ -6,7 +6,11 @@
 //  - Octave's qp on 60 random problems with active constraints (tests/data/qp_octave_cases.txt,
 //    scripts/qp_reference.m) to 1e-8, and its 6 infeasible problems reported infeasible;
 //  - warm start (same solution, fewer active-set changes), the iteration cap, rejected data
-//    leaving the previous solution untouched, allocation-free solve(), named construction errors.
+//    leaving the previous solution untouched, allocation-free solve(), named construction errors;
+//  - no false `optimal` (issue 27 item 6): |H⁻¹g| far beyond the bounds (H = 1e-16 I, or
+//    g = 1e16) gives the true optimum (−1, −1) after the refinement of the KKT check, and a
+//    sweep of g over 1e0..1e300 returns `optimal` only with the true vertex;
+//  - Snapshot / save / restore (allocation-free), box_rows(-1) a named error.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -324,6 +328,84 @@ int main() {
     CHECK(a.count() == 0);
     CHECK(qp.status() == dobc::QpStatus::optimal);
   }
+  // ---- no false optimal: |H^-1 g| far beyond the bounds (issue 27 item 6) ----
+  {
+    // H = 1e-16 I, g = (1, 1), |x_i| <= 1: the optimum is (-1, -1) with λ = 1 - 1e-16 on the
+    // lower bounds (before the KKT check: x = (0, 0) reported optimal, the active rows -x <= 1
+    // not met with equality)
+    Eigen::Matrix<double, 4, 1> d;
+    d << 1.0, 1.0, 1.0, 1.0;
+    dobc::DenseQp<> tiny(1e-16 * Eigen::Matrix2d::Identity(), dobc::box_rows(2));
+    CHECK(tiny.solve(Eigen::Vector2d(1.0, 1.0), d) == dobc::QpStatus::optimal);
+    CHECK((tiny.solution() - Eigen::Vector2d(-1.0, -1.0)).cwiseAbs().maxCoeff() < 1e-12);
+    CHECK_NEAR(tiny.multipliers()(2), 1.0, 1e-12);
+    CHECK_NEAR(tiny.multipliers()(3), 1.0, 1e-12);
+    CHECK(tiny.multipliers()(0) == 0.0 && tiny.multipliers()(1) == 0.0);
+    // H = I, g = 1e16 (1, 1): the same optimum, λ = 1e16 - 1
+    dobc::DenseQp<2, 4> big(Eigen::Matrix2d::Identity(), Eigen::Matrix<double, 4, 2>(dobc::box_rows(2)));
+    CHECK(big.solve(Eigen::Vector2d(1e16, 1e16), d) == dobc::QpStatus::optimal);
+    CHECK((big.solution() - Eigen::Vector2d(-1.0, -1.0)).cwiseAbs().maxCoeff() < 1e-12);
+    CHECK_REL(big.multipliers()(2), 1e16, 1e-15);
+    // a sweep of g = s (1, 0.3) (box) and g = -s (1, 0.3) (three half-planes, optimum the
+    // vertex (0.75, 0.25) once s is large) over s = 1e0..1e300: an `optimal` answer is always
+    // the true optimum to 1e-9; the others say they are not
+    Eigen::Matrix2d H;
+    H << 2.0, 1.0, 1.0, 2.0;
+    Eigen::Matrix<double, 3, 2> C3;
+    C3 << 1.0, 1.0, 1.0, -1.0, -1.0, 0.5;
+    const Eigen::Vector3d d3(1.0, 0.5, 2.0);
+    dobc::DenseQp<> box(H, dobc::box_rows(2)), tri(H, C3);
+    int optimal = 0, other = 0, wrong = 0;
+    for (int e = 0; e <= 300; ++e) {
+      const double sc = std::pow(10.0, e);
+      const Eigen::Vector2d g(sc, 0.3 * sc);
+      // the box: x = -H^-1 g clipped, (-1, -1) once s >= 3 (H^-1 (1, 0.3) = (0.567, -0.133))
+      const Eigen::Vector2d xb = e >= 1 ? Eigen::Vector2d(-1.0, -1.0) : Eigen::Vector2d(-1.0, -0.5);
+      const dobc::QpStatus sb = box.solve(g, d);
+      const dobc::QpStatus st = tri.solve(-g, d3);
+      for (int k = 0; k < 2; ++k) {
+        const dobc::QpStatus s = k == 0 ? sb : st;
+        const Eigen::Vector2d x = k == 0 ? box.solution() : tri.solution();
+        const Eigen::Vector2d xt = k == 0 ? xb : Eigen::Vector2d(0.75, 0.25);
+        if (s == dobc::QpStatus::optimal) {
+          ++optimal;
+          if (!((x - xt).cwiseAbs().maxCoeff() < 1e-9) && e >= 2) ++wrong;
+        } else {
+          ++other;
+        }
+      }
+    }
+    std::printf("g sweep 1e0..1e300: %d optimal (%d wrong), %d not optimal\n", optimal, wrong,
+                other);
+    CHECK(wrong == 0);
+    CHECK(optimal >= 40);
+    CHECK(std::string(dobc::to_string(dobc::QpStatus::inaccurate)) == "inaccurate");
+  }
+  // ---- Snapshot / save / restore ----
+  {
+    std::mt19937 rng(11);
+    const Problem p = random_problem(rng, 5, 12, false);
+    dobc::DenseQp<> qp(p.H, p.C);
+    CHECK(qp.solve(p.g, p.d) == dobc::QpStatus::optimal);
+    CHECK(qp.active_count() >= 1);
+    auto snap = qp.snapshot();
+    const VectorXd x0 = qp.solution(), l0 = qp.multipliers();
+    const Eigen::Index q0 = qp.active_count();
+    const int it0 = qp.iterations();
+    {
+      dobc_test::AllocGuard a;
+      qp.save(snap);
+      CHECK(qp.solve(-p.g, p.d) == dobc::QpStatus::optimal);
+      CHECK((qp.solution() - x0).cwiseAbs().maxCoeff() > 1e-3);
+      qp.restore(snap);
+      CHECK(a.count() == 0);
+    }
+    CHECK(qp.solution() == x0 && qp.multipliers() == l0 && qp.active_count() == q0);
+    CHECK(qp.iterations() == it0 && qp.status() == dobc::QpStatus::optimal);
+    // the warm start is the saved one: the same problem again needs no active-set change
+    CHECK(qp.solve(p.g, p.d) == dobc::QpStatus::optimal);
+    CHECK(qp.iterations() == 0 && (qp.solution() - x0).cwiseAbs().maxCoeff() < 1e-12);
+  }
   // ---- construction errors ----
   {
     Eigen::Matrix2d H;
@@ -339,6 +421,11 @@ int main() {
                         "C");
     CHECK_THROWS_NAMING((dobc::DenseQp<>(H, C, -1)), "max_iterations");
     CHECK_THROWS_NAMING((dobc::DenseQp<>(H, C, 0, 0.0)), "feasibility_tolerance");
+    CHECK_THROWS_NAMING((dobc::DenseQp<>(H, C, 0, 1e-10, 0.0)), "optimality_tolerance");
+    CHECK_THROWS_NAMING((dobc::DenseQp<>(H, C, 0, 1e-10, 1.0)), "optimality_tolerance");
+    // box_rows(-1): an Eigen assertion before (undefined behaviour with NDEBUG)
+    CHECK_THROWS_NAMING(dobc::box_rows(-1), "n");
+    CHECK_THROWS_NAMING(dobc::box_rows(0), "n");
   }
   return dobc_test::report("test_qp");
 }

@@ -21,6 +21,20 @@
 /// constant products H^-1 C^T and C H^-1 C^T are formed once at construction, so an iteration
 /// costs one Cholesky factorisation of S (|W| <= n rows) and O(n m) work.
 ///
+/// Certificate: an answer is reported `optimal` only after a check of the KKT conditions of the
+/// final (x, λ) (the scaled residuals below; `optimality_tolerance` τ_o, `feasibility_tolerance`
+/// τ_f):
+///  - stationarity, H^-1-scaled (independent of H's condition number):
+///    ‖x + H^-1 (g + Cᵀλ)‖∞ <= τ_o (‖x‖∞ + ‖H^-1 g‖∞ + Σ_i λ_i ‖H^-1 c_i‖∞);
+///  - primal feasibility: c_iᵀx − d_i <= τ_f (1 + |d_i|) for every row;
+///  - complementarity: every active row (λ_i > 0 allowed only there) holds with equality,
+///    |c_iᵀx − d_i| <= τ_f (1 + |d_i|);
+///  - dual feasibility: λ_i >= −τ_o max_j λ_j on the active rows (λ = 0 on the others).
+/// When the check fails (the iterate lost its accuracy to cancellation: |H^-1 g| far beyond the
+/// bounds) one step of iterative refinement on the active set corrects (x, λ) and the iteration
+/// continues from the corrected point, at most twice per solve; an answer that still fails is
+/// reported `inaccurate`, never `optimal`.
+///
 /// Warm start: solve() starts from the active set of the previous optimal solve (its multipliers
 /// recomputed for the new g, d; negative ones dropped), which is what consecutive MPC problems
 /// share. Real time: after construction solve() allocates nothing (fixed or Eigen::Dynamic
@@ -29,8 +43,10 @@
 /// data are rejected (QpStatus::rejected_nonfinite / rejected_size) and leave the previous
 /// solution and active set untouched. (tests/test_qp.cpp: closed forms, brute-force
 /// enumeration of active sets, Octave's `qp` on random problems.)
+#include <algorithm>
 #include <cmath>
 #include <limits>
+#include <string>
 
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
@@ -40,12 +56,17 @@
 namespace dobc {
 
 /// How a QP solve ended.
-///  - `optimal`: the KKT conditions hold (primal feasible to the tolerance, λ >= 0).
+///  - `optimal`: the KKT conditions were checked and hold to the tolerances (file comment:
+///    stationarity, primal feasibility, complementarity, λ >= 0).
 ///  - `infeasible`: no x satisfies C x <= d (the dual is unbounded); solution() is the last
 ///    iterate, not feasible.
 ///  - `max_iterations`: the cap was reached; solution() is the last (dual feasible, primal
 ///    infeasible) iterate.
-///  - `numerical_failure`: the active set's matrix S lost positive definiteness.
+///  - `numerical_failure`: the active set's matrix S lost positive definiteness, or −H^-1 g
+///    overflowed.
+///  - `inaccurate`: the iteration ended, but its answer fails the KKT check even after
+///    iterative refinement (rounding swamped it: |H^-1 g| far beyond the bounds); solution()
+///    is that answer, not optimal and possibly not feasible.
 ///  - `rejected_nonfinite`, `rejected_size`: bad g or d; nothing was changed.
 enum class QpStatus {
   optimal,
@@ -53,7 +74,8 @@ enum class QpStatus {
   max_iterations,
   numerical_failure,
   rejected_nonfinite,
-  rejected_size
+  rejected_size,
+  inaccurate
 };
 
 /// @return a short name of the status ("optimal", "infeasible", ...); never throws
@@ -65,6 +87,7 @@ inline const char* to_string(QpStatus s) noexcept {
     case QpStatus::numerical_failure: return "numerical_failure";
     case QpStatus::rejected_nonfinite: return "rejected_nonfinite";
     case QpStatus::rejected_size: return "rejected_size";
+    case QpStatus::inaccurate: return "inaccurate";
   }
   return "unknown";
 }
@@ -87,14 +110,19 @@ class DenseQp {
   /// @param H symmetric positive definite Hessian, n x n
   /// @param C constraint matrix, m x n (m = 0 allowed: an unconstrained QP)
   /// @param max_iterations cap on active-set changes per solve (>= 1; 0 picks 5 (n + m) + 10)
-  /// @param feasibility_tolerance a constraint counts as violated when
-  ///        c_iᵀx − d_i > tol (1 + |d_i|) (> 0, finite; 1e-10 by default)
+  /// @param feasibility_tolerance τ_f: a constraint counts as violated when
+  ///        c_iᵀx − d_i > τ_f (1 + |d_i|), and an active one must hold with equality to the
+  ///        same tolerance (> 0, finite; 1e-10 by default)
+  /// @param optimality_tolerance τ_o: the relative tolerance of the stationarity and
+  ///        dual-feasibility checks of an `optimal` answer (file comment; in (0, 1), 1e-9 by
+  ///        default)
   /// @throws dobc::invalid_argument naming "H" (not square, not finite, not symmetric to
   ///         1e-10 relative, or not positive definite), "C" (wrong column count or not
-  ///         finite), "max_iterations" (negative) or "feasibility_tolerance"
+  ///         finite), "max_iterations" (negative), "feasibility_tolerance" or
+  ///         "optimality_tolerance"
   template <class DH, class DC>
   DenseQp(const Eigen::MatrixBase<DH>& H, const Eigen::MatrixBase<DC>& C, int max_iterations = 0,
-          double feasibility_tolerance = 1e-10) {
+          double feasibility_tolerance = 1e-10, double optimality_tolerance = 1e-9) {
     validate::square(H, "H");
     validate::finite(H, "H");
     n_ = H.rows();
@@ -110,6 +138,8 @@ class DenseQp {
     validate::require(max_iterations >= 0, "max_iterations", "must be >= 0");
     validate::require(std::isfinite(feasibility_tolerance) && feasibility_tolerance > 0.0,
                       "feasibility_tolerance", "must be finite and > 0");
+    validate::require(optimality_tolerance > 0.0 && optimality_tolerance < 1.0,
+                      "optimality_tolerance", "must be in (0, 1)");
     m_ = C.rows();
     H_ = H;
     C_.setZero(m_, n_);
@@ -124,12 +154,15 @@ class DenseQp {
     Hinv_ = 0.5 * (Hinv_ + Hinv_.transpose()).eval();
     HinvCt_.setZero(n_, m_);
     G_.setZero(m_, m_);
+    hinvct_norm_.setZero(m_);
     if (m_ > 0) {
       HinvCt_.noalias() = Hinv_ * C_.transpose();
       G_.noalias() = C_ * HinvCt_;
+      for (Eigen::Index i = 0; i < m_; ++i) hinvct_norm_(i) = HinvCt_.col(i).cwiseAbs().maxCoeff();
     }
     max_iter_ = max_iterations > 0 ? max_iterations : static_cast<int>(5 * (n_ + m_) + 10);
     tol_ = feasibility_tolerance;
+    opt_tol_ = optimality_tolerance;
     x_ = Vector::Zero(n_);
     lambda_ = ConstraintVector::Zero(m_);
     active_ = Eigen::Matrix<int, N, 1>::Constant(n_, -1);
@@ -139,6 +172,48 @@ class DenseQp {
     dlam_ = Vector::Zero(n_);
     lam_w_ = Vector::Zero(n_);
     dx_ = Vector::Zero(n_);
+    hg_ = Vector::Zero(n_);
+    res_s_ = Vector::Zero(n_);
+    res_a_ = Vector::Zero(n_);
+  }
+
+  /// The run-time state of the solver (docs/design.md, "The run-time contract", item 3): the
+  /// newest solution, multipliers, active set (the warm start), status and iteration count.
+  struct Snapshot {
+    Vector x, lam_w;
+    ConstraintVector lambda;
+    Eigen::Matrix<int, N, 1> active;
+    Eigen::Index q = 0;
+    int iterations = 0;
+    QpStatus last = QpStatus::optimal;
+  };
+  /// @return a snapshot of the current run-time state (sized for this solver; may allocate)
+  Snapshot snapshot() const {
+    Snapshot s;
+    save(s);
+    return s;
+  }
+  /// @param s overwritten with the current run-time state (no allocation into a snapshot of
+  ///          this solver); never throws
+  void save(Snapshot& s) const noexcept {
+    s.x = x_;
+    s.lam_w = lam_w_;
+    s.lambda = lambda_;
+    s.active = active_;
+    s.q = q_;
+    s.iterations = iterations_;
+    s.last = last_;
+  }
+  /// @param s a snapshot of this solver (from snapshot() / save()); the solution, multipliers,
+  ///          active set, status and iteration count become those saved; never throws
+  void restore(const Snapshot& s) noexcept {
+    x_ = s.x;
+    lam_w_ = s.lam_w;
+    lambda_ = s.lambda;
+    active_ = s.active;
+    q_ = s.q;
+    iterations_ = s.iterations;
+    last_ = s.last;
   }
 
   /// Solves for the linear term g and the bounds d, warm-started from the previous optimal
@@ -180,7 +255,9 @@ class DenseQp {
     // x = -H^-1 (g + C_W^T λ_W)
     x_.noalias() = -Hinv_ * g;
     for (Eigen::Index a = 0; a < q_; ++a) x_ -= lam_w_(a) * HinvCt_.col(active_(a));
+    if (!validate::all_finite(x_)) return finish(QpStatus::numerical_failure);  // overflow
 
+    int refinements = 0;
     for (;;) {
       // the most violated constraint (relative to 1 + |d_i|)
       Eigen::Index p = -1;
@@ -191,7 +268,12 @@ class DenseQp {
         const double scaled = v / (1.0 + std::abs(d(i)));
         if (scaled > tol_ && scaled > worst) worst = scaled, p = i, vp = v;
       }
-      if (p < 0) return finish(QpStatus::optimal);
+      if (p < 0) {  // no violated row: certify the KKT point (file comment), else refine it
+        if (certified(g, d)) return finish(QpStatus::optimal);
+        if (refinements >= 2 || !refine()) return finish(QpStatus::inaccurate);
+        ++refinements;
+        continue;  // the corrected x may violate an inactive row: the iteration resumes
+      }
       double lam_p = 0.0;
       for (;;) {  // raise λ_p until p is active (full step) or a multiplier hits 0 (drop)
         if (iterations_ >= max_iter_) return finish(QpStatus::max_iterations);
@@ -257,6 +339,10 @@ class DenseQp {
   int iterations() const noexcept { return iterations_; }
   /// @return the status of the newest solve (optimal before the first); never throws
   QpStatus status() const noexcept { return last_; }
+  /// @return τ_f, the feasibility tolerance; never throws
+  double feasibility_tolerance() const noexcept { return tol_; }
+  /// @return τ_o, the optimality tolerance; never throws
+  double optimality_tolerance() const noexcept { return opt_tol_; }
   /// @return n, the number of variables; never throws
   Eigen::Index variables() const noexcept { return n_; }
   /// @return m, the number of constraints; never throws
@@ -273,6 +359,51 @@ class DenseQp {
     if (s != QpStatus::optimal) q_ = 0;  // do not warm-start from a failed solve
     last_ = s;
     return s;
+  }
+  // The KKT check of the iterate (file comment). Leaves res_s_ = x + H^-1 (g + C_W^T λ_W) and
+  // res_a_ = C_W x - d_W for refine(). Inactive rows were checked by the caller's scan of the
+  // same x. O(n^2 + n q).
+  template <class DG, class DD>
+  bool certified(const Eigen::MatrixBase<DG>& g, const Eigen::MatrixBase<DD>& d) noexcept {
+    hg_.noalias() = Hinv_ * g;
+    double scale = x_.cwiseAbs().maxCoeff() + hg_.cwiseAbs().maxCoeff(), lam_max = 0.0;
+    res_s_ = x_ + hg_;
+    for (Eigen::Index a = 0; a < q_; ++a) {
+      const int j = active_(a);
+      res_s_ += lam_w_(a) * HinvCt_.col(j);
+      scale += std::abs(lam_w_(a)) * hinvct_norm_(j);
+      lam_max = std::max(lam_max, lam_w_(a));
+    }
+    bool ok = validate::all_finite(res_s_) && res_s_.cwiseAbs().maxCoeff() <= opt_tol_ * scale;
+    for (Eigen::Index a = 0; a < q_; ++a) {
+      const int j = active_(a);
+      res_a_(a) = C_.row(j).dot(x_) - d(j);
+      ok = ok && std::abs(res_a_(a)) <= tol_ * (1.0 + std::abs(d(j))) &&
+           lam_w_(a) >= -opt_tol_ * lam_max;
+    }
+    return ok;
+  }
+  // One step of iterative refinement of the KKT system on the active set W, from the residuals
+  // of certified(): δλ = S^-1 (r_W - C_W s), δx = -s - H^-1 C_W^T δλ (s = res_s_, r_W =
+  // res_a_). False if S is not positive definite, the result is not finite or a multiplier
+  // becomes negative beyond the tolerance (tiny negative ones are set to 0).
+  bool refine() noexcept {
+    for (Eigen::Index a = 0; a < q_; ++a)
+      rhs_(a) = res_a_(a) - C_.row(active_(a)).dot(res_s_);
+    if (!factor_and_solve(rhs_, dlam_)) return false;
+    x_ -= res_s_;
+    double lam_max = 0.0;
+    for (Eigen::Index a = 0; a < q_; ++a) {
+      x_ -= dlam_(a) * HinvCt_.col(active_(a));
+      lam_w_(a) += dlam_(a);
+      lam_max = std::max(lam_max, lam_w_(a));
+    }
+    if (!validate::all_finite(x_) || !validate::all_finite(lam_w_.head(q_))) return false;
+    for (Eigen::Index a = 0; a < q_; ++a) {
+      if (lam_w_(a) < -opt_tol_ * lam_max) return false;
+      if (lam_w_(a) < 0.0) lam_w_(a) = 0.0;
+    }
+    return true;
   }
   // removes the a-th active constraint (and its entry of lam)
   void remove_at(Eigen::Index a, Vector& lam) noexcept {
@@ -321,21 +452,24 @@ class DenseQp {
   ConstraintMatrix C_;
   Eigen::Matrix<double, N, M> HinvCt_;
   Eigen::Matrix<double, M, M> G_;
-  Vector x_, rhs_, dlam_, lam_w_, dx_;
-  ConstraintVector lambda_;
+  Vector x_, rhs_, dlam_, lam_w_, dx_, hg_, res_s_, res_a_;
+  ConstraintVector lambda_, hinvct_norm_;
   Eigen::Matrix<int, N, 1> active_;
   Eigen::Matrix<int, M, 1> in_set_;
   int max_iter_ = 0, iterations_ = 0;
-  double tol_ = 1e-10;
+  double tol_ = 1e-10, opt_tol_ = 1e-9;
   bool warm_ = true;
   QpStatus last_ = QpStatus::optimal;
 };
 
 /// The rows of a bound lb <= x <= ub as C x <= d: C = [I; -I], d = [ub; -lb].
-/// @param n the number of variables
-/// @return C (2n x n); never throws except std::bad_alloc
+/// @param n the number of variables (>= 1)
+/// @return C (2n x n)
+/// @throws dobc::invalid_argument naming "n" (n < 1 or 2n not representable); std::bad_alloc
 template <int = 0>
 Eigen::MatrixXd box_rows(Eigen::Index n) {
+  validate::require(n >= 1 && n <= std::numeric_limits<Eigen::Index>::max() / 4, "n",
+                    "the number of variables must be >= 1, got " + std::to_string(n));
   Eigen::MatrixXd C(2 * n, n);
   C << Eigen::MatrixXd::Identity(n, n), -Eigen::MatrixXd::Identity(n, n);
   return C;
