@@ -109,7 +109,7 @@ int main(int argc, char** argv) {
   const double tf = h * static_cast<double>(steps);
   // Ch.1: plant (1.1) + DO (2.22) + law (1.16), state [x; z], d = 2 from 1 s
   auto run1 = [&] {
-    dobc::LinearDo<1, 1, 1> obs(V1(-a), V1(1.0), V1(1.0), V1(l));
+    dobc::LinearDo<1, 1, 1> obs(V1(-a), V1(1.0), V1(1.0), V1(l), 0.0);  // continuous form
     obs.initialize(V1::Zero());
     auto sim = dobc::sim::simulate(dobc::plants::FirstOrder(), dobc::make_loop(dobc::basic_dobc(k, a, obs)),
                                    dobc::signals::step(1.0, 2.0), dobc::signals::constant(r));
@@ -127,7 +127,7 @@ int main(int argc, char** argv) {
   // (6 entries), the rail velocity d = 0.05 m/s from 0.5 s.
   const dobc::plants::MaglevLinear mplant;
   auto runm = [&] {
-    dobc::LinearDo<3, 1, 3> obs(m.A, m.Bu, m.Bld, L);
+    dobc::LinearDo<3, 1, 3> obs(m.A, m.Bu, m.Bld, L, 0.0);  // continuous form
     obs.initialize(Eigen::Vector3d::Zero());
     auto loop = dobc::make_loop(dobc::make_dobc(obs, dobc::StateFeedback<1, 3>(Kx), Kd),
                                 dobc::saturation(-400.0, 400.0));

@@ -85,7 +85,7 @@ int main(int argc, char** argv) try {
   {
     const auto log = ch02::fig_2_9();
     dobc::sim::write_csv(dir + "/fig_2_9.csv", log);
-    const auto eso = dobc::LinearEso<2>::bandwidth(10.0, 1.0);
+    const auto eso = dobc::LinearEso<2>::bandwidth(10.0, 1.0, 0.0);  // gains only
     sum.add("fig2_9.beta1", eso.gains()(0));
     sum.add("fig2_9.beta2", eso.gains()(1));
     sum.add("fig2_9.beta3", eso.gains()(2));

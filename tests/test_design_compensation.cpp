@@ -85,7 +85,7 @@ int main() {
     auto full_state = [](double, const Eigen::Vector3d& x, const Plant::Input&,
                          const Plant::Disturbance&) { return x; };
     auto make_ctrl = [&](bool dobc_on) {
-      dobc::LinearDo<3, 1, 3> obs(m.A, m.Bu, m.Bld, L);
+      dobc::LinearDo<3, 1, 3> obs(m.A, m.Bu, m.Bld, L, 0.0);  // continuous form
       obs.initialize(Eigen::Vector3d::Zero());
       return dobc::make_dobc(obs, dobc::StateFeedback<1, 3>(Kx),
                              dobc_on ? Eigen::RowVector3d(Kd) : Eigen::RowVector3d::Zero());

@@ -6,6 +6,7 @@
 // step response of Q Gn+ (zero steady-state error, all-pass undershoot); the fractional-delay
 // u path of the FOPDT DOB (Chapter 10 numbers) exact at the samples; rejection; no allocation.
 #include <cmath>
+#include <cstdio>
 #include <complex>
 #include <limits>
 #include <vector>
@@ -87,21 +88,21 @@ int main() {
   // ---- the relative-degree rule and the other Q checks
   {
     const auto gn2 = make_tf({1}, {1, 3, 2});  // relative degree 2
-    CHECK_THROWS_NAMING(dobc::FrequencyDob<>(gn2, dobc::q_binomial(1, 0.1)), "q");
-    dobc::FrequencyDob<> ok(gn2, dobc::q_binomial(2, 0.1));
+    CHECK_THROWS_NAMING(dobc::FrequencyDob<>(gn2, dobc::q_binomial(1, 0.1), 0.0), "q");
+    dobc::FrequencyDob<> ok(gn2, dobc::q_binomial(2, 0.1), 0.0);
     CHECK(ok.y_path().is_proper());
-    CHECK_THROWS_NAMING(dobc::FrequencyDob<>(gn_2_10(), make_tf({2}, {0.1, 1})), "q");       // Q(0) = 2
-    CHECK_THROWS_NAMING(dobc::FrequencyDob<>(gn_2_10(), make_tf({0.1, 1}, {0.1, 1})), "q");  // biproper
-    CHECK_THROWS_NAMING(dobc::FrequencyDob<>(gn_2_10(), make_tf({-1}, {-1, 1})), "q");       // unstable
-    CHECK_THROWS_NAMING(dobc::FrequencyDob<>(make_tf({1, 0}, {1, 2, 1}), dobc::q_binomial(1, 0.1)), "gn");
-    CHECK_THROWS_NAMING((dobc::FrequencyDob<1, 1>(gn_2_10(), dobc::q_binomial(1, 0.1))), "gn");
+    CHECK_THROWS_NAMING(dobc::FrequencyDob<>(gn_2_10(), make_tf({2}, {0.1, 1}), 0.0), "q");       // Q(0) = 2
+    CHECK_THROWS_NAMING(dobc::FrequencyDob<>(gn_2_10(), make_tf({0.1, 1}, {0.1, 1}), 0.0), "q");  // biproper
+    CHECK_THROWS_NAMING(dobc::FrequencyDob<>(gn_2_10(), make_tf({-1}, {-1, 1}), 0.0), "q");       // unstable
+    CHECK_THROWS_NAMING(dobc::FrequencyDob<>(make_tf({1, 0}, {1, 2, 1}), dobc::q_binomial(1, 0.1), 0.0), "gn");
+    CHECK_THROWS_NAMING((dobc::FrequencyDob<1, 1>(gn_2_10(), dobc::q_binomial(1, 0.1), 0.0)), "gn");
     CHECK_THROWS_NAMING(dobc::FrequencyDob<>(gn_2_10(), dobc::q_binomial(1, 0.1), -1.0), "Ts");
   }
 
   // ---- Figure 2.2: the realised observer's d_l -> d_hat response is Q, so
   // |1 - Q(jw)| = l w / sqrt(1 + l^2 w^2) for Q = 1/(l s + 1), and u does not reach d_hat.
   for (double lam : {2.0, 0.2, 0.02}) {
-    dobc::FrequencyDob<2, 1> dob(gn_2_10(), dobc::q_binomial(1, lam));
+    dobc::FrequencyDob<2, 1> dob(gn_2_10(), dobc::q_binomial(1, lam), 0.0);
     for (double w : {0.01, 0.3, 1.0, 10.0, 100.0}) {
       const std::complex<double> gn = gn_2_10().evaluate({0.0, w});
       const std::complex<double> py = dobc::lti::freqresp(dob.y_filter(), w);
@@ -117,7 +118,7 @@ int main() {
   // d_l -> d_hat is still exactly Q = 1/(lambda s + 1)^2
   {
     const auto gn2 = make_tf({3}, {1, 1, -2});  // 3/((s + 2)(s - 1)): unstable plant
-    dobc::FrequencyDob<2, 2> dob(gn2, dobc::q_binomial(2, 0.1));
+    dobc::FrequencyDob<2, 2> dob(gn2, dobc::q_binomial(2, 0.1), 0.0);
     for (double w : {0.1, 1.0, 10.0, 100.0}) {
       const std::complex<double> h = dobc::lti::freqresp(dob.y_filter(), w) * gn2.evaluate({0.0, w});
       const std::complex<double> q = 1.0 / ((std::complex<double>(1.0, 0.1 * w)) * std::complex<double>(1.0, 0.1 * w));
@@ -139,9 +140,9 @@ int main() {
                              0.880797843457, 0.525479816438, 0.161801122051};
     const double ref2[] = {0.047288404405, 0.172482254828, 0.534338080013,
                            1.003339458589, 0.328159440413, 0.931551111531};
-    const auto e02 = run_2_10_continuous(dobc::FrequencyDob<2, 1>(gn_2_10(), dobc::q_binomial(1, 0.2)), ts);
-    const auto e002 = run_2_10_continuous(dobc::FrequencyDob<>(gn_2_10(), dobc::q_binomial(1, 0.02)), ts);
-    const auto e2 = run_2_10_continuous(dobc::FrequencyDob<2, 1>(gn_2_10(), dobc::q_binomial(1, 2.0)), ts);
+    const auto e02 = run_2_10_continuous(dobc::FrequencyDob<2, 1>(gn_2_10(), dobc::q_binomial(1, 0.2), 0.0), ts);
+    const auto e002 = run_2_10_continuous(dobc::FrequencyDob<>(gn_2_10(), dobc::q_binomial(1, 0.02), 0.0), ts);
+    const auto e2 = run_2_10_continuous(dobc::FrequencyDob<2, 1>(gn_2_10(), dobc::q_binomial(1, 2.0), 0.0), ts);
     for (std::size_t i = 0; i < ts.size(); ++i) {
       CHECK_NEAR(e02[i], ref02[i], 1e-6);
       CHECK_NEAR(e002[i], ref002[i], 1e-6);
@@ -427,7 +428,7 @@ int main() {
       CHECK(dob.step(0.2, 250.0, 9.98 * 250.0) == dobc::StepStatus::rejected_sample_time);
     }
     {
-      dobc::FrequencyDob<2, 2> c(gn, dobc::q_binomial(1, 0.2));  // Ts = 0: continuous only
+      dobc::FrequencyDob<2, 2> c(gn, dobc::q_binomial(1, 0.2), 0.0);  // Ts = 0: continuous only
       CHECK(c.step(Ts, 0.0, 0.0) == dobc::StepStatus::rejected_sample_time);
       c.discretize(Ts);
       CHECK(c.step(Ts, 0.0, 0.0) == dobc::StepStatus::ok);
@@ -443,6 +444,77 @@ int main() {
     // q_binomial: bounded order, named "order"; overflowing coefficients named "lambda"
     CHECK_THROWS_NAMING(dobc::q_binomial(100000, 0.5), "order");
     CHECK_THROWS_NAMING(dobc::q_binomial(50, 1e300), "lambda");
+  }
+
+  // ---- issue 27 items 1, 2 and 21: the run-time contract ----------------------------------
+  // Ts a power of 2: the clocks are sums of exact numbers, so "exactly t" is exact. The FOPDT
+  // DOB of (10.29) (minutes) with Ts = 1/64 min: a delay of 1.8 * 64 = 115.2 samples (115
+  // whole, a fractional part: the early/late input); (2.12) with a 12.8-sample delay.
+  {
+    const double Ts = 1.0 / 64.0;
+    auto fo = dobc::fopdt_dob(9.98, 11.965, 1.8, 0.3, Ts);
+    fo.set_operating_point(250.0, 9.98 * 250.0);
+    const auto gn = make_tf({-0.2, 1}, {0.5, 1.5, 1}, 0.1);  // (2.12), PROPOSED values
+    const double Ts2 = 1.0 / 128.0;
+    dobc::FrequencyDob<2, 2> fx(gn, dobc::q_binomial(1, 0.2), Ts2);
+    dobc::FrequencyDob<> dy(gn, dobc::q_binomial(1, 0.2), Ts2);
+    CHECK(fo.delay_samples() == 115 && fx.delay_samples() == 12);
+    auto uf = [](int k) { return V1(250.0 + 20.0 * std::sin(0.05 * k)); };
+    auto yf = [](int k) { return V1(9.98 * 250.0 + 30.0 * std::sin(0.02 * k)); };
+    auto u2 = [](int k) { return V1(std::sin(0.05 * k)); };
+    auto y2 = [](int k) { return V1(0.5 * std::sin(0.03 * k) + 0.1); };
+    // item 1: Ts is required, sample_time() reports it (0: continuous only)
+    CHECK(fo.sample_time() == Ts && fx.sample_time() == Ts2 && dy.sample_time() == Ts2);
+    CHECK(dobc::fopdt_dob(9.98, 11.965, 1.8, 0.3, 0.0).sample_time() == 0.0);
+    CHECK_THROWS_NAMING(dobc::fopdt_dob(9.98, 11.965, 1.8, 0.3, -1.0), "the loop's Ts");
+    // snapshot (contract item 3: the delay history and the early input included) and the
+    // sample-time rule (item 4: m = 2 and 7 inside the delay line, m = 1000 beyond it)
+    dobc_test::check_snapshot("FopdtDob", fo, Ts, uf, yf, 6);
+    dobc_test::check_snapshot("FrequencyDob<2,2>", fx, Ts2, u2, y2, 6);
+    dobc_test::check_snapshot("FrequencyDob<>", dy, Ts2, u2, y2, 6);
+    {  // a history that is not constant, so that the catch-up reads its entries
+      auto a = fo;
+      auto b = fx;
+      auto c = dy;
+      for (int k = 0; k < 150; ++k) {
+        a.step(Ts, uf(k), yf(k));
+        b.step(Ts2, u2(k), y2(k));
+        c.step(Ts2, u2(k), y2(k));
+      }
+      dobc_test::check_catch_up("FopdtDob", a, Ts, uf(1), yf(1));
+      dobc_test::check_catch_up("FrequencyDob<2,2>", b, Ts2, u2(1), y2(1));
+      dobc_test::check_catch_up("FrequencyDob<>", c, Ts2, u2(1), y2(1));
+    }
+    // item 2: a burst of n NaN measurements, then dt = (n + 1) Ts: d_hat rejoins the DOB fed
+    // every sample to 1e-6 (absolute) within 300 samples for the FOPDT DOB (4.7 min; measured
+    // 217, 250, 285 for n = 1, 3, 10; Q's pole e^{-Ts/0.3} = 0.949 per sample) and 330 for
+    // (2.12) (2.6 s; measured 227, 276, 318; e^{-Ts/0.2} = 0.961)
+    for (int n : {1, 3, 10}) {
+      const int ko = dobc_test::check_glitch_recovery("FopdtDob", fo, Ts, uf, yf, 40, n, 2000, 1e-6, 300);
+      const int kf = dobc_test::check_glitch_recovery("FrequencyDob<2,2>", fx, Ts2, u2, y2, 40, n, 2000, 1e-6, 330);
+      const int kd = dobc_test::check_glitch_recovery("FrequencyDob<>", dy, Ts2, u2, y2, 40, n, 2000, 1e-6, 330);
+      std::printf("FrequencyDob glitch recovery, burst of %d: FopdtDob %d, (2.12) %d (fixed) %d (dynamic)\n", n,
+                  ko, kf, kd);
+    }
+    // item 21: the continuous form with pre-sized arguments and outputs (blocks of a stacked
+    // state, as a runner holds them) allocates nothing for run-time orders
+    {
+      Eigen::VectorXd c(6), dc = Eigen::VectorXd::Zero(6);
+      c << 0.1, -0.2, 0.3, 0.4, 0.5, 0.6;
+      const Eigen::VectorXd u = Eigen::VectorXd::Constant(1, 0.7), y = Eigen::VectorXd::Constant(1, 0.15);
+      Eigen::VectorXd d = Eigen::VectorXd::Zero(1);
+      long allocs = 0;
+      {
+        dobc_test::AllocGuard g;
+        dy.derivative(0.0, c.head(4), u, y, dc.head(4));
+        dy.disturbance_output(c.head(4), y, d);
+        allocs = g.count();
+      }
+      CHECK(allocs == 0);
+      const Eigen::VectorXd z = c.head(4);
+      CHECK(dc.head(4) == dy.derivative(0.0, z, u, y));
+      CHECK(d(0) == dy.disturbance_output(z, y)(0));
+    }
   }
   return dobc_test::report("test_observers_frequency_dob");
 }

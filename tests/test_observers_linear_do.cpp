@@ -3,6 +3,7 @@
 // non-square (multi-input) Bd, fixed and dynamic sizes; the sampled observer converges to the
 // continuous one with order 2; rejection of bad gains and non-finite data; no allocation.
 #include <cmath>
+#include <cstdio>
 #include <limits>
 
 #include <Eigen/Core>
@@ -53,7 +54,7 @@ int main() {
     Eigen::Matrix2d Bd = Eigen::Matrix2d::Identity();
     Eigen::Matrix2d L;
     L << 20, 5, 0, 10;
-    dobc::LinearDo<2, 1, 2> obs(A, Bu, Bd, L);
+    dobc::LinearDo<2, 1, 2> obs(A, Bu, Bd, L, 0.0);
     CHECK_NEAR(obs.error_matrix()(0, 0), -20.0, 0.0);
     CHECK_NEAR(obs.error_matrix()(0, 1), -5.0, 0.0);
     CHECK_NEAR(obs.error_matrix()(1, 1), -10.0, 0.0);
@@ -69,7 +70,7 @@ int main() {
     }
     // the same observer with dynamic sizes gives the same numbers
     dobc::LinearDo<> dyn{Eigen::MatrixXd(A), Eigen::MatrixXd(Bu), Eigen::MatrixXd(Bd),
-                         Eigen::MatrixXd(L)};
+                         Eigen::MatrixXd(L), 0.0};
     const Eigen::VectorXd ef = continuous_error(obs, A, Bu, Bd, d, x0, 0.2);
     const Eigen::VectorXd ed = continuous_error(dyn, Eigen::MatrixXd(A), Eigen::MatrixXd(Bu),
                                                 Eigen::MatrixXd(Bd), d, x0, 0.2);
@@ -87,7 +88,7 @@ int main() {
     Bd << 1, 0, 0, 1, 1, 1;
     Eigen::Matrix<double, 2, 3> L;
     L << 10, 0, 2, 0, 15, 0;
-    dobc::LinearDo<3, 1, 2> obs(A, Bu, Bd, L);
+    dobc::LinearDo<3, 1, 2> obs(A, Bu, Bd, L, 0.0);
     Eigen::VectorXd d(2), x0(3);
     d << -1.0, 0.7;
     x0 << 0.1, 0.2, -0.4;
@@ -169,17 +170,17 @@ int main() {
     Eigen::Matrix2d I = Eigen::Matrix2d::Identity();
     Eigen::Matrix2d Lbad;
     Lbad << 1, 0, 0, -1;  // -L Bd has the eigenvalue +1
-    CHECK_THROWS_NAMING((dobc::LinearDo<2, 1, 2>(A, Bu, I, Lbad)), "L");
-    CHECK_THROWS_NAMING((dobc::LinearDo<2, 1, 2>(A, Bu, I, Eigen::Matrix2d::Zero())), "L");
+    CHECK_THROWS_NAMING((dobc::LinearDo<2, 1, 2>(A, Bu, I, Lbad, 0.0)), "L");
+    CHECK_THROWS_NAMING((dobc::LinearDo<2, 1, 2>(A, Bu, I, Eigen::Matrix2d::Zero(), 0.0)), "L");
     CHECK_THROWS_NAMING((dobc::LinearDo<2, 1, 2>(A, Bu, I, I, -0.1)), "Ts");
     Eigen::Matrix2d Anan = A;
     Anan(0, 0) = NAN;
-    CHECK_THROWS_NAMING((dobc::LinearDo<2, 1, 2>(Anan, Bu, I, I)), "A");
+    CHECK_THROWS_NAMING((dobc::LinearDo<2, 1, 2>(Anan, Bu, I, I, 0.0)), "A");
     CHECK_THROWS_NAMING((dobc::LinearDo<>(Eigen::MatrixXd(A), Eigen::MatrixXd::Zero(3, 1),
-                                          Eigen::MatrixXd(I), Eigen::MatrixXd(I))),
+                                          Eigen::MatrixXd(I), Eigen::MatrixXd(I), 0.0)),
                         "Bu");
     CHECK_THROWS_NAMING((dobc::LinearDo<>(Eigen::MatrixXd(A), Eigen::MatrixXd(Bu),
-                                          Eigen::MatrixXd::Identity(2, 2), Eigen::MatrixXd::Identity(3, 2))),
+                                          Eigen::MatrixXd::Identity(2, 2), Eigen::MatrixXd::Identity(3, 2), 0.0)),
                         "L");
   }
 
@@ -270,8 +271,9 @@ int main() {
     CHECK(dy.step(Ts, Eigen::VectorXd::Constant(2, 0.5), Eigen::VectorXd::Zero(2)) == dobc::StepStatus::rejected_size);
     CHECK(dy.step(Ts, Eigen::VectorXd::Constant(1, 0.5), Eigen::VectorXd::Zero(3)) == dobc::StepStatus::rejected_size);
     CHECK(dy.state() == z0);
-    // dt rule: a jitter within 1e-6 relative uses the configured matrices, anything else is
-    // rejected_sample_time (never a re-discretisation, never an allocation)
+    // dt rule: a jitter within 1e-6 relative uses the configured matrices, a dt that is not a
+    // whole number of Ts is rejected_sample_time (never a re-discretisation, never an
+    // allocation; dt = m Ts: the catch-up section below)
     {
       dobc::LinearDo<2, 1, 2> a = fx, b = fx;
       dobc::StepStatus s[4];
@@ -282,7 +284,7 @@ int main() {
         s[0] = a.step(Ts * (1 + 5e-7), V1(0.5), Eigen::Vector2d(0.1, 0.2));
         s[1] = b.step(Ts, V1(0.5), Eigen::Vector2d(0.1, 0.2));
         zb1 = b.state();
-        s[2] = b.step(2 * Ts, V1(0.5), Eigen::Vector2d(0.1, 0.2));
+        s[2] = b.step(1.5 * Ts, V1(0.5), Eigen::Vector2d(0.1, 0.2));  // not a whole m
         s[3] = b.step(Ts * (1 + 2e-6), V1(0.5), Eigen::Vector2d(0.1, 0.2));
         zb2 = b.state();
         allocs = g.count();
@@ -296,7 +298,7 @@ int main() {
       CHECK(allocs == 0);
     }
     {
-      dobc::LinearDo<2, 1, 2> c(A, Bu, Bd, L);  // Ts = 0: continuous-only until discretize()
+      dobc::LinearDo<2, 1, 2> c(A, Bu, Bd, L, 0.0);  // Ts = 0: continuous-only until discretize()
       CHECK(c.step(Ts, V1(0.5), Eigen::Vector2d(0.1, 0.2)) == dobc::StepStatus::rejected_sample_time);
       c.discretize(Ts);
       CHECK(c.step(Ts, V1(0.5), Eigen::Vector2d(0.1, 0.2)) == dobc::StepStatus::ok);
@@ -312,6 +314,71 @@ int main() {
     CHECK_NEAR(fx.state()(0), 3.0 - 2.0, 1e-15);
     CHECK_NEAR(fx.state()(1), -1.0 - 4.0, 1e-15);
     CHECK(fx.time() == 1.0);
+  }
+
+  // ---- issue 27 items 1, 2 and 21: the run-time contract ----------------------------------
+  // Ts a power of 2 (1/128 s): the clocks are sums of exact numbers, so "exactly t" is exact.
+  {
+    using V1 = Eigen::Matrix<double, 1, 1>;
+    Eigen::Matrix2d A;
+    A << 0, 1, -1, -2;
+    const Eigen::Vector2d Bu(0, 1);
+    const Eigen::Matrix2d Bd = Eigen::Matrix2d::Identity(), L = 20.0 * Eigen::Matrix2d::Identity();
+    const double Ts = 1.0 / 128.0;
+    dobc::LinearDo<2, 1, 2> fx(A, Bu, Bd, L, Ts);
+    dobc::LinearDo<> dy(Eigen::MatrixXd(A), Eigen::MatrixXd(Bu), Eigen::MatrixXd(Bd), Eigen::MatrixXd(L), Ts);
+    fx.initialize(Eigen::Vector2d(0.3, -0.1));
+    dy.initialize(Eigen::Vector2d(0.3, -0.1));
+    auto uf = [](int k) { return V1(std::sin(0.05 * k)); };
+    auto xf = [](int k) { return Eigen::Vector2d(std::cos(0.03 * k), 0.2 * std::sin(0.07 * k)); };
+    auto ud = [&](int k) { return Eigen::VectorXd(uf(k)); };
+    auto xd = [&](int k) { return Eigen::VectorXd(xf(k)); };
+    // item 1: Ts is required, sample_time() reports it (0: continuous only); the message
+    // says what Ts is and what 0 means
+    CHECK(fx.sample_time() == Ts && dy.sample_time() == Ts);
+    CHECK((dobc::LinearDo<2, 1, 2>(A, Bu, Bd, L, 0.0).sample_time() == 0.0));
+    CHECK_THROWS_NAMING((dobc::LinearDo<2, 1, 2>(A, Bu, Bd, L, -1.0)), "the loop's Ts");
+    // snapshot (contract item 3) and the sample-time rule (item 4)
+    dobc_test::check_snapshot("LinearDo<2,1,2>", fx, Ts, uf, xf, 6);
+    dobc_test::check_snapshot("LinearDo<>", dy, Ts, ud, xd, 6);
+    dobc_test::check_catch_up("LinearDo<2,1,2>", fx, Ts, uf(1), xf(1));
+    dobc_test::check_catch_up("LinearDo<>", dy, Ts, ud(1), xd(1));
+    {  // a non-contiguous measurement (a row of a matrix) in a run-time-sized catch-up
+      Eigen::MatrixXd X(2, 2);
+      X << 0.1, 0.2, 0.3, 0.4;
+      dobc::LinearDo<> a = dy, b = dy;
+      CHECK(a.step(3 * Ts, Eigen::VectorXd::Constant(1, 0.5), X.row(1).transpose()) == dobc::StepStatus::ok);
+      for (int k = 0; k < 3; ++k) b.step(Ts, Eigen::VectorXd::Constant(1, 0.5), Eigen::VectorXd(X.row(1).transpose()));
+      CHECK(a.state() == b.state() && a.disturbance_estimate() == b.disturbance_estimate());
+    }
+    // item 2: a burst of n NaN measurements, then dt = (n + 1) Ts: the estimate rejoins the
+    // observer fed every sample to 1e-6 within 100 samples (0.78 s; measured 73, 83, 93 for
+    // n = 1, 3, 10: -L Bd = -20 I decays by e^{-20 Ts} = 0.855 per sample)
+    for (int n : {1, 3, 10}) {
+      const int kf = dobc_test::check_glitch_recovery("LinearDo<2,1,2>", fx, Ts, uf, xf, 40, n, 600, 1e-6, 100);
+      const int kd = dobc_test::check_glitch_recovery("LinearDo<>", dy, Ts, ud, xd, 40, n, 600, 1e-6, 100);
+      std::printf("LinearDo glitch recovery, burst of %d: %d samples (fixed), %d (dynamic)\n", n, kf, kd);
+    }
+    // item 21: the continuous form with pre-sized arguments and outputs, as a runner holds
+    // them (blocks of one stacked state), allocates nothing for run-time sizes
+    {
+      Eigen::VectorXd c(5), dc = Eigen::VectorXd::Zero(5), d = Eigen::VectorXd::Zero(2);
+      c << 0.1, -0.2, 0.3, 0.4, 0.5;
+      const Eigen::VectorXd y = c.segment(2, 2), u = Eigen::VectorXd::Constant(1, 0.7);
+      long allocs = 0;
+      {
+        dobc_test::AllocGuard g;
+        dy.derivative(0.0, c.head(2), u, c.segment(2, 2), dc.head(2));
+        dy.disturbance_output(c.head(2), c.segment(2, 2), d);
+        dy.derivative(0.0, c.head(2), u, y, dc.head(2));
+        allocs = g.count();
+      }
+      CHECK(allocs == 0);
+      const Eigen::VectorXd z = c.head(2);
+      CHECK(dc.head(2) == dy.derivative(0.0, z, u, y));
+      CHECK(d == dy.disturbance_output(z, y));
+      CHECK_NEAR(d(0), 0.1 + 20.0 * 0.3, 1e-15);  // d_hat = z + L x
+    }
   }
   return dobc_test::report("test_observers_linear_do");
 }

@@ -7,6 +7,7 @@
 #include <cfloat>
 #include <cmath>
 #include <complex>
+#include <cstdio>
 #include <limits>
 
 #include <Eigen/Core>
@@ -39,7 +40,7 @@ double char_poly_at(const M& m, double s) {
 int main() {
   // ---- (2.31) PROPOSED tuning (parameters.md item i): n = 2, w_o = 10 -> 30, 300, 1000
   {
-    auto eso = dobc::LinearEso<2>::bandwidth(10.0, 1.0);
+    auto eso = dobc::LinearEso<2>::bandwidth(10.0, 1.0, 0.0);
     CHECK_NEAR(eso.gains()(0), 30.0, 0.0);
     CHECK_NEAR(eso.gains()(1), 300.0, 0.0);
     CHECK_NEAR(eso.gains()(2), 1000.0, 0.0);
@@ -76,7 +77,7 @@ int main() {
   // ---- continuous error with a constant lumped disturbance: e(t) = exp(E t) e(0)
   {
     const double b0 = 1.0, f = 0.8;
-    auto eso = dobc::LinearEso<2>::bandwidth(10.0, b0);
+    auto eso = dobc::LinearEso<2>::bandwidth(10.0, b0, 0.0);
     Eigen::Matrix<double, 5, 1> s;
     s << 1.0, 0.0, 0.0, 0.0, 0.0;  // x = (1, 0), z = 0
     auto rhs = [&](double t, const Eigen::Matrix<double, 5, 1>& st) {
@@ -278,12 +279,12 @@ int main() {
     CHECK(eso.state() == z);
     CHECK(eso.step(0.01, V1(0.1), V1(0.2)) == dobc::StepStatus::ok);
     CHECK(eso.state() != z);
-    CHECK_THROWS_NAMING((dobc::LinearEso<2>(Eigen::Vector3d(30, 300, -1000), 1.0)), "beta");
-    CHECK_THROWS_NAMING((dobc::LinearEso<2>(Eigen::Vector3d(30, 300, 1000), 0.0)), "b0");
-    CHECK_THROWS_NAMING((dobc::LinearEso<2>(Eigen::Vector4d(1, 2, 3, 4), 1.0)), "beta");
-    CHECK_THROWS_NAMING(dobc::LinearEso<2>::bandwidth(-1.0, 1.0), "omega_o");
+    CHECK_THROWS_NAMING((dobc::LinearEso<2>(Eigen::Vector3d(30, 300, -1000), 1.0, 0.0)), "beta");
+    CHECK_THROWS_NAMING((dobc::LinearEso<2>(Eigen::Vector3d(30, 300, 1000), 0.0, 0.0)), "b0");
+    CHECK_THROWS_NAMING((dobc::LinearEso<2>(Eigen::Vector4d(1, 2, 3, 4), 1.0, 0.0)), "beta");
+    CHECK_THROWS_NAMING(dobc::LinearEso<2>::bandwidth(-1.0, 1.0, 0.0), "omega_o");
     CHECK_THROWS_NAMING(dobc::LinearEso<2>::bandwidth(10.0, 1.0, -0.1), "Ts");
-    CHECK_THROWS_NAMING(dobc::LinearEso<>::bandwidth(10.0, 1.0), "n");
+    CHECK_THROWS_NAMING(dobc::LinearEso<>::bandwidth(10.0, 1.0, 0.0), "n");
   }
 
   // ---- step() and derivative() allocate nothing (fixed, and dynamic in-place)
@@ -378,6 +379,72 @@ int main() {
     CHECK(fx.state_estimate() == Eigen::Vector2d(0.7, 0));
     CHECK(fx.disturbance_estimate()(0) == 0.0);
     CHECK(fx.time() == 2.0);
+  }
+
+  // ---- issue 27 items 1, 2, 18 and 21: the run-time contract ------------------------------
+  // Ts a power of 2 (1/128 s): the clocks are sums of exact numbers, so "exactly t" is exact.
+  {
+    const double Ts = 1.0 / 128.0;
+    auto fx = dobc::LinearEso<2>::bandwidth(10.0, 1.0, Ts);
+    auto dy = dobc::LinearEso<>::bandwidth(10.0, 1.0, Ts, dobc::EsoDiscretization::exact_zoh, 2);
+    auto eu = dobc::LinearEso<2>::bandwidth(10.0, 1.0, Ts, dobc::EsoDiscretization::forward_euler);
+    auto eud = dobc::LinearEso<>::bandwidth(10.0, 1.0, Ts, dobc::EsoDiscretization::forward_euler, 2);
+    fx.initialize(V1(0.2));
+    dy.initialize(V1(0.2));
+    eu.initialize(V1(0.2));
+    eud.initialize(V1(0.2));
+    auto uf = [](int k) { return V1(std::sin(0.05 * k)); };
+    auto yf = [](int k) { return V1(0.2 + 0.5 * std::sin(0.02 * k)); };
+    // item 1: Ts is required, sample_time() reports it (0: continuous only)
+    CHECK(fx.sample_time() == Ts && dy.sample_time() == Ts);
+    CHECK(dobc::LinearEso<2>::bandwidth(10.0, 1.0, 0.0).sample_time() == 0.0);
+    CHECK_THROWS_NAMING(dobc::LinearEso<2>::bandwidth(10.0, 1.0, -1.0), "the loop's Ts");
+    // item 18: the size messages say what was expected and what was got
+    CHECK_THROWS_NAMING((dobc::LinearEso<2>(Eigen::Vector2d(30, 300), 1.0, 0.0)),
+                        "beta: must have N + 1 = 3 entries");
+    CHECK_THROWS_NAMING((dobc::LinearEso<2>(Eigen::Vector2d(30, 300), 1.0, 0.0)), "got 2");
+    CHECK_THROWS_NAMING((dobc::LinearEso<>(Eigen::VectorXd::Ones(1), 1.0, 0.0)),
+                        "beta: must have at least 2 entries");
+    CHECK_THROWS_NAMING((dobc::LinearEso<>(Eigen::VectorXd::Ones(1), 1.0, 0.0)), "got 1");
+    CHECK_THROWS_NAMING(dobc::LinearEso<2>::bandwidth(10.0, 1.0, 0.0, dobc::EsoDiscretization::exact_zoh, 3),
+                        "N = 2 (got 3)");
+    // snapshot (contract item 3) and the sample-time rule (item 4), both methods
+    dobc_test::check_snapshot("LinearEso<2>", fx, Ts, uf, yf, 6);
+    dobc_test::check_snapshot("LinearEso<>", dy, Ts, uf, yf, 6);
+    dobc_test::check_snapshot("LinearEso<2> forward_euler", eu, Ts, uf, yf, 6);
+    dobc_test::check_catch_up("LinearEso<2>", fx, Ts, uf(1), yf(1));
+    dobc_test::check_catch_up("LinearEso<>", dy, Ts, uf(1), yf(1));
+    dobc_test::check_catch_up("LinearEso<2> forward_euler", eu, Ts, uf(1), yf(1));
+    dobc_test::check_catch_up("LinearEso<> forward_euler", eud, Ts, uf(1), yf(1));
+    // item 2: a burst of n NaN measurements, then dt = (n + 1) Ts: f_hat rejoins the ESO fed
+    // every sample to 1e-6 within 260 samples (2.03 s; measured 196, 221, 247 for n = 1, 3,
+    // 10: the triple discrete error pole e^{-w_o Ts} = 0.925 per sample)
+    for (int n : {1, 3, 10}) {
+      const int kf = dobc_test::check_glitch_recovery("LinearEso<2>", fx, Ts, uf, yf, 40, n, 1200, 1e-6, 260);
+      const int kd = dobc_test::check_glitch_recovery("LinearEso<>", dy, Ts, uf, yf, 40, n, 1200, 1e-6, 260);
+      std::printf("LinearEso glitch recovery, burst of %d: %d samples (fixed), %d (dynamic)\n", n, kf, kd);
+    }
+    // item 21: the continuous form with pre-sized arguments and outputs (blocks of a stacked
+    // state, as a runner holds them) allocates nothing for a run-time n
+    {
+      Eigen::VectorXd c(5), dc = Eigen::VectorXd::Zero(5), xh = Eigen::VectorXd::Zero(2);
+      c << 0.1, -0.2, 0.3, 0.4, 0.5;
+      const Eigen::VectorXd u = Eigen::VectorXd::Constant(1, 0.7), y = Eigen::VectorXd::Constant(1, 0.15);
+      Eigen::VectorXd fh = Eigen::VectorXd::Zero(1);
+      long allocs = 0;
+      {
+        dobc_test::AllocGuard g;
+        dy.derivative(0.0, c.head(3), u, y, dc.head(3));
+        dy.state_output(c.head(3), y, xh);
+        dy.disturbance_output(c.head(3), y, fh);
+        allocs = g.count();
+      }
+      CHECK(allocs == 0);
+      const Eigen::VectorXd z = c.head(3);
+      CHECK(dc.head(3) == dy.derivative(0.0, z, u, y));
+      CHECK(xh == dy.state_output(z, y));
+      CHECK(fh(0) == 0.3);
+    }
   }
   return dobc_test::report("test_observers_linear_eso");
 }

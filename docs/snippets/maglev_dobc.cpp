@@ -23,7 +23,7 @@ int main() {
                         Eigen::Matrix<double, 1, 1>::Constant(0.1))
           .book_gain();                                       // [-60.58 591.18 40061.27]
   const Eigen::RowVector3d Kd = dobc::design::compensation_gain(m.A, m.Bu, m.C, Kx, m.Bld);
-  dobc::LinearDo<3, 1, 3> obs(m.A, m.Bu, m.Bld, 40.0 * Eigen::Matrix3d::Identity());
+  dobc::LinearDo<3, 1, 3> obs(m.A, m.Bu, m.Bld, 40.0 * Eigen::Matrix3d::Identity(), 0.0);
   obs.initialize(Eigen::Vector3d::Zero());                    // d_hat(0) = 0
   auto loop = dobc::make_loop(dobc::make_dobc(obs, dobc::StateFeedback<1, 3>(Kx), Kd));
 

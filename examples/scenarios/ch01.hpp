@@ -44,7 +44,7 @@ inline auto book_disturbance() {
 /// The linear DO (2.22) for x' = -a x + u + d: A = -a, Bu = Bd = 1, gain L = l, started at
 /// the plant's initial state x0 = 0 with d_hat(0) = 0.
 inline Do make_observer(const Setup& su) {
-  Do obs(V1(-su.a), V1(1.0), V1(1.0), V1(su.l));
+  Do obs(V1(-su.a), V1(1.0), V1(1.0), V1(su.l), 0.0);  // continuous form
   obs.initialize(V1::Zero());
   return obs;
 }

@@ -77,7 +77,7 @@ inline dobc::sim::Log fig_2_2() {
   dobc::sim::Log log{"mag_lambda2", "mag_lambda0.2", "mag_lambda0.02"};
   const auto gn = dobc::plants::Example2_10::nominal();
   std::vector<dobc::FrequencyDob<2, 1>> dobs;
-  for (double l : {2.0, 0.2, 0.02}) dobs.emplace_back(gn, dobc::q_binomial(1, l));
+  for (double l : {2.0, 0.2, 0.02}) dobs.emplace_back(gn, dobc::q_binomial(1, l), 0.0);
   const Vec w = dobc::lti::logspace(-2.0, 2.0, 161);
   for (Eigen::Index i = 0; i < w.size(); ++i) {
     std::vector<double> row;
@@ -121,7 +121,7 @@ inline dobc::sim::Log fig_2_3(double h = 1e-3) {
   for (double l : lambdas()) names.push_back("ed_" + lam_name(l));
   dobc::sim::Log log(names);
   using Dob = dobc::FrequencyDob<2, 1>;
-  auto dob = [&](double l) { return Dob(gn, dobc::q_binomial(1, l)); };
+  auto dob = [&](double l) { return Dob(gn, dobc::q_binomial(1, l), 0.0); };  // continuous form
   auto sim = dobc::sim::simulate(
       P{}, estimation_only(bank_of_three(dob(lambdas()[0]), dob(lambdas()[1]), dob(lambdas()[2])),
                            zero_law()),
@@ -191,7 +191,7 @@ inline dobc::sim::Log fig_2_7(double h = 1e-4) {
   using P = dobc::plants::Example2_21;
   // observer gain L = 20 I (PROPOSED): error dynamics -L Bd = -20 I
   const Eigen::Matrix2d L = 20.0 * Eigen::Matrix2d::Identity();
-  dobc::LinearDo<2, 1, 2> obs(P::A(), P::Bu(), P::Bd(), L);
+  dobc::LinearDo<2, 1, 2> obs(P::A(), P::Bu(), P::Bd(), L, 0.0);  // continuous form
   obs.reset(V2::Zero(), 0.0);
   auto input = dobc::law<V1, V2, double>([](double t, const V2&, double) { return V1(P::input(t)); });
   dobc::sim::Log log{"d1_d1", "d1_dhat1", "d1_ed1", "d2_d2", "d2_dhat2", "d2_ed2"};

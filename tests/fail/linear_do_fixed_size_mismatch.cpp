@@ -5,7 +5,7 @@
 int main() {
   const Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
   dobc::LinearDo<2, 1, 2> obs(A, Eigen::Vector2d(0, 1), Eigen::Matrix2d::Identity(),
-                              Eigen::Matrix2d::Identity());
+                              Eigen::Matrix2d::Identity(), 0.01);
   (void)obs;
   return 0;
 }

@@ -3,7 +3,7 @@
 #include "dobc/observers/linear_eso.hpp"
 
 int main() {
-  dobc::LinearEso<0> eso(Eigen::VectorXd::Ones(1), 1.0);
+  dobc::LinearEso<0> eso(Eigen::VectorXd::Ones(1), 1.0, 0.01);
   (void)eso;
   return 0;
 }

@@ -12,7 +12,7 @@
 int main() {
   using P = dobc::plants::FirstOrder;
   dobc::LinearDo<2, 1, 1> obs(Eigen::Matrix2d::Identity() * -1.0, Eigen::Vector2d(0, 1),
-                              Eigen::Vector2d(0, 1), Eigen::RowVector2d(0, 10));
+                              Eigen::Vector2d(0, 1), Eigen::RowVector2d(0, 10), 0.0);
   auto ctrl = dobc::make_dobc(obs, dobc::StateFeedback<1, 2>(Eigen::RowVector2d(-1, -1)), -1.0);
   auto sim = dobc::sim::simulate(P{}, dobc::make_loop(ctrl), dobc::signals::constant(0.0),
                                  dobc::signals::smooth([](double) { return Eigen::Vector2d::Zero().eval(); }));

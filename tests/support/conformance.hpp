@@ -234,4 +234,172 @@ void check_fixed_dynamic_agreement(const std::string& name, Fixed a, Dyn b, doub
               __LINE__);
 }
 
+// ---- the run-time contract of a discretised observer (docs/design.md, "The run-time
+// contract", items 3 and 4; issue 27 items 1 and 2) -------------------------------------------
+namespace detail {
+/// Every public accessor of the run-time state bit for bit equal (state, estimates, clock).
+template <class Obs>
+bool same_public_state(const Obs& a, const Obs& b) {
+  bool ok = same_bits(a.state(), b.state()) &&
+            same_bits(a.disturbance_estimate(), b.disturbance_estimate()) && a.time() == b.time();
+  if constexpr (has_state_estimate<Obs>::value) ok = ok && same_bits(a.state_estimate(), b.state_estimate());
+  return ok;
+}
+}  // namespace detail
+
+/// Snapshot (contract item 3): save, step `steps` samples, restore gives every public accessor
+/// bit for bit as at save(), and the next step from the restored observer equals the next step
+/// of a copy taken at save(); save() and restore() allocate nothing (fixed and dynamic sizes).
+/// u(k), y(k): the input and measurement of sample k.
+template <class Obs, class UF, class YF>
+void check_snapshot(const std::string& name, const Obs& obs0, double Ts, UF u, YF y, int steps) {
+  using detail::rec;
+  Obs obs = obs0;
+  for (int k = 0; k < 3; ++k) obs.step(Ts, u(k), y(k));  // some history (hold, delay line)
+  typename Obs::Snapshot snap = obs.snapshot();  // sized here (may allocate: construction time)
+  const Obs at_save = obs;
+  long allocs = 0;
+  {
+    AllocGuard g;
+    obs.save(snap);
+    allocs = g.count();
+  }
+  rec(allocs == 0, name, "save() allocates nothing (got " + std::to_string(allocs) + ")", __LINE__);
+  bool all_ok = true;
+  for (int k = 3; k < 3 + steps; ++k) all_ok = all_ok && obs.step(Ts, u(k), y(k)) == dobc::StepStatus::ok;
+  rec(all_ok, name, "the steps after save() are ok", __LINE__);
+  rec(!detail::same_bits(obs.state(), at_save.state()), name, "the steps after save() changed z", __LINE__);
+  {
+    AllocGuard g;
+    obs.restore(snap);
+    allocs = g.count();
+  }
+  rec(allocs == 0, name, "restore() allocates nothing (got " + std::to_string(allocs) + ")", __LINE__);
+  rec(detail::same_public_state(obs, at_save), name,
+      "restore(): state, estimates and clock bit for bit as at save()", __LINE__);
+  Obs copy = at_save;
+  bool same = true;
+  for (int k = 3; k < 3 + steps; ++k) {
+    const dobc::StepStatus a = obs.step(Ts, u(k), y(k)), b = copy.step(Ts, u(k), y(k));
+    same = same && a == b && detail::same_public_state(obs, copy);
+  }
+  rec(same, name, "after restore() the steps repeat bit for bit (hold, history restored)", __LINE__);
+}
+
+/// The sample-time rule (contract item 4): sample_time() == Ts; dt = m Ts (m = 2, 7, and
+/// max_catch_up_samples) is bit for bit m steps of Ts with u and y held, allocation-free, the
+/// clock advanced by dt; dt = (max_catch_up_samples + 1) Ts, 1.5 Ts and 2.5 Ts are
+/// rejected_sample_time and a catch-up with a NaN y rejected_nonfinite, each with every
+/// accessor bit for bit untouched.
+template <class Obs, class U, class Y>
+void check_catch_up(const std::string& name, const Obs& obs0, double Ts, const U& u_in, const Y& y_in) {
+  using detail::rec;
+  const typename Obs::Input u = u_in;
+  const typename Obs::Measurement y = y_in;
+  rec(obs0.sample_time() == Ts, name, "sample_time() is the configured Ts", __LINE__);
+  static_assert(noexcept(obs0.sample_time()), "sample_time() is noexcept");
+  Obs base = obs0;
+  base.step(Ts, u, y);  // a held previous sample
+  for (long m : {2L, 7L, dobc::max_catch_up_samples}) {
+    Obs a = base, b = base;
+    dobc::StepStatus sa;
+    long allocs = 0;
+    {
+      AllocGuard g;
+      sa = a.step(static_cast<double>(m) * Ts, u, y);
+      allocs = g.count();
+    }
+    bool ok = true;
+    for (long k = 0; k < m; ++k) ok = ok && b.step(Ts, u, y) == dobc::StepStatus::ok;
+    rec(sa == dobc::StepStatus::ok && ok, name, "dt = " + std::to_string(m) + " Ts is accepted", __LINE__);
+    rec(allocs == 0, name, "a catch-up step allocates nothing", __LINE__);
+    rec(detail::same_bits(a.state(), b.state()) &&
+            detail::same_bits(a.disturbance_estimate(), b.disturbance_estimate()),
+        name, "dt = " + std::to_string(m) + " Ts is bit for bit " + std::to_string(m) + " steps of Ts", __LINE__);
+    rec(a.time() == base.time() + static_cast<double>(m) * Ts, name, "the clock advances by dt", __LINE__);
+    // the next sample continues identically (the hold and the history were committed)
+    rec(a.step(Ts, u, y) == dobc::StepStatus::ok && b.step(Ts, u, y) == dobc::StepStatus::ok &&
+            detail::same_bits(a.state(), b.state()),
+        name, "the sample after a catch-up equals the sample after m steps", __LINE__);
+  }
+  {
+    Obs a = base;
+    typename Obs::Measurement yn = y;
+    yn(0) = std::numeric_limits<double>::quiet_NaN();
+    dobc::StepStatus s[4];
+    long allocs = 0;
+    {
+      AllocGuard g;
+      s[0] = a.step(static_cast<double>(dobc::max_catch_up_samples + 1) * Ts, u, y);
+      s[1] = a.step(1.5 * Ts, u, y);
+      s[2] = a.step(2.5 * Ts, u, y);
+      s[3] = a.step(3.0 * Ts, u, yn);
+      allocs = g.count();
+    }
+    rec(s[0] == dobc::StepStatus::rejected_sample_time, name, "dt = 1001 Ts is rejected_sample_time", __LINE__);
+    rec(s[1] == dobc::StepStatus::rejected_sample_time, name, "dt = 1.5 Ts is rejected_sample_time", __LINE__);
+    rec(s[2] == dobc::StepStatus::rejected_sample_time, name, "dt = 2.5 Ts is rejected_sample_time", __LINE__);
+    rec(s[3] == dobc::StepStatus::rejected_nonfinite, name, "dt = 3 Ts with a NaN y is rejected_nonfinite", __LINE__);
+    rec(allocs == 0, name, "rejected catch-up steps allocate nothing", __LINE__);
+    rec(detail::same_public_state(a, base), name, "rejected catch-up steps leave every accessor untouched", __LINE__);
+  }
+}
+
+/// Glitch recovery (issue 27 item 2): observer `ref` is fed every sample k = 1..steps (input
+/// ua(k) applied over ((k-1)Ts, kTs], measurement y(k)); observer `obs` the same, except that
+/// the n samples k0..k0+n-1 bring a NaN measurement (each rejected_nonfinite, every accessor
+/// bit for bit untouched) and sample k0+n comes with dt = (n + 1) Ts. The loop held its input
+/// over the rejected samples, so ua(k) = ua(k0) for k0 <= k <= k0 + n for both observers.
+/// Checks: the catch-up sample is ok, the clock equals ref's clock exactly (Ts a power of 2
+/// makes both sums exact), and |d̂ - d̂_ref| < tol at every sample from k0 + n + k_max on.
+/// @return the measured number of samples after the catch-up sample until |d̂ - d̂_ref| < tol
+///         holds for good (to state in the docs)
+template <class Obs, class UF, class YF>
+int check_glitch_recovery(const std::string& name, const Obs& obs0, double Ts, UF ua_normal, YF y,
+                          int k0, int n, int steps, double tol, int k_max) {
+  using detail::rec;
+  Obs ref = obs0, obs = obs0;
+  auto ua = [&](int k) { return (k >= k0 && k <= k0 + n) ? ua_normal(k0) : ua_normal(k); };
+  bool ok = true, untouched = true;
+  int last_bad = -1;
+  double t_ref = 0.0, t_obs = 0.0;
+  bool catch_up_ok = false;
+  for (int k = 1; k <= steps; ++k) {
+    const auto u = ua(k);
+    const typename Obs::Measurement yk = y(k);
+    ok = ok && ref.step(Ts, u, yk) == dobc::StepStatus::ok;
+    if (k >= k0 && k < k0 + n) {
+      const Obs before = obs;
+      typename Obs::Measurement yn = yk;
+      yn(0) = std::numeric_limits<double>::quiet_NaN();
+      ok = ok && obs.step(Ts, u, yn) == dobc::StepStatus::rejected_nonfinite;
+      untouched = untouched && detail::same_public_state(obs, before);
+      continue;
+    }
+    if (k == k0 + n) {
+      catch_up_ok = obs.step(static_cast<double>(n + 1) * Ts, u, yk) == dobc::StepStatus::ok;
+      t_ref = ref.time();
+      t_obs = obs.time();
+    } else {
+      ok = ok && obs.step(Ts, u, yk) == dobc::StepStatus::ok;
+    }
+    if (k >= k0 + n) {
+      const double e = (obs.disturbance_estimate() - ref.disturbance_estimate()).cwiseAbs().maxCoeff();
+      if (!(e < tol)) last_bad = k;
+    }
+  }
+  const int k_meas = last_bad < 0 ? 0 : last_bad - (k0 + n) + 1;
+  const std::string burst = " (burst of " + std::to_string(n) + ")";
+  rec(ok, name, "every other sample is ok, every burst sample rejected_nonfinite" + burst, __LINE__);
+  rec(untouched, name, "a rejected burst sample leaves every accessor untouched" + burst, __LINE__);
+  rec(catch_up_ok, name, "the sample after the burst (dt = (n + 1) Ts) is accepted" + burst, __LINE__);
+  rec(t_obs == t_ref, name, "after the catch-up the clock is exactly t" + burst, __LINE__);
+  rec(last_bad < steps, name, "the estimate rejoins the undisturbed one before the end" + burst, __LINE__);
+  rec(k_meas <= k_max, name,
+      "|d_hat - d_hat_ref| < tol within " + std::to_string(k_max) + " samples after the catch-up (measured " +
+          std::to_string(k_meas) + ")" + burst,
+      __LINE__);
+  return k_meas;
+}
+
 }  // namespace dobc_test

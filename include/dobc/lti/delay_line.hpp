@@ -95,6 +95,19 @@ class DelayLine {
   /// the value of the last reset is returned.
   double next_output() const noexcept { return n_ == 0 ? fill_ : storage_.data()[head_]; }
 
+  /// The value the (j+1)-th push from now returns when every push until then is `in`
+  /// (without pushing): the stored u_{k+1+j-n} for j < n, else `in` (for n = 0: `in`).
+  /// output_after(0, in) is the value push(in) would return. Used by a sampled observer to
+  /// compute j catch-up samples before it commits them.
+  /// @param j  the number of pushes before the one whose output is wanted, >= 0
+  /// @param in the value of those pushes
+  /// @return u_{k+1+j-n} or `in`; never allocates, never throws
+  double output_after(long j, double in) const noexcept {
+    if (j >= n_) return in;
+    const long i = head_ + j;
+    return storage_.data()[i >= n_ ? i - n_ : i];
+  }
+
   /// Fills the whole line with `value` (the output of the next n pushes).
   /// @param value the fill value; never allocates, never throws
   void reset(double value = 0.0) noexcept {

@@ -37,12 +37,19 @@
 ///     \hat d = C_y z_y + D_y y - C_u z_u . @f]
 /// Continuous form: `derivative(t, z, u, y)` takes, when the model has a delay, the DELAYED
 /// input @f$ u(t - \tau) @f$ as `u` (the runner keeps no history); use the sampled form for
-/// delayed models. Sampled form (sample time configured at construction or by discretize(Ts);
-/// step() accepts dt within a relative 1e-6 of it, rejects any other dt with
-/// StepStatus::rejected_sample_time and never re-discretises): `step(dt, u, y)` is exact for a zero-order-held input with
-/// any (also fractional) delay (lti::c2d_zoh_delayed, history in an lti::DelayLine) and
-/// interpolates y linearly between samples (lti::c2d_hold); it converges to the continuous
-/// observer with order 2 in dt.
+/// delayed models. Sampled form (sample time Ts a required constructor argument, 0.0 for the
+/// continuous form only, or discretize(Ts); step() never re-discretises): `step(dt, u, y)` is
+/// exact for a zero-order-held input with any (also fractional) delay (lti::c2d_zoh_delayed,
+/// history in an lti::DelayLine) and interpolates y linearly between samples
+/// (lti::c2d_hold); it converges to the continuous observer with order 2 in dt.
+/// Sample-time rule (core/status.hpp, detail::whole_samples): dt = m Ts with a whole m in
+/// [1, max_catch_up_samples] (relative tolerance 1e-6) is accepted as m steps of Ts with u
+/// held and the newest y: both filters' discrete updates are applied m times, u is pushed m
+/// times into the delay history, and y is interpolated from the previous sample's y to the
+/// newest over the first step and held at the newest over the other m - 1 (bit for bit m
+/// calls of step(Ts, u, y)); after m - 1 rejected samples the clock does not lag and the
+/// delay history stays aligned with time. Any other dt is rejected
+/// (StepStatus::rejected_sample_time).
 /// tests/test_observers_frequency_dob.cpp verifies each formula above.
 #include <cmath>
 #include <complex>
@@ -60,6 +67,7 @@
 #include "dobc/lti/realization.hpp"
 #include "dobc/lti/state_space.hpp"
 #include "dobc/lti/transfer_function.hpp"
+#include "dobc/observers/detail/linear_sampled.hpp"
 #include "dobc/observers/detail/nonlinear_common.hpp"
 
 namespace dobc {
@@ -158,14 +166,15 @@ class FrequencyDob {
   /// @param gn nominal model (may have a delay and right-half-plane zeros)
   /// @param q  filter: strictly proper, stable, Q(0) = 1, no delay, relative degree >= that
   ///           of gn
-  /// @param Ts sample time of step() (0: continuous form only; step() returns
-  ///           StepStatus::rejected_sample_time until discretize(Ts) is called)
+  /// @param Ts sample time of step() (required: the loop's Ts; 0.0 for the continuous form
+  ///           only, then step() returns StepStatus::rejected_sample_time until
+  ///           discretize(Ts) is called)
   /// @throws dobc::invalid_argument naming "gn" (zero, a zero on the imaginary axis, or a
   ///         filter order other than the template's Nzy/Nzu), "q" (delayed, not strictly
   ///         proper, zero, unstable, Q(0) != 1, or relative degree below that of gn), "Ts"
   ///         (negative, or the discretisation fails: see discretize()), or "num"/"den"/"delay"
   ///         if gn or q is not a valid transfer function.
-  FrequencyDob(const lti::TransferFunction& gn, const lti::TransferFunction& q, double Ts = 0.0) {
+  FrequencyDob(const lti::TransferFunction& gn, const lti::TransferFunction& q, double Ts) {
     gn.validate();
     q.validate();
     validate::require(q.delay == 0.0, "q", "must have no delay");
@@ -184,7 +193,7 @@ class FrequencyDob {
          << gn.relative_degree() << "): Q*Gn^-1 would be improper (not realisable)";
       validate::fail("q", os.str());
     }
-    validate::nonnegative(Ts, "Ts");
+    detail::check_sample_time_argument(Ts);
     factors_ = allpass_factorize(gn);
     py_tf_ = q * factors_.minus.inverse();
     pu_tf_ = q * factors_.plus.rational_part();
@@ -206,6 +215,7 @@ class FrequencyDob {
     z_ = State::Zero(ny_ + nu_);
     ty_ = VecY::Zero(ny_);
     tu_ = VecU::Zero(nu_);
+    zc_ = State::Zero(ny_ + nu_);
     est_.setZero();
     if (Ts > 0.0) discretize(Ts);
   }
@@ -248,15 +258,28 @@ class FrequencyDob {
     e(0) = Cy_.dot(z.head(ny_)) + Dy_ * y(0) - Cu_.dot(z.segment(ny_, nu_));
     return e;
   }
+  /// In-place d_hat (z and d_out may be blocks of pre-sized vectors, as a continuous runner
+  /// passes them).
+  /// @param z     the state [z_y; z_u]
+  /// @param y     the measurement
+  /// @param d_out receives d_hat (1 entry); never throws
+  template <class DZ, class DY, class DE>
+  void disturbance_output(const Eigen::MatrixBase<DZ>& z, const Eigen::MatrixBase<DY>& y,
+                          const Eigen::MatrixBase<DE>& d_out) const {
+    const_cast<Eigen::MatrixBase<DE>&>(d_out).coeffRef(0) =
+        Cy_.dot(z.head(ny_)) + Dy_ * y(0) - Cu_.dot(z.segment(ny_, nu_));
+  }
 
   /// One sample: `u` the input APPLIED over the last interval (after saturation), `y` the
-  /// newest measurement. Allocation-free for fixed and dynamic orders. Rejected, with z, the
+  /// newest measurement; dt = m Ts (m in [1, max_catch_up_samples]) is m samples with u held
+  /// (file comment). Allocation-free for fixed and dynamic orders. Rejected, with z, the
   /// input history, the held y, the estimate and the clock untouched: u or y not 1-vectors at
-  /// run time (StepStatus::rejected_size; fixed sizes other than 1 do not compile), dt not
-  /// within 1e-6 relative of the configured Ts or no Ts configured (rejected_sample_time;
-  /// a timer jitter therefore never clears the delay history), non-finite dt, u or y, or a
-  /// non-finite result (rejected_nonfinite).
-  /// @param dt the time since the previous sample (the configured Ts)
+  /// run time (StepStatus::rejected_size; fixed sizes other than 1 do not compile), dt not a
+  /// whole number of the configured Ts in [1, max_catch_up_samples] (within 1e-6 relative)
+  /// or no Ts configured (rejected_sample_time; a timer jitter therefore never clears the
+  /// delay history), non-finite dt, u or y, or a non-finite result of any of the m samples
+  /// (rejected_nonfinite).
+  /// @param dt the time since the previous accepted sample (m Ts)
   /// @param u  the input applied over the last interval
   /// @param y  the newest measurement
   /// @return StepStatus::ok, rejected_size, rejected_sample_time or rejected_nonfinite; never
@@ -269,14 +292,17 @@ class FrequencyDob {
     return step(dt, static_cast<double>(u.coeff(0)), static_cast<double>(y.coeff(0)));
   }
   /// Scalar convenience form of step().
-  /// @param dt the time since the previous sample (the configured Ts)
+  /// @param dt the time since the previous accepted sample (m Ts)
   /// @param u  the input applied over the last interval
   /// @param y  the newest measurement
   /// @return StepStatus::ok, rejected_sample_time or rejected_nonfinite; never throws
   ///         (noexcept), allocates nothing
   StepStatus step(double dt, double u, double y) noexcept {
-    const StepStatus st = detail::check_sample_time(dt, ts_);
-    if (st != StepStatus::ok) return st;
+    const long m = detail::sample_count(dt, ts_);
+    if (m != 1) {
+      if (m < 1) return detail::whole_samples_status(m);
+      return catch_up(m, dt, u, y);  // dt = m Ts after m - 1 rejected samples (below)
+    }
     if (!std::isfinite(u) || !std::isfinite(y)) return StepStatus::rejected_nonfinite;
     const double yp = have_prev_ ? y_prev_ : y;
     const double u_late = line_.delay_samples() == 0 ? u : line_.next_output();  // u_{k-m}
@@ -306,6 +332,47 @@ class FrequencyDob {
     have_prev_ = true;
     t_ += dt;
     return StepStatus::ok;
+  }
+
+  /// The run-time state of the observer (not its filters): z, d_hat, the input history
+  /// (delay line and the early input of a fractional delay), the held y and the clock, for a
+  /// one-level rollback (docs/design.md, the run-time contract, item 3; detail::Checkpoint).
+  struct Snapshot {
+    State z;
+    Disturbance est;
+    lti::DelayLine<> line{0.0, 1.0};
+    double u_early = 0.0, y_prev = 0.0;
+    bool have_prev = false;
+    double t = 0.0;
+  };
+  /// A snapshot of the run-time state, sized for this observer (allocates: the delay
+  /// history; take it at construction time).
+  /// @return the snapshot; never throws (beyond std::bad_alloc)
+  Snapshot snapshot() const { return Snapshot{z_, est_, line_, u_early_, y_prev_, have_prev_, t_}; }
+  /// Saves the run-time state into s (a snapshot() of this observer, taken since the last
+  /// discretize(): no allocation).
+  /// @param s receives the run-time state; never throws
+  void save(Snapshot& s) const noexcept {
+    s.z = z_;
+    s.est = est_;
+    s.line = line_;  // the same number of samples: copied into s's storage
+    s.u_early = u_early_;
+    s.y_prev = y_prev_;
+    s.have_prev = have_prev_;
+    s.t = t_;
+  }
+  /// Restores the run-time state saved in s (a snapshot of this observer, taken since the
+  /// last discretize(): no allocation): every accessor returns what it returned at save(s),
+  /// and the next step() continues from there.
+  /// @param s the snapshot; never throws
+  void restore(const Snapshot& s) noexcept {
+    z_ = s.z;
+    est_ = s.est;
+    line_ = s.line;
+    u_early_ = s.u_early;
+    y_prev_ = s.y_prev;
+    have_prev_ = s.have_prev;
+    t_ = s.t;
   }
 
   /// d_hat at the newest sample.
@@ -382,8 +449,8 @@ class FrequencyDob {
     est_(0) = Cy_.dot(z_.head(ny_)) + Dy_ * y(0) - Cu_.dot(z_.segment(ny_, nu_));
   }
 
-  /// (Re-)discretises for sample time Ts: step() then accepts dt within 1e-6 relative of Ts
-  /// (configuration; allocates; clears the input history to 0). Throws naming "Ts" (also for
+  /// (Re-)discretises for sample time Ts: step() then accepts dt = m Ts (configuration;
+  /// allocates; clears the input history to 0). Throws naming "Ts" (also for
   /// a delay of more than 1e7 samples or a non-finite discretisation); on a throw the
   /// observer is unchanged.
   /// @param Ts the sample time, > 0
@@ -425,8 +492,8 @@ class FrequencyDob {
   /// The delay of the nominal model, applied to u.
   /// @return the delay (>= 0); never throws
   double delay() const { return delay_; }
-  /// @return Ts (0 if none configured); never throws
-  double sample_time() const { return ts_; }
+  /// @return Ts (0: continuous form only, not discretised); never throws
+  double sample_time() const noexcept { return ts_; }
   /// Whole samples of delay in the sampled form.
   /// @return the number of whole samples; never throws
   long delay_samples() const { return line_.delay_samples(); }
@@ -448,6 +515,51 @@ class FrequencyDob {
       os << what << " has order " << got << " but the FrequencyDob template expects " << want;
       validate::fail("gn", os.str());
     }
+  }
+
+  // dt = m Ts, m > 1: m samples with u held (the same operations as m calls of step(Ts, u, y)):
+  // sample j reads the delay history as it would be after j pushes of u
+  // (DelayLine::output_after), y interpolated from the held y over the first and held at y
+  // over the others; computed into zc_ (run-time sizes) or ty_/tu_ and zc_ (fixed), and
+  // committed (z, d_hat, u pushed m times, y held) only if every sample is finite. Out of
+  // line: the one-sample path stays as it was.
+  DOBC_DETAIL_COLD StepStatus catch_up(long m, double dt, double u, double y) noexcept {
+    if (!std::isfinite(u) || !std::isfinite(y)) return StepStatus::rejected_nonfinite;
+    const bool delayed = line_.delay_samples() != 0;
+    double yp = have_prev_ ? y_prev_ : y;
+    double u_early = u_early_, u_late = u;
+    Disturbance e = est_;
+    zc_ = z_;
+    for (long j = 0; j < m; ++j) {
+      u_late = delayed ? line_.output_after(j, u) : u;
+      if constexpr (nz == Eigen::Dynamic) {
+        const double w[4] = {yp, y, u_early, u_late};
+        const double* in[2] = {w, zc_.data()};
+        if (!upd_.apply(in, zc_.data(), ny_ + nu_, e.data())) return StepStatus::rejected_nonfinite;
+      } else {
+        detail::matvec<false>(tu_, Phi_u_, zc_.segment(ny_, nu_));
+        tu_ += G_early_ * u_early;
+        tu_ += G_late_ * u_late;
+        detail::matvec<false>(ty_, Phi_y_, zc_.head(ny_));
+        ty_ += G_y0_ * yp;
+        ty_ += L_y_ * y;
+        e(0) = Cy_.dot(ty_) + Dy_ * y - Cu_.dot(tu_);
+        if (!std::isfinite(e(0)) || !validate::all_finite(ty_) || !validate::all_finite(tu_))
+          return StepStatus::rejected_nonfinite;
+        zc_.head(ny_) = ty_;
+        zc_.segment(ny_, nu_) = tu_;
+      }
+      u_early = u_late;
+      yp = y;
+    }
+    z_ = zc_;
+    est_ = e;
+    for (long j = 0; j < m; ++j) line_.push(u);
+    u_early_ = u_late;
+    y_prev_ = y;
+    have_prev_ = true;
+    t_ += dt;
+    return StepStatus::ok;
   }
 
   // Run-time sizes: the sampled update with the estimate folded in,
@@ -489,7 +601,7 @@ class FrequencyDob {
   lti::DelayLine<> line_{0.0, 1.0};
   double u_early_ = 0.0, y_prev_ = 0.0;
   bool have_prev_ = false;
-  State z_;
+  State z_, zc_;  // zc_: the candidate of a catch-up step (not run-time state)
   VecY ty_;
   VecU tu_;
   Disturbance est_;
@@ -524,11 +636,12 @@ lti::TransferFunction fopdt(double K, double T, double theta) {
 /// @param T      the model time constant, > 0
 /// @param theta  the model dead time, >= 0
 /// @param lambda the filter time constant λ > 0
-/// @param Ts     sample time of step() (0: continuous form only)
+/// @param Ts     sample time of step() (required: the loop's Ts; 0.0 for the continuous form
+///               only)
 /// @return the observer
 /// @throws dobc::invalid_argument naming "K", "T", "theta", "lambda" or "Ts"
 template <int = 0>
-FrequencyDob<1, 1> fopdt_dob(double K, double T, double theta, double lambda, double Ts = 0.0) {
+FrequencyDob<1, 1> fopdt_dob(double K, double T, double theta, double lambda, double Ts) {
   return FrequencyDob<1, 1>(fopdt(K, T, theta), q_binomial(1, lambda), Ts);
 }
 /// Alias for the Chapter 10-11 observer type.

@@ -18,11 +18,17 @@
 /// Sampled form: `step(dt, u, x)` advances z by the exact discretisation of (2.22) with the
 /// applied input u held over the sample (zero-order hold, as a ZOH actuator applies it) and
 /// the measured state interpolated linearly between the previous and the newest sample
-/// (first-order hold), lti::c2d_hold(). The sample time is configured (constructor or
-/// discretize(Ts)); step() accepts dt within a relative 1e-6 of it and rejects any other dt
-/// (StepStatus::rejected_sample_time), so that step() never re-discretises or allocates. The discrete observer is therefore stable for every
+/// (first-order hold), lti::c2d_hold(). The sample time Ts is configured (a required
+/// constructor argument, 0.0 for the continuous form only, or discretize(Ts)); step() never
+/// re-discretises or allocates. The discrete observer is therefore stable for every
 /// sample time, and converges to the continuous one with order 2 in dt (order 1 on the very
 /// first sample, where no previous x exists and x is held).
+/// Sample-time rule (core/status.hpp, detail::whole_samples): dt = m Ts with a whole m in
+/// [1, max_catch_up_samples] (relative tolerance 1e-6) is accepted as m steps of Ts with u
+/// held and the newest x: the discrete update is applied m times, the first from the previous
+/// sample's x to the newest, the other m - 1 with x held at the newest (bit for bit m calls of
+/// step(Ts, u, x)); after m - 1 rejected samples the clock therefore does not lag. Any other
+/// dt is rejected (StepStatus::rejected_sample_time).
 /// tests/test_observers_linear_do.cpp verifies each formula above.
 #include <cmath>
 #include <string>
@@ -33,6 +39,7 @@
 #include "dobc/core/traits.hpp"
 #include "dobc/core/validate.hpp"
 #include "dobc/lti/c2d_hold.hpp"
+#include "dobc/observers/detail/linear_sampled.hpp"
 #include "dobc/observers/detail/nonlinear_common.hpp"
 
 namespace dobc {
@@ -55,15 +62,16 @@ class LinearDo {
   using MatrixF = Eigen::Matrix<double, Nd, Nd>;
 
   /// @param A  n_x x n_x,  @param Bu n_x x n_u,  @param Bd n_x x n_d,  @param L n_d x n_x.
-  /// @param Ts sample time for step() (0: continuous form only, step() returns
-  ///           StepStatus::rejected_sample_time until discretize(Ts) is called).
+  /// @param Ts sample time of step() (required: the loop's Ts; 0.0 for the continuous form
+  ///           only, then step() returns StepStatus::rejected_sample_time until
+  ///           discretize(Ts) is called).
   /// @throws dobc::invalid_argument naming "A" (not square, wrong fixed size, not finite),
   ///         "Bu" or "Bd" (not n_x rows, no column, wrong fixed size, not finite), "L" (not
   ///         n_d x n_x, not finite, or -L*Bd not Hurwitz) or "Ts" (negative or not finite; for
   ///         Ts > 0 also as discretize(Ts), including its "Bu" / "Bw" overflow case).
   template <class DA, class DBu, class DBd, class DL>
   LinearDo(const Eigen::MatrixBase<DA>& A, const Eigen::MatrixBase<DBu>& Bu,
-           const Eigen::MatrixBase<DBd>& Bd, const Eigen::MatrixBase<DL>& L, double Ts = 0.0) {
+           const Eigen::MatrixBase<DBd>& Bd, const Eigen::MatrixBase<DL>& L, double Ts) {
     static_assert(fits<DA>(Nx, Nx), "dobc::LinearDo: A must be Nx x Nx");
     static_assert(fits<DBu>(Nx, Nu), "dobc::LinearDo: Bu must be Nx x Nu");
     static_assert(fits<DBd>(Nx, Nd), "dobc::LinearDo: Bd must be Nx x Nd");
@@ -80,7 +88,7 @@ class LinearDo {
     validate::finite(Bu, "Bu");
     validate::finite(Bd, "Bd");
     validate::finite(L, "L");
-    validate::nonnegative(Ts, "Ts");
+    detail::check_sample_time_argument(Ts);
     A_ = A;
     Bu_ = Bu;
     Bd_ = Bd;
@@ -93,6 +101,7 @@ class LinearDo {
     z_ = State::Zero(nd);
     est_ = Disturbance::Zero(nd);
     tmp_ = State::Zero(nd);
+    zc_ = State::Zero(nd);
     etmp_ = Disturbance::Zero(nd);
     x_prev_ = Measurement::Zero(n);
     xk_ = Measurement::Zero(n);
@@ -139,16 +148,31 @@ class LinearDo {
     e.noalias() += L_ * x;
     return e;
   }
+  /// In-place @f$ \hat d = z + L x @f$ (allocation-free for dynamic sizes too: z, x and d_out
+  /// may be blocks of pre-sized vectors, as a continuous runner passes them).
+  /// Sizes are not checked.
+  /// @param z     the state, n_d entries
+  /// @param x     the measured state, n_x entries
+  /// @param d_out receives d̂ (n_d entries, not resized; must not alias z or x); never throws
+  template <class DZ, class DY, class DE>
+  void disturbance_output(const Eigen::MatrixBase<DZ>& z, const Eigen::MatrixBase<DY>& x,
+                          const Eigen::MatrixBase<DE>& d_out) const {
+    Eigen::MatrixBase<DE>& e = const_cast<Eigen::MatrixBase<DE>&>(d_out);
+    e = z;
+    e.noalias() += L_ * x;
+  }
 
   /// One sample: `u` is the input that was APPLIED over the last interval (after saturation),
   /// `x` the newest measured state. Exact mixed ZOH/FOH update (file comment), then
-  /// @f$ \hat d_k = z_k + L x_k @f$; the clock advances by dt. Allocation-free for fixed and
-  /// dynamic sizes. Rejected, with z, the estimate, the held x and the clock untouched:
-  /// wrong run-time sizes (StepStatus::rejected_size; wrong fixed sizes do not compile), dt
-  /// not within 1e-6 relative of the configured Ts or no Ts configured
+  /// @f$ \hat d_k = z_k + L x_k @f$; the clock advances by dt. dt = m Ts (m in
+  /// [1, max_catch_up_samples]) is m such updates, u held, x held at the newest after the
+  /// first (file comment). Allocation-free for fixed and dynamic sizes. Rejected, with z, the
+  /// estimate, the held x and the clock untouched: wrong run-time sizes
+  /// (StepStatus::rejected_size; wrong fixed sizes do not compile), dt not a whole number of
+  /// the configured Ts in [1, max_catch_up_samples] (within 1e-6 relative), or no Ts configured
   /// (rejected_sample_time; call discretize(Ts) to change it), non-finite dt, u or x, or a
-  /// non-finite result (rejected_nonfinite).
-  /// @param dt the time since the previous sample (must match the configured Ts)
+  /// non-finite result of any of the m updates (rejected_nonfinite).
+  /// @param dt the time since the previous accepted sample (m Ts)
   /// @param u  the input applied over the interval (held)
   /// @param x  the newest measured state
   /// @return StepStatus::ok, rejected_size, rejected_sample_time or rejected_nonfinite (see
@@ -163,15 +187,15 @@ class LinearDo {
     static_assert(detail::size_fits<Nx, DY>(), "dobc::LinearDo::step: x must be an Nx-vector");
     if (!detail::has_size(u, Gu_.cols()) || !detail::has_size(x, A_.rows()))
       return StepStatus::rejected_size;
-    const StepStatus st = detail::check_sample_time(dt, ts_);
-    if (st != StepStatus::ok) return st;
+    const long m = detail::sample_count(dt, ts_);
+    if (m != 1) {
+      if (m < 1) return detail::whole_samples_status(m);
+      return catch_up(m, dt, u, x);  // dt = m Ts after m - 1 rejected samples (below)
+    }
     if constexpr (kRuntimeSized) return step_runtime(dt, u, x);  // one packed pass (below)
     if (!validate::all_finite(u) || !validate::all_finite(x)) return StepStatus::rejected_nonfinite;
     if (!have_prev_) x_prev_ = x;  // first sample: x held (x_prev_ is unused until then)
-    detail::matvec<false>(tmp_, Phi_, z_);
-    detail::matvec<true>(tmp_, Gam_u_, u);
-    detail::matvec<true>(tmp_, Gam_x0_, x_prev_);
-    detail::matvec<true>(tmp_, Lam_x_, x);
+    advance(tmp_, z_, u, x_prev_, x);
     etmp_ = tmp_;
     detail::matvec<true>(etmp_, L_, x);
     if (!validate::all_finite(tmp_) || !validate::all_finite(etmp_))
@@ -182,6 +206,40 @@ class LinearDo {
     have_prev_ = true;
     t_ += dt;
     return StepStatus::ok;
+  }
+
+  /// The run-time state of the observer (not its gains or matrices): z, d̂, the held
+  /// measurement and the clock, for a one-level rollback (docs/design.md, the run-time
+  /// contract, item 3; detail::Checkpoint).
+  struct Snapshot {
+    State z;
+    Disturbance est;
+    Measurement x_prev;
+    double t = 0.0;
+    bool have_prev = false;
+  };
+  /// A snapshot of the run-time state, sized for this observer (allocates for run-time sizes:
+  /// take it at construction time).
+  /// @return the snapshot; never throws (beyond std::bad_alloc)
+  Snapshot snapshot() const { return Snapshot{z_, est_, x_prev_, t_, have_prev_}; }
+  /// Saves the run-time state into s (a snapshot() of this observer: no allocation).
+  /// @param s receives z, d̂, the held x and the clock; never throws
+  void save(Snapshot& s) const noexcept {
+    s.z = z_;
+    s.est = est_;
+    s.x_prev = x_prev_;
+    s.t = t_;
+    s.have_prev = have_prev_;
+  }
+  /// Restores the run-time state saved in s (no allocation): every accessor returns what it
+  /// returned at save(s), and the next step() continues from there.
+  /// @param s a snapshot of this observer (same sizes); never throws
+  void restore(const Snapshot& s) noexcept {
+    z_ = s.z;
+    est_ = s.est;
+    x_prev_ = s.x_prev;
+    t_ = s.t;
+    have_prev_ = s.have_prev;
   }
 
   /// Estimate @f$ \hat d @f$ at the newest sample.
@@ -266,8 +324,8 @@ class LinearDo {
     t_ = t;
   }
 
-  /// (Re-)discretises for the sample time Ts: step() then accepts dt within 1e-6 relative of
-  /// Ts (configuration; allocates). Throws naming "Ts" (also when the discretisation is not
+  /// (Re-)discretises for the sample time Ts: step() then accepts dt = m Ts (configuration;
+  /// allocates). Throws naming "Ts" (also when the discretisation is not
   /// finite); on a throw the observer is unchanged.
   /// @param Ts the sample time, finite and > 0
   /// @throws dobc::invalid_argument naming "Ts" (not finite and > 0, or the sampled observer
@@ -299,15 +357,69 @@ class LinearDo {
   const MatrixF& error_matrix() const { return F_; }
   /// @return the gain L, n_d x n_x; never throws
   const MatrixL& gain() const { return L_; }
-  /// Sample time of the current discretisation (0 before the first one).
+  /// Sample time of the current discretisation (0: continuous form only, not discretised).
   /// @return Ts (0 before the first discretisation); never throws
-  double sample_time() const { return ts_; }
+  double sample_time() const noexcept { return ts_; }
   /// Discrete error transition @f$ e^{-L B_d T_s} @f$ of the sampled observer.
   /// @return Φ = e^{-L B_d T_s} (meaningful only once a Ts is configured); never throws
   const MatrixF& transition() const { return Phi_; }
 
  private:
   static constexpr bool kRuntimeSized = Nx == Eigen::Dynamic || Nu == Eigen::Dynamic || Nd == Eigen::Dynamic;
+
+  // One update of the fixed-size step: out = Phi z + Gam_u u + Gam_x0 xp + Lam_x x (out must
+  // not alias z).
+  template <class DU, class DP, class DY>
+  DOBC_ALWAYS_INLINE void advance(State& out, const State& z, const Eigen::MatrixBase<DU>& u,
+                                  const Eigen::MatrixBase<DP>& xp,
+                                  const Eigen::MatrixBase<DY>& x) const noexcept {
+    detail::matvec<false>(out, Phi_, z);
+    detail::matvec<true>(out, Gam_u_, u);
+    detail::matvec<true>(out, Gam_x0_, xp);
+    detail::matvec<true>(out, Lam_x_, x);
+  }
+
+  // dt = m Ts, m > 1: m updates with u held, the first from the held x to the newest x, the
+  // others with x held at the newest (the same operations as m calls of step(Ts, u, x)),
+  // computed into tmp_/zc_ (fixed) or zc_/etmp_ (run-time sizes) and committed only if every
+  // update is finite. Out of line: the one-sample path stays as it was.
+  template <class DU, class DY>
+  DOBC_DETAIL_COLD StepStatus catch_up(long m, double dt, const Eigen::MatrixBase<DU>& u,
+                                       const Eigen::MatrixBase<DY>& x) noexcept {
+    if constexpr (kRuntimeSized) {
+      const Eigen::Index n = A_.rows(), nd = F_.rows();
+      const double* uk = detail::contiguous(u, uk_);
+      const double* xk = detail::contiguous(x, xk_);
+      const double* in[4] = {uk, have_prev_ ? x_prev_.data() : xk, xk, z_.data()};
+      for (long k = 0; k < m; ++k) {
+        if (!upd_.apply(in, zc_.data(), nd, etmp_.data())) return StepStatus::rejected_nonfinite;
+        in[1] = xk;
+        in[3] = zc_.data();
+      }
+      detail::copy_n(zc_.data(), nd, z_.data());
+      detail::copy_n(etmp_.data(), nd, est_.data());
+      detail::copy_n(xk, n, x_prev_.data());
+    } else {
+      if (!validate::all_finite(u) || !validate::all_finite(x)) return StepStatus::rejected_nonfinite;
+      if (!have_prev_) x_prev_ = x;  // as in step()
+      advance(tmp_, z_, u, x_prev_, x);
+      for (long k = 1; k < m; ++k) {
+        if (!validate::all_finite(tmp_)) return StepStatus::rejected_nonfinite;
+        zc_ = tmp_;
+        advance(tmp_, zc_, u, x, x);
+      }
+      etmp_ = tmp_;
+      detail::matvec<true>(etmp_, L_, x);
+      if (!validate::all_finite(tmp_) || !validate::all_finite(etmp_))
+        return StepStatus::rejected_nonfinite;
+      z_ = tmp_;
+      est_ = etmp_;
+      x_prev_ = x;
+    }
+    have_prev_ = true;
+    t_ += dt;
+    return StepStatus::ok;
+  }
 
   // step() for run-time sizes: z_{k+1} and d_hat_{k+1} = z_{k+1} + L x_k in one pass of the
   // packed [Gam_u Gam_x0 Lam_x Phi; Gam_u Gam_x0 Lam_x+L Phi] over (u, x_prev, x, z)
@@ -359,7 +471,7 @@ class LinearDo {
   Eigen::Matrix<double, Nd, Nx> Gam_x0_, Lam_x_;
   double ts_ = 0.0;
   double t_ = 0.0;
-  State z_, tmp_;
+  State z_, tmp_, zc_;  // tmp_, zc_: candidates of a step (not run-time state)
   Disturbance est_, etmp_;
   Measurement x_prev_;
   Measurement xk_;                   // run-time sizes: x or u copied when not contiguous

@@ -35,10 +35,15 @@
 /// matrix is @f$ I + T(A - \beta C) @f$, whose eigenvalues for bandwidth tuning are
 /// @f$ 1 - \omega_o T @f$: it diverges for @f$ \omega_o T \ge 2 @f$, and the constructor
 /// rejects any configuration whose discrete error matrix has spectral radius >= 1 (naming
-/// "Ts"). Both methods use the configured sample time: step() accepts dt within a relative
-/// 1e-6 of it and rejects any other dt (StepStatus::rejected_sample_time; discretize(Ts)
-/// changes it and validates it). Feed step() the input that was actually applied (after
-/// saturation).
+/// "Ts"). Both methods use the configured sample time Ts (a required argument of the
+/// constructors and of bandwidth(): the loop's Ts, or 0.0 for the continuous form only;
+/// discretize(Ts) changes it and validates it). Sample-time rule (core/status.hpp,
+/// detail::whole_samples): dt = m Ts with a whole m in [1, max_catch_up_samples] (relative
+/// tolerance 1e-6) is accepted as m steps of Ts with u held and the newest y: the discrete
+/// update above is applied m times, each with the same u and the same (newest) y (bit for bit
+/// m calls of step(Ts, u, y)), so that after m - 1 rejected samples the clock does not lag.
+/// Any other dt is rejected (StepStatus::rejected_sample_time). Feed step() the input that
+/// was actually applied (after saturation).
 /// tests/test_observers_linear_eso.cpp verifies each formula above.
 #include <cmath>
 #include <complex>
@@ -55,6 +60,7 @@
 #include "dobc/design/ackermann.hpp"
 #include "dobc/design/bandwidth.hpp"
 #include "dobc/lti/c2d.hpp"
+#include "dobc/observers/detail/linear_sampled.hpp"
 #include "dobc/observers/detail/nonlinear_common.hpp"
 
 namespace dobc {
@@ -82,23 +88,21 @@ class LinearEso {
   /// Explicit gains @f$ \beta_1..\beta_{n+1} @f$ (n = beta.size() - 1), nominal gain b0.
   /// @param beta   the gains β1..β_{n+1} (n + 1 >= 2 entries; n + 1 = N + 1 for fixed N)
   /// @param b0     the nominal input gain, finite and nonzero
-  /// @param Ts sample time of step() (0: continuous form only; step() returns
-  ///           StepStatus::rejected_sample_time until discretize(Ts) is called).
+  /// @param Ts     sample time of step() (required: the loop's Ts; 0.0 for the continuous
+  ///               form only, then step() returns StepStatus::rejected_sample_time until
+  ///               discretize(Ts) is called).
   /// @param method how step() discretises (2.29) (exact_zoh by default)
   /// @throws dobc::invalid_argument naming "beta" (size, non-finite, or A - beta C not
   ///         Hurwitz), "b0" (zero or non-finite), "Ts" (negative, or the discrete error
   ///         matrix has spectral radius >= 1).
-  LinearEso(const Eigen::Ref<const Eigen::VectorXd>& beta, double b0, double Ts = 0.0,
+  LinearEso(const Eigen::Ref<const Eigen::VectorXd>& beta, double b0, double Ts,
             EsoDiscretization method = EsoDiscretization::exact_zoh)
       : method_(method) {
     validate::require(beta.size() >= 2 && (N == Eigen::Dynamic || beta.size() == N + 1), "beta",
-                      "must have n + 1 >= 2 entries (n = plant order" +
-                          (N == Eigen::Dynamic ? std::string(")")
-                                               : std::string(" = ") + std::to_string(N) + ")") +
-                          ", got " + std::to_string(beta.size()));
+                      beta_size_msg(beta.size()));
     validate::finite(beta, "beta");
     validate::require(std::isfinite(b0) && b0 != 0.0, "b0", "must be finite and nonzero");
-    validate::nonnegative(Ts, "Ts");
+    detail::check_sample_time_argument(Ts);
     n1_ = beta.size();
     beta_ = beta;
     b0_ = b0;
@@ -111,6 +115,7 @@ class LinearEso {
     xhat_ = StateEstimate::Zero(n1_ - 1);
     fhat_.setZero();
     zp_ = State::Zero(n1_);
+    zc_ = State::Zero(n1_);
     dz_ = State::Zero(n1_);
     if (Ts > 0.0) discretize(Ts);
   }
@@ -120,21 +125,28 @@ class LinearEso {
   /// @throws as the gain constructor, and naming "omega_o" or "n".
   /// @param omega_o the observer bandwidth, > 0
   /// @param b0      the nominal input gain, finite and nonzero
-  /// @param Ts      sample time of step() (0: continuous form only)
+  /// @param Ts      sample time of step() (required: the loop's Ts; 0.0 for the continuous
+  ///                form only)
   /// @param method  how step() discretises (2.29)
   /// @param n       the plant order (needed only for N = Dynamic; 1..50)
   /// @return the tuned observer
   /// @throws dobc::invalid_argument naming "omega_o" (not finite and > 0), "n" (not in 1..50,
   ///         or != N), "omega" (the gains overflow), "b0" or "Ts" (as the gain constructor)
-  static LinearEso bandwidth(double omega_o, double b0, double Ts = 0.0,
+  static LinearEso bandwidth(double omega_o, double b0, double Ts,
                              EsoDiscretization method = EsoDiscretization::exact_zoh, int n = N) {
     validate::positive(omega_o, "omega_o");
-    validate::require(n >= 1, "n", "the plant order must be >= 1 (give n for Eigen::Dynamic)");
-    validate::require(n <= 50, "n", "the plant order must be <= 50");
-    validate::require(N == Eigen::Dynamic || n == N, "n", "must equal the template order N");
+    validate::require(n >= 1, "n",
+                      "the plant order must be >= 1 (got " +
+                          (n == Eigen::Dynamic ? std::string("none: give n for LinearEso<>")
+                                               : std::to_string(n)) +
+                          ")");
+    validate::require(n <= 50, "n", "the plant order must be <= 50 (got " + std::to_string(n) + ")");
+    validate::require(N == Eigen::Dynamic || n == N, "n",
+                      "must equal the template order N = " + std::to_string(N) + " (got " +
+                          std::to_string(n) + ")");
     LinearEso e(design::bandwidth_gains(n + 1, omega_o), b0, 0.0, method);
     e.omega_o_ = omega_o;
-    validate::nonnegative(Ts, "Ts");
+    detail::check_sample_time_argument(Ts);
     if (Ts > 0.0) e.discretize(Ts);  // discrete poles at the exact e^{-omega_o Ts}
     return e;
   }
@@ -180,15 +192,35 @@ class LinearEso {
   StateEstimate state_output(const Eigen::MatrixBase<DZ>& z, const Eigen::MatrixBase<DY>& /*y*/) const {
     return z.head(n1_ - 1);
   }
+  /// In-place state estimate x_hat = [z_1 .. z_n] (allocation-free for a run-time n too: z
+  /// and x_out may be blocks of pre-sized vectors, as a continuous runner passes them).
+  /// @param z     the state, n + 1 entries
+  /// @param x_out receives x_hat (n entries, not resized); never throws
+  template <class DZ, class DY, class DX>
+  void state_output(const Eigen::MatrixBase<DZ>& z, const Eigen::MatrixBase<DY>& /*y*/,
+                    const Eigen::MatrixBase<DX>& x_out) const {
+    Eigen::MatrixBase<DX>& x = const_cast<Eigen::MatrixBase<DX>&>(x_out);
+    for (Eigen::Index i = 0; i + 1 < n1_; ++i) x.coeffRef(i) = z.coeff(i);
+  }
+  /// In-place f_hat = z_{n+1} (for symmetry with the other observers' in-place outputs).
+  /// @param z     the state, n + 1 entries
+  /// @param d_out receives f_hat (1 entry); never throws
+  template <class DZ, class DY, class DE>
+  void disturbance_output(const Eigen::MatrixBase<DZ>& z, const Eigen::MatrixBase<DY>& /*y*/,
+                          const Eigen::MatrixBase<DE>& d_out) const {
+    const_cast<Eigen::MatrixBase<DE>&>(d_out).coeffRef(0) = z.coeff(n1_ - 1);
+  }
 
   /// One sample with the input APPLIED over the last interval (after saturation) and the
-  /// newest measurement y_k (file comment). Allocation-free for fixed and dynamic N.
+  /// newest measurement y_k (file comment); dt = m Ts (m in [1, max_catch_up_samples]) is m
+  /// updates with u and y held. Allocation-free for fixed and dynamic N.
   /// Rejected, with z, the estimates and the clock untouched: u or y not 1-vectors at run time
-  /// (StepStatus::rejected_size; fixed sizes other than 1 do not compile), dt not within 1e-6
-  /// relative of the configured Ts or no Ts configured (rejected_sample_time; both methods:
-  /// the forward-Euler stability bound was validated for that Ts), non-finite dt, u or y, or a
-  /// non-finite new state (rejected_nonfinite).
-  /// @param dt the time since the previous sample (the configured Ts)
+  /// (StepStatus::rejected_size; fixed sizes other than 1 do not compile), dt not a whole
+  /// number of the configured Ts in [1, max_catch_up_samples] (within 1e-6 relative) or no Ts
+  /// configured (rejected_sample_time; both methods: the forward-Euler stability bound was
+  /// validated for that Ts), non-finite dt, u or y, or a non-finite new state after any of the
+  /// m updates (rejected_nonfinite).
+  /// @param dt the time since the previous accepted sample (m Ts)
   /// @param u  the input applied over the last interval
   /// @param y  the newest measurement y_k
   /// @return StepStatus::ok, rejected_size, rejected_sample_time or rejected_nonfinite; never
@@ -198,8 +230,11 @@ class LinearEso {
     static_assert(detail::size_fits<1, DU>(), "dobc::LinearEso::step: u must be a 1-vector");
     static_assert(detail::size_fits<1, DY>(), "dobc::LinearEso::step: y must be a 1-vector");
     if (!detail::has_size(u, 1) || !detail::has_size(y, 1)) return StepStatus::rejected_size;
-    const StepStatus st = detail::check_sample_time(dt, ts_);
-    if (st != StepStatus::ok) return st;
+    const long m = detail::sample_count(dt, ts_);
+    if (m != 1) {
+      if (m < 1) return detail::whole_samples_status(m);
+      return catch_up(m, dt, u, y);  // dt = m Ts after m - 1 rejected samples (below)
+    }
     const double u0 = u.coeff(0), y0 = y.coeff(0);
     if (!std::isfinite(u0) || !std::isfinite(y0)) return StepStatus::rejected_nonfinite;
     if constexpr (N == Eigen::Dynamic) {
@@ -219,6 +254,37 @@ class LinearEso {
     t_ += dt;
     publish();
     return StepStatus::ok;
+  }
+
+  /// The run-time state of the observer (not its gains or matrices): z, the stored estimates
+  /// and the clock, for a one-level rollback (docs/design.md, the run-time contract, item 3;
+  /// detail::Checkpoint). The ESO keeps no measurement history.
+  struct Snapshot {
+    State z;
+    StateEstimate xhat;
+    Disturbance fhat;
+    double t = 0.0;
+  };
+  /// A snapshot of the run-time state, sized for this observer (allocates for a run-time n:
+  /// take it at construction time).
+  /// @return the snapshot; never throws (beyond std::bad_alloc)
+  Snapshot snapshot() const { return Snapshot{z_, xhat_, fhat_, t_}; }
+  /// Saves the run-time state into s (a snapshot() of this observer: no allocation).
+  /// @param s receives z, x_hat, f_hat and the clock; never throws
+  void save(Snapshot& s) const noexcept {
+    s.z = z_;
+    s.xhat = xhat_;
+    s.fhat = fhat_;
+    s.t = t_;
+  }
+  /// Restores the run-time state saved in s (no allocation): every accessor returns what it
+  /// returned at save(s), and the next step() continues from there.
+  /// @param s a snapshot of this observer (same order n); never throws
+  void restore(const Snapshot& s) noexcept {
+    z_ = s.z;
+    xhat_ = s.xhat;
+    fhat_ = s.fhat;
+    t_ = s.t;
   }
 
   /// f_hat = z_{n+1} at the newest sample (a 1-vector).
@@ -312,6 +378,49 @@ class LinearEso {
   }
 
  private:
+  // dt = m Ts, m > 1: m updates with u and y held (the same operations as m calls of
+  // step(Ts, u, y)), into zc_ (zp_ the second buffer of the fixed-size path), committed only
+  // if every update is finite. Out of line: the one-sample path stays as it was.
+  template <class DU, class DY>
+  DOBC_DETAIL_COLD StepStatus catch_up(long m, double dt, const Eigen::MatrixBase<DU>& u,
+                                       const Eigen::MatrixBase<DY>& y) noexcept {
+    const double u0 = u.coeff(0), y0 = y.coeff(0);
+    if (!std::isfinite(u0) || !std::isfinite(y0)) return StepStatus::rejected_nonfinite;
+    bool packed = false;
+    if constexpr (N == Eigen::Dynamic) packed = method_ == EsoDiscretization::exact_zoh;
+    if (packed) {  // run-time n, exact ZOH: step_runtime's pass, in place on zc_
+      const double* lc = Lc_.data();
+      auto inject = [y0, lc](auto& p) {  // p += Lc (y - p_1)
+        const double innovation = y0 - p(0);
+        for (Eigen::Index i = 0; i < p.size(); ++i) p(i) += lc[i] * innovation;
+      };
+      const double* in[2] = {z_.data(), &u0};
+      for (long k = 0; k < m; ++k) {
+        if (!upd_.apply(in, zc_.data(), n1_, nullptr, inject)) return StepStatus::rejected_nonfinite;
+        in[0] = zc_.data();
+      }
+    } else {
+      zc_ = z_;
+      for (long k = 0; k < m; ++k) {
+        if (method_ == EsoDiscretization::exact_zoh) {
+          detail::matvec<false>(zp_, Ad_, zc_);
+          zp_ += Bd_ * u0;
+          const double innovation = y0 - zp_(0);
+          zp_ += Lc_ * innovation;
+        } else {
+          derivative(0.0, zc_, u, y, dz_);
+          zp_ = zc_ + ts_ * dz_;
+        }
+        if (!validate::all_finite(zp_)) return StepStatus::rejected_nonfinite;
+        zc_ = zp_;
+      }
+    }
+    z_ = zc_;
+    t_ += dt;
+    publish();
+    return StepStatus::ok;
+  }
+
   // Exact-ZOH step() for a run-time n: the same two stages as the fixed-size path,
   // p = Ad z_k + Bd u in one pass of the packed [Ad, Bd] over (z, u) (detail::PackedProduct),
   // then z_{k+1} = p + Lc (y - p_1). (Folding Lc into one matrix, (I - Lc C)(Ad z + Bd u) + Lc y,
@@ -379,8 +488,8 @@ class LinearEso {
   double b0() const { return b0_; }
   /// @return the plant order n; never throws
   int order() const { return static_cast<int>(n1_ - 1); }
-  /// @return Ts (0 if none configured); never throws
-  double sample_time() const { return ts_; }
+  /// @return Ts (0: continuous form only, not discretised); never throws
+  double sample_time() const noexcept { return ts_; }
   /// @return the discretisation method; never throws
   EsoDiscretization method() const { return method_; }
 
@@ -398,9 +507,17 @@ class LinearEso {
                                 std::to_string(v.size()) + ")");
     validate::finite(v, param);
   }
+  // The size message of beta: what was expected and what was got.
+  static std::string beta_size_msg(Eigen::Index got) {
+    if (N == Eigen::Dynamic)
+      return "must have at least 2 entries (n + 1 gains for a plant of order n >= 1), got " +
+             std::to_string(got);
+    return "must have N + 1 = " + std::to_string(N + 1) + " entries (the gains of LinearEso<" +
+           std::to_string(N) + ">, plant order N = " + std::to_string(N) + "), got " +
+           std::to_string(got);
+  }
   static double spectral_radius(const Matrix& M) {
-    Eigen::EigenSolver<Eigen::MatrixXd> es(Eigen::MatrixXd(M), false);
-    return es.eigenvalues().cwiseAbs().maxCoeff();
+    return validate::detail::eigenvalues(Eigen::MatrixXd(M)).cwiseAbs().maxCoeff();
   }
 
   void discretize_unchecked(double Ts) {
@@ -415,8 +532,7 @@ class LinearEso {
       if (omega_o_ > 0.0) {
         zroots.setConstant(std::exp(-omega_o_ * Ts));
       } else {
-        Eigen::EigenSolver<Eigen::MatrixXd> es(Eigen::MatrixXd(error_matrix()), false);
-        zroots = (es.eigenvalues() * Ts).array().exp();
+        zroots = (validate::detail::eigenvalues(Eigen::MatrixXd(error_matrix())) * Ts).array().exp();
       }
       // Placement in the time-scaled coordinates x_s = S x, S = diag(1, Ts, .., Ts^n), where
       // S Ad S^-1 has the Ts-independent entries 1/(j-i)! and C S^-1 = C: well conditioned for
@@ -486,7 +602,7 @@ class LinearEso {
   Gains Bd_, Lc_;
   Eigen::VectorXcd zroots_;
   double t_ = 0.0;
-  State z_, zp_, dz_;
+  State z_, zp_, zc_, dz_;  // zp_, zc_, dz_: candidates of a step (not run-time state)
   StateEstimate xhat_;
   Disturbance fhat_;
   detail::PackedProduct upd_;  // run-time n, exact ZOH: see step_runtime
