@@ -75,15 +75,14 @@ Trace run(const Plant& plant, const LoopT& loop, double d_step, double tf) {
   auto sim = dobc::sim::simulate(plant, loop, dobc::signals::step(2.0, d_step),
                                  dobc::signals::constant(1.0));
   Trace tr;
-  const auto res = sim.run_sampled(0.0, tf, 1e-3, 4, typename Plant::State(Plant::State::Zero()),
-                                   [&](const auto& s) {
-                                     tr.t.push_back(s.t);
-                                     tr.u_cmd.push_back(s.u_cmd(0));
-                                     tr.u.push_back(s.u(0));
-                                     tr.y.push_back(s.y(0));
-                                     tr.fhat.push_back(
-                                         s.loop->controller().disturbance_estimate()(0));
-                                   });
+  const auto res = sim.run_sampled(
+      0.0, tf, 1e-3, 4, typename Plant::State(Plant::State::Zero()), [&](const auto& s) {
+        tr.t.push_back(s.t);
+        tr.u_cmd.push_back(s.u_cmd(0));
+        tr.u.push_back(s.u(0));
+        tr.y.push_back(s.y(0));
+        tr.fhat.push_back(s.loop->controller().disturbance_estimate()(0));
+      });
   tr.ok = res.ok();
   tr.rejected = res.rejected_samples;
   return tr;
@@ -115,7 +114,7 @@ int main() {
     // (s + omega_o)^3: beta = 3 w, 3 w^2, w^3
     CHECK(eso.gains()(0) == 120.0 && eso.gains()(1) == 4800.0 && eso.gains()(2) == 64000.0);
     CHECK(loop.controller().compensation_gain()(0, 0) == -2.0);  // K_d = -1/b0
-    CHECK(eso.state() == Eigen::Vector3d::Zero());              // initialised from y0 = 0
+    CHECK(eso.state() == Eigen::Vector3d::Zero());               // initialised from y0 = 0
     // the saturation: a command of 1e3 is applied as 50, -1e3 as -50
     V1 u;
     loop.limits().apply(V1(1e3), V1(0.0), 0.0, u);
@@ -140,7 +139,8 @@ int main() {
   // ---- bit for bit the hand-composed quickstart loop ----------------------------------------
   {
     const Trace hand = run(MassSpringDamper{}, hand_composed_loop(), 2.0, 5.0);
-    const Trace built = run(MassSpringDamper{}, dobc::make_adrc_loop<2>(quickstart_settings()), 2.0, 5.0);
+    const Trace built =
+        run(MassSpringDamper{}, dobc::make_adrc_loop<2>(quickstart_settings()), 2.0, 5.0);
     CHECK(hand.ok && built.ok && hand.rejected == 0 && built.rejected == 0);
     CHECK(hand.t.size() == 5001 && built.t.size() == hand.t.size());
     bool same = built.t.size() == hand.t.size();
@@ -155,7 +155,8 @@ int main() {
   // ---- closed loop: y -> r with zero offset after the load step, f_hat -> the lumped f -------
   {
     // b0 = 1/m: f = (-k x1 - c x2 + d)/m -> (-3 + 2)/2 = -0.5 at y = 1
-    const Trace tr = run(MassSpringDamper{}, dobc::make_adrc_loop<2>(quickstart_settings()), 2.0, 6.0);
+    const Trace tr =
+        run(MassSpringDamper{}, dobc::make_adrc_loop<2>(quickstart_settings()), 2.0, 6.0);
     CHECK(tr.ok && tr.rejected == 0);
     CHECK_NEAR(tr.y.back(), 1.0, 1e-9);
     CHECK_NEAR(tr.fhat.back(), -0.5, 1e-9);
@@ -206,6 +207,19 @@ int main() {
     CHECK(loop.status() != dobc::StepStatus::ok);
     CHECK(loop.applied()(0) == held);
     CHECK(loop.controller().observer().state() == z);
+  }
+
+  // ---- the settings' Ts is the ESO's: the loop (and run_sampled) at another Ts is a named error
+  {
+    auto loop = dobc::make_adrc_loop<2>(quickstart_settings());
+    CHECK_THROWS_NAMING(loop.start(0.0, V1(0.0), 2e-3), "Ts");
+    loop.start(0.0, V1(0.0), 1e-3);
+    CHECK(loop.status() == dobc::StepStatus::ok);
+    auto sim =
+        dobc::sim::simulate(MassSpringDamper{}, dobc::make_adrc_loop<2>(quickstart_settings()),
+                            dobc::signals::constant(0.0), dobc::signals::constant(1.0));
+    const Eigen::Vector2d x0 = Eigen::Vector2d::Zero();
+    CHECK_THROWS_NAMING((void)sim.run_sampled(0.0, 0.1, 5e-4, 4, x0, [](const auto&) {}), "Ts");
   }
 
   // ---- validation, named ---------------------------------------------------------------------

@@ -76,8 +76,7 @@ int main() {
                                            dobc::PlantTime::discrete)(0, 0),
                3.0, 1e-13);
     // the same numbers read as a continuous plant: -(0.9 - 0.2) = -0.7, DC gain -0.1/0.7
-    CHECK_NEAR(dobc::output_reference_gain(V1(0.9), V1(0.1), V1(1.0), V1(-2.0))(0, 0), -7.0,
-               1e-13);
+    CHECK_NEAR(dobc::output_reference_gain(V1(0.9), V1(0.1), V1(1.0), V1(-2.0))(0, 0), -7.0, 1e-13);
 
     // two inputs, two outputs: A = -I, B = I, K = 0: DC gain I, N = I; with C = [1 1; 0 1]
     // N = C^-1 = [1 -1; 0 1]
@@ -90,28 +89,31 @@ int main() {
     CHECK((N2 - N2x).cwiseAbs().maxCoeff() < 1e-15);
 
     // singular cases, named
-    CHECK_THROWS_NAMING((void)dobc::output_reference_gain(Ai, V2(0, 1), C, Eigen::RowVector2d(0.0, -1.0)),
-                        "K");  // A + B K has an eigenvalue at 0
+    CHECK_THROWS_NAMING(
+        (void)dobc::output_reference_gain(Ai, V2(0, 1), C, Eigen::RowVector2d(0.0, -1.0)),
+        "K");  // A + B K has an eigenvalue at 0
     CHECK_THROWS_NAMING((void)dobc::output_reference_gain(V1(0.9), V1(0.1), V1(1.0), V1(1.0),
                                                           dobc::PlantTime::discrete),
                         "K");  // 0.9 + 0.1 = 1: a discrete pole at 1
-    CHECK_THROWS_NAMING((void)dobc::output_reference_gain(Ai, V2(0, 1), Eigen::RowVector2d(0.0, 1.0),
-                                                          Eigen::RowVector2d(-4.0, -4.0)),
-                        "C");  // the velocity of a double integrator has a DC gain of 0
-    const std::string m_c = message_of([&] {
-      (void)dobc::output_reference_gain(A, B, Eigen::Matrix2d::Identity(), K);
-    });
+    CHECK_THROWS_NAMING(
+        (void)dobc::output_reference_gain(Ai, V2(0, 1), Eigen::RowVector2d(0.0, 1.0),
+                                          Eigen::RowVector2d(-4.0, -4.0)),
+        "C");  // the velocity of a double integrator has a DC gain of 0
+    const std::string m_c = message_of(
+        [&] { (void)dobc::output_reference_gain(A, B, Eigen::Matrix2d::Identity(), K); });
     CHECK(m_c.rfind("dobc: C: ", 0) == 0 && m_c.find("1 x 2") != std::string::npos &&
           m_c.find("got 2 x 2") != std::string::npos);
-    CHECK_THROWS_NAMING((void)dobc::output_reference_gain(A, B, C, Eigen::RowVector3d(1, 2, 3)), "K");
-    CHECK_THROWS_NAMING((void)dobc::output_reference_gain(Eigen::Matrix<double, 2, 3>::Zero(), B, C, K),
-                        "A");
+    CHECK_THROWS_NAMING((void)dobc::output_reference_gain(A, B, C, Eigen::RowVector3d(1, 2, 3)),
+                        "K");
+    CHECK_THROWS_NAMING(
+        (void)dobc::output_reference_gain(Eigen::Matrix<double, 2, 3>::Zero(), B, C, K), "A");
     CHECK_THROWS_NAMING((void)dobc::output_reference_gain(A, Eigen::Vector3d(0, 1, 0), C, K), "B");
     CHECK_THROWS_NAMING((void)dobc::output_reference_gain(A, V2(0, kNan), C, K), "B");
-    CHECK_THROWS_NAMING((dobc::StateFeedbackOutputReference<1, 2>(K, Eigen::Matrix<double, 1, 1>(kNan))),
-                        "N");
-    CHECK_THROWS_NAMING((dobc::StateFeedbackOutputReference<>(Eigen::MatrixXd(K), Eigen::MatrixXd::Ones(2, 1))),
-                        "N");
+    CHECK_THROWS_NAMING(
+        (dobc::StateFeedbackOutputReference<1, 2>(K, Eigen::Matrix<double, 1, 1>(kNan))), "N");
+    CHECK_THROWS_NAMING(
+        (dobc::StateFeedbackOutputReference<>(Eigen::MatrixXd(K), Eigen::MatrixXd::Ones(2, 1))),
+        "N");
   }
 
   // ---- closed loop: y -> r with zero steady-state offset (and the offset without N) -----------
@@ -122,11 +124,11 @@ int main() {
     const V2 B(0.0, 1.0 / m);
     const Eigen::RowVector2d C(1.0, 0.0), K(-5.0, -7.5);  // (s + 2)^2
     auto run = [](auto loop) {
-      auto sim = dobc::sim::simulate(MassSpringDamper{}, std::move(loop), dobc::signals::constant(0.0),
-                                     dobc::signals::constant(1.0));
+      auto sim = dobc::sim::simulate(MassSpringDamper{}, std::move(loop),
+                                     dobc::signals::constant(0.0), dobc::signals::constant(1.0));
       V2 x_end = V2::Zero();
-      const auto res = sim.run_sampled(0.0, 20.0, 1e-2, 4, V2::Zero(),
-                                       [&](const auto& s) { x_end = s.x; });
+      const auto res =
+          sim.run_sampled(0.0, 20.0, 1e-2, 4, V2::Zero(), [&](const auto& s) { x_end = s.x; });
       return std::make_pair(res.ok() && res.rejected_samples == 0, x_end);
     };
     const auto with_n = run(dobc::make_loop(dobc::state_feedback_output_reference(A, B, C, K)));
@@ -134,9 +136,8 @@ int main() {
     CHECK_NEAR(with_n.second(0), 1.0, 1e-10);
     CHECK_NEAR(with_n.second(1), 0.0, 1e-10);
     // u = K (x - [r; 0]) without a feedforward gain: x1 -> k1 / (k + k1) = 5/8
-    auto plain = dobc::make_loop(dobc::law<V1, V2, V1>([K](double, const V2& x, const V1& r) {
-      return V1(K * (x - V2(r(0), 0.0)));
-    }));
+    auto plain = dobc::make_loop(dobc::law<V1, V2, V1>(
+        [K](double, const V2& x, const V1& r) { return V1(K * (x - V2(r(0), 0.0))); }));
     const auto without = run(std::move(plain));
     CHECK(without.first);
     CHECK_NEAR(without.second(0), 5.0 / 8.0, 1e-10);
@@ -148,7 +149,8 @@ int main() {
     dobc::StateFeedback<> sf(K);
     sf.start(0.0, Eigen::VectorXd::Zero(1));
     CHECK(sf.status() == Ss::ok);
-    const Eigen::VectorXd y2 = (Eigen::VectorXd(2) << 1.0, 2.0).finished(), r2 = Eigen::VectorXd::Zero(2);
+    const Eigen::VectorXd y2 = (Eigen::VectorXd(2) << 1.0, 2.0).finished(),
+                          r2 = Eigen::VectorXd::Zero(2);
     const Eigen::VectorXd y3 = Eigen::VectorXd::Ones(3), y1 = Eigen::VectorXd::Ones(1);
     const Eigen::VectorXd u0 = Eigen::VectorXd::Zero(1);
     const Eigen::VectorXd y_nan = (Eigen::VectorXd(2) << 1.0, kNan).finished();
@@ -210,12 +212,14 @@ int main() {
     CHECK(message_of([] {
             dobc::StateFeedbackIntegral<>(Eigen::MatrixXd::Ones(1, 3), Eigen::MatrixXd::Ones(2, 1),
                                           Eigen::MatrixXd::Ones(1, 3));
-          }) == "dobc: Ki: must be a nonempty Nu x Ni = 1 x any matrix (as many rows as Kx) (got 2 x 1)");
+          }) ==
+          "dobc: Ki: must be a nonempty Nu x Ni = 1 x any matrix (as many rows as Kx) (got 2 x 1)");
     CHECK(message_of([] {
             dobc::StateFeedbackIntegral<>(Eigen::MatrixXd::Ones(1, 3), Eigen::MatrixXd::Ones(1, 1),
                                           Eigen::MatrixXd::Ones(1, 2));
-          }) == "dobc: Ci: must be a nonempty Ni x Ny = 1 x 3 matrix (as many rows as Ki has "
-                "columns, as many columns as Kx) (got 1 x 2)");
+          }) ==
+          "dobc: Ci: must be a nonempty Ni x Ny = 1 x 3 matrix (as many rows as Ki has "
+          "columns, as many columns as Kx) (got 1 x 2)");
     CHECK_THROWS_NAMING((dobc::StateFeedback<1, 2>(Eigen::RowVector2d(1.0, kNan))), "K");
   }
 

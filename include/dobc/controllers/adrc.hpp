@@ -11,9 +11,11 @@
 /// lumped disturbance f (unknown dynamics, load, the error of b0). Bandwidth parameterisation
 /// (Gao 2003): the observer's n + 1 error poles at −ω_o (LinearEso::bandwidth), and the
 /// controller on the estimates, both poles of the nominal loop at −ω_c:
-/// @f[ N = 2:\quad u_0 = k_p (r - \hat x_1) - k_d \hat x_2,\quad k_p = \omega_c^2,\ k_d = 2\omega_c;
-///     \qquad N = 1:\quad u_0 = k_p (r - \hat x_1),\quad k_p = \omega_c , @f]
-/// @f[ u = \frac{u_0 - \hat f}{b_0}, \qquad u_{applied} = \mathrm{sat}_{[u_{min},\,u_{max}]}(u) . @f]
+/// @f[ N = 2:\quad u_0 = k_p (r - \hat x_1) - k_d \hat x_2,\quad
+///     k_p = \omega_c^2,\ k_d = 2\omega_c; \qquad
+///     N = 1:\quad u_0 = k_p (r - \hat x_1),\quad k_p = \omega_c , @f]
+/// @f[ u = \frac{u_0 - \hat f}{b_0}, \qquad
+///     u_{applied} = \mathrm{sat}_{[u_{min},\,u_{max}]}(u) . @f]
 /// In dobc's composite form u = u_b + K_d d̂ with u_b = u0/b0 and K_d = −1/b0.
 #include <cmath>
 #include <limits>
@@ -70,7 +72,8 @@ struct AdrcLaw {
 
 /// The baseline controller of dobc::Adrc: the law AdrcLaw<N> on the ESO's estimate x̂.
 template <int N>
-using AdrcBaseline = Law<Eigen::Matrix<double, 1, 1>, Eigen::Matrix<double, N, 1>, double, AdrcLaw<N>>;
+using AdrcBaseline =
+    Law<Eigen::Matrix<double, 1, 1>, Eigen::Matrix<double, N, 1>, double, AdrcLaw<N>>;
 /// The composed ADRC controller: LinearEso<N> + AdrcBaseline<N>, feedback::estimated,
 /// K_d = −1/b0.
 template <int N>
@@ -131,7 +134,8 @@ AdrcLaw<N> adrc_law(const AdrcSettings& s) {
 ///         bandwidth() throws ("omega" when its gains overflow); "y0" when not finite
 template <int N>
 Adrc<N> make_adrc(const AdrcSettings& s) {
-  static_assert(N == 1 || N == 2, "dobc::make_adrc<N>: linear ADRC is offered for order N = 1 or 2");
+  static_assert(N == 1 || N == 2,
+                "dobc::make_adrc<N>: linear ADRC is offered for order N = 1 or 2");
   const AdrcLaw<N> law = adrc_law<N>(s);
   validate::finite(s.y0, "y0");
   LinearEso<N> eso = LinearEso<N>::bandwidth(s.omega_o, s.b0, s.Ts, s.method);

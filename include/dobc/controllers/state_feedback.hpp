@@ -28,7 +28,9 @@ namespace dobc {
 
 namespace detail {
 /// A compile-time size in a message: the number, or "any" for Eigen::Dynamic.
-inline std::string size_text(int n) { return n == Eigen::Dynamic ? std::string("any") : std::to_string(n); }
+inline std::string size_text(int n) {
+  return n == Eigen::Dynamic ? std::string("any") : std::to_string(n);
+}
 /// Throws naming `param` with the sizes expected and got ("must be a nonempty Nu x Ny =
 /// 1 x 3 matrix (got 2 x 3)") unless `ok`.
 inline void require_gain_shape(bool ok, Eigen::Index rows, Eigen::Index cols,
