@@ -148,6 +148,46 @@ int main() {
     const auto w = sine_disturbance(su, pn);
     CHECK(w.next_breakpoint(0.0) == h[1][0].theta);  // the sinusoid's switch-on (a kink)
   }
+  // The plant open loop (u = u0) under the step disturbance: the external effect on y1 is
+  // H11 d_oh + H12 d_fps, exactly -6.4 0.2 (1 - e^{-(t - 20.52)/4.8}) until 100.58 min; the
+  // runner's discontinuity check finds nothing. The same copies from a plain callable declared
+  // smooth (the scenario before the fix) are off by 4.3e-4 and the check reports the first jump
+  // (20.46) in the step that holds it.
+  {
+    const Plant pn;
+    auto open_loop = [&](auto dist, double& y_at_30, dobc::sim::RunResult<Plant::State>& res) {
+      auto sim = dobc::sim::simulate(pn, dobc::make_loop(dobc::input_copies<0, 0, 1, 1>(StepInput{pn.p.u0})),
+                                     std::move(dist),
+                                     dobc::signals::smooth([](double) { return V2::Zero().eval(); }));
+      sim.input_delay(pn.input_delays());
+      sim.check_discontinuities(true);
+      const double h = su.Ts / su.substeps;
+      res = sim.run_sampled(0.0, 40.0, su.Ts, su.substeps, Plant::State::Zero(), [&](const auto& s) {
+        if (std::abs(s.t - 30.0) < 1e-9) y_at_30 = Plant::disturbance_effect(s.x)(0);
+      }, V4(pn.p.u0(0), pn.p.u0(0), pn.p.u0(1), pn.p.u0(1)));
+      return h;
+    };
+    const double exact = -6.4 * 0.2 * (1.0 - std::exp(-(30.0 - 20.52) / 4.8));
+    double y_new = 0.0, y_old = 0.0;
+    dobc::sim::RunResult<Plant::State> r_new, r_old;
+    const double h = open_loop(step_disturbance(su, pn), y_new, r_new);
+    open_loop(dobc::signals::smooth([pn, su](double t) {
+                const auto raw = [&su](double tt) {
+                  return V2(tt >= su.t_oh ? su.d_oh : 0.0, tt >= su.t_fps ? su.d_fps : 0.0);
+                };
+                return pn.delayed_disturbance(raw, t);
+              }),
+              y_old, r_old);
+    std::printf("open loop, external effect on y1 at 30 min: %.12f (delayed signals), %.12f (a "
+                "plain callable), exact %.12f; suspected discontinuity %ld / %ld at %.3f\n",
+                y_new, y_old, exact, r_new.suspected_discontinuities,
+                r_old.suspected_discontinuities, r_old.t_suspected_discontinuity);
+    CHECK_NEAR(y_new, exact, 1e-9);
+    CHECK(std::abs(y_old - exact) > 1e-4);
+    CHECK(r_new.ok() && r_new.suspected_discontinuities == 0);
+    CHECK(r_old.suspected_discontinuities >= 1);
+    CHECK(r_old.t_suspected_discontinuity <= 20.46 && r_old.t_suspected_discontinuity >= 20.46 - h * (1 + 1e-9));
+  }
   // Tables 11.2 / 11.3 against an independent computation: scripts/ch11_reference.py
   // integrates the plant with SciPy's solve_ivp (DOP853, rtol 1e-12), split at every switch of
   // a delayed input and at the exact delayed disturbance jumps, driven by the inputs this
