@@ -9,10 +9,16 @@
 //  - the sampled command equals the continuous-form output at the same state;
 //  - update() allocates nothing (fixed sizes, and dynamic sizes with a law returning an
 //    expression), a non-finite measurement is rejected and holds d̂;
-//  - feedback::estimated hands κ the observer's x̂ (LinearEso, ADRC law of (2.31)).
+//  - feedback::estimated hands κ the observer's x̂ (LinearEso, ADRC law of (2.31));
+//  - the run-time contract (issue 27 items 3 and 10; tests/support/controller_contract.hpp):
+//    x1 = DBL_MAX (the NDO accepts the step, κ = -inf: the observer restored), NaN (the NDO
+//    rejects: the sample rejected, no command from the stale estimate), a wrong sample time,
+//    wrong run-time sizes (rejected_size), snapshot / save / restore, check_sample_time.
+#include <cfloat>
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <vector>
 
 #include "../examples/scenarios/ch03.hpp"
 #include "dobc/controllers/ndobc.hpp"
@@ -20,6 +26,7 @@
 #include "dobc/observers/linear_eso.hpp"
 #include "support/alloc_counter.hpp"
 #include "support/check.hpp"
+#include "support/controller_contract.hpp"
 
 namespace {
 using V2 = Eigen::Vector2d;
@@ -175,6 +182,112 @@ int main() {
     CHECK_NEAR(u(0), -4.0 * xh(0) - 4.0 * xh(1) - ctrl.disturbance_estimate()(0), 1e-14);
     CHECK_NEAR(ctrl.output(0.2, ctrl.state(), V1(0.3), 0.0)(0),
                -4.0 * xh(0) - 4.0 * xh(1) - ctrl.disturbance_estimate()(0), 1e-12);
+  }
+  // ---- the run-time contract (issue 27 items 3, 10) --------------------------------------
+  {
+    using dobc::StepStatus;
+    const double Ts = 0.01;
+    std::vector<V2> xs;
+    for (int k = 0; k < 60; ++k) xs.emplace_back(su.x0(0) * std::cos(0.05 * k), 0.2 * std::sin(0.07 * k));
+    auto obs = ch03::make_constant_ndo(10.0);
+    obs.initialize(xs[0], 0.0);
+    const auto ctrl = dobc::make_ndobc<double>(obs, ch03::BookKappa{});
+    const auto u0 = ch03::Plant::Input::Zero().eval();
+    auto obs_accepted = [](const auto& c) { return c.last_observer_status() == StepStatus::ok; };
+    auto obs_rejected = [](const auto& c) {
+      return c.last_observer_status() == StepStatus::rejected_nonfinite;
+    };
+    // x1 = DBL_MAX: rejected (by the NDO: its frozen model has ∂(x1 x2)/∂x2 = x1)
+    dobc_test::check_bad_sample_skipped("Ndobc DBL_MAX", ctrl, u0, Ts, xs, 0.0, 25,
+                                        V2(DBL_MAX, 0.0), StepStatus::rejected_nonfinite);
+    // the restore path: the NDO accepts x = (800, 0), a law with e^{x1} overflows there
+    const auto ctrl_big = dobc::make_ndobc<double>(
+        obs, [](double, const V2& x, double, const V1& d) {
+          return ch03::book_law(x, d(0))(0) + 1e-300 * std::exp(x(0));
+        });
+    dobc_test::check_bad_sample_skipped("Ndobc law overflow", ctrl_big, u0, Ts, xs, 0.0, 25,
+                                        V2(800.0, 0.0), StepStatus::rejected_nonfinite,
+                                        obs_accepted, "the NDO accepted the step (restore path)");
+    dobc_test::check_bad_sample_skipped("Ndobc NaN", ctrl, u0, Ts, xs, 0.0, 25,
+                                        V2(std::nan(""), 0.0), StepStatus::rejected_nonfinite,
+                                        obs_rejected, "the NDO rejected the step");
+    dobc_test::check_save_restore("Ndobc", ctrl, u0, Ts, xs, 0.0, 30);
+    {  // the counts, a negative dt, start()
+      auto c = ctrl;
+      c.start(0.0, u0);
+      auto u = c.update(0.0, 0.0, xs[0], 0.0, u0);
+      c.update(Ts, Ts, V2(DBL_MAX, 0.0), 0.0, u);
+      CHECK(c.rejected_samples() == 1 && c.status() == StepStatus::rejected_nonfinite);
+      c.update(Ts, -Ts, xs[1], 0.0, u);
+      CHECK(c.rejected_samples() == 2 && c.status() == StepStatus::rejected_nonfinite);
+      c.update(Ts, std::numeric_limits<double>::infinity(), xs[1], 0.0, u);
+      CHECK(c.rejected_samples() == 3);
+      u = c.update(Ts, Ts, xs[1], 0.0, u);
+      CHECK(c.status() == StepStatus::ok && std::isfinite(u(0)));
+      c.start(Ts, u);
+      CHECK(c.rejected_samples() == 0 && c.status() == StepStatus::ok);
+    }
+    // a sampled observer discretised for another Ts: the sample is rejected, the command held
+    {
+      auto eso = dobc::LinearEso<2>::bandwidth(10.0, 1.0, Ts);
+      eso.initialize(V1(0.5));
+      auto c = dobc::make_ndobc_estimated<double>(
+          eso, [](double, const Eigen::Vector2d& xh, double, const V1& f) {
+            return -4.0 * xh(0) - 4.0 * xh(1) - f(0);
+          });
+      V1 u = V1::Zero();
+      c.start(0.0, u);
+      u = c.update(0.0, 0.0, V1(0.5), 0.0, u);
+      u = c.update(Ts, Ts, V1(0.45), 0.0, u);
+      const auto z = c.state();
+      const V1 held = u;
+      u = c.update(2.5 * Ts, 1.5 * Ts, V1(0.4), 0.0, u);
+      CHECK(c.status() == StepStatus::rejected_sample_time);
+      CHECK(c.last_observer_status() == StepStatus::rejected_sample_time);
+      CHECK(u(0) == held(0) && dobc_test::same_bits_vec(c.state(), z));
+      CHECK(c.rejected_samples() == 1);
+      c.check_sample_time(Ts);  // discretised for Ts: no throw
+      CHECK_THROWS_NAMING(c.check_sample_time(2.0 * Ts), "Ts");
+    }
+    // run-time sizes (item 10): y and u_applied of the wrong size are rejected_size, nothing
+    // is read out of bounds, nothing allocated
+    {
+      Eigen::MatrixXd A(1, 1), B(1, 1), L(1, 1);
+      A << -1.0;
+      B << 1.0;
+      L << 20.0;
+      dobc::LinearDo<> ldo(A, B, B, L, Ts);
+      Eigen::VectorXd x0(1);
+      x0 << 0.2;
+      ldo.initialize(x0);
+      auto c = dobc::make_ndobc<Eigen::VectorXd>(
+          ldo, [](double, const Eigen::VectorXd& x, const Eigen::VectorXd&,
+                  const Eigen::VectorXd& dh) { return -dh - 2.0 * x; });
+      Eigen::VectorXd u = Eigen::VectorXd::Zero(1), r = Eigen::VectorXd::Zero(1);
+      Eigen::VectorXd y2 = Eigen::VectorXd::Constant(2, 0.1), u2 = Eigen::VectorXd::Zero(2);
+      c.start(0.0, u);
+      u = c.update(0.0, 0.0, x0, r, u);
+      u = c.update(Ts, Ts, x0, r, u);  // the observer accepts: y's size is known from here
+      CHECK(c.status() == StepStatus::ok);
+      const Eigen::VectorXd held = u, z = c.state();
+      long allocs = 0;
+      StepStatus s1, s2, s3;
+      {
+        dobc_test::AllocGuard g;
+        c.update(2 * Ts, Ts, y2, r, u);
+        s1 = c.status();
+        c.update(2 * Ts, Ts, x0, r, u2);
+        s2 = c.status();
+        c.start(2 * Ts, u);
+        c.update(2 * Ts, 0.0, y2, r, u);  // first sample: no observer step to check y
+        s3 = c.status();
+        allocs = g.count();
+      }
+      CHECK(s1 == StepStatus::rejected_size && s2 == StepStatus::rejected_size &&
+            s3 == StepStatus::rejected_size);
+      CHECK(allocs == 0);
+      CHECK(u(0) == held(0) && dobc_test::same_bits_vec(c.state(), z));
+    }
   }
   return dobc_test::report("test_ndobc");
 }

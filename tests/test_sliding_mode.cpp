@@ -4,13 +4,21 @@
 //  - the laws against their formulas (9.2), (9.6), (9.12), (9.28), (9.34) at given states;
 //  - Remark 9.4 in the continuous form: DOB-SMC equals SMC before the disturbance to 1e-9;
 //  - the continuous runner with the discontinuous law: results at h and h/2 agree to O(h);
-//  - update() allocates nothing; bad gains are named.
+//  - update() allocates nothing; bad gains are named;
+//  - the run-time contract (issue 27 item 3; tests/support/controller_contract.hpp) for Smc,
+//    Ntsmc, IntegralSmc, DobSmc and FtdoNtsmc: a bad sample (x = DBL_MAX, a huge x2 that the
+//    observer accepts but the law overflows, NaN) returns the previous command with the state
+//    as it was, and the run continues bit for bit as the run without it; snapshot / save /
+//    restore repeat a run bit for bit.
+#include <cfloat>
 #include <cmath>
 #include <limits>
+#include <vector>
 
 #include "../examples/scenarios/ch09.hpp"
 #include "support/alloc_counter.hpp"
 #include "support/check.hpp"
+#include "support/controller_contract.hpp"
 
 namespace {
 
@@ -170,6 +178,91 @@ int main() {
     CHECK(loop.rejected_samples() == 1);
     const auto& u = loop.update(2e-3, Eigen::Vector2d(1.0, -1.0), 0.0);
     CHECK(std::isfinite(u(0)) && dobc::validate::all_finite(loop.controller().observer().state()));
+  }
+
+  // ---- the run-time contract (issue 27 item 3) ------------------------------------------
+  {
+    using dobc::StepStatus;
+    using V1 = Eigen::Matrix<double, 1, 1>;
+    const double Ts = 1e-3;
+    std::vector<Eigen::Vector2d> xs;
+    for (int k = 0; k < 80; ++k)
+      xs.emplace_back(0.3 * std::cos(0.02 * k), -0.2 + 0.1 * std::sin(0.03 * k));
+    const Eigen::Vector2d x_max(DBL_MAX, 0.0), x_nan(std::nan(""), 0.0);
+    // x2 = 1e307: the NDO (l = 6) stays finite, c (x2 + d̂) with c = 20 overflows
+    const Eigen::Vector2d x_law(0.0, 1e307);
+    const V1 u0 = V1::Zero();
+    const dobc::Smc<ch09::Plant1> smc(m1, 5.0, 3.0);
+    dobc_test::check_bad_sample_skipped("Smc DBL_MAX", smc, u0, Ts, xs, 0.0, 30, x_max,
+                                        StepStatus::rejected_nonfinite);
+    dobc_test::check_bad_sample_skipped("Smc NaN", smc, u0, Ts, xs, 0.0, 30, x_nan,
+                                        StepStatus::rejected_nonfinite);
+    dobc_test::check_save_restore("Smc", smc, u0, Ts, xs, 0.0, 40);
+    const dobc::Ntsmc<ch09::Plant2> nt(ch09::Plant2{}, su.ntsmc);
+    dobc_test::check_bad_sample_skipped("Ntsmc DBL_MAX", nt, u0, Ts, xs, 0.0, 30, x_max,
+                                        StepStatus::rejected_nonfinite);
+    // IntegralSmc: item 3's example, ∫x1 must not take the DBL_MAX sample
+    const dobc::IntegralSmc<ch09::Plant1> is(m1, 5.0, 6.0, 3.0);
+    dobc_test::check_bad_sample_skipped("IntegralSmc DBL_MAX", is, u0, Ts, xs, 0.0, 30, x_max,
+                                        StepStatus::rejected_nonfinite);
+    dobc_test::check_bad_sample_skipped("IntegralSmc NaN", is, u0, Ts, xs, 0.0, 30, x_nan,
+                                        StepStatus::rejected_nonfinite);
+    dobc_test::check_save_restore("IntegralSmc", is, u0, Ts, xs, 0.0, 40);
+    {  // the integral itself: exactly the trapezoid sum of the accepted samples
+      auto c = is;
+      c.start(0.0, u0);
+      V1 u = c.update(0.0, 0.0, xs[0], 0.0, u0);
+      u = c.update(Ts, Ts, xs[1], 0.0, u);
+      const double eta1 = 0.5 * Ts * (xs[0](0) + xs[1](0));
+      CHECK(c.integral() == eta1);
+      const V1 held = c.update(2 * Ts, Ts, x_max, 0.0, u);
+      CHECK(c.integral() == eta1 && held(0) == u(0));
+      CHECK(c.status() == StepStatus::rejected_nonfinite);
+      c.update(3 * Ts, 2 * Ts, xs[3], 0.0, u);
+      CHECK(c.status() == StepStatus::ok);
+      CHECK(c.integral() == eta1 + 0.5 * (2 * Ts) * (xs[1](0) + xs[3](0)));
+    }
+    // DobSmc over the NDO (9.10)
+    const auto dobsmc = dobc::make_dob_smc(ch09::make_ndo(6.0, xs[0]), m1, 20.0, 3.0);
+    auto obs_accepted = [](const auto& c) {
+      return c.last_observer_status() == StepStatus::ok;
+    };
+    auto obs_rejected = [](const auto& c) {
+      return c.last_observer_status() == StepStatus::rejected_nonfinite;
+    };
+    dobc_test::check_bad_sample_skipped("DobSmc DBL_MAX", dobsmc, u0, Ts, xs, 0.0, 30, x_max,
+                                        StepStatus::rejected_nonfinite);
+    dobc_test::check_bad_sample_skipped("DobSmc law overflow", dobsmc, u0, Ts, xs, 0.0, 30, x_law,
+                                        StepStatus::rejected_nonfinite, obs_accepted,
+                                        "the NDO accepted the step (the restore path)");
+    dobc_test::check_bad_sample_skipped("DobSmc NaN", dobsmc, u0, Ts, xs, 0.0, 30, x_nan,
+                                        StepStatus::rejected_nonfinite, obs_rejected,
+                                        "the NDO rejected the step");
+    dobc_test::check_save_restore("DobSmc", dobsmc, u0, Ts, xs, 0.0, 40);
+    // FtdoNtsmc over the FTDO (9.31): x2 = 1e307 gives s = x1 + x2^{5/3} = inf
+    const auto ft = dobc::make_ftdo_ntsmc(ch09::make_ftdo<1>(xs[0], su.L), ch09::Plant2{},
+                                          su.ntsmc, su.alpha);
+    dobc_test::check_bad_sample_skipped("FtdoNtsmc DBL_MAX", ft, u0, Ts, xs, 0.0, 30, x_max,
+                                        StepStatus::rejected_nonfinite);
+    dobc_test::check_bad_sample_skipped("FtdoNtsmc law overflow", ft, u0, Ts, xs, 0.0, 30, x_law,
+                                        StepStatus::rejected_nonfinite, obs_accepted,
+                                        "the FTDO accepted the step (the restore path)");
+    dobc_test::check_bad_sample_skipped("FtdoNtsmc NaN", ft, u0, Ts, xs, 0.0, 30, x_nan,
+                                        StepStatus::rejected_nonfinite, obs_rejected,
+                                        "the FTDO rejected the step");
+    dobc_test::check_save_restore("FtdoNtsmc", ft, u0, Ts, xs, 0.0, 40);
+    // a rejected sample counts; the observer-based laws check their observer's Ts
+    {
+      auto c = dobsmc;
+      c.start(0.0, u0);
+      V1 u = c.update(0.0, 0.0, xs[0], 0.0, u0);
+      c.update(Ts, Ts, x_law, 0.0, u);
+      CHECK(c.rejected_samples() == 1 && c.status() == StepStatus::rejected_nonfinite);
+      c.update(Ts, -Ts, xs[1], 0.0, u);  // dt < 0
+      CHECK(c.rejected_samples() == 2 && c.status() == StepStatus::rejected_nonfinite);
+      c.start(0.0, u0);
+      CHECK(c.rejected_samples() == 0 && c.status() == StepStatus::ok);
+    }
   }
 
   // ---- bad gains, named -----------------------------------------------------------------

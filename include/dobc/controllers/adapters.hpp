@@ -22,6 +22,15 @@
 ///
 /// OnChannel and Clamped have the sampled and the continuous form of C; all three allocate
 /// nothing in update() and never throw there.
+///
+/// Run-time contract (docs/design.md): the three forward C's status() (detail::status_of),
+/// snapshot (Snapshot / snapshot() / save() / restore(): C's checkpoint and the wrapper's held
+/// output) and check_sample_time(Ts). A sample C rejects, or whose command is not finite, is
+/// rejected by the wrapper: its previous output is returned unchanged and status() says why.
+/// (C rolls its own state back when it rejects; a C without status() that returns a
+/// non-finite command is not rolled back by the wrapper.) OnChannel with a run-time-sized
+/// measurement rejects a y without the channels I (and IApplied) with rejected_size, C not
+/// called.
 #include <array>
 #include <cmath>
 #include <utility>
@@ -29,6 +38,7 @@
 #include <Eigen/Core>
 
 #include "dobc/controllers/controller.hpp"
+#include "dobc/core/status.hpp"
 #include "dobc/core/validate.hpp"
 
 namespace dobc {
@@ -62,24 +72,66 @@ class OnChannel {
   /// @param t0     start time
   /// @param u_prev input applied before t0
   /// @throws whatever C::start throws
-  void start(double t0, const Input& u_prev) { c_.start(t0, u_prev); }
-  /// One sample of C with the measurement y(I).
+  void start(double t0, const Input& u_prev) {
+    c_.start(t0, u_prev);
+    u_ = u_prev;
+    status_ = StepStatus::ok;
+  }
+  /// One sample of C with the measurement y(I). Rejected (the previous command returned,
+  /// status() says why): C rejected it, C's command is not finite, or a run-time-sized y
+  /// lacks channel I or IApplied (rejected_size, C not called).
   /// @param t         sample time
   /// @param dt        time since the previous sample
   /// @param y         the whole measurement (C reads channel I)
   /// @param r         reference
   /// @param u_applied input applied over the last interval (replaced by y(IApplied) when
   ///                  IApplied >= 0)
-  /// @return C's command; never throws (noexcept), allocates nothing
+  /// @return C's command; never throws (noexcept), allocates nothing (run-time sizes: after
+  ///         start())
   const Input& update(double t, double dt, const Measurement& y, const Reference& r,
                       const Input& u_applied) noexcept {
+    if constexpr (Measurement::RowsAtCompileTime == Eigen::Dynamic) {
+      if (y.size() <= I || (IApplied >= 0 && y.size() <= IApplied)) {
+        status_ = StepStatus::rejected_size;
+        return u_;
+      }
+    }
     yc_(0) = y(I);
     if constexpr (IApplied >= 0) {
       ua_(0) = y(IApplied);
-      return c_.update(t, dt, yc_, r, ua_);
+      return commit(c_.update(t, dt, yc_, r, ua_));
     } else {
-      return c_.update(t, dt, yc_, r, u_applied);
+      return commit(c_.update(t, dt, yc_, r, u_applied));
     }
+  }
+  /// @return the status of the newest update(): C's, rejected_nonfinite (C's command not
+  ///         finite) or rejected_size; ok before the first; never throws
+  StepStatus status() const noexcept { return status_; }
+  /// The run-time state: C's checkpoint, the held command and the status.
+  struct Snapshot {
+    detail::Checkpoint<C> inner;  ///< C's run-time state
+    Input u;                      ///< the held command
+    StepStatus status;            ///< status()
+  };
+  /// @return a snapshot of the current run-time state (may allocate: construction time)
+  Snapshot snapshot() const { return Snapshot{detail::Checkpoint<C>(c_), u_, status_}; }
+  /// @param s receives the run-time state (from snapshot()); never throws
+  void save(Snapshot& s) const noexcept {
+    s.inner.save(c_);
+    s.u = u_;
+    s.status = status_;
+  }
+  /// @param s the run-time state to restore; never throws
+  void restore(const Snapshot& s) noexcept {
+    s.inner.restore(c_);
+    u_ = s.u;
+    status_ = s.status;
+  }
+  /// Checks C's sample time against the loop's (detail::check_sample_time_of).
+  /// @param Ts the loop's sample time
+  /// @throws dobc::invalid_argument naming "Ts"
+  void check_sample_time(double Ts) const {
+    detail::check_sample_time_of(c_, Ts, "the controller of dobc::OnChannel");
   }
   /// @return C's state; throws only what C::state throws
   State state() const { return c_.state(); }
@@ -120,9 +172,18 @@ class OnChannel {
 
  private:
   static InnerMeasurement pick(const Measurement& y) { return InnerMeasurement(y(I)); }
+  const Input& commit(const Input& cmd) noexcept {
+    StepStatus st = detail::status_of(c_);
+    if (st == StepStatus::ok && !validate::all_finite(cmd)) st = StepStatus::rejected_nonfinite;
+    status_ = st;
+    if (st == StepStatus::ok) u_ = cmd;
+    return u_;
+  }
   C c_;
   InnerMeasurement yc_ = InnerMeasurement::Zero();
   Input ua_ = Input::Zero(Input::RowsAtCompileTime == Eigen::Dynamic ? 1 : Input::RowsAtCompileTime);
+  Input u_ = Input::Zero(Input::RowsAtCompileTime == Eigen::Dynamic ? 0 : Input::RowsAtCompileTime);
+  StepStatus status_ = StepStatus::ok;
 };
 /// `dobc::on_channel<I, Measurement>(c)`.
 /// @param c the single-measurement controller
@@ -166,8 +227,10 @@ class Clamped {
   void start(double t0, const Input& u_prev) {
     c_.start(t0, u_prev);
     u_ = u_prev;
+    status_ = StepStatus::ok;
   }
-  /// One sample of C, its command clamped to [lo, hi] (a NaN entry stays NaN).
+  /// One sample of C, its command clamped to [lo, hi]. Rejected (the previous clamped
+  /// command returned, status() says why): C rejected it, or C's command is not finite.
   /// @param t         sample time
   /// @param dt        time since the previous sample
   /// @param y         measurement
@@ -177,9 +240,43 @@ class Clamped {
   ///         allocates nothing (the held command was sized by start())
   const Input& update(double t, double dt, const Measurement& y, const Reference& r,
                       const Input& u_applied) noexcept {
-    u_ = c_.update(t, dt, y, r, u_applied);
+    const Input& cmd = c_.update(t, dt, y, r, u_applied);
+    StepStatus st = detail::status_of(c_);
+    if (st == StepStatus::ok && !validate::all_finite(cmd)) st = StepStatus::rejected_nonfinite;
+    status_ = st;
+    if (st != StepStatus::ok) return u_;
+    u_ = cmd;
     clamp(u_);
     return u_;
+  }
+  /// @return the status of the newest update(): C's, or rejected_nonfinite (C's command not
+  ///         finite); ok before the first; never throws
+  StepStatus status() const noexcept { return status_; }
+  /// The run-time state: C's checkpoint, the held clamped command and the status.
+  struct Snapshot {
+    detail::Checkpoint<C> inner;  ///< C's run-time state
+    Input u;                      ///< the held clamped command
+    StepStatus status;            ///< status()
+  };
+  /// @return a snapshot of the current run-time state (may allocate: construction time)
+  Snapshot snapshot() const { return Snapshot{detail::Checkpoint<C>(c_), u_, status_}; }
+  /// @param s receives the run-time state (from snapshot()); never throws
+  void save(Snapshot& s) const noexcept {
+    s.inner.save(c_);
+    s.u = u_;
+    s.status = status_;
+  }
+  /// @param s the run-time state to restore; never throws
+  void restore(const Snapshot& s) noexcept {
+    s.inner.restore(c_);
+    u_ = s.u;
+    status_ = s.status;
+  }
+  /// Checks C's sample time against the loop's (detail::check_sample_time_of).
+  /// @param Ts the loop's sample time
+  /// @throws dobc::invalid_argument naming "Ts"
+  void check_sample_time(double Ts) const {
+    detail::check_sample_time_of(c_, Ts, "the controller of dobc::Clamped");
   }
   /// @return C's state; throws only what C::state throws
   State state() const { return c_.state(); }
@@ -228,6 +325,7 @@ class Clamped {
   C c_;
   double lo_, hi_;
   Input u_ = Input::Zero(Input::RowsAtCompileTime == Eigen::Dynamic ? 0 : Input::RowsAtCompileTime);
+  StepStatus status_ = StepStatus::ok;
 };
 /// `dobc::clamped(c, lo, hi)`.
 /// @param c  the controller
@@ -273,8 +371,11 @@ class InputCopies {
   void start(double t0, const Input& u_prev) {
     c_.start(t0, pick(u_prev));
     out_ = u_prev;
+    status_ = StepStatus::ok;
   }
   /// One sample of C; the applied input it is told is the first copy of each channel.
+  /// Rejected (the previous copies returned, status() says why): C rejected it, or C's
+  /// command is not finite.
   /// @param t         sample time
   /// @param dt        time since the previous sample
   /// @param y         measurement
@@ -284,8 +385,41 @@ class InputCopies {
   const Input& update(double t, double dt, const Measurement& y, const Reference& r,
                       const Input& u_applied) noexcept {
     ua_ = pick(u_applied);
-    fan(c_.update(t, dt, y, r, ua_));
+    const Inner& cmd = c_.update(t, dt, y, r, ua_);
+    StepStatus st = detail::status_of(c_);
+    if (st == StepStatus::ok && !validate::all_finite(cmd)) st = StepStatus::rejected_nonfinite;
+    status_ = st;
+    if (st == StepStatus::ok) fan(cmd);
     return out_;
+  }
+  /// @return the status of the newest update(): C's, or rejected_nonfinite (C's command not
+  ///         finite); ok before the first; never throws
+  StepStatus status() const noexcept { return status_; }
+  /// The run-time state: C's checkpoint, the held copies and the status.
+  struct Snapshot {
+    detail::Checkpoint<C> inner;  ///< C's run-time state
+    Input out;                    ///< the held copies
+    StepStatus status;            ///< status()
+  };
+  /// @return a snapshot of the current run-time state (may allocate: construction time)
+  Snapshot snapshot() const { return Snapshot{detail::Checkpoint<C>(c_), out_, status_}; }
+  /// @param s receives the run-time state (from snapshot()); never throws
+  void save(Snapshot& s) const noexcept {
+    s.inner.save(c_);
+    s.out = out_;
+    s.status = status_;
+  }
+  /// @param s the run-time state to restore; never throws
+  void restore(const Snapshot& s) noexcept {
+    s.inner.restore(c_);
+    out_ = s.out;
+    status_ = s.status;
+  }
+  /// Checks C's sample time against the loop's (detail::check_sample_time_of).
+  /// @param Ts the loop's sample time
+  /// @throws dobc::invalid_argument naming "Ts"
+  void check_sample_time(double Ts) const {
+    detail::check_sample_time_of(c_, Ts, "the controller of dobc::InputCopies");
   }
   /// @return C's state; throws only what C::state throws
   State state() const { return c_.state(); }
@@ -310,6 +444,7 @@ class InputCopies {
   std::array<int, nu_inner> first_{};
   Inner ua_ = Inner::Zero();
   Input out_ = Input::Zero();
+  StepStatus status_ = StepStatus::ok;
 };
 /// `dobc::input_copies<0, 0, 1, 1>(c)`: plant input (u1, u1, u2, u2).
 /// @param c the controller

@@ -34,12 +34,21 @@
 ///   integral acts on its own output whatever the sign of A (controller state η ∈ R^m).
 ///
 /// All are fixed-size and allocation-free at run time; outside the region where A(x) is
-/// invertible the laws return u = 0 (never a NaN, never a throw).
+/// invertible (A(x) finite but singular) the laws return u = 0 (never a NaN, never a throw).
+///
+/// Run-time contract (docs/design.md): where the terms themselves are not finite (x = DBL_MAX:
+/// L_f^k h overflows) no command exists, and the controllers reject the sample instead of
+/// sending u = 0 with status ok: the NDOBC (dobc::Ndobc over ArbitraryDegreeKappa, whose κ is
+/// then NaN) and DecouplingIntegralControl (η and the held command as before, status()
+/// rejected_nonfinite, Snapshot / save / restore); the feedback-linearisation Law returns NaN,
+/// which the loop rejects. The `bool& finite` overloads of ndobc() / baseline() /
+/// baseline_plus() report it.
 ///
 /// The callables f, g, p, h must be generic in the scalar type (see core/lie.hpp): f(x) ->
 /// Nx column, g(x) -> Nx x m, p(x) -> Nx x q, h(x) -> m column.
 #include <array>
 #include <cmath>
+#include <limits>
 #include <string>
 #include <utility>
 #include <vector>
@@ -51,6 +60,7 @@
 #include "dobc/controllers/ndobc.hpp"
 #include "dobc/core/lie.hpp"
 #include "dobc/core/polynomial.hpp"
+#include "dobc/core/status.hpp"
 #include "dobc/core/validate.hpp"
 
 namespace dobc {
@@ -203,8 +213,21 @@ class ArbitraryDegreeDesign {
   /// @param d_hat the disturbance estimate
   /// @return u (0 where A(x) is singular); never throws, allocates nothing
   Input ndobc(const State& x, const Output& r, const Disturbance& d_hat) const noexcept {
+    bool finite = true;
+    return ndobc(x, r, d_hat, finite);
+  }
+  /// The NDOBC law (8.51), and whether it exists.
+  /// @param x      the state
+  /// @param r      the set-point
+  /// @param d_hat  the disturbance estimate
+  /// @param finite receives false when A(x) or the right-hand side is not finite (or the
+  ///               solution overflows): u = 0 is then no command; true otherwise (also for a
+  ///               finite singular A(x), u = 0)
+  /// @return u (0 where A(x) is singular or the terms are not finite); never throws
+  Input ndobc(const State& x, const Output& r, const Disturbance& d_hat,
+              bool& finite) const noexcept {
     const Terms t = terms(x, r);
-    return solve(t.A, Output(-t.b + t.v + t.Gamma * d_hat));
+    return solve(t.A, Output(-t.b + t.v + t.Gamma * d_hat), finite);
   }
   /// The feedback-linearisation baseline (8.65): u = A^{-1}(x)[-b(x) + v].
   /// @param x the state
@@ -220,8 +243,28 @@ class ArbitraryDegreeDesign {
   /// @param w the extra term (integral action of (8.66))
   /// @return u (0 where A(x) is singular); never throws
   Input baseline_plus(const State& x, const Output& r, const Output& w) const noexcept {
+    bool finite = true;
+    return baseline_plus(x, r, w, finite);
+  }
+  /// The baseline (8.65) and whether it exists (`finite`: as ndobc()).
+  /// @param x      the state
+  /// @param r      the set-point
+  /// @param finite receives false when the terms are not finite
+  /// @return u (0 where A(x) is singular or the terms are not finite); never throws
+  Input baseline(const State& x, const Output& r, bool& finite) const noexcept {
     const Terms t = terms(x, r);
-    return solve(t.A, Output(-t.b + t.v + w));
+    return solve(t.A, Output(-t.b + t.v), finite);
+  }
+  /// The baseline with the extra term w inside, and whether it exists (`finite`: as ndobc()).
+  /// @param x      the state
+  /// @param r      the set-point
+  /// @param w      the extra term
+  /// @param finite receives false when the terms are not finite
+  /// @return u (0 where A(x) is singular or the terms are not finite); never throws
+  Input baseline_plus(const State& x, const Output& r, const Output& w,
+                      bool& finite) const noexcept {
+    const Terms t = terms(x, r);
+    return solve(t.A, Output(-t.b + t.v + w), finite);
   }
 
  private:
@@ -268,6 +311,11 @@ class ArbitraryDegreeDesign {
   }
   template <class Rhs>
   static Rhs solve(const Square& A, const Rhs& rhs) noexcept {
+    bool finite = true;
+    return solve(A, rhs, finite);
+  }
+  template <class Rhs>
+  static Rhs solve(const Square& A, const Rhs& rhs, bool& finite) noexcept {
     Rhs u;
     if constexpr (M <= 4) {
       Square Ai;
@@ -279,6 +327,7 @@ class ArbitraryDegreeDesign {
     } else {
       u = A.partialPivLu().solve(rhs);
     }
+    finite = A.allFinite() && rhs.allFinite() && u.allFinite();
     if (!u.allFinite()) u.setZero();
     return u;
   }
@@ -318,11 +367,15 @@ struct ArbitraryDegreeKappa {
   /// @param x     the measured state
   /// @param r     the set-point
   /// @param d_hat the disturbance estimate
-  /// @return u = A^{-1}(x)[-b + v + Γ d̂]; never throws
+  /// @return u = A^{-1}(x)[-b + v + Γ d̂]; NaN where the terms are not finite (so that
+  ///         dobc::Ndobc rejects the sample); never throws
   template <class D>
   typename Design::Input operator()(double, const typename Design::State& x,
                                     const typename Design::Output& r, const D& d_hat) const noexcept {
-    return design.ndobc(x, r, typename Design::Disturbance(d_hat));
+    bool finite = true;
+    typename Design::Input u = design.ndobc(x, r, typename Design::Disturbance(d_hat), finite);
+    if (!finite) u.setConstant(std::numeric_limits<double>::quiet_NaN());
+    return u;
   }
 };
 
@@ -339,14 +392,18 @@ auto make_arbitrary_degree_ndobc(Observer observer, Design design) {
 
 /// The feedback-linearisation baseline (8.65) as a stateless controller (measurement = x).
 /// @param design the design
-/// @return the Law u = A^{-1}(x)[-b + v]; throws what copying throws
+/// @return the Law u = A^{-1}(x)[-b + v] (NaN where the terms are not finite: the loop rejects
+///         the sample); throws what copying throws
 template <class Design>
 auto make_feedback_linearisation(Design design) {
   using X = typename Design::State;
   using Y = typename Design::Output;
   return law<typename Design::Input, X, Y>(
       [design = std::move(design)](double, const X& x, const Y& r) noexcept {
-        return design.baseline(x, r);
+        bool finite = true;
+        typename Design::Input u = design.baseline(x, r, finite);
+        if (!finite) u.setConstant(std::numeric_limits<double>::quiet_NaN());
+        return u;
       });
 }
 
@@ -387,23 +444,55 @@ class DecouplingIntegralControl {
   void start(double, const Input& u_prev) {
     first_ = true;
     u_ = u_prev;
+    status_ = StepStatus::ok;
   }
   /// One sample: η += dt (e_prev + e)/2 (skipped on the first sample and when dt = 0), u from
-  /// (8.66); a non-finite measurement holds η and the command. The time and the applied input
-  /// (unnamed) are not used (no anti-windup).
+  /// (8.66). Rejected (η, e_prev and the command as before, the previous command returned,
+  /// status() rejected_nonfinite): x, r or dt not finite (or dt < 0), or η or the law's terms
+  /// not finite. The time and the applied input (unnamed) are not used (no anti-windup).
   /// @param dt time since the previous sample
   /// @param x  the measured state
   /// @param r  the set-point
   /// @return the command; never throws, allocates nothing
   const Input& update(double, double dt, const Measurement& x, const Reference& r,
                       const Input&) noexcept {
-    if (!x.allFinite()) return u_;  // hold: a non-finite measurement does not poison η
+    if (!(dt >= 0.0 && dt <= std::numeric_limits<double>::max()) || !x.allFinite() ||
+        !r.allFinite())
+      return reject();
     const Reference e = design_.output(x) - r;
-    if (!first_ && dt > 0.0) eta_ += 0.5 * dt * (e_prev_ + e);
+    State eta = eta_;
+    if (!first_ && dt > 0.0) eta += 0.5 * dt * (e_prev_ + e);
+    bool finite = true;
+    const Input u = design_.baseline_plus(x, r, Reference(-ci_.cwiseProduct(eta)), finite);
+    if (!finite || !e.allFinite() || !eta.allFinite()) return reject();
+    eta_ = eta;
     first_ = false;
     e_prev_ = e;
-    u_ = law(eta_, x, r);
+    u_ = u;
+    status_ = StepStatus::ok;
     return u_;
+  }
+  /// @return the status of the newest update() (ok before the first); never throws
+  StepStatus status() const noexcept { return status_; }
+  /// The run-time state: η, the previous error of the trapezoidal rule, the held command.
+  struct Snapshot {
+    State eta;          ///< η
+    Reference e_prev;   ///< the previous sample's error h(x) - r
+    bool first;         ///< no previous sample yet
+    Input u;            ///< the held command
+    StepStatus status;  ///< status()
+  };
+  /// @return the current run-time state; never throws
+  Snapshot snapshot() const { return Snapshot{eta_, e_prev_, first_, u_, status_}; }
+  /// @param s receives the run-time state; never throws
+  void save(Snapshot& s) const noexcept { s = Snapshot{eta_, e_prev_, first_, u_, status_}; }
+  /// @param s the run-time state to restore; never throws
+  void restore(const Snapshot& s) noexcept {
+    eta_ = s.eta;
+    e_prev_ = s.e_prev;
+    first_ = s.first;
+    u_ = s.u;
+    status_ = s.status;
   }
   /// @return η; never throws
   State state() const { return eta_; }
@@ -440,12 +529,17 @@ class DecouplingIntegralControl {
   Input law(const State& eta, const Measurement& x, const Reference& r) const noexcept {
     return design_.baseline_plus(x, r, Reference(-ci_.cwiseProduct(eta)));
   }
+  const Input& reject() noexcept {
+    status_ = StepStatus::rejected_nonfinite;
+    return u_;
+  }
   Design design_;
   State ci_;
   State eta_;
   Reference e_prev_ = Reference::Zero();
   Input u_;
   bool first_ = true;
+  StepStatus status_ = StepStatus::ok;
 };
 
 /// Integral control (8.66) (class comment).

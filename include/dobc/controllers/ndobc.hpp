@@ -19,13 +19,22 @@
 ///
 /// The controller owns the observer and feeds it the input that was really applied (after the
 /// loop's actuator limits). Sampled form, at each sample: observer step with
-/// (dt, u_applied, y) (skipped when dt = 0), then u = κ(t, y_b, r, d̂). A rejected step (non-finite
-/// data, wrong sample time) holds the estimate and is counted in rejected_samples(). Continuous
+/// (dt, u_applied, y) (skipped when dt = 0), then u = κ(t, y_b, r, d̂). Continuous
 /// form: state z (the observer's), u = κ(t, y_b(z, y), r, d̂(z, y)), ż = φ(t, z, u, y).
+///
+/// Run-time contract (docs/design.md): a sample is accepted whole or rejected whole. A rejected
+/// observer step (non-finite data, wrong sample time, wrong size) rejects the sample: κ is not
+/// evaluated on a stale estimate. A command that is not finite after an accepted observer step
+/// (y = DBL_MAX: a finite measurement, an infinite law) restores the observer from a checkpoint
+/// saved before the step (detail::ObserverCheckpoint, controllers/observer_checkpoint.hpp:
+/// detail::Checkpoint, allocation-free). A rejected sample returns the
+/// previous command unchanged, leaves the observer exactly as it was, is counted in
+/// rejected_samples() and named by status().
 ///
 /// Nominal performance recovery (Chapter 5): an observer started with `initialize(y0)` has
 /// d̂(t0) = 0, and if κ(t, x, r, 0) is the baseline law the composite loop is the baseline loop
 /// until a disturbance acts (tests/test_ndobc.cpp).
+#include <limits>
 #include <type_traits>
 #include <utility>
 
@@ -33,10 +42,21 @@
 
 #include "dobc/controllers/composite.hpp"
 #include "dobc/controllers/controller.hpp"
+#include "dobc/controllers/observer_checkpoint.hpp"
 #include "dobc/core/status.hpp"
 #include "dobc/core/traits.hpp"
+#include "dobc/core/validate.hpp"
 
 namespace dobc {
+
+namespace detail {
+/// An observer that states the size of its run-time-sized measurement.
+template <class T, class = void>
+struct has_measurement_size : std::false_type {};
+template <class T>
+struct has_measurement_size<T, std::void_t<decltype(std::declval<const T&>().measurement_size())>>
+    : std::true_type {};
+}  // namespace detail
 
 /// Composite controller u = κ(t, y_b, r, d̂) (file comment).
 /// @tparam Observer  a disturbance observer of the observer concept (docs/design.md)
@@ -85,8 +105,13 @@ class Ndobc {
   ///        controller keeps its state, operating point and clock as they are)
   /// @param kappa    the law κ(t, y_b, r, d̂)
   /// @throws only what copying the observer and moving κ throw
-  Ndobc(Observer observer, Kappa kappa) : obs_(std::move(observer)), kappa_(std::move(kappa)) {
+  Ndobc(Observer observer, Kappa kappa)
+      : obs_(std::move(observer)), kappa_(std::move(kappa)), ckpt_(obs_) {
     u_ = Input::Zero(Input::RowsAtCompileTime == Eigen::Dynamic ? 0 : Input::RowsAtCompileTime);
+    cand_ = u_;
+    if constexpr (Measurement::RowsAtCompileTime == Eigen::Dynamic)
+      if constexpr (detail::has_measurement_size<Observer>::value)
+        ny_ = static_cast<Eigen::Index>(obs_.measurement_size());
   }
 
   // ---- sampled form --------------------------------------------------------------------
@@ -98,25 +123,88 @@ class Ndobc {
   void start(double t0, const Input& u_prev) {
     if constexpr (detail::has_set_time<Observer>::value) obs_.set_time(t0);
     u_ = u_prev;
+    cand_ = u_prev;
     rejected_ = 0;
     last_status_ = StepStatus::ok;
+    status_ = StepStatus::ok;
   }
   /// One sample (file comment): observer step (skipped when dt = 0), u = κ(t, y_b, r, d̂).
+  /// Accepted: the observer advanced, the finite command stored, status() ok. Rejected (the
+  /// previous command returned unchanged, the observer as before the call, counted in
+  /// rejected_samples()): the observer's step status (rejected_nonfinite,
+  /// rejected_sample_time, rejected_size); rejected_nonfinite for dt not finite or < 0, a
+  /// non-finite y on the first sample (dt = 0: no observer step checks it) or a non-finite
+  /// command; rejected_size for a run-time-sized y or u_applied of the wrong size.
   /// @param t         sample time
   /// @param dt        time since the previous sample (0 on the first sample after start())
   /// @param y         measurement
   /// @param r         reference
   /// @param u_applied input really applied over the last interval (after the actuator limits)
-  /// @return the command u, valid until the next update(); never throws (noexcept); a rejected
-  ///         observer step holds the estimate and is counted in rejected_samples()
+  /// @return the command u, valid until the next update(); never throws (noexcept), allocates
+  ///         nothing (run-time sizes: after start())
   const Input& update(double t, double dt, const Measurement& y, const Reference& r,
                       const Input& u_applied) noexcept {
-    if (dt > 0.0) {
+    if (!sizes_ok(y, u_applied)) return reject(StepStatus::rejected_size);
+    if (!(dt >= 0.0 && dt <= std::numeric_limits<double>::max()))
+      return reject(StepStatus::rejected_nonfinite);
+    const bool stepped = dt > 0.0;
+    if (stepped) {
+      ckpt_.save(obs_);
       last_status_ = obs_.step(dt, u_applied, y);
-      if (last_status_ != StepStatus::ok) ++rejected_;
+      if (last_status_ != StepStatus::ok) return reject(last_status_);
+      if constexpr (Measurement::RowsAtCompileTime == Eigen::Dynamic) ny_ = y.size();
+    } else if (!validate::all_finite(y)) {
+      return reject(StepStatus::rejected_nonfinite);
     }
     assign(kappa_(t, baseline_measurement(y), r, obs_.disturbance_estimate()));
+    if (!validate::all_finite(cand_)) {
+      if (stepped) ckpt_.restore(obs_);
+      return reject(StepStatus::rejected_nonfinite);
+    }
+    u_ = cand_;
+    status_ = StepStatus::ok;
     return u_;
+  }
+  /// @return the status of the newest update() (ok before the first); never throws
+  StepStatus status() const noexcept { return status_; }
+
+  // ---- run-time contract: rollback and sample time -------------------------------------
+  /// The run-time state (contract item 3): the observer's checkpoint, the held command, the
+  /// status and the count (no gains, no law).
+  struct Snapshot {
+    detail::ObserverCheckpoint<Observer> observer;  ///< the observer's run-time state
+    Input u;                                ///< the held command
+    StepStatus status, observer_status;     ///< status() and last_observer_status()
+    long rejected;                          ///< rejected_samples()
+  };
+  /// @return a snapshot of the current run-time state (may allocate: construction time)
+  Snapshot snapshot() const {
+    return Snapshot{detail::ObserverCheckpoint<Observer>(obs_), u_, status_, last_status_,
+                    rejected_};
+  }
+  /// Saves the run-time state into `s` (from snapshot(); no allocation at the same sizes).
+  /// @param s the snapshot; never throws
+  void save(Snapshot& s) const noexcept {
+    s.observer.save(obs_);
+    s.u = u_;
+    s.status = status_;
+    s.observer_status = last_status_;
+    s.rejected = rejected_;
+  }
+  /// Restores the run-time state saved in `s`.
+  /// @param s the snapshot; never throws
+  void restore(const Snapshot& s) noexcept {
+    s.observer.restore(obs_);
+    u_ = s.u;
+    status_ = s.status;
+    last_status_ = s.observer_status;
+    rejected_ = s.rejected;
+  }
+  /// Checks the observer's sample time against the loop's (detail::check_sample_time_of).
+  /// @param Ts the loop's sample time
+  /// @throws dobc::invalid_argument naming "Ts" (the observer has no or another sample time)
+  void check_sample_time(double Ts) const {
+    detail::check_sample_time_of(obs_, Ts, "the observer of dobc::Ndobc");
   }
 
   // ---- continuous form -----------------------------------------------------------------
@@ -165,18 +253,33 @@ class Ndobc {
   /// d̂ at the newest sample (or at the last write-back of the continuous runner).
   /// @return d̂; never throws
   const Disturbance& disturbance_estimate() const { return obs_.disturbance_estimate(); }
-  /// Observer steps rejected since start() (non-finite data or a wrong sample time).
+  /// Samples rejected since start() (a rejected observer step, a non-finite command, a wrong
+  /// size: update()).
   /// @return the count; never throws
   long rejected_samples() const { return rejected_; }
   /// @return the status of the newest observer step (ok before the first one); never throws
   StepStatus last_observer_status() const { return last_status_; }
 
  private:
-  // u_ = v without a temporary (v: an Eigen column of the input size, or a double)
+  const Input& reject(StepStatus st) noexcept {
+    status_ = st;
+    ++rejected_;
+    return u_;
+  }
+  bool sizes_ok(const Measurement& y, const Input& u_applied) const noexcept {
+    if constexpr (Measurement::RowsAtCompileTime == Eigen::Dynamic)
+      if (ny_ >= 0 && y.size() != ny_) return false;
+    if constexpr (Input::RowsAtCompileTime == Eigen::Dynamic)
+      if (u_applied.size() != u_.size()) return false;
+    (void)y;
+    (void)u_applied;
+    return true;
+  }
+  // cand_ = v without a temporary (v: an Eigen column of the input size, or a double)
   template <class V>
   void assign(const V& v) noexcept {
     if constexpr (detail::is_eigen_v<V>) {
-      u_ = v;
+      cand_ = v;
     } else {
       static_assert(std::is_arithmetic_v<V>,
                     "dobc::Ndobc: the law must return an Eigen column of the input size or a "
@@ -185,8 +288,8 @@ class Ndobc {
                     "dobc::Ndobc: the law returned a double, but the input has more than one "
                     "channel");
       if constexpr (Input::RowsAtCompileTime == Eigen::Dynamic)
-        if (u_.size() != 1) u_.resize(1);
-      u_(0) = static_cast<double>(v);
+        if (cand_.size() != 1) cand_.resize(1);
+      cand_(0) = static_cast<double>(v);
     }
   }
   decltype(auto) baseline_measurement(const Measurement& y) const {
@@ -196,9 +299,12 @@ class Ndobc {
 
   Observer obs_;
   Kappa kappa_;
-  Input u_;
+  detail::ObserverCheckpoint<Observer> ckpt_;  // the observer before the newest step
+  Input u_, cand_;                     // the held command; the candidate of update()
+  Eigen::Index ny_ = Measurement::RowsAtCompileTime;  // expected y size (-1: not known yet)
   long rejected_ = 0;
   StepStatus last_status_ = StepStatus::ok;
+  StepStatus status_ = StepStatus::ok;
 };
 
 /// `auto c = dobc::make_ndobc<Reference>(observer, kappa);` (measured feedback: κ reads y).

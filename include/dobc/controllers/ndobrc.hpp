@@ -41,7 +41,15 @@
 /// sign) instead of dividing by ~0; a singular M(x) or h̄ M^{-1} g1 gives β = 0 for that
 /// sample (the baseline law) and ndobrc_gain() returns false. Construction checks both
 /// with named errors.
+///
+/// Run-time contract (docs/design.md): NdicIntegral and SecondOrderPrefilter accept a sample
+/// whole (state advanced, finite output, status() ok) or reject it whole (state and held
+/// output exactly as before, the previous output returned, status() says why: a non-finite
+/// measurement, reference or dt, or a state or output that would not be finite); both have
+/// Snapshot / snapshot() / save() / restore(). The NDOBRC composite is dobc::Ndobc over the
+/// NDO with NdobrcLaw as κ, which follows the same contract (controllers/ndobc.hpp).
 #include <cmath>
+#include <limits>
 #include <type_traits>
 #include <utility>
 
@@ -49,6 +57,7 @@
 #include <Eigen/LU>
 
 #include "dobc/controllers/controller.hpp"
+#include "dobc/core/status.hpp"
 #include "dobc/core/validate.hpp"
 
 namespace dobc {
@@ -107,6 +116,10 @@ struct has_min_input_gain : std::false_type {};
 template <class M>
 struct has_min_input_gain<M, std::void_t<decltype(std::declval<const M&>().min_input_gain())>>
     : std::true_type {};
+/// dt of a sample: 0 (the first after start()) or finite and > 0.
+inline bool sample_dt_ok(double dt) noexcept {
+  return dt >= 0.0 && dt <= std::numeric_limits<double>::max();
+}
 }  // namespace detail
 
 /// NDIC (7.31): relative-degree-2 dynamic inversion u = [ω̈ − k2(L_f h − ω̇) − k1(h − ω) −
@@ -215,9 +228,13 @@ class NdicIntegral {
   }
   // sampled form: trapezoidal integral of y − ω between samples
   /// Begins a run; the next update() does not integrate (η is kept). Never throws.
-  void start(double, const Input&) { first_ = true; }
+  void start(double, const Input&) {
+    first_ = true;
+    status_ = StepStatus::ok;
+  }
   /// One sample: η += dt (e_prev + e)/2 (skipped on the first sample and when dt = 0), then
-  /// the law.
+  /// the law. Rejected (η, e_prev and the command as before, the previous command returned,
+  /// status() rejected_nonfinite): x, r or dt not finite (or dt < 0), η or u not finite.
   /// @param t  sample time
   /// @param dt time since the previous sample
   /// @param x  measured state
@@ -225,12 +242,40 @@ class NdicIntegral {
   /// @return the command; never throws, allocates nothing
   const Input& update(double t, double dt, const Measurement& x, const Reference& r,
                       const Input&) noexcept {
+    if (!detail::sample_dt_ok(dt) || !validate::all_finite(x) || !validate::all_finite(r))
+      return reject();
     const double e = ndic_.model().h(x) - r(0);
-    if (!first_ && dt > 0.0) eta_(0) += 0.5 * dt * (e_prev_ + e);
+    double eta = eta_(0);
+    if (!first_ && dt > 0.0) eta += 0.5 * dt * (e_prev_ + e);
+    const double u = law(t, eta, x, r);
+    if (!std::isfinite(e) || !std::isfinite(eta) || !std::isfinite(u)) return reject();
+    eta_(0) = eta;
     first_ = false;
     e_prev_ = e;
-    u_(0) = law(t, eta_(0), x, r);
+    u_(0) = u;
+    status_ = StepStatus::ok;
     return u_;
+  }
+  /// @return the status of the newest update() (ok before the first); never throws
+  StepStatus status() const noexcept { return status_; }
+  /// The run-time state: η, the previous error of the trapezoidal rule, the held command.
+  struct Snapshot {
+    double eta, e_prev;  ///< η and the previous sample's error h(x) - ω
+    bool first;          ///< no previous sample yet
+    Input u;             ///< the held command
+    StepStatus status;   ///< status()
+  };
+  /// @return the current run-time state; never throws
+  Snapshot snapshot() const { return Snapshot{eta_(0), e_prev_, first_, u_, status_}; }
+  /// @param s receives the run-time state; never throws
+  void save(Snapshot& s) const noexcept { s = Snapshot{eta_(0), e_prev_, first_, u_, status_}; }
+  /// @param s the run-time state to restore; never throws
+  void restore(const Snapshot& s) noexcept {
+    eta_(0) = s.eta;
+    e_prev_ = s.e_prev;
+    first_ = s.first;
+    u_ = s.u;
+    status_ = s.status;
   }
   // continuous form
   /// @return η; never throws
@@ -266,12 +311,17 @@ class NdicIntegral {
   double law(double t, double eta, const Measurement& x, const Reference& r) const noexcept {
     return ndic_(t, x, r) - k0_ * eta / ndic_.input_gain(x);
   }
+  const Input& reject() noexcept {
+    status_ = StepStatus::rejected_nonfinite;
+    return u_;
+  }
   Ndic<Model> ndic_;
   double k0_;
   State eta_ = State::Zero();
   Input u_ = Input::Zero();
   double e_prev_ = 0.0;
   bool first_ = true;
+  StepStatus status_ = StepStatus::ok;
 };
 
 /// The NDOBRC law (7.50) as the κ of dobc::Ndobc (controllers/ndobc.hpp):
@@ -347,7 +397,9 @@ class NdobrcLaw {
 /// controller of the concept whose output ("Input") is the triple [ω, ω̇, ω̈] and whose
 /// reference is ω_cmd: the outer controller of `dobc::cascade(prefilter, law)`. State [ω, ω̇].
 /// Sampled form: one RK4 step over the sample interval with ω_cmd of the previous sample held
-/// (ZOH), then the triple at the new sample. Continuous form: integrated with the loop.
+/// (ZOH), then the triple at the new sample; a non-finite ω_cmd or dt, or a state that would
+/// not be finite, rejects the sample (state and triple as before, status()). Continuous form:
+/// integrated with the loop.
 /// @tparam Measurement_ the measurement type of the loop (the prefilter ignores it)
 template <class Measurement_>
 class SecondOrderPrefilter {
@@ -376,23 +428,56 @@ class SecondOrderPrefilter {
   }
   /// Begins a run (the state is kept; the next update holds its ω_cmd for the first
   /// interval). Never throws.
-  void start(double, const Input&) { first_ = true; }
-  /// One sample (class comment).
+  void start(double, const Input&) {
+    first_ = true;
+    status_ = StepStatus::ok;
+  }
+  /// One sample (class comment). Rejected (state, held ω_cmd and triple as before, the
+  /// previous triple returned, status() rejected_nonfinite): ω_cmd or dt not finite (or
+  /// dt < 0), or a state or triple that would not be finite.
   /// @param dt   time since the previous sample
   /// @param wcmd the command ω_cmd
   /// @return the triple [ω, ω̇, ω̈]; never throws, allocates nothing
   const Input& update(double, double dt, const Measurement&, const Reference& wcmd,
                       const Input&) noexcept {
-    if (first_) r_prev_ = wcmd;
-    if (!first_ && dt > 0.0 && std::isfinite(wcmd)) {
-      const State k1 = f(c_, r_prev_), k2 = f(c_ + 0.5 * dt * k1, r_prev_),
-                  k3 = f(c_ + 0.5 * dt * k2, r_prev_), k4 = f(c_ + dt * k3, r_prev_);
-      c_ += dt / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+    if (!std::isfinite(wcmd) || !detail::sample_dt_ok(dt)) return reject();
+    const double r_prev = first_ ? wcmd : r_prev_;
+    State c = c_;
+    if (!first_ && dt > 0.0) {
+      const State k1 = f(c, r_prev), k2 = f(c + 0.5 * dt * k1, r_prev),
+                  k3 = f(c + 0.5 * dt * k2, r_prev), k4 = f(c + dt * k3, r_prev);
+      c += dt / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
     }
+    const Input out = triple(c, wcmd);
+    if (!c.allFinite() || !out.allFinite()) return reject();
+    c_ = c;
     first_ = false;
-    if (std::isfinite(wcmd)) r_prev_ = wcmd;
-    out_ = triple(c_, r_prev_);
+    r_prev_ = wcmd;
+    out_ = out;
+    status_ = StepStatus::ok;
     return out_;
+  }
+  /// @return the status of the newest update() (ok before the first); never throws
+  StepStatus status() const noexcept { return status_; }
+  /// The run-time state: [ω, ω̇], the held ω_cmd and triple.
+  struct Snapshot {
+    State c;            ///< [ω, ω̇]
+    double r_prev;      ///< ω_cmd of the previous sample
+    bool first;         ///< no previous sample yet
+    Input out;          ///< the held triple
+    StepStatus status;  ///< status()
+  };
+  /// @return the current run-time state; never throws
+  Snapshot snapshot() const { return Snapshot{c_, r_prev_, first_, out_, status_}; }
+  /// @param s receives the run-time state; never throws
+  void save(Snapshot& s) const noexcept { s = Snapshot{c_, r_prev_, first_, out_, status_}; }
+  /// @param s the run-time state to restore; never throws
+  void restore(const Snapshot& s) noexcept {
+    c_ = s.c;
+    r_prev_ = s.r_prev;
+    first_ = s.first;
+    out_ = s.out;
+    status_ = s.status;
   }
   /// @return [ω, ω̇]; never throws
   State state() const { return c_; }
@@ -426,11 +511,16 @@ class SecondOrderPrefilter {
     const State d = f(c, r);
     return Input(c(0), c(1), d(1));
   }
+  const Input& reject() noexcept {
+    status_ = StepStatus::rejected_nonfinite;
+    return out_;
+  }
   double wn_, zeta_;
   State c_ = State::Zero();
   double r_prev_ = 0.0;
   Input out_ = Input::Zero();
   bool first_ = true;
+  StepStatus status_ = StepStatus::ok;
 };
 
 }  // namespace dobc

@@ -36,6 +36,7 @@
 #include "dobc/controllers/composite.hpp"
 #include "dobc/controllers/controller.hpp"
 #include "dobc/controllers/setpoint_control.hpp"
+#include "dobc/core/status.hpp"
 #include "dobc/core/traits.hpp"
 #include "dobc/core/validate.hpp"
 #include "dobc/loop/actuator.hpp"
@@ -49,6 +50,13 @@ namespace dobc {
 /// (reference iq*, the outer loop's output) side by side. Measurement [id, iq, ω], input
 /// [ud, uq]; each axis reads its own current and is told its own applied voltage.
 /// State c = [c_d; c_q].
+///
+/// Run-time contract (docs/design.md): both axes accept the sample or neither does. An axis
+/// that rejects (its status(), or a non-finite command) rejects the sample; the d axis, already
+/// updated when the q axis rejects, is restored from a checkpoint saved before the sample
+/// (detail::Checkpoint, allocation-free), as is an axis without status() that returned a
+/// non-finite command. A rejected sample returns the previous [ud, uq] unchanged; status()
+/// says why.
 template <class DAxis, class QAxis>
 class DqCurrentLoop {
  public:
@@ -62,7 +70,7 @@ class DqCurrentLoop {
   /// @param d the d-axis controller (reference i_d* = 0)
   /// @param q the q-axis controller (reference iq*)
   /// @throws only what moving the controllers throws
-  DqCurrentLoop(DAxis d, QAxis q) : d_(std::move(d)), q_(std::move(q)) {}
+  DqCurrentLoop(DAxis d, QAxis q) : d_(std::move(d)), q_(std::move(q)), ckd_(d_), ckq_(q_) {}
 
   /// Starts both axes, each with its share of u_prev.
   /// @param t0     start time
@@ -71,6 +79,8 @@ class DqCurrentLoop {
   void start(double t0, const Input& u_prev) {
     d_.start(t0, V1(u_prev(0)));
     q_.start(t0, V1(u_prev(1)));
+    u_ = u_prev;
+    status_ = StepStatus::ok;
   }
   /// One sample of both axes.
   /// @param t         sample time
@@ -78,16 +88,75 @@ class DqCurrentLoop {
   /// @param y         the measurement [id, iq, ω]
   /// @param iq_ref    the q-axis reference iq*
   /// @param u_applied [ud, uq] applied over the last interval
-  /// @return [ud, uq], valid until the next update(); never throws (noexcept)
+  /// @return [ud, uq], valid until the next update(); the previous [ud, uq] for a rejected
+  ///         sample (class comment); never throws (noexcept), allocates nothing
   const Input& update(double t, double dt, const Measurement& y, const Reference& iq_ref,
                       const Input& u_applied) noexcept {
     yd_(0) = y(0);
     yq_(0) = y(1);
     ud_(0) = u_applied(0);
     uq_(0) = u_applied(1);
-    u_(0) = d_.update(t, dt, yd_, detail::as_reference<typename DAxis::Reference>(0.0), ud_)(0);
-    u_(1) = q_.update(t, dt, yq_, detail::as_reference<typename QAxis::Reference>(iq_ref), uq_)(0);
+    ckd_.save(d_);
+    ckq_.save(q_);
+    const double ud =
+        d_.update(t, dt, yd_, detail::as_reference<typename DAxis::Reference>(0.0), ud_)(0);
+    StepStatus st = detail::status_of(d_);
+    if (st == StepStatus::ok && !std::isfinite(ud)) {
+      ckd_.restore(d_);
+      st = StepStatus::rejected_nonfinite;
+    }
+    if (st != StepStatus::ok) return reject(st);
+    const double uq =
+        q_.update(t, dt, yq_, detail::as_reference<typename QAxis::Reference>(iq_ref), uq_)(0);
+    st = detail::status_of(q_);
+    if (st == StepStatus::ok && !std::isfinite(uq)) {
+      ckq_.restore(q_);
+      st = StepStatus::rejected_nonfinite;
+    }
+    if (st != StepStatus::ok) {
+      ckd_.restore(d_);
+      return reject(st);
+    }
+    u_(0) = ud;
+    u_(1) = uq;
+    status_ = StepStatus::ok;
     return u_;
+  }
+  /// @return the status of the newest update(): ok, or the rejecting axis's status
+  ///         (rejected_nonfinite for a non-finite command); ok before the first; never throws
+  StepStatus status() const noexcept { return status_; }
+  /// The run-time state: both axes' checkpoints, the held [ud, uq] and the status.
+  struct Snapshot {
+    detail::Checkpoint<DAxis> d;  ///< the d axis's run-time state
+    detail::Checkpoint<QAxis> q;  ///< the q axis's run-time state
+    Input u;                      ///< the held [ud, uq]
+    StepStatus status;            ///< status()
+  };
+  /// @return a snapshot of the current run-time state (may allocate: construction time)
+  Snapshot snapshot() const {
+    return Snapshot{detail::Checkpoint<DAxis>(d_), detail::Checkpoint<QAxis>(q_), u_, status_};
+  }
+  /// @param s receives the run-time state (from snapshot()); never throws
+  void save(Snapshot& s) const noexcept {
+    s.d.save(d_);
+    s.q.save(q_);
+    s.u = u_;
+    s.status = status_;
+  }
+  /// @param s the run-time state to restore; never throws
+  void restore(const Snapshot& s) noexcept {
+    s.d.restore(d_);
+    s.q.restore(q_);
+    u_ = s.u;
+    status_ = s.status;
+  }
+  /// Checks both axes' sample times against the loop's (detail::check_sample_time_of).
+  /// @param Ts the loop's sample time
+  /// @throws dobc::invalid_argument naming "Ts" (e.g. the current ESO of the q axis
+  ///         discretised for another Ts)
+  void check_sample_time(double Ts) const {
+    detail::check_sample_time_of(d_, Ts, "the d-axis controller of dobc::DqCurrentLoop");
+    detail::check_sample_time_of(q_, Ts, "the q-axis controller of dobc::DqCurrentLoop");
   }
   /// @return the stacked state [c_d; c_q]; throws only what the axes' state() throw
   State state() const {
@@ -155,10 +224,17 @@ class DqCurrentLoop {
   const QAxis& q_axis() const { return q_; }
 
  private:
+  const Input& reject(StepStatus st) noexcept {
+    status_ = st;
+    return u_;
+  }
   DAxis d_;
   QAxis q_;
+  detail::Checkpoint<DAxis> ckd_;  // the d axis before the newest sample
+  detail::Checkpoint<QAxis> ckq_;  // the q axis before the newest sample
   V1 yd_ = V1::Zero(), yq_ = V1::Zero(), ud_ = V1::Zero(), uq_ = V1::Zero();
   Input u_ = Input::Zero();
+  StepStatus status_ = StepStatus::ok;
 };
 
 /// Gains and rates of the two ESO-based composite controllers of Chapter 13.

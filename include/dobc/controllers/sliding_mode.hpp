@@ -43,7 +43,16 @@
 /// Bad gains (c <= 0, k <= 0, β <= 0, p or q not positive odd integers, p/q outside (1, 2),
 /// α outside (0, 1), φ < 0, anything non-finite) throw dobc::invalid_argument naming the gain.
 /// update() never allocates and never throws.
+///
+/// Run-time contract (docs/design.md): every controller here accepts a sample whole (states
+/// advanced, finite command, status() ok) or rejects it whole (∫x1, the observer and the held
+/// command exactly as before; the previous command returned; status() says why): a non-finite
+/// x or dt (dt < 0), a rejected observer step, or a command that is not finite (x = DBL_MAX:
+/// a(x) overflows) after an accepted observer step, which restores the observer from a
+/// checkpoint saved before the step. Each has Snapshot / snapshot() / save() / restore() (the
+/// run-time state only), the observer-based ones check_sample_time(Ts).
 #include <cmath>
+#include <limits>
 #include <optional>
 #include <string>
 #include <utility>
@@ -51,6 +60,7 @@
 #include <Eigen/Core>
 
 #include "dobc/controllers/controller.hpp"
+#include "dobc/controllers/observer_checkpoint.hpp"
 #include "dobc/core/power.hpp"
 #include "dobc/core/status.hpp"
 #include "dobc/core/traits.hpp"
@@ -91,6 +101,14 @@ inline void smc_alpha(double alpha) {
   validate::require(std::isfinite(alpha) && alpha > 0.0 && alpha < 1.0, "alpha",
                     "must lie in (0, 1) (got " + std::to_string(alpha) + ")");
 }
+/// dt of a sample: 0 (the first after start()) or finite and > 0.
+inline bool smc_dt_ok(double dt) noexcept {
+  return dt >= 0.0 && dt <= std::numeric_limits<double>::max();
+}
+/// x finite (the measured state of the sliding-mode laws).
+inline bool smc_x_ok(const Eigen::Vector2d& x) noexcept {
+  return std::isfinite(x(0)) && std::isfinite(x(1));
+}
 
 /// The controller-concept members of a stateless sliding-mode law on x = [x1, x2] (Smc, Ntsmc):
 /// `Derived` provides `double law(const Eigen::Vector2d& x) const noexcept`, the one place the
@@ -106,16 +124,40 @@ class StatelessSmc {
 
   /// Sampled form: nothing to initialise (stateless); the arguments (unnamed) are not used.
   /// Never throws.
-  void start(double, const Input&) {}
-  /// One sample: the law at x. The time, the time step, the reference (regulation to the
-  /// origin) and the applied input (all unnamed) are not used.
-  /// @param x the measured state [x1, x2]
+  void start(double, const Input&) { status_ = StepStatus::ok; }
+  /// One sample: the law at x. The time, the reference (regulation to the origin) and the
+  /// applied input (all unnamed) are not used. Rejected (the previous command returned,
+  /// status() rejected_nonfinite): x or dt not finite (or dt < 0), or a non-finite command.
+  /// @param dt the time since the previous sample (checked only)
+  /// @param x  the measured state [x1, x2]
   /// @return the command u, valid until the next update(); never throws (noexcept), allocates
   ///         nothing
-  const Input& update(double, double, const Measurement& x, const Reference&,
+  const Input& update(double, double dt, const Measurement& x, const Reference&,
                       const Input&) noexcept {
-    u_(0) = static_cast<const Derived&>(*this).law(x);
+    const double u = static_cast<const Derived&>(*this).law(x);
+    if (!smc_dt_ok(dt) || !smc_x_ok(x) || !std::isfinite(u)) {
+      status_ = StepStatus::rejected_nonfinite;
+      return u_;
+    }
+    u_(0) = u;
+    status_ = StepStatus::ok;
     return u_;
+  }
+  /// @return the status of the newest update() (ok before the first); never throws
+  StepStatus status() const noexcept { return status_; }
+  /// The run-time state: the held command and the status.
+  struct Snapshot {
+    Input u;            ///< the held command
+    StepStatus status;  ///< status()
+  };
+  /// @return the current run-time state; never throws
+  Snapshot snapshot() const { return Snapshot{u_, status_}; }
+  /// @param s receives the run-time state; never throws
+  void save(Snapshot& s) const noexcept { s = Snapshot{u_, status_}; }
+  /// @param s the run-time state to restore; never throws
+  void restore(const Snapshot& s) noexcept {
+    u_ = s.u;
+    status_ = s.status;
   }
   /// @return the empty state; never throws
   State state() const { return State(); }
@@ -134,6 +176,7 @@ class StatelessSmc {
 
  private:
   Input u_ = Input::Zero();
+  StepStatus status_ = StepStatus::ok;
 };
 }  // namespace detail
 
@@ -209,19 +252,51 @@ class IntegralSmc {
   /// Keeps the configured integral (set_integral, 0 by default).
   /// The trapezoidal rule restarts: the first update() adds nothing to η. The arguments
   /// (unnamed) are not used; never throws.
-  void start(double, const Input&) { first_ = true; }
+  void start(double, const Input&) {
+    first_ = true;
+    status_ = StepStatus::ok;
+  }
   /// One sample: η += dt (x1_prev + x1)/2 (when dt > 0, not on the first sample after start()), then u of
-  /// (9.6). The time, the reference and the applied input (unnamed) are not used.
+  /// (9.6). The time, the reference and the applied input (unnamed) are not used. Rejected
+  /// (η, the previous sample and the command as before; the previous command returned;
+  /// status() rejected_nonfinite): x or dt not finite (or dt < 0), η or u not finite.
   /// @param dt the time since the previous sample
   /// @param x  the measured state [x1, x2]
   /// @return the command u, valid until the next update(); never throws (noexcept)
   const Input& update(double, double dt, const Measurement& x, const Reference&,
                       const Input&) noexcept {
-    if (!first_ && dt > 0.0) eta_(0) += 0.5 * dt * (x1_prev_ + x(0));
+    if (!detail::smc_dt_ok(dt) || !detail::smc_x_ok(x)) return reject();
+    double eta = eta_(0);
+    if (!first_ && dt > 0.0) eta += 0.5 * dt * (x1_prev_ + x(0));
+    const double u = law(eta, x);
+    if (!std::isfinite(eta) || !std::isfinite(u)) return reject();
+    eta_(0) = eta;
     first_ = false;
     x1_prev_ = x(0);
-    u_(0) = law(eta_(0), x);
+    u_(0) = u;
+    status_ = StepStatus::ok;
     return u_;
+  }
+  /// @return the status of the newest update() (ok before the first); never throws
+  StepStatus status() const noexcept { return status_; }
+  /// The run-time state: η, the previous x1 of the trapezoidal rule, the held command.
+  struct Snapshot {
+    double eta, x1_prev;  ///< η and the previous sample's x1
+    bool first;           ///< no previous sample yet
+    Input u;              ///< the held command
+    StepStatus status;    ///< status()
+  };
+  /// @return the current run-time state; never throws
+  Snapshot snapshot() const { return Snapshot{eta_(0), x1_prev_, first_, u_, status_}; }
+  /// @param s receives the run-time state; never throws
+  void save(Snapshot& s) const noexcept { s = Snapshot{eta_(0), x1_prev_, first_, u_, status_}; }
+  /// @param s the run-time state to restore; never throws
+  void restore(const Snapshot& s) noexcept {
+    eta_(0) = s.eta;
+    x1_prev_ = s.x1_prev;
+    first_ = s.first;
+    u_ = s.u;
+    status_ = s.status;
   }
   /// @return η; never throws
   State state() const { return eta_; }
@@ -277,16 +352,22 @@ class IntegralSmc {
     return -(m_.a(x) + c1_ * x(1) + c2_ * x(0) + k_ * switching(surface(eta, x), phi_)) /
            m_.b(x);
   }
+  const Input& reject() noexcept {
+    status_ = StepStatus::rejected_nonfinite;
+    return u_;
+  }
   Model m_;
   double c1_, c2_, k_, phi_;
   State eta_ = State::Zero();
   Input u_ = Input::Zero();
   double x1_prev_ = 0.0;
   bool first_ = true;
+  StepStatus status_ = StepStatus::ok;
 };
 
 /// Shared bookkeeping of the observer-based sliding-mode controllers: the owned observer, fed
-/// the input the loop applied; rejected observer steps counted.
+/// the input the loop applied; the held command; the all-or-nothing sample (sliding_mode.hpp's
+/// file comment); rejected samples counted.
 template <class Observer>
 class SmcObserverSlot {
  public:
@@ -306,11 +387,48 @@ class SmcObserverSlot {
   /// d̂ of the mismatched channel at the newest sample.
   /// @return d̂ (the observer's first estimate); never throws
   double disturbance_estimate() const { return obs_.disturbance_estimate()(0); }
-  /// Observer steps rejected since start() (non-finite data or a wrong sample time).
+  /// Samples rejected since start() (a rejected observer step, non-finite x or dt, a
+  /// non-finite command).
   /// @return the count; never throws
   long rejected_samples() const { return rejected_; }
   /// @return the status of the newest observer step (ok before the first one); never throws
   StepStatus last_observer_status() const { return last_; }
+  /// @return the status of the newest update() (ok before the first); never throws
+  StepStatus status() const noexcept { return status_; }
+
+  /// The run-time state: the observer's checkpoint, the held command, the statuses, the count.
+  struct Snapshot {
+    detail::ObserverCheckpoint<Observer> observer;  ///< the observer's run-time state
+    Input u;                                ///< the held command
+    StepStatus status, observer_status;     ///< status() and last_observer_status()
+    long rejected;                          ///< rejected_samples()
+  };
+  /// @return a snapshot of the current run-time state (may allocate: construction time)
+  Snapshot snapshot() const {
+    return Snapshot{detail::ObserverCheckpoint<Observer>(obs_), u_, status_, last_, rejected_};
+  }
+  /// @param s receives the run-time state (from snapshot()); never throws, allocates nothing
+  void save(Snapshot& s) const noexcept {
+    s.observer.save(obs_);
+    s.u = u_;
+    s.status = status_;
+    s.observer_status = last_;
+    s.rejected = rejected_;
+  }
+  /// @param s the run-time state to restore; never throws
+  void restore(const Snapshot& s) noexcept {
+    s.observer.restore(obs_);
+    u_ = s.u;
+    status_ = s.status;
+    last_ = s.observer_status;
+    rejected_ = s.rejected;
+  }
+  /// Checks the observer's sample time against the loop's (detail::check_sample_time_of).
+  /// @param Ts the loop's sample time
+  /// @throws dobc::invalid_argument naming "Ts" (the observer has no or another sample time)
+  void check_sample_time(double Ts) const {
+    detail::check_sample_time_of(obs_, Ts, "the observer of the sliding-mode controller");
+  }
 
   /// @return the observer's state z; throws only what the observer's state() throws
   State state() const { return obs_.state(); }
@@ -335,20 +453,46 @@ class SmcObserverSlot {
   }
 
  protected:
-  explicit SmcObserverSlot(Observer obs) : obs_(std::move(obs)) {}
+  explicit SmcObserverSlot(Observer obs) : obs_(std::move(obs)), ckpt_(obs_) {}
   void start_observer(double t0) {
     if constexpr (detail::has_set_time<Observer>::value) obs_.set_time(t0);
     rejected_ = 0;
+    status_ = StepStatus::ok;
   }
-  void step_observer(double dt, const Input& u_applied, const Measurement& x) noexcept {
-    if (dt > 0.0) {
+  /// The all-or-nothing sample: observer step (dt > 0), then `law()` (the command from the
+  /// newest estimate); commits the command, or rejects and restores.
+  template <class Law>
+  const Input& sample(double dt, const Input& u_applied, const Measurement& x,
+                      const Law& law) noexcept {
+    if (!detail::smc_dt_ok(dt)) return reject(StepStatus::rejected_nonfinite);
+    const bool stepped = dt > 0.0;
+    if (stepped) {  // the observer checks x and u_applied
+      ckpt_.save(obs_);
       last_ = obs_.step(dt, u_applied, x);
-      if (last_ != StepStatus::ok) ++rejected_;
+      if (last_ != StepStatus::ok) return reject(last_);
+    } else if (!detail::smc_x_ok(x)) {
+      return reject(StepStatus::rejected_nonfinite);
     }
+    const double u = law();
+    if (!std::isfinite(u)) {
+      if (stepped) ckpt_.restore(obs_);
+      return reject(StepStatus::rejected_nonfinite);
+    }
+    u_(0) = u;
+    status_ = StepStatus::ok;
+    return u_;
+  }
+  const Input& reject(StepStatus st) noexcept {
+    status_ = st;
+    ++rejected_;
+    return u_;
   }
   Observer obs_;
+  detail::ObserverCheckpoint<Observer> ckpt_;  // the observer before the newest step
+  Input u_ = Input::Zero();            // the held command
   long rejected_ = 0;
   StepStatus last_ = StepStatus::ok;
+  StepStatus status_ = StepStatus::ok;
 };
 
 /// DOB-SMC (9.10)-(9.12), a template over the observer: s = x2 + c x1 + d̂,
@@ -402,13 +546,14 @@ class DobSmc : public SmcObserverSlot<Observer> {
   /// @param dt        the time since the previous sample (0 on the first sample)
   /// @param x         the measured state [x1, x2]
   /// @param u_applied the input applied over the last interval
-  /// @return the command u, valid until the next update(); never throws (noexcept); a rejected
-  ///         observer step holds the estimate and is counted in rejected_samples()
+  /// @return the command u, valid until the next update(); never throws (noexcept); a
+  ///         rejected sample (a rejected observer step, non-finite data or command: file
+  ///         comment) returns the previous command, the observer as before, counted in
+  ///         rejected_samples()
   const Input& update(double, double dt, const Measurement& x, const Reference&,
                       const Input& u_applied) noexcept {
-    this->step_observer(dt, u_applied, x);
-    u_(0) = law(x, this->obs_.disturbance_estimate()(0));
-    return u_;
+    return this->sample(dt, u_applied, x,
+                        [&]() noexcept { return law(x, this->obs_.disturbance_estimate()(0)); });
   }
   /// Continuous form: u of (9.12) with d̂ = the observer's disturbance_output(z, x) (time and
   /// reference, unnamed, are not used).
@@ -437,7 +582,6 @@ class DobSmc : public SmcObserverSlot<Observer> {
   }
   Model m_;
   double c_, k_, phi_;
-  Input u_ = Input::Zero();
 };
 
 /// The NTSMC gains shared by Ntsmc and FtdoNtsmc: β > 0, p, q positive odd with 1 < p/q < 2,
@@ -544,14 +688,16 @@ class FtdoNtsmc : public SmcObserverSlot<Observer> {
   /// @param dt        the time since the previous sample (0 on the first sample)
   /// @param x         the measured state [x1, x2]
   /// @param u_applied the input applied over the last interval
-  /// @return the command u, valid until the next update(); never throws (noexcept); a rejected
-  ///         observer step holds the estimate and is counted in rejected_samples()
+  /// @return the command u, valid until the next update(); never throws (noexcept); a
+  ///         rejected sample (a rejected observer step, non-finite data or command: file
+  ///         comment) returns the previous command, the observer as before, counted in
+  ///         rejected_samples()
   const Input& update(double, double dt, const Measurement& x, const Reference&,
                       const Input& u_applied) noexcept {
-    this->step_observer(dt, u_applied, x);
-    const auto& e = this->obs_.disturbance_estimate();
-    u_(0) = law(x, e(0), matched_estimate(e), this->obs_.v_estimate(1)(0));
-    return u_;
+    return this->sample(dt, u_applied, x, [&]() noexcept {
+      const auto& e = this->obs_.disturbance_estimate();
+      return law(x, e(0), matched_estimate(e), this->obs_.v_estimate(1)(0));
+    });
   }
   /// Continuous form: u of (9.34) (or (9.43)) with d̂ and v1 from the observer's state z (time
   /// and reference, unnamed, are not used).
@@ -599,7 +745,6 @@ class FtdoNtsmc : public SmcObserverSlot<Observer> {
   double alpha_;
   bool matched_;
   double r_ = 5.0 / 3.0;
-  Input u_ = Input::Zero();
 };
 
 /// `dobc::make_dob_smc(observer, model, c, k[, boundary_layer[, bound]])`.
