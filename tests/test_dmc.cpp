@@ -11,10 +11,21 @@
 //    move equals the unconstrained one whenever no constraint is active;
 //  - infeasible output constraints fall back to the input-constrained QP (counted);
 //  - update() allocates nothing (2 x 2, P = 20, M = 2, constraints active); bad horizons,
-//    weights, bounds and model sizes are rejected with named errors.
+//    weights, bounds and model sizes are rejected with named errors;
+//  - issue 27: no false optimal through the QP (u_max = 1, r = 1e300: the input is held, the
+//    QP says inaccurate; item 6); an input outside its bounds by more than one rate move
+//    returns at the rate limit and the QP is optimal again after ceil(distance / du_max)
+//    samples (item 7); u_min = +inf, u_max = -inf, an all-zero model and a horizon no move
+//    reaches are named errors (item 13); the run-time contract: status(), the catch-up
+//    dt = m Ts (the same command and history as updates at every held sample), rejected
+//    samples (NaN, wrong dt, wrong size, non-finite command) leave every state bit for bit,
+//    Snapshot / save / restore, allocation-free update() on all these paths (fixed and
+//    dynamic sizes).
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <random>
+#include <string>
 #include <vector>
 
 #include <Eigen/Dense>
@@ -274,6 +285,302 @@ int main() {
     dobc::lti::StepResponseModel ragged = model;
     ragged.a[3] = Eigen::MatrixXd::Zero(2, 3);
     CHECK_THROWS_NAMING((dobc::Dmc<>(ragged, s)), "model");
+  }
+  // ---- issue 27 ----
+  const auto fopdt = dobc::lti::step_response_model(make_tf({2.0}, {5.0, 1.0}, 1.3), Ts, 80);
+  // item 6: u_max = 1, r = 1e300: before, "optimal" commands of -1.5e284; now the QP's answer
+  // fails its KKT check (inaccurate) and the input is held within its bound
+  {
+    dobc::DmcSettings s;
+    s.P = 15;
+    s.M = 2;
+    s.Wu = V1(0.5);
+    s.u_max = V1(1.0);
+    dobc::Dmc<1, 1> dmc(fopdt, s);
+    V1 u = V1::Zero();
+    dmc.start(0.0, u);
+    for (int k = 0; k < 5; ++k) {
+      u = dmc.update(k * Ts, k ? Ts : 0.0, V1(0.0), V1(1e300), u);
+      CHECK(u(0) == 0.0);
+      CHECK(dmc.last_qp_status() == dobc::QpStatus::inaccurate);
+      CHECK(dmc.last_fallback() == dobc::DmcFallback::hold);
+      CHECK(dmc.status() == dobc::StepStatus::ok);
+    }
+    CHECK(dmc.holds() == 5);
+    // a reachable set-point: optimal again, the bound holds
+    for (int k = 5; k < 40; ++k) {
+      u = dmc.update(k * Ts, Ts, V1(0.0), V1(10.0), u);
+      CHECK(dmc.last_qp_status() == dobc::QpStatus::optimal);
+      CHECK(u(0) <= 1.0 + 1e-12);
+    }
+    CHECK_NEAR(u(0), 1.0, 1e-12);
+  }
+  // item 7: start(t0, 5) with |u| <= 1, |du| <= 0.3: both QPs infeasible; the fallback moves
+  // towards the bound at the rate limit (before: held 5 for ever); after ceil(4 / 0.3) = 14
+  // samples (13 fallback moves, the 14th the QP's) the input is at its bound, the QP optimal
+  {
+    dobc::DmcSettings s;
+    s.P = 15;
+    s.M = 2;
+    s.Wu = V1(0.5);
+    s.u_min = V1(-1.0);
+    s.u_max = V1(1.0);
+    s.du_max = V1(0.3);
+    s.y_max = V1(50.0);  // an output row: the input-constrained QP is tried too
+    dobc::Dmc<1, 1> dmc(fopdt, s);
+    V1 u = V1(5.0);
+    dmc.start(0.0, u);
+    int k = 0;
+    for (; k < 13; ++k) {
+      const V1 cmd = dmc.update(k * Ts, k ? Ts : 0.0, V1(0.0), V1(1.0), u);
+      CHECK(dmc.last_qp_status() == dobc::QpStatus::infeasible);
+      CHECK(dmc.last_fallback() == dobc::DmcFallback::toward_bounds);
+      CHECK_NEAR(cmd(0), u(0) - 0.3, 1e-15);
+      u = cmd;
+    }
+    CHECK_NEAR(u(0), 1.1, 1e-12);
+    CHECK(dmc.holds() == 13 && dmc.fallbacks() == 0);
+    const V1 cmd = dmc.update(k * Ts, Ts, V1(0.0), V1(1.0), u);  // the 14th sample
+    CHECK(dmc.last_qp_status() == dobc::QpStatus::optimal);
+    CHECK(dmc.last_fallback() == dobc::DmcFallback::none);
+    CHECK(cmd(0) <= 1.0 + 1e-12 && cmd(0) >= 1.0 - 0.3);
+    CHECK_NEAR(cmd(0), 1.0, 1e-12);  // the set-point wants more: at the bound
+    u = cmd;
+    for (++k; k < 60; ++k) {
+      u = dmc.update(k * Ts, Ts, V1(0.0), V1(1.0), u);
+      CHECK(dmc.last_qp_status() == dobc::QpStatus::optimal);
+      CHECK(u(0) <= 1.0 + 1e-12);
+    }
+    // below the lower bound, without output rows (one QP): the same at the rate limit upwards
+    dobc::DmcSettings s2 = s;
+    s2.y_max.resize(0);
+    dobc::Dmc<1, 1> d2(fopdt, s2);
+    u = V1(-2.0);
+    d2.start(0.0, u);
+    for (k = 0; k < 4; ++k) {  // distance 1: ceil(1 / 0.3) = 4 samples, 3 fallback moves
+      u = d2.update(k * Ts, k ? Ts : 0.0, V1(0.0), V1(-10.0), u);
+      CHECK(d2.last_fallback() ==
+            (k < 3 ? dobc::DmcFallback::toward_bounds : dobc::DmcFallback::none));
+    }
+    CHECK_NEAR(u(0), -1.0, 1e-12);
+    CHECK(std::string(dobc::to_string(dobc::DmcFallback::toward_bounds)) == "toward_bounds");
+  }
+  // item 13: infinite bounds on the wrong side, a model that moves nothing, a horizon that no
+  // move reaches
+  {
+    const double inf = std::numeric_limits<double>::infinity();
+    dobc::DmcSettings s;
+    s.P = 5;
+    s.M = 1;
+    s.u_min = V1(inf);
+    CHECK_THROWS_NAMING((dobc::Dmc<1, 1>(fopdt, s)), "u_min");
+    s.u_min = V1(-inf);  // -inf drops the bound: fine
+    dobc::Dmc<1, 1> ok(fopdt, s);
+    CHECK(ok.constraint_rows() == 0);
+    s.u_max = V1(-inf);
+    CHECK_THROWS_NAMING((dobc::Dmc<1, 1>(fopdt, s)), "u_max");
+    s.u_max.resize(0);
+    s.u_min.resize(0);
+    s.y_min = V1(inf);
+    CHECK_THROWS_NAMING((dobc::Dmc<1, 1>(fopdt, s)), "y_min");
+    s.y_min.resize(0);
+    s.y_max = V1(-inf);
+    CHECK_THROWS_NAMING((dobc::Dmc<1, 1>(fopdt, s)), "y_max");
+    s.y_max.resize(0);
+    dobc::lti::StepResponseModel zero = fopdt;
+    for (auto& a : zero.a) a.setZero();
+    CHECK_THROWS_NAMING((dobc::Dmc<1, 1>(zero, s)), "model");
+    // a dead time of 20 samples, P = 5 from t + 1: no move reaches the horizon
+    const auto late = dobc::lti::step_response_model(make_tf({2.0}, {5.0, 1.0}, 10.0), Ts, 80);
+    CHECK_THROWS_NAMING((dobc::Dmc<1, 1>(late, s)), "P");
+    s.horizon_offset = 20;
+    dobc::Dmc<1, 1> reaches(late, s);
+    CHECK(reaches.dynamic_matrix().cwiseAbs().maxCoeff() > 0.0);
+  }
+  // the run-time contract: the catch-up dt = m Ts equals updates at every held sample (the
+  // loop held the input: zero moves), bit for bit (unconstrained) / to 1e-12 (constrained)
+  for (bool constrained : {false, true}) {
+    dobc::DmcSettings s;
+    s.P = 20;
+    s.M = 2;
+    s.Wu = 0.3 * Eigen::Matrix2d::Identity();
+    if (constrained) {
+      s.u_min = V2(-0.5, -0.4);
+      s.u_max = V2(0.8, 0.6);
+      s.du_max = V2(0.05, 0.08);
+    }
+    dobc::Dmc<2, 2> a(model, s), b(model, s);
+    V2 ua = V2::Zero(), ub = V2::Zero();
+    a.start(0.0, ua);
+    b.start(0.0, ub);
+    std::mt19937 rng(5);
+    std::normal_distribution<double> n01(0.0, 1.0);
+    double worst = 0.0, worst_hist = 0.0;
+    int k = 0;
+    for (int burst = 0; burst < 12; ++burst) {
+      const int m = 1 + burst % 4;  // 0, 1, 2, 3 rejected samples, then one good one
+      V2 y(n01(rng), n01(rng));
+      const V2 r(1.0, -0.5);
+      const V2 ca = a.update(k * Ts, k ? Ts : 0.0, y, r, ua);
+      const V2 cb = b.update(k * Ts, k ? Ts : 0.0, y, r, ub);
+      ua = ca;
+      ub = cb;
+      // b is updated at the held samples (its commands are not applied: u held), a is not
+      for (int h = 1; h < m; ++h) b.update((k + h) * Ts, Ts, y, r, ub);
+      k += m;
+      y = V2(n01(rng), n01(rng));
+      const V2 ca2 = a.update(k * Ts, m * Ts, y, r, ua);
+      const V2 cb2 = b.update(k * Ts, Ts, y, r, ub);
+      CHECK(a.status() == dobc::StepStatus::ok);
+      worst = std::max(worst, (ca2 - cb2).cwiseAbs().maxCoeff());
+      worst_hist = std::max(worst_hist, (a.past_moves() - b.past_moves()).cwiseAbs().maxCoeff());
+      ua = ca2;
+      ub = cb2;
+      ++k;
+    }
+    std::printf("catch-up dt = m Ts (%s): max |u_catch-up - u_every-sample| %.2e, history %.2e\n",
+                constrained ? "constrained" : "unconstrained", worst, worst_hist);
+    if (constrained) CHECK(worst < 1e-12 && worst_hist < 1e-12);  // warm starts differ
+    else CHECK(worst == 0.0 && worst_hist == 0.0);
+    CHECK(a.rejected_samples() == 0);
+    // a gap longer than the model: the history is flushed (every move has settled)
+    a.update(k * Ts, 200 * Ts, V2::Zero(), V2::Zero(), ua);
+    CHECK(a.status() == dobc::StepStatus::ok);
+    CHECK(a.past_moves().cwiseAbs().maxCoeff() == 0.0);
+    // beyond max_catch_up_samples, or not a whole multiple: rejected_sample_time
+    a.update(k * Ts, 1001 * Ts, V2::Zero(), V2::Zero(), ua);
+    CHECK(a.status() == dobc::StepStatus::rejected_sample_time);
+    a.update(k * Ts, 1.5 * Ts, V2::Zero(), V2::Zero(), ua);
+    CHECK(a.status() == dobc::StepStatus::rejected_sample_time);
+    CHECK(std::abs(a.sample_time() - Ts) == 0.0);
+  }
+  // all or nothing: a rejected sample leaves the history, the warm start, the held command
+  // and the diagnostics exactly as they were (before: a NaN measurement after dt > 0 had
+  // already shifted the history), and allocates nothing
+  {
+    dobc::DmcSettings s;
+    s.P = 20;
+    s.M = 2;
+    s.u_min = V2(-0.5, -0.4);
+    s.u_max = V2(0.8, 0.6);
+    s.du_max = V2(0.05, 0.08);
+    dobc::Dmc<2, 2> dmc(model, s);
+    V2 u = V2::Zero();
+    dmc.start(0.0, u);
+    int k = 0;
+    for (; k < 30; ++k) u = dmc.update(k * Ts, k ? Ts : 0.0, V2(0.1 * k, 0.0), V2(3.0, -2.0), u);
+    CHECK(dmc.qp()->active_count() >= 1);
+    const Eigen::VectorXd past = dmc.past_moves(), yf = dmc.free_response(),
+                          g = dmc.qp_linear_term(), d = dmc.qp_bounds(),
+                          x = dmc.qp()->solution();
+    const Eigen::Index q = dmc.qp()->active_count();
+    const V2 held = u;
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    const double big = std::numeric_limits<double>::max();
+    const V2 u_next = u + V2(0.01, -0.01);  // what the loop would apply
+    dobc_test::AllocGuard ag;
+    const V2 r1 = dmc.update(k * Ts, Ts, V2(nan, 0.0), V2(3.0, -2.0), u_next);
+    const dobc::StepStatus s1 = dmc.status();
+    const V2 r2 = dmc.update(k * Ts, Ts, V2(0.0, 0.0), V2(3.0, nan), u_next);
+    const V2 r3 = dmc.update(k * Ts, 0.7 * Ts, V2(0.0, 0.0), V2(3.0, -2.0), u_next);
+    const dobc::StepStatus s3 = dmc.status();
+    const V2 r4 = dmc.update(k * Ts, Ts, V2(big, big), V2(3.0, -2.0), u_next);  // g overflows
+    const dobc::StepStatus s4 = dmc.status();
+    const V2 r5 = dmc.update(k * Ts, -Ts, V2(0.0, 0.0), V2(3.0, -2.0), u_next);
+    const long allocs = ag.count();
+    CHECK(allocs == 0);
+    CHECK(s1 == dobc::StepStatus::rejected_nonfinite && s3 == dobc::StepStatus::rejected_sample_time);
+    CHECK(s4 == dobc::StepStatus::rejected_nonfinite);
+    CHECK(dmc.status() == dobc::StepStatus::rejected_nonfinite);  // dt < 0
+    CHECK(r1 == held && r2 == held && r3 == held && r4 == held && r5 == held);
+    CHECK(dmc.past_moves() == past && dmc.free_response() == yf);
+    CHECK(dmc.qp_linear_term() == g && dmc.qp_bounds() == d);
+    CHECK(dmc.qp()->solution() == x && dmc.qp()->active_count() == q);
+    CHECK(dmc.rejected_samples() == 5);
+    // the next good sample after the 5 rejected ones: dt = Ts since the last accepted one
+    u = dmc.update(k * Ts, Ts, V2(0.1 * k, 0.0), V2(3.0, -2.0), u_next);
+    CHECK(dmc.status() == dobc::StepStatus::ok);
+    const Eigen::Index np = past.size();
+    CHECK(dmc.past_moves().tail(np - 2) == past.head(np - 2));  // shifted by one sample
+  }
+  // a non-finite command after an optimal QP (only a loose output bound; the applied input
+  // near DBL_MAX): rejected, the QP's state undone
+  {
+    dobc::DmcSettings s;
+    s.P = 15;
+    s.M = 2;
+    s.y_max = V1(1e308);
+    dobc::Dmc<1, 1> dmc(fopdt, s);
+    V1 u = V1::Zero();
+    dmc.start(0.0, u);
+    u = dmc.update(0.0, 0.0, V1(0.0), V1(0.5), u);
+    CHECK(dmc.last_qp_status() == dobc::QpStatus::optimal && u(0) > 0.0);
+    const double x0 = dmc.qp()->solution()(0);
+    const Eigen::VectorXd past = dmc.past_moves();
+    const V1 held = u;
+    const V1 c = dmc.update(Ts, Ts, V1(0.0), V1(1e300), V1(std::numeric_limits<double>::max()));
+    CHECK(dmc.status() == dobc::StepStatus::rejected_nonfinite);
+    CHECK(c == held && dmc.qp()->solution()(0) == x0 && dmc.past_moves() == past);
+    CHECK(dmc.qp()->status() == dobc::QpStatus::optimal);
+  }
+  // Snapshot / save / restore: the same updates after a restore give the same commands
+  {
+    dobc::DmcSettings s;
+    s.P = 20;
+    s.M = 2;
+    s.u_min = V2(-0.5, -0.4);
+    s.u_max = V2(0.8, 0.6);
+    s.du_max = V2(0.05, 0.08);
+    dobc::Dmc<2, 2> dmc(model, s);
+    V2 u = V2::Zero();
+    dmc.start(0.0, u);
+    for (int k = 0; k < 10; ++k) u = dmc.update(k * Ts, k ? Ts : 0.0, V2::Zero(), V2(3.0, -2.0), u);
+    auto snap = dmc.snapshot();
+    std::vector<V2> first, second;
+    first.reserve(10);
+    const V2 u0 = u;
+    {
+      dobc_test::AllocGuard ag;
+      dmc.save(snap);
+      for (int k = 10; k < 20; ++k) first.push_back(u = dmc.update(k * Ts, Ts, V2(0.02 * k, 0.0), V2(3.0, -2.0), u));
+      dmc.restore(snap);
+      CHECK(ag.count() == 0);
+    }
+    CHECK(dmc.rejected_samples() == 0);
+    u = u0;
+    for (int k = 10; k < 20; ++k) second.push_back(u = dmc.update(k * Ts, Ts, V2(0.02 * k, 0.0), V2(3.0, -2.0), u));
+    bool same = true;
+    for (std::size_t i = 0; i < first.size(); ++i) same = same && first[i] == second[i];
+    CHECK(same);
+  }
+  // dynamic sizes: wrong sizes rejected (rejected_size), and update() allocation-free on the
+  // accepted, rejected, catch-up and toward-bounds paths
+  {
+    dobc::DmcSettings s;
+    s.P = 15;
+    s.M = 2;
+    s.u_min = Eigen::VectorXd::Constant(1, -1.0);
+    s.u_max = Eigen::VectorXd::Constant(1, 1.0);
+    s.du_max = Eigen::VectorXd::Constant(1, 0.3);
+    dobc::Dmc<> dmc(fopdt, s);
+    Eigen::VectorXd u = Eigen::VectorXd::Constant(1, 3.0), y = Eigen::VectorXd::Zero(1),
+                    r = Eigen::VectorXd::Constant(1, 1.0), y2 = Eigen::VectorXd::Zero(2),
+                    cmd = u;
+    dmc.start(0.0, u);
+    long allocs = 0;
+    int toward = 0;
+    for (int k = 0; k < 30; ++k) {
+      dobc_test::AllocGuard ag;
+      const Eigen::VectorXd& c = dmc.update(k * Ts, k == 0 ? 0.0 : (k == 20 ? 3 * Ts : Ts), y, r, cmd);
+      if (dmc.last_fallback() == dobc::DmcFallback::toward_bounds) ++toward;
+      cmd = c;  // same size: no allocation
+      dmc.update(k * Ts, Ts, y2, r, cmd);   // rejected_size
+      CHECK(dmc.status() == dobc::StepStatus::rejected_size);
+      allocs += ag.count();
+    }
+    CHECK(allocs == 0);
+    CHECK(toward == 6);  // 3 -> 1: ceil(2 / 0.3) = 7 samples, 6 fallback moves
+    CHECK(dmc.rejected_samples() == 30);
   }
   return dobc_test::report("test_dmc");
 }

@@ -22,21 +22,37 @@
 /// are dropped) — ΔU solves the QP min ½ΔUᵀHΔU + gᵀΔU, H = AᵀW̄_eA + W̄_u,
 /// g = AᵀW̄_e(Y_f − R), by dobc::DenseQp (warm-started from the previous sample's active set).
 ///
-/// Fallback (documented behaviour when the QP does not return `optimal`): the output
-/// constraints are dropped and the QP with the input constraints only is solved (feasible
-/// whenever the last input is within its bounds); if that fails too, the last applied input is
-/// held (Δu = 0). `fallbacks()` / `holds()` count these samples, `last_qp_status()` tells the
-/// status of the full QP.
+/// Fallback (documented behaviour when the QP does not return `optimal`; `last_fallback()`
+/// says which one the newest update took):
+///  - `input_constraints_only`: the output constraints are dropped and the QP with the input
+///    constraints only is solved (without input constraints: the unconstrained move);
+///  - when that is not optimal either: `toward_bounds` if the applied input is outside
+///    [u_min, u_max] on some channel (then both QPs are infeasible whenever it is farther out
+///    than one rate move): each channel moves towards its bounds by at most Δu_max,
+///    Δu = clamp(clamp(u, u_min, u_max) − u, −Δu_max, Δu_max), so the input is back within its
+///    bounds after ceil(distance / Δu_max) samples (the last move the QP's);
+///  - else `hold`: the applied input is held (Δu = 0, within its bounds and rate limits).
+/// `fallbacks()` counts the input_constraints_only samples, `holds()` the samples on which no
+/// QP answer was used (toward_bounds or hold); `last_qp_status()` is the full QP's status.
 ///
 /// The controller keeps the past N − 1 moves, computed from the input that was really applied
-/// (`u_applied`, after the loop's limits: no windup). update() at dt = 0 (the first sample
-/// after start()) moves from the held history; at dt > 0 dt must equal the model's Ts (to a
-/// relative 1e-6; run DMC at a slower rate than the loop with dobc::Decimated). A sample with a
-/// wrong dt or a non-finite measurement or reference holds the last command and is counted in
-/// rejected_samples(). After construction update() allocates nothing and never throws.
-/// (tests/test_dmc.cpp.)
+/// (`u_applied`, after the loop's limits: no windup). Run-time contract (docs/design.md, "The
+/// run-time contract"): update() at dt = 0 (the first sample after start()) moves from the
+/// held history; at dt > 0 dt must be m Ts for a whole m in [1, max_catch_up_samples]
+/// (detail::whole_samples; run DMC at a slower rate than the loop with dobc::Decimated): the
+/// loop held the input over the m − 1 samples it rejected, so the history shifts by m, the
+/// previous move at lag m and zero moves for the held samples. A sample with another dt
+/// (`rejected_sample_time`), a non-finite measurement, reference or applied input, or a
+/// non-finite command (`rejected_nonfinite`), or wrongly sized run-time-sized data
+/// (`rejected_size`) is rejected whole: the move history, the QPs' warm starts, the held
+/// command and the diagnostics stay as they were (candidates are computed into pre-sized
+/// storage and committed at the end), update() returns the held command, `status()` says why
+/// and rejected_samples() counts it. Snapshot / save / restore roll the run-time state back.
+/// After construction update() allocates nothing and never throws. (tests/test_dmc.cpp.)
+#include <algorithm>
 #include <cmath>
 #include <limits>
+#include <string>
 #include <vector>
 
 #include <Eigen/Cholesky>
@@ -66,6 +82,21 @@ struct DmcSettings {
   int max_iterations = 0;        ///< QP active-set change cap (0: DenseQp's default)
 };
 
+/// What a Dmc update did when the full QP was not optimal (file comment, "Fallback").
+enum class DmcFallback { none, input_constraints_only, toward_bounds, hold };
+
+/// @return the name of a fallback ("none", "input_constraints_only", "toward_bounds", "hold");
+///         never throws
+inline const char* to_string(DmcFallback f) noexcept {
+  switch (f) {
+    case DmcFallback::none: return "none";
+    case DmcFallback::input_constraints_only: return "input_constraints_only";
+    case DmcFallback::toward_bounds: return "toward_bounds";
+    case DmcFallback::hold: return "hold";
+  }
+  return "unknown";
+}
+
 /// Dynamic matrix control (file comment). `Ny`, `Nu`: the numbers of outputs and inputs (fixed
 /// or Eigen::Dynamic) of the controller's interface; the horizons are run-time sizes.
 template <int Ny = Eigen::Dynamic, int Nu = Eigen::Dynamic>
@@ -80,9 +111,11 @@ class Dmc {
   /// @param model the step-response model (lti::step_response_model), its Ts the sample time
   /// @param s     horizons, weights, constraints
   /// @throws dobc::invalid_argument naming "model" (empty, non-finite, sizes other than Ny x
-  ///         Nu), "P", "M" (M > P or < 1), "We", "Wu" (wrong size, not symmetric, not positive
-  ///         definite), "horizon_offset" (negative), "u_min"/"u_max"/"du_max"/"y_min"/"y_max" (wrong size, NaN, u_min >
-  ///         u_max, du_max <= 0) or "max_iterations"
+  ///         Nu; all coefficients zero: no input moves any output), "P" (no move reaches the
+  ///         outputs within the horizon: the dynamic matrix is zero), "M" (M > P or < 1),
+  ///         "We", "Wu" (wrong size, not symmetric, not positive definite), "horizon_offset"
+  ///         (negative), "u_min"/"u_max"/"du_max"/"y_min"/"y_max" (wrong size, NaN, a lower
+  ///         bound +inf, an upper bound −inf, u_min > u_max, du_max <= 0) or "max_iterations"
   Dmc(const lti::StepResponseModel& model, const DmcSettings& s) {
     validate::require(model.horizon() >= 1, "model", "must have at least one coefficient");
     validate::positive(model.Ts, "model.Ts");
@@ -96,6 +129,13 @@ class Dmc {
                         "all coefficients must have the same size");
       validate::finite(a, "model");
     }
+    {
+      bool moves = false;
+      for (const auto& a : model.a) moves = moves || a.cwiseAbs().maxCoeff() > 0.0;
+      validate::require(moves, "model",
+                        "all step-response coefficients are zero: no input moves any output, "
+                        "the controller cannot act");
+    }
     validate::require(s.P >= 1 && s.P <= 10000, "P", "the prediction horizon must be in 1..10000");
     validate::require(s.M >= 1 && s.M <= s.P, "M", "the control horizon must be in 1..P");
     validate::require(s.horizon_offset >= 0 && s.horizon_offset <= 100000, "horizon_offset",
@@ -106,11 +146,11 @@ class Dmc {
         s.Wu.size() == 0 ? Eigen::MatrixXd::Identity(nu_, nu_) : s.Wu;
     require_spd(We, ny_, "We");
     require_spd(Wu, nu_, "Wu");
-    check_bounds(s.u_min, nu_, "u_min");
-    check_bounds(s.u_max, nu_, "u_max");
-    check_bounds(s.du_max, nu_, "du_max");
-    check_bounds(s.y_min, ny_, "y_min");
-    check_bounds(s.y_max, ny_, "y_max");
+    check_bounds(s.u_min, nu_, "u_min", -1);
+    check_bounds(s.u_max, nu_, "u_max", +1);
+    check_bounds(s.du_max, nu_, "du_max", 0);
+    check_bounds(s.y_min, ny_, "y_min", -1);
+    check_bounds(s.y_max, ny_, "y_max", +1);
     if (s.u_min.size() && s.u_max.size())
       validate::require((s.u_min.array() <= s.u_max.array()).all(), "u_min",
                         "must be <= u_max");
@@ -132,6 +172,10 @@ class Dmc {
     for (int i = 1; i <= P_; ++i)
       for (int j = 1; j <= std::min(i + off_, M_); ++j)
         A_.block((i - 1) * ny_, (j - 1) * nu_, ny_, nu_) = model.at(off_ + i - j + 1);
+    validate::require(A_.cwiseAbs().maxCoeff() > 0.0, "P",
+                      "no move reaches the outputs within the prediction horizon (the dynamic "
+                      "matrix is zero: the model's dead time is longer than horizon_offset + P "
+                      "samples); increase P or horizon_offset");
     F_ = Eigen::MatrixXd::Zero(nY, nPast);
     for (int i = 1; i <= P_; ++i)
       for (int k = 1; k <= N_ - 1; ++k)
@@ -190,13 +234,84 @@ class Dmc {
     if (m > 0) qp_all_.emplace_back(H, C, s.max_iterations);
     if (n_input_rows_ > 0 && n_input_rows_ < m)
       qp_inputs_.emplace_back(H, C.topRows(n_input_rows_), s.max_iterations);
+    if (!qp_all_.empty()) qp_all_save_ = qp_all_[0].snapshot();
+    if (!qp_inputs_.empty()) qp_inputs_save_ = qp_inputs_[0].snapshot();
     d_ = Eigen::VectorXd::Zero(m);
+    d_next_ = d_;
     past_ = Eigen::VectorXd::Zero(nPast);
+    past_next_ = past_;
     Yf_ = Eigen::VectorXd::Zero(nY);
+    Yf_next_ = Yf_;
     E_ = Eigen::VectorXd::Zero(nY);
     g_ = Eigen::VectorXd::Zero(nU);
+    g_next_ = g_;
     u_ = Input::Zero(nu_);
     u_last_ = Input::Zero(nu_);
+    u_next_ = Input::Zero(nu_);
+    const double inf = std::numeric_limits<double>::infinity();
+    lo_ = Input::Constant(nu_, -inf);
+    hi_ = Input::Constant(nu_, inf);
+    rate_ = Input::Constant(nu_, inf);
+    for (Eigen::Index c = 0; c < nu_; ++c) {
+      if (s.u_min.size()) lo_(c) = s.u_min(c);
+      if (s.u_max.size()) hi_(c) = s.u_max(c);
+      if (s.du_max.size()) rate_(c) = s.du_max(c);
+    }
+  }
+
+  /// The run-time state (docs/design.md, "The run-time contract", item 3): the move history,
+  /// the held command, the last applied input, the QPs' warm starts, the statuses, the newest
+  /// fallback and the counters. Not in it: the diagnostics of the newest computed sample
+  /// (free_response(), qp_linear_term(), qp_bounds()).
+  struct Snapshot {
+    Eigen::VectorXd past;
+    Input u, u_last;
+    DenseQp<>::Snapshot qp_all, qp_inputs;
+    StepStatus status = StepStatus::ok;
+    QpStatus last_qp = QpStatus::optimal;
+    DmcFallback fallback = DmcFallback::none;
+    long rejected = 0, fallbacks = 0, holds = 0;
+  };
+  /// @return a snapshot of the current run-time state (sized for this controller; allocates)
+  Snapshot snapshot() const {
+    Snapshot sn;
+    sn.past = past_;
+    sn.u = u_;
+    sn.u_last = u_last_;
+    if (!qp_all_.empty()) sn.qp_all = qp_all_[0].snapshot();
+    if (!qp_inputs_.empty()) sn.qp_inputs = qp_inputs_[0].snapshot();
+    save(sn);
+    return sn;
+  }
+  /// @param sn overwritten with the current run-time state (no allocation into a snapshot of
+  ///           this controller from snapshot()); never throws
+  void save(Snapshot& sn) const noexcept {
+    sn.past = past_;
+    sn.u = u_;
+    sn.u_last = u_last_;
+    if (!qp_all_.empty()) qp_all_[0].save(sn.qp_all);
+    if (!qp_inputs_.empty()) qp_inputs_[0].save(sn.qp_inputs);
+    sn.status = status_;
+    sn.last_qp = last_status_;
+    sn.fallback = last_fallback_;
+    sn.rejected = rejected_;
+    sn.fallbacks = fallbacks_;
+    sn.holds = holds_;
+  }
+  /// @param sn a snapshot of this controller; the run-time state becomes the saved one; never
+  ///           throws
+  void restore(const Snapshot& sn) noexcept {
+    past_ = sn.past;
+    u_ = sn.u;
+    u_last_ = sn.u_last;
+    if (!qp_all_.empty()) qp_all_[0].restore(sn.qp_all);
+    if (!qp_inputs_.empty()) qp_inputs_[0].restore(sn.qp_inputs);
+    status_ = sn.status;
+    last_status_ = sn.last_qp;
+    last_fallback_ = sn.fallback;
+    rejected_ = sn.rejected;
+    fallbacks_ = sn.fallbacks;
+    holds_ = sn.holds;
   }
 
   /// Begins at t0: no past moves (the process at rest at the input u_prev).
@@ -213,65 +328,103 @@ class Dmc {
     for (auto& q : qp_all_) q.reset_active_set();
     for (auto& q : qp_inputs_) q.reset_active_set();
     last_status_ = QpStatus::optimal;
+    status_ = StepStatus::ok;
+    last_fallback_ = DmcFallback::none;
   }
 
-  /// One DMC sample (file comment): record the last applied move, predict, optimise, apply
-  /// the first move.
-  /// @param dt        0 on the first sample after start(), else the model's Ts
+  /// One DMC sample (file comment): record the applied moves, predict, optimise, apply the
+  /// first move; all or nothing (file comment, run-time contract).
+  /// @param dt        0 on the first sample after start(), else m Ts (m whole, 1..1000)
   /// @param y         measured outputs
   /// @param r         set-points (held over the horizon)
   /// @param u_applied input really applied over the last interval
-  /// @return the command u = u_applied + Δu(t); never throws, allocates nothing
+  /// @return the command u = u_applied + Δu(t) (the held command when the sample is rejected:
+  ///         status()); never throws, allocates nothing
   const Input& update(double, double dt, const Measurement& y, const Reference& r,
                       const Input& u_applied) noexcept {
-    if (dt != 0.0 && !(std::abs(dt - Ts_) <= 1e-6 * Ts_)) {
-      ++rejected_;
-      return u_;
+    long m = 0;  // samples since the previous update (0: the first after start())
+    if (dt != 0.0) {
+      m = detail::whole_samples(dt, Ts_);
+      if (m <= 0) return reject(detail::whole_samples_status(m));
     }
-    if (y.size() != ny_ || r.size() != ny_ || u_applied.size() != nu_ ||
-        !validate::all_finite(u_applied)) {
-      ++rejected_;
-      return u_;
-    }
-    if (dt > 0.0) {  // the move applied at the previous sample enters the history
-      const Eigen::Index np = past_.size();
-      for (Eigen::Index k = np - 1; k >= nu_; --k) past_(k) = past_(k - nu_);
-      if (np > 0)
-        for (Eigen::Index c = 0; c < nu_; ++c) past_(c) = u_applied(c) - u_last_(c);
-      u_last_ = u_applied;
-    }
-    if (!validate::all_finite(y) || !validate::all_finite(r)) {
-      ++rejected_;
-      return u_;
+    if (y.size() != ny_ || r.size() != ny_ || u_applied.size() != nu_)
+      return reject(StepStatus::rejected_size);
+    if (!validate::all_finite(u_applied) || !validate::all_finite(y) ||
+        !validate::all_finite(r))
+      return reject(StepStatus::rejected_nonfinite);
+    // the move history of this sample: the previous move at lag m, zeros for the m - 1 held
+    // samples (into pre-sized storage: committed at the end)
+    const Eigen::VectorXd* hist = &past_;
+    if (m > 0) {
+      shift_history(m, u_applied);
+      hist = &past_next_;
     }
     // free response and the error to the reference over the horizon
-    Yf_.noalias() = F_ * past_;
+    Yf_next_.noalias() = F_ * *hist;
     for (int i = 0; i < P_; ++i)
       for (Eigen::Index c = 0; c < ny_; ++c) {
-        Yf_(i * ny_ + c) += y(c);
-        E_(i * ny_ + c) = Yf_(i * ny_ + c) - r(c);
+        Yf_next_(i * ny_ + c) += y(c);
+        E_(i * ny_ + c) = Yf_next_(i * ny_ + c) - r(c);
       }
+    QpStatus qs = QpStatus::optimal;
+    DmcFallback fb = DmcFallback::none;
     if (qp_all_.empty()) {
-      for (Eigen::Index c = 0; c < nu_; ++c) u_(c) = u_applied(c) - K_.row(c).dot(E_);
-      return u_;
+      for (Eigen::Index c = 0; c < nu_; ++c) u_next_(c) = u_applied(c) - K_.row(c).dot(E_);
+    } else {
+      g_next_.noalias() = AtWe_ * E_;
+      fill_bounds(u_applied);
+      qp_all_[0].save(qp_all_save_);
+      qs = qp_all_[0].solve(g_next_, d_next_);
+      if (qs == QpStatus::rejected_nonfinite) return reject(StepStatus::rejected_nonfinite);
+      if (qs == QpStatus::optimal) {
+        for (Eigen::Index c = 0; c < nu_; ++c)
+          u_next_(c) = u_applied(c) + qp_all_[0].solution()(c);
+      } else if (n_input_rows_ == 0) {  // no input constraints: the unconstrained move
+        fb = DmcFallback::input_constraints_only;
+        for (Eigen::Index c = 0; c < nu_; ++c) u_next_(c) = u_applied(c) - K_.row(c).dot(E_);
+      } else {
+        bool solved = false;
+        if (!qp_inputs_.empty()) {
+          qp_inputs_[0].save(qp_inputs_save_);
+          solved = qp_inputs_[0].solve(g_next_, d_next_.head(n_input_rows_)) ==
+                   QpStatus::optimal;
+        }
+        if (solved) {
+          fb = DmcFallback::input_constraints_only;
+          for (Eigen::Index c = 0; c < nu_; ++c)
+            u_next_(c) = u_applied(c) + qp_inputs_[0].solution()(c);
+        } else {  // towards the bounds at the rate limit, or hold
+          fb = DmcFallback::hold;
+          for (Eigen::Index c = 0; c < nu_; ++c) {
+            const double to = std::min(std::max(u_applied(c), lo_(c)), hi_(c)) - u_applied(c);
+            const double du = std::min(std::max(to, -rate_(c)), rate_(c));
+            if (du != 0.0) fb = DmcFallback::toward_bounds;
+            u_next_(c) = u_applied(c) + du;
+          }
+        }
+      }
     }
-    g_.noalias() = AtWe_ * E_;
-    fill_bounds(u_applied);
-    last_status_ = qp_all_[0].solve(g_, d_);
-    const Eigen::VectorXd* sol = nullptr;
-    if (last_status_ == QpStatus::optimal) {
-      sol = &qp_all_[0].solution();
-    } else if (!qp_inputs_.empty() &&
-               qp_inputs_[0].solve(g_, d_.head(n_input_rows_)) == QpStatus::optimal) {
-      ++fallbacks_;
-      sol = &qp_inputs_[0].solution();
+    if (!validate::all_finite(u_next_)) {  // the command would not be finite: undo the QPs
+      if (!qp_all_.empty()) qp_all_[0].restore(qp_all_save_);
+      if (fb != DmcFallback::none && !qp_inputs_.empty()) qp_inputs_[0].restore(qp_inputs_save_);
+      return reject(StepStatus::rejected_nonfinite);
     }
-    if (sol == nullptr) {
-      ++holds_;
-      u_ = u_applied;
-      return u_;
+    // commit
+    if (m > 0) {
+      past_.swap(past_next_);
+      u_last_ = u_applied;
     }
-    for (Eigen::Index c = 0; c < nu_; ++c) u_(c) = u_applied(c) + (*sol)(c);
+    Yf_.swap(Yf_next_);
+    if (!qp_all_.empty()) {
+      g_.swap(g_next_);
+      d_.swap(d_next_);
+    }
+    u_ = u_next_;
+    last_status_ = qs;
+    last_fallback_ = fb;
+    if (fb == DmcFallback::input_constraints_only) ++fallbacks_;
+    if (fb == DmcFallback::toward_bounds || fb == DmcFallback::hold) ++holds_;
+    status_ = StepStatus::ok;
     return u_;
   }
 
@@ -298,15 +451,21 @@ class Dmc {
   const Eigen::VectorXd& qp_linear_term() const noexcept { return g_; }
   /// @return d of the newest sample's QP (one entry per constraint row)
   const Eigen::VectorXd& qp_bounds() const noexcept { return d_; }
-  /// @return the status of the newest full QP (optimal without constraints)
+  /// @return the status of the newest accepted sample's full QP (optimal without constraints)
   QpStatus last_qp_status() const noexcept { return last_status_; }
-  /// @return samples that fell back to the input-constrained QP
+  /// @return what the newest accepted sample did instead of the full QP's answer (none when
+  ///         it was optimal; file comment); never throws
+  DmcFallback last_fallback() const noexcept { return last_fallback_; }
+  /// @return samples that fell back to the input-constrained QP (input_constraints_only)
   long fallbacks() const noexcept { return fallbacks_; }
-  /// @return samples that held the last input
+  /// @return samples on which no QP answer was used (toward_bounds or hold)
   long holds() const noexcept { return holds_; }
-  /// @return samples rejected (wrong dt, non-finite or wrongly sized data)
+  /// @return samples rejected (wrong dt, non-finite or wrongly sized data, non-finite command)
   long rejected_samples() const noexcept { return rejected_; }
-  /// @return the model's sample time
+  /// @return the status of the newest update(): ok, rejected_nonfinite, rejected_sample_time
+  ///         or rejected_size (ok before the first); never throws
+  StepStatus status() const noexcept { return status_; }
+  /// @return the model's sample time Ts (update() accepts dt = m Ts); never throws
   double sample_time() const noexcept { return Ts_; }
   /// @return the number of constraint rows of the full QP
   Eigen::Index constraint_rows() const noexcept { return static_cast<Eigen::Index>(rows_.size()); }
@@ -328,23 +487,52 @@ class Dmc {
     const Eigen::LLT<Eigen::MatrixXd> llt(W);
     validate::require(llt.info() == Eigen::Success, name, "must be positive definite");
   }
-  static void check_bounds(const Eigen::VectorXd& v, Eigen::Index n, const char* name) {
+  // side: -1 a lower bound (< +inf), +1 an upper bound (> -inf), 0 a rate bound (> 0)
+  static void check_bounds(const Eigen::VectorXd& v, Eigen::Index n, const char* name,
+                           int side) {
     if (v.size() == 0) return;
     validate::require(v.size() == n, name, "must have one entry per channel (or be empty)");
     validate::require(!v.array().isNaN().any(), name, "must not be NaN");
+    const double inf = std::numeric_limits<double>::infinity();
+    for (Eigen::Index c = 0; c < n; ++c) {
+      if (side < 0)
+        validate::require(v(c) < inf, name,
+                          "a lower bound must be < +inf (-inf drops it), got +inf on channel " +
+                              std::to_string(c));
+      if (side > 0)
+        validate::require(v(c) > -inf, name,
+                          "an upper bound must be > -inf (+inf drops it), got -inf on channel " +
+                              std::to_string(c));
+    }
   }
   void fill_bounds(const Input& u_last) noexcept {
-    for (Eigen::Index r = 0; r < d_.size(); ++r) {
+    for (Eigen::Index r = 0; r < d_next_.size(); ++r) {
       const Row& w = rows_[static_cast<std::size_t>(r)];
       switch (w.kind) {
         case Kind::rate_up:
-        case Kind::rate_down: d_(r) = w.bound; break;
-        case Kind::u_up: d_(r) = w.bound - u_last(w.c); break;
-        case Kind::u_down: d_(r) = u_last(w.c) - w.bound; break;
-        case Kind::y_up: d_(r) = w.bound - Yf_(w.j * ny_ + w.c); break;
-        case Kind::y_down: d_(r) = Yf_(w.j * ny_ + w.c) - w.bound; break;
+        case Kind::rate_down: d_next_(r) = w.bound; break;
+        case Kind::u_up: d_next_(r) = w.bound - u_last(w.c); break;
+        case Kind::u_down: d_next_(r) = u_last(w.c) - w.bound; break;
+        case Kind::y_up: d_next_(r) = w.bound - Yf_next_(w.j * ny_ + w.c); break;
+        case Kind::y_down: d_next_(r) = Yf_next_(w.j * ny_ + w.c) - w.bound; break;
       }
     }
+  }
+  // past_next_ = the history shifted by m samples: lags 1..m-1 zero (the held samples), lag m
+  // the move applied at the previous sample, u_applied - u_last_
+  void shift_history(long m, const Input& u_applied) noexcept {
+    const Eigen::Index np = past_.size();
+    const Eigen::Index sh = std::min<Eigen::Index>(np, static_cast<Eigen::Index>(m) * nu_);
+    for (Eigen::Index k = np - 1; k >= sh; --k) past_next_(k) = past_(k - sh);
+    for (Eigen::Index k = 0; k < sh; ++k) past_next_(k) = 0.0;
+    const Eigen::Index at = static_cast<Eigen::Index>(m - 1) * nu_;
+    if (at + nu_ <= np)
+      for (Eigen::Index c = 0; c < nu_; ++c) past_next_(at + c) = u_applied(c) - u_last_(c);
+  }
+  const Input& reject(StepStatus why) noexcept {
+    ++rejected_;
+    status_ = why;
+    return u_;
   }
 
   double Ts_ = 0.0;
@@ -353,10 +541,14 @@ class Dmc {
   Eigen::MatrixXd A_, F_, AtWe_, Kfull_, K_;
   std::vector<Row> rows_;
   std::vector<DenseQp<>> qp_all_, qp_inputs_;  // zero or one each
-  Eigen::VectorXd d_, past_, Yf_, E_, g_;
-  Input u_, u_last_;
+  DenseQp<>::Snapshot qp_all_save_, qp_inputs_save_;  // undo of the QPs of a rejected sample
+  // committed state and diagnostics; *_next_: the candidates of the sample being computed
+  Eigen::VectorXd d_, past_, Yf_, E_, g_, d_next_, past_next_, Yf_next_, g_next_;
+  Input u_, u_last_, u_next_, lo_, hi_, rate_;
   long rejected_ = 0, fallbacks_ = 0, holds_ = 0;
   QpStatus last_status_ = QpStatus::optimal;
+  StepStatus status_ = StepStatus::ok;
+  DmcFallback last_fallback_ = DmcFallback::none;
 };
 
 }  // namespace dobc
