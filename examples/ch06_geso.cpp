@@ -101,13 +101,14 @@ int main(int argc, char** argv) try {
                           "ylabel.y = Output y = x1\nylabel.u = Control input u\n");
   }
 
-  // per-method numbers: after the initial lumped disturbance (f(0) = 1, t in [0, 6)) and after
-  // the step of w (t in [6, 12])
+  // per-method numbers: after the initial lumped disturbance (f(0) = 1, t in [0, 6]) and after
+  // the step of w (t in [6, 12]); both windows exact (the log has a row at t = 6: the runner
+  // lands a step on the jump of w), integrated by sim::metrics::iae
   for (int i = 0; i < 3; ++i) {
     const std::string m = ch06::name(methods[i]);
     const double kdm = ch06::kd_of(su, methods[i]);
     const double G = ch06::static_gain(su, kdm);
-    const auto w0 = ch06::window(tr[i], 0.0, su.t_step - 1e-9);
+    const auto w0 = ch06::window(tr[i], 0.0, su.t_step);
     const auto w1 = ch06::window(tr[i], su.t_step, su.T);
     sum.add(m + ".Kd", kdm);
     sum.add(m + ".static_gain_G", G + 0.0);  // + 0.0: no "-0" for the (6.15) gain

@@ -73,11 +73,24 @@ int main() {
     const auto w1 = ch06::window(g, su.t_step, su.T);
     CHECK(w1.peak > 0.2);  // the step of w moves y noticeably ...
     CHECK(std::abs(w1.final_error) < 1e-3 * w1.peak);  // ... and GESOBC brings it back to 0
-    const auto w0 = ch06::window(g, 0.0, su.t_step - 1e-9);
+    const auto w0 = ch06::window(g, 0.0, su.t_step);  // the summary's iae_0_6s window
+    // exactly [0, 6]: the log has a row at t = 6 (the runner lands on the step of w), and the
+    // window's IAE is that of [0, 5.999] plus the trapezoid of its last interval
+    CHECK(std::abs(g.log.time()[6000] - su.t_step) < 1e-12);
+    {
+      const auto w_short = ch06::window(g, 0.0, su.t_step - 1e-3);
+      const auto& y = g.log.column("x1");
+      CHECK_NEAR(w0.iae - w_short.iae, 0.5e-3 * (std::abs(y[5999]) + std::abs(y[6000])), 1e-15);
+    }
     CHECK(w0.peak > 0.2);  // the initial, unknown f(0) = e^0 = 1 ...
     CHECK(std::abs(ch06::at(g, "x1", su.t_step - 1e-3)) < 1e-3 * w0.peak);  // ... removed too
     // the estimate approaches the lumped disturbance f = e^{x1} + w (settled: the 40 s run below)
     CHECK_NEAR(g.log.column("fhat").back(), g.log.column("f").back(), 2e-3);
+    // the estimation errors at 12 s docs/chapters/ch06.md states (2.9e-5, 3.1e-4, 7.6e-4)
+    CHECK(std::abs(g.log.column("x1hat").back() - g.log.column("x1").back()) < 5e-5);
+    CHECK(std::abs(g.log.column("x2hat").back() - g.log.column("x2").back()) < 5e-4);
+    CHECK(std::abs(g.log.column("fhat").back() - g.log.column("f").back()) < 1e-3);
+    CHECK_NEAR(g.log.time().back(), 12.0, 1e-12);
     CHECK_NEAR(g.log.column("f").back(), std::exp(g.log.column("x1").back()) + su.w_step, 1e-12);
     // axis ranges of the book's four plots (tick labels around them; docs/chapters/ch06.md)
     dobc::sim::Log e{"x1_error", "x2_error", "f_error"};
