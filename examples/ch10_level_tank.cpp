@@ -26,7 +26,7 @@ int main(int argc, char** argv) try {
   sum.add("labels", "model (10.29) 9.98 e^{-1.8s}/(11.965 s + 1) (gain read per 10 L/h), "
                     "Q = 1/(0.3 s + 1), P = 8, M = 1, Ts = 1/6 min, We = I, Wu = 1: FOUND. "
                     "PROPOSED: horizon after the dead time (offset 10), N = 600, inner PI kp = 1, "
-                    "Ti = 0.1 min at 6 s, valve lag 0.05 min, valve in [0, 400] L/h, disturbance "
+                    "Ti = 0.1 min at 1 s (Ts/10), valve lag 0.05 min, valve in [0, 400] L/h, disturbance "
                     "+80 L/h at 20 min; experiment: set-point 327 -> 360 mm, +20 L/h at 4 min, "
                     "tank gain +15 %; the DOB and DMC are fed the measured flow");
   const ch10::Plant nominal;

@@ -57,6 +57,14 @@ int main() {
   const dobc::plants::Pmsm motor(su.motor);
   const double b = motor.b();
   CHECK_NEAR(b, 1312.5, 1e-9);  // 3 np psi_f / (2 J) with the PROPOSED motor
+  // the observer-accuracy windows of docs/chapters/ch13.md ("Numbers and what the tests
+  // assert"), closed [t0, t1] over the recorded samples (every 50 us); "before the load" is
+  // [t0, t_load): its last sample is t_load - Ts = 0.09995 s (a(t) jumps at t_load)
+  const double pre = su.t_load - 0.5 * su.gains.Ts;
+  // the worst value over 1000/500/1500 rpm (and both methods where both have the observer)
+  double w_z2_pre = 0.0, w_z2_end = 0.0, w_z12_30 = 0.0, w_z12_50 = 0.0, w_z12_120 = 0.0,
+         w_z12_rel = 0.0, w_eq_ratio = 0.0;
+  double w_z2_after[2] = {0.0, 0.0};  // relative to the double-pole bound at 5 ms, 20 ms
 
   for (double rpm : {1000.0, 500.0, 1500.0}) {
     const ch13::Trace s = ch13::run(su, ch13::Method::speed_esoc, rpm);
@@ -78,27 +86,45 @@ int main() {
       // offset-free: speed at the reference 50 ms after the load (ESO integral action)
       CHECK(std::abs(tr->log.column("w_rpm").back() - rpm) < 0.01);
       // ESO (13.8) -> a(t) of (13.7), |a| ~ 65-200 rad/s^2 before the load: within 2 rad/s^2
-      // from 50 ms on
-      CHECK(max_dev(*tr, "z2", "a", 0.06, 0.0999) < 2.0);
+      // over [60 ms, t_load)
+      const double z2_pre = max_dev(*tr, "z2", "a", 0.06, pre);
+      w_z2_pre = std::max(w_z2_pre, z2_pre);
+      CHECK(z2_pre < 2.0);
       // after the load jump of a by -TL/J the ESO error decays like the double pole p:
       // |e(t_L + s)| = (TL/J)(1 + p s) e^{-p s} for a pure step (10 % allowed for the
       // simultaneous change of b (iq - iq*))
-      for (double s_after : {0.005, 0.02}) {
-        const double p = su.gains.p;
-        const double bound = 1.1 * su.TL / su.motor.J * (1.0 + p * s_after) * std::exp(-p * s_after);
-        CHECK(max_dev(*tr, "z2", "a", su.t_load + s_after, 0.15) < bound);
+      for (int j = 0; j < 2; ++j) {
+        const double s_after = j == 0 ? 0.005 : 0.02, p = su.gains.p;
+        const double pole = su.TL / su.motor.J * (1.0 + p * s_after) * std::exp(-p * s_after);
+        const double dev = max_dev(*tr, "z2", "a", su.t_load + s_after, su.T_sim);
+        w_z2_after[j] = std::max(w_z2_after[j], dev / pole);
+        CHECK(dev < 1.1 * pole);
       }
-      CHECK(std::abs(tr->log.column("z2").back() - tr->log.column("a").back()) < 0.5);
+      const double z2_end = std::abs(tr->log.column("z2").back() - tr->log.column("a").back());
+      w_z2_end = std::max(w_z2_end, z2_end);
+      CHECK(z2_end < 0.5);
     }
     // ESO (13.11) -> a_q(t) of (13.10) (current ESOC): |a_q| ~ 2e4-6e4 A/s
-    CHECK(max_dev(c, "z12", "aq", 0.03, 0.0999) < 10.0);
-    CHECK(max_dev(c, "z12", "aq", 0.05, 0.0999) < 0.1);
-    CHECK(max_dev(c, "z12", "aq", 0.12, 0.15) < 2.0);
-    CHECK(max_dev(c, "z12", "aq", 0.1, 0.15) < 0.1 * max_abs(c, "aq", 0.1, 0.15));
+    // (windows: [30 ms, t_load), [50 ms, t_load), [120 ms, 150 ms], and [t_load, 150 ms]
+    // relative to max |a_q| there; right after the load step the error is larger)
+    const double z12_30 = max_dev(c, "z12", "aq", 0.03, pre);
+    const double z12_50 = max_dev(c, "z12", "aq", 0.05, pre);
+    const double z12_120 = max_dev(c, "z12", "aq", 0.12, su.T_sim);
+    const double z12_rel = max_dev(c, "z12", "aq", su.t_load, su.T_sim) /
+                           max_abs(c, "aq", su.t_load, su.T_sim);
+    w_z12_30 = std::max(w_z12_30, z12_30);
+    w_z12_50 = std::max(w_z12_50, z12_50);
+    w_z12_120 = std::max(w_z12_120, z12_120);
+    w_z12_rel = std::max(w_z12_rel, z12_rel);
+    CHECK(z12_30 < 10.0);
+    CHECK(z12_50 < 0.1);
+    CHECK(z12_120 < 2.0);
+    CHECK(z12_rel < 0.1);
     // the current ESO makes iq follow iq* much more closely at constant speed (book l.4966:
     // "it takes a shorter settling time for the q-axis current to track its reference")
-    const double eq_s = max_dev(s, "iq", "iq_ref", 0.05, 0.0999);
-    const double eq_c = max_dev(c, "iq", "iq_ref", 0.05, 0.0999);
+    const double eq_s = max_dev(s, "iq", "iq_ref", 0.05, pre);
+    const double eq_c = max_dev(c, "iq", "iq_ref", 0.05, pre);
+    w_eq_ratio = std::max(w_eq_ratio, eq_c / eq_s);
     std::printf("rpm %4.0f: |iq - iq*| at constant speed: speed ESOC %.3e A, current ESOC %.3e A\n",
                 rpm, eq_s, eq_c);
     CHECK(eq_c < 0.05 * eq_s);
@@ -145,6 +171,14 @@ int main() {
       CHECK_AXIS_RANGE("Fig. 13.6(f)", sub(c, {"aq", "z12"}, 0.099, 0.106, -1.0), 4.0e4, 4.5e4, "aq", "z12");
     }
   }
+  // the numbers docs/chapters/ch13.md states for these windows (worst over the speeds)
+  std::printf("observer accuracy (worst over 1000/500/1500 rpm): |z2 - a| %.3g rad/s^2 in "
+              "[0.06, t_load), %.3g x / %.3g x the double-pole bound after t_load + 5 ms / "
+              "+ 20 ms, %.3g at 0.15 s; |z12 - aq| %.3g A/s in [0.03, t_load), %.3g in "
+              "[0.05, t_load), %.3g in [0.12, 0.15], %.3g of max |aq| in [t_load, 0.15]; "
+              "|iq - iq*| current/speed ESOC %.3g in [0.05, t_load)\n",
+              w_z2_pre, w_z2_after[0], w_z2_after[1], w_z2_end, w_z12_30, w_z12_50, w_z12_120,
+              w_z12_rel, w_eq_ratio);
 
   // experiment scenarios (Figs. 13.8-13.10): resistive load T = c_r ω from 1 s
   {

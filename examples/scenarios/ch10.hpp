@@ -43,7 +43,7 @@ struct Setup {
   int P = 8, M = 1, offset = 10, N = 600;
   double Ts = 1.0 / 6.0, We = 1.0, Wu = 0.01;
   // inner flow loop (PROPOSED): PI kp = 1, Ti = 0.1 min, back-calculation gain 10 /min, at
-  // Ts_inner = Ts/10 (6 s); valve command in [0, 400] L/h
+  // Ts_inner = Ts/10 (1/60 min = 1 s); valve command in [0, 400] L/h
   int inner_divider = 10;
   double kp = 1.0, Ti = 0.1, kt = 10.0, v_min = 0.0, v_max = 400.0;
   // simulation scenario (PROPOSED): disturbance inflow +80 L/h from 20 min, 200 min
