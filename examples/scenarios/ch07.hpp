@@ -61,6 +61,7 @@ struct StepDisturbances {
 };
 struct NoDisturbance {
   V3 operator()(double) const { return V3::Zero(); }
+  double next_breakpoint(double) const { return dobc::signals::never; }  // smooth (zero)
 };
 
 struct Setup {
