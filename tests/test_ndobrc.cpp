@@ -8,18 +8,53 @@
 //  - the prefilter against the closed-form step response of ωn^2/(s^2 + 2ζωn s + ωn^2) (sampled
 //    RK4 form);
 //  - named errors for bad gains and singular conditions; a singular β at run time gives β = 0
-//    and a finite command; update() of every controller allocates nothing.
+//    and a finite command; update() of every controller allocates nothing;
+//  - the run-time contract (issue 27 item 3; tests/support/controller_contract.hpp): NDIC+I
+//    with x = DBL_MAX (the command is NaN: η must not take the sample), the prefilter with a
+//    NaN command, the NDOBRC composite (dobc::Ndobc over the missile NDO with NdobrcLaw) with
+//    x = DBL_MAX and NaN; each run with the bad sample equals the run without it bit for bit,
+//    snapshot / save / restore repeat a run bit for bit.
+#include <cfloat>
 #include <cmath>
 #include <cstdio>
+#include <vector>
 
+#include "dobc/controllers/ndobc.hpp"
 #include "dobc/controllers/ndobrc.hpp"
+#include "dobc/observers/ndo.hpp"
+#include "dobc/plants/missile_pitch.hpp"
 #include "support/alloc_counter.hpp"
 #include "support/check.hpp"
+#include "support/controller_contract.hpp"
 
 namespace {
 using V2 = Eigen::Vector2d;
 using R2 = Eigen::RowVector2d;
 using V3 = Eigen::Vector3d;
+
+// the NDO (7.2) of Chapter 7 on the nominal missile model: p(x) = L x, l = L I, g2 = I
+using MissileModel = dobc::plants::MissilePitchModel;
+struct MF {
+  MissileModel m;
+  V3 operator()(const V3& x) const { return m.f(x); }
+};
+struct MG1 {
+  MissileModel m;
+  V3 operator()(const V3& x) const { return m.g1(x); }
+};
+struct MG2 {
+  MissileModel m;
+  Eigen::Matrix3d operator()(const V3& x) const { return m.g2(x); }
+};
+struct MP {
+  double L = 20.0;
+  V3 operator()(const V3& x) const { return L * x; }
+};
+struct ML {
+  double L = 20.0;
+  Eigen::Matrix3d operator()(const V3&) const { return L * Eigen::Matrix3d::Identity(); }
+};
+using MissileNdo = dobc::NonlinearDo<3, 1, 3, MF, MG1, MG2, MP, ML>;
 
 // the test system; `g2_kind`: 0 matched (g2 = g1), 1 g2 = [0, 1], 2 g2 = [1, 0];
 // `shift` makes the SDC of L_f^2 h inconsistent (to provoke a singular M); `gain0` scales b
@@ -175,6 +210,89 @@ int main() {
     CHECK(g.count() == 0);
     CHECK(std::isfinite(acc));
     CHECK(ndici.integral() != 0.0);
+  }
+
+  // ---- the run-time contract (issue 27 item 3) ------------------------------------------
+  {
+    using dobc::StepStatus;
+    using U1 = Eigen::Matrix<double, 1, 1>;
+    const double Ts = 1e-3;
+    const U1 u0 = U1::Zero();
+    ToyModel m;
+    m.g2_kind = 2;
+    std::vector<V2> xs;
+    for (int k = 0; k < 60; ++k) xs.emplace_back(0.2 * std::cos(0.04 * k), -0.1 * std::sin(0.05 * k));
+    const V3 r(0.3, 0.0, 0.0);
+    const dobc::NdicIntegral<ToyModel> ndici(m, 20.0, k1, k2);
+    dobc_test::check_bad_sample_skipped("NdicIntegral DBL_MAX", ndici, u0, Ts, xs, r, 20,
+                                        V2(DBL_MAX, 0.0), StepStatus::rejected_nonfinite);
+    dobc_test::check_bad_sample_skipped("NdicIntegral NaN", ndici, u0, Ts, xs, r, 20,
+                                        V2(0.0, std::nan("")), StepStatus::rejected_nonfinite);
+    dobc_test::check_save_restore("NdicIntegral", ndici, u0, Ts, xs, r, 30);
+    {  // η: exactly the trapezoid sum of the accepted samples
+      auto c = ndici;
+      c.start(0.0, u0);
+      U1 u = c.update(0.0, 0.0, xs[0], r, u0);
+      u = c.update(Ts, Ts, xs[1], r, u);
+      const double eta1 = 0.5 * Ts * ((xs[0](0) - r(0)) + (xs[1](0) - r(0)));
+      CHECK(c.integral() == eta1);
+      const U1 held = c.update(2 * Ts, Ts, V2(DBL_MAX, 0.0), r, u);
+      CHECK(c.integral() == eta1 && held(0) == u(0));
+      CHECK(c.status() == StepStatus::rejected_nonfinite);
+      c.update(3 * Ts, 2 * Ts, xs[3], r, u);
+      CHECK(c.status() == StepStatus::ok);
+      CHECK(c.integral() == eta1 + 0.5 * (2 * Ts) * ((xs[1](0) - r(0)) + (xs[3](0) - r(0))));
+    }
+    // the prefilter: a NaN command is rejected whole; the run continues as without it
+    {
+      dobc::SecondOrderPrefilter<V2> a(6.0, 0.8), b(6.0, 0.8);
+      a.start(0.0, V3::Zero());
+      b.start(0.0, V3::Zero());
+      bool same = true, all_ok = true;
+      double ta = 0.0, tb = 0.0;
+      V3 yb = V3::Zero();
+      for (int k = 0; k < 40; ++k) {
+        const double t = k * Ts, wcmd = k < 10 ? 0.0 : 1.0;
+        if (k == 15) {  // run b only: a NaN command
+          const V2 c0 = b.state();
+          const V3 held = b.update(t, t - tb, xs[0], std::nan(""), V3::Zero());
+          CHECK(b.status() == StepStatus::rejected_nonfinite);
+          CHECK(dobc_test::same_bits_vec(b.state(), c0));
+          CHECK(dobc_test::same_bits_vec(held, yb));
+          continue;
+        }
+        const V3 ya = a.update(t, k ? t - ta : 0.0, xs[0], wcmd, V3::Zero());
+        yb = b.update(t, k ? t - tb : 0.0, xs[0], wcmd, V3::Zero());
+        ta = tb = t;
+        all_ok = all_ok && a.status() == StepStatus::ok && b.status() == StepStatus::ok;
+        if (k > 15) same = same && dobc_test::same_bits_vec(ya, yb) &&
+                           dobc_test::same_bits_vec(a.state(), b.state());
+      }
+      CHECK(all_ok);
+      CHECK(same);
+      dobc_test::check_save_restore("SecondOrderPrefilter", dobc::SecondOrderPrefilter<V2>(6.0, 0.8),
+                                    V3::Zero().eval(), Ts, xs, 1.0, 20);
+    }
+    // the NDOBRC composite of Chapter 7: Ndobc over the NDO (7.2) with NdobrcLaw (7.50), the
+    // gains of examples/scenarios/ch07.hpp (k1 = 100, k2 = 20, L = 20)
+    {
+      const MissileModel mm;
+      MissileNdo ndo(MF{mm}, MG1{mm}, MG2{mm}, MP{}, ML{});
+      ndo.initialize(V3::Zero(), 0.0);
+      const auto ndobrc = dobc::make_ndobc<dobc::ReferenceTriple>(
+          ndo, dobc::NdobrcLaw<MissileModel>(dobc::Ndic<MissileModel>(mm, 100.0, 20.0),
+                                             V3::Zero()));
+      std::vector<V3> ys;
+      for (int k = 0; k < 60; ++k)
+        ys.emplace_back(0.01 * std::sin(0.1 * k), 0.02 * std::cos(0.08 * k), 0.001 * k);
+      const V3 rt(0.1, 0.0, 0.0);
+      dobc_test::check_bad_sample_skipped("NDOBRC DBL_MAX", ndobrc, u0, Ts, ys, rt, 20,
+                                          V3(DBL_MAX, 0.0, 0.0), StepStatus::rejected_nonfinite);
+      dobc_test::check_bad_sample_skipped("NDOBRC NaN", ndobrc, u0, Ts, ys, rt, 20,
+                                          V3(0.0, std::nan(""), 0.0),
+                                          StepStatus::rejected_nonfinite);
+      dobc_test::check_save_restore("NDOBRC", ndobrc, u0, Ts, ys, rt, 30);
+    }
   }
   return dobc_test::report("test_ndobrc");
 }
