@@ -63,7 +63,7 @@ int main(int argc, char** argv) try {
     for (std::size_t i = 0; i < t.size(); ++i)
       dev = std::max(dev, std::abs(dob.col("dhat")[i] - dob.col("d")[i] -
                                    ch05::estimation_error_analytic(su, t[i])));
-    sum.add("fig5_4.max_dev_from_10(exp(-6t)-exp(-4t))", dev);
+    sum.add("fig5_4.max_dev_from_closed_form", dev);  // 10 (e^-6t - e^-4t); plain key
     sum.add("fig5_4.abs_error_at_2s", std::abs(dob.col("dhat")[2000] - dob.col("d")[2000]));
     sum.add("fig5_4.abs_error_at_10s", std::abs(dob.col("dhat").back() - dob.col("d").back()));
   }

@@ -41,15 +41,15 @@ int main(int argc, char** argv) try {
   sum.add("disturbance_relative_degrees",
           "(" + std::to_string(nu[0]) + ", " + std::to_string(nu[1]) + ")");
   const auto T0 = design.terms(su.x0, su.r);
-  sum.add("decoupling_matrix_A(x0)", matrix_string(T0.A));
-  sum.add("compensation_gain_Gamma(x0)", matrix_string(T0.Gamma));
-  sum.add("mismatch_D(x0)", matrix_string(T0.D));
-  sum.add("input_gain_of_dhat_Ainv_Gamma(x0)", matrix_string(design.input_compensation_gain(su.x0)));
+  sum.add("decoupling_matrix_A_at_x0", matrix_string(T0.A));
+  sum.add("compensation_gain_Gamma_at_x0", matrix_string(T0.Gamma));
+  sum.add("mismatch_D_at_x0", matrix_string(T0.D));
+  sum.add("input_gain_of_dhat_Ainv_Gamma_at_x0", matrix_string(design.input_compensation_gain(su.x0)));
   {
     ch08::X xr = su.x0;
     xr(0) = su.r(0);
     xr(1) = su.r(1);
-    sum.add("compensation_gain_Gamma(x1=10,x2=20)", matrix_string(design.compensation_gain(xr)));
+    sum.add("compensation_gain_Gamma_at_x1_10_x2_20", matrix_string(design.compensation_gain(xr)));
   }
 
   const ch08::Method methods[] = {ch08::Method::ndobc, ch08::Method::baseline,
@@ -92,17 +92,18 @@ int main(int argc, char** argv) try {
     sum.add("nominal_recovery.max_abs_y_ndobc_minus_baseline_0_4s", dy);
     sum.add("nominal_recovery.max_abs_u_ndobc_minus_baseline_0_4s", du);
   }
+  // plain keys (no "=" or brackets: key = value lines): w = (2, -3) holds on [4, 8) s
   const ch08::V2 yb = ch08::baseline_steady_state(su, ch08::V2(2.0, -3.0));
-  sum.add("baseline.predicted_y_at_w=(2,-3).y1", yb(0));
-  sum.add("baseline.predicted_y_at_w=(2,-3).y2", yb(1));
+  sum.add("baseline.predicted_steady_y_4_8s.y1", yb(0));
+  sum.add("baseline.predicted_steady_y_4_8s.y2", yb(1));
   for (int k = 0; k < 3; ++k) {
     const std::string n = ch08::name(methods[k]);
-    const std::size_t i8 = ch08::index_at(tr[k], 8.0) - 1;  // just before the second change
+    const std::size_t i8 = ch08::index_at(tr[k], 8.0);  // y at 8 s (continuous at the change)
     for (int ch = 0; ch < 2; ++ch) {
       const char* y = ch == 0 ? "y1" : "y2";
       const std::string p = n + "." + y + ".";
       const double r = su.r(ch);
-      sum.add(p + "steady_error_at_8s(w=(2,-3))", tr[k].log.column(y)[i8] - r);
+      sum.add(p + "steady_error_at_8s", tr[k].log.column(y)[i8] - r);
       sum.add(p + "peak_0_4s", ch08::max_over(tr[k], y, 0.0, 4.0));
       sum.add(p + "overshoot_percent_0_4s", 100.0 * (ch08::max_over(tr[k], y, 0.0, 4.0) - r) / r);
       sum.add(p + "IAE_0_4s", ch08::iae(tr[k], y, r, 0.0, 4.0));

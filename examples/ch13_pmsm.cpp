@@ -36,7 +36,7 @@ int main(int argc, char** argv) try {
                     "book's ordering of the dips and overshoots at 1000 rpm), back-calculation "
                     "kt = 1/kp; current loop 20 kHz, speed loop 10 kHz; "
                     "TL = 2 N m step; experiment load T = c_r w, c_r = 2 N m per 1000 rpm, from 1 s");
-  sum.add("b = 3 np psi_f/(2J) [rad/s^2/A]", b);
+  sum.add("b_rad_per_s2_per_A", b);  // b = 3 np psi_f / (2 J) of (13.7); plain key
   sum.add("voltage_limit_V", motor.voltage_limit());
   sum.add("rk4_substeps_per_sample", su.substeps);  // from tests/test_sundials_pmsm.cpp
 

@@ -213,6 +213,21 @@ int main() {
                                      ch05::stats_after(dob.log, ch05::tracking_error(dob, 2), 5.0).peak);
     CHECK(dob_peak < 1e-5);
   }
+  // the summary's amplitude over exactly one period [t_end - π, t_end] (issue 27 item 16: the
+  // window was the samples from 6.859 s, 0.59 ms short): a sampled 0.3 sin(2t + 0.4) + 0.05 on
+  // the runs' grid (1 ms to 10 s) gives 0.3 to 1e-10 (the short window gave 0.299868, -4.4e-4)
+  {
+    dobc::sim::Log syn{"v"};
+    std::vector<double> v;
+    for (int k = 0; k <= 10000; ++k) {
+      const double t = 1e-3 * k;
+      syn.record(t, {0.3 * std::sin(2.0 * t + 0.4) + 0.05});
+      v.push_back(syn.column("v").back());
+    }
+    const double amp = ch05::fundamental_amplitude(syn, v, 2.0);
+    std::printf("fundamental amplitude of 0.3 sin(2t + 0.4) + 0.05 over one period: %.9f\n", amp);
+    CHECK_REL(amp, 0.3, 1e-6);
+  }
   // CTC under the disturbance: the amplitude its closed loop predicts at ω = 2 rad/s
   {
     const V2 pred = ch05::ctc_amplitude_predicted(su);

@@ -305,6 +305,19 @@ void figures(const ch08::Setup& su) {
   CHECK(std::abs(in.log.column("y1")[i8] - su.r(0)) > 0.05);
   CHECK(ch08::iae(in, "y1", su.r(0), 4.0, 8.0) > 5.0 * ch08::iae(nd, "y1", su.r(0), 4.0, 8.0));
   CHECK(ch08::iae(bl, "y1", su.r(0), 8.0, 20.0) > 10.0 * ch08::iae(nd, "y1", su.r(0), 8.0, 20.0));
+  // the summary's IAE_a_b is sim::metrics::iae over exactly [a, b] (it was a rectangle rule
+  // over [a, b)): the trapezoid of the samples from t = a to t = b inclusive
+  {
+    const auto& yv = in.log.column("y1");
+    const std::size_t j4 = ch08::index_at(in, 4.0), j8 = ch08::index_at(in, 8.0);
+    CHECK_NEAR(t[j8], 8.0, 1e-12);
+    double trap = 0.0;
+    for (std::size_t i = j4; i < j8; ++i)
+      trap += 0.5 * (t[i + 1] - t[i]) * (std::abs(yv[i] - su.r(0)) + std::abs(yv[i + 1] - su.r(0)));
+    CHECK_NEAR(ch08::iae(in, "y1", su.r(0), 4.0, 8.0), trap, 1e-12);
+    CHECK_THROWS_NAMING(ch08::iae(in, "y1", su.r(0), 4.0005, 8.0), "a");  // not a recorded time
+    CHECK_THROWS_NAMING(ch08::iae(in, "y1", su.r(0), 4.0, 7.9995), "b");
+  }
 
   // the book's axis ranges (Figure 8.1: inputs; Figure 8.2: outputs), t in [0, 20]
   for (const ch08::Trace* tr : {&nd, &bl, &in}) {

@@ -27,6 +27,7 @@
 #include "dobc/observers/ndo.hpp"
 #include "dobc/plants/two_link_manipulator.hpp"
 #include "dobc/sim/log.hpp"
+#include "dobc/sim/metrics.hpp"
 #include "dobc/sim/runner.hpp"
 #include "dobc/sim/signals.hpp"
 
@@ -267,19 +268,37 @@ inline V2 ctc_amplitude_predicted(const Setup& su) {
   return su.amplitude * Jinv.col(1).cwiseAbs() / den;
 }
 
-/// Fundamental amplitude at ω of a column over [t_end - 2π/ω, t_end] (trapezoidal projection
-/// on sin and cos over one period).
+/// Fundamental amplitude at ω of a column over exactly one period [t_end - 2π/ω, t_end]:
+/// (2/period) |∫ v e^{jωt} dt|, by the trapezoidal rule of dobc::sim::metrics. The window
+/// starts between two samples; its first point is v interpolated linearly there (the
+/// trapezoid's own model of v between samples). metrics has no signed integral, so the
+/// projections use its ISE: ∫ v s dt = (ISE(v + s) - ISE(v - s)) / 4, node by node the
+/// trapezoid of v s.
 inline double fundamental_amplitude(const dobc::sim::Log& log, const std::vector<double>& v,
                                     double omega) {
   const auto& t = log.time();
+  dobc::validate::require(v.size() == t.size() && t.size() >= 2, "v",
+                          "must have as many samples as the log (at least two)");
   const double t_end = t.back(), t0 = t_end - 2.0 * pi / omega;
-  double a = 0.0, b = 0.0;
-  for (std::size_t i = 1; i < t.size(); ++i) {
-    if (t[i - 1] < t0 - 1e-12) continue;
-    const double dt = t[i] - t[i - 1];
-    a += 0.5 * dt * (v[i] * std::sin(omega * t[i]) + v[i - 1] * std::sin(omega * t[i - 1]));
-    b += 0.5 * dt * (v[i] * std::cos(omega * t[i]) + v[i - 1] * std::cos(omega * t[i - 1]));
+  dobc::validate::require(t.front() <= t0, "omega", "one period must fit in the log");
+  std::size_t i = t.size() - 1;  // t[i - 1] <= t0 < t[i]
+  while (i > 1 && t[i - 1] > t0) --i;
+  std::vector<double> tt{t0}, vv{v[i - 1] + (v[i] - v[i - 1]) * (t0 - t[i - 1]) / (t[i] - t[i - 1])};
+  for (std::size_t k = i; k < t.size(); ++k) {
+    tt.push_back(t[k]);
+    vv.push_back(v[k]);
   }
+  auto projection = [&](double (*f)(double)) {
+    std::vector<double> p(tt.size()), m(tt.size());
+    for (std::size_t k = 0; k < tt.size(); ++k) {
+      const double s = f(omega * tt[k]);
+      p[k] = vv[k] + s;
+      m[k] = vv[k] - s;
+    }
+    return 0.25 * (dobc::sim::metrics::ise(tt, p) - dobc::sim::metrics::ise(tt, m));
+  };
+  const double a = projection([](double x) { return std::sin(x); });
+  const double b = projection([](double x) { return std::cos(x); });
   const double scale = omega / pi;  // 2/period
   return std::hypot(a * scale, b * scale);
 }

@@ -14,14 +14,17 @@
 #include <cmath>
 #include <type_traits>
 #include <utility>
+#include <vector>
 
 #include <Eigen/Core>
 
 #include "dobc/controllers/arbitrary_degree.hpp"
+#include "dobc/core/validate.hpp"
 #include "dobc/loop/loop.hpp"
 #include "dobc/observers/ndo.hpp"
 #include "dobc/plants/example_8_64.hpp"
 #include "dobc/sim/log.hpp"
+#include "dobc/sim/metrics.hpp"
 #include "dobc/sim/runner.hpp"
 #include "dobc/sim/signals.hpp"
 
@@ -153,14 +156,20 @@ inline std::size_t index_at(const Trace& tr, double t) {
   const auto& tt = tr.log.time();
   return static_cast<std::size_t>(std::lower_bound(tt.begin(), tt.end(), t - 1e-9) - tt.begin());
 }
-/// Integral of |y - r| over [a, b) (rectangle rule on the recorded grid).
+/// Integral of |y - r| over exactly [a, b] (dobc::sim::metrics::iae, the trapezoidal rule on
+/// the recorded grid; a and b must be recorded times, as 0, 4, 8 and 20 s are).
 inline double iae(const Trace& tr, const char* col, double ref, double a, double b) {
   const auto& t = tr.log.time();
   const auto& v = tr.log.column(col);
-  double s = 0.0;
-  for (std::size_t i = index_at(tr, a); i + 1 < t.size() && t[i] < b - 1e-12; ++i)
-    s += std::abs(v[i] - ref) * (t[i + 1] - t[i]);
-  return s;
+  std::vector<double> tt, e;
+  for (std::size_t i = index_at(tr, a); i < t.size() && t[i] <= b + 1e-9; ++i) {
+    tt.push_back(t[i]);
+    e.push_back(v[i] - ref);
+  }
+  dobc::validate::require(!tt.empty() && std::abs(tt.front() - a) <= 1e-9, "a",
+                          "must be a recorded time");
+  dobc::validate::require(std::abs(tt.back() - b) <= 1e-9, "b", "must be a recorded time");
+  return dobc::sim::metrics::iae(tt, e);
 }
 /// max |y - r| over [a, b].
 inline double peak_dev(const Trace& tr, const char* col, double ref, double a, double b) {
