@@ -8,7 +8,9 @@
 //    and peak, nominal and with model mismatch (gain +20 %, lag +20 %, dead time +15 %);
 //  - the DMC's input limits hold at every sample (the DOB-MPC total input is limited by the
 //    loop's actuator saturation, and the DMC is told its own share of the applied input);
-//  - update() of the composite allocates nothing.
+//  - update() of the composite allocates nothing;
+//  - Dmc's run-time contract as composites use it: status_of, Checkpoint (its Snapshot,
+//    allocation-free), check_sample_time_of naming "Ts".
 #include <cmath>
 #include <cstdio>
 #include <vector>
@@ -125,6 +127,29 @@ int main() {
     }
     CHECK(g.count() == 0);
     CHECK(c.rejected_samples() == 0);
+  }
+  // ---- the run-time contract of the baseline: composites see Dmc's status and roll it back
+  // ---- through its Snapshot (detail::Checkpoint), allocation-free ----
+  {
+    static_assert(dobc::detail::has_status<dobc::Dmc<1, 1>>::value, "Dmc::status()");
+    static_assert(dobc::detail::has_snapshot<dobc::Dmc<1, 1>>::value, "Dmc::Snapshot");
+    static_assert(dobc::detail::has_sample_time<dobc::Dmc<1, 1>>::value, "Dmc::sample_time()");
+    dobc::Dmc<1, 1> dmc = make_dmc();
+    V1 u = V1::Zero();
+    dmc.start(0.0, u);
+    for (int k = 0; k < 10; ++k) u = dmc.update(k * Ts, k ? Ts : 0.0, V1(0.1 * k), V1(1.0), u);
+    dobc::detail::Checkpoint<dobc::Dmc<1, 1>> cp(dmc);
+    const Eigen::VectorXd past = dmc.past_moves();
+    dobc_test::AllocGuard g;
+    cp.save(dmc);
+    const V1 c1 = dmc.update(10 * Ts, Ts, V1(1.0), V1(1.0), u);
+    cp.restore(dmc);
+    const V1 c2 = dmc.update(10 * Ts, Ts, V1(1.0), V1(1.0), u);
+    CHECK(g.count() == 0);
+    CHECK(c1 == c2 && dmc.past_moves().tail(past.size() - 1) == past.head(past.size() - 1));
+    CHECK(dobc::detail::status_of(dmc) == dobc::StepStatus::ok);
+    dobc::detail::check_sample_time_of(dmc, Ts, "Dmc");  // no throw: the model's Ts
+    CHECK_THROWS_NAMING(dobc::detail::check_sample_time_of(dmc, 0.25, "Dmc"), "Ts");
   }
   return dobc_test::report("test_dob_mpc");
 }
