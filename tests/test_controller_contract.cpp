@@ -9,7 +9,9 @@
 //    and check_sample_time(Ts) are forwarded; a run-time-sized measurement without channel I
 //    is rejected_size (item 10);
 //  - the arbitrary-degree family of Chapter 8: DecouplingIntegralControl and the NDOBC with
-//    x = DBL_MAX (the Lie derivatives overflow: no command, not u = 0 with status ok).
+//    x = DBL_MAX (the Lie derivatives overflow: no command, not u = 0 with status ok);
+//  - an observer that can be neither assigned nor snapshotted (detail::ObserverCheckpoint):
+//    the sample with a non-finite command is still rejected.
 // Each: the run with the bad sample equals the run without it bit for bit, the bad sample
 // allocates nothing, snapshot / save / restore repeat a run bit for bit.
 #include <cfloat>
@@ -59,6 +61,28 @@ struct EsoKappa {
     return 10.0 * (r - y(0)) - f(0);
   }
 };
+// An observer without Snapshot that cannot be assigned (a const member, as an observer built
+// from C++17 lambdas): Ndobc keeps no checkpoint of it (detail::ObserverCheckpoint, exact =
+// false) but still rejects a sample whose command is not finite.
+struct UnassignableObserver {
+  static constexpr int nz = 1, nd = 1;
+  using State = V1;
+  using Input = V1;
+  using Measurement = V1;
+  using Disturbance = V1;
+  const double gain = 0.5;
+  V1 z = V1::Zero();
+  StepStatus step(double, const V1& u, const V1& y) noexcept {
+    if (!std::isfinite(u(0)) || !std::isfinite(y(0))) return StepStatus::rejected_nonfinite;
+    z(0) += gain * (y(0) - z(0));
+    return StepStatus::ok;
+  }
+  const V1& disturbance_estimate() const { return z; }
+  const V1& state() const { return z; }
+};
+static_assert(!dobc::detail::ObserverCheckpoint<UnassignableObserver>::exact);
+static_assert(dobc::detail::ObserverCheckpoint<dobc::LinearEso<1>>::exact);
+
 auto eso_ndobc(double Ts) {
   auto eso = dobc::LinearEso<1>::bandwidth(20.0, 1.0, Ts);
   eso.initialize(V1(0.1));
@@ -176,6 +200,19 @@ int main() {
       u = c.update(Ts, Ts, V1(2e300), 0.0, u);
       CHECK(c.status() == StepStatus::rejected_nonfinite && u(0) == held(0));
     }
+  }
+
+  // ---- an observer that cannot be rolled back: the sample is still rejected ---------------
+  {
+    auto c = dobc::make_ndobc<double>(UnassignableObserver{}, EsoKappa{});
+    c.start(0.0, V1::Zero());
+    V1 u = c.update(0.0, 0.0, V1(0.1), 0.2, V1::Zero());
+    u = c.update(Ts, Ts, V1(0.1), 0.2, u);
+    CHECK(c.status() == StepStatus::ok);
+    const V1 held = u;
+    u = c.update(2 * Ts, Ts, V1(0.5 * DBL_MAX), 0.2, u);  // z = 0.25 DBL_MAX, 10 y = Inf
+    CHECK(c.status() == StepStatus::rejected_nonfinite && u(0) == held(0));
+    CHECK(c.last_observer_status() == StepStatus::ok);  // its step could not be undone
   }
 
   // ---- Chapter 8: integral control (8.66) and the NDOBC (8.51) ---------------------------

@@ -5,8 +5,8 @@
 /// has Snapshot / save / restore, or it is copy-assignable); otherwise none. An observer built
 /// from C++17 lambdas without Snapshot is not copy-assignable (a closure's copy assignment is
 /// deleted before C++20): the composite still rejects a sample whose command is not finite,
-/// but cannot restore that observer's step (`exact` is false). Every observer of dobc has
-/// Snapshot, so with dobc's observers the rollback is exact.
+/// but cannot restore that observer's step (`exact` is false). An observer with Snapshot
+/// (contract item 3) or a copy-assignable one is restored exactly.
 #include <type_traits>
 
 #include "dobc/controllers/controller.hpp"
