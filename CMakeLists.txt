@@ -35,6 +35,21 @@ target_include_directories(dobc INTERFACE
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(dobc INTERFACE Eigen3::Eigen Threads::Threads)
 
+# ---- dobc::compiled : the optional compiled design-time library ----------------------------
+# As fmt and spdlog: header-only by default; linking dobc::compiled instead of dobc::dobc
+# defines DOBC_COMPILED_LIB, so that the headers only declare the design-time kernels
+# (dynamic-size double: eigenvalues, matrix exponential, placement, CARE/LQR, Lyapunov, ...),
+# compiled once here (dobc/core/config.hpp). The per-sample code stays header-only and inlined.
+option(DOBC_BUILD_COMPILED_LIB "Build dobc::compiled (the design-time kernels compiled once)" ON)
+if(DOBC_BUILD_COMPILED_LIB)
+  add_library(dobc_compiled src/dobc_compiled.cpp)
+  add_library(dobc::compiled ALIAS dobc_compiled)
+  set_target_properties(dobc_compiled PROPERTIES EXPORT_NAME compiled POSITION_INDEPENDENT_CODE ON)
+  target_compile_definitions(dobc_compiled PRIVATE DOBC_BUILDING_COMPILED_LIB
+                                           INTERFACE DOBC_COMPILED_LIB)
+  target_link_libraries(dobc_compiled PUBLIC dobc)
+endif()
+
 # ---- dobc::sundials : the CVODE adapter ---------------------------------------------------
 set(DOBC_HAVE_SUNDIALS OFF)
 if(DOBC_WITH_SUNDIALS)
@@ -53,10 +68,15 @@ message(STATUS "dobc: SUNDIALS/CVODE adapter: ${DOBC_HAVE_SUNDIALS}")
 # ---- install + package config -------------------------------------------------------------
 install(DIRECTORY include/dobc DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 set(DOBC_INSTALL_TARGETS dobc)
+if(DOBC_BUILD_COMPILED_LIB)
+  list(APPEND DOBC_INSTALL_TARGETS dobc_compiled)
+endif()
 if(DOBC_HAVE_SUNDIALS)
   list(APPEND DOBC_INSTALL_TARGETS dobc_sundials)
 endif()
-install(TARGETS ${DOBC_INSTALL_TARGETS} EXPORT dobcTargets)
+install(TARGETS ${DOBC_INSTALL_TARGETS} EXPORT dobcTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 set(DOBC_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/dobc)
 install(EXPORT dobcTargets NAMESPACE dobc:: DESTINATION ${DOBC_CMAKE_DIR})
 configure_package_config_file(cmake/dobcConfig.cmake.in

@@ -243,8 +243,10 @@ int main() {
   {
     auto ls = dobc::make_speed_esoc(motor, su.gains);
     auto lc = dobc::make_current_esoc(motor, su.gains);
-    ls.start(0.0);
-    lc.start(0.0);
+    // started with the sample time: the components are checked against it, and the
+    // decimated speed loop counts a dt of two samples (after a rejected one) as two
+    ls.start(0.0, Eigen::Vector2d::Zero(), su.gains.Ts);
+    lc.start(0.0, Eigen::Vector2d::Zero(), su.gains.Ts);
     dobc::plants::Pmsm::Output y(0.0, 0.0, 0.0);
     const double r = dobc::plants::rpm_to_rad_s(1000.0);
     const long n0 = dobc_test::alloc_count().load();

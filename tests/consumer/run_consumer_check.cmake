@@ -19,3 +19,6 @@ run(${CMAKE_COMMAND} -S ${SOURCE_DIR}/tests/consumer -B ${BINARY_DIR}/app -G ${G
     -DCMAKE_PREFIX_PATH=${prefix})
 run(${CMAKE_COMMAND} --build ${BINARY_DIR}/app)
 run(${BINARY_DIR}/app/dobc_consumer)
+# the design-time functions, header-only and from the installed dobc::compiled
+run(${BINARY_DIR}/app/dobc_consumer_design)
+run(${BINARY_DIR}/app/dobc_consumer_compiled)

@@ -339,8 +339,10 @@ Law<Eigen::Matrix<double, 1, 1>, Eigen::Matrix<double, 1, 1>, double, F> siso_la
 /// (`check_sample_time(Ts)`, called by Loop::start(t0, u_prev, Ts) and run_sampled), a dt of
 /// m base samples (after m - 1 samples the loop rejected) advances the phase by m; a grid
 /// point of C that falls on a rejected sample is skipped, and C runs at its next grid point with
-/// dt = 2 n Ts (which a discretised C takes as two of its steps). Without a known Ts every
-/// call counts as one base sample. A sample C rejects is rejected whole (phase, held output and
+/// dt = 2 n Ts (which a discretised C takes as two of its steps). Without a known Ts (a loop
+/// started with start(t0, u_prev) instead of start(t0, u_prev, Ts)) every call counts as one
+/// base sample, so after a rejected sample C's next run comes with dt = (n + 1) Ts, which a
+/// discretised C rejects: start a loop with its sample time. A sample C rejects is rejected whole (phase, held output and
 /// C as they were).
 template <class C>
 class Decimated {

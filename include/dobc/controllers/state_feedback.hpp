@@ -183,7 +183,8 @@ enum class PlantTime { continuous, discrete };
 ///         at 1, discrete: the closed loop has no finite DC gain) or "C" (the DC gain
 ///         C (-(A + B K))^-1 B is singular: a zero of the plant at s = 0 (z = 1), or outputs
 ///         that the inputs cannot move independently)
-inline Eigen::MatrixXd output_reference_gain(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
+template <int = 0>  // compiled only where called (docs/design.md, "Compile time")
+Eigen::MatrixXd output_reference_gain(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
                                              const Eigen::MatrixXd& C, const Eigen::MatrixXd& K,
                                              PlantTime time = PlantTime::continuous) {
   validate::square(A, "A");

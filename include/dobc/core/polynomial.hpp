@@ -180,8 +180,7 @@ Eigen::VectorXcd poly_roots(const Eigen::VectorXd& p_in) {
       }
     }
   }
-  Eigen::EigenSolver<Eigen::MatrixXd> es(c, false);
-  r.head(n) = es.eigenvalues();
+  r.head(n) = validate::detail::eigenvalues(c);  // the one eigenvalue kernel
   return r;
 }
 
@@ -244,8 +243,7 @@ Eigen::VectorXd characteristic_polynomial(const Eigen::MatrixBase<Derived>& A) {
   validate::finite(A, "A");
   using M = Eigen::MatrixXd;
   if (A.rows() == 0) return Eigen::VectorXd::Ones(1);
-  Eigen::EigenSolver<M> es(M(A.template cast<double>()), false);
-  return poly_from_roots(Eigen::VectorXcd(es.eigenvalues()));
+  return poly_from_roots(validate::detail::eigenvalues(M(A.template cast<double>())));
 }
 
 /// Routh-Hurwitz test: true when every root of the real polynomial `c` (descending powers,

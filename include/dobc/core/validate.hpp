@@ -11,6 +11,7 @@
 #include <Eigen/Core>
 #include <Eigen/Eigenvalues>
 
+#include "dobc/core/config.hpp"
 #include "dobc/core/error.hpp"
 
 namespace dobc {
@@ -114,11 +115,43 @@ void square(const Eigen::EigenBase<Derived>& m, const std::string& param) {
 /// @param a a square matrix (not checked: call `square()` first); 0x0 gives -infinity
 /// @return max Re(eig a)
 template <class Derived>
-double spectral_abscissa(const Eigen::MatrixBase<Derived>& a) {
-  using M = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic>;
+double spectral_abscissa(const Eigen::MatrixBase<Derived>& a);
+
+namespace detail {
+/// The eigenvalues of a square double matrix (Eigen::EigenSolver without eigenvectors): the
+/// one eigenvalue computation of dobc's design-time code, in dynamic size for every size (a
+/// kernel of dobc/core/config.hpp: compiled once into dobc::compiled when it is linked).
+/// @param a a square matrix, n x n (not checked)
+/// @return the n eigenvalues, in EigenSolver's order
+#if DOBC_DESIGN_DEFINITIONS
+DOBC_KERNEL
+Eigen::VectorXcd eigenvalues(const Eigen::MatrixXd& a) {
+  Eigen::EigenSolver<Eigen::MatrixXd> es(a, false);
+  return es.eigenvalues();
+}
+#else
+DOBC_KERNEL
+Eigen::VectorXcd eigenvalues(const Eigen::MatrixXd& a);
+#endif
+
+/// Largest real part of the eigenvalues of a square double matrix (spectral_abscissa's kernel).
+/// @param a a square matrix (not checked); 0x0 gives -infinity
+/// @return max Re(eig a)
+#if DOBC_DESIGN_DEFINITIONS
+DOBC_KERNEL
+double spectral_abscissa(const Eigen::MatrixXd& a) {
   if (a.rows() == 0) return -std::numeric_limits<double>::infinity();
-  Eigen::EigenSolver<M> es(M(a.template cast<double>()), false);
-  return es.eigenvalues().real().maxCoeff();
+  return eigenvalues(a).real().maxCoeff();
+}
+#else
+DOBC_KERNEL
+double spectral_abscissa(const Eigen::MatrixXd& a);
+#endif
+}  // namespace detail
+
+template <class Derived>
+double spectral_abscissa(const Eigen::MatrixBase<Derived>& a) {
+  return detail::spectral_abscissa(Eigen::MatrixXd(a.template cast<double>()));
 }
 
 /// Throws unless the square matrix `a` is Hurwitz (all eigenvalues in Re < -margin).

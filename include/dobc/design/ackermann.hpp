@@ -16,6 +16,7 @@
 #include <Eigen/Core>
 #include <Eigen/LU>
 
+#include "dobc/core/config.hpp"
 #include "dobc/core/validate.hpp"
 
 namespace dobc {
@@ -25,7 +26,8 @@ namespace detail {
 // k^T = e_n^T W^-1 prod (A - r_i I), W = [b, Ab, ...]; `pair` and `fault` name a singular W.
 // (These three are templates only so that the LU and complex products are compiled by the
 // translation units that call them, not by every one that includes an observer header.)
-template <int = 0>
+#if DOBC_DESIGN_DEFINITIONS
+DOBC_KERNEL
 Eigen::RowVectorXd ackermann_product(const Eigen::MatrixXd& A, const Eigen::VectorXd& b,
                                      const Eigen::VectorXcd& roots, const char* pair,
                                      const char* fault) {
@@ -53,6 +55,12 @@ Eigen::RowVectorXd ackermann_product(const Eigen::MatrixXd& A, const Eigen::Vect
   const Eigen::VectorXd w = lu.transpose().solve(en);  // w^T = e_n^T W^-1
   return (w.transpose() * phi.real()).eval();
 }
+#else
+DOBC_KERNEL
+Eigen::RowVectorXd ackermann_product(const Eigen::MatrixXd& A, const Eigen::VectorXd& b,
+                                     const Eigen::VectorXcd& roots, const char* pair,
+                                     const char* fault);
+#endif
 }  // namespace detail
 
 /// Gain row k (1 x n) with eig(A - b k) = roots, roots complex in conjugate pairs (the result is
@@ -63,7 +71,8 @@ Eigen::RowVectorXd ackermann_product(const Eigen::MatrixXd& A, const Eigen::Vect
 /// @return k as a row vector
 /// @throws dobc::invalid_argument naming "A" (not square), "b" (wrong size), "roots" (wrong
 ///         size, non-finite) or "(A, b)" (the controllability matrix is singular)
-template <int = 0>
+#if DOBC_DESIGN_DEFINITIONS
+DOBC_KERNEL
 Eigen::RowVectorXd ackermann(const Eigen::MatrixXd& A, const Eigen::VectorXd& b,
                              const Eigen::VectorXcd& roots) {
   validate::square(A, "A");
@@ -71,6 +80,11 @@ Eigen::RowVectorXd ackermann(const Eigen::MatrixXd& A, const Eigen::VectorXd& b,
   return detail::ackermann_product(A, b, roots, "(A, b)",
                                    "not controllable: the controllability matrix [b, Ab, ...] is singular");
 }
+#else
+DOBC_KERNEL
+Eigen::RowVectorXd ackermann(const Eigen::MatrixXd& A, const Eigen::VectorXd& b,
+                             const Eigen::VectorXcd& roots);
+#endif
 
 /// Observer gain l (n x 1) with eig(A - l c) = roots (the dual of `ackermann`).
 /// @param A square n x n matrix
@@ -78,7 +92,8 @@ Eigen::RowVectorXd ackermann(const Eigen::MatrixXd& A, const Eigen::VectorXd& b,
 /// @param roots the n desired observer poles
 /// @return l as a column vector
 /// @throws as `ackermann`, naming "c" (wrong size) and "(A, c)" (not observable)
-template <int = 0>
+#if DOBC_DESIGN_DEFINITIONS
+DOBC_KERNEL
 Eigen::VectorXd ackermann_observer(const Eigen::MatrixXd& A, const Eigen::RowVectorXd& c,
                                    const Eigen::VectorXcd& roots) {
   validate::square(A, "A");
@@ -87,6 +102,11 @@ Eigen::VectorXd ackermann_observer(const Eigen::MatrixXd& A, const Eigen::RowVec
                                    "(A, c)", "not observable: the observability matrix [c; cA; ...] is singular")
       .transpose();
 }
+#else
+DOBC_KERNEL
+Eigen::VectorXd ackermann_observer(const Eigen::MatrixXd& A, const Eigen::RowVectorXd& c,
+                                   const Eigen::VectorXcd& roots);
+#endif
 
 }  // namespace design
 }  // namespace dobc

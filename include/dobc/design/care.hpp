@@ -68,6 +68,7 @@
 #include <Eigen/SVD>
 #include <Eigen/Jacobi>
 
+#include "dobc/core/config.hpp"
 #include "dobc/core/validate.hpp"
 #include "dobc/design/controllability.hpp"
 #include "dobc/design/lyapunov.hpp"
@@ -115,15 +116,21 @@ double care_relative_residual(const Eigen::MatrixBase<DA>& A, const Eigen::Matri
 
 namespace detail {
 
-template <int = 0>
+#if DOBC_DESIGN_DEFINITIONS
+DOBC_KERNEL
 void check_symmetric(const Eigen::MatrixXd& M, const std::string& param) {
   const double s = std::max(1.0, M.cwiseAbs().maxCoeff());
   if (!((M - M.transpose()).cwiseAbs().maxCoeff() <= 1e-10 * s))
     validate::fail(param, "must be symmetric");
 }
+#else
+DOBC_KERNEL
+void check_symmetric(const Eigen::MatrixXd& M, const std::string& param);
+#endif
 
 /// Validates the CARE data; returns nothing, throws with the parameter named.
-template <int = 0>
+#if DOBC_DESIGN_DEFINITIONS
+DOBC_KERNEL
 void validate_care(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
                    const Eigen::MatrixXd& Q, const Eigen::MatrixXd& R,
                    const std::string& qname = "Q") {
@@ -151,11 +158,18 @@ void validate_care(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
     }
   }
 }
+#else
+DOBC_KERNEL
+void validate_care(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
+                   const Eigen::MatrixXd& Q, const Eigen::MatrixXd& R,
+                   const std::string& qname = "Q");
+#endif
 
 /// Complex Schur form H = U T U^H of a real matrix through the (faster, real-arithmetic) real
 /// Schur form and MATLAB's rsf2csf: each 2x2 block of a complex pair is triangularised by one
 /// complex Givens rotation. Returns false if the QR iteration did not converge.
-template <int = 0>
+#if DOBC_DESIGN_DEFINITIONS
+DOBC_KERNEL
 bool complex_schur_of_real(const Eigen::MatrixXd& H, Eigen::MatrixXcd& T,
                            Eigen::MatrixXcd& U) {
   using C = std::complex<double>;
@@ -192,11 +206,17 @@ bool complex_schur_of_real(const Eigen::MatrixXd& H, Eigen::MatrixXcd& T,
   }
   return true;
 }
+#else
+DOBC_KERNEL
+bool complex_schur_of_real(const Eigen::MatrixXd& H, Eigen::MatrixXcd& T,
+                           Eigen::MatrixXcd& U);
+#endif
 
 /// Moves the eigenvalues of the upper triangular T with Re < 0 to the leading positions by
 /// unitary swaps of adjacent diagonal entries, accumulating the rotations in U. Returns the
 /// number of stable eigenvalues.
-template <int = 0>
+#if DOBC_DESIGN_DEFINITIONS
+DOBC_KERNEL
 Eigen::Index reorder_stable_first(Eigen::MatrixXcd& T, Eigen::MatrixXcd& U) {
   const Eigen::Index N = T.rows();
   Eigen::Index next = 0;
@@ -218,11 +238,16 @@ Eigen::Index reorder_stable_first(Eigen::MatrixXcd& T, Eigen::MatrixXcd& U) {
   }
   return next;
 }
+#else
+DOBC_KERNEL
+Eigen::Index reorder_stable_first(Eigen::MatrixXcd& T, Eigen::MatrixXcd& U);
+#endif
 
 /// Condition number kappa = |x| |y| / |y^H x| of the eigenvalue T(i, i) of the upper triangular
 /// T, from its right and left eigenvectors by triangular substitution (an exactly repeated
 /// diagonal entry is perturbed by eps |T|, as LAPACK's ztrsna does, giving a huge kappa).
-template <int = 0>
+#if DOBC_DESIGN_DEFINITIONS
+DOBC_KERNEL
 double schur_eigenvalue_condition(const Eigen::MatrixXcd& T, Eigen::Index i, double tnorm) {
   const Eigen::Index N = T.rows();
   const std::complex<double> lam = T(i, i);
@@ -248,10 +273,15 @@ double schur_eigenvalue_condition(const Eigen::MatrixXcd& T, Eigen::Index i, dou
   }
   return x.norm() * w.norm();  // w x = w_i x_i = 1
 }
+#else
+DOBC_KERNEL
+double schur_eigenvalue_condition(const Eigen::MatrixXcd& T, Eigen::Index i, double tnorm);
+#endif
 
 /// The refusal when the Hamiltonian eigenvalue `lam` is on the imaginary axis to working
 /// accuracy (|Re lam| <= bound): names the true cause.
-template <int = 0>
+#if DOBC_DESIGN_DEFINITIONS
+DOBC_KERNEL
 [[noreturn]] void fail_axis_eigenvalue(const Eigen::MatrixXd& A, const Eigen::MatrixXd& Q,
                                        std::complex<double> lam, double bound, double kappa) {
   std::ostringstream where;
@@ -285,31 +315,23 @@ template <int = 0>
   }
   validate::fail("(A, B, Q, R)", os.str());
 }
+#else
+DOBC_KERNEL
+[[noreturn]] void fail_axis_eigenvalue(const Eigen::MatrixXd& A, const Eigen::MatrixXd& Q,
+                                       std::complex<double> lam, double bound, double kappa);
+#endif
 
 }  // namespace detail
 
-/// Stabilising solution P of the CARE @f$A^T P + P A - P B R^{-1} B^T P + Q = 0@f$
-/// (A n x n, B n x m, Q n x n symmetric (indefinite allowed), R m x m symmetric PD). See the
-/// file comment for the method, the existence test and the errors. `refinement_steps` bounds
-/// the Newton-Kleinman steps (>= 0).
-/// @param A_ the state matrix, n x n (n >= 1), finite
-/// @param B_ the input matrix, n x m (m >= 1), finite
-/// @param Q_ the state weight, n x n, symmetric (indefinite allowed)
-/// @param R_ the input weight, m x m, symmetric positive definite
-/// @param refinement_steps the largest number of Newton-Kleinman steps, >= 0 (4 by default)
-/// @return the stabilising solution P (symmetric)
-/// @throws dobc::invalid_argument naming "refinement_steps" (negative), "A" (not square,
-///         empty, not finite, or the Schur iteration did not converge), "B" (wrong rows, no
-///         column, not finite), "Q" (wrong size, not finite, not symmetric), "R" (wrong size,
-///         not finite, not symmetric, not positive definite), "(A, B)" (not stabilisable),
-///         "(Q, A)" (an unobservable mode on the imaginary axis) or "(A, B, Q, R)" (no
-///         stabilising solution to working accuracy; see the file comment)
-template <class DA, class DB, class DQ, class DR>
-Eigen::MatrixXd care(const Eigen::MatrixBase<DA>& A_, const Eigen::MatrixBase<DB>& B_,
-                     const Eigen::MatrixBase<DQ>& Q_, const Eigen::MatrixBase<DR>& R_,
-                     int refinement_steps = 4) {
+namespace detail {
+/// care()'s kernel, in dynamic size for every size (dobc/core/config.hpp); the arguments as
+/// care()'s, converted.
+#if DOBC_DESIGN_DEFINITIONS
+DOBC_KERNEL
+Eigen::MatrixXd care_solve(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
+                           const Eigen::MatrixXd& Q, const Eigen::MatrixXd& R,
+                           int refinement_steps) {
   validate::require(refinement_steps >= 0, "refinement_steps", "must be >= 0");
-  const Eigen::MatrixXd A = A_, B = B_, Q = Q_, R = R_;
   detail::validate_care(A, B, Q, R);
   detail::require_pbh(stabilisability_margin(A, B), "(A, B)", "stabilisable");
   const Eigen::Index n = A.rows();
@@ -378,6 +400,37 @@ Eigen::MatrixXd care(const Eigen::MatrixBase<DA>& A_, const Eigen::MatrixBase<DB
     validate::fail("(A, B, Q, R)", os.str());
   }
   return P;
+}
+#else
+DOBC_KERNEL
+Eigen::MatrixXd care_solve(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
+                           const Eigen::MatrixXd& Q, const Eigen::MatrixXd& R,
+                           int refinement_steps);
+#endif
+}  // namespace detail
+
+/// Stabilising solution P of the CARE @f$A^T P + P A - P B R^{-1} B^T P + Q = 0@f$
+/// (A n x n, B n x m, Q n x n symmetric (indefinite allowed), R m x m symmetric PD). See the
+/// file comment for the method, the existence test and the errors. `refinement_steps` bounds
+/// the Newton-Kleinman steps (>= 0).
+/// @param A_ the state matrix, n x n (n >= 1), finite
+/// @param B_ the input matrix, n x m (m >= 1), finite
+/// @param Q_ the state weight, n x n, symmetric (indefinite allowed)
+/// @param R_ the input weight, m x m, symmetric positive definite
+/// @param refinement_steps the largest number of Newton-Kleinman steps, >= 0 (4 by default)
+/// @return the stabilising solution P (symmetric)
+/// @throws dobc::invalid_argument naming "refinement_steps" (negative), "A" (not square,
+///         empty, not finite, or the Schur iteration did not converge), "B" (wrong rows, no
+///         column, not finite), "Q" (wrong size, not finite, not symmetric), "R" (wrong size,
+///         not finite, not symmetric, not positive definite), "(A, B)" (not stabilisable),
+///         "(Q, A)" (an unobservable mode on the imaginary axis) or "(A, B, Q, R)" (no
+///         stabilising solution to working accuracy; see the file comment)
+template <class DA, class DB, class DQ, class DR>
+Eigen::MatrixXd care(const Eigen::MatrixBase<DA>& A_, const Eigen::MatrixBase<DB>& B_,
+                     const Eigen::MatrixBase<DQ>& Q_, const Eigen::MatrixBase<DR>& R_,
+                     int refinement_steps = 4) {
+  return detail::care_solve(Eigen::MatrixXd(A_), Eigen::MatrixXd(B_), Eigen::MatrixXd(Q_),
+                            Eigen::MatrixXd(R_), refinement_steps);
 }
 
 }  // namespace design

@@ -28,13 +28,15 @@
 #include <Eigen/Core>
 #include <Eigen/LU>
 
+#include "dobc/core/config.hpp"
 #include "dobc/core/validate.hpp"
 
 namespace dobc {
 namespace design {
 
 namespace detail {
-template <int = 0>
+#if DOBC_DESIGN_DEFINITIONS
+DOBC_KERNEL
 void require_nonsingular_square(const Eigen::MatrixXd& M, const std::string& param,
                                 const std::string& what) {
   if (M.rows() != M.cols()) {
@@ -52,6 +54,69 @@ void require_nonsingular_square(const Eigen::MatrixXd& M, const std::string& par
     validate::fail(param, os.str());
   }
 }
+#else
+DOBC_KERNEL
+void require_nonsingular_square(const Eigen::MatrixXd& M, const std::string& param,
+                                const std::string& what);
+#endif
+
+/// compensation_gain()'s kernel (dynamic size for every size; dobc/core/config.hpp), on the
+/// validated arguments.
+#if DOBC_DESIGN_DEFINITIONS
+DOBC_KERNEL
+Eigen::MatrixXd compensation_gain_solve(const Eigen::MatrixXd& A, const Eigen::MatrixXd& Bu,
+                                        const Eigen::MatrixXd& C, const Eigen::MatrixXd& Kx,
+                                        const Eigen::MatrixXd& Bd) {
+  const Eigen::MatrixXd Acl = A + Bu * Kx;
+  validate::hurwitz(Acl, "A + Bu*Kx", "the closed loop A + Bu*Kx");
+  const Eigen::PartialPivLU<Eigen::MatrixXd> lu(Acl);
+  const Eigen::MatrixXd CAinv = C * lu.inverse();
+  const Eigen::MatrixXd M = CAinv * Bu;
+  require_nonsingular_square(M, "C*(A + Bu*Kx)^-1*Bu", "C*(A + Bu*Kx)^-1*Bu");
+  return -M.fullPivLu().solve(CAinv * Bd);
+}
+#else
+DOBC_KERNEL
+Eigen::MatrixXd compensation_gain_solve(const Eigen::MatrixXd& A, const Eigen::MatrixXd& Bu,
+                                        const Eigen::MatrixXd& C, const Eigen::MatrixXd& Kx,
+                                        const Eigen::MatrixXd& Bd);
+#endif
+}  // namespace detail
+
+/// Gains for state and output disturbances (Chapter 15): plant
+/// x' = A x + Bu u + Bd d_x, y = C x + Du u + Dd d_y, law u = Kx x + Kdx d_hat_x + Kdy d_hat_y.
+struct OutputCompensationGains {
+  Eigen::MatrixXd Kdx;  ///< m x q_x
+  Eigen::MatrixXd Kdy;  ///< m x q_y
+};
+
+namespace detail {
+/// output_compensation_gains()'s kernel (dynamic size; dobc/core/config.hpp).
+#if DOBC_DESIGN_DEFINITIONS
+DOBC_KERNEL
+OutputCompensationGains output_compensation_gains_solve(
+    const Eigen::MatrixXd& A, const Eigen::MatrixXd& Bu, const Eigen::MatrixXd& Bd,
+    const Eigen::MatrixXd& C, const Eigen::MatrixXd& Du, const Eigen::MatrixXd& Dd,
+    const Eigen::MatrixXd& Kx) {
+  const Eigen::MatrixXd Acl = A + Bu * Kx;
+  validate::hurwitz(Acl, "A + Bu*Kx", "the closed loop A + Bu*Kx");
+  const Eigen::MatrixXd CK = (C + Du * Kx) * Eigen::PartialPivLU<Eigen::MatrixXd>(Acl).inverse();
+  const Eigen::MatrixXd M = CK * Bu - Du;
+  require_nonsingular_square(M, "(C + Du*Kx)*(A + Bu*Kx)^-1*Bu - Du",
+                             "(C + Du*Kx)*(A + Bu*Kx)^-1*Bu - Du");
+  const Eigen::FullPivLU<Eigen::MatrixXd> lu(M);
+  OutputCompensationGains g;
+  g.Kdx = -lu.solve(CK * Bd);
+  g.Kdy = lu.solve(Dd);
+  return g;
+}
+#else
+DOBC_KERNEL
+OutputCompensationGains output_compensation_gains_solve(
+    const Eigen::MatrixXd& A, const Eigen::MatrixXd& Bu, const Eigen::MatrixXd& Bd,
+    const Eigen::MatrixXd& C, const Eigen::MatrixXd& Du, const Eigen::MatrixXd& Dd,
+    const Eigen::MatrixXd& Kx);
+#endif
 }  // namespace detail
 
 /// @f$K_d = -[C (A + B_u K_x)^{-1} B_u]^{-1} C (A + B_u K_x)^{-1} B_d@f$ for u = Kx x + Kd d_hat
@@ -86,21 +151,10 @@ Eigen::MatrixXd compensation_gain(const Eigen::MatrixBase<DA>& A, const Eigen::M
   validate::require(Bd.rows() == n && Bd.cols() >= 1, "Bd",
                     "must have as many rows as A and at least one column");
   validate::finite(Bd, "Bd");
-  const Eigen::MatrixXd Acl = A + Bu * Kx;
-  validate::hurwitz(Acl, "A + Bu*Kx", "the closed loop A + Bu*Kx");
-  const Eigen::PartialPivLU<Eigen::MatrixXd> lu(Acl);
-  const Eigen::MatrixXd CAinv = C * lu.inverse();
-  const Eigen::MatrixXd M = CAinv * Bu;
-  detail::require_nonsingular_square(M, "C*(A + Bu*Kx)^-1*Bu", "C*(A + Bu*Kx)^-1*Bu");
-  return -M.fullPivLu().solve(CAinv * Bd);
+  return detail::compensation_gain_solve(Eigen::MatrixXd(A), Eigen::MatrixXd(Bu),
+                                         Eigen::MatrixXd(C), Eigen::MatrixXd(Kx),
+                                         Eigen::MatrixXd(Bd));
 }
-
-/// Gains for state and output disturbances (Chapter 15): plant
-/// x' = A x + Bu u + Bd d_x, y = C x + Du u + Dd d_y, law u = Kx x + Kdx d_hat_x + Kdy d_hat_y.
-struct OutputCompensationGains {
-  Eigen::MatrixXd Kdx;  ///< m x q_x
-  Eigen::MatrixXd Kdy;  ///< m x q_y
-};
 
 /// @f$M = (C + D_u K_x)(A + B_u K_x)^{-1} B_u - D_u@f$,
 /// @f$K_{dx} = -M^{-1}(C + D_u K_x)(A + B_u K_x)^{-1} B_d@f$, @f$K_{dy} = M^{-1} D_d@f$.
@@ -140,17 +194,9 @@ OutputCompensationGains output_compensation_gains(
   validate::finite(Dd, "Dd");
   validate::shape(Kx, m, n, "Kx");
   validate::finite(Kx, "Kx");
-  const Eigen::MatrixXd Acl = A + Bu * Kx;
-  validate::hurwitz(Acl, "A + Bu*Kx", "the closed loop A + Bu*Kx");
-  const Eigen::MatrixXd CK = (C + Du * Kx) * Eigen::PartialPivLU<Eigen::MatrixXd>(Acl).inverse();
-  const Eigen::MatrixXd M = CK * Bu - Du;
-  detail::require_nonsingular_square(M, "(C + Du*Kx)*(A + Bu*Kx)^-1*Bu - Du",
-                                     "(C + Du*Kx)*(A + Bu*Kx)^-1*Bu - Du");
-  const Eigen::FullPivLU<Eigen::MatrixXd> lu(M);
-  OutputCompensationGains g;
-  g.Kdx = -lu.solve(CK * Bd);
-  g.Kdy = lu.solve(Eigen::MatrixXd(Dd));
-  return g;
+  return detail::output_compensation_gains_solve(
+      Eigen::MatrixXd(A), Eigen::MatrixXd(Bu), Eigen::MatrixXd(Bd), Eigen::MatrixXd(C),
+      Eigen::MatrixXd(Du), Eigen::MatrixXd(Dd), Eigen::MatrixXd(Kx));
 }
 
 }  // namespace design

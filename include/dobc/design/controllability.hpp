@@ -39,6 +39,7 @@
 #include <Eigen/QR>
 #include <Eigen/SVD>
 
+#include "dobc/core/config.hpp"
 #include "dobc/core/validate.hpp"
 
 namespace dobc {
@@ -59,7 +60,8 @@ namespace detail {
 
 /// Diagonal power-of-two balancing of a square matrix (Parlett-Reinsch, as LAPACK gebal
 /// without permutations): returns d with D^-1 A D better balanced, D = diag(d).
-template <int = 0>
+#if DOBC_DESIGN_DEFINITIONS
+DOBC_KERNEL
 Eigen::VectorXd balancing_scales(const Eigen::MatrixXd& A) {
   const Eigen::Index n = A.rows();
   Eigen::VectorXd d = Eigen::VectorXd::Ones(n);
@@ -89,9 +91,14 @@ Eigen::VectorXd balancing_scales(const Eigen::MatrixXd& A) {
   }
   return d;
 }
+#else
+DOBC_KERNEL
+Eigen::VectorXd balancing_scales(const Eigen::MatrixXd& A);
+#endif
 
 /// Normalised PBH margin sigma_min([(A - sI)/a, B/b]) for a single test point s.
-template <int = 0>
+#if DOBC_DESIGN_DEFINITIONS
+DOBC_KERNEL
 double pbh_margin_at(const Eigen::MatrixXd& An, const Eigen::MatrixXd& Bn,
                      std::complex<double> s) {
   const Eigen::Index n = An.rows(), m = Bn.cols();
@@ -124,9 +131,15 @@ double pbh_margin_at(const Eigen::MatrixXd& An, const Eigen::MatrixXd& Bn,
   }
   return est;
 }
+#else
+DOBC_KERNEL
+double pbh_margin_at(const Eigen::MatrixXd& An, const Eigen::MatrixXd& Bn,
+                     std::complex<double> s);
+#endif
 
 /// The one PBH implementation: the weakest mode of (A, B) among the eigenvalues s of A with
 /// keep(s) true (and the means of their clusters).
+#if DOBC_DESIGN_DEFINITIONS  // used by the kernels only
 template <class Keep>
 PbhMode pbh_weakest(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, Keep keep) {
   const Eigen::Index n = A.rows();
@@ -180,6 +193,7 @@ PbhMode pbh_weakest(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, Keep kee
   }
   return out;
 }
+#endif
 
 /// Filters: every mode; modes with Re s >= -1e-9 |s| (unstable or on the axis).
 struct AllModes {
@@ -189,6 +203,19 @@ struct UnstableOrAxisModes {
   bool operator()(std::complex<double> s) const { return s.real() >= -1e-9 * std::abs(s); }
 };
 
+/// pbh_weakest over every mode, or over the unstable and axis modes only (UnstableOrAxisModes):
+/// the entry points' kernel, in dynamic size (dobc/core/config.hpp).
+#if DOBC_DESIGN_DEFINITIONS
+DOBC_KERNEL
+PbhMode pbh_modes(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, bool unstable_or_axis_only) {
+  return unstable_or_axis_only ? pbh_weakest(A, B, UnstableOrAxisModes{})
+                               : pbh_weakest(A, B, AllModes{});
+}
+#else
+DOBC_KERNEL
+PbhMode pbh_modes(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, bool unstable_or_axis_only);
+#endif
+
 inline std::string format_mode(std::complex<double> s) {
   std::ostringstream os;
   os << s.real() << (s.imag() >= 0 ? " + " : " - ") << std::abs(s.imag()) << "i";
@@ -197,7 +224,8 @@ inline std::string format_mode(std::complex<double> s) {
 
 /// Throws naming `pair` ("(A, B)" or "(A, C)") when the weakest mode has margin <= pbh_tolerance.
 /// `what` is "controllable", "stabilisable", "observable" or "detectable".
-template <int = 0>
+#if DOBC_DESIGN_DEFINITIONS
+DOBC_KERNEL
 void require_pbh(const PbhMode& w, const std::string& pair, const std::string& what) {
   if (!w.tested || w.margin > pbh_tolerance) return;
   const bool dual = (what == "observable" || what == "detectable");
@@ -209,6 +237,10 @@ void require_pbh(const PbhMode& w, const std::string& pair, const std::string& w
      << " = " << w.margin << " <= " << pbh_tolerance << ")";
   validate::fail(pair, os.str());
 }
+#else
+DOBC_KERNEL
+void require_pbh(const PbhMode& w, const std::string& pair, const std::string& what);
+#endif
 
 }  // namespace detail
 
@@ -223,7 +255,7 @@ PbhMode controllability_margin(const Eigen::MatrixBase<DA>& A, const Eigen::Matr
   validate::square(A, "A");
   validate::require(B.rows() == A.rows() && B.cols() >= 1, "B",
                     "must have as many rows as A and at least one column");
-  return detail::pbh_weakest(Eigen::MatrixXd(A), Eigen::MatrixXd(B), detail::AllModes{});
+  return detail::pbh_modes(Eigen::MatrixXd(A), Eigen::MatrixXd(B), false);
 }
 
 /// Weakest mode among the unstable / imaginary-axis eigenvalues of A (Re s >= -1e-9 |s|):
@@ -238,7 +270,7 @@ PbhMode stabilisability_margin(const Eigen::MatrixBase<DA>& A, const Eigen::Matr
   validate::square(A, "A");
   validate::require(B.rows() == A.rows() && B.cols() >= 1, "B",
                     "must have as many rows as A and at least one column");
-  return detail::pbh_weakest(Eigen::MatrixXd(A), Eigen::MatrixXd(B), detail::UnstableOrAxisModes{});
+  return detail::pbh_modes(Eigen::MatrixXd(A), Eigen::MatrixXd(B), true);
 }
 
 /// Observability margin of (A, C): controllability margin of (A^T, C^T).
@@ -252,8 +284,8 @@ PbhMode observability_margin(const Eigen::MatrixBase<DA>& A, const Eigen::Matrix
   validate::square(A, "A");
   validate::require(C.cols() == A.rows() && C.rows() >= 1, "C",
                     "must have as many columns as A and at least one row");
-  return detail::pbh_weakest(Eigen::MatrixXd(A.transpose()), Eigen::MatrixXd(C.transpose()),
-                             detail::AllModes{});
+  return detail::pbh_modes(Eigen::MatrixXd(A.transpose()), Eigen::MatrixXd(C.transpose()),
+                             false);
 }
 
 /// Detectability margin of (A, C): stabilisability margin of (A^T, C^T).
@@ -267,8 +299,8 @@ PbhMode detectability_margin(const Eigen::MatrixBase<DA>& A, const Eigen::Matrix
   validate::square(A, "A");
   validate::require(C.cols() == A.rows() && C.rows() >= 1, "C",
                     "must have as many columns as A and at least one row");
-  return detail::pbh_weakest(Eigen::MatrixXd(A.transpose()), Eigen::MatrixXd(C.transpose()),
-                             detail::UnstableOrAxisModes{});
+  return detail::pbh_modes(Eigen::MatrixXd(A.transpose()), Eigen::MatrixXd(C.transpose()),
+                             true);
 }
 
 /// True when every mode of (A, B) has PBH margin > pbh_tolerance.

@@ -19,6 +19,7 @@
 
 #include <Eigen/Core>
 
+#include "dobc/core/config.hpp"
 #include "dobc/core/error.hpp"
 #include "dobc/core/validate.hpp"
 #include "dobc/design/ackermann.hpp"
@@ -74,7 +75,8 @@ namespace detail {
 /// poles, as in bandwidth tuning, are fine), verified on the characteristic polynomial -- an
 /// eigenvalue solver is too inaccurate for clustered poles (a triple root moves by
 /// ~eps^(1/3)). Throws naming "(Abar, Cbar)" when the pair is not observable or the check fails.
-template <int = 0>
+#if DOBC_DESIGN_DEFINITIONS
+DOBC_KERNEL
 Eigen::MatrixXd geso_gain_single_output(const Eigen::MatrixXd& Abar, const Eigen::MatrixXd& Cbar,
                                         const Eigen::VectorXcd& p) {
   Eigen::VectorXd L;
@@ -99,6 +101,11 @@ Eigen::MatrixXd geso_gain_single_output(const Eigen::MatrixXd& Abar, const Eigen
                         std::to_string(worst) + ")");
   return L;
 }
+#else
+DOBC_KERNEL
+Eigen::MatrixXd geso_gain_single_output(const Eigen::MatrixXd& Abar, const Eigen::MatrixXd& Cbar,
+                                        const Eigen::VectorXcd& p);
+#endif
 }  // namespace detail
 
 template <class DA, class DBd, class DC, class DP>

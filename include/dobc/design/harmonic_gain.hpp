@@ -18,6 +18,7 @@
 #include <Eigen/LU>
 
 #include "dobc/core/error.hpp"
+#include "dobc/core/config.hpp"
 #include "dobc/core/validate.hpp"
 #include "dobc/design/care.hpp"
 
@@ -29,23 +30,12 @@ struct HarmonicGainDesign {
   Eigen::MatrixXd K, P, A_bar;
 };
 
-/// Theorem 3.2 gain design (see the file documentation): K = P^{-1} C^T (3.28) with P > 0
-/// satisfying A^T P + P A - 2 α0 C^T C = -P Q P < 0 (3.27). Throws naming `A`, `C`, `alpha0`,
-/// `Q` (must be symmetric positive definite) or `(A, C)` (not detectable).
-/// @param A      the exosystem matrix, Ns x Ns, finite
-/// @param C      the exosystem output matrix, Nd x Ns, finite
-/// @param alpha0 the lower bound α0 > 0 of α(x)
-/// @param Q      the margin of (3.27), Ns x Ns, symmetric positive definite
-/// @return K, P and Ā
-/// @throws dobc::invalid_argument naming "A" (not square, not finite), "C" (not finite, wrong
-///         number of columns), "alpha0" (not finite and > 0), "Q" (wrong size, not finite, not
-///         symmetric, not positive definite) or "(A, C)" (no stabilising solution of the dual
-///         Riccati equation)
-template <class DA, class DC, class DQ>
-HarmonicGainDesign design_harmonic_gain(const Eigen::MatrixBase<DA>& A,
-                                        const Eigen::MatrixBase<DC>& C, double alpha0,
-                                        const Eigen::MatrixBase<DQ>& Q) {
-  const Eigen::MatrixXd Am = A, Cm = C, Qm = Q;
+namespace detail {
+/// design_harmonic_gain()'s kernel, in dynamic size (dobc/core/config.hpp).
+#if DOBC_DESIGN_DEFINITIONS
+DOBC_KERNEL
+HarmonicGainDesign design_harmonic_gain(const Eigen::MatrixXd& Am, const Eigen::MatrixXd& Cm,
+                                        double alpha0, const Eigen::MatrixXd& Qm) {
   validate::square(Am, "A");
   validate::finite(Am, "A");
   validate::finite(Cm, "C");
@@ -71,6 +61,32 @@ HarmonicGainDesign design_harmonic_gain(const Eigen::MatrixBase<DA>& A,
   d.P = X.inverse();
   d.A_bar = Am - alpha0 * d.K * Cm;
   return d;
+}
+#else
+DOBC_KERNEL
+HarmonicGainDesign design_harmonic_gain(const Eigen::MatrixXd& Am, const Eigen::MatrixXd& Cm,
+                                        double alpha0, const Eigen::MatrixXd& Qm);
+#endif
+}  // namespace detail
+
+/// Theorem 3.2 gain design (see the file documentation): K = P^{-1} C^T (3.28) with P > 0
+/// satisfying A^T P + P A - 2 α0 C^T C = -P Q P < 0 (3.27). Throws naming `A`, `C`, `alpha0`,
+/// `Q` (must be symmetric positive definite) or `(A, C)` (not detectable).
+/// @param A      the exosystem matrix, Ns x Ns, finite
+/// @param C      the exosystem output matrix, Nd x Ns, finite
+/// @param alpha0 the lower bound α0 > 0 of α(x)
+/// @param Q      the margin of (3.27), Ns x Ns, symmetric positive definite
+/// @return K, P and Ā
+/// @throws dobc::invalid_argument naming "A" (not square, not finite), "C" (not finite, wrong
+///         number of columns), "alpha0" (not finite and > 0), "Q" (wrong size, not finite, not
+///         symmetric, not positive definite) or "(A, C)" (no stabilising solution of the dual
+///         Riccati equation)
+template <class DA, class DC, class DQ>
+HarmonicGainDesign design_harmonic_gain(const Eigen::MatrixBase<DA>& A,
+                                        const Eigen::MatrixBase<DC>& C, double alpha0,
+                                        const Eigen::MatrixBase<DQ>& Q) {
+  return detail::design_harmonic_gain(Eigen::MatrixXd(A), Eigen::MatrixXd(C), alpha0,
+                                      Eigen::MatrixXd(Q));
 }
 
 }  // namespace design

@@ -30,6 +30,7 @@
 #include <Eigen/Eigenvalues>
 #include <Eigen/QR>
 
+#include "dobc/core/config.hpp"
 #include "dobc/core/validate.hpp"
 #include "dobc/design/care.hpp"
 
@@ -54,6 +55,48 @@ Eigen::MatrixXd book_gain(const Eigen::MatrixBase<D>& K) {
   return -Eigen::MatrixXd(K);
 }
 
+namespace detail {
+/// lqr()'s kernel, in dynamic size for every size (dobc/core/config.hpp).
+#if DOBC_DESIGN_DEFINITIONS
+DOBC_KERNEL
+LqrResult lqr_solve(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, const Eigen::MatrixXd& Q,
+                    const Eigen::MatrixXd& R) {
+  LqrResult r;
+  r.P = care_solve(A, B, Q, R, 4);
+  const Eigen::MatrixXd Rs = 0.5 * (R + R.transpose());
+  r.K = Rs.ldlt().solve(Eigen::MatrixXd(B.transpose() * r.P));
+  r.poles = validate::detail::eigenvalues(Eigen::MatrixXd(A - B * r.K));
+  return r;
+}
+#else
+DOBC_KERNEL
+LqrResult lqr_solve(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, const Eigen::MatrixXd& Q,
+                    const Eigen::MatrixXd& R);
+#endif
+
+/// augment_with_integral()'s rank test of [A B; C 0] (dynamic size; dobc/core/config.hpp):
+/// throws naming "(A, B, C)" when it is rank deficient.
+#if DOBC_DESIGN_DEFINITIONS
+DOBC_KERNEL
+void require_integral_rank(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
+                           const Eigen::MatrixXd& C) {
+  const Eigen::Index n = A.rows(), m = B.cols(), p = C.rows();
+  Eigen::MatrixXd M = Eigen::MatrixXd::Zero(n + p, n + m);
+  M << A, B, C, Eigen::MatrixXd::Zero(p, m);
+  Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(M);
+  qr.setThreshold(1e-12);
+  if (qr.rank() < n + p)
+    validate::fail("(A, B, C)",
+                   "[A B; C 0] is rank deficient (a transmission zero at s = 0, or more outputs "
+                   "than inputs): the integral-augmented system is not stabilisable");
+}
+#else
+DOBC_KERNEL
+void require_integral_rank(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
+                           const Eigen::MatrixXd& C);
+#endif
+}  // namespace detail
+
 /// Continuous LQR: K = R^-1 B^T P for u = -K x (book: Kx = -K). Errors as `care`.
 /// @param A the state matrix, n x n
 /// @param B the input matrix, n x m
@@ -65,13 +108,8 @@ Eigen::MatrixXd book_gain(const Eigen::MatrixBase<D>& K) {
 template <class DA, class DB, class DQ, class DR>
 LqrResult lqr(const Eigen::MatrixBase<DA>& A, const Eigen::MatrixBase<DB>& B,
               const Eigen::MatrixBase<DQ>& Q, const Eigen::MatrixBase<DR>& R) {
-  LqrResult r;
-  r.P = care(A, B, Q, R);
-  const Eigen::MatrixXd Rs = 0.5 * (Eigen::MatrixXd(R) + Eigen::MatrixXd(R).transpose());
-  r.K = Rs.ldlt().solve(Eigen::MatrixXd(B.transpose() * r.P));
-  Eigen::EigenSolver<Eigen::MatrixXd> es(Eigen::MatrixXd(A - B * r.K), false);
-  r.poles = es.eigenvalues();
-  return r;
+  return detail::lqr_solve(Eigen::MatrixXd(A), Eigen::MatrixXd(B), Eigen::MatrixXd(Q),
+                           Eigen::MatrixXd(R));
 }
 
 /// The system augmented with the output integral: Aa = [A 0; C 0], Ba = [B; 0].
@@ -110,14 +148,7 @@ IntegralAugmented augment_with_integral(const Eigen::MatrixBase<DA>& A,
   s.A.bottomLeftCorner(p, n) = C;
   s.B = Eigen::MatrixXd::Zero(n + p, m);
   s.B.topRows(n) = B;
-  Eigen::MatrixXd M = Eigen::MatrixXd::Zero(n + p, n + m);
-  M << A, B, C, Eigen::MatrixXd::Zero(p, m);
-  Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(M);
-  qr.setThreshold(1e-12);
-  if (qr.rank() < n + p)
-    validate::fail("(A, B, C)",
-                   "[A B; C 0] is rank deficient (a transmission zero at s = 0, or more outputs "
-                   "than inputs): the integral-augmented system is not stabilisable");
+  detail::require_integral_rank(Eigen::MatrixXd(A), Eigen::MatrixXd(B), Eigen::MatrixXd(C));
   return s;
 }
 

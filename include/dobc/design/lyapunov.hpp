@@ -25,6 +25,7 @@
 #include <Eigen/Core>
 #include <Eigen/Eigenvalues>
 
+#include "dobc/core/config.hpp"
 #include "dobc/core/validate.hpp"
 
 namespace dobc {
@@ -33,7 +34,8 @@ namespace design {
 namespace detail {
 /// Bartels-Stewart without validation. Returns false if a diagonal pivot vanishes (the
 /// equation is singular); `X` is then unspecified.
-template <int = 0>
+#if DOBC_DESIGN_DEFINITIONS
+DOBC_KERNEL
 bool sylvester_unchecked(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
                          const Eigen::MatrixXd& C, Eigen::MatrixXd& X) {
   using CM = Eigen::MatrixXcd;
@@ -65,15 +67,26 @@ bool sylvester_unchecked(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
   X = (sa.matrixU() * Y * sb.matrixU().adjoint()).real();
   return validate::all_finite(X);
 }
+#else
+DOBC_KERNEL
+bool sylvester_unchecked(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
+                         const Eigen::MatrixXd& C, Eigen::MatrixXd& X);
+#endif
 
 /// Solves A^T X + X A + Q = 0 without validation (used by the CARE refinement).
-template <int = 0>
+#if DOBC_DESIGN_DEFINITIONS
+DOBC_KERNEL
 bool lyapunov_unchecked(const Eigen::MatrixXd& A, const Eigen::MatrixXd& Q,
                         Eigen::MatrixXd& X) {
   const bool ok = sylvester_unchecked(A.transpose(), A, -Q, X);
   if (ok && (Q - Q.transpose()).cwiseAbs().maxCoeff() == 0.0) X = 0.5 * (X + X.transpose()).eval();
   return ok;
 }
+#else
+DOBC_KERNEL
+bool lyapunov_unchecked(const Eigen::MatrixXd& A, const Eigen::MatrixXd& Q,
+                        Eigen::MatrixXd& X);
+#endif
 }  // namespace detail
 
 /// Solves the Sylvester equation @f$A X + X B = C@f$ (A n x n, B m x m, C n x m).

@@ -43,6 +43,7 @@
 #include <Eigen/QR>
 #include <Eigen/SVD>
 
+#include "dobc/core/config.hpp"
 #include "dobc/core/validate.hpp"
 #include "dobc/design/ackermann.hpp"
 #include "dobc/design/controllability.hpp"
@@ -50,6 +51,23 @@
 
 namespace dobc {
 namespace design {
+
+namespace detail {
+/// sigma_1 / sigma_n of W (n >= 1; +infinity when sigma_n = 0): controllability_condition()'s
+/// kernel, in dynamic size (dobc/core/config.hpp).
+#if DOBC_DESIGN_DEFINITIONS
+DOBC_KERNEL
+double rank_n_condition(const Eigen::MatrixXd& W, Eigen::Index n) {
+  Eigen::JacobiSVD<Eigen::MatrixXd> svd(W);
+  const double smin = svd.singularValues()(n - 1);
+  if (!(smin > 0.0)) return std::numeric_limits<double>::infinity();
+  return svd.singularValues()(0) / smin;
+}
+#else
+DOBC_KERNEL
+double rank_n_condition(const Eigen::MatrixXd& W, Eigen::Index n);
+#endif
+}  // namespace detail
 
 /// Controllability matrix [B, AB, ..., A^(n-1) B] (n x n m).
 /// @param A the state matrix, n x n
@@ -84,15 +102,13 @@ double controllability_condition(const Eigen::MatrixBase<DA>& A, const Eigen::Ma
   const Eigen::MatrixXd W = controllability_matrix(A, B);
   const Eigen::Index n = A.rows();
   if (n == 0) return 1.0;
-  Eigen::JacobiSVD<Eigen::MatrixXd> svd(W);
-  const double smin = svd.singularValues()(n - 1);
-  if (!(smin > 0.0)) return std::numeric_limits<double>::infinity();
-  return svd.singularValues()(0) / smin;
+  return detail::rank_n_condition(W, n);
 }
 
 namespace detail {
 /// Real block-diagonal matrix with the given eigenvalues (conjugate pairs -> 2x2 blocks).
-template <int = 0>
+#if DOBC_DESIGN_DEFINITIONS
+DOBC_KERNEL
 Eigen::MatrixXd real_pole_matrix(const Eigen::VectorXcd& p) {
   const Eigen::Index n = p.size();
   Eigen::MatrixXd L = Eigen::MatrixXd::Zero(n, n);
@@ -124,6 +140,10 @@ Eigen::MatrixXd real_pole_matrix(const Eigen::VectorXcd& p) {
   }
   return L;
 }
+#else
+DOBC_KERNEL
+Eigen::MatrixXd real_pole_matrix(const Eigen::VectorXcd& p);
+#endif
 
 /// Converts the poles argument (real or complex Eigen column) to complex.
 template <class DP>
@@ -139,7 +159,8 @@ Eigen::VectorXcd poles_as_complex(const Eigen::MatrixBase<DP>& poles_) {
 
 /// Poles ordered as the eigenvector iteration needs them: conjugate pairs adjacent (Im > 0
 /// first), exact conjugates enforced. Returns the partner index of each entry (itself if real).
-template <int = 0>
+#if DOBC_DESIGN_DEFINITIONS
+DOBC_KERNEL
 std::vector<Eigen::Index> pair_poles(Eigen::VectorXcd& p) {
   const Eigen::Index n = p.size();
   const double scale = std::max(1.0, p.cwiseAbs().maxCoeff());
@@ -174,12 +195,17 @@ std::vector<Eigen::Index> pair_poles(Eigen::VectorXcd& p) {
     }
   return partner;
 }
+#else
+DOBC_KERNEL
+std::vector<Eigen::Index> pair_poles(Eigen::VectorXcd& p);
+#endif
 
 /// Real orthonormal basis (n x 1 for a real pole j, n x 2 for a complex pair) of the
 /// complement of the span of the eigenvector columns other than j and its conjugate partner
 /// (that span is closed under conjugation, so its complement has a real basis): the real
 /// representation of the other columns (Re, Im of one member of each pair), then a real QR.
-template <int = 0>
+#if DOBC_DESIGN_DEFINITIONS
+DOBC_KERNEL
 Eigen::MatrixXd complement_of_others(const Eigen::MatrixXcd& X, const Eigen::VectorXcd& p,
                                      Eigen::Index j, Eigen::Index pj) {
   const Eigen::Index n = X.rows();
@@ -199,6 +225,11 @@ Eigen::MatrixXd complement_of_others(const Eigen::MatrixXcd& X, const Eigen::Vec
   const Eigen::MatrixXd Qf = qr.householderQ();
   return Qf.rightCols(d);
 }
+#else
+DOBC_KERNEL
+Eigen::MatrixXd complement_of_others(const Eigen::MatrixXcd& X, const Eigen::VectorXcd& p,
+                                     Eigen::Index j, Eigen::Index pj);
+#endif
 
 /// The placement itself, after validation and the controllability test. `pair` names the
 /// pair in errors ("(A, B)" or "(A, C)").
@@ -212,7 +243,8 @@ Eigen::MatrixXd complement_of_others(const Eigen::MatrixXcd& X, const Eigen::Vec
 /// (tests/test_design_scipy_place.cpp grades it on SciPy's own cases).
 // (templates only so that the heavy Eigen instantiations are paid by translation units that
 // call `place`, not by every one that includes this header)
-template <int = 0>
+#if DOBC_DESIGN_DEFINITIONS
+DOBC_KERNEL
 Eigen::MatrixXd refine_placement(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
                                         const Eigen::MatrixXd& K0, const Eigen::VectorXcd& p) {
   using L = long double;
@@ -293,8 +325,14 @@ Eigen::MatrixXd refine_placement(const Eigen::MatrixXd& A, const Eigen::MatrixXd
   }
   return K;
 }
+#else
+DOBC_KERNEL
+Eigen::MatrixXd refine_placement(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
+                                        const Eigen::MatrixXd& K0, const Eigen::VectorXcd& p);
+#endif
 
-template <int = 0>
+#if DOBC_DESIGN_DEFINITIONS
+DOBC_KERNEL
 Eigen::MatrixXd place_unchecked(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
                                        Eigen::VectorXcd p, const std::string& pair) {
   using C = std::complex<double>;
@@ -454,8 +492,14 @@ Eigen::MatrixXd place_unchecked(const Eigen::MatrixXd& A, const Eigen::MatrixXd&
   }
   return K;
 }
+#else
+DOBC_KERNEL
+Eigen::MatrixXd place_unchecked(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
+                                       Eigen::VectorXcd p, const std::string& pair);
+#endif
 
-template <int = 0>
+#if DOBC_DESIGN_DEFINITIONS
+DOBC_KERNEL
 void validate_place(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
                     const Eigen::VectorXcd& poles, const std::string& bname) {
   validate::square(A, "A");
@@ -465,6 +509,11 @@ void validate_place(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
   validate::require(poles.size() == A.rows(), "poles", "must have as many entries as A has rows");
   poly_from_roots(poles);  // validates conjugate pairs and finiteness (names `roots`)
 }
+#else
+DOBC_KERNEL
+void validate_place(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
+                    const Eigen::VectorXcd& poles, const std::string& bname);
+#endif
 }  // namespace detail
 
 /// Gain K (m x n) such that the eigenvalues of A - B K are `poles` (u = -K x; book: Kx = -K).

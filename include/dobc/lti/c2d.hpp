@@ -25,6 +25,7 @@
 
 #include <cmath>
 
+#include "dobc/core/config.hpp"
 #include "dobc/core/validate.hpp"
 #include "dobc/lti/c2d_hold.hpp"
 #include "dobc/lti/state_space.hpp"
@@ -43,6 +44,48 @@ namespace detail {
 constexpr int sum_size(int a, int b) {
   return (a == Eigen::Dynamic || b == Eigen::Dynamic) ? Eigen::Dynamic : a + b;
 }
+
+/// exp([A B; 0 0] Ts) (Van Loan) for c2d_zoh: A n x n, B n x m, both finite, n >= 1, Ts > 0
+/// (checked by the caller); throws as bounded_exp naming "Ts".
+#if DOBC_DESIGN_DEFINITIONS
+DOBC_KERNEL
+Eigen::MatrixXd zoh_exponential(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, double Ts) {
+  const Eigen::Index n = A.rows(), m = B.cols();
+  Eigen::MatrixXd M = Eigen::MatrixXd::Zero(n + m, n + m);
+  M.topLeftCorner(n, n) = A * Ts;
+  M.topRightCorner(n, m) = B * Ts;
+  return bounded_exp(M, "Ts");
+}
+#else
+DOBC_KERNEL
+Eigen::MatrixXd zoh_exponential(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, double Ts);
+#endif
+
+/// The Tustin map of (A, B, C, D) with M = I - alpha A (see the file comment); throws naming
+/// "Ts" when M is singular. A n x n with n >= 1.
+#if DOBC_DESIGN_DEFINITIONS
+DOBC_KERNEL
+void tustin(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, const Eigen::MatrixXd& C,
+            const Eigen::MatrixXd& D, double alpha, Eigen::MatrixXd& Ad, Eigen::MatrixXd& Bd,
+            Eigen::MatrixXd& Cd, Eigen::MatrixXd& Dd) {
+  const Eigen::Index n = A.rows();
+  const Eigen::MatrixXd I = Eigen::MatrixXd::Identity(n, n);
+  const Eigen::MatrixXd M = I - alpha * A;
+  Eigen::PartialPivLU<Eigen::MatrixXd> lu(M);
+  validate::require(lu.rcond() > 16.0 * Eigen::NumTraits<double>::epsilon(), "Ts",
+                    "I - (Ts/2) A is singular (A has the eigenvalue 2/Ts): Tustin is undefined");
+  const Eigen::MatrixXd Minv = lu.solve(I);
+  Ad.noalias() = Minv * (I + alpha * A);
+  Bd.noalias() = (2.0 * alpha) * (Minv * B);
+  Cd.noalias() = C * Minv;
+  Dd.noalias() = D + alpha * (C * (Minv * B));
+}
+#else
+DOBC_KERNEL
+void tustin(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, const Eigen::MatrixXd& C,
+            const Eigen::MatrixXd& D, double alpha, Eigen::MatrixXd& Ad, Eigen::MatrixXd& Bd,
+            Eigen::MatrixXd& Cd, Eigen::MatrixXd& Dd);
+#endif
 }  // namespace detail
 
 /// Zero-order-hold discretisation of (A, B): returns {Ad, Bd} (see the file comment).
@@ -76,12 +119,8 @@ DiscreteAB<DA::RowsAtCompileTime, DB::ColsAtCompileTime> c2d_zoh(const Eigen::Ma
   out.Ad.resize(n, n);
   out.Bd.resize(n, m);
   if (n == 0) return out;
-  constexpr int Nb = detail::sum_size(Nx, Nu);
-  using Block = Eigen::Matrix<double, Nb, Nb>;
-  Block M = Block::Zero(n + m, n + m);
-  M.topLeftCorner(n, n) = A * Ts;
-  M.topRightCorner(n, m) = B * Ts;
-  const Block E = detail::bounded_exp(Block(M), "Ts");
+  // one dynamic-size exponential for every size (dobc/core/config.hpp)
+  const Eigen::MatrixXd E = detail::zoh_exponential(Eigen::MatrixXd(A), Eigen::MatrixXd(B), Ts);
   out.Ad = E.topLeftCorner(n, n);
   out.Bd = E.topRightCorner(n, m);
   return out;
@@ -125,20 +164,16 @@ StateSpace<Nx, Nu, Ny> c2d_tustin(const StateSpace<Nx, Nu, Ny>& ss, double Ts,
     validate::require(prewarp_w * Ts < pi, "prewarp_w", "must be below the Nyquist frequency pi/Ts");
     alpha = std::tan(0.5 * prewarp_w * Ts) / prewarp_w;
   }
-  using MA = typename StateSpace<Nx, Nu, Ny>::MatrixA;
   const Eigen::Index n = ss.nx();
   StateSpace<Nx, Nu, Ny> d = ss;
   if (n == 0) return d;
-  const MA I = MA::Identity(n, n);
-  const MA M = I - alpha * ss.A;
-  Eigen::PartialPivLU<MA> lu(M);
-  validate::require(lu.rcond() > 16.0 * Eigen::NumTraits<double>::epsilon(), "Ts",
-                    "I - (Ts/2) A is singular (A has the eigenvalue 2/Ts): Tustin is undefined");
-  const MA Minv = lu.solve(I);
-  d.A.noalias() = Minv * (I + alpha * ss.A);
-  d.B.noalias() = (2.0 * alpha) * (Minv * ss.B);
-  d.C.noalias() = ss.C * Minv;
-  d.D.noalias() = ss.D + alpha * (ss.C * (Minv * ss.B));
+  Eigen::MatrixXd Ad, Bd, Cd, Dd;  // one dynamic-size kernel for every size
+  detail::tustin(Eigen::MatrixXd(ss.A), Eigen::MatrixXd(ss.B), Eigen::MatrixXd(ss.C),
+                 Eigen::MatrixXd(ss.D), alpha, Ad, Bd, Cd, Dd);
+  d.A = Ad;
+  d.B = Bd;
+  d.C = Cd;
+  d.D = Dd;
   return d;
 }
 

@@ -31,6 +31,7 @@
 #include <Eigen/Core>
 #include <unsupported/Eigen/MatrixFunctions>
 
+#include "dobc/core/config.hpp"
 #include "dobc/core/validate.hpp"
 
 namespace dobc {
@@ -43,12 +44,14 @@ namespace detail {
 /// 1e11; below the bound the relative error is about 2.4e-17 ||MT||_1, measured in
 /// tests/test_lti_c2d_hold.cpp), and an unstable A over a long Ts overflows: both throw naming
 /// `param`.
+/// In dynamic size for every size (one instantiation; a kernel of dobc/core/config.hpp).
 /// @param MT    square matrix, finite
 /// @param param name of the parameter that made it large (normally "Ts")
 /// @return exp(MT), finite
 /// @throws dobc::invalid_argument naming `param` when ||MT||_1 > 1e10 or exp(MT) is not finite
-template <class M>
-M bounded_exp(const M& MT, const char* param) {
+#if DOBC_DESIGN_DEFINITIONS
+DOBC_KERNEL
+Eigen::MatrixXd bounded_exp(const Eigen::MatrixXd& MT, const char* param) {
   const double norm = MT.size() == 0 ? 0.0 : MT.cwiseAbs().colwise().sum().maxCoeff();
   if (!(norm <= 1e10)) {
     std::ostringstream os;
@@ -56,10 +59,14 @@ M bounded_exp(const M& MT, const char* param) {
        << "(must be <= 1e10)";
     validate::fail(param, os.str());
   }
-  M E = MT.exp();
+  Eigen::MatrixXd E = MT.exp();
   if (!validate::all_finite(E)) validate::fail(param, "makes exp(A Ts) overflow (A unstable and Ts too long)");
   return E;
 }
+#else
+DOBC_KERNEL
+Eigen::MatrixXd bounded_exp(const Eigen::MatrixXd& MT, const char* param);
+#endif
 }  // namespace detail
 
 /// Result of c2d_hold(): @f$ x_k = \Phi x_{k-1} + \Gamma_u u_k + \Gamma_w w_{k-1} +
@@ -84,7 +91,8 @@ struct HoldDiscretization {
 /// @throws dobc::invalid_argument naming "Ts", "A", "Bu" or "Bw" (size, non-finite), or "Ts"
 ///         when the exponential is out of range (detail::bounded_exp) or a result is not finite
 ///         (so every returned matrix is finite: the sampled observers rely on it)
-template <int = 0>  // a template so that translation units that never call it do not compile it
+#if DOBC_DESIGN_DEFINITIONS
+DOBC_KERNEL  // a template so that translation units that never call it do not compile it
 HoldDiscretization c2d_hold(const Eigen::MatrixXd& A, const Eigen::MatrixXd& Bu,
                             const Eigen::MatrixXd& Bw, double Ts) {
   validate::positive(Ts, "Ts");
@@ -113,6 +121,11 @@ HoldDiscretization c2d_hold(const Eigen::MatrixXd& A, const Eigen::MatrixXd& Bu,
                     "gives a first-order-hold weight that is not finite");
   return h;
 }
+#else
+DOBC_KERNEL  // a template so that translation units that never call it do not compile it
+HoldDiscretization c2d_hold(const Eigen::MatrixXd& A, const Eigen::MatrixXd& Bu,
+                            const Eigen::MatrixXd& Bw, double Ts);
+#endif
 
 /// Result of c2d_zoh_delayed(): @f$ x_k = \Phi x_{k-1} + \Gamma_{early} u_{k-m-1} +
 /// \Gamma_{late} u_{k-m} @f$, with `m` whole samples of delay and `theta_frac` the rest.
@@ -132,7 +145,8 @@ struct DelayedZohDiscretization {
 /// @return Phi, Gamma_early, Gamma_late, m and theta_frac (see the file comment)
 /// @throws dobc::invalid_argument naming "Ts", "theta", "A" or "B" (size, non-finite), or "Ts"
 ///         when the exponential is out of range (detail::bounded_exp) or a result is not finite
-template <int = 0>
+#if DOBC_DESIGN_DEFINITIONS
+DOBC_KERNEL
 DelayedZohDiscretization c2d_zoh_delayed(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
                                          double Ts, double theta) {
   validate::positive(Ts, "Ts");
@@ -164,6 +178,11 @@ DelayedZohDiscretization c2d_zoh_delayed(const Eigen::MatrixXd& A, const Eigen::
   }
   return r;
 }
+#else
+DOBC_KERNEL
+DelayedZohDiscretization c2d_zoh_delayed(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
+                                         double Ts, double theta);
+#endif
 
 }  // namespace lti
 }  // namespace dobc

@@ -19,6 +19,7 @@
 #include <cmath>
 #include <complex>
 
+#include "dobc/core/config.hpp"
 #include "dobc/core/validate.hpp"
 #include "dobc/lti/state_space.hpp"
 #include "dobc/lti/transfer_function.hpp"
@@ -30,10 +31,37 @@ namespace lti {
 /// @param tf the transfer function
 /// @param w  frequency in rad/s
 /// @return G(j w) (Inf/NaN at a pole on the imaginary axis); never throws
-template <int = 0>
+#if DOBC_DESIGN_DEFINITIONS
+DOBC_KERNEL
 std::complex<double> freqresp(const TransferFunction& tf, double w) {
   return tf.evaluate(std::complex<double>(0.0, w));
 }
+#else
+DOBC_KERNEL
+std::complex<double> freqresp(const TransferFunction& tf, double w);
+#endif
+
+namespace detail {
+/// C (sI - A)^-1 B + D for nx >= 1, in dynamic size (evaluate()'s kernel; dobc/core/config.hpp).
+#if DOBC_DESIGN_DEFINITIONS
+DOBC_KERNEL
+Eigen::MatrixXcd evaluate_at(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
+                             const Eigen::MatrixXd& C, const Eigen::MatrixXd& D,
+                             std::complex<double> s) {
+  Eigen::MatrixXcd g = D.cast<std::complex<double>>();
+  Eigen::MatrixXcd m = -A.cast<std::complex<double>>();
+  m.diagonal().array() += s;
+  const Eigen::MatrixXcd x = m.partialPivLu().solve(B.cast<std::complex<double>>());
+  g.noalias() += C.cast<std::complex<double>>() * x;
+  return g;
+}
+#else
+DOBC_KERNEL
+Eigen::MatrixXcd evaluate_at(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
+                             const Eigen::MatrixXd& C, const Eigen::MatrixXd& D,
+                             std::complex<double> s);
+#endif
+}  // namespace detail
 
 /// C (sI - A)^{-1} B + D at a complex point, all inputs and outputs (ny x nu).
 /// @param ss the model (continuous, or sampled with s read as z)
@@ -41,14 +69,9 @@ std::complex<double> freqresp(const TransferFunction& tf, double w) {
 /// @return the ny x nu complex gain matrix (Inf/NaN if s is an eigenvalue of A); never throws
 template <int Nx, int Nu, int Ny>
 Eigen::MatrixXcd evaluate(const StateSpace<Nx, Nu, Ny>& ss, std::complex<double> s) {
-  const Eigen::Index n = ss.nx();
-  Eigen::MatrixXcd g = ss.D.template cast<std::complex<double>>();
-  if (n == 0) return g;
-  Eigen::MatrixXcd m = -ss.A.template cast<std::complex<double>>();
-  m.diagonal().array() += s;
-  const Eigen::MatrixXcd x = m.partialPivLu().solve(ss.B.template cast<std::complex<double>>());
-  g.noalias() += ss.C.template cast<std::complex<double>>() * x;
-  return g;
+  if (ss.nx() == 0) return ss.D.template cast<std::complex<double>>();
+  return detail::evaluate_at(Eigen::MatrixXd(ss.A), Eigen::MatrixXd(ss.B), Eigen::MatrixXd(ss.C),
+                             Eigen::MatrixXd(ss.D), s);
 }
 
 namespace detail {
@@ -122,7 +145,8 @@ inline void unwrap_deg(Eigen::VectorXd& p) {
 /// @param omegas frequencies in rad/s, finite and >= 0, increasing
 /// @return omega, magnitude (dB) and unwrapped phase (degrees)
 /// @throws dobc::invalid_argument naming "omegas"
-template <int = 0>
+#if DOBC_DESIGN_DEFINITIONS
+DOBC_KERNEL
 Bode bode(const TransferFunction& tf, const Eigen::VectorXd& omegas) {
   validate::finite(omegas, "omegas");
   validate::require((omegas.array() >= 0.0).all(), "omegas", "must be >= 0 (rad/s)");
@@ -140,6 +164,10 @@ Bode bode(const TransferFunction& tf, const Eigen::VectorXd& omegas) {
   b.phase_deg.array() -= omegas.array() * (tf.delay * 180.0 / 3.14159265358979323846);
   return b;
 }
+#else
+DOBC_KERNEL
+Bode bode(const TransferFunction& tf, const Eigen::VectorXd& omegas);
+#endif
 
 /// Bode data of a SISO state-space model (phase unwrapped along `omegas`).
 /// @param ss     a SISO model

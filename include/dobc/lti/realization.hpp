@@ -30,6 +30,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "dobc/core/config.hpp"
 #include "dobc/core/validate.hpp"
 #include "dobc/lti/state_space.hpp"
 #include "dobc/lti/transfer_function.hpp"
@@ -38,7 +39,8 @@ namespace dobc {
 namespace lti {
 
 namespace detail {
-template <int = 0>
+#if DOBC_DESIGN_DEFINITIONS
+DOBC_KERNEL
 void check_realizable(const TransferFunction& tf) {
   tf.validate();
   validate::require(tf.delay == 0.0, "tf.delay",
@@ -51,6 +53,10 @@ void check_realizable(const TransferFunction& tf) {
     validate::fail("tf", os.str());
   }
 }
+#else
+DOBC_KERNEL
+void check_realizable(const TransferFunction& tf);
+#endif
 
 template <class SS>
 void fill_canonical(const TransferFunction& tf, SS& ss) {

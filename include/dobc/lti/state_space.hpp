@@ -15,10 +15,39 @@
 
 #include <limits>
 
+#include "dobc/core/config.hpp"
 #include "dobc/core/validate.hpp"
 
 namespace dobc {
 namespace lti {
+
+namespace detail {
+/// The DC gain D - C A^-1 B (continuous) or D + C (I - A)^-1 B (discrete) of a model with
+/// nx >= 1, in dynamic size (StateSpace::dc_gain's kernel; dobc/core/config.hpp). Throws naming
+/// "A" when A (or I - A) is singular.
+#if DOBC_DESIGN_DEFINITIONS
+DOBC_KERNEL
+Eigen::MatrixXd dc_gain_solve(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
+                              const Eigen::MatrixXd& C, const Eigen::MatrixXd& D, bool discrete) {
+  const Eigen::Index n = A.rows();
+  const Eigen::MatrixXd M = discrete ? Eigen::MatrixXd(Eigen::MatrixXd::Identity(n, n) - A) : A;
+  Eigen::PartialPivLU<Eigen::MatrixXd> lu(M);
+  validate::require(lu.rcond() > 16.0 * Eigen::NumTraits<double>::epsilon(), "A",
+                    discrete ? "has an eigenvalue at z = 1: the discrete DC gain is not finite"
+                             : "is singular (pole at s = 0): the DC gain is not finite");
+  Eigen::MatrixXd g = D;
+  if (discrete)
+    g.noalias() += C * lu.solve(B);
+  else
+    g.noalias() -= C * lu.solve(B);
+  return g;
+}
+#else
+DOBC_KERNEL
+Eigen::MatrixXd dc_gain_solve(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
+                              const Eigen::MatrixXd& C, const Eigen::MatrixXd& D, bool discrete);
+#endif
+}  // namespace detail
 
 /// The quadruple (A, B, C, D) of an LTI system with `Nx` states, `Nu` inputs and `Ny` outputs.
 /// Members are public (a plain value type); construct through the validating constructor (or
@@ -114,14 +143,9 @@ struct StateSpace {
   /// @throws dobc::invalid_argument naming "A" if A is singular (a pole at s = 0: the DC gain
   ///         is infinite or undefined)
   MatrixD dc_gain() const {
-    using Mx = Eigen::Matrix<double, Nx, Nx>;
     if (nx() == 0) return D;
-    Eigen::PartialPivLU<Mx> lu(A);
-    validate::require(lu.rcond() > 16.0 * Eigen::NumTraits<double>::epsilon(), "A",
-                      "is singular (pole at s = 0): the DC gain is not finite");
-    MatrixD g = D;
-    g.noalias() -= C * lu.solve(B);
-    return g;
+    return MatrixD(detail::dc_gain_solve(Eigen::MatrixXd(A), Eigen::MatrixXd(B),
+                                         Eigen::MatrixXd(C), Eigen::MatrixXd(D), false));
   }
 
   /// Steady-state gain of the discrete-time system (when (A, B, C, D) is a sampled model)
@@ -129,23 +153,16 @@ struct StateSpace {
   /// @return G(1), ny x nu (D when there are no states)
   /// @throws dobc::invalid_argument naming "A" if I - A is singular (a pole at z = 1)
   MatrixD dc_gain_discrete() const {
-    using Mx = Eigen::Matrix<double, Nx, Nx>;
     if (nx() == 0) return D;
-    const Mx ima = Mx::Identity(nx(), nx()) - A;
-    Eigen::PartialPivLU<Mx> lu(ima);
-    validate::require(lu.rcond() > 16.0 * Eigen::NumTraits<double>::epsilon(), "A",
-                      "has an eigenvalue at z = 1: the discrete DC gain is not finite");
-    MatrixD g = D;
-    g.noalias() += C * lu.solve(B);
-    return g;
+    return MatrixD(detail::dc_gain_solve(Eigen::MatrixXd(A), Eigen::MatrixXd(B),
+                                         Eigen::MatrixXd(C), Eigen::MatrixXd(D), true));
   }
 
   /// Eigenvalues of A (the poles, including uncontrollable/unobservable modes).
   /// @return nx complex eigenvalues (empty without states); never throws
   Eigen::VectorXcd poles() const {
     if (nx() == 0) return Eigen::VectorXcd(0);
-    Eigen::EigenSolver<Eigen::MatrixXd> es(Eigen::MatrixXd(A), false);
-    return es.eigenvalues();
+    return validate::detail::eigenvalues(Eigen::MatrixXd(A));
   }
 
   /// Continuous-time asymptotic stability: every eigenvalue of A has a real part < 0

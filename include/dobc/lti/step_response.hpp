@@ -23,6 +23,7 @@
 
 #include <Eigen/Core>
 
+#include "dobc/core/config.hpp"
 #include "dobc/core/validate.hpp"
 #include "dobc/lti/c2d.hpp"
 #include "dobc/lti/realization.hpp"
@@ -37,7 +38,8 @@ namespace lti {
 /// @param N  model horizon, number of coefficients (1..100000)
 /// @return a (N entries), a(i - 1) = y(i Ts)
 /// @throws dobc::invalid_argument naming "Ts", "N", "tf" (improper) or "num"/"den"/"delay"
-template <int = 0>
+#if DOBC_DESIGN_DEFINITIONS
+DOBC_KERNEL
 Eigen::VectorXd step_response(const TransferFunction& g, double Ts, int N) {
   g.validate();
   validate::positive(Ts, "Ts");
@@ -65,6 +67,10 @@ Eigen::VectorXd step_response(const TransferFunction& g, double Ts, int N) {
   }
   return a;
 }
+#else
+DOBC_KERNEL
+Eigen::VectorXd step_response(const TransferFunction& g, double Ts, int N);
+#endif
 
 /// A sampled step-response model of an ny x nu process: coefficient matrices a_1..a_N
 /// (ny x nu), the last one held for every later instant.
@@ -92,7 +98,8 @@ struct StepResponseModel {
 /// @param N  model horizon (1..100000)
 /// @return the model
 /// @throws dobc::invalid_argument naming "G" (empty or ragged), or as step_response()
-template <int = 0>
+#if DOBC_DESIGN_DEFINITIONS
+DOBC_KERNEL
 StepResponseModel step_response_model(const std::vector<std::vector<TransferFunction>>& G,
                                       double Ts, int N) {
   validate::require(!G.empty() && !G[0].empty(), "G", "must have at least one row and column");
@@ -109,6 +116,11 @@ StepResponseModel step_response_model(const std::vector<std::vector<TransferFunc
     }
   return m;
 }
+#else
+DOBC_KERNEL
+StepResponseModel step_response_model(const std::vector<std::vector<TransferFunction>>& G,
+                                      double Ts, int N);
+#endif
 
 /// The SISO model of one transfer function.
 /// @param g  the transfer function
@@ -116,10 +128,15 @@ StepResponseModel step_response_model(const std::vector<std::vector<TransferFunc
 /// @param N  model horizon
 /// @return the 1 x 1 model
 /// @throws as step_response()
-template <int = 0>
+#if DOBC_DESIGN_DEFINITIONS
+DOBC_KERNEL
 StepResponseModel step_response_model(const TransferFunction& g, double Ts, int N) {
   return step_response_model(std::vector<std::vector<TransferFunction>>{{g}}, Ts, N);
 }
+#else
+DOBC_KERNEL
+StepResponseModel step_response_model(const TransferFunction& g, double Ts, int N);
+#endif
 
 }  // namespace lti
 }  // namespace dobc

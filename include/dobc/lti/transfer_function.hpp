@@ -20,6 +20,7 @@
 #include <limits>
 #include <sstream>
 
+#include "dobc/core/config.hpp"
 #include "dobc/core/polynomial.hpp"
 #include "dobc/core/validate.hpp"
 

@@ -517,8 +517,7 @@ class LinearEso {
            std::to_string(got);
   }
   static double spectral_radius(const Matrix& M) {
-    Eigen::EigenSolver<Eigen::MatrixXd> es(Eigen::MatrixXd(M), false);
-    return es.eigenvalues().cwiseAbs().maxCoeff();
+    return validate::detail::eigenvalues(Eigen::MatrixXd(M)).cwiseAbs().maxCoeff();
   }
 
   void discretize_unchecked(double Ts) {
@@ -533,8 +532,7 @@ class LinearEso {
       if (omega_o_ > 0.0) {
         zroots.setConstant(std::exp(-omega_o_ * Ts));
       } else {
-        Eigen::EigenSolver<Eigen::MatrixXd> es(Eigen::MatrixXd(error_matrix()), false);
-        zroots = (es.eigenvalues() * Ts).array().exp();
+        zroots = (validate::detail::eigenvalues(Eigen::MatrixXd(error_matrix())) * Ts).array().exp();
       }
       // Placement in the time-scaled coordinates x_s = S x, S = diag(1, Ts, .., Ts^n), where
       // S Ad S^-1 has the Ts-independent entries 1/(j-i)! and C S^-1 = C: well conditioned for
