@@ -14,6 +14,7 @@ run(${CMAKE_COMMAND} -S ${SOURCE_DIR} -B ${BINARY_DIR}/dobc -G ${GENERATOR}
 if(EXISTS ${BINARY_DIR}/dobc/tests OR EXISTS ${BINARY_DIR}/dobc/docs/snippets)
   message(FATAL_ERROR "consumer check failed: -DBUILD_TESTING=OFF still configured dobc's tests")
 endif()
+run(${CMAKE_COMMAND} --build ${BINARY_DIR}/dobc)   # what the options switch on (header-only: nothing)
 run(${CMAKE_COMMAND} --install ${BINARY_DIR}/dobc)
 run(${CMAKE_COMMAND} -S ${SOURCE_DIR}/tests/consumer -B ${BINARY_DIR}/app -G ${GENERATOR}
     -DCMAKE_PREFIX_PATH=${prefix})
