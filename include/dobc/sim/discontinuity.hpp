@@ -25,6 +25,14 @@
 
 #include <Eigen/Core>
 
+/// The runner's probe (a second RK4 step for the monitor) is out of line and cold, so that the
+/// stepping loop with the check off is the loop without it.
+#if defined(__GNUC__) || defined(__clang__)
+#define DOBC_COLD_NOINLINE __attribute__((noinline, cold))
+#else
+#define DOBC_COLD_NOINLINE
+#endif
+
 namespace dobc {
 namespace detail {
 

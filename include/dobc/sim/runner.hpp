@@ -348,7 +348,7 @@ class Simulation {
     if (check) mon.emplace(s);
     S s_probe = check ? s : S();
     StepScratch<S> probe_scratch = check ? StepScratch<S>(s) : StepScratch<S>();
-    auto probe = [&](double ta, double tb) {
+    auto probe = [&](double ta, double tb) DOBC_COLD_NOINLINE {
       auto fm = [&](double tau, const S& st, S& ds) { rhs(tau, st, ds); mon->record(tau, ds); };
       s_probe = s;
       detail::advance<Rk4>(fm, ta, tb, s_probe, hk, probe_scratch, bp);
@@ -502,7 +502,7 @@ class Simulation {
     if (check) mon.emplace(x);
     X x_probe = check ? x : X();
     StepScratch<X> probe_scratch = check ? StepScratch<X>(x) : StepScratch<X>();
-    auto probe = [&](double ta, double tb) {
+    auto probe = [&](double ta, double tb) DOBC_COLD_NOINLINE {
       auto fm = [&](double tau, const X& xx, X& dx) { rhs(tau, xx, dx); mon->record(tau, dx); };
       x_probe = x;
       detail::advance<Rk4>(fm, ta, tb, x_probe, h, probe_scratch, bp);
