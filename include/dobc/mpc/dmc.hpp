@@ -523,8 +523,8 @@ class Dmc {
   void shift_history(long m, const Input& u_applied) noexcept {
     const Eigen::Index np = past_.size();
     const Eigen::Index sh = std::min<Eigen::Index>(np, static_cast<Eigen::Index>(m) * nu_);
-    for (Eigen::Index k = np - 1; k >= sh; --k) past_next_(k) = past_(k - sh);
-    for (Eigen::Index k = 0; k < sh; ++k) past_next_(k) = 0.0;
+    std::copy(past_.data(), past_.data() + (np - sh), past_next_.data() + sh);  // memmove
+    std::fill(past_next_.data(), past_next_.data() + sh, 0.0);
     const Eigen::Index at = static_cast<Eigen::Index>(m - 1) * nu_;
     if (at + nu_ <= np)
       for (Eigen::Index c = 0; c < nu_; ++c) past_next_(at + c) = u_applied(c) - u_last_(c);
