@@ -17,6 +17,7 @@
 //    by hand; F^+ with F = [0; 1]; non-finite data; allocation; parameter validation.
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include <Eigen/Core>
 
@@ -198,6 +199,48 @@ int main() {
     CHECK(g.count() == 0);
     CHECK(dz.allFinite());
     CHECK(obs.w_derivative_estimate(1).allFinite());
+  }
+  // ---- item 5 of issue 27: a stall is sub-stepped (h <= 1/error_rate()) ---------------------
+  {
+    // (4.40) at rest: x = (0.25, 0) with u = 0 and d = 1 (x2' = -4 x1 + d = 0), x held; the
+    // observer converged first (2 s of 1 ms samples), then stalls of 1 s, 10 s, 1000 s.
+    // error_rate = max λ_i L^{1/(l+1-i)} = 8 * 5^{1/4} = 11.96: sub-steps of at most 1/11.96 s.
+    // (The old step was one explicit-Euler step over the whole stall: dt times rates of order
+    // 12 at a unit error.) During a stall the estimate is as accurate as the differentiator at
+    // that sub-step (the layer ~ L h^l: 0.19, 0.28 and 0.012 measured for the three stalls),
+    // bounded; 1 s of 1 ms samples later it is back to the 1 ms layer (2e-7 measured).
+    auto obs0 = dobc::make_finite_time_do<2, 1, 1, 3>(F, kLambda, 5.0, f440);
+    CHECK_NEAR(obs0.error_rate(), 8.0 * std::pow(5.0, 0.25), 1e-12);
+    const V2 xr(0.25, 0.0);
+    obs0.initialize(xr);
+    for (int k = 0; k < 2000; ++k) obs0.step(1e-3, V1(0.0), xr);
+    CHECK_NEAR(obs0.disturbance_estimate()(0), 1.0, 1e-6);
+    for (double dt : {1.0, 10.0, 1000.0}) {
+      auto obs = obs0;
+      long allocs = 0;
+      dobc::StepStatus st;
+      {
+        dobc_test::AllocGuard g;
+        st = obs.step(dt, V1(0.0), xr);
+        allocs = g.count();
+      }
+      CHECK(st == dobc::StepStatus::ok);
+      CHECK(allocs == 0);
+      const double e_stall = std::abs(obs.disturbance_estimate()(0) - 1.0);
+      // and 1 s of 1 ms samples after it: back to the accuracy of the 1 ms differentiator
+      for (int k = 0; k < 1000; ++k) obs.step(1e-3, V1(0.0), xr);
+      const double e_after = std::abs(obs.disturbance_estimate()(0) - 1.0);
+      std::printf("FTDO stall of %g s: |d_hat - 1| = %.3g after the stall, %.3g 1 s later\n", dt, e_stall, e_after);
+      CHECK(e_stall < 0.3);
+      CHECK(e_after < 5e-7);
+    }
+    auto obs = obs0;
+    const auto before = obs;
+    CHECK(obs.step(1e5, V1(0.0), xr) == dobc::StepStatus::rejected_sample_time);  // 1.2e6 sub-steps
+    CHECK(obs.state() == before.state() && obs.time() == before.time());
+    // snapshot (contract item 3)
+    dobc_test::check_snapshot("FiniteTimeDo", obs0, 1e-3, [](int k) { return V1(0.1 * k); },
+                              [](int k) { return V2(0.25 + 0.001 * k, 0.01 * k); }, 5);
   }
   // ---- validation ------------------------------------------------------------------------
   {

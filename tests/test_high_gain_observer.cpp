@@ -218,6 +218,41 @@ int main() {
     CHECK(g.count() == 0);
     CHECK(std::isfinite(acc));
   }
+  // ---- item 5 of issue 27: a stall is sub-stepped (h ρ/ε <= 1) ------------------------------
+  {
+    // the chain at rest: y = x1 = 0.7, x2 = 0, σ = 1 balanced by u = -1 (b̂ = 0, â = 1);
+    // ε = 0.05, α = (3, 3, 1): the observer's eigenvalues all at -1/ε = -20 (ρ/ε = 20).
+    // One RK4 step over 1 s (the old step) multiplies the error by a polynomial of -20 of
+    // degree 4 in each mode: σ̂ = 1 - 4e4 or so, "ok".
+    auto b0 = [](const V2&) { return 0.0; };
+    auto a1 = [](const V2&) { return 1.0; };
+    auto obs0 = dobc::make_extended_high_gain_observer<2>(0.05, kAlpha, b0, a1);
+    CHECK_NEAR(obs0.error_rate(), 20.0, 1e-3);  // the triple root: eigenvalues to ~1e-5
+    obs0.initialize(V1(0.7));
+    for (double dt : {1.0, 10.0, 1000.0}) {
+      auto obs = obs0;
+      long allocs = 0;
+      dobc::StepStatus st;
+      {
+        dobc_test::AllocGuard g;
+        st = obs.step(dt, V1(-1.0), V1(0.7));
+        allocs = g.count();
+      }
+      CHECK(st == dobc::StepStatus::ok);
+      CHECK(allocs == 0);
+      CHECK(std::abs(obs.disturbance_estimate()(0) - 1.0) < 1e-4);
+      CHECK(std::abs(obs.state_estimate()(0) - 0.7) < 1e-6 && std::abs(obs.state_estimate()(1)) < 1e-5);
+    }
+    auto obs = obs0;
+    obs.step(1e-3, V1(-1.0), V1(0.7));
+    const auto before = obs;
+    CHECK(obs.step(1e5, V1(-1.0), V1(0.7)) == dobc::StepStatus::rejected_sample_time);  // 2e6 > 1e5
+    CHECK(obs.state() == before.state() && obs.time() == before.time() &&
+          obs.state_estimate() == before.state_estimate());
+    // snapshot (contract item 3): x̂ restored with z (the published() hook), bit for bit
+    dobc_test::check_snapshot("ExtendedHighGainObserver", obs0, 1e-3, [](int k) { return V1(-1.0 + 0.1 * k); },
+                              [](int k) { return V1(0.7 + 0.01 * k); }, 5);
+  }
   // ---- validation ------------------------------------------------------------------------
   {
     auto b0 = [](const V2&) { return 0.0; };

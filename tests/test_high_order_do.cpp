@@ -252,6 +252,48 @@ int main() {
     CHECK(g.count() == 0);
     CHECK(std::isfinite(ds(0)));
   }
+  // ---- item 5 of issue 27: a stall is sub-stepped (h ρ <= 1, ρ = the largest root modulus) ---
+  {
+    // plant (4.6) at rest: x* = u + d = 1.5 (u = 0.5, d = 1), x held. q = 0, γ0 = 10
+    // (ρ = 10): d̂' = -γ0 (d̂ - d), so after m RK4 sub-steps d̂ - 1 = -R(-10 dt/m)^m exactly
+    // (one RK4 step over 1 s, the old step: d̂ = 1 - R(-10) = -290.7, "ok").
+    auto R = [](double z) { return 1.0 + z + z * z / 2.0 + z * z * z / 6.0 + z * z * z * z / 24.0; };
+    const V1 xs(1.5), u(0.5);
+    auto c = dobc::make_high_order_do<1, 1, 1, 0>(F1, dobc::high_order_do_gains(0, 10.0), f46);
+    c.initialize(xs);
+    CHECK_NEAR(c.error_rate(), 10.0, 1e-12);
+    auto r = dobc::make_high_order_do<1, 1, 1, 1>(F1, dobc::high_order_do_gains(1, 10.0), f46);
+    r.initialize(xs);
+    CHECK_NEAR(r.error_rate(), 10.0, 1e-6);  // the double root of (s + 10)^2
+    for (double dt : {1.0, 10.0, 1000.0}) {
+      auto a = c;
+      auto b = r;
+      long allocs = 0;
+      dobc::StepStatus sa, sb;
+      {
+        dobc_test::AllocGuard g;
+        sa = a.step(dt, u, xs);
+        sb = b.step(dt, u, xs);
+        allocs = g.count();
+      }
+      CHECK(sa == dobc::StepStatus::ok && sb == dobc::StepStatus::ok);
+      CHECK(allocs == 0);
+      const double m = std::ceil(10.0 * dt - 1e-9);
+      CHECK_NEAR(a.disturbance_estimate()(0), 1.0 - std::pow(R(-10.0 * dt / m), m), 1e-12);
+      CHECK(std::abs(a.disturbance_estimate()(0) - 1.0) < 6e-5);  // 0.375^10 at 1 s
+      CHECK(std::abs(b.disturbance_estimate()(0) - 1.0) < 1e-3);  // the ramp DO: a double mode
+    }
+    // beyond dobc::max_substeps: rejected_sample_time, nothing touched
+    auto a = c;
+    a.step(1e-3, u, xs);
+    const auto before = a;
+    CHECK(a.step(1e5, u, xs) == dobc::StepStatus::rejected_sample_time);
+    CHECK(a.state() == before.state() && a.disturbance_estimate() == before.disturbance_estimate() &&
+          a.time() == before.time());
+    // snapshot (contract item 3): save, step, restore, bit for bit, allocation-free
+    dobc_test::check_snapshot("HighOrderDo<Q=1>", r, 1e-3, [](int k) { return V1(0.5 + 0.1 * k); },
+                              [](int k) { return V1(1.5 + 0.01 * k); }, 5);
+  }
   // ---- validation ------------------------------------------------------------------------
   {
     Eigen::Matrix<double, 2, 1> F0 = Eigen::Matrix<double, 2, 1>::Zero();

@@ -13,6 +13,8 @@
 #include <algorithm>
 #include <cmath>
 #include <complex>
+#include <cstdio>
+#include <vector>
 
 #include <Eigen/Core>
 #include <Eigen/Eigenvalues>
@@ -372,6 +374,164 @@ int main() {
     CHECK_THROWS_NAMING(obs.reset(V1(NAN)), "z0");
     CHECK_THROWS_NAMING(obs.initialize(V2(NAN, 0.0)), "x0");
   }
+  // ---- item 5 of issue 27: a stall (dt of 1 s, 10 s, 1000 s) is sub-stepped, not one RK4 step --
+  {
+    // x' = -x + u + d, g1 = g2 = 1, p = λ x (l = λ, E = -λ, ‖E‖∞ = λ = 10), x held at its
+    // equilibrium x* = u + d = 1.5 (u = 0.5, d = 1): d̂ - 1 = R(-λh)^m (d̂(0) - 1) for m RK4
+    // sub-steps h = dt/m (R(z) = 1 + z + z²/2 + z³/6 + z⁴/24), m = ceil(λ dt) when λ dt > 1.
+    // One RK4 step over dt (the old step) gives d̂ = 1 - R(-10 dt): -290.7 for dt = 1 s,
+    // -4.2e6 for 10 s, -4.2e14 for 1000 s, all "ok".
+    auto f1 = [](const V1& x) { return V1(-x(0)); };
+    auto g1 = [](const V1&) { return V1(1.0); };
+    auto p1 = [](const auto& x) { Eigen::Matrix<typename std::decay_t<decltype(x)>::Scalar, 1, 1> r; r(0) = 10.0 * x(0); return r; };
+    auto obs0 = dobc::make_nonlinear_do<1, 1, 1>(f1, g1, g1, p1);
+    const V1 xs(1.5), u(0.5);
+    obs0.initialize(xs);
+    CHECK(obs0.error_rate_at(obs0.at(0.0, u, xs)) == 10.0);
+    auto R = [](double z) { return 1.0 + z + z * z / 2.0 + z * z * z / 6.0 + z * z * z * z / 24.0; };
+    for (double dt : {1.0, 10.0, 1000.0}) {
+      auto obs = obs0;
+      long allocs = 0;
+      dobc::StepStatus st;
+      {
+        dobc_test::AllocGuard g;
+        st = obs.step(dt, u, xs);
+        allocs = g.count();
+      }
+      CHECK(st == dobc::StepStatus::ok);
+      CHECK(allocs == 0);
+      const double m = std::ceil(10.0 * dt);
+      CHECK_NEAR(obs.disturbance_estimate()(0), 1.0 - std::pow(R(-10.0 * dt / m), m), 1e-12);
+      CHECK(std::abs(obs.disturbance_estimate()(0) - 1.0) < 6e-5);  // 0.375^10 = 5.5e-5 at 1 s
+      CHECK(obs.time() == dt);
+    }
+    // the sub-step count: dt = 0.25 s, λ dt = 2.5 -> m = 3 sub-steps of 1/12 s, exactly
+    {
+      auto obs = obs0;
+      CHECK(obs.step(0.25, u, xs) == dobc::StepStatus::ok);
+      CHECK_NEAR(obs.disturbance_estimate()(0), 1.0 - std::pow(R(-10.0 / 12.0), 3), 1e-14);
+      // λ dt = 1: one RK4 step over dt (the common case, unchanged)
+      auto one = obs0;
+      CHECK(one.step(0.1, u, xs) == dobc::StepStatus::ok);
+      CHECK_NEAR(one.disturbance_estimate()(0), 1.0 - R(-1.0), 1e-15);
+    }
+    // beyond dobc::max_substeps (1e6 s needs 1e7): rejected_sample_time, nothing touched
+    {
+      auto obs = obs0;
+      obs.step(0.01, u, xs);
+      const auto before = obs;
+      long allocs = 0;
+      dobc::StepStatus st;
+      {
+        dobc_test::AllocGuard g;
+        st = obs.step(1e6, u, xs);
+        allocs = g.count();
+      }
+      CHECK(st == dobc::StepStatus::rejected_sample_time);
+      CHECK(allocs == 0);
+      CHECK(obs.state() == before.state() && obs.disturbance_estimate() == before.disturbance_estimate());
+      CHECK(obs.time() == before.time());
+      CHECK(obs.step(1e300, u, xs) == dobc::StepStatus::rejected_sample_time);  // dt rho overflows
+      CHECK(obs.step(0.01, u, xs) == dobc::StepStatus::ok);  // the next sample continues
+    }
+    // the same stall of the (3.8) observer of Fig. 3.2 (λ = 10): the plant at rest at
+    // x = (0.5, 0) (f = 0) with d = 1 balanced by u = -1/(1 + sin² 0.5), x held
+    {
+      auto obs = dobc::make_nonlinear_do<2, 1, 1>(f38, g138, g238, PConst{10.0});
+      const V2 xr(0.5, 0.0);
+      const V1 ur(-1.0 / Plant::g1(xr)(1));
+      CHECK_NEAR(Plant::f(xr).norm() + (Plant::g1(xr) * ur(0) + Plant::g2(xr)).norm(), 0.0, 1e-15);
+      obs.initialize(xr);
+      for (double dt : {1.0, 10.0, 1000.0}) {
+        auto o = obs;
+        CHECK(o.step(dt, ur, xr) == dobc::StepStatus::ok);
+        CHECK(std::abs(o.disturbance_estimate()(0) - 1.0) < 6e-5);
+      }
+    }
+  }
+
+  // ---- sub-stepping of a moving measurement: the state-dependent E is checked at every point --
+  {
+    // HarmonicNdo of (3.8) (‖E‖∞ = 12): a 2 s interval with x moving linearly is m = 24
+    // sub-steps; it equals 24 RK4 steps of derivative() with x interpolated over the interval
+    Eigen::Matrix2d A;
+    A << 0, 2, -2, 0;
+    auto obs = dobc::make_harmonic_ndo<2, 1, 1, 2>(A, M12(1.0, 0.0), f38, g138, g238, PHarm{10.0, 10.0});
+    const V2 x0(0.1, 0.2), x1(0.3, -0.1);
+    const V1 u(0.4);
+    obs.initialize(x0);
+    CHECK(obs.error_rate_at(obs.at(0.0, u, x0)) == 12.0);
+    V2 zr = obs.state();
+    const int m = 24;
+    for (int j = 0; j < m; ++j) {
+      const V2 xa = x0 + (static_cast<double>(j) / m) * (x1 - x0);
+      const V2 xb = j + 1 == m ? x1 : V2(x0 + (static_cast<double>(j + 1) / m) * (x1 - x0));
+      dobc::detail::rk4_interpolated(
+          [&](double t, const V2& zz, const V2& xx) { return obs.derivative(t, zz, u, xx); },
+          j * (2.0 / m), 2.0 / m, xa, xb, zr);
+    }
+    CHECK(obs.step(2.0, u, x1) == dobc::StepStatus::ok);
+    CHECK_NEAR((obs.state() - zr).norm(), 0.0, 1e-13);
+    // a nonlinear l(x): l g2 = 2 + 3 x1^2 grows along the interval; the rate is re-checked at
+    // every sub-step point (the ends alone would under-count): stable and exact to 1e-6
+    auto fz = [](const V1&) { return V1(0.0); };
+    auto gz = [](const V1&) { return V1(1.0); };
+    auto pn = [](const auto& x) { Eigen::Matrix<typename std::decay_t<decltype(x)>::Scalar, 1, 1> r; r(0) = 2.0 * x(0) + x(0) * x(0) * x(0); return r; };
+    auto nl = dobc::make_nonlinear_do<1, 1, 1>(fz, gz, gz, pn);
+    nl.initialize(V1(0.0));
+    // u = 0, d = 0 but x moves from 0 to 4 (x' = d): d̂ has no true value to track here, the
+    // check is that a 10 s interval stays bounded (l g2 from 2 to 50 along the interval)
+    CHECK(nl.step(10.0, V1(0.0), V1(4.0)) == dobc::StepStatus::ok);
+    CHECK(std::abs(nl.disturbance_estimate()(0)) < 1.0);
+  }
+
+  // ---- snapshot (contract item 3) and glitch recovery (issue 27 item 2) ----------------------
+  {
+    Eigen::Matrix2d A;
+    A << 0, 2, -2, 0;
+    auto h = dobc::make_harmonic_ndo<2, 1, 1, 2>(A, M12(1.0, 0.0), f38, g138, g238, PHarm{10.0, 10.0});
+    h.initialize(V2(0.1, 0.2));
+    dobc_test::check_snapshot("HarmonicNdo", h, 0.01, [](int k) { return V1(0.5 + 0.1 * k); },
+                              [](int k) { return V2(0.1 + 0.01 * k, 0.2 - 0.02 * k); }, 5);
+    auto c = dobc::make_nonlinear_do<2, 1, 1>(f38, g138, g238, PConst{10.0});
+    c.initialize(V2(0.1, 0.2));
+    dobc_test::check_snapshot("NonlinearDo", c, 0.01, [](int k) { return V1(0.5 + 0.1 * k); },
+                              [](int k) { return V2(0.1 + 0.01 * k, 0.2 - 0.02 * k); }, 5);
+    // glitch recovery: the constant NDO of Fig. 3.2 (λ = 10) on (3.8) under the book law with
+    // d = 5 from t = 1 s, sampled at Ts = 2^-8 s; the measured trajectory of the undisturbed loop
+    // is fed to both observers (the inputs of that loop, held over the burst); a burst of n NaN
+    // samples at t = 1.5 s, then the good sample with dt = (n + 1) Ts: one RK4 step over the gap
+    // (λ dt <= 1 up to n = 24), x interpolated linearly from the last good sample.
+    const double Ts = 1.0 / 256.0;
+    const int N = 1000;
+    std::vector<V2> xs(N + 1);
+    std::vector<V1> us(N + 1);
+    {
+      auto o = dobc::make_nonlinear_do<2, 1, 1>(f38, g138, g238, PConst{10.0});
+      V2 x(1.0, 0.0);
+      o.initialize(x);
+      xs[0] = x;
+      for (int k = 0; k < N; ++k) {
+        const Plant::Input uk = ch03::book_law(x, o.disturbance_estimate()(0));
+        const double dk = k * Ts >= 1.0 ? 5.0 : 0.0;
+        auto rhs = [&](double t, const V2& xx) { return plant.derivative(t, xx, uk, Plant::Disturbance::Constant(dk)); };
+        for (int j = 0; j < 8; ++j) x = dobc::Rk4::step(rhs, k * Ts + j * Ts / 8, x, Ts / 8);
+        o.step(Ts, uk, x);
+        xs[k + 1] = x;
+        us[k + 1] = uk;
+      }
+    }
+    auto obs = dobc::make_nonlinear_do<2, 1, 1>(f38, g138, g238, PConst{10.0});
+    obs.initialize(xs[0]);
+    auto uf = [&](int k) { return us[static_cast<std::size_t>(k)]; };
+    auto yf = [&](int k) { return xs[static_cast<std::size_t>(k)]; };
+    const int k1 = dobc_test::check_glitch_recovery("NonlinearDo burst 1", obs, Ts, uf, yf, 384, 1, N, 1e-6, 1);
+    const int k5 = dobc_test::check_glitch_recovery("NonlinearDo burst 5", obs, Ts, uf, yf, 384, 5, N, 1e-6, 80);
+    const int k20 = dobc_test::check_glitch_recovery("NonlinearDo burst 20", obs, Ts, uf, yf, 384, 20, N, 1e-6, 170);
+    std::printf("NonlinearDo glitch recovery to 1e-6: burst 1 -> %d, burst 5 -> %d, burst 20 -> %d samples\n",
+                k1, k5, k20);
+  }
+
   // ---- the conformance suite ------------------------------------------------------------
   {
     const auto c = dobc::make_nonlinear_do<2, 1, 1>(

@@ -9,6 +9,8 @@
 //   - conformance suite, fixed = dynamic sizes, named errors.
 #include <cmath>
 #include <complex>
+#include <cstdio>
+#include <vector>
 
 #include <Eigen/Eigenvalues>
 #include <unsupported/Eigen/MatrixFunctions>
@@ -272,7 +274,8 @@ int main() {
         [](int k) { return Eigen::VectorXd::Constant(1, std::sin(0.01 * k)); },
         [](int k) { return Eigen::VectorXd::Constant(1, std::cos(0.02 * k)); }, 300, 1e-12);
     Geso c = fx;
-    CHECK(c.step(0.02, V1(0.0), V1(0.0)) == dobc::StepStatus::rejected_sample_time);
+    CHECK(c.step(0.015, V1(0.0), V1(0.0)) == dobc::StepStatus::rejected_sample_time);
+    CHECK(c.step(0.02, V1(0.0), V1(0.0)) == dobc::StepStatus::ok);  // 2 Ts: a catch-up (below)
     const Geso cont(P::A(), P::bu(), P::bd(), P::C(), L);
     Geso cc = cont;
     CHECK(cc.step(Ts, V1(0.0), V1(0.0)) == dobc::StepStatus::rejected_sample_time);
@@ -281,6 +284,57 @@ int main() {
     // the stored estimates follow set_state
     cc.set_state(1.0, Eigen::Vector3d(0.1, 0.2, 0.3), V1(0.0));
     CHECK(cc.disturbance_estimate()(0) == 0.3 && cc.state_estimate() == Eigen::Vector2d(0.1, 0.2));
+  }
+
+  // ---- the run-time contract (issue 27 items 1, 2): snapshot, catch-up, glitch recovery ---------
+  {
+    const double Ts = 0.01;
+    const Eigen::Vector3d L = dobc::design::geso_bandwidth_gain(P::A(), P::bd(), P::C(), 5.0);
+    Geso fx(P::A(), P::bu(), P::bd(), P::C(), L, Ts);
+    GesoD dy(Eigen::MatrixXd(P::A()), Eigen::MatrixXd(P::bu()), Eigen::MatrixXd(P::bd()),
+             Eigen::MatrixXd(P::C()), Eigen::MatrixXd(L), Ts);
+    fx.initialize(V1(0.1));
+    dy.initialize(Eigen::VectorXd::Constant(1, 0.1));
+    // snapshot: save, step, restore -> every accessor bit for bit, allocation-free (dynamic too)
+    dobc_test::check_snapshot("GeneralizedEso<2,1,1,1>", fx, Ts, [](int k) { return V1(0.3 * std::sin(0.1 * k)); },
+                              [](int k) { return V1(0.1 + 0.05 * k); }, 6);
+    dobc_test::check_snapshot("GeneralizedEso<>", dy, Ts,
+                              [](int k) { return Eigen::VectorXd::Constant(1, 0.3 * std::sin(0.1 * k)); },
+                              [](int k) { return Eigen::VectorXd::Constant(1, 0.1 + 0.05 * k); }, 6);
+    // dt = m Ts: bit for bit m steps of Ts (u and y held), allocation-free; other dt rejected
+    dobc_test::check_catch_up("GeneralizedEso<2,1,1,1>", fx, Ts, V1(0.5), V1(0.2));
+    dobc_test::check_catch_up("GeneralizedEso<>", dy, Ts, Eigen::VectorXd::Constant(1, 0.5),
+                              Eigen::VectorXd::Constant(1, 0.2));
+    // the old rule rejected every dt but Ts: the sample after one glitch was lost as well
+    Geso g2 = fx;
+    CHECK(g2.step(2.0 * Ts, V1(0.5), V1(0.2)) == dobc::StepStatus::ok);
+    CHECK(g2.time() == fx.time() + 2.0 * Ts);
+  }
+  {
+    // Glitch recovery (issue 27 item 2) on (6.30)'s linear part, exact plant samples from
+    // x(0) = (1, 0) with u = 0.3, d = 0.7 (y moves: plant poles -0.5 +/- 1.32i), observer poles
+    // at -5, Ts = 2^-7 s: a burst of n NaN samples at t = 1 s, then the good sample with
+    // dt = (n + 1) Ts (m = n + 1 updates with y held at the newest). The estimate rejoins the
+    // undisturbed one to 1e-6 within the number of samples asserted (docs/observers/geso.md).
+    const double Ts = 1.0 / 128.0, u = 0.3, d = 0.7;
+    const Eigen::Vector3d L = dobc::design::geso_bandwidth_gain(P::A(), P::bd(), P::C(), 5.0);
+    Geso g(P::A(), P::bu(), P::bd(), P::C(), L, Ts);
+    g.initialize(V1(1.0));
+    Eigen::MatrixXd M = Eigen::MatrixXd::Zero(3, 3);
+    M.topLeftCorner(2, 2) = P::A();
+    M.topRightCorner(2, 1) = P::bu() * u + P::bd() * d;
+    const Eigen::Matrix3d E = Eigen::MatrixXd(M * Ts).exp();
+    std::vector<double> ys(1200);
+    Eigen::Vector2d x(1.0, 0.0);
+    for (std::size_t k = 1; k < ys.size(); ++k) {
+      x = E.topLeftCorner<2, 2>() * x + E.topRightCorner<2, 1>();
+      ys[k] = x(0);
+    }
+    auto uf = [&](int) { return V1(u); };
+    auto yf = [&](int k) { return V1(ys[static_cast<std::size_t>(k)]); };
+    const int k1 = dobc_test::check_glitch_recovery("GeneralizedEso burst 1", g, Ts, uf, yf, 128, 1, 1100, 1e-6, 320);
+    const int k5 = dobc_test::check_glitch_recovery("GeneralizedEso burst 5", g, Ts, uf, yf, 128, 5, 1100, 1e-6, 400);
+    std::printf("GESO glitch recovery to 1e-6: burst 1 -> %d samples, burst 5 -> %d samples\n", k1, k5);
   }
 
   // ---- named errors ----------------------------------------------------------------------------

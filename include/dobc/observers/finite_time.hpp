@@ -30,7 +30,8 @@
 /// would bias ŵ by τ ẇ/2), and the known part f of the z_0 equation integrated by the
 /// trapezoidal rule with the previous and the newest sample, τ (f(x_k, u) + f(x_{k+1}, u))/2
 /// (the rectangle rule would bias ŵ by τ ḟ/2). Optionally the interval is split into `substeps` sub-steps with x interpolated
-/// linearly. After convergence the errors stay in a layer: the differentiator's own accuracy
+/// linearly; a dt longer than 1/error_rate() (a stall) is split into ceil(dt error_rate())
+/// sub-steps (at most dobc::max_substeps, else rejected_sample_time). After convergence the errors stay in a layer: the differentiator's own accuracy
 /// is @f$|e_i| \le \mu_i L\,\tau^{\,l+1-i}@f$ (μ_i constants of the gains; for ŵ = z_1 this
 /// is ~L τ^l), and the trapezoidal rule adds a bias of about τ² |f̈|/12 to ŵ. With (4.40),
 /// l = 3, L = 5, τ = 1e-3 the sampled ŵ is accurate to ~7e-7 (tests/test_finite_time_do.cpp:
@@ -89,6 +90,8 @@ class FiniteTimeDo
       expo_(i) = (m - 1.0) / m;  // l/(l+1), ..., 1/2, 0
       for (int j = 0; j < Nx; ++j) gain_(j, i) = lambda(i) * std::pow(L(j), 1.0 / m);
     }
+    rate_ = gain_.maxCoeff();
+    validate::require(std::isfinite(rate_), "L", "the gains lambda_i L^(1/(l+1-i)) overflow");
     reset();
   }
   /// The same L on every channel.
@@ -140,26 +143,32 @@ class FiniteTimeDo
     return Fp_ * z.template segment<Nx>(Nx);
   }
 
-  /// Sampled form (see the file documentation): `substeps` explicit-Euler steps over dt with
-  /// x interpolated linearly from the previous sample to the newest, f by the trapezoidal rule.
+  /// Sampled form (see the file documentation): m = max(substeps(), ceil(dt error_rate()))
+  /// explicit-Euler steps over dt (m = substeps() whenever dt error_rate() <= 1) with x
+  /// interpolated linearly from the previous sample to the newest, f by the trapezoidal rule.
   /// @param dt the time since the previous sample, > 0
   /// @param u  the input held over the interval
   /// @param x  the newest measured state
-  /// @return StepStatus::ok, or rejected_nonfinite (dt not finite and > 0, u, x, the new state
-  ///         or its estimate not finite: the state is then unchanged); never throws (noexcept),
-  ///         allocates nothing (unless f does)
+  /// @return StepStatus::ok, rejected_nonfinite (dt not finite and > 0, u, x, the new state
+  ///         or its estimate not finite) or rejected_sample_time (more than dobc::max_substeps
+  ///         sub-steps needed); when rejected the state, the estimate and the clock are
+  ///         unchanged; never throws (noexcept), allocates nothing (unless f does)
   StepStatus step(double dt, const Input& u, const Measurement& x) noexcept {
     if (!(dt > 0.0) || !validate::all_finite(dt) || !validate::all_finite(u) ||
         !validate::all_finite(x))
       return StepStatus::rejected_nonfinite;
+    // sub-steps: substeps(), or more where dt error_rate() > 1 (detail::substep_count)
+    long m = detail::substep_count(dt, rate_);
+    if (m < 1) return detail::whole_samples_status(m);
+    if (m < substeps_) m = substeps_;
     const Measurement x0 = this->have_prev_ ? this->y_prev_ : x;
     State z = this->z_;
     const double t0 = this->t_;
-    const double h = dt / substeps_;
+    const double h = dt / static_cast<double>(m);
     Measurement xa = x0;
     Measurement fa = f_(t0, xa, u);
-    for (int k = 0; k < substeps_; ++k) {
-      const double w = static_cast<double>(k + 1) / substeps_;
+    for (long k = 0; k < m; ++k) {
+      const double w = static_cast<double>(k + 1) / static_cast<double>(m);
       const Measurement xb = x0 + w * (x - x0);
       const Measurement fb = f_(t0 + (k + 1) * h, xb, u);
       const State v = differentiator_rhs(z, xa);
@@ -216,8 +225,17 @@ class FiniteTimeDo
   const Lambdas& lambda() const { return lambda_; }
   /// @return the Lipschitz bound L of each channel; never throws
   const Channels& lipschitz() const { return L_; }
-  /// @return the number of sub-steps per step() (1 by default); never throws
+  /// @return the number of sub-steps per step() (1 by default; more where dt needs them,
+  ///         error_rate()); never throws
   int substeps() const { return substeps_; }
+  /// The rate bound of the sub-step rule: max over i, j of λ_i L_j^{1/(l+1-i)}, the rate of
+  /// the differentiator's equations (4.35)-(4.36) at a unit error (the right-hand side is not
+  /// Lipschitz, so there is no linear rate; the homogeneous discretisation is stable for every
+  /// step, and a sub-step of at most 1/error_rate() keeps the layer L h^l of its accuracy at
+  /// the size of the one it has at that rate). step() takes max(substeps(),
+  /// ceil(dt error_rate())) sub-steps.
+  /// @return the rate, > 0; never throws
+  double error_rate() const noexcept { return rate_; }
   /// Number of explicit-Euler sub-steps per `step()` (>= 1; throws naming `substeps`).
   /// @param n the number of sub-steps, >= 1
   /// @throws dobc::invalid_argument naming "substeps" if n < 1
@@ -263,6 +281,7 @@ class FiniteTimeDo
   Eigen::Matrix<double, Lorder + 1, 1> expo_;
   Fn f_;
   int substeps_ = 1;
+  double rate_ = 1.0;  // max λ_i L_j^{1/(l+1-i)}: the sub-step rule's rate (error_rate())
 };
 
 /// Builds a FiniteTimeDo<Nx, Nu, Nd, l> with one Lipschitz bound L for all channels.

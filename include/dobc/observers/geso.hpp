@@ -32,8 +32,12 @@
 /// lti::c2d_hold() -- the same rule as LinearDo. The discrete error matrix is
 /// @f$ e^{A_e T_s} @f$, stable for every sample time; the sampled observer converges to the
 /// continuous one with order 2 in dt (order 1 on the very first sample, where y is held). The
-/// sample time is configured (constructor or discretize(Ts)); step() rejects any dt not within
-/// a relative 1e-6 of it (StepStatus::rejected_sample_time). The bookkeeping (state, estimate,
+/// sample time is configured (constructor or discretize(Ts)); step() accepts dt = m Ts for a
+/// whole m in [1, max_catch_up_samples] (relative tolerance 1e-6; detail::whole_samples):
+/// after the loop rejected m - 1 samples, the update is applied m times with u held, the
+/// first from the previous sample's y to the newest, the other m - 1 with y held at the
+/// newest (bit for bit m calls of step(Ts, u, y)); any other dt is rejected
+/// (StepStatus::rejected_sample_time). The bookkeeping (state, estimate,
 /// measurement hold, clock, set_state) is the shared detail::SampledCore. Sizes fixed or
 /// Eigen::Dynamic; step() allocates nothing in either case.
 /// tests/test_observers_geso.cpp verifies each formula above.
@@ -46,6 +50,7 @@
 #include "dobc/core/status.hpp"
 #include "dobc/core/validate.hpp"
 #include "dobc/lti/c2d_hold.hpp"
+#include "dobc/observers/detail/linear_sampled.hpp"
 #include "dobc/observers/detail/nonlinear_common.hpp"
 #include "dobc/observers/detail/sampled_core.hpp"
 
@@ -140,6 +145,7 @@ class GeneralizedEso
     Cpinv_ = Eigen::MatrixXd(C_).completeOrthogonalDecomposition().pseudoInverse();
     this->size_core(n + q, q, r);
     zt_ = State::Zero(n + q);
+    zc_ = State::Zero(n + q);
     et_ = Disturbance::Zero(q);
     yk_ = Measurement::Zero(r);
     xhat_ = StateEstimate::Zero(n);
@@ -185,11 +191,14 @@ class GeneralizedEso
   }
 
   /// One sample: `u` is the input APPLIED over the last interval (after saturation), `y` the
-  /// newest measurement. Exact mixed ZOH/FOH update of (6.12) (file comment). Allocation-free
-  /// for fixed and dynamic sizes. Rejected, with z, the estimates, the held y and the clock
-  /// untouched: wrong run-time sizes (StepStatus::rejected_size), dt not within 1e-6 relative
-  /// of the configured Ts or no Ts configured (rejected_sample_time), non-finite or
-  /// non-positive dt, non-finite u or y, or a non-finite result (rejected_nonfinite).
+  /// newest measurement. Exact mixed ZOH/FOH update of (6.12) (file comment). dt = m Ts (m in
+  /// [1, max_catch_up_samples]) is m such updates, u held, y held at the newest after the
+  /// first (file comment). Allocation-free for fixed and dynamic sizes. Rejected, with z, the
+  /// estimates, the held y and the clock untouched: wrong run-time sizes
+  /// (StepStatus::rejected_size), dt not a whole number of the configured Ts in
+  /// [1, max_catch_up_samples] (within 1e-6 relative) or no Ts configured
+  /// (rejected_sample_time), non-finite or non-positive dt, non-finite u or y, or a non-finite
+  /// result of any of the m updates (rejected_nonfinite).
   /// @return the status; never throws (noexcept), allocates nothing
   template <class DU, class DY>
   StepStatus step(double dt, const Eigen::MatrixBase<DU>& u, const Eigen::MatrixBase<DY>& y) noexcept {
@@ -197,8 +206,8 @@ class GeneralizedEso
     static_assert(detail::size_fits<Ny, DY>(), "dobc::GeneralizedEso::step: y must be an Ny-vector");
     if (!detail::has_size(u, Bbar_.cols()) || !detail::has_size(y, C_.rows()))
       return StepStatus::rejected_size;
-    const StepStatus st = detail::check_sample_time(dt, ts_);
-    if (st != StepStatus::ok) return st;
+    const long m = detail::sample_count(dt, ts_);
+    if (m < 1) return detail::whole_samples_status(m);
     if (!validate::all_finite(u) || !validate::all_finite(y)) return StepStatus::rejected_nonfinite;
     yk_ = y;
     const Measurement& y0 = this->have_prev_ ? this->y_prev_ : yk_;
@@ -206,6 +215,7 @@ class GeneralizedEso
     detail::matvec<true>(zt_, Gam_u_, u);
     detail::matvec<true>(zt_, Gam_y0_, y0);
     detail::matvec<true>(zt_, Lam_y_, yk_);
+    if (m > 1 && !catch_up(m, u)) return StepStatus::rejected_nonfinite;
     et_ = zt_.tail(q_);
     return this->commit(zt_, et_, dt, yk_);
   }
@@ -257,7 +267,8 @@ class GeneralizedEso
   }
 
   /// (Re-)discretises for the sample time Ts (configuration; allocates): step() then accepts
-  /// dt within 1e-6 relative of Ts. On a throw the observer is unchanged.
+  /// dt = m Ts, m in [1, max_catch_up_samples], within 1e-6 relative. On a throw the observer
+  /// is unchanged.
   /// @throws dobc::invalid_argument naming "Ts" (not finite and > 0, or the sampled observer
   ///         not finite at this Ts)
   void discretize(double Ts) {
@@ -283,13 +294,31 @@ class GeneralizedEso
   const MatrixL& gain() const { return L_; }
   /// @return the discrete error transition e^{A_e Ts} (meaningful once a Ts is configured)
   const MatrixZ& transition() const { return Phi_; }
-  /// @return Ts of the current discretisation (0 before the first one)
-  double sample_time() const { return ts_; }
+  /// @return Ts of the current discretisation (0 before the first one: continuous-only);
+  ///         never throws
+  double sample_time() const noexcept { return ts_; }
   /// @return n, the plant order
   Eigen::Index order() const { return n_; }
 
  private:
   void published() noexcept { xhat_ = this->z_.head(n_); }
+
+  // dt = m Ts, m > 1: zt_ holds the first update (from the held y to the newest); the other
+  // m - 1 updates with y held at the newest, the operations of step(Ts, u, y) in their order
+  // (bit for bit m calls); false (nothing committed) if an update is not finite. Out of line:
+  // the one-sample step stays what it was.
+  template <class DU>
+  DOBC_DETAIL_COLD bool catch_up(long m, const Eigen::MatrixBase<DU>& u) noexcept {
+    for (long k = 1; k < m; ++k) {
+      if (!validate::all_finite(zt_)) return false;
+      zc_ = zt_;
+      detail::matvec<false>(zt_, Phi_, zc_);
+      detail::matvec<true>(zt_, Gam_u_, u);
+      detail::matvec<true>(zt_, Gam_y0_, yk_);
+      detail::matvec<true>(zt_, Lam_y_, yk_);
+    }
+    return true;
+  }
 
   template <class D>
   static constexpr bool fits(int rows, int cols) {
@@ -329,7 +358,7 @@ class GeneralizedEso
   MatrixL Gam_y0_, Lam_y_;
   Eigen::Matrix<double, Nx, Ny> Cpinv_;
   double ts_ = 0.0;
-  State zt_;
+  State zt_, zc_;  // the candidate state; the previous one during a catch-up
   Disturbance et_;
   Measurement yk_;
   StateEstimate xhat_;

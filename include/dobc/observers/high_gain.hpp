@@ -24,11 +24,13 @@
 ///     \quad (4.31) @f]
 /// are `SaturatedHighGainLaw`.
 ///
-/// Sampled form: `step(dt, u, y)` is one classic RK4 step with u held and y interpolated
-/// linearly between samples. The observer is stiff: its eigenvalues are the roots of the
-/// α-polynomial divided by ε, so keep dt·ρ/ε below about 1 (ρ the largest root modulus;
-/// `max_stable_step()` gives RK4's real-axis limit 2.78 ε/ρ, which must not be approached
-/// for accuracy).
+/// Sampled form: `step(dt, u, y)` is classic RK4 with u held and y interpolated linearly
+/// between samples. The observer is stiff: its eigenvalues are the roots of the α-polynomial
+/// divided by ε, so the step splits dt into the fewest equal sub-steps h = dt/m with
+/// h ρ/ε <= 1 (ρ the largest root modulus; `error_rate()` = ρ/ε; the nominal b̂, â are not in
+/// the bound): one RK4 step over dt whenever dt ρ/ε <= 1, else m sub-steps with y
+/// interpolated linearly over the whole interval; more than dobc::max_substeps sub-steps ->
+/// rejected_sample_time. `max_stable_step()` gives RK4's real-axis limit 2.78 ε/ρ.
 #include <cmath>
 #include <utility>
 
@@ -113,12 +115,15 @@ class ExtendedHighGainObserver
   /// @return x̂; never throws
   StateEstimate state_output(const State& s, const Measurement&) const { return s.template head<N>(); }
 
-  /// One RK4 step over dt (u held, y interpolated linearly from the previous sample).
+  /// RK4 over dt (u held, y interpolated linearly from the previous sample) in the fewest
+  /// sub-steps h = dt/m with h error_rate() <= 1 (one step over dt in the common case).
   /// @param dt the time since the previous sample, > 0
   /// @param u  the input held over the interval
   /// @param y  the newest measurement
-  /// @return StepStatus::ok, or rejected_nonfinite (dt not finite and > 0, u, y or the new state
-  ///         not finite: the state is then unchanged); never throws (noexcept), allocates nothing
+  /// @return StepStatus::ok, rejected_nonfinite (dt not finite and > 0, u, y or the new state
+  ///         not finite) or rejected_sample_time (more than dobc::max_substeps sub-steps
+  ///         needed); when rejected the state, the estimates and the clock are unchanged;
+  ///         never throws (noexcept), allocates nothing
   StepStatus step(double dt, const Input& u, const Measurement& y) noexcept {
     return this->rk4_step(dt, u, y);
   }
@@ -138,6 +143,10 @@ class ExtendedHighGainObserver
   /// RK4's stability limit on the real axis for the observer's fastest mode, 2.78 ε/ρ.
   /// @return 2.785 ε/ρ; never throws
   double max_stable_step() const { return 2.785 * eps_ / rho_; }
+  /// The rate bound of the sub-step rule: ρ/ε, the largest modulus of the observer's
+  /// eigenvalues (the roots of s^{n+1} + α1 s^n + ... + α_{n+1}, divided by ε).
+  /// @return ρ/ε; never throws
+  double error_rate() const noexcept { return rho_ / eps_; }
 
   /// State z0, clock t0, no previous sample. Throws naming "z0" or "t0".
   /// @param z0 the state [x̂; x̂_{n+1}] (zero by default)

@@ -22,9 +22,13 @@
 /// q = 0 is the constant DO (4.3) (error (4.5) @f$\dot e_d = -\Gamma_0 e_d@f$), q = 1 the
 /// ramp DO (4.9)-(4.12).
 ///
-/// State layout: [z; g_1; ...; g_q] (Nd (q+1) entries). Sampled form: `step(dt, u, x)` is one
-/// classic RK4 step with the input held and x interpolated linearly between the previous and
-/// the newest sample; the observer keeps its own time for f(x, u; t).
+/// State layout: [z; g_1; ...; g_q] (Nd (q+1) entries). Sampled form: `step(dt, u, x)` is
+/// classic RK4 with the input held and x interpolated linearly between the previous and the
+/// newest sample, in the fewest equal sub-steps h = dt/m with h ρ <= 1, ρ = the largest root
+/// modulus of the channels' error polynomials p_j(s) (the spectral radius of the linear error
+/// dynamics, `error_rate()`; f does not depend on the observer state): one step over dt
+/// whenever dt ρ <= 1; more than dobc::max_substeps sub-steps -> rejected_sample_time. The
+/// observer keeps its own time for f(x, u; t).
 #include <complex>
 #include <string>
 #include <utility>
@@ -109,6 +113,8 @@ class HighOrderDo
       validate::require(is_hurwitz_polynomial(c), "gammas",
                         "error polynomial s^(q+1) + g0 s^q + ... + gq of channel " +
                             std::to_string(j) + " is not Hurwitz");
+      const double r = poly_roots(c).cwiseAbs().maxCoeff();
+      if (r > rate_) rate_ = r;
     }
     reset();
   }
@@ -159,6 +165,15 @@ class HighOrderDo
   DOBC_ALWAYS_INLINE Disturbance output_at(const Point& pt, const State& s) const {
     return estimate_from(s, Disturbance(pt.Fpx - s.template head<Nd>()));
   }
+  /// The rate bound of the sub-step rule: the largest root modulus of the error polynomials
+  /// s^{q+1} + γ0 s^q + ... + γq of the channels (e.g. ω for (s + ω)^{q+1}), the spectral
+  /// radius of the observer's linear error dynamics (4.21).
+  /// @return ρ > 0; never throws
+  double error_rate() const noexcept { return rate_; }
+  /// The same at a frozen point (the error dynamics do not depend on it; the sub-step rule of
+  /// the point model, detail::sampled_rk4_step_at).
+  /// @return error_rate(); never throws
+  DOBC_ALWAYS_INLINE double error_rate_at(const Point&) const noexcept { return rate_; }
 
   /// Continuous form: d/dt [z; g_1; ...; g_q] at the measured x and applied u
   /// (derivative_at(at(t, u, x), s)).
@@ -178,12 +193,15 @@ class HighOrderDo
     return estimate_from(s, Disturbance(Fp_ * x - s.template head<Nd>()));
   }
 
-  /// One RK4 step over dt (u held, x interpolated linearly from the previous sample).
+  /// RK4 over dt (u held, x interpolated linearly from the previous sample) in the fewest
+  /// sub-steps h = dt/m with h error_rate() <= 1 (one step over dt in the common case).
   /// @param dt the time since the previous sample, > 0
   /// @param u  the input held over the interval
   /// @param x  the newest measured state
-  /// @return StepStatus::ok, or rejected_nonfinite (dt not finite and > 0, u, x or the new state
-  ///         not finite: the state is then unchanged); never throws (noexcept), allocates nothing
+  /// @return StepStatus::ok, rejected_nonfinite (dt not finite and > 0, u, x or the new state
+  ///         not finite) or rejected_sample_time (more than dobc::max_substeps sub-steps
+  ///         needed); when rejected the state, the estimate and the clock are unchanged; never
+  ///         throws (noexcept), allocates nothing
   StepStatus step(double dt, const Input& u, const Measurement& x) noexcept {
     return this->rk4_step(dt, u, x);
   }
@@ -237,6 +255,7 @@ class HighOrderDo
   Eigen::Matrix<double, Nd, Nx> Fp_;
   Gains G_;
   Fn f_;
+  double rate_ = 0.0;  // the largest root modulus of the error polynomials
 };
 
 /// Builds a HighOrderDo<Nx, Nu, Nd, Q> with per-channel gains.

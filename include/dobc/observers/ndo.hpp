@@ -49,8 +49,14 @@
 /// `reset`). For a frozen measurement the right-hand side is affine in z, dz/dt = E z + b
 /// (`Point`, `at`: E = A - l g2 C, b = A p - l[g2 C p + f + g1 u], the form of (3.13)), and
 /// the model is evaluated at the three distinct points of the RK4 step (the stages 2 and 3
-/// share the midpoint), not four times. Non-finite data (or a non-finite result) ->
-/// `StepStatus::rejected_nonfinite`, state and estimate held.
+/// share the midpoint), not four times. Any dt > 0 is accepted: the interval is split into
+/// the fewest equal sub-steps h = dt/m with h ρ <= 1, ρ = max(‖E‖∞) at the two ends of the
+/// interval (‖E‖∞ >= the spectral radius of E; RK4 is stable and accurate there), the
+/// measurement interpolated linearly over the whole interval; m = 1 (one RK4 step over dt)
+/// whenever dt ρ <= 1. Inside a sub-stepped interval ‖E‖∞ is checked again at every point.
+/// More than dobc::max_substeps sub-steps -> `StepStatus::rejected_sample_time`; non-finite
+/// data (or a non-finite result) -> `StepStatus::rejected_nonfinite`; either way state,
+/// estimate and clock held.
 #include <string>
 #include <type_traits>
 #include <utility>
@@ -193,6 +199,14 @@ class HarmonicNdo
   /// @param z  the state
   /// @return d̂; never throws
   DOBC_ALWAYS_INLINE Disturbance output_at(const Point& pt, const State& z) const { return C_ * (z + pt.p); }
+  /// The rate bound of the sub-step rule at a frozen model point: ‖E‖∞ = max_i Σ_j |E_ij|,
+  /// E = A - l(x) g2(x) C (a bound on the spectral radius of the error dynamics (3.14); λ for
+  /// the constant NDO with l g2 = λ).
+  /// @param pt the model at (x, u)
+  /// @return ‖E‖∞ (NaN if E has a NaN); never throws
+  DOBC_ALWAYS_INLINE double error_rate_at(const Point& pt) const noexcept {
+    return detail::inf_norm(pt.E);
+  }
 
   /// Continuous form: dz/dt of (3.13) at the measured state x and the applied input u,
   /// [A - l g2 C] z + A p - l [g2 C p + f + g1 u] (derivative_at(at(t, u, x), z)).
@@ -218,12 +232,15 @@ class HarmonicNdo
   }
 
   /// Sampled form (see the file documentation): u applied over the last interval, x the
-  /// newest measured state.
+  /// newest measured state; RK4 in the fewest sub-steps h = dt/m with h ‖E‖∞ <= 1 (m = 1 in
+  /// the common case).
   /// @param dt the time since the previous sample, > 0
   /// @param u  the input applied over the interval (held)
   /// @param x  the newest measured state
-  /// @return StepStatus::ok, or rejected_nonfinite (dt not finite and > 0, u, x or the new state
-  ///         not finite: state and estimate are then held); never throws (noexcept)
+  /// @return StepStatus::ok, rejected_nonfinite (dt not finite and > 0, u, x, the error matrix
+  ///         or the new state not finite) or rejected_sample_time (more than
+  ///         dobc::max_substeps sub-steps needed); when rejected, state, estimate and clock are
+  ///         held; never throws (noexcept), allocates nothing
   StepStatus step(double dt, const Input& u, const Measurement& x) noexcept {
     return this->rk4_step(dt, u, x);
   }

@@ -1,9 +1,10 @@
 #pragma once
 /// @file
-/// Internal helpers shared by the observers: the dt rule and the run-time size checks of the
-/// discretised linear observers, and for the nonlinear observers of Chapters 3-4 (ndo.hpp,
+/// Internal helpers shared by the observers: the run-time size checks of the discretised
+/// linear observers, and for the nonlinear observers of Chapters 3-4 (ndo.hpp,
 /// high_order.hpp, high_gain.hpp, finite_time.hpp) the sampled-data RK4 step with the input
-/// held and the measurement interpolated linearly between samples, the signed fractional
+/// held and the measurement interpolated linearly between samples, in as many sub-steps as a
+/// stable step needs (substep_count, up to dobc::max_substeps), the signed fractional
 /// power, and the left pseudo-inverse F^+ = (F^T F)^{-1} F^T.
 #include <cmath>
 #include <type_traits>
@@ -58,54 +59,178 @@ bool sampled_data_ok(double dt, const Input& u, const Meas& y) noexcept {
   return dt > 0.0 && std::isfinite(dt) && validate::all_finite(u) && validate::all_finite(y);
 }
 
-/// The sampled step shared by the nonlinear observers (ndo.hpp, high_order.hpp,
-/// high_gain.hpp): one RK4 step of `obs.derivative(t, z, u, y)` over [t, t+dt] with u held and
-/// the measurement interpolated linearly from the previous sample `y_prev` to the newest `y`
-/// (held at `y` when there is no previous sample). Writes the candidate state into `z` and
-/// returns true only if dt > 0 and u, y and the result are finite; the caller commits it.
-template <class Obs, class State, class Input, class Meas>
-bool sampled_rk4_step(const Obs& obs, double t, double dt, const Input& u, const Meas& y_prev,
-                      bool have_prev, const Meas& y, State& z) noexcept {
-  if (!sampled_data_ok(dt, u, y)) return false;
-  const Meas y0 = have_prev ? y_prev : y;
-  auto rhs = [&](double tt, const State& zz, const Meas& yy) { return obs.derivative(tt, zz, u, yy); };
-  rk4_interpolated(rhs, t, dt, y0, y, z);
-  return validate::all_finite(z);
+}  // namespace detail
+
+/// The largest number of sub-steps a continuous-form observer (the NDO family, HighOrderDo,
+/// ExtendedHighGainObserver, FiniteTimeDo) takes in one `step()`: a dt that needs more is
+/// rejected with `StepStatus::rejected_sample_time`, nothing touched (docs/design.md, the
+/// run-time contract, item 5). It bounds the cost of one step after a long stall.
+inline constexpr long max_substeps = 100000;
+
+namespace detail {
+/// The sub-step rule of the continuous-form observers: sub-steps h = dt/m with h ρ <= 1, ρ a
+/// bound on the rate of the observer's error dynamics (each observer's error_rate). RK4's
+/// stability region contains the left half-disk of radius 2.61, so h ρ <= 1 keeps every
+/// eigenvalue of the error dynamics inside it with a margin of 2.6 (and RK4's decay factor at
+/// h λ = -1 is 0.375 against e^-1 = 0.368: accurate, not only stable); explicit Euler (the FTDO)
+/// is stable for h ρ <= 2.
+inline constexpr double substep_rate = 1.0;
+/// Inside a sub-stepped interval the rate is checked again at every sub-step point (the model
+/// of the NDO family changes with the measurement): a point with h ρ above this (still inside
+/// RK4's region) makes the step start over with the sub-steps that point needs.
+inline constexpr double substep_rate_recheck = 2.5;
+
+/// The number m of sub-steps for dt (finite, > 0) and the rate bound rho >= 0: 1 when
+/// dt rho <= substep_rate (the common case: one step over dt), else ceil(dt rho / substep_rate)
+/// if that is at most max_substeps; 0 when more would be needed (rejected_sample_time); -1 when
+/// rho is not finite (non-finite data: rejected_nonfinite). whole_samples_status() maps the
+/// result to a StepStatus.
+/// @param dt  the interval, finite and > 0
+/// @param rho the rate bound, >= 0
+/// @return m in [1, max_substeps], 0 or -1 (see above); never throws
+DOBC_ALWAYS_INLINE inline long substep_count(double dt, double rho) noexcept {
+  const double q = dt * rho;
+  if (q <= substep_rate) return 1;
+  if (!std::isfinite(rho)) return -1;
+  const double m = std::ceil(q / substep_rate);
+  if (!(m <= static_cast<double>(max_substeps))) return 0;
+  return static_cast<long>(m);
 }
 
-/// The same step for an observer with a point model (has_point_model): the model evaluated
-/// at the three points t, t + dt/2, t + dt (RK4's stages 2 and 3 share the midpoint), and `e`
-/// set to the estimate at the candidate state and the newest sample (output_at of the last
-/// point). The stages of dobc::Rk4 (Rk4::step_points), as in sampled_rk4_step. Returns
-/// false only for rejected data (dt, u, y); the caller's commit checks the candidate and e.
+/// The larger of two rates, NaN if either is NaN (so that substep_count sees bad data).
+DOBC_ALWAYS_INLINE inline double rate_max(double a, double b) noexcept {
+  return (a != a || b != b) ? a + b : (a > b ? a : b);
+}
+
+/// ‖M‖∞ (the largest row sum of |M_ij|), a bound on the spectral radius of M; NaN if an entry
+/// is NaN. Fixed sizes: allocates nothing.
+template <class D>
+DOBC_ALWAYS_INLINE inline double inf_norm(const Eigen::MatrixBase<D>& M) noexcept {
+  double r = 0.0;
+  for (Eigen::Index i = 0; i < M.rows(); ++i) {
+    double s = 0.0;
+    for (Eigen::Index j = 0; j < M.cols(); ++j) s += std::abs(M.coeff(i, j));
+    r = rate_max(r, s);
+  }
+  return r;
+}
+
+/// The sampled step shared by the nonlinear observers without a point model (high_gain.hpp):
+/// RK4 of `obs.derivative(t, z, u, y)` over [t, t+dt] with u held and the measurement
+/// interpolated linearly from the previous sample `y_prev` to the newest `y` (held at `y` when
+/// there is no previous sample), in m = substep_count(dt, rho) equal sub-steps (one step over
+/// dt in the common case, the arithmetic of a single rk4_interpolated). Writes the candidate
+/// state into `z`; the caller commits it.
+/// @return ok, rejected_nonfinite (dt not finite and > 0, u, y, rho or the result not finite)
+///         or rejected_sample_time (more than max_substeps sub-steps needed); never throws
+template <class Obs, class State, class Input, class Meas>
+StepStatus sampled_rk4_step(const Obs& obs, double t, double dt, double rho, const Input& u,
+                            const Meas& y_prev, bool have_prev, const Meas& y,
+                            State& z) noexcept {
+  if (!sampled_data_ok(dt, u, y)) return StepStatus::rejected_nonfinite;
+  const long m = substep_count(dt, rho);
+  if (m < 1) return whole_samples_status(m);
+  const Meas y0 = have_prev ? y_prev : y;
+  auto rhs = [&](double tt, const State& zz, const Meas& yy) { return obs.derivative(tt, zz, u, yy); };
+  if (m == 1) {
+    rk4_interpolated(rhs, t, dt, y0, y, z);
+  } else {
+    const double h = dt / static_cast<double>(m);
+    Meas ya = y0;
+    for (long j = 0; j < m; ++j) {
+      const double wb = static_cast<double>(j + 1) / static_cast<double>(m);
+      const Meas yb = j + 1 == m ? y : Meas(y0 + wb * (y - y0));
+      rk4_interpolated(rhs, t + static_cast<double>(j) * h, h, ya, yb, z);
+      ya = yb;
+    }
+  }
+  return validate::all_finite(z) ? StepStatus::ok : StepStatus::rejected_nonfinite;
+}
+
+/// The sub-stepped interval of sampled_rk4_step_at (m > 1; out of line: the common step does
+/// not pay for it): the model at the 2m + 1 points of m RK4 sub-steps, y interpolated
+/// linearly over the whole interval, the rate checked at every point (a point with
+/// h ρ > substep_rate_recheck starts the interval over with the sub-steps it needs, at most
+/// four times).
+template <class Obs, class State, class Input, class Meas, class Dist, class Point>
+#if defined(__GNUC__)
+__attribute__((noinline, cold))
+#endif
+StepStatus substepped_rk4_at(const Obs& obs, double t, double dt, long m, const Input& u,
+                             const Meas& y0, const Meas& y1, const Point& p0, const Point& p1,
+                             State& z, Dist& e) noexcept {
+  const State z_start = z;
+  StepScratch<State> unused;  // fixed sizes: the stages are locals
+  for (int attempt = 0; attempt < 4; ++attempt) {
+    const double md = static_cast<double>(m), h = dt / md;
+    double seen = 0.0;
+    bool redo = false;
+    z = z_start;
+    Point pa = p0;
+    for (long j = 0; j < m && !redo; ++j) {
+      const double wm = (static_cast<double>(j) + 0.5) / md;
+      const double wb = static_cast<double>(j + 1) / md;
+      const Point pm = obs.at(t + wm * dt, u, Meas(y0 + wm * (y1 - y0)));
+      const Point pb = j + 1 == m ? p1 : obs.at(t + wb * dt, u, Meas(y0 + wb * (y1 - y0)));
+      const double r = rate_max(obs.error_rate_at(pm), obs.error_rate_at(pb));
+      if (!std::isfinite(r)) return StepStatus::rejected_nonfinite;
+      if (r > seen) seen = r;
+      if (h * r > substep_rate_recheck) {
+        redo = true;
+      } else {
+        Rk4::step_points([&](int point, const State& zz) DOBC_ALWAYS_INLINE {
+          return State(obs.derivative_at(point == 0 ? pa : point == 1 ? pm : pb, zz));
+        }, z, h, unused);
+        pa = pb;
+      }
+    }
+    if (!redo) {
+      e = obs.output_at(p1, z);
+      return StepStatus::ok;
+    }
+    const long m2 = substep_count(dt, seen);  // > 2.5 m: h seen > 2.5
+    if (m2 < 1) return whole_samples_status(m2);
+    m = m2;
+  }
+  return StepStatus::rejected_sample_time;
+}
+
+/// The sampled step for an observer with a point model (has_point_model): RK4 with u held and
+/// the measurement interpolated linearly from the previous sample, the model evaluated at the
+/// three points t, t + dt/2, t + dt (RK4's stages 2 and 3 share the midpoint; the stages of
+/// dobc::Rk4, Rk4::step_points), and `e` set to the estimate at the candidate state and the
+/// newest sample (output_at of the last point). The rate bound is the larger of
+/// `obs.error_rate_at(p)` at the two ends of the interval: when dt ρ <= substep_rate (the common
+/// case) one step over dt, the model at the three points (the arithmetic of one RK4 step);
+/// otherwise m = substep_count(dt, ρ) sub-steps (substepped_rk4_at). The caller's commit
+/// checks the candidate and e.
+/// @return ok, rejected_nonfinite (dt, u, y or the rate not finite) or rejected_sample_time
+///         (more than max_substeps sub-steps needed); never throws
 template <class Obs, class State, class Input, class Meas, class Dist>
-bool sampled_rk4_step_at(const Obs& obs, double t, double dt, const Input& u, const Meas& y_prev,
-                         bool have_prev, const Meas& y, State& z, Dist& e) noexcept {
+StepStatus sampled_rk4_step_at(const Obs& obs, double t, double dt, const Input& u,
+                               const Meas& y_prev, bool have_prev, const Meas& y, State& z,
+                               Dist& e) noexcept {
   static_assert(fixed_size<State>(), "sampled_rk4_step_at: fixed-size states only");
-  if (!sampled_data_ok(dt, u, y)) return false;
+  if (!sampled_data_ok(dt, u, y)) return StepStatus::rejected_nonfinite;
   const Meas y0 = have_prev ? y_prev : y;
   const auto p0 = obs.at(t, u, y0);
-  const auto pm = obs.at(t + 0.5 * dt, u, Meas(0.5 * (y0 + y)));
   const auto p1 = obs.at(t + dt, u, y);
+  const long m = substep_count(dt, rate_max(obs.error_rate_at(p0), obs.error_rate_at(p1)));
+  if (m != 1) {
+    if (m < 1) return whole_samples_status(m);
+    return substepped_rk4_at(obs, t, dt, m, u, y0, y, p0, p1, z, e);
+  }
+  const auto pm = obs.at(t + 0.5 * dt, u, Meas(0.5 * (y0 + y)));
   StepScratch<State> unused;  // fixed sizes: the stages are locals
   Rk4::step_points([&](int point, const State& zz) DOBC_ALWAYS_INLINE {
     return State(obs.derivative_at(point == 0 ? p0 : point == 1 ? pm : p1, zz));
   }, z, dt, unused);
   e = obs.output_at(p1, z);
-  return true;
-}
-
-// sample_time_tolerance and whole_samples(): core/status.hpp (the one sample-time rule).
-
-/// The dt rule shared by the discretised observers (LinearDo, LinearEso, FrequencyDob):
-/// ok, rejected_nonfinite (dt not finite and > 0) or rejected_sample_time (Ts = 0, i.e.
-/// continuous-only, or dt not within sample_time_tolerance of Ts).
-inline StepStatus check_sample_time(double dt, double Ts) noexcept {
-  if (!(std::isfinite(dt) && dt > 0.0)) return StepStatus::rejected_nonfinite;
-  if (!(Ts > 0.0) || !(std::abs(dt - Ts) <= sample_time_tolerance * Ts))
-    return StepStatus::rejected_sample_time;
   return StepStatus::ok;
 }
+
+// The sample-time rule of the discretised observers: detail::whole_samples (core/status.hpp),
+// detail::sample_count (linear_sampled.hpp).
 
 /// Run-time size check of a step() argument: fixed sizes are checked at compile time (the
 /// static_assert names the observer), dynamic ones here.

@@ -9,6 +9,12 @@
 /// `Disturbance disturbance_output(const State&, const Measurement&) const` and may provide
 /// `void published() noexcept` to update further stored estimates whenever z changes (the
 /// EHGO's x_hat and sigma_hat).
+/// The sampled RK4 step (rk4_step) needs a bound ρ on the rate of the error dynamics for its
+/// sub-step rule (detail::substep_count): `double error_rate_at(const Point&) const noexcept`
+/// for an observer with a point model, else `double error_rate() const noexcept`.
+/// Snapshot (docs/design.md, the run-time contract, item 3): z, d̂, the held measurement, the
+/// clock; restore() calls `published()`, so that what a derived class stores from z (x_hat)
+/// is restored with it, bit for bit.
 /// Run-time sizes (Eigen::Dynamic; the linear GESO of observers/geso.hpp): the derived class
 /// calls `size_core(nz, nd, ny)` in its constructor and commits with the overload that takes
 /// the new estimate computed into its own buffer, so that an accepted step allocates nothing.
@@ -53,6 +59,42 @@ class SampledCore {
     hold(y);
   }
 
+  /// The run-time state of the observer (not its gains, models or configuration): z, d̂, the
+  /// held measurement and the clock, for a one-level rollback (docs/design.md, the run-time
+  /// contract, item 3; detail::Checkpoint). Further estimates stored from z (x̂ of the EHGO
+  /// and the GESO) are recomputed from z by restore(), bit for bit.
+  struct Snapshot {
+    StateT z;
+    DistT est;
+    MeasT y_prev;
+    double t = 0.0;
+    bool have_prev = false;
+  };
+  /// A snapshot of the run-time state, sized for this observer (allocates for run-time sizes:
+  /// take it at construction time).
+  /// @return the snapshot; never throws (beyond std::bad_alloc)
+  Snapshot snapshot() const { return Snapshot{z_, est_, y_prev_, t_, have_prev_}; }
+  /// Saves the run-time state into s (a snapshot() of this observer: no allocation).
+  /// @param s receives z, d̂, the held measurement and the clock; never throws
+  void save(Snapshot& s) const noexcept {
+    s.z = z_;
+    s.est = est_;
+    s.y_prev = y_prev_;
+    s.t = t_;
+    s.have_prev = have_prev_;
+  }
+  /// Restores the run-time state saved in s (no allocation): every accessor returns what it
+  /// returned at save(s), and the next step() continues from there.
+  /// @param s a snapshot of this observer (same sizes); never throws
+  void restore(const Snapshot& s) noexcept {
+    z_ = s.z;
+    est_ = s.est;
+    y_prev_ = s.y_prev;
+    t_ = s.t;
+    have_prev_ = s.have_prev;
+    self().published();
+  }
+
  protected:
   const Derived& self() const { return static_cast<const Derived&>(*this); }
   Derived& self() { return static_cast<Derived&>(*this); }
@@ -78,18 +120,20 @@ class SampledCore {
   }
   /// The sampled RK4 step (detail::sampled_rk4_step: u held, y interpolated linearly from the
   /// previous sample; with a point model, sampled_rk4_step_at: the model at three points and the
-  /// new estimate from the last) followed by commit().
+  /// new estimate from the last; both in as many sub-steps as the rate bound needs,
+  /// detail::substep_count) followed by commit().
   template <class InputT>
   StepStatus rk4_step(double dt, const InputT& u, const MeasT& y) noexcept {
     StateT z = z_;
     if constexpr (has_point_model<Derived>::value) {
       DistT e;
-      if (!sampled_rk4_step_at(self(), t_, dt, u, y_prev_, have_prev_, y, z, e))
-        return StepStatus::rejected_nonfinite;
+      const StepStatus st = sampled_rk4_step_at(self(), t_, dt, u, y_prev_, have_prev_, y, z, e);
+      if (st != StepStatus::ok) return st;
       return commit(z, e, dt, y);
     } else {
-      if (!sampled_rk4_step(self(), t_, dt, u, y_prev_, have_prev_, y, z))
-        return StepStatus::rejected_nonfinite;
+      const StepStatus st =
+          sampled_rk4_step(self(), t_, dt, self().error_rate(), u, y_prev_, have_prev_, y, z);
+      if (st != StepStatus::ok) return st;
       return commit(z, dt, y);
     }
   }
