@@ -72,7 +72,8 @@ void tustin(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, const Eigen::Mat
   const Eigen::MatrixXd I = Eigen::MatrixXd::Identity(n, n);
   const Eigen::MatrixXd M = I - alpha * A;
   Eigen::PartialPivLU<Eigen::MatrixXd> lu(M);
-  validate::require(lu.rcond() > 16.0 * Eigen::NumTraits<double>::epsilon(), "Ts",
+  const bool zero_pivot = (lu.matrixLU().diagonal().array() == 0.0).any();  // see dc_gain_solve
+  validate::require(!zero_pivot && lu.rcond() > 16.0 * Eigen::NumTraits<double>::epsilon(), "Ts",
                     "I - (Ts/2) A is singular (A has the eigenvalue 2/Ts): Tustin is undefined");
   const Eigen::MatrixXd Minv = lu.solve(I);
   Ad.noalias() = Minv * (I + alpha * A);

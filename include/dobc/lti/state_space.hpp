@@ -32,7 +32,10 @@ Eigen::MatrixXd dc_gain_solve(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B
   const Eigen::Index n = A.rows();
   const Eigen::MatrixXd M = discrete ? Eigen::MatrixXd(Eigen::MatrixXd::Identity(n, n) - A) : A;
   Eigen::PartialPivLU<Eigen::MatrixXd> lu(M);
-  validate::require(lu.rcond() > 16.0 * Eigen::NumTraits<double>::epsilon(), "A",
+  // an exactly zero pivot is singular whatever the estimate says (the dynamic-size estimate of
+  // rcond is not 0 for diag(0.5, 0): tests/test_lti_state_space.cpp)
+  const bool zero_pivot = (lu.matrixLU().diagonal().array() == 0.0).any();
+  validate::require(!zero_pivot && lu.rcond() > 16.0 * Eigen::NumTraits<double>::epsilon(), "A",
                     discrete ? "has an eigenvalue at z = 1: the discrete DC gain is not finite"
                              : "is singular (pole at s = 0): the DC gain is not finite");
   Eigen::MatrixXd g = D;
