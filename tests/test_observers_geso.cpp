@@ -81,7 +81,7 @@ int main() {
       CHECK_NEAR(L(0), 3 * w - 1, 1e-9 * w * w * w);
       CHECK_NEAR(L(1), 3 * w * w - 3 * w - 1 - w * w * w, 1e-9 * w * w * w);
       CHECK_NEAR(L(2), w * w * w, 1e-9 * w * w * w);
-      const Geso g(P::A(), P::bu(), P::bd(), P::C(), L);
+      const Geso g(P::A(), P::bu(), P::bd(), P::C(), L, 0.0);
       CHECK(charpoly_error(g.error_matrix(), Eigen::VectorXcd::Constant(3, -w)) < 1e-9);
     }
     // the book-map values: w = 10 -> [29, -731, 1000]; the Chapter 6 scenario: w = 5 -> [14, -66, 125]
@@ -92,7 +92,7 @@ int main() {
     // distinct (complex) poles
     Eigen::VectorXcd p(3);
     p << std::complex<double>(-2, 3), std::complex<double>(-2, -3), -6.0;
-    const Geso g(P::A(), P::bu(), P::bd(), P::C(), dobc::design::geso_gain(P::A(), P::bd(), P::C(), p));
+    const Geso g(P::A(), P::bu(), P::bd(), P::C(), dobc::design::geso_gain(P::A(), P::bd(), P::C(), p), 0.0);
     CHECK(charpoly_error(g.error_matrix(), p) < 1e-9);
   }
 
@@ -276,7 +276,7 @@ int main() {
     Geso c = fx;
     CHECK(c.step(0.015, V1(0.0), V1(0.0)) == dobc::StepStatus::rejected_sample_time);
     CHECK(c.step(0.02, V1(0.0), V1(0.0)) == dobc::StepStatus::ok);  // 2 Ts: a catch-up (below)
-    const Geso cont(P::A(), P::bu(), P::bd(), P::C(), L);
+    const Geso cont(P::A(), P::bu(), P::bd(), P::C(), L, 0.0);
     Geso cc = cont;
     CHECK(cc.step(Ts, V1(0.0), V1(0.0)) == dobc::StepStatus::rejected_sample_time);
     cc.discretize(Ts);
@@ -341,17 +341,17 @@ int main() {
   {
     const Eigen::Vector3d L = dobc::design::geso_bandwidth_gain(P::A(), P::bd(), P::C(), 5.0);
     const Eigen::MatrixXd A = P::A(), bu = P::bu(), bd = P::bd(), C = P::C(), Ld = L;
-    CHECK_THROWS_NAMING((void)GesoD(Eigen::MatrixXd::Zero(2, 3), bu, bd, C, Ld), "A");
-    CHECK_THROWS_NAMING((void)GesoD(A, Eigen::MatrixXd::Zero(3, 1), bd, C, Ld), "Bu");
-    CHECK_THROWS_NAMING((void)GesoD(A, bu, Eigen::MatrixXd::Zero(3, 1), C, Ld), "Bd");
-    CHECK_THROWS_NAMING((void)GesoD(A, bu, bd, Eigen::MatrixXd::Zero(1, 3), Ld), "C");
-    CHECK_THROWS_NAMING((void)GesoD(A, bu, bd, C, Eigen::MatrixXd::Zero(2, 1)), "L");
-    CHECK_THROWS_NAMING((void)Geso(P::A(), P::bu(), P::bd(), P::C(), Eigen::Vector3d(1.0, std::nan(""), 1.0)), "L");
+    CHECK_THROWS_NAMING((void)GesoD(Eigen::MatrixXd::Zero(2, 3), bu, bd, C, Ld, 0.0), "A");
+    CHECK_THROWS_NAMING((void)GesoD(A, Eigen::MatrixXd::Zero(3, 1), bd, C, Ld, 0.0), "Bu");
+    CHECK_THROWS_NAMING((void)GesoD(A, bu, Eigen::MatrixXd::Zero(3, 1), C, Ld, 0.0), "Bd");
+    CHECK_THROWS_NAMING((void)GesoD(A, bu, bd, Eigen::MatrixXd::Zero(1, 3), Ld, 0.0), "C");
+    CHECK_THROWS_NAMING((void)GesoD(A, bu, bd, C, Eigen::MatrixXd::Zero(2, 1), 0.0), "L");
+    CHECK_THROWS_NAMING((void)Geso(P::A(), P::bu(), P::bd(), P::C(), Eigen::Vector3d(1.0, std::nan(""), 1.0), 0.0), "L");
     // A_e not Hurwitz: L = 0 leaves the disturbance integrator at s = 0
-    CHECK_THROWS_NAMING((void)Geso(P::A(), P::bu(), P::bd(), P::C(), Eigen::Vector3d::Zero()), "Abar - L*Cbar");
-    CHECK_THROWS_NAMING((void)Geso(P::A(), P::bu(), P::bd(), P::C(), Eigen::Vector3d(-L)), "L");
+    CHECK_THROWS_NAMING((void)Geso(P::A(), P::bu(), P::bd(), P::C(), Eigen::Vector3d::Zero(), 0.0), "Abar - L*Cbar");
+    CHECK_THROWS_NAMING((void)Geso(P::A(), P::bu(), P::bd(), P::C(), Eigen::Vector3d(-L), 0.0), "L");
     CHECK_THROWS_NAMING((void)Geso(P::A(), P::bu(), P::bd(), P::C(), L, -0.1), "Ts");
-    Geso g(P::A(), P::bu(), P::bd(), P::C(), L);
+    Geso g(P::A(), P::bu(), P::bd(), P::C(), L, 0.0);
     CHECK_THROWS_NAMING(g.discretize(0.0), "Ts");
     CHECK_THROWS_NAMING(g.reset(Eigen::Vector3d(0, std::nan(""), 0)), "z0");
     // design errors: unobservable extended pair (Assumption 6.1), pole count and sign

@@ -93,8 +93,9 @@ class GeneralizedEso
 
   /// @param A  n x n, @param Bu n x m, @param Bd n x q, @param C r x n (C_m), @param L
   ///           (n + q) x r, the observer gain of (6.12).
-  /// @param Ts sample time for step() (0: continuous form only; step() returns
-  ///           StepStatus::rejected_sample_time until discretize(Ts) is called).
+  /// @param Ts sample time for step(), required (no silent default: 0.0 asks for the
+  ///           continuous form only, and step() then returns StepStatus::rejected_sample_time
+  ///           until discretize(Ts) is called; a loop started at a sample time names "Ts").
   /// @throws dobc::invalid_argument naming "A" (not square, wrong fixed size, not finite),
   ///         "Bu", "Bd" (not n rows, no column, wrong fixed size, not finite), "C" (not n
   ///         columns, no row, wrong fixed size, not finite), "L" (not (n + q) x r, not finite,
@@ -103,7 +104,7 @@ class GeneralizedEso
   template <class DA, class DBu, class DBd, class DC, class DL>
   GeneralizedEso(const Eigen::MatrixBase<DA>& A, const Eigen::MatrixBase<DBu>& Bu,
                  const Eigen::MatrixBase<DBd>& Bd, const Eigen::MatrixBase<DC>& C,
-                 const Eigen::MatrixBase<DL>& L, double Ts = 0.0) {
+                 const Eigen::MatrixBase<DL>& L, double Ts) {
     static_assert(fits<DA>(Nx, Nx), "dobc::GeneralizedEso: A must be Nx x Nx");
     static_assert(fits<DBu>(Nx, Nu), "dobc::GeneralizedEso: Bu must be Nx x Nu");
     static_assert(fits<DBd>(Nx, Nd), "dobc::GeneralizedEso: Bd must be Nx x Nd");
