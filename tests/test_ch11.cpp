@@ -175,7 +175,9 @@ int main() {
                 const auto raw = [&su](double tt) {
                   return V2(tt >= su.t_oh ? su.d_oh : 0.0, tt >= su.t_fps ? su.d_fps : 0.0);
                 };
-                return pn.delayed_disturbance(raw, t);
+                const auto& hh = pn.p.h;  // the copies evaluated at t - theta, no breakpoints
+                return V4(raw(t - hh[0][0].theta)(0), raw(t - hh[1][0].theta)(0),
+                          raw(t - hh[0][1].theta)(1), raw(t - hh[1][1].theta)(1));
               }),
               y_old, r_old);
     std::printf("open loop, external effect on y1 at 30 min: %.12f (delayed signals), %.12f (a "

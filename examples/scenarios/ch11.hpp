@@ -121,7 +121,7 @@ inline bool mismatched(Case c) { return c == Case::III || c == Case::IV; }
 inline bool sinusoidal(Case c) { return c == Case::II || c == Case::IV; }
 
 /// The plant's four disturbance copies (d_oh(t−θh11), d_oh(t−θh21), d_fps(t−θh12),
-/// d_fps(t−θh22)) (plants/ball_mill.hpp, `delayed_disturbance`) as signals: each a delayed
+/// d_fps(t−θh22)) (plants/ball_mill.hpp, `delayed_disturbance(d_oh, d_fps)`) as signals: each a delayed
 /// signal, so its jump (or, for the sinusoid switched on at 0, its kink) is a breakpoint at the
 /// delayed time (20.52 / 20.46 / 100.58 / 100.63 min for the steps, θh_ij for the sinusoid),
 /// where the runner lands a step. (A plain lambda was integrated across the jumps: effective
@@ -129,19 +129,12 @@ inline bool sinusoidal(Case c) { return c == Case::II || c == Case::IV; }
 /// Cases I, III: ore hardness +d_oh from t_oh, feed size d_fps from t_fps.
 inline auto step_disturbance(const Setup& su, const Plant& plant) {
   namespace sg = dobc::signals;
-  const auto& h = plant.p.h;
-  return sg::stacked(sg::delayed(sg::step(su.t_oh, su.d_oh), h[0][0].theta),
-                     sg::delayed(sg::step(su.t_oh, su.d_oh), h[1][0].theta),
-                     sg::delayed(sg::step(su.t_fps, su.d_fps), h[0][1].theta),
-                     sg::delayed(sg::step(su.t_fps, su.d_fps), h[1][1].theta));
+  return plant.delayed_disturbance(sg::step(su.t_oh, su.d_oh), sg::step(su.t_fps, su.d_fps));
 }
 /// Cases II, IV: ore hardness A sin(w t) from t = 0 (zero before), feed size 0.
 inline auto sine_disturbance(const Setup& su, const Plant& plant) {
   namespace sg = dobc::signals;
-  const auto& h = plant.p.h;
-  const auto d_oh = sg::after(0.0, sg::sine(su.A, su.w));
-  return sg::stacked(sg::delayed(d_oh, h[0][0].theta), sg::delayed(d_oh, h[1][0].theta),
-                     sg::constant(0.0), sg::constant(0.0));
+  return plant.delayed_disturbance(sg::after(0.0, sg::sine(su.A, su.w)), sg::constant(0.0));
 }
 
 struct Run {

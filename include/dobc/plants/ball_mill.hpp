@@ -28,7 +28,8 @@
 /// through the runner's input_delay (`input_delays()`), and the controller's two inputs are
 /// fanned out by dobc::InputCopies<C, 0, 0, 1, 1> (controllers/adapters.hpp). Likewise the
 /// disturbance vector holds one delayed copy per pair, d = (d_oh(t−θh11), d_oh(t−θh21),
-/// d_fps(t−θh12), d_fps(t−θh22)) (`delayed_disturbance()`). The state is one lag per pair:
+/// d_fps(t−θh12), d_fps(t−θh22)) (`delayed_disturbance(d_oh, d_fps)`, a signal with the delayed
+/// breakpoints). The state is one lag per pair:
 /// x = (x11, x21, x12, x22, xh11, xh21, xh12, xh22), T ẋ = −x + K (input − operating value),
 /// y = y* + Σ lags. (tests/test_ch11.cpp: the realisation against lti::step_response of each
 /// transfer function.)
@@ -39,6 +40,7 @@
 
 #include "dobc/core/validate.hpp"
 #include "dobc/lti/transfer_function.hpp"
+#include "dobc/sim/signals.hpp"
 
 namespace dobc {
 namespace plants {
@@ -99,15 +101,20 @@ struct BallMill {
   Input input_delays() const {
     return Input(p.g[0][0].theta, p.g[1][0].theta, p.g[0][1].theta, p.g[1][1].theta);
   }
-  /// The disturbance copies at time t from the disturbance signal dist(t) = (d_oh, d_fps)
-  /// (zero before t = 0 is the signal's business).
-  /// @param dist the signal, returning an Eigen::Vector2d
-  /// @param t    the time
-  /// @return (d_oh(t−θh11), d_oh(t−θh21), d_fps(t−θh12), d_fps(t−θh22)); throws what dist throws
-  template <class F>
-  Disturbance delayed_disturbance(const F& dist, double t) const {
-    return Disturbance(dist(t - p.h[0][0].theta)(0), dist(t - p.h[1][0].theta)(0),
-                       dist(t - p.h[0][1].theta)(1), dist(t - p.h[1][1].theta)(1));
+  /// The plant's disturbance input as a signal: the ore-hardness signal d_oh and the
+  /// feed-size signal d_fps, each delayed by the dead time of its two pairs,
+  /// (d_oh(t−θh11), d_oh(t−θh21), d_fps(t−θh12), d_fps(t−θh22)). Built from
+  /// signals::delayed and signals::stacked, so every jump or kink of d_oh and d_fps is a
+  /// breakpoint at its delayed time (a plain callable evaluated at t − θ was integrated across
+  /// the jumps: issue 27).
+  /// @param d_oh  the ore-hardness disturbance, a signal of sim/signals.hpp
+  /// @param d_fps the feed-size disturbance, a signal of sim/signals.hpp
+  /// @return the 4-vector signal; throws only what copying the signals throws
+  template <class Soh, class Sfps>
+  auto delayed_disturbance(const Soh& d_oh, const Sfps& d_fps) const {
+    namespace sg = ::dobc::signals;
+    return sg::stacked(sg::delayed(d_oh, p.h[0][0].theta), sg::delayed(d_oh, p.h[1][0].theta),
+                       sg::delayed(d_fps, p.h[0][1].theta), sg::delayed(d_fps, p.h[1][1].theta));
   }
   /// The time (unnamed) is not used.
   /// @param x the state (file comment)
