@@ -10,11 +10,12 @@
 //    is rejected_size (item 10);
 //  - the arbitrary-degree family of Chapter 8: DecouplingIntegralControl and the NDOBC with
 //    x = DBL_MAX (the Lie derivatives overflow: no command, not u = 0 with status ok);
-//  - an observer that can be neither assigned nor snapshotted (detail::ObserverCheckpoint):
-//    the sample with a non-finite command is still rejected.
+//  - an observer that cannot be assigned (a const member) but has a Snapshot: the sample
+//    with a non-finite command is rejected and the observer's step undone.
 // Each: the run with the bad sample equals the run without it bit for bit, the bad sample
 // allocates nothing, snapshot / save / restore repeat a run bit for bit.
 #include <cfloat>
+#include <type_traits>
 #include <cmath>
 #include <limits>
 #include <vector>
@@ -61,9 +62,9 @@ struct EsoKappa {
     return 10.0 * (r - y(0)) - f(0);
   }
 };
-// An observer without Snapshot that cannot be assigned (a const member, as an observer built
-// from C++17 lambdas): Ndobc keeps no checkpoint of it (detail::ObserverCheckpoint, exact =
-// false) but still rejects a sample whose command is not finite.
+// An observer that cannot be assigned (a const member, as an observer built from C++17
+// lambdas): it gives its run-time state as a Snapshot (the contract), which Ndobc's
+// checkpoint uses.
 struct UnassignableObserver {
   static constexpr int nz = 1, nd = 1;
   using State = V1;
@@ -79,9 +80,14 @@ struct UnassignableObserver {
   }
   const V1& disturbance_estimate() const { return z; }
   const V1& state() const { return z; }
+  struct Snapshot {
+    V1 z;
+  };
+  Snapshot snapshot() const { return Snapshot{z}; }
+  void save(Snapshot& s) const noexcept { s.z = z; }
+  void restore(const Snapshot& s) noexcept { z = s.z; }
 };
-static_assert(!dobc::detail::ObserverCheckpoint<UnassignableObserver>::exact);
-static_assert(dobc::detail::ObserverCheckpoint<dobc::LinearEso<1>>::exact);
+static_assert(!std::is_copy_assignable_v<UnassignableObserver>);
 
 auto eso_ndobc(double Ts) {
   auto eso = dobc::LinearEso<1>::bandwidth(20.0, 1.0, Ts);
@@ -202,7 +208,7 @@ int main() {
     }
   }
 
-  // ---- an observer that cannot be rolled back: the sample is still rejected ---------------
+  // ---- an observer that cannot be assigned: rolled back through its Snapshot --------------
   {
     auto c = dobc::make_ndobc<double>(UnassignableObserver{}, EsoKappa{});
     c.start(0.0, V1::Zero());
@@ -210,9 +216,11 @@ int main() {
     u = c.update(Ts, Ts, V1(0.1), 0.2, u);
     CHECK(c.status() == StepStatus::ok);
     const V1 held = u;
+    const double z_before = c.observer().state()(0);
     u = c.update(2 * Ts, Ts, V1(0.5 * DBL_MAX), 0.2, u);  // z = 0.25 DBL_MAX, 10 y = Inf
     CHECK(c.status() == StepStatus::rejected_nonfinite && u(0) == held(0));
-    CHECK(c.last_observer_status() == StepStatus::ok);  // its step could not be undone
+    CHECK(c.last_observer_status() == StepStatus::ok);  // it took the step ...
+    CHECK(c.observer().state()(0) == z_before);         // ... and the step was undone
   }
 
   // ---- Chapter 8: integral control (8.66) and the NDOBC (8.51) ---------------------------

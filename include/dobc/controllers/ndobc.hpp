@@ -26,8 +26,8 @@
 /// observer step (non-finite data, wrong sample time, wrong size) rejects the sample: κ is not
 /// evaluated on a stale estimate. A command that is not finite after an accepted observer step
 /// (y = DBL_MAX: a finite measurement, an infinite law) restores the observer from a checkpoint
-/// saved before the step (detail::ObserverCheckpoint, controllers/observer_checkpoint.hpp:
-/// detail::Checkpoint, allocation-free). A rejected sample returns the
+/// saved before the step (detail::Checkpoint: the observer's Snapshot, or a copy;
+/// allocation-free). A rejected sample returns the
 /// previous command unchanged, leaves the observer exactly as it was, is counted in
 /// rejected_samples() and named by status().
 ///
@@ -42,7 +42,6 @@
 
 #include "dobc/controllers/composite.hpp"
 #include "dobc/controllers/controller.hpp"
-#include "dobc/controllers/observer_checkpoint.hpp"
 #include "dobc/core/status.hpp"
 #include "dobc/core/traits.hpp"
 #include "dobc/core/validate.hpp"
@@ -172,14 +171,14 @@ class Ndobc {
   /// The run-time state (contract item 3): the observer's checkpoint, the held command, the
   /// status and the count (no gains, no law).
   struct Snapshot {
-    detail::ObserverCheckpoint<Observer> observer;  ///< the observer's run-time state
+    detail::Checkpoint<Observer> observer;  ///< the observer's run-time state
     Input u;                                ///< the held command
     StepStatus status, observer_status;     ///< status() and last_observer_status()
     long rejected;                          ///< rejected_samples()
   };
   /// @return a snapshot of the current run-time state (may allocate: construction time)
   Snapshot snapshot() const {
-    return Snapshot{detail::ObserverCheckpoint<Observer>(obs_), u_, status_, last_status_,
+    return Snapshot{detail::Checkpoint<Observer>(obs_), u_, status_, last_status_,
                     rejected_};
   }
   /// Saves the run-time state into `s` (from snapshot(); no allocation at the same sizes).
@@ -299,7 +298,7 @@ class Ndobc {
 
   Observer obs_;
   Kappa kappa_;
-  detail::ObserverCheckpoint<Observer> ckpt_;  // the observer before the newest step
+  detail::Checkpoint<Observer> ckpt_;  // the observer before the newest step
   Input u_, cand_;                     // the held command; the candidate of update()
   Eigen::Index ny_ = Measurement::RowsAtCompileTime;  // expected y size (-1: not known yet)
   long rejected_ = 0;

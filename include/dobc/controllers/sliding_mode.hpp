@@ -60,7 +60,6 @@
 #include <Eigen/Core>
 
 #include "dobc/controllers/controller.hpp"
-#include "dobc/controllers/observer_checkpoint.hpp"
 #include "dobc/core/power.hpp"
 #include "dobc/core/status.hpp"
 #include "dobc/core/traits.hpp"
@@ -398,14 +397,14 @@ class SmcObserverSlot {
 
   /// The run-time state: the observer's checkpoint, the held command, the statuses, the count.
   struct Snapshot {
-    detail::ObserverCheckpoint<Observer> observer;  ///< the observer's run-time state
+    detail::Checkpoint<Observer> observer;  ///< the observer's run-time state
     Input u;                                ///< the held command
     StepStatus status, observer_status;     ///< status() and last_observer_status()
     long rejected;                          ///< rejected_samples()
   };
   /// @return a snapshot of the current run-time state (may allocate: construction time)
   Snapshot snapshot() const {
-    return Snapshot{detail::ObserverCheckpoint<Observer>(obs_), u_, status_, last_, rejected_};
+    return Snapshot{detail::Checkpoint<Observer>(obs_), u_, status_, last_, rejected_};
   }
   /// @param s receives the run-time state (from snapshot()); never throws, allocates nothing
   void save(Snapshot& s) const noexcept {
@@ -488,7 +487,7 @@ class SmcObserverSlot {
     return u_;
   }
   Observer obs_;
-  detail::ObserverCheckpoint<Observer> ckpt_;  // the observer before the newest step
+  detail::Checkpoint<Observer> ckpt_;  // the observer before the newest step
   Input u_ = Input::Zero();            // the held command
   long rejected_ = 0;
   StepStatus last_ = StepStatus::ok;
