@@ -49,6 +49,15 @@ if(DOBC_BUILD_COMPILED_LIB)
                                            INTERFACE DOBC_COMPILED_LIB)
   target_link_libraries(dobc_compiled PUBLIC dobc)
 endif()
+# What the project's own tests, examples, benchmarks and snippets link (issue 28: the test build
+# is most of CI's time, and the design-time kernels are then compiled once, not once per
+# translation unit). The kernel unit tests, the README's quickstart snippet, the header checks
+# and one consumer build stay header-only, so both modes are built and run by ctest.
+if(DOBC_BUILD_COMPILED_LIB)
+  set(DOBC_PROJECT_LINK dobc::compiled)
+else()
+  set(DOBC_PROJECT_LINK dobc::dobc)
+endif()
 
 # ---- dobc::sundials : the CVODE adapter ---------------------------------------------------
 set(DOBC_HAVE_SUNDIALS OFF)

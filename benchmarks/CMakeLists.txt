@@ -15,7 +15,7 @@ file(GLOB DOBC_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench
 foreach(src IN LISTS DOBC_BENCH_SOURCES)
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
-  target_link_libraries(${name} PRIVATE dobc::dobc)
+  target_link_libraries(${name} PRIVATE ${DOBC_PROJECT_LINK})
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_options(${name} PRIVATE -Wall -Wextra -Wpedantic)
   if(DOBC_HAVE_SUNDIALS)
