@@ -12,7 +12,9 @@
 /// K_d and a stateful baseline is dobc::Dobc, controllers/composite.hpp.)
 ///
 /// The law κ is any callable `kappa(double t, const Yb& y_b, const Reference& r,
-/// const Disturbance& d_hat)` returning the input (an Eigen column, or a double for a single
+/// const Disturbance& d_hat)` (or with a last argument `StepStatus& status`, through which a
+/// law reports that it has no command: the sample is then rejected with that status and the
+/// previous command held) returning the input (an Eigen column, or a double for a single
 /// input), with y_b the measurement (`feedback::measured`) or the observer's state estimate
 /// (`feedback::estimated`). It must not throw and, for the sampled form to be real-time, must
 /// not allocate.
@@ -94,11 +96,19 @@ class Ndobc {
  public:
   /// What κ reads: the measurement or the observer's state estimate.
   using BaselineMeasurement = typename BaseMeasurementOf<Observer, estimated>::type;
-  static_assert(std::is_invocable_v<const Kappa&, double, const BaselineMeasurement&,
-                                    const Reference&, const Disturbance&>,
+  /// A law that reports why it has no command: kappa(t, y_b, r, d_hat, StepStatus& status)
+  /// (the explicit NMPC of Chapter 14: rejected_singular for a singular A(x, d̂)); a status
+  /// other than ok rejects the sample as a non-finite command does.
+  static constexpr bool kappa_reports_status =
+      std::is_invocable_v<const Kappa&, double, const BaselineMeasurement&, const Reference&,
+                          const Disturbance&, StepStatus&>;
+  static_assert(kappa_reports_status ||
+                    std::is_invocable_v<const Kappa&, double, const BaselineMeasurement&,
+                                        const Reference&, const Disturbance&>,
                 "dobc::Ndobc: the law must be callable as kappa(double t, const Yb& y_b, "
-                "const Reference& r, const Disturbance& d_hat), y_b the measurement "
-                "(feedback::measured) or the state estimate (feedback::estimated)");
+                "const Reference& r, const Disturbance& d_hat) (or with a last StepStatus& "
+                "argument), y_b the measurement (feedback::measured) or the state estimate "
+                "(feedback::estimated)");
 
   /// @param observer the disturbance observer (configure and initialise it first: the
   ///        controller keeps its state, operating point and clock as they are)
@@ -155,10 +165,14 @@ class Ndobc {
     } else if (!validate::all_finite(y)) {
       return reject(StepStatus::rejected_nonfinite);
     }
-    assign(kappa_(t, baseline_measurement(y), r, obs_.disturbance_estimate()));
-    if (!validate::all_finite(cand_)) {
+    StepStatus law_status = StepStatus::ok;
+    if constexpr (kappa_reports_status)
+      assign(kappa_(t, baseline_measurement(y), r, obs_.disturbance_estimate(), law_status));
+    else
+      assign(kappa_(t, baseline_measurement(y), r, obs_.disturbance_estimate()));
+    if (law_status != StepStatus::ok || !validate::all_finite(cand_)) {
       if (stepped) ckpt_.restore(obs_);
-      return reject(StepStatus::rejected_nonfinite);
+      return reject(law_status != StepStatus::ok ? law_status : StepStatus::rejected_nonfinite);
     }
     u_ = cand_;
     status_ = StepStatus::ok;
@@ -224,11 +238,19 @@ class Ndobc {
   /// @return the command; throws only what the observer's continuous-form functions throw
   Input output(double t, const State& z, const Measurement& y, const Reference& r) const {
     const Disturbance d_hat = obs_.disturbance_output(z, y);
-    if constexpr (estimated)
+    if constexpr (kappa_reports_status) {
+      StepStatus st = StepStatus::ok;  // the continuous form has no held command to report
+      if constexpr (estimated)
+        return detail::to_vector<Input>(
+            kappa_(t, BaselineMeasurement(obs_.state_output(z, y)), r, d_hat, st));
+      else
+        return detail::to_vector<Input>(kappa_(t, y, r, d_hat, st));
+    } else if constexpr (estimated) {
       return detail::to_vector<Input>(
           kappa_(t, BaselineMeasurement(obs_.state_output(z, y)), r, d_hat));
-    else
+    } else {
       return detail::to_vector<Input>(kappa_(t, y, r, d_hat));
+    }
   }
   /// Continuous-form derivative dz = φ(t, z, u, y).
   /// @param t  time

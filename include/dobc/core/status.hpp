@@ -20,17 +20,28 @@ namespace dobc {
 ///    continuous-form observer stepped by any dt: dt needs more stable sub-steps than it takes.
 ///  - `rejected_size`: a run-time-sized input, measurement or reference has the wrong number
 ///    of entries.
-enum class StepStatus { ok, rejected_nonfinite, rejected_sample_time, rejected_size };
+///  - `rejected_singular`: the law has no command at this state because a matrix it inverts is
+///    singular (the decoupling matrix A(x, d) of the explicit NMPC, Chapter 14: zero thrust);
+///    the previous command is held.
+enum class StepStatus {
+  ok,
+  rejected_nonfinite,
+  rejected_sample_time,
+  rejected_size,
+  rejected_singular
+};
 
 /// The name of a status, for messages and logs (a string literal: no allocation).
 /// @param s the status
-/// @return "ok", "rejected_nonfinite", "rejected_sample_time" or "rejected_size"; never throws
+/// @return "ok", "rejected_nonfinite", "rejected_sample_time", "rejected_size" or
+///         "rejected_singular"; never throws
 constexpr const char* to_string(StepStatus s) noexcept {
   switch (s) {
     case StepStatus::ok: return "ok";
     case StepStatus::rejected_nonfinite: return "rejected_nonfinite";
     case StepStatus::rejected_sample_time: return "rejected_sample_time";
     case StepStatus::rejected_size: return "rejected_size";
+    case StepStatus::rejected_singular: return "rejected_singular";
   }
   return "unknown";
 }

@@ -1,0 +1,308 @@
+#pragma once
+/// @file
+/// Explicit nonlinear model predictive control (ENMPC) of Chapter 14 ((14.10)-(14.46); Chen,
+/// Ballance & Gawthrop, Automatica 39, 2003), for a square input-affine model with outputs of
+/// any vector relative degree ρ = [ρ_1 .. ρ_m], control order r and horizon T, and its
+/// composition with a disturbance observer (14.47)-(14.54).
+///
+/// **The law.** The receding-horizon cost (14.10) with the outputs and the control predicted
+/// by Taylor expansion to order r + ρ_i (14.11)-(14.34) is quadratic in the free derivatives
+/// Ỹ; its minimum (14.41) gives, for the current control only (τ = 0),
+/// @f[ \tilde u = -A(x, d)^{-1}\left(K M_\rho + M_1\right) \qquad (14.44) @f]
+/// with the gain K (m x Σρ_i, the first m rows of T3^{-1} T2^T, computed at construction by
+/// design::enmpc_gain, design/enmpc.hpp: closed form, checked against the quadrature of
+/// (14.38)-(14.40) by tests/test_design_enmpc.cpp),
+/// @f$ M_\rho = \bar Y(x, d) - \bar W @f$ (the stacked errors [e_i, ė_i, .., e_i^{(ρ_i-1)}],
+/// (14.45)) and @f$ M_1 = L_f^{\rho} h(x, d) - w^{(\rho)} @f$ (14.46). The higher Lie
+/// derivatives of the prediction cancel out of the current control: the law needs the
+/// derivatives up to ρ_i only. With a diagonal output weight Q the weights cancel; each channel's
+/// error then obeys @f$ e_i^{(\rho_i)} + K_{i,\rho_i-1} e_i^{(\rho_i-1)} + .. + K_{i,0} e_i = 0 @f$
+/// (Hurwitz for ρ_i <= 4 and any r: tests/test_design_enmpc.cpp).
+///
+/// **The model concept.** The ENMPC is a template over a model that provides, at a state x
+/// and a disturbance (estimate) d that the prediction holds constant,
+/// @code
+/// struct Model {
+///   using State = Eigen::Matrix<double, nx, 1>;  using Disturbance = Eigen::Matrix<double, nd, 1>;
+///   struct Derivatives { Eigen::Matrix<double, SumRho, 1> Y; Eigen::Matrix<double, m, 1> b;
+///                        Eigen::Matrix<double, m, m> A; };
+///   void output_derivatives(const State& x, const Disturbance& d, Derivatives& out) const;
+/// };
+/// @endcode
+/// with Ȳ = [y_1, ẏ_1, .., y_1^{(ρ_1-1)}, y_2, ..], b_i = L_f^{ρ_i} h_i(x, d) and A(x, d) the
+/// decoupling matrix, so that y^{(ρ)} = b + A ũ (14.26) (plants::Helicopter is one; write the
+/// derivatives by hand for speed and test them against dobc/core/lie.hpp, as
+/// tests/test_plant_helicopter.cpp does). The reference stacks, channel by channel,
+/// [w_i, ẇ_i, .., w_i^{(ρ_i)}] (Σρ_i + m entries).
+///
+/// **Singular A.** Where A(x, d) is singular (LU pivot ratio below `singular_tolerance`; zero
+/// thrust for the helicopter) or not finite, no command exists: the law reports
+/// StepStatus::rejected_singular (rejected_nonfinite for non-finite terms), the controller
+/// holds its previous command and says so in status().
+///
+/// **Members.**
+/// - `Enmpc<Model>`: the nominal ENMPC, a stateless controller of the controller concept
+///   (measurement = the model's state, d = 0 in the prediction). Contract: update() allocates
+///   nothing, never throws; a rejected sample (non-finite x or r, singular A) returns the held
+///   command, status() says why.
+/// - `EnmpcKappa<Model>`: the composite law with the estimate inside the prediction,
+///   u = ũ(x, d̂) − G_u d̂ (14.54) (G_u maps the estimate of the input-channel disturbances,
+///   the trim errors û0, to the inputs), as dobc::Ndobc's κ: `make_enmpc_dobc(observer,
+///   enmpc, G_u)` is the ENMPC + DO controller of Figure 14.3 (the NDO (14.47) is
+///   dobc::NonlinearDo). With d̂ = 0 it is the nominal ENMPC.
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/LU>
+
+#include "dobc/controllers/ndobc.hpp"
+#include "dobc/core/status.hpp"
+#include "dobc/core/validate.hpp"
+#include "dobc/design/enmpc.hpp"
+
+namespace dobc {
+
+/// Settings of the explicit NMPC (file comment).
+struct EnmpcSettings {
+  int r = 2;                         ///< control order r >= 0
+  double T = 1.0;                    ///< prediction horizon [s], > 0
+  std::vector<double> q;             ///< output weights (empty: Q = I; they cancel)
+  double singular_tolerance = 1e-9;  ///< A(x, d) counts as singular below this pivot ratio
+};
+
+/// The ENMPC law (14.44) over a model (file comment): gains at construction, the command at
+/// run time.
+template <class Model>
+class EnmpcLaw {
+ public:
+  using Derivatives = typename Model::Derivatives;
+  using State = typename Model::State;
+  using Disturbance = typename Model::Disturbance;
+  static constexpr int sum_rho = decltype(Derivatives::Y)::RowsAtCompileTime;
+  static constexpr int m = decltype(Derivatives::b)::RowsAtCompileTime;
+  static_assert(sum_rho > 0 && m > 0 && sum_rho >= m,
+                "dobc::EnmpcLaw: the model's Derivatives need fixed sizes Y (sum of the "
+                "relative degrees) and b (outputs)");
+  using Input = Eigen::Matrix<double, m, 1>;
+  using Reference = Eigen::Matrix<double, sum_rho + m, 1>;
+  using Gain = Eigen::Matrix<double, m, sum_rho>;
+
+  /// @param model the model (copied)
+  /// @param rho   the vector relative degree (each >= 1, summing to the size of Ȳ)
+  /// @param s     r, T, weights, singular tolerance
+  /// @throws dobc::invalid_argument naming "rho" (not >= 1, wrong sum), "r" (< 0), "T"
+  ///         (not > 0), "q" (size, not > 0) or "singular_tolerance" (not in (0, 1))
+  EnmpcLaw(Model model, const std::array<int, m>& rho, const EnmpcSettings& s = EnmpcSettings())
+      : model_(std::move(model)), rho_(rho), r_(s.r), T_(s.T), tol_(s.singular_tolerance) {
+    int sum = 0;
+    for (int i = 0; i < m; ++i) {
+      validate::require(rho[i] >= 1, "rho",
+                        "relative degree of output " + std::to_string(i + 1) + " must be >= 1");
+      off_[i] = sum;
+      sum += rho[i];
+    }
+    validate::require(sum == sum_rho, "rho",
+                      "the relative degrees sum to " + std::to_string(sum) +
+                          ", the model's Y has " + std::to_string(sum_rho) + " entries");
+    validate::require(std::isfinite(tol_) && tol_ > 0.0 && tol_ < 1.0, "singular_tolerance",
+                      "must be in (0, 1)");
+    Eigen::VectorXd q = Eigen::VectorXd::Ones(m);
+    if (!s.q.empty()) {
+      validate::require(static_cast<int>(s.q.size()) == m, "q",
+                        "needs one weight per output (" + std::to_string(m) + ")");
+      for (int i = 0; i < m; ++i) q(i) = s.q[i];
+    }
+    const Eigen::MatrixXd K =
+        design::enmpc_gain(std::vector<int>(rho.begin(), rho.end()), s.r, s.T, q);
+    K_ = K;
+  }
+
+  /// The command ũ of (14.44) at the state x, the reference derivatives w and the
+  /// disturbance d used in the prediction.
+  /// @param x  the state
+  /// @param w  the reference, per channel [w_i, ẇ_i, .., w_i^{(ρ_i)}]
+  /// @param d  the disturbance (estimate) of the prediction (zero: the nominal ENMPC)
+  /// @param u  receives ũ (unchanged unless ok)
+  /// @return ok, rejected_singular (A(x, d) singular) or rejected_nonfinite (x, w, d or the
+  ///         result not finite); never throws, allocates nothing
+  template <class D>
+  StepStatus control(const State& x, const Reference& w, const Eigen::MatrixBase<D>& d,
+                     Input& u) const noexcept {
+    if (!validate::all_finite(x) || !validate::all_finite(w) || !validate::all_finite(d))
+      return StepStatus::rejected_nonfinite;
+    Derivatives der;
+    model_.output_derivatives(x, d, der);
+    Eigen::Matrix<double, sum_rho, 1> Mrho;
+    Input M1;
+    for (int i = 0; i < m; ++i) {
+      const int wo = off_[i] + i;  // channel i's block of w: rho_i + 1 entries
+      for (int k = 0; k < rho_[i]; ++k) Mrho(off_[i] + k) = der.Y(off_[i] + k) - w(wo + k);
+      M1(i) = der.b(i) - w(wo + rho_[i]);
+    }
+    if (!validate::all_finite(der.A) || !validate::all_finite(Mrho) || !validate::all_finite(M1))
+      return StepStatus::rejected_nonfinite;
+    const Eigen::FullPivLU<Eigen::Matrix<double, m, m>> lu(der.A);
+    const double pmax = std::abs(lu.matrixLU()(0, 0));
+    double pmin = pmax;
+    for (int i = 1; i < m; ++i) pmin = std::min(pmin, std::abs(lu.matrixLU()(i, i)));
+    if (!(pmax > 0.0) || !(pmin > tol_ * pmax)) return StepStatus::rejected_singular;
+    const Input rhs = K_ * Mrho + M1;
+    const Input cand = -lu.solve(rhs);
+    if (!validate::all_finite(cand)) return StepStatus::rejected_nonfinite;
+    u = cand;
+    return StepStatus::ok;
+  }
+  /// @return K (m x Σρ_i, block diagonal); never throws
+  const Gain& gain() const noexcept { return K_; }
+  /// @return the relative degrees; never throws
+  const std::array<int, m>& relative_degrees() const noexcept { return rho_; }
+  /// @return the control order r; never throws
+  int control_order() const noexcept { return r_; }
+  /// @return the horizon T [s]; never throws
+  double horizon() const noexcept { return T_; }
+  /// @return the model; never throws
+  const Model& model() const noexcept { return model_; }
+
+ private:
+  Model model_;
+  std::array<int, m> rho_;
+  std::array<int, m> off_{};
+  int r_;
+  double T_, tol_;
+  Gain K_;
+};
+
+/// The nominal ENMPC as a stateless controller (file comment): the measurement is the model's
+/// state, the prediction has d = 0.
+template <class Model>
+class Enmpc {
+ public:
+  using Law = EnmpcLaw<Model>;
+  using Input = typename Law::Input;
+  using Measurement = typename Model::State;
+  using Reference = typename Law::Reference;
+  static constexpr int nc = 0;
+  using State = Eigen::Matrix<double, 0, 1>;
+
+  /// @param law the ENMPC law
+  explicit Enmpc(Law law) : law_(std::move(law)) { u_.setZero(); }
+  /// @param t0 start time (unused)
+  /// @param u_prev the input applied before (held until the first accepted update). Never
+  ///        throws.
+  void start(double, const Input& u_prev) {
+    u_ = u_prev;
+    status_ = StepStatus::ok;
+    rejected_ = 0;
+  }
+  /// One sample: ũ(x, w, 0) (14.44). Rejected (the held command returned, status() says why,
+  /// counted): x or w not finite, A(x, 0) singular.
+  /// @param x the measured state
+  /// @param w the reference derivatives
+  /// @return the command; never throws, allocates nothing
+  const Input& update(double, double, const Measurement& x, const Reference& w,
+                      const Input&) noexcept {
+    const StepStatus st = law_.control(x, w, Model::Disturbance::Zero(), u_);
+    status_ = st;
+    if (st != StepStatus::ok) ++rejected_;
+    return u_;
+  }
+  /// @return the status of the newest update (ok before the first); never throws
+  StepStatus status() const noexcept { return status_; }
+  /// @return samples rejected since start(); never throws
+  long rejected_samples() const noexcept { return rejected_; }
+  /// The run-time state: the held command, the status, the count.
+  struct Snapshot {
+    Input u;            ///< the held command
+    StepStatus status;  ///< status()
+    long rejected;      ///< rejected_samples()
+  };
+  /// @return the run-time state; never throws
+  Snapshot snapshot() const { return Snapshot{u_, status_, rejected_}; }
+  /// @param s receives the run-time state; never throws
+  void save(Snapshot& s) const noexcept { s = Snapshot{u_, status_, rejected_}; }
+  /// @param s the saved state; never throws
+  void restore(const Snapshot& s) noexcept {
+    u_ = s.u;
+    status_ = s.status;
+    rejected_ = s.rejected;
+  }
+  // ---- continuous form (no state) -----------------------------------------------------
+  /// @return the empty state
+  State state() const { return State(); }
+  /// Nothing to write back.
+  void set_state(double, const State&, const Measurement&) {}
+  /// Continuous-form output: ũ(x, w, 0), or the held command where A is singular.
+  /// @param x the state
+  /// @param w the reference
+  /// @return the command; never throws
+  Input output(double, const State&, const Measurement& x, const Reference& w) const {
+    Input u = u_;
+    law_.control(x, w, Model::Disturbance::Zero(), u);
+    return u;
+  }
+  /// No state: nothing to integrate.
+  template <class DC>
+  void derivative(double, const State&, const Measurement&, const Reference&, const Input&,
+                  DC&) const {}
+  /// @return the law; never throws
+  const Law& law() const noexcept { return law_; }
+
+ private:
+  Law law_;
+  Input u_;
+  StepStatus status_ = StepStatus::ok;
+  long rejected_ = 0;
+};
+
+/// The composite law u = ũ(x, d̂) − G_u d̂ of (14.54) as dobc::Ndobc's κ (file comment).
+template <class Model>
+struct EnmpcKappa {
+  using Law = EnmpcLaw<Model>;
+  static constexpr int nd = Model::Disturbance::RowsAtCompileTime;
+  Law law;                                          ///< the ENMPC law
+  Eigen::Matrix<double, Law::m, nd> input_gain;     ///< G_u: û0 = G_u d̂ (the trim estimates)
+  /// @param x     the measured state
+  /// @param w     the reference derivatives
+  /// @param d_hat the disturbance estimate (inside the prediction: A(x, d̂), M_ρ, M_1)
+  /// @param st    receives ok, rejected_singular or rejected_nonfinite
+  /// @return u = ũ − G_u d̂ (NaN when st is not ok); never throws, allocates nothing
+  template <class D>
+  typename Law::Input operator()(double, const typename Model::State& x,
+                                 const typename Law::Reference& w, const D& d_hat,
+                                 StepStatus& st) const noexcept {
+    typename Law::Input u;
+    st = law.control(x, w, d_hat, u);
+    if (st != StepStatus::ok) {
+      u.setConstant(std::numeric_limits<double>::quiet_NaN());
+      return u;
+    }
+    u.noalias() -= input_gain * d_hat;
+    return u;
+  }
+};
+
+/// ENMPC + DO (Figure 14.3): dobc::Ndobc over `observer` (an estimate of the model's
+/// Disturbance from the full state, e.g. the NDO (14.47) = dobc::NonlinearDo) with the
+/// composite law (14.54).
+/// @param observer the disturbance observer (configured and initialised: d̂(t0) = 0 gives
+///        the nominal ENMPC until a disturbance acts)
+/// @param law      the ENMPC law
+/// @param Gu       G_u (m x nd): û0 = G_u d̂
+/// @return the composite controller (Reference = the law's reference)
+/// @throws dobc::invalid_argument naming "Gu" (not finite)
+template <class Observer, class Model>
+auto make_enmpc_dobc(Observer observer, EnmpcLaw<Model> law,
+                     const Eigen::Matrix<double, EnmpcLaw<Model>::m,
+                                         Model::Disturbance::RowsAtCompileTime>& Gu) {
+  validate::finite(Gu, "Gu");
+  return make_ndobc<typename EnmpcLaw<Model>::Reference>(
+      std::move(observer), EnmpcKappa<Model>{std::move(law), Gu});
+}
+
+}  // namespace dobc
