@@ -48,6 +48,12 @@ if(DOBC_BUILD_COMPILED_LIB)
   target_compile_definitions(dobc_compiled PRIVATE DOBC_BUILDING_COMPILED_LIB
                                            INTERFACE DOBC_COMPILED_LIB)
   target_link_libraries(dobc_compiled PUBLIC dobc)
+  # design-time code, run once per construction: -O2 compiles it in about two thirds of -O3's
+  # time (the one translation unit every test waits for); appended, so it wins over the build
+  # type's -O3
+  if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+    target_compile_options(dobc_compiled PRIVATE $<$<CONFIG:Release>:-O2>)
+  endif()
 endif()
 # What the project's own tests, examples, benchmarks and snippets link (issue 28: the test build
 # is most of CI's time, and the design-time kernels are then compiled once, not once per

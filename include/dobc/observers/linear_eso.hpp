@@ -46,20 +46,15 @@
 /// was actually applied (after saturation).
 /// tests/test_observers_linear_eso.cpp verifies each formula above.
 #include <cmath>
-#include <complex>
-#include <sstream>
 #include <string>
 #include <utility>
 
 #include <Eigen/Core>
-#include <Eigen/Eigenvalues>
-#include <Eigen/LU>
 
 #include "dobc/core/status.hpp"
 #include "dobc/core/validate.hpp"
-#include "dobc/design/ackermann.hpp"
 #include "dobc/design/bandwidth.hpp"
-#include "dobc/lti/c2d.hpp"
+#include "dobc/observers/detail/eso_design.hpp"
 #include "dobc/observers/detail/linear_sampled.hpp"
 #include "dobc/observers/detail/nonlinear_common.hpp"
 
@@ -356,9 +351,18 @@ class LinearEso {
   ///         has spectral radius >= 1)
   void discretize(double Ts) {
     validate::positive(Ts, "Ts");
+    // the design and its checks in one dynamic-size kernel (observers/detail/eso_design.hpp),
+    // which throws before anything here is changed
+    const detail::EsoSampled s = detail::eso_discretize(
+        Eigen::VectorXd(beta_), b0_, omega_o_, Ts, method_ == EsoDiscretization::exact_zoh);
     LinearEso trial = *this;
-    trial.discretize_unchecked(Ts);
-    trial.validate_discretization();
+    trial.ts_ = Ts;
+    trial.Ad_ = s.Ad;
+    trial.Bd_ = s.Bd;
+    trial.Lc_ = s.Lc;
+    if constexpr (N == Eigen::Dynamic) {
+      if (method_ == EsoDiscretization::exact_zoh) trial.upd_.pack(trial.Ad_, trial.Bd_);
+    }
     *this = std::move(trial);
   }
 
@@ -387,19 +391,22 @@ class LinearEso {
     const double u0 = u.coeff(0), y0 = y.coeff(0);
     if (!std::isfinite(u0) || !std::isfinite(y0)) return StepStatus::rejected_nonfinite;
     bool packed = false;
-    if constexpr (N == Eigen::Dynamic) packed = method_ == EsoDiscretization::exact_zoh;
-    if (packed) {  // run-time n, exact ZOH: step_runtime's pass, in place on zc_
-      const double* lc = Lc_.data();
-      auto inject = [y0, lc](auto& p) {  // p += Lc (y - p_1)
-        const double innovation = y0 - p(0);
-        for (Eigen::Index i = 0; i < p.size(); ++i) p(i) += lc[i] * innovation;
-      };
-      const double* in[2] = {z_.data(), &u0};
-      for (long k = 0; k < m; ++k) {
-        if (!upd_.apply(in, zc_.data(), n1_, nullptr, inject)) return StepStatus::rejected_nonfinite;
-        in[0] = zc_.data();
+    if constexpr (N == Eigen::Dynamic) {  // (only instantiated for a run-time n)
+      packed = method_ == EsoDiscretization::exact_zoh;
+      if (packed) {  // run-time n, exact ZOH: step_runtime's pass, in place on zc_
+        const double* lc = Lc_.data();
+        auto inject = [y0, lc](auto& p) {  // p += Lc (y - p_1)
+          const double innovation = y0 - p(0);
+          for (Eigen::Index i = 0; i < p.size(); ++i) p(i) += lc[i] * innovation;
+        };
+        const double* in[2] = {z_.data(), &u0};
+        for (long k = 0; k < m; ++k) {
+          if (!upd_.apply(in, zc_.data(), n1_, nullptr, inject)) return StepStatus::rejected_nonfinite;
+          in[0] = zc_.data();
+        }
       }
-    } else {
+    }
+    if (!packed) {
       zc_ = z_;
       for (long k = 0; k < m; ++k) {
         if (method_ == EsoDiscretization::exact_zoh) {
@@ -436,36 +443,6 @@ class LinearEso {
     t_ += dt;
     publish();
     return StepStatus::ok;
-  }
-
-  void validate_discretization() const {
-    const double Ts = ts_;
-    if (!validate::all_finite(Ad_) || !validate::all_finite(Bd_) || !validate::all_finite(Lc_)) {
-      std::ostringstream os;
-      os << "the sampled ESO is not finite at Ts = " << Ts;
-      validate::fail("Ts", os.str());
-    }
-    if (method_ == EsoDiscretization::exact_zoh) {
-      // the poles e^{p_i Ts} are inside the unit circle by construction; check that they
-      // were placed (an eigenvalue solver is too inaccurate for poles clustered near 1)
-      const double err = placement_error();
-      if (!(err < 1e-8)) {
-        std::ostringstream os;
-        os << "pole placement of the sampled ESO failed numerically (relative error " << err
-           << " at Ts = " << Ts << ")";
-        validate::fail("Ts", os.str());
-      }
-      return;
-    }
-    const double rho = spectral_radius(discrete_error_matrix());
-    if (!(rho < 1.0)) {
-      std::ostringstream os;
-      os << "the sampled ESO diverges: spectral radius of its error matrix = " << rho
-         << " >= 1 at Ts = " << Ts;
-      if (omega_o_ > 0.0) os << " (omega_o*Ts = " << omega_o_ * Ts << ")";
-      os << "; forward Euler needs omega_o*Ts < 2 -- use EsoDiscretization::exact_zoh";
-      validate::fail("Ts", os.str());
-    }
   }
 
  public:
@@ -516,81 +493,6 @@ class LinearEso {
            std::to_string(N) + ">, plant order N = " + std::to_string(N) + "), got " +
            std::to_string(got);
   }
-  static double spectral_radius(const Matrix& M) {
-    return validate::detail::eigenvalues(Eigen::MatrixXd(M)).cwiseAbs().maxCoeff();
-  }
-
-  void discretize_unchecked(double Ts) {
-    // everything that can throw first, so that a failed call leaves the observer unchanged
-    Eigen::MatrixXd B = Eigen::MatrixXd::Zero(n1_, 1);
-    B(n1_ - 2, 0) = b0_;
-    const auto ab = lti::c2d_zoh(Eigen::MatrixXd(A_), B, Ts);
-    Gains Lc = Gains::Zero(n1_);
-    Eigen::VectorXcd zroots(n1_);
-    if (method_ == EsoDiscretization::exact_zoh) {
-      // desired discrete poles e^{p_i Ts} (for bandwidth tuning all at e^{-omega_o Ts})
-      if (omega_o_ > 0.0) {
-        zroots.setConstant(std::exp(-omega_o_ * Ts));
-      } else {
-        zroots = (validate::detail::eigenvalues(Eigen::MatrixXd(error_matrix())) * Ts).array().exp();
-      }
-      // Placement in the time-scaled coordinates x_s = S x, S = diag(1, Ts, .., Ts^n), where
-      // S Ad S^-1 has the Ts-independent entries 1/(j-i)! and C S^-1 = C: well conditioned for
-      // any Ts. L_p = S^-1 L_s gives eig(Ad - L_p C) = the poles; L_c = Ad^-1 L_p.
-      const Eigen::MatrixXd As = scaled_chain(n1_);
-      Eigen::RowVectorXd C = Eigen::RowVectorXd::Zero(n1_);
-      C(0) = 1.0;
-      const Eigen::VectorXd Ls = design::ackermann_observer(As, C, zroots);
-      Eigen::VectorXd Lp(n1_);
-      for (Eigen::Index i = 0; i < n1_; ++i) Lp(i) = Ls(i) / std::pow(Ts, static_cast<double>(i));
-      Lc = ab.Ad.partialPivLu().solve(Lp);
-    }
-    ts_ = Ts;
-    Ad_ = ab.Ad;
-    Bd_ = ab.Bd.col(0);
-    Lc_ = Lc;
-    zroots_ = zroots;
-    if constexpr (N == Eigen::Dynamic) {
-      if (method_ == EsoDiscretization::exact_zoh) {
-        upd_.pack(Ad_, Bd_);
-      }
-    }
-  }
-
-  // S Ad S^-1 for the (n1)-chain: entries 1/(j-i)! on and above the diagonal.
-  static Eigen::MatrixXd scaled_chain(Eigen::Index n1) {
-    Eigen::MatrixXd M = Eigen::MatrixXd::Zero(n1, n1);
-    for (Eigen::Index i = 0; i < n1; ++i) {
-      double f = 1.0;
-      for (Eigen::Index j = i; j < n1; ++j) {
-        if (j > i) f /= static_cast<double>(j - i);
-        M(i, j) = f;
-      }
-    }
-    return M;
-  }
-
-  // Relative mismatch between det(zI - M_s) of the realised scaled error matrix and the
-  // desired prod (z - r_i), at points away from the clustered roots.
-  double placement_error() const {
-    const double Ts = ts_;
-    Eigen::MatrixXd S = Eigen::MatrixXd::Zero(n1_, n1_), Si = S;
-    for (Eigen::Index i = 0; i < n1_; ++i) {
-      S(i, i) = std::pow(Ts, static_cast<double>(i));
-      Si(i, i) = 1.0 / S(i, i);
-    }
-    const Eigen::MatrixXd Ms = S * Eigen::MatrixXd(discrete_error_matrix()) * Si;
-    double worst = 0.0;
-    for (double z : {-1.0, 0.5, 2.0}) {
-      std::complex<double> ref(1.0, 0.0);
-      for (Eigen::Index i = 0; i < n1_; ++i) ref *= (z - zroots_(i));
-      const double got = (z * Eigen::MatrixXd::Identity(n1_, n1_) - Ms).determinant();
-      const double e = std::abs(got - ref.real()) / std::max(1e-300, std::abs(ref));
-      if (!(e <= worst)) worst = e;  // a NaN is kept (std::max would drop it)
-    }
-    return worst;
-  }
-
   EsoDiscretization method_;
   Eigen::Index n1_ = 0;
   Gains beta_;
@@ -600,7 +502,6 @@ class LinearEso {
   double ts_ = 0.0;
   Matrix Ad_;
   Gains Bd_, Lc_;
-  Eigen::VectorXcd zroots_;
   double t_ = 0.0;
   State z_, zp_, zc_, dz_;  // zp_, zc_, dz_: candidates of a step (not run-time state)
   StateEstimate xhat_;
