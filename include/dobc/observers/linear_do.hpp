@@ -363,6 +363,20 @@ class LinearDo {
   /// Discrete error transition @f$ e^{-L B_d T_s} @f$ of the sampled observer.
   /// @return Φ = e^{-L B_d T_s} (meaningful only once a Ts is configured); never throws
   const MatrixF& transition() const { return Phi_; }
+  /// The continuous form's input matrices: @f$ \dot z = F z + G_u u + G_x x @f$ with
+  /// @f$ G_u = -L B_u @f$, @f$ G_x = -L (B_d L + A) @f$ (for analysis/equivalent_controller.hpp).
+  /// @return G_u (n_d x n_u); never throws
+  const Eigen::Matrix<double, Nd, Nu>& input_gain() const { return Gu_; }
+  /// @return G_x (n_d x n_x); never throws
+  const Eigen::Matrix<double, Nd, Nx>& measurement_gain() const { return Gx_; }
+  /// The sampled form's matrices: @f$ z_k = \Phi z_{k-1} + \Gamma_u u + \Gamma_{x0} x_{k-1}
+  /// + \Lambda_x x_k @f$ (meaningful once a Ts is configured).
+  /// @return Γ_u; never throws
+  const Eigen::Matrix<double, Nd, Nu>& sampled_input_gain() const { return Gam_u_; }
+  /// @return Γ_x0, the weight of the previous measurement; never throws
+  const Eigen::Matrix<double, Nd, Nx>& sampled_previous_gain() const { return Gam_x0_; }
+  /// @return Λ_x, the weight of the newest measurement; never throws
+  const Eigen::Matrix<double, Nd, Nx>& sampled_measurement_gain() const { return Lam_x_; }
 
  private:
   static constexpr bool kRuntimeSized = Nx == Eigen::Dynamic || Nu == Eigen::Dynamic || Nd == Eigen::Dynamic;
