@@ -10,3 +10,4 @@
 #include "dobc/observers/linear_do.hpp"
 #include "dobc/observers/linear_eso.hpp"
 #include "dobc/observers/ndo.hpp"
+#include "dobc/observers/output_do.hpp"
