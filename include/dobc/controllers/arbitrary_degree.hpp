@@ -8,7 +8,8 @@
 /// smallest k + 1 with the row @f$ L_g L_f^k h_i(x_0) \ne 0 @f$ (and the rows below vanish near
 /// x0); the disturbance relative degree ν_i the smallest k + 1 with
 /// @f$ L_p L_f^k h_i(x_0) \ne 0 @f$. Both are computed here from f, g, p, h by nested AutoDiff
-/// (dobc::lie_derivative, core/lie.hpp), never typed in.
+/// (dobc::lie::lie_derivatives, the Taylor mode of core/lie.hpp, with one level of AutoDiff for
+/// the Jacobians), never typed in.
 ///
 /// **The law** (8.39)/(8.51), with the decoupling matrix (8.35)
 /// @f$ A_{ij}(x) = L_{g_j} L_f^{\sigma_i - 1} h_i @f$ and
@@ -273,20 +274,26 @@ class ArbitraryDegreeDesign {
     std::array<Eigen::Matrix<double, M, Nx>, MaxDegree> J;  // ∂(L_f^k h)/∂x, k < MaxDegree
     std::array<Output, MaxDegree + 1> L;                    // L_f^k h, k <= MaxDegree
   };
-  template <int K>
-  void collect(Derivatives& d) const {
-    if constexpr (K < MaxDegree) {
-      const auto vj = lie::value_jacobian(
-          [this](const auto& y) { return lie_derivative<K>(f_, h_, y); }, d.x);
-      d.L[K] = vj.value;
-      d.J[K] = vj.jacobian;
-      collect<K + 1>(d);
-    }
-  }
+  // L_f^k h and ∂(L_f^k h)/∂x for k < MaxDegree in one Taylor-mode evaluation (core/lie.hpp:
+  // jets of degree MaxDegree - 1 over one level of AutoDiff; the cost grows like MaxDegree²
+  // per operation, not Nx^MaxDegree as nested AutoDiff would), and L_f^MaxDegree h = J f.
   Derivatives derivatives(const State& x) const {
+    using Der = Eigen::Matrix<double, Nx, 1>;
+    using A = Eigen::AutoDiffScalar<Der>;
     Derivatives d;
     d.x = x;
-    collect<0>(d);
+    Eigen::Matrix<A, Nx, 1> xa;
+    for (int i = 0; i < Nx; ++i) {
+      xa(i).value() = x(i);
+      xa(i).derivatives() = Der::Unit(i);
+    }
+    const auto L = lie::lie_derivatives<MaxDegree - 1>(f_, h_, xa);
+    for (int k = 0; k < MaxDegree; ++k)
+      for (int i = 0; i < M; ++i) {
+        d.L[k](i) = L[k](i).value();
+        if (L[k](i).derivatives().size() == Nx) d.J[k].row(i) = L[k](i).derivatives().transpose();
+        else d.J[k].row(i).setZero();
+      }
     const State fx = f_(x);
     d.L[MaxDegree] = d.J[MaxDegree - 1] * fx;
     return d;
