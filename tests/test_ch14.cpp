@@ -24,6 +24,7 @@
 //  - named errors.
 #include <cfloat>
 #include <cmath>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -64,6 +65,18 @@ std::vector<double> error_solution(const Eigen::VectorXd& K, Eigen::VectorXd e0,
 }
 
 }  // namespace
+
+// update() is noexcept (the run-time contract): the nominal controller and the composite
+static_assert(noexcept(std::declval<dobc::Enmpc<Plant>&>().update(0.0, 0.0, std::declval<const X&>(),
+                                                                   std::declval<const Ref&>(),
+                                                                   std::declval<const U&>())),
+              "Enmpc::update must be noexcept");
+using Composite = decltype(dobc::make_enmpc_dobc(std::declval<ch14::Ndo>(), std::declval<ch14::Law>(),
+                                                 ch14::trim_gain()));
+static_assert(noexcept(std::declval<Composite&>().update(0.0, 0.0, std::declval<const X&>(),
+                                                         std::declval<const Ref&>(),
+                                                         std::declval<const U&>())),
+              "the ENMPC + DO update must be noexcept");
 
 int main() {
   const ch14::Setup su;
