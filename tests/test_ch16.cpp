@@ -255,6 +255,26 @@ void uncertainty_cases() {
       CHECK_NEAR(ch16::last(nd, ec[i]), lumped(i), layer[i]);
     }
     CHECK(lumped.cwiseAbs().maxCoeff() > 1e-2);  // a real model error
+    if (delta > 0.0) {
+      // Case I: the baseline settles (300 s) and keeps y_s - r = -Γ(x_s) d(x_s, u_s) / c_0
+      // with d the lumped model error at its own steady state (the offset computed from the
+      // design); Case II's baseline has not settled by 300 s (|ẋ| ~ 200: the poor tracking
+      // of Fig. 16.4), so no steady offset exists to compare
+      const auto b3 = ch16::run(su, ch16::Method::baseline, 300.0);
+      X xb;
+      for (int i = 0; i < 7; ++i) xb(i) = ch16::last(b3, states[i]);
+      const ch16::U ub(ch16::last(b3, "beta_c"), ch16::last(b3, "delta_e"));
+      const X eb = truth.f()(xb) + truth.g()(xb) * ub - ch16::nominal().f()(xb) -
+                   ch16::nominal().g()(xb) * ub;
+      const ch16::W db = Plant::P::selection().transpose() * eb;
+      const ch16::Design d = ch16::make_design(su);
+      const V2 off = -(d.compensation_gain(xb) * db).cwiseQuotient(V2(su.cV[0], su.ch[0]));
+      std::printf("  Case I baseline offsets at 300 s: V %.8g (predicted %.8g), h %.8g (%.8g)\n",
+                  ch16::last(b3, "V") - su.Vc, off(0), ch16::last(b3, "h") - su.hc, off(1));
+      CHECK_REL(ch16::last(b3, "V") - su.Vc, off(0), 1e-6);
+      CHECK_REL(ch16::last(b3, "h") - su.hc, off(1), 1e-6);
+      CHECK(std::abs(off(0)) > 1.0 && std::abs(off(1)) > 10.0);
+    }
   }
 }
 
