@@ -2,6 +2,7 @@
 /// @file
 /// The umbrella header of dobc: every area of the library (the CVODE adapter, which needs
 /// SUNDIALS, is included separately from dobc/sundials/cvode.hpp).
+#include "dobc/analysis/analysis.hpp"
 #include "dobc/controllers/adrc.hpp"
 #include "dobc/controllers/controllers.hpp"
 #include "dobc/core/core.hpp"
