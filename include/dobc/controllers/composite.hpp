@@ -107,6 +107,7 @@ class Dobc {
     base_share_ = u_;
     cand_ = u_;
     comp_cand_ = comp_;
+    if constexpr (runtime_sized) size_scratch();
   }
   /// A scalar compensation gain for a single input and a single disturbance (−1 in (1.16)).
   /// @param observer the disturbance observer (configured and initialised)
@@ -232,9 +233,16 @@ class Dobc {
   ///         dobc name "t", "z" or "y" for non-finite data)
   void set_state(double t, const State& c, const Measurement& y) {
     const Eigen::Index n = obs_.state().size();
-    obs_.set_state(t, detail::segment_as<typename Observer::State>(c, 0, n), y);
-    base_.set_state(t, detail::segment_as<typename Baseline::State>(c, n, c.size() - n),
-                    baseline_measurement(y));
+    if constexpr (runtime_sized) {  // through the scratch sized at construction
+      w_.z = c.head(n);
+      obs_.set_state(t, w_.z, y);
+      w_.cb = c.tail(c.size() - n);
+      base_.set_state(t, w_.cb, baseline_measurement(y));
+    } else {
+      obs_.set_state(t, detail::segment_as<typename Observer::State>(c, 0, n), y);
+      base_.set_state(t, detail::segment_as<typename Baseline::State>(c, n, c.size() - n),
+                      baseline_measurement(y));
+    }
     comp_.noalias() = Kd_ * obs_.disturbance_estimate();
   }
   /// Continuous-form output u = u_b(t, c_b, y_b, r) + K_d d̂(z, y).
@@ -252,6 +260,32 @@ class Dobc {
     return Input(base_.output(t, cb, baseline_measurement_of(z, y), r) +
                  Kd_ * obs_.disturbance_output(z, y));
   }
+  /// Continuous-form output into u (what dobc::Loop calls). With run-time sizes it works on
+  /// scratch sized at construction and the parts' in-place forms where they have them
+  /// (detail::has_disturbance_output_into, has_state_output_into, has_control_output_into):
+  /// no allocation, the same operations as output(t, c, y, r). With fixed sizes it is
+  /// output(t, c, y, r). The scratch makes one object unfit for concurrent evaluation (the
+  /// runner and a sweep's runs each own their loop).
+  /// @param t time
+  /// @param c the stacked state [z; c_b]
+  /// @param y measurement
+  /// @param r reference
+  /// @param u receives the command (pre-sized); throws only what the parts' continuous-form
+  ///          functions throw
+  void output(double t, const State& c, const Measurement& y, const Reference& r,
+              Input& u) const {
+    if constexpr (runtime_sized) {
+      load_parts(c, y);
+      if constexpr (detail::has_control_output_into<Baseline>::value)
+        base_.output(t, w_.cb, baseline_measurement_w(y), r, w_.ub);
+      else
+        w_.ub = base_.output(t, w_.cb, baseline_measurement_w(y), r);
+      w_.kd.noalias() = Kd_ * w_.dh;
+      u = w_.ub + w_.kd;
+    } else {
+      u = output(t, c, y, r);
+    }
+  }
   /// Continuous-form derivative: dz = phi(t, z, u, y) and the baseline's dc_b (fed its share
   /// u - K_d d̂ of the applied input).
   /// @param t  time
@@ -265,14 +299,29 @@ class Dobc {
   void derivative(double t, const State& c, const Measurement& y, const Reference& r,
                   const Input& u, DC& dc) const {
     const Eigen::Index n = obs_.state().size(), nb = c.size() - n;
-    const typename Observer::State z = detail::segment_as<typename Observer::State>(c, 0, n);
-    const typename Baseline::State cb = detail::segment_as<typename Baseline::State>(c, n, nb);
-    dc.head(n) = obs_.derivative(t, z, u, y);
-    if constexpr (Baseline::nc != 0) {
-      typename Baseline::State dcb = cb;
-      const Input share = u - Kd_ * obs_.disturbance_output(z, y);
-      base_.derivative(t, cb, baseline_measurement_of(z, y), r, share, dcb);
-      dc.tail(nb) = dcb;
+    if constexpr (runtime_sized) {  // scratch and in-place forms: no allocation (output())
+      load_parts(c, y);
+      if constexpr (detail::has_observer_derivative_into<Observer, Input>::value)
+        obs_.derivative(t, w_.z, u, y, w_.dz);
+      else
+        w_.dz = obs_.derivative(t, w_.z, u, y);
+      dc.head(n) = w_.dz;
+      if constexpr (Baseline::nc != 0) {
+        w_.kd.noalias() = Kd_ * w_.dh;
+        w_.share = u - w_.kd;
+        base_.derivative(t, w_.cb, baseline_measurement_w(y), r, w_.share, w_.dcb);
+        dc.tail(nb) = w_.dcb;
+      }
+    } else {
+      const typename Observer::State z = detail::segment_as<typename Observer::State>(c, 0, n);
+      const typename Baseline::State cb = detail::segment_as<typename Baseline::State>(c, n, nb);
+      dc.head(n) = obs_.derivative(t, z, u, y);
+      if constexpr (Baseline::nc != 0) {
+        typename Baseline::State dcb = cb;
+        const Input share = u - Kd_ * obs_.disturbance_output(z, y);
+        base_.derivative(t, cb, baseline_measurement_of(z, y), r, share, dcb);
+        dc.tail(nb) = dcb;
+      }
     }
   }
 
@@ -315,12 +364,58 @@ class Dobc {
     return u_;
   }
 
+  // ---- run-time sizes: the continuous form's scratch (sized at construction) -------------
+  static constexpr bool runtime_sized =
+      detail::any_runtime_sized<typename Observer::State, typename Baseline::State, Input,
+                                Measurement, Disturbance, BaselineMeasurement>();
+  struct Scratch {
+    typename Observer::State z, dz;
+    typename Baseline::State cb, dcb;
+    Disturbance dh;
+    BaselineMeasurement yb;
+    Input ub, kd, share;
+  };
+  void size_scratch() {
+    w_.z = obs_.state();
+    w_.dz = w_.z;
+    w_.cb = base_.state();
+    w_.dcb = w_.cb;
+    w_.dh = obs_.disturbance_estimate();
+    if constexpr (estimated) w_.yb = obs_.state_estimate();
+    w_.ub = u_;
+    w_.kd = u_;
+    w_.share = u_;
+  }
+  // z, c_b, d_hat(z, y) and (feedback::estimated) x_hat(z, y) of the stacked state c, into w_
+  void load_parts(const State& c, const Measurement& y) const {
+    const Eigen::Index n = obs_.state().size();
+    w_.z = c.head(n);
+    w_.cb = c.tail(c.size() - n);
+    if constexpr (detail::has_disturbance_output_into<Observer>::value)
+      obs_.disturbance_output(w_.z, y, w_.dh);
+    else
+      w_.dh = obs_.disturbance_output(w_.z, y);
+    if constexpr (estimated) {
+      if constexpr (detail::has_state_output_into<Observer>::value)
+        obs_.state_output(w_.z, y, w_.yb);
+      else
+        w_.yb = obs_.state_output(w_.z, y);
+    }
+  }
+  // the baseline's measurement of the continuous form once load_parts() ran
+  const BaselineMeasurement& baseline_measurement_w(const Measurement& y) const {
+    if constexpr (estimated) return w_.yb;
+    else return y;
+  }
+
   Observer obs_;
   Baseline base_;
   detail::Checkpoint<Observer> obs_ck_{obs_};
   detail::Checkpoint<Baseline> base_ck_{base_};
   GainMatrix Kd_;
   Input comp_, u_, base_share_, cand_, comp_cand_;  // cand_: the command before it is committed
+  struct NoScratch {};
+  mutable std::conditional_t<runtime_sized, Scratch, NoScratch> w_;  // run-time sizes only
   long rejected_ = 0;
   StepStatus status_ = StepStatus::ok;
   StepStatus last_status_ = StepStatus::ok;

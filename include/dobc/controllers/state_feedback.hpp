@@ -138,6 +138,16 @@ class StateFeedback {
   Input output(double, const State&, const Measurement& y, const Reference& r) const {
     return Input(K_ * (y - r));
   }
+  /// Continuous form in place: u = K (y - r) into u, through the controller's own error
+  /// buffer (sized at construction; the same operations as output(t, c, y, r)): what the
+  /// runner uses with run-time sizes, no allocation. Sizes are not checked.
+  /// @param y measured (or estimated) state
+  /// @param r state reference
+  /// @param u receives the command (Nu entries); never throws
+  void output(double, const State&, const Measurement& y, const Reference& r, Input& u) const {
+    e_ = y - r;
+    u.noalias() = K_ * e_;
+  }
   /// Continuous form: no state, dc is left unchanged; never throws.
   template <class DC>
   void derivative(double, const State&, const Measurement&, const Reference&, const Input&,
@@ -147,7 +157,7 @@ class StateFeedback {
 
  private:
   Gain K_;
-  Measurement e_;
+  mutable Measurement e_;  // scratch of update() and of the in-place output()
   Input u_, cand_;
   StepStatus status_ = StepStatus::ok;
 };
@@ -421,6 +431,7 @@ class StateFeedbackIntegral {
     e_ = Measurement::Zero(Kx_.cols());
     u_ = Input::Zero(Kx_.rows());
     cand_ = u_;
+    kc_ = u_;
   }
 
   // sampled form: trapezoidal integral of C_i (y - r) between samples
@@ -524,15 +535,39 @@ class StateFeedbackIntegral {
   Input output(double, const State& c, const Measurement& y, const Reference& r) const {
     return Input(Kx_ * (y - r) + Ki_ * c);
   }
+  /// Continuous form in place: u = K_x (y - r) + K_i η into u (with run-time sizes through
+  /// buffers sized at construction, the same operations as output(t, c, y, r): no allocation;
+  /// fixed sizes: output(t, c, y, r)). Sizes are not checked.
+  /// @param c the integral η
+  /// @param y measured (or estimated) state
+  /// @param r state reference
+  /// @param u receives the command (Nu entries); never throws
+  void output(double t, const State& c, const Measurement& y, const Reference& r,
+              Input& u) const {
+    if constexpr (detail::any_runtime_sized<Input, Measurement, State>()) {
+      e_ = y - r;
+      u.noalias() = Kx_ * e_;
+      kc_.noalias() = Ki_ * c;
+      u += kc_;
+    } else {
+      u = output(t, c, y, r);
+    }
+  }
   /// Continuous form: dη/dt = C_i (y - r). The time, the state and the applied input (unnamed)
   /// are not used.
   /// @param y  measured (or estimated) state
   /// @param r  state reference
-  /// @param dc receives dη/dt; never throws (beyond std::bad_alloc for dynamic sizes)
+  /// @param dc receives dη/dt; never throws (run-time sizes: through the error buffer sized at
+  ///           construction, no allocation)
   template <class DCo>
   void derivative(double, const State&, const Measurement& y, const Reference& r, const Input&,
                   DCo& dc) const {
-    dc = Ci_ * (y - r);
+    if constexpr (detail::any_runtime_sized<Measurement, State>()) {
+      e_ = y - r;
+      dc.noalias() = Ci_ * e_;
+    } else {
+      dc = Ci_ * (y - r);
+    }
   }
 
   /// Sets the integral η (e.g. to start at a steady state).
@@ -557,8 +592,9 @@ class StateFeedbackIntegral {
   GainI Ki_;
   Selector Ci_;
   State eta_, eta_c_, ie_, ie_prev_;
-  Measurement e_;
+  mutable Measurement e_;  // scratch of update() and of the continuous form
   Input u_, cand_;
+  mutable Input kc_;  // scratch of the in-place output (K_i η)
   bool first_ = true;
   StepStatus status_ = StepStatus::ok;
 };

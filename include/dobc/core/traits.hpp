@@ -89,5 +89,76 @@ template <class T>
 struct has_next_breakpoint<
     T, std::void_t<decltype(std::declval<const T&>().next_breakpoint(0.0))>> : std::true_type {};
 
+// ---- optional in-place forms (run-time sizes: no temporary per call) ---------------------
+// The simulator (sim/runner.hpp), dobc::Loop and dobc::Dobc use these forms, when a component
+// provides them, on their run-time-sized paths; the by-value forms stay the concept (a user's
+// own plant or controller needs only those). Fixed sizes keep the by-value forms.
+
+/// A plant with `void derivative(t, x, u, d, State& dx) const` (dx pre-sized).
+template <class P, class = void>
+struct has_derivative_into : std::false_type {};
+template <class P>
+struct has_derivative_into<
+    P, std::void_t<decltype(std::declval<const P&>().derivative(
+           0.0, std::declval<const typename P::State&>(), std::declval<const typename P::Input&>(),
+           std::declval<const typename P::Disturbance&>(), std::declval<typename P::State&>()))>>
+    : std::true_type {};
+/// A plant with `void output(t, x, u, d, Output& y) const` (y pre-sized).
+template <class P, class = void>
+struct has_output_into : std::false_type {};
+template <class P>
+struct has_output_into<
+    P, std::void_t<decltype(std::declval<const P&>().output(
+           0.0, std::declval<const typename P::State&>(), std::declval<const typename P::Input&>(),
+           std::declval<const typename P::Disturbance&>(), std::declval<typename P::Output&>()))>>
+    : std::true_type {};
+/// A controller with `void output(t, c, y, r, Input& u) const` (continuous form, u pre-sized).
+template <class C, class = void>
+struct has_control_output_into : std::false_type {};
+template <class C>
+struct has_control_output_into<
+    C, std::void_t<decltype(std::declval<const C&>().output(
+           0.0, std::declval<const typename C::State&>(),
+           std::declval<const typename C::Measurement&>(),
+           std::declval<const typename C::Reference&>(), std::declval<typename C::Input&>()))>>
+    : std::true_type {};
+/// An observer with `void derivative(t, z, u, y, State& dz) const`.
+template <class O, class U, class = void>
+struct has_observer_derivative_into : std::false_type {};
+template <class O, class U>
+struct has_observer_derivative_into<
+    O, U, std::void_t<decltype(std::declval<const O&>().derivative(
+              0.0, std::declval<const typename O::State&>(), std::declval<const U&>(),
+              std::declval<const typename O::Measurement&>(), std::declval<typename O::State&>()))>>
+    : std::true_type {};
+/// An observer with `void disturbance_output(z, y, Disturbance& d) const`.
+template <class O, class = void>
+struct has_disturbance_output_into : std::false_type {};
+template <class O>
+struct has_disturbance_output_into<
+    O, std::void_t<decltype(std::declval<const O&>().disturbance_output(
+           std::declval<const typename O::State&>(), std::declval<const typename O::Measurement&>(),
+           std::declval<typename O::Disturbance&>()))>> : std::true_type {};
+/// An observer with `void state_output(z, y, StateEstimate& x) const`.
+template <class O, class = void>
+struct has_state_output_into : std::false_type {};
+template <class O>
+struct has_state_output_into<
+    O, std::void_t<decltype(std::declval<const O&>().state_output(
+           std::declval<const typename O::State&>(), std::declval<const typename O::Measurement&>(),
+           std::declval<typename O::StateEstimate&>()))>> : std::true_type {};
+
+/// True for an Eigen type with a run-time size (a double is not).
+template <class T>
+constexpr bool runtime_sized() {
+  if constexpr (is_eigen_v<T>) return std::decay_t<T>::SizeAtCompileTime == Eigen::Dynamic;
+  else return false;
+}
+/// True when any of the types is an Eigen type with a run-time size.
+template <class... T>
+constexpr bool any_runtime_sized() {
+  return (runtime_sized<T>() || ...);
+}
+
 }  // namespace detail
 }  // namespace dobc

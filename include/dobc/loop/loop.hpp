@@ -172,11 +172,20 @@ class Loop {
   /// @param y       measurement
   /// @param r       reference
   /// @param cmd     receives the controller's command
-  /// @param applied receives the saturated command; throws only what the controller's
-  ///                output() throws
+  /// @param applied receives the saturated command (of the command's size); throws only what
+  ///                the controller's output() throws
+  /// With run-time sizes the controller's in-place output(t, c, y, r, cmd) is used where it
+  /// has one (detail::has_control_output_into: Dobc, StateFeedback): no allocation when cmd
+  /// and applied are pre-sized.
   void output(double t, const State& c, const Measurement& y, const Reference& r, Input& cmd,
               Input& applied) const {
-    cmd = ctrl_.output(t, c, y, r);
+    if constexpr (detail::has_control_output_into<Controller>::value &&
+                  detail::any_runtime_sized<Input, State, Measurement, Reference>())
+      ctrl_.output(t, c, y, r, cmd);
+    else
+      cmd = ctrl_.output(t, c, y, r);
+    if constexpr (nu == Eigen::Dynamic)
+      if (applied.size() != cmd.size()) applied.resize(cmd.size());  // limits write entries
     lim_.apply(cmd, cmd, 0.0, applied);
   }
   /// The controller's continuous-form derivative.

@@ -3,7 +3,9 @@
 /// A linear time-invariant plant with disturbance inputs, in the plant concept:
 /// @f[ \dot x = A x + B_u u + B_d d, \qquad y = C x + D_u u + D_d d @f]
 /// (the linear models of Chapters 2, 6, 12 and 15; D_u ≠ 0 is output feedthrough). Sizes
-/// fixed or Eigen::Dynamic.
+/// fixed or Eigen::Dynamic. Besides the concept's by-value derivative() and output() it has
+/// the in-place forms derivative(t, x, u, d, dx) and output(t, x, u, d, y), which the simulator
+/// uses with run-time sizes (no allocation per step).
 #include <Eigen/Core>
 
 #include "dobc/core/validate.hpp"
@@ -81,6 +83,31 @@ class LinearPlant {
     y.noalias() += Du_ * u;
     y.noalias() += Dd_ * d;
     return y;
+  }
+  /// In-place dx/dt = A x + Bu u + Bd d (the same operations as derivative(t, x, u, d); what
+  /// the simulator calls with run-time sizes: no allocation).
+  /// @param x  the state
+  /// @param u  the input
+  /// @param d  the disturbance
+  /// @param dx receives dx/dt (n_x entries; resized only if it has another size); throws
+  ///           only std::bad_alloc, and only when dx must be resized
+  void derivative(double, const State& x, const Input& u, const Disturbance& d,
+                  State& dx) const {
+    dx.noalias() = A_ * x;
+    dx.noalias() += Bu_ * u;
+    dx.noalias() += Bd_ * d;
+  }
+  /// In-place y = C x + Du u + Dd d (the same operations as output(t, x, u, d); no
+  /// allocation with run-time sizes).
+  /// @param x the state
+  /// @param u the input
+  /// @param d the disturbance
+  /// @param y receives y (n_y entries; resized only if it has another size); throws only
+  ///          std::bad_alloc, and only when y must be resized
+  void output(double, const State& x, const Input& u, const Disturbance& d, Output& y) const {
+    y.noalias() = C_ * x;
+    y.noalias() += Du_ * u;
+    y.noalias() += Dd_ * d;
   }
   /// @return the number of inputs n_u (run time); never throws
   Eigen::Index nu_runtime() const { return Bu_.cols(); }

@@ -120,6 +120,11 @@ class Simulation {
   static constexpr int ns = detail::size_sum(nx, nc);
   using S = Eigen::Matrix<double, ns, 1>;
   using SampleT = Sample<Plant, LoopT>;
+  /// Run-time sizes somewhere: the runner's steps then go through storage sized once per run
+  /// and the in-place forms of the parts (plant derivative(t, x, u, d, dx) and
+  /// output(t, x, u, d, y), the loop's output and derivative into pre-sized vectors: no
+  /// allocation per step or sample); with fixed sizes through locals.
+  static constexpr bool runtime_sized = detail::any_runtime_sized<X, U, Yp, D, Y, R, C>();
 
   static_assert(detail::sizes_compatible(LoopT::Input::RowsAtCompileTime, Plant::nu),
                 "dobc::sim::Simulation: the loop's Input must have the plant's nu channels");
@@ -286,6 +291,17 @@ class Simulation {
     C c = c0, dc = c0;
     U cmd = zero_u(), ua = zero_u();
     U u_hold = zero_u();
+    // run-time sizes: the stage's disturbance, reference, measurement and plant derivative
+    D d_w;
+    R r_w{};
+    Y ym_w;
+    X dx_w;
+    if constexpr (runtime_sized) {
+      d_w = disturbance(t0);
+      r_w = reference(t0);
+      ym_w = measure(t0, x0, u_hold, d_w);
+      dx_w = x0;
+    }
     // the right-hand side of the stacked state. With fixed sizes the stage values are locals
     // and the segments compile-time ones, so the compiler keeps a stage in registers; run-time
     // segments were written element by element and read back as one vector by the stepper,
@@ -293,9 +309,9 @@ class Simulation {
     // run-time sizes the working storage sized once above (no allocation per stage). (One
     // stage function over both kinds of storage was tried: 28.5 -> 33.5 ns per step.)
     auto rhs = [&](double tau, const S& st, S& ds) DOBC_ALWAYS_INLINE {
-      const D d = disturbance(tau);
-      const R r = reference(tau);
       if constexpr (ns != Eigen::Dynamic) {
+        const D d = disturbance(tau);
+        const R r = reference(tau);
         const X xs = st.template head<nx>();
         const C cs = st.template tail<nc>();
         const Y ym = measure(tau, xs, u_hold, d);
@@ -309,11 +325,14 @@ class Simulation {
       } else {
         x = st.head(nxr);
         c = st.tail(ncr);
-        const Y ym = measure(tau, x, u_hold, d);
-        loop_.output(tau, c, ym, r, cmd, ua);
-        ds.head(nxr) = plant_.derivative(tau, x, ua, d);
+        disturbance_into(tau, d_w);
+        reference_into(tau, r_w);
+        measure_into(tau, x, u_hold, d_w, ym_w);
+        loop_.output(tau, c, ym_w, r_w, cmd, ua);
+        derivative_into(tau, x, ua, d_w, dx_w);
+        ds.head(nxr) = dx_w;
         if (ncr > 0) {
-          loop_.derivative(tau, c, ym, r, ua, dc);
+          loop_.derivative(tau, c, ym_w, r_w, ua, dc);
           ds.tail(ncr) = dc;
         }
       }
@@ -322,19 +341,20 @@ class Simulation {
     const double hk = (tf - t0) / static_cast<double>(n);
     StepScratch<S> scratch(s);
     SampleT smp;
+    size_sample(smp, t0, x0);
     RunResult<X> res;
     auto emit = [&](double t) {
       x = s.head(nxr);
       c = s.tail(ncr);
       smp.t = t;
-      smp.d = disturbance(t);
-      smp.r = reference(t);
+      disturbance_into(t, smp.d);
+      reference_into(t, smp.r);
       smp.x = x;
-      smp.y_meas = measure(t, x, u_hold, smp.d);
+      measure_into(t, x, u_hold, smp.d, smp.y_meas);
       loop_.output(t, c, smp.y_meas, smp.r, smp.u_cmd, smp.u);
       u_hold = smp.u;
       smp.u_plant = smp.u;
-      smp.y = plant_.output(t, x, smp.u, smp.d);
+      output_into(t, x, smp.u, smp.d, smp.y);
       loop_.set_state(t, c, smp.y_meas);
       smp.loop = &loop_;
       on_sample(static_cast<const SampleT&>(smp));
@@ -403,7 +423,10 @@ class Simulation {
         to_record = record_every;
       }
     }
-    if (res.ok()) loop_.set_state(res.t_end, C(s.tail(ncr)), smp.y_meas);
+    if (res.ok()) {
+      c = s.tail(ncr);
+      loop_.set_state(res.t_end, c, smp.y_meas);
+    }
     if (check) {
       res.t_suspected_discontinuity = mon->first();
       res.suspected_discontinuities = mon->count();
@@ -489,11 +512,19 @@ class Simulation {
     X x = x0;
     StepScratch<X> scratch(x);
     SampleT smp;
+    size_sample(smp, t0, x0);
     RunResult<X> res;
     U u_plant = u_prev;
+    D d_w;  // run-time sizes: the stage's disturbance
+    if constexpr (runtime_sized) d_w = smp.d;
     auto rhs = [&](double tau, const X& xx, X& dx) {
       plant_input_at(tau, u_plant);
-      dx = plant_.derivative(tau, xx, u_plant, disturbance(tau));
+      if constexpr (runtime_sized) {
+        disturbance_into(tau, d_w);
+        derivative_into(tau, xx, u_plant, d_w, dx);
+      } else {
+        dx = plant_.derivative(tau, xx, u_plant, disturbance(tau));
+      }
     };
     auto bp = [&](double t) { return std::min(next_breakpoint(t), next_switch(t)); };
     // check_discontinuities: the sample's steps again on a copy, their stages to the monitor
@@ -510,8 +541,8 @@ class Simulation {
     for (long k = 0; k <= n; ++k) {
       const double t = (k == n) ? tf_grid : t0 + static_cast<double>(k) * Ts;
       smp.t = t;
-      smp.d = disturbance(t);
-      smp.r = reference(t);
+      disturbance_into(t, smp.d);
+      reference_into(t, smp.r);
       smp.x = x;
       // the measurement sees the input acting just before t (left limit)
       plant_input_at(std::nextafter(t, -std::numeric_limits<double>::infinity()), u_plant);
@@ -533,7 +564,7 @@ class Simulation {
       push_input(t, u);
       plant_input_at(t, u_plant);
       smp.u_plant = u_plant;
-      smp.y = plant_.output(t, x, u_plant, smp.d);
+      output_into(t, x, u_plant, smp.d, smp.y);
       smp.loop = &loop_;
       on_sample(static_cast<const SampleT&>(smp));
       res.t_end = t;
@@ -596,14 +627,74 @@ class Simulation {
     if constexpr (std::is_same_v<Sensor, PlantOutput>) return Y(plant_.output(t, x, u, d));
     else return Y(sensor_(t, x, u, d));
   }
-  // the same into y (a run-time-sized y of the right size is not reallocated)
+  // the same into y (a run-time-sized y of the right size is not reallocated; with run-time
+  // sizes the plant's in-place output where it has one: no temporary)
   void measure_into(double t, const X& x, const U& u, const D& d, Y& y) const {
     auto assign = [&y](const auto& v) {
       if constexpr (detail::is_eigen_v<std::decay_t<decltype(v)>>) y = v;
       else y = Y(v);
     };
-    if constexpr (std::is_same_v<Sensor, PlantOutput>) assign(plant_.output(t, x, u, d));
-    else assign(sensor_(t, x, u, d));
+    if constexpr (std::is_same_v<Sensor, PlantOutput>) {
+      if constexpr (runtime_sized && detail::has_output_into<Plant>::value) {
+        if constexpr (std::is_same_v<Y, Yp>) {
+          plant_.output(t, x, u, d, y);
+        } else {  // another vector type (a fixed-size measurement of a run-time-sized plant)
+          plant_.output(t, x, u, d, yp_w_);
+          y = yp_w_;
+        }
+      } else {
+        assign(plant_.output(t, x, u, d));
+      }
+    } else {
+      assign(sensor_(t, x, u, d));
+    }
+  }
+  // the performance output into y (the same rule)
+  void output_into(double t, const X& x, const U& u, const D& d, Yp& y) const {
+    if constexpr (runtime_sized && detail::has_output_into<Plant>::value) plant_.output(t, x, u, d, y);
+    else y = plant_.output(t, x, u, d);
+  }
+  // the plant's derivative into dx (the same rule)
+  void derivative_into(double t, const X& x, const U& u, const D& d, X& dx) const {
+    if constexpr (detail::has_derivative_into<Plant>::value) plant_.derivative(t, x, u, d, dx);
+    else dx = plant_.derivative(t, x, u, d);
+  }
+  // d(t) into a pre-sized d (as disturbance(t), without the temporary for run-time sizes: a
+  // signal returning a fixed-size vector or a double, as the library's signals do, is then
+  // allocation-free)
+  void disturbance_into(double t, D& d) const {
+    using Rt = std::decay_t<decltype(dist_(t))>;
+    if constexpr (runtime_sized && detail::is_eigen_v<Rt>) d = dist_(t);
+    else d = disturbance(t);  // fixed sizes; or a double for nd == 1 (a fixed 1-vector)
+  }
+  // r(t) into a pre-sized r (the same rule)
+  void reference_into(double t, R& r) const {
+    using Rt = std::decay_t<decltype(ref_(t))>;
+    if constexpr (!runtime_sized || std::is_arithmetic_v<R>) {
+      r = detail_reference(t);
+    } else if constexpr (detail::is_eigen_v<Rt>) {
+      r = ref_(t);
+    } else {
+      if constexpr (R::RowsAtCompileTime == Eigen::Dynamic) {
+        if (r.size() != 1) r.resize(1);  // a double is a one-entry reference (to_vector)
+        r.coeffRef(0) = static_cast<double>(ref_(t));
+      } else {
+        r = detail_reference(t);
+      }
+    }
+  }
+  // the Sample's vectors sized before the first record (no allocation inside the run)
+  void size_sample(SampleT& smp, double t0, const X& x0) const {
+    if constexpr (!runtime_sized) return;
+    smp.d = disturbance(t0);
+    smp.r = reference(t0);
+    smp.x = x0;
+    smp.u_cmd = zero_u();
+    smp.u = smp.u_cmd;
+    smp.u_plant = smp.u_cmd;
+    smp.y_meas = measure(t0, x0, smp.u, smp.d);
+    smp.y = plant_.output(t0, x0, smp.u, smp.d);
+    yp_w_ = smp.y;
   }
   void add_noise(Y& y) {
     if (!noisy_) return;
@@ -668,6 +759,7 @@ class Simulation {
   std::normal_distribution<double> noise_dist_;
   std::vector<double> hist_t_;
   std::vector<U> hist_u_;
+  mutable Yp yp_w_;  // run-time sizes: the plant's output before its conversion to Y
   std::size_t hist_head_ = 0;
 };
 
