@@ -97,6 +97,13 @@ int main() {
     CHECK(worst < 1e-12);
     CHECK(worst_ss < 1e-12);
   }
+  // Remark 15.3: matched case B_ld = B_n, D_n = D_ld = 0 -> K_dx = -I, K_dy = 0
+  {
+    const dobc::design::OutputCompensationGains gm = dobc::design::output_compensation_gains(
+        mn.A, mn.Bu, mn.Bu, mn.C, MatrixXd::Zero(2, 2), MatrixXd::Zero(2, 2), g.Kx);
+    CHECK((gm.Kdx + MatrixXd::Identity(2, 2)).cwiseAbs().maxCoeff() < 1e-12);
+    CHECK(gm.Kdy.cwiseAbs().maxCoeff() == 0.0);
+  }
   // singular M: no output the inputs can hold (C = 0, Du = 0) -> the named error
   {
     const MatrixXd Kx = g.Kx;
