@@ -42,7 +42,7 @@ target_link_libraries(dobc INTERFACE Eigen3::Eigen Threads::Threads)
 # compiled once here (dobc/core/config.hpp). The per-sample code stays header-only and inlined.
 option(DOBC_BUILD_COMPILED_LIB "Build dobc::compiled (the design-time kernels compiled once)" ON)
 if(DOBC_BUILD_COMPILED_LIB)
-  add_library(dobc_compiled src/dobc_compiled.cpp)
+  add_library(dobc_compiled src/dobc_compiled.cpp src/dobc_compiled_2.cpp src/dobc_compiled_3.cpp)
   add_library(dobc::compiled ALIAS dobc_compiled)
   set_target_properties(dobc_compiled PROPERTIES EXPORT_NAME compiled POSITION_INDEPENDENT_CODE ON)
   target_compile_definitions(dobc_compiled PRIVATE DOBC_BUILDING_COMPILED_LIB

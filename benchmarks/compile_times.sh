@@ -4,7 +4,8 @@
 # Eigen/Dense program (an inverse; the reference "1x"), in both modes of dobc:
 #   header-only   the default (dobc::dobc): the design-time kernels are compiled where called
 #   compiled      -DDOBC_COMPILED_LIB (what linking dobc::compiled defines): the kernels are
-#                 declared only, compiled once into the library (its own line: src/dobc_compiled.cpp)
+#                 declared only, compiled once into the library (its parts src/dobc_compiled*.cpp
+#                 on their own lines; SKIP_LIB=1 skips them)
 # Translation units: every docs/snippets/*.cpp (but the SUNDIALS one), the program of the issue
 # (LinearDo + place + compensation_gain + StateFeedback + Loop, benchmarks/compile_time_lineardo.cpp),
 # and with ALL=1 (or the argument `all`) the example binaries examples/ch*.cpp. Prints one row
@@ -77,10 +78,14 @@ for mode in $modes; do
   flags=()
   if [ "$mode" = compiled ]; then
     flags=(-DDOBC_COMPILED_LIB)
-    read -r t m < <(measure src/dobc_compiled.cpp -DDOBC_BUILDING_COMPILED_LIB)
-    printf '%-14s %8s %8s %6sx  %s\n' "$mode" "$t" "$m" \
-      "$(awk -v a="$t" -v b="$ref_t" 'BEGIN { printf "%.1f", a / b }')" \
-      "src/dobc_compiled.cpp (the library, once)"
+    if [ "${SKIP_LIB:-0}" != 1 ]; then  # the library's parts (src/dobc_compiled*.cpp), once
+      for lib in src/dobc_compiled*.cpp; do
+        read -r t m < <(measure "$lib" -DDOBC_BUILDING_COMPILED_LIB)
+        printf '%-14s %8s %8s %6sx  %s\n' "$mode" "$t" "$m" \
+          "$(awk -v a="$t" -v b="$ref_t" 'BEGIN { printf "%.1f", a / b }')" \
+          "$lib (the library, once)"
+      done
+    fi
   fi
   for f in "${tus[@]}"; do
     read -r t m < <(measure "$f" "${flags[@]}")

@@ -23,13 +23,36 @@
 #define DOBC_COMPILED_LIB 1
 #endif
 
-#if defined(DOBC_COMPILED_LIB) && !defined(DOBC_BUILDING_COMPILED_LIB)
-/// 1 when this translation unit compiles the design-time kernels (header-only mode, or the
-/// compiled library itself), 0 when it only declares them (a user of dobc::compiled).
-#define DOBC_DESIGN_DEFINITIONS 0
-#else
-#define DOBC_DESIGN_DEFINITIONS 1
+/// The compiled library is built from several translation units (src/dobc_compiled*.cpp, one
+/// per part, so that they compile in parallel); each defines DOBC_COMPILED_PART (1, 2, ...)
+/// before it includes dobc, and defines the kernels of that part only. 0 outside the library.
+#if defined(DOBC_BUILDING_COMPILED_LIB) && !defined(DOBC_COMPILED_PART)
+#define DOBC_COMPILED_PART 1
 #endif
+#ifndef DOBC_COMPILED_PART
+#define DOBC_COMPILED_PART 0
+#endif
+
+#if defined(DOBC_COMPILED_LIB) && !defined(DOBC_BUILDING_COMPILED_LIB)
+/// 1 when this translation unit compiles the design-time kernels of part k of the compiled
+/// library (header-only mode: every part; the library itself: the part it builds), 0 when it
+/// only declares them (a user of dobc::compiled). A header's kernels belong to one part.
+#define DOBC_DESIGN_DEFINITIONS_OF(k) 0
+#elif defined(DOBC_BUILDING_COMPILED_LIB)
+#define DOBC_DESIGN_DEFINITIONS_OF(k) (DOBC_COMPILED_PART == (k))
+#else
+#define DOBC_DESIGN_DEFINITIONS_OF(k) 1
+#endif
+/// 1 where the kernels of some part are defined (header-only mode, or any part of the library):
+/// for templates that only kernels use.
+#if defined(DOBC_COMPILED_LIB) && !defined(DOBC_BUILDING_COMPILED_LIB)
+#define DOBC_DESIGN_DEFINITIONS_ANY 0
+#else
+#define DOBC_DESIGN_DEFINITIONS_ANY 1
+#endif
+/// The kernels of part 1 (the default part): 1 where they are defined (header-only mode, or
+/// src/dobc_compiled.cpp), 0 where they are only declared.
+#define DOBC_DESIGN_DEFINITIONS DOBC_DESIGN_DEFINITIONS_OF(1)
 
 #if defined(DOBC_COMPILED_LIB)
 /// Introduces a design-time kernel: `template <int = 0>` header-only (compiled where it is

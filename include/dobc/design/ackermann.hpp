@@ -26,7 +26,7 @@ namespace detail {
 // k^T = e_n^T W^-1 prod (A - r_i I), W = [b, Ab, ...]; `pair` and `fault` name a singular W.
 // (These three are templates only so that the LU and complex products are compiled by the
 // translation units that call them, not by every one that includes an observer header.)
-#if DOBC_DESIGN_DEFINITIONS
+#if DOBC_DESIGN_DEFINITIONS_OF(3)  // part 3 of dobc_compiled
 DOBC_KERNEL
 Eigen::RowVectorXd ackermann_product(const Eigen::MatrixXd& A, const Eigen::VectorXd& b,
                                      const Eigen::VectorXcd& roots, const char* pair,
@@ -71,7 +71,7 @@ Eigen::RowVectorXd ackermann_product(const Eigen::MatrixXd& A, const Eigen::Vect
 /// @return k as a row vector
 /// @throws dobc::invalid_argument naming "A" (not square), "b" (wrong size), "roots" (wrong
 ///         size, non-finite) or "(A, b)" (the controllability matrix is singular)
-#if DOBC_DESIGN_DEFINITIONS
+#if DOBC_DESIGN_DEFINITIONS_OF(3)  // part 3 of dobc_compiled
 DOBC_KERNEL
 Eigen::RowVectorXd ackermann(const Eigen::MatrixXd& A, const Eigen::VectorXd& b,
                              const Eigen::VectorXcd& roots) {
@@ -92,7 +92,7 @@ Eigen::RowVectorXd ackermann(const Eigen::MatrixXd& A, const Eigen::VectorXd& b,
 /// @param roots the n desired observer poles
 /// @return l as a column vector
 /// @throws as `ackermann`, naming "c" (wrong size) and "(A, c)" (not observable)
-#if DOBC_DESIGN_DEFINITIONS
+#if DOBC_DESIGN_DEFINITIONS_OF(3)  // part 3 of dobc_compiled
 DOBC_KERNEL
 Eigen::VectorXd ackermann_observer(const Eigen::MatrixXd& A, const Eigen::RowVectorXd& c,
                                    const Eigen::VectorXcd& roots) {

@@ -116,7 +116,7 @@ double care_relative_residual(const Eigen::MatrixBase<DA>& A, const Eigen::Matri
 
 namespace detail {
 
-#if DOBC_DESIGN_DEFINITIONS
+#if DOBC_DESIGN_DEFINITIONS_OF(2)  // part 2 of dobc_compiled
 DOBC_KERNEL
 void check_symmetric(const Eigen::MatrixXd& M, const std::string& param) {
   const double s = std::max(1.0, M.cwiseAbs().maxCoeff());
@@ -129,7 +129,7 @@ void check_symmetric(const Eigen::MatrixXd& M, const std::string& param);
 #endif
 
 /// Validates the CARE data; returns nothing, throws with the parameter named.
-#if DOBC_DESIGN_DEFINITIONS
+#if DOBC_DESIGN_DEFINITIONS_OF(2)  // part 2 of dobc_compiled
 DOBC_KERNEL
 void validate_care(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
                    const Eigen::MatrixXd& Q, const Eigen::MatrixXd& R,
@@ -168,7 +168,7 @@ void validate_care(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
 /// Complex Schur form H = U T U^H of a real matrix through the (faster, real-arithmetic) real
 /// Schur form and MATLAB's rsf2csf: each 2x2 block of a complex pair is triangularised by one
 /// complex Givens rotation. Returns false if the QR iteration did not converge.
-#if DOBC_DESIGN_DEFINITIONS
+#if DOBC_DESIGN_DEFINITIONS_OF(2)  // part 2 of dobc_compiled
 DOBC_KERNEL
 bool complex_schur_of_real(const Eigen::MatrixXd& H, Eigen::MatrixXcd& T,
                            Eigen::MatrixXcd& U) {
@@ -215,7 +215,7 @@ bool complex_schur_of_real(const Eigen::MatrixXd& H, Eigen::MatrixXcd& T,
 /// Moves the eigenvalues of the upper triangular T with Re < 0 to the leading positions by
 /// unitary swaps of adjacent diagonal entries, accumulating the rotations in U. Returns the
 /// number of stable eigenvalues.
-#if DOBC_DESIGN_DEFINITIONS
+#if DOBC_DESIGN_DEFINITIONS_OF(2)  // part 2 of dobc_compiled
 DOBC_KERNEL
 Eigen::Index reorder_stable_first(Eigen::MatrixXcd& T, Eigen::MatrixXcd& U) {
   const Eigen::Index N = T.rows();
@@ -246,7 +246,7 @@ Eigen::Index reorder_stable_first(Eigen::MatrixXcd& T, Eigen::MatrixXcd& U);
 /// Condition number kappa = |x| |y| / |y^H x| of the eigenvalue T(i, i) of the upper triangular
 /// T, from its right and left eigenvectors by triangular substitution (an exactly repeated
 /// diagonal entry is perturbed by eps |T|, as LAPACK's ztrsna does, giving a huge kappa).
-#if DOBC_DESIGN_DEFINITIONS
+#if DOBC_DESIGN_DEFINITIONS_OF(2)  // part 2 of dobc_compiled
 DOBC_KERNEL
 double schur_eigenvalue_condition(const Eigen::MatrixXcd& T, Eigen::Index i, double tnorm) {
   const Eigen::Index N = T.rows();
@@ -280,7 +280,7 @@ double schur_eigenvalue_condition(const Eigen::MatrixXcd& T, Eigen::Index i, dou
 
 /// The refusal when the Hamiltonian eigenvalue `lam` is on the imaginary axis to working
 /// accuracy (|Re lam| <= bound): names the true cause.
-#if DOBC_DESIGN_DEFINITIONS
+#if DOBC_DESIGN_DEFINITIONS_OF(2)  // part 2 of dobc_compiled
 DOBC_KERNEL
 [[noreturn]] void fail_axis_eigenvalue(const Eigen::MatrixXd& A, const Eigen::MatrixXd& Q,
                                        std::complex<double> lam, double bound, double kappa) {
@@ -326,7 +326,7 @@ DOBC_KERNEL
 namespace detail {
 /// care()'s kernel, in dynamic size for every size (dobc/core/config.hpp); the arguments as
 /// care()'s, converted.
-#if DOBC_DESIGN_DEFINITIONS
+#if DOBC_DESIGN_DEFINITIONS_OF(2)  // part 2 of dobc_compiled
 DOBC_KERNEL
 Eigen::MatrixXd care_solve(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
                            const Eigen::MatrixXd& Q, const Eigen::MatrixXd& R,

@@ -35,7 +35,7 @@ namespace dobc {
 namespace design {
 
 namespace detail {
-#if DOBC_DESIGN_DEFINITIONS
+#if DOBC_DESIGN_DEFINITIONS_OF(3)  // part 3 of dobc_compiled
 DOBC_KERNEL
 void require_nonsingular_square(const Eigen::MatrixXd& M, const std::string& param,
                                 const std::string& what) {
@@ -62,7 +62,7 @@ void require_nonsingular_square(const Eigen::MatrixXd& M, const std::string& par
 
 /// compensation_gain()'s kernel (dynamic size for every size; dobc/core/config.hpp), on the
 /// validated arguments.
-#if DOBC_DESIGN_DEFINITIONS
+#if DOBC_DESIGN_DEFINITIONS_OF(3)  // part 3 of dobc_compiled
 DOBC_KERNEL
 Eigen::MatrixXd compensation_gain_solve(const Eigen::MatrixXd& A, const Eigen::MatrixXd& Bu,
                                         const Eigen::MatrixXd& C, const Eigen::MatrixXd& Kx,
@@ -92,7 +92,7 @@ struct OutputCompensationGains {
 
 namespace detail {
 /// output_compensation_gains()'s kernel (dynamic size; dobc/core/config.hpp).
-#if DOBC_DESIGN_DEFINITIONS
+#if DOBC_DESIGN_DEFINITIONS_OF(3)  // part 3 of dobc_compiled
 DOBC_KERNEL
 OutputCompensationGains output_compensation_gains_solve(
     const Eigen::MatrixXd& A, const Eigen::MatrixXd& Bu, const Eigen::MatrixXd& Bd,

@@ -60,7 +60,7 @@ namespace detail {
 
 /// Diagonal power-of-two balancing of a square matrix (Parlett-Reinsch, as LAPACK gebal
 /// without permutations): returns d with D^-1 A D better balanced, D = diag(d).
-#if DOBC_DESIGN_DEFINITIONS
+#if DOBC_DESIGN_DEFINITIONS_OF(2)  // part 2 of dobc_compiled
 DOBC_KERNEL
 Eigen::VectorXd balancing_scales(const Eigen::MatrixXd& A) {
   const Eigen::Index n = A.rows();
@@ -97,7 +97,7 @@ Eigen::VectorXd balancing_scales(const Eigen::MatrixXd& A);
 #endif
 
 /// Normalised PBH margin sigma_min([(A - sI)/a, B/b]) for a single test point s.
-#if DOBC_DESIGN_DEFINITIONS
+#if DOBC_DESIGN_DEFINITIONS_OF(2)  // part 2 of dobc_compiled
 DOBC_KERNEL
 double pbh_margin_at(const Eigen::MatrixXd& An, const Eigen::MatrixXd& Bn,
                      std::complex<double> s) {
@@ -139,7 +139,7 @@ double pbh_margin_at(const Eigen::MatrixXd& An, const Eigen::MatrixXd& Bn,
 
 /// The one PBH implementation: the weakest mode of (A, B) among the eigenvalues s of A with
 /// keep(s) true (and the means of their clusters).
-#if DOBC_DESIGN_DEFINITIONS  // used by the kernels only
+#if DOBC_DESIGN_DEFINITIONS_ANY  // used by the kernels only (a template: in every part)
 template <class Keep>
 PbhMode pbh_weakest(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, Keep keep) {
   const Eigen::Index n = A.rows();
@@ -205,7 +205,7 @@ struct UnstableOrAxisModes {
 
 /// pbh_weakest over every mode, or over the unstable and axis modes only (UnstableOrAxisModes):
 /// the entry points' kernel, in dynamic size (dobc/core/config.hpp).
-#if DOBC_DESIGN_DEFINITIONS
+#if DOBC_DESIGN_DEFINITIONS_OF(2)  // part 2 of dobc_compiled
 DOBC_KERNEL
 PbhMode pbh_modes(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, bool unstable_or_axis_only) {
   return unstable_or_axis_only ? pbh_weakest(A, B, UnstableOrAxisModes{})
@@ -224,7 +224,7 @@ inline std::string format_mode(std::complex<double> s) {
 
 /// Throws naming `pair` ("(A, B)" or "(A, C)") when the weakest mode has margin <= pbh_tolerance.
 /// `what` is "controllable", "stabilisable", "observable" or "detectable".
-#if DOBC_DESIGN_DEFINITIONS
+#if DOBC_DESIGN_DEFINITIONS_OF(2)  // part 2 of dobc_compiled
 DOBC_KERNEL
 void require_pbh(const PbhMode& w, const std::string& pair, const std::string& what) {
   if (!w.tested || w.margin > pbh_tolerance) return;

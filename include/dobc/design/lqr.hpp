@@ -57,7 +57,7 @@ Eigen::MatrixXd book_gain(const Eigen::MatrixBase<D>& K) {
 
 namespace detail {
 /// lqr()'s kernel, in dynamic size for every size (dobc/core/config.hpp).
-#if DOBC_DESIGN_DEFINITIONS
+#if DOBC_DESIGN_DEFINITIONS_OF(2)  // part 2 of dobc_compiled
 DOBC_KERNEL
 LqrResult lqr_solve(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, const Eigen::MatrixXd& Q,
                     const Eigen::MatrixXd& R) {
@@ -76,7 +76,7 @@ LqrResult lqr_solve(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, const Ei
 
 /// augment_with_integral()'s rank test of [A B; C 0] (dynamic size; dobc/core/config.hpp):
 /// throws naming "(A, B, C)" when it is rank deficient.
-#if DOBC_DESIGN_DEFINITIONS
+#if DOBC_DESIGN_DEFINITIONS_OF(2)  // part 2 of dobc_compiled
 DOBC_KERNEL
 void require_integral_rank(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
                            const Eigen::MatrixXd& C) {

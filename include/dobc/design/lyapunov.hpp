@@ -34,7 +34,7 @@ namespace design {
 namespace detail {
 /// Bartels-Stewart without validation. Returns false if a diagonal pivot vanishes (the
 /// equation is singular); `X` is then unspecified.
-#if DOBC_DESIGN_DEFINITIONS
+#if DOBC_DESIGN_DEFINITIONS_OF(2)  // part 2 of dobc_compiled
 DOBC_KERNEL
 bool sylvester_unchecked(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
                          const Eigen::MatrixXd& C, Eigen::MatrixXd& X) {
@@ -74,7 +74,7 @@ bool sylvester_unchecked(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
 #endif
 
 /// Solves A^T X + X A + Q = 0 without validation (used by the CARE refinement).
-#if DOBC_DESIGN_DEFINITIONS
+#if DOBC_DESIGN_DEFINITIONS_OF(2)  // part 2 of dobc_compiled
 DOBC_KERNEL
 bool lyapunov_unchecked(const Eigen::MatrixXd& A, const Eigen::MatrixXd& Q,
                         Eigen::MatrixXd& X) {

@@ -55,7 +55,7 @@ namespace design {
 namespace detail {
 /// sigma_1 / sigma_n of W (n >= 1; +infinity when sigma_n = 0): controllability_condition()'s
 /// kernel, in dynamic size (dobc/core/config.hpp).
-#if DOBC_DESIGN_DEFINITIONS
+#if DOBC_DESIGN_DEFINITIONS_OF(3)  // part 3 of dobc_compiled
 DOBC_KERNEL
 double rank_n_condition(const Eigen::MatrixXd& W, Eigen::Index n) {
   Eigen::JacobiSVD<Eigen::MatrixXd> svd(W);
@@ -107,7 +107,7 @@ double controllability_condition(const Eigen::MatrixBase<DA>& A, const Eigen::Ma
 
 namespace detail {
 /// Real block-diagonal matrix with the given eigenvalues (conjugate pairs -> 2x2 blocks).
-#if DOBC_DESIGN_DEFINITIONS
+#if DOBC_DESIGN_DEFINITIONS_OF(3)  // part 3 of dobc_compiled
 DOBC_KERNEL
 Eigen::MatrixXd real_pole_matrix(const Eigen::VectorXcd& p) {
   const Eigen::Index n = p.size();
@@ -159,7 +159,7 @@ Eigen::VectorXcd poles_as_complex(const Eigen::MatrixBase<DP>& poles_) {
 
 /// Poles ordered as the eigenvector iteration needs them: conjugate pairs adjacent (Im > 0
 /// first), exact conjugates enforced. Returns the partner index of each entry (itself if real).
-#if DOBC_DESIGN_DEFINITIONS
+#if DOBC_DESIGN_DEFINITIONS_OF(3)  // part 3 of dobc_compiled
 DOBC_KERNEL
 std::vector<Eigen::Index> pair_poles(Eigen::VectorXcd& p) {
   const Eigen::Index n = p.size();
@@ -204,7 +204,7 @@ std::vector<Eigen::Index> pair_poles(Eigen::VectorXcd& p);
 /// complement of the span of the eigenvector columns other than j and its conjugate partner
 /// (that span is closed under conjugation, so its complement has a real basis): the real
 /// representation of the other columns (Re, Im of one member of each pair), then a real QR.
-#if DOBC_DESIGN_DEFINITIONS
+#if DOBC_DESIGN_DEFINITIONS_OF(3)  // part 3 of dobc_compiled
 DOBC_KERNEL
 Eigen::MatrixXd complement_of_others(const Eigen::MatrixXcd& X, const Eigen::VectorXcd& p,
                                      Eigen::Index j, Eigen::Index pj) {
@@ -243,7 +243,7 @@ Eigen::MatrixXd complement_of_others(const Eigen::MatrixXcd& X, const Eigen::Vec
 /// (tests/test_design_scipy_place.cpp grades it on SciPy's own cases).
 // (templates only so that the heavy Eigen instantiations are paid by translation units that
 // call `place`, not by every one that includes this header)
-#if DOBC_DESIGN_DEFINITIONS
+#if DOBC_DESIGN_DEFINITIONS_OF(3)  // part 3 of dobc_compiled
 DOBC_KERNEL
 Eigen::MatrixXd refine_placement(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
                                         const Eigen::MatrixXd& K0, const Eigen::VectorXcd& p) {
@@ -331,7 +331,7 @@ Eigen::MatrixXd refine_placement(const Eigen::MatrixXd& A, const Eigen::MatrixXd
                                         const Eigen::MatrixXd& K0, const Eigen::VectorXcd& p);
 #endif
 
-#if DOBC_DESIGN_DEFINITIONS
+#if DOBC_DESIGN_DEFINITIONS_OF(3)  // part 3 of dobc_compiled
 DOBC_KERNEL
 Eigen::MatrixXd place_unchecked(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
                                        Eigen::VectorXcd p, const std::string& pair) {
@@ -498,7 +498,7 @@ Eigen::MatrixXd place_unchecked(const Eigen::MatrixXd& A, const Eigen::MatrixXd&
                                        Eigen::VectorXcd p, const std::string& pair);
 #endif
 
-#if DOBC_DESIGN_DEFINITIONS
+#if DOBC_DESIGN_DEFINITIONS_OF(3)  // part 3 of dobc_compiled
 DOBC_KERNEL
 void validate_place(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
                     const Eigen::VectorXcd& poles, const std::string& bname) {

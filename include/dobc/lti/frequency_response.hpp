@@ -31,7 +31,7 @@ namespace lti {
 /// @param tf the transfer function
 /// @param w  frequency in rad/s
 /// @return G(j w) (Inf/NaN at a pole on the imaginary axis); never throws
-#if DOBC_DESIGN_DEFINITIONS
+#if DOBC_DESIGN_DEFINITIONS_OF(3)  // part 3 of dobc_compiled
 DOBC_KERNEL
 std::complex<double> freqresp(const TransferFunction& tf, double w) {
   return tf.evaluate(std::complex<double>(0.0, w));
@@ -43,7 +43,7 @@ std::complex<double> freqresp(const TransferFunction& tf, double w);
 
 namespace detail {
 /// C (sI - A)^-1 B + D for nx >= 1, in dynamic size (evaluate()'s kernel; dobc/core/config.hpp).
-#if DOBC_DESIGN_DEFINITIONS
+#if DOBC_DESIGN_DEFINITIONS_OF(3)  // part 3 of dobc_compiled
 DOBC_KERNEL
 Eigen::MatrixXcd evaluate_at(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
                              const Eigen::MatrixXd& C, const Eigen::MatrixXd& D,
@@ -145,7 +145,7 @@ inline void unwrap_deg(Eigen::VectorXd& p) {
 /// @param omegas frequencies in rad/s, finite and >= 0, increasing
 /// @return omega, magnitude (dB) and unwrapped phase (degrees)
 /// @throws dobc::invalid_argument naming "omegas"
-#if DOBC_DESIGN_DEFINITIONS
+#if DOBC_DESIGN_DEFINITIONS_OF(3)  // part 3 of dobc_compiled
 DOBC_KERNEL
 Bode bode(const TransferFunction& tf, const Eigen::VectorXd& omegas) {
   validate::finite(omegas, "omegas");

@@ -38,7 +38,7 @@ namespace lti {
 /// @param N  model horizon, number of coefficients (1..100000)
 /// @return a (N entries), a(i - 1) = y(i Ts)
 /// @throws dobc::invalid_argument naming "Ts", "N", "tf" (improper) or "num"/"den"/"delay"
-#if DOBC_DESIGN_DEFINITIONS
+#if DOBC_DESIGN_DEFINITIONS_OF(3)  // part 3 of dobc_compiled
 DOBC_KERNEL
 Eigen::VectorXd step_response(const TransferFunction& g, double Ts, int N) {
   g.validate();
@@ -98,7 +98,7 @@ struct StepResponseModel {
 /// @param N  model horizon (1..100000)
 /// @return the model
 /// @throws dobc::invalid_argument naming "G" (empty or ragged), or as step_response()
-#if DOBC_DESIGN_DEFINITIONS
+#if DOBC_DESIGN_DEFINITIONS_OF(3)  // part 3 of dobc_compiled
 DOBC_KERNEL
 StepResponseModel step_response_model(const std::vector<std::vector<TransferFunction>>& G,
                                       double Ts, int N) {
@@ -128,7 +128,7 @@ StepResponseModel step_response_model(const std::vector<std::vector<TransferFunc
 /// @param N  model horizon
 /// @return the 1 x 1 model
 /// @throws as step_response()
-#if DOBC_DESIGN_DEFINITIONS
+#if DOBC_DESIGN_DEFINITIONS_OF(3)  // part 3 of dobc_compiled
 DOBC_KERNEL
 StepResponseModel step_response_model(const TransferFunction& g, double Ts, int N) {
   return step_response_model(std::vector<std::vector<TransferFunction>>{{g}}, Ts, N);
