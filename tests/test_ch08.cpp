@@ -12,6 +12,7 @@
 //    overshoot of its exactly linear nominal loop (c0 s + ci)/(s^3 + c1 s^2 + c0 s + ci);
 //  - the curves inside the book's axis ranges; update() allocation-free; bad designs rejected.
 #include <cmath>
+#include <type_traits>
 #include <vector>
 
 #include <Eigen/Core>
@@ -204,6 +205,58 @@ void rejections(const ch08::Setup& su) {
   CHECK(true);
 }
 
+// A(x) singular at run time (issue 27: no status ok over a wrong result): L_g h = x1 vanishes on
+// x1 = 0, so the design is defined at x0 = (1, 0) and A(x) = 0 at x = (0, 0.5). The design's
+// StepStatus overloads, the NDOBC's kappa and the integral controller report rejected_singular
+// (u = 0, integral state kept) where the bool overloads only ever returned u = 0.
+void singular_at_run_time() {
+  const auto des = dobc::make_arbitrary_degree_design<2, 1, 1, 2>(
+      Fs{}, Gvanishing{}, Gvanishing{}, Hs{}, Eigen::Vector2d(1.0, 0.0), {{10.0}});
+  using D = std::decay_t<decltype(des)>;
+  const D::State xs(0.0, 0.5), xr(0.8, 0.5);
+  const D::Output r(0.3);
+  const D::Disturbance dh(0.2);
+  dobc::StepStatus st = dobc::StepStatus::ok;
+  const D::Input us = des.ndobc(xs, r, dh, st);
+  CHECK(st == dobc::StepStatus::rejected_singular);
+  CHECK(us(0) == 0.0);
+  bool finite = false;
+  CHECK(des.ndobc(xs, r, dh, finite)(0) == 0.0 && finite);  // the bool form cannot tell
+  // a regular state: ok, and the same command as the bool form; by hand (f = (x2, x1 x2),
+  // g = p = (x1, 1), h = x1, relative degree 1): A = L_g h = x1, b = L_f h = x2,
+  // v = -10 (x1 - r), Gamma = -D = -L_p h = -x1: u = (-x2 + v - x1 d) / x1
+  const D::Input ur = des.ndobc(xr, r, dh, st);
+  CHECK(st == dobc::StepStatus::ok);
+  CHECK_NEAR(ur(0), (-0.5 - 10.0 * (0.8 - 0.3) - 0.8 * 0.2) / 0.8, 1e-12);
+  CHECK(ur(0) == des.ndobc(xr, r, dh, finite)(0));
+  des.baseline_plus(xs, r, D::Output(0.1), st);
+  CHECK(st == dobc::StepStatus::rejected_singular);
+  // the NDOBC's law as dobc::Ndobc calls it
+  const dobc::ArbitraryDegreeKappa<D> kappa{des};
+  kappa(0.0, xs, r, dh, st);
+  CHECK(st == dobc::StepStatus::rejected_singular);
+  CHECK_NEAR(kappa(0.0, xr, r, dh, st)(0), ur(0), 0.0);
+  CHECK(st == dobc::StepStatus::ok);
+  // the feedback-linearisation law: NaN at the singular state (the loop rejects it), not u = 0
+  auto fl = dobc::make_feedback_linearisation(des);
+  fl.start(0.0, D::Input::Zero());
+  const D::Input ub = fl.update(0.0, 0.01, xr, r, D::Input::Zero());
+  CHECK(fl.status() == dobc::StepStatus::ok && std::isfinite(ub(0)));
+  CHECK(fl.update(0.01, 0.01, xs, r, ub)(0) == ub(0));  // held
+  CHECK(fl.status() == dobc::StepStatus::rejected_nonfinite);
+  // integral control: rejected_singular, its integral and command kept
+  auto integ = dobc::make_decoupling_integral_control(des, D::Output(5.0));
+  integ.start(0.0, D::Input::Zero());
+  const D::Input u1 = integ.update(0.0, 0.0, xr, r, D::Input::Zero());
+  CHECK(integ.status() == dobc::StepStatus::ok);
+  integ.update(0.0, 0.01, xr, r, u1);
+  const auto eta = integ.state();
+  const D::Input u2 = integ.update(0.0, 0.01, xs, r, u1);
+  CHECK(integ.status() == dobc::StepStatus::rejected_singular);
+  CHECK(u2(0) == integ.update(0.0, 0.01, xs, r, u1)(0));
+  CHECK(integ.state() == eta);
+}
+
 void allocation_free(const ch08::Setup& su) {
   auto ndobc = dobc::make_arbitrary_degree_ndobc(ch08::make_ndo(su), ch08::make_design(su));
   auto base = dobc::make_feedback_linearisation(ch08::make_design(su));
@@ -375,6 +428,7 @@ int main() {
   design_of_8_64(su);
   matched_and_siso();
   rejections(su);
+  singular_at_run_time();
   allocation_free(su);
   figures(su);
   integral_long_run(su);

@@ -35,7 +35,12 @@
 ///   integral acts on its own output whatever the sign of A (controller state η ∈ R^m).
 ///
 /// All are fixed-size and allocation-free at run time; outside the region where A(x) is
-/// invertible (A(x) finite but singular) the laws return u = 0 (never a NaN, never a throw).
+/// invertible (A(x) finite but singular) the design's laws return u = 0 (never a NaN, never a
+/// throw), and the `StepStatus&` overloads say so (rejected_singular): the controllers built
+/// on them reject such a sample instead of sending u = 0 with status ok (the NDOBC through
+/// ArbitraryDegreeKappa: status rejected_singular, the command held and the observer's step
+/// undone; DecouplingIntegralControl: rejected_singular, η as before; the feedback-
+/// linearisation Law: NaN, which the loop rejects).
 ///
 /// Run-time contract (docs/design.md): where the terms themselves are not finite (x = DBL_MAX:
 /// L_f^k h overflows) no command exists, and the controllers reject the sample instead of
@@ -267,6 +272,38 @@ class ArbitraryDegreeDesign {
     const Terms t = terms(x, r);
     return solve(t.A, Output(-t.b + t.v + w), finite);
   }
+  /// The NDOBC law (8.51) with its status: ok, rejected_nonfinite (the terms or the solution
+  /// not finite) or rejected_singular (A(x) finite but singular); u = 0 unless ok.
+  /// @param x      the state
+  /// @param r      the set-point
+  /// @param d_hat  the disturbance estimate
+  /// @param status receives the status
+  /// @return u; never throws, allocates nothing
+  Input ndobc(const State& x, const Output& r, const Disturbance& d_hat,
+              StepStatus& status) const noexcept {
+    const Terms t = terms(x, r);
+    return solve(t.A, Output(-t.b + t.v + t.Gamma * d_hat), status);
+  }
+  /// The baseline (8.65) with its status (as the ndobc() overload above).
+  /// @param x      the state
+  /// @param r      the set-point
+  /// @param status receives the status
+  /// @return u; never throws, allocates nothing
+  Input baseline(const State& x, const Output& r, StepStatus& status) const noexcept {
+    const Terms t = terms(x, r);
+    return solve(t.A, Output(-t.b + t.v), status);
+  }
+  /// The baseline with the extra term w inside, with its status (as the ndobc() overload).
+  /// @param x      the state
+  /// @param r      the set-point
+  /// @param w      the extra term
+  /// @param status receives the status
+  /// @return u; never throws, allocates nothing
+  Input baseline_plus(const State& x, const Output& r, const Output& w,
+                      StepStatus& status) const noexcept {
+    const Terms t = terms(x, r);
+    return solve(t.A, Output(-t.b + t.v + w), status);
+  }
 
  private:
   struct Derivatives {
@@ -323,19 +360,38 @@ class ArbitraryDegreeDesign {
   }
   template <class Rhs>
   static Rhs solve(const Square& A, const Rhs& rhs, bool& finite) noexcept {
+    StepStatus status = StepStatus::ok;
+    Rhs u = solve(A, rhs, status);
+    finite = status != StepStatus::rejected_nonfinite;
+    return u;
+  }
+  // u = A^-1 rhs; status rejected_nonfinite (A, rhs or u not finite), rejected_singular (A
+  // finite and exactly singular: u = 0) or ok
+  template <class Rhs>
+  static Rhs solve(const Square& A, const Rhs& rhs, StepStatus& status) noexcept {
     Rhs u;
+    bool singular = false;
     if constexpr (M <= 4) {
       Square Ai;
       bool ok = false;
       double det = 0.0;
       A.computeInverseAndDetWithCheck(Ai, det, ok, 0.0);
-      if (ok && std::isfinite(det) && det != 0.0) u = Ai * rhs;
-      else u.setZero();
+      if (ok && std::isfinite(det) && det != 0.0) {
+        u = Ai * rhs;
+      } else {
+        u.setZero();
+        singular = true;
+      }
     } else {
-      u = A.partialPivLu().solve(rhs);
+      const Eigen::PartialPivLU<Square> lu(A);
+      singular = (lu.matrixLU().diagonal().array() == 0.0).any();
+      if (singular) u.setZero();
+      else u = lu.solve(rhs);
     }
-    finite = A.allFinite() && rhs.allFinite() && u.allFinite();
+    const bool finite = A.allFinite() && rhs.allFinite() && u.allFinite();
     if (!u.allFinite()) u.setZero();
+    status = !finite ? StepStatus::rejected_nonfinite
+                     : (singular ? StepStatus::rejected_singular : StepStatus::ok);
     return u;
   }
 
@@ -384,6 +440,19 @@ struct ArbitraryDegreeKappa {
     if (!finite) u.setConstant(std::numeric_limits<double>::quiet_NaN());
     return u;
   }
+  /// The law with its status (what dobc::Ndobc calls): ok, rejected_nonfinite or
+  /// rejected_singular (A(x) singular), the latter two rejecting the sample.
+  /// @param x      the measured state
+  /// @param r      the set-point
+  /// @param d_hat  the disturbance estimate
+  /// @param status receives the status
+  /// @return u (0 unless ok); never throws
+  template <class D>
+  typename Design::Input operator()(double, const typename Design::State& x,
+                                    const typename Design::Output& r, const D& d_hat,
+                                    StepStatus& status) const noexcept {
+    return design.ndobc(x, r, typename Design::Disturbance(d_hat), status);
+  }
 };
 
 /// The NDOBC (8.51): dobc::Ndobc over `observer` (an observer of d from the full state, e.g.
@@ -407,9 +476,9 @@ auto make_feedback_linearisation(Design design) {
   using Y = typename Design::Output;
   return law<typename Design::Input, X, Y>(
       [design = std::move(design)](double, const X& x, const Y& r) noexcept {
-        bool finite = true;
-        typename Design::Input u = design.baseline(x, r, finite);
-        if (!finite) u.setConstant(std::numeric_limits<double>::quiet_NaN());
+        StepStatus status = StepStatus::ok;
+        typename Design::Input u = design.baseline(x, r, status);
+        if (status != StepStatus::ok) u.setConstant(std::numeric_limits<double>::quiet_NaN());
         return u;
       });
 }
@@ -456,7 +525,8 @@ class DecouplingIntegralControl {
   /// One sample: η += dt (e_prev + e)/2 (skipped on the first sample and when dt = 0), u from
   /// (8.66). Rejected (η, e_prev and the command as before, the previous command returned,
   /// status() rejected_nonfinite): x, r or dt not finite (or dt < 0), or η or the law's terms
-  /// not finite. The time and the applied input (unnamed) are not used (no anti-windup).
+  /// not finite; status() rejected_singular: A(x) singular (no command exists). The time and
+  /// the applied input (unnamed) are not used (no anti-windup).
   /// @param dt time since the previous sample
   /// @param x  the measured state
   /// @param r  the set-point
@@ -469,9 +539,10 @@ class DecouplingIntegralControl {
     const Reference e = design_.output(x) - r;
     State eta = eta_;
     if (!first_ && dt > 0.0) eta += 0.5 * dt * (e_prev_ + e);
-    bool finite = true;
-    const Input u = design_.baseline_plus(x, r, Reference(-ci_.cwiseProduct(eta)), finite);
-    if (!finite || !e.allFinite() || !eta.allFinite()) return reject();
+    StepStatus st = StepStatus::ok;
+    const Input u = design_.baseline_plus(x, r, Reference(-ci_.cwiseProduct(eta)), st);
+    if (!e.allFinite() || !eta.allFinite()) return reject();
+    if (st != StepStatus::ok) return reject(st);
     eta_ = eta;
     first_ = false;
     e_prev_ = e;
@@ -536,8 +607,8 @@ class DecouplingIntegralControl {
   Input law(const State& eta, const Measurement& x, const Reference& r) const noexcept {
     return design_.baseline_plus(x, r, Reference(-ci_.cwiseProduct(eta)));
   }
-  const Input& reject() noexcept {
-    status_ = StepStatus::rejected_nonfinite;
+  const Input& reject(StepStatus why = StepStatus::rejected_nonfinite) noexcept {
+    status_ = why;
     return u_;
   }
   Design design_;
