@@ -14,11 +14,12 @@ run(${CMAKE_COMMAND} -S ${SOURCE_DIR} -B ${BINARY_DIR}/dobc -G ${GENERATOR}
 if(EXISTS ${BINARY_DIR}/dobc/tests OR EXISTS ${BINARY_DIR}/dobc/docs/snippets)
   message(FATAL_ERROR "consumer check failed: -DBUILD_TESTING=OFF still configured dobc's tests")
 endif()
-run(${CMAKE_COMMAND} --build ${BINARY_DIR}/dobc)   # what the options switch on (header-only: nothing)
+# what the options switch on (the compiled library's three parts; two jobs, as the machine has)
+run(${CMAKE_COMMAND} --build ${BINARY_DIR}/dobc --parallel 2)
 run(${CMAKE_COMMAND} --install ${BINARY_DIR}/dobc)
 run(${CMAKE_COMMAND} -S ${SOURCE_DIR}/tests/consumer -B ${BINARY_DIR}/app -G ${GENERATOR}
     -DCMAKE_PREFIX_PATH=${prefix})
-run(${CMAKE_COMMAND} --build ${BINARY_DIR}/app)
+run(${CMAKE_COMMAND} --build ${BINARY_DIR}/app --parallel 2)
 run(${BINARY_DIR}/app/dobc_consumer)
 # the design-time functions, header-only and from the installed dobc::compiled
 run(${BINARY_DIR}/app/dobc_consumer_design)
