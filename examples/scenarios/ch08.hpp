@@ -93,17 +93,6 @@ struct Trace {
   dobc::sim::Log log{"y1", "y2", "u1", "u2", "w1", "w2", "dhat1", "dhat2"};
 };
 
-template <class C, class = void>
-struct has_estimate : std::false_type {};
-template <class C>
-struct has_estimate<C, std::void_t<decltype(std::declval<const C&>().disturbance_estimate())>>
-    : std::true_type {};
-/// d̂ of a composite controller (0 for the baselines, which have no observer).
-template <class C>
-V2 disturbance_estimate_of(const C& c) {
-  if constexpr (has_estimate<C>::value) return V2(c.disturbance_estimate());
-  else return V2::Zero();
-}
 
 /// Runs one method on (8.64) in continuous mode (RK4 at su.h) from 0 to T, recording every step.
 template <class LoopT>
@@ -113,7 +102,7 @@ Trace run_loop(const Setup& su, LoopT loop, double T) {
   auto sim = dobc::sim::simulate(Plant{}, std::move(loop), Disturbance867{},
                                  dobc::signals::smooth([r](double) { return r; }));
   sim.run_continuous(0.0, T, su.h, su.x0, [&](const auto& s) {
-    const V2 dh = disturbance_estimate_of(s.loop->controller());
+    const V2 dh = dobc::disturbance_estimate_or(s.loop->controller(), V2(V2::Zero()));
     tr.log.record(s.t, {s.x(0), s.x(1), s.u(0), s.u(1), s.d(0), s.d(1), dh(0), dh(1)});
   });
   return tr;

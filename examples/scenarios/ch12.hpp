@@ -141,12 +141,6 @@ struct ZeroReference {
   V3 operator()(double) const { return V3::Zero(); }
   double next_breakpoint(double) const { return dobc::signals::never; }  // smooth (constant)
 };
-template <class C>
-auto estimate_of(const C& c, int) -> decltype(V3(c.disturbance_estimate())) {
-  return V3(c.disturbance_estimate());
-}
-template <class C>
-V3 estimate_of(const C&, long) { return V3::Constant(std::numeric_limits<double>::quiet_NaN()); }
 inline double mass_of(const pl::MaglevNonlinear& p, double t) { return p.mass(t); }
 inline double mass_of(const pl::MaglevLinear& p, double) { return p.params().Ms; }
 }  // namespace detail
@@ -168,7 +162,7 @@ Trace run_with(const Setup& su, const PlantT& plant, Ctrl c, const Scenario& sc)
       [&](const auto& s) {
         if (hit) return;
         if (s.x(2) < g_min) hit = true;  // air gap G = Go + x3 nearly closed
-        const V3 e = detail::estimate_of(s.loop->controller(), 0);
+        const V3 e = dobc::disturbance_estimate_or(s.loop->controller(), V3(V3::Constant(std::numeric_limits<double>::quiet_NaN())));
         tr.log.record(s.t, {s.x(0), s.x(1), s.x(2), s.u(0), s.d(0),
                             detail::mass_of(plant, s.t), e(0), e(1), e(2)});
       },

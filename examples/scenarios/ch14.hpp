@@ -156,16 +156,6 @@ struct Trace {
   dobc::sim::Log log{"x", "y", "z", "psi", "phi", "theta", "xr", "yr", "zr", "lat", "lon", "col",
                      "ped", "dhx", "dhy", "dhz", "dhlat", "dhlon", "dhped", "rejected"};
 };
-template <class C, class = void>
-struct has_estimate : std::false_type {};
-template <class C>
-struct has_estimate<C, std::void_t<decltype(std::declval<const C&>().disturbance_estimate())>>
-    : std::true_type {};
-template <class C>
-D estimate_of(const C& c) {
-  if constexpr (has_estimate<C>::value) return D(c.disturbance_estimate());
-  else return D::Zero();
-}
 
 /// Runs a loop (sampled at su.Ts) against the plant from x0 with the reference `ref` and the
 /// disturbance signal `dist`, recording every `every`-th sample.
@@ -177,7 +167,7 @@ Trace run(const Setup& su, LoopT loop, RefSig ref, DistSig dist, const X& x0, do
   long k = 0;
   sim.run_sampled(t0, t_end, su.Ts, su.substeps, x0, [&](const auto& s) {
     if (k++ % every != 0) return;
-    const D dh = estimate_of(s.loop->controller());
+    const D dh = dobc::disturbance_estimate_or(s.loop->controller(), D(D::Zero()));
     tr.log.record(s.t, {s.x(Plant::X), s.x(Plant::Y), s.x(Plant::Z), s.x(Plant::PSI),
                         s.x(Plant::PHI), s.x(Plant::THETA), s.r(0), s.r(5), s.r(10), s.u(0),
                         s.u(1), s.x(Plant::COL), s.u(3), dh(0), dh(1), dh(2), dh(3), dh(4), dh(5),

@@ -113,14 +113,6 @@ struct Trace {
   long rejected = 0;
 };
 
-namespace detail {
-template <class C>
-auto estimate_of(const C& c, int) -> decltype(V6(c.disturbance_estimate())) {
-  return V6(c.disturbance_estimate());
-}
-template <class C>
-V6 estimate_of(const C&, long) { return V6::Constant(std::numeric_limits<double>::quiet_NaN()); }
-}  // namespace detail
 
 /// Runs controller c (sampled, Ts) in dobc::Loop with the |delta| <= 21 deg limits on the
 /// plant, under the scenario's disturbances (Case::external: the PROPOSED steps, nominal
@@ -134,7 +126,7 @@ Trace run_with(const Setup& su, Ctrl c, Case cs, const pl::BttMissile& plant, do
                                  disturbance(su, cs == Case::external), reference(su),
                                  pl::BttSensor{plant});
   const auto res = sim.run_sampled(0.0, T, su.Ts, su.substeps, V4::Zero(), [&](const auto& s) {
-    const V6 e = detail::estimate_of(s.loop->controller(), 0);
+    const V6 e = dobc::disturbance_estimate_or(s.loop->controller(), V6(V6::Constant(std::numeric_limits<double>::quiet_NaN())));
     tr.log.record(s.t, {s.y(0), s.y(1), s.r(0), s.r(1), s.u(0), s.u(1), s.x(0), s.x(1), s.x(2),
                         s.x(3), e(0), e(1), e(2), e(3), e(4), e(5), s.u_cmd(0), s.u_cmd(1)});
   });

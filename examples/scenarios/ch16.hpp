@@ -151,16 +151,6 @@ struct Trace {
   bool finished = false;
 };
 
-template <class C, class = void>
-struct has_estimate : std::false_type {};
-template <class C>
-struct has_estimate<C, std::void_t<decltype(std::declval<const C&>().disturbance_estimate())>>
-    : std::true_type {};
-template <class C>
-W estimate_of(const C& c) {
-  if constexpr (has_estimate<C>::value) return W(c.disturbance_estimate());
-  else return W::Zero();
-}
 
 /// Runs one loop on the true plant, sampled at Ts, from the trim, recording every `every`-th
 /// sample.
@@ -175,7 +165,7 @@ Trace run_loop(const Setup& su, LoopT loop, double T, int every = 1) {
   const double step = su.sampled ? su.Ts : su.h;
   auto record = [&](const auto& s) {
     if (k++ % every != 0 && s.t < T - 0.5 * step) return;
-    const W wh = estimate_of(s.loop->controller());
+    const W wh = dobc::disturbance_estimate_or(s.loop->controller(), W(W::Zero()));
     tr.log.record(s.t, {s.x(0), s.x(1), s.x(2), s.x(3), s.x(4), s.x(5), s.x(6), s.u(0), s.u(1),
                         s.r(0), s.r(1), s.d(0), s.d(1), s.d(2), s.d(3), s.d(4), s.d(5), wh(0),
                         wh(1), wh(2), wh(3), wh(4), wh(5)});

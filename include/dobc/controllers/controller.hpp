@@ -709,4 +709,24 @@ Cascade<Outer, Inner> cascade(Outer outer, Inner inner) {
   return Cascade<Outer, Inner>(std::move(outer), std::move(inner));
 }
 
+namespace detail {
+template <class C, class = void>
+struct has_disturbance_estimate : std::false_type {};
+template <class C>
+struct has_disturbance_estimate<
+    C, std::void_t<decltype(std::declval<const C&>().disturbance_estimate())>> : std::true_type {};
+}  // namespace detail
+
+/// The disturbance estimate d̂ of a controller that has one (a composite such as Dobc or
+/// Ndobc: its `disturbance_estimate()`), as a V; `fallback` for a controller without an
+/// observer (a baseline). For logging and comparing loops of different kinds alike.
+/// @param c        the controller
+/// @param fallback what a controller without an estimate gives (e.g. zero, or NaN)
+/// @return d̂ as V, or fallback; never throws beyond what V's construction throws
+template <class V, class C>
+V disturbance_estimate_or(const C& c, const V& fallback) {
+  if constexpr (detail::has_disturbance_estimate<C>::value) return V(c.disturbance_estimate());
+  else return fallback;
+}
+
 }  // namespace dobc
