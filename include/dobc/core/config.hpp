@@ -61,3 +61,15 @@
 #else
 #define DOBC_KERNEL template <int = 0>
 #endif
+
+/// 1 when the translation unit is compiled with C++ exceptions (the default), 0 under
+/// `-fno-exceptions`. Code that catches an exception (to add context to a message) guards the
+/// `try` / `catch` with it; without exceptions a construction-time error goes to the error
+/// handler of core/error.hpp instead of being thrown. A user may define it (0 or 1) beforehand.
+#ifndef DOBC_HAS_EXCEPTIONS
+#if defined(__cpp_exceptions) || defined(__EXCEPTIONS) || defined(_CPPUNWIND)
+#define DOBC_HAS_EXCEPTIONS 1
+#else
+#define DOBC_HAS_EXCEPTIONS 0
+#endif
+#endif
