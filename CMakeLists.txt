@@ -137,3 +137,19 @@ endif()
 if(DOBC_BUILD_BENCHMARKS)
   add_subdirectory(benchmarks)
 endif()
+
+# ---- a subset of targets built as one (parallel) build ---------------------------------------
+# `cmake --build` with several --target values builds them one after another with the Makefile
+# generator (its top level is .NOTPARALLEL), so each single-source test compiles alone. With
+# -DDOBC_SELECTED_TARGETS="a;b;c" the target `dobc_selected` depends on them: building it
+# compiles them side by side (scripts/run-sanitizers.sh uses it).
+set(DOBC_SELECTED_TARGETS "" CACHE STRING "Targets that the aggregate target dobc_selected builds")
+if(DOBC_SELECTED_TARGETS)
+  add_custom_target(dobc_selected)
+  foreach(t IN LISTS DOBC_SELECTED_TARGETS)
+    if(NOT TARGET ${t})
+      message(FATAL_ERROR "dobc: DOBC_SELECTED_TARGETS: no target named '${t}'")
+    endif()
+    add_dependencies(dobc_selected ${t})
+  endforeach()
+endif()

@@ -13,9 +13,12 @@ jobs="${DOBC_JOBS:-$(nproc 2>/dev/null || echo 2)}"
 start=$(date +%s)
 launcher=()
 if command -v ccache >/dev/null 2>&1; then launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache); fi
-cmake --preset sanitize "${launcher[@]}" >/dev/null
+# the selected test executables are built as one target (dobc_selected), so that they compile
+# side by side (several --target values would build one after another)
+selected=$(echo ${DOBC_SANITIZE_TARGETS:-} | tr ' ' ';')
+cmake --preset sanitize "${launcher[@]}" -DDOBC_SELECTED_TARGETS="$selected" >/dev/null
 targets=()
-for t in ${DOBC_SANITIZE_TARGETS:-}; do targets+=(--target "$t"); done
+if [ -n "$selected" ]; then targets=(--target dobc_selected); fi
 cmake --build build-sanitize -j"$jobs" "${targets[@]}"
 built=$(date +%s)
 export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:strict_string_checks=1"
