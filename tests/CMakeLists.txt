@@ -69,10 +69,85 @@ endforeach()
 
 # The installed package works for a downstream project: install into a scratch prefix, then
 # configure, build and run tests/consumer against it with find_package(dobc CONFIG REQUIRED).
+# With the compiled library in this build (which every test links), the check installs this
+# build instead of compiling the library once more.
+set(DOBC_CONSUMER_MAIN "")
+if(DOBC_BUILD_COMPILED_LIB)
+  set(DOBC_CONSUMER_MAIN -DMAIN_BINARY_DIR=${PROJECT_BINARY_DIR})
+endif()
 add_test(NAME install_and_consume
   COMMAND ${CMAKE_COMMAND}
     -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
     -DBINARY_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer_check
+    ${DOBC_CONSUMER_MAIN}
     -DGENERATOR=${CMAKE_GENERATOR}
     -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer_check.cmake)
 set_tests_properties(install_and_consume PROPERTIES TIMEOUT 600)
+
+# ---- Embedded (issue 29, docs/embedded.md, tests/embedded/) --------------------------------
+# 1. The run-time headers (core, observers, controllers, loop, the delay line) compile alone
+#    with -fno-exceptions -fno-rtti, as a firmware build compiles them; DOBC_HOST_ONLY_HEADERS
+#    are the ones that do not (design-time or host-only: docs/embedded.md says why).
+set(DOBC_HOST_ONLY_HEADERS "")
+set(DOBC_NOEXC_SOURCES "")
+foreach(h IN LISTS DOBC_PUBLIC_HEADERS)
+  if(NOT h MATCHES "^dobc/(core|observers|controllers|loop)/" AND NOT h STREQUAL "dobc/lti/delay_line.hpp")
+    continue()
+  endif()
+  if(h IN_LIST DOBC_HOST_ONLY_HEADERS)
+    continue()
+  endif()
+  string(MAKE_C_IDENTIFIER ${h} id)
+  set(tu ${CMAKE_CURRENT_BINARY_DIR}/no_exceptions/${id}.cpp)
+  file(CONFIGURE OUTPUT ${tu} CONTENT "#include <${h}>\n")
+  list(APPEND DOBC_NOEXC_SOURCES ${tu})
+endforeach()
+add_library(dobc_headers_no_exceptions OBJECT ${DOBC_NOEXC_SOURCES})
+target_link_libraries(dobc_headers_no_exceptions PRIVATE dobc::dobc)
+target_compile_options(dobc_headers_no_exceptions PRIVATE -O0 -fno-exceptions -fno-rtti
+                       -Wall -Wextra -Wpedantic)
+
+# 2. The host side: tests/embedded/host_check.cpp, -fno-exceptions -fno-rtti with Eigen's malloc
+#    check (assertions on) and every allocation counted; header-only (dobc::compiled is built
+#    with exceptions, and every translation unit of a program must agree).
+add_executable(embedded_host_check embedded/host_check.cpp)
+target_link_libraries(embedded_host_check PRIVATE dobc::dobc)
+target_include_directories(embedded_host_check PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_options(embedded_host_check PRIVATE -fno-exceptions -fno-rtti -UNDEBUG
+                       -Wall -Wextra -Wpedantic)
+add_test(NAME embedded_host_run COMMAND embedded_host_check run)
+add_test(NAME embedded_host_bad_parameter COMMAND embedded_host_check bad-parameter)
+set_tests_properties(embedded_host_bad_parameter PROPERTIES PASS_REGULAR_EXPRESSION
+  "handler: dobc: omega_o: must be finite and > 0 \\(got -1\\)")
+add_test(NAME embedded_host_handler_returns COMMAND embedded_host_check handler-returns)
+set_tests_properties(embedded_host_handler_returns PROPERTIES PASS_REGULAR_EXPRESSION
+  "handler returned: dobc: omega_o: must be finite and > 0[^\n]*\nSIGABRT: std::abort")
+add_test(NAME embedded_host_default_handler COMMAND embedded_host_check default-handler)
+set_tests_properties(embedded_host_default_handler PROPERTIES PASS_REGULAR_EXPRESSION
+  "dobc: omega_o: must be finite and > 0 \\(got -1\\)[^\n]*\n.*SIGABRT: std::abort")
+
+# 3. The Cortex-M4F cross build under QEMU, when the toolchain and QEMU are installed
+#    (scripts/install-deps.sh installs them; CI runs it): builds tests/embedded/ with its
+#    toolchain file, runs the image on mps2-an386 and compares the printed trajectories with
+#    the host's double run (tolerance: docs/embedded.md).
+find_program(DOBC_ARM_GXX arm-none-eabi-g++)
+find_program(DOBC_QEMU_ARM qemu-system-arm)
+if(DOBC_ARM_GXX AND DOBC_QEMU_ARM)
+  get_target_property(DOBC_EIGEN_DIRS Eigen3::Eigen INTERFACE_INCLUDE_DIRECTORIES)
+  list(GET DOBC_EIGEN_DIRS 0 DOBC_EIGEN_DIR)
+  foreach(variant_tol IN ITEMS "double;1e-9")
+    list(GET variant_tol 0 variant)
+    list(GET variant_tol 1 tol)
+    add_test(NAME embedded_qemu_${variant}
+      COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/embedded
+        -DBINARY_DIR=${CMAKE_CURRENT_BINARY_DIR}/embedded_arm
+        -DINCLUDE_DIR=${PROJECT_SOURCE_DIR}/include -DEIGEN_DIR=${DOBC_EIGEN_DIR}
+        -DQEMU=${DOBC_QEMU_ARM} -DHOST_CHECK=$<TARGET_FILE:embedded_host_check>
+        -DVARIANT=${variant} -DTOL=${tol} -P ${CMAKE_CURRENT_SOURCE_DIR}/embedded/run_qemu_check.cmake)
+    # both variants build in one scratch tree: one after the other
+    set_tests_properties(embedded_qemu_${variant} PROPERTIES TIMEOUT 600 RESOURCE_LOCK dobc_embedded_arm)
+  endforeach()
+  message(STATUS "dobc: Cortex-M4F check under QEMU: ${DOBC_ARM_GXX}, ${DOBC_QEMU_ARM}")
+else()
+  message(STATUS "dobc: no arm-none-eabi-g++ or qemu-system-arm: embedded_qemu_* not registered")
+endif()

@@ -14,9 +14,15 @@ run(${CMAKE_COMMAND} -S ${SOURCE_DIR} -B ${BINARY_DIR}/dobc -G ${GENERATOR}
 if(EXISTS ${BINARY_DIR}/dobc/tests OR EXISTS ${BINARY_DIR}/dobc/docs/snippets)
   message(FATAL_ERROR "consumer check failed: -DBUILD_TESTING=OFF still configured dobc's tests")
 endif()
-# what the options switch on (the compiled library's three parts; two jobs, as the machine has)
-run(${CMAKE_COMMAND} --build ${BINARY_DIR}/dobc --parallel 2)
-run(${CMAKE_COMMAND} --install ${BINARY_DIR}/dobc)
+# The library that recipe builds (dobc::compiled's parts) is the one the project's own build
+# has already compiled with the same options and flags: install that build (MAIN_BINARY_DIR)
+# into the prefix instead of compiling the library a second time (the check's longest step).
+if(DEFINED MAIN_BINARY_DIR AND EXISTS ${MAIN_BINARY_DIR}/CMakeCache.txt)
+  run(${CMAKE_COMMAND} --install ${MAIN_BINARY_DIR} --prefix ${prefix})
+else()
+  run(${CMAKE_COMMAND} --build ${BINARY_DIR}/dobc --parallel 2)
+  run(${CMAKE_COMMAND} --install ${BINARY_DIR}/dobc)
+endif()
 run(${CMAKE_COMMAND} -S ${SOURCE_DIR}/tests/consumer -B ${BINARY_DIR}/app -G ${GENERATOR}
     -DCMAKE_PREFIX_PATH=${prefix})
 run(${CMAKE_COMMAND} --build ${BINARY_DIR}/app --parallel 2)
