@@ -10,6 +10,9 @@
 //  - constant disturbances and both uncertainty cases (Δ = ±0.25): NDOBC steady error below
 //    1e-6 of the command steps, the baseline keeps the offset -Γ(x_s) w / c_0 computed from
 //    the design; the FTDO estimates inside a stated layer a stated time after each jump;
+//    the baseline's closed-loop equilibrium by Newton: Case I stable and equal to the run's
+//    final state, Case II unstable (an oscillating pair in the right half-plane: why that
+//    baseline never settles);
 //  - update() allocation-free; a non-finite sample rejected.
 // Labels: coefficients FOUND, trim VERIFIED, gains / disturbances / Δ-set PROPOSED
 // (examples/scenarios/ch16.hpp).
@@ -258,8 +261,7 @@ void uncertainty_cases() {
     if (delta > 0.0) {
       // Case I: the baseline settles (300 s) and keeps y_s - r = -Γ(x_s) d(x_s, u_s) / c_0
       // with d the lumped model error at its own steady state (the offset computed from the
-      // design); Case II's baseline has not settled by 300 s (|ẋ| ~ 200: the poor tracking
-      // of Fig. 16.4), so no steady offset exists to compare
+      // design); Case II: below
       const auto b3 = ch16::run(su, ch16::Method::baseline, 300.0);
       X xb;
       for (int i = 0; i < 7; ++i) xb(i) = ch16::last(b3, states[i]);
@@ -274,6 +276,48 @@ void uncertainty_cases() {
       CHECK_REL(ch16::last(b3, "V") - su.Vc, off(0), 1e-6);
       CHECK_REL(ch16::last(b3, "h") - su.hc, off(1), 1e-6);
       CHECK(std::abs(off(0)) > 1.0 && std::abs(off(1)) > 10.0);
+      // the same equilibrium found independently of the run (Newton on the closed loop from
+      // the trim at the commands), and it is stable (every eigenvalue of the linearisation in
+      // the left half-plane: the baseline settles)
+      X guess = ch16::trim(su).x;
+      guess(2) = su.hc;
+      const ch16::Equilibrium eq = ch16::baseline_equilibrium(su, guess);
+      std::printf("  Case I baseline equilibrium (Newton, residual %.2g): V %.8g, h %.8g; "
+                  "spectral abscissa %.4g\n", eq.residual, eq.x(0) - su.Vc, eq.x(2) - su.hc,
+                  eq.eigenvalues.real().maxCoeff());
+      CHECK(eq.residual < 1e-12);
+      CHECK_REL(eq.x(0) - su.Vc, ch16::last(b3, "V") - su.Vc, 1e-6);
+      CHECK_REL(eq.x(2) - su.hc, ch16::last(b3, "h") - su.hc, 1e-6);
+      CHECK(eq.eigenvalues.real().maxCoeff() < -0.1);
+    } else {
+      // Case II (issue 26): the baseline has an equilibrium (V - V_c = -15.79 ft/s,
+      // h - h_c = 177.86 ft), but it is UNSTABLE: its linearisation has the pair
+      // 0.0299 ± 0.509i (an oscillation of period 12.3 s growing by e in 33 s). The baseline
+      // therefore never settles (simulated to 3000 s: a bounded oscillation of period about
+      // 350 s, V - V_c between -500 and -270 ft/s), so there is no steady offset to compare;
+      // the NDOBC, above, settles to 1e-6 of the steps.
+      X guess = ch16::trim(su).x;
+      guess(2) = su.hc;
+      const ch16::Equilibrium eq = ch16::baseline_equilibrium(su, guess);
+      int unstable = 0;
+      double re = 0.0, im = 0.0;
+      for (Eigen::Index i = 0; i < eq.eigenvalues.size(); ++i)
+        if (eq.eigenvalues(i).real() > 0.0) {
+          ++unstable;
+          re = eq.eigenvalues(i).real();
+          im = std::abs(eq.eigenvalues(i).imag());
+        }
+      std::printf("  Case II baseline equilibrium (Newton, residual %.2g): V %.6g, h %.6g; "
+                  "%d unstable eigenvalues, %.4g ± %.4gi\n", eq.residual, eq.x(0) - su.Vc,
+                  eq.x(2) - su.hc, unstable, re, im);
+      CHECK(eq.residual < 1e-12);
+      CHECK_NEAR(eq.x(0) - su.Vc, -15.7939, 1e-3);
+      CHECK_NEAR(eq.x(2) - su.hc, 177.856, 1e-2);
+      CHECK(unstable == 2);
+      CHECK_NEAR(re, 0.0299, 5e-4);
+      CHECK_NEAR(im, 0.5090, 5e-4);
+      // the run at 80 s is far from it (the oscillation, not a slow approach)
+      CHECK(std::abs(ch16::last(bl, "V") - eq.x(0)) > 100.0);
     }
   }
 }

@@ -27,6 +27,7 @@
 #include <vector>
 
 #include <Eigen/Core>
+#include <Eigen/LU>
 
 #include "dobc/controllers/arbitrary_degree.hpp"
 #include "dobc/loop/loop.hpp"
@@ -198,6 +199,52 @@ inline double peak_dev(const Trace& tr, const char* col, const char* ref, double
   for (std::size_t i = 0; i < t.size(); ++i)
     if (t[i] >= a - 1e-9 && t[i] <= b + 1e-9) m = std::max(m, std::abs(v[i] - r[i]));
   return m;
+}
+
+/// An equilibrium of the baseline's closed loop on the true plant (Δ applied, no external
+/// disturbance) at the constant commands (V_c, h_c), and its linearisation.
+struct Equilibrium {
+  X x;                           ///< x* with f_Δ(x*) + g_Δ(x*) u_b(x*, r) = 0
+  U u;                           ///< the baseline's input there
+  double residual = 0.0;         ///< max |ẋ| at x*, in the scaled units of the solver
+  int iterations = 0;            ///< Newton iterations taken
+  Eigen::VectorXcd eigenvalues;  ///< of the closed loop's Jacobian at x* (in 1/s)
+};
+/// Solves for the baseline's closed-loop equilibrium by Newton's method from x_guess: the 7
+/// equations ẋ = f_Δ(x) + g_Δ(x) u_b(x, r) = 0 in the 7 states, scaled to O(1) (V/1e4,
+/// h/1e5), the Jacobian by central differences (step 1e-7 in the scaled states), and the
+/// eigenvalues of that Jacobian at the solution (the one eigenvalue kernel,
+/// validate::detail::eigenvalues). Stops when max |ẋ| (scaled) < 1e-13, at most 50 steps.
+inline Equilibrium baseline_equilibrium(const Setup& su, X x_guess) {
+  const Plant truth = true_plant(su);
+  const Design d = make_design(su);
+  const V2 r(su.Vc, su.hc);
+  const X s = (X() << 1e4, 1.0, 1e5, 1.0, 1.0, 1.0, 1.0).finished();
+  auto F = [&](const X& xi) {
+    const X x = xi.cwiseProduct(s);
+    const U u = d.baseline(x, r);
+    return X((truth.f()(x) + truth.g()(x) * u).cwiseQuotient(s));
+  };
+  X xi = x_guess.cwiseQuotient(s);
+  Eigen::MatrixXd J(7, 7);
+  Equilibrium e;
+  for (int it = 0;; ++it) {
+    const X f0 = F(xi);
+    for (int j = 0; j < 7; ++j) {
+      X p = xi, m = xi;
+      p(j) += 1e-7;
+      m(j) -= 1e-7;
+      J.col(j) = (F(p) - F(m)) / 2e-7;
+    }
+    e.residual = f0.cwiseAbs().maxCoeff();
+    e.iterations = it;
+    if (e.residual < 1e-13 || it == 50) break;
+    xi -= J.fullPivLu().solve(Eigen::VectorXd(f0));
+  }
+  e.x = xi.cwiseProduct(s);
+  e.u = d.baseline(e.x, r);
+  e.eigenvalues = dobc::validate::detail::eigenvalues(J);
+  return e;
 }
 
 }  // namespace ch16
