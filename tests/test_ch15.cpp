@@ -13,7 +13,9 @@
 //  - |delta| <= 21 deg at every sample with the limit active, the observers told the applied
 //    input; |beta| < 5 deg;
 //  - nominal recovery (no disturbance, nominal plant): d_hat_y = 0 exactly, DOBRC = LQR to the
-//    state DO's O(Ts^2) sampling error (order checked);
+//    state DO's O(Ts^2) sampling error (order checked), which is the first-order hold of x in
+//    LinearDo's sampled form (the same difference with the exact sampled plant, no
+//    integrator); a ZOH-consistent discretisation of (15.12) gives DOBRC = LQR to 1e-9;
 //  - the book's axis ranges; update() allocation-free; the controller contract.
 #include <algorithm>
 #include <cmath>
@@ -22,6 +24,7 @@
 
 #include "../examples/scenarios/ch15.hpp"
 #include "dobc/core/polynomial.hpp"
+#include "dobc/lti/c2d.hpp"
 #include "support/alloc_counter.hpp"
 #include "support/axis_range.hpp"
 #include "support/check.hpp"
@@ -335,6 +338,68 @@ int main() {
     }
     CHECK(diff[1] < 1e-3 * s0.ny_cmd);
     CHECK(diff[0] / diff[1] > 3.0 && diff[0] / diff[1] < 5.0);  // O(Ts^2)
+
+    // Why not 1e-9 (issue 25; docs/chapters/ch15.md "Nominal recovery"): the sampled LinearDo
+    // integrates (15.12) with x interpolated LINEARLY between samples (first-order hold), and
+    // under a ZOH input the nominal plant's x is not linear over a sample. The observer then
+    // sees the trapezoidal residual (x_k - x_{k-1})/Ts - A (x_k + x_{k-1})/2 - B u = O(Ts^2)
+    // as a disturbance. Not the runner (RK4 sub-steps, breakpoints) and not the start: the same
+    // LinearDo driven by the EXACT sampled plant x_k = Ad x_{k-1} + Bd u_{k-1} (c2d_zoh, no
+    // integrator) gives the same O(Ts^2) difference. A discretisation consistent with the ZOH
+    // plant (x between samples from the nominal model with the lumped disturbance held over the
+    // sample: d_k = Gd^-1 (x_k - Ad x_{k-1} - Gu u_{k-1}), d_hat_k = e^{-L Ts} d_hat_{k-1} +
+    // (I - e^{-L Ts}) d_k) gives d_hat = 0 and DOBRC = LQR to rounding. It has LinearDo's update
+    // structure z_k = Phi z_{k-1} + Gam_u u + Gam_x0 x_{k-1} + Lam_x x_k with Phi = e^{-L Ts}
+    // (unchanged), Psi = I - Phi, Gam_u = -Psi Gd^-1 Gu, Gam_x0 = Phi L - Psi Gd^-1 Ad,
+    // Lam_x = Psi Gd^-1 - L: the proposed hold option of LinearDo::discretize (issue 25 report),
+    // run here in that z form.
+    for (int i = 0; i < 2; ++i) {
+      const double T = Ts[i];
+      const Eigen::MatrixXd A = mn.A, Bu = mn.Bu, C = mn.C, Du = mn.Du;
+      Eigen::MatrixXd BB(4, 6);
+      BB << Bu, Eigen::MatrixXd::Identity(4, 4);
+      const auto pz = dobc::lti::c2d_zoh(A, BB, T);  // the exact sampled plant, u and d held
+      const Eigen::MatrixXd Gu = pz.Bd.leftCols(2), Gd_inv = pz.Bd.rightCols(4).inverse();
+      const Eigen::MatrixXd Lm = s0.L * Eigen::MatrixXd::Identity(4, 4);
+      const auto ob = dobc::lti::c2d_zoh(Eigen::MatrixXd(-Lm), Lm, T);  // e^{-L T}, I - e^{-L T}
+      const Eigen::MatrixXd Phi = ob.Ad, Psi = ob.Bd, Gam_u = -Psi * Gd_inv * Gu,
+                            Gam_x0 = Phi * Lm - Psi * Gd_inv * pz.Ad, Lam_x = Psi * Gd_inv - Lm;
+      CHECK((Psi + Phi - Eigen::MatrixXd::Identity(4, 4)).cwiseAbs().maxCoeff() < 1e-13);
+      dobc::LinearDobrcTypes<4, 2, 2>::StateObserver foh(mn.A, mn.Bu, Eigen::Matrix4d::Identity(),
+                                         Eigen::Matrix4d(Lm), T);
+      foh.initialize(ch15::V4::Zero());
+      Eigen::VectorXd xl = Eigen::VectorXd::Zero(4), xc = xl, xf = xl, ul = Eigen::VectorXd::Zero(2),
+                      uc = ul, uf = ul, z = xl, w = xl;
+      double dc = 0.0, df = 0.0, wmax = 0.0;
+      const long n = std::lround(4.0 / T);
+      for (long k = 0; k <= n; ++k) {
+        Eigen::VectorXd r = Eigen::VectorXd::Zero(2);
+        if (k * T >= s0.t_cmd - 1e-12) r(1) = s0.ny_cmd;
+        if (k > 0) {
+          const Eigen::VectorXd xc_prev = xc;
+          xl = pz.Ad * xl + Gu * ul;
+          xc = pz.Ad * xc + Gu * uc;
+          xf = pz.Ad * xf + Gu * uf;
+          z = Phi * z + Gam_u * uc + Gam_x0 * xc_prev + Lam_x * xc;  // the ZOH-consistent observer
+          w = z + Lm * xc;
+          CHECK(foh.step(T, ch15::V2(uf), ch15::V4(xf)) == dobc::StepStatus::ok);  // LinearDo (FOH)
+        }
+        wmax = std::max(wmax, w.cwiseAbs().maxCoeff());
+        // d_hat_y = y_k - C x_k - D u_{k-1} = 0 exactly for the nominal plant (checked above)
+        ul = g.Kx * xl - g.Kdy * r;
+        uc = g.Kx * xc + g.Kdx * w - g.Kdy * r;
+        uf = g.Kx * xf + g.Kdx * Eigen::VectorXd(foh.disturbance_estimate()) - g.Kdy * r;
+        const Eigen::VectorXd yl = C * xl + Du * ul;
+        dc = std::max(dc, (C * xc + Du * uc - yl).cwiseAbs().maxCoeff());
+        df = std::max(df, (C * xf + Du * uf - yl).cwiseAbs().maxCoeff());
+      }
+      std::printf("exact sampled plant, Ts = %g: max |y_DOBRC - y_LQR| = %.3e with LinearDo (FOH "
+                  "of x), %.3e with the ZOH-consistent observer (max |d_hat| %.2e)\n",
+                  T, df, dc, wmax);
+      CHECK(dc < 1e-9);
+      CHECK(wmax < 1e-9);
+      CHECK(std::abs(df - diff[i]) < 1e-3 * diff[i]);  // the simulator's difference IS the FOH's
+    }
   }
 
   // ---- run time: update() allocation-free; the controller contract ----------------------
