@@ -17,12 +17,15 @@
 namespace dobc {
 namespace validate {
 
-/// Throws dobc::invalid_argument("dobc: <param>: <message>").
+/// Throws dobc::invalid_argument("dobc: <param>: <message>"); without exceptions
+/// (DOBC_HAS_EXCEPTIONS == 0) hands that message to the error handler of core/error.hpp
+/// (dobc::set_error_handler; default: the message to stderr, then std::abort), which does not
+/// return.
 /// @param param   name of the offending parameter, as the user knows it (e.g. "Ts", "L")
 /// @param message what is wrong with it
-/// @throws dobc::invalid_argument always
+/// @throws dobc::invalid_argument always (with exceptions)
 [[noreturn]] inline void fail(const std::string& param, const std::string& message) {
-  throw ::dobc::invalid_argument("dobc: " + param + ": " + message);
+  ::dobc::detail::raise_error("dobc: " + param + ": " + message);
 }
 
 /// Throws unless `condition` holds.

@@ -20,7 +20,8 @@ namespace sim {
 
 /// Runs `run(i)` for i = 0..n-1 on `threads` threads (0: std::thread::hardware_concurrency())
 /// and returns the results in index order. The first exception thrown by a run is rethrown
-/// after all threads have joined.
+/// after all threads have joined. Without exceptions (DOBC_HAS_EXCEPTIONS == 0) an error in a
+/// run goes to the error handler of core/error.hpp, which ends the program.
 /// @param n       the number of runs
 /// @param run     the run, callable as run(std::size_t i), its result default-constructible
 /// @param threads the number of threads (0: std::thread::hardware_concurrency()), at most
@@ -48,6 +49,7 @@ auto sweep(std::size_t n, F run, unsigned threads = 0)
     for (;;) {
       const std::size_t i = next.fetch_add(1);
       if (i >= n) return;
+#if DOBC_HAS_EXCEPTIONS
       try {
         out[i] = run(i);
       } catch (...) {
@@ -56,10 +58,14 @@ auto sweep(std::size_t n, F run, unsigned threads = 0)
         next.store(n);
         return;
       }
+#else
+      out[i] = run(i);  // without exceptions a run cannot throw (errors go to the handler)
+#endif
     }
   };
   std::vector<std::thread> pool;
   pool.reserve(threads);
+#if DOBC_HAS_EXCEPTIONS
   try {
     for (unsigned k = 0; k < threads; ++k) pool.emplace_back(worker);
   } catch (...) {
@@ -70,6 +76,11 @@ auto sweep(std::size_t n, F run, unsigned threads = 0)
     for (auto& th : pool) th.join();
     throw;
   }
+#else
+  // without exceptions a failure to create a thread ends the program (std::abort from the
+  // standard library), as every other error does there
+  for (unsigned k = 0; k < threads; ++k) pool.emplace_back(worker);
+#endif
   for (auto& th : pool) th.join();
   if (error) std::rethrow_exception(error);
   return out;

@@ -1,0 +1,25 @@
+# The Cortex-M4F build of the embedded check (issue 29, docs/embedded.md): a project of its own,
+# configured by run_qemu_check.cmake with the toolchain file arm-none-eabi.cmake, from the
+# parent's ctest test embedded_qemu_*. Not part of the host build.
+cmake_minimum_required(VERSION 3.25)
+project(dobc_embedded_check LANGUAGES CXX)
+
+set(DOBC_INCLUDE_DIR "" CACHE PATH "dobc's include/ directory")
+set(DOBC_EIGEN_INCLUDE_DIR "" CACHE PATH "Eigen's include directory (headers only)")
+set(DOBC_TESTS_DIR "" CACHE PATH "dobc's tests/ directory")
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+
+# one firmware image per scalar (double: soft double on the M4F; float: the FPU)
+add_executable(embedded_loops_double.elf target_main.cpp startup.cpp)
+foreach(t IN ITEMS embedded_loops_double.elf)
+  target_include_directories(${t} PRIVATE ${DOBC_INCLUDE_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
+  target_include_directories(${t} SYSTEM PRIVATE ${DOBC_EIGEN_INCLUDE_DIR})
+  target_compile_definitions(${t} PRIVATE NDEBUG)
+  target_compile_options(${t} PRIVATE -Os -ffunction-sections -fdata-sections -fstack-usage
+                                      -Wall -Wextra -Wpedantic -Wno-psabi)
+  target_link_options(${t} PRIVATE --specs=rdimon.specs -T${CMAKE_CURRENT_SOURCE_DIR}/mps2_an386.ld
+                      -Wl,--gc-sections -Wl,--wrap=malloc -Wl,-Map=${t}.map)
+  set_target_properties(${t} PROPERTIES LINK_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/mps2_an386.ld)
+endforeach()

@@ -1,0 +1,52 @@
+// The target side of the embedded check (issue 29, docs/embedded.md): the two loops of
+// loops.hpp built for Cortex-M4F (-mcpu=cortex-m4 -mthumb -mfpu=fpv4-sp-d16 -mfloat-abi=hard
+// -Os -fno-exceptions -fno-rtti) and run under qemu-system-arm -M mps2-an386 with
+// semihosting. Every design step runs here. Prints the trajectories (host_check compare reads
+// them), the number of heap calls during the loops (malloc is wrapped: -Wl,--wrap=malloc),
+// then constructs a loop with a bad omega_o: the installed error handler prints the message and
+// exits.
+#include <cstdio>
+#include <cstdlib>
+
+#include "loops.hpp"
+
+extern "C" {
+void* __real_malloc(std::size_t);
+long dobc_heap_calls = 0;
+// every malloc of the program (Eigen's and operator new's included) passes here
+void* __wrap_malloc(std::size_t n) {
+  ++dobc_heap_calls;
+  return __real_malloc(n);
+}
+}
+
+namespace {
+embedded_check::Run adrc_run, dobc_run;
+
+void print_and_exit(const char* message) noexcept {
+  std::printf("handler: %s\n", message);
+  std::fflush(stdout);
+  std::exit(0);
+}
+}  // namespace
+
+int main() {
+  auto adrc = dobc::make_adrc_loop<2>(embedded_check::adrc_settings());
+  auto dobc_loop = embedded_check::make_dobc_loop();
+  const long before = dobc_heap_calls;
+  embedded_check::run_adrc(adrc, adrc_run);
+  embedded_check::run_dobc(dobc_loop, dobc_run);
+  const long heap_calls = dobc_heap_calls - before;
+  embedded_check::print_run("adrc", adrc_run);
+  embedded_check::print_run("dobc", dobc_run);
+  std::printf("heap calls during the loops: %ld\n", heap_calls);
+  std::printf("sizeof: ADRC loop %u bytes, DOBC loop %u bytes\n",
+              static_cast<unsigned>(sizeof adrc), static_cast<unsigned>(sizeof dobc_loop));
+  dobc::set_error_handler(print_and_exit);
+  dobc::AdrcSettings bad = embedded_check::adrc_settings();
+  bad.omega_o = -1.0;
+  auto never = dobc::make_adrc_loop<2>(bad);
+  std::printf("error: the construction returned (u = %g)\n",
+              static_cast<double>(never.update(0.0, Eigen::Matrix<double, 1, 1>(0.0), 1.0)(0)));
+  return 1;
+}
