@@ -1,8 +1,9 @@
 // Chapter 14 in simulation (the book's results are flight tests): the small-scale helicopter
 // (14.1)-(14.9) with PROPOSED derivatives under the explicit NMPC (14.44), alone and with the
 // disturbance observer (14.47) in the composite law (14.54).
-//  - Figure 14.4: circle tracking with wind (x-y trajectory; fig_14_4.csv holds x and y
-//    against time for the reference, ENMPC and ENMPC + DO), Figures 14.5-14.6: δ_lat, δ_lon;
+//  - Figure 14.4: circle tracking with wind (x-y trajectory, as the book draws it: fig_14_4.csv
+//    holds x and y against time for the reference, ENMPC and ENMPC + DO, and its .meta asks
+//    scripts/plot_figures.py for the x-y mode), Figures 14.5-14.6: δ_lat, δ_lon;
 //  - Figures 14.7-14.10: hover at the origin under constant trim errors and trim-attitude
 //    forces, ENMPC alone, the observer's estimate switched into the law at 25 s, wind from
 //    60 s: position, disturbance estimates, controls, attitude.
@@ -48,8 +49,9 @@ int main(int argc, char** argv) try {
   dobc::sim::write_csv(dir + "/fig_14_4.csv", f4);
   dobc::sim::write_meta(dir + "/fig_14_4.meta",
                         "Figure 14.4: circle tracking with wind, ENMPC and ENMPC + DO "
-                        "(simulation; x and y against time)",
-                        "ylabel.x = x (m)\nylabel.y = y (m)\nylim.x = -2.5, 2.5\nylim.y = -2.5, 2.5\n");
+                        "(simulation; x-y trajectory)",
+                        "xy = x, y\nylabel.x = x position (m)\nylabel.y = y position (m)\n"
+                        "ylim.x = -2.5, 2.5\nylim.y = -2.5, 2.5\n");
   dobc::sim::write_csv(dir + "/fig_14_5.csv", f5);
   dobc::sim::write_meta(dir + "/fig_14_5.meta", "Figure 14.5: lateral cyclic, circle with wind",
                         "ylabel.lat = delta_lat\nylim.lat = -0.4, 0.4\n");
@@ -159,8 +161,9 @@ int main(int argc, char** argv) try {
     dobc::sim::write_csv(dir + "/fig_14_11.csv", f11);
     dobc::sim::write_meta(dir + "/fig_14_11.meta",
                           "Figure 14.11: pirouette at 120 deg/s along a straight line, ENMPC + DO "
-                          "(simulation; x and y against time)",
-                          "ylabel.x = x (m)\nylabel.y = y (m)\nylim.y = -1, 1\n");
+                          "(simulation; x-y trajectory)",
+                          "xy = x, y\nylabel.x = x position (m)\nylabel.y = y position (m)\n"
+                          "ylim.x = -1.5, 1.5\nylim.y = -1, 1\n");
     dobc::sim::write_csv(dir + "/fig_14_12.csv", f12);
     dobc::sim::write_meta(dir + "/fig_14_12.meta", "Figure 14.12: control signals in the pirouette",
                           "ylim.lat = -0.5, 0.5\nylim.lon = -0.5, 0.5\nylim.ped = -0.5, 0.5\n");

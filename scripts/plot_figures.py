@@ -7,6 +7,9 @@ their prefix before the first '_' (e.g. `y_k6`, `y_k20` -> panel "y"; `u_k6` -> 
 An optional `<name>.meta` file beside a CSV may hold `key = value` lines: `title`, and
 `ylabel.<panel>` for panel labels, `ylim.<panel> = lo, hi` for a panel's y range (the book's
 axis, e.g. when a diverging baseline would hide the other curves).
+An x-y figure (a trajectory in the plane, e.g. Figures 14.4 and 14.11) says `xy = <px>, <py>` in its
+.meta: one panel with the column `<py>_<s>` drawn against `<px>_<s>` for every curve suffix `<s>` the
+two panels share, axis labels `ylabel.<px>` / `ylabel.<py>`, ranges `ylim.<px>` / `ylim.<py>`.
 """
 import csv
 import pathlib
@@ -37,6 +40,29 @@ def read_meta(path):
     return meta
 
 
+def render_xy(csv_path, header, cols, meta):
+    """The x-y mode (`xy = <px>, <py>` in the .meta; module docstring)."""
+    px, py = (v.strip() for v in meta["xy"].split(","))
+    fig, ax = plt.subplots(figsize=(6, 6))
+    for h in header[1:]:
+        if h.startswith(px + "_") and py + h[len(px):] in cols:
+            ax.plot(cols[h], cols[py + h[len(px):]], label=h[len(px) + 1:], linewidth=1.2)
+    for name, set_label, set_lim in ((px, ax.set_xlabel, ax.set_xlim), (py, ax.set_ylabel, ax.set_ylim)):
+        set_label(meta.get("ylabel." + name, name))
+        if "ylim." + name in meta:
+            set_lim(*(float(v) for v in meta["ylim." + name].split(",")))
+    ax.set_aspect("equal", adjustable="box")
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8, loc="best")
+    title = meta.get("title", csv_path.stem.replace("fig_", "Figure ").replace("_", "."))
+    fig.suptitle("\n".join(textwrap.wrap(title, max(40, int(fig.get_figwidth() * 10)))))
+    fig.tight_layout()
+    out = csv_path.with_suffix(".png")
+    fig.savefig(out, dpi=110)
+    plt.close(fig)
+    return out
+
+
 def render(csv_path):
     header, cols = read_csv(csv_path)
     xname = header[0]
@@ -44,6 +70,8 @@ def render(csv_path):
     for h in header[1:]:
         panels.setdefault(h.split("_", 1)[0], []).append(h)
     meta = read_meta(csv_path.with_suffix(".meta"))
+    if "xy" in meta:
+        return render_xy(csv_path, header, cols, meta)
     n = len(panels)
     fig, axes = plt.subplots(n, 1, figsize=(7, 2.6 * n + 0.6), sharex=True, squeeze=False)
     for ax, (panel, names) in zip(axes[:, 0], panels.items()):
