@@ -226,7 +226,8 @@ void check_fixed_dynamic_agreement(const std::string& name, Fixed a, Dyn b, doub
     ok = ok && a.step(dt, ua, ya) == dobc::StepStatus::ok && b.step(dt, ub, yb) == dobc::StepStatus::ok;
     allocs += g.count();
     for (Eigen::Index i = 0; i < a.disturbance_estimate().size(); ++i)
-      worst = std::max(worst, std::abs(a.disturbance_estimate()(i) - b.disturbance_estimate()(i)));
+      worst = std::max(worst, static_cast<double>(std::abs(a.disturbance_estimate()(i) -
+                                                            b.disturbance_estimate()(i))));
   }
   detail::rec(ok, name, "fixed and dynamic steps are ok", __LINE__);
   detail::rec(allocs == 0, name, "fixed and dynamic step() allocate nothing", __LINE__);

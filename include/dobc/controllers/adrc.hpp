@@ -20,6 +20,7 @@
 #include <cmath>
 #include <limits>
 #include <sstream>
+#include <type_traits>
 #include <utility>
 
 #include <Eigen/Core>
@@ -55,32 +56,33 @@ struct AdrcSettings {
 /// The law u_b = u0 / b0 of the file comment (the baseline of the composite; the
 /// compensation −f̂/b0 is dobc::Dobc's K_d d̂). A plain value type, so that the composed
 /// types can be named (dobc::Adrc<N>, dobc::AdrcLoop<N>).
-template <int N>
+template <int N, class Scalar = double>
 struct AdrcLaw {
   static_assert(N == 1 || N == 2, "dobc::AdrcLaw<N>: linear ADRC is offered for order N = 1 or 2");
-  double kp = 0.0;  ///< ω_c² (N = 2) or ω_c (N = 1)
-  double kd = 0.0;  ///< 2 ω_c (N = 2); 0 for N = 1
-  double b0 = 1.0;  ///< the nominal input gain
+  Scalar kp = 0;  ///< ω_c² (N = 2) or ω_c (N = 1)
+  Scalar kd = 0;  ///< 2 ω_c (N = 2); 0 for N = 1
+  Scalar b0 = 1;  ///< the nominal input gain
   /// @param xh the ESO's state estimate x̂ (N entries)
   /// @param r  the reference of y
   /// @return u0 / b0; never throws
-  double operator()(double, const Eigen::Matrix<double, N, 1>& xh, double r) const noexcept {
+  Scalar operator()(double, const Eigen::Matrix<Scalar, N, 1>& xh, Scalar r) const noexcept {
     if constexpr (N == 2) return (kp * (r - xh(0)) - kd * xh(1)) / b0;
     else return (kp * (r - xh(0))) / b0;
   }
 };
 
 /// The baseline controller of dobc::Adrc: the law AdrcLaw<N> on the ESO's estimate x̂.
-template <int N>
-using AdrcBaseline =
-    Law<Eigen::Matrix<double, 1, 1>, Eigen::Matrix<double, N, 1>, double, AdrcLaw<N>>;
+template <int N, class Scalar = double>
+using AdrcBaseline = Law<Eigen::Matrix<Scalar, 1, 1>, Eigen::Matrix<Scalar, N, 1>, Scalar,
+                         AdrcLaw<N, Scalar>>;
 /// The composed ADRC controller: LinearEso<N> + AdrcBaseline<N>, feedback::estimated,
 /// K_d = −1/b0.
-template <int N>
-using Adrc = Dobc<LinearEso<N>, AdrcBaseline<N>, feedback::estimated>;
+/// `Scalar` the run-time scalar (double, or float: Adrc<2, float>; the design stays double).
+template <int N, class Scalar = double>
+using Adrc = Dobc<LinearEso<N, Scalar>, AdrcBaseline<N, Scalar>, feedback::estimated>;
 /// The composed ADRC loop: Adrc<N> inside dobc::Loop with the saturation [u_min, u_max].
-template <int N>
-using AdrcLoop = Loop<Adrc<N>, ActuatorLimits<Eigen::Matrix<double, 1, 1>>>;
+template <int N, class Scalar = double>
+using AdrcLoop = Loop<Adrc<N, Scalar>, ActuatorLimits<Eigen::Matrix<Scalar, 1, 1>>>;
 
 /// Checks the settings (what make_adrc() and make_adrc_loop() do first).
 /// @param s the settings
@@ -115,13 +117,13 @@ inline void validate_adrc_settings(const AdrcSettings& s) {
 /// @param s the settings (b0 and omega_c are used)
 /// @return kp = ω_c² and kd = 2 ω_c (N = 2), kp = ω_c and kd = 0 (N = 1), b0
 /// @throws dobc::invalid_argument as validate_adrc_settings()
-template <int N>
-AdrcLaw<N> adrc_law(const AdrcSettings& s) {
+template <int N, class Scalar = double>
+AdrcLaw<N, Scalar> adrc_law(const AdrcSettings& s) {
   validate_adrc_settings(s);
-  AdrcLaw<N> law;
-  law.kp = N == 2 ? s.omega_c * s.omega_c : s.omega_c;
-  law.kd = N == 2 ? 2.0 * s.omega_c : 0.0;
-  law.b0 = s.b0;
+  AdrcLaw<N, Scalar> law;
+  law.kp = static_cast<Scalar>(N == 2 ? s.omega_c * s.omega_c : s.omega_c);
+  law.kd = static_cast<Scalar>(N == 2 ? 2.0 * s.omega_c : 0.0);
+  law.b0 = static_cast<Scalar>(s.b0);
   return law;
 }
 
@@ -132,15 +134,15 @@ AdrcLaw<N> adrc_law(const AdrcSettings& s) {
 /// @return the composed controller dobc::Adrc<N>
 /// @throws dobc::invalid_argument as validate_adrc_settings(), and what LinearEso's
 ///         bandwidth() throws ("omega" when its gains overflow); "y0" when not finite
-template <int N>
-Adrc<N> make_adrc(const AdrcSettings& s) {
+template <int N, class Scalar = double>
+Adrc<N, Scalar> make_adrc(const AdrcSettings& s) {
   static_assert(N == 1 || N == 2,
                 "dobc::make_adrc<N>: linear ADRC is offered for order N = 1 or 2");
-  const AdrcLaw<N> law = adrc_law<N>(s);
+  const AdrcLaw<N, Scalar> law = adrc_law<N, Scalar>(s);
   validate::finite(s.y0, "y0");
-  LinearEso<N> eso = LinearEso<N>::bandwidth(s.omega_o, s.b0, s.Ts, s.method);
-  eso.initialize(Eigen::Matrix<double, 1, 1>(s.y0));
-  return Adrc<N>(std::move(eso), AdrcBaseline<N>(law), -1.0 / s.b0);
+  LinearEso<N, Scalar> eso = LinearEso<N, Scalar>::bandwidth(s.omega_o, s.b0, s.Ts, s.method);
+  eso.initialize(Eigen::Matrix<Scalar, 1, 1>(static_cast<Scalar>(s.y0)));
+  return Adrc<N, Scalar>(std::move(eso), AdrcBaseline<N, Scalar>(law), -1.0 / s.b0);
 }
 
 /// `auto loop = dobc::make_adrc_loop<2>(settings);`: the ADRC controller inside the deployable
@@ -149,12 +151,18 @@ Adrc<N> make_adrc(const AdrcSettings& s) {
 /// @param s the settings
 /// @return the composed loop dobc::AdrcLoop<N>
 /// @throws dobc::invalid_argument as make_adrc()
-template <int N>
-AdrcLoop<N> make_adrc_loop(const AdrcSettings& s) {
+template <int N, class Scalar = double>
+AdrcLoop<N, Scalar> make_adrc_loop(const AdrcSettings& s) {
   static_assert(N == 1 || N == 2,
                 "dobc::make_adrc_loop<N>: linear ADRC is offered for order N = 1 or 2");
-  Adrc<N> c = make_adrc<N>(s);
-  return make_loop(std::move(c), saturation(s.u_min, s.u_max));
+  Adrc<N, Scalar> c = make_adrc<N, Scalar>(s);
+  if constexpr (std::is_same<Scalar, double>::value) {
+    return make_loop(std::move(c), saturation(s.u_min, s.u_max));
+  } else {
+    using U = Eigen::Matrix<Scalar, 1, 1>;
+    return make_loop(std::move(c), ActuatorLimits<U>(U(static_cast<Scalar>(s.u_min)),
+                                                     U(static_cast<Scalar>(s.u_max))));
+  }
 }
 
 }  // namespace dobc

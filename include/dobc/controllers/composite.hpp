@@ -59,8 +59,15 @@ class Dobc {
   static constexpr int nd = Disturbance::RowsAtCompileTime;
   static constexpr int nz = Observer::nz;
   static constexpr int nc = detail::size_sum(Observer::nz, Baseline::nc);
-  using State = Eigen::Matrix<double, nc, 1>;
-  using GainMatrix = Eigen::Matrix<double, nu, nd>;
+  /// The run-time scalar, the baseline's and the observer's (double, or float for
+  /// LinearEso<N, float>, LinearDo<..., float>, StateFeedback<..., float>, ...).
+  using Scalar = typename Input::Scalar;
+  static_assert(std::is_same_v<Scalar, typename Measurement::Scalar> &&
+                    std::is_same_v<Scalar, typename Disturbance::Scalar>,
+                "dobc::Dobc: the observer and the baseline must have the same scalar (both "
+                "double or both float)");
+  using State = Eigen::Matrix<Scalar, nc, 1>;
+  using GainMatrix = Eigen::Matrix<Scalar, nu, nd>;
 
   static constexpr bool estimated = std::is_same_v<Feedback, feedback::estimated>;
   static_assert(std::is_same_v<Feedback, feedback::measured> || estimated,
@@ -101,7 +108,8 @@ class Dobc {
     const Eigen::Index nd_rt = obs_.disturbance_estimate().size();
     const Eigen::Index nu_rt = nu == Eigen::Dynamic ? Kd.rows() : nu;
     validate::shape(Kd, nu_rt, nd_rt, "Kd");
-    Kd_ = Kd;
+    Kd_ = Kd.template cast<Scalar>();  // a double design, cast once (nothing for double)
+    if constexpr (!std::is_same_v<Scalar, typename DK::Scalar>) validate::finite(Kd_, "Kd");
     comp_.noalias() = Kd_ * obs_.disturbance_estimate();
     u_ = Input::Zero(nu_rt);
     base_share_ = u_;
@@ -222,7 +230,7 @@ class Dobc {
   State state() const {
     const auto cb = base_.state();
     State c(obs_.state().size() + cb.size());
-    c << obs_.state(), cb;
+    c << obs_.state(), cb.template cast<Scalar>();  // (NoState is double: cast, empty)
     return c;
   }
   /// Writes back the stacked state (continuous form) and refreshes compensation().

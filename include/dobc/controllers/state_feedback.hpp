@@ -15,6 +15,7 @@
 #include <cmath>
 #include <sstream>
 #include <string>
+#include <type_traits>
 #include <utility>
 
 #include <Eigen/Core>
@@ -50,17 +51,22 @@ inline void require_gain_shape(bool ok, Eigen::Index rows, Eigen::Index cols,
 /// number of columns (`rejected_size`, run-time sizes only; fixed sizes are checked at compile
 /// time) or whose y, r or command is not finite (`rejected_nonfinite`); it then returns the
 /// previous command unchanged, and status() says why.
-template <int Nu = Eigen::Dynamic, int Ny = Eigen::Dynamic>
+/// `Scalar_` is the scalar of the run-time path (double by default, or float): K (given in
+/// double, the design's, and cast once), y, r and u.
+template <int Nu = Eigen::Dynamic, int Ny = Eigen::Dynamic, class Scalar_ = double>
 class StateFeedback {
  public:
+  static_assert(std::is_same<Scalar_, double>::value || std::is_same<Scalar_, float>::value,
+                "dobc::StateFeedback<Nu, Ny, Scalar>: Scalar must be double or float");
+  using Scalar = Scalar_;  ///< the run-time scalar (double or float)
   static constexpr int nc = 0;
-  using Input = Eigen::Matrix<double, Nu, 1>;
-  using Measurement = Eigen::Matrix<double, Ny, 1>;
+  using Input = Eigen::Matrix<Scalar, Nu, 1>;
+  using Measurement = Eigen::Matrix<Scalar, Ny, 1>;
   using Reference = Measurement;
   using State = NoState;
-  using Gain = Eigen::Matrix<double, Nu, Ny>;
+  using Gain = Eigen::Matrix<Scalar, Nu, Ny>;
 
-  /// @param K the gain, Nu x Ny (nonempty)
+  /// @param K the gain, Nu x Ny (nonempty; a double design, cast to Scalar)
   /// @throws dobc::invalid_argument naming "K" (not finite, empty, or of a size other than
   ///         Nu x Ny: the message gives the sizes expected and got)
   template <class DK>
@@ -70,7 +76,9 @@ class StateFeedback {
                                K.rows(), K.cols(), detail::size_text(Nu), detail::size_text(Ny),
                                "K", "Nu x Ny");
     validate::finite(K, "K");
-    K_ = K;
+    K_ = K.template cast<Scalar>();
+    if constexpr (!std::is_same<Scalar, double>::value)
+      validate::finite(K_, "K");  // (a double gain beyond the float range)
     e_ = Measurement::Zero(K_.cols());
     u_ = Input::Zero(K_.rows());
     cand_ = u_;
@@ -162,14 +170,15 @@ class StateFeedback {
   StepStatus status_ = StepStatus::ok;
 };
 
-/// u = K (y - r), sizes taken from K's compile-time sizes.
+/// u = K (y - r), sizes taken from K's compile-time sizes; `state_feedback<float>(K)` for a
+/// float controller from a double design.
 /// @param K the gain, Nu x Ny (nonempty)
 /// @return the controller
 /// @throws dobc::invalid_argument naming "K" (not finite or empty)
-template <class DK>
-StateFeedback<DK::RowsAtCompileTime, DK::ColsAtCompileTime> state_feedback(
+template <class Scalar = double, class DK>
+StateFeedback<DK::RowsAtCompileTime, DK::ColsAtCompileTime, Scalar> state_feedback(
     const Eigen::MatrixBase<DK>& K) {
-  return StateFeedback<DK::RowsAtCompileTime, DK::ColsAtCompileTime>(K);
+  return StateFeedback<DK::RowsAtCompileTime, DK::ColsAtCompileTime, Scalar>(K);
 }
 
 /// Whether a plant model (A, B, C) is a differential equation x' = A x + B u or a difference

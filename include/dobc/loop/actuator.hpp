@@ -83,10 +83,12 @@ class ActuatorLimits {
   ///                 never throws (noexcept), allocates nothing
   template <class U>
   void apply(const U& command, const U& previous, double dt, U& out) const noexcept {
+    using S = typename U::Scalar;  // the run-time scalar (double or float)
     for (Eigen::Index i = 0; i < command.size(); ++i) {
-      double v = command(i);
+      S v = command(i);
       if (rated_ && dt > 0.0) {  // (no finite rate: the clamp would be to +-inf)
-        const double a = previous(i) + dt * rate_lo_(i), b = previous(i) + dt * rate_hi_(i);
+        const S h = static_cast<S>(dt);
+        const S a = previous(i) + h * rate_lo_(i), b = previous(i) + h * rate_hi_(i);
         v = v < a ? a : (v > b ? b : v);
       }
       out(i) = v < lo_(i) ? lo_(i) : (v > hi_(i) ? hi_(i) : v);
@@ -128,14 +130,15 @@ class MagnitudeLimit {
   void apply(const U& command, const U& /*previous*/, double /*dt*/, U& out) const noexcept {
     const double n = command.norm();
     if (n > umax_) {
+      using S = typename U::Scalar;  // the run-time scalar (double or float)
       if (std::isfinite(n)) {
-        out = command * (umax_ / n);
+        out = command * static_cast<S>(umax_ / n);
       } else {
         // a finite command whose norm overflows (entries above ~1.3e154): scale by the
         // largest entry first, then by the norm of the scaled vector (no overflow)
-        const double m = command.cwiseAbs().maxCoeff();
+        const S m = command.cwiseAbs().maxCoeff();
         out = command / m;
-        out *= umax_ / out.norm();
+        out *= static_cast<S>(umax_ / out.norm());
       }
     } else {
       out = command;

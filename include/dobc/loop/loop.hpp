@@ -22,6 +22,7 @@
 /// (throws naming "Ts": an observer constructed with Ts = 0 or for another Ts), as
 /// sim::Simulation::run_sampled does.
 #include <cmath>
+#include <type_traits>
 #include <utility>
 
 #include <Eigen/Core>
@@ -277,6 +278,120 @@ class Loop {
 template <class Controller, class Limits = NoLimits>
 Loop<Controller, Limits> make_loop(Controller c, Limits l = Limits()) {
   return Loop<Controller, Limits>(std::move(c), std::move(l));
+}
+
+namespace detail {
+/// The double form of a reference type: a double vector of its size, or double.
+template <class R, bool = is_eigen_v<R>>
+struct DoubleReferenceOf {
+  using type = double;
+};
+template <class R>
+struct DoubleReferenceOf<R, true> {
+  using type = Eigen::Matrix<double, R::RowsAtCompileTime, 1>;
+};
+}  // namespace detail
+
+/// A loop of another run-time scalar (a float Loop) seen from double: update(t, y, r) rounds
+/// y and r to the loop's scalar, runs the loop, and returns its applied input in double (what
+/// a target's ADC and PWM boundary does). The simulator, which is double, drives a float loop
+/// through it (sampled mode only): `sim::simulate(plant, double_boundary(loop), d, r)`;
+/// `inner()` is the float loop. The sampled-mode interface of dobc::Loop; allocation-free
+/// for fixed sizes; update() never throws.
+template <class InnerLoop>
+class DoubleBoundary {
+ public:
+  using Inner = InnerLoop;
+  using Scalar = typename Inner::Input::Scalar;  ///< the loop's run-time scalar
+  using Input = Eigen::Matrix<double, Inner::Input::RowsAtCompileTime, 1>;
+  using Measurement = Eigen::Matrix<double, Inner::Measurement::RowsAtCompileTime, 1>;
+  using Reference = typename detail::DoubleReferenceOf<typename Inner::Reference>::type;
+  using State = Eigen::Matrix<double, 0, 1>;  ///< (no continuous form)
+  static constexpr int nc = 0;
+
+  /// @param loop the loop of another scalar (moved in)
+  explicit DoubleBoundary(Inner loop) : loop_(std::move(loop)) {}
+  /// Loop::start(t0, u_prev, Ts) of the inner loop with u_prev rounded to its scalar.
+  /// @throws as Loop::start (naming "t0", "u_prev" or "Ts")
+  void start(double t0, const Input& u_prev, double Ts) {
+    validate::finite(u_prev, "u_prev");
+    loop_.start(t0, u_prev.template cast<Scalar>().eval(), Ts);
+    u_ = u_prev;
+    cmd_ = u_prev;
+  }
+  /// Loop::start(t0, u_prev) of the inner loop.
+  /// @throws as Loop::start (naming "t0" or "u_prev")
+  void start(double t0, const Input& u_prev) {
+    validate::finite(u_prev, "u_prev");
+    loop_.start(t0, u_prev.template cast<Scalar>().eval());
+    u_ = u_prev;
+    cmd_ = u_prev;
+  }
+  /// Loop::update with y and r rounded to the loop's scalar.
+  /// @return the applied input in double; never throws
+  const Input& update(double t, const Measurement& y, const Reference& r) noexcept {
+    ys_ = y.template cast<Scalar>();
+    if constexpr (detail::is_eigen_v<Reference>) rs_ = r.template cast<Scalar>();
+    else rs_ = static_cast<Scalar>(r);
+    u_ = loop_.update(t, ys_, rs_).template cast<double>();
+    cmd_ = loop_.command().template cast<double>();
+    return u_;
+  }
+  /// @return the inner loop's command (before the limits), in double; never throws
+  const Input& command() const { return cmd_; }
+  /// @return the inner loop's applied input, in double; never throws
+  const Input& applied() const { return u_; }
+  /// @return the inner loop's status; never throws
+  StepStatus status() const { return loop_.status(); }
+  /// @return the inner loop's rejected samples; never throws
+  long rejected_samples() const { return loop_.rejected_samples(); }
+  /// @return the inner loop's samples; never throws
+  long samples() const { return loop_.samples(); }
+  /// @return whether the inner loop's limits have a rate limit; never throws
+  bool rate_limited() const { return loop_.rate_limited(); }
+  /// @return the loop of the other scalar; never throws
+  Inner& inner() { return loop_; }
+  /// @return the loop of the other scalar; never throws
+  const Inner& inner() const { return loop_; }
+  /// @return the inner loop's controller; never throws
+  decltype(auto) controller() const { return loop_.controller(); }
+  /// @return the empty state (no continuous form); never throws
+  State state() const { return State(); }
+  /// The inner loop's snapshot and the double copies of its input (the contract's rollback).
+  struct Snapshot {
+    detail::snapshot_t<Inner> loop;
+    Input u, cmd;
+  };
+  /// @return a snapshot (may allocate: construction time)
+  Snapshot snapshot() const { return Snapshot{detail::take_snapshot(loop_), u_, cmd_}; }
+  /// @param s receives the state (from snapshot(): no allocation); never throws
+  void save(Snapshot& s) const noexcept {
+    detail::save_snapshot(loop_, s.loop);
+    s.u = u_;
+    s.cmd = cmd_;
+  }
+  /// @param s the state to return to; never throws
+  void restore(const Snapshot& s) noexcept {
+    detail::restore_snapshot(loop_, s.loop);
+    u_ = s.u;
+    cmd_ = s.cmd;
+  }
+
+ private:
+  Inner loop_;
+  typename Inner::Measurement ys_ = Inner::Measurement::Zero(
+      Inner::Measurement::RowsAtCompileTime == Eigen::Dynamic ? 0 : Inner::Measurement::RowsAtCompileTime);
+  typename Inner::Reference rs_{};
+  Input u_ = Input::Zero(Input::RowsAtCompileTime == Eigen::Dynamic ? 0 : Input::RowsAtCompileTime);
+  Input cmd_ = u_;
+};
+
+/// A float (or other-scalar) loop behind a double boundary (DoubleBoundary).
+/// @param loop the loop
+/// @return the wrapped loop; never throws (beyond what moving the loop throws)
+template <class InnerLoop>
+DoubleBoundary<InnerLoop> double_boundary(InnerLoop loop) {
+  return DoubleBoundary<InnerLoop>(std::move(loop));
 }
 
 }  // namespace dobc

@@ -31,29 +31,31 @@ namespace dobc {
 namespace lti {
 
 namespace detail {
-template <int Capacity>
+template <int Capacity, class T = double>
 struct DelayStorage {
   static_assert(Capacity >= 0, "dobc::lti::DelayLine: Capacity must be >= 0 or Eigen::Dynamic");
-  std::array<double, (Capacity > 0 ? Capacity : 1)> buf{};
+  std::array<T, (Capacity > 0 ? Capacity : 1)> buf{};
   void allocate(std::size_t) {}
-  double* data() { return buf.data(); }
-  const double* data() const { return buf.data(); }
+  T* data() { return buf.data(); }
+  const T* data() const { return buf.data(); }
   static constexpr long capacity() { return Capacity; }
 };
-template <>
-struct DelayStorage<Eigen::Dynamic> {
-  std::vector<double> buf;
-  void allocate(std::size_t n) { buf.assign(n, 0.0); }
-  double* data() { return buf.data(); }
-  const double* data() const { return buf.data(); }
+template <class T>
+struct DelayStorage<Eigen::Dynamic, T> {
+  std::vector<T> buf;
+  void allocate(std::size_t n) { buf.assign(n, T(0)); }
+  T* data() { return buf.data(); }
+  const T* data() const { return buf.data(); }
   static constexpr long capacity() { return -1; }
 };
 }  // namespace detail
 
-/// Fixed-capacity sampled dead time (see the file comment).
-template <int Capacity = Eigen::Dynamic>
+/// Fixed-capacity sampled dead time (see the file comment). `Scalar` is the type of the
+/// samples (double by default, or float); theta and Ts are double.
+template <int Capacity = Eigen::Dynamic, class Scalar = double>
 class DelayLine {
  public:
+  using value_type = Scalar;  ///< the type of the samples
   /// Delay of theta seconds at sampling period Ts, n = round(theta/Ts) samples, pre-filled
   /// with `initial`.
   /// @param theta   the dead time, finite and >= 0 (same time unit as Ts)
@@ -76,16 +78,16 @@ class DelayLine {
       validate::fail("theta", os.str());
     }
     storage_.allocate(static_cast<std::size_t>(n_));
-    reset(initial);
+    reset(static_cast<Scalar>(initial));
   }
 
   /// Pushes the newest sample u_k and returns u_{k-n} (u_k itself when n = 0).
   /// @param in the newest sample u_k (not inspected: a NaN comes out n samples later)
   /// @return u_{k-n}; never allocates, never throws
-  double push(double in) noexcept {
+  Scalar push(Scalar in) noexcept {
     if (n_ == 0) return in;
-    double* b = storage_.data();
-    const double out = b[head_];
+    Scalar* b = storage_.data();
+    const Scalar out = b[head_];
     b[head_] = in;
     head_ = (head_ + 1 == n_) ? 0 : head_ + 1;
     return out;
@@ -93,7 +95,7 @@ class DelayLine {
 
   /// The value the next push() will return (u_{k+1-n}); for n = 0 there is none stored and
   /// the value of the last reset is returned.
-  double next_output() const noexcept { return n_ == 0 ? fill_ : storage_.data()[head_]; }
+  Scalar next_output() const noexcept { return n_ == 0 ? fill_ : storage_.data()[head_]; }
 
   /// The value the (j+1)-th push from now returns when every push until then is `in`
   /// (without pushing): the stored u_{k+1+j-n} for j < n, else `in` (for n = 0: `in`).
@@ -102,7 +104,7 @@ class DelayLine {
   /// @param j  the number of pushes before the one whose output is wanted, >= 0
   /// @param in the value of those pushes
   /// @return u_{k+1+j-n} or `in`; never allocates, never throws
-  double output_after(long j, double in) const noexcept {
+  Scalar output_after(long j, Scalar in) const noexcept {
     if (j >= n_) return in;
     const long i = head_ + j;
     return storage_.data()[i >= n_ ? i - n_ : i];
@@ -110,9 +112,9 @@ class DelayLine {
 
   /// Fills the whole line with `value` (the output of the next n pushes).
   /// @param value the fill value; never allocates, never throws
-  void reset(double value = 0.0) noexcept {
+  void reset(Scalar value = Scalar(0)) noexcept {
     fill_ = value;
-    double* b = storage_.data();
+    Scalar* b = storage_.data();
     for (long i = 0; i < n_; ++i) b[i] = value;
     head_ = 0;
   }
@@ -124,12 +126,12 @@ class DelayLine {
   /// Sampling period Ts.
   double sample_time() const noexcept { return ts_; }
   /// Maximum number of samples (Capacity), or -1 for a dynamic line.
-  static constexpr long capacity() { return detail::DelayStorage<Capacity>::capacity(); }
+  static constexpr long capacity() { return detail::DelayStorage<Capacity, Scalar>::capacity(); }
 
  private:
-  detail::DelayStorage<Capacity> storage_;
+  detail::DelayStorage<Capacity, Scalar> storage_;
   double ts_ = 0.0;
-  double fill_ = 0.0;
+  Scalar fill_ = Scalar(0);
   long n_ = 0;
   long head_ = 0;
 };

@@ -32,6 +32,7 @@
 /// tests/test_observers_linear_do.cpp verifies each formula above.
 #include <cmath>
 #include <string>
+#include <type_traits>
 
 #include <Eigen/Core>
 
@@ -46,20 +47,33 @@ namespace dobc {
 
 /// Time-domain linear disturbance observer (2.22). Sizes may be fixed or `Eigen::Dynamic`.
 /// @tparam Nx plant states (all measured), @tparam Nu inputs, @tparam Nd disturbances.
-template <int Nx = Eigen::Dynamic, int Nu = Eigen::Dynamic, int Nd = Eigen::Dynamic>
+/// @tparam Scalar_ the scalar of the run-time path (double by default, or float): z, the
+///         signals and the sampled matrices. The design (A, Bu, Bd, L, the discretisation) is
+///         always double; a float observer stores the sampled matrices cast once, with
+///         Φ - I (computed in double) in place of Φ, and steps the increment form
+///         z_k = z_{k-1} + ((Φ - I) z_{k-1} + Γ_u u + Γ_x0 x_{k-1} + Λ_x x_k)
+///         (docs/precision.md); the double observer keeps the direct form, bit for bit.
+template <int Nx = Eigen::Dynamic, int Nu = Eigen::Dynamic, int Nd = Eigen::Dynamic,
+          class Scalar_ = double>
 class LinearDo {
  public:
+  static_assert(std::is_same<Scalar_, double>::value || std::is_same<Scalar_, float>::value,
+                "dobc::LinearDo<Nx, Nu, Nd, Scalar>: Scalar must be double or float");
+  using Scalar = Scalar_;  ///< the run-time scalar (double or float)
+  /// true for the double observer (the direct form); false: the increment form (class comment)
+  static constexpr bool direct_form = std::is_same<Scalar, double>::value;
   static constexpr int nz = Nd;  ///< internal state size (Eigen::Dynamic allowed)
   static constexpr int nd = Nd;  ///< size of the disturbance estimate
-  using State = Eigen::Matrix<double, Nd, 1>;        ///< internal variable z
-  using Input = Eigen::Matrix<double, Nu, 1>;        ///< applied input u
-  using Measurement = Eigen::Matrix<double, Nx, 1>;  ///< measured plant state x
-  using Disturbance = Eigen::Matrix<double, Nd, 1>;  ///< disturbance estimate d_hat
+  using State = Eigen::Matrix<Scalar, Nd, 1>;        ///< internal variable z
+  using Input = Eigen::Matrix<Scalar, Nu, 1>;        ///< applied input u
+  using Measurement = Eigen::Matrix<Scalar, Nx, 1>;  ///< measured plant state x
+  using Disturbance = Eigen::Matrix<Scalar, Nd, 1>;  ///< disturbance estimate d_hat
   using MatrixA = Eigen::Matrix<double, Nx, Nx>;
   using MatrixBu = Eigen::Matrix<double, Nx, Nu>;
   using MatrixBd = Eigen::Matrix<double, Nx, Nd>;
   using MatrixL = Eigen::Matrix<double, Nd, Nx>;
   using MatrixF = Eigen::Matrix<double, Nd, Nd>;
+  using SampledF = Eigen::Matrix<Scalar, Nd, Nd>;  ///< Φ (double) or Φ - I (float)
 
   /// @param A  n_x x n_x,  @param Bu n_x x n_u,  @param Bd n_x x n_d,  @param L n_d x n_x.
   /// @param Ts sample time of step() (required: the loop's Ts; 0.0 for the continuous form
@@ -93,6 +107,7 @@ class LinearDo {
     Bu_ = Bu;
     Bd_ = Bd;
     L_ = L;
+    if constexpr (!direct_form) Ls_ = L_.template cast<Scalar>();
     F_ = -(L_ * Bd_);
     validate::hurwitz(F_, "L", "-L*Bd (the error dynamics (2.24) of the observer)");
     Gx_ = -(L_ * (Bd_ * L_ + A_));
@@ -133,9 +148,15 @@ class LinearDo {
   void derivative(double /*t*/, const Eigen::MatrixBase<DZ>& z, const Eigen::MatrixBase<DU>& u,
                   const Eigen::MatrixBase<DY>& x, const Eigen::MatrixBase<DD>& dz_out) const {
     Eigen::MatrixBase<DD>& dz = const_cast<Eigen::MatrixBase<DD>&>(dz_out);
-    dz.noalias() = F_ * z;
-    dz.noalias() += Gx_ * x;
-    dz.noalias() += Gu_ * u;
+    if constexpr (direct_form) {
+      dz.noalias() = F_ * z;
+      dz.noalias() += Gx_ * x;
+      dz.noalias() += Gu_ * u;
+    } else {
+      dz.noalias() = F_.template cast<Scalar>() * z;
+      dz.noalias() += Gx_.template cast<Scalar>() * x;
+      dz.noalias() += Gu_.template cast<Scalar>() * u;
+    }
   }
   /// @f$ \hat d = z + L x @f$.
   /// Sizes are not checked.
@@ -145,7 +166,7 @@ class LinearDo {
   template <class DZ, class DY>
   Disturbance disturbance_output(const Eigen::MatrixBase<DZ>& z, const Eigen::MatrixBase<DY>& x) const {
     Disturbance e = z;
-    e.noalias() += L_ * x;
+    e.noalias() += run_gain() * x;
     return e;
   }
   /// In-place @f$ \hat d = z + L x @f$ (allocation-free for dynamic sizes too: z, x and d_out
@@ -159,7 +180,7 @@ class LinearDo {
                           const Eigen::MatrixBase<DE>& d_out) const {
     Eigen::MatrixBase<DE>& e = const_cast<Eigen::MatrixBase<DE>&>(d_out);
     e = z;
-    e.noalias() += L_ * x;
+    e.noalias() += run_gain() * x;
   }
 
   /// One sample: `u` is the input that was APPLIED over the last interval (after saturation),
@@ -192,12 +213,12 @@ class LinearDo {
       if (m < 1) return detail::whole_samples_status(m);
       return catch_up(m, dt, u, x);  // dt = m Ts after m - 1 rejected samples (below)
     }
-    if constexpr (kRuntimeSized) return step_runtime(dt, u, x);  // one packed pass (below)
+    if constexpr (kRuntimeSized && direct_form) return step_runtime(dt, u, x);  // one packed pass (below)
     if (!validate::all_finite(u) || !validate::all_finite(x)) return StepStatus::rejected_nonfinite;
     if (!have_prev_) x_prev_ = x;  // first sample: x held (x_prev_ is unused until then)
     advance(tmp_, z_, u, x_prev_, x);
     etmp_ = tmp_;
-    detail::matvec<true>(etmp_, L_, x);
+    detail::matvec<true>(etmp_, run_gain(), x);
     if (!validate::all_finite(tmp_) || !validate::all_finite(etmp_))
       return StepStatus::rejected_nonfinite;
     z_ = tmp_;
@@ -296,8 +317,12 @@ class LinearDo {
     check_vector(x0, A_.rows(), "x0");
     validate::finite(t0, "t0");
     check_vector(d_hat0, F_.rows(), "d_hat0");
-    z_ = d_hat0;
-    z_.noalias() -= L_ * x0;
+    if constexpr (direct_form) {
+      z_ = d_hat0;
+      z_.noalias() -= L_ * x0;
+    } else {  // in double, then the cast
+      z_ = (d_hat0.template cast<double>() - L_ * x0.template cast<double>()).template cast<Scalar>();
+    }
     est_ = d_hat0;
     x_prev_ = x0;
     have_prev_ = true;
@@ -318,7 +343,7 @@ class LinearDo {
     check_vector(x, A_.rows(), "y");
     z_ = z;
     est_ = z;
-    est_.noalias() += L_ * x;
+    est_.noalias() += run_gain() * x;
     x_prev_ = x;
     have_prev_ = true;
     t_ = t;
@@ -335,11 +360,20 @@ class LinearDo {
     validate::positive(Ts, "Ts");
     Eigen::MatrixXd Gu = Gu_, Gx = Gx_;
     const lti::HoldDiscretization h = lti::c2d_hold(Eigen::MatrixXd(F_), Gu, Gx, Ts);  // finite
-    Phi_ = h.Phi;
-    Gam_u_ = h.Gamma_u;
-    Gam_x0_ = h.Gamma_w_previous();
-    Lam_x_ = h.Lambda_w;
-    if constexpr (kRuntimeSized) {
+    if constexpr (direct_form) {
+      Phi_ = h.Phi;
+      Gam_u_ = h.Gamma_u;
+      Gam_x0_ = h.Gamma_w_previous();
+      Lam_x_ = h.Lambda_w;
+    } else {  // the increment form: Φ - I in double, then the cast
+      Eigen::MatrixXd D = h.Phi;
+      D.diagonal().array() -= 1.0;
+      Phi_ = D.cast<Scalar>();
+      Gam_u_ = h.Gamma_u.cast<Scalar>();
+      Gam_x0_ = h.Gamma_w_previous().cast<Scalar>();
+      Lam_x_ = h.Lambda_w.cast<Scalar>();
+    }
+    if constexpr (kRuntimeSized && direct_form) {
       const Eigen::Index nd = F_.rows();
       Eigen::MatrixXd gu(2 * nd, Gam_u_.cols()), g0(2 * nd, Gam_x0_.cols()), lx(2 * nd, Lam_x_.cols()),
           ph(2 * nd, nd);
@@ -361,8 +395,20 @@ class LinearDo {
   /// @return Ts (0 before the first discretisation); never throws
   double sample_time() const noexcept { return ts_; }
   /// Discrete error transition @f$ e^{-L B_d T_s} @f$ of the sampled observer.
-  /// @return Φ = e^{-L B_d T_s} (meaningful only once a Ts is configured); never throws
-  const MatrixF& transition() const { return Phi_; }
+  /// @return Φ = e^{-L B_d T_s} (meaningful only once a Ts is configured): the stored matrix
+  ///         (double), or for a float observer its stored Φ - I plus I, in double (a copy);
+  ///         never throws (beyond std::bad_alloc)
+  decltype(auto) transition() const {
+    if constexpr (direct_form) {
+      return (Phi_);
+    } else {
+      MatrixF M = Phi_.template cast<double>();
+      M.diagonal().array() += 1.0;
+      return M;
+    }
+  }
+  /// @return the matrix step() multiplies z by: Φ (double) or Φ - I (float); never throws
+  const SampledF& sampled_matrix() const { return Phi_; }
   /// The continuous form's input matrices: @f$ \dot z = F z + G_u u + G_x x @f$ with
   /// @f$ G_u = -L B_u @f$, @f$ G_x = -L (B_d L + A) @f$ (for analysis/equivalent_controller.hpp).
   /// @return G_u (n_d x n_u); never throws
@@ -372,11 +418,11 @@ class LinearDo {
   /// The sampled form's matrices: @f$ z_k = \Phi z_{k-1} + \Gamma_u u + \Gamma_{x0} x_{k-1}
   /// + \Lambda_x x_k @f$ (meaningful once a Ts is configured).
   /// @return Γ_u; never throws
-  const Eigen::Matrix<double, Nd, Nu>& sampled_input_gain() const { return Gam_u_; }
+  const Eigen::Matrix<Scalar, Nd, Nu>& sampled_input_gain() const { return Gam_u_; }
   /// @return Γ_x0, the weight of the previous measurement; never throws
-  const Eigen::Matrix<double, Nd, Nx>& sampled_previous_gain() const { return Gam_x0_; }
+  const Eigen::Matrix<Scalar, Nd, Nx>& sampled_previous_gain() const { return Gam_x0_; }
   /// @return Λ_x, the weight of the newest measurement; never throws
-  const Eigen::Matrix<double, Nd, Nx>& sampled_measurement_gain() const { return Lam_x_; }
+  const Eigen::Matrix<Scalar, Nd, Nx>& sampled_measurement_gain() const { return Lam_x_; }
 
  private:
   static constexpr bool kRuntimeSized = Nx == Eigen::Dynamic || Nu == Eigen::Dynamic || Nd == Eigen::Dynamic;
@@ -391,6 +437,12 @@ class LinearDo {
     detail::matvec<true>(out, Gam_u_, u);
     detail::matvec<true>(out, Gam_x0_, xp);
     detail::matvec<true>(out, Lam_x_, x);
+    if constexpr (!direct_form) out += z;  // the increment form: Phi_ is Φ - I
+  }
+  // L in the run-time scalar: the design's L (double) or its float copy
+  decltype(auto) run_gain() const {
+    if constexpr (direct_form) return (L_);
+    else return (Ls_);
   }
 
   // dt = m Ts, m > 1: m updates with u held, the first from the held x to the newest x, the
@@ -400,7 +452,7 @@ class LinearDo {
   template <class DU, class DY>
   DOBC_DETAIL_COLD StepStatus catch_up(long m, double dt, const Eigen::MatrixBase<DU>& u,
                                        const Eigen::MatrixBase<DY>& x) noexcept {
-    if constexpr (kRuntimeSized) {
+    if constexpr (kRuntimeSized && direct_form) {
       const Eigen::Index n = A_.rows(), nd = F_.rows();
       const double* uk = detail::contiguous(u, uk_);
       const double* xk = detail::contiguous(x, xk_);
@@ -423,7 +475,7 @@ class LinearDo {
         advance(tmp_, zc_, u, x, x);
       }
       etmp_ = tmp_;
-      detail::matvec<true>(etmp_, L_, x);
+      detail::matvec<true>(etmp_, run_gain(), x);
       if (!validate::all_finite(tmp_) || !validate::all_finite(etmp_))
         return StepStatus::rejected_nonfinite;
       z_ = tmp_;
@@ -480,9 +532,11 @@ class LinearDo {
   MatrixF F_;
   Eigen::Matrix<double, Nd, Nx> Gx_;
   Eigen::Matrix<double, Nd, Nu> Gu_;
-  MatrixF Phi_;
-  Eigen::Matrix<double, Nd, Nu> Gam_u_;
-  Eigen::Matrix<double, Nd, Nx> Gam_x0_, Lam_x_;
+  SampledF Phi_;  // Φ (double) or Φ - I (float: the increment form)
+  Eigen::Matrix<Scalar, Nd, Nu> Gam_u_;
+  Eigen::Matrix<Scalar, Nd, Nx> Gam_x0_, Lam_x_;
+  struct NoCopy {};
+  std::conditional_t<direct_form, NoCopy, Eigen::Matrix<Scalar, Nd, Nx>> Ls_;  // float: L
   double ts_ = 0.0;
   double t_ = 0.0;
   State z_, tmp_, zc_;  // tmp_, zc_: candidates of a step (not run-time state)
@@ -490,7 +544,8 @@ class LinearDo {
   Measurement x_prev_;
   Measurement xk_;                   // run-time sizes: x or u copied when not contiguous
   Input uk_;
-  detail::PackedProduct upd_;        // run-time sizes: see step_runtime
+  // run-time sizes, double: see step_runtime
+  std::conditional_t<kRuntimeSized && direct_form, detail::PackedProduct, NoCopy> upd_;
   bool have_prev_ = false;
 };
 

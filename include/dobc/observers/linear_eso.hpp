@@ -44,9 +44,20 @@
 /// m calls of step(Ts, u, y)), so that after m - 1 rejected samples the clock does not lag.
 /// Any other dt is rejected (StepStatus::rejected_sample_time). Feed step() the input that
 /// was actually applied (after saturation).
-/// tests/test_observers_linear_eso.cpp verifies each formula above.
+/// Run-time scalar (`LinearEso<N, float>`): the design above runs in double, the sampled
+/// matrices are cast once. The float exact-ZOH step is an increment form that never rounds
+/// the y-sized z_1 into the recursion: with D = (A_d - I) z + B_d u ((A_d - I) computed in
+/// double; its first column is zero for the chain), the innovation is
+/// ((y_k - y_{k-1}) + eps) - D_1 with eps = y_{k-1} - z_1 (the difference of two close floats
+/// is exact), z_{2..n+1} += D + L_c innovation, eps' = (1 - L_c1) innovation, z_1 = y_k - eps'.
+/// In the direct form the innovation y - (A_d z + B_d u)_1 cancels two y-sized numbers and
+/// its error ulp(y) reaches f_hat amplified by L_c,n+1 ~ T^-n (docs/precision.md: 20-800x
+/// smaller f_hat error). Forward Euler in float is z + T dz (already an increment).
+/// tests/test_observers_linear_eso.cpp verifies each formula above; tests/test_float_loops.cpp
+/// the float forms.
 #include <cmath>
 #include <string>
+#include <type_traits>
 #include <utility>
 
 #include <Eigen/Core>
@@ -66,19 +77,33 @@ enum class EsoDiscretization { exact_zoh, forward_euler };
 
 /// Linear ESO (2.29) of an n-th order integrator chain. `N` is the plant order n (fixed, or
 /// `Eigen::Dynamic` with n given at construction); the observer has n + 1 states.
-template <int N = Eigen::Dynamic>
+/// `Scalar_` is the scalar of the run-time path (double by default, or float): the state, the
+/// signals and the sampled matrices. The design (gains, discretisation, placement, the checks)
+/// is always computed in double and the sampled matrices are cast to Scalar once. A float ESO
+/// stores the increment form: Ad - I (computed in double before the cast), B_d, L_c, and steps
+/// z_k = z_{k-1} + (D + L_c (y_k - z_{k-1,1} - D_1)), D = (A_d - I) z_{k-1} + B_d u, which keeps
+/// the innovation accurate to float precision of its own size (docs/precision.md); the double
+/// ESO keeps the direct form above, bit for bit as before.
+template <int N = Eigen::Dynamic, class Scalar_ = double>
 class LinearEso {
  public:
   static_assert(N == Eigen::Dynamic || N >= 1, "dobc::LinearEso<N>: the plant order N must be >= 1");
+  static_assert(std::is_same<Scalar_, double>::value || std::is_same<Scalar_, float>::value,
+                "dobc::LinearEso<N, Scalar>: Scalar must be double or float");
+  using Scalar = Scalar_;  ///< the run-time scalar (double or float)
+  /// true for the double observer (the direct form); false: the increment form (class comment)
+  static constexpr bool direct_form = std::is_same<Scalar, double>::value;
   static constexpr int nz = (N == Eigen::Dynamic) ? Eigen::Dynamic : N + 1;
-  using State = Eigen::Matrix<double, nz, 1>;        ///< z = [x1_hat .. xn_hat, f_hat]
-  using Input = Eigen::Matrix<double, 1, 1>;         ///< applied input u
-  using Measurement = Eigen::Matrix<double, 1, 1>;   ///< y = x1
+  using State = Eigen::Matrix<Scalar, nz, 1>;        ///< z = [x1_hat .. xn_hat, f_hat]
+  using Input = Eigen::Matrix<Scalar, 1, 1>;         ///< applied input u
+  using Measurement = Eigen::Matrix<Scalar, 1, 1>;   ///< y = x1
   static constexpr int nd = 1;                       ///< f_hat, the lumped disturbance
-  using Disturbance = Eigen::Matrix<double, 1, 1>;   ///< f_hat = z_{n+1}
-  using StateEstimate = Eigen::Matrix<double, N, 1>; ///< x_hat = [z_1 .. z_n]
-  using Gains = Eigen::Matrix<double, nz, 1>;
-  using Matrix = Eigen::Matrix<double, nz, nz>;
+  using Disturbance = Eigen::Matrix<Scalar, 1, 1>;   ///< f_hat = z_{n+1}
+  using StateEstimate = Eigen::Matrix<Scalar, N, 1>; ///< x_hat = [z_1 .. z_n]
+  using Gains = Eigen::Matrix<double, nz, 1>;        ///< design-time gains (double)
+  using Matrix = Eigen::Matrix<double, nz, nz>;      ///< design-time matrices (double)
+  using SampledMatrix = Eigen::Matrix<Scalar, nz, nz>;  ///< A_d (double) or A_d - I (float)
+  using SampledVector = Eigen::Matrix<Scalar, nz, 1>;   ///< B_d, L_c in the run-time scalar
 
   /// Explicit gains @f$ \beta_1..\beta_{n+1} @f$ (n = beta.size() - 1), nominal gain b0.
   /// @param beta   the gains β1..β_{n+1} (n + 1 >= 2 entries; n + 1 = N + 1 for fixed N)
@@ -101,6 +126,8 @@ class LinearEso {
     n1_ = beta.size();
     beta_ = beta;
     b0_ = b0;
+    if constexpr (!direct_form) beta_s_ = beta_.template cast<Scalar>();
+    b0_s_ = static_cast<Scalar>(b0);
     A_ = Matrix::Zero(n1_, n1_);
     for (Eigen::Index i = 0; i + 1 < n1_; ++i) A_(i, i + 1) = 1.0;
     Matrix E = A_;
@@ -168,10 +195,17 @@ class LinearEso {
   void derivative(double /*t*/, const Eigen::MatrixBase<DZ>& z, const Eigen::MatrixBase<DU>& u,
                   const Eigen::MatrixBase<DY>& y, const Eigen::MatrixBase<DD>& dz_out) const {
     Eigen::MatrixBase<DD>& dz = const_cast<Eigen::MatrixBase<DD>&>(dz_out);
-    const double e = y(0) - z(0);
-    for (Eigen::Index i = 0; i + 1 < n1_; ++i) dz(i) = z(i + 1) + beta_(i) * e;
-    dz(n1_ - 1) = beta_(n1_ - 1) * e;
-    dz(n1_ - 2) += b0_ * u(0);
+    if constexpr (direct_form) {
+      const double e = y(0) - z(0);
+      for (Eigen::Index i = 0; i + 1 < n1_; ++i) dz(i) = z(i + 1) + beta_(i) * e;
+      dz(n1_ - 1) = beta_(n1_ - 1) * e;
+      dz(n1_ - 2) += b0_ * u(0);
+    } else {  // in the run-time scalar (the gains cast once, at discretize / construction)
+      const Scalar e = y(0) - z(0);
+      for (Eigen::Index i = 0; i + 1 < n1_; ++i) dz(i) = z(i + 1) + beta_s_(i) * e;
+      dz(n1_ - 1) = beta_s_(n1_ - 1) * e;
+      dz(n1_ - 2) += b0_s_ * u(0);
+    }
   }
   /// The lumped-disturbance estimate f_hat = z_{n+1}.
   /// @param z the state, n + 1 entries
@@ -230,22 +264,15 @@ class LinearEso {
       if (m < 1) return detail::whole_samples_status(m);
       return catch_up(m, dt, u, y);  // dt = m Ts after m - 1 rejected samples (below)
     }
-    const double u0 = u.coeff(0), y0 = y.coeff(0);
+    const Scalar u0 = u.coeff(0), y0 = y.coeff(0);
     if (!std::isfinite(u0) || !std::isfinite(y0)) return StepStatus::rejected_nonfinite;
-    if constexpr (N == Eigen::Dynamic) {
+    if constexpr (N == Eigen::Dynamic && direct_form) {
       if (method_ == EsoDiscretization::exact_zoh) return step_runtime(dt, u0, y0);
     }
-    if (method_ == EsoDiscretization::exact_zoh) {
-      detail::matvec<false>(zp_, Ad_, z_);
-      zp_ += Bd_ * u0;
-      const double innovation = y0 - zp_(0);
-      zp_ += Lc_ * innovation;
-    } else {
-      derivative(0.0, z_, u, y, dz_);
-      zp_ = z_ + ts_ * dz_;
-    }
+    update_once(z_, yref_, eps_, u, y, u0, y0);
     if (!validate::all_finite(zp_)) return StepStatus::rejected_nonfinite;
     z_ = zp_;
+    if constexpr (!direct_form) commit_error_coordinates(y0);
     t_ += dt;
     publish();
     return StepStatus::ok;
@@ -259,11 +286,12 @@ class LinearEso {
     StateEstimate xhat;
     Disturbance fhat;
     double t = 0.0;
+    Scalar yref = 0, eps = 0;  // float: z_1 = yref - eps (the increment form's coordinates)
   };
   /// A snapshot of the run-time state, sized for this observer (allocates for a run-time n:
   /// take it at construction time).
   /// @return the snapshot; never throws (beyond std::bad_alloc)
-  Snapshot snapshot() const { return Snapshot{z_, xhat_, fhat_, t_}; }
+  Snapshot snapshot() const { return Snapshot{z_, xhat_, fhat_, t_, yref_, eps_}; }
   /// Saves the run-time state into s (a snapshot() of this observer: no allocation).
   /// @param s receives z, x_hat, f_hat and the clock; never throws
   void save(Snapshot& s) const noexcept {
@@ -271,6 +299,8 @@ class LinearEso {
     s.xhat = xhat_;
     s.fhat = fhat_;
     s.t = t_;
+    s.yref = yref_;
+    s.eps = eps_;
   }
   /// Restores the run-time state saved in s (no allocation): every accessor returns what it
   /// returned at save(s), and the next step() continues from there.
@@ -280,6 +310,8 @@ class LinearEso {
     xhat_ = s.xhat;
     fhat_ = s.fhat;
     t_ = s.t;
+    yref_ = s.yref;
+    eps_ = s.eps;
   }
 
   /// f_hat = z_{n+1} at the newest sample (a 1-vector).
@@ -310,6 +342,7 @@ class LinearEso {
     validate::finite(t0, "t0");
     z_ = z0;
     t_ = t0;
+    sync_error_coordinates();
     publish();
   }
   /// z = 0, clock 0. Never throws (beyond std::bad_alloc).
@@ -325,6 +358,7 @@ class LinearEso {
     z_.setZero(n1_);
     z_(0) = y0(0);
     t_ = t0;
+    sync_error_coordinates();
     publish();
   }
   /// Write-back from a continuous runner: z and the clock t (the ESO keeps no measurement
@@ -340,6 +374,7 @@ class LinearEso {
     validate::finite(y, "y");
     z_ = z;
     t_ = t;
+    sync_error_coordinates();
     publish();
   }
 
@@ -357,10 +392,18 @@ class LinearEso {
         Eigen::VectorXd(beta_), b0_, omega_o_, Ts, method_ == EsoDiscretization::exact_zoh);
     LinearEso trial = *this;
     trial.ts_ = Ts;
-    trial.Ad_ = s.Ad;
-    trial.Bd_ = s.Bd;
-    trial.Lc_ = s.Lc;
-    if constexpr (N == Eigen::Dynamic) {
+    if constexpr (direct_form) {
+      trial.Ad_ = s.Ad;
+      trial.Bd_ = s.Bd;
+      trial.Lc_ = s.Lc;
+    } else {  // the increment form: A_d - I in double, then the cast
+      Eigen::MatrixXd D = s.Ad;
+      D.diagonal().array() -= 1.0;
+      trial.Ad_ = D.cast<Scalar>();
+      trial.Bd_ = s.Bd.cast<Scalar>();
+      trial.Lc_ = s.Lc.cast<Scalar>();
+    }
+    if constexpr (N == Eigen::Dynamic && direct_form) {
       if (method_ == EsoDiscretization::exact_zoh) trial.upd_.pack(trial.Ad_, trial.Bd_);
     }
     *this = std::move(trial);
@@ -370,10 +413,16 @@ class LinearEso {
   /// @f$ I + T(A - \beta C) @f$ (forward_euler).
   /// @return the (n+1) x (n+1) error matrix (meaningful once a Ts is configured); never throws
   ///         (beyond std::bad_alloc)
+  /// For a float observer: the error matrix of the matrices it runs with (cast to double).
   Matrix discrete_error_matrix() const {
     if (method_ == EsoDiscretization::exact_zoh) {
-      Matrix M = Ad_;
-      M.noalias() -= Lc_ * Ad_.row(0);
+      Matrix M = Ad();
+      if constexpr (direct_form) {
+        M.noalias() -= Lc_ * Ad_.row(0);
+      } else {
+        const Eigen::Matrix<double, 1, nz> a0 = M.row(0);
+        M.noalias() -= Lc_.template cast<double>() * a0;
+      }
       return M;
     }
     Matrix M = A_;
@@ -382,16 +431,49 @@ class LinearEso {
   }
 
  private:
+  // One update from z (z_ or zc_) into zp_ (dz_ the scratch). The double exact ZOH is the
+  // direct form A_d z + B_d u + L_c (y - (A_d z + B_d u)_1); the float one the increment form
+  // (Ad_ holds A_d - I): D = (A_d - I) z + B_d u, z + (D + L_c ((y - z_1) - D_1)), with
+  // z_1 = yref - eps carried as the last measurement and the small eps (eps_c_: the new eps).
+  template <class DU, class DY>
+  DOBC_ALWAYS_INLINE void update_once(const State& z, Scalar yref, Scalar eps,
+                                      const Eigen::MatrixBase<DU>& u,
+                                      const Eigen::MatrixBase<DY>& y, Scalar u0,
+                                      Scalar y0) noexcept {
+    if (method_ == EsoDiscretization::exact_zoh) {
+      if constexpr (direct_form) {
+        detail::matvec<false>(zp_, Ad_, z);
+        zp_ += Bd_ * u0;
+        const double innovation = y0 - zp_(0);
+        zp_ += Lc_ * innovation;
+      } else {
+        // z_1 = yref - eps is never rounded into the recursion: (A_d - I) has a zero first
+        // column, y - z_1 = (y - yref) + eps (y - yref exact for close floats), and the new
+        // eps = y - z_1' = (1 - L_c1) innovation
+        detail::matvec<false>(dz_, Ad_, z);
+        dz_ += Bd_ * u0;
+        const Scalar innovation = ((y0 - yref) + eps) - dz_(0);
+        dz_ += Lc_ * innovation;
+        zp_ = z + dz_;
+        eps_c_ = innovation - Lc_(0) * innovation;
+        zp_(0) = y0 - eps_c_;
+      }
+    } else {
+      derivative(0.0, z, u, y, dz_);
+      zp_ = z + static_cast<Scalar>(ts_) * dz_;
+    }
+  }
+
   // dt = m Ts, m > 1: m updates with u and y held (the same operations as m calls of
   // step(Ts, u, y)), into zc_ (zp_ the second buffer of the fixed-size path), committed only
   // if every update is finite. Out of line: the one-sample path stays as it was.
   template <class DU, class DY>
   DOBC_DETAIL_COLD StepStatus catch_up(long m, double dt, const Eigen::MatrixBase<DU>& u,
                                        const Eigen::MatrixBase<DY>& y) noexcept {
-    const double u0 = u.coeff(0), y0 = y.coeff(0);
+    const Scalar u0 = u.coeff(0), y0 = y.coeff(0);
     if (!std::isfinite(u0) || !std::isfinite(y0)) return StepStatus::rejected_nonfinite;
     bool packed = false;
-    if constexpr (N == Eigen::Dynamic) {  // (only instantiated for a run-time n)
+    if constexpr (N == Eigen::Dynamic && direct_form) {  // (only instantiated for a run-time n)
       packed = method_ == EsoDiscretization::exact_zoh;
       if (packed) {  // run-time n, exact ZOH: step_runtime's pass, in place on zc_
         const double* lc = Lc_.data();
@@ -406,23 +488,23 @@ class LinearEso {
         }
       }
     }
+    Scalar yr = yref_, ep = eps_;
     if (!packed) {
       zc_ = z_;
       for (long k = 0; k < m; ++k) {
-        if (method_ == EsoDiscretization::exact_zoh) {
-          detail::matvec<false>(zp_, Ad_, zc_);
-          zp_ += Bd_ * u0;
-          const double innovation = y0 - zp_(0);
-          zp_ += Lc_ * innovation;
-        } else {
-          derivative(0.0, zc_, u, y, dz_);
-          zp_ = zc_ + ts_ * dz_;
-        }
+        update_once(zc_, yr, ep, u, y, u0, y0);
         if (!validate::all_finite(zp_)) return StepStatus::rejected_nonfinite;
         zc_ = zp_;
+        yr = y0;
+        ep = eps_c_;
       }
     }
     z_ = zc_;
+    if constexpr (!direct_form) {
+      yref_ = yr;
+      eps_ = ep;
+      if (method_ != EsoDiscretization::exact_zoh) sync_error_coordinates();
+    }
     t_ += dt;
     publish();
     return StepStatus::ok;
@@ -455,12 +537,24 @@ class LinearEso {
   }
   /// @return the continuous gains β; never throws
   const Gains& gains() const { return beta_; }
-  /// @return the current-estimator gain L_c (exact_zoh; zero for forward_euler); never throws
-  const Gains& discrete_gain() const { return Lc_; }
-  /// @return A_d = e^{A T}; never throws
-  const Matrix& Ad() const { return Ad_; }
-  /// @return B_d; never throws
-  const Gains& Bd() const { return Bd_; }
+  /// @return the current-estimator gain L_c (exact_zoh; zero for forward_euler), in the
+  ///         run-time scalar; never throws
+  const SampledVector& discrete_gain() const { return Lc_; }
+  /// @return A_d = e^{A T}: the stored matrix (double), or for a float observer the stored
+  ///         A_d - I plus I, in double (a copy); never throws (beyond std::bad_alloc)
+  decltype(auto) Ad() const {
+    if constexpr (direct_form) {
+      return (Ad_);
+    } else {
+      Matrix M = Ad_.template cast<double>();
+      M.diagonal().array() += 1.0;
+      return M;
+    }
+  }
+  /// @return the matrix step() multiplies z by: A_d (double) or A_d - I (float); never throws
+  const SampledMatrix& sampled_matrix() const { return Ad_; }
+  /// @return B_d in the run-time scalar; never throws
+  const SampledVector& Bd() const { return Bd_; }
   /// @return b0; never throws
   double b0() const { return b0_; }
   /// @return the plant order n; never throws
@@ -471,10 +565,31 @@ class LinearEso {
   EsoDiscretization method() const { return method_; }
 
  private:
+  // the increment form's coordinates after z was set from outside: z_1 = z_1 - 0
+  void sync_error_coordinates() noexcept {
+    if constexpr (!direct_form) {
+      yref_ = z_(0);
+      eps_ = 0;
+    }
+  }
+  // ... after an accepted update with the measurement y0 (eps_c_ the new eps)
+  void commit_error_coordinates(Scalar y0) noexcept {
+    if (method_ == EsoDiscretization::exact_zoh) {
+      yref_ = y0;
+      eps_ = eps_c_;
+    } else {
+      sync_error_coordinates();
+    }
+  }
   // the stored estimates follow z
   void publish() noexcept {
-    if constexpr (N == Eigen::Dynamic) detail::copy_n(z_.data(), n1_ - 1, xhat_.data());  // sized once
-    else xhat_ = z_.head(n1_ - 1);
+    if constexpr (N == Eigen::Dynamic && direct_form) {
+      detail::copy_n(z_.data(), n1_ - 1, xhat_.data());  // sized once
+    } else if constexpr (N == Eigen::Dynamic) {
+      for (Eigen::Index i = 0; i + 1 < n1_; ++i) xhat_.coeffRef(i) = z_.coeff(i);
+    } else {
+      xhat_ = z_.head(n1_ - 1);
+    }
     fhat_(0) = z_(n1_ - 1);
   }
   template <class V>
@@ -500,13 +615,20 @@ class LinearEso {
   double omega_o_ = 0.0;
   Matrix A_;
   double ts_ = 0.0;
-  Matrix Ad_;
-  Gains Bd_, Lc_;
+  struct NoCopy {};
+  std::conditional_t<direct_form, NoCopy, SampledVector> beta_s_;  // float: beta in float
+  Scalar b0_s_ = 1;  // b0 in the run-time scalar
+  SampledMatrix Ad_;  // A_d (double) or A_d - I (float: the increment form)
+  SampledVector Bd_, Lc_;
   double t_ = 0.0;
   State z_, zp_, zc_, dz_;  // zp_, zc_, dz_: candidates of a step (not run-time state)
+  // float, exact ZOH: z_1 = yref_ - eps_ (the last measurement and the small difference; the
+  // increment form above); eps_c_ the candidate. Unused by the double observer.
+  Scalar yref_ = 0, eps_ = 0, eps_c_ = 0;
   StateEstimate xhat_;
   Disturbance fhat_;
-  detail::PackedProduct upd_;  // run-time n, exact ZOH: see step_runtime
+  // run-time n, exact ZOH, double: see step_runtime
+  std::conditional_t<N == Eigen::Dynamic && direct_form, detail::PackedProduct, NoCopy> upd_;
 };
 
 }  // namespace dobc

@@ -107,9 +107,12 @@ EsoSampled eso_discretize(const Eigen::VectorXd& beta, double b0, double omega_o
   const Eigen::MatrixXd M = eso_discrete_error_matrix(beta, s, Ts, exact_zoh);
   if (exact_zoh) {
     // the poles e^{p_i Ts} are inside the unit circle by construction; check that they were
-    // placed (an eigenvalue solver is too inaccurate for poles clustered near 1): the relative
-    // mismatch between det(zI - M_s) of the realised scaled error matrix and prod (z - r_i), at
-    // points away from the clustered roots
+    // placed (an eigenvalue solver is too inaccurate for poles clustered near 1): the mismatch
+    // between det(zI - M_s) of the realised scaled error matrix and prod (z - r_i) at three
+    // points, relative to the size of the terms of that product, prod (|z| + |r_i|) (>= the
+    // product itself). Relative to the product alone the check failed where a point lies near
+    // the clustered roots: z = 0.5 and omega_o Ts = 0.691 (roots 0.501, product -1.2e-9) gave
+    // "2.04e-8" for an absolute mismatch of 2.5e-17 (omega_o = 691 at Ts = 1 ms).
     Eigen::MatrixXd Ms = M;
     for (Eigen::Index i = 0; i < n1; ++i)
       for (Eigen::Index j = 0; j < n1; ++j)
@@ -117,9 +120,13 @@ EsoSampled eso_discretize(const Eigen::VectorXd& beta, double b0, double omega_o
     double worst = 0.0;
     for (double z : {-1.0, 0.5, 2.0}) {
       std::complex<double> ref(1.0, 0.0);
-      for (Eigen::Index i = 0; i < n1; ++i) ref *= (z - zroots(i));
+      double scale = 1.0;
+      for (Eigen::Index i = 0; i < n1; ++i) {
+        ref *= (z - zroots(i));
+        scale *= std::abs(z) + std::abs(zroots(i));
+      }
       const double got = (z * Eigen::MatrixXd::Identity(n1, n1) - Ms).partialPivLu().determinant();
-      const double e = std::abs(got - ref.real()) / std::max(1e-300, std::abs(ref));
+      const double e = std::abs(got - ref.real()) / std::max(1e-300, scale);
       if (!(e <= worst)) worst = e;  // a NaN is kept (std::max would drop it)
     }
     if (!(worst < 1e-8)) {
@@ -130,7 +137,23 @@ EsoSampled eso_discretize(const Eigen::VectorXd& beta, double b0, double omega_o
     }
     return s;
   }
-  const double rho = validate::detail::eigenvalues(M).cwiseAbs().maxCoeff();
+  // Forward Euler: the eigenvalues of M = I + Ts (A - beta C) are 1 + Ts p_i. For bandwidth
+  // tuning they are all 1 - omega_o Ts (an (n+1)-fold, defective eigenvalue), so the radius is
+  // |1 - omega_o Ts| exactly. Otherwise the eigenvalues of the time-scaled M_s = S M S^-1,
+  // S = diag(1, Ts, .., Ts^n), whose entries are the O(1) numbers Ts^(i+1) beta_(i+1) and 1:
+  // an eigenvalue solver on M itself (entries up to Ts beta_{n+1} = (omega_o Ts)^{n+1}/Ts^n)
+  // perturbs a clustered eigenvalue by (eps ||M||)^(1/(n+1)) -- 1.2e-3 at omega_o Ts = 1.999,
+  // Ts = 1 ms, n = 2, where it reported a radius of 1.00116 for the true 0.999.
+  double rho = 0.0;
+  if (omega_o > 0.0) {
+    rho = std::abs(1.0 - omega_o * Ts);
+  } else {
+    Eigen::MatrixXd Ms = M;
+    for (Eigen::Index i = 0; i < n1; ++i)
+      for (Eigen::Index j = 0; j < n1; ++j)
+        Ms(i, j) *= std::pow(Ts, static_cast<double>(i) - static_cast<double>(j));
+    rho = validate::detail::eigenvalues(Ms).cwiseAbs().maxCoeff();
+  }
   if (!(rho < 1.0)) {
     std::ostringstream os;
     os << "the sampled ESO diverges: spectral radius of its error matrix = " << rho
