@@ -89,7 +89,7 @@ embedded_check::Run adrc_run, dobc_run;
 // Constructs both loops (heap allowed: construction time), then runs them with the heap
 // forbidden to Eigen and every allocation of the process counted.
 long run_loops() {
-  auto adrc = dobc::make_adrc_loop<2>(embedded_check::adrc_settings());
+  auto adrc = embedded_check::make_adrc();
   auto dobc_loop = embedded_check::make_dobc_loop();
   Eigen::internal::set_is_malloc_allowed(false);
   const long before = heap_calls.load();

@@ -76,6 +76,26 @@ inline dobc::AdrcSettings adrc_settings() {
   return s;
 }
 
+#ifndef DOBC_EMBEDDED_FLOAT
+#define DOBC_EMBEDDED_FLOAT 0
+#endif
+/// The run-time scalar of the loops: double, or float with -DDOBC_EMBEDDED_FLOAT=1 (the
+/// Cortex-M4F's single-precision FPU; the designs stay in double and are stored in float).
+#if DOBC_EMBEDDED_FLOAT
+using Real = float;
+#else
+using Real = double;
+#endif
+
+/// The README's ADRC loop in the run-time scalar Real (its construction runs here).
+inline auto make_adrc() {
+#if DOBC_EMBEDDED_FLOAT
+  return dobc::make_adrc_loop<2, float>(adrc_settings());
+#else
+  return dobc::make_adrc_loop<2>(adrc_settings());
+#endif
+}
+
 /// One sample of a loop, not inlined into the caller: the update's code, its size
 /// (arm-none-eabi-nm --size-sort) and its stack (-fstack-usage) are this function's
 /// (docs/embedded.md).
@@ -138,9 +158,15 @@ inline auto make_dobc_loop() {
   const Eigen::RowVector2d Kx =
       -dobc::design::ackermann(m.A, m.Bu, Eigen::Vector2cd(-4.0, -5.0));
   const Eigen::Matrix<double, 1, 1> Kd = dobc::design::compensation_gain(m.A, m.Bu, m.C, Kx, m.Bd);
+#if DOBC_EMBEDDED_FLOAT
+  dobc::LinearDo<2, 1, 1, float> obs(m.A, m.Bu, m.Bd, Eigen::RowVector2d(0.0, 20.0), kTs);
+  obs.initialize(Eigen::Vector2f(1.0f, 0.0f));
+  return dobc::make_loop(dobc::make_dobc(obs, dobc::state_feedback<float>(Kx), Kd));
+#else
   dobc::LinearDo<2, 1, 1> obs(m.A, m.Bu, m.Bd, Eigen::RowVector2d(0.0, 20.0), kTs);
   obs.initialize(Eigen::Vector2d(1.0, 0.0));
   return dobc::make_loop(dobc::make_dobc(obs, dobc::StateFeedback<1, 2>(Kx), Kd));
+#endif
 }
 
 /// Runs a constructed DOBC loop.

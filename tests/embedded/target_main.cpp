@@ -5,6 +5,7 @@
 // them), the number of heap calls during the loops (malloc is wrapped: -Wl,--wrap=malloc),
 // then constructs a loop with a bad omega_o: the installed error handler prints the message and
 // exits.
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 
@@ -23,6 +24,22 @@ void* __wrap_malloc(std::size_t n) {
 namespace {
 embedded_check::Run adrc_run, dobc_run;
 
+// Stack high-water mark: paint kWords words below the caller's stack pointer, run, then find the
+// deepest word that changed (bare metal, no interrupts: nothing else uses that stack).
+constexpr int kWords = 4096;
+constexpr std::uint32_t kPaint = 0xA5A5A5A5u;
+__attribute__((noinline)) std::uint32_t* paint_stack() {
+  std::uint32_t* top = nullptr;
+  __asm volatile("mov %0, sp" : "=r"(top));  // this frame's stack pointer
+  for (int i = 16; i < kWords; ++i) top[-i] = kPaint;
+  return top;
+}
+long stack_used(const std::uint32_t* top) {
+  int i = kWords - 1;
+  while (i > 16 && top[-i] == kPaint) --i;
+  return 4L * i;
+}
+
 void print_and_exit(const char* message) noexcept {
   std::printf("handler: %s\n", message);
   std::fflush(stdout);
@@ -31,17 +48,23 @@ void print_and_exit(const char* message) noexcept {
 }  // namespace
 
 int main() {
-  auto adrc = dobc::make_adrc_loop<2>(embedded_check::adrc_settings());
+  auto adrc = embedded_check::make_adrc();
   auto dobc_loop = embedded_check::make_dobc_loop();
   const long before = dobc_heap_calls;
+  const std::uint32_t* top = paint_stack();
   embedded_check::run_adrc(adrc, adrc_run);
+  const long adrc_stack = stack_used(top);
+  top = paint_stack();
   embedded_check::run_dobc(dobc_loop, dobc_run);
+  const long dobc_stack = stack_used(top);
   const long heap_calls = dobc_heap_calls - before;
   embedded_check::print_run("adrc", adrc_run);
   embedded_check::print_run("dobc", dobc_run);
   std::printf("heap calls during the loops: %ld\n", heap_calls);
   std::printf("sizeof: ADRC loop %u bytes, DOBC loop %u bytes\n",
               static_cast<unsigned>(sizeof adrc), static_cast<unsigned>(sizeof dobc_loop));
+  std::printf("stack of a run (update + plant step, below main's frame): ADRC %ld bytes, DOBC "
+              "%ld bytes\n", adrc_stack, dobc_stack);
   dobc::set_error_handler(print_and_exit);
   dobc::AdrcSettings bad = embedded_check::adrc_settings();
   bad.omega_o = -1.0;
