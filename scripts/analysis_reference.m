@@ -157,3 +157,36 @@ report('C10', -Kd10 * P10, Kd10, P10, 1e-2, pi / Ts);
 % ---- C11: the robust-stability number ||W T||inf of C8 with W = 0.5 (s + 1)/(0.05 s + 1) ----
 W = 0.5 * (s + 1) / (0.05 * s + 1);
 printf('C11 wt     %.15g\n', norm(W * feedback(minreal(-Kfd * Gn), 1), Inf, 1e-10));
+% ---- C12: loop-at-a-time (two inputs), the continuous LinearDo DOBC of a 2x2 plant ----------
+% x' = A x + u + d (B_u = B_d = I, full state measured), the DO (2.22) d_hat = z + Lg x,
+% z' = -Lg (z + Lg x) - Lg (A x + u), the baseline u = K x and u = K x - d_hat (K_d = -I):
+% substituting u, z' = -Lg (A + K) x, so the controller u = Kc x is two integrators.
+% Loop i is broken at input i with the other loop closed (positive feedback of the command
+% into the applied input: u = Kc y is the sign the controller computes): L_i = -H(i, i).
+A12 = [-1, 0.5; 0.3, -2]; Lg = diag([5, 8]); K12 = [-4, -1; -0.5, -3];
+Kc = ss(zeros(2), -Lg * (A12 + K12), -eye(2), K12 - Lg);
+P12 = ss(A12, eye(2), eye(2), zeros(2));
+G12 = Kc * P12;
+KS12 = feedback(Kc, P12, +1);  % (I - Kc P)^-1 Kc: noise on y to u
+PS12 = feedback(P12, Kc, +1);  % (I - P Kc)^-1 P: input disturbance to y
+for i = 1:2
+  j = 3 - i;
+  H = feedback(G12, 1, j, j, +1);
+  Li = -H(i, i);
+  [gm, pm, wgm, wpm] = margins_fz(Li, 1e-3, 1e4);
+  printf('C12 L%d fz   %.15g %.15g %.15g %.15g dm %.15g\n', i, gm, pm, wgm, wpm, pm * pi / 180 / wpm);
+  [gm2, pm2, wgm2, wpm2] = margin(Li);
+  printf('C12 L%d margin %.15g %.15g %.15g %.15g\n', i, gm2, pm2, wgm2, wpm2);
+  printf('C12 L%d norms %.15g %.15g %.15g %.15g\n', i, norm(feedback(ss(1), Li), Inf, 1e-10), norm(feedback(Li, 1), Inf, 1e-10), norm(KS12(i, i), Inf, 1e-10), norm(PS12(i, i), Inf, 1e-10));
+  [mag, pha] = bode(Li, [1, 10, 100]);
+  printf('C12 L%d bode  %.15g %.15g %.15g %.15g %.15g %.15g\n', i, 20 * log10(squeeze(mag)), squeeze(pha));
+end
+% ---- C13: the FD-DOB's smallest lambda (Chapter 2) against an unmodelled delay tau = 0.1 s -----
+% G_n of (2.10), Q = 1/(lambda s + 1), no baseline: T = Q, the weight W = 2.2 tau s/(tau s + 1)
+% covers e^{-tau s} - 1; ||W Q||inf = 2.2 tau/(lambda + tau) (at w = 1/sqrt(tau lambda)), so
+% the smallest lambda with ||W Q||inf < 1 is 1.2 tau. Printed: the bound's margin
+% min |W| - |e^{-j w tau} - 1| on a grid, and ||W Q||inf at lambda = 0.12 by norm().
+tau = 0.1; W13 = 2.2 * tau * s / (tau * s + 1);
+w = logspace(-3, 4, 20000);
+printf('C13 bound  %.15g\n', min(abs(squeeze(freqresp(W13, w))).' - abs(exp(-1i * w * tau) - 1)));
+printf('C13 wq     %.15g\n', norm(W13 / (0.12 * s + 1), Inf, 1e-10));

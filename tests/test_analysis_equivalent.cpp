@@ -9,6 +9,10 @@
 #include <dobc/analysis/equivalent_controller.hpp>
 #include <dobc/controllers/adrc.hpp>
 #include <dobc/controllers/setpoint_control.hpp>
+#include <dobc/design/compensation_gain.hpp>
+#include <dobc/design/geso.hpp>
+#include <dobc/lti/frequency_response.hpp>
+#include <complex>
 #include <random>
 #include <type_traits>
 
@@ -69,6 +73,74 @@ double continuous_mismatch(const C& c, const dobc::analysis::LinearController& k
     typename C::State dx = x;
     c.derivative(0.0, x, V1(y), ref<typename C::Reference>(r), u, dx);
     const Eigen::Vector2d w(y, r);
+    const Eigen::VectorXd ul = k.ss.C * Eigen::VectorXd(x) + k.ss.D * w;
+    const Eigen::VectorXd dl = k.ss.A * Eigen::VectorXd(x) + k.ss.B * w;
+    const double scale = 1.0 + std::abs(u(0)) + Eigen::VectorXd(dx).cwiseAbs().maxCoeff();
+    worst = std::max(worst, std::abs(u(0) - ul(0)) / scale);
+    worst = std::max(worst, (Eigen::VectorXd(dx) - dl).cwiseAbs().maxCoeff() / scale);
+  }
+  return worst;
+}
+
+// a reference of type R from a vector (a double takes its first entry)
+template <class R>
+R ref_of(const Eigen::VectorXd& r) {
+  if constexpr (std::is_arithmetic_v<R>)
+    return r(0);
+  else
+    return R(r);
+}
+
+// sampled_mismatch for any number of measured and reference channels (one input)
+template <class C>
+double sampled_mismatch_n(C c, const dobc::analysis::LinearController& k, int n, unsigned seed,
+                          double* umax_out = nullptr) {
+  std::mt19937 gen(seed);
+  std::uniform_real_distribution<double> dist(-1.0, 1.0);
+  const double Ts = k.Ts;
+  const Eigen::Index ny = k.ny, nr = k.nr;
+  using Meas = typename C::Measurement;
+  using Ref = typename C::Reference;
+  V1 u_prev = V1::Zero();
+  c.start(0.0, u_prev);
+  u_prev = c.update(0.0, 0.0, Meas(Eigen::VectorXd::Zero(ny)), ref_of<Ref>(Eigen::VectorXd::Zero(nr)),
+                    u_prev);
+  Eigen::VectorXd X = Eigen::VectorXd::Zero(k.ss.nx());
+  double worst = 0.0, umax = 0.0;
+  for (int i = 1; i <= n; ++i) {
+    Eigen::VectorXd w = Eigen::VectorXd::Zero(ny + nr);
+    if (i > 1)
+      for (Eigen::Index j = 0; j < w.size(); ++j) w(j) = dist(gen);
+    const V1 u = c.update(i * Ts, Ts, Meas(w.head(ny)), ref_of<Ref>(w.tail(nr)), u_prev);
+    const Eigen::VectorXd ul = k.ss.C * X + k.ss.D * w;
+    X = k.ss.A * X + k.ss.B * w;
+    worst = std::max(worst, std::abs(u(0) - ul(0)));
+    umax = std::max(umax, std::abs(u(0)));
+    u_prev = u;
+  }
+  if (umax_out) *umax_out = umax;
+  return worst / umax;
+}
+
+// continuous_mismatch for any number of measured and reference channels (one input)
+template <class C>
+double continuous_mismatch_n(const C& c, const dobc::analysis::LinearController& k,
+                             unsigned seed) {
+  std::mt19937 gen(seed);
+  std::uniform_real_distribution<double> dist(-1.0, 1.0);
+  using Meas = typename C::Measurement;
+  using Ref = typename C::Reference;
+  double worst = 0.0;
+  for (int trial = 0; trial < 20; ++trial) {
+    typename C::State x(k.ss.nx());
+    for (Eigen::Index i = 0; i < x.size(); ++i) x(i) = dist(gen);
+    Eigen::VectorXd w(k.ny + k.nr);
+    for (Eigen::Index j = 0; j < w.size(); ++j) w(j) = dist(gen);
+    const Meas y(w.head(k.ny));
+    const Ref r = ref_of<Ref>(w.tail(k.nr));
+    const V1 u = c.output(0.0, x, y, r);
+    typename C::State dx = x;
+    c.derivative(0.0, x, y, r, u, dx);
     const Eigen::VectorXd ul = k.ss.C * Eigen::VectorXd(x) + k.ss.D * w;
     const Eigen::VectorXd dl = k.ss.A * Eigen::VectorXd(x) + k.ss.B * w;
     const double scale = 1.0 + std::abs(u(0)) + Eigen::VectorXd(dx).cwiseAbs().maxCoeff();
@@ -202,6 +274,79 @@ int main() {
     const double ec = continuous_mismatch(cc, an::equivalent_controller(cc), 10u);
     std::printf("Chapter 1 LinearDo continuous: %.3g\n", ec);
     CHECK(ec < 1e-13);
+  }
+  // (8) the GeneralizedEso of Chapter 6 on a plant with a mismatched disturbance
+  // (A = [0 1; -2 -3], B_u = e_2, B_d = e_1, C = e_1^T; observer poles -8, -9, -10), with the
+  // estimated state feedback K_x = [-10 -5] and the compensation gain (6.15); sampled at
+  // 5 ms and continuous. Then the same observer with the PI of (1.4) (IntegralControl) on the
+  // measured output.
+  {
+    Eigen::Matrix2d A;
+    A << 0.0, 1.0, -2.0, -3.0;
+    const Eigen::Vector2d Bu(0.0, 1.0), Bd(1.0, 0.0);
+    const Eigen::RowVector2d C(1.0, 0.0);
+    const Eigen::RowVector2d Kx(-10.0, -5.0);
+    const Eigen::MatrixXd L = dobc::design::geso_gain(A, Bd, C, Eigen::Vector3d(-8.0, -9.0, -10.0));
+    const Eigen::MatrixXd Kd = dobc::design::compensation_gain(A, Bu, C, Kx, Bd);
+    using G = dobc::GeneralizedEso<2, 1, 1, 1>;
+    const G gs(A, Bu, Bd, C, L, 0.005);
+    const auto c = dobc::make_dobc_estimated(gs, dobc::StateFeedback<1, 2>(Kx), Kd);
+    const an::LinearController k = an::equivalent_controller(c);
+    CHECK(k.Ts == 0.005 && k.ny == 1 && k.nr == 2);
+    CHECK(k.ss.nx() == 3 + 1 + 1 + 1);  // z (3), y_{k-1}, u_{k-1}, d_hat_{k-1}
+    double umax = 0.0;
+    const double e = sampled_mismatch_n(c, k, 3000, 11u, &umax);
+    std::printf("GeneralizedEso + estimated state feedback, sampled: %.3g (max |u| = %.3g)\n", e,
+                umax);
+    CHECK(e < 1e-11);
+    CHECK(umax > 1.0);
+    const G gc(A, Bu, Bd, C, L, 0.0);
+    const auto cc = dobc::make_dobc_estimated(gc, dobc::StateFeedback<1, 2>(Kx), Kd);
+    const an::LinearController kc = an::equivalent_controller(cc);
+    CHECK(kc.Ts == 0.0);
+    const double ec = continuous_mismatch_n(cc, kc, 12u);
+    std::printf("GeneralizedEso + estimated state feedback, continuous: %.3g\n", ec);
+    CHECK(ec < 1e-13);
+    // with the PI of (1.4) on the measured output (k0 = 20, k1 = 8, a = 2, anti-windup 0.5)
+    const auto cp = dobc::make_dobc(gs, dobc::IntegralControl(20.0, 8.0, 2.0, 0.5), Kd);
+    const an::LinearController kp = an::equivalent_controller(cp);
+    CHECK(kp.ss.nx() == 3 + 1 + 3 + 1 + 1);  // z, y_{k-1}, [eta; e; u_b]_{k-1}, u_{k-1}, d_hat
+    const double ep = sampled_mismatch_n(cp, kp, 3000, 13u);
+    std::printf("GeneralizedEso + IntegralControl, sampled: %.3g\n", ep);
+    CHECK(ep < 1e-11);
+    const auto cpc = dobc::make_dobc(gc, dobc::IntegralControl(20.0, 8.0, 2.0, 0.5), Kd);
+    const double epc = continuous_mismatch_n(cpc, an::equivalent_controller(cpc), 14u);
+    std::printf("GeneralizedEso + IntegralControl, continuous: %.3g\n", epc);
+    CHECK(epc < 1e-13);
+  }
+  // (9) Chapter 1: integral control (1.4) as the baseline of the linear DO (a = 0.7, l = 10,
+  // k0 = 9, k1 = 6), sampled at 10 ms and continuous; a composition without the observer's
+  // compensation is the PI alone, K(z) = k1 + k0 T/2 (z + 1)/(z - 1) from e to u: checked at
+  // z = -1 and z = j (no pole there)
+  {
+    dobc::LinearDo<1, 1, 1> obs(V1(-0.7), V1(1.0), V1(1.0), V1(10.0), 0.01);
+    obs.initialize(V1::Zero());
+    const auto c = dobc::make_dobc(obs, dobc::IntegralControl(9.0, 6.0, 0.7), -1.0);
+    const an::LinearController k = an::equivalent_controller(c);
+    const double e = sampled_mismatch_n(c, k, 3000, 15u);
+    std::printf("Chapter 1 LinearDo + IntegralControl sampled: %.3g\n", e);
+    CHECK(e < 1e-11);
+    dobc::LinearDo<1, 1, 1> oc(V1(-0.7), V1(1.0), V1(1.0), V1(10.0), 0.0);
+    const auto cc = dobc::make_dobc(oc, dobc::IntegralControl(9.0, 6.0, 0.7), -1.0);
+    const double ec = continuous_mismatch_n(cc, an::equivalent_controller(cc), 16u);
+    std::printf("Chapter 1 LinearDo + IntegralControl continuous: %.3g\n", ec);
+    CHECK(ec < 1e-13);
+    // the PI's own transfer function: Kd = 0 removes the observer from u
+    const auto c0 = dobc::make_dobc(obs, dobc::IntegralControl(9.0, 6.0, 0.7), 0.0);
+    const an::LinearController k0 = an::equivalent_controller(c0);
+    const dobc::lti::StateSpaceXd kf = k0.feedback();  // y -> u: -(k1 + k0 T/2 (z+1)/(z-1))
+    for (const std::complex<double> z : {std::complex<double>(-1.0, 0.0), std::complex<double>(0.0, 1.0)}) {
+      const std::complex<double> want = -(6.0 + 9.0 * 0.005 * (z + 1.0) / (z - 1.0));
+      const std::complex<double> got = dobc::lti::evaluate(kf, z)(0, 0);
+      std::printf("PI at z = (%g, %g): %.15g%+.15gj (want %.15g%+.15gj)\n", z.real(), z.imag(),
+                  got.real(), got.imag(), want.real(), want.imag());
+      CHECK(std::abs(got - want) < 1e-12);
+    }
   }
   // (6) refused: a law that is not linear
   {

@@ -16,6 +16,8 @@
 #include <dobc/analysis/loop_analysis.hpp>
 #include <dobc/controllers/adrc.hpp>
 #include <dobc/plants/linear_plant.hpp>
+#include <dobc/sim/runner.hpp>
+#include <dobc/sim/signals.hpp>
 #include <initializer_list>
 #include <limits>
 #include <vector>
@@ -52,11 +54,13 @@ void compare(const an::SisoLoop& loop, const Ref& r) {
   // Octave's norm(sys, Inf) (SLICOT AB13DD) against the refined grid search
   CHECK_REL(m.s_peak, r.s, 1e-6);
   CHECK_REL(m.modulus_margin, 1.0 / r.s, 1e-6);
-  if (r.t > 0) CHECK_REL(loop.hinf([&](double w) { return std::abs(loop.T(w)); }).value, r.t, 1e-6);
-  if (r.ks > 0)
-    CHECK_REL(loop.hinf([&](double w) { return std::abs(loop.KS(w)); }).value, r.ks, 1e-6);
-  if (r.ps > 0)
-    CHECK_REL(loop.hinf([&](double w) { return std::abs(loop.PS(w)); }).value, r.ps, 1e-6);
+  // peak() includes the limit w -> infinity of a continuous loop (C12: |S| -> 1 and
+  // |K S| -> |D_K| from below); hinf() with a callable searches the analysis range only
+  if (r.t > 0) CHECK_REL(loop.peak('T').value, r.t, 1e-6);
+  if (r.ks > 0) CHECK_REL(loop.peak('K').value, r.ks, 1e-6);
+  if (r.ps > 0) CHECK_REL(loop.peak('P').value, r.ps, 1e-6);
+  if (r.t > 0 && loop.sample_time() > 0.0)  // the callable form, where the range is all
+    CHECK_REL(loop.hinf([&](double w) { return std::abs(loop.T(w)); }).value, r.t, 1e-6);
 }
 
 // Octave's bode(L, [1, 10, 100]): magnitudes (dB) then phases (deg, unwrapped by Octave: the
@@ -355,8 +359,148 @@ int main() {
     CHECK_REL(w_sim, m.gain_margin_w, 0.01);
   }
 
-  // named errors: an unstable closed loop has no margins; a MIMO plant; a sampled loop
-  // with feed-through
+  // the delay margin, in the time domain: C1 with its computed delay margin (28.75 ms: 28
+  // samples and a fraction) added as an input delay. The exact sampled loop (the delayed ZOH
+  // plant) then has its pole pair on the unit circle at e^{+-j w_c Ts} to within what the
+  // fractional part costs (a fractional delay of a held input is not a pure phase shift of the
+  // sampled loop: stated and bounded here), and the real ADRC loop (dobc::make_adrc_loop) in
+  // the runner's sampled loop — the plant integrated between the samples by RK4 and the delay
+  // applied exactly to the held input — oscillates at the crossover w_c with constant
+  // amplitude; 0.9 and 1.1 times the delay margin decay and grow.
+  {
+    const an::Margins m = an::SisoLoop(P2, 0.0, k1).margins();
+    const double dm = m.delay_margin, wc = m.delay_margin_w, Ts = 1e-3;
+    const an::SisoLoop ld(P2, dm, k1);
+    const Eigen::VectorXcd p = ld.closed_loop_poles();
+    double rmax = 0.0, ang = 0.0;
+    for (Eigen::Index i = 0; i < p.size(); ++i)
+      if (std::abs(p(i)) > rmax) {
+        rmax = std::abs(p(i));
+        ang = std::abs(std::arg(p(i)));
+      }
+    std::printf("dm %.10g s added: max |pole| - 1 = %.3g at angle/Ts = %.10g (w_c %.10g)\n", dm,
+                rmax - 1.0, ang / Ts, wc);
+    CHECK(std::abs(rmax - 1.0) < 1e-6);
+    CHECK_REL(ang / Ts, wc, 1e-4);
+    // the whole-sample part of a delay is exact: 28 samples added (below the margin) keep the
+    // loop stable, 29 (above it) destabilise it
+    CHECK(an::SisoLoop(P2, 28e-3, k1).closed_loop_stable());
+    CHECK(!an::SisoLoop(P2, 29e-3, k1).closed_loop_stable());
+    // simulation: amplitude over [8, 12] s and [16, 20] s, frequency from the zero crossings
+    auto run = [&](double theta, double& ratio, double& w_sim) {
+      namespace sg = dobc::signals;
+      auto sim = dobc::sim::simulate(dint, dobc::make_adrc_loop<2>(adrc(0.5, 10, 40, Ts)),
+                                     sg::constant(0.0), sg::constant(0.0));
+      sim.input_delay(theta);
+      std::vector<double> y;
+      y.reserve(20001);
+      sim.run_sampled(0.0, 20.0, Ts, 4, Eigen::Vector2d(0.01, 0.0),
+                      [&](const auto& smp) { y.push_back(smp.x(0)); });
+      auto amp = [&](std::size_t a, std::size_t b) {
+        double v = 0.0;
+        for (std::size_t i = a; i < b && i < y.size(); ++i) v = std::max(v, std::abs(y[i]));
+        return v;
+      };
+      ratio = amp(16000, 20000) / amp(8000, 12000);
+      long first = -1, last = -1, count = 0;
+      for (std::size_t i = 8001; i < y.size(); ++i)
+        if ((y[i - 1] < 0.0) != (y[i] < 0.0)) {
+          if (first < 0) first = static_cast<long>(i);
+          last = static_cast<long>(i);
+          ++count;
+        }
+      w_sim = 3.14159265358979323846 * static_cast<double>(count - 1) /
+              (static_cast<double>(last - first) * Ts);
+      return amp(8000, 12000);
+    };
+    double ratio = 0.0, w_sim = 0.0, r_lo = 0.0, r_hi = 0.0, w_dummy = 0.0;
+    const double a1 = run(dm, ratio, w_sim);
+    run(0.9 * dm, r_lo, w_dummy);
+    run(1.1 * dm, r_hi, w_dummy);
+    std::printf("simulated with dm: amplitude %.6g, ratio over 8 s %.6f, w = %.6g rad/s (w_c "
+                "%.6g); 0.9 dm ratio %.4g, 1.1 dm ratio %.4g\n",
+                a1, ratio, w_sim, wc, r_lo, r_hi);
+    CHECK(a1 > 1e-4);
+    CHECK_NEAR(ratio, 1.0, 0.02);
+    CHECK_REL(w_sim, wc, 0.01);
+    CHECK(r_lo < 0.5);
+    CHECK(r_hi > 2.0);
+  }
+
+  // C12, loop-at-a-time (two inputs): the continuous LinearDo DOBC of the 2x2 plant
+  // x' = A x + u + d (A = [-1 0.5; 0.3 -2], full state measured), DO gain diag(5, 8), the
+  // baseline u = K x (K = [-4 -1; -0.5 -3]), K_d = -I; each loop broken at its input with the
+  // other closed, against Octave (feedback() closing the other channel; margin() works here)
+  {
+    Eigen::Matrix2d A2, K2;
+    A2 << -1.0, 0.5, 0.3, -2.0;
+    K2 << -4.0, -1.0, -0.5, -3.0;
+    const Eigen::Matrix2d I2 = Eigen::Matrix2d::Identity();
+    const Eigen::Matrix2d Lg = Eigen::Vector2d(5.0, 8.0).asDiagonal();
+    const dobc::lti::StateSpaceXd P22(A2, I2, I2, Eigen::Matrix2d::Zero());
+    auto make = [&](double Ts) {
+      return dobc::make_dobc(dobc::LinearDo<2, 2, 2>(A2, I2, I2, Lg, Ts),
+                             dobc::StateFeedback<2, 2>(K2), Eigen::Matrix2d(-I2));
+    };
+    const an::LinearController k22 = an::equivalent_controller(make(0.0));
+    CHECK(k22.ny == 2 && k22.ss.ny() == 2);
+    const Ref c12a{"C12 L1", kInf, 79.679108274594, 0, 9.33472867423042, 0.148977311818801,
+                   1.0, 1.08037456727544, 9.0, 0.1};
+    const Ref c12b{"C12 L2", kInf, 82.3706826811361, 0, 11.3749047387813, 0.126386959092488,
+                   1.0, 1.03981827648539, 11.0, 0.0768957326491981};
+    const an::SisoLoop l1(P22, 0.0, k22, 0, 0), l2(P22, 0.0, k22, 1, 1);
+    compare(l1, c12a);
+    check_bode(l1, "C12 L1",
+               {25.3764838960983, -0.637076217980339, -20.9122491409852, -114.508116627202,
+                -99.6863588848874, -91.005469234541});
+    compare(l2, c12b);
+    CHECK(std::isinf(l1.margins().s_peak_w));  // the supremum of |S| is the limit w -> inf
+    check_bode(l2, "C12 L2",
+               {25.244071393469, 1.19750922602438, -19.1681212018882, -100.693834490507,
+                -98.5260445325088, -90.9237578881863});
+    // a decoupled plant with diagonal gains: loop-at-a-time is the SISO loop of the channel
+    const Eigen::Matrix2d Ad = Eigen::Vector2d(-1.0, -2.0).asDiagonal(),
+                          Kdg = Eigen::Vector2d(-4.0, -3.0).asDiagonal();
+    const dobc::lti::StateSpaceXd Pdg(Ad, I2, I2, Eigen::Matrix2d::Zero());
+    const auto cdg = dobc::make_dobc(dobc::LinearDo<2, 2, 2>(Ad, I2, I2, Lg, 0.0),
+                                     dobc::StateFeedback<2, 2>(Kdg), Eigen::Matrix2d(-I2));
+    const an::SisoLoop ldg(Pdg, 0.0, an::equivalent_controller(cdg), 1, 1);
+    const auto c1d = dobc::make_dobc(dobc::LinearDo<1, 1, 1>(V1(-2.0), V1(1.0), V1(1.0), V1(8.0), 0.0),
+                                     dobc::StateFeedback<1, 1>(V1(-3.0)), -1.0);
+    const an::SisoLoop l1d(tf_ss({1.0}, {1.0, 2.0}), 0.0, an::equivalent_controller(c1d));
+    double worst = 0.0;
+    for (double w : {0.1, 1.0, 10.0, 100.0})
+      worst = std::max(worst, std::abs(ldg.L(w) - l1d.L(w)) / std::abs(l1d.L(w)));
+    std::printf("decoupled 2x2, loop 2 against the SISO loop: %.3g\n", worst);
+    CHECK(worst < 1e-12);
+    // sampled at 10 ms with 2 samples of input delay on both inputs: loop i's gain margin
+    // (the controller's output i times gm) puts a closed-loop pole on the unit circle at the
+    // angle w_gm Ts, the other loop closed
+    const an::LinearController ks = an::equivalent_controller(make(0.01));
+    CHECK(ks.Ts == 0.01);
+    for (Eigen::Index i = 0; i < 2; ++i) {
+      const an::SisoLoop li(P22, 0.02, ks, i, i);
+      const an::Margins m = li.margins();
+      const Eigen::VectorXcd p = li.closed_loop_poles(m.gain_margin);
+      double rmax = 0.0, ang = 0.0;
+      for (Eigen::Index j = 0; j < p.size(); ++j)
+        if (std::abs(p(j)) > rmax) {
+          rmax = std::abs(p(j));
+          ang = std::abs(std::arg(p(j)));
+        }
+      std::printf("C12 sampled, loop %d: GM %.10g at %.10g rad/s, PM %.6g; max |pole| at gm "
+                  "%.15g, angle/Ts %.10g\n",
+                  static_cast<int>(i) + 1, m.gain_margin, m.gain_margin_w, m.phase_margin_deg,
+                  rmax, ang / 0.01);
+      CHECK(std::isfinite(m.gain_margin) && m.gain_margin > 1.0);
+      CHECK_NEAR(rmax, 1.0, 1e-9);
+      CHECK_REL(ang / 0.01, m.gain_margin_w, 1e-7);
+      CHECK(li.closed_loop_stable());
+    }
+  }
+
+  // named errors: an unstable closed loop has no margins; a 2-input plant with a
+  // single-output controller; a sampled loop with feed-through
   {
     dobc::lti::StateSpaceXd Pneg = P2;
     Pneg.B *= -1.0;

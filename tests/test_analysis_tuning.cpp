@@ -6,7 +6,9 @@
 //  - the largest omega_o keeps exactly the required phase margin, and every swept omega_o below
 //    it keeps it;
 //  - the forward-Euler ESO bound omega_o Ts < 2: the error matrix has the characteristic
-//    polynomial (z - (1 - omega_o Ts))^3 and the ESO is refused, naming "Ts", beyond it.
+//    polynomial (z - (1 - omega_o Ts))^3 and the ESO is refused, naming "Ts", beyond it;
+//  - the FD-DOB's Q-filter: the smallest lambda with Chapter 2's ||W T||inf < 1 against an
+//    unmodelled delay equals the closed form 1.2 tau (Octave: norm(W Q, Inf) = 1 there).
 #include <cmath>
 #include <complex>
 #include <cstdio>
@@ -48,7 +50,11 @@ int main() {
     s.omega_o = wo;
     s.Ts = 1e-3;
     auto c = dobc::make_adrc<2>(s);
-    const an::SisoLoop loop(an::detail::tuning_plant(q), 0.0, an::equivalent_controller(c));
+    Eigen::Matrix2d A2;  // the question's plant: the chain b0/s^2
+    A2 << 0.0, 1.0, 0.0, 0.0;
+    const dobc::lti::StateSpaceXd chain(A2, Eigen::Vector2d(0.0, 0.5), Eigen::RowVector2d(1.0, 0.0),
+                                        V1(0.0));
+    const an::SisoLoop loop(chain, 0.0, an::equivalent_controller(c));
     const dobc::lti::StateSpaceXd& pd = loop.plant();
     c.start(0.0, V1::Zero());
     V1 u = c.update(0.0, 0.0, V1::Zero(), 0.0, V1::Zero());
@@ -122,6 +128,60 @@ int main() {
     std::printf("Euler ESO: omega_o,max = %.8g (PM %.8g)\n", re.omega_o_max,
                 re.at_max.phase_margin_deg);
     CHECK(std::isfinite(re.omega_o_max));
+  }
+  // the FD-DOB's Q-filter (Chapter 2, (2.10)-(2.11)): G_n = (s + 1)/((s + 0.5)(s + 2)),
+  // Q = 1/(lambda s + 1), no baseline, against an unmodelled input delay tau = 0.1 s covered by
+  // the weight W = 2.2 tau s/(tau s + 1) (|W| >= |e^{-j w tau} - 1| at every w: checked, and
+  // printed by scripts/analysis_reference.m, C13: the smallest gap 1.2e-4). At G_p = G_n the
+  // loop's T is Q, and ||W Q||inf = 2.2 tau/(lambda + tau) (at w = 1/sqrt(tau lambda)), so the
+  // smallest lambda with ||W T||inf < 1 is exactly 1.2 tau = 0.12 (Octave, C13: norm(W Q) = 1
+  // there). The loop with the true delayed plant is then stable (small gain is sufficient),
+  // and its own stability limit (the delay in the loop, no weight) lies below 0.12: stated.
+  {
+    const double tau = 0.1;
+    an::FdobTuning f;
+    f.gn = dobc::lti::TransferFunction(Eigen::Vector2d(1.0, 1.0), Eigen::Vector3d(1.0, 2.5, 1.0));
+    f.check_weight = true;
+    f.W = dobc::lti::TransferFunction(Eigen::Vector2d(2.2 * tau, 0.0), Eigen::Vector2d(tau, 1.0));
+    double gap = 1e9;
+    for (int i = 0; i <= 7000; ++i) {
+      const double w = std::pow(10.0, -3.0 + i * 1e-3);
+      gap = std::min(gap, std::abs(f.W.evaluate({0.0, w})) -
+                              std::abs(std::polar(1.0, -w * tau) - 1.0));
+    }
+    std::printf("FD-DOB: min |W| - |e^{-jw tau} - 1| = %.6g\n", gap);
+    CHECK(gap > 0.0);
+    CHECK_REL(gap, 0.000119999998941667, 1e-3);  // Octave C13 (its grid: 20000 points)
+    // ||W T||inf on the curve against the closed form
+    for (double lambda : {0.02, 0.2, 2.0}) {  // the book's three values (Figure 2.2)
+      const an::LambdaPoint p = an::fdob_tuning_point(f, lambda);
+      std::printf("lambda %g: ||W T||inf = %.12g (closed form %.12g), PM %.6g, ||KS|| %.6g\n",
+                  lambda, p.wt, 2.2 * tau / (lambda + tau), p.phase_margin_deg, p.noise_peak);
+      CHECK(p.stable);
+      CHECK_REL(p.wt, 2.2 * tau / (lambda + tau), 1e-9);
+    }
+    const an::LambdaResult r = an::fdob_min_lambda(f, 1e-3, 10.0, 40);
+    std::printf("FD-DOB: lambda_min = %.12g (1.2 tau = %.12g), ||W T||inf there %.12g\n",
+                r.lambda_min, 1.2 * tau, r.at_min.wt);
+    CHECK_REL(r.lambda_min, 1.2 * tau, 1e-8);
+    CHECK(r.at_min.wt < 1.0);
+    CHECK(r.curve.size() == 40);
+    // the true plant G_n e^{-tau s} in the loop: stable at lambda_min (the theorem), and the
+    // loop's own limit without the weight is a smaller lambda (small gain is conservative)
+    an::FdobTuning t = f;
+    t.check_weight = false;
+    t.input_delay = tau;
+    const an::LambdaPoint at = an::fdob_tuning_point(t, r.lambda_min);
+    std::printf("true delayed loop at lambda_min: stable %d, PM %.6g deg, GM %.6g\n", at.stable,
+                at.phase_margin_deg, at.gain_margin);
+    CHECK(at.stable);
+    const an::LambdaResult rt = an::fdob_min_lambda(t, 1e-3, 10.0, 40);
+    std::printf("true delayed loop: stable down to lambda = %.8g\n", rt.lambda_min);
+    CHECK(rt.lambda_min < r.lambda_min);
+    // the boundary is a real stability boundary: just below it the delayed loop is unstable
+    CHECK(!an::fdob_tuning_point(t, rt.lambda_min * (1.0 - 1e-6)).stable);
+    CHECK_THROWS_NAMING(an::fdob_tuning_point(f, 0.0), "lambda");
+    CHECK_THROWS_NAMING(an::fdob_min_lambda(f, 1.0, 0.5, 10), "l_hi");
   }
   CHECK_THROWS_NAMING(an::adrc_tuning_point(
                           [&] {

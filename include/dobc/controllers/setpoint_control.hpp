@@ -231,6 +231,14 @@ class IntegralControl {
   double integral() const { return eta_(0); }
   /// @return the command of the newest accepted update(); never throws
   const Input& command() const noexcept { return u_; }
+  /// @return the integral gain k0; never throws
+  double k0() const noexcept { return k0_; }
+  /// @return the proportional gain k1; never throws
+  double k1() const noexcept { return k1_; }
+  /// @return the plant parameter a (the reference feedforward a r); never throws
+  double a() const noexcept { return a_; }
+  /// @return the back-calculation anti-windup gain k_t; never throws
+  double kt() const noexcept { return kt_; }
 
  private:
   double law(double eta, double e, double r) const noexcept {
