@@ -1,15 +1,18 @@
 // Loop analysis of the book's linear DOBC loops (issue 30, docs/analysis.md): Bode magnitude
 // of L, S and T with the phase of L, the margins in the titles and in summary.txt, for the
 // loops of Chapter 1 (linear DO + high-gain law), Chapter 2 (the ESO law (2.31), sampled) and
-// Chapter 12 (MAGLEV DOBC (12.20), loop broken at the voltage input), and the observer-bandwidth
-// trade-off curves of the README's ADRC loop. Not a chapter of the book: the name fits the
+// Chapter 12 (MAGLEV DOBC (12.20), loop broken at the voltage input), Chapter 13 (the PMSM's
+// q-axis current ESO loop and speed ESO loop, each with the other ideal), and the
+// observer-bandwidth trade-off curves of the README's ADRC loop. Not a chapter of the book: the name fits the
 // examples' glob (ch*.cpp). Usage: ch_loop_analysis [--out DIR]
 #include <cmath>
 #include <cstdio>
 #include <string>
 
 #include "dobc/analysis/analysis.hpp"
+#include "dobc/controllers/pmsm.hpp"
 #include "dobc/controllers/setpoint_control.hpp"
+#include "dobc/plants/pmsm.hpp"
 #include "dobc/sim/cli.hpp"
 #include "dobc/sim/log.hpp"
 #include "scenarios/ch12.hpp"
@@ -62,7 +65,8 @@ int main(int argc, char** argv) try {
   sum.add("labels",
           "loops as in the chapters' examples (Ch1: a 0.7, k 6, l 10 PROPOSED; Ch2: "
           "w_o 10, law -4 z1 - 4 z2, b 1, Ts 10 ms, on the nominal chain b/s^2; Ch12: "
-          "Kx, Kd VERIFIED, L = 40 I3); tuning: b0 0.5, w_c 10, Ts 1 ms, 2 samples delay");
+          "Kx, Kd VERIFIED, L = 40 I3; Ch13: k, p, k_q, p_q FOUND, motor and rates PROPOSED); "
+          "tuning: b0 0.5, w_c 10, Ts 1 ms, 2 samples delay");
   // Chapter 1: x' = -a x + u + d, linear DO (2.22) l = 10, u = k (r - y) + a r - d_hat, k = 6
   {
     dobc::LinearDo<1, 1, 1> obs(V1(-0.7), V1(1.0), V1(1.0), V1(10.0), 0.0);
@@ -96,6 +100,39 @@ int main(int argc, char** argv) try {
     const an::SisoLoop l(P, 0.0, an::equivalent_controller(c), 0, 2);
     bode_figure(l, -1, 4, 400, dir + "/fig_12_loop", "Chapter 12 MAGLEV DOBC loop at the input",
                 sum, "ch12");
+  }
+  // Chapter 13: the PMSM's two ESO loops on their linear models (the cascade itself has no
+  // linear model: each loop is analysed with the other ideal). The q-axis current loop of the
+  // current ESOC, (13.11)-(13.12): ESO p_q = 870, b0 = 1/L, u_q = k_q (iq* - iq) - L f_hat,
+  // k_q = 25, Ts = 50 us, on L diq/dt = u_q - Rs iq (the back-EMF and the coupling are the
+  // lumped disturbance); the speed loop (13.8)-(13.9): ESO p = 330, b0 = b = 1.5 np psi_f / J,
+  // iq* = k (w* - w) - f_hat / b, k = 1.2, at 10 kHz, on J dw/dt = 1.5 np psi_f iq - B w with
+  // iq = iq* (an ideal current loop; the current limit not active)
+  {
+    const dobc::plants::Pmsm motor;
+    const dobc::plants::PmsmParams& pm = motor.params();
+    const dobc::PmsmEsocGains g;
+    using Prop = dobc::ProportionalControl;
+    {
+      auto eso = dobc::LinearEso<1>::bandwidth(g.pq, 1.0 / pm.L, g.Ts);
+      const dobc::EsoProportional c(std::move(eso), Prop(dobc::ProportionalLaw{g.kq}), -pm.L);
+      const dobc::lti::StateSpaceXd P(V1(-pm.Rs / pm.L), V1(1.0 / pm.L), V1(1.0), V1(0.0));
+      const an::SisoLoop l(P, 0.0, an::equivalent_controller(c));
+      bode_figure(l, 0, std::log10(3.14159265358979 / g.Ts), 400, dir + "/fig_13_current_loop",
+                  "Chapter 13 q-axis current ESOC loop (p_q 870, k_q 25, 20 kHz)", sum,
+                  "ch13_current");
+    }
+    {
+      const double Ts_w = g.Ts * g.speed_divider;
+      auto eso = dobc::LinearEso<1>::bandwidth(g.p, motor.b(), Ts_w);
+      const dobc::EsoProportional c(std::move(eso), Prop(dobc::ProportionalLaw{g.k}),
+                                    -1.0 / motor.b());
+      const dobc::lti::StateSpaceXd P(V1(-pm.B / pm.J), V1(motor.b()), V1(1.0), V1(0.0));
+      const an::SisoLoop l(P, 0.0, an::equivalent_controller(c));
+      bode_figure(l, -1, std::log10(3.14159265358979 / Ts_w), 400, dir + "/fig_13_speed_loop",
+                  "Chapter 13 speed ESOC loop (p 330, k 1.2, 10 kHz, ideal current loop)", sum,
+                  "ch13_speed");
+    }
   }
   // trade-off curves of the README ADRC loop against w_o
   {
@@ -133,7 +170,8 @@ int main(int argc, char** argv) try {
   }
   sum.write(dir + "/summary.txt");
   std::printf(
-      "ch_loop_analysis: wrote fig_1_loop, fig_2_eso_loop, fig_12_loop, fig_tuning and summary.txt "
+      "ch_loop_analysis: wrote fig_1_loop, fig_2_eso_loop, fig_12_loop, fig_13_current_loop, "
+      "fig_13_speed_loop, fig_tuning and summary.txt "
       "to %s\n",
       dir.c_str());
   return 0;
