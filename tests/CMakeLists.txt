@@ -135,7 +135,7 @@ find_program(DOBC_QEMU_ARM qemu-system-arm)
 if(DOBC_ARM_GXX AND DOBC_QEMU_ARM)
   get_target_property(DOBC_EIGEN_DIRS Eigen3::Eigen INTERFACE_INCLUDE_DIRECTORIES)
   list(GET DOBC_EIGEN_DIRS 0 DOBC_EIGEN_DIR)
-  foreach(variant_tol IN ITEMS "double;1e-9")
+  foreach(variant_tol IN ITEMS "double;1e-9" "float;1e-3")
     list(GET variant_tol 0 variant)
     list(GET variant_tol 1 tol)
     add_test(NAME embedded_qemu_${variant}
