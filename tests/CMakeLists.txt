@@ -135,17 +135,22 @@ find_program(DOBC_QEMU_ARM qemu-system-arm)
 if(DOBC_ARM_GXX AND DOBC_QEMU_ARM)
   get_target_property(DOBC_EIGEN_DIRS Eigen3::Eigen INTERFACE_INCLUDE_DIRECTORIES)
   list(GET DOBC_EIGEN_DIRS 0 DOBC_EIGEN_DIR)
-  foreach(variant_tol IN ITEMS "double;1e-9" "float;1e-3")
+  foreach(variant_tol IN ITEMS "double;1e-9" "float;1e-3" "headers;0")
     list(GET variant_tol 0 variant)
     list(GET variant_tol 1 tol)
-    add_test(NAME embedded_qemu_${variant}
+    # "headers": every run-time header alone for the target (compile only, no QEMU run)
+    set(name embedded_qemu_${variant})
+    if(variant STREQUAL "headers")
+      set(name embedded_arm_headers)
+    endif()
+    add_test(NAME ${name}
       COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/embedded
         -DBINARY_DIR=${CMAKE_CURRENT_BINARY_DIR}/embedded_arm
         -DINCLUDE_DIR=${PROJECT_SOURCE_DIR}/include -DEIGEN_DIR=${DOBC_EIGEN_DIR}
         -DQEMU=${DOBC_QEMU_ARM} -DHOST_CHECK=$<TARGET_FILE:embedded_host_check>
         -DVARIANT=${variant} -DTOL=${tol} -P ${CMAKE_CURRENT_SOURCE_DIR}/embedded/run_qemu_check.cmake)
     # both variants build in one scratch tree: one after the other
-    set_tests_properties(embedded_qemu_${variant} PROPERTIES TIMEOUT 600 RESOURCE_LOCK dobc_embedded_arm)
+    set_tests_properties(${name} PROPERTIES TIMEOUT 600 RESOURCE_LOCK dobc_embedded_arm)
   endforeach()
   message(STATUS "dobc: Cortex-M4F check under QEMU: ${DOBC_ARM_GXX}, ${DOBC_QEMU_ARM}")
 else()

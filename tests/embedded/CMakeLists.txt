@@ -26,3 +26,24 @@ foreach(t IN ITEMS embedded_loops_double.elf embedded_loops_float.elf)
                       -Wl,--gc-sections -Wl,--wrap=malloc -Wl,-Map=${t}.map)
   set_target_properties(${t} PROPERTIES LINK_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/mps2_an386.ld)
 endforeach()
+
+# The compile-only check for the target: every run-time header (core, observers, controllers,
+# loop, the delay line) alone, with the flags above (ctest embedded_arm_headers; the host's is
+# dobc_headers_no_exceptions in tests/CMakeLists.txt). Built by name only.
+file(GLOB_RECURSE dobc_rt_headers CONFIGURE_DEPENDS RELATIVE ${DOBC_INCLUDE_DIR}
+     ${DOBC_INCLUDE_DIR}/dobc/*.hpp)
+set(dobc_rt_sources "")
+foreach(h IN LISTS dobc_rt_headers)
+  if(NOT h MATCHES "^dobc/(core|observers|controllers|loop)/" AND NOT h STREQUAL "dobc/lti/delay_line.hpp")
+    continue()
+  endif()
+  string(MAKE_C_IDENTIFIER ${h} id)
+  set(tu ${CMAKE_CURRENT_BINARY_DIR}/headers/${id}.cpp)
+  file(CONFIGURE OUTPUT ${tu} CONTENT "#include <${h}>\n")
+  list(APPEND dobc_rt_sources ${tu})
+endforeach()
+add_library(embedded_headers OBJECT EXCLUDE_FROM_ALL ${dobc_rt_sources})
+target_include_directories(embedded_headers PRIVATE ${DOBC_INCLUDE_DIR})
+target_include_directories(embedded_headers SYSTEM PRIVATE ${DOBC_EIGEN_INCLUDE_DIR})
+target_compile_definitions(embedded_headers PRIVATE NDEBUG)
+target_compile_options(embedded_headers PRIVATE -O0 -Wall -Wextra -Wpedantic -Wno-psabi)
