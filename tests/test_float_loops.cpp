@@ -224,7 +224,7 @@ long allocations(L loop, double Ts, int n, YF yof) {
 
 // The stated tolerances (docs/precision.md): relative max error of the float observer's d_hat
 // against the double one (the replay: the same float-rounded inputs), about 3x the measured.
-constexpr double kTolCh1 = 1e-4;
+constexpr double kTolCh1 = 4e-6;
 constexpr double kTolCh2 = 1.5e-5;
 constexpr double kTolCh13 = 3e-6;
 constexpr double kTolAdrc = 3e-5;
@@ -246,8 +246,8 @@ int main() {
     CHECK(d.ok && f.ok);
     const Errors e = compare(f, d);
     print("Chapter 1 (LinearDo, Ts = 1 ms)", e);
-    CHECK_LT(e.y, 1e-5);
-    CHECK_LT(e.u, 1e-5);
+    CHECK_LT(e.y, 1e-6);
+    CHECK_LT(e.u, 1e-6);
     CHECK_LT(e.dh, kTolCh1);
     // replays
     auto od = ch1_loop<double>(c).controller().observer();
@@ -257,6 +257,7 @@ int main() {
     const double e_naive = rel_diff(replay_naive_do(od, d), rd);
     std::printf("Chapter 1 replay: d_hat error, increment form %.3g, direct form %.3g\n", e_lib, e_naive);
     CHECK_LT(e_lib, kTolCh1);
+    CHECK_LT(kTolCh1, e_naive);  // the naive float form (z = d_hat - L x recursed) fails it
   }
   {  // Chapter 2, Fig. 2.9
     const Ch2 c;

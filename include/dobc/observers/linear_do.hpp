@@ -49,10 +49,12 @@ namespace dobc {
 /// @tparam Nx plant states (all measured), @tparam Nu inputs, @tparam Nd disturbances.
 /// @tparam Scalar_ the scalar of the run-time path (double by default, or float): z, the
 ///         signals and the sampled matrices. The design (A, Bu, Bd, L, the discretisation) is
-///         always double; a float observer stores the sampled matrices cast once, with
-///         Φ - I (computed in double) in place of Φ, and steps the increment form
-///         z_k = z_{k-1} + ((Φ - I) z_{k-1} + Γ_u u + Γ_x0 x_{k-1} + Λ_x x_k)
-///         (docs/precision.md); the double observer keeps the direct form, bit for bit.
+///         always double; a float observer stores the sampled matrices cast once and recurses
+///         on the estimate itself, in increments (z = d̂ - L x is large where L x is, and
+///         d̂ = z + L x cancels): d̂_k = d̂_{k-1} + ((Φ - I) d̂_{k-1} + Γ_u u + G x_{k-1}
+///         + H (x_k - x_{k-1})) with Φ - I, H = Λ_x + L and G = Γ_x0 + Λ_x + (I - Φ) L
+///         computed in double before the cast; z = d̂ - L x is computed for state() only
+///         (docs/precision.md). The double observer keeps the direct form, bit for bit.
 template <int Nx = Eigen::Dynamic, int Nu = Eigen::Dynamic, int Nd = Eigen::Dynamic,
           class Scalar_ = double>
 class LinearDo {
@@ -214,6 +216,7 @@ class LinearDo {
       return catch_up(m, dt, u, x);  // dt = m Ts after m - 1 rejected samples (below)
     }
     if constexpr (kRuntimeSized && direct_form) return step_runtime(dt, u, x);  // one packed pass (below)
+    if constexpr (!direct_form) return step_increment(1, dt, u, x);  // float (class comment)
     if (!validate::all_finite(u) || !validate::all_finite(x)) return StepStatus::rejected_nonfinite;
     if (!have_prev_) x_prev_ = x;  // first sample: x held (x_prev_ is unused until then)
     advance(tmp_, z_, u, x_prev_, x);
@@ -365,13 +368,16 @@ class LinearDo {
       Gam_u_ = h.Gamma_u;
       Gam_x0_ = h.Gamma_w_previous();
       Lam_x_ = h.Lambda_w;
-    } else {  // the increment form: Φ - I in double, then the cast
+    } else {  // the increment form: Φ - I, G and H in double, then the cast
       Eigen::MatrixXd D = h.Phi;
       D.diagonal().array() -= 1.0;
+      const Eigen::MatrixXd Ld = L_;
+      const Eigen::MatrixXd H = h.Lambda_w + Ld;
+      const Eigen::MatrixXd G = h.Gamma_w_previous() + h.Lambda_w - D * Ld;
       Phi_ = D.cast<Scalar>();
       Gam_u_ = h.Gamma_u.cast<Scalar>();
-      Gam_x0_ = h.Gamma_w_previous().cast<Scalar>();
-      Lam_x_ = h.Lambda_w.cast<Scalar>();
+      Gam_x0_ = G.cast<Scalar>();
+      Lam_x_ = H.cast<Scalar>();
     }
     if constexpr (kRuntimeSized && direct_form) {
       const Eigen::Index nd = F_.rows();
@@ -419,16 +425,34 @@ class LinearDo {
   /// + \Lambda_x x_k @f$ (meaningful once a Ts is configured).
   /// @return Γ_u; never throws
   const Eigen::Matrix<Scalar, Nd, Nu>& sampled_input_gain() const { return Gam_u_; }
-  /// @return Γ_x0, the weight of the previous measurement; never throws
-  const Eigen::Matrix<Scalar, Nd, Nx>& sampled_previous_gain() const { return Gam_x0_; }
-  /// @return Λ_x, the weight of the newest measurement; never throws
-  const Eigen::Matrix<Scalar, Nd, Nx>& sampled_measurement_gain() const { return Lam_x_; }
+  /// @return Γ_x0, the weight of the previous measurement (for a float observer a double
+  ///         copy, G - H + Φ L from its stored increment-form matrices); never throws
+  decltype(auto) sampled_previous_gain() const {
+    if constexpr (direct_form) {
+      return (Gam_x0_);
+    } else {
+      const MatrixF Phi = transition();
+      Eigen::Matrix<double, Nd, Nx> g = Gam_x0_.template cast<double>() - Lam_x_.template cast<double>();
+      g.noalias() += Phi * L_;
+      return g;
+    }
+  }
+  /// @return Λ_x, the weight of the newest measurement (for a float observer a double copy,
+  ///         H - L); never throws
+  decltype(auto) sampled_measurement_gain() const {
+    if constexpr (direct_form) {
+      return (Lam_x_);
+    } else {
+      Eigen::Matrix<double, Nd, Nx> l = Lam_x_.template cast<double>() - L_;
+      return l;
+    }
+  }
 
  private:
   static constexpr bool kRuntimeSized = Nx == Eigen::Dynamic || Nu == Eigen::Dynamic || Nd == Eigen::Dynamic;
 
   // One update of the fixed-size step: out = Phi z + Gam_u u + Gam_x0 xp + Lam_x x (out must
-  // not alias z).
+  // not alias z). The double observer's (float: step_increment).
   template <class DU, class DP, class DY>
   DOBC_ALWAYS_INLINE void advance(State& out, const State& z, const Eigen::MatrixBase<DU>& u,
                                   const Eigen::MatrixBase<DP>& xp,
@@ -437,7 +461,53 @@ class LinearDo {
     detail::matvec<true>(out, Gam_u_, u);
     detail::matvec<true>(out, Gam_x0_, xp);
     detail::matvec<true>(out, Lam_x_, x);
-    if constexpr (!direct_form) out += z;  // the increment form: Phi_ is Φ - I
+  }
+  // float: m updates of the increment form (class comment), the first from the held x to the
+  // newest, the others with x held at the newest (m calls of step(Ts, u, x)); candidates in
+  // etmp_ / tmp_ / zc_, committed only if every update and z = d̂ - L x are finite. Plain loops
+  // (fixed sizes unrolled; run-time sizes without allocation).
+  template <class DU, class DY>
+  StepStatus step_increment(long m, double dt, const Eigen::MatrixBase<DU>& u,
+                            const Eigen::MatrixBase<DY>& x) noexcept {
+    if (!validate::all_finite(u) || !validate::all_finite(x)) return StepStatus::rejected_nonfinite;
+    const Eigen::Index n = A_.rows(), nd = F_.rows(), nu = Gu_.cols();
+    // the estimate at the previous sample: est_ (= z + L x_prev), or z + L x with x held
+    for (Eigen::Index i = 0; i < nd; ++i) {
+      Scalar e = have_prev_ ? est_.coeff(i) : z_.coeff(i);
+      if (!have_prev_)
+        for (Eigen::Index j = 0; j < n; ++j) e += Ls_.coeff(i, j) * x.coeff(j);
+      etmp_.coeffRef(i) = e;
+    }
+    for (long k = 0; k < m; ++k) {
+      const bool moved = k == 0 && have_prev_;  // x_prev -> x on the first update only
+      for (Eigen::Index i = 0; i < nd; ++i) {
+        Scalar inc = 0;
+        for (Eigen::Index j = 0; j < nd; ++j) inc += Phi_.coeff(i, j) * etmp_.coeff(j);
+        for (Eigen::Index j = 0; j < nu; ++j) inc += Gam_u_.coeff(i, j) * u.coeff(j);
+        for (Eigen::Index j = 0; j < n; ++j) {
+          const Scalar xp = moved ? x_prev_.coeff(j) : x.coeff(j);
+          inc += Gam_x0_.coeff(i, j) * xp;
+          if (moved) inc += Lam_x_.coeff(i, j) * (x.coeff(j) - xp);
+        }
+        tmp_.coeffRef(i) = etmp_.coeff(i) + inc;
+      }
+      if (!validate::all_finite(tmp_)) return StepStatus::rejected_nonfinite;
+      for (Eigen::Index i = 0; i < nd; ++i) etmp_.coeffRef(i) = tmp_.coeff(i);
+    }
+    for (Eigen::Index i = 0; i < nd; ++i) {  // z = d̂ - L x (published, not recursed on)
+      Scalar zi = etmp_.coeff(i);
+      for (Eigen::Index j = 0; j < n; ++j) zi -= Ls_.coeff(i, j) * x.coeff(j);
+      zc_.coeffRef(i) = zi;
+    }
+    if (!validate::all_finite(zc_)) return StepStatus::rejected_nonfinite;
+    for (Eigen::Index i = 0; i < nd; ++i) {
+      z_.coeffRef(i) = zc_.coeff(i);
+      est_.coeffRef(i) = etmp_.coeff(i);
+    }
+    for (Eigen::Index j = 0; j < n; ++j) x_prev_.coeffRef(j) = x.coeff(j);
+    have_prev_ = true;
+    t_ += dt;
+    return StepStatus::ok;
   }
   // L in the run-time scalar: the design's L (double) or its float copy
   decltype(auto) run_gain() const {
@@ -452,6 +522,7 @@ class LinearDo {
   template <class DU, class DY>
   DOBC_DETAIL_COLD StepStatus catch_up(long m, double dt, const Eigen::MatrixBase<DU>& u,
                                        const Eigen::MatrixBase<DY>& x) noexcept {
+    if constexpr (!direct_form) return step_increment(m, dt, u, x);
     if constexpr (kRuntimeSized && direct_form) {
       const Eigen::Index n = A_.rows(), nd = F_.rows();
       const double* uk = detail::contiguous(u, uk_);
@@ -534,7 +605,7 @@ class LinearDo {
   Eigen::Matrix<double, Nd, Nu> Gu_;
   SampledF Phi_;  // Φ (double) or Φ - I (float: the increment form)
   Eigen::Matrix<Scalar, Nd, Nu> Gam_u_;
-  Eigen::Matrix<Scalar, Nd, Nx> Gam_x0_, Lam_x_;
+  Eigen::Matrix<Scalar, Nd, Nx> Gam_x0_, Lam_x_;  // float: G and H of the increment form
   struct NoCopy {};
   std::conditional_t<direct_form, NoCopy, Eigen::Matrix<Scalar, Nd, Nx>> Ls_;  // float: L
   double ts_ = 0.0;
