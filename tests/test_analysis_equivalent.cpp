@@ -149,6 +149,37 @@ double continuous_mismatch_n(const C& c, const dobc::analysis::LinearController&
   }
   return worst;
 }
+
+// sampled_mismatch for several inputs: max over the inputs and samples of |u - u_lti| / max |u|
+template <class C>
+double sampled_mismatch_mimo(C c, const dobc::analysis::LinearController& k, int n,
+                             unsigned seed) {
+  std::mt19937 gen(seed);
+  std::uniform_real_distribution<double> dist(-1.0, 1.0);
+  const double Ts = k.Ts;
+  const Eigen::Index ny = k.ny, nr = k.nr, nu = k.ss.ny();
+  using In = typename C::Input;
+  using Meas = typename C::Measurement;
+  using Ref = typename C::Reference;
+  In u_prev = In::Zero(nu);
+  c.start(0.0, u_prev);
+  u_prev = c.update(0.0, 0.0, Meas(Eigen::VectorXd::Zero(ny)), Ref(Eigen::VectorXd::Zero(nr)),
+                    u_prev);
+  Eigen::VectorXd X = Eigen::VectorXd::Zero(k.ss.nx());
+  double worst = 0.0, umax = 0.0;
+  for (int i = 1; i <= n; ++i) {
+    Eigen::VectorXd w = Eigen::VectorXd::Zero(ny + nr);
+    if (i > 1)
+      for (Eigen::Index j = 0; j < w.size(); ++j) w(j) = dist(gen);
+    const In u = c.update(i * Ts, Ts, Meas(w.head(ny)), Ref(w.tail(nr)), u_prev);
+    const Eigen::VectorXd ul = k.ss.C * X + k.ss.D * w;
+    X = k.ss.A * X + k.ss.B * w;
+    worst = std::max(worst, (Eigen::VectorXd(u) - ul).cwiseAbs().maxCoeff());
+    umax = std::max(umax, Eigen::VectorXd(u).cwiseAbs().maxCoeff());
+    u_prev = u;
+  }
+  return worst / umax;
+}
 }  // namespace
 
 int main() {
@@ -347,6 +378,23 @@ int main() {
                   got.real(), got.imag(), want.real(), want.imag());
       CHECK(std::abs(got - want) < 1e-12);
     }
+  }
+  // (10) two inputs: the coupled 2x2 LinearDo DOBC of test_analysis_margins (C12), sampled at
+  // 10 ms (x' = A x + u + d, full state, DO gain diag(5, 8), u = K (x - r) - d_hat)
+  {
+    Eigen::Matrix2d A2, K2;
+    A2 << -1.0, 0.5, 0.3, -2.0;
+    K2 << -4.0, -1.0, -0.5, -3.0;
+    const Eigen::Matrix2d I2 = Eigen::Matrix2d::Identity();
+    const Eigen::Matrix2d Lg = Eigen::Vector2d(5.0, 8.0).asDiagonal();
+    dobc::LinearDo<2, 2, 2> obs(A2, I2, I2, Lg, 0.01);
+    obs.initialize(Eigen::Vector2d::Zero());
+    const auto c = dobc::make_dobc(obs, dobc::StateFeedback<2, 2>(K2), Eigen::Matrix2d(-I2));
+    const an::LinearController k = an::equivalent_controller(c);
+    CHECK(k.ny == 2 && k.nr == 2 && k.ss.ny() == 2);
+    const double e = sampled_mismatch_mimo(c, k, 3000, 17u);
+    std::printf("2x2 LinearDo DOBC sampled: %.3g\n", e);
+    CHECK(e < 1e-11);
   }
   // (6) refused: a law that is not linear
   {
