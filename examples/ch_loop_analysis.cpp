@@ -3,7 +3,8 @@
 // loops of Chapter 1 (linear DO + high-gain law), Chapter 2 (the ESO law (2.31), sampled) and
 // Chapter 12 (MAGLEV DOBC (12.20), loop broken at the voltage input), Chapter 13 (the PMSM's
 // q-axis current ESO loop and speed ESO loop, each with the other ideal), and the
-// observer-bandwidth trade-off curves of the README's ADRC loop. Not a chapter of the book: the name fits the
+// observer-bandwidth trade-off curves of the README's ADRC loop and of the FD-DOB's Q-filter
+// (Chapter 2's example (2.10) against an unmodelled delay). Not a chapter of the book: the name fits the
 // examples' glob (ch*.cpp). Usage: ch_loop_analysis [--out DIR]
 #include <cmath>
 #include <cstdio>
@@ -66,7 +67,8 @@ int main(int argc, char** argv) try {
           "loops as in the chapters' examples (Ch1: a 0.7, k 6, l 10 PROPOSED; Ch2: "
           "w_o 10, law -4 z1 - 4 z2, b 1, Ts 10 ms, on the nominal chain b/s^2; Ch12: "
           "Kx, Kd VERIFIED, L = 40 I3; Ch13: k, p, k_q, p_q FOUND, motor and rates PROPOSED); "
-          "tuning: b0 0.5, w_c 10, Ts 1 ms, 2 samples delay");
+          "tuning: b0 0.5, w_c 10, Ts 1 ms, 2 samples delay PROPOSED; fdob: G_n (2.10) FOUND, "
+          "tau 0.1 s and W = 2.2 tau s/(tau s + 1) PROPOSED");
   // Chapter 1: x' = -a x + u + d, linear DO (2.22) l = 10, u = k (r - y) + a r - d_hat, k = 6
   {
     dobc::LinearDo<1, 1, 1> obs(V1(-0.7), V1(1.0), V1(1.0), V1(10.0), 0.0);
@@ -134,6 +136,42 @@ int main(int argc, char** argv) try {
                   "ch13_speed");
     }
   }
+  // the FD-DOB's Q-filter (Chapter 2, (2.10)-(2.11), no baseline) against an unmodelled input
+  // delay tau = 0.1 s (weight W = 2.2 tau s/(tau s + 1)): ||W T||inf of the nominal loop, and
+  // the phase margin and noise gain of the loop with the delayed plant, against the Q bandwidth
+  // 1/lambda (tests/test_analysis_tuning.cpp checks lambda_min = 1.2 tau)
+  {
+    const double tau = 0.1;
+    an::FdobTuning f;
+    f.gn = dobc::lti::TransferFunction(Eigen::Vector2d(1.0, 1.0), Eigen::Vector3d(1.0, 2.5, 1.0));
+    f.check_weight = true;
+    f.W = dobc::lti::TransferFunction(Eigen::Vector2d(2.2 * tau, 0.0), Eigen::Vector2d(tau, 1.0));
+    const an::LambdaResult r = an::fdob_min_lambda(f, 1e-3, 10.0, 61);
+    an::FdobTuning t = f;
+    t.check_weight = false;
+    t.input_delay = tau;
+    const an::LambdaResult rt = an::fdob_min_lambda(t, 1e-3, 10.0, 61);
+    dobc::sim::Log log{"wt_nominal", "pm_delayed", "noise_delayed"};
+    for (std::size_t i = 0; i < r.curve.size(); ++i) {
+      const an::LambdaPoint& a = r.curve[i];
+      const an::LambdaPoint& b = rt.curve[i];
+      log.record(1.0 / a.lambda,
+                 {a.wt, b.phase_margin_deg, 20.0 * std::log10(b.noise_peak)});
+    }
+    dobc::sim::write_csv(dir + "/fig_fdob_lambda.csv", log, "omega");
+    char ttl[240];
+    std::snprintf(ttl, sizeof ttl,
+                  "FD-DOB Q = 1/(lambda s + 1) of (2.10), unmodelled delay 0.1 s: ||W T|| < 1 for "
+                  "lambda >= %.4g; the delayed loop is stable for lambda > %.4g",
+                  r.lambda_min, rt.lambda_min);
+    dobc::sim::write_meta(dir + "/fig_fdob_lambda.meta", ttl,
+                          "xlabel = Q bandwidth 1/lambda (rad/s)\nylabel.wt = ||W T||inf\n"
+                          "ylabel.pm = PM (deg)\nylabel.noise = ||K S|| (dB)\nylim.wt = 0, 2.5\n");
+    sum.add("fdob.lambda_min_wt", r.lambda_min);
+    sum.add("fdob.wt_at_min", r.at_min.wt);
+    sum.add("fdob.lambda_min_delayed_loop", rt.lambda_min);
+    sum.add("fdob.pm_delayed_at_lambda_min_wt", an::fdob_tuning_point(t, r.lambda_min).phase_margin_deg);
+  }
   // trade-off curves of the README ADRC loop against w_o
   {
     an::AdrcTuning q;
@@ -171,7 +209,7 @@ int main(int argc, char** argv) try {
   sum.write(dir + "/summary.txt");
   std::printf(
       "ch_loop_analysis: wrote fig_1_loop, fig_2_eso_loop, fig_12_loop, fig_13_current_loop, "
-      "fig_13_speed_loop, fig_tuning and summary.txt "
+      "fig_13_speed_loop, fig_fdob_lambda, fig_tuning and summary.txt "
       "to %s\n",
       dir.c_str());
   return 0;
