@@ -34,12 +34,12 @@ struct ExtendedModel {
   Eigen::MatrixXd A, Bu, C;
 };
 
-/// Builds (6.7) from A (n x n), Bu (n x m), Bd (n x q), C (r x n).
-/// @throws dobc::invalid_argument naming "A" (not square, not finite), "Bu", "Bd" (not n rows,
-///         no column, not finite) or "C" (not n columns, no row, not finite)
-template <class DA, class DBu, class DBd, class DC>
-ExtendedModel extended_model(const Eigen::MatrixBase<DA>& A, const Eigen::MatrixBase<DBu>& Bu,
-                             const Eigen::MatrixBase<DBd>& Bd, const Eigen::MatrixBase<DC>& C) {
+namespace detail {
+/// extended_model()'s kernel, in dynamic size (dobc/core/config.hpp): the checks and (6.7).
+#if DOBC_DESIGN_DEFINITIONS
+DOBC_KERNEL
+ExtendedModel extended_model(const Eigen::MatrixXd& A, const Eigen::MatrixXd& Bu,
+                             const Eigen::MatrixXd& Bd, const Eigen::MatrixXd& C) {
   validate::square(A, "A");
   validate::finite(A, "A");
   const Eigen::Index n = A.rows();
@@ -63,6 +63,22 @@ ExtendedModel extended_model(const Eigen::MatrixBase<DA>& A, const Eigen::Matrix
   m.C.leftCols(n) = C;
   return m;
 }
+#else
+DOBC_KERNEL
+ExtendedModel extended_model(const Eigen::MatrixXd& A, const Eigen::MatrixXd& Bu,
+                             const Eigen::MatrixXd& Bd, const Eigen::MatrixXd& C);
+#endif
+}  // namespace detail
+
+/// Builds (6.7) from A (n x n), Bu (n x m), Bd (n x q), C (r x n).
+/// @throws dobc::invalid_argument naming "A" (not square, not finite), "Bu", "Bd" (not n rows,
+///         no column, not finite) or "C" (not n columns, no row, not finite)
+template <class DA, class DBu, class DBd, class DC>
+ExtendedModel extended_model(const Eigen::MatrixBase<DA>& A, const Eigen::MatrixBase<DBu>& Bu,
+                             const Eigen::MatrixBase<DBd>& Bd, const Eigen::MatrixBase<DC>& C) {
+  return detail::extended_model(Eigen::MatrixXd(A), Eigen::MatrixXd(Bu), Eigen::MatrixXd(Bd),
+                                Eigen::MatrixXd(C));
+}
 
 /// Observer gain L ((n+q) x r) of the GESO (6.12) placing the n + q eigenvalues of
 /// Ā − L C̄_m at `poles` (real or complex in conjugate pairs, Re < 0; a pole may repeat at
@@ -71,20 +87,49 @@ ExtendedModel extended_model(const Eigen::MatrixBase<DA>& A, const Eigen::Matrix
 ///         count, not in the open left half plane, not in conjugate pairs) or "(Abar, Cbar)"
 ///         (not observable: Assumption 6.1, or the placement failed numerically)
 namespace detail {
+/// geso_gain()'s checks (shapes, the poles) and the extended pair, in dynamic size: the kernel
+/// every geso_gain() calls first (dobc/core/config.hpp).
+#if DOBC_DESIGN_DEFINITIONS
+DOBC_KERNEL
+ExtendedModel geso_extended_pair(const Eigen::MatrixXd& A, const Eigen::MatrixXd& Bd,
+                                 const Eigen::MatrixXd& C, const Eigen::VectorXcd& p) {
+  const Eigen::MatrixXd Bu_dummy = Eigen::MatrixXd::Zero(A.rows(), 1);
+  ExtendedModel m = detail::extended_model(A, Bu_dummy, Bd, C);
+  validate::require(p.size() == m.A.rows(), "poles",
+                    "need n + q = " + std::to_string(m.A.rows()) + " poles (got " +
+                        std::to_string(p.size()) + ")");
+  for (Eigen::Index i = 0; i < p.size(); ++i)
+    validate::require(std::isfinite(p(i).real()) && std::isfinite(p(i).imag()) && p(i).real() < 0.0,
+                      "poles", "must be finite and in the open left half plane (A_e Hurwitz)");
+  (void)detail::real_pole_matrix(p);  // names "poles" unless complex poles come in pairs
+  return m;
+}
+#else
+DOBC_KERNEL
+ExtendedModel geso_extended_pair(const Eigen::MatrixXd& A, const Eigen::MatrixXd& Bd,
+                                 const Eigen::MatrixXd& C, const Eigen::VectorXcd& p);
+#endif
+
 /// Single-output GESO gain: Ackermann's formula on (Abar, Cbar) (the unique gain; repeated
 /// poles, as in bandwidth tuning, are fine), verified on the characteristic polynomial -- an
 /// eigenvalue solver is too inaccurate for clustered poles (a triple root moves by
-/// ~eps^(1/3)). Throws naming "(Abar, Cbar)" when the pair is not observable or the check fails.
+/// ~eps^(1/3)). Throws naming "(Abar, Cbar)" when the pair is not observable or the check fails
+/// (without C++ exceptions, DOBC_HAS_EXCEPTIONS 0: Ackermann's own error, naming "(A, C)", goes
+/// to the error handler directly).
 #if DOBC_DESIGN_DEFINITIONS
 DOBC_KERNEL
 Eigen::MatrixXd geso_gain_single_output(const Eigen::MatrixXd& Abar, const Eigen::MatrixXd& Cbar,
                                         const Eigen::VectorXcd& p) {
   Eigen::VectorXd L;
+#if DOBC_HAS_EXCEPTIONS
   try {
     L = ackermann_observer(Abar, Eigen::RowVectorXd(Cbar), p);
   } catch (const dobc::invalid_argument& e) {
     validate::fail("(Abar, Cbar)", std::string("not observable (Assumption 6.1): ") + e.what());
   }
+#else
+  L = ackermann_observer(Abar, Eigen::RowVectorXd(Cbar), p);
+#endif
   const Eigen::MatrixXd Ae = Abar - L * Cbar;
   const double scale = 1.0 + p.cwiseAbs().maxCoeff();
   double worst = 0.0;
@@ -106,36 +151,50 @@ DOBC_KERNEL
 Eigen::MatrixXd geso_gain_single_output(const Eigen::MatrixXd& Abar, const Eigen::MatrixXd& Cbar,
                                         const Eigen::VectorXcd& p);
 #endif
+
+/// Several outputs: the PBH test (naming "(Abar, Cbar)") and the robust placement on the
+/// extended pair; a placement error other than one naming "poles" is renamed "(Abar, Cbar)"
+/// (without C++ exceptions, DOBC_HAS_EXCEPTIONS 0: it goes to the error handler directly, with
+/// its own message).
+#if DOBC_DESIGN_DEFINITIONS
+DOBC_KERNEL
+Eigen::MatrixXd geso_gain_multi_output(const Eigen::MatrixXd& Abar, const Eigen::MatrixXd& Cbar,
+                                       const Eigen::VectorXcd& p) {
+  detail::require_pbh(observability_margin(Abar, Cbar), "(Abar, Cbar)",
+                      "observable (Assumption 6.1)");
+#if DOBC_HAS_EXCEPTIONS
+  try {
+    return place_observer(Abar, Cbar, p);
+  } catch (const dobc::invalid_argument& e) {
+    const std::string what = e.what();
+    if (what.find("poles") != std::string::npos) throw;
+    validate::fail("(Abar, Cbar)", std::string("pole placement on the extended pair failed: ") + what);
+  }
+  return {};
+#else
+  return place_observer(Abar, Cbar, p);
+#endif
+}
+#else
+DOBC_KERNEL
+Eigen::MatrixXd geso_gain_multi_output(const Eigen::MatrixXd& Abar, const Eigen::MatrixXd& Cbar,
+                                       const Eigen::VectorXcd& p);
+#endif
 }  // namespace detail
 
 template <class DA, class DBd, class DC, class DP>
 Eigen::MatrixXd geso_gain(const Eigen::MatrixBase<DA>& A, const Eigen::MatrixBase<DBd>& Bd,
                           const Eigen::MatrixBase<DC>& C, const Eigen::MatrixBase<DP>& poles) {
-  const Eigen::MatrixXd Bu_dummy = Eigen::MatrixXd::Zero(A.rows(), 1);
-  const ExtendedModel m = extended_model(A, Bu_dummy, Bd, C);
   const Eigen::VectorXcd p = detail::poles_as_complex(poles);
-  validate::require(p.size() == m.A.rows(), "poles",
-                    "need n + q = " + std::to_string(m.A.rows()) + " poles (got " +
-                        std::to_string(p.size()) + ")");
-  for (Eigen::Index i = 0; i < p.size(); ++i)
-    validate::require(std::isfinite(p(i).real()) && std::isfinite(p(i).imag()) && p(i).real() < 0.0,
-                      "poles", "must be finite and in the open left half plane (A_e Hurwitz)");
-  (void)detail::real_pole_matrix(p);  // names "poles" unless complex poles come in pairs
+  const ExtendedModel m =
+      detail::geso_extended_pair(Eigen::MatrixXd(A), Eigen::MatrixXd(Bd), Eigen::MatrixXd(C), p);
   // a C with one row at compile time never instantiates the multi-output placement (compile
-  // time of the single-output users)
+  // time of the single-output users, header-only mode)
   if constexpr (DC::RowsAtCompileTime == 1) {
     return detail::geso_gain_single_output(m.A, m.C, p);
   } else {
     if (m.C.rows() == 1) return detail::geso_gain_single_output(m.A, m.C, p);
-    detail::require_pbh(observability_margin(m.A, m.C), "(Abar, Cbar)", "observable (Assumption 6.1)");
-    try {
-      return place_observer(m.A, m.C, p);
-    } catch (const dobc::invalid_argument& e) {
-      const std::string what = e.what();
-      if (what.find("poles") != std::string::npos) throw;
-      validate::fail("(Abar, Cbar)", std::string("pole placement on the extended pair failed: ") + what);
-    }
-    return {};
+    return detail::geso_gain_multi_output(m.A, m.C, p);
   }
 }
 

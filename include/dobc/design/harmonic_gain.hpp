@@ -50,12 +50,18 @@ HarmonicGainDesign design_harmonic_gain(const Eigen::MatrixXd& Am, const Eigen::
   const Eigen::MatrixXd R =
       Eigen::MatrixXd::Identity(Cm.rows(), Cm.rows()) / (2.0 * alpha0);
   Eigen::MatrixXd X;
+#if DOBC_HAS_EXCEPTIONS
   try {
     X = care(Am.transpose(), Cm.transpose(), Qm, R);
   } catch (const ::dobc::invalid_argument& e) {
     validate::fail("(A, C)", std::string("no stabilising solution of the dual Riccati equation "
                                          "(is (A, C) detectable?): ") + e.what());
   }
+#else
+  // without C++ exceptions the CARE's own error (naming its parameter) goes to the error
+  // handler directly
+  X = care(Am.transpose(), Cm.transpose(), Qm, R);
+#endif
   HarmonicGainDesign d;
   d.K = X * Cm.transpose();
   d.P = X.inverse();

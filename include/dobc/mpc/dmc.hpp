@@ -59,6 +59,7 @@
 #include <Eigen/Core>
 
 #include "dobc/controllers/controller.hpp"
+#include "dobc/core/config.hpp"
 #include "dobc/core/validate.hpp"
 #include "dobc/lti/step_response.hpp"
 #include "dobc/mpc/qp.hpp"
@@ -97,6 +98,183 @@ inline const char* to_string(DmcFallback f) noexcept {
   return "unknown";
 }
 
+namespace detail {
+/// The kinds of the DMC's constraint rows in ΔU (rate ±I, magnitude ±lower-triangular sums,
+/// output ±A).
+enum class DmcRowKind { rate_up, rate_down, u_up, u_down, y_up, y_down };
+/// One constraint row of the DMC's QP.
+struct DmcRow {
+  DmcRowKind kind;
+  int j;           // move index (input rows) or prediction index (output rows)
+  Eigen::Index c;  // channel
+  double bound;
+};
+/// Dmc's design-time part (everything its constructor computes once: the checks of the model
+/// and the settings, the dynamic matrix A, the free-response matrix F, Aᵀ W̄_e, the
+/// unconstrained gain, the constraint rows and the QPs), one dynamic-size kernel for every
+/// Dmc<Ny, Nu> (dobc/core/config.hpp).
+struct DmcDesign {
+  Eigen::Index ny = 0, nu = 0, n_input_rows = 0;
+  Eigen::MatrixXd A, F, AtWe, Kfull, H, C;
+  std::vector<DmcRow> rows;
+  std::vector<DenseQp<>> qp_all, qp_inputs;  // zero or one each
+};
+/// @param Ny_fixed, Nu_fixed the Dmc's compile-time sizes (Eigen::Dynamic: any)
+/// @throws dobc::invalid_argument as Dmc's constructor
+#if DOBC_DESIGN_DEFINITIONS
+DOBC_KERNEL
+DmcDesign dmc_design(const lti::StepResponseModel& model, const DmcSettings& s, int Ny_fixed,
+                     int Nu_fixed) {
+  const auto dmc_require_spd = [](const Eigen::MatrixXd& W, Eigen::Index n, const char* name) {
+    validate::require(W.rows() == n && W.cols() == n, name, "has the wrong size");
+    validate::finite(W, name);
+    validate::require((W - W.transpose()).cwiseAbs().maxCoeff() <=
+                          1e-12 * std::max(1.0, W.cwiseAbs().maxCoeff()),
+                      name, "must be symmetric");
+    const Eigen::LLT<Eigen::MatrixXd> llt(W);
+    validate::require(llt.info() == Eigen::Success, name, "must be positive definite");
+  };
+  // side: -1 a lower bound (< +inf), +1 an upper bound (> -inf), 0 a rate bound (> 0)
+  const auto dmc_check_bounds = [](const Eigen::VectorXd& v, Eigen::Index n, const char* name,
+                                   int side) {
+    if (v.size() == 0) return;
+    validate::require(v.size() == n, name, "must have one entry per channel (or be empty)");
+    validate::require(!v.array().isNaN().any(), name, "must not be NaN");
+    const double inf = std::numeric_limits<double>::infinity();
+    for (Eigen::Index c = 0; c < n; ++c) {
+      if (side < 0)
+        validate::require(v(c) < inf, name,
+                          "a lower bound must be < +inf (-inf drops it), got +inf on channel " +
+                              std::to_string(c));
+      if (side > 0)
+        validate::require(v(c) > -inf, name,
+                          "an upper bound must be > -inf (+inf drops it), got -inf on channel " +
+                              std::to_string(c));
+    }
+  };
+  DmcDesign d;
+  validate::require(model.horizon() >= 1, "model", "must have at least one coefficient");
+  validate::positive(model.Ts, "model.Ts");
+  d.ny = model.outputs();
+  d.nu = model.inputs();
+  validate::require(d.ny >= 1 && d.nu >= 1, "model", "must have at least one input and output");
+  validate::require(Ny_fixed == Eigen::Dynamic || d.ny == Ny_fixed, "model", "must have Ny outputs");
+  validate::require(Nu_fixed == Eigen::Dynamic || d.nu == Nu_fixed, "model", "must have Nu inputs");
+  for (const auto& a : model.a) {
+    validate::require(a.rows() == d.ny && a.cols() == d.nu, "model",
+                      "all coefficients must have the same size");
+    validate::finite(a, "model");
+  }
+  {
+    bool moves = false;
+    for (const auto& a : model.a) moves = moves || a.cwiseAbs().maxCoeff() > 0.0;
+    validate::require(moves, "model",
+                      "all step-response coefficients are zero: no input moves any output, "
+                      "the controller cannot act");
+  }
+  validate::require(s.P >= 1 && s.P <= 10000, "P", "the prediction horizon must be in 1..10000");
+  validate::require(s.M >= 1 && s.M <= s.P, "M", "the control horizon must be in 1..P");
+  validate::require(s.horizon_offset >= 0 && s.horizon_offset <= 100000, "horizon_offset",
+                    "must be in 0..100000");
+  const Eigen::MatrixXd We =
+      s.We.size() == 0 ? Eigen::MatrixXd::Identity(d.ny, d.ny) : s.We;
+  const Eigen::MatrixXd Wu =
+      s.Wu.size() == 0 ? Eigen::MatrixXd::Identity(d.nu, d.nu) : s.Wu;
+  dmc_require_spd(We, d.ny, "We");
+  dmc_require_spd(Wu, d.nu, "Wu");
+  dmc_check_bounds(s.u_min, d.nu, "u_min", -1);
+  dmc_check_bounds(s.u_max, d.nu, "u_max", +1);
+  dmc_check_bounds(s.du_max, d.nu, "du_max", 0);
+  dmc_check_bounds(s.y_min, d.ny, "y_min", -1);
+  dmc_check_bounds(s.y_max, d.ny, "y_max", +1);
+  if (s.u_min.size() && s.u_max.size())
+    validate::require((s.u_min.array() <= s.u_max.array()).all(), "u_min",
+                      "must be <= u_max");
+  if (s.y_min.size() && s.y_max.size())
+    validate::require((s.y_min.array() <= s.y_max.array()).all(), "y_min",
+                      "must be <= y_max");
+  if (s.du_max.size())
+    validate::require((s.du_max.array() > 0.0).all(), "du_max", "must be > 0");
+  validate::require(s.max_iterations >= 0, "max_iterations", "must be >= 0");
+
+  const int N = model.horizon(), P = s.P, M = s.M, off = s.horizon_offset;
+  const Eigen::Index nY = P * d.ny, nU = M * d.nu, nPast = (N - 1) * d.nu;
+  // dynamic matrix A and free-response matrix F
+  d.A = Eigen::MatrixXd::Zero(nY, nU);
+  for (int i = 1; i <= P; ++i)
+    for (int j = 1; j <= std::min(i + off, M); ++j)
+      d.A.block((i - 1) * d.ny, (j - 1) * d.nu, d.ny, d.nu) = model.at(off + i - j + 1);
+  validate::require(d.A.cwiseAbs().maxCoeff() > 0.0, "P",
+                    "no move reaches the outputs within the prediction horizon (the dynamic "
+                    "matrix is zero: the model's dead time is longer than horizon_offset + P "
+                    "samples); increase P or horizon_offset");
+  d.F = Eigen::MatrixXd::Zero(nY, nPast);
+  for (int i = 1; i <= P; ++i)
+    for (int k = 1; k <= N - 1; ++k)
+      d.F.block((i - 1) * d.ny, (k - 1) * d.nu, d.ny, d.nu) =
+          model.at(k + off + i) - model.at(k);
+  Eigen::MatrixXd WeBar = Eigen::MatrixXd::Zero(nY, nY), WuBar = Eigen::MatrixXd::Zero(nU, nU);
+  for (int i = 0; i < P; ++i) WeBar.block(i * d.ny, i * d.ny, d.ny, d.ny) = We;
+  for (int j = 0; j < M; ++j) WuBar.block(j * d.nu, j * d.nu, d.nu, d.nu) = Wu;
+  d.AtWe = d.A.transpose() * WeBar;
+  Eigen::MatrixXd& H = d.H;
+  H = d.AtWe * d.A + WuBar;
+  H = (0.5 * (H + H.transpose())).eval();
+  const Eigen::LLT<Eigen::MatrixXd> llt(H);
+  validate::require(llt.info() == Eigen::Success, "Wu", "A^T We A + Wu must be positive definite");
+  d.Kfull = llt.solve(d.AtWe);
+
+  // constraint rows in ΔU: rate (±I), magnitude (±lower-triangular sums), output (±A)
+  std::vector<DmcRow>& rows = d.rows;
+  for (int j = 0; j < M; ++j)
+    for (Eigen::Index c = 0; c < d.nu; ++c) {
+      if (s.du_max.size() && std::isfinite(s.du_max(c))) {
+        rows.push_back({DmcRowKind::rate_up, j, c, s.du_max(c)});
+        rows.push_back({DmcRowKind::rate_down, j, c, s.du_max(c)});
+      }
+      if (s.u_max.size() && std::isfinite(s.u_max(c)))
+        rows.push_back({DmcRowKind::u_up, j, c, s.u_max(c)});
+      if (s.u_min.size() && std::isfinite(s.u_min(c)))
+        rows.push_back({DmcRowKind::u_down, j, c, s.u_min(c)});
+    }
+  d.n_input_rows = static_cast<Eigen::Index>(rows.size());
+  for (int i = 0; i < P; ++i)
+    for (Eigen::Index c = 0; c < d.ny; ++c) {
+      if (s.y_max.size() && std::isfinite(s.y_max(c)))
+        rows.push_back({DmcRowKind::y_up, i, c, s.y_max(c)});
+      if (s.y_min.size() && std::isfinite(s.y_min(c)))
+        rows.push_back({DmcRowKind::y_down, i, c, s.y_min(c)});
+    }
+  const Eigen::Index m = static_cast<Eigen::Index>(rows.size());
+  Eigen::MatrixXd& C = d.C;
+  C = Eigen::MatrixXd::Zero(m, nU);
+  for (Eigen::Index r = 0; r < m; ++r) {
+    const DmcRow& w = rows[r];
+    switch (w.kind) {
+      case DmcRowKind::rate_up: C(r, w.j * d.nu + w.c) = 1.0; break;
+      case DmcRowKind::rate_down: C(r, w.j * d.nu + w.c) = -1.0; break;
+      case DmcRowKind::u_up:
+        for (int l = 0; l <= w.j; ++l) C(r, l * d.nu + w.c) = 1.0;
+        break;
+      case DmcRowKind::u_down:
+        for (int l = 0; l <= w.j; ++l) C(r, l * d.nu + w.c) = -1.0;
+        break;
+      case DmcRowKind::y_up: C.row(r) = d.A.row(w.j * d.ny + w.c); break;
+      case DmcRowKind::y_down: C.row(r) = -d.A.row(w.j * d.ny + w.c); break;
+    }
+  }
+  if (m > 0) d.qp_all.emplace_back(H, C, s.max_iterations);
+  if (d.n_input_rows > 0 && d.n_input_rows < m)
+    d.qp_inputs.emplace_back(H, C.topRows(d.n_input_rows), s.max_iterations);
+  return d;
+}
+#else
+DOBC_KERNEL
+DmcDesign dmc_design(const lti::StepResponseModel& model, const DmcSettings& s, int Ny_fixed,
+                     int Nu_fixed);
+#endif
+}  // namespace detail
+
 /// Dynamic matrix control (file comment). `Ny`, `Nu`: the numbers of outputs and inputs (fixed
 /// or Eigen::Dynamic) of the controller's interface; the horizons are run-time sizes.
 template <int Ny = Eigen::Dynamic, int Nu = Eigen::Dynamic>
@@ -117,123 +295,26 @@ class Dmc {
   ///         (negative), "u_min"/"u_max"/"du_max"/"y_min"/"y_max" (wrong size, NaN, a lower
   ///         bound +inf, an upper bound −inf, u_min > u_max, du_max <= 0) or "max_iterations"
   Dmc(const lti::StepResponseModel& model, const DmcSettings& s) {
-    validate::require(model.horizon() >= 1, "model", "must have at least one coefficient");
-    validate::positive(model.Ts, "model.Ts");
-    ny_ = model.outputs();
-    nu_ = model.inputs();
-    validate::require(ny_ >= 1 && nu_ >= 1, "model", "must have at least one input and output");
-    validate::require(Ny == Eigen::Dynamic || ny_ == Ny, "model", "must have Ny outputs");
-    validate::require(Nu == Eigen::Dynamic || nu_ == Nu, "model", "must have Nu inputs");
-    for (const auto& a : model.a) {
-      validate::require(a.rows() == ny_ && a.cols() == nu_, "model",
-                        "all coefficients must have the same size");
-      validate::finite(a, "model");
-    }
-    {
-      bool moves = false;
-      for (const auto& a : model.a) moves = moves || a.cwiseAbs().maxCoeff() > 0.0;
-      validate::require(moves, "model",
-                        "all step-response coefficients are zero: no input moves any output, "
-                        "the controller cannot act");
-    }
-    validate::require(s.P >= 1 && s.P <= 10000, "P", "the prediction horizon must be in 1..10000");
-    validate::require(s.M >= 1 && s.M <= s.P, "M", "the control horizon must be in 1..P");
-    validate::require(s.horizon_offset >= 0 && s.horizon_offset <= 100000, "horizon_offset",
-                      "must be in 0..100000");
-    const Eigen::MatrixXd We =
-        s.We.size() == 0 ? Eigen::MatrixXd::Identity(ny_, ny_) : s.We;
-    const Eigen::MatrixXd Wu =
-        s.Wu.size() == 0 ? Eigen::MatrixXd::Identity(nu_, nu_) : s.Wu;
-    require_spd(We, ny_, "We");
-    require_spd(Wu, nu_, "Wu");
-    check_bounds(s.u_min, nu_, "u_min", -1);
-    check_bounds(s.u_max, nu_, "u_max", +1);
-    check_bounds(s.du_max, nu_, "du_max", 0);
-    check_bounds(s.y_min, ny_, "y_min", -1);
-    check_bounds(s.y_max, ny_, "y_max", +1);
-    if (s.u_min.size() && s.u_max.size())
-      validate::require((s.u_min.array() <= s.u_max.array()).all(), "u_min",
-                        "must be <= u_max");
-    if (s.y_min.size() && s.y_max.size())
-      validate::require((s.y_min.array() <= s.y_max.array()).all(), "y_min",
-                        "must be <= y_max");
-    if (s.du_max.size())
-      validate::require((s.du_max.array() > 0.0).all(), "du_max", "must be > 0");
-    validate::require(s.max_iterations >= 0, "max_iterations", "must be >= 0");
-
+    // the checks and the design: one dynamic-size kernel (detail::dmc_design)
+    detail::DmcDesign d = detail::dmc_design(model, s, Ny, Nu);
     Ts_ = model.Ts;
     N_ = model.horizon();
     P_ = s.P;
     M_ = s.M;
     off_ = s.horizon_offset;
+    ny_ = d.ny;
+    nu_ = d.nu;
+    n_input_rows_ = d.n_input_rows;
     const Eigen::Index nY = P_ * ny_, nU = M_ * nu_, nPast = (N_ - 1) * nu_;
-    // dynamic matrix A and free-response matrix F
-    A_ = Eigen::MatrixXd::Zero(nY, nU);
-    for (int i = 1; i <= P_; ++i)
-      for (int j = 1; j <= std::min(i + off_, M_); ++j)
-        A_.block((i - 1) * ny_, (j - 1) * nu_, ny_, nu_) = model.at(off_ + i - j + 1);
-    validate::require(A_.cwiseAbs().maxCoeff() > 0.0, "P",
-                      "no move reaches the outputs within the prediction horizon (the dynamic "
-                      "matrix is zero: the model's dead time is longer than horizon_offset + P "
-                      "samples); increase P or horizon_offset");
-    F_ = Eigen::MatrixXd::Zero(nY, nPast);
-    for (int i = 1; i <= P_; ++i)
-      for (int k = 1; k <= N_ - 1; ++k)
-        F_.block((i - 1) * ny_, (k - 1) * nu_, ny_, nu_) =
-            model.at(k + off_ + i) - model.at(k);
-    Eigen::MatrixXd WeBar = Eigen::MatrixXd::Zero(nY, nY), WuBar = Eigen::MatrixXd::Zero(nU, nU);
-    for (int i = 0; i < P_; ++i) WeBar.block(i * ny_, i * ny_, ny_, ny_) = We;
-    for (int j = 0; j < M_; ++j) WuBar.block(j * nu_, j * nu_, nu_, nu_) = Wu;
-    AtWe_ = A_.transpose() * WeBar;
-    Eigen::MatrixXd H = AtWe_ * A_ + WuBar;
-    H = (0.5 * (H + H.transpose())).eval();
-    const Eigen::LLT<Eigen::MatrixXd> llt(H);
-    validate::require(llt.info() == Eigen::Success, "Wu", "A^T We A + Wu must be positive definite");
-    Kfull_ = llt.solve(AtWe_);
+    const Eigen::Index m = static_cast<Eigen::Index>(d.rows.size());
+    A_ = std::move(d.A);
+    F_ = std::move(d.F);
+    AtWe_ = std::move(d.AtWe);
+    Kfull_ = std::move(d.Kfull);
     K_ = Kfull_.topRows(nu_);
-
-    // constraint rows in ΔU: rate (±I), magnitude (±lower-triangular sums), output (±A)
-    std::vector<Row> rows;
-    for (int j = 0; j < M_; ++j)
-      for (Eigen::Index c = 0; c < nu_; ++c) {
-        if (s.du_max.size() && std::isfinite(s.du_max(c))) {
-          rows.push_back({Kind::rate_up, j, c, s.du_max(c)});
-          rows.push_back({Kind::rate_down, j, c, s.du_max(c)});
-        }
-        if (s.u_max.size() && std::isfinite(s.u_max(c)))
-          rows.push_back({Kind::u_up, j, c, s.u_max(c)});
-        if (s.u_min.size() && std::isfinite(s.u_min(c)))
-          rows.push_back({Kind::u_down, j, c, s.u_min(c)});
-      }
-    n_input_rows_ = static_cast<Eigen::Index>(rows.size());
-    for (int i = 0; i < P_; ++i)
-      for (Eigen::Index c = 0; c < ny_; ++c) {
-        if (s.y_max.size() && std::isfinite(s.y_max(c)))
-          rows.push_back({Kind::y_up, i, c, s.y_max(c)});
-        if (s.y_min.size() && std::isfinite(s.y_min(c)))
-          rows.push_back({Kind::y_down, i, c, s.y_min(c)});
-      }
-    rows_ = rows;
-    const Eigen::Index m = static_cast<Eigen::Index>(rows.size());
-    Eigen::MatrixXd C = Eigen::MatrixXd::Zero(m, nU);
-    for (Eigen::Index r = 0; r < m; ++r) {
-      const Row& w = rows[r];
-      switch (w.kind) {
-        case Kind::rate_up: C(r, w.j * nu_ + w.c) = 1.0; break;
-        case Kind::rate_down: C(r, w.j * nu_ + w.c) = -1.0; break;
-        case Kind::u_up:
-          for (int l = 0; l <= w.j; ++l) C(r, l * nu_ + w.c) = 1.0;
-          break;
-        case Kind::u_down:
-          for (int l = 0; l <= w.j; ++l) C(r, l * nu_ + w.c) = -1.0;
-          break;
-        case Kind::y_up: C.row(r) = A_.row(w.j * ny_ + w.c); break;
-        case Kind::y_down: C.row(r) = -A_.row(w.j * ny_ + w.c); break;
-      }
-    }
-    if (m > 0) qp_all_.emplace_back(H, C, s.max_iterations);
-    if (n_input_rows_ > 0 && n_input_rows_ < m)
-      qp_inputs_.emplace_back(H, C.topRows(n_input_rows_), s.max_iterations);
+    rows_ = std::move(d.rows);
+    qp_all_ = std::move(d.qp_all);
+    qp_inputs_ = std::move(d.qp_inputs);
     if (!qp_all_.empty()) qp_all_save_ = qp_all_[0].snapshot();
     if (!qp_inputs_.empty()) qp_inputs_save_ = qp_inputs_[0].snapshot();
     d_ = Eigen::VectorXd::Zero(m);
@@ -471,40 +552,8 @@ class Dmc {
   Eigen::Index constraint_rows() const noexcept { return static_cast<Eigen::Index>(rows_.size()); }
 
  private:
-  enum class Kind { rate_up, rate_down, u_up, u_down, y_up, y_down };
-  struct Row {
-    Kind kind;
-    int j;           // move index (input rows) or prediction index (output rows)
-    Eigen::Index c;  // channel
-    double bound;
-  };
-  static void require_spd(const Eigen::MatrixXd& W, Eigen::Index n, const char* name) {
-    validate::require(W.rows() == n && W.cols() == n, name, "has the wrong size");
-    validate::finite(W, name);
-    validate::require((W - W.transpose()).cwiseAbs().maxCoeff() <=
-                          1e-12 * std::max(1.0, W.cwiseAbs().maxCoeff()),
-                      name, "must be symmetric");
-    const Eigen::LLT<Eigen::MatrixXd> llt(W);
-    validate::require(llt.info() == Eigen::Success, name, "must be positive definite");
-  }
-  // side: -1 a lower bound (< +inf), +1 an upper bound (> -inf), 0 a rate bound (> 0)
-  static void check_bounds(const Eigen::VectorXd& v, Eigen::Index n, const char* name,
-                           int side) {
-    if (v.size() == 0) return;
-    validate::require(v.size() == n, name, "must have one entry per channel (or be empty)");
-    validate::require(!v.array().isNaN().any(), name, "must not be NaN");
-    const double inf = std::numeric_limits<double>::infinity();
-    for (Eigen::Index c = 0; c < n; ++c) {
-      if (side < 0)
-        validate::require(v(c) < inf, name,
-                          "a lower bound must be < +inf (-inf drops it), got +inf on channel " +
-                              std::to_string(c));
-      if (side > 0)
-        validate::require(v(c) > -inf, name,
-                          "an upper bound must be > -inf (+inf drops it), got -inf on channel " +
-                              std::to_string(c));
-    }
-  }
+  using Kind = detail::DmcRowKind;
+  using Row = detail::DmcRow;
   void fill_bounds(const Input& u_last) noexcept {
     for (Eigen::Index r = 0; r < d_next_.size(); ++r) {
       const Row& w = rows_[static_cast<std::size_t>(r)];

@@ -47,6 +47,7 @@
 #include <Eigen/Core>
 #include <Eigen/QR>
 
+#include "dobc/core/config.hpp"
 #include "dobc/core/status.hpp"
 #include "dobc/core/validate.hpp"
 #include "dobc/lti/c2d_hold.hpp"
@@ -60,6 +61,42 @@ namespace detail {
 constexpr int geso_nz(int nx, int nd) {
   return (nx == Eigen::Dynamic || nd == Eigen::Dynamic) ? Eigen::Dynamic : nx + nd;
 }
+
+/// The constructor's design-time part in dynamic size (dobc/core/config.hpp): the extended
+/// model (6.7) Abar, Bbar, Cbar, the error matrix A_e = Abar - L Cbar (6.19), checked Hurwitz
+/// (naming "L"), and C^+ (the Moore-Penrose pseudo-inverse by Eigen's complete orthogonal
+/// decomposition, for initialize()), so that a fixed-size GESO does not instantiate the
+/// eigenvalue check and the decomposition for its own sizes (part 2 of dobc_compiled, beside
+/// the other QR / SVD based kernels). Inputs already checked (shapes, finite).
+struct GesoDesign {
+  Eigen::MatrixXd Abar, Bbar, Cbar, Ae, Cpinv;
+};
+#if DOBC_DESIGN_DEFINITIONS_OF(2)  // part 2 of dobc_compiled
+DOBC_KERNEL
+GesoDesign geso_design(const Eigen::MatrixXd& A, const Eigen::MatrixXd& Bu,
+                       const Eigen::MatrixXd& Bd, const Eigen::MatrixXd& C,
+                       const Eigen::MatrixXd& L) {
+  const Eigen::Index n = A.rows(), q = Bd.cols(), m = Bu.cols(), r = C.rows();
+  GesoDesign g;
+  g.Abar = Eigen::MatrixXd::Zero(n + q, n + q);
+  g.Abar.topLeftCorner(n, n) = A;
+  g.Abar.topRightCorner(n, q) = Bd;
+  g.Bbar = Eigen::MatrixXd::Zero(n + q, m);
+  g.Bbar.topRows(n) = Bu;
+  g.Cbar = Eigen::MatrixXd::Zero(r, n + q);
+  g.Cbar.leftCols(n) = C;
+  g.Ae = g.Abar;
+  g.Ae.noalias() -= L * g.Cbar;
+  validate::hurwitz(g.Ae, "L", "Abar - L*Cbar (the GESO error dynamics (6.18)-(6.19))");
+  g.Cpinv = C.completeOrthogonalDecomposition().pseudoInverse();
+  return g;
+}
+#else
+DOBC_KERNEL
+GesoDesign geso_design(const Eigen::MatrixXd& A, const Eigen::MatrixXd& Bu,
+                       const Eigen::MatrixXd& Bd, const Eigen::MatrixXd& C,
+                       const Eigen::MatrixXd& L);
+#endif
 }  // namespace detail
 
 /// Generalized ESO (6.12). @tparam Nx plant states n, @tparam Nu inputs m, @tparam Nd lumped
@@ -133,17 +170,16 @@ class GeneralizedEso
     Bd_ = Bd;
     C_ = C;
     L_ = L;
-    Abar_ = MatrixZ::Zero(n + q, n + q);
-    Abar_.topLeftCorner(n, n) = A_;
-    Abar_.topRightCorner(n, q) = Bd_;
-    Bbar_ = MatrixZu::Zero(n + q, m);
-    Bbar_.topRows(n) = Bu_;
-    Cbar_ = Eigen::Matrix<double, Ny, nz>::Zero(r, n + q);
-    Cbar_.leftCols(n) = C_;
-    Ae_ = Abar_;
-    Ae_.noalias() -= L_ * Cbar_;
-    validate::hurwitz(Ae_, "L", "Abar - L*Cbar (the GESO error dynamics (6.18)-(6.19))");
-    Cpinv_ = Eigen::MatrixXd(C_).completeOrthogonalDecomposition().pseudoInverse();
+    {  // (6.7), A_e (checked Hurwitz, naming "L") and C^+: one dynamic-size kernel
+      const detail::GesoDesign g = detail::geso_design(
+          Eigen::MatrixXd(A_), Eigen::MatrixXd(Bu_), Eigen::MatrixXd(Bd_), Eigen::MatrixXd(C_),
+          Eigen::MatrixXd(L_));
+      Abar_ = g.Abar;
+      Bbar_ = g.Bbar;
+      Cbar_ = g.Cbar;
+      Ae_ = g.Ae;
+      Cpinv_ = g.Cpinv;
+    }
     this->size_core(n + q, q, r);
     zt_ = State::Zero(n + q);
     zc_ = State::Zero(n + q);
