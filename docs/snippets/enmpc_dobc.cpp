@@ -5,7 +5,11 @@
 #include <cmath>
 #include <cstdio>
 
-#include <dobc/dobc.hpp>
+#include <dobc/controllers/enmpc.hpp>
+#include <dobc/loop/loop.hpp>
+#include <dobc/observers/ndo.hpp>
+#include <dobc/sim/runner.hpp>
+#include <dobc/sim/signals.hpp>
 
 struct Axis {  // the plant concept and the ENMPC's model concept in one
   static constexpr int nx = 2, nu = 1, nd = 1, ny = 2;
