@@ -288,7 +288,9 @@ class HarmonicNdo
   // A - l g2 C of (3.14), the one place it is formed (error_matrix, at); the product with C
   // coefficient-wise: Eigen's outer-product assignment stays a call at -O2
   DOBC_ALWAYS_INLINE ExoMatrix error_matrix_of(const Gain& l, const Eigen::Matrix<double, Nx, Nd>& g2) const {
-    const Eigen::Matrix<double, Ns, Nd> lg2 = l * g2;
+    // coefficient-based: Eigen's blocked GEMM (packing, gebp kernel) costs more than the
+    // product itself at these fixed sizes (half of the Chapter 14 ENMPC + DO step, callgrind)
+    const Eigen::Matrix<double, Ns, Nd> lg2 = l.lazyProduct(g2);
     return A_ - lg2.lazyProduct(C_);
   }
   // l(x), and p(x) into *p if given (with AutoDiff from the same evaluation of p)
