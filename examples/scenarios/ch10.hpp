@@ -61,8 +61,10 @@ inline dobc::Dmc<1, 1> make_dmc(const Setup& su) {
   s.P = su.P;
   s.M = su.M;
   s.horizon_offset = su.offset;
-  s.We = V1(su.We);
-  s.Wu = V1(su.Wu);
+  // 1x1 weights built in dynamic size (assigning a fixed 1x1 temporary to the MatrixXd made
+  // GCC 12 -O3 report a false -Warray-bounds on its vectorised copy)
+  s.We = Eigen::MatrixXd::Constant(1, 1, su.We);
+  s.Wu = Eigen::MatrixXd::Constant(1, 1, su.Wu);
   return dobc::Dmc<1, 1>(dobc::lti::step_response_model(
                              dobc::lti::make_tf({su.K}, {su.T, 1.0}, su.theta), su.Ts, su.N),
                          s);
