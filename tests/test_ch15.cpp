@@ -12,10 +12,11 @@
 //    of the frozen end point);
 //  - |delta| <= 21 deg at every sample with the limit active, the observers told the applied
 //    input; |beta| < 5 deg;
-//  - nominal recovery (no disturbance, nominal plant): d_hat_y = 0 exactly, DOBRC = LQR to the
-//    state DO's O(Ts^2) sampling error (order checked), which is the first-order hold of x in
-//    LinearDo's sampled form (the same difference with the exact sampled plant, no
-//    integrator); a ZOH-consistent discretisation of (15.12) gives DOBRC = LQR to 1e-9;
+//  - nominal recovery (no disturbance, nominal plant): d_hat_y = 0 exactly, DOBRC = LQR to 1e-9
+//    in the simulator (make_linear_dobrc's state DO uses LinearDoHold::zoh_model; what is left
+//    is the plant's RK4 error); LinearDo's default first-order hold of x would give an O(Ts^2)
+//    difference instead (shown on the exact sampled plant, no integrator), and the library's
+//    zoh_model observer equals an independent z-form implementation of it;
 //  - the book's axis ranges; update() allocation-free; the controller contract.
 #include <algorithm>
 #include <cmath>
@@ -336,10 +337,14 @@ int main() {
                   Ts[i], diff[i], dhy);
       CHECK(dhy < 1e-12);
     }
-    CHECK(diff[1] < 1e-3 * s0.ny_cmd);
-    CHECK(diff[0] / diff[1] > 3.0 && diff[0] / diff[1] < 5.0);  // O(Ts^2)
+    // issue 25: with no disturbance the DOBRC equals the LQR (the state DO's zoh_model form
+    // estimates nothing on the nominal sampled plant; measured 1.3e-10 and 8.0e-12: the plant's
+    // RK4 error, of order 4 in Ts)
+    CHECK(diff[0] < 1e-9);
+    CHECK(diff[1] < 1e-9);
 
-    // Why not 1e-9 (issue 25; docs/chapters/ch15.md "Nominal recovery"): the sampled LinearDo
+    // Why the default hold would not give it (issue 25; docs/chapters/ch15.md "Nominal
+    // recovery"): the sampled LinearDo by default (LinearDoHold::first_order)
     // integrates (15.12) with x interpolated LINEARLY between samples (first-order hold), and
     // under a ZOH input the nominal plant's x is not linear over a sample. The observer then
     // sees the trapezoidal residual (x_k - x_{k-1})/Ts - A (x_k + x_{k-1})/2 - B u = O(Ts^2)
@@ -351,8 +356,8 @@ int main() {
     // (I - e^{-L Ts}) d_k) gives d_hat = 0 and DOBRC = LQR to rounding. It has LinearDo's update
     // structure z_k = Phi z_{k-1} + Gam_u u + Gam_x0 x_{k-1} + Lam_x x_k with Phi = e^{-L Ts}
     // (unchanged), Psi = I - Phi, Gam_u = -Psi Gd^-1 Gu, Gam_x0 = Phi L - Psi Gd^-1 Ad,
-    // Lam_x = Psi Gd^-1 - L: the proposed hold option of LinearDo::discretize (issue 25 report),
-    // run here in that z form.
+    // Lam_x = Psi Gd^-1 - L: LinearDoHold::zoh_model, run here in that z form independently of
+    // the library and against the library's observer.
     for (int i = 0; i < 2; ++i) {
       const double T = Ts[i];
       const Eigen::MatrixXd A = mn.A, Bu = mn.Bu, C = mn.C, Du = mn.Du;
@@ -368,6 +373,10 @@ int main() {
       dobc::LinearDobrcTypes<4, 2, 2>::StateObserver foh(mn.A, mn.Bu, Eigen::Matrix4d::Identity(),
                                          Eigen::Matrix4d(Lm), T);
       foh.initialize(ch15::V4::Zero());
+      dobc::LinearDobrcTypes<4, 2, 2>::StateObserver zoh(mn.A, mn.Bu, Eigen::Matrix4d::Identity(),
+                                         Eigen::Matrix4d(Lm), T, dobc::LinearDoHold::zoh_model);
+      zoh.initialize(ch15::V4::Zero());
+      double dz = 0.0;
       Eigen::VectorXd xl = Eigen::VectorXd::Zero(4), xc = xl, xf = xl, ul = Eigen::VectorXd::Zero(2),
                       uc = ul, uf = ul, z = xl, w = xl;
       double dc = 0.0, df = 0.0, wmax = 0.0;
@@ -383,6 +392,8 @@ int main() {
           z = Phi * z + Gam_u * uc + Gam_x0 * xc_prev + Lam_x * xc;  // the ZOH-consistent observer
           w = z + Lm * xc;
           CHECK(foh.step(T, ch15::V2(uf), ch15::V4(xf)) == dobc::StepStatus::ok);  // LinearDo (FOH)
+          CHECK(zoh.step(T, ch15::V2(uc), ch15::V4(xc)) == dobc::StepStatus::ok);  // zoh_model
+          dz = std::max(dz, (Eigen::VectorXd(zoh.disturbance_estimate()) - w).cwiseAbs().maxCoeff());
         }
         wmax = std::max(wmax, w.cwiseAbs().maxCoeff());
         // d_hat_y = y_k - C x_k - D u_{k-1} = 0 exactly for the nominal plant (checked above)
@@ -398,7 +409,9 @@ int main() {
                   T, df, dc, wmax);
       CHECK(dc < 1e-9);
       CHECK(wmax < 1e-9);
-      CHECK(std::abs(df - diff[i]) < 1e-3 * diff[i]);  // the simulator's difference IS the FOH's
+      std::printf("  library zoh_model vs the z form above: max |d_hat difference| = %.2e\n", dz);
+      CHECK(dz < 1e-10);  // both at round-off: |d_hat| itself is below 1e-11
+      CHECK(df > 1e4 * diff[i]);  // the first-order hold's O(Ts^2), which the simulator no longer shows
     }
   }
 

@@ -9,6 +9,7 @@
 #include <Eigen/Core>
 
 #include "dobc/core/integrators.hpp"
+#include "dobc/lti/c2d.hpp"
 #include "dobc/observers/linear_do.hpp"
 #include "support/alloc_counter.hpp"
 #include "support/check.hpp"
@@ -379,6 +380,62 @@ int main() {
       CHECK(d == dy.disturbance_output(z, y));
       CHECK_NEAR(d(0), 0.1 + 20.0 * 0.3, 1e-15);  // d_hat = z + L x
     }
+  }
+  // ---- LinearDoHold::zoh_model (issue 25): exact on the sampled plant ---------------------
+  // x_k = A_d x_{k-1} + G_u u_{k-1} + G_d d (u, d held; c2d_zoh): the estimate's error obeys
+  // e_k = Phi e_{k-1} exactly, Phi = e^{-L Bd Ts}; with d = 0 the estimate is 0 to rounding,
+  // while the default first-order hold sees an O(Ts^2) residual as a disturbance
+  {
+    Eigen::Matrix2d A;
+    A << 0.0, 1.0, -2.0, -3.0;
+    const Eigen::Vector2d Bu(0.0, 1.0), Bd(0.0, 1.0);
+    const Eigen::RowVector2d L(0.0, 5.0);  // -L Bd = -5
+    const double Ts = 0.01;
+    Eigen::Matrix<double, 2, 2> B2;
+    B2 << Bu, Bd;
+    const auto p = dobc::lti::c2d_zoh(A, B2, Ts);
+    const double phi = std::exp(-5.0 * Ts);
+    for (double d : {0.0, 0.7}) {
+      dobc::LinearDo<2, 1, 1> zm(A, Bu, Bd, L, Ts, dobc::LinearDoHold::zoh_model);
+      dobc::LinearDo<2, 1, 1> fo(A, Bu, Bd, L, Ts);
+      dobc::LinearDo<2, 1, 1, float> zf(A, Bu, Bd, L, Ts, dobc::LinearDoHold::zoh_model);
+      dobc::LinearDo<> zy(Eigen::MatrixXd(A), Eigen::MatrixXd(Bu), Eigen::MatrixXd(Bd),
+                          Eigen::MatrixXd(L), Ts, dobc::LinearDoHold::zoh_model);
+      CHECK(zm.hold() == dobc::LinearDoHold::zoh_model && fo.hold() == dobc::LinearDoHold::first_order);
+      Eigen::Vector2d x(0.3, -0.1);
+      zm.initialize(x);
+      fo.initialize(x);
+      zf.initialize(x.cast<float>());
+      zy.initialize(Eigen::VectorXd(x));
+      double err = 0.0, fo_max = 0.0, f_err = 0.0, dyn_err = 0.0, ek = -d;
+      for (int k = 1; k <= 400; ++k) {
+        const double u = std::sin(0.05 * k) + 0.5;
+        x = p.Ad * x + p.Bd.col(0) * u + p.Bd.col(1) * d;
+        const Eigen::Matrix<double, 1, 1> uv(u);
+        CHECK(zm.step(Ts, uv, x) == dobc::StepStatus::ok);
+        CHECK(fo.step(Ts, uv, x) == dobc::StepStatus::ok);
+        CHECK(zf.step(Ts, uv.cast<float>(), x.cast<float>()) == dobc::StepStatus::ok);
+        CHECK(zy.step(Ts, Eigen::VectorXd(uv), Eigen::VectorXd(x)) == dobc::StepStatus::ok);
+        ek *= phi;  // e_k = Phi e_{k-1}
+        err = std::max(err, std::abs(zm.disturbance_estimate()(0) - d - ek));
+        fo_max = std::max(fo_max, std::abs(fo.disturbance_estimate()(0) - d - ek));
+        f_err = std::max(f_err, std::abs(double(zf.disturbance_estimate()(0)) - zm.disturbance_estimate()(0)));
+        dyn_err = std::max(dyn_err, std::abs(zy.disturbance_estimate()(0) - zm.disturbance_estimate()(0)));
+      }
+      std::printf("LinearDoHold::zoh_model, d = %g: |e_k - Phi^k e_0| max %.2e (first-order hold "
+                  "%.2e), float %.2e, run-time sizes %.2e\n", d, err, fo_max, f_err, dyn_err);
+      CHECK(err < 1e-12);
+      CHECK(fo_max > 1e3 * err + 1e-9);  // the default hold is not exact on the sampled plant
+      CHECK(f_err < 1e-5);
+      CHECK(dyn_err < 1e-12);
+    }
+    // G_d of a full period of an undamped mode vanishes: named, not a garbage inverse
+    Eigen::Matrix2d W;
+    W << 0.0, 1.0, -1.0, 0.0;
+    const Eigen::Matrix2d I2 = Eigen::Matrix2d::Identity();
+    CHECK_THROWS_NAMING((dobc::LinearDo<2, 2, 2>(W, I2, I2, I2, 2.0 * M_PI, dobc::LinearDoHold::zoh_model)), "Bd");
+    CHECK_NEAR(dobc::LinearDo<2, 2, 2>(W, I2, I2, I2, 2.0 * M_PI).transition()(0, 0),
+               std::exp(-2.0 * M_PI), 1e-15);  // the default hold is defined there
   }
   return dobc_test::report("test_observers_linear_do");
 }

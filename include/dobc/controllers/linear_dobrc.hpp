@@ -137,7 +137,8 @@ LinearDobrc<Nx, Nu, Ny> make_linear_dobrc(const Eigen::MatrixBase<DA>& A,
   validate::shape(g.Kdx, Nu, Nx, "Kdx");
   validate::shape(g.Kdy, Nu, Ny, "Kdy");
   validate::shape(g.N, Nu, Ny, "N");
-  typename T::StateObserver sdo(A, Bu, Eigen::Matrix<double, Nx, Nx>::Identity(), L, Ts);
+  typename T::StateObserver sdo(A, Bu, Eigen::Matrix<double, Nx, Nx>::Identity(), L, Ts,
+                                LinearDoHold::zoh_model);
   sdo.initialize(x0);
   typename T::OutputObserver ydo(C, Du);
   typename T::Bank bank(channel(std::move(sdo), AllChannels{}, typename T::StateChannels{}),

@@ -29,21 +29,94 @@
 /// sample's x to the newest, the other m - 1 with x held at the newest (bit for bit m calls of
 /// step(Ts, u, x)); after m - 1 rejected samples the clock therefore does not lag. Any other
 /// dt is rejected (StepStatus::rejected_sample_time).
+/// LinearDoHold::zoh_model (a constructor argument) replaces the first-order hold of x by the
+/// exact sampled model of the plant under a ZOH input (the enum's comment): same update form,
+/// other matrices, and no disturbance estimate on the nominal sampled plant.
 /// tests/test_observers_linear_do.cpp verifies each formula above.
 #include <cmath>
 #include <string>
 #include <type_traits>
 
 #include <Eigen/Core>
+#if DOBC_DESIGN_DEFINITIONS_ANY
+#include <Eigen/QR>
+#endif
 
 #include "dobc/core/status.hpp"
 #include "dobc/core/traits.hpp"
 #include "dobc/core/validate.hpp"
+#include "dobc/lti/c2d.hpp"
 #include "dobc/lti/c2d_hold.hpp"
 #include "dobc/observers/detail/linear_sampled.hpp"
 #include "dobc/observers/detail/nonlinear_common.hpp"
 
 namespace dobc {
+
+/// How the sampled LinearDo reconstructs the plant between two samples (LinearDo's constructor,
+/// discretize()).
+enum class LinearDoHold {
+  /// The default: x interpolated linearly between the samples (first-order hold) in the exact
+  /// discretisation of (2.22); converges to the continuous observer with order 2 in Ts. Under a
+  /// ZOH input the nominal plant's x is not linear over a sample, so without a disturbance the
+  /// estimate is O(Ts^2), not 0.
+  first_order,
+  /// Consistent with a ZOH input: the disturbance over the last sample, read off the exact
+  /// sampled model x_k = A_d x_{k-1} + G_u u_{k-1} + G_d d (u and d held) as
+  /// d_k = G_d^+ (x_k - A_d x_{k-1} - G_u u_{k-1}), filtered by the observer's own error
+  /// dynamics: d̂_k = Φ d̂_{k-1} + (I - Φ) d_k, Φ = e^{-L B_d T_s}. Without a disturbance, on the
+  /// nominal sampled plant, d̂ = 0 to rounding (a DOBC then equals its baseline; Chapter 15);
+  /// a constant disturbance is estimated exactly once e_k = Φ e_{k-1} has decayed. G_d must have
+  /// full column rank (else "Bd" is named).
+  zoh_model
+};
+
+namespace detail {
+/// The sampled LinearDo in its update form z_k = Φ z_{k-1} + Γ_u u + Γ_x0 x_{k-1} + Λ_x x_k
+/// (z = d̂ - L x), all in double.
+struct LinearDoSampled {
+  Eigen::MatrixXd Phi, Gamma_u, Gamma_x0, Lambda_x;
+};
+/// LinearDoHold::zoh_model's matrices: with [A_d | G_u G_d] = c2d_zoh(A, [B_u B_d], T_s) and
+/// Ψ = I - Φ: Γ_u = -Ψ G_d^+ G_u, Γ_x0 = Φ L - Ψ G_d^+ A_d, Λ_x = Ψ G_d^+ - L (Φ unchanged).
+/// @throws dobc::invalid_argument naming "Bd" (G_d rank deficient at this Ts) or "Ts" (a
+///         result not finite)
+#if DOBC_DESIGN_DEFINITIONS
+DOBC_KERNEL
+LinearDoSampled linear_do_zoh_model(const Eigen::MatrixXd& A, const Eigen::MatrixXd& Bu,
+                                    const Eigen::MatrixXd& Bd, const Eigen::MatrixXd& L,
+                                    const Eigen::MatrixXd& Phi, double Ts) {
+  const Eigen::Index n = A.rows(), nu = Bu.cols(), nd = Bd.cols();
+  Eigen::MatrixXd B(n, nu + nd);
+  B << Bu, Bd;
+  const auto p = lti::c2d_zoh(A, B, Ts);
+  const Eigen::MatrixXd Gu = p.Bd.leftCols(nu), Gd = p.Bd.rightCols(nd);
+  const Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(Gd);
+  // rank relative to the largest pivot, and that pivot against the scale Ts |Bd| of G_d (a G_d
+  // that vanishes as a whole, e.g. a full period of an undamped mode, has only round-off pivots)
+  const double scale = Ts * Bd.cwiseAbs().maxCoeff();
+  if (qr.rank() < nd || !(qr.maxPivot() > 1e-10 * scale))
+    validate::fail("Bd", "the sampled disturbance matrix G_d = int_0^Ts e^{A s} ds Bd is rank "
+                         "deficient (LinearDoHold::zoh_model needs full column rank)");
+  const Eigen::MatrixXd Gdp = qr.solve(Eigen::MatrixXd::Identity(n, n));  // the left inverse
+  Eigen::MatrixXd Psi = -Phi;
+  Psi.diagonal().array() += 1.0;
+  LinearDoSampled r;
+  r.Phi = Phi;
+  r.Gamma_u = -(Psi * Gdp * Gu);
+  r.Gamma_x0 = Phi * L - Psi * Gdp * p.Ad;
+  r.Lambda_x = Psi * Gdp - L;
+  if (!validate::all_finite(r.Gamma_u) || !validate::all_finite(r.Gamma_x0) ||
+      !validate::all_finite(r.Lambda_x))
+    validate::fail("Ts", "the ZOH-model sampled observer is not finite at this sample time");
+  return r;
+}
+#else
+DOBC_KERNEL
+LinearDoSampled linear_do_zoh_model(const Eigen::MatrixXd& A, const Eigen::MatrixXd& Bu,
+                                    const Eigen::MatrixXd& Bd, const Eigen::MatrixXd& L,
+                                    const Eigen::MatrixXd& Phi, double Ts);
+#endif
+}  // namespace detail
 
 /// Time-domain linear disturbance observer (2.22). Sizes may be fixed or `Eigen::Dynamic`.
 /// @tparam Nx plant states (all measured), @tparam Nu inputs, @tparam Nd disturbances.
@@ -81,13 +154,17 @@ class LinearDo {
   /// @param Ts sample time of step() (required: the loop's Ts; 0.0 for the continuous form
   ///           only, then step() returns StepStatus::rejected_sample_time until
   ///           discretize(Ts) is called).
+  /// @param hold how the sampled form reconstructs the plant between samples (LinearDoHold:
+  ///           first_order by default, or zoh_model)
   /// @throws dobc::invalid_argument naming "A" (not square, wrong fixed size, not finite),
   ///         "Bu" or "Bd" (not n_x rows, no column, wrong fixed size, not finite), "L" (not
   ///         n_d x n_x, not finite, or -L*Bd not Hurwitz) or "Ts" (negative or not finite; for
   ///         Ts > 0 also as discretize(Ts), including its "Bu" / "Bw" overflow case).
   template <class DA, class DBu, class DBd, class DL>
   LinearDo(const Eigen::MatrixBase<DA>& A, const Eigen::MatrixBase<DBu>& Bu,
-           const Eigen::MatrixBase<DBd>& Bd, const Eigen::MatrixBase<DL>& L, double Ts) {
+           const Eigen::MatrixBase<DBd>& Bd, const Eigen::MatrixBase<DL>& L, double Ts,
+           LinearDoHold hold = LinearDoHold::first_order)
+      : hold_(hold) {
     static_assert(fits<DA>(Nx, Nx), "dobc::LinearDo: A must be Nx x Nx");
     static_assert(fits<DBu>(Nx, Nu), "dobc::LinearDo: Bu must be Nx x Nu");
     static_assert(fits<DBd>(Nx, Nd), "dobc::LinearDo: Bd must be Nx x Nd");
@@ -363,19 +440,29 @@ class LinearDo {
     validate::positive(Ts, "Ts");
     Eigen::MatrixXd Gu = Gu_, Gx = Gx_;
     const lti::HoldDiscretization h = lti::c2d_hold(Eigen::MatrixXd(F_), Gu, Gx, Ts);  // finite
+    detail::LinearDoSampled m;
+    if (hold_ == LinearDoHold::zoh_model) {
+      m = detail::linear_do_zoh_model(Eigen::MatrixXd(A_), Eigen::MatrixXd(Bu_),
+                                      Eigen::MatrixXd(Bd_), Eigen::MatrixXd(L_), h.Phi, Ts);
+    } else {
+      m.Phi = h.Phi;
+      m.Gamma_u = h.Gamma_u;
+      m.Gamma_x0 = h.Gamma_w_previous();
+      m.Lambda_x = h.Lambda_w;
+    }
     if constexpr (direct_form) {
-      Phi_ = h.Phi;
-      Gam_u_ = h.Gamma_u;
-      Gam_x0_ = h.Gamma_w_previous();
-      Lam_x_ = h.Lambda_w;
+      Phi_ = m.Phi;
+      Gam_u_ = m.Gamma_u;
+      Gam_x0_ = m.Gamma_x0;
+      Lam_x_ = m.Lambda_x;
     } else {  // the increment form: Φ - I, G and H in double, then the cast
-      Eigen::MatrixXd D = h.Phi;
+      Eigen::MatrixXd D = m.Phi;
       D.diagonal().array() -= 1.0;
       const Eigen::MatrixXd Ld = L_;
-      const Eigen::MatrixXd H = h.Lambda_w + Ld;
-      const Eigen::MatrixXd G = h.Gamma_w_previous() + h.Lambda_w - D * Ld;
+      const Eigen::MatrixXd H = m.Lambda_x + Ld;
+      const Eigen::MatrixXd G = m.Gamma_x0 + m.Lambda_x - D * Ld;
       Phi_ = D.cast<Scalar>();
-      Gam_u_ = h.Gamma_u.cast<Scalar>();
+      Gam_u_ = m.Gamma_u.cast<Scalar>();
       Gam_x0_ = G.cast<Scalar>();
       Lam_x_ = H.cast<Scalar>();
     }
@@ -397,6 +484,8 @@ class LinearDo {
   const MatrixF& error_matrix() const { return F_; }
   /// @return the gain L, n_d x n_x; never throws
   const MatrixL& gain() const { return L_; }
+  /// @return how the sampled form reconstructs the plant between samples; never throws
+  LinearDoHold hold() const noexcept { return hold_; }
   /// Sample time of the current discretisation (0: continuous form only, not discretised).
   /// @return Ts (0 before the first discretisation); never throws
   double sample_time() const noexcept { return ts_; }
@@ -609,6 +698,7 @@ class LinearDo {
   struct NoCopy {};
   std::conditional_t<direct_form, NoCopy, Eigen::Matrix<Scalar, Nd, Nx>> Ls_;  // float: L
   double ts_ = 0.0;
+  LinearDoHold hold_ = LinearDoHold::first_order;
   double t_ = 0.0;
   State z_, tmp_, zc_;  // tmp_, zc_: candidates of a step (not run-time state)
   Disturbance est_, etmp_;
