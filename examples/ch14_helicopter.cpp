@@ -151,12 +151,14 @@ int main(int argc, char** argv) try {
         dobc::signals::smooth([pr](double t) { return pr(t); }), ch14::constant_disturbance(d0),
         xp, pr.t1, 1, pr.t0);
     dobc::sim::Log f11{"x_reference", "x_helicopter", "y_reference", "y_helicopter"};
-    dobc::sim::Log f12{"lat", "lon", "ped", "col"};
+    // Figure 14.12's δ_col axis (0 … 0.5) shows the absolute collective: δ_col,0 + δ_col.
+    const double col0 = su.params.hover_collective();
+    dobc::sim::Log f12{"lat", "lon", "ped", "col_absolute"};
     const auto& tp = p1.log.time();
     for (std::size_t i = 0; i < tp.size(); i += 2) {
       auto A = [&](const char* c) { return p1.log.column(c)[i]; };
       f11.record(tp[i], {A("xr"), A("x"), A("yr"), A("y")});
-      f12.record(tp[i], {A("lat"), A("lon"), A("ped"), A("col")});
+      f12.record(tp[i], {A("lat"), A("lon"), A("ped"), col0 + A("col")});
     }
     dobc::sim::write_csv(dir + "/fig_14_11.csv", f11);
     dobc::sim::write_meta(dir + "/fig_14_11.meta",
@@ -166,7 +168,9 @@ int main(int argc, char** argv) try {
                           "ylim.x = -1.5, 1.5\nylim.y = -1, 1\n");
     dobc::sim::write_csv(dir + "/fig_14_12.csv", f12);
     dobc::sim::write_meta(dir + "/fig_14_12.meta", "Figure 14.12: control signals in the pirouette",
-                          "ylim.lat = -0.5, 0.5\nylim.lon = -0.5, 0.5\nylim.ped = -0.5, 0.5\n");
+                          "ylim.lat = -0.5, 0.5\nylim.lon = -0.5, 0.5\nylim.ped = -0.5, 0.5\n"
+                          "ylim.col = 0, 0.5\n"
+                          "ylabel.col = δcol absolute\n");
     sum.add("pirouette.max_abs_x_error", ch14::max_dev(p1, "x", "xr", pr.t0, pr.t1));
     sum.add("pirouette.max_abs_y_error", ch14::max_dev(p1, "y", "yr", pr.t0, pr.t1));
     for (const char* c : {"lat", "lon", "ped", "col"}) {
@@ -174,6 +178,9 @@ int main(int argc, char** argv) try {
       sum.add(std::string("pirouette.") + c + "_min", r.first);
       sum.add(std::string("pirouette.") + c + "_max", r.second);
     }
+    sum.add("pirouette.hover_collective", col0);
+    sum.add("pirouette.col_absolute_min", col0 + ch14::range_of(p1, "col", pr.t0, pr.t1).first);
+    sum.add("pirouette.col_absolute_max", col0 + ch14::range_of(p1, "col", pr.t0, pr.t1).second);
     sum.add("pirouette.rejected_samples", p1.log.column("rejected").back());
   }
 

@@ -298,6 +298,15 @@ int main() {
     CHECK_NEAR(p1.log.column("psi").back(), pr.yaw_rate * (pr.t1 - pr.t0), 1e-3);
     CHECK_AXIS_RANGE("Fig 14.11 y", p1.log, -1.0, 1.0, "y");
     CHECK_AXIS_RANGE("Fig 14.12 controls", p1.log, -0.5, 0.5, "lat", "lon", "ped");
+    // Fig 14.12's δ_col axis, 0 ... 0.5, is the absolute collective δ_col,0 + δ_col, with
+    // δ_col,0 = -g / Z_col the hover collective of a heave term linear through zero collective.
+    const double col0 = su.params.hover_collective();
+    CHECK_NEAR(col0, 9.81 / 30.0, 1e-15);
+    CHECK_NEAR(su.params.Z_col * (col0 + 0.1), -su.params.g + su.params.Z_col * 0.1, 1e-14);
+    const auto col = ch14::range_of(p1, "col", pr.t0, pr.t1);
+    std::printf("  Fig 14.12 absolute collective in [%.4f, %.4f] (book axis 0 ... 0.5)\n",
+                col0 + col.first, col0 + col.second);
+    CHECK(col0 + col.first > 0.0 && col0 + col.second < 0.5);
     CHECK(p1.log.column("rejected").back() == 0.0);
   }
 

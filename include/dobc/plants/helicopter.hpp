@@ -75,6 +75,12 @@ struct Helicopter {
     double L_lon() const { return L_b * B_lon; }  ///< L_lon = L_b B_lon = 0
     double M_lat() const { return M_a * A_lat; }  ///< M_lat = M_a A_lat = 0
     double M_lon() const { return M_a * A_lon; }  ///< M_lon = M_a A_lon = 75 [1/s²]
+    /// The absolute collective at hover, δ_col,0 = −g / Z_col = 0.327 (PROPOSED, as Z_col):
+    /// the state's δ_col is the collective about hover; if the rotor's heave acceleration is
+    /// linear through zero collective, Z_col δ_col,abs, then T = Z_col (δ_col,0 + δ_col) =
+    /// −g + Z_col δ_col, the model's heave term. So δ_col,abs = δ_col,0 + δ_col (what
+    /// Figure 14.12's δ_col axis, 0 … 0.5, shows). Infinite for Z_col = 0.
+    double hover_collective() const { return -g / Z_col; }
   };
   Params p;
 
