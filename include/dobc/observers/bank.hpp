@@ -75,17 +75,18 @@ struct Channels {
   }
   /// @param v the vector (at least max(I...) + 1 entries; with a run-time size, a missing
   ///          channel reads as NaN, never out of bounds)
-  /// @return [v(I)...]; never throws
+  /// @return [v(I)...] in v's scalar; never throws
   template <class V>
-  Eigen::Matrix<double, size, 1> operator()(const V& v) const noexcept {
+  Eigen::Matrix<typename V::Scalar, size, 1> operator()(const V& v) const noexcept {
     static_assert(fits_size<V::SizeAtCompileTime>(),
                   "dobc::Channels<I...>: a channel index is out of range of the vector it "
                   "selects from (every index must be below the vector's size)");
-    Eigen::Matrix<double, size, 1> out;
+    using S = typename V::Scalar;
+    Eigen::Matrix<S, size, 1> out;
     int k = 0;
     if constexpr (V::SizeAtCompileTime == Eigen::Dynamic) {
       const Eigen::Index n = v.size();
-      ((out(k++) = I < n ? v(I) : std::numeric_limits<double>::quiet_NaN()), ...);
+      ((out(k++) = I < n ? v(I) : std::numeric_limits<S>::quiet_NaN()), ...);
     } else {
       ((out(k++) = v(I)), ...);
     }
@@ -168,8 +169,12 @@ class ObserverBank {
                 "dobc::ObserverBank: the observers must have fixed sizes");
   using Input = Input_;
   using Measurement = Measurement_;
-  using State = Eigen::Matrix<double, nz, 1>;
-  using Disturbance = Eigen::Matrix<double, nd, 1>;
+  /// the run-time scalar: that of the observers (double or float; a mix is a compile error)
+  using Scalar = typename decltype(std::tuple_element_t<0, std::tuple<Chans...>>::observer)::State::Scalar;
+  static_assert((std::is_same<typename decltype(Chans::observer)::State::Scalar, Scalar>::value && ...),
+                "dobc::ObserverBank: the observers must have one scalar (all double or all float)");
+  using State = Eigen::Matrix<Scalar, nz, 1>;
+  using Disturbance = Eigen::Matrix<Scalar, nd, 1>;
   static_assert((detail::selector_fits<decltype(Chans::input), Input_,
                                        typename decltype(Chans::observer)::Input>() && ...),
                 "dobc::ObserverBank: an input selector does not fit the loop's Input (a "

@@ -55,6 +55,7 @@
 #include <complex>
 #include <sstream>
 #include <string>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -153,15 +154,27 @@ AllpassFactorization allpass_factorize(const lti::TransferFunction& gn) {
 /// Frequency-domain DOB of Figures 2.1/2.4/10.2 (file comment). `Nzy` and `Nzu` are the
 /// orders of @f$ Q G_{n-}^{-1} @f$ and @f$ Q G_{n+} @f$ (deg q.den + deg gn.num, and
 /// deg q.den + number of RHP zeros), fixed or `Eigen::Dynamic`.
-template <int Nzy = Eigen::Dynamic, int Nzu = Eigen::Dynamic>
+/// `Scalar_` is the scalar of the run-time path (double by default, or float): the state, the
+/// signals, the input history and the sampled matrices. The factorisation, realisation and
+/// discretisation are always computed in double and the sampled matrices cast to Scalar once.
+/// A float DOB steps the increment form z_k = z_{k-1} + ((Phi - I) z_{k-1} + G w), with
+/// Phi - I computed in double before the cast: a Q-filter pole near z = 1 (lambda >> Ts) keeps
+/// its distance from 1 to float precision of its own size (docs/precision.md); the double DOB
+/// keeps the direct form, bit for bit as before.
+template <int Nzy = Eigen::Dynamic, int Nzu = Eigen::Dynamic, class Scalar_ = double>
 class FrequencyDob {
  public:
+  static_assert(std::is_same<Scalar_, double>::value || std::is_same<Scalar_, float>::value,
+                "dobc::FrequencyDob<Nzy, Nzu, Scalar>: Scalar must be double or float");
+  using Scalar = Scalar_;  ///< the run-time scalar (double or float)
+  /// true for the double observer (the direct form); false: the increment form (class comment)
+  static constexpr bool direct_form = std::is_same<Scalar, double>::value;
   static constexpr int nz = (Nzy == Eigen::Dynamic || Nzu == Eigen::Dynamic) ? Eigen::Dynamic : Nzy + Nzu;
   static constexpr int nd = 1;
-  using State = Eigen::Matrix<double, nz, 1>;  ///< z = [z_y; z_u]
-  using Input = Eigen::Matrix<double, 1, 1>;
-  using Measurement = Eigen::Matrix<double, 1, 1>;
-  using Disturbance = Eigen::Matrix<double, 1, 1>;  ///< d_hat (input-equivalent)
+  using State = Eigen::Matrix<Scalar, nz, 1>;  ///< z = [z_y; z_u]
+  using Input = Eigen::Matrix<Scalar, 1, 1>;
+  using Measurement = Eigen::Matrix<Scalar, 1, 1>;
+  using Disturbance = Eigen::Matrix<Scalar, 1, 1>;  ///< d_hat (input-equivalent)
 
   /// @param gn nominal model (may have a delay and right-half-plane zeros)
   /// @param q  filter: strictly proper, stable, Q(0) = 1, no delay, relative degree >= that
@@ -210,11 +223,14 @@ class FrequencyDob {
     Au_ = su.A;
     Bu_ = su.B.col(0);
     Cu_ = su.C.row(0);
+    Cys_ = Cy_.template cast<Scalar>();
+    Dys_ = static_cast<Scalar>(Dy_);
+    Cus_ = Cu_.template cast<Scalar>();
     sy_ = sy;
     su_ = su;
     z_ = State::Zero(ny_ + nu_);
-    ty_ = VecY::Zero(ny_);
-    tu_ = VecU::Zero(nu_);
+    ty_ = SVecY::Zero(ny_);
+    tu_ = SVecU::Zero(nu_);
     zc_ = State::Zero(ny_ + nu_);
     est_.setZero();
     if (Ts > 0.0) discretize(Ts);
@@ -243,10 +259,11 @@ class FrequencyDob {
   void derivative(double /*t*/, const Eigen::MatrixBase<DZ>& z, const Eigen::MatrixBase<DU>& u,
                   const Eigen::MatrixBase<DY>& y, const Eigen::MatrixBase<DD>& dz_out) const {
     Eigen::MatrixBase<DD>& dz = const_cast<Eigen::MatrixBase<DD>&>(dz_out);
-    dz.head(ny_).noalias() = Ay_ * z.head(ny_);
-    dz.head(ny_) += By_ * y(0);
-    dz.segment(ny_, nu_).noalias() = Au_ * z.segment(ny_, nu_);
-    dz.segment(ny_, nu_) += Bu_ * u(0);
+    // (float: the design matrices cast per call; for double the casts are the matrices)
+    dz.head(ny_).noalias() = Ay_.template cast<Scalar>() * z.head(ny_);
+    dz.head(ny_) += By_.template cast<Scalar>() * y(0);
+    dz.segment(ny_, nu_).noalias() = Au_.template cast<Scalar>() * z.segment(ny_, nu_);
+    dz.segment(ny_, nu_) += Bu_.template cast<Scalar>() * u(0);
   }
   /// @f$ \hat d = C_y z_y + D_y y - C_u z_u @f$.
   /// @param z the state [z_y; z_u]
@@ -255,7 +272,7 @@ class FrequencyDob {
   template <class DZ, class DY>
   Disturbance disturbance_output(const Eigen::MatrixBase<DZ>& z, const Eigen::MatrixBase<DY>& y) const {
     Disturbance e;
-    e(0) = Cy_.dot(z.head(ny_)) + Dy_ * y(0) - Cu_.dot(z.segment(ny_, nu_));
+    e(0) = Cys_.dot(z.head(ny_)) + Dys_ * y(0) - Cus_.dot(z.segment(ny_, nu_));
     return e;
   }
   /// In-place d_hat (z and d_out may be blocks of pre-sized vectors, as a continuous runner
@@ -267,7 +284,7 @@ class FrequencyDob {
   void disturbance_output(const Eigen::MatrixBase<DZ>& z, const Eigen::MatrixBase<DY>& y,
                           const Eigen::MatrixBase<DE>& d_out) const {
     const_cast<Eigen::MatrixBase<DE>&>(d_out).coeffRef(0) =
-        Cy_.dot(z.head(ny_)) + Dy_ * y(0) - Cu_.dot(z.segment(ny_, nu_));
+        Cys_.dot(z.head(ny_)) + Dys_ * y(0) - Cus_.dot(z.segment(ny_, nu_));
   }
 
   /// One sample: `u` the input APPLIED over the last interval (after saturation), `y` the
@@ -289,7 +306,7 @@ class FrequencyDob {
     static_assert(detail::size_fits<1, DU>(), "dobc::FrequencyDob::step: u must be a 1-vector");
     static_assert(detail::size_fits<1, DY>(), "dobc::FrequencyDob::step: y must be a 1-vector");
     if (!detail::has_size(u, 1) || !detail::has_size(y, 1)) return StepStatus::rejected_size;
-    return step(dt, static_cast<double>(u.coeff(0)), static_cast<double>(y.coeff(0)));
+    return step(dt, static_cast<Scalar>(u.coeff(0)), static_cast<Scalar>(y.coeff(0)));
   }
   /// Scalar convenience form of step().
   /// @param dt the time since the previous accepted sample (m Ts)
@@ -297,29 +314,24 @@ class FrequencyDob {
   /// @param y  the newest measurement
   /// @return StepStatus::ok, rejected_sample_time or rejected_nonfinite; never throws
   ///         (noexcept), allocates nothing
-  StepStatus step(double dt, double u, double y) noexcept {
+  StepStatus step(double dt, Scalar u, Scalar y) noexcept {
     const long m = detail::sample_count(dt, ts_);
     if (m != 1) {
       if (m < 1) return detail::whole_samples_status(m);
       return catch_up(m, dt, u, y);  // dt = m Ts after m - 1 rejected samples (below)
     }
     if (!std::isfinite(u) || !std::isfinite(y)) return StepStatus::rejected_nonfinite;
-    const double yp = have_prev_ ? y_prev_ : y;
-    const double u_late = line_.delay_samples() == 0 ? u : line_.next_output();  // u_{k-m}
-    if constexpr (nz == Eigen::Dynamic) {
+    const Scalar yp = have_prev_ ? y_prev_ : y;
+    const Scalar u_late = line_.delay_samples() == 0 ? u : line_.next_output();  // u_{k-m}
+    if constexpr (nz == Eigen::Dynamic && direct_form) {
       // run-time sizes: [z_y; z_u; d_hat] of the next sample in one pass of the packed update
       // (pack_runtime) over ([y_prev, y, u_early, u_late], z), stored only if finite
       const double w[4] = {yp, y, u_early_, u_late};
       const double* in[2] = {w, z_.data()};
       if (!upd_.apply(in, z_.data(), ny_ + nu_, est_.data())) return StepStatus::rejected_nonfinite;
     } else {
-      detail::matvec<false>(tu_, Phi_u_, z_.segment(ny_, nu_));
-      tu_ += G_early_ * u_early_;
-      tu_ += G_late_ * u_late;
-      detail::matvec<false>(ty_, Phi_y_, z_.head(ny_));
-      ty_ += G_y0_ * yp;
-      ty_ += L_y_ * y;
-      const double e = Cy_.dot(ty_) + Dy_ * y - Cu_.dot(tu_);
+      sample(z_, yp, y, u_early_, u_late);
+      const Scalar e = Cys_.dot(ty_) + Dys_ * y - Cus_.dot(tu_);
       if (!std::isfinite(e) || !validate::all_finite(ty_) || !validate::all_finite(tu_))
         return StepStatus::rejected_nonfinite;
       z_.head(ny_) = ty_;
@@ -340,8 +352,8 @@ class FrequencyDob {
   struct Snapshot {
     State z;
     Disturbance est;
-    lti::DelayLine<> line{0.0, 1.0};
-    double u_early = 0.0, y_prev = 0.0;
+    lti::DelayLine<Eigen::Dynamic, Scalar> line{0.0, 1.0};
+    Scalar u_early = 0, y_prev = 0;
     bool have_prev = false;
     double t = 0.0;
   };
@@ -402,11 +414,11 @@ class FrequencyDob {
     check_state(z0, "z0");
     validate::finite(t0, "t0");
     z_ = z0;
-    line_.reset(0.0);
-    u_early_ = 0.0;
+    line_.reset(Scalar(0));
+    u_early_ = 0;
     have_prev_ = false;
     t_ = t0;
-    est_(0) = Cy_.dot(z_.head(ny_)) - Cu_.dot(z_.segment(ny_, nu_));
+    est_(0) = Cys_.dot(z_.head(ny_)) - Cus_.dot(z_.segment(ny_, nu_));
   }
   /// z = 0, clock 0 (see above). Never throws (beyond std::bad_alloc).
   void reset() { reset(State::Zero(ny_ + nu_)); }
@@ -422,13 +434,15 @@ class FrequencyDob {
   void set_operating_point(double u0, double y0) {
     validate::finite(u0, "u0");
     validate::finite(y0, "y0");
-    z_.head(ny_) = -(Eigen::MatrixXd(Ay_).partialPivLu().solve(Eigen::VectorXd(By_))) * y0;
-    z_.segment(ny_, nu_) = -(Eigen::MatrixXd(Au_).partialPivLu().solve(Eigen::VectorXd(Bu_))) * u0;
-    line_.reset(u0);
-    u_early_ = u0;
-    y_prev_ = y0;
+    // (the steady states in double, stored in Scalar)
+    z_.head(ny_) = (-(Eigen::MatrixXd(Ay_).partialPivLu().solve(Eigen::VectorXd(By_))) * y0).template cast<Scalar>();
+    z_.segment(ny_, nu_) =
+        (-(Eigen::MatrixXd(Au_).partialPivLu().solve(Eigen::VectorXd(Bu_))) * u0).template cast<Scalar>();
+    line_.reset(static_cast<Scalar>(u0));
+    u_early_ = static_cast<Scalar>(u0);
+    y_prev_ = static_cast<Scalar>(y0);
     have_prev_ = true;
-    est_(0) = Cy_.dot(z_.head(ny_)) + Dy_ * y0 - Cu_.dot(z_.segment(ny_, nu_));
+    est_(0) = Cys_.dot(z_.head(ny_)) + Dys_ * y_prev_ - Cus_.dot(z_.segment(ny_, nu_));
   }
   /// Write-back from a continuous runner: z, the clock t, and y as the previous sample
   /// (measurement hold); the estimate becomes disturbance_output(z, y). The input history is
@@ -446,7 +460,7 @@ class FrequencyDob {
     y_prev_ = y(0);
     have_prev_ = true;
     t_ = t;
-    est_(0) = Cy_.dot(z_.head(ny_)) + Dy_ * y(0) - Cu_.dot(z_.segment(ny_, nu_));
+    est_(0) = Cys_.dot(z_.head(ny_)) + Dys_ * y(0) - Cus_.dot(z_.segment(ny_, nu_));
   }
 
   /// (Re-)discretises for sample time Ts: step() then accepts dt = m Ts (configuration;
@@ -464,17 +478,22 @@ class FrequencyDob {
     const lti::HoldDiscretization hy = lti::c2d_hold(Ay, Eigen::MatrixXd(ny_, 0), By, Ts);
     const lti::DelayedZohDiscretization du = lti::c2d_zoh_delayed(Au, Bu, Ts, delay_);
     validate::require(du.m <= 10000000L, "Ts", "the delay is more than 1e7 samples");
-    lti::DelayLine<> line(static_cast<double>(du.m) * Ts, Ts, 0.0);
-    Phi_y_ = hy.Phi;
-    G_y0_ = hy.Gamma_w_previous().col(0);
-    L_y_ = hy.Lambda_w.col(0);
-    Phi_u_ = du.Phi;
-    G_early_ = du.Gamma_early.col(0);
-    G_late_ = du.Gamma_late.col(0);
+    lti::DelayLine<Eigen::Dynamic, Scalar> line(static_cast<double>(du.m) * Ts, Ts, 0.0);
+    if constexpr (direct_form) {
+      Phi_y_ = hy.Phi;
+      Phi_u_ = du.Phi;
+    } else {  // the increment form: Phi - I in double, then cast
+      Phi_y_ = (hy.Phi - Eigen::MatrixXd::Identity(ny_, ny_)).template cast<Scalar>();
+      Phi_u_ = (du.Phi - Eigen::MatrixXd::Identity(nu_, nu_)).template cast<Scalar>();
+    }
+    G_y0_ = hy.Gamma_w_previous().col(0).template cast<Scalar>();
+    L_y_ = hy.Lambda_w.col(0).template cast<Scalar>();
+    G_early_ = du.Gamma_early.col(0).template cast<Scalar>();
+    G_late_ = du.Gamma_late.col(0).template cast<Scalar>();
     line_ = std::move(line);
-    u_early_ = 0.0;
+    u_early_ = 0;
     ts_ = Ts;
-    if constexpr (nz == Eigen::Dynamic) pack_runtime();
+    if constexpr (nz == Eigen::Dynamic && direct_form) pack_runtime();
   }
 
   /// @f$ Q G_{n-}^{-1} @f$ (y path) and @f$ Q G_{n+} @f$ without its delay (u path).
@@ -492,6 +511,12 @@ class FrequencyDob {
   /// The delay of the nominal model, applied to u.
   /// @return the delay (>= 0); never throws
   double delay() const { return delay_; }
+  /// The sampled transition matrices in the run-time scalar: Phi (double) or Phi - I (float,
+  /// the increment form).
+  /// @return the y-path matrix; never throws
+  const Eigen::Matrix<Scalar, Nzy, Nzy>& sampled_y_transition() const noexcept { return Phi_y_; }
+  /// @return the u-path matrix; never throws
+  const Eigen::Matrix<Scalar, Nzu, Nzu>& sampled_u_transition() const noexcept { return Phi_u_; }
   /// @return Ts (0: continuous form only, not discretised); never throws
   double sample_time() const noexcept { return ts_; }
   /// Whole samples of delay in the sampled form.
@@ -501,6 +526,23 @@ class FrequencyDob {
  private:
   using VecY = Eigen::Matrix<double, Nzy, 1>;
   using VecU = Eigen::Matrix<double, Nzu, 1>;
+  using SVecY = Eigen::Matrix<Scalar, Nzy, 1>;
+  using SVecU = Eigen::Matrix<Scalar, Nzu, 1>;
+
+  // One sample of both filters from zin into ty_, tu_ (fixed sizes, and float with run-time
+  // sizes). Double: the direct form t = Phi z + G w (the operations of before the scalar
+  // parameter, bit for bit); float: t = z + ((Phi - I) z + G w).
+  template <class Z>
+  DOBC_ALWAYS_INLINE void sample(const Z& zin, Scalar yp, Scalar y, Scalar u_early, Scalar u_late) noexcept {
+    detail::matvec<false>(tu_, Phi_u_, zin.segment(ny_, nu_));
+    tu_ += G_early_ * u_early;
+    tu_ += G_late_ * u_late;
+    if constexpr (!direct_form) tu_ += zin.segment(ny_, nu_);
+    detail::matvec<false>(ty_, Phi_y_, zin.head(ny_));
+    ty_ += G_y0_ * yp;
+    ty_ += L_y_ * y;
+    if constexpr (!direct_form) ty_ += zin.head(ny_);
+  }
 
   template <class V>
   void check_state(const V& v, const char* param) const {
@@ -523,27 +565,22 @@ class FrequencyDob {
   // over the others; computed into zc_ (run-time sizes) or ty_/tu_ and zc_ (fixed), and
   // committed (z, d_hat, u pushed m times, y held) only if every sample is finite. Out of
   // line: the one-sample path stays as it was.
-  DOBC_DETAIL_COLD StepStatus catch_up(long m, double dt, double u, double y) noexcept {
+  DOBC_DETAIL_COLD StepStatus catch_up(long m, double dt, Scalar u, Scalar y) noexcept {
     if (!std::isfinite(u) || !std::isfinite(y)) return StepStatus::rejected_nonfinite;
     const bool delayed = line_.delay_samples() != 0;
-    double yp = have_prev_ ? y_prev_ : y;
-    double u_early = u_early_, u_late = u;
+    Scalar yp = have_prev_ ? y_prev_ : y;
+    Scalar u_early = u_early_, u_late = u;
     Disturbance e = est_;
     zc_ = z_;
     for (long j = 0; j < m; ++j) {
       u_late = delayed ? line_.output_after(j, u) : u;
-      if constexpr (nz == Eigen::Dynamic) {
+      if constexpr (nz == Eigen::Dynamic && direct_form) {
         const double w[4] = {yp, y, u_early, u_late};
         const double* in[2] = {w, zc_.data()};
         if (!upd_.apply(in, zc_.data(), ny_ + nu_, e.data())) return StepStatus::rejected_nonfinite;
       } else {
-        detail::matvec<false>(tu_, Phi_u_, zc_.segment(ny_, nu_));
-        tu_ += G_early_ * u_early;
-        tu_ += G_late_ * u_late;
-        detail::matvec<false>(ty_, Phi_y_, zc_.head(ny_));
-        ty_ += G_y0_ * yp;
-        ty_ += L_y_ * y;
-        e(0) = Cy_.dot(ty_) + Dy_ * y - Cu_.dot(tu_);
+        sample(zc_, yp, y, u_early, u_late);
+        e(0) = Cys_.dot(ty_) + Dys_ * y - Cus_.dot(tu_);
         if (!std::isfinite(e(0)) || !validate::all_finite(ty_) || !validate::all_finite(tu_))
           return StepStatus::rejected_nonfinite;
         zc_.head(ny_) = ty_;
@@ -589,23 +626,32 @@ class FrequencyDob {
   lti::StateSpaceXd sy_, su_;
   double delay_ = 0.0;
   Eigen::Index ny_ = 0, nu_ = 0;
-  Eigen::Matrix<double, Nzy, Nzy> Ay_, Phi_y_;
-  VecY By_, G_y0_, L_y_;
+  // design (double): the realisations
+  Eigen::Matrix<double, Nzy, Nzy> Ay_;
+  VecY By_;
   Eigen::Matrix<double, 1, Nzy> Cy_;
   double Dy_ = 0.0;
-  Eigen::Matrix<double, Nzu, Nzu> Au_, Phi_u_;
-  VecU Bu_, G_early_, G_late_;
+  Eigen::Matrix<double, Nzu, Nzu> Au_;
+  VecU Bu_;
   Eigen::Matrix<double, 1, Nzu> Cu_;
+  // run time (Scalar): the sampled filters (Phi, or Phi - I in float) and the output map
+  Eigen::Matrix<Scalar, Nzy, Nzy> Phi_y_;
+  SVecY G_y0_, L_y_;
+  Eigen::Matrix<Scalar, Nzu, Nzu> Phi_u_;
+  SVecU G_early_, G_late_;
+  Eigen::Matrix<Scalar, 1, Nzy> Cys_;
+  Scalar Dys_ = 0;
+  Eigen::Matrix<Scalar, 1, Nzu> Cus_;
   double ts_ = 0.0;
   double t_ = 0.0;
-  lti::DelayLine<> line_{0.0, 1.0};
-  double u_early_ = 0.0, y_prev_ = 0.0;
+  lti::DelayLine<Eigen::Dynamic, Scalar> line_{0.0, 1.0};
+  Scalar u_early_ = 0, y_prev_ = 0;
   bool have_prev_ = false;
   State z_, zc_;  // zc_: the candidate of a catch-up step (not run-time state)
-  VecY ty_;
-  VecU tu_;
+  SVecY ty_;
+  SVecU tu_;
   Disturbance est_;
-  detail::PackedProduct upd_;  // run-time sizes: pack_runtime()
+  detail::PackedProduct upd_;  // run-time sizes, double: pack_runtime()
 };
 
 /// The first-order-plus-dead-time model @f$ G_n(s) = K e^{-\theta s}/(T s + 1) @f$.
@@ -638,11 +684,11 @@ lti::TransferFunction fopdt(double K, double T, double theta) {
 /// @param lambda the filter time constant λ > 0
 /// @param Ts     sample time of step() (required: the loop's Ts; 0.0 for the continuous form
 ///               only)
-/// @return the observer
+/// @return the observer (`fopdt_dob<float>(...)`: the float observer of the same design)
 /// @throws dobc::invalid_argument naming "K", "T", "theta", "lambda" or "Ts"
-template <int = 0>
-FrequencyDob<1, 1> fopdt_dob(double K, double T, double theta, double lambda, double Ts) {
-  return FrequencyDob<1, 1>(fopdt(K, T, theta), q_binomial(1, lambda), Ts);
+template <class Scalar = double>
+FrequencyDob<1, 1, Scalar> fopdt_dob(double K, double T, double theta, double lambda, double Ts) {
+  return FrequencyDob<1, 1, Scalar>(fopdt(K, T, theta), q_binomial(1, lambda), Ts);
 }
 /// Alias for the Chapter 10-11 observer type.
 using FopdtDob = FrequencyDob<1, 1>;

@@ -40,9 +40,15 @@
 /// (StepStatus::rejected_sample_time). The bookkeeping (state, estimate,
 /// measurement hold, clock, set_state) is the shared detail::SampledCore. Sizes fixed or
 /// Eigen::Dynamic; step() allocates nothing in either case.
+/// Scalar (the fifth template parameter, double by default, or float): the state, signals and
+/// sampled matrices of the run-time path; the design (A_e, its check, c2d_hold) stays in double
+/// and the sampled matrices are cast once. A float GESO steps the increment form
+/// z_k = z_{k-1} + ((Phi - I) z_{k-1} + Gamma_u u + Gamma_y0 y_{k-1} + Lambda_y y_k), with
+/// Phi - I computed in double before the cast (docs/precision.md, tests/test_float_observers.cpp).
 /// tests/test_observers_geso.cpp verifies each formula above.
 #include <cmath>
 #include <string>
+#include <type_traits>
 
 #include <Eigen/Core>
 #include <Eigen/QR>
@@ -102,24 +108,30 @@ GesoDesign geso_design(const Eigen::MatrixXd& A, const Eigen::MatrixXd& Bu,
 /// Generalized ESO (6.12). @tparam Nx plant states n, @tparam Nu inputs m, @tparam Nd lumped
 /// disturbances q, @tparam Ny measured outputs r (each fixed or Eigen::Dynamic).
 template <int Nx = Eigen::Dynamic, int Nu = Eigen::Dynamic, int Nd = Eigen::Dynamic,
-          int Ny = Eigen::Dynamic>
+          int Ny = Eigen::Dynamic, class Scalar_ = double>
 class GeneralizedEso
-    : public detail::SampledCore<GeneralizedEso<Nx, Nu, Nd, Ny>,
-                                 Eigen::Matrix<double, detail::geso_nz(Nx, Nd), 1>,
-                                 Eigen::Matrix<double, Ny, 1>, Eigen::Matrix<double, Nd, 1>> {
-  using Core = detail::SampledCore<GeneralizedEso<Nx, Nu, Nd, Ny>,
-                                   Eigen::Matrix<double, detail::geso_nz(Nx, Nd), 1>,
-                                   Eigen::Matrix<double, Ny, 1>, Eigen::Matrix<double, Nd, 1>>;
+    : public detail::SampledCore<GeneralizedEso<Nx, Nu, Nd, Ny, Scalar_>,
+                                 Eigen::Matrix<Scalar_, detail::geso_nz(Nx, Nd), 1>,
+                                 Eigen::Matrix<Scalar_, Ny, 1>, Eigen::Matrix<Scalar_, Nd, 1>> {
+  using Core = detail::SampledCore<GeneralizedEso<Nx, Nu, Nd, Ny, Scalar_>,
+                                   Eigen::Matrix<Scalar_, detail::geso_nz(Nx, Nd), 1>,
+                                   Eigen::Matrix<Scalar_, Ny, 1>, Eigen::Matrix<Scalar_, Nd, 1>>;
   friend Core;
+  static_assert(std::is_same<Scalar_, double>::value || std::is_same<Scalar_, float>::value,
+                "dobc::GeneralizedEso<Nx, Nu, Nd, Ny, Scalar>: Scalar must be double or float");
 
  public:
+  using Scalar = Scalar_;  ///< the run-time scalar (double or float)
+  /// true for the double observer (the direct form z = Phi z + ...); false: the increment form
+  /// z = z + ((Phi - I) z + ...) with Phi - I computed in double before the cast
+  static constexpr bool direct_form = std::is_same<Scalar, double>::value;
   static constexpr int nz = detail::geso_nz(Nx, Nd);  ///< n + q (Eigen::Dynamic allowed)
   static constexpr int nd = Nd;                        ///< q, size of the estimate d̂
-  using State = Eigen::Matrix<double, nz, 1>;          ///< z = [x̂; d̂]
-  using Input = Eigen::Matrix<double, Nu, 1>;          ///< applied input u
-  using Measurement = Eigen::Matrix<double, Ny, 1>;    ///< y_m = C_m x
-  using Disturbance = Eigen::Matrix<double, Nd, 1>;    ///< d̂ = x̂_{n+1..n+q}
-  using StateEstimate = Eigen::Matrix<double, Nx, 1>;  ///< x̂
+  using State = Eigen::Matrix<Scalar, nz, 1>;          ///< z = [x̂; d̂]
+  using Input = Eigen::Matrix<Scalar, Nu, 1>;          ///< applied input u
+  using Measurement = Eigen::Matrix<Scalar, Ny, 1>;    ///< y_m = C_m x
+  using Disturbance = Eigen::Matrix<Scalar, Nd, 1>;    ///< d̂ = x̂_{n+1..n+q}
+  using StateEstimate = Eigen::Matrix<Scalar, Nx, 1>;  ///< x̂
   using MatrixA = Eigen::Matrix<double, Nx, Nx>;
   using MatrixBu = Eigen::Matrix<double, Nx, Nu>;
   using MatrixBd = Eigen::Matrix<double, Nx, Nd>;
@@ -127,6 +139,7 @@ class GeneralizedEso
   using MatrixL = Eigen::Matrix<double, nz, Ny>;
   using MatrixZ = Eigen::Matrix<double, nz, nz>;
   using MatrixZu = Eigen::Matrix<double, nz, Nu>;
+  using SampledZ = Eigen::Matrix<Scalar, nz, nz>;  ///< Phi (double) or Phi - I (float)
 
   /// @param A  n x n, @param Bu n x m, @param Bd n x q, @param C r x n (C_m), @param L
   ///           (n + q) x r, the observer gain of (6.12).
@@ -186,10 +199,10 @@ class GeneralizedEso
     et_ = Disturbance::Zero(q);
     yk_ = Measurement::Zero(r);
     xhat_ = StateEstimate::Zero(n);
-    Phi_ = MatrixZ::Zero(n + q, n + q);
-    Gam_u_ = MatrixZu::Zero(n + q, m);
-    Gam_y0_ = MatrixL::Zero(n + q, r);
-    Lam_y_ = MatrixL::Zero(n + q, r);
+    Phi_ = SampledZ::Zero(n + q, n + q);
+    Gam_u_ = Eigen::Matrix<Scalar, nz, Nu>::Zero(n + q, m);
+    Gam_y0_ = Eigen::Matrix<Scalar, nz, Ny>::Zero(n + q, r);
+    Lam_y_ = Eigen::Matrix<Scalar, nz, Ny>::Zero(n + q, r);
     if (Ts > 0.0) discretize(Ts);
   }
 
@@ -210,9 +223,10 @@ class GeneralizedEso
   template <class DZ, class DU, class DY, class DD>
   void derivative(double /*t*/, const Eigen::MatrixBase<DZ>& z, const Eigen::MatrixBase<DU>& u,
                   const Eigen::MatrixBase<DY>& y, const Eigen::MatrixBase<DD>& dz_out) const {
-    detail::matvec<false>(dz_out, Ae_, z);
-    detail::matvec<true>(dz_out, Bbar_, u);
-    detail::matvec<true>(dz_out, L_, y);
+    // (float: the design matrices cast per call; for double the casts are the matrices)
+    detail::matvec<false>(dz_out, Ae_.template cast<Scalar>(), z);
+    detail::matvec<true>(dz_out, Bbar_.template cast<Scalar>(), u);
+    detail::matvec<true>(dz_out, L_.template cast<Scalar>(), y);
   }
   /// d̂ = the last q entries of z. Sizes are not checked.
   /// @return d̂; never throws (beyond std::bad_alloc for dynamic sizes)
@@ -252,6 +266,7 @@ class GeneralizedEso
     detail::matvec<true>(zt_, Gam_u_, u);
     detail::matvec<true>(zt_, Gam_y0_, y0);
     detail::matvec<true>(zt_, Lam_y_, yk_);
+    if constexpr (!direct_form) zt_ += this->z_;  // the increment form
     if (m > 1 && !catch_up(m, u)) return StepStatus::rejected_nonfinite;
     et_ = zt_.tail(q_);
     return this->commit(zt_, et_, dt, yk_);
@@ -279,7 +294,13 @@ class GeneralizedEso
   /// @throws dobc::invalid_argument naming "y0" (wrong size, not finite) or "t0"
   void initialize(const Measurement& y0, double t0 = 0.0) {
     check_vector(y0, C_.rows(), "y0");
-    initialize(y0, t0, StateEstimate(Cpinv_ * y0));
+    if constexpr (direct_form) {
+      initialize(y0, t0, StateEstimate(Cpinv_ * y0));
+    } else {  // C^+ y0 in double, then cast (a float product of the cast expression makes
+              // GCC 12 report a false -Warray-bounds on its vectorised load)
+      const Eigen::Matrix<double, Nx, 1> x0 = Cpinv_ * y0.template cast<double>();
+      initialize(y0, t0, StateEstimate(x0.template cast<Scalar>()));
+    }
   }
   /// The same with a known initial state estimate x_hat0 (d̂(t0) = 0).
   /// @throws dobc::invalid_argument naming "y0", "t0" or "x_hat0" (wrong size, not finite);
@@ -289,7 +310,8 @@ class GeneralizedEso
     validate::finite(t0, "t0");
     check_vector(x_hat0, n_, "x_hat0");
     State z = State::Zero(n_ + q_);
-    z.head(n_) = x_hat0;
+    if constexpr (Nx != Eigen::Dynamic) z.template head<Nx>() = x_hat0;  // (fixed: no false
+    else z.head(n_) = x_hat0;                                            // -Warray-bounds)
     this->restart(z, Disturbance::Zero(q_), t0);
     this->hold(y0);
   }
@@ -312,10 +334,11 @@ class GeneralizedEso
     validate::positive(Ts, "Ts");
     const lti::HoldDiscretization h = lti::c2d_hold(Eigen::MatrixXd(Ae_), Eigen::MatrixXd(Bbar_),
                                                     Eigen::MatrixXd(L_), Ts);  // finite
-    Phi_ = h.Phi;
-    Gam_u_ = h.Gamma_u;
-    Gam_y0_ = h.Gamma_w_previous();
-    Lam_y_ = h.Lambda_w;
+    if constexpr (direct_form) Phi_ = h.Phi;
+    else Phi_ = (h.Phi - Eigen::MatrixXd::Identity(n_ + q_, n_ + q_)).template cast<Scalar>();
+    Gam_u_ = h.Gamma_u.template cast<Scalar>();
+    Gam_y0_ = h.Gamma_w_previous().template cast<Scalar>();
+    Lam_y_ = h.Lambda_w.template cast<Scalar>();
     ts_ = Ts;
   }
 
@@ -329,8 +352,9 @@ class GeneralizedEso
   const Eigen::Matrix<double, Ny, nz>& extended_C() const { return Cbar_; }
   /// @return the gain L ((n + q) x r)
   const MatrixL& gain() const { return L_; }
-  /// @return the discrete error transition e^{A_e Ts} (meaningful once a Ts is configured)
-  const MatrixZ& transition() const { return Phi_; }
+  /// @return the discrete error transition e^{A_e Ts} (meaningful once a Ts is configured),
+  ///         in the run-time scalar; for float e^{A_e Ts} - I (the increment form)
+  const SampledZ& transition() const { return Phi_; }
   /// @return Ts of the current discretisation (0 before the first one: continuous-only);
   ///         never throws
   double sample_time() const noexcept { return ts_; }
@@ -338,7 +362,10 @@ class GeneralizedEso
   Eigen::Index order() const { return n_; }
 
  private:
-  void published() noexcept { xhat_ = this->z_.head(n_); }
+  void published() noexcept {
+    if constexpr (Nx != Eigen::Dynamic) xhat_ = this->z_.template head<Nx>();
+    else xhat_ = this->z_.head(n_);
+  }
 
   // dt = m Ts, m > 1: zt_ holds the first update (from the held y to the newest); the other
   // m - 1 updates with y held at the newest, the operations of step(Ts, u, y) in their order
@@ -353,6 +380,7 @@ class GeneralizedEso
       detail::matvec<true>(zt_, Gam_u_, u);
       detail::matvec<true>(zt_, Gam_y0_, yk_);
       detail::matvec<true>(zt_, Lam_y_, yk_);
+      if constexpr (!direct_form) zt_ += zc_;
     }
     return true;
   }
@@ -389,10 +417,13 @@ class GeneralizedEso
   MatrixBd Bd_;
   MatrixC C_;
   MatrixL L_;
-  MatrixZ Abar_, Ae_, Phi_;
-  MatrixZu Bbar_, Gam_u_;
+  MatrixZ Abar_, Ae_;
+  MatrixZu Bbar_;
   Eigen::Matrix<double, Ny, nz> Cbar_;
-  MatrixL Gam_y0_, Lam_y_;
+  // run time (Scalar): Phi (double) or Phi - I (float), the input and measurement gains
+  SampledZ Phi_;
+  Eigen::Matrix<Scalar, nz, Nu> Gam_u_;
+  Eigen::Matrix<Scalar, nz, Ny> Gam_y0_, Lam_y_;
   Eigen::Matrix<double, Nx, Ny> Cpinv_;
   double ts_ = 0.0;
   State zt_, zc_;  // the candidate state; the previous one during a catch-up

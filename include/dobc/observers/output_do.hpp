@@ -20,6 +20,7 @@
 /// `run_continuous` with it does not compile rather than compute something else.
 /// tests/test_ch15.cpp checks it (conformance suite, exactness, rejection).
 #include <string>
+#include <type_traits>
 
 #include <Eigen/Core>
 
@@ -30,20 +31,23 @@ namespace dobc {
 
 /// (15.10): d̂_y = y − C_n x − D_n u from the measurement [x; y] (file comment).
 /// @tparam Nx states, @tparam Nu inputs, @tparam Ny outputs (fixed sizes).
-template <int Nx, int Nu, int Ny>
+template <int Nx, int Nu, int Ny, class Scalar_ = double>
 class OutputDo {
   static_assert(Nx >= 1 && Nu >= 1 && Ny >= 1,
                 "dobc::OutputDo: Nx, Nu and Ny must be fixed sizes >= 1");
+  static_assert(std::is_same<Scalar_, double>::value || std::is_same<Scalar_, float>::value,
+                "dobc::OutputDo<Nx, Nu, Ny, Scalar>: Scalar must be double or float");
 
  public:
+  using Scalar = Scalar_;  ///< the run-time scalar (C and D given in double, cast once)
   static constexpr int nz = Ny;  ///< the state is the newest estimate
   static constexpr int nd = Ny;
-  using State = Eigen::Matrix<double, Ny, 1>;
-  using Input = Eigen::Matrix<double, Nu, 1>;
-  using Measurement = Eigen::Matrix<double, Nx + Ny, 1>;  ///< [x; y]
-  using Disturbance = Eigen::Matrix<double, Ny, 1>;
-  using MatrixC = Eigen::Matrix<double, Ny, Nx>;
-  using MatrixD = Eigen::Matrix<double, Ny, Nu>;
+  using State = Eigen::Matrix<Scalar, Ny, 1>;
+  using Input = Eigen::Matrix<Scalar, Nu, 1>;
+  using Measurement = Eigen::Matrix<Scalar, Nx + Ny, 1>;  ///< [x; y]
+  using Disturbance = Eigen::Matrix<Scalar, Ny, 1>;
+  using MatrixC = Eigen::Matrix<Scalar, Ny, Nx>;
+  using MatrixD = Eigen::Matrix<Scalar, Ny, Nu>;
 
   /// @param C the nominal output matrix C_n, n_y x n_x
   /// @param D the nominal feedthrough D_n, n_y x n_u
@@ -54,8 +58,8 @@ class OutputDo {
     validate::shape(D, Ny, Nu, "D");
     validate::finite(C, "C");
     validate::finite(D, "D");
-    C_ = C;
-    D_ = D;
+    C_ = C.template cast<Scalar>();
+    D_ = D.template cast<Scalar>();
     z_.setZero();
     cand_.setZero();
   }

@@ -261,9 +261,9 @@ DOBC_ALWAYS_INLINE inline void matvec(const Eigen::MatrixBase<DO>& out_,
   } else {
     const Eigen::Index r = M.rows(), c = M.cols();
     if constexpr (!Accumulate)
-      for (Eigen::Index i = 0; i < r; ++i) out.coeffRef(i) = 0.0;
+      for (Eigen::Index i = 0; i < r; ++i) out.coeffRef(i) = 0;
     for (Eigen::Index j = 0; j < c; ++j) {
-      const double vj = v.coeff(j);
+      const typename DV::Scalar vj = v.coeff(j);  // (float observers: float arithmetic)
       for (Eigen::Index i = 0; i < r; ++i) out.coeffRef(i) += M.coeff(i, j) * vj;
     }
   }
