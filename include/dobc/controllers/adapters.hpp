@@ -320,10 +320,13 @@ class Clamped {
 
  private:
   void clamp(Input& u) const noexcept {
-    for (Eigen::Index i = 0; i < u.size(); ++i) u(i) = u(i) < lo_ ? lo_ : (u(i) > hi_ ? hi_ : u(i));
+    for (Eigen::Index i = 0; i < u.size(); ++i) u(i) = u(i) < lo_s_ ? lo_s_ : (u(i) > hi_s_ ? hi_s_ : u(i));
   }
   C c_;
   double lo_, hi_;
+  // the bounds in the command's scalar (float: rounded once; the clamp compares in float)
+  typename Input::Scalar lo_s_ = static_cast<typename Input::Scalar>(lo_),
+                         hi_s_ = static_cast<typename Input::Scalar>(hi_);
   Input u_ = Input::Zero(Input::RowsAtCompileTime == Eigen::Dynamic ? 0 : Input::RowsAtCompileTime);
   StepStatus status_ = StepStatus::ok;
 };
@@ -345,7 +348,7 @@ class InputCopies {
  public:
   static constexpr int nc = C::nc;
   using Inner = typename C::Input;
-  using Input = Eigen::Matrix<double, static_cast<int>(sizeof...(J)), 1>;
+  using Input = Eigen::Matrix<typename Inner::Scalar, static_cast<int>(sizeof...(J)), 1>;
   using Measurement = typename C::Measurement;
   using Reference = typename C::Reference;
   using State = typename C::State;

@@ -518,7 +518,7 @@ class Cascade {
   using Input = typename Inner::Input;
   using Measurement = typename Inner::Measurement;
   using Reference = typename Outer::Reference;
-  using State = Eigen::Matrix<double, nc, 1>;
+  using State = Eigen::Matrix<typename Inner::Input::Scalar, nc, 1>;  // (the parts' scalar)
   using InnerReference = typename Inner::Reference;
   using OuterOutput = typename Outer::Input;
   static_assert(std::is_same_v<typename Outer::Measurement, Measurement>,
@@ -620,7 +620,8 @@ class Cascade {
     const auto co = outer_.state();
     const auto ci = inner_.state();
     State c(co.size() + ci.size());
-    c << co, ci;
+    for (Eigen::Index i = 0; i < co.size(); ++i) c(i) = co(i);  // (no comma initialiser: GCC 12
+    for (Eigen::Index i = 0; i < ci.size(); ++i) c(co.size() + i) = ci(i);  // -Warray-bounds)
     return c;
   }
   /// Writes back both states (continuous form).

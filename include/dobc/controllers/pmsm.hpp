@@ -27,7 +27,13 @@
 /// PIs and the current ESO are told the applied (limited) voltages.
 ///
 /// The sampled ESOs are LinearEso's exact ZOH discretisation (poles e^{-p Ts}).
+///
+/// Run-time scalar: `make_speed_esoc<float>(m, g)` / `make_current_esoc<float>(m, g)` build the
+/// same cascade from float parts (LinearEso<1, float>, IntegralControlOf<float>, the float
+/// proportional law, the clamp and the voltage limit in float) from the same double design;
+/// the `...Of<Scalar>` aliases name their types, the names without `Of` are the double ones.
 #include <cmath>
+#include <type_traits>
 #include <utility>
 
 #include <Eigen/Core>
@@ -60,12 +66,15 @@ namespace dobc {
 template <class DAxis, class QAxis>
 class DqCurrentLoop {
  public:
+  using Scalar = typename DAxis::Input::Scalar;  ///< the run-time scalar of both axes
+  static_assert(std::is_same<typename QAxis::Input::Scalar, Scalar>::value,
+                "dobc::DqCurrentLoop: the d and q axes must have one scalar");
   static constexpr int nc = detail::size_sum(DAxis::nc, QAxis::nc);
-  using Input = Eigen::Vector2d;
-  using Measurement = Eigen::Vector3d;
-  using Reference = double;
-  using State = Eigen::Matrix<double, nc, 1>;
-  using V1 = Eigen::Matrix<double, 1, 1>;
+  using Input = Eigen::Matrix<Scalar, 2, 1>;
+  using Measurement = Eigen::Matrix<Scalar, 3, 1>;
+  using Reference = Scalar;
+  using State = Eigen::Matrix<Scalar, nc, 1>;
+  using V1 = Eigen::Matrix<Scalar, 1, 1>;
 
   /// @param d the d-axis controller (reference i_d* = 0)
   /// @param q the q-axis controller (reference iq*)
@@ -98,15 +107,15 @@ class DqCurrentLoop {
     uq_(0) = u_applied(1);
     ckd_.save(d_);
     ckq_.save(q_);
-    const double ud =
-        d_.update(t, dt, yd_, detail::as_reference<typename DAxis::Reference>(0.0), ud_)(0);
+    const Scalar ud =
+        d_.update(t, dt, yd_, detail::as_reference<typename DAxis::Reference>(Scalar(0)), ud_)(0);
     StepStatus st = detail::status_of(d_);
     if (st == StepStatus::ok && !std::isfinite(ud)) {
       ckd_.restore(d_);
       st = StepStatus::rejected_nonfinite;
     }
     if (st != StepStatus::ok) return reject(st);
-    const double uq =
+    const Scalar uq =
         q_.update(t, dt, yq_, detail::as_reference<typename QAxis::Reference>(iq_ref), uq_)(0);
     st = detail::status_of(q_);
     if (st == StepStatus::ok && !std::isfinite(uq)) {
@@ -187,7 +196,7 @@ class DqCurrentLoop {
     const Eigen::Index n = d_.state().size();
     Input u;
     u(0) = d_.output(t, detail::segment_as<typename DAxis::State>(c, 0, n), V1(y(0)),
-                     detail::as_reference<typename DAxis::Reference>(0.0))(0);
+                     detail::as_reference<typename DAxis::Reference>(Scalar(0)))(0);
     u(1) = q_.output(t, detail::segment_as<typename QAxis::State>(c, n, c.size() - n), V1(y(1)),
                      detail::as_reference<typename QAxis::Reference>(iq_ref))(0);
     return u;
@@ -207,7 +216,7 @@ class DqCurrentLoop {
     const typename QAxis::State cq = detail::segment_as<typename QAxis::State>(c, n, nq);
     typename DAxis::State dcd = cd;
     typename QAxis::State dcq = cq;
-    d_.derivative(t, cd, V1(y(0)), detail::as_reference<typename DAxis::Reference>(0.0),
+    d_.derivative(t, cd, V1(y(0)), detail::as_reference<typename DAxis::Reference>(Scalar(0)),
                   V1(u(0)), dcd);
     q_.derivative(t, cq, V1(y(1)), detail::as_reference<typename QAxis::Reference>(iq_ref),
                   V1(u(1)), dcq);
@@ -275,42 +284,60 @@ inline void validate_gains(const PmsmEsocGains& g) {
   validate::require(g.speed_divider >= 1, "speed_divider", "must be >= 1");
 }
 
-/// u = k (r - y), for dobc::siso_law().
-struct ProportionalLaw {
-  double k;
+/// u = k (r - y), for dobc::siso_law() (`ProportionalLaw`: double; `ProportionalLawOf<float>`).
+template <class Scalar = double>
+struct ProportionalLawOf {
+  Scalar k;
   /// The time (unnamed) is not used.
   /// @param y the measurement
   /// @param r the reference
   /// @return k (r - y); never throws (noexcept)
-  double operator()(double, double y, double r) const noexcept { return k * (r - y); }
+  Scalar operator()(double, Scalar y, Scalar r) const noexcept { return k * (r - y); }
 };
-using ProportionalControl =
-    Law<Eigen::Matrix<double, 1, 1>, Eigen::Matrix<double, 1, 1>, double, ProportionalLaw>;
+using ProportionalLaw = ProportionalLawOf<double>;
+template <class Scalar>
+using ProportionalControlOf =
+    Law<Eigen::Matrix<Scalar, 1, 1>, Eigen::Matrix<Scalar, 1, 1>, Scalar, ProportionalLawOf<Scalar>>;
+using ProportionalControl = ProportionalControlOf<double>;
 /// (13.8)-(13.9) (before the current limit) and (13.11)-(13.12): ESO + proportional law.
-using EsoProportional = Dobc<LinearEso<1>, ProportionalControl>;
+template <class Scalar>
+using EsoProportionalOf = Dobc<LinearEso<1, Scalar>, ProportionalControlOf<Scalar>>;
+using EsoProportional = EsoProportionalOf<double>;
 /// The speed loop: (13.8)-(13.9) on ω = y(2), |iq*| <= i_max, at its own rate.
-using PmsmSpeedLoop = Decimated<OnChannel<Clamped<EsoProportional>, 2, Eigen::Vector3d>>;
+template <class Scalar>
+using PmsmSpeedLoopOf =
+    Decimated<OnChannel<Clamped<EsoProportionalOf<Scalar>>, 2, Eigen::Matrix<Scalar, 3, 1>>>;
+using PmsmSpeedLoop = PmsmSpeedLoopOf<double>;
 /// Speed loop + current loop with the q-axis controller Q.
+template <class Q, class Scalar>
+using PmsmCascadeOf = Cascade<PmsmSpeedLoopOf<Scalar>, DqCurrentLoop<IntegralControlOf<Scalar>, Q>>;
 template <class Q>
-using PmsmCascade = Cascade<PmsmSpeedLoop, DqCurrentLoop<IntegralControl, Q>>;
+using PmsmCascade = PmsmCascadeOf<Q, double>;
 /// "Speed ESOC": ESO on the speed loop, PI current loops.
-using PmsmSpeedEsoc = Loop<PmsmCascade<IntegralControl>, MagnitudeLimit>;
+template <class Scalar>
+using PmsmSpeedEsocOf = Loop<PmsmCascadeOf<IntegralControlOf<Scalar>, Scalar>, MagnitudeLimit>;
+using PmsmSpeedEsoc = PmsmSpeedEsocOf<double>;
 /// "Current ESOC": ESO on the speed loop and on the q-axis current loop.
-using PmsmCurrentEsoc = Loop<PmsmCascade<EsoProportional>, MagnitudeLimit>;
+template <class Scalar>
+using PmsmCurrentEsocOf = Loop<PmsmCascadeOf<EsoProportionalOf<Scalar>, Scalar>, MagnitudeLimit>;
+using PmsmCurrentEsoc = PmsmCurrentEsocOf<double>;
 
 namespace detail {
-template <int = 0>
-PmsmSpeedLoop pmsm_speed_loop(const plants::Pmsm& m, const PmsmEsocGains& g, double w0) {
+template <class Scalar = double>
+PmsmSpeedLoopOf<Scalar> pmsm_speed_loop(const plants::Pmsm& m, const PmsmEsocGains& g, double w0) {
   const double Ts_w = g.Ts * g.speed_divider;
-  LinearEso<1> eso = LinearEso<1>::bandwidth(g.p, m.b(), Ts_w);
-  eso.initialize(Eigen::Matrix<double, 1, 1>(w0));
-  EsoProportional law(std::move(eso), ProportionalControl(ProportionalLaw{g.k}), -1.0 / m.b());
+  LinearEso<1, Scalar> eso = LinearEso<1, Scalar>::bandwidth(g.p, m.b(), Ts_w);
+  eso.initialize(Eigen::Matrix<Scalar, 1, 1>(static_cast<Scalar>(w0)));
+  EsoProportionalOf<Scalar> law(std::move(eso),
+                                ProportionalControlOf<Scalar>(ProportionalLawOf<Scalar>{static_cast<Scalar>(g.k)}),
+                                -1.0 / m.b());
   const double imax = m.params().i_max;
-  return PmsmSpeedLoop(on_channel<2, Eigen::Vector3d>(clamped(std::move(law), -imax, imax)),
-                       g.speed_divider);
+  return PmsmSpeedLoopOf<Scalar>(
+      on_channel<2, Eigen::Matrix<Scalar, 3, 1>>(clamped(std::move(law), -imax, imax)), g.speed_divider);
 }
-inline IntegralControl pmsm_pi(double kp, double ki) {
-  return IntegralControl(ki, kp, 0.0, 1.0 / kp);
+template <class Scalar = double>
+IntegralControlOf<Scalar> pmsm_pi(double kp, double ki) {
+  return IntegralControlOf<Scalar>(ki, kp, 0.0, 1.0 / kp);
 }
 }  // namespace detail
 
@@ -326,15 +353,15 @@ inline IntegralControl pmsm_pi(double kp, double ki) {
 ///         and, for gains at the edge of the double range, "omega" (p so large that the ESO
 ///         gains overflow), "Ts" (Ts * speed_divider overflows) or "kt" (kp_d or kp_q so small
 ///         that 1/kp overflows)
-template <int = 0>
-PmsmSpeedEsoc make_speed_esoc(const plants::Pmsm& m, const PmsmEsocGains& g,
-                              const Eigen::Vector3d& x0 = Eigen::Vector3d::Zero()) {
+template <class Scalar = double>
+PmsmSpeedEsocOf<Scalar> make_speed_esoc(const plants::Pmsm& m, const PmsmEsocGains& g,
+                                        const Eigen::Vector3d& x0 = Eigen::Vector3d::Zero()) {
   validate_gains(g);
   validate::finite(x0, "x0");
-  auto cas = cascade(detail::pmsm_speed_loop(m, g, x0(2)),
-                     DqCurrentLoop<IntegralControl, IntegralControl>(
-                         detail::pmsm_pi(g.kp_d, g.ki_d), detail::pmsm_pi(g.kp_q, g.ki_q)));
-  return PmsmSpeedEsoc(std::move(cas), magnitude_limit(m.voltage_limit()));
+  auto cas = cascade(detail::pmsm_speed_loop<Scalar>(m, g, x0(2)),
+                     DqCurrentLoop<IntegralControlOf<Scalar>, IntegralControlOf<Scalar>>(
+                         detail::pmsm_pi<Scalar>(g.kp_d, g.ki_d), detail::pmsm_pi<Scalar>(g.kp_q, g.ki_q)));
+  return PmsmSpeedEsocOf<Scalar>(std::move(cas), magnitude_limit(m.voltage_limit()));
 }
 
 /// The current ESOC for motor `m` started at x0 (as make_speed_esoc).
@@ -344,39 +371,42 @@ PmsmSpeedEsoc make_speed_esoc(const plants::Pmsm& m, const PmsmEsocGains& g,
 /// @return the loop (not started)
 /// @throws dobc::invalid_argument as make_speed_esoc() (here "omega" also for pq so large
 ///         that the current ESO's gains overflow)
-template <int = 0>
-PmsmCurrentEsoc make_current_esoc(const plants::Pmsm& m, const PmsmEsocGains& g,
-                                  const Eigen::Vector3d& x0 = Eigen::Vector3d::Zero()) {
+template <class Scalar = double>
+PmsmCurrentEsocOf<Scalar> make_current_esoc(const plants::Pmsm& m, const PmsmEsocGains& g,
+                                            const Eigen::Vector3d& x0 = Eigen::Vector3d::Zero()) {
   validate_gains(g);
   validate::finite(x0, "x0");
   const double L = m.params().L;
-  LinearEso<1> eso = LinearEso<1>::bandwidth(g.pq, 1.0 / L, g.Ts);
-  eso.initialize(Eigen::Matrix<double, 1, 1>(x0(1)));
-  EsoProportional q(std::move(eso), ProportionalControl(ProportionalLaw{g.kq}), -L);
-  auto cas = cascade(detail::pmsm_speed_loop(m, g, x0(2)),
-                     DqCurrentLoop<IntegralControl, EsoProportional>(
-                         detail::pmsm_pi(g.kp_d, g.ki_d), std::move(q)));
-  return PmsmCurrentEsoc(std::move(cas), magnitude_limit(m.voltage_limit()));
+  LinearEso<1, Scalar> eso = LinearEso<1, Scalar>::bandwidth(g.pq, 1.0 / L, g.Ts);
+  eso.initialize(Eigen::Matrix<Scalar, 1, 1>(static_cast<Scalar>(x0(1))));
+  EsoProportionalOf<Scalar> q(std::move(eso),
+                              ProportionalControlOf<Scalar>(ProportionalLawOf<Scalar>{static_cast<Scalar>(g.kq)}),
+                              -L);
+  auto cas = cascade(detail::pmsm_speed_loop<Scalar>(m, g, x0(2)),
+                     DqCurrentLoop<IntegralControlOf<Scalar>, EsoProportionalOf<Scalar>>(
+                         detail::pmsm_pi<Scalar>(g.kp_d, g.ki_d), std::move(q)));
+  return PmsmCurrentEsocOf<Scalar>(std::move(cas), magnitude_limit(m.voltage_limit()));
 }
 
 /// The speed ESO (13.8) inside either controller (z = [z1, z2], z2 the estimate of a(t)).
 /// @param c the cascade of either controller (`loop.controller()`)
 /// @return the speed ESO; never throws
-template <class Q>
-const LinearEso<1>& speed_observer(const PmsmCascade<Q>& c) {
+template <class Q, class Scalar>
+const LinearEso<1, Scalar>& speed_observer(const PmsmCascadeOf<Q, Scalar>& c) {
   return c.outer().inner().inner().inner().observer();
 }
 /// The q-axis current ESO (13.11) of the current ESOC (z = [z11, z12], z12 of a_q(t)).
 /// @param c the cascade of the current ESOC (`loop.controller()`)
 /// @return the q-axis current ESO; never throws
-inline const LinearEso<1>& current_observer(const PmsmCascade<EsoProportional>& c) {
+template <class Scalar>
+const LinearEso<1, Scalar>& current_observer(const PmsmCascadeOf<EsoProportionalOf<Scalar>, Scalar>& c) {
   return c.inner().q_axis().observer();
 }
 /// The q-axis reference current iq* (the speed loop's output, limited) at the newest sample.
 /// @param c the cascade of either controller (`loop.controller()`)
 /// @return iq*; never throws
-template <class Q>
-double iq_reference(const PmsmCascade<Q>& c) {
+template <class Q, class Scalar>
+Scalar iq_reference(const PmsmCascadeOf<Q, Scalar>& c) {
   return c.inner_reference()(0);
 }
 

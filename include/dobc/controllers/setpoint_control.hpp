@@ -12,6 +12,7 @@
 ///    = the composite controller dobc::Dobc over the high-gain baseline with K_d = -1
 ///    (basic_dobc()).
 #include <cmath>
+#include <type_traits>
 #include <utility>
 
 #include <Eigen/Core>
@@ -69,13 +70,20 @@ inline auto high_gain_control(double k, double a) { return siso_law(HighGainCont
 /// are finite; otherwise (a non-finite y, r, u_applied or dt, or a finite but huge y that
 /// would overflow them) every state is kept, the previous command is returned and status()
 /// says rejected_nonfinite.
-class IntegralControl {
+///
+/// `IntegralControl` is `IntegralControlOf<double>`; `IntegralControlOf<float>` runs the same
+/// update in float (gains given in double, cast once; the clock and dt stay double).
+template <class Scalar_ = double>
+class IntegralControlOf {
  public:
+  static_assert(std::is_same<Scalar_, double>::value || std::is_same<Scalar_, float>::value,
+                "dobc::IntegralControlOf<Scalar>: Scalar must be double or float");
+  using Scalar = Scalar_;  ///< the run-time scalar
   static constexpr int nc = 1;
-  using Input = Eigen::Matrix<double, 1, 1>;
-  using Measurement = Eigen::Matrix<double, 1, 1>;
-  using Reference = double;
-  using State = Eigen::Matrix<double, 1, 1>;
+  using Input = Eigen::Matrix<Scalar, 1, 1>;
+  using Measurement = Eigen::Matrix<Scalar, 1, 1>;
+  using Reference = Scalar;
+  using State = Eigen::Matrix<Scalar, 1, 1>;
 
   /// @param k0 integral gain, > 0
   /// @param k1 proportional gain, a + k1 > 0
@@ -84,8 +92,9 @@ class IntegralControl {
   /// @throws dobc::invalid_argument naming "k0" (not finite, or k0 <= 0), "k1" (not finite,
   ///         or a + k1 <= 0: A of (1.12) not Hurwitz), "a" (not finite) or "kt" (negative, not
   ///         finite)
-  IntegralControl(double k0, double k1, double a, double kt = 0.0)
-      : k0_(k0), k1_(k1), a_(a), kt_(kt) {
+  IntegralControlOf(double k0, double k1, double a, double kt = 0.0)
+      : k0_(static_cast<Scalar>(k0)), k1_(static_cast<Scalar>(k1)), a_(static_cast<Scalar>(a)),
+        kt_(static_cast<Scalar>(kt)) {
     validate::finite(k0, "k0");
     validate::finite(k1, "k1");
     validate::finite(a, "a");
@@ -120,15 +129,15 @@ class IntegralControl {
       status_ = StepStatus::rejected_nonfinite;
       return u_;
     }
-    const double e = r - y(0);
-    double eta = eta_(0);
+    const Scalar e = r - y(0);
+    Scalar eta = eta_(0);
     if (integrate) {
       // e_{k-1} with the reference of its own sample (after set_state(), which carries no
       // reference: with r_k)
-      const double e_prev = (have_r_prev_ ? r_prev_ : r) - y_prev_;
-      eta += dt * (0.5 * (e_prev + e) + kt_ * (u_applied(0) - u_(0)));
+      const Scalar e_prev = (have_r_prev_ ? r_prev_ : r) - y_prev_;
+      eta += static_cast<Scalar>(dt) * (Scalar(0.5) * (e_prev + e) + kt_ * (u_applied(0) - u_(0)));
     }
-    const double u = law(eta, e, r);
+    const Scalar u = law(eta, e, r);
     if (!std::isfinite(eta) || !std::isfinite(u)) {
       status_ = StepStatus::rejected_nonfinite;
       return u_;
@@ -152,7 +161,7 @@ class IntegralControl {
   struct Snapshot {
     State eta = State::Zero();
     Input u = Input::Zero();
-    double y_prev = 0.0, r_prev = 0.0;
+    Scalar y_prev = 0, r_prev = 0;
     bool have_r_prev = false, first = true;
     StepStatus status = StepStatus::ok;
   };
@@ -216,7 +225,7 @@ class IntegralControl {
   template <class DC>
   void derivative(double, const State& c, const Measurement& y, const Reference& r,
                   const Input& u_applied, DC& dc) const {
-    const double e = r - y(0);
+    const Scalar e = r - y(0);
     dc(0) = e + kt_ * (u_applied(0) - law(c(0), e, r));
   }
 
@@ -225,29 +234,29 @@ class IntegralControl {
   /// @throws dobc::invalid_argument naming "eta" if it is not finite
   void set_integral(double eta) {
     validate::finite(eta, "eta");
-    eta_(0) = eta;
+    eta_(0) = static_cast<Scalar>(eta);
   }
   /// @return η; never throws
-  double integral() const { return eta_(0); }
+  Scalar integral() const { return eta_(0); }
   /// @return the command of the newest accepted update(); never throws
   const Input& command() const noexcept { return u_; }
   /// @return the integral gain k0; never throws
-  double k0() const noexcept { return k0_; }
+  Scalar k0() const noexcept { return k0_; }
   /// @return the proportional gain k1; never throws
-  double k1() const noexcept { return k1_; }
+  Scalar k1() const noexcept { return k1_; }
   /// @return the plant parameter a (the reference feedforward a r); never throws
-  double a() const noexcept { return a_; }
+  Scalar a() const noexcept { return a_; }
   /// @return the back-calculation anti-windup gain k_t; never throws
-  double kt() const noexcept { return kt_; }
+  Scalar kt() const noexcept { return kt_; }
 
  private:
-  double law(double eta, double e, double r) const noexcept {
+  Scalar law(Scalar eta, Scalar e, Scalar r) const noexcept {
     return k1_ * e + k0_ * eta + a_ * r;
   }
-  double k0_, k1_, a_, kt_;
+  Scalar k0_, k1_, a_, kt_;
   State eta_ = State::Zero();
   Input u_ = Input::Zero();
-  double y_prev_ = 0.0, r_prev_ = 0.0;
+  Scalar y_prev_ = 0, r_prev_ = 0;
   bool have_r_prev_ = false;
   bool first_ = true;
   StepStatus status_ = StepStatus::ok;
@@ -261,6 +270,9 @@ class IntegralControl {
 /// @return the composite controller Dobc with K_d = -1
 /// @throws dobc::invalid_argument naming "k" (not finite, or a + k <= 0), "a" (not finite)
 ///         or "Kd" (the observer's input or disturbance has more than one channel)
+/// The double integral controller (1.4) (the name of before the scalar parameter).
+using IntegralControl = IntegralControlOf<double>;
+
 template <class Observer>
 auto basic_dobc(double k, double a, Observer obs) {
   return make_dobc(std::move(obs), high_gain_control(k, a), -1.0);

@@ -257,16 +257,19 @@ Eigen::MatrixXd output_reference_gain(const Eigen::MatrixXd& A, const Eigen::Mat
 /// number of entries (`rejected_size`, run-time sizes) or whose x, r or command is not finite
 /// (`rejected_nonfinite`); it then returns the previous command unchanged, and status() says
 /// why.
-template <int Nu = Eigen::Dynamic, int Ny = Eigen::Dynamic, int Nr = Nu>
+template <int Nu = Eigen::Dynamic, int Ny = Eigen::Dynamic, int Nr = Nu, class Scalar_ = double>
 class StateFeedbackOutputReference {
  public:
+  static_assert(std::is_same<Scalar_, double>::value || std::is_same<Scalar_, float>::value,
+                "dobc::StateFeedbackOutputReference: Scalar must be double or float");
+  using Scalar = Scalar_;  ///< the run-time scalar (gains given in double, cast once)
   static constexpr int nc = 0;
-  using Input = Eigen::Matrix<double, Nu, 1>;
-  using Measurement = Eigen::Matrix<double, Ny, 1>;
-  using Reference = Eigen::Matrix<double, Nr, 1>;
+  using Input = Eigen::Matrix<Scalar, Nu, 1>;
+  using Measurement = Eigen::Matrix<Scalar, Ny, 1>;
+  using Reference = Eigen::Matrix<Scalar, Nr, 1>;
   using State = NoState;
-  using Gain = Eigen::Matrix<double, Nu, Ny>;
-  using FeedforwardGain = Eigen::Matrix<double, Nu, Nr>;
+  using Gain = Eigen::Matrix<Scalar, Nu, Ny>;
+  using FeedforwardGain = Eigen::Matrix<Scalar, Nu, Nr>;
 
   /// @param K  the state gain, Nu x Ny (nonempty)
   /// @param Nf the feedforward gain, Nu x Nr (as many rows as K)
@@ -284,8 +287,8 @@ class StateFeedbackOutputReference {
                                detail::size_text(Nr), "N", "Nu x Nr", " (as many rows as K)");
     validate::finite(K, "K");
     validate::finite(Nf, "N");
-    K_ = K;
-    N_ = Nf;
+    K_ = K.template cast<Scalar>();
+    N_ = Nf.template cast<Scalar>();
     u_ = Input::Zero(K_.rows());
     cand_ = u_;
   }
@@ -378,14 +381,14 @@ class StateFeedbackOutputReference {
 /// @param time whether (A, B) is continuous (default) or discrete
 /// @return the controller
 /// @throws dobc::invalid_argument as output_reference_gain()
-template <class DA, class DB, class DC, class DK>
-StateFeedbackOutputReference<DK::RowsAtCompileTime, DK::ColsAtCompileTime, DK::RowsAtCompileTime>
+template <class Scalar = double, class DA, class DB, class DC, class DK>
+StateFeedbackOutputReference<DK::RowsAtCompileTime, DK::ColsAtCompileTime, DK::RowsAtCompileTime, Scalar>
 state_feedback_output_reference(const Eigen::MatrixBase<DA>& A, const Eigen::MatrixBase<DB>& B,
                                 const Eigen::MatrixBase<DC>& C, const Eigen::MatrixBase<DK>& K,
                                 PlantTime time = PlantTime::continuous) {
-  const Eigen::MatrixXd Nf = output_reference_gain(A, B, C, K, time);
+  const Eigen::MatrixXd Nf = output_reference_gain(A, B, C, K, time);  // (the design: double)
   return StateFeedbackOutputReference<DK::RowsAtCompileTime, DK::ColsAtCompileTime,
-                                      DK::RowsAtCompileTime>(K, Nf);
+                                      DK::RowsAtCompileTime, Scalar>(K, Nf);
 }
 
 /// State feedback with integral action on selected outputs (the LQR+I baseline of Chapter
@@ -396,17 +399,21 @@ state_feedback_output_reference(const Eigen::MatrixBase<DA>& A, const Eigen::Mat
 /// continuous mode; the sampled form uses the trapezoidal rule between samples). For the
 /// augmented LQR gain K_a = [K_x K_i] of lqr_integral (book sign, u = K_a [x; ∫Cx]), C_i is
 /// the C of the design. update() allocates nothing and never throws.
-template <int Nu = Eigen::Dynamic, int Ny = Eigen::Dynamic, int Ni = Eigen::Dynamic>
+template <int Nu = Eigen::Dynamic, int Ny = Eigen::Dynamic, int Ni = Eigen::Dynamic,
+          class Scalar_ = double>
 class StateFeedbackIntegral {
  public:
+  static_assert(std::is_same<Scalar_, double>::value || std::is_same<Scalar_, float>::value,
+                "dobc::StateFeedbackIntegral: Scalar must be double or float");
+  using Scalar = Scalar_;  ///< the run-time scalar (gains given in double, cast once)
   static constexpr int nc = Ni;
-  using Input = Eigen::Matrix<double, Nu, 1>;
-  using Measurement = Eigen::Matrix<double, Ny, 1>;
+  using Input = Eigen::Matrix<Scalar, Nu, 1>;
+  using Measurement = Eigen::Matrix<Scalar, Ny, 1>;
   using Reference = Measurement;
-  using State = Eigen::Matrix<double, Ni, 1>;
-  using GainX = Eigen::Matrix<double, Nu, Ny>;
-  using GainI = Eigen::Matrix<double, Nu, Ni>;
-  using Selector = Eigen::Matrix<double, Ni, Ny>;
+  using State = Eigen::Matrix<Scalar, Ni, 1>;
+  using GainX = Eigen::Matrix<Scalar, Nu, Ny>;
+  using GainI = Eigen::Matrix<Scalar, Nu, Ni>;
+  using Selector = Eigen::Matrix<Scalar, Ni, Ny>;
 
   /// @param Kx n_u x n_y state gain, @param Ki n_u x n_i integral gain,
   /// @param Ci n_i x n_y selection of the integrated outputs.
@@ -430,9 +437,9 @@ class StateFeedbackIntegral {
     validate::finite(Kx, "Kx");
     validate::finite(Ki, "Ki");
     validate::finite(Ci, "Ci");
-    Kx_ = Kx;
-    Ki_ = Ki;
-    Ci_ = Ci;
+    Kx_ = Kx.template cast<Scalar>();
+    Ki_ = Ki.template cast<Scalar>();
+    Ci_ = Ci.template cast<Scalar>();
     eta_ = State::Zero(Ki_.cols());
     eta_c_ = eta_;
     ie_ = eta_;
@@ -478,7 +485,7 @@ class StateFeedbackIntegral {
     e_ = y - r;
     ie_.noalias() = Ci_ * e_;
     eta_c_ = eta_;
-    if (!first_ && dt > 0.0) eta_c_ += (0.5 * dt) * (ie_prev_ + ie_);
+    if (!first_ && dt > 0.0) eta_c_ += static_cast<Scalar>(0.5 * dt) * (ie_prev_ + ie_);
     cand_.noalias() = Kx_ * e_;
     cand_.noalias() += Ki_ * eta_c_;
     if (!validate::all_finite(ie_) || !validate::all_finite(eta_c_) ||
@@ -614,12 +621,12 @@ class StateFeedbackIntegral {
 /// @param Ci the selection of the integrated outputs, n_i x n_y
 /// @return the controller
 /// @throws dobc::invalid_argument naming "Kx", "Ki" or "Ci" (not finite or wrong size)
-template <class DX, class DI, class DC>
-StateFeedbackIntegral<DX::RowsAtCompileTime, DX::ColsAtCompileTime, DI::ColsAtCompileTime>
+template <class Scalar = double, class DX, class DI, class DC>
+StateFeedbackIntegral<DX::RowsAtCompileTime, DX::ColsAtCompileTime, DI::ColsAtCompileTime, Scalar>
 state_feedback_integral(const Eigen::MatrixBase<DX>& Kx, const Eigen::MatrixBase<DI>& Ki,
                         const Eigen::MatrixBase<DC>& Ci) {
   return StateFeedbackIntegral<DX::RowsAtCompileTime, DX::ColsAtCompileTime,
-                               DI::ColsAtCompileTime>(Kx, Ki, Ci);
+                               DI::ColsAtCompileTime, Scalar>(Kx, Ki, Ci);
 }
 
 }  // namespace dobc
