@@ -250,7 +250,9 @@ class FrequencyDob {
     derivative(t, z, u, y, dz);
     return dz;
   }
-  /// In-place continuous form (allocation-free for dynamic sizes too).
+  /// In-place continuous form (allocation-free for dynamic sizes too; a float observer with
+  /// run-time sizes casts its design matrices into temporaries here: the continuous form of a
+  /// float observer is a check, not the run-time path).
   /// @param z      the state [z_y; z_u]
   /// @param u      the input (delayed, see above)
   /// @param y      the measurement
