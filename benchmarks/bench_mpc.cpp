@@ -5,6 +5,13 @@
 //  - unconstrained: dobc::Dmc::update beside a hand-written DMC step in plain loops (the same
 //    free-response matrix and gain, computed once outside the timed region); a consistency line
 //    prints the largest difference of the two commands;
+//  - unconstrained with the gain folded into the free response (DmcSettings::fold_gain:
+//    du = K_r (r - y) - (K F) dU_past) beside a hand-written folded DMC (HandFoldedDmc: the same
+//    K F and K_r, the move history in a mirrored ring buffer so that the window is one
+//    contiguous vector and a sample shifts nothing, the two dot products by Eigen), each one
+//    step per call through a function that is not inlined; the commands of the folded Dmc, the
+//    hand-written one and the default Dmc are compared (to 1e-12 relative: the sums are taken
+//    in other orders) and the binary exits with status 1 if they are not;
 //  - constrained (u1 in [60, 70], u2 in [40, 50], |du| <= 0.5, y1 in [68, 72], y2 in [140, 170],
 //    in deviation from the operating point u = (65, 45), y = (70, 150)): Dmc::update with the
 //    constraints active at most samples, and the QP of one such sample solved on its own, cold
@@ -15,6 +22,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <algorithm>
 #include <string>
 #include <vector>
 
@@ -51,6 +59,54 @@ dobc::DmcSettings settings(bool constrained) {
     s.y_max = V2(2.0, 20.0);
   }
   return s;
+}
+
+// The hand-written DMC with the gain folded into the free-response update: du = K_r (r - y) -
+// KF h, h the past moves (newest first) in a mirrored ring buffer: entry i lives at pos + i and
+// pos + i + np, so the window [pos, pos + np) is contiguous and pushing a move moves pos only.
+// A non-finite y, r, applied input or command holds the command.
+struct HandFoldedDmc {
+  Eigen::Matrix<double, 2, Eigen::Dynamic, Eigen::RowMajor> KF;
+  Eigen::Matrix2d Kr;
+  std::vector<double> ring;
+  Eigen::Index np = 0, pos = 0;
+  V2 u = V2::Zero(), u_last = V2::Zero();
+  bool first = true;
+  void start(const V2& u0) {
+    std::fill(ring.begin(), ring.end(), 0.0);
+    pos = 0;
+    u = u_last = u0;
+    first = true;
+  }
+  const V2& update(const V2& y, const V2& r, const V2& ua) {
+    if (!y.allFinite() || !r.allFinite() || !ua.allFinite()) return u;
+    if (!first) {  // push the move of the last interval
+      pos = pos >= 2 ? pos - 2 : np - 2;
+      ring[static_cast<std::size_t>(pos)] = ring[static_cast<std::size_t>(pos + np)] = ua(0) - u_last(0);
+      ring[static_cast<std::size_t>(pos + 1)] = ring[static_cast<std::size_t>(pos + np + 1)] = ua(1) - u_last(1);
+      u_last = ua;
+    }
+    const Eigen::Map<const Eigen::VectorXd> h(ring.data() + pos, np);
+    const V2 e = r - y;
+    const V2 c(ua(0) + (Kr.row(0).dot(e) - KF.row(0).dot(h)), ua(1) + (Kr.row(1).dot(e) - KF.row(1).dot(h)));
+    if (!c.allFinite()) return u;
+    first = false;
+    u = c;
+    return u;
+  }
+};
+// one DMC step per call, for the timings and for benchmarks/count_instructions.sh (noipa: not
+// inlined, and the two dobc ones, whose code is the same, not merged into one function)
+__attribute__((noipa)) V2 dmc_step_folded(dobc::Dmc<2, 2>& dmc, long k, const V2& y, const V2& r,
+                                             const V2& u) {
+  return dmc.update(0.5 * static_cast<double>(k), k == 0 ? 0.0 : 0.5, y, r, u);
+}
+__attribute__((noipa)) V2 dmc_step_default(dobc::Dmc<2, 2>& dmc, long k, const V2& y, const V2& r,
+                                              const V2& u) {
+  return dmc.update(0.5 * static_cast<double>(k), k == 0 ? 0.0 : 0.5, y, r, u);
+}
+__attribute__((noipa)) V2 hand_dmc_step(HandFoldedDmc& h, const V2& y, const V2& r, const V2& u) {
+  return h.update(y, r, u);
 }
 
 // set-points that drive the inputs to their limits, and a first-order "process" toward the
@@ -162,6 +218,79 @@ int main(int argc, char** argv) {
     dobc_bench::print("hand-written DMC step, unconstrained", b, "step");
     std::printf("ratio dobc / hand-written: %.2f (commands agree to %.1e)\n",
                 a.median_ns / b.median_ns, diff);
+  }
+  // ---- unconstrained, folded gain: dobc (fold_gain) vs hand-written folded vs dobc default ----
+  {
+    dobc::DmcSettings sf = settings(false);
+    sf.fold_gain = true;
+    dobc::Dmc<2, 2> fold(model, sf), plain(model, settings(false));
+    if (!fold.folded()) {
+      std::printf("Dmc with fold_gain does not report folded()\n");
+      return 1;
+    }
+    HandFoldedDmc hand;
+    hand.np = plain.free_response_matrix().cols();
+    hand.KF = plain.unconstrained_gain() * plain.free_response_matrix();
+    hand.Kr.setZero();
+    for (int i = 0; i < 20; ++i) hand.Kr += plain.unconstrained_gain().middleCols(2 * i, 2);
+    hand.ring.assign(static_cast<std::size_t>(2 * hand.np), 0.0);
+    // the check: the three on the closed loop of the default Dmc
+    {
+      V2 u = V2::Zero(), y = V2::Zero();
+      fold.start(0.0, u);
+      plain.start(0.0, u);
+      hand.start(u);
+      double worst_fold = 0.0, worst_hand = 0.0, scale = 0.0;
+      for (long k = 0; k < n; ++k) {
+        const V2 r = setpoint(k);
+        const V2 c = dmc_step_default(plain, k, y, r, u), cf = dmc_step_folded(fold, k, y, r, u),
+                 ch = hand_dmc_step(hand, y, r, u);
+        scale = std::max(scale, (c - u).cwiseAbs().maxCoeff());
+        worst_fold = std::max(worst_fold, (cf - c).cwiseAbs().maxCoeff());
+        worst_hand = std::max(worst_hand, (ch - cf).cwiseAbs().maxCoeff());
+        u = c;
+        y += 0.2 * (G0 * u - y);
+      }
+      const double yf_diff = (fold.free_response() - plain.free_response()).cwiseAbs().maxCoeff();
+      std::printf("folded Dmc - default Dmc: commands %.1e, free_response() %.1e; hand-written - "
+                  "folded Dmc: %.1e (largest move %.3g)\n",
+                  worst_fold, yf_diff, worst_hand, scale);
+      if (!(worst_fold <= 1e-12 * std::max(1.0, scale) && worst_hand <= 1e-12 * std::max(1.0, scale) &&
+            yf_diff <= 1e-10 * std::max(1.0, plain.free_response().cwiseAbs().maxCoeff()))) {
+        std::printf("the folded DMCs do not agree with the default one\n");
+        return 1;
+      }
+    }
+    auto run = [&](auto step) {
+      V2 u = V2::Zero(), y = V2::Zero();
+      step(-1, y, y, u);  // start
+      for (long k = 0; k < n; ++k) {
+        u = step(k, y, setpoint(k), u);
+        y += 0.2 * (G0 * u - y);
+      }
+      dobc_bench::do_not_optimize(u);
+    };
+    auto on_fold = [&](long k, const V2& y, const V2& r, const V2& u) -> V2 {
+      if (k < 0) { fold.start(0.0, u); return u; }
+      return dmc_step_folded(fold, k, y, r, u);
+    };
+    auto on_plain = [&](long k, const V2& y, const V2& r, const V2& u) -> V2 {
+      if (k < 0) { plain.start(0.0, u); return u; }
+      return dmc_step_default(plain, k, y, r, u);
+    };
+    auto on_hand = [&](long k, const V2& y, const V2& r, const V2& u) -> V2 {
+      if (k < 0) { hand.start(u); return u; }
+      return hand_dmc_step(hand, y, r, u);
+    };
+    const auto a = dobc_bench::measure([&] { run(on_fold); }, n, args.repeats);
+    const auto b = dobc_bench::measure([&] { run(on_hand); }, n, args.repeats);
+    const auto c = dobc_bench::measure([&] { run(on_plain); }, n, args.repeats);
+    dobc_bench::print("Dmc<2,2>::update, fold_gain, one call per step", a, "step");
+    dobc_bench::print("hand-written folded DMC, one call per step", b, "step");
+    dobc_bench::print("Dmc<2,2>::update, default, one call per step", c, "step");
+    std::printf("ratio dobc (fold_gain) / hand-written folded: %.2f (medians), %.2f (minima); "
+                "dobc default / hand-written folded: %.2f (medians)\n",
+                a.median_ns / b.median_ns, a.min_ns / b.min_ns, c.median_ns / b.median_ns);
   }
   // ---- constrained ----
   {

@@ -81,6 +81,14 @@ struct DmcSettings {
   Eigen::VectorXd du_max;        ///< rate bound |Δu| per sample (nu entries, > 0, or empty)
   Eigen::VectorXd y_min, y_max;  ///< output bounds over the horizon (ny entries, or empty)
   int max_iterations = 0;        ///< QP active-set change cap (0: DenseQp's default)
+  /// Without constraints (none of the bounds above set): compute the move from the gain
+  /// folded into the free response, Δu(t) = K_r (r − y) − (K F) ΔU_past with K_r the sum of
+  /// K's P blocks (nu x ny) and K F (nu x (N − 1) nu) formed once at construction: 2 nu ny +
+  /// (N − 1) nu² multiply-adds per sample instead of P ny (N − 1) nu for Y_f and then K. The
+  /// same move up to rounding (the sums are taken in another order; not bit for bit the
+  /// default). free_response() is then formed when it is asked for (from the newest accepted
+  /// sample's history and measurement). Ignored with constraints (the QP needs Y_f).
+  bool fold_gain = false;
 };
 
 /// What a Dmc update did when the full QP was not optimal (file comment, "Fallback").
@@ -312,6 +320,12 @@ class Dmc {
     AtWe_ = std::move(d.AtWe);
     Kfull_ = std::move(d.Kfull);
     K_ = Kfull_.topRows(nu_);
+    fold_ = s.fold_gain && d.rows.empty();
+    if (fold_) {
+      KF_ = K_ * F_;
+      Kr_ = Eigen::MatrixXd::Zero(nu_, ny_);
+      for (int i = 0; i < P_; ++i) Kr_ += K_.middleCols(i * ny_, ny_);
+    }
     rows_ = std::move(d.rows);
     qp_all_ = std::move(d.qp_all);
     qp_inputs_ = std::move(d.qp_inputs);
@@ -329,6 +343,7 @@ class Dmc {
     u_ = Input::Zero(nu_);
     u_last_ = Input::Zero(nu_);
     u_next_ = Input::Zero(nu_);
+    y_ = Measurement::Zero(ny_);
     const double inf = std::numeric_limits<double>::infinity();
     lo_ = Input::Constant(nu_, -inf);
     hi_ = Input::Constant(nu_, inf);
@@ -433,6 +448,7 @@ class Dmc {
     if (!validate::all_finite(u_applied) || !validate::all_finite(y) ||
         !validate::all_finite(r))
       return reject(StepStatus::rejected_nonfinite);
+    if (fold_) return update_folded(m, y, r, u_applied);
     // the move history of this sample: the previous move at lag m, zeros for the m - 1 held
     // samples (into pre-sized storage: committed at the end)
     const Eigen::VectorXd* hist = &past_;
@@ -496,6 +512,7 @@ class Dmc {
       u_last_ = u_applied;
     }
     Yf_.swap(Yf_next_);
+    y_ = y;
     if (!qp_all_.empty()) {
       g_.swap(g_next_);
       d_.swap(d_next_);
@@ -522,8 +539,20 @@ class Dmc {
   const Eigen::MatrixXd& dynamic_matrix() const noexcept { return A_; }
   /// @return the free-response matrix F (P ny x (N − 1) nu): Y_f = 1 ⊗ y + F ΔU_past
   const Eigen::MatrixXd& free_response_matrix() const noexcept { return F_; }
-  /// @return Y_f of the newest sample (P ny)
-  const Eigen::VectorXd& free_response() const noexcept { return Yf_; }
+  /// @return Y_f of the newest sample (P ny); with DmcSettings::fold_gain formed here, from the
+  ///         newest accepted sample's history and measurement (no allocation; a const call
+  ///         that writes the object's diagnostic storage: not for concurrent calls)
+  const Eigen::VectorXd& free_response() const noexcept {
+    if (fold_) {
+      Yf_.noalias() = F_ * past_;
+      for (int i = 0; i < P_; ++i)
+        for (Eigen::Index c = 0; c < ny_; ++c) Yf_(i * ny_ + c) += y_(c);
+    }
+    return Yf_;
+  }
+  /// @return whether the move is computed from the folded gain (DmcSettings::fold_gain set and
+  ///         no constraints); never throws
+  bool folded() const noexcept { return fold_; }
   /// @return the past moves ΔU_past ((N − 1) nu entries, the newest first)
   const Eigen::VectorXd& past_moves() const noexcept { return past_; }
   /// @return the full QP (H, C) of the controller, or nullptr without constraints
@@ -578,6 +607,45 @@ class Dmc {
     if (at + nu_ <= np)
       for (Eigen::Index c = 0; c < nu_; ++c) past_next_(at + c) = u_applied(c) - u_last_(c);
   }
+  // DmcSettings::fold_gain, no constraints: u = u_applied + K_r (r - y) - (K F) h with h the
+  // history of this sample, read from the committed one without forming it (lags 1..m-1
+  // zero, lag m the previous move, then the committed history shifted by m); committed (the
+  // history shifted in place) only when the command is finite.
+  const Input& update_folded(long m, const Measurement& y, const Reference& r,
+                             const Input& u_applied) noexcept {
+    const Eigen::Index np = past_.size();
+    const Eigen::Index sh = std::min<Eigen::Index>(np, static_cast<Eigen::Index>(m) * nu_);
+    const Eigen::Index at = static_cast<Eigen::Index>(m - 1) * nu_;  // lag m (m > 0)
+    const bool move_in = m > 0 && at + nu_ <= np;
+    for (Eigen::Index c = 0; c < nu_; ++c) {
+      double s = 0.0;
+      for (Eigen::Index j = 0; j < ny_; ++j) s += Kr_(c, j) * (r(j) - y(j));
+      double f = 0.0;
+      if (m == 0) {
+        f = KF_.row(c).dot(past_);
+      } else {
+        if (sh < np) f = KF_.row(c).tail(np - sh).dot(past_.head(np - sh));
+        if (move_in)
+          for (Eigen::Index i = 0; i < nu_; ++i) f += KF_(c, at + i) * (u_applied(i) - u_last_(i));
+      }
+      u_next_(c) = u_applied(c) + (s - f);
+    }
+    if (!validate::all_finite(u_next_)) return reject(StepStatus::rejected_nonfinite);
+    if (m > 0) {
+      double* p = past_.data();
+      std::copy_backward(p, p + (np - sh), p + np);  // memmove
+      std::fill(p, p + sh, 0.0);
+      if (move_in)
+        for (Eigen::Index i = 0; i < nu_; ++i) p[at + i] = u_applied(i) - u_last_(i);
+      u_last_ = u_applied;
+    }
+    y_ = y;
+    u_ = u_next_;
+    last_status_ = QpStatus::optimal;
+    last_fallback_ = DmcFallback::none;
+    status_ = StepStatus::ok;
+    return u_;
+  }
   const Input& reject(StepStatus why) noexcept {
     ++rejected_;
     status_ = why;
@@ -588,12 +656,19 @@ class Dmc {
   int N_ = 0, P_ = 0, M_ = 0, off_ = 0;
   Eigen::Index ny_ = 0, nu_ = 0, n_input_rows_ = 0;
   Eigen::MatrixXd A_, F_, AtWe_, Kfull_, K_;
+  // DmcSettings::fold_gain: K F (row-major: a row is one contiguous dot product) and the sum
+  // of K's blocks
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> KF_;
+  Eigen::MatrixXd Kr_;
+  bool fold_ = false;
   std::vector<Row> rows_;
   std::vector<DenseQp<>> qp_all_, qp_inputs_;  // zero or one each
   DenseQp<>::Snapshot qp_all_save_, qp_inputs_save_;  // undo of the QPs of a rejected sample
   // committed state and diagnostics; *_next_: the candidates of the sample being computed
-  Eigen::VectorXd d_, past_, Yf_, E_, g_, d_next_, past_next_, Yf_next_, g_next_;
+  Eigen::VectorXd d_, past_, E_, g_, d_next_, past_next_, Yf_next_, g_next_;
+  mutable Eigen::VectorXd Yf_;  // (formed by free_response() with fold_gain)
   Input u_, u_last_, u_next_, lo_, hi_, rate_;
+  Measurement y_;  // the measurement of the newest accepted sample
   long rejected_ = 0, fallbacks_ = 0, holds_ = 0;
   QpStatus last_status_ = QpStatus::optimal;
   StepStatus status_ = StepStatus::ok;
