@@ -68,6 +68,67 @@
 
 namespace dobc {
 
+namespace detail {
+/// Solves A x = b for the small fixed-size A of the ENMPC law (14.44) by Gaussian elimination
+/// with complete pivoting, the pivots and the elimination of Eigen::FullPivLU (the largest
+/// remaining entry is the pivot at each step; exact zero stops), written out for a compile-time
+/// m: Eigen's FullPivLU spends most of the law's time on its generic bookkeeping at m = 4
+/// (callgrind, docs/benchmarks.md "What bench_enmpc measures"). The singular test is the
+/// law's: the smallest pivot modulus <= tol times the largest (|U_00|, the largest entry of A),
+/// or a zero pivot. tests/test_enmpc_solve.cpp compares it with Eigen::FullPivLU.
+/// @param A   the matrix (copied: eliminated in place)
+/// @param b   the right-hand side
+/// @param tol the pivot-ratio tolerance, in (0, 1)
+/// @param x   receives the solution (unchanged unless true)
+/// @return false when A counts as singular (x untouched); never throws, allocates nothing
+template <int M>
+bool full_pivot_solve(Eigen::Matrix<double, M, M> A, const Eigen::Matrix<double, M, 1>& b,
+                      double tol, Eigen::Matrix<double, M, 1>& x) noexcept {
+  int rp[M], cp[M];  // the row and column exchanged with k at step k
+  double pmax = 0.0, pmin = 0.0;
+  for (int k = 0; k < M; ++k) {
+    int pi = k, pj = k;
+    double big = -1.0;
+    for (int j = k; j < M; ++j)
+      for (int i = k; i < M; ++i) {
+        const double a = std::abs(A(i, j));
+        if (a > big) {
+          big = a;
+          pi = i;
+          pj = j;
+        }
+      }
+    if (!(big > 0.0)) return false;  // zero (or NaN) remaining block: rank < M
+    if (k == 0) pmax = pmin = big;
+    else pmin = std::min(pmin, big);
+    rp[k] = pi;
+    cp[k] = pj;
+    if (pi != k)
+      for (int j = 0; j < M; ++j) std::swap(A(k, j), A(pi, j));
+    if (pj != k)
+      for (int i = 0; i < M; ++i) std::swap(A(i, k), A(i, pj));
+    const double piv = A(k, k);
+    for (int i = k + 1; i < M; ++i) A(i, k) /= piv;
+    for (int j = k + 1; j < M; ++j)
+      for (int i = k + 1; i < M; ++i) A(i, j) -= A(i, k) * A(k, j);
+  }
+  if (!(pmin > tol * pmax)) return false;
+  Eigen::Matrix<double, M, 1> c = b;
+  for (int k = 0; k < M; ++k)
+    if (rp[k] != k) std::swap(c(k), c(rp[k]));
+  for (int j = 0; j < M; ++j)  // L (unit lower), column by column
+    for (int i = j + 1; i < M; ++i) c(i) -= A(i, j) * c(j);
+  for (int j = M - 1; j >= 0; --j) {  // U, column by column
+    c(j) /= A(j, j);
+    for (int i = 0; i < j; ++i) c(i) -= A(i, j) * c(j);
+  }
+  for (int k = M - 1; k >= 0; --k)
+    if (cp[k] != k) std::swap(c(k), c(cp[k]));
+  x = c;
+  return true;
+}
+}  // namespace detail
+
 /// Settings of the explicit NMPC (file comment).
 struct EnmpcSettings {
   int r = 2;                         ///< control order r >= 0
@@ -147,13 +208,10 @@ class EnmpcLaw {
     }
     if (!validate::all_finite(der.A) || !validate::all_finite(Mrho) || !validate::all_finite(M1))
       return StepStatus::rejected_nonfinite;
-    const Eigen::FullPivLU<Eigen::Matrix<double, m, m>> lu(der.A);
-    const double pmax = std::abs(lu.matrixLU()(0, 0));
-    double pmin = pmax;
-    for (int i = 1; i < m; ++i) pmin = std::min(pmin, std::abs(lu.matrixLU()(i, i)));
-    if (!(pmax > 0.0) || !(pmin > tol_ * pmax)) return StepStatus::rejected_singular;
     const Input rhs = K_ * Mrho + M1;
-    const Input cand = -lu.solve(rhs);
+    Input sol;
+    if (!detail::full_pivot_solve<m>(der.A, rhs, tol_, sol)) return StepStatus::rejected_singular;
+    const Input cand = -sol;
     if (!validate::all_finite(cand)) return StepStatus::rejected_nonfinite;
     u = cand;
     return StepStatus::ok;

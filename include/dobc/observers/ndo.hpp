@@ -49,14 +49,20 @@
 /// `reset`). For a frozen measurement the right-hand side is affine in z, dz/dt = E z + b
 /// (`Point`, `at`: E = A - l g2 C, b = A p - l[g2 C p + f + g1 u], the form of (3.13)), and
 /// the model is evaluated at the three distinct points of the RK4 step (the stages 2 and 3
-/// share the midpoint), not four times. Any dt > 0 is accepted: the interval is split into
+/// share the midpoint), not four times. Large observers (Chapter 14: 14 states, 6
+/// disturbances) do not form E: dz/dt = A z + b - l (g2 (C z)) (`factored_model`, chosen by the
+/// sizes; A z and C z skipped for the constant NDO's A = 0, C = I). Any dt > 0 is accepted: the interval is split into
 /// the fewest equal sub-steps h = dt/m with h ρ <= 1, ρ = max(‖E‖∞) at the two ends of the
 /// interval (‖E‖∞ >= the spectral radius of E; RK4 is stable and accurate there), the
 /// measurement interpolated linearly over the whole interval; m = 1 (one RK4 step over dt)
-/// whenever dt ρ <= 1. Inside a sub-stepped interval ‖E‖∞ is checked again at every point.
+/// whenever dt ρ <= 1 (the factored form first checks the cheaper bound
+/// max_i (|A| 1 + |l| |g2| |C| 1)_i >= ‖E‖∞ and forms E only when that exceeds 1/dt: the same
+/// sub-step count). Inside a sub-stepped interval ‖E‖∞ is checked again at every point.
 /// More than dobc::max_substeps sub-steps -> `StepStatus::rejected_sample_time`; non-finite
 /// data (or a non-finite result) -> `StepStatus::rejected_nonfinite`; either way state,
 /// estimate and clock held.
+#include <cmath>
+#include <limits>
 #include <string>
 #include <type_traits>
 #include <utility>
@@ -135,6 +141,9 @@ class HarmonicNdo
         p_(std::move(p)), l_(std::move(l)) {
     validate::finite(A_, "A");
     validate::finite(C_, "C");
+    if constexpr (Ns == Nd) identity_exo_ = A_.isZero(0.0) && C_.isIdentity(0.0);
+    abs_a_rows_ = A_.cwiseAbs().rowwise().sum();
+    abs_c_rows_ = C_.cwiseAbs().rowwise().sum();
     reset();
   }
 
@@ -165,47 +174,129 @@ class HarmonicNdo
     validate::hurwitz(error_matrix(x), "p", "A - l(x) g2(x) C (error dynamics (3.14))");
   }
 
-  /// The model of (3.13) frozen at one measured state x and input u: the error-dynamics
-  /// matrix E = A - l(x) g2(x) C of (3.14), b = A p(x) - l(x)[g2(x) C p(x) + f(x) + g1(x) u]
-  /// and p(x), so that (3.13) reads dz/dt = E z + b and ξ̂ = z + p(x). The sampled step
-  /// evaluates it at the three points of an RK4 step (detail::has_point_model).
-  struct Point {
+  /// How the sampled step evaluates the model, chosen by the sizes at compile time (a cost
+  /// model in multiply-adds per RK4 step; docs/observers/ndo.md, docs/benchmarks.md
+  /// "What bench_enmpc measures"):
+  /// - the **E form** (the small observers of Chapters 3-9): E = A - l(x) g2(x) C formed at each
+  ///   of the three model points (3 Ns Nd (Nx + Ns)), dz/dt = E z + b at the four stages
+  ///   (4 Ns^2) and ‖E‖∞ at the two ends (2 Ns^2);
+  /// - the **factored form** (large Nx, Nd, e.g. the 14-state, 6-disturbance NDO of Chapter 14):
+  ///   E is not formed; with w = z + p(x) = ξ̂ and r0 = f(x) + g1(x) u (once per point),
+  ///   dz/dt = A w - l(x)[g2(x)(C w) + r0] at each stage, the same right-hand side as (3.13)
+  ///   (4 (Nx Nd + Ns Nx + Ns^2 + Ns Nd); A w and C w skipped when A = 0 and C = I, detected at
+  ///   construction: dz/dt = -l(x)[g2(x) w + r0]), and
+  ///   the sub-step rule first takes the cheap bound max_i (|A| 1 + |l| |g2| |C| 1)_i >= ‖E‖∞
+  ///   (2 (Nx Nd + Ns Nx)), forming E only when that bound does not settle m = 1.
+  /// The factored form is taken when it needs fewer than 2/3 of the E form's multiply-adds.
+  static constexpr long e_form_cost = 3L * Ns * Nd * (Nx + Ns) + 6L * Ns * Ns;
+  static constexpr long factored_cost =
+      4L * (Nx * Nd + Ns * Nx + Ns * Ns + Ns * Nd) + 2L * (Nx * Nd + Ns * Nx);
+  static constexpr bool factored_model = 2 * e_form_cost > 3 * factored_cost;
+
+  /// The model of (3.13) frozen at one measured state x and input u, so that (3.13) reads
+  /// dz/dt = E z + b and ξ̂ = z + p(x), E = A - l(x) g2(x) C of (3.14),
+  /// b = A p(x) - l(x)[g2(x) C p(x) + f(x) + g1(x) u]. The sampled step evaluates it at the
+  /// three points of an RK4 step (detail::has_point_model). E form (factored_model false):
+  /// E, b, p; factored form: l(x), g2(x), p(x) and r0 = f(x) + g1(x) u (E = A - l g2 C and b
+  /// are not formed).
+  struct PointE {
     ExoMatrix E;  ///< A - l(x) g2(x) C
     State b;      ///< A p(x) - l(x)[g2(x) C p(x) + f(x) + g1(x) u]
     State p;      ///< p(x)
   };
+  struct PointFactored {
+    Gain l;                              ///< l(x)
+    Eigen::Matrix<double, Nx, Nd> g2;    ///< g2(x)
+    Measurement r0;                      ///< f(x) + g1(x) u
+    State p;                             ///< p(x)
+  };
+  using Point = std::conditional_t<factored_model, PointFactored, PointE>;
   /// The model at (x, u) (the observer does not depend on t).
   /// @param u the applied input
   /// @param x the measured state
-  /// @return E, b and p(x) of Point; throws only what the callables throw
+  /// @return the model point (E or l, g2; b; p(x)); throws only what the callables throw
   DOBC_ALWAYS_INLINE Point at(double /*t*/, const Input& u, const Measurement& x) const {
-    Point pt;
-    const Gain l = gain(x, &pt.p);
-    const Eigen::Matrix<double, Nx, Nd> g2 = g2_(x);
-    const Eigen::Matrix<double, Nx, Nu> g1 = g1_(x);
-    const Measurement f = f_(x);
-    pt.E = error_matrix_of(l, g2);
-    const Measurement r = g2 * (C_ * pt.p) + f + g1 * u;
-    pt.b = A_ * pt.p - l * r;
-    return pt;
+    if constexpr (factored_model) {
+      Point pt;
+      pt.l = gain(x, &pt.p);
+      pt.g2 = g2_(x);
+      const Eigen::Matrix<double, Nx, Nu> g1 = g1_(x);
+      pt.r0 = f_(x);
+      pt.r0.noalias() += g1 * u;
+      return pt;
+    } else {
+      Point pt;
+      const Gain l = gain(x, &pt.p);
+      const Eigen::Matrix<double, Nx, Nd> g2 = g2_(x);
+      const Eigen::Matrix<double, Nx, Nu> g1 = g1_(x);
+      const Measurement f = f_(x);
+      pt.E = error_matrix_of(l, g2);
+      const Measurement r = g2 * (C_ * pt.p) + f + g1 * u;
+      pt.b = A_ * pt.p - l * r;
+      return pt;
+    }
   }
-  /// dz/dt = E z + b of (3.13) at a frozen model point.
+  /// dz/dt = E z + b of (3.13) at a frozen model point (factored form, w = z + p:
+  /// A w - l [g2 (C w) + r0]).
   /// @param pt the model at (x, u)
   /// @param z  the state
   /// @return dz/dt; never throws
-  DOBC_ALWAYS_INLINE State derivative_at(const Point& pt, const State& z) const { return pt.E * z + pt.b; }
+  DOBC_ALWAYS_INLINE State derivative_at(const Point& pt, const State& z) const {
+    if constexpr (factored_model) {
+      const State w = z + pt.p;
+      Measurement r = pt.r0;
+      if (identity_exo_) {
+        r.noalias() += pt.g2 * w;
+        State d;
+        d.noalias() = -(pt.l * r);
+        return d;
+      }
+      r.noalias() += pt.g2 * (C_ * w);
+      State d;
+      d.noalias() = A_ * w;
+      d.noalias() -= pt.l * r;
+      return d;
+    } else {
+      return pt.E * z + pt.b;
+    }
+  }
   /// d̂ = C (z + p(x)) at a frozen model point.
   /// @param pt the model at x
   /// @param z  the state
   /// @return d̂; never throws
-  DOBC_ALWAYS_INLINE Disturbance output_at(const Point& pt, const State& z) const { return C_ * (z + pt.p); }
+  DOBC_ALWAYS_INLINE Disturbance output_at(const Point& pt, const State& z) const {
+    if constexpr (factored_model) {
+      if (identity_exo_) return Disturbance(z + pt.p);  // C = I: the same bits as C (z + p)
+    }
+    return C_ * (z + pt.p);
+  }
   /// The rate bound of the sub-step rule at a frozen model point: ‖E‖∞ = max_i Σ_j |E_ij|,
   /// E = A - l(x) g2(x) C (a bound on the spectral radius of the error dynamics (3.14); λ for
-  /// the constant NDO with l g2 = λ).
+  /// the constant NDO with l g2 = λ). In the factored form E is formed here (the sampled step
+  /// asks for it only when error_rate_bound_at does not settle the sub-step count).
   /// @param pt the model at (x, u)
   /// @return ‖E‖∞ (NaN if E has a NaN); never throws
   DOBC_ALWAYS_INLINE double error_rate_at(const Point& pt) const noexcept {
-    return detail::inf_norm(pt.E);
+    if constexpr (factored_model) return detail::inf_norm(error_matrix_of(pt.l, pt.g2));
+    else return detail::inf_norm(pt.E);
+  }
+  /// A cheap upper bound on error_rate_at(pt) (detail::has_rate_bound): in the E form ‖E‖∞
+  /// itself; in the factored form max_i (|A| 1 + |l| (|g2| (|C| 1)))_i, which bounds every row
+  /// sum of |E| entrywise, inflated by 1 + 8 (Nx + Nd + Ns) ε so that it also bounds the
+  /// rounded ‖E‖∞ of error_rate_at (the sub-step count is the same as with ‖E‖∞).
+  /// @param pt the model at (x, u)
+  /// @return the bound (NaN if an entry is NaN); never throws
+  DOBC_ALWAYS_INLINE double error_rate_bound_at(const Point& pt) const noexcept {
+    if constexpr (factored_model) {
+      const Measurement s = pt.g2.cwiseAbs() * abs_c_rows_;
+      const State w = pt.l.cwiseAbs() * s + abs_a_rows_;
+      constexpr double margin = 1.0 + 8.0 * (Nx + Nd + Ns) * std::numeric_limits<double>::epsilon();
+      double r = 0.0;
+      for (int i = 0; i < Ns; ++i) r = detail::rate_max(r, w(i));
+      return margin * r;
+    } else {
+      return detail::inf_norm(pt.E);
+    }
   }
 
   /// Continuous form: dz/dt of (3.13) at the measured state x and the applied input u,
@@ -284,6 +375,9 @@ class HarmonicNdo
   G2n g2_;
   Pn p_;
   Ln l_;
+  bool identity_exo_ = false;  // A = 0 and C = I (the constant NDO): the factored form skips A z, C z
+  State abs_a_rows_;           // |A| 1 (the factored form's rate bound)
+  Eigen::Matrix<double, Nd, 1> abs_c_rows_;  // |C| 1
 
   // A - l g2 C of (3.14), the one place it is formed (error_matrix, at); the product with C
   // coefficient-wise: Eigen's outer-product assignment stays a call at -O2

@@ -53,6 +53,16 @@ struct has_point_model : std::false_type {};
 template <class T>
 struct has_point_model<T, std::void_t<typename T::Point>> : std::true_type {};
 
+/// An observer with a point model may define `double error_rate_bound_at(const Point&) const
+/// noexcept`, a cheaper upper bound on error_rate_at (NaN on bad data): the sampled step takes
+/// it first and evaluates error_rate_at only when the bound does not settle one step over dt,
+/// so that the sub-step count is the one error_rate_at gives (the NDO's factored form).
+template <class T, class = void>
+struct has_rate_bound : std::false_type {};
+template <class T>
+struct has_rate_bound<T, std::void_t<decltype(std::declval<const T&>().error_rate_bound_at(
+                             std::declval<const typename T::Point&>()))>> : std::true_type {};
+
 /// dt > 0 and finite, u and y finite: the data a sampled step accepts.
 template <class Input, class Meas>
 bool sampled_data_ok(double dt, const Input& u, const Meas& y) noexcept {
@@ -200,8 +210,9 @@ StepStatus substepped_rk4_at(const Obs& obs, double t, double dt, long m, const 
 /// three points t, t + dt/2, t + dt (RK4's stages 2 and 3 share the midpoint; the stages of
 /// dobc::Rk4, Rk4::step_points), and `e` set to the estimate at the candidate state and the
 /// newest sample (output_at of the last point). The rate bound is the larger of
-/// `obs.error_rate_at(p)` at the two ends of the interval: when dt ρ <= substep_rate (the common
-/// case) one step over dt, the model at the three points (the arithmetic of one RK4 step);
+/// `obs.error_rate_at(p)` at the two ends of the interval (with has_rate_bound, the cheaper
+/// `error_rate_bound_at(p)` first, error_rate_at only when the bound exceeds 1/dt): when
+/// dt ρ <= substep_rate (the common case) one step over dt, the model at the three points (the arithmetic of one RK4 step);
 /// otherwise m = substep_count(dt, ρ) sub-steps (substepped_rk4_at). The caller's commit
 /// checks the candidate and e.
 /// @return ok, rejected_nonfinite (dt, u, y or the rate not finite) or rejected_sample_time
@@ -215,7 +226,16 @@ StepStatus sampled_rk4_step_at(const Obs& obs, double t, double dt, const Input&
   const Meas y0 = have_prev ? y_prev : y;
   const auto p0 = obs.at(t, u, y0);
   const auto p1 = obs.at(t + dt, u, y);
-  const long m = substep_count(dt, rate_max(obs.error_rate_at(p0), obs.error_rate_at(p1)));
+  long m;
+  if constexpr (has_rate_bound<Obs>::value) {
+    // the cheap bound first: when it settles one step over dt, so does the rate itself
+    const double bound = rate_max(obs.error_rate_bound_at(p0), obs.error_rate_bound_at(p1));
+    m = dt * bound <= substep_rate
+            ? 1
+            : substep_count(dt, rate_max(obs.error_rate_at(p0), obs.error_rate_at(p1)));
+  } else {
+    m = substep_count(dt, rate_max(obs.error_rate_at(p0), obs.error_rate_at(p1)));
+  }
   if (m != 1) {
     if (m < 1) return whole_samples_status(m);
     return substepped_rk4_at(obs, t, dt, m, u, y0, y, p0, p1, z, e);
