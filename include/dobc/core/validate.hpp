@@ -4,8 +4,8 @@
 /// functions, so that every message has the form "dobc: <parameter>: <what is wrong>".
 #include <cmath>
 #include <limits>
-#include <sstream>
 #include <string>
+#include <string_view>
 #include <type_traits>
 
 #include <Eigen/Core>
@@ -13,6 +13,7 @@
 
 #include "dobc/core/config.hpp"
 #include "dobc/core/error.hpp"
+#include "dobc/core/format.hpp"
 
 namespace dobc {
 namespace validate {
@@ -21,11 +22,17 @@ namespace validate {
 /// (DOBC_HAS_EXCEPTIONS == 0) hands that message to the error handler of core/error.hpp
 /// (dobc::set_error_handler; default: the message to stderr, then std::abort), which does not
 /// return.
+/// The parameter and the message are string views (a literal, a std::string or a
+/// Message::str()): nothing is built unless a check fails.
 /// @param param   name of the offending parameter, as the user knows it (e.g. "Ts", "L")
 /// @param message what is wrong with it
 /// @throws dobc::invalid_argument always (with exceptions)
-[[noreturn]] inline void fail(const std::string& param, const std::string& message) {
-  ::dobc::detail::raise_error("dobc: " + param + ": " + message);
+[[noreturn]] inline void fail(std::string_view param, std::string_view message) {
+  std::string text;
+  text.reserve(8 + param.size() + message.size());
+  text.append("dobc: ").append(param.data(), param.size()).append(": ");
+  text.append(message.data(), message.size());
+  ::dobc::detail::raise_error(text);
 }
 
 /// Throws unless `condition` holds.
@@ -33,53 +40,69 @@ namespace validate {
 /// @param param     name of the parameter, used in the message
 /// @param message   what is wrong when `condition` is false
 /// @throws dobc::invalid_argument ("dobc: <param>: <message>") if `condition` is false
-inline void require(bool condition, const std::string& param, const std::string& message) {
+inline void require(bool condition, std::string_view param, std::string_view message) {
   if (!condition) fail(param, message);
 }
 
-/// True if every coefficient of a scalar or an Eigen object is finite.
-/// @param v a scalar
+/// True if a scalar is finite, tested in its own type (a float in float: no conversion to
+/// double on a single-precision FPU); an integer is always finite.
+/// @param v a scalar (float, double, long double, an integer)
 /// @return false if `v` is NaN or +-Inf; never throws
-inline bool all_finite(double v) { return std::isfinite(v); }
-/// True if every coefficient of the dense Eigen object `m` is finite.
+template <class S, std::enable_if_t<std::is_arithmetic_v<S>, int> = 0>
+bool all_finite(S v) noexcept {
+  if constexpr (std::is_floating_point_v<S>) return std::isfinite(v);
+  else return true;
+}
+/// True if every coefficient of the dense Eigen object `m` is finite, tested in its scalar
+/// type (`Derived::Scalar`: float, double or long double; an integer matrix is finite).
 /// @param m any dense Eigen expression
 /// @return false if any entry is NaN or +-Inf; never throws
 template <class Derived>
 bool all_finite(const Eigen::DenseBase<Derived>& m) {
-  for (Eigen::Index j = 0; j < m.cols(); ++j)
-    for (Eigen::Index i = 0; i < m.rows(); ++i)
-      if (!std::isfinite(static_cast<double>(m(i, j)))) return false;
-  return true;
+  using S = typename Derived::Scalar;
+  // a floating-point scalar in its own type; an integer is finite; any other scalar type (one
+  // that converts to double) through double, as before
+  using T = std::conditional_t<std::is_floating_point_v<S>, S, double>;
+  if constexpr (std::is_integral_v<S>) {
+    return true;
+  } else {
+    for (Eigen::Index j = 0; j < m.cols(); ++j)
+      for (Eigen::Index i = 0; i < m.rows(); ++i)
+        if (!std::isfinite(static_cast<T>(m(i, j)))) return false;
+    return true;
+  }
 }
 
-/// Throws unless every entry of `v` is finite.
+/// Throws unless every entry of `v` is finite (tested in its own scalar type, see all_finite).
 /// @param v     a scalar or a dense Eigen object
 /// @param param name of the parameter, used in the message
 /// @throws dobc::invalid_argument naming `param` if an entry is NaN or Inf
 template <class T>
-void finite(const T& v, const std::string& param) {
+void finite(const T& v, std::string_view param) {
   if (!all_finite(v)) fail(param, "must be finite (contains NaN or Inf)");
 }
 
-/// Throws unless v > 0 and finite.
-/// @param v     the value
+/// Throws unless v > 0 and finite (tested in v's own type).
+/// @param v     the value (float, double, long double, an integer)
 /// @param param name of the parameter, used in the message
 /// @throws dobc::invalid_argument naming `param` (with the value) if v <= 0, NaN or Inf
-inline void positive(double v, const std::string& param) {
-  if (!(std::isfinite(v) && v > 0.0)) {
-    std::ostringstream os;
+template <class S, std::enable_if_t<std::is_arithmetic_v<S>, int> = 0>
+void positive(S v, std::string_view param) {
+  if (!(all_finite(v) && v > S(0))) {
+    Message os;
     os << "must be finite and > 0 (got " << v << ")";
     fail(param, os.str());
   }
 }
 
-/// Throws unless v >= 0 and finite.
-/// @param v     the value
+/// Throws unless v >= 0 and finite (tested in v's own type).
+/// @param v     the value (float, double, long double, an integer)
 /// @param param name of the parameter, used in the message
 /// @throws dobc::invalid_argument naming `param` (with the value) if v < 0, NaN or Inf
-inline void nonnegative(double v, const std::string& param) {
-  if (!(std::isfinite(v) && v >= 0.0)) {
-    std::ostringstream os;
+template <class S, std::enable_if_t<std::is_arithmetic_v<S>, int> = 0>
+void nonnegative(S v, std::string_view param) {
+  if (!(all_finite(v) && v >= S(0))) {
+    Message os;
     os << "must be finite and >= 0 (got " << v << ")";
     fail(param, os.str());
   }
@@ -93,9 +116,9 @@ inline void nonnegative(double v, const std::string& param) {
 /// @throws dobc::invalid_argument naming `param` with both sizes if they differ
 template <class Derived>
 void shape(const Eigen::EigenBase<Derived>& m, Eigen::Index rows, Eigen::Index cols,
-           const std::string& param) {
+           std::string_view param) {
   if (m.rows() != rows || m.cols() != cols) {
-    std::ostringstream os;
+    Message os;
     os << "must be " << rows << "x" << cols << " (got " << m.rows() << "x" << m.cols() << ")";
     fail(param, os.str());
   }
@@ -106,9 +129,9 @@ void shape(const Eigen::EigenBase<Derived>& m, Eigen::Index rows, Eigen::Index c
 /// @param param name of the parameter, used in the message
 /// @throws dobc::invalid_argument naming `param` if rows != cols
 template <class Derived>
-void square(const Eigen::EigenBase<Derived>& m, const std::string& param) {
+void square(const Eigen::EigenBase<Derived>& m, std::string_view param) {
   if (m.rows() != m.cols()) {
-    std::ostringstream os;
+    Message os;
     os << "must be square (got " << m.rows() << "x" << m.cols() << ")";
     fail(param, os.str());
   }
@@ -166,13 +189,13 @@ double spectral_abscissa(const Eigen::MatrixBase<Derived>& a) {
 /// @throws dobc::invalid_argument naming `param` if `a` is not square, not finite or not
 ///         Hurwitz with the margin (the message gives the spectral abscissa)
 template <class Derived>
-void hurwitz(const Eigen::MatrixBase<Derived>& a, const std::string& param,
-             const std::string& what, double margin = 0.0) {
+void hurwitz(const Eigen::MatrixBase<Derived>& a, std::string_view param,
+             std::string_view what, double margin = 0.0) {
   square(a, param);
   finite(a, param);
   const double sa = spectral_abscissa(a);
   if (!(sa < -margin)) {
-    std::ostringstream os;
+    Message os;
     os << what << " is not Hurwitz (largest real part of its eigenvalues = " << sa << ")";
     fail(param, os.str());
   }
