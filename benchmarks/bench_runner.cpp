@@ -14,9 +14,20 @@
 // state entry at tf: the runner lands a step on the disturbance's jump and evaluates it with
 // the left limit, the hand loop and odeint do not, so they differ by O(h) there (4e-8 relative
 // for Ch.1).
+// Then the Chapter 1 loop with a callback at every step (record_every = 1), the way a user logs a
+// run: sim::run_continuous calling on_sample(Sample) after each RK4 step beside a hand-written
+// RK4 loop that forms the same sample (t, x and the input u at the new state) and calls the same
+// kind of callback, each run through a function that is not inlined (run_ch1_callback_dobc /
+// run_ch1_callback_hand, for benchmarks/count_instructions.sh). The hand loop's last stage of
+// the step that ends on the jump of d takes the left limit, as the runner does, so that both
+// compute the same run: the final x and the sums of the logged x and u are compared (to 1e-12
+// relative: the same operations, not necessarily in the same order) and the binary exits with
+// status 1 if they differ.
 //
 // Usage: bench_runner [--repeats N] [--scale S]
+#include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdio>
 #include <string>
 
@@ -91,6 +102,82 @@ void time_continuous(const std::string& name, const Run& run, const Rhs& rhs, co
 #endif
   std::printf("\n");
 }
+// The per-step callback of both sides: accumulates the logged x and u.
+struct Logged {
+  double sx = 0.0, su = 0.0;
+  long n = 0;
+};
+constexpr double ch1_a = 0.7, ch1_k = 6.0, ch1_l = 10.0, ch1_r = 2.0;
+
+__attribute__((noinline)) double run_ch1_callback_dobc(double tf, double h, Logged& log) {
+  dobc::LinearDo<1, 1, 1> obs(V1(-ch1_a), V1(1.0), V1(1.0), V1(ch1_l), 0.0);  // continuous form
+  obs.initialize(V1::Zero());
+  auto sim = dobc::sim::simulate(dobc::plants::FirstOrder(),
+                                 dobc::make_loop(dobc::basic_dobc(ch1_k, ch1_a, obs)),
+                                 dobc::signals::step(1.0, 2.0), dobc::signals::constant(ch1_r));
+  return sim
+      .run_continuous(0.0, tf, h, V1::Zero(),
+                      [&log](const auto& smp) {
+                        log.sx += smp.x(0);
+                        log.su += smp.u(0);
+                        ++log.n;
+                      })
+      .x(0);
+}
+__attribute__((noinline)) double run_ch1_callback_hand(double tf, double h, Logged& log) {
+  const double a = ch1_a, k = ch1_k, l = ch1_l, r = ch1_r;
+  // left: the limit from the left at the jump (the last stage of the step that ends on it)
+  auto rhs = [&](double t, const Eigen::Vector2d& s2, bool left) {
+    const double x = s2(0), z = s2(1), dh = z + l * x;
+    const double u = k * (r - x) + a * r - dh;
+    const double d = (left ? t > 1.0 : t >= 1.0) ? 2.0 : 0.0;
+    return Eigen::Vector2d(-a * x + u + d, -l * z - l * ((l - a) * x + u));
+  };
+  auto log_sample = [&log](double, double x, double u) {
+    log.sx += x;
+    log.su += u;
+    ++log.n;
+  };
+  const long n = static_cast<long>(std::ceil(tf / h - 1e-9));
+  const double hk = tf / static_cast<double>(n);
+  Eigen::Vector2d st = Eigen::Vector2d::Zero();
+  log_sample(0.0, st(0), k * (r - st(0)) + a * r - (st(1) + l * st(0)));
+  for (long i = 0; i < n; ++i) {
+    const double t = hk * static_cast<double>(i), tb = i + 1 == n ? tf : hk * static_cast<double>(i + 1);
+    const double hs = tb - t;
+    const Eigen::Vector2d k1 = rhs(t, st, false), k2 = rhs(t + 0.5 * hs, (st + 0.5 * hs * k1).eval(), false),
+                          k3 = rhs(t + 0.5 * hs, (st + 0.5 * hs * k2).eval(), false),
+                          k4 = rhs(tb, (st + hs * k3).eval(), true);
+    st += (hs / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+    log_sample(tb, st(0), k * (r - st(0)) + a * r - (st(1) + l * st(0)));
+  }
+  return st(0);
+}
+
+// run_continuous with a callback at every step against the hand-written loop (file comment)
+bool time_callback(double tf, double h, long steps, int repeats) {
+  Logged ld, lh;
+  const double xd = run_ch1_callback_dobc(tf, h, ld), xh = run_ch1_callback_hand(tf, h, lh);
+  const auto close = [](double p, double q) { return std::abs(p - q) <= 1e-12 * std::max(1.0, std::abs(q)); };
+  const bool agree = ld.n == lh.n && close(xd, xh) && close(ld.sx, lh.sx) && close(ld.su, lh.su);
+  std::printf("Ch1 DOBC, callback at every step: x(tf) %.15g vs %.15g, sums of logged x %.15g vs %.15g, "
+              "of u %.15g vs %.15g (%ld vs %ld samples)\n", xd, xh, ld.sx, lh.sx, ld.su, lh.su, ld.n, lh.n);
+  if (!agree) {
+    std::printf("the runner and the hand-written loop do not agree\n");
+    return false;
+  }
+  Logged sink;
+  const auto rd = dobc_bench::measure([&] { dobc_bench::do_not_optimize(run_ch1_callback_dobc(tf, h, sink)); },
+                                      steps, repeats);
+  const auto rh = dobc_bench::measure([&] { dobc_bench::do_not_optimize(run_ch1_callback_hand(tf, h, sink)); },
+                                      steps, repeats);
+  dobc_bench::do_not_optimize(sink);
+  dobc_bench::print("Ch1 DOBC, run_continuous, callback every step", rd, "step");
+  dobc_bench::print("Ch1 DOBC, hand-written RK4, callback every step", rh, "step");
+  std::printf("ratio dobc / hand-written: %.2f (medians), %.2f (minima)\n\n", rd.median_ns / rh.median_ns,
+              rd.min_ns / rh.min_ns);
+  return true;
+}
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -150,5 +237,7 @@ int main(int argc, char** argv) {
     return ds;
   };
   time_continuous("MAGLEV DOBC", runm, rhsm, V6::Zero().eval(), 2, h, steps, args.repeats);  // G - Go
+
+  if (!time_callback(tf, h, steps, args.repeats)) return 1;
   return 0;
 }

@@ -54,6 +54,22 @@
 #include "dobc/sim/signals.hpp"
 
 namespace dobc {
+namespace detail {
+/// dst(od + i) = src(os + i) for i < n (fixed n): entry by entry in a loop unrolled at compile
+/// time for n <= 8, else as fixed-size segments. A plain copy (the same bits); at -O2 GCC
+/// called Eigen's assignment loop for each small fixed-size segment of the runner's stacked
+/// state (8 calls per RK4 step of the Chapter 1 loop, and 2 more per recorded sample).
+template <int n, class D, class Src>
+DOBC_ALWAYS_INLINE inline void copy_entries(D& dst, Eigen::Index od, const Src& src, Eigen::Index os) {
+  if constexpr (n > 0 && n <= 8) {
+    auto entry = [&](int i) DOBC_ALWAYS_INLINE { dst.coeffRef(od + i) = src.coeff(os + i); };
+    for_each_entry(entry, std::make_index_sequence<n>());
+  } else if constexpr (n > 8) {
+    dst.template segment<n>(od) = src.template segment<n>(os);
+  }
+}
+}  // namespace detail
+
 namespace sim {
 
 /// The default sensor: the plant's own output, y_m = plant.output(t, x, u, d).
@@ -285,7 +301,14 @@ class Simulation {
     const C c0 = loop_.state();
     const Eigen::Index nxr = x0.size(), ncr = c0.size();
     S s(nxr + ncr);
-    s << x0, c0;
+    if constexpr (ns != Eigen::Dynamic) {
+      // entry by entry: the comma initializer's run-time-sized blocks made GCC 12 -O3 report a
+      // false -Warray-bounds on a vectorised copy of a 1-entry x0 (the Chapter 1 loop)
+      for (Eigen::Index i = 0; i < nxr; ++i) s.coeffRef(i) = x0.coeff(i);
+      for (Eigen::Index i = 0; i < ncr; ++i) s.coeffRef(nxr + i) = c0.coeff(i);
+    } else {
+      s << x0, c0;
+    }
     // working storage (sized once; no allocation per step with fixed sizes)
     X x = x0;
     C c = c0, dc = c0;
@@ -312,15 +335,18 @@ class Simulation {
       if constexpr (ns != Eigen::Dynamic) {
         const D d = disturbance(tau);
         const R r = reference(tau);
-        const X xs = st.template head<nx>();
-        const C cs = st.template tail<nc>();
+        X xs;
+        C cs;
+        detail::copy_entries<nx>(xs, 0, st, 0);
+        detail::copy_entries<nc>(cs, 0, st, nx);
         const Y ym = measure(tau, xs, u_hold, d);
         loop_.output(tau, cs, ym, r, cmd, ua);
-        ds.template head<nx>() = plant_.derivative(tau, xs, ua, d);
+        const X dxs = plant_.derivative(tau, xs, ua, d);
+        detail::copy_entries<nx>(ds, 0, dxs, 0);
         if constexpr (nc > 0) {
           C dcs;
           loop_.derivative(tau, cs, ym, r, ua, dcs);
-          ds.template tail<nc>() = dcs;
+          detail::copy_entries<nc>(ds, nx, dcs, 0);
         }
       } else {
         x = st.head(nxr);
@@ -344,8 +370,13 @@ class Simulation {
     size_sample(smp, t0, x0);
     RunResult<X> res;
     auto emit = [&](double t) {
-      x = s.head(nxr);
-      c = s.tail(ncr);
+      if constexpr (ns != Eigen::Dynamic) {
+        detail::copy_entries<nx>(x, 0, s, 0);
+        detail::copy_entries<nc>(c, 0, s, nx);
+      } else {
+        x = s.head(nxr);
+        c = s.tail(ncr);
+      }
       smp.t = t;
       disturbance_into(t, smp.d);
       reference_into(t, smp.r);
