@@ -52,7 +52,6 @@
 #include <Eigen/LU>
 #include <cmath>
 #include <random>
-#include <sstream>
 #include <string>
 #include <type_traits>
 

@@ -58,7 +58,6 @@
 #include <cmath>
 #include <complex>
 #include <limits>
-#include <sstream>
 #include <string>
 
 #include <Eigen/Cholesky>
@@ -152,7 +151,7 @@ void validate_care(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
     Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(0.5 * (R + R.transpose()), Eigen::EigenvaluesOnly);
     const double rmax = es.eigenvalues().cwiseAbs().maxCoeff();
     if (!(es.eigenvalues().minCoeff() > 1e-14 * rmax && rmax > 0.0)) {
-      std::ostringstream os;
+      validate::Message os;
       os << "must be positive definite (smallest eigenvalue " << es.eigenvalues().minCoeff() << ")";
       validate::fail("R", os.str());
     }
@@ -284,14 +283,14 @@ double schur_eigenvalue_condition(const Eigen::MatrixXcd& T, Eigen::Index i, dou
 DOBC_KERNEL
 [[noreturn]] void fail_axis_eigenvalue(const Eigen::MatrixXd& A, const Eigen::MatrixXd& Q,
                                        std::complex<double> lam, double bound, double kappa) {
-  std::ostringstream where;
+  validate::Message where;
   where << "the Hamiltonian eigenvalue s = " << format_mode(lam)
         << " cannot be separated from the imaginary axis in double precision (|Re s| = "
         << std::abs(lam.real()) << " <= 2n eps |H_b|_F kappa = " << bound
         << ", eigenvalue condition kappa = " << kappa << ")";
   Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(Q, Eigen::EigenvaluesOnly);
   const double qmax = std::max(1.0, es.eigenvalues().cwiseAbs().maxCoeff());
-  std::ostringstream os;
+  validate::Message os;
   if (es.eigenvalues().minCoeff() >= -1e-12 * qmax) {
     // Q >= 0 and (A, B) stabilisable: an axis eigenvalue means an unobservable axis mode of
     // (Q, A); say so only when the PBH test finds one (modes of A within 1e-6 |s| of the axis:
@@ -365,7 +364,7 @@ Eigen::MatrixXd care_solve(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
   Eigen::JacobiSVD<Eigen::MatrixXcd> svd(U11);
   const double rc = svd.singularValues()(n - 1) / svd.singularValues()(0);
   if (!(rc > 1e-13)) {
-    std::ostringstream os;
+    validate::Message os;
     os << "no stabilising solution: the stable invariant subspace of the Hamiltonian is not a "
           "graph (U11 singular, reciprocal condition "
        << rc << " <= 1e-13)";
@@ -394,7 +393,7 @@ Eigen::MatrixXd care_solve(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
   K = Rf.solve(B.transpose() * P);
   const double alpha = validate::spectral_abscissa(Eigen::MatrixXd(A - B * K));
   if (!(alpha < 0.0)) {
-    std::ostringstream os;
+    validate::Message os;
     os << "no stabilising solution found: A - B R^-1 B^T P is not Hurwitz (largest real part "
        << alpha << ")";
     validate::fail("(A, B, Q, R)", os.str());

@@ -22,7 +22,6 @@
 /// which make the steady-state output zero for constant
 /// @f$d_x, d_y@f$. With @f$D_u = 0@f$, @f$D_d = 0@f$ the first reduces to the gain above.
 /// (tests/test_design_compensation.cpp.)
-#include <sstream>
 #include <string>
 
 #include <Eigen/Core>
@@ -40,7 +39,7 @@ DOBC_KERNEL
 void require_nonsingular_square(const Eigen::MatrixXd& M, const std::string& param,
                                 const std::string& what) {
   if (M.rows() != M.cols()) {
-    std::ostringstream os;
+    validate::Message os;
     os << what << " must be square (as many outputs as inputs), got " << M.rows() << "x"
        << M.cols();
     validate::fail(param, os.str());
@@ -48,7 +47,7 @@ void require_nonsingular_square(const Eigen::MatrixXd& M, const std::string& par
   Eigen::FullPivLU<Eigen::MatrixXd> lu(M);
   lu.setThreshold(1e-12);
   if (!lu.isInvertible()) {
-    std::ostringstream os;
+    validate::Message os;
     os << what << " is singular (the singular compensation-gain condition: the closed loop "
        << "has a transmission zero at s = 0, no compensation gain exists)";
     validate::fail(param, os.str());

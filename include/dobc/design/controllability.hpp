@@ -30,7 +30,6 @@
 #include <cmath>
 #include <complex>
 #include <limits>
-#include <sstream>
 #include <string>
 #include <vector>
 
@@ -217,7 +216,7 @@ PbhMode pbh_modes(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, bool unsta
 #endif
 
 inline std::string format_mode(std::complex<double> s) {
-  std::ostringstream os;
+  validate::Message os;
   os << s.real() << (s.imag() >= 0 ? " + " : " - ") << std::abs(s.imag()) << "i";
   return os.str();
 }
@@ -229,7 +228,7 @@ DOBC_KERNEL
 void require_pbh(const PbhMode& w, const std::string& pair, const std::string& what) {
   if (!w.tested || w.margin > pbh_tolerance) return;
   const bool dual = (what == "observable" || what == "detectable");
-  std::ostringstream os;
+  validate::Message os;
   os << "not " << what << ": the mode at s = " << format_mode(w.mode)
      << (what == "stabilisable" || what == "detectable" ? " (Re s >= 0 to working accuracy)" : "")
      << " is " << (dual ? "unobservable" : "uncontrollable") << " (PBH margin "

@@ -32,7 +32,6 @@
 #include <cmath>
 #include <complex>
 #include <limits>
-#include <sstream>
 #include <string>
 #include <utility>
 #include <vector>
@@ -361,7 +360,7 @@ Eigen::MatrixXd place_unchecked(const Eigen::MatrixXd& A, const Eigen::MatrixXd&
       for (Eigen::Index j = 0; j < n; ++j)
         if (std::abs(p(j) - p(i)) <= 1e-12 * ps) ++k;
       if (k > r) {
-        std::ostringstream os;
+        validate::Message os;
         os << "the pole " << format_mode(p(i)) << " is repeated " << k
            << " times, more than rank(B) = " << r
            << " (a diagonalisable closed loop cannot have it; perturb the repeated poles)";
@@ -484,7 +483,7 @@ Eigen::MatrixXd place_unchecked(const Eigen::MatrixXd& A, const Eigen::MatrixXd&
   // a defective repeated pole (r = 1) splits by ~eps^(1/k): allow it
   const double allowed = r == 1 ? 1e-6 * std::pow(2.0, static_cast<double>(n)) : 1e-6;
   if (!(worst <= allowed) || !K.allFinite()) {
-    std::ostringstream os;
+    validate::Message os;
     os << "pole placement failed: the eigenvalues of the closed loop differ from the requested "
           "poles by "
        << worst << " (relative to 1 + |p|) (the poles are too sensitive for this system)";

@@ -26,7 +26,6 @@
 /// Configuration-time code (allocates). tests/test_lti_c2d_hold.cpp checks both against
 /// closed forms.
 #include <cmath>
-#include <sstream>
 
 #include <Eigen/Core>
 #include <unsupported/Eigen/MatrixFunctions>
@@ -54,7 +53,7 @@ DOBC_KERNEL
 Eigen::MatrixXd bounded_exp(const Eigen::MatrixXd& MT, const char* param) {
   const double norm = MT.size() == 0 ? 0.0 : MT.cwiseAbs().colwise().sum().maxCoeff();
   if (!(norm <= 1e10)) {
-    std::ostringstream os;
+    validate::Message os;
     os << "gives ||M||_1 * Ts = " << norm << ", too large for an accurate matrix exponential "
        << "(must be <= 1e10)";
     validate::fail(param, os.str());

@@ -22,7 +22,6 @@
 #include <array>
 #include <cmath>
 #include <cstddef>
-#include <sstream>
 #include <vector>
 
 #include "dobc/core/validate.hpp"
@@ -72,7 +71,7 @@ class DelayLine {
     if (!(q <= 1e7)) validate::fail("theta", "theta/Ts is too large (more than 1e7 samples)");
     n_ = std::lround(q);
     if (Capacity != Eigen::Dynamic && n_ > static_cast<long>(Capacity)) {
-      std::ostringstream os;
+      validate::Message os;
       os << "needs " << n_ << " samples (round(theta/Ts) with theta = " << theta << ", Ts = " << Ts
          << ") but the DelayLine capacity is " << Capacity;
       validate::fail("theta", os.str());

@@ -28,7 +28,6 @@
 #include <Eigen/Eigenvalues>
 
 #include <cmath>
-#include <sstream>
 
 #include "dobc/core/config.hpp"
 #include "dobc/core/validate.hpp"
@@ -47,7 +46,7 @@ void check_realizable(const TransferFunction& tf) {
                     "must be 0 to realise (a dead time has no finite state-space realisation; "
                     "realise tf.rational_part() and delay the signal with a DelayLine)");
   if (!tf.is_proper()) {
-    std::ostringstream os;
+    validate::Message os;
     os << "is improper (numerator degree " << tf.num_degree() << " > denominator degree "
        << tf.den_degree() << "): it has no state-space realisation";
     validate::fail("tf", os.str());
@@ -112,7 +111,7 @@ StateSpace<Nx, 1, 1> realize(const TransferFunction& tf) {
   static_assert(Nx >= 0, "dobc::lti::realize<Nx>: Nx must be a fixed size >= 0 (use realize(tf) for Dynamic)");
   detail::check_realizable(tf);
   if (tf.den_degree() != Nx) {
-    std::ostringstream os;
+    validate::Message os;
     os << "has denominator degree " << tf.den_degree() << ", but realize<" << Nx
        << "> needs degree " << Nx;
     validate::fail("tf", os.str());

@@ -18,7 +18,6 @@
 #include <complex>
 #include <initializer_list>
 #include <limits>
-#include <sstream>
 
 #include "dobc/core/config.hpp"
 #include "dobc/core/polynomial.hpp"
