@@ -12,6 +12,8 @@ An x-y figure (a trajectory in the plane, e.g. Figures 14.4 and 14.11) says `xy 
 two panels share, axis labels `ylabel.<px>` / `ylabel.<py>`, ranges `ylim.<px>` / `ylim.<py>`.
 """
 import csv
+import multiprocessing
+import os
 import pathlib
 import sys
 import textwrap
@@ -102,11 +104,19 @@ def render(csv_path):
 
 def main(argv):
     dirs = [pathlib.Path(a) for a in argv[1:]] or [pathlib.Path("figures")]
-    count = 0
-    for d in dirs:
-        for p in sorted(d.rglob("fig_*.csv")):
+    paths = [p for d in dirs for p in sorted(d.rglob("fig_*.csv"))]
+    # one figure is independent of the others: render them in DOBC_PLOT_JOBS processes (default:
+    # the CPU count, at most 4), forked after matplotlib is imported (imported once, not per
+    # figure); the output (files and the printed list, in order) is the same as one process's
+    jobs = int(os.environ.get("DOBC_PLOT_JOBS", "0")) or min(4, os.cpu_count() or 1)
+    if jobs > 1 and len(paths) > 1 and "fork" in multiprocessing.get_all_start_methods():
+        with multiprocessing.get_context("fork").Pool(min(jobs, len(paths))) as pool:
+            for out in pool.imap(render, paths):
+                print("rendered", out)
+    else:
+        for p in paths:
             print("rendered", render(p))
-            count += 1
+    count = len(paths)
     print(f"{count} figure(s) rendered")
     return 0 if count > 0 else 1
 
