@@ -86,8 +86,10 @@ struct DmcSettings {
   /// K's P blocks (nu x ny) and K F (nu x (N − 1) nu) formed once at construction: 2 nu ny +
   /// (N − 1) nu² multiply-adds per sample instead of P ny (N − 1) nu for Y_f and then K. The
   /// same move up to rounding (the sums are taken in another order; not bit for bit the
-  /// default). free_response() is then formed when it is asked for (from the newest accepted
-  /// sample's history and measurement). Ignored with constraints (the QP needs Y_f).
+  /// default). The move history is then kept in a mirrored ring buffer (a sample shifts
+  /// nothing), and free_response() and past_moves() are formed when they are asked for (from
+  /// the newest accepted sample's history and measurement). Ignored with constraints (the QP
+  /// needs Y_f).
   bool fold_gain = false;
 };
 
@@ -335,6 +337,7 @@ class Dmc {
     d_next_ = d_;
     past_ = Eigen::VectorXd::Zero(nPast);
     past_next_ = past_;
+    if (fold_) ring_ = Eigen::VectorXd::Zero(2 * nPast);
     Yf_ = Eigen::VectorXd::Zero(nY);
     Yf_next_ = Yf_;
     E_ = Eigen::VectorXd::Zero(nY);
@@ -382,7 +385,8 @@ class Dmc {
   /// @param sn overwritten with the current run-time state (no allocation into a snapshot of
   ///           this controller from snapshot()); never throws
   void save(Snapshot& sn) const noexcept {
-    sn.past = past_;
+    if (fold_) sn.past = window();
+    else sn.past = past_;
     sn.u = u_;
     sn.u_last = u_last_;
     if (!qp_all_.empty()) qp_all_[0].save(sn.qp_all);
@@ -397,7 +401,14 @@ class Dmc {
   /// @param sn a snapshot of this controller; the run-time state becomes the saved one; never
   ///           throws
   void restore(const Snapshot& sn) noexcept {
-    past_ = sn.past;
+    if (fold_) {
+      const Eigen::Index np = past_.size();
+      ring_.head(np) = sn.past;
+      ring_.tail(np) = sn.past;
+      pos_ = 0;
+    } else {
+      past_ = sn.past;
+    }
     u_ = sn.u;
     u_last_ = sn.u_last;
     if (!qp_all_.empty()) qp_all_[0].restore(sn.qp_all);
@@ -418,6 +429,10 @@ class Dmc {
     validate::require(u_prev.size() == nu_, "u_prev", "must have nu entries");
     validate::finite(u_prev, "u_prev");
     past_.setZero();
+    if (fold_) {
+      ring_.setZero();
+      pos_ = 0;
+    }
     u_ = u_prev;
     u_last_ = u_prev;
     rejected_ = fallbacks_ = holds_ = 0;
@@ -544,7 +559,7 @@ class Dmc {
   ///         that writes the object's diagnostic storage: not for concurrent calls)
   const Eigen::VectorXd& free_response() const noexcept {
     if (fold_) {
-      Yf_.noalias() = F_ * past_;
+      Yf_.noalias() = F_ * window();
       for (int i = 0; i < P_; ++i)
         for (Eigen::Index c = 0; c < ny_; ++c) Yf_(i * ny_ + c) += y_(c);
     }
@@ -554,7 +569,12 @@ class Dmc {
   ///         no constraints); never throws
   bool folded() const noexcept { return fold_; }
   /// @return the past moves ΔU_past ((N − 1) nu entries, the newest first)
-  const Eigen::VectorXd& past_moves() const noexcept { return past_; }
+  /// (with DmcSettings::fold_gain formed here from the move ring: a const call that writes the
+  /// object's diagnostic storage, not for concurrent calls)
+  const Eigen::VectorXd& past_moves() const noexcept {
+    if (fold_) past_ = window();
+    return past_;
+  }
   /// @return the full QP (H, C) of the controller, or nullptr without constraints
   const DenseQp<>* qp() const noexcept { return qp_all_.empty() ? nullptr : &qp_all_[0]; }
   /// @return g of the newest sample's QP (M nu entries)
@@ -607,10 +627,16 @@ class Dmc {
     if (at + nu_ <= np)
       for (Eigen::Index c = 0; c < nu_; ++c) past_next_(at + c) = u_applied(c) - u_last_(c);
   }
+  // DmcSettings::fold_gain: the committed history, newest first, is the window
+  // [pos_, pos_ + np) of ring_, which holds every entry twice (at k and k + np, k < np), so the
+  // window is one contiguous vector and a sample moves pos_ instead of shifting the history.
+  Eigen::Map<const Eigen::VectorXd> window() const noexcept {
+    return Eigen::Map<const Eigen::VectorXd>(ring_.data() + pos_, past_.size());
+  }
   // DmcSettings::fold_gain, no constraints: u = u_applied + K_r (r - y) - (K F) h with h the
   // history of this sample, read from the committed one without forming it (lags 1..m-1
   // zero, lag m the previous move, then the committed history shifted by m); committed (the
-  // history shifted in place) only when the command is finite.
+  // m new lags written into the ring in front of the window) only when the command is finite.
   const Input& update_folded(long m, const Measurement& y, const Reference& r,
                              const Input& u_applied) noexcept {
     const Eigen::Index np = past_.size();
@@ -622,9 +648,9 @@ class Dmc {
       for (Eigen::Index j = 0; j < ny_; ++j) s += Kr_(c, j) * (r(j) - y(j));
       double f = 0.0;
       if (m == 0) {
-        f = KF_.row(c).dot(past_);
+        f = KF_.row(c).dot(window());
       } else {
-        if (sh < np) f = KF_.row(c).tail(np - sh).dot(past_.head(np - sh));
+        if (sh < np) f = KF_.row(c).tail(np - sh).dot(window().head(np - sh));
         if (move_in)
           for (Eigen::Index i = 0; i < nu_; ++i) f += KF_(c, at + i) * (u_applied(i) - u_last_(i));
       }
@@ -632,11 +658,18 @@ class Dmc {
     }
     if (!validate::all_finite(u_next_)) return reject(StepStatus::rejected_nonfinite);
     if (m > 0) {
-      double* p = past_.data();
-      std::copy_backward(p, p + (np - sh), p + np);  // memmove
-      std::fill(p, p + sh, 0.0);
-      if (move_in)
-        for (Eigen::Index i = 0; i < nu_; ++i) p[at + i] = u_applied(i) - u_last_(i);
+      // the window moves sh entries to the front (np and sh are multiples of nu); its first sh
+      // entries, lags 1..m, are written (both copies): zeros, the previous move at lag m
+      const Eigen::Index start = pos_ >= sh ? pos_ - sh : pos_ + np - sh;
+      double* q = ring_.data();
+      for (Eigen::Index i = 0; i < sh; ++i) {
+        const Eigen::Index k = start + i < np ? start + i : start + i - np;
+        const Eigen::Index j = i - at;  // the lag-m block: i in [at, at + nu)
+        const double v = move_in && j >= 0 && j < nu_ ? u_applied(j) - u_last_(j) : 0.0;
+        q[k] = v;
+        q[k + np] = v;
+      }
+      pos_ = start;
       u_last_ = u_applied;
     }
     y_ = y;
@@ -665,7 +698,10 @@ class Dmc {
   std::vector<DenseQp<>> qp_all_, qp_inputs_;  // zero or one each
   DenseQp<>::Snapshot qp_all_save_, qp_inputs_save_;  // undo of the QPs of a rejected sample
   // committed state and diagnostics; *_next_: the candidates of the sample being computed
-  Eigen::VectorXd d_, past_, E_, g_, d_next_, past_next_, Yf_next_, g_next_;
+  Eigen::VectorXd d_, E_, g_, d_next_, past_next_, Yf_next_, g_next_;
+  mutable Eigen::VectorXd past_;  // (with fold_gain formed by past_moves() from ring_)
+  Eigen::VectorXd ring_;          // fold_gain: the move history, mirrored (window())
+  Eigen::Index pos_ = 0;
   mutable Eigen::VectorXd Yf_;  // (formed by free_response() with fold_gain)
   Input u_, u_last_, u_next_, lo_, hi_, rate_;
   Measurement y_;  // the measurement of the newest accepted sample
