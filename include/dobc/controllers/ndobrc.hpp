@@ -97,12 +97,33 @@ bool ndobrc_gain(const FB& fbar, const G1& g1, const G2& g2, const HB& hbar,
   const Eigen::Matrix<double, Nx, Nu> mg1 = lu.solve(g1);
   const Eigen::Matrix<double, Nx, Nd> mg2 = lu.solve(g2);
   const Su S = hbar * mg1;
-  const Eigen::PartialPivLU<Su> ls(S);
-  if (!(ls.rcond() > kNdobrcRcondFloor)) {
-    beta.setZero();
-    return false;
+  if constexpr (Nu == 1) {
+    // One input (the missile): S = h̄ M⁻¹ g1 is a scalar s, and Eigen's PartialPivLU<1x1> is
+    // not instantiated (most of this function's compile time). Its operations, written out:
+    // rcond() is 0 for s = ±0 and 1 otherwise (a NaN passes, the finiteness test below
+    // catches it); the triangular solve divides a one-column right-hand side by s and
+    // multiplies a wider one by 1/s. Bit for bit the same β (test_ndobrc_gain checks it
+    // against the PartialPivLU form).
+    const double s = S(0, 0);
+    if (s == 0.0) {
+      beta.setZero();
+      return false;
+    }
+    const Eigen::Matrix<double, Ny, Nd> r = hbar * mg2;
+    if constexpr (Nd == 1) {
+      beta(0, 0) = -(r(0, 0) / s);
+    } else {
+      const double inv = 1.0 / s;
+      beta = -(r * inv);
+    }
+  } else {
+    const Eigen::PartialPivLU<Su> ls(S);
+    if (!(ls.rcond() > kNdobrcRcondFloor)) {
+      beta.setZero();
+      return false;
+    }
+    beta = -ls.solve(Eigen::Matrix<double, Ny, Nd>(hbar * mg2));
   }
-  beta = -ls.solve(Eigen::Matrix<double, Ny, Nd>(hbar * mg2));
   if (!beta.allFinite()) {
     beta.setZero();
     return false;
