@@ -31,9 +31,9 @@ valgrind --tool=callgrind --callgrind-out-file="$out" --cache-sim=yes \
 # The functions per benchmark: "label|regex of the function|units per call[|hand label]": each
 # dobc one ("<what> dobc") is compared with "<what> hand", or with the hand label given.
 case "$(basename "$bin")" in
-  bench_loop) table='Ch.1 dobc|update_call<dobc::Loop<.*LinearDo<1, 1, 1>|1
+  bench_loop) table='Ch.1 dobc|update_call<dobc::Loop<.*LinearDo<1, 1, 1[,>]|1
 Ch.1 hand|update_call<\(anonymous namespace\)::HandCh1|1
-MAGLEV dobc|update_call<dobc::Loop<.*LinearDo<3, 1, 3>|1
+MAGLEV dobc|update_call<dobc::Loop<.*LinearDo<3, 1, 3[,>]|1
 MAGLEV hand|update_call<\(anonymous namespace\)::HandMaglev|1' ;;
   bench_float_adrc) table='double dobc|update_call<dobc::Loop<dobc::Dobc<dobc::LinearEso<2, double>|1
 double hand|hand_call<double>|1
