@@ -74,34 +74,50 @@ template <class F, std::size_t... I>
 DOBC_ALWAYS_INLINE inline void for_each_entry(F& f, std::index_sequence<I...>) {
   (f(static_cast<int>(I)), ...);
 }
+/// The scalar the stages of a state X are combined in: X itself for a number, X::Scalar for an
+/// Eigen vector (double, or float for the float observers: the stage sums then stay in float),
+/// double otherwise.
+template <class X, class = void>
+struct stage_scalar {
+  using type = std::conditional_t<std::is_floating_point_v<X>, X, double>;
+};
+template <class X>
+struct stage_scalar<X, std::void_t<typename X::Scalar>> {
+  using type = typename X::Scalar;
+};
 /// y = x + a k (entry by entry for small fixed sizes, else as an expression: the same
-/// operations, so the same bits).
+/// operations, so the same bits), in the state's scalar (a cast once to it). The entry-by-entry
+/// form (keep_scalar) is for double; other scalars (the float observers) take the expression.
 template <class X>
 DOBC_ALWAYS_INLINE inline void axpy(X& y, const X& x, double a, const X& k) {
-  if constexpr (scalar_stages<X>()) {
+  using S = typename stage_scalar<X>::type;
+  const S as = static_cast<S>(a);
+  if constexpr (scalar_stages<X>() && std::is_same<S, double>::value) {
     auto entry = [&](int i) DOBC_ALWAYS_INLINE {
-      double v = x.coeff(i) + a * k.coeff(i);
+      S v = x.coeff(i) + as * k.coeff(i);
       keep_scalar(v);
       y.coeffRef(i) = v;
     };
     for_each_entry(entry, std::make_index_sequence<X::SizeAtCompileTime>());
   } else {
-    y = x + a * k;
+    y = x + as * k;
   }
 }
 /// x += a (k1 + 2 k2 + 2 k3 + k4), summed left to right.
 template <class X>
 DOBC_ALWAYS_INLINE inline void rk4_sum(X& x, double a, const X& k1, const X& k2, const X& k3,
                                        const X& k4) {
-  if constexpr (scalar_stages<X>()) {
+  using S = typename stage_scalar<X>::type;
+  const S as = static_cast<S>(a), two = 2;
+  if constexpr (scalar_stages<X>() && std::is_same<S, double>::value) {
     auto entry = [&](int i) DOBC_ALWAYS_INLINE {
-      double v = x.coeff(i) + a * (k1.coeff(i) + 2.0 * k2.coeff(i) + 2.0 * k3.coeff(i) + k4.coeff(i));
+      S v = x.coeff(i) + as * (k1.coeff(i) + two * k2.coeff(i) + two * k3.coeff(i) + k4.coeff(i));
       keep_scalar(v);
       x.coeffRef(i) = v;
     };
     for_each_entry(entry, std::make_index_sequence<X::SizeAtCompileTime>());
   } else {
-    x += a * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+    x += as * (k1 + two * k2 + two * k3 + k4);
   }
 }
 }  // namespace detail

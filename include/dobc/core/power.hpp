@@ -19,5 +19,15 @@ inline double signed_power(double x, double a) noexcept {
   if (x < 0.0) return a == 0.0 ? -1.0 : -std::pow(-x, a);
   return 0.0;
 }
+/// The same in float (std::pow in float: the float observers' run-time path, e.g.
+/// FiniteTimeDo<..., float>, computes in single precision).
+/// @param x the base
+/// @param a the exponent (>= 0 for the guarantees above)
+/// @return sgn(x)|x|^a; never throws (noexcept), allocates nothing
+inline float signed_power(float x, float a) noexcept {
+  if (x > 0.0f) return a == 0.0f ? 1.0f : std::pow(x, a);
+  if (x < 0.0f) return a == 0.0f ? -1.0f : -std::pow(-x, a);
+  return 0.0f;
+}
 
 }  // namespace dobc

@@ -40,6 +40,8 @@
 /// widens the layer. For the continuous form integrated by a fixed-step RK4 (the runner),
 /// ŵ is accurate to ~L h^l: below 1e-8 with h = 1e-4 on (4.40).
 #include <cmath>
+#include <limits>
+#include <type_traits>
 #include <utility>
 
 #include <Eigen/Core>
@@ -52,25 +54,33 @@
 namespace dobc {
 
 /// Finite-time disturbance observer (4.35)-(4.38) of order l = Lorder on all Nx channels.
-/// `Fn` is `f(t, x, u)` -> Nx vector (the known part of (4.34)).
-template <int Nx, int Nu, int Nd, int Lorder, class Fn>
+/// `Fn` is `f(t, x, u)` -> Nx vector of Scalar (the known part of (4.34)).
+/// `Scalar_` is the scalar of the run-time path (double by default, or float): the state, the
+/// signals, F^+, the gains λ_i L^(1/(l+1-i)) and the exponents; F, λ and L are given (and
+/// checked) in double, the gains computed in double and cast once (docs/precision.md).
+template <int Nx, int Nu, int Nd, int Lorder, class Fn, class Scalar_ = double>
 class FiniteTimeDo
-    : public detail::SampledCore<FiniteTimeDo<Nx, Nu, Nd, Lorder, Fn>,
-                                 Eigen::Matrix<double, Nx*(Lorder + 1), 1>,
-                                 Eigen::Matrix<double, Nx, 1>, Eigen::Matrix<double, Nd, 1>> {
+    : public detail::SampledCore<FiniteTimeDo<Nx, Nu, Nd, Lorder, Fn, Scalar_>,
+                                 Eigen::Matrix<Scalar_, Nx*(Lorder + 1), 1>,
+                                 Eigen::Matrix<Scalar_, Nx, 1>, Eigen::Matrix<Scalar_, Nd, 1>> {
   static_assert(Nx > 0 && Nu > 0 && Nd > 0, "dobc::FiniteTimeDo: sizes must be fixed and > 0");
   static_assert(Nd <= Nx, "dobc::FiniteTimeDo: F must be tall (Nd <= Nx)");
   static_assert(Lorder >= 1, "dobc::FiniteTimeDo: the differentiator order l must be >= 1");
+  static_assert(std::is_same<Scalar_, double>::value || std::is_same<Scalar_, float>::value,
+                "dobc::FiniteTimeDo: Scalar must be double or float");
 
  public:
   static constexpr int nx = Nx, nu = Nu, nd = Nd, l = Lorder, nz = Nx * (Lorder + 1);
-  using State = Eigen::Matrix<double, nz, 1>;  ///< [z_0; z_1; ...; z_l], Nx entries each
-  using Input = Eigen::Matrix<double, Nu, 1>;
-  using Measurement = Eigen::Matrix<double, Nx, 1>;
-  using Disturbance = Eigen::Matrix<double, Nd, 1>;
-  using Channels = Eigen::Matrix<double, Nx, 1>;
-  using DistMatrix = Eigen::Matrix<double, Nx, Nd>;
-  using Lambdas = Eigen::Matrix<double, Lorder + 1, 1>;
+  using Scalar = Scalar_;  ///< the run-time scalar (double or float)
+  using State = Eigen::Matrix<Scalar, nz, 1>;  ///< [z_0; z_1; ...; z_l], Nx entries each
+  using Input = Eigen::Matrix<Scalar, Nu, 1>;
+  using Measurement = Eigen::Matrix<Scalar, Nx, 1>;
+  using Disturbance = Eigen::Matrix<Scalar, Nd, 1>;
+  using Channels = Eigen::Matrix<Scalar, Nx, 1>;     ///< one entry per channel (run time)
+  using Lipschitz = Eigen::Matrix<double, Nx, 1>;    ///< L per channel (design, double)
+  using DistMatrix = Eigen::Matrix<double, Nx, Nd>;  ///< F (design, double)
+  using Lambdas = Eigen::Matrix<double, Lorder + 1, 1>;  ///< λ (design, double)
+  using PseudoInverse = Eigen::Matrix<Scalar, Nd, Nx>;   ///< F^+ in the run-time scalar
 
   /// F (Nx x Nd, full column rank), gains λ0..λl (> 0), Lipschitz bound L (> 0, one per
   /// channel) and the known dynamics f. Throws naming `F`, `lambda` or `L`.
@@ -80,18 +90,24 @@ class FiniteTimeDo
   /// @param f      the known part f(t, x, u) of (4.34), returning an Nx vector
   /// @throws dobc::invalid_argument naming "F" (not finite, or not of full column rank),
   ///         "lambda" (an entry not finite and > 0) or "L" (an entry not finite and > 0)
-  FiniteTimeDo(const DistMatrix& F, const Lambdas& lambda, const Channels& L, Fn f)
-      : F_(F), Fp_(detail::left_pseudo_inverse<Nx, Nd>(F, "F")), lambda_(lambda), L_(L),
-        f_(std::move(f)) {
+  FiniteTimeDo(const DistMatrix& F, const Lambdas& lambda, const Lipschitz& L, Fn f)
+      : F_(F), Fp_(detail::left_pseudo_inverse<Nx, Nd>(F, "F").template cast<Scalar>()),
+        lambda_(lambda), L_(L), f_(std::move(f)) {
     for (int i = 0; i <= Lorder; ++i) validate::positive(lambda(i), "lambda");
     for (int j = 0; j < Nx; ++j) validate::positive(L(j), "L");
+    Eigen::Matrix<double, Nx, Lorder + 1> gain;  // design: in double, cast once
+    Eigen::Matrix<double, Lorder + 1, 1> expo;
     for (int i = 0; i <= Lorder; ++i) {
       const double m = static_cast<double>(Lorder + 1 - i);
-      expo_(i) = (m - 1.0) / m;  // l/(l+1), ..., 1/2, 0
-      for (int j = 0; j < Nx; ++j) gain_(j, i) = lambda(i) * std::pow(L(j), 1.0 / m);
+      expo(i) = (m - 1.0) / m;  // l/(l+1), ..., 1/2, 0
+      for (int j = 0; j < Nx; ++j) gain(j, i) = lambda(i) * std::pow(L(j), 1.0 / m);
     }
-    rate_ = gain_.maxCoeff();
+    rate_ = gain.maxCoeff();
     validate::require(std::isfinite(rate_), "L", "the gains lambda_i L^(1/(l+1-i)) overflow");
+    gain_ = gain.template cast<Scalar>();
+    expo_ = expo.template cast<Scalar>();
+    validate::require(validate::all_finite(gain_), "L",
+                      "the gains lambda_i L^(1/(l+1-i)) overflow the run-time scalar");
     reset();
   }
   /// The same L on every channel.
@@ -122,16 +138,17 @@ class FiniteTimeDo
   State differentiator_rhs(const State& z, const Measurement& x) const {
     State dz;
     for (int j = 0; j < Nx; ++j) {
-      double v = -gain_(j, 0) * detail::signed_pow(z(j) - x(j), expo_(0)) + z(Nx + j);
+      Scalar v = -gain_(j, 0) * detail::signed_pow(z(j) - x(j), expo_(0)) + z(Nx + j);
       dz(j) = v;
       for (int i = 1; i < Lorder; ++i) {
-        const double zi = z(i * Nx + j);
-        const double vi =
+        const Scalar zi = z(i * Nx + j);
+        const Scalar vi =
             -gain_(j, i) * detail::signed_pow(zi - v, expo_(i)) + z((i + 1) * Nx + j);
         dz(i * Nx + j) = vi;
         v = vi;
       }
-      dz(Lorder * Nx + j) = -gain_(j, Lorder) * detail::signed_pow(z(Lorder * Nx + j) - v, 0.0);
+      dz(Lorder * Nx + j) =
+          -gain_(j, Lorder) * detail::signed_pow(z(Lorder * Nx + j) - v, Scalar(0));
     }
     return dz;
   }
@@ -165,23 +182,24 @@ class FiniteTimeDo
     State z = this->z_;
     const double t0 = this->t_;
     const double h = dt / static_cast<double>(m);
+    const Scalar hs = static_cast<Scalar>(h), hh = static_cast<Scalar>(0.5 * h);
     Measurement xa = x0;
     Measurement fa = f_(t0, xa, u);
     for (long k = 0; k < m; ++k) {
-      const double w = static_cast<double>(k + 1) / static_cast<double>(m);
+      const Scalar w = static_cast<Scalar>(static_cast<double>(k + 1) / static_cast<double>(m));
       const Measurement xb = x0 + w * (x - x0);
       const Measurement fb = f_(t0 + (k + 1) * h, xb, u);
       const State v = differentiator_rhs(z, xa);
-      State zn = z + h * v;
+      State zn = z + hs * v;
       // Taylor terms of the integrator chain (Livne & Levant 2014): z_i += Σ_{j>=2} h^j/j! z_{i+j}
       for (int i = 0; i + 2 <= Lorder; ++i) {
-        double c = h;
+        Scalar c = hs;
         for (int j = 2; i + j <= Lorder; ++j) {
-          c *= h / j;
+          c *= hs / static_cast<Scalar>(j);
           zn.template segment<Nx>(i * Nx) += c * z.template segment<Nx>((i + j) * Nx);
         }
       }
-      zn.template head<Nx>() += (0.5 * h) * (fa + fb);
+      zn.template head<Nx>() += hh * (fa + fb);
       z = zn;
       xa = xb;
       fa = fb;
@@ -199,7 +217,7 @@ class FiniteTimeDo
   /// @param k the derivative order, 0..l-1
   /// @return ŵ^{(k)} = z_{k+1}, or NaN; never throws
   Channels w_derivative_estimate(int k) const {
-    if (k < 0 || k >= Lorder) return Channels::Constant(std::nan(""));
+    if (k < 0 || k >= Lorder) return Channels::Constant(std::numeric_limits<Scalar>::quiet_NaN());
     return this->z_.template segment<Nx>((k + 1) * Nx);
   }
   /// v_i of (4.35)-(4.36) (i = 0..l-1, all channels) at the state z and the measurement x:
@@ -210,7 +228,7 @@ class FiniteTimeDo
   /// @param i the index, 0..l-1
   /// @return v_i, or NaN on every channel for i outside 0..l-1; never throws
   Channels v_output(const State& z, const Measurement& x, int i) const {
-    if (i < 0 || i >= Lorder) return Channels::Constant(std::nan(""));
+    if (i < 0 || i >= Lorder) return Channels::Constant(std::numeric_limits<Scalar>::quiet_NaN());
     return differentiator_rhs(z, x).template segment<Nx>(i * Nx);
   }
   /// v_i at the newest sample: the stored z and the measurement the observer holds (the
@@ -220,11 +238,11 @@ class FiniteTimeDo
   /// @return v_i, or NaN on every channel for i outside 0..l-1; never throws
   Channels v_estimate(int i) const { return v_output(this->z_, this->y_prev_, i); }
   /// @return F^+ = (F^T F)^{-1} F^T; never throws
-  const Eigen::Matrix<double, Nd, Nx>& pseudo_inverse() const { return Fp_; }
+  const PseudoInverse& pseudo_inverse() const { return Fp_; }
   /// @return the gains (λ0, ..., λl); never throws
   const Lambdas& lambda() const { return lambda_; }
   /// @return the Lipschitz bound L of each channel; never throws
-  const Channels& lipschitz() const { return L_; }
+  const Lipschitz& lipschitz() const { return L_; }
   /// @return the number of sub-steps per step() (1 by default; more where dt needs them,
   ///         error_rate()); never throws
   int substeps() const { return substeps_; }
@@ -269,16 +287,16 @@ class FiniteTimeDo
   }
 
  private:
-  static Channels checked_constant(double L) {
+  static Lipschitz checked_constant(double L) {
     validate::positive(L, "L");
-    return Channels::Constant(L);
+    return Lipschitz::Constant(L);
   }
   DistMatrix F_;
-  Eigen::Matrix<double, Nd, Nx> Fp_;
+  PseudoInverse Fp_;
   Lambdas lambda_;
-  Channels L_;
-  Eigen::Matrix<double, Nx, Lorder + 1> gain_;
-  Eigen::Matrix<double, Lorder + 1, 1> expo_;
+  Lipschitz L_;
+  Eigen::Matrix<Scalar, Nx, Lorder + 1> gain_;
+  Eigen::Matrix<Scalar, Lorder + 1, 1> expo_;
   Fn f_;
   int substeps_ = 1;
   double rate_ = 1.0;  // max λ_i L_j^{1/(l+1-i)}: the sub-step rule's rate (error_rate())
@@ -291,11 +309,11 @@ class FiniteTimeDo
 /// @param f      the known part f(t, x, u) of (4.34)
 /// @return the observer
 /// @throws dobc::invalid_argument naming "L", "F" or "lambda" (see the constructor)
-template <int Nx, int Nu, int Nd, int Lorder, class Fn>
-FiniteTimeDo<Nx, Nu, Nd, Lorder, Fn> make_finite_time_do(
+template <int Nx, int Nu, int Nd, int Lorder, class Scalar = double, class Fn>
+FiniteTimeDo<Nx, Nu, Nd, Lorder, Fn, Scalar> make_finite_time_do(
     const Eigen::Matrix<double, Nx, Nd>& F, const Eigen::Matrix<double, Lorder + 1, 1>& lambda,
     double L, Fn f) {
-  return FiniteTimeDo<Nx, Nu, Nd, Lorder, Fn>(F, lambda, L, std::move(f));
+  return FiniteTimeDo<Nx, Nu, Nd, Lorder, Fn, Scalar>(F, lambda, L, std::move(f));
 }
 
 }  // namespace dobc

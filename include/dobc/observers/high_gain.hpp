@@ -32,6 +32,7 @@
 /// interpolated linearly over the whole interval; more than dobc::max_substeps sub-steps ->
 /// rejected_sample_time. `max_stable_step()` gives RK4's real-axis limit 2.78 ε/ρ.
 #include <cmath>
+#include <type_traits>
 #include <utility>
 
 #include <Eigen/Core>
@@ -46,26 +47,35 @@
 namespace dobc {
 
 /// Extended high-gain observer (4.29) of an n-th order chain (N = n). `Bn` is b̂(x̂) and `An`
-/// is â(x̂), callables taking the N-vector x̂ and returning double.
-template <int N, class Bn, class An>
+/// is â(x̂), callables taking the N-vector x̂ (of Scalar) and returning a number (converted to
+/// Scalar). `Scalar_` is the scalar of the run-time path (double by default, or float): the
+/// state, the signals and the injection gains α_i/ε^i; ε and α are given (and checked) in
+/// double, the gains computed in double and cast once (docs/precision.md).
+template <int N, class Bn, class An, class Scalar_ = double>
 class ExtendedHighGainObserver
-    : public detail::SampledCore<ExtendedHighGainObserver<N, Bn, An>, Eigen::Matrix<double, N + 1, 1>,
-                                 Eigen::Matrix<double, 1, 1>, Eigen::Matrix<double, 1, 1>> {
-  using Core = detail::SampledCore<ExtendedHighGainObserver<N, Bn, An>, Eigen::Matrix<double, N + 1, 1>,
-                                   Eigen::Matrix<double, 1, 1>, Eigen::Matrix<double, 1, 1>>;
+    : public detail::SampledCore<ExtendedHighGainObserver<N, Bn, An, Scalar_>,
+                                 Eigen::Matrix<Scalar_, N + 1, 1>, Eigen::Matrix<Scalar_, 1, 1>,
+                                 Eigen::Matrix<Scalar_, 1, 1>> {
+  using Core = detail::SampledCore<ExtendedHighGainObserver<N, Bn, An, Scalar_>,
+                                   Eigen::Matrix<Scalar_, N + 1, 1>, Eigen::Matrix<Scalar_, 1, 1>,
+                                   Eigen::Matrix<Scalar_, 1, 1>>;
   friend Core;
   static_assert(N >= 1, "dobc::ExtendedHighGainObserver: the chain order N must be >= 1");
+  static_assert(std::is_same<Scalar_, double>::value || std::is_same<Scalar_, float>::value,
+                "dobc::ExtendedHighGainObserver: Scalar must be double or float");
 
  public:
   static constexpr int n = N, nz = N + 1, nu = 1, ny = 1;
-  using State = Eigen::Matrix<double, N + 1, 1>;  ///< [x̂; x̂_{n+1}]
-  using Input = Eigen::Matrix<double, 1, 1>;
-  using Measurement = Eigen::Matrix<double, 1, 1>;
+  using Scalar = Scalar_;  ///< the run-time scalar (double or float)
+  using State = Eigen::Matrix<Scalar, N + 1, 1>;  ///< [x̂; x̂_{n+1}]
+  using Input = Eigen::Matrix<Scalar, 1, 1>;
+  using Measurement = Eigen::Matrix<Scalar, 1, 1>;
   static constexpr int nd = 1;
-  using Disturbance = Eigen::Matrix<double, 1, 1>;  ///< σ̂ = x̂_{n+1}
-  using StateEstimate = Eigen::Matrix<double, N, 1>; ///< x̂
-  using ChainState = Eigen::Matrix<double, N, 1>;
-  using Alphas = Eigen::Matrix<double, N + 1, 1>;
+  using Disturbance = Eigen::Matrix<Scalar, 1, 1>;  ///< σ̂ = x̂_{n+1}
+  using StateEstimate = Eigen::Matrix<Scalar, N, 1>; ///< x̂
+  using ChainState = Eigen::Matrix<Scalar, N, 1>;
+  using Alphas = Eigen::Matrix<double, N + 1, 1>;   ///< α (design, double)
+  using Gains = Eigen::Matrix<Scalar, N + 1, 1>;    ///< α_i/ε^i in the run-time scalar
 
   /// ε > 0 and α = (α1, ..., α_{n+1}) with s^{n+1} + α1 s^n + ... + α_{n+1} Hurwitz. Throws
   /// naming `epsilon` or `alpha`.
@@ -84,8 +94,11 @@ class ExtendedHighGainObserver
     for (int i = 0; i <= N; ++i) c(i + 1) = alpha(i);
     validate::require(is_hurwitz_polynomial(c), "alpha",
                       "s^(n+1) + alpha1 s^n + ... + alpha_(n+1) must be Hurwitz");
-    for (int i = 0; i <= N; ++i) h_(i) = alpha_(i) / std::pow(eps_, i + 1);
-    validate::finite(h_, "epsilon");
+    Alphas h;
+    for (int i = 0; i <= N; ++i) h(i) = alpha_(i) / std::pow(eps_, i + 1);
+    validate::finite(h, "epsilon");
+    h_ = h.template cast<Scalar>();
+    validate::finite(h_, "epsilon");  // float: α_i/ε^i beyond FLT_MAX
     // largest root modulus of the α-polynomial (eigenvalues of its companion matrix)
     rho_ = companion_matrix(c).eigenvalues().cwiseAbs().maxCoeff();
     reset();
@@ -97,11 +110,11 @@ class ExtendedHighGainObserver
   /// @param y the measurement y = x1
   /// @return ds/dt; throws only what b̂ and â throw
   State derivative(double /*t*/, const State& s, const Input& u, const Measurement& y) const {
-    const double e = y(0) - s(0);
+    const Scalar e = y(0) - s(0);
     const ChainState xh = s.template head<N>();
     State ds;
     for (int i = 0; i + 1 < N; ++i) ds(i) = s(i + 1) + h_(i) * e;
-    ds(N - 1) = static_cast<double>(b_(xh)) + static_cast<double>(a_(xh)) * u(0) + s(N) +
+    ds(N - 1) = static_cast<Scalar>(b_(xh)) + static_cast<Scalar>(a_(xh)) * u(0) + s(N) +
                 h_(N - 1) * e;
     ds(N) = h_(N) * e;
     return ds;
@@ -139,7 +152,7 @@ class ExtendedHighGainObserver
   const Alphas& alpha() const { return alpha_; }
   /// The injection gains [α1/ε, ..., α_{n+1}/ε^{n+1}].
   /// @return the gains; never throws
-  const Alphas& injection_gains() const { return h_; }
+  const Gains& injection_gains() const { return h_; }
   /// RK4's stability limit on the real axis for the observer's fastest mode, 2.78 ε/ρ.
   /// @return 2.785 ε/ρ; never throws
   double max_stable_step() const { return 2.785 * eps_ / rho_; }
@@ -176,7 +189,7 @@ class ExtendedHighGainObserver
   void published() noexcept { xhat_ = this->z_.template head<N>(); }
   double eps_;
   Alphas alpha_;
-  Alphas h_;
+  Gains h_;
   Bn b_;
   An a_;
   double rho_ = 1.0;
@@ -189,19 +202,26 @@ class ExtendedHighGainObserver
 /// @param a_hat   the nominal â(x̂)
 /// @return the observer
 /// @throws dobc::invalid_argument naming "epsilon" or "alpha" (see the constructor)
-template <int N, class Bn, class An>
-ExtendedHighGainObserver<N, Bn, An> make_extended_high_gain_observer(
+template <int N, class Scalar = double, class Bn, class An>
+ExtendedHighGainObserver<N, Bn, An, Scalar> make_extended_high_gain_observer(
     double epsilon, const Eigen::Matrix<double, N + 1, 1>& alpha, Bn b_hat, An a_hat) {
-  return ExtendedHighGainObserver<N, Bn, An>(epsilon, alpha, std::move(b_hat), std::move(a_hat));
+  return ExtendedHighGainObserver<N, Bn, An, Scalar>(epsilon, alpha, std::move(b_hat),
+                                                     std::move(a_hat));
 }
 
 /// Saturated output-feedback law (4.30)-(4.31): u = M sat(ψ/M) with
 /// ψ = (-x̂_{n+1} - b̂(x̂) + φ(x̂))/â(x̂). `Phi` is the target-system feedback φ(x̂).
-template <int N, class Bn, class An, class Phi>
+/// `Scalar_` (double by default, or float) is the scalar of the estimate and the command; M is
+/// given in double and cast once.
+template <int N, class Bn, class An, class Phi, class Scalar_ = double>
 class SaturatedHighGainLaw {
+  static_assert(std::is_same<Scalar_, double>::value || std::is_same<Scalar_, float>::value,
+                "dobc::SaturatedHighGainLaw: Scalar must be double or float");
+
  public:
-  using Estimate = Eigen::Matrix<double, N + 1, 1>;
-  using ChainState = Eigen::Matrix<double, N, 1>;
+  using Scalar = Scalar_;  ///< the run-time scalar (double or float)
+  using Estimate = Eigen::Matrix<Scalar, N + 1, 1>;
+  using ChainState = Eigen::Matrix<Scalar, N, 1>;
   /// M > 0 (throws naming `M`).
   /// @param M     the bound M > 0
   /// @param b_hat the nominal b̂(x̂)
@@ -209,30 +229,32 @@ class SaturatedHighGainLaw {
   /// @param phi   the target-system feedback φ(x̂)
   /// @throws dobc::invalid_argument naming "M" (not finite and > 0)
   SaturatedHighGainLaw(double M, Bn b_hat, An a_hat, Phi phi)
-      : M_(M), b_(std::move(b_hat)), a_(std::move(a_hat)), phi_(std::move(phi)) {
+      : M_(static_cast<Scalar>(M)), b_(std::move(b_hat)), a_(std::move(a_hat)),
+        phi_(std::move(phi)) {
     validate::positive(M, "M");
+    validate::positive(M_, "M");  // float: M beyond FLT_MAX
   }
   /// ψ of (4.30) (unsaturated).
   /// @param est the estimate [x̂; x̂_{n+1}]
   /// @return ψ (Inf or NaN when â(x̂) = 0; does not throw itself, only what b̂, â, φ throw)
-  double psi(const Estimate& est) const {
+  Scalar psi(const Estimate& est) const {
     const ChainState xh = est.template head<N>();
-    return (-est(N) - static_cast<double>(b_(xh)) + static_cast<double>(phi_(xh))) /
-           static_cast<double>(a_(xh));
+    return (-est(N) - static_cast<Scalar>(b_(xh)) + static_cast<Scalar>(phi_(xh))) /
+           static_cast<Scalar>(a_(xh));
   }
   /// u = M sat(ψ/M) (4.31); a non-finite ψ gives 0.
   /// @param est the estimate [x̂; x̂_{n+1}]
   /// @return u in [-M, M]; never throws (noexcept)
-  double operator()(const Estimate& est) const noexcept {
-    const double p = psi(est);
-    if (!std::isfinite(p)) return 0.0;
+  Scalar operator()(const Estimate& est) const noexcept {
+    const Scalar p = psi(est);
+    if (!std::isfinite(p)) return Scalar(0);
     return p > M_ ? M_ : (p < -M_ ? -M_ : p);
   }
-  /// @return M; never throws
-  double bound() const { return M_; }
+  /// @return M (in the run-time scalar); never throws
+  Scalar bound() const { return M_; }
 
  private:
-  double M_;
+  Scalar M_;
   Bn b_;
   An a_;
   Phi phi_;
@@ -244,11 +266,11 @@ class SaturatedHighGainLaw {
 /// @param phi   the target-system feedback φ(x̂)
 /// @return the law
 /// @throws dobc::invalid_argument naming "M" (not finite and > 0)
-template <int N, class Bn, class An, class Phi>
-SaturatedHighGainLaw<N, Bn, An, Phi> make_saturated_high_gain_law(double M, Bn b_hat, An a_hat,
-                                                                  Phi phi) {
-  return SaturatedHighGainLaw<N, Bn, An, Phi>(M, std::move(b_hat), std::move(a_hat),
-                                              std::move(phi));
+template <int N, class Scalar = double, class Bn, class An, class Phi>
+SaturatedHighGainLaw<N, Bn, An, Phi, Scalar> make_saturated_high_gain_law(double M, Bn b_hat,
+                                                                          An a_hat, Phi phi) {
+  return SaturatedHighGainLaw<N, Bn, An, Phi, Scalar>(M, std::move(b_hat), std::move(a_hat),
+                                                      std::move(phi));
 }
 
 }  // namespace dobc

@@ -31,6 +31,7 @@
 /// observer keeps its own time for f(x, u; t).
 #include <complex>
 #include <string>
+#include <type_traits>
 #include <utility>
 
 #include <Eigen/Core>
@@ -77,24 +78,34 @@ inline Eigen::VectorXd high_order_do_gains(int q, double omega) {
 }
 
 /// q-th order disturbance observer (4.15)-(4.16); Q = q (0 constant, 1 ramp, ...).
-/// `Fn` is `f(t, x, u)` -> Nx vector (the known part of (4.1)).
-template <int Nx, int Nu, int Nd, int Q, class Fn>
+/// `Fn` is `f(t, x, u)` -> Nx vector of Scalar (the known part of (4.1)).
+/// `Scalar_` is the scalar of the run-time path (double by default, or float): the state, the
+/// signals, F^+ and the gains Γ_k; F and the gains are given (and checked: rank, Hurwitz) in
+/// double and cast once (docs/precision.md).
+template <int Nx, int Nu, int Nd, int Q, class Fn, class Scalar_ = double>
 class HighOrderDo
-    : public detail::SampledCore<HighOrderDo<Nx, Nu, Nd, Q, Fn>, Eigen::Matrix<double, Nd*(Q + 1), 1>,
-                                 Eigen::Matrix<double, Nx, 1>, Eigen::Matrix<double, Nd, 1>> {
+    : public detail::SampledCore<HighOrderDo<Nx, Nu, Nd, Q, Fn, Scalar_>,
+                                 Eigen::Matrix<Scalar_, Nd*(Q + 1), 1>,
+                                 Eigen::Matrix<Scalar_, Nx, 1>, Eigen::Matrix<Scalar_, Nd, 1>> {
   static_assert(Nx > 0 && Nu > 0 && Nd > 0, "dobc::HighOrderDo: sizes must be fixed and > 0");
   static_assert(Nd <= Nx, "dobc::HighOrderDo: F must be tall (Nd <= Nx)");
   static_assert(Q >= 0, "dobc::HighOrderDo: the polynomial order Q must be >= 0");
+  static_assert(std::is_same<Scalar_, double>::value || std::is_same<Scalar_, float>::value,
+                "dobc::HighOrderDo: Scalar must be double or float");
 
  public:
   static constexpr int nx = Nx, nu = Nu, nd = Nd, q = Q, nz = Nd * (Q + 1);
-  using State = Eigen::Matrix<double, nz, 1>;
-  using Input = Eigen::Matrix<double, Nu, 1>;
-  using Measurement = Eigen::Matrix<double, Nx, 1>;
-  using Disturbance = Eigen::Matrix<double, Nd, 1>;
-  using DistMatrix = Eigen::Matrix<double, Nx, Nd>;
-  /// Column k holds the diagonal of Γ_k (k = 0..q); row j the gains of channel j.
+  using Scalar = Scalar_;  ///< the run-time scalar (double or float)
+  using State = Eigen::Matrix<Scalar, nz, 1>;
+  using Input = Eigen::Matrix<Scalar, Nu, 1>;
+  using Measurement = Eigen::Matrix<Scalar, Nx, 1>;
+  using Disturbance = Eigen::Matrix<Scalar, Nd, 1>;
+  using DistMatrix = Eigen::Matrix<double, Nx, Nd>;  ///< F (design, double)
+  /// Column k holds the diagonal of Γ_k (k = 0..q); row j the gains of channel j (design,
+  /// double).
   using Gains = Eigen::Matrix<double, Nd, Q + 1>;
+  using RunGains = Eigen::Matrix<Scalar, Nd, Q + 1>;  ///< the gains in the run-time scalar
+  using PseudoInverse = Eigen::Matrix<Scalar, Nd, Nx>;  ///< F^+ in the run-time scalar
 
   /// Throws naming `F` (not finite / not full column rank) or `gammas` (not finite, or a
   /// channel's polynomial s^{q+1} + γ0 s^q + ... + γq not Hurwitz).
@@ -104,12 +115,13 @@ class HighOrderDo
   /// @throws dobc::invalid_argument naming "F" (not finite, or not of full column rank) or
   ///         "gammas" (not finite, or a channel's polynomial not Hurwitz)
   HighOrderDo(const DistMatrix& F, const Gains& gammas, Fn f)
-      : F_(F), Fp_(detail::left_pseudo_inverse<Nx, Nd>(F, "F")), G_(gammas), f_(std::move(f)) {
-    validate::finite(G_, "gammas");
+      : F_(F), Fp_(detail::left_pseudo_inverse<Nx, Nd>(F, "F").template cast<Scalar>()),
+        G_(gammas.template cast<Scalar>()), f_(std::move(f)) {
+    validate::finite(gammas, "gammas");
     for (int j = 0; j < Nd; ++j) {
       Eigen::VectorXd c(Q + 2);
       c(0) = 1.0;
-      for (int k = 0; k <= Q; ++k) c(k + 1) = G_(j, k);
+      for (int k = 0; k <= Q; ++k) c(k + 1) = gammas(j, k);
       validate::require(is_hurwitz_polynomial(c), "gammas",
                         "error polynomial s^(q+1) + g0 s^q + ... + gq of channel " +
                             std::to_string(j) + " is not Hurwitz");
@@ -209,9 +221,9 @@ class HighOrderDo
   // disturbance_estimate(), state(), time() (also the t of f(t, x, u)), set_time(),
   // set_state(): detail::SampledCore
   /// @return F^+ = (F^T F)^{-1} F^T; never throws
-  const Eigen::Matrix<double, Nd, Nx>& pseudo_inverse() const { return Fp_; }
-  /// @return the gains (column k the diagonal of Γ_k); never throws
-  const Gains& gains() const { return G_; }
+  const PseudoInverse& pseudo_inverse() const { return Fp_; }
+  /// @return the gains (column k the diagonal of Γ_k), in the run-time scalar; never throws
+  const RunGains& gains() const { return G_; }
 
   /// State z0 (z and the integrals), no previous sample (the first step holds its x); the
   /// clock restarts at t0; the estimate is disturbance_output(z0, 0) until the first step.
@@ -252,8 +264,8 @@ class HighOrderDo
   }
 
   DistMatrix F_;
-  Eigen::Matrix<double, Nd, Nx> Fp_;
-  Gains G_;
+  PseudoInverse Fp_;
+  RunGains G_;
   Fn f_;
   double rate_ = 0.0;  // the largest root modulus of the error polynomials
 };
@@ -264,11 +276,10 @@ class HighOrderDo
 /// @param f      the known part f(t, x, u)
 /// @return the observer
 /// @throws dobc::invalid_argument naming "F" or "gammas" (see the constructor)
-template <int Nx, int Nu, int Nd, int Q, class Fn>
-HighOrderDo<Nx, Nu, Nd, Q, Fn> make_high_order_do(const Eigen::Matrix<double, Nx, Nd>& F,
-                                                  const Eigen::Matrix<double, Nd, Q + 1>& gammas,
-                                                  Fn f) {
-  return HighOrderDo<Nx, Nu, Nd, Q, Fn>(F, gammas, std::move(f));
+template <int Nx, int Nu, int Nd, int Q, class Scalar = double, class Fn>
+HighOrderDo<Nx, Nu, Nd, Q, Fn, Scalar> make_high_order_do(
+    const Eigen::Matrix<double, Nx, Nd>& F, const Eigen::Matrix<double, Nd, Q + 1>& gammas, Fn f) {
+  return HighOrderDo<Nx, Nu, Nd, Q, Fn, Scalar>(F, gammas, std::move(f));
 }
 /// Builds a HighOrderDo<Nx, Nu, Nd, Q> with the same gains (γ0..γq) on every channel.
 /// @param F     the disturbance matrix, full column rank
@@ -276,10 +287,10 @@ HighOrderDo<Nx, Nu, Nd, Q, Fn> make_high_order_do(const Eigen::Matrix<double, Nx
 /// @param f     the known part f(t, x, u)
 /// @return the observer
 /// @throws dobc::invalid_argument naming "F" or "gammas" (see the constructor)
-template <int Nx, int Nu, int Nd, int Q, class Fn>
-HighOrderDo<Nx, Nu, Nd, Q, Fn> make_high_order_do(const Eigen::Matrix<double, Nx, Nd>& F,
-                                                  const Eigen::VectorXd& gamma, Fn f) {
-  return HighOrderDo<Nx, Nu, Nd, Q, Fn>(F, gamma, std::move(f));
+template <int Nx, int Nu, int Nd, int Q, class Scalar = double, class Fn>
+HighOrderDo<Nx, Nu, Nd, Q, Fn, Scalar> make_high_order_do(const Eigen::Matrix<double, Nx, Nd>& F,
+                                                          const Eigen::VectorXd& gamma, Fn f) {
+  return HighOrderDo<Nx, Nu, Nd, Q, Fn, Scalar>(F, gamma, std::move(f));
 }
 
 }  // namespace dobc

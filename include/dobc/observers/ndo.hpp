@@ -85,10 +85,10 @@ struct DeriveGain {};
 namespace detail {
 /// Jacobian ∂p/∂x at x of a generic callable p, by Eigen::AutoDiffScalar; p(x) itself into
 /// `*value` if given (the same evaluation).
-template <int Ns, int Nx, class P>
-Eigen::Matrix<double, Ns, Nx> autodiff_jacobian(const P& p, const Eigen::Matrix<double, Nx, 1>& x,
-                                                Eigen::Matrix<double, Ns, 1>* value = nullptr) {
-  using Der = Eigen::Matrix<double, Nx, 1>;
+template <int Ns, int Nx, class S, class P>
+Eigen::Matrix<S, Ns, Nx> autodiff_jacobian(const P& p, const Eigen::Matrix<S, Nx, 1>& x,
+                                           Eigen::Matrix<S, Ns, 1>* value = nullptr) {
+  using Der = Eigen::Matrix<S, Nx, 1>;
   using AD = Eigen::AutoDiffScalar<Der>;
   Eigen::Matrix<AD, Nx, 1> xa;
   for (int i = 0; i < Nx; ++i) {
@@ -96,7 +96,7 @@ Eigen::Matrix<double, Ns, Nx> autodiff_jacobian(const P& p, const Eigen::Matrix<
     xa(i).derivatives() = Der::Unit(i);
   }
   const Eigen::Matrix<AD, Ns, 1> pa = p(xa);
-  Eigen::Matrix<double, Ns, Nx> J;
+  Eigen::Matrix<S, Ns, Nx> J;
   for (int r = 0; r < Ns; ++r) J.row(r) = pa(r).derivatives().transpose();
   if (value)
     for (int r = 0; r < Ns; ++r) (*value)(r) = pa(r).value();
@@ -106,24 +106,34 @@ Eigen::Matrix<double, Ns, Nx> autodiff_jacobian(const P& p, const Eigen::Matrix<
 
 /// Harmonic / exosystem nonlinear disturbance observer (3.13) (and, with A = 0, C = I, the
 /// constant NDO (3.5)). See the file documentation for the equations.
+/// `Scalar_` is the scalar of the run-time path (double by default, or float): the state, the
+/// signals, A and C, and what the callables return (they are the user's, written for that
+/// scalar: f(x), g1(x), g2(x), p(x), l(x) return Scalar vectors and matrices). A and C are
+/// given (and checked) in double and cast once; the sub-step rule's rates are returned in
+/// double (docs/precision.md, "The nonlinear observers").
 template <int Nx, int Nu, int Nd, int Ns, class Fn, class G1n, class G2n, class Pn,
-          class Ln = DeriveGain>
+          class Ln = DeriveGain, class Scalar_ = double>
 class HarmonicNdo
-    : public detail::SampledCore<HarmonicNdo<Nx, Nu, Nd, Ns, Fn, G1n, G2n, Pn, Ln>,
-                                 Eigen::Matrix<double, Ns, 1>, Eigen::Matrix<double, Nx, 1>,
-                                 Eigen::Matrix<double, Nd, 1>> {
+    : public detail::SampledCore<HarmonicNdo<Nx, Nu, Nd, Ns, Fn, G1n, G2n, Pn, Ln, Scalar_>,
+                                 Eigen::Matrix<Scalar_, Ns, 1>, Eigen::Matrix<Scalar_, Nx, 1>,
+                                 Eigen::Matrix<Scalar_, Nd, 1>> {
   static_assert(Nx > 0 && Nu > 0 && Nd > 0 && Ns > 0,
                 "dobc::HarmonicNdo: Nx, Nu, Nd, Ns must be fixed positive sizes");
+  static_assert(std::is_same<Scalar_, double>::value || std::is_same<Scalar_, float>::value,
+                "dobc::HarmonicNdo: Scalar must be double or float");
 
  public:
   static constexpr int nx = Nx, nu = Nu, nd = Nd, ns = Ns, nz = Ns;
-  using State = Eigen::Matrix<double, Ns, 1>;
-  using Input = Eigen::Matrix<double, Nu, 1>;
-  using Measurement = Eigen::Matrix<double, Nx, 1>;
-  using Disturbance = Eigen::Matrix<double, Nd, 1>;
-  using ExoMatrix = Eigen::Matrix<double, Ns, Ns>;
-  using ExoOutput = Eigen::Matrix<double, Nd, Ns>;
-  using Gain = Eigen::Matrix<double, Ns, Nx>;
+  using Scalar = Scalar_;  ///< the run-time scalar (double or float)
+  using State = Eigen::Matrix<Scalar, Ns, 1>;
+  using Input = Eigen::Matrix<Scalar, Nu, 1>;
+  using Measurement = Eigen::Matrix<Scalar, Nx, 1>;
+  using Disturbance = Eigen::Matrix<Scalar, Nd, 1>;
+  using ExoMatrix = Eigen::Matrix<Scalar, Ns, Ns>;  ///< A (and E) in the run-time scalar
+  using ExoOutput = Eigen::Matrix<Scalar, Nd, Ns>;  ///< C in the run-time scalar
+  using DesignExoMatrix = Eigen::Matrix<double, Ns, Ns>;  ///< A as given (double)
+  using DesignExoOutput = Eigen::Matrix<double, Nd, Ns>;  ///< C as given (double)
+  using Gain = Eigen::Matrix<Scalar, Ns, Nx>;
 
   /// A (Ns x Ns) and C (Nd x Ns) of the exosystem (3.9); the model callables f, g1, g2; the
   /// design function p(x) and its Jacobian l(x) (or `DeriveGain{}`). Throws naming `A` or
@@ -136,10 +146,13 @@ class HarmonicNdo
   /// @param p  the design function p(x) -> Ns vector
   /// @param l  its Jacobian l(x) -> Ns x Nx, or DeriveGain{} (AutoDiff; p generic)
   /// @throws dobc::invalid_argument naming "A" or "C" (not finite)
-  HarmonicNdo(const ExoMatrix& A, const ExoOutput& C, Fn f, G1n g1, G2n g2, Pn p, Ln l = Ln())
-      : A_(A), C_(C), f_(std::move(f)), g1_(std::move(g1)), g2_(std::move(g2)),
-        p_(std::move(p)), l_(std::move(l)) {
-    validate::finite(A_, "A");
+  HarmonicNdo(const DesignExoMatrix& A, const DesignExoOutput& C, Fn f, G1n g1, G2n g2, Pn p,
+              Ln l = Ln())
+      : A_(A.template cast<Scalar>()), C_(C.template cast<Scalar>()), f_(std::move(f)),
+        g1_(std::move(g1)), g2_(std::move(g2)), p_(std::move(p)), l_(std::move(l)) {
+    validate::finite(A, "A");
+    validate::finite(C, "C");
+    validate::finite(A_, "A");  // float: an entry beyond FLT_MAX
     validate::finite(C_, "C");
     if constexpr (Ns == Nd) identity_exo_ = A_.isZero(0.0) && C_.isIdentity(0.0);
     abs_a_rows_ = A_.cwiseAbs().rowwise().sum();
@@ -206,7 +219,7 @@ class HarmonicNdo
   };
   struct PointFactored {
     Gain l;                              ///< l(x)
-    Eigen::Matrix<double, Nx, Nd> g2;    ///< g2(x)
+    Eigen::Matrix<Scalar, Nx, Nd> g2;    ///< g2(x)
     Measurement r0;                      ///< f(x) + g1(x) u
     State p;                             ///< p(x)
   };
@@ -220,15 +233,15 @@ class HarmonicNdo
       Point pt;
       pt.l = gain(x, &pt.p);
       pt.g2 = g2_(x);
-      const Eigen::Matrix<double, Nx, Nu> g1 = g1_(x);
+      const Eigen::Matrix<Scalar, Nx, Nu> g1 = g1_(x);
       pt.r0 = f_(x);
       pt.r0.noalias() += g1 * u;
       return pt;
     } else {
       Point pt;
       const Gain l = gain(x, &pt.p);
-      const Eigen::Matrix<double, Nx, Nd> g2 = g2_(x);
-      const Eigen::Matrix<double, Nx, Nu> g1 = g1_(x);
+      const Eigen::Matrix<Scalar, Nx, Nd> g2 = g2_(x);
+      const Eigen::Matrix<Scalar, Nx, Nu> g1 = g1_(x);
       const Measurement f = f_(x);
       pt.E = error_matrix_of(l, g2);
       const Measurement r = g2 * (C_ * pt.p) + f + g1 * u;
@@ -277,8 +290,8 @@ class HarmonicNdo
   /// @param pt the model at (x, u)
   /// @return ‖E‖∞ (NaN if E has a NaN); never throws
   DOBC_ALWAYS_INLINE double error_rate_at(const Point& pt) const noexcept {
-    if constexpr (factored_model) return detail::inf_norm(error_matrix_of(pt.l, pt.g2));
-    else return detail::inf_norm(pt.E);
+    if constexpr (factored_model) return double(detail::inf_norm(error_matrix_of(pt.l, pt.g2)));
+    else return double(detail::inf_norm(pt.E));
   }
   /// A cheap upper bound on error_rate_at(pt) (detail::has_rate_bound): in the E form ‖E‖∞
   /// itself; in the factored form max_i (|A| 1 + |l| (|g2| (|C| 1)))_i, which bounds every row
@@ -290,12 +303,12 @@ class HarmonicNdo
     if constexpr (factored_model) {
       const Measurement s = pt.g2.cwiseAbs() * abs_c_rows_;
       const State w = pt.l.cwiseAbs() * s + abs_a_rows_;
-      constexpr double margin = 1.0 + 8.0 * (Nx + Nd + Ns) * std::numeric_limits<double>::epsilon();
-      double r = 0.0;
+      constexpr double margin = 1.0 + 8.0 * (Nx + Nd + Ns) * std::numeric_limits<Scalar>::epsilon();
+      Scalar r = 0;
       for (int i = 0; i < Ns; ++i) r = detail::rate_max(r, w(i));
-      return margin * r;
+      return margin * double(r);
     } else {
-      return detail::inf_norm(pt.E);
+      return double(detail::inf_norm(pt.E));
     }
   }
 
@@ -377,20 +390,20 @@ class HarmonicNdo
   Ln l_;
   bool identity_exo_ = false;  // A = 0 and C = I (the constant NDO): the factored form skips A z, C z
   State abs_a_rows_;           // |A| 1 (the factored form's rate bound)
-  Eigen::Matrix<double, Nd, 1> abs_c_rows_;  // |C| 1
+  Eigen::Matrix<Scalar, Nd, 1> abs_c_rows_;  // |C| 1
 
   // A - l g2 C of (3.14), the one place it is formed (error_matrix, at); the product with C
   // coefficient-wise: Eigen's outer-product assignment stays a call at -O2
-  DOBC_ALWAYS_INLINE ExoMatrix error_matrix_of(const Gain& l, const Eigen::Matrix<double, Nx, Nd>& g2) const {
+  DOBC_ALWAYS_INLINE ExoMatrix error_matrix_of(const Gain& l, const Eigen::Matrix<Scalar, Nx, Nd>& g2) const {
     // coefficient-based: Eigen's blocked GEMM (packing, gebp kernel) costs more than the
     // product itself at these fixed sizes (half of the Chapter 14 ENMPC + DO step, callgrind)
-    const Eigen::Matrix<double, Ns, Nd> lg2 = l.lazyProduct(g2);
+    const Eigen::Matrix<Scalar, Ns, Nd> lg2 = l.lazyProduct(g2);
     return A_ - lg2.lazyProduct(C_);
   }
   // l(x), and p(x) into *p if given (with AutoDiff from the same evaluation of p)
   Gain gain(const Measurement& x, State* p) const {
     if constexpr (std::is_same_v<Ln, DeriveGain>) {
-      using AD = Eigen::AutoDiffScalar<Eigen::Matrix<double, Nx, 1>>;
+      using AD = Eigen::AutoDiffScalar<Eigen::Matrix<Scalar, Nx, 1>>;
       using R = std::decay_t<std::invoke_result_t<const Pn&, const Eigen::Matrix<AD, Nx, 1>&>>;
       constexpr bool generic = std::is_same_v<typename R::Scalar, AD>;
       static_assert(generic,
@@ -411,10 +424,11 @@ class HarmonicNdo
 
 /// The constant-disturbance NDO (3.5): a HarmonicNdo with Ns = Nd, A = 0 and C = I, so that
 /// ż = -l(x)[f(x) + g1(x) u + g2(x) d̂], d̂ = z + p(x).
+/// `Scalar_`: the run-time scalar (double by default, or float), as for HarmonicNdo.
 template <int Nx, int Nu, int Nd, class Fn, class G1n, class G2n, class Pn,
-          class Ln = DeriveGain>
-class NonlinearDo : public HarmonicNdo<Nx, Nu, Nd, Nd, Fn, G1n, G2n, Pn, Ln> {
-  using Base = HarmonicNdo<Nx, Nu, Nd, Nd, Fn, G1n, G2n, Pn, Ln>;
+          class Ln = DeriveGain, class Scalar_ = double>
+class NonlinearDo : public HarmonicNdo<Nx, Nu, Nd, Nd, Fn, G1n, G2n, Pn, Ln, Scalar_> {
+  using Base = HarmonicNdo<Nx, Nu, Nd, Nd, Fn, G1n, G2n, Pn, Ln, Scalar_>;
 
  public:
   /// @param f  f(x) -> Nx vector
@@ -424,7 +438,7 @@ class NonlinearDo : public HarmonicNdo<Nx, Nu, Nd, Nd, Fn, G1n, G2n, Pn, Ln> {
   /// @param l  its Jacobian l(x) -> Nd x Nx, or DeriveGain{} (AutoDiff; p generic)
   /// @throws only what moving the callables throws (A = 0 and C = I are finite)
   NonlinearDo(Fn f, G1n g1, G2n g2, Pn p, Ln l = Ln())
-      : Base(Base::ExoMatrix::Zero(), Base::ExoOutput::Identity(), std::move(f), std::move(g1),
+      : Base(Base::DesignExoMatrix::Zero(), Base::DesignExoOutput::Identity(), std::move(f), std::move(g1),
              std::move(g2), std::move(p), std::move(l)) {}
 };
 
@@ -434,10 +448,11 @@ class NonlinearDo : public HarmonicNdo<Nx, Nu, Nd, Nd, Fn, G1n, G2n, Pn, Ln> {
 /// @param g2 g2(x)
 /// @param p  the design function p(x), a generic callable
 /// @return the observer; throws only what moving the callables throws
-template <int Nx, int Nu, int Nd, class Fn, class G1n, class G2n, class Pn>
-NonlinearDo<Nx, Nu, Nd, Fn, G1n, G2n, Pn> make_nonlinear_do(Fn f, G1n g1, G2n g2, Pn p) {
-  return NonlinearDo<Nx, Nu, Nd, Fn, G1n, G2n, Pn>(std::move(f), std::move(g1), std::move(g2),
-                                                    std::move(p));
+template <int Nx, int Nu, int Nd, class Scalar = double, class Fn, class G1n, class G2n, class Pn>
+NonlinearDo<Nx, Nu, Nd, Fn, G1n, G2n, Pn, DeriveGain, Scalar> make_nonlinear_do(Fn f, G1n g1,
+                                                                              G2n g2, Pn p) {
+  return NonlinearDo<Nx, Nu, Nd, Fn, G1n, G2n, Pn, DeriveGain, Scalar>(
+      std::move(f), std::move(g1), std::move(g2), std::move(p));
 }
 /// Builds a constant NDO (3.5) with a user-supplied gain l(x).
 /// @param f  f(x)
@@ -446,10 +461,12 @@ NonlinearDo<Nx, Nu, Nd, Fn, G1n, G2n, Pn> make_nonlinear_do(Fn f, G1n g1, G2n g2
 /// @param p  the design function p(x)
 /// @param l  its Jacobian l(x)
 /// @return the observer; throws only what moving the callables throws
-template <int Nx, int Nu, int Nd, class Fn, class G1n, class G2n, class Pn, class Ln>
-NonlinearDo<Nx, Nu, Nd, Fn, G1n, G2n, Pn, Ln> make_nonlinear_do(Fn f, G1n g1, G2n g2, Pn p, Ln l) {
-  return NonlinearDo<Nx, Nu, Nd, Fn, G1n, G2n, Pn, Ln>(std::move(f), std::move(g1),
-                                                        std::move(g2), std::move(p), std::move(l));
+template <int Nx, int Nu, int Nd, class Scalar = double, class Fn, class G1n, class G2n,
+          class Pn, class Ln>
+NonlinearDo<Nx, Nu, Nd, Fn, G1n, G2n, Pn, Ln, Scalar> make_nonlinear_do(Fn f, G1n g1, G2n g2,
+                                                                      Pn p, Ln l) {
+  return NonlinearDo<Nx, Nu, Nd, Fn, G1n, G2n, Pn, Ln, Scalar>(
+      std::move(f), std::move(g1), std::move(g2), std::move(p), std::move(l));
 }
 /// Builds a harmonic NDO (3.13) with l(x) derived by AutoDiff.
 /// @param A  exosystem matrix, Ns x Ns
@@ -460,12 +477,13 @@ NonlinearDo<Nx, Nu, Nd, Fn, G1n, G2n, Pn, Ln> make_nonlinear_do(Fn f, G1n g1, G2
 /// @param p  the design function p(x), a generic callable
 /// @return the observer
 /// @throws dobc::invalid_argument naming "A" or "C" (not finite)
-template <int Nx, int Nu, int Nd, int Ns, class Fn, class G1n, class G2n, class Pn>
-HarmonicNdo<Nx, Nu, Nd, Ns, Fn, G1n, G2n, Pn> make_harmonic_ndo(
+template <int Nx, int Nu, int Nd, int Ns, class Scalar = double, class Fn, class G1n, class G2n,
+          class Pn>
+HarmonicNdo<Nx, Nu, Nd, Ns, Fn, G1n, G2n, Pn, DeriveGain, Scalar> make_harmonic_ndo(
     const Eigen::Matrix<double, Ns, Ns>& A, const Eigen::Matrix<double, Nd, Ns>& C, Fn f, G1n g1,
     G2n g2, Pn p) {
-  return HarmonicNdo<Nx, Nu, Nd, Ns, Fn, G1n, G2n, Pn>(A, C, std::move(f), std::move(g1),
-                                                        std::move(g2), std::move(p));
+  return HarmonicNdo<Nx, Nu, Nd, Ns, Fn, G1n, G2n, Pn, DeriveGain, Scalar>(
+      A, C, std::move(f), std::move(g1), std::move(g2), std::move(p));
 }
 /// Builds a harmonic NDO (3.13) with a user-supplied gain l(x).
 /// @param A  exosystem matrix, Ns x Ns
@@ -477,13 +495,13 @@ HarmonicNdo<Nx, Nu, Nd, Ns, Fn, G1n, G2n, Pn> make_harmonic_ndo(
 /// @param l  its Jacobian l(x)
 /// @return the observer
 /// @throws dobc::invalid_argument naming "A" or "C" (not finite)
-template <int Nx, int Nu, int Nd, int Ns, class Fn, class G1n, class G2n, class Pn, class Ln>
-HarmonicNdo<Nx, Nu, Nd, Ns, Fn, G1n, G2n, Pn, Ln> make_harmonic_ndo(
+template <int Nx, int Nu, int Nd, int Ns, class Scalar = double, class Fn, class G1n, class G2n,
+          class Pn, class Ln>
+HarmonicNdo<Nx, Nu, Nd, Ns, Fn, G1n, G2n, Pn, Ln, Scalar> make_harmonic_ndo(
     const Eigen::Matrix<double, Ns, Ns>& A, const Eigen::Matrix<double, Nd, Ns>& C, Fn f, G1n g1,
     G2n g2, Pn p, Ln l) {
-  return HarmonicNdo<Nx, Nu, Nd, Ns, Fn, G1n, G2n, Pn, Ln>(A, C, std::move(f), std::move(g1),
-                                                            std::move(g2), std::move(p),
-                                                            std::move(l));
+  return HarmonicNdo<Nx, Nu, Nd, Ns, Fn, G1n, G2n, Pn, Ln, Scalar>(
+      A, C, std::move(f), std::move(g1), std::move(g2), std::move(p), std::move(l));
 }
 
 }  // namespace dobc

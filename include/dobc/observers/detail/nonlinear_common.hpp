@@ -30,7 +30,8 @@ template <class State, class Meas, class Rhs>
 void rk4_interpolated(const Rhs& rhs, double t, double h, const Meas& y0, const Meas& y1,
                       State& z) {
   static_assert(fixed_size<State>(), "rk4_interpolated: fixed-size states only");
-  const Meas ym = 0.5 * (y0 + y1);
+  using S = typename Meas::Scalar;  // the run-time scalar (double or float)
+  const Meas ym = S(0.5) * (y0 + y1);
   const double tp[3] = {t, t + 0.5 * h, t + h};
   const Meas* yp[3] = {&y0, &ym, &y1};
   StepScratch<State> unused;  // fixed sizes: the stages are locals
@@ -108,17 +109,19 @@ DOBC_ALWAYS_INLINE inline long substep_count(double dt, double rho) noexcept {
 }
 
 /// The larger of two rates, NaN if either is NaN (so that substep_count sees bad data).
-DOBC_ALWAYS_INLINE inline double rate_max(double a, double b) noexcept {
+template <class S>
+DOBC_ALWAYS_INLINE inline S rate_max(S a, S b) noexcept {
   return (a != a || b != b) ? a + b : (a > b ? a : b);
 }
 
 /// ‖M‖∞ (the largest row sum of |M_ij|), a bound on the spectral radius of M; NaN if an entry
-/// is NaN. Fixed sizes: allocates nothing.
+/// is NaN; in M's scalar (double or float). Fixed sizes: allocates nothing.
 template <class D>
-DOBC_ALWAYS_INLINE inline double inf_norm(const Eigen::MatrixBase<D>& M) noexcept {
-  double r = 0.0;
+DOBC_ALWAYS_INLINE inline typename D::Scalar inf_norm(const Eigen::MatrixBase<D>& M) noexcept {
+  using S = typename D::Scalar;
+  S r = 0;
   for (Eigen::Index i = 0; i < M.rows(); ++i) {
-    double s = 0.0;
+    S s = 0;
     for (Eigen::Index j = 0; j < M.cols(); ++j) s += std::abs(M.coeff(i, j));
     r = rate_max(r, s);
   }
@@ -140,6 +143,7 @@ StepStatus sampled_rk4_step(const Obs& obs, double t, double dt, double rho, con
   if (!sampled_data_ok(dt, u, y)) return StepStatus::rejected_nonfinite;
   const long m = substep_count(dt, rho);
   if (m < 1) return whole_samples_status(m);
+  using S = typename Meas::Scalar;  // the run-time scalar (double or float)
   const Meas y0 = have_prev ? y_prev : y;
   auto rhs = [&](double tt, const State& zz, const Meas& yy) { return obs.derivative(tt, zz, u, yy); };
   if (m == 1) {
@@ -148,7 +152,7 @@ StepStatus sampled_rk4_step(const Obs& obs, double t, double dt, double rho, con
     const double h = dt / static_cast<double>(m);
     Meas ya = y0;
     for (long j = 0; j < m; ++j) {
-      const double wb = static_cast<double>(j + 1) / static_cast<double>(m);
+      const S wb = static_cast<S>(static_cast<double>(j + 1) / static_cast<double>(m));
       const Meas yb = j + 1 == m ? y : Meas(y0 + wb * (y - y0));
       rk4_interpolated(rhs, t + static_cast<double>(j) * h, h, ya, yb, z);
       ya = yb;
@@ -169,6 +173,7 @@ __attribute__((noinline, cold))
 StepStatus substepped_rk4_at(const Obs& obs, double t, double dt, long m, const Input& u,
                              const Meas& y0, const Meas& y1, const Point& p0, const Point& p1,
                              State& z, Dist& e) noexcept {
+  using S = typename Meas::Scalar;  // the run-time scalar (double or float)
   const State z_start = z;
   StepScratch<State> unused;  // fixed sizes: the stages are locals
   for (int attempt = 0; attempt < 4; ++attempt) {
@@ -180,8 +185,9 @@ StepStatus substepped_rk4_at(const Obs& obs, double t, double dt, long m, const 
     for (long j = 0; j < m && !redo; ++j) {
       const double wm = (static_cast<double>(j) + 0.5) / md;
       const double wb = static_cast<double>(j + 1) / md;
-      const Point pm = obs.at(t + wm * dt, u, Meas(y0 + wm * (y1 - y0)));
-      const Point pb = j + 1 == m ? p1 : obs.at(t + wb * dt, u, Meas(y0 + wb * (y1 - y0)));
+      const Point pm = obs.at(t + wm * dt, u, Meas(y0 + static_cast<S>(wm) * (y1 - y0)));
+      const Point pb =
+          j + 1 == m ? p1 : obs.at(t + wb * dt, u, Meas(y0 + static_cast<S>(wb) * (y1 - y0)));
       const double r = rate_max(obs.error_rate_at(pm), obs.error_rate_at(pb));
       if (!std::isfinite(r)) return StepStatus::rejected_nonfinite;
       if (r > seen) seen = r;
@@ -240,7 +246,8 @@ StepStatus sampled_rk4_step_at(const Obs& obs, double t, double dt, const Input&
     if (m < 1) return whole_samples_status(m);
     return substepped_rk4_at(obs, t, dt, m, u, y0, y, p0, p1, z, e);
   }
-  const auto pm = obs.at(t + 0.5 * dt, u, Meas(0.5 * (y0 + y)));
+  using S = typename Meas::Scalar;  // the run-time scalar (double or float)
+  const auto pm = obs.at(t + 0.5 * dt, u, Meas(S(0.5) * (y0 + y)));
   StepScratch<State> unused;  // fixed sizes: the stages are locals
   Rk4::step_points([&](int point, const State& zz) DOBC_ALWAYS_INLINE {
     return State(obs.derivative_at(point == 0 ? p0 : point == 1 ? pm : p1, zz));
@@ -424,8 +431,9 @@ inline void copy_n(const double* src, Eigen::Index n, double* dst) noexcept {
 }
 
 /// Signed power |e|^a sign(e), with sign(0) = 0: dobc::signed_power (core/power.hpp), the one
-/// implementation.
+/// implementation (double, or float for the float observers).
 inline double signed_pow(double e, double a) noexcept { return ::dobc::signed_power(e, a); }
+inline float signed_pow(float e, float a) noexcept { return ::dobc::signed_power(e, a); }
 
 /// Left pseudo-inverse (F^T F)^{-1} F^T of a full-column-rank F; throws naming `param` if F
 /// is not finite or not of full column rank.
