@@ -81,6 +81,37 @@ PmsmRun run_pmsm(const dobc::plants::Pmsm& m, LoopT loop, double rpm, double TL,
   return r;
 }
 
+// The rounding model of a float ESO (docs/precision.md, as the GESO's in
+// tests/test_float_observers.cpp): per sample the float loop rounds the measurement at the
+// boundary (|dy| <= eps_f ymax / 2), its command (|du| <= eps_f umax / 2) and each of the ESO's
+// estimates once (|dz_i| <= eps_f zmax_i / 2), independent errors of variance
+// (eps_f size)^2 / 12 that the ESO carries on by its own (linear) response. The estimate row
+// r's error then has the standard deviation eps_f sigma, sigma^2 = sum_j (h^y_j ymax)^2 / 12 +
+// sum_j (h^u_j umax)^2 / 12 + sum_i sum_j (h^i_j zmax_i)^2 / 12, h^y (h^u) the response of z_r
+// to a unit measurement (input) error at one sample, h^i its response to a unit error of z_i
+// (stepped on the double ESO). Returned: sigma (absolute, in units of eps_f).
+template <class Eso>
+double eso_rounding_sigma(const Eso& eso0, double Ts, double ymax, double umax, const Eigen::VectorXd& zmax,
+                          int r) {
+  double s2 = 0.0;
+  const int n = static_cast<int>(zmax.size());
+  for (int src = -2; src < n; ++src) {
+    Eso e = eso0;
+    e.initialize(V1<double>::Zero(), 0.0);
+    if (src >= 0) e.set_state(0.0, Eigen::VectorXd::Unit(n, src), V1<double>::Zero());
+    const double size = src == -2 ? umax : src == -1 ? ymax : zmax(src);
+    if (src >= 0) s2 += std::pow(size, 2) * (src == r ? 1.0 : 0.0) / 12.0;
+    for (int k = 1; k < 200000; ++k) {
+      const double y = (src == -1 && k == 1) ? 1.0 : 0.0, u = (src == -2 && k == 1) ? 1.0 : 0.0;
+      e.step(Ts, V1<double>(u), V1<double>(y));
+      const double h = e.state()(r);
+      s2 += std::pow(h * size, 2) / 12.0;
+      if (k > 1000 && std::abs(h) < 1e-12) break;
+    }
+  }
+  return std::sqrt(s2);
+}
+
 }  // namespace
 
 int main() {
@@ -105,14 +136,36 @@ int main() {
                 "uq %.3g, z2 %.3g\n",
                 name, ew, eiq, eref, euq, ez);
     std::printf("  w(T): double %.6f rpm, float %.6f rpm\n", d.w.back(), f.w.back());
-    // the stated tolerances (docs/precision.md), about 3-5x the measured (speed ESOC / current
-    // ESOC: w 7.5e-8 / 6.1e-8, iq 5.5e-7 / 6.8e-7, iq* 1.4e-6 / 6.9e-7, uq 7.7e-7 / 1.3e-6,
-    // z2 6.0e-6 / 3.1e-6)
+    // The derived tolerances (docs/precision.md) of the speed ESO's z2 and of the speed law's
+    // iq* = k (w* - w) - z2 / b: 6 standard deviations of the rounding model
+    // (eso_rounding_sigma) on the sizes of this run, and for iq* the law's float evaluation
+    // (6 eps_f times its terms k (|w*| + |w|) + |z2| / b).
+    const double Ts_w = g.Ts * g.speed_divider, b = motor.b();
+    const auto eso = dobc::LinearEso<1>::bandwidth(g.p, b, Ts_w);
+    double wmax = 0.0, z1max = 0.0, z2max = 0.0, refmax = 0.0, lawterms = 0.0;
+    const double wref = dobc::plants::rpm_to_rad_s(rpm);
+    for (std::size_t k = 0; k < d.w.size(); ++k) {
+      const double w = dobc::plants::rpm_to_rad_s(d.w[k]);
+      wmax = std::max(wmax, std::abs(w));
+      z2max = std::max(z2max, std::abs(d.z2[k]));
+      refmax = std::max(refmax, std::abs(d.iq_ref[k]));
+      lawterms = std::max(lawterms, g.k * (wref + std::abs(w)) + std::abs(d.z2[k]) / b);
+    }
+    z1max = wmax;
+    const double sigma_z2 = eso_rounding_sigma(eso, Ts_w, wmax, refmax, Eigen::Vector2d(z1max, z2max), 1);
+    const double tol_z2 = 6.0 * FLT_EPSILON * sigma_z2 / z2max;
+    const double tol_ref = (6.0 * FLT_EPSILON * sigma_z2 / b + 6.0 * FLT_EPSILON * lawterms) / refmax;
+    std::printf("  derived: z2 sigma %.4g eps_f (tolerance %.3g, measured %.3g sigma), iq* tolerance %.3g "
+                "(measured %.3g of it)\n",
+                sigma_z2, tol_z2, ez * z2max / (FLT_EPSILON * sigma_z2), tol_ref, eref / tol_ref);
+    CHECK_LT(ez, tol_z2);
+    CHECK_LT(eref, tol_ref);
+    // the plant's states and the current loop's command: bounds of about 3-5x the measured (speed
+    // ESOC / current ESOC: w 7.5e-8 / 6.1e-8, iq 5.5e-7 / 6.8e-7, uq 7.7e-7 / 1.3e-6), not
+    // derived (docs/precision.md)
     CHECK_LT(ew, 3e-7);
     CHECK_LT(eiq, 3e-6);
-    CHECK_LT(eref, 5e-6);
     CHECK_LT(euq, 5e-6);
-    CHECK_LT(ez, 2e-5);
     // the book's result in float: the speed is back at 1000 rpm 50 ms after the load
     CHECK(std::abs(f.w.back() - rpm) < 0.5);
     CHECK(std::abs(f.w.back() - d.w.back()) < 0.01);

@@ -174,6 +174,28 @@ std::vector<double> replay_naive_geso(const G& g, const Run& r, double Ts, doubl
   return out;
 }
 
+// The rounding model of an increment-form filter z_k = z_{k-1} + inc_k in float (the GESO): the
+// sum is rounded once per sample, an error delta_k with |delta_k,i| <= ulp(z_i)/2 <= eps_f |z_i|/2,
+// independent from sample to sample (a uniform error of variance eps_f^2 z_i^2 / 12), and the
+// filter carries it on as e_k = Phi e_{k-1} + delta_k. The estimate's (row r) error then has the
+// standard deviation eps_f * sigma with sigma^2 = sum_j sum_i ((Phi^j)_{r,i} zmax_i)^2 / 12; a
+// second source g * dy_k (the measurement rounded to float at the loop's boundary, |dy| <=
+// eps_f ymax / 2) adds sum_j ((Phi^j g)_r ymax)^2 / 12. Returned: sigma over max |z_r| (the
+// conditioning in units of eps_f). The naive direct form adds the rounding of Phi itself to float,
+// an error that does not average out: the filter sums it with gain ~ 1 / (1 - pole).
+double increment_rounding_kappa(const Eigen::MatrixXd& Phi, const Eigen::VectorXd& zmax, Eigen::Index r,
+                                const Eigen::VectorXd& g, double ymax) {
+  Eigen::MatrixXd P = Eigen::MatrixXd::Identity(Phi.rows(), Phi.cols());
+  double s2 = 0.0;
+  for (int j = 0; j < 200000; ++j) {
+    const double term = P.row(r).cwiseProduct(zmax.transpose()).squaredNorm() + std::pow(P.row(r).dot(g) * ymax, 2);
+    s2 += term / 12.0;
+    if (j > 100 && term < 1e-16 * s2) break;
+    P = Phi * P;
+  }
+  return std::sqrt(s2) / zmax(r);
+}
+
 // The conditioning of d_hat = C_y z_y + D_y y - C_u z_u on a run: max over the samples of
 // |C_y| |z_y| + |D_y y| + |C_u| |z_u| (the size of the terms that cancel) over max |d_hat|. A
 // float evaluation of the output map alone is wrong by about FLT_EPSILON times this relative
@@ -245,9 +267,12 @@ void print(const char* name, double y, double u, double dh) {
 // The stated tolerances (docs/precision.md): relative max error of the float observer's d_hat
 // against the double one on the replay (the same float-rounded inputs). FrequencyDob:
 // kFdobFactor FLT_EPSILON times the output map's conditioning (output_conditioning: 1/lambda
-// grows the terms that cancel); GESO: about 2x the measured.
+// grows the terms that cancel); GESO: kGesoFactor FLT_EPSILON times the increment form's
+// rounding conditioning (increment_rounding_kappa: the standard deviation of the accumulated
+// per-sample rounding; 6 standard deviations, a bound a Gaussian exceeds with probability 2e-9
+// per sample).
 constexpr double kFdobFactor = 10.0;  // measured 2.0 (lambda = 0.02), 5.6 (0.2), 3.3 (2)
-constexpr double kTolGeso = 3e-6;
+constexpr double kGesoFactor = 6.0;
 
 int main() {
   namespace sig = dobc::signals;
@@ -305,17 +330,39 @@ int main() {
     CHECK(d.ok && f.ok);
     const double ey = rel_diff(f.y, d.y), eu = rel_diff(f.u, d.u), ed = rel_diff(f.dh[0], d.dh[0]);
     print("Ex. 6.30 GESO (poles -5) + (6.14), Ts = 1 ms", ey, eu, ed);
+    // the derived tolerance: the sizes of the GESO's states on the double run, its Phi (double)
+    Eigen::VectorXd zmax = Eigen::VectorXd::Zero(3);
+    double ymax = 0.0;
+    {
+      auto g = geso<double>();
+      for (std::size_t k = 1; k < d.y.size(); ++k) {
+        g.step(kTs6, V1<double>(d.u[k - 1]), V1<double>(d.y[k]));
+        zmax = zmax.cwiseMax(g.state().cwiseAbs());
+        ymax = std::max(ymax, std::abs(d.y[k]));
+      }
+    }
+    const auto g0 = geso<double>();
+    const dobc::lti::HoldDiscretization h = dobc::lti::c2d_hold(
+        Eigen::MatrixXd(g0.error_matrix()), Eigen::MatrixXd(g0.extended_Bu()), Eigen::MatrixXd(g0.gain()), kTs6);
+    const double kappa_replay = increment_rounding_kappa(h.Phi, zmax, 2, Eigen::VectorXd::Zero(3), 0.0);
+    const double kappa_loop = increment_rounding_kappa(h.Phi, zmax, 2, h.Gamma_w.col(0), ymax);
+    const double tol_replay = kGesoFactor * FLT_EPSILON * kappa_replay;
+    const double tol_loop = kGesoFactor * FLT_EPSILON * kappa_loop;
+    std::printf("Ex. 6.30 GESO rounding conditioning: replay %.4g, loop (with y rounded) %.4g; tolerances %.3g, "
+                "%.3g; measured loop d_hat %.3g eps_f sigma\n",
+                kappa_replay, kappa_loop, tol_replay, tol_loop, ed / (FLT_EPSILON * kappa_loop));
     CHECK_LT(ey, 3e-5);
     CHECK_LT(eu, 3e-6);
-    CHECK_LT(ed, kTolGeso);
+    CHECK_LT(ed, tol_loop);
     const std::vector<double> rd0 = replay(geso<double>(), d, kTs6, false);
     CHECK(rel_diff(rd0, d.dh[0]) == 0.0);
     const std::vector<double> rd = replay(geso<double>(), d, kTs6);
     const double e_lib = rel_diff(replay(geso<float>(), d, kTs6), rd);
     const double e_naive = rel_diff(replay_naive_geso(geso<double>(), d, kTs6, 0.0), rd);
-    std::printf("Ex. 6.30 replay: d_hat error, increment form %.3g, direct form %.3g\n", e_lib, e_naive);
-    CHECK_LT(e_lib, kTolGeso);
-    CHECK_LT(kTolGeso, e_naive);
+    std::printf("Ex. 6.30 replay: d_hat error, increment form %.3g (%.3g eps_f sigma), direct form %.3g (%.3g)\n",
+                e_lib, e_lib / (FLT_EPSILON * kappa_replay), e_naive, e_naive / (FLT_EPSILON * kappa_replay));
+    CHECK_LT(e_lib, tol_replay);
+    CHECK_LT(tol_replay, e_naive);
   }
 
   // ---- 3: conformance, contract, allocations -----------------------------------------------
