@@ -22,6 +22,11 @@
 /// The LQR baseline alone is `make_linear_output_lqr()` (the same K_x and N, no observer).
 /// Sampled form only (the output estimate needs the input acting at the measurement: see
 /// observers/output_do.hpp). Documentation: docs/controllers/linear_dobrc.md.
+///
+/// The run-time scalar (docs/precision.md): `make_linear_dobrc<Nx, Nu, Ny, float>(...)` builds
+/// the same controller from float parts (LinearDo's float increment form with the zoh_model
+/// matrices, OutputDo and StateFeedbackOutputReference in float); the gains and the
+/// discretisation are designed in double and cast once.
 #include <utility>
 
 #include <Eigen/Core>
@@ -78,39 +83,41 @@ LinearDobrcGains linear_dobrc_gains(const Eigen::MatrixBase<DA>& A, const Eigen:
   return r;
 }
 
-/// The types of the DOBRC of a plant with Nx states, Nu inputs and Ny = Nu outputs.
-template <int Nx, int Nu, int Ny>
+/// The types of the DOBRC of a plant with Nx states, Nu inputs and Ny = Nu outputs, in the
+/// run-time scalar Scalar (double or float).
+template <int Nx, int Nu, int Ny, class Scalar = double>
 struct LinearDobrcTypes {
   static_assert(Nx >= 1 && Nu >= 1 && Ny == Nu,
                 "dobc::LinearDobrc: fixed sizes, as many outputs as inputs (M must be square)");
-  using Input = Eigen::Matrix<double, Nu, 1>;
-  using Measurement = Eigen::Matrix<double, Nx + Ny, 1>;  ///< [x; y]
-  using Reference = Eigen::Matrix<double, Ny, 1>;
-  using StateObserver = LinearDo<Nx, Nu, Nx>;
-  using OutputObserver = OutputDo<Nx, Nu, Ny>;
+  using Input = Eigen::Matrix<Scalar, Nu, 1>;
+  using Measurement = Eigen::Matrix<Scalar, Nx + Ny, 1>;  ///< [x; y]
+  using Reference = Eigen::Matrix<Scalar, Ny, 1>;
+  using StateObserver = LinearDo<Nx, Nu, Nx, Scalar>;
+  using OutputObserver = OutputDo<Nx, Nu, Ny, Scalar>;
   using StateChannels = typename detail::channels_of_seq<std::make_integer_sequence<int, Nx>>::type;
   using Bank = ObserverBank<Input, Measurement, Channel<StateObserver, AllChannels, StateChannels>,
                             Channel<OutputObserver, AllChannels, AllChannels>>;
-  using Baseline = StateFeedbackOutputReference<Nu, Nx + Ny, Ny>;
+  using Baseline = StateFeedbackOutputReference<Nu, Nx + Ny, Ny, Scalar>;
   using Controller = Dobc<Bank, Baseline>;
 };
 /// The DOBRC controller type (Dobc over the observer bank and the LQR baseline).
-template <int Nx, int Nu, int Ny>
-using LinearDobrc = typename LinearDobrcTypes<Nx, Nu, Ny>::Controller;
+template <int Nx, int Nu, int Ny, class Scalar = double>
+using LinearDobrc = typename LinearDobrcTypes<Nx, Nu, Ny, Scalar>::Controller;
 /// The LQR baseline type (u = K_x x + N r on the measurement [x; y]).
-template <int Nx, int Nu, int Ny>
-using LinearOutputLqr = typename LinearDobrcTypes<Nx, Nu, Ny>::Baseline;
+template <int Nx, int Nu, int Ny, class Scalar = double>
+using LinearOutputLqr = typename LinearDobrcTypes<Nx, Nu, Ny, Scalar>::Baseline;
 
 /// The LQR baseline u = K_x x + N r, reading the measurement [x; y] (y unused).
+/// @tparam Scalar the run-time scalar (the gains cast once)
 /// @param g the gains (linear_dobrc_gains())
 /// @return the controller
 /// @throws dobc::invalid_argument naming "K" or "N" (sizes other than Nu x Nx, Nu x Ny)
-template <int Nx, int Nu, int Ny>
-LinearOutputLqr<Nx, Nu, Ny> make_linear_output_lqr(const LinearDobrcGains& g) {
+template <int Nx, int Nu, int Ny, class Scalar = double>
+LinearOutputLqr<Nx, Nu, Ny, Scalar> make_linear_output_lqr(const LinearDobrcGains& g) {
   validate::shape(g.Kx, Nu, Nx, "Kx");
   Eigen::Matrix<double, Nu, Nx + Ny> K = Eigen::Matrix<double, Nu, Nx + Ny>::Zero();
   K.template leftCols<Nx>() = g.Kx;
-  return LinearOutputLqr<Nx, Nu, Ny>(K, g.N);
+  return LinearOutputLqr<Nx, Nu, Ny, Scalar>(K, g.N);
 }
 
 /// The DOBRC (15.17) (file comment): the state DO (15.12) with gain L on the model (A_n, B_n),
@@ -119,33 +126,34 @@ LinearOutputLqr<Nx, Nu, Ny> make_linear_output_lqr(const LinearDobrcGains& g) {
 /// @param A  A_n, @param Bu B_n, @param C C_n, @param Du D_n (the nominal model)
 /// @param g  the gains (linear_dobrc_gains() on the same model)
 /// @param L  the state DO gain, n_x x n_x (−L Hurwitz)
+/// @tparam Scalar the run-time scalar (double, or float: the same design in double, cast once)
 /// @param Ts the sample time of the loop (> 0)
-/// @param x0 the first measured state (zero by default)
+/// @param x0 the first measured state (zero by default; rounded to Scalar)
 /// @return the controller
 /// @throws dobc::invalid_argument naming "A", "Bu", "L", "Ts" (LinearDo), "C", "D" (OutputDo),
 ///         "Kx", "Kdx", "Kdy", "N" (sizes)
-template <int Nx, int Nu, int Ny, class DA, class DB, class DC, class DD, class DL>
-LinearDobrc<Nx, Nu, Ny> make_linear_dobrc(const Eigen::MatrixBase<DA>& A,
+template <int Nx, int Nu, int Ny, class Scalar = double, class DA, class DB, class DC, class DD, class DL>
+LinearDobrc<Nx, Nu, Ny, Scalar> make_linear_dobrc(const Eigen::MatrixBase<DA>& A,
                                           const Eigen::MatrixBase<DB>& Bu,
                                           const Eigen::MatrixBase<DC>& C,
                                           const Eigen::MatrixBase<DD>& Du, const LinearDobrcGains& g,
                                           const Eigen::MatrixBase<DL>& L, double Ts,
                                           const Eigen::Matrix<double, Nx, 1>& x0 =
                                               Eigen::Matrix<double, Nx, 1>::Zero()) {
-  using T = LinearDobrcTypes<Nx, Nu, Ny>;
+  using T = LinearDobrcTypes<Nx, Nu, Ny, Scalar>;
   validate::positive(Ts, "Ts");
   validate::shape(g.Kdx, Nu, Nx, "Kdx");
   validate::shape(g.Kdy, Nu, Ny, "Kdy");
   validate::shape(g.N, Nu, Ny, "N");
   typename T::StateObserver sdo(A, Bu, Eigen::Matrix<double, Nx, Nx>::Identity(), L, Ts,
                                 LinearDoHold::zoh_model);
-  sdo.initialize(x0);
+  sdo.initialize(x0.template cast<Scalar>());
   typename T::OutputObserver ydo(C, Du);
   typename T::Bank bank(channel(std::move(sdo), AllChannels{}, typename T::StateChannels{}),
                         channel(std::move(ydo)));
   Eigen::Matrix<double, Nu, Nx + Ny> Kd;
   Kd << g.Kdx, g.Kdy;
-  return LinearDobrc<Nx, Nu, Ny>(std::move(bank), make_linear_output_lqr<Nx, Nu, Ny>(g), Kd);
+  return LinearDobrc<Nx, Nu, Ny, Scalar>(std::move(bank), make_linear_output_lqr<Nx, Nu, Ny, Scalar>(g), Kd);
 }
 
 }  // namespace dobc
