@@ -78,6 +78,17 @@ inline double switching(double s, double phi) noexcept {
   }
   return s > 0.0 ? 1.0 : (s < 0.0 ? -1.0 : 0.0);
 }
+/// The switching function in float (the run-time scalar of a float DobSmc): as the double one.
+/// @param s   the sliding variable
+/// @param phi the boundary-layer width (0 or less: sgn)
+/// @return sgn(s) or sat(s/phi), in [-1, 1]; never throws (noexcept)
+inline float switching(float s, float phi) noexcept {
+  if (phi > 0.0f) {
+    const float r = s / phi;
+    return r > 1.0f ? 1.0f : (r < -1.0f ? -1.0f : r);
+  }
+  return s > 0.0f ? 1.0f : (s < 0.0f ? -1.0f : 0.0f);
+}
 
 /// The estimation-error bound of Theorem 9.1: l g2 (> 0, Lemma 9.1) and e_d* >= sup|d - d̂|.
 struct SmcErrorBound {
@@ -105,7 +116,8 @@ inline bool smc_dt_ok(double dt) noexcept {
   return dt >= 0.0 && dt <= std::numeric_limits<double>::max();
 }
 /// x finite (the measured state of the sliding-mode laws).
-inline bool smc_x_ok(const Eigen::Vector2d& x) noexcept {
+template <class V>
+bool smc_x_ok(const V& x) noexcept {
   return std::isfinite(x(0)) && std::isfinite(x(1));
 }
 
@@ -370,8 +382,10 @@ class IntegralSmc {
 template <class Observer>
 class SmcObserverSlot {
  public:
-  using Input = Eigen::Matrix<double, 1, 1>;
-  using Measurement = Eigen::Vector2d;
+  /// the run-time scalar: the observer's (double or float)
+  using Scalar = typename Observer::Input::Scalar;
+  using Input = Eigen::Matrix<Scalar, 1, 1>;
+  using Measurement = Eigen::Matrix<Scalar, 2, 1>;
   static constexpr int nc = Observer::nz;
   using State = typename Observer::State;
   static_assert(Observer::Measurement::RowsAtCompileTime == 2,
@@ -385,7 +399,7 @@ class SmcObserverSlot {
   const Observer& observer() const { return obs_; }
   /// d̂ of the mismatched channel at the newest sample.
   /// @return d̂ (the observer's first estimate); never throws
-  double disturbance_estimate() const { return obs_.disturbance_estimate()(0); }
+  Scalar disturbance_estimate() const { return obs_.disturbance_estimate()(0); }
   /// Samples rejected since start() (a rejected observer step, non-finite x or dt, a
   /// non-finite command).
   /// @return the count; never throws
@@ -446,7 +460,7 @@ class SmcObserverSlot {
   /// @param u  the applied input
   /// @param dc receives dz/dt; throws only what the observer's derivative() throws
   template <class DC>
-  void derivative(double t, const State& c, const Measurement& x, const double&,
+  void derivative(double t, const State& c, const Measurement& x, const Scalar&,
                   const Input& u, DC& dc) const {
     dc = obs_.derivative(t, c, u, x);
   }
@@ -472,7 +486,7 @@ class SmcObserverSlot {
     } else if (!detail::smc_x_ok(x)) {
       return reject(StepStatus::rejected_nonfinite);
     }
-    const double u = law();
+    const Scalar u = law();
     if (!std::isfinite(u)) {
       if (stepped) ckpt_.restore(obs_);
       return reject(StepStatus::rejected_nonfinite);
@@ -507,9 +521,12 @@ class DobSmc : public SmcObserverSlot<Observer> {
   using typename Slot::Input;
   using typename Slot::Measurement;
   using typename Slot::State;
-  using Reference = double;
+  using typename Slot::Scalar;
+  using Reference = Scalar;
   static constexpr int nc = Slot::nc;
 
+  /// The run-time scalar is the observer's (a float NDO makes a float DobSmc: the law in
+  /// float, the gains rounded to float once; Model::a, Model::b must then take a float x).
   /// @param obs            the disturbance observer of d (configured and initialised)
   /// @param model          the model a(x), b(x) of (9.1)
   /// @param c              the surface gain, > 0
@@ -521,7 +538,14 @@ class DobSmc : public SmcObserverSlot<Observer> {
   ///         "boundary_layer", "lg2" or "ed_max".
   DobSmc(Observer obs, Model model, double c, double k, double boundary_layer = 0.0,
          std::optional<SmcErrorBound> bound = std::nullopt)
-      : Slot(std::move(obs)), m_(std::move(model)), c_(c), k_(k), phi_(boundary_layer) {
+      : Slot(std::move(obs)),
+        m_(std::move(model)),
+        c_(c),
+        k_(k),
+        phi_(boundary_layer),
+        cs_(static_cast<Scalar>(c)),
+        ks_(static_cast<Scalar>(k)),
+        phis_(static_cast<Scalar>(boundary_layer)) {
     detail::smc_gain(c, "c");
     detail::smc_gain(k, "k");
     detail::smc_layer(boundary_layer);
@@ -567,7 +591,7 @@ class DobSmc : public SmcObserverSlot<Observer> {
   /// @param x    the state [x1, x2]
   /// @param dhat the estimate d̂
   /// @return s; never throws
-  double surface(const Measurement& x, double dhat) const { return x(1) + c_ * x(0) + dhat; }
+  Scalar surface(const Measurement& x, Scalar dhat) const { return x(1) + cs_ * x(0) + dhat; }
   /// @return c; never throws
   double c() const { return c_; }
   /// @return k; never throws
@@ -576,11 +600,12 @@ class DobSmc : public SmcObserverSlot<Observer> {
   double boundary_layer() const { return phi_; }
 
  private:
-  double law(const Measurement& x, double dhat) const noexcept {
-    return -(m_.a(x) + c_ * (x(1) + dhat) + k_ * switching(surface(x, dhat), phi_)) / m_.b(x);
+  Scalar law(const Measurement& x, Scalar dhat) const noexcept {
+    return -(m_.a(x) + cs_ * (x(1) + dhat) + ks_ * switching(surface(x, dhat), phis_)) / m_.b(x);
   }
   Model m_;
   double c_, k_, phi_;
+  Scalar cs_, ks_, phis_;  // c, k, phi in the run-time scalar (the same values for double)
 };
 
 /// The NTSMC gains shared by Ntsmc and FtdoNtsmc: β > 0, p, q positive odd with 1 < p/q < 2,
