@@ -19,7 +19,6 @@
 /// In dobc's composite form u = u_b + K_d d̂ with u_b = u0/b0 and K_d = −1/b0.
 #include <cmath>
 #include <limits>
-#include <sstream>
 #include <type_traits>
 #include <utility>
 
@@ -91,7 +90,7 @@ using AdrcLoop = Loop<Adrc<N, Scalar>, ActuatorLimits<Eigen::Matrix<Scalar, 1, 1
 ///         (NaN or +inf) or "u_max" (NaN, or not > u_min)
 inline void validate_adrc_settings(const AdrcSettings& s) {
   if (!(std::isfinite(s.b0) && s.b0 != 0.0)) {
-    std::ostringstream os;
+    validate::Message os;
     os << "must be finite and nonzero (got " << s.b0 << ")";
     validate::fail("b0", os.str());
   }
@@ -101,12 +100,12 @@ inline void validate_adrc_settings(const AdrcSettings& s) {
   validate::positive(s.omega_o, "omega_o");
   validate::positive(s.Ts, "Ts");
   if (std::isnan(s.u_min) || s.u_min == std::numeric_limits<double>::infinity()) {
-    std::ostringstream os;
+    validate::Message os;
     os << "must be a number < +inf (got " << s.u_min << ")";
     validate::fail("u_min", os.str());
   }
   if (!(s.u_max > s.u_min)) {
-    std::ostringstream os;
+    validate::Message os;
     os << "must be > u_min (got u_min = " << s.u_min << ", u_max = " << s.u_max << ")";
     validate::fail("u_max", os.str());
   }

@@ -35,7 +35,6 @@
 /// Multi-rate: dobc::Decimated runs a controller at every n-th sample of the loop; dobc::Cascade
 /// feeds an outer controller's output to an inner controller as its reference (Chapters 10, 13).
 #include <cmath>
-#include <sstream>
 #include <type_traits>
 #include <utility>
 
@@ -178,13 +177,13 @@ void check_sample_time_of(const C& c, double Ts, const char* what) {
   } else if constexpr (has_sample_time<C>::value) {
     const double ts = c.sample_time();
     if (!(ts > 0.0)) {
-      std::ostringstream os;
+      validate::Message os;
       os << what << " has no sample time (constructed with Ts = 0: continuous-only); "
          << "construct it with the loop's Ts = " << Ts << " or call discretize(" << Ts << ")";
       validate::fail("Ts", os.str());
     }
     if (!(std::abs(ts - Ts) <= sample_time_tolerance * Ts)) {
-      std::ostringstream os;
+      validate::Message os;
       os << what << " was discretised for Ts = " << ts << ", but runs at Ts = " << Ts;
       validate::fail("Ts", os.str());
     }

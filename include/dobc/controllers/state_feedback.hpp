@@ -13,7 +13,6 @@
 /// match, a rejected sample changes nothing, Snapshot / save / restore.
 /// Documentation: docs/controllers/state_feedback.md.
 #include <cmath>
-#include <sstream>
 #include <string>
 #include <type_traits>
 #include <utility>
@@ -38,7 +37,7 @@ inline void require_gain_shape(bool ok, Eigen::Index rows, Eigen::Index cols,
                                const std::string& want_rows, const std::string& want_cols,
                                const char* param, const char* dims, const char* why = "") {
   if (ok) return;
-  std::ostringstream os;
+  validate::Message os;
   os << "must be a nonempty " << dims << " = " << want_rows << " x " << want_cols << " matrix"
      << why << " (got " << rows << " x " << cols << ")";
   validate::fail(param, os.str());
@@ -227,7 +226,7 @@ Eigen::MatrixXd output_reference_gain(const Eigen::MatrixXd& A, const Eigen::Mat
   const Eigen::PartialPivLU<Eigen::MatrixXd> lu(M);
   const double rc = lu.rcond();
   if (!(rc > 1e-12)) {
-    std::ostringstream os;
+    validate::Message os;
     os << "the closed loop A + B K has an eigenvalue at " << (discrete ? "1" : "0")
        << " (reciprocal condition number of " << (discrete ? "I - (A + B K)" : "-(A + B K)")
        << " = " << rc << "): its DC gain is not finite, no feedforward gain exists";
@@ -237,7 +236,7 @@ Eigen::MatrixXd output_reference_gain(const Eigen::MatrixXd& A, const Eigen::Mat
   const Eigen::PartialPivLU<Eigen::MatrixXd> lug(G);
   const double rcg = lug.rcond();
   if (!(rcg > 1e-12) || !validate::all_finite(G)) {
-    std::ostringstream os;
+    validate::Message os;
     os << "the DC gain C (" << (discrete ? "I - (A + B K)" : "-(A + B K)")
        << ")^-1 B from the reference to y is singular (reciprocal condition number " << rcg
        << "): the plant has a zero at " << (discrete ? "z = 1" : "s = 0")

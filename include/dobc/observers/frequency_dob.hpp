@@ -53,7 +53,6 @@
 /// tests/test_observers_frequency_dob.cpp verifies each formula above.
 #include <cmath>
 #include <complex>
-#include <sstream>
 #include <string>
 #include <type_traits>
 #include <utility>
@@ -196,12 +195,12 @@ class FrequencyDob {
     validate::require(validate::spectral_abscissa(companion_matrix(q.den)) < 0.0, "q", "must be stable");
     const double q0 = q.dc_gain();
     if (!(std::abs(q0 - 1.0) <= 1e-9)) {
-      std::ostringstream os;
+      validate::Message os;
       os << "steady-state gain Q(0) must be 1 (got " << q0 << ")";
       validate::fail("q", os.str());
     }
     if (q.relative_degree() < gn.relative_degree()) {
-      std::ostringstream os;
+      validate::Message os;
       os << "relative degree of Q (" << q.relative_degree() << ") is below that of Gn ("
          << gn.relative_degree() << "): Q*Gn^-1 would be improper (not realisable)";
       validate::fail("q", os.str());
@@ -555,7 +554,7 @@ class FrequencyDob {
   }
   static void check_order(Eigen::Index got, int want, const char* what) {
     if (want != Eigen::Dynamic && got != want) {
-      std::ostringstream os;
+      validate::Message os;
       os << what << " has order " << got << " but the FrequencyDob template expects " << want;
       validate::fail("gn", os.str());
     }

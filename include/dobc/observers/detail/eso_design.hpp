@@ -7,7 +7,6 @@
 #include <algorithm>
 #include <cmath>
 #include <complex>
-#include <sstream>
 
 #include <Eigen/Core>
 #include <Eigen/LU>
@@ -100,7 +99,7 @@ EsoSampled eso_discretize(const Eigen::VectorXd& beta, double b0, double omega_o
     s.Lc = s.Ad.partialPivLu().solve(Lp);
   }
   if (!validate::all_finite(s.Ad) || !validate::all_finite(s.Bd) || !validate::all_finite(s.Lc)) {
-    std::ostringstream os;
+    validate::Message os;
     os << "the sampled ESO is not finite at Ts = " << Ts;
     validate::fail("Ts", os.str());
   }
@@ -130,7 +129,7 @@ EsoSampled eso_discretize(const Eigen::VectorXd& beta, double b0, double omega_o
       if (!(e <= worst)) worst = e;  // a NaN is kept (std::max would drop it)
     }
     if (!(worst < 1e-8)) {
-      std::ostringstream os;
+      validate::Message os;
       os << "pole placement of the sampled ESO failed numerically (relative error " << worst
          << " at Ts = " << Ts << ")";
       validate::fail("Ts", os.str());
@@ -155,7 +154,7 @@ EsoSampled eso_discretize(const Eigen::VectorXd& beta, double b0, double omega_o
     rho = validate::detail::eigenvalues(Ms).cwiseAbs().maxCoeff();
   }
   if (!(rho < 1.0)) {
-    std::ostringstream os;
+    validate::Message os;
     os << "the sampled ESO diverges: spectral radius of its error matrix = " << rho
        << " >= 1 at Ts = " << Ts;
     if (omega_o > 0.0) os << " (omega_o*Ts = " << omega_o * Ts << ")";

@@ -5,7 +5,6 @@
 /// decided by the one comparison that decided it before catch-up samples existed, so that a
 /// step of one sample costs what it cost then.
 #include <cmath>
-#include <sstream>
 
 #include "dobc/core/status.hpp"
 #include "dobc/core/traits.hpp"
@@ -40,7 +39,7 @@ DOBC_ALWAYS_INLINE inline long sample_count(double dt, double Ts) noexcept {
 /// @throws dobc::invalid_argument naming "Ts" unless finite and >= 0
 inline void check_sample_time_argument(double Ts) {
   if (!(std::isfinite(Ts) && Ts >= 0.0)) {
-    std::ostringstream os;
+    validate::Message os;
     os << "must be finite and >= 0 (got " << Ts << "): the sample time step() runs at (the "
        << "loop's Ts), or 0.0 for the continuous form only (step() then rejects every sample "
        << "with rejected_sample_time until discretize(Ts) is called)";
