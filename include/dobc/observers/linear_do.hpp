@@ -200,6 +200,12 @@ class LinearDo {
     x_prev_ = Measurement::Zero(n);
     xk_ = Measurement::Zero(n);
     uk_ = Input::Zero(Bu_.cols());
+    // discretize() sets the sampled matrices; a continuous-only observer (Ts = 0) keeps the
+    // fixed-size ones zero, so that copying it reads no uninitialised storage
+    zero_if_fixed(Phi_);
+    zero_if_fixed(Gam_u_);
+    zero_if_fixed(Gam_x0_);
+    zero_if_fixed(Lam_x_);
     if (Ts > 0.0) discretize(Ts);
   }
 
@@ -692,6 +698,10 @@ class LinearDo {
   MatrixF F_;
   Eigen::Matrix<double, Nd, Nx> Gx_;
   Eigen::Matrix<double, Nd, Nu> Gu_;
+  template <class M>
+  static void zero_if_fixed(M& m) {
+    if constexpr (M::SizeAtCompileTime != Eigen::Dynamic) m.setZero();
+  }
   SampledF Phi_;  // Φ (double) or Φ - I (float: the increment form)
   Eigen::Matrix<Scalar, Nd, Nu> Gam_u_;
   Eigen::Matrix<Scalar, Nd, Nx> Gam_x0_, Lam_x_;  // float: G and H of the increment form
