@@ -32,14 +32,6 @@
 #include "support/check.hpp"
 #include "support/controller_contract.hpp"
 
-#define CHECK_LT(a, b)                                                                         \
-  do {                                                                                         \
-    char buf_[256];                                                                            \
-    std::snprintf(buf_, sizeof buf_, "%s < %s: got %.4g, bound %.4g", #a, #b, double(a),       \
-                  double(b));                                                                  \
-    dobc_test::record(double(a) < double(b), __FILE__, __LINE__, buf_);                        \
-  } while (0)
-
 namespace {
 
 template <class S>
@@ -49,15 +41,7 @@ using V2 = Eigen::Matrix<S, 2, 1>;
 template <class S>
 using V3 = Eigen::Matrix<S, 3, 1>;
 
-// max |a - b| / max |b|
-double rel_diff(const std::vector<double>& a, const std::vector<double>& b) {
-  double e = 0.0, m = 0.0;
-  for (std::size_t i = 0; i < a.size() && i < b.size(); ++i) {
-    e = std::max(e, std::abs(a[i] - b[i]));
-    m = std::max(m, std::abs(b[i]));
-  }
-  return (a.size() == b.size() && m > 0.0) ? e / m : std::numeric_limits<double>::infinity();
-}
+using dobc_test::rel_diff;
 
 struct PmsmRun {
   std::vector<double> w, iq, iq_ref, uq, z2;

@@ -31,14 +31,6 @@
 #include "support/check.hpp"
 #include "support/controller_contract.hpp"
 
-#define CHECK_LT(a, b)                                                                         \
-  do {                                                                                         \
-    char buf_[256];                                                                            \
-    std::snprintf(buf_, sizeof buf_, "%s < %s: got %.4g, bound %.4g", #a, #b, double(a),       \
-                  double(b));                                                                  \
-    dobc_test::record(double(a) < double(b), __FILE__, __LINE__, buf_);                        \
-  } while (0)
-
 namespace {
 
 using V2f = Eigen::Matrix<float, 2, 1>;

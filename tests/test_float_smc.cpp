@@ -30,14 +30,6 @@
 #include "support/check.hpp"
 #include "support/controller_contract.hpp"
 
-#define CHECK_LT(a, b)                                                                         \
-  do {                                                                                         \
-    char buf_[256];                                                                            \
-    std::snprintf(buf_, sizeof buf_, "%s < %s: got %.4g, bound %.4g", #a, #b, double(a),       \
-                  double(b));                                                                  \
-    dobc_test::record(double(a) < double(b), __FILE__, __LINE__, buf_);                        \
-  } while (0)
-
 namespace {
 
 using V1f = Eigen::Matrix<float, 1, 1>;
@@ -103,14 +95,7 @@ Run run(LoopT loop, const ch09::Scenario& sc, const ch09::Setup& su) {
   r.ok = res.ok() && res.rejected_samples == 0;
   return r;
 }
-double rel_diff(const std::vector<double>& a, const std::vector<double>& b) {
-  double e = 0.0, m = 0.0;
-  for (std::size_t i = 0; i < a.size() && i < b.size(); ++i) {
-    e = std::max(e, std::abs(a[i] - b[i]));
-    m = std::max(m, std::abs(b[i]));
-  }
-  return (a.size() == b.size() && m > 0.0) ? e / m : std::numeric_limits<double>::infinity();
-}
+using dobc_test::rel_diff;
 double amax(const std::vector<double>& v) {
   double m = 0.0;
   for (double x : v) m = std::max(m, std::abs(x));

@@ -2,10 +2,13 @@
 // Minimal checks for dobc's plain test executables (no framework): each failed check prints
 // file:line and the values; `return dobc_test::report("name");` prints "N passed, N failed"
 // and gives the exit code.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <functional>
+#include <limits>
 #include <string>
+#include <vector>
 
 #include "dobc/core/error.hpp"
 
@@ -70,6 +73,15 @@ inline bool throws_naming(const std::function<void()>& f, const std::string& nee
   }
   return false;
 }
+// max |a - b| / max |b| over two recorded signals (infinite if their lengths differ or b is 0)
+inline double rel_diff(const std::vector<double>& a, const std::vector<double>& b) {
+  double e = 0.0, m = 0.0;
+  for (std::size_t i = 0; i < a.size() && i < b.size(); ++i) {
+    e = std::max(e, std::abs(a[i] - b[i]));
+    m = std::max(m, std::abs(b[i]));
+  }
+  return (a.size() == b.size() && m > 0.0) ? e / m : std::numeric_limits<double>::infinity();
+}
 }  // namespace dobc_test
 
 #define CHECK(...) ::dobc_test::record((__VA_ARGS__), __FILE__, __LINE__, #__VA_ARGS__)
@@ -82,4 +94,12 @@ inline bool throws_naming(const std::function<void()>& f, const std::string& nee
     ::dobc_test::record(dobc_ok_, __FILE__, __LINE__,                                     \
                         std::string(#stmt " should throw dobc::invalid_argument naming '") + \
                             (needle) + "', got: '" + dobc_got_ + "'");                    \
+  } while (0)
+// CHECK_LT(a, b): a < b, printing both values (a fixed buffer: allocates nothing).
+#define CHECK_LT(a, b)                                                                         \
+  do {                                                                                         \
+    char buf_[256];                                                                            \
+    std::snprintf(buf_, sizeof buf_, "%s < %s: got %.4g, bound %.4g", #a, #b, double(a),       \
+                  double(b));                                                                  \
+    ::dobc_test::record(double(a) < double(b), __FILE__, __LINE__, buf_);                        \
   } while (0)
