@@ -4,7 +4,10 @@
 // ndobrc_gain before its one-input path). Random matrices over 40 decades, the shapes of the
 // missile (Nx = 3, Nd = 3), of a one-disturbance plant (Nx = 2, Nd = 1) and of a two-input plant
 // (the general path), plus the singular and non-finite cases: the same β (every bit, a NaN
-// pattern included), the same verdict.
+// pattern included), the same verdict. Then the written-out 2x2 / 3x3 decomposition that
+// ndobrc_gain uses (dobc::detail::SmallPartialPivLu) against Eigen's PartialPivLU directly:
+// rcond() and solve() with one and three right-hand columns, random and small-integer
+// (ties, zero pivots, singular) matrices and the non-finite cases.
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -58,6 +61,56 @@ M random_matrix(int decades) {
   for (Eigen::Index j = 0; j < a.cols(); ++j)
     for (Eigen::Index i = 0; i < a.rows(); ++i) a(i, j) = draw(decades);
   return a;
+}
+
+// The written-out decomposition (detail::SmallPartialPivLu, N <= 3) against Eigen's
+// PartialPivLU: the same rcond() and the same solve() for a vector and a matrix right-hand side,
+// every bit (two NaNs count as equal: the operations are the same, a NaN's payload is not
+// compared)
+int lu_differ = 0, lu_cases = 0, lu_singular = 0;
+bool same_value(double a, double b) {
+  return (std::isnan(a) && std::isnan(b)) || std::memcmp(&a, &b, sizeof(double)) == 0;
+}
+template <int N, int C>
+bool same_solution(const Eigen::Matrix<double, N, C>& a, const Eigen::Matrix<double, N, C>& b) {
+  for (int i = 0; i < N * C; ++i)
+    if (!same_value(a.data()[i], b.data()[i])) return false;
+  return true;
+}
+template <int N>
+void compare_lu(const Eigen::Matrix<double, N, N>& A, const Eigen::Matrix<double, N, 1>& b,
+                const Eigen::Matrix<double, N, 3>& B) {
+  const Eigen::PartialPivLU<Eigen::Matrix<double, N, N>> e(A);
+  const dobc::detail::SmallPartialPivLu<double, N> w(A);
+  const double re = e.rcond(), rw = w.rcond();
+  const Eigen::Matrix<double, N, 1> xe = e.solve(b), xw = w.solve(b);
+  const Eigen::Matrix<double, N, 3> Xe = e.solve(B), Xw = w.solve(B);
+  const bool same = same_value(re, rw) && same_solution(xe, xw) && same_solution(Xe, Xw);
+  if (!same && ++lu_differ <= 5)
+    std::printf("  LU differs (N = %d): rcond %.17g vs %.17g, x0 %.17g vs %.17g\n", N, re, rw, xe(0), xw(0));
+  CHECK(same);
+  ++lu_cases;
+  if (!(re > dobc::kNdobrcRcondFloor)) ++lu_singular;
+}
+template <int N>
+void lu_cases_random(int n, int decades) {
+  for (int k = 0; k < n; ++k)
+    compare_lu<N>(random_matrix<Eigen::Matrix<double, N, N>>(decades), random_matrix<Eigen::Matrix<double, N, 1>>(decades),
+                  random_matrix<Eigen::Matrix<double, N, 3>>(decades));
+}
+// small integers: ties in the pivot search, exact zero pivots, singular matrices
+template <int N>
+void lu_cases_integer(int n) {
+  std::uniform_int_distribution<int> e(-2, 2);
+  for (int k = 0; k < n; ++k) {
+    Eigen::Matrix<double, N, N> A;
+    Eigen::Matrix<double, N, 1> b;
+    Eigen::Matrix<double, N, 3> B;
+    for (int i = 0; i < N * N; ++i) A.data()[i] = e(rng);
+    for (int i = 0; i < N; ++i) b(i) = e(rng) + 0.5;
+    for (int i = 0; i < N * 3; ++i) B.data()[i] = e(rng) - 0.25;
+    compare_lu<N>(A, b, B);
+  }
 }
 
 int differ = 0, cases_true = 0, cases_false = 0;
@@ -121,5 +174,25 @@ int main() {
   std::printf("ndobrc_gain = the PartialPivLU form in every case: %d regular, %d singular or not "
               "finite\n", cases_true, cases_false);
   CHECK(cases_true > 1000 && cases_false > 5);
+
+  lu_cases_random<3>(20000, 20);
+  lu_cases_random<2>(10000, 20);
+  lu_cases_integer<3>(20000);
+  lu_cases_integer<2>(5000);
+  {
+    Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
+    compare_lu<3>(A, Eigen::Vector3d(1, 2, 3), Eigen::Matrix<double, 3, 3>::Identity());  // zero: rcond 0
+    A = F;
+    A(1, 1) = nan;
+    compare_lu<3>(A, Eigen::Vector3d(1, 2, 3), Eigen::Matrix<double, 3, 3>::Identity());
+    A = F;
+    A(2, 0) = inf;
+    compare_lu<3>(A, Eigen::Vector3d(1, 2, 3), Eigen::Matrix<double, 3, 3>::Identity());
+    compare_lu<3>(F * 1e-300, Eigen::Vector3d(1, 2, 3), Eigen::Matrix<double, 3, 3>::Identity());
+  }
+  CHECK(lu_differ == 0);
+  std::printf("SmallPartialPivLu = Eigen's PartialPivLU (rcond and both solves, every bit) in %d cases, %d of "
+              "them below the rcond floor\n", lu_cases, lu_singular);
+  CHECK(lu_singular > 100);
   return dobc_test::report("test_ndobrc_gain");
 }

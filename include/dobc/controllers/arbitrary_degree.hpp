@@ -52,10 +52,21 @@
 ///
 /// The callables f, g, p, h must be generic in the scalar type (see core/lie.hpp): f(x) ->
 /// Nx column, g(x) -> Nx x m, p(x) -> Nx x q, h(x) -> m column.
+///
+/// The run-time scalar (docs/precision.md): the last template parameter of
+/// ArbitraryDegreeDesign (default double; `make_arbitrary_degree_design<Nx, M, Nd, MaxDegree,
+/// float>(...)`), explicit, not deduced from the generic callables. The design runs in double
+/// (the relative degrees, the Hurwitz checks of c and A(x0) at x0, on double states and
+/// double AutoDiff); the per-sample law (the Taylor-mode Lie derivatives over one level of
+/// AutoDiff, A(x), b, v, Γ and the solve) runs in the scalar, with the gains c cast once.
+/// State, Input, Output, Disturbance are columns of the scalar; x0, c and the integral gains
+/// c_i are given in double. The NDOBC (an Ndobc) takes the scalar of its observer, which must
+/// be the design's; DecouplingIntegralControl the design's.
 #include <array>
 #include <cmath>
 #include <limits>
 #include <string>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -78,7 +89,9 @@ namespace dobc {
 /// @tparam Nd        disturbances (columns of p)
 /// @tparam MaxDegree the largest relative degree searched (the cap: each order is one level of
 ///                   nested AutoDiff evaluated at every sample, so keep it at the largest σ_i)
-template <int Nx, int M, int Nd, int MaxDegree, class F, class G, class P, class H>
+/// @tparam Scalar    the run-time scalar of the laws (file comment; the design is double)
+template <int Nx, int M, int Nd, int MaxDegree, class F, class G, class P, class H,
+          class Scalar_ = double>
 class ArbitraryDegreeDesign {
   static_assert(Nx > 0 && M > 0 && Nd > 0, "dobc::ArbitraryDegreeDesign: fixed positive sizes");
   static_assert(MaxDegree >= 1 && MaxDegree <= Nx,
@@ -86,23 +99,29 @@ class ArbitraryDegreeDesign {
 
  public:
   static constexpr int nx = Nx, m = M, nd = Nd, max_degree = MaxDegree;
-  using State = Eigen::Matrix<double, Nx, 1>;
-  using Input = Eigen::Matrix<double, M, 1>;
-  using Output = Eigen::Matrix<double, M, 1>;
-  using Disturbance = Eigen::Matrix<double, Nd, 1>;
-  using Square = Eigen::Matrix<double, M, M>;
-  using Compensation = Eigen::Matrix<double, M, Nd>;
+  using Scalar = Scalar_;  ///< the run-time scalar (file comment)
+  using State = Eigen::Matrix<Scalar, Nx, 1>;
+  using Input = Eigen::Matrix<Scalar, M, 1>;
+  using Output = Eigen::Matrix<Scalar, M, 1>;
+  using Disturbance = Eigen::Matrix<Scalar, Nd, 1>;
+  using Square = Eigen::Matrix<Scalar, M, M>;
+  using Compensation = Eigen::Matrix<Scalar, M, Nd>;
   using Gains = std::vector<std::vector<double>>;
+  /// The design point's type (double whatever the scalar).
+  using DesignState = Eigen::Matrix<double, Nx, 1>;
 
   /// Everything the laws need at one state (8.35), (8.39), (8.45).
-  struct Terms {
-    Square A;            ///< decoupling matrix (8.35), A_ij = L_{g_j} L_f^{σ_i-1} h_i
-    Output b;            ///< b_i = L_f^{σ_i} h_i
-    Output v;            ///< v_i = -c_0^i (h_i - r_i) - Σ_{k>=1} c_k^i L_f^k h_i
-    Compensation Gamma;  ///< compensation gain Γ(x) (8.39)
-    Compensation D;      ///< D(x), D_ij = L_{p_j} L_f^{σ_i-1} h_i (8.45)
-    Output y;            ///< h(x)
+  template <class T>
+  struct TermsOf {
+    Eigen::Matrix<T, M, M> A;       ///< decoupling matrix (8.35), A_ij = L_{g_j} L_f^{σ_i-1} h_i
+    Eigen::Matrix<T, M, 1> b;       ///< b_i = L_f^{σ_i} h_i
+    Eigen::Matrix<T, M, 1> v;       ///< v_i = -c_0^i (h_i - r_i) - Σ_{k>=1} c_k^i L_f^k h_i
+    Eigen::Matrix<T, M, Nd> Gamma;  ///< compensation gain Γ(x) (8.39)
+    Eigen::Matrix<T, M, Nd> D;      ///< D(x), D_ij = L_{p_j} L_f^{σ_i-1} h_i (8.45)
+    Eigen::Matrix<T, M, 1> y;       ///< h(x)
   };
+  /// The terms in the run-time scalar.
+  using Terms = TermsOf<Scalar>;
 
   /// Computes the relative degrees at x0 and checks the design.
   /// @param f   drift f(x) (generic callable)
@@ -116,15 +135,16 @@ class ArbitraryDegreeDesign {
   ///         has no input relative degree <= MaxDegree, or it is not defined at x0: the row
   ///         L_g L_f^k h_i vanishes at x0 but not near it), "A(x0)" (decoupling matrix (8.35)
   ///         singular at x0) or "c" (wrong count, not finite, p_0^i(s) not Hurwitz)
-  ArbitraryDegreeDesign(F f, G g, P p, H h, const State& x0, const Gains& c, double tol = 1e-9)
+  ArbitraryDegreeDesign(F f, G g, P p, H h, const DesignState& x0, const Gains& c,
+                        double tol = 1e-9)
       : f_(std::move(f)), g_(std::move(g)), p_(std::move(p)), h_(std::move(h)) {
     validate::finite(x0, "x0");
     validate::positive(tol, "tol");
     // relative degrees at x0, with the lower rows checked to vanish near x0 as well
-    const Derivatives d0 = derivatives(x0);
-    std::array<Derivatives, 3> probes;
+    const DerivativesOf<double> d0 = derivatives(x0);
+    std::array<DerivativesOf<double>, 3> probes;
     for (int j = 0; j < 3; ++j) {
-      State xp = x0;
+      DesignState xp = x0;
       for (int i = 0; i < Nx; ++i) xp(i) += 0.1 * std::sin(1.3 * (i + 1) * (j + 1) + 0.4 * j);
       probes[j] = derivatives(xp);
     }
@@ -172,9 +192,16 @@ class ArbitraryDegreeDesign {
       validate::require(is_hurwitz_polynomial(poly), "c",
                         "p_0(s) (8.40) of output " + std::to_string(i + 1) + " is not Hurwitz");
     }
+    if constexpr (std::is_same_v<Scalar, double>) {
+      cs_ = c_;
+    } else {
+      cs_ = c_.template cast<Scalar>();
+      validate::finite(cs_, "c");  // a gain beyond the scalar's range
+    }
     // decoupling matrix (8.35) at x0
-    const Square A0 = assemble(d0, x0, Output::Zero()).A;
-    Eigen::FullPivLU<Square> lu(A0);
+    const Eigen::Matrix<double, M, 1> r0 = Eigen::Matrix<double, M, 1>::Zero();
+    const Eigen::Matrix<double, M, M> A0 = assemble(d0, x0, r0, c_).A;
+    Eigen::FullPivLU<Eigen::Matrix<double, M, M>> lu(A0);
     lu.setThreshold(1e-10);
     validate::require(lu.isInvertible(), "A(x0)",
                       "the decoupling matrix (8.35) is singular at x0 (rank " +
@@ -193,7 +220,9 @@ class ArbitraryDegreeDesign {
   /// @param x the state
   /// @param r the set-point (constant; 0 gives the book's regulation form)
   /// @return the terms; never throws, allocates nothing
-  Terms terms(const State& x, const Output& r) const noexcept { return assemble(derivatives(x), x, r); }
+  Terms terms(const State& x, const Output& r) const noexcept {
+    return assemble(derivatives(x), x, r, cs_);
+  }
   /// @param x the state
   /// @return the decoupling matrix A(x) (8.35); never throws
   Square decoupling_matrix(const State& x) const noexcept { return terms(x, Output::Zero()).A; }
@@ -306,18 +335,21 @@ class ArbitraryDegreeDesign {
   }
 
  private:
-  struct Derivatives {
-    State x;
-    std::array<Eigen::Matrix<double, M, Nx>, MaxDegree> J;  // ∂(L_f^k h)/∂x, k < MaxDegree
-    std::array<Output, MaxDegree + 1> L;                    // L_f^k h, k <= MaxDegree
+  template <class T>
+  struct DerivativesOf {
+    Eigen::Matrix<T, Nx, 1> x;
+    std::array<Eigen::Matrix<T, M, Nx>, MaxDegree> J;  // ∂(L_f^k h)/∂x, k < MaxDegree
+    std::array<Eigen::Matrix<T, M, 1>, MaxDegree + 1> L;  // L_f^k h, k <= MaxDegree
   };
   // L_f^k h and ∂(L_f^k h)/∂x for k < MaxDegree in one Taylor-mode evaluation (core/lie.hpp:
   // jets of degree MaxDegree - 1 over one level of AutoDiff; the cost grows like MaxDegree²
   // per operation, not Nx^MaxDegree as nested AutoDiff would), and L_f^MaxDegree h = J f.
-  Derivatives derivatives(const State& x) const {
-    using Der = Eigen::Matrix<double, Nx, 1>;
+  // (in double at the design point, in the scalar at run time)
+  template <class T>
+  DerivativesOf<T> derivatives(const Eigen::Matrix<T, Nx, 1>& x) const {
+    using Der = Eigen::Matrix<T, Nx, 1>;
     using A = Eigen::AutoDiffScalar<Der>;
-    Derivatives d;
+    DerivativesOf<T> d;
     d.x = x;
     Eigen::Matrix<A, Nx, 1> xa;
     for (int i = 0; i < Nx; ++i) {
@@ -331,25 +363,28 @@ class ArbitraryDegreeDesign {
         if (L[k](i).derivatives().size() == Nx) d.J[k].row(i) = L[k](i).derivatives().transpose();
         else d.J[k].row(i).setZero();
       }
-    const State fx = f_(x);
+    const Eigen::Matrix<T, Nx, 1> fx = f_(x);
     d.L[MaxDegree] = d.J[MaxDegree - 1] * fx;
     return d;
   }
-  Terms assemble(const Derivatives& d, const State& x, const Output& r) const {
-    const Eigen::Matrix<double, Nx, M> gx = g_(x);
-    const Eigen::Matrix<double, Nx, Nd> px = p_(x);
-    Terms t;
+  template <class T>
+  TermsOf<T> assemble(const DerivativesOf<T>& d, const Eigen::Matrix<T, Nx, 1>& x,
+                      const Eigen::Matrix<T, M, 1>& r,
+                      const Eigen::Matrix<T, M, MaxDegree>& c) const {
+    const Eigen::Matrix<T, Nx, M> gx = g_(x);
+    const Eigen::Matrix<T, Nx, Nd> px = p_(x);
+    TermsOf<T> t;
     t.y = d.L[0];
     for (int i = 0; i < M; ++i) {
       const int s = sigma_[i];
       t.A.row(i) = d.J[s - 1].row(i) * gx;
       t.b(i) = d.L[s](i);
-      double v = -c_(i, 0) * (d.L[0](i) - r(i));
-      for (int k = 1; k < s; ++k) v -= c_(i, k) * d.L[k](i);
+      T v = -c(i, 0) * (d.L[0](i) - r(i));
+      for (int k = 1; k < s; ++k) v -= c(i, k) * d.L[k](i);
       t.v(i) = v;
       t.D.row(i) = d.J[s - 1].row(i) * px;
       t.Gamma.row(i) = -t.D.row(i);
-      for (int k = 0; k + 2 <= s; ++k) t.Gamma.row(i) -= c_(i, k + 1) * (d.J[k].row(i) * px);
+      for (int k = 0; k + 2 <= s; ++k) t.Gamma.row(i) -= c(i, k + 1) * (d.J[k].row(i) * px);
     }
     return t;
   }
@@ -372,11 +407,11 @@ class ArbitraryDegreeDesign {
     Rhs u;
     bool singular = false;
     if constexpr (M <= 4) {
-      Square Ai;
+      Square Ai = Square::Zero();  // (written by the inverse where ok; initialised for GCC's flow analysis)
       bool ok = false;
-      double det = 0.0;
-      A.computeInverseAndDetWithCheck(Ai, det, ok, 0.0);
-      if (ok && std::isfinite(det) && det != 0.0) {
+      Scalar det = 0;
+      A.computeInverseAndDetWithCheck(Ai, det, ok, Scalar(0));
+      if (ok && std::isfinite(det) && det != Scalar(0)) {
         u = Ai * rhs;
       } else {
         u.setZero();
@@ -384,7 +419,7 @@ class ArbitraryDegreeDesign {
       }
     } else {
       const Eigen::PartialPivLU<Square> lu(A);
-      singular = (lu.matrixLU().diagonal().array() == 0.0).any();
+      singular = (lu.matrixLU().diagonal().array() == Scalar(0)).any();
       if (singular) u.setZero();
       else u = lu.solve(rhs);
     }
@@ -401,11 +436,13 @@ class ArbitraryDegreeDesign {
   H h_;
   std::array<int, M> sigma_{};
   std::array<int, M> nu_{};
-  Eigen::Matrix<double, M, MaxDegree> c_;
+  Eigen::Matrix<double, M, MaxDegree> c_;   // the design's gains
+  Eigen::Matrix<Scalar, M, MaxDegree> cs_;  // the same, cast once to the run-time scalar
 };
 
 /// Builds the design (class comment); the sizes come from the template arguments
-/// (Nx, M, Nd, MaxDegree: see ArbitraryDegreeDesign).
+/// (Nx, M, Nd, MaxDegree: see ArbitraryDegreeDesign), then the run-time scalar (default
+/// double: `make_arbitrary_degree_design<4, 2, 2, 2, float>(...)`).
 /// @param f   drift f(x)
 /// @param g   input matrix g(x)
 /// @param p   disturbance matrix p(x)
@@ -414,11 +451,12 @@ class ArbitraryDegreeDesign {
 /// @param c   the gains, one list of σ_i coefficients per output
 /// @param tol zero threshold of the Lie derivative rows
 /// @return the design; throws what the constructor throws
-template <int Nx, int M, int Nd, int MaxDegree, class F, class G, class P, class H>
-ArbitraryDegreeDesign<Nx, M, Nd, MaxDegree, F, G, P, H> make_arbitrary_degree_design(
+template <int Nx, int M, int Nd, int MaxDegree, class Scalar = double, class F, class G, class P,
+          class H>
+ArbitraryDegreeDesign<Nx, M, Nd, MaxDegree, F, G, P, H, Scalar> make_arbitrary_degree_design(
     F f, G g, P p, H h, const Eigen::Matrix<double, Nx, 1>& x0,
     const std::vector<std::vector<double>>& c, double tol = 1e-9) {
-  return ArbitraryDegreeDesign<Nx, M, Nd, MaxDegree, F, G, P, H>(
+  return ArbitraryDegreeDesign<Nx, M, Nd, MaxDegree, F, G, P, H, Scalar>(
       std::move(f), std::move(g), std::move(p), std::move(h), x0, c, tol);
 }
 
@@ -437,7 +475,7 @@ struct ArbitraryDegreeKappa {
                                     const typename Design::Output& r, const D& d_hat) const noexcept {
     bool finite = true;
     typename Design::Input u = design.ndobc(x, r, typename Design::Disturbance(d_hat), finite);
-    if (!finite) u.setConstant(std::numeric_limits<double>::quiet_NaN());
+    if (!finite) u.setConstant(std::numeric_limits<typename Design::Scalar>::quiet_NaN());
     return u;
   }
   /// The law with its status (what dobc::Ndobc calls): ok, rejected_nonfinite or
@@ -478,7 +516,8 @@ auto make_feedback_linearisation(Design design) {
       [design = std::move(design)](double, const X& x, const Y& r) noexcept {
         StepStatus status = StepStatus::ok;
         typename Design::Input u = design.baseline(x, r, status);
-        if (status != StepStatus::ok) u.setConstant(std::numeric_limits<double>::quiet_NaN());
+        if (status != StepStatus::ok)
+          u.setConstant(std::numeric_limits<typename Design::Scalar>::quiet_NaN());
         return u;
       });
 }
@@ -489,16 +528,20 @@ template <class Design>
 class DecouplingIntegralControl {
  public:
   static constexpr int nc = Design::m;
+  using Scalar = typename Design::Scalar;  ///< the design's run-time scalar
   using Input = typename Design::Input;
   using Measurement = typename Design::State;
   using Reference = typename Design::Output;
-  using State = Eigen::Matrix<double, Design::m, 1>;
+  using State = Eigen::Matrix<Scalar, Design::m, 1>;
+  /// The integral gains' type (double: design numbers).
+  using IntegralGains = Eigen::Matrix<double, Design::m, 1>;
 
   /// @param design the design (the baseline (8.65))
-  /// @param ci     the integral gains c_i, one per output, > 0
+  /// @param ci     the integral gains c_i, one per output, > 0 (double; cast once)
   /// @throws dobc::invalid_argument naming "ci" (not finite or not > 0, or the nominal
   ///         channel s^{σ+1} + c_{σ-1} s^σ + ... + c_0 s + c_i not Hurwitz)
-  DecouplingIntegralControl(Design design, const State& ci) : design_(std::move(design)), ci_(ci) {
+  DecouplingIntegralControl(Design design, const IntegralGains& ci)
+      : design_(std::move(design)), ci_(ci.template cast<Scalar>()) {
     for (int i = 0; i < nc; ++i) {
       validate::positive(ci(i), "ci");
       const int s = design_.input_relative_degrees()[i];
@@ -538,7 +581,7 @@ class DecouplingIntegralControl {
       return reject();
     const Reference e = design_.output(x) - r;
     State eta = eta_;
-    if (!first_ && dt > 0.0) eta += 0.5 * dt * (e_prev_ + e);
+    if (!first_ && dt > 0.0) eta += static_cast<Scalar>(0.5 * dt) * (e_prev_ + e);
     StepStatus st = StepStatus::ok;
     const Input u = design_.baseline_plus(x, r, Reference(-ci_.cwiseProduct(eta)), st);
     if (!e.allFinite() || !eta.allFinite()) return reject();
@@ -626,7 +669,7 @@ class DecouplingIntegralControl {
 /// @return the controller; throws what its constructor throws
 template <class Design>
 DecouplingIntegralControl<Design> make_decoupling_integral_control(
-    Design design, const typename DecouplingIntegralControl<Design>::State& ci) {
+    Design design, const typename DecouplingIntegralControl<Design>::IntegralGains& ci) {
   return DecouplingIntegralControl<Design>(std::move(design), ci);
 }
 

@@ -33,6 +33,12 @@
 /// previous command unchanged, leaves the observer exactly as it was, is counted in
 /// rejected_samples() and named by status().
 ///
+/// The run-time scalar (docs/precision.md) is the observer's (`Ndobc::Scalar`, that of its
+/// Input, Measurement and Disturbance; a mix is a compile error): a float observer makes a
+/// float controller. κ computes in that scalar: it returns an Eigen column of it (another
+/// scalar is a compile error) or an arithmetic value, converted to the scalar once. t and dt
+/// stay double.
+///
 /// Nominal performance recovery (Chapter 5): an observer started with `initialize(y0)` has
 /// d̂(t0) = 0, and if κ(t, x, r, 0) is the baseline law the composite loop is the baseline loop
 /// until a disturbance acts (tests/test_ndobc.cpp).
@@ -72,6 +78,12 @@ class Ndobc {
   using Measurement = typename Observer::Measurement;
   using Reference = Reference_;
   using Disturbance = typename Observer::Disturbance;
+  /// The run-time scalar: the observer's (file comment).
+  using Scalar = typename Input::Scalar;
+  static_assert(std::is_same_v<Scalar, typename Measurement::Scalar> &&
+                    std::is_same_v<Scalar, typename Disturbance::Scalar>,
+                "dobc::Ndobc: the observer's input, measurement and disturbance must have one "
+                "scalar type");
   static constexpr int nz = Observer::nz;
   static constexpr int nc = Observer::nz;
   using State = typename Observer::State;
@@ -300,6 +312,9 @@ class Ndobc {
   template <class V>
   void assign(const V& v) noexcept {
     if constexpr (detail::is_eigen_v<V>) {
+      static_assert(std::is_same_v<typename V::Scalar, Scalar>,
+                    "dobc::Ndobc: the law must return a column of the observer's scalar "
+                    "(Ndobc::Scalar; docs/precision.md)");
       cand_ = v;
     } else {
       static_assert(std::is_arithmetic_v<V>,
@@ -310,7 +325,7 @@ class Ndobc {
                     "channel");
       if constexpr (Input::RowsAtCompileTime == Eigen::Dynamic)
         if (cand_.size() != 1) cand_.resize(1);
-      cand_(0) = static_cast<double>(v);
+      cand_(0) = static_cast<Scalar>(v);
     }
   }
   decltype(auto) baseline_measurement(const Measurement& y) const {

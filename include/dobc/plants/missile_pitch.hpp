@@ -26,6 +26,7 @@
 /// Chapter 7 measure the whole state (MissileStateSensor, the sensor map of sim::simulate).
 #include <algorithm>
 #include <cmath>
+#include <type_traits>
 
 #include <Eigen/Core>
 
@@ -75,40 +76,73 @@ struct MissilePitchParams {
 };
 
 /// The nominal aerodynamics (7.26)-(7.28) and their derivatives in α (the derivatives are
-/// what the inversion's m(x) needs, (7.31)); all in degrees.
-struct MissileAero {
-  double Ka = 0.0, Kq = 0.0;
-  explicit MissileAero(const MissilePitchParams& p) : Ka(p.k_alpha()), Kq(p.k_q()) {}
-  static double c(double a) { return std::cos(detail::missile_pi * a / 180.0); }
-  static double s(double a) { return std::sin(detail::missile_pi * a / 180.0); }
+/// what the inversion's m(x) needs, (7.31)); all in degrees. Computed in `Scalar` (the
+/// run-time scalar of a float law, docs/precision.md): K_α, K_q from the double data, cast
+/// once, the coefficients cast per use (nothing changes for double).
+template <class Scalar = double>
+struct MissileAeroOf {
+  using S = Scalar;
+  S Ka = S(0), Kq = S(0);
+  explicit MissileAeroOf(const MissilePitchParams& p)
+      : Ka(static_cast<S>(p.k_alpha())), Kq(static_cast<S>(p.k_q())) {}
+  static S c(S a) {
+    using std::cos;
+    return cos(S(detail::missile_pi) * a / S(180.0));
+  }
+  static S s(S a) {
+    using std::sin;
+    return sin(S(detail::missile_pi) * a / S(180.0));
+  }
   /// Normal-force polynomial and its derivative (degree-3, odd).
-  static double pn(double a) { return 1.03e-4 * a * a * a - 9.45e-3 * a * std::abs(a) - 0.170 * a; }
-  static double pn_d(double a) { return 3.09e-4 * a * a - 1.89e-2 * std::abs(a) - 0.170; }
+  static S pn(S a) {
+    using std::abs;
+    return S(1.03e-4) * a * a * a - S(9.45e-3) * a * abs(a) - S(0.170) * a;
+  }
+  static S pn_d(S a) {
+    using std::abs;
+    return S(3.09e-4) * a * a - S(1.89e-2) * abs(a) - S(0.170);
+  }
   /// pn(α)/α (the state-dependent coefficient of (7.43), with the −0.170 term).
-  static double pn_bar(double a) { return 1.03e-4 * a * a - 9.45e-3 * std::abs(a) - 0.170; }
-  static double pm(double a) { return 2.15e-4 * a * a * a - 1.95e-2 * a * std::abs(a) + 5.1e-2 * a; }
-  static double pm_d(double a) { return 6.45e-4 * a * a - 3.9e-2 * std::abs(a) + 5.1e-2; }
-  static double pm_bar(double a) { return 2.15e-4 * a * a - 1.95e-2 * std::abs(a) + 5.1e-2; }
+  static S pn_bar(S a) {
+    using std::abs;
+    return S(1.03e-4) * a * a - S(9.45e-3) * abs(a) - S(0.170);
+  }
+  static S pm(S a) {
+    using std::abs;
+    return S(2.15e-4) * a * a * a - S(1.95e-2) * a * abs(a) + S(5.1e-2) * a;
+  }
+  static S pm_d(S a) {
+    using std::abs;
+    return S(6.45e-4) * a * a - S(3.9e-2) * abs(a) + S(5.1e-2);
+  }
+  static S pm_bar(S a) {
+    using std::abs;
+    return S(2.15e-4) * a * a - S(1.95e-2) * abs(a) + S(5.1e-2);
+  }
 
   /// @return f1(α) (7.26); never throws
-  double f1(double a) const { return Ka * c(a) * pn(a); }
+  S f1(S a) const { return Ka * c(a) * pn(a); }
   /// @return df1/dα; never throws
-  double f1_d(double a) const { return Ka * (c(a) * pn_d(a) - (detail::missile_pi / 180.0) * s(a) * pn(a)); }
+  S f1_d(S a) const {
+    return Ka * (c(a) * pn_d(a) - S(detail::missile_pi / 180.0) * s(a) * pn(a));
+  }
   /// @return f1(α)/α (7.43) (finite at α = 0); never throws
-  double f1_bar(double a) const { return Ka * c(a) * pn_bar(a); }
+  S f1_bar(S a) const { return Ka * c(a) * pn_bar(a); }
   /// @return f2(α) (7.26); never throws
-  double f2(double a) const { return Kq * pm(a); }
+  S f2(S a) const { return Kq * pm(a); }
   /// @return df2/dα; never throws
-  double f2_d(double a) const { return Kq * pm_d(a); }
+  S f2_d(S a) const { return Kq * pm_d(a); }
   /// @return f2(α)/α (7.44); never throws
-  double f2_bar(double a) const { return Kq * pm_bar(a); }
+  S f2_bar(S a) const { return Kq * pm_bar(a); }
   /// @return b1(α) (7.27); never throws
-  double b1(double a) const { return -3.4e-2 * Ka * c(a); }
+  S b1(S a) const { return S(-3.4e-2) * Ka * c(a); }
   /// @return db1/dα; never throws
-  double b1_d(double a) const { return 3.4e-2 * Ka * (detail::missile_pi / 180.0) * s(a); }
+  S b1_d(S a) const { return S(3.4e-2) * Ka * S(detail::missile_pi / 180.0) * s(a); }
   /// @return b2 (7.28); never throws
-  double b2() const { return -0.206 * Kq; }
+  S b2() const { return S(-0.206) * Kq; }
 };
+/// The aerodynamics in double (the plant's).
+using MissileAero = MissileAeroOf<double>;
 
 /// The missile (7.25)-(7.30) in the plant concept; x = [α, q, δ], d = [d1, d2, d3].
 class MissilePitch {
@@ -163,95 +197,107 @@ struct MissileStateSensor {
 /// derivatives of (7.31)) and its state-dependent-coefficient form (7.41)-(7.44)
 /// (f(x) = f̄(x) x, h = h̄ x, L_f h = ℓ1(x) x, L_f² h = ℓ2(x) x), used by
 /// dobc::Ndic / dobc::NdicIntegral / dobc::NdobrcLaw (controllers/ndobrc.hpp).
-class MissilePitchModel {
+template <class Scalar_ = double>
+class MissilePitchModelOf {
  public:
   static constexpr int nx = 3, nu = 1, nd = 3;
-  using State = Eigen::Vector3d;
-  using Row = Eigen::RowVector3d;
-  using Matrix = Eigen::Matrix3d;
-  using G1 = Eigen::Vector3d;
-  using G2 = Eigen::Matrix3d;
+  using Scalar = Scalar_;  ///< the run-time scalar (the laws' of controllers/ndobrc.hpp)
+  using S = Scalar;
+  using State = Eigen::Matrix<S, 3, 1>;
+  using Row = Eigen::Matrix<S, 1, 3>;
+  using Matrix = Eigen::Matrix<S, 3, 3>;
+  using G1 = Eigen::Matrix<S, 3, 1>;
+  using G2 = Eigen::Matrix<S, 3, 3>;
 
-  /// @param p the physical data (the uncertainty scales are ignored: this is the nominal model)
+  /// @param p the physical data (the uncertainty scales are ignored: this is the nominal model;
+  ///        double, cast once to the scalar)
   /// @throws dobc::invalid_argument naming the offending parameter
-  explicit MissilePitchModel(const MissilePitchParams& p = MissilePitchParams())
-      : p_(p), a_(p) {
+  explicit MissilePitchModelOf(const MissilePitchParams& p = MissilePitchParams())
+      : p_(p), a_(p), kq_(static_cast<S>(p.kq)), t1_(static_cast<S>(p.t1)) {
     p_.validate();
   }
   const MissilePitchParams& params() const { return p_; }
-  const MissileAero& aero() const { return a_; }
+  const MissileAeroOf<S>& aero() const { return a_; }
 
   // ---- form (7.1)/(7.39) ----------------------------------------------------------------
   /// @return f(x) = [f1 + q + b1 δ, f2 + b2 δ, −δ/t1]; never throws
   State f(const State& x) const {
-    const double a = x(0);
-    return State(a_.f1(a) + x(1) + a_.b1(a) * x(2), a_.f2(a) + a_.b2() * x(2), -x(2) / p_.t1);
+    const S a = x(0);
+    return State(a_.f1(a) + x(1) + a_.b1(a) * x(2), a_.f2(a) + a_.b2() * x(2), -x(2) / t1_);
   }
   /// @return g1 = [0, 0, 1/t1]^T; never throws
-  G1 g1(const State&) const { return G1(0.0, 0.0, 1.0 / p_.t1); }
+  G1 g1(const State&) const { return G1(S(0), S(0), S(1) / t1_); }
   /// @return g2 = I3 (d1, d2, d3 act on α̇, q̇, δ̇); never throws
   G2 g2(const State&) const { return G2::Identity(); }
 
   // ---- relative-degree-2 inversion of y = h(x) = α + kq q (7.31) --------------------------
   /// @return h(x) = α + kq q; never throws
-  double h(const State& x) const { return x(0) + p_.kq * x(1); }
+  S h(const State& x) const { return x(0) + kq_ * x(1); }
   /// @return L_f h = f1 + q + b1 δ + kq (f2 + b2 δ) (= ẏ without disturbances); never throws
-  double lfh(const State& x) const {
-    const double a = x(0);
-    return a_.f1(a) + x(1) + a_.b1(a) * x(2) + p_.kq * (a_.f2(a) + a_.b2() * x(2));
+  S lfh(const State& x) const {
+    const S a = x(0);
+    return a_.f1(a) + x(1) + a_.b1(a) * x(2) + kq_ * (a_.f2(a) + a_.b2() * x(2));
   }
   /// m1(x) = f1'(α) + b1'(α) δ + kq f2'(α) (parameters.md item c; the book's m1 of (7.47)).
   /// @return m1; never throws
-  double m1(const State& x) const {
-    const double a = x(0);
-    return a_.f1_d(a) + a_.b1_d(a) * x(2) + p_.kq * a_.f2_d(a);
+  S m1(const State& x) const {
+    const S a = x(0);
+    return a_.f1_d(a) + a_.b1_d(a) * x(2) + kq_ * a_.f2_d(a);
   }
   /// m(x) = m1 (f1 + q + b1 δ) + f2 + b2 δ: the part of ÿ without δ̇ ((7.31), (7.52)).
   /// @return m; never throws
-  double m(const State& x) const {
-    const double a = x(0);
+  S m(const State& x) const {
+    const S a = x(0);
     return m1(x) * (a_.f1(a) + x(1) + a_.b1(a) * x(2)) + a_.f2(a) + a_.b2() * x(2);
   }
   /// @return L_g1 L_f h = (b1 + kq b2)/t1, the input gain of the inversion; never throws
-  double lglfh(const State& x) const { return (a_.b1(x(0)) + p_.kq * a_.b2()) / p_.t1; }
+  S lglfh(const State& x) const { return (a_.b1(x(0)) + kq_ * a_.b2()) / t1_; }
   /// @return L_f² h = m − (b1 + kq b2) δ / t1; never throws
-  double lf2h(const State& x) const { return m(x) - lglfh(x) * x(2); }
+  S lf2h(const State& x) const { return m(x) - lglfh(x) * x(2); }
 
   // ---- state-dependent coefficients (7.41)-(7.44) -----------------------------------------
   /// @return f̄(x) = [f̄1 1 b1; f̄2 0 b2; 0 0 −1/t1] (7.41), f = f̄ x; never throws
   Matrix fbar(const State& x) const {
-    const double a = x(0);
+    const S a = x(0);
     Matrix F;
-    F << a_.f1_bar(a), 1.0, a_.b1(a), a_.f2_bar(a), 0.0, a_.b2(), 0.0, 0.0, -1.0 / p_.t1;
+    F << a_.f1_bar(a), S(1), a_.b1(a), a_.f2_bar(a), S(0), a_.b2(), S(0), S(0), S(-1) / t1_;
     return F;
   }
   /// @return h̄ = [1, kq, 0] (7.42); never throws
-  Row hbar(const State&) const { return Row(1.0, p_.kq, 0.0); }
+  Row hbar(const State&) const { return Row(S(1), kq_, S(0)); }
   /// @return ℓ1(x) = [f̄1 + kq f̄2, 1, b1 + kq b2] with L_f h = ℓ1 x; never throws
   Row lfh_bar(const State& x) const {
-    const double a = x(0);
-    return Row(a_.f1_bar(a) + p_.kq * a_.f2_bar(a), 1.0, a_.b1(a) + p_.kq * a_.b2());
+    const S a = x(0);
+    return Row(a_.f1_bar(a) + kq_ * a_.f2_bar(a), S(1), a_.b1(a) + kq_ * a_.b2());
   }
   /// @return ℓ2(x) = [m1 f̄1 + f̄2, m1, m1 b1 + b2 − (b1 + kq b2)/t1] with L_f² h = ℓ2 x;
   ///         never throws
   Row lf2h_bar(const State& x) const {
-    const double a = x(0), m1v = m1(x);
+    const S a = x(0), m1v = m1(x);
     return Row(m1v * a_.f1_bar(a) + a_.f2_bar(a), m1v, m1v * a_.b1(a) + a_.b2() - lglfh(x));
   }
   /// Smallest |L_g1 L_f h| over the envelope |α| <= alpha_max (b1 + kq b2 is monotone in
   /// |α|, so the ends and α = 0 bound it).
   /// @param alpha_max the envelope [deg]
-  /// @return min |b1(α) + kq b2| / t1 over |α| <= alpha_max; never throws
+  /// @return min |b1(α) + kq b2| / t1 over |α| <= alpha_max (in double: a design number);
+  ///         never throws
   double min_input_gain(double alpha_max = 20.0) const {
-    const double g0 = std::abs(lglfh(State(0.0, 0.0, 0.0)));
-    const double g1v = std::abs(lglfh(State(alpha_max, 0.0, 0.0)));
-    return std::min(g0, g1v);
+    if constexpr (std::is_same_v<S, double>) {
+      const double g0 = std::abs(lglfh(State(0.0, 0.0, 0.0)));
+      const double g1v = std::abs(lglfh(State(alpha_max, 0.0, 0.0)));
+      return std::min(g0, g1v);
+    } else {
+      return MissilePitchModelOf<double>(p_).min_input_gain(alpha_max);
+    }
   }
 
  private:
   MissilePitchParams p_;
-  MissileAero a_;
+  MissileAeroOf<S> a_;
+  S kq_, t1_;  // kq and t1 in the scalar
 };
+/// The design model in double (what Chapter 7's examples use).
+using MissilePitchModel = MissilePitchModelOf<double>;
 
 }  // namespace plants
 }  // namespace dobc
