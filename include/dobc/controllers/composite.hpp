@@ -39,6 +39,17 @@
 
 namespace dobc {
 
+namespace detail {
+/// Whether an observer offers `propose(dt, u, y, candidate)` and `commit(candidate)` (`static
+/// constexpr bool conditional_step = true`: LinearEso of a fixed order): its step is committed
+/// only when the composite's command is good, so the composite needs no snapshot of it.
+template <class O, class = void>
+struct has_conditional_step : std::false_type {};
+template <class O>
+struct has_conditional_step<O, std::void_t<decltype(O::conditional_step)>>
+    : std::bool_constant<O::conditional_step> {};
+}  // namespace detail
+
 /// What the baseline of a composite controller reads.
 namespace feedback {
 /// y_b = y, the measurement.
@@ -155,6 +166,21 @@ class Dobc {
   const Input& update(double t, double dt, const Measurement& y, const Reference& r,
                       const Input& u_applied) noexcept {
     const bool stepped = dt > 0.0;
+    if constexpr (detail::has_conditional_step<Observer>::value) {
+      // the observer's step is proposed, and committed only when the command is good: no
+      // snapshot of the observer, its candidate in a local (the same operations as below)
+      if (stepped) {
+        typename Observer::Candidate c;
+        last_status_ = obs_.propose(dt, u_applied, y, c);
+        if (last_status_ != StepStatus::ok) return reject(last_status_);
+        const StepStatus sb = baseline_and_command(t, dt, c.state_estimate(),
+                                                   c.disturbance_estimate(), y, r, u_applied);
+        if (sb != StepStatus::ok) return reject(sb);
+        obs_.commit(c);
+        status_ = StepStatus::ok;
+        return u_;
+      }
+    }
     if (stepped) {
       obs_ck_.save(obs_);
       last_status_ = obs_.step(dt, u_applied, y);
@@ -364,6 +390,33 @@ class Dobc {
   auto baseline_measurement_of(const typename Observer::State& z, const Measurement& y) const {
     if constexpr (estimated) return BaselineMeasurement(obs_.state_output(z, y));
     else return Measurement(y);
+  }
+
+  // The baseline and the command of a sample whose observer candidate (x_hat, d_hat) is not
+  // committed yet (the propose / commit path of update()): the same operations as update()'s, the
+  // baseline restored when the command is not finite. Returns ok (u_ and comp_ hold the new
+  // command) or why the sample is rejected.
+  template <class XH>
+  StepStatus baseline_and_command(double t, double dt, const XH& xh, const Disturbance& dh,
+                                  const Measurement& y, const Reference& r,
+                                  const Input& u_applied) noexcept {
+    base_ck_.save(base_);
+    base_share_ = u_applied - comp_;
+    const Input& ub = [&]() -> const Input& {
+      if constexpr (estimated) return base_.update(t, dt, xh, r, base_share_);
+      else return base_.update(t, dt, y, r, base_share_);
+    }();
+    const StepStatus sb = detail::status_of(base_);
+    if (sb != StepStatus::ok) return sb;
+    comp_cand_.noalias() = Kd_ * dh;
+    cand_ = ub + comp_cand_;  // not finite if either part is not
+    if (!validate::all_finite(cand_)) {
+      base_ck_.restore(base_);
+      return StepStatus::rejected_nonfinite;
+    }
+    comp_ = comp_cand_;
+    u_ = cand_;
+    return StepStatus::ok;
   }
 
   const Input& reject(StepStatus st) noexcept {

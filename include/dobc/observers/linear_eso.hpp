@@ -269,13 +269,92 @@ class LinearEso {
     if constexpr (N == Eigen::Dynamic && direct_form) {
       if (method_ == EsoDiscretization::exact_zoh) return step_runtime(dt, u0, y0);
     }
-    update_once(z_, yref_, eps_, u, y, u0, y0);
-    if (!validate::all_finite(zp_)) return StepStatus::rejected_nonfinite;
-    z_ = zp_;
-    if constexpr (!direct_form) commit_error_coordinates(y0);
-    t_ += dt;
-    publish();
+    if constexpr (N != Eigen::Dynamic) {
+      // fixed n: the candidate in a local, stored once when it is finite (no zp_ -> z_ copy)
+      Candidate c;
+      const StepStatus st = propose(dt, u, y, c);
+      if (st == StepStatus::ok) commit(c);
+      return st;
+    } else {
+      update_once(z_, yref_, eps_, u, y, u0, y0);
+      if (!validate::all_finite(zp_)) return StepStatus::rejected_nonfinite;
+      z_ = zp_;
+      if constexpr (!direct_form) commit_error_coordinates(y0);
+      t_ += dt;
+      publish();
+      return StepStatus::ok;
+    }
+  }
+
+  /// The outcome of a step that is not committed yet (propose(); fixed order N): the new z, the
+  /// estimates it gives and what the commit stores besides.
+  struct Candidate {
+    State z;             ///< the new z
+    StateEstimate xhat;  ///< its x_hat: state_estimate() after commit()
+    Disturbance fhat;    ///< its f_hat: disturbance_estimate() after commit()
+    double dt = 0.0;     ///< the accepted dt (the clock advances by it)
+    Scalar y = 0, eps = 0;  // float exact ZOH: the new y_ref and eps of the increment form
+    /// @return x_hat of the candidate; never throws
+    const StateEstimate& state_estimate() const noexcept { return xhat; }
+    /// @return f_hat of the candidate; never throws
+    const Disturbance& disturbance_estimate() const noexcept { return fhat; }
+  };
+  /// Whether propose() / commit() are offered (fixed n): a composite (dobc::Dobc) then commits
+  /// the observer only after the command of the sample is known to be good, instead of saving
+  /// a snapshot before step() and restoring it after a rejected command.
+  static constexpr bool conditional_step = N != Eigen::Dynamic;
+  /// step() in two halves: the candidate of step(dt, u, y) into c, the observer unchanged
+  /// (const). commit(c) then makes it the observer's state: propose + commit is bit for bit
+  /// step() (step() of a fixed order is exactly that); not committing leaves the observer as it
+  /// was, as a rejected step() does.
+  /// @param dt the time since the previous accepted sample (m Ts)
+  /// @param u  the input applied over the last interval
+  /// @param y  the newest measurement y_k
+  /// @param c  receives the candidate (meaningful when ok is returned)
+  /// @return what step() would return; never throws (noexcept)
+  template <class DU, class DY>
+  DOBC_ALWAYS_INLINE StepStatus propose(double dt, const Eigen::MatrixBase<DU>& u, const Eigen::MatrixBase<DY>& y,
+                     Candidate& c) const noexcept {
+    static_assert(N != Eigen::Dynamic, "dobc::LinearEso::propose: fixed order N only");
+    static_assert(detail::size_fits<1, DU>(), "dobc::LinearEso::propose: u must be a 1-vector");
+    static_assert(detail::size_fits<1, DY>(), "dobc::LinearEso::propose: y must be a 1-vector");
+    if (!detail::has_size(u, 1) || !detail::has_size(y, 1)) return StepStatus::rejected_size;
+    const long m = detail::sample_count(dt, ts_);
+    if (m != 1 && m < 1) return detail::whole_samples_status(m);
+    const Scalar u0 = u.coeff(0), y0 = y.coeff(0);
+    if (!std::isfinite(u0) || !std::isfinite(y0)) return StepStatus::rejected_nonfinite;
+    if (m == 1) {
+      State dz = State::Zero();  // (zeroed: GCC cannot see that derivative() only writes it)
+      candidate_into(z_, yref_, eps_, u, y, u0, y0, c.z, dz, c.eps);
+      if (!validate::all_finite(c.z)) return StepStatus::rejected_nonfinite;
+    } else if (!catch_up_candidate(m, u, y, u0, y0, c)) {
+      return StepStatus::rejected_nonfinite;
+    }
+    c.xhat = c.z.template head<N>();
+    c.fhat(0) = c.z(N);
+    c.dt = dt;
+    c.y = y0;
     return StepStatus::ok;
+  }
+  /// Makes a candidate of propose() the observer's state (z, the estimates, the clock), as
+  /// step() would have. Only a candidate for which propose() returned ok, proposed from the
+  /// current state (no other step, reset or set_state in between).
+  /// @param c the candidate; never throws
+  DOBC_ALWAYS_INLINE void commit(const Candidate& c) noexcept {
+    static_assert(N != Eigen::Dynamic, "dobc::LinearEso::commit: fixed order N only");
+    z_ = c.z;
+    if constexpr (!direct_form) {
+      if (method_ == EsoDiscretization::exact_zoh) {
+        yref_ = c.y;
+        eps_ = c.eps;
+      } else {
+        yref_ = c.z(0);
+        eps_ = 0;
+      }
+    }
+    t_ += c.dt;
+    xhat_ = c.xhat;
+    fhat_ = c.fhat;
   }
 
   /// The run-time state of the observer (not its gains or matrices): z, the stored estimates
@@ -440,28 +519,58 @@ class LinearEso {
                                       const Eigen::MatrixBase<DU>& u,
                                       const Eigen::MatrixBase<DY>& y, Scalar u0,
                                       Scalar y0) noexcept {
+    candidate_into(z, yref, eps, u, y, u0, y0, zp_, dz_, eps_c_);
+  }
+  // The one update formula: from z into p (dz the scratch, ec the new eps of the float form);
+  // p, dz may be members (update_once) or locals (the fixed-size step()), never z.
+  template <class DU, class DY>
+  DOBC_ALWAYS_INLINE void candidate_into(const State& z, Scalar yref, Scalar eps,
+                                         const Eigen::MatrixBase<DU>& u,
+                                         const Eigen::MatrixBase<DY>& y, Scalar u0, Scalar y0,
+                                         State& p, State& dz, Scalar& ec) const noexcept {
     if (method_ == EsoDiscretization::exact_zoh) {
       if constexpr (direct_form) {
-        detail::matvec<false>(zp_, Ad_, z);
-        zp_ += Bd_ * u0;
-        const double innovation = y0 - zp_(0);
-        zp_ += Lc_ * innovation;
+        detail::matvec<false>(p, Ad_, z);
+        p += Bd_ * u0;
+        const double innovation = y0 - p(0);
+        p += Lc_ * innovation;
+        (void)dz;
+        (void)ec;
+        (void)yref;
+        (void)eps;
       } else {
         // z_1 = yref - eps is never rounded into the recursion: (A_d - I) has a zero first
         // column, y - z_1 = (y - yref) + eps (y - yref exact for close floats), and the new
         // eps = y - z_1' = (1 - L_c1) innovation
-        detail::matvec<false>(dz_, Ad_, z);
-        dz_ += Bd_ * u0;
-        const Scalar innovation = ((y0 - yref) + eps) - dz_(0);
-        dz_ += Lc_ * innovation;
-        zp_ = z + dz_;
-        eps_c_ = innovation - Lc_(0) * innovation;
-        zp_(0) = y0 - eps_c_;
+        detail::matvec<false>(dz, Ad_, z);
+        dz += Bd_ * u0;
+        const Scalar innovation = ((y0 - yref) + eps) - dz(0);
+        dz += Lc_ * innovation;
+        p = z + dz;
+        ec = innovation - Lc_(0) * innovation;
+        p(0) = y0 - ec;
       }
     } else {
-      derivative(0.0, z, u, y, dz_);
-      zp_ = z + static_cast<Scalar>(ts_) * dz_;
+      derivative(0.0, z, u, y, dz);
+      p = z + static_cast<Scalar>(ts_) * dz;
     }
+  }
+  // propose() of dt = m Ts, m > 1 (cold): m updates with u and y held from z_ into c (the same
+  // operations as m calls of step(Ts, u, y)); false when one of them is not finite
+  template <class DU, class DY>
+  DOBC_DETAIL_COLD bool catch_up_candidate(long m, const Eigen::MatrixBase<DU>& u,
+                                           const Eigen::MatrixBase<DY>& y, Scalar u0, Scalar y0,
+                                           Candidate& c) const noexcept {
+    State zc = z_, dz = State::Zero();
+    Scalar yr = yref_, ep = eps_;
+    for (long k = 0; k < m; ++k) {
+      candidate_into(zc, yr, ep, u, y, u0, y0, c.z, dz, c.eps);
+      if (!validate::all_finite(c.z)) return false;
+      zc = c.z;
+      yr = y0;
+      ep = c.eps;
+    }
+    return true;
   }
 
   // dt = m Ts, m > 1: m updates with u and y held (the same operations as m calls of
