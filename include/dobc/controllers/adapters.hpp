@@ -21,7 +21,8 @@
 ///   Sampled form only.
 ///
 /// OnChannel and Clamped have the sampled and the continuous form of C; all three allocate
-/// nothing in update() and never throw there.
+/// nothing in update() and never throw there. Each runs in C's scalar (`Scalar`: a float C
+/// makes a float adapter; OnChannel's Measurement must have that scalar too; docs/precision.md).
 ///
 /// Run-time contract (docs/design.md): the three forward C's status() (detail::status_of),
 /// snapshot (Snapshot / snapshot() / save() / restore(): C's checkpoint and the wrapper's held
@@ -33,6 +34,7 @@
 /// called.
 #include <array>
 #include <cmath>
+#include <type_traits>
 #include <utility>
 
 #include <Eigen/Core>
@@ -53,6 +55,9 @@ class OnChannel {
   using Reference = typename C::Reference;
   using State = typename C::State;
   using InnerMeasurement = typename C::Measurement;
+  using Scalar = typename Input::Scalar;  ///< C's run-time scalar (float: a float C)
+  static_assert(std::is_same<typename Measurement::Scalar, typename InnerMeasurement::Scalar>::value,
+                "dobc::OnChannel: the Measurement must have the scalar of C's measurement");
   static_assert(I >= 0 && (Measurement::RowsAtCompileTime == Eigen::Dynamic ||
                            I < Measurement::RowsAtCompileTime),
                 "dobc::OnChannel: the channel index I must be a channel of the Measurement");
@@ -207,6 +212,7 @@ class Clamped {
  public:
   static constexpr int nc = C::nc;
   using Input = typename C::Input;
+  using Scalar = typename Input::Scalar;  ///< C's run-time scalar
   using Measurement = typename C::Measurement;
   using Reference = typename C::Reference;
   using State = typename C::State;
@@ -349,6 +355,7 @@ class InputCopies {
   static constexpr int nc = C::nc;
   using Inner = typename C::Input;
   using Input = Eigen::Matrix<typename Inner::Scalar, static_cast<int>(sizeof...(J)), 1>;
+  using Scalar = typename Inner::Scalar;  ///< C's run-time scalar
   using Measurement = typename C::Measurement;
   using Reference = typename C::Reference;
   using State = typename C::State;

@@ -343,11 +343,14 @@ Law<Eigen::Matrix<double, 1, 1>, Eigen::Matrix<double, 1, 1>, double, F> siso_la
 /// base sample, so after a rejected sample C's next run comes with dt = (n + 1) Ts, which a
 /// discretised C rejects: start a loop with its sample time. A sample C rejects is rejected whole (phase, held output and
 /// C as they were).
+/// Decimated runs in C's scalar (its held output is C's Input; the phase and the elapsed time
+/// are double: docs/precision.md).
 template <class C>
 class Decimated {
  public:
   static constexpr int nc = C::nc;
   using Input = typename C::Input;
+  using Scalar = typename Input::Scalar;  ///< C's run-time scalar (the clock stays double)
   using Measurement = typename C::Measurement;
   using Reference = typename C::Reference;
   using State = typename C::State;

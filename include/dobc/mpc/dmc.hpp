@@ -53,6 +53,7 @@
 #include <cmath>
 #include <limits>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include <Eigen/Cholesky>
@@ -287,14 +288,24 @@ DmcDesign dmc_design(const lti::StepResponseModel& model, const DmcSettings& s, 
 
 /// Dynamic matrix control (file comment). `Ny`, `Nu`: the numbers of outputs and inputs (fixed
 /// or Eigen::Dynamic) of the controller's interface; the horizons are run-time sizes.
-template <int Ny = Eigen::Dynamic, int Nu = Eigen::Dynamic>
+/// `Scalar` (default double): the scalar of the run-time path (the move history, the free
+/// response, the gain product, the QP's iterations: dobc::DenseQp<..., Scalar>); the design
+/// (detail::dmc_design, the QP's factorisation) is double, its matrices cast once
+/// (docs/mpc/dmc.md, "The scalar").
+template <int Ny = Eigen::Dynamic, int Nu = Eigen::Dynamic, class Scalar_ = double>
 class Dmc {
  public:
+  static_assert(std::is_floating_point<Scalar_>::value,
+                "dobc::Dmc<Ny, Nu, Scalar>: Scalar must be a floating-point type");
   static constexpr int nc = 0;
-  using Input = Eigen::Matrix<double, Nu, 1>;
-  using Measurement = Eigen::Matrix<double, Ny, 1>;
-  using Reference = Eigen::Matrix<double, Ny, 1>;
+  using Scalar = Scalar_;  ///< the run-time scalar
+  using Input = Eigen::Matrix<Scalar, Nu, 1>;
+  using Measurement = Eigen::Matrix<Scalar, Ny, 1>;
+  using Reference = Eigen::Matrix<Scalar, Ny, 1>;
   using State = NoState;
+  using Vector = Eigen::Matrix<Scalar, Eigen::Dynamic, 1>;               ///< run-time vectors
+  using Matrix = Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>;  ///< run-time matrices
+  using Qp = DenseQp<Eigen::Dynamic, Eigen::Dynamic, Scalar>;            ///< the QP solver
 
   /// @param model the step-response model (lti::step_response_model), its Ts the sample time
   /// @param s     horizons, weights, constraints
@@ -303,7 +314,8 @@ class Dmc {
   ///         outputs within the horizon: the dynamic matrix is zero), "M" (M > P or < 1),
   ///         "We", "Wu" (wrong size, not symmetric, not positive definite), "horizon_offset"
   ///         (negative), "u_min"/"u_max"/"du_max"/"y_min"/"y_max" (wrong size, NaN, a lower
-  ///         bound +inf, an upper bound −inf, u_min > u_max, du_max <= 0) or "max_iterations"
+  ///         bound +inf, an upper bound −inf, u_min > u_max, du_max <= 0) or "max_iterations"; a float
+  ///         Dmc also "model" when the cast design (F, K, Aᵀ W̄_e) overflows float
   Dmc(const lti::StepResponseModel& model, const DmcSettings& s) {
     // the checks and the design: one dynamic-size kernel (detail::dmc_design)
     detail::DmcDesign d = detail::dmc_design(model, s, Ny, Nu);
@@ -318,43 +330,67 @@ class Dmc {
     const Eigen::Index nY = P_ * ny_, nU = M_ * nu_, nPast = (N_ - 1) * nu_;
     const Eigen::Index m = static_cast<Eigen::Index>(d.rows.size());
     A_ = std::move(d.A);
-    F_ = std::move(d.F);
-    AtWe_ = std::move(d.AtWe);
     Kfull_ = std::move(d.Kfull);
-    K_ = Kfull_.topRows(nu_);
     fold_ = s.fold_gain && d.rows.empty();
-    if (fold_) {
-      KF_ = K_ * F_;
-      Kr_ = Eigen::MatrixXd::Zero(nu_, ny_);
-      for (int i = 0; i < P_; ++i) Kr_ += K_.middleCols(i * ny_, ny_);
+    {
+      // the matrices update() multiplies, in the scalar: formed in double, cast once (for double
+      // the same operations as before the scalar parameter: the casts are no-ops)
+      const Eigen::MatrixXd K = Kfull_.topRows(nu_);
+      if (fold_) {
+        KF_ = (K * d.F).template cast<Scalar>();
+        Eigen::MatrixXd Kr = Eigen::MatrixXd::Zero(nu_, ny_);
+        for (int i = 0; i < P_; ++i) Kr += K.middleCols(i * ny_, ny_);
+        Kr_ = Kr.template cast<Scalar>();
+      }
+      K_ = K.template cast<Scalar>();
+      if constexpr (std::is_same<Scalar, double>::value) {
+        F_ = std::move(d.F);
+        AtWe_ = std::move(d.AtWe);
+      } else {
+        F_ = d.F.template cast<Scalar>();
+        AtWe_ = d.AtWe.template cast<Scalar>();
+        validate::require(validate::all_finite(F_) && validate::all_finite(K_) &&
+                              validate::all_finite(AtWe_) && validate::all_finite(KF_) &&
+                              validate::all_finite(Kr_),
+                          "model", "the design (F, K, A^T We) overflows the controller's scalar");
+      }
     }
     rows_ = std::move(d.rows);
-    qp_all_ = std::move(d.qp_all);
-    qp_inputs_ = std::move(d.qp_inputs);
+    bounds_ = Vector::Zero(static_cast<Eigen::Index>(rows_.size()));
+    for (std::size_t r = 0; r < rows_.size(); ++r)
+      bounds_(static_cast<Eigen::Index>(r)) = static_cast<Scalar>(rows_[r].bound);
+    if constexpr (std::is_same<Scalar, double>::value) {
+      qp_all_ = std::move(d.qp_all);
+      qp_inputs_ = std::move(d.qp_inputs);
+    } else {  // the QPs in the scalar, from the same (double) H and constraint rows
+      if (!d.qp_all.empty()) qp_all_.emplace_back(d.H, d.C, s.max_iterations);
+      if (!d.qp_inputs.empty())
+        qp_inputs_.emplace_back(d.H, d.C.topRows(d.n_input_rows), s.max_iterations);
+    }
     if (!qp_all_.empty()) qp_all_save_ = qp_all_[0].snapshot();
     if (!qp_inputs_.empty()) qp_inputs_save_ = qp_inputs_[0].snapshot();
-    d_ = Eigen::VectorXd::Zero(m);
+    d_ = Vector::Zero(m);
     d_next_ = d_;
-    past_ = Eigen::VectorXd::Zero(nPast);
+    past_ = Vector::Zero(nPast);
     past_next_ = past_;
-    if (fold_) ring_ = Eigen::VectorXd::Zero(2 * nPast);
-    Yf_ = Eigen::VectorXd::Zero(nY);
+    if (fold_) ring_ = Vector::Zero(2 * nPast);
+    Yf_ = Vector::Zero(nY);
     Yf_next_ = Yf_;
-    E_ = Eigen::VectorXd::Zero(nY);
-    g_ = Eigen::VectorXd::Zero(nU);
+    E_ = Vector::Zero(nY);
+    g_ = Vector::Zero(nU);
     g_next_ = g_;
     u_ = Input::Zero(nu_);
     u_last_ = Input::Zero(nu_);
     u_next_ = Input::Zero(nu_);
     y_ = Measurement::Zero(ny_);
-    const double inf = std::numeric_limits<double>::infinity();
+    const Scalar inf = std::numeric_limits<Scalar>::infinity();
     lo_ = Input::Constant(nu_, -inf);
     hi_ = Input::Constant(nu_, inf);
     rate_ = Input::Constant(nu_, inf);
     for (Eigen::Index c = 0; c < nu_; ++c) {
-      if (s.u_min.size()) lo_(c) = s.u_min(c);
-      if (s.u_max.size()) hi_(c) = s.u_max(c);
-      if (s.du_max.size()) rate_(c) = s.du_max(c);
+      if (s.u_min.size()) lo_(c) = static_cast<Scalar>(s.u_min(c));
+      if (s.u_max.size()) hi_(c) = static_cast<Scalar>(s.u_max(c));
+      if (s.du_max.size()) rate_(c) = static_cast<Scalar>(s.du_max(c));
     }
   }
 
@@ -363,9 +399,9 @@ class Dmc {
   /// fallback and the counters. Not in it: the diagnostics of the newest computed sample
   /// (free_response(), qp_linear_term(), qp_bounds()).
   struct Snapshot {
-    Eigen::VectorXd past;
+    Vector past;
     Input u, u_last;
-    DenseQp<>::Snapshot qp_all, qp_inputs;
+    typename Qp::Snapshot qp_all, qp_inputs;
     StepStatus status = StepStatus::ok;
     QpStatus last_qp = QpStatus::optimal;
     DmcFallback fallback = DmcFallback::none;
@@ -466,7 +502,7 @@ class Dmc {
     if (fold_) return update_folded(m, y, r, u_applied);
     // the move history of this sample: the previous move at lag m, zeros for the m - 1 held
     // samples (into pre-sized storage: committed at the end)
-    const Eigen::VectorXd* hist = &past_;
+    const Vector* hist = &past_;
     if (m > 0) {
       shift_history(m, u_applied);
       hist = &past_next_;
@@ -508,9 +544,9 @@ class Dmc {
         } else {  // towards the bounds at the rate limit, or hold
           fb = DmcFallback::hold;
           for (Eigen::Index c = 0; c < nu_; ++c) {
-            const double to = std::min(std::max(u_applied(c), lo_(c)), hi_(c)) - u_applied(c);
-            const double du = std::min(std::max(to, -rate_(c)), rate_(c));
-            if (du != 0.0) fb = DmcFallback::toward_bounds;
+            const Scalar to = std::min(std::max(u_applied(c), lo_(c)), hi_(c)) - u_applied(c);
+            const Scalar du = std::min(std::max(to, -rate_(c)), rate_(c));
+            if (du != Scalar(0)) fb = DmcFallback::toward_bounds;
             u_next_(c) = u_applied(c) + du;
           }
         }
@@ -546,18 +582,21 @@ class Dmc {
   /// Nothing to write back (sampled form only); never throws.
   void set_state(double, const State&, const Measurement&) {}
 
-  /// @return the first-move gain K (nu x P ny): Δu(t) = K (R − Y_f) without constraints
-  const Eigen::MatrixXd& unconstrained_gain() const noexcept { return K_; }
+  /// @return the first-move gain K (nu x P ny): Δu(t) = K (R − Y_f) without constraints (in
+  ///         the scalar: what update() multiplies; the double design is the top rows of
+  ///         unconstrained_gain_full())
+  const Matrix& unconstrained_gain() const noexcept { return K_; }
   /// @return the full unconstrained gain (M nu x P ny): ΔU* = Kfull (R − Y_f)
   const Eigen::MatrixXd& unconstrained_gain_full() const noexcept { return Kfull_; }
   /// @return the dynamic matrix A (P ny x M nu)
   const Eigen::MatrixXd& dynamic_matrix() const noexcept { return A_; }
-  /// @return the free-response matrix F (P ny x (N − 1) nu): Y_f = 1 ⊗ y + F ΔU_past
-  const Eigen::MatrixXd& free_response_matrix() const noexcept { return F_; }
+  /// @return the free-response matrix F (P ny x (N − 1) nu): Y_f = 1 ⊗ y + F ΔU_past (in the
+  ///         scalar: what update() multiplies)
+  const Matrix& free_response_matrix() const noexcept { return F_; }
   /// @return Y_f of the newest sample (P ny); with DmcSettings::fold_gain formed here, from the
   ///         newest accepted sample's history and measurement (no allocation; a const call
   ///         that writes the object's diagnostic storage: not for concurrent calls)
-  const Eigen::VectorXd& free_response() const noexcept {
+  const Vector& free_response() const noexcept {
     if (fold_) {
       Yf_.noalias() = F_ * window();
       for (int i = 0; i < P_; ++i)
@@ -571,16 +610,16 @@ class Dmc {
   /// @return the past moves ΔU_past ((N − 1) nu entries, the newest first)
   /// (with DmcSettings::fold_gain formed here from the move ring: a const call that writes the
   /// object's diagnostic storage, not for concurrent calls)
-  const Eigen::VectorXd& past_moves() const noexcept {
+  const Vector& past_moves() const noexcept {
     if (fold_) past_ = window();
     return past_;
   }
   /// @return the full QP (H, C) of the controller, or nullptr without constraints
-  const DenseQp<>* qp() const noexcept { return qp_all_.empty() ? nullptr : &qp_all_[0]; }
+  const Qp* qp() const noexcept { return qp_all_.empty() ? nullptr : &qp_all_[0]; }
   /// @return g of the newest sample's QP (M nu entries)
-  const Eigen::VectorXd& qp_linear_term() const noexcept { return g_; }
+  const Vector& qp_linear_term() const noexcept { return g_; }
   /// @return d of the newest sample's QP (one entry per constraint row)
-  const Eigen::VectorXd& qp_bounds() const noexcept { return d_; }
+  const Vector& qp_bounds() const noexcept { return d_; }
   /// @return the status of the newest accepted sample's full QP (optimal without constraints)
   QpStatus last_qp_status() const noexcept { return last_status_; }
   /// @return what the newest accepted sample did instead of the full QP's answer (none when
@@ -608,11 +647,11 @@ class Dmc {
       const Row& w = rows_[static_cast<std::size_t>(r)];
       switch (w.kind) {
         case Kind::rate_up:
-        case Kind::rate_down: d_next_(r) = w.bound; break;
-        case Kind::u_up: d_next_(r) = w.bound - u_last(w.c); break;
-        case Kind::u_down: d_next_(r) = u_last(w.c) - w.bound; break;
-        case Kind::y_up: d_next_(r) = w.bound - Yf_next_(w.j * ny_ + w.c); break;
-        case Kind::y_down: d_next_(r) = Yf_next_(w.j * ny_ + w.c) - w.bound; break;
+        case Kind::rate_down: d_next_(r) = bounds_(r); break;
+        case Kind::u_up: d_next_(r) = bounds_(r) - u_last(w.c); break;
+        case Kind::u_down: d_next_(r) = u_last(w.c) - bounds_(r); break;
+        case Kind::y_up: d_next_(r) = bounds_(r) - Yf_next_(w.j * ny_ + w.c); break;
+        case Kind::y_down: d_next_(r) = Yf_next_(w.j * ny_ + w.c) - bounds_(r); break;
       }
     }
   }
@@ -622,7 +661,7 @@ class Dmc {
     const Eigen::Index np = past_.size();
     const Eigen::Index sh = std::min<Eigen::Index>(np, static_cast<Eigen::Index>(m) * nu_);
     std::copy(past_.data(), past_.data() + (np - sh), past_next_.data() + sh);  // memmove
-    std::fill(past_next_.data(), past_next_.data() + sh, 0.0);
+    std::fill(past_next_.data(), past_next_.data() + sh, Scalar(0));
     const Eigen::Index at = static_cast<Eigen::Index>(m - 1) * nu_;
     if (at + nu_ <= np)
       for (Eigen::Index c = 0; c < nu_; ++c) past_next_(at + c) = u_applied(c) - u_last_(c);
@@ -630,8 +669,8 @@ class Dmc {
   // DmcSettings::fold_gain: the committed history, newest first, is the window
   // [pos_, pos_ + np) of ring_, which holds every entry twice (at k and k + np, k < np), so the
   // window is one contiguous vector and a sample moves pos_ instead of shifting the history.
-  Eigen::Map<const Eigen::VectorXd> window() const noexcept {
-    return Eigen::Map<const Eigen::VectorXd>(ring_.data() + pos_, past_.size());
+  Eigen::Map<const Vector> window() const noexcept {
+    return Eigen::Map<const Vector>(ring_.data() + pos_, past_.size());
   }
   // DmcSettings::fold_gain, no constraints: u = u_applied + K_r (r - y) - (K F) h with h the
   // history of this sample, read from the committed one without forming it (lags 1..m-1
@@ -644,9 +683,9 @@ class Dmc {
     const Eigen::Index at = static_cast<Eigen::Index>(m - 1) * nu_;  // lag m (m > 0)
     const bool move_in = m > 0 && at + nu_ <= np;
     for (Eigen::Index c = 0; c < nu_; ++c) {
-      double s = 0.0;
+      Scalar s = 0;
       for (Eigen::Index j = 0; j < ny_; ++j) s += Kr_(c, j) * (r(j) - y(j));
-      double f = 0.0;
+      Scalar f = 0;
       if (m == 0) {
         f = KF_.row(c).dot(window());
       } else {
@@ -661,11 +700,11 @@ class Dmc {
       // the window moves sh entries to the front (np and sh are multiples of nu); its first sh
       // entries, lags 1..m, are written (both copies): zeros, the previous move at lag m
       const Eigen::Index start = pos_ >= sh ? pos_ - sh : pos_ + np - sh;
-      double* q = ring_.data();
+      Scalar* q = ring_.data();
       for (Eigen::Index i = 0; i < sh; ++i) {
         const Eigen::Index k = start + i < np ? start + i : start + i - np;
         const Eigen::Index j = i - at;  // the lag-m block: i in [at, at + nu)
-        const double v = move_in && j >= 0 && j < nu_ ? u_applied(j) - u_last_(j) : 0.0;
+        const Scalar v = move_in && j >= 0 && j < nu_ ? Scalar(u_applied(j) - u_last_(j)) : Scalar(0);
         q[k] = v;
         q[k + np] = v;
       }
@@ -688,21 +727,23 @@ class Dmc {
   double Ts_ = 0.0;
   int N_ = 0, P_ = 0, M_ = 0, off_ = 0;
   Eigen::Index ny_ = 0, nu_ = 0, n_input_rows_ = 0;
-  Eigen::MatrixXd A_, F_, AtWe_, Kfull_, K_;
+  Eigen::MatrixXd A_, Kfull_;  // the design (double)
+  Matrix F_, AtWe_, K_;         // what update() multiplies (in the scalar; cast once)
   // DmcSettings::fold_gain: K F (row-major: a row is one contiguous dot product) and the sum
   // of K's blocks
-  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> KF_;
-  Eigen::MatrixXd Kr_;
+  Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> KF_;
+  Matrix Kr_;
   bool fold_ = false;
   std::vector<Row> rows_;
-  std::vector<DenseQp<>> qp_all_, qp_inputs_;  // zero or one each
-  DenseQp<>::Snapshot qp_all_save_, qp_inputs_save_;  // undo of the QPs of a rejected sample
+  Vector bounds_;                       // the rows' bounds in the scalar
+  std::vector<Qp> qp_all_, qp_inputs_;  // zero or one each
+  typename Qp::Snapshot qp_all_save_, qp_inputs_save_;  // undo of the QPs of a rejected sample
   // committed state and diagnostics; *_next_: the candidates of the sample being computed
-  Eigen::VectorXd d_, E_, g_, d_next_, past_next_, Yf_next_, g_next_;
-  mutable Eigen::VectorXd past_;  // (with fold_gain formed by past_moves() from ring_)
-  Eigen::VectorXd ring_;          // fold_gain: the move history, mirrored (window())
+  Vector d_, E_, g_, d_next_, past_next_, Yf_next_, g_next_;
+  mutable Vector past_;  // (with fold_gain formed by past_moves() from ring_)
+  Vector ring_;          // fold_gain: the move history, mirrored (window())
   Eigen::Index pos_ = 0;
-  mutable Eigen::VectorXd Yf_;  // (formed by free_response() with fold_gain)
+  mutable Vector Yf_;  // (formed by free_response() with fold_gain)
   Input u_, u_last_, u_next_, lo_, hi_, rate_;
   Measurement y_;  // the measurement of the newest accepted sample
   long rejected_ = 0, fallbacks_ = 0, holds_ = 0;

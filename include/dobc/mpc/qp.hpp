@@ -47,6 +47,7 @@
 #include <cmath>
 #include <limits>
 #include <string>
+#include <type_traits>
 
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
@@ -92,37 +93,69 @@ inline const char* to_string(QpStatus s) noexcept {
   return "unknown";
 }
 
+namespace detail {
+/// A round-off threshold of the double solver for the scalar S: scaled by ε_S / ε_double when S
+/// is coarser than double (float: 5.4e8 times), v itself for double (bit for bit) and finer.
+/// @param v the threshold in double
+/// @return the threshold in S
+template <class S>
+constexpr S qp_eps_scaled(double v) noexcept {
+  constexpr double es = static_cast<double>(std::numeric_limits<S>::epsilon()),
+                   ed = std::numeric_limits<double>::epsilon();
+  return static_cast<S>(es > ed ? v * (es / ed) : v);
+}
+}  // namespace detail
+
 /// Dense strictly convex QP min ½ xᵀHx + gᵀx s.t. Cx <= d (file comment). `N` variables and
 /// `M` constraints, fixed or Eigen::Dynamic. H and C are fixed at construction; g and d are
-/// given to each solve().
-template <int N = Eigen::Dynamic, int M = Eigen::Dynamic>
+/// given to each solve(). `Scalar` (default double) is the scalar of the iterations (x, λ, g,
+/// d, the stored products H^-1, H^-1 C^T, C H^-1 C^T, the Cholesky factor of S): the design
+/// (the checks of H and C, the factorisation of H, the products) is computed in double and
+/// cast once; a float QP's default tolerances are 100 ε_f and 1000 ε_f, its round-off
+/// thresholds the double ones times ε_f / ε_d (docs/mpc/qp.md, "The scalar").
+template <int N = Eigen::Dynamic, int M = Eigen::Dynamic, class Scalar_ = double>
 class DenseQp {
  public:
   static_assert(N == Eigen::Dynamic || N >= 1, "dobc::DenseQp<N, M>: N must be >= 1");
   static_assert(M == Eigen::Dynamic || M >= 1,
                 "dobc::DenseQp<N, M>: M must be >= 1 (an unconstrained QP: M = Eigen::Dynamic "
                 "with a 0 x n C)");
-  using Vector = Eigen::Matrix<double, N, 1>;            ///< x, g
-  using ConstraintVector = Eigen::Matrix<double, M, 1>;  ///< d, the multipliers λ
-  using Hessian = Eigen::Matrix<double, N, N>;
-  using ConstraintMatrix = Eigen::Matrix<double, M, N>;
+  static_assert(std::is_floating_point<Scalar_>::value,
+                "dobc::DenseQp<N, M, Scalar>: Scalar must be a floating-point type");
+  using Scalar = Scalar_;                                ///< the run-time scalar
+  using Vector = Eigen::Matrix<Scalar, N, 1>;            ///< x, g
+  using ConstraintVector = Eigen::Matrix<Scalar, M, 1>;  ///< d, the multipliers λ
+  using Hessian = Eigen::Matrix<Scalar, N, N>;
+  using ConstraintMatrix = Eigen::Matrix<Scalar, M, N>;
+  /// whether Scalar is coarser than double (float): then the default tolerances below apply
+  static constexpr bool coarse =
+      std::numeric_limits<Scalar>::epsilon() > std::numeric_limits<double>::epsilon();
+  /// the default τ_f: 1e-10 for double, 100 ε for a coarser scalar (float: 1.19e-5)
+  static constexpr double default_feasibility_tolerance =
+      coarse ? 100.0 * static_cast<double>(std::numeric_limits<Scalar>::epsilon()) : 1e-10;
+  /// the default τ_o: 1e-9 for double, 1000 ε for a coarser scalar (float: 1.19e-4)
+  static constexpr double default_optimality_tolerance =
+      coarse ? 1000.0 * static_cast<double>(std::numeric_limits<Scalar>::epsilon()) : 1e-9;
 
-  /// @param H symmetric positive definite Hessian, n x n
+  /// @param H symmetric positive definite Hessian, n x n (the design: taken in double)
   /// @param C constraint matrix, m x n (m = 0 allowed: an unconstrained QP)
   /// @param max_iterations cap on active-set changes per solve (>= 1; 0 picks 5 (n + m) + 10)
   /// @param feasibility_tolerance τ_f: a constraint counts as violated when
   ///        c_iᵀx − d_i > τ_f (1 + |d_i|), and an active one must hold with equality to the
-  ///        same tolerance (> 0, finite; 1e-10 by default)
+  ///        same tolerance (> 0, finite; default_feasibility_tolerance: 1e-10 for double;
+  ///        a coarser Scalar: >= 4 ε)
   /// @param optimality_tolerance τ_o: the relative tolerance of the stationarity and
-  ///        dual-feasibility checks of an `optimal` answer (file comment; in (0, 1), 1e-9 by
-  ///        default)
+  ///        dual-feasibility checks of an `optimal` answer (file comment; in (0, 1),
+  ///        default_optimality_tolerance: 1e-9 for double; a coarser Scalar: >= 4 ε)
   /// @throws dobc::invalid_argument naming "H" (not square, not finite, not symmetric to
-  ///         1e-10 relative, or not positive definite), "C" (wrong column count or not
-  ///         finite), "max_iterations" (negative), "feasibility_tolerance" or
+  ///         1e-10 relative, or not positive definite; a coarser Scalar: H^-1 overflows it),
+  ///         "C" (wrong column count or not finite; a coarser Scalar: H^-1 C^T or C H^-1 C^T
+  ///         overflows it), "max_iterations" (negative), "feasibility_tolerance" or
   ///         "optimality_tolerance"
   template <class DH, class DC>
   DenseQp(const Eigen::MatrixBase<DH>& H, const Eigen::MatrixBase<DC>& C, int max_iterations = 0,
-          double feasibility_tolerance = 1e-10, double optimality_tolerance = 1e-9) {
+          double feasibility_tolerance = default_feasibility_tolerance,
+          double optimality_tolerance = default_optimality_tolerance) {
     validate::square(H, "H");
     validate::finite(H, "H");
     n_ = H.rows();
@@ -132,37 +165,69 @@ class DenseQp {
                       "must have as many columns as H (" + std::to_string(n_) + ")");
     validate::require(M == Eigen::Dynamic || C.rows() == M, "C", "must have M rows");
     validate::finite(C, "C");
-    const double hn = H.cwiseAbs().maxCoeff();
-    validate::require((H - H.transpose()).cwiseAbs().maxCoeff() <= 1e-10 * hn, "H",
+    // the design in double (nothing is converted for a double QP)
+    using DHessian = Eigen::Matrix<double, N, N>;
+    using DConstraintMatrix = Eigen::Matrix<double, M, N>;
+    const DHessian Hd = H.template cast<double>();
+    const double hn = Hd.cwiseAbs().maxCoeff();
+    validate::require((Hd - Hd.transpose()).cwiseAbs().maxCoeff() <= 1e-10 * hn, "H",
                       "must be symmetric");
     validate::require(max_iterations >= 0, "max_iterations", "must be >= 0");
     validate::require(std::isfinite(feasibility_tolerance) && feasibility_tolerance > 0.0,
                       "feasibility_tolerance", "must be finite and > 0");
     validate::require(optimality_tolerance > 0.0 && optimality_tolerance < 1.0,
                       "optimality_tolerance", "must be in (0, 1)");
+    constexpr double eps_s = static_cast<double>(std::numeric_limits<Scalar>::epsilon());
+    if constexpr (coarse) {
+      validate::require(feasibility_tolerance >= 4.0 * eps_s, "feasibility_tolerance",
+                        "must be >= 4 epsilon of the QP's scalar (the float arithmetic cannot "
+                        "certify less)");
+      validate::require(optimality_tolerance >= 4.0 * eps_s, "optimality_tolerance",
+                        "must be >= 4 epsilon of the QP's scalar (the float arithmetic cannot "
+                        "certify less)");
+    }
     m_ = C.rows();
-    H_ = H;
-    C_.setZero(m_, n_);
-    if (m_ > 0) C_ = C;
-    const Eigen::LLT<Eigen::MatrixXd> llt{Eigen::MatrixXd(H_)};
+    DConstraintMatrix Cd;
+    Cd.setZero(m_, n_);
+    if (m_ > 0) Cd = C.template cast<double>();
+    const Eigen::LLT<Eigen::MatrixXd> llt{Eigen::MatrixXd(Hd)};
     validate::require(llt.info() == Eigen::Success, "H", "must be positive definite");
     // positive definite well beyond round-off: the smallest pivot of L against the largest
     const Eigen::VectorXd piv = Eigen::MatrixXd(llt.matrixL()).diagonal();
     validate::require(piv.minCoeff() > 1e-7 * piv.maxCoeff(), "H",
                       "must be positive definite (condition number above 1e14)");
-    Hinv_ = Hessian(llt.solve(Eigen::MatrixXd::Identity(n_, n_)));
-    Hinv_ = 0.5 * (Hinv_ + Hinv_.transpose()).eval();
-    HinvCt_.setZero(n_, m_);
-    G_.setZero(m_, m_);
-    hinvct_norm_.setZero(m_);
+    DHessian Hinvd = DHessian(llt.solve(Eigen::MatrixXd::Identity(n_, n_)));
+    Hinvd = 0.5 * (Hinvd + Hinvd.transpose()).eval();
+    Eigen::Matrix<double, N, M> HinvCtd;
+    Eigen::Matrix<double, M, M> Gd;
+    Eigen::Matrix<double, M, 1> normd;
+    HinvCtd.setZero(n_, m_);
+    Gd.setZero(m_, m_);
+    normd.setZero(m_);
     if (m_ > 0) {
-      HinvCt_.noalias() = Hinv_ * C_.transpose();
-      G_.noalias() = C_ * HinvCt_;
-      for (Eigen::Index i = 0; i < m_; ++i) hinvct_norm_(i) = HinvCt_.col(i).cwiseAbs().maxCoeff();
+      HinvCtd.noalias() = Hinvd * Cd.transpose();
+      Gd.noalias() = Cd * HinvCtd;
+      for (Eigen::Index i = 0; i < m_; ++i) normd(i) = HinvCtd.col(i).cwiseAbs().maxCoeff();
+    }
+    // cast once (a copy for double)
+    H_ = Hd.template cast<Scalar>();
+    C_ = Cd.template cast<Scalar>();
+    Hinv_ = Hinvd.template cast<Scalar>();
+    HinvCt_ = HinvCtd.template cast<Scalar>();
+    G_ = Gd.template cast<Scalar>();
+    hinvct_norm_ = normd.template cast<Scalar>();
+    if constexpr (coarse) {
+      validate::require(validate::all_finite(H_) && validate::all_finite(Hinv_), "H",
+                        "H or its inverse overflows the QP's scalar");
+      validate::require(validate::all_finite(C_) && validate::all_finite(HinvCt_) &&
+                            validate::all_finite(G_),
+                        "C", "C, H^-1 C^T or C H^-1 C^T overflows the QP's scalar");
     }
     max_iter_ = max_iterations > 0 ? max_iterations : static_cast<int>(5 * (n_ + m_) + 10);
     tol_ = feasibility_tolerance;
     opt_tol_ = optimality_tolerance;
+    tol_s_ = static_cast<Scalar>(tol_);
+    opt_tol_s_ = static_cast<Scalar>(opt_tol_);
     x_ = Vector::Zero(n_);
     lambda_ = ConstraintVector::Zero(m_);
     active_ = Eigen::Matrix<int, N, 1>::Constant(n_, -1);
@@ -240,7 +305,7 @@ class DenseQp {
         break;
       }
       Eigen::Index worst = -1;
-      double most = 0.0;
+      Scalar most = 0;
       for (Eigen::Index a = 0; a < q_; ++a)
         if (lam_w_(a) < most) most = lam_w_(a), worst = a;
       if (worst < 0) break;
@@ -261,12 +326,12 @@ class DenseQp {
     for (;;) {
       // the most violated constraint (relative to 1 + |d_i|)
       Eigen::Index p = -1;
-      double worst = 0.0, vp = 0.0;
+      Scalar worst = 0, vp = 0;
       for (Eigen::Index i = 0; i < m_; ++i) {
         if (in_set_(i)) continue;
-        const double v = C_.row(i).dot(x_) - d(i);
-        const double scaled = v / (1.0 + std::abs(d(i)));
-        if (scaled > tol_ && scaled > worst) worst = scaled, p = i, vp = v;
+        const Scalar v = C_.row(i).dot(x_) - d(i);
+        const Scalar scaled = v / (Scalar(1) + std::abs(d(i)));
+        if (scaled > tol_s_ && scaled > worst) worst = scaled, p = i, vp = v;
       }
       if (p < 0) {  // no violated row: certify the KKT point (file comment), else refine it
         if (certified(g, d)) return finish(QpStatus::optimal);
@@ -274,7 +339,7 @@ class DenseQp {
         ++refinements;
         continue;  // the corrected x may violate an inactive row: the iteration resumes
       }
-      double lam_p = 0.0;
+      Scalar lam_p = 0;
       for (;;) {  // raise λ_p until p is active (full step) or a multiplier hits 0 (drop)
         if (iterations_ >= max_iter_) return finish(QpStatus::max_iterations);
         ++iterations_;
@@ -282,24 +347,24 @@ class DenseQp {
         if (!factor_and_solve(rhs_, dlam_)) return finish(QpStatus::numerical_failure);
         for (Eigen::Index a = 0; a < q_; ++a) dlam_(a) = -dlam_(a);
         dx_ = -HinvCt_.col(p);
-        double slope = -G_(p, p);
+        Scalar slope = -G_(p, p);
         for (Eigen::Index a = 0; a < q_; ++a) {
           dx_ -= dlam_(a) * HinvCt_.col(active_(a));
           slope -= G_(p, active_(a)) * dlam_(a);
         }
-        const double inf = std::numeric_limits<double>::infinity();
+        const Scalar inf = std::numeric_limits<Scalar>::infinity();
         // c_p in the span of the active rows: slope ~ 0 (round-off of G(p, p)); with n active
         // rows it always is (a slope left by round-off must not add an (n+1)-th row)
-        const double t2 = q_ < n_ && slope < -1e-12 * G_(p, p) ? vp / -slope : inf;
-        double t1 = inf;
+        const Scalar t2 = q_ < n_ && slope < -slope_tol_ * G_(p, p) ? vp / -slope : inf;
+        Scalar t1 = inf;
         Eigen::Index block = -1;
         for (Eigen::Index a = 0; a < q_; ++a)
           if (dlam_(a) < 0.0) {
-            const double ta = lam_w_(a) / -dlam_(a);
+            const Scalar ta = lam_w_(a) / -dlam_(a);
             if (ta < t1) t1 = ta, block = a;
           }
         if (t1 == inf && t2 == inf) return finish(QpStatus::infeasible);
-        const double t = t2 <= t1 ? t2 : t1;
+        const Scalar t = t2 <= t1 ? t2 : t1;
         if (t2 < inf) {
           x_ += t * dx_;
           vp += t * slope;
@@ -366,7 +431,7 @@ class DenseQp {
   template <class DG, class DD>
   bool certified(const Eigen::MatrixBase<DG>& g, const Eigen::MatrixBase<DD>& d) noexcept {
     hg_.noalias() = Hinv_ * g;
-    double scale = x_.cwiseAbs().maxCoeff() + hg_.cwiseAbs().maxCoeff(), lam_max = 0.0;
+    Scalar scale = x_.cwiseAbs().maxCoeff() + hg_.cwiseAbs().maxCoeff(), lam_max = 0;
     res_s_ = x_ + hg_;
     for (Eigen::Index a = 0; a < q_; ++a) {
       const int j = active_(a);
@@ -374,12 +439,12 @@ class DenseQp {
       scale += std::abs(lam_w_(a)) * hinvct_norm_(j);
       lam_max = std::max(lam_max, lam_w_(a));
     }
-    bool ok = validate::all_finite(res_s_) && res_s_.cwiseAbs().maxCoeff() <= opt_tol_ * scale;
+    bool ok = validate::all_finite(res_s_) && res_s_.cwiseAbs().maxCoeff() <= opt_tol_s_ * scale;
     for (Eigen::Index a = 0; a < q_; ++a) {
       const int j = active_(a);
       res_a_(a) = C_.row(j).dot(x_) - d(j);
-      ok = ok && std::abs(res_a_(a)) <= tol_ * (1.0 + std::abs(d(j))) &&
-           lam_w_(a) >= -opt_tol_ * lam_max;
+      ok = ok && std::abs(res_a_(a)) <= tol_s_ * (Scalar(1) + std::abs(d(j))) &&
+           lam_w_(a) >= -opt_tol_s_ * lam_max;
     }
     return ok;
   }
@@ -392,7 +457,7 @@ class DenseQp {
       rhs_(a) = res_a_(a) - C_.row(active_(a)).dot(res_s_);
     if (!factor_and_solve(rhs_, dlam_)) return false;
     x_ -= res_s_;
-    double lam_max = 0.0;
+    Scalar lam_max = 0;
     for (Eigen::Index a = 0; a < q_; ++a) {
       x_ -= dlam_(a) * HinvCt_.col(active_(a));
       lam_w_(a) += dlam_(a);
@@ -400,8 +465,8 @@ class DenseQp {
     }
     if (!validate::all_finite(x_) || !validate::all_finite(lam_w_.head(q_))) return false;
     for (Eigen::Index a = 0; a < q_; ++a) {
-      if (lam_w_(a) < -opt_tol_ * lam_max) return false;
-      if (lam_w_(a) < 0.0) lam_w_(a) = 0.0;
+      if (lam_w_(a) < -opt_tol_s_ * lam_max) return false;
+      if (lam_w_(a) < Scalar(0)) lam_w_(a) = Scalar(0);
     }
     return true;
   }
@@ -420,27 +485,27 @@ class DenseQp {
     if (q == 0) return true;
     for (Eigen::Index i = 0; i < q; ++i)
       for (Eigen::Index j = 0; j <= i; ++j) S_(i, j) = G_(active_(i), active_(j));
-    double dmax = 0.0;
+    Scalar dmax = 0;
     for (Eigen::Index i = 0; i < q; ++i) dmax = std::max(dmax, S_(i, i));
     for (Eigen::Index j = 0; j < q; ++j) {
-      double s = S_(j, j);
+      Scalar s = S_(j, j);
       for (Eigen::Index k = 0; k < j; ++k) s -= S_(j, k) * S_(j, k);
-      if (!(s > 1e-14 * dmax)) return false;
-      const double l = std::sqrt(s);
+      if (!(s > chol_tol_ * dmax)) return false;
+      const Scalar l = std::sqrt(s);
       S_(j, j) = l;
       for (Eigen::Index i = j + 1; i < q; ++i) {
-        double v = S_(i, j);
+        Scalar v = S_(i, j);
         for (Eigen::Index k = 0; k < j; ++k) v -= S_(i, k) * S_(j, k);
         S_(i, j) = v / l;
       }
     }
     for (Eigen::Index i = 0; i < q; ++i) {  // L y = rhs
-      double v = rhs(i);
+      Scalar v = rhs(i);
       for (Eigen::Index k = 0; k < i; ++k) v -= S_(i, k) * out(k);
       out(i) = v / S_(i, i);
     }
     for (Eigen::Index i = q - 1; i >= 0; --i) {  // L^T out = y
-      double v = out(i);
+      Scalar v = out(i);
       for (Eigen::Index k = i + 1; k < q; ++k) v -= S_(k, i) * out(k);
       out(i) = v / S_(i, i);
     }
@@ -450,14 +515,18 @@ class DenseQp {
   Eigen::Index n_ = 0, m_ = 0, q_ = 0;
   Hessian H_, Hinv_, S_;
   ConstraintMatrix C_;
-  Eigen::Matrix<double, N, M> HinvCt_;
-  Eigen::Matrix<double, M, M> G_;
+  Eigen::Matrix<Scalar, N, M> HinvCt_;
+  Eigen::Matrix<Scalar, M, M> G_;
   Vector x_, rhs_, dlam_, lam_w_, dx_, hg_, res_s_, res_a_;
   ConstraintVector lambda_, hinvct_norm_;
   Eigen::Matrix<int, N, 1> active_;
   Eigen::Matrix<int, M, 1> in_set_;
   int max_iter_ = 0, iterations_ = 0;
   double tol_ = 1e-10, opt_tol_ = 1e-9;
+  Scalar tol_s_ = Scalar(1e-10), opt_tol_s_ = Scalar(1e-9);  // (in the scalar: the comparisons)
+  // round-off thresholds: c_p in the span of the active rows, S not positive definite
+  static constexpr Scalar slope_tol_ = detail::qp_eps_scaled<Scalar>(1e-12),
+                          chol_tol_ = detail::qp_eps_scaled<Scalar>(1e-14);
   bool warm_ = true;
   QpStatus last_ = QpStatus::optimal;
 };
