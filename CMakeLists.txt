@@ -65,6 +65,35 @@ else()
   set(DOBC_PROJECT_LINK dobc::dobc)
 endif()
 
+# One precompiled dobc/dobc.hpp (with Eigen and the standard headers it includes) for the
+# project's own compiled-mode programs: every test, example, snippet and benchmark that links
+# DOBC_PROJECT_LINK calls dobc_use_pch(<target>), which reuses the precompiled header of the
+# target dobc_pch (REUSE_FROM: built once, not once per target). The parse of the umbrella is
+# 2-3 CPU-s of each of those translation units (docs/benchmarks.md, "Compile time"). Not for the
+# header-only programs (another DOBC_COMPILED_LIB, so another header), nor for the header
+# self-containment, no-exceptions and compile-fail checks: they must see only what they include.
+# GCC only (its -Winvalid-pch, which CMake adds, says when a header could not be used). With
+# ccache, PCH users are cached only with CCACHE_SLOPPINESS=pch_defines,time_macros (what
+# scripts/build.sh sets); otherwise ccache compiles them uncached, with the same result.
+option(DOBC_PRECOMPILED_HEADER "Precompile dobc/dobc.hpp once for the project's own tests, examples, snippets and benchmarks" ON)
+if(DOBC_PRECOMPILED_HEADER AND DOBC_BUILD_COMPILED_LIB AND DOBC_IS_TOP_LEVEL
+   AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU"
+   AND (DOBC_BUILD_TESTS OR DOBC_BUILD_EXAMPLES OR DOBC_BUILD_BENCHMARKS))
+  file(CONFIGURE OUTPUT ${PROJECT_BINARY_DIR}/dobc_pch.cpp
+       CONTENT "// owns the precompiled dobc/dobc.hpp that the project's programs reuse\n")
+  add_library(dobc_pch OBJECT ${PROJECT_BINARY_DIR}/dobc_pch.cpp)
+  target_link_libraries(dobc_pch PRIVATE ${DOBC_PROJECT_LINK})
+  # the strictest warnings of its users: the headers' warnings are reported here, once
+  target_compile_options(dobc_pch PRIVATE -Wall -Wextra -Wpedantic)
+  target_precompile_headers(dobc_pch PRIVATE <dobc/dobc.hpp>)
+  function(dobc_use_pch target)
+    target_precompile_headers(${target} REUSE_FROM dobc_pch)
+  endfunction()
+else()
+  function(dobc_use_pch target)
+  endfunction()
+endif()
+
 # ---- dobc::sundials : the CVODE adapter ---------------------------------------------------
 set(DOBC_HAVE_SUNDIALS OFF)
 if(DOBC_WITH_SUNDIALS)

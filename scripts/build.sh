@@ -16,6 +16,9 @@ build=${DOBC_BUILD_DIR:-build}
 launcher=()
 if command -v ccache >/dev/null 2>&1; then
   launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
+  # the programs that reuse the precompiled dobc/dobc.hpp (DOBC_PRECOMPILED_HEADER) are cached
+  # only with this sloppiness (ccache's manual, "Precompiled headers")
+  export CCACHE_SLOPPINESS="${CCACHE_SLOPPINESS:+$CCACHE_SLOPPINESS,}pch_defines,time_macros"
 fi
 generator=()
 if [ ! -f "$build/CMakeCache.txt" ] && command -v ninja >/dev/null 2>&1; then
