@@ -9,8 +9,15 @@ foreach(src IN LISTS DOBC_TEST_SOURCES)
   endif()
   add_executable(${name} ${src})
   # the design-time kernel tests (design/, lti c2d and state-space) check the header-only
-  # definitions; every other test links the compiled kernels (DOBC_PROJECT_LINK)
-  if(name MATCHES "^test_design_" OR name STREQUAL "test_lti_c2d" OR name STREQUAL "test_lti_state_space")
+  # definitions; every other test links the compiled kernels (DOBC_PROJECT_LINK). Two kernel
+  # tests link the compiled kernels too (issue 28: 55 and 112 CPU-s header-only, 21 and 14
+  # compiled): every kernel they call is instantiated header-only by another kernel test
+  # (care's by test_design_scipy_care, _lqr and _lyapunov; the PBH kernels behind the
+  # controllability / stabilisability margins by place and care in test_design_scipy_place and
+  # _scipy_care; controllability_condition by test_design_place): docs/design.md, "Compile time"
+  set(DOBC_KERNEL_TESTS_COMPILED test_design_care test_design_controllability)
+  if((name MATCHES "^test_design_" AND NOT name IN_LIST DOBC_KERNEL_TESTS_COMPILED)
+     OR name STREQUAL "test_lti_c2d" OR name STREQUAL "test_lti_state_space")
     target_link_libraries(${name} PRIVATE dobc::dobc)
   else()
     target_link_libraries(${name} PRIVATE ${DOBC_PROJECT_LINK})
