@@ -10,6 +10,7 @@
 //    "experimental" tank), with a disturbance inflow step of 20 L/h at 4 min.
 // Values: docs/parameters.md (Chapter 10).
 #include <cmath>
+#include <cstdint>
 #include <string>
 #include <utility>
 #include <vector>
@@ -56,7 +57,10 @@ struct Setup {
   double Ts_inner() const { return Ts / inner_divider; }
 };
 
-inline dobc::Dmc<1, 1> make_dmc(const Setup& su) {
+// The controllers take the run-time scalar S (default double; float: the float loop of
+// tests/test_float_mpc.cpp, designed in double and cast once).
+template <class S = double>
+dobc::Dmc<1, 1, S> make_dmc(const Setup& su) {
   dobc::DmcSettings s;
   s.P = su.P;
   s.M = su.M;
@@ -65,55 +69,69 @@ inline dobc::Dmc<1, 1> make_dmc(const Setup& su) {
   // GCC 12 -O3 report a false -Warray-bounds on its vectorised copy)
   s.We = Eigen::MatrixXd::Constant(1, 1, su.We);
   s.Wu = Eigen::MatrixXd::Constant(1, 1, su.Wu);
-  return dobc::Dmc<1, 1>(dobc::lti::step_response_model(
-                             dobc::lti::make_tf({su.K}, {su.T, 1.0}, su.theta), su.Ts, su.N),
-                         s);
+  return dobc::Dmc<1, 1, S>(dobc::lti::step_response_model(
+                                dobc::lti::make_tf({su.K}, {su.T, 1.0}, su.theta), su.Ts, su.N),
+                            s);
 }
-inline dobc::FopdtDob make_dob(const Setup& su, const Plant& nominal) {
-  dobc::FopdtDob dob = dobc::fopdt_dob(su.K, su.T, su.theta, su.lambda, su.Ts);
+template <class S = double>
+dobc::FrequencyDob<1, 1, S> make_dob(const Setup& su, const Plant& nominal) {
+  dobc::FrequencyDob<1, 1, S> dob = dobc::fopdt_dob<S>(su.K, su.T, su.theta, su.lambda, su.Ts);
   dob.set_operating_point(nominal.p.q0, nominal.p.h0);  // d̂ = 0 at the operating point
   return dob;
 }
 // the inner PI flow loop u = kp e + (kp/Ti) η (dobc::IntegralControl with a = 0), on channel 0,
 // started at the operating point (η = q0 Ti / kp: the valve at q0)
-inline auto make_inner(const Setup& su, const Plant& nominal) {
-  dobc::IntegralControl pi(su.kp / su.Ti, su.kp, 0.0, su.kt);
-  pi.set_state(0.0, V1(nominal.p.q0 * su.Ti / su.kp), V1(nominal.p.q0));
-  return dobc::on_channel<0, V2>(std::move(pi));
+template <class S = double>
+auto make_inner(const Setup& su, const Plant& nominal) {
+  using W1 = Eigen::Matrix<S, 1, 1>;
+  dobc::IntegralControlOf<S> pi(su.kp / su.Ti, su.kp, 0.0, su.kt);
+  pi.set_state(0.0, W1(static_cast<S>(nominal.p.q0 * su.Ti / su.kp)), W1(static_cast<S>(nominal.p.q0)));
+  return dobc::on_channel<0, Eigen::Matrix<S, 2, 1>>(std::move(pi));
 }
 template <class Outer>
 auto make_cascade_loop(const Setup& su, const Plant& nominal, Outer outer) {
-  auto c = dobc::Cascade<Outer, decltype(make_inner(su, nominal))>(std::move(outer),
-                                                                   make_inner(su, nominal));
-  c.set_inner_reference(V1(nominal.p.q0));
-  return dobc::make_loop(std::move(c), dobc::saturation(su.v_min, su.v_max));
+  using S = typename Outer::Input::Scalar;
+  using W1 = Eigen::Matrix<S, 1, 1>;
+  auto c = dobc::Cascade<Outer, decltype(make_inner<S>(su, nominal))>(std::move(outer),
+                                                                      make_inner<S>(su, nominal));
+  c.set_inner_reference(W1(static_cast<S>(nominal.p.q0)));
+  return dobc::make_loop(std::move(c), dobc::saturation(W1(static_cast<S>(su.v_min)),
+                                                        W1(static_cast<S>(su.v_max))));
 }
 /// The baseline: DMC on the level (channel 1), every inner_divider-th sample; its past moves
 /// are those of the measured flow (channel 0), which the valve limit may hold below the
 /// set-point.
-inline auto make_mpc_loop(const Setup& su) {
-  const Plant nominal;
-  return make_cascade_loop(su, nominal,
-                           dobc::decimated(dobc::on_channel_measured_input<1, 0, V2>(make_dmc(su)), su.inner_divider));
-}
-/// DOB-MPC: u = u_DMC - d̂ (10.23), the composite dobc::Dobc over the FOPDT DOB and DMC; the
-/// DOB is fed the measured flow (Figure 10.4), DMC its share of it.
-inline auto make_dob_mpc_loop(const Setup& su) {
+template <class S = double>
+auto make_mpc_loop(const Setup& su) {
   const Plant nominal;
   return make_cascade_loop(
       su, nominal,
-      dobc::decimated(dobc::on_channel_measured_input<1, 0, V2>(
-                          dobc::make_dobc(make_dob(su, nominal), make_dmc(su), -1.0)),
+      dobc::decimated(dobc::on_channel_measured_input<1, 0, Eigen::Matrix<S, 2, 1>>(make_dmc<S>(su)),
+                      su.inner_divider));
+}
+/// DOB-MPC: u = u_DMC - d̂ (10.23), the composite dobc::Dobc over the FOPDT DOB and DMC; the
+/// DOB is fed the measured flow (Figure 10.4), DMC its share of it.
+template <class S = double>
+auto make_dob_mpc_loop(const Setup& su) {
+  const Plant nominal;
+  return make_cascade_loop(
+      su, nominal,
+      dobc::decimated(dobc::on_channel_measured_input<1, 0, Eigen::Matrix<S, 2, 1>>(
+                          dobc::make_dobc(make_dob<S>(su, nominal), make_dmc<S>(su), -1.0)),
                       su.inner_divider));
 }
 
 struct Run {
   std::vector<double> t, level, flow, valve, setpoint;  // level as measured (after the dead time)
 };
+// noise_sigma: optional white measurement noise (flow, level) with the seed (tests/test_float_mpc.cpp:
+// the loop's sensitivity to rounding-size errors); none by default
 template <class LoopT, class Dist, class Ref>
-Run run(const Plant& plant, LoopT loop, Dist dist, Ref ref, double t_end, const Setup& su) {
+Run run(const Plant& plant, LoopT loop, Dist dist, Ref ref, double t_end, const Setup& su,
+        const V2& noise_sigma = V2::Zero(), std::uint64_t seed = 0) {
   auto sim = dobc::sim::simulate(plant, std::move(loop), std::move(dist), std::move(ref));
   sim.measurement_delay(V2(0.0, plant.p.theta));
+  if (noise_sigma.cwiseAbs().maxCoeff() > 0.0) sim.measurement_noise(noise_sigma, seed);
   Run r;
   const double Ts = su.Ts_inner();
   sim.run_sampled(0.0, t_end, Ts, 4, plant.steady_state(plant.p.q0),
@@ -130,10 +148,11 @@ Run run(const Plant& plant, LoopT loop, Dist dist, Ref ref, double t_end, const 
 
 /// Figures 10.5-10.6: nominal tank, disturbance inflow from t_qd, set-point h0.
 template <class LoopT>
-Run run_simulation(const Setup& su, LoopT loop) {
+Run run_simulation(const Setup& su, LoopT loop, const V2& noise_sigma = V2::Zero(),
+                   std::uint64_t seed = 0) {
   const Plant plant;
   return run(plant, std::move(loop), dobc::signals::step(su.t_qd, su.qd),
-             dobc::signals::constant(plant.p.h0), su.t_end, su);
+             dobc::signals::constant(plant.p.h0), su.t_end, su, noise_sigma, seed);
 }
 inline Plant experimental_tank(const Setup& su) {
   Plant::Params p;
@@ -144,10 +163,11 @@ inline Plant experimental_tank(const Setup& su) {
 }
 /// Figures 10.7-10.8 (simulated): the "experimental" tank, set-point step and disturbance.
 template <class LoopT>
-Run run_experiment(const Setup& su, LoopT loop) {
+Run run_experiment(const Setup& su, LoopT loop, const V2& noise_sigma = V2::Zero(),
+                   std::uint64_t seed = 0) {
   const Plant plant = experimental_tank(su);
   return run(plant, std::move(loop), dobc::signals::step(su.t_qd_exp, su.qd_exp),
-             dobc::signals::constant(su.h_step), su.t_end_exp, su);
+             dobc::signals::constant(su.h_step), su.t_end_exp, su, noise_sigma, seed);
 }
 
 /// Overshoot (%) and settling time (band: fraction of the step; in the run's time unit) of a
