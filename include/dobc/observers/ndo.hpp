@@ -218,10 +218,16 @@ class HarmonicNdo
     State p;      ///< p(x)
   };
   struct PointFactored {
+    State p;                             ///< p(x)
     Gain l;                              ///< l(x)
     Eigen::Matrix<Scalar, Nx, Nd> g2;    ///< g2(x)
     Measurement r0;                      ///< f(x) + g1(x) u
-    State p;                             ///< p(x)
+    /// The model at (x, u), each member initialised from what its callable returns (no
+    /// copy of l(x) and g2(x) through a temporary); p(x) first (AutoDiff gives it with l).
+    DOBC_ALWAYS_INLINE PointFactored(const HarmonicNdo& o, const Input& u, const Measurement& x)
+        : l(o.gain(x, &p)), g2(o.g2_(x)), r0(o.f_(x)) {
+      r0.noalias() += Eigen::Matrix<Scalar, Nx, Nu>(o.g1_(x)) * u;
+    }
   };
   using Point = std::conditional_t<factored_model, PointFactored, PointE>;
   /// The model at (x, u) (the observer does not depend on t).
@@ -230,13 +236,7 @@ class HarmonicNdo
   /// @return the model point (E or l, g2; b; p(x)); throws only what the callables throw
   DOBC_ALWAYS_INLINE Point at(double /*t*/, const Input& u, const Measurement& x) const {
     if constexpr (factored_model) {
-      Point pt;
-      pt.l = gain(x, &pt.p);
-      pt.g2 = g2_(x);
-      const Eigen::Matrix<Scalar, Nx, Nu> g1 = g1_(x);
-      pt.r0 = f_(x);
-      pt.r0.noalias() += g1 * u;
-      return pt;
+      return Point(*this, u, x);
     } else {
       Point pt;
       const Gain l = gain(x, &pt.p);
