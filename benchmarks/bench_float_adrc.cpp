@@ -113,6 +113,10 @@ template <class L, class Y, class R>
 __attribute__((noinline)) double update_call(L& loop, double t, const Y& y, R r) {
   return static_cast<double>(loop.update(t, y, r)(0));
 }
+template <class L, class Y, class R>
+__attribute__((noinline)) double update_sample_call(L& loop, long k, const Y& y, R r) {
+  return static_cast<double>(loop.update_sample(k, y, r)(0));
+}
 template <class S>
 __attribute__((noinline)) double hand_call(HandAdrc<S>& h, S y, S r) {
   return static_cast<double>(h.update(y, r));
@@ -122,9 +126,12 @@ struct Pair {
   dobc_bench::Result dobc, hand;
 };
 
+// per_call: one noinline call per sample; indexed (with per_call): the loop driven by its
+// sample number, Loop::update_sample(k, y, r) (t = k Ts formed only where used: the float
+// loop's clock, docs/embedded.md), started with start(0, u, Ts)
 template <class S>
 Pair time_adrc(const std::string& name, const std::vector<double>& ys, bool per_call,
-               int repeats) {
+               int repeats, bool indexed = false) {
   const dobc::AdrcSettings s = settings();
   using Y = Eigen::Matrix<S, 1, 1>;
   const long n = static_cast<long>(ys.size());
@@ -139,13 +146,14 @@ Pair time_adrc(const std::string& name, const std::vector<double>& ys, bool per_
   // the check: every command of both sides, to the bit
   {
     auto loop = dobc::make_adrc_loop<2, S>(s);
-    loop.start(0.0);
+    loop.start(0.0, Y::Zero(), s.Ts);
     HandAdrc<S> h = hand0;
     long bad = 0;
     double worst = 0.0;
     for (long i = 0; i < n; ++i) {
       const std::size_t k = static_cast<std::size_t>(i);
-      const S a = loop.update(s.Ts * static_cast<double>(i), yv[k], rs[k])(0);
+      const S a = indexed ? loop.update_sample(i, yv[k], rs[k])(0)
+                          : loop.update(s.Ts * static_cast<double>(i), yv[k], rs[k])(0);
       const S b = h.update(ysv[k], rs[k]);
       if (a != b) ++bad;
       worst = std::max(worst, std::abs(static_cast<double>(a) - static_cast<double>(b)));
@@ -162,12 +170,14 @@ Pair time_adrc(const std::string& name, const std::vector<double>& ys, bool per_
   const auto rd = dobc_bench::measure(
       [&] {
         loop = dobc::make_adrc_loop<2, S>(s);
-        loop.start(0.0);
+        loop.start(0.0, Y::Zero(), s.Ts);
         double acc = 0.0;
         for (long i = 0; i < n; ++i) {
           const std::size_t k = static_cast<std::size_t>(i);
           const double t = s.Ts * static_cast<double>(i);
-          if (per_call)
+          if (indexed)
+            acc += update_sample_call(loop, i, yv[k], rs[k]);
+          else if (per_call)
             acc += update_call(loop, t, yv[k], rs[k]);
           else
             acc += static_cast<double>(loop.update(t, yv[k], rs[k])(0));
@@ -196,7 +206,8 @@ Pair time_adrc(const std::string& name, const std::vector<double>& ys, bool per_
         dobc_bench::do_not_optimize(acc);
       },
       n, repeats);
-  const std::string form = name + (per_call ? ", one call per sample" : ", inlined");
+  const std::string form =
+      name + (indexed ? ", by sample number" : per_call ? ", one call per sample" : ", inlined");
   dobc_bench::print(form + ", dobc", rd, "update");
   dobc_bench::print(form + ", hand", rh, "update");
   std::printf("  ratio dobc / hand-written: %.2f (medians), %.2f (minima); last u = %.9g / %.9g\n",
@@ -231,6 +242,13 @@ int main(int argc, char** argv) {
     }
     std::printf("recorded closed loop: max |u| = %.3g (limit 50), saturated at %ld of %ld samples\n\n",
                 umax, saturated, n);
+  }
+  {  // the loop driven by its sample number (Loop::update_sample), one call per sample
+    const Pair d = time_adrc<double>("README ADRC loop, double", ys, true, args.repeats, true);
+    const Pair f = time_adrc<float>("README ADRC loop, float", ys, true, args.repeats, true);
+    std::printf("ratio float / double (by sample number): dobc %.2f, hand-written %.2f "
+                "(medians)\n\n", f.dobc.median_ns / d.dobc.median_ns,
+                f.hand.median_ns / d.hand.median_ns);
   }
   for (bool per_call : {false, true}) {
     const Pair d = time_adrc<double>("README ADRC loop, double", ys, per_call, args.repeats);

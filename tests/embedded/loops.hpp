@@ -98,12 +98,20 @@ inline auto make_adrc() {
 
 /// One sample of a loop, not inlined into the caller: the update's code, its size
 /// (arm-none-eabi-nm --size-sort) and its stack (-fstack-usage) are this function's
-/// (docs/embedded.md).
+/// (docs/embedded.md). The float image drives the loop by its sample number k
+/// (Loop::update_sample: t = k Ts formed only where it is used, no double arithmetic for the
+/// clock), the double image by the time t = k Ts.
 template <class LoopT>
 __attribute__((noinline)) const typename LoopT::Input& loop_update(
-    LoopT& loop, double t, const typename LoopT::Measurement& y,
+    LoopT& loop, long k, double t, const typename LoopT::Measurement& y,
     const typename LoopT::Reference& r) noexcept {
+#if DOBC_EMBEDDED_FLOAT
+  (void)t;
+  return loop.update_sample(k, y, r);
+#else
+  (void)k;
   return loop.update(t, y, r);
+#endif
 }
 
 /// Runs a constructed ADRC loop (the loop type: AdrcLoop<2> or its float form).
@@ -120,7 +128,7 @@ void run_adrc(LoopT& loop, Run& out) {
     const double t = k * kTs;
     const double d = t >= 2.0 ? 2.0 : 0.0;
     const Y y = Y::Constant(static_cast<Sc>(x(0)));
-    const In& u = loop_update(loop, t, y, static_cast<typename LoopT::Reference>(1.0));
+    const In& u = loop_update(loop, k, t, y, static_cast<typename LoopT::Reference>(1.0));
     const double uk = static_cast<double>(u(0));
     if (k % kEvery == 0) {
       Row& r = out.rows[k / kEvery];
@@ -183,7 +191,7 @@ void run_dobc(LoopT& loop, Run& out) {
     const double t = k * kTs;
     const double d = t >= 1.0 ? 2.0 : 0.0;
     const Y y = x.cast<Sc>();
-    const In& u = loop_update(loop, t, y, LoopT::Reference::Zero());
+    const In& u = loop_update(loop, k, t, y, LoopT::Reference::Zero());
     const double uk = static_cast<double>(u(0));
     if (k % kEvery == 0) {
       Row& r = out.rows[k / kEvery];

@@ -165,7 +165,31 @@ class Dobc {
   ///         it); never throws (noexcept)
   const Input& update(double t, double dt, const Measurement& y, const Reference& r,
                       const Input& u_applied) noexcept {
-    const bool stepped = dt > 0.0;
+    return update_body(t, dt, y, r, u_applied);
+  }
+  /// update(), always inlined into its caller: what Loop::update_sample() calls, so that the
+  /// loop's clock arithmetic that the law does not use (t = t0 + k Ts for the ADRC law)
+  /// disappears, which on a Cortex-M4F is emulated double arithmetic (docs/embedded.md).
+  /// update() itself is left to the compiler (forcing it measured slower on the host at -O2:
+  /// docs/benchmarks.md, issue 29 (a)). Both run update_body(), the one implementation.
+  /// @return as update(); never throws (noexcept)
+  DOBC_ALWAYS_INLINE const Input& update_inlined(double t, double dt, const Measurement& y,
+                                                 const Reference& r,
+                                                 const Input& u_applied) noexcept {
+    return update_body(t, dt, y, r, u_applied);
+  }
+  /// @return the status of the newest update: ok, or why it was rejected (the observer's
+  ///         status, the baseline's, or rejected_nonfinite for a non-finite command); never
+  ///         throws
+  StepStatus status() const noexcept { return status_; }
+
+ private:
+  // update() (file comment)
+  DOBC_ALWAYS_INLINE const Input& update_body(double t, double dt, const Measurement& y,
+                                              const Reference& r,
+                                              const Input& u_applied) noexcept {
+    // (a float controller decides it on the bits: no soft-double compare on an M4F)
+    const bool stepped = std::is_same_v<Scalar, double> ? dt > 0.0 : detail::positive_bits(dt);
     if constexpr (detail::has_conditional_step<Observer>::value) {
       // the observer's step is proposed, and committed only when the command is good: no
       // snapshot of the observer, its candidate in a local (the same operations as below)
@@ -204,10 +228,8 @@ class Dobc {
     if (stepped) obs_ck_.restore(obs_);
     return reject(sb != StepStatus::ok ? sb : StepStatus::rejected_nonfinite);
   }
-  /// @return the status of the newest update: ok, or why it was rejected (the observer's
-  ///         status, the baseline's, or rejected_nonfinite for a non-finite command); never
-  ///         throws
-  StepStatus status() const noexcept { return status_; }
+
+ public:
   /// Checks the observer's and the baseline's sample times against the loop's Ts.
   /// @param Ts the loop's sample time
   /// @throws dobc::invalid_argument naming "Ts" (an observer discretised for another Ts, or
@@ -402,10 +424,10 @@ class Dobc {
                                   const Input& u_applied) noexcept {
     base_ck_.save(base_);
     base_share_ = u_applied - comp_;
-    const Input& ub = [&]() -> const Input& {
-      if constexpr (estimated) return base_.update(t, dt, xh, r, base_share_);
-      else return base_.update(t, dt, y, r, base_share_);
-    }();
+    const Input* ub_p;  // (no lambda here: GCC at -Os need not inline it)
+    if constexpr (estimated) ub_p = &base_.update(t, dt, xh, r, base_share_);
+    else ub_p = &base_.update(t, dt, y, r, base_share_);
+    const Input& ub = *ub_p;
     const StepStatus sb = detail::status_of(base_);
     if (sb != StepStatus::ok) return sb;
     comp_cand_.noalias() = Kd_ * dh;

@@ -4,6 +4,8 @@
 /// The run-time contract every observer and controller follows (docs/design.md, "The
 /// run-time contract"): a sample is accepted whole or rejected whole.
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 
 namespace dobc {
 
@@ -72,6 +74,31 @@ inline long whole_samples(double dt, double Ts) noexcept {
   if (m < 1 || !(std::abs(dt - static_cast<double>(m) * Ts) <= sample_time_tolerance * Ts))
     return 0;
   return m;
+}
+/// The bits of a double (an integer copy: two register moves, no floating-point operation).
+/// @param x the value
+/// @return its IEEE 754 bit pattern; never throws
+inline std::uint64_t double_bits(double x) noexcept {
+  std::uint64_t b;
+  std::memcpy(&b, &x, sizeof b);
+  return b;
+}
+/// `x > 0.0` for every double x (+inf included, NaN and -0 excluded), decided on its bits with
+/// integer instructions: no soft-double call on a single-precision FPU (a float loop's dt test).
+/// @param x the value
+/// @return x > 0.0; never throws
+inline bool positive_bits(double x) noexcept {
+  const std::uint64_t b = double_bits(x);
+  return b != 0 && b <= 0x7ff0000000000000ull;  // sign clear, not zero, not NaN
+}
+/// True when dt is bit for bit the sample time Ts > 0 (then whole_samples(dt, Ts) == 1): the
+/// one-sample case of the sample-time rule with integer instructions only.
+/// @param dt the time since the previous accepted sample
+/// @param Ts the configured sample time (0: continuous-only, never matched)
+/// @return dt == Ts && Ts > 0 for Ts >= 0; never throws
+inline bool is_one_sample_bits(double dt, double Ts) noexcept {
+  const std::uint64_t t = double_bits(Ts);
+  return t != 0 && double_bits(dt) == t;
 }
 /// The StepStatus of whole_samples(): ok for m >= 1.
 /// @param m the result of whole_samples()

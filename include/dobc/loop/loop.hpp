@@ -35,6 +35,19 @@
 
 namespace dobc {
 
+namespace detail {
+/// Whether a controller offers update_inlined(t, dt, y, r, u) (dobc::Dobc: its update(),
+/// always inlined; Loop::update_sample() calls it).
+template <class C, class = void>
+struct has_update_inlined : std::false_type {};
+template <class C>
+struct has_update_inlined<
+    C, std::void_t<decltype(std::declval<C&>().update_inlined(
+           0.0, 0.0, std::declval<const typename C::Measurement&>(),
+           std::declval<const typename C::Reference&>(),
+           std::declval<const typename C::Input&>()))>> : std::true_type {};
+}  // namespace detail
+
 /// Deployable loop over a controller of the concept (controllers/controller.hpp) and actuator
 /// limits (loop/actuator.hpp).
 template <class Controller, class Limits = NoLimits>
@@ -65,8 +78,12 @@ class Loop {
     cmd_ = u_prev;
     ctrl_.start(t0, u_);
     t_last_ = t0;
+    t0_ = t0;
     started_ = true;
     first_ = true;
+    indexed_ = false;
+    k_last_ = 0;
+    ts_ = 0.0;
     rejected_ = 0;
     samples_ = 0;
     status_ = StepStatus::ok;
@@ -83,6 +100,7 @@ class Loop {
     validate::positive(Ts, "Ts");
     detail::check_sample_time_of(ctrl_, Ts, "the controller");
     start(t0, u_prev);
+    ts_ = Ts;
   }
   /// @param t0 start time
   /// @throws dobc::invalid_argument naming "t0" when not finite
@@ -112,28 +130,66 @@ class Loop {
       cmd_ = u_;
       ctrl_.start(t, u_);
       t_last_ = t;
+      t0_ = t;
       started_ = true;
       first_ = true;
+      indexed_ = false;
+      ts_ = 0.0;
+    }
+    if (indexed_) {  // after update_sample(): the clock is t0 + k Ts (formed here, once)
+      t_last_ = time();
+      indexed_ = false;
     }
     const double dt = first_ ? 0.0 : t - t_last_;
     // dt finite and > 0 (two finite times can differ by +Inf), finite data
     if (!(first_ || (std::isfinite(dt) && dt > 0.0)) || !validate::all_finite(y) ||
         !finite_reference(r))
       return reject(StepStatus::rejected_nonfinite);
-    const Input& cmd = ctrl_.update(t, dt, y, r, u_);
-    // the controller rejected the sample (its states as they were), or, for a controller
-    // without status(), a non-finite command
-    const StepStatus st = detail::status_of(ctrl_);
-    if (st != StepStatus::ok) return reject(st);
-    if (!validate::all_finite(cmd)) return reject(StepStatus::rejected_nonfinite);
-    cmd_ = cmd;
-    lim_.apply(cmd_, u_, dt, u_);
+    if (!run_sample(t, dt, y, r)) return u_;
     t_last_ = t;
-    first_ = false;
-    ++samples_;
-    status_ = StepStatus::ok;
     return u_;
   }
+
+  /// Sample number k of a loop started with start(t0, u_prev, Ts): the sample at
+  /// t = t0 + k Ts, with the measurement y and the reference r. What update(t, y, r) does at
+  /// that t, with the loop's clock kept as the sample number: dt = (k - k_prev) Ts (exactly Ts
+  /// for consecutive samples, k_prev the last accepted one), and t formed only where it is
+  /// used (a controller that ignores t, as the ADRC law does, costs no time arithmetic). A
+  /// float loop then does no double arithmetic per sample (docs/embedded.md: on a Cortex-M4F
+  /// with its single-precision FPU, double arithmetic is emulated). Rejected like update():
+  /// `rejected_sample_time` when the loop was not started with a Ts, `rejected_nonfinite` when
+  /// k does not advance (k <= k_prev, or k < 0 on the first sample) or y or r is not finite.
+  /// After a rejected sample the next good one brings dt = m Ts (the catch-up rule). Drive a
+  /// loop with update_sample() or with update() between two start()s; update(t, ...) after
+  /// update_sample() continues from t0 + k_prev Ts.
+  /// @param k sample number since start() (t = t0 + k Ts)
+  /// @param y measurement
+  /// @param r reference
+  /// @return the applied input u_k (after the limits; the held one for a rejected sample),
+  ///         valid until the next update; never throws (noexcept)
+  const Input& update_sample(long k, const Measurement& y, const Reference& r) noexcept {
+    // (Ts > 0 tested on its bits: no double compare)
+    if (!started_ || !detail::positive_bits(ts_) || (!first_ && !indexed_))
+      return reject(StepStatus::rejected_sample_time);
+    const long m = first_ ? 0 : k - k_last_;
+    if (!(first_ ? k >= 0 : m > 0) || !validate::all_finite(y) || !finite_reference(r))
+      return reject(StepStatus::rejected_nonfinite);
+    // dt: 0 (first), Ts (the next sample: no arithmetic) or m Ts (after rejected samples)
+    const double dt = first_ ? 0.0 : (m == 1 ? ts_ : static_cast<double>(m) * ts_);
+    if (!run_sample<true>(t0_ + static_cast<double>(k) * ts_, dt, y, r)) return u_;
+    k_last_ = k;
+    indexed_ = true;
+    return u_;
+  }
+  /// The time of the newest accepted sample (the loop's clock; t0 before the first): the t of
+  /// the last accepted update(), or t0 + k Ts of the last accepted update_sample() (formed
+  /// here, on request).
+  /// @return the clock; never throws
+  double time() const noexcept {
+    return indexed_ ? t0_ + static_cast<double>(k_last_) * ts_ : t_last_;
+  }
+  /// @return the Ts given to start(t0, u_prev, Ts) (0: started without one); never throws
+  double sample_time() const noexcept { return ts_; }
 
   /// The controller's command at the newest sample (before the limits).
   /// @return the unlimited command; never throws
@@ -207,15 +263,17 @@ class Loop {
   struct Snapshot {
     detail::snapshot_t<Controller> ctrl;
     Input u, cmd;
-    double t_last;
+    double t_last, t0, ts;
+    long k_last;
+    bool indexed;
     bool started, first;
     long rejected, samples;
     StepStatus status;
   };
   /// @return the run-time state; may allocate (run-time sizes)
   Snapshot snapshot() const {
-    return Snapshot{detail::take_snapshot(ctrl_), u_, cmd_, t_last_, started_, first_,
-                    rejected_, samples_, status_};
+    return Snapshot{detail::take_snapshot(ctrl_), u_, cmd_, t_last_, t0_, ts_, k_last_,
+                    indexed_, started_, first_, rejected_, samples_, status_};
   }
   /// @param s receives the run-time state; never throws
   void save(Snapshot& s) const noexcept {
@@ -223,6 +281,10 @@ class Loop {
     s.u = u_;
     s.cmd = cmd_;
     s.t_last = t_last_;
+    s.t0 = t0_;
+    s.ts = ts_;
+    s.k_last = k_last_;
+    s.indexed = indexed_;
     s.started = started_;
     s.first = first_;
     s.rejected = rejected_;
@@ -235,6 +297,10 @@ class Loop {
     u_ = s.u;
     cmd_ = s.cmd;
     t_last_ = s.t_last;
+    t0_ = s.t0;
+    ts_ = s.ts;
+    k_last_ = s.k_last;
+    indexed_ = s.indexed;
     started_ = s.started;
     first_ = s.first;
     rejected_ = s.rejected;
@@ -255,8 +321,41 @@ class Loop {
     ++rejected_;
     return u_;
   }
+  // The controller, the checks of its command and the limits of one sample whose time, dt
+  // and data the caller checked (update(), update_sample()): true when accepted (u_ is the
+  // new applied input); false when rejected (reject() called, every state as it was). The
+  // caller then moves its clock.
+  // Inline: the controller's update_inlined() where it has one (dobc::Dobc: update_sample()).
+  template <bool Inline = false>
+  DOBC_ALWAYS_INLINE bool run_sample(double t, double dt, const Measurement& y,
+                                     const Reference& r) noexcept {
+    const Input* cmd_p;  // (no lambda here: GCC at -Os need not inline it)
+    if constexpr (Inline && detail::has_update_inlined<Controller>::value)
+      cmd_p = &ctrl_.update_inlined(t, dt, y, r, u_);
+    else
+      cmd_p = &ctrl_.update(t, dt, y, r, u_);
+    const Input& cmd = *cmd_p;
+    // the controller rejected the sample (its states as they were), or, for a controller
+    // without status(), a non-finite command
+    const StepStatus st = detail::status_of(ctrl_);
+    if (st != StepStatus::ok) {
+      reject(st);
+      return false;
+    }
+    if (!validate::all_finite(cmd)) {
+      reject(StepStatus::rejected_nonfinite);
+      return false;
+    }
+    cmd_ = cmd;
+    lim_.apply(cmd_, u_, dt, u_);
+    first_ = false;
+    ++samples_;
+    status_ = StepStatus::ok;
+    return true;
+  }
   static bool finite_reference(const Reference& r) {
     if constexpr (detail::is_eigen_v<Reference>) return validate::all_finite(r);
+    else if constexpr (std::is_floating_point_v<Reference>) return std::isfinite(r);  // (no cast)
     else return std::isfinite(static_cast<double>(r));
   }
   Input zero_input() const { return Input::Zero(nu == Eigen::Dynamic ? u_.size() : nu); }
@@ -266,6 +365,9 @@ class Loop {
   Input u_ = Input::Zero(nu == Eigen::Dynamic ? 0 : nu);
   Input cmd_ = Input::Zero(nu == Eigen::Dynamic ? 0 : nu);
   double t_last_ = 0.0;
+  double t0_ = 0.0, ts_ = 0.0;  // start()'s t0 and Ts (update_sample: t = t0 + k Ts)
+  long k_last_ = 0;             // the last accepted sample number of update_sample()
+  bool indexed_ = false;        // the clock is t0 + k_last_ Ts (update_sample), not t_last_
   bool started_ = false, first_ = true;
   long rejected_ = 0, samples_ = 0;
   StepStatus status_ = StepStatus::ok;

@@ -258,6 +258,13 @@ class LinearEso {
   StepStatus step(double dt, const Eigen::MatrixBase<DU>& u, const Eigen::MatrixBase<DY>& y) noexcept {
     static_assert(detail::size_fits<1, DU>(), "dobc::LinearEso::step: u must be a 1-vector");
     static_assert(detail::size_fits<1, DY>(), "dobc::LinearEso::step: y must be a 1-vector");
+    if constexpr (N != Eigen::Dynamic) {
+      // fixed n: propose + commit, the candidate in a local, stored once when it is finite
+      Candidate c;
+      const StepStatus st = propose(dt, u, y, c);
+      if (st == StepStatus::ok) commit(c);
+      return st;
+    }
     if (!detail::has_size(u, 1) || !detail::has_size(y, 1)) return StepStatus::rejected_size;
     const long m = detail::sample_count(dt, ts_);
     if (m != 1) {
@@ -269,21 +276,13 @@ class LinearEso {
     if constexpr (N == Eigen::Dynamic && direct_form) {
       if (method_ == EsoDiscretization::exact_zoh) return step_runtime(dt, u0, y0);
     }
-    if constexpr (N != Eigen::Dynamic) {
-      // fixed n: the candidate in a local, stored once when it is finite (no zp_ -> z_ copy)
-      Candidate c;
-      const StepStatus st = propose(dt, u, y, c);
-      if (st == StepStatus::ok) commit(c);
-      return st;
-    } else {
-      update_once(z_, yref_, eps_, u, y, u0, y0);
-      if (!validate::all_finite(zp_)) return StepStatus::rejected_nonfinite;
-      z_ = zp_;
-      if constexpr (!direct_form) commit_error_coordinates(y0);
-      t_ += dt;
-      publish();
-      return StepStatus::ok;
-    }
+    update_once(z_, yref_, eps_, u, y, u0, y0);
+    if (!validate::all_finite(zp_)) return StepStatus::rejected_nonfinite;
+    z_ = zp_;
+    if constexpr (!direct_form) commit_error_coordinates(y0);
+    t_ += dt;
+    publish();
+    return StepStatus::ok;
   }
 
   /// The outcome of a step that is not committed yet (propose(); fixed order N): the new z, the
@@ -293,6 +292,7 @@ class LinearEso {
     StateEstimate xhat;  ///< its x_hat: state_estimate() after commit()
     Disturbance fhat;    ///< its f_hat: disturbance_estimate() after commit()
     double dt = 0.0;     ///< the accepted dt (the clock advances by it)
+    bool one_sample = false;  ///< float: dt is exactly Ts (the clock counts it: time())
     Scalar y = 0, eps = 0;  // float exact ZOH: the new y_ref and eps of the increment form
     /// @return x_hat of the candidate; never throws
     const StateEstimate& state_estimate() const noexcept { return xhat; }
@@ -319,7 +319,9 @@ class LinearEso {
     static_assert(detail::size_fits<1, DU>(), "dobc::LinearEso::propose: u must be a 1-vector");
     static_assert(detail::size_fits<1, DY>(), "dobc::LinearEso::propose: y must be a 1-vector");
     if (!detail::has_size(u, 1) || !detail::has_size(y, 1)) return StepStatus::rejected_size;
-    const long m = detail::sample_count(dt, ts_);
+    // float: dt == Ts decided on the bits (no soft-double arithmetic per sample on an M4F)
+    const bool exact = !direct_form && detail::is_one_sample_bits(dt, ts_);
+    const long m = exact ? 1 : detail::sample_count(dt, ts_);
     if (m != 1 && m < 1) return detail::whole_samples_status(m);
     const Scalar u0 = u.coeff(0), y0 = y.coeff(0);
     if (!std::isfinite(u0) || !std::isfinite(y0)) return StepStatus::rejected_nonfinite;
@@ -333,6 +335,7 @@ class LinearEso {
     c.xhat = c.z.template head<N>();
     c.fhat(0) = c.z(N);
     c.dt = dt;
+    c.one_sample = exact;
     c.y = y0;
     return StepStatus::ok;
   }
@@ -352,7 +355,16 @@ class LinearEso {
         eps_ = 0;
       }
     }
-    t_ += c.dt;
+    if constexpr (direct_form) {
+      t_ += c.dt;
+    } else {  // float: a sample of exactly Ts is counted, time() forms t_ + n Ts
+      if (c.one_sample) {
+        ++n_;
+      } else {  // (another dt: the counted samples are folded in first)
+        t_ = time() + c.dt;
+        n_ = 0;
+      }
+    }
     xhat_ = c.xhat;
     fhat_ = c.fhat;
   }
@@ -365,12 +377,13 @@ class LinearEso {
     StateEstimate xhat;
     Disturbance fhat;
     double t = 0.0;
+    long n = 0;  // float: samples of exactly Ts counted since t (time() = t + n Ts)
     Scalar yref = 0, eps = 0;  // float: z_1 = yref - eps (the increment form's coordinates)
   };
   /// A snapshot of the run-time state, sized for this observer (allocates for a run-time n:
   /// take it at construction time).
   /// @return the snapshot; never throws (beyond std::bad_alloc)
-  Snapshot snapshot() const { return Snapshot{z_, xhat_, fhat_, t_, yref_, eps_}; }
+  Snapshot snapshot() const { return Snapshot{z_, xhat_, fhat_, t_, n_, yref_, eps_}; }
   /// Saves the run-time state into s (a snapshot() of this observer: no allocation).
   /// @param s receives z, x_hat, f_hat and the clock; never throws
   void save(Snapshot& s) const noexcept {
@@ -378,6 +391,7 @@ class LinearEso {
     s.xhat = xhat_;
     s.fhat = fhat_;
     s.t = t_;
+    s.n = n_;
     s.yref = yref_;
     s.eps = eps_;
   }
@@ -389,6 +403,7 @@ class LinearEso {
     xhat_ = s.xhat;
     fhat_ = s.fhat;
     t_ = s.t;
+    n_ = s.n;
     yref_ = s.yref;
     eps_ = s.eps;
   }
@@ -403,14 +418,20 @@ class LinearEso {
   /// @return z; never throws
   const State& state() const { return z_; }
   /// Observer clock: t0 of the last reset/initialize/set_state/set_time plus the accepted dt.
+  /// A float observer counts the samples of exactly Ts and forms t0 + (the other dt) + n Ts
+  /// here, on request (its step does no double arithmetic; one rounding instead of n).
   /// @return the clock; never throws
-  double time() const { return t_; }
+  double time() const {
+    if constexpr (direct_form) return t_;
+    else return n_ == 0 ? t_ : t_ + static_cast<double>(n_) * ts_;
+  }
   /// Sets the clock (throws naming "t" unless finite).
   /// @param t the time
   /// @throws dobc::invalid_argument naming "t" if not finite
   void set_time(double t) {
     validate::finite(t, "t");
     t_ = t;
+    n_ = 0;
   }
   /// z = z0 (zero by default), clock t0. Throws naming "z0" (size, non-finite) or "t0".
   /// @param z0 the state, n + 1 entries
@@ -421,6 +442,7 @@ class LinearEso {
     validate::finite(t0, "t0");
     z_ = z0;
     t_ = t0;
+    n_ = 0;
     sync_error_coordinates();
     publish();
   }
@@ -437,6 +459,7 @@ class LinearEso {
     z_.setZero(n1_);
     z_(0) = y0(0);
     t_ = t0;
+    n_ = 0;
     sync_error_coordinates();
     publish();
   }
@@ -453,6 +476,7 @@ class LinearEso {
     validate::finite(y, "y");
     z_ = z;
     t_ = t;
+    n_ = 0;
     sync_error_coordinates();
     publish();
   }
@@ -470,6 +494,8 @@ class LinearEso {
     const detail::EsoSampled s = detail::eso_discretize(
         Eigen::VectorXd(beta_), b0_, omega_o_, Ts, method_ == EsoDiscretization::exact_zoh);
     LinearEso trial = *this;
+    trial.t_ = time();  // (float: the counted samples of the old Ts folded into t_)
+    trial.n_ = 0;
     trial.ts_ = Ts;
     if constexpr (direct_form) {
       trial.Ad_ = s.Ad;
@@ -730,6 +756,7 @@ class LinearEso {
   SampledMatrix Ad_;  // A_d (double) or A_d - I (float: the increment form)
   SampledVector Bd_, Lc_;
   double t_ = 0.0;
+  long n_ = 0;  // float: samples of exactly Ts since t_ (time()); always 0 for double
   State z_, zp_, zc_, dz_;  // zp_, zc_, dz_: candidates of a step (not run-time state)
   // float, exact ZOH: z_1 = yref_ - eps_ (the last measurement and the small difference; the
   // increment form above); eps_c_ the candidate. Unused by the double observer.
