@@ -55,6 +55,7 @@
 #include <cmath>
 #include <limits>
 #include <string>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -76,22 +77,29 @@ namespace detail {
 /// (callgrind, docs/benchmarks.md "What bench_enmpc measures"). The singular test is the
 /// law's: the smallest pivot modulus <= tol times the largest (|U_00|, the largest entry of A),
 /// or a zero pivot. tests/test_enmpc_solve.cpp compares it with Eigen::FullPivLU.
+/// In the run-time scalar S of the law (double by default, or float: full_pivot_solve<m, float>).
 /// @param A   the matrix (copied: eliminated in place)
 /// @param b   the right-hand side
 /// @param tol the pivot-ratio tolerance, in (0, 1)
 /// @param x   receives the solution (unchanged unless true)
 /// @return false when A counts as singular (x untouched); never throws, allocates nothing
-template <int M>
-bool full_pivot_solve(Eigen::Matrix<double, M, M> A, const Eigen::Matrix<double, M, 1>& b,
-                      double tol, Eigen::Matrix<double, M, 1>& x) noexcept {
+template <class S>
+struct nondeduced {
+  using type = S;
+};
+template <int M, class S = double>
+bool full_pivot_solve(Eigen::Matrix<typename nondeduced<S>::type, M, M> A,
+                      const Eigen::Matrix<typename nondeduced<S>::type, M, 1>& b,
+                      typename nondeduced<S>::type tol,
+                      Eigen::Matrix<typename nondeduced<S>::type, M, 1>& x) noexcept {
   int rp[M], cp[M];  // the row and column exchanged with k at step k
-  double pmax = 0.0, pmin = 0.0;
+  S pmax = 0, pmin = 0;
   for (int k = 0; k < M; ++k) {
     int pi = k, pj = k;
-    double big = -1.0;
+    S big = -1;
     for (int j = k; j < M; ++j)
       for (int i = k; i < M; ++i) {
-        const double a = std::abs(A(i, j));
+        const S a = std::abs(A(i, j));
         if (a > big) {
           big = a;
           pi = i;
@@ -107,13 +115,13 @@ bool full_pivot_solve(Eigen::Matrix<double, M, M> A, const Eigen::Matrix<double,
       for (int j = 0; j < M; ++j) std::swap(A(k, j), A(pi, j));
     if (pj != k)
       for (int i = 0; i < M; ++i) std::swap(A(i, k), A(i, pj));
-    const double piv = A(k, k);
+    const S piv = A(k, k);
     for (int i = k + 1; i < M; ++i) A(i, k) /= piv;
     for (int j = k + 1; j < M; ++j)
       for (int i = k + 1; i < M; ++i) A(i, j) -= A(i, k) * A(k, j);
   }
   if (!(pmin > tol * pmax)) return false;
-  Eigen::Matrix<double, M, 1> c = b;
+  Eigen::Matrix<S, M, 1> c = b;
   for (int k = 0; k < M; ++k)
     if (rp[k] != k) std::swap(c(k), c(rp[k]));
   for (int j = 0; j < M; ++j)  // L (unit lower), column by column
@@ -135,24 +143,51 @@ struct EnmpcSettings {
   double T = 1.0;                    ///< prediction horizon [s], > 0
   std::vector<double> q;             ///< output weights (empty: Q = I; they cancel)
   double singular_tolerance = 1e-9;  ///< A(x, d) counts as singular below this pivot ratio
+                                     ///< (a float law: at least √ε_f, EnmpcLaw::pivot_tolerance)
 };
+
+namespace detail {
+/// The model's derivatives in the law's run-time scalar S: `Model::Derivatives` for double,
+/// `Model::DerivativesOf<S>` otherwise (a model written for both scalars, e.g.
+/// plants::Helicopter; its output_derivatives then takes x and d in S).
+template <class Model, class S, bool = std::is_same_v<S, double>>
+struct enmpc_derivatives {
+  using type = typename Model::Derivatives;
+};
+template <class Model, class S>
+struct enmpc_derivatives<Model, S, false> {
+  using type = typename Model::template DerivativesOf<S>;
+};
+}  // namespace detail
 
 /// The ENMPC law (14.44) over a model (file comment): gains at construction, the command at
 /// run time.
-template <class Model>
+/// `Scalar_` is the scalar of the run-time path (double by default, or float;
+/// docs/precision.md "The ENMPC law in float"): the prediction, A(x, d) and its solve, the
+/// command. The gain K (design::enmpc_gain) and the singular tolerance are computed in double
+/// and cast once. A float law needs a model with `template <class S> struct DerivativesOf`
+/// (Y, b, A in S) and an output_derivatives that takes a float state and disturbance.
+template <class Model, class Scalar_ = double>
 class EnmpcLaw {
+  static_assert(std::is_same_v<Scalar_, double> || std::is_same_v<Scalar_, float>,
+                "dobc::EnmpcLaw: Scalar must be double or float");
+
  public:
-  using Derivatives = typename Model::Derivatives;
-  using State = typename Model::State;
-  using Disturbance = typename Model::Disturbance;
+  using Scalar = Scalar_;  ///< the run-time scalar (double or float)
+  using Derivatives = typename detail::enmpc_derivatives<Model, Scalar>::type;
+  using State = Eigen::Matrix<Scalar, Model::State::RowsAtCompileTime, 1>;
+  using Disturbance = Eigen::Matrix<Scalar, Model::Disturbance::RowsAtCompileTime, 1>;
   static constexpr int sum_rho = decltype(Derivatives::Y)::RowsAtCompileTime;
   static constexpr int m = decltype(Derivatives::b)::RowsAtCompileTime;
   static_assert(sum_rho > 0 && m > 0 && sum_rho >= m,
                 "dobc::EnmpcLaw: the model's Derivatives need fixed sizes Y (sum of the "
                 "relative degrees) and b (outputs)");
-  using Input = Eigen::Matrix<double, m, 1>;
-  using Reference = Eigen::Matrix<double, sum_rho + m, 1>;
-  using Gain = Eigen::Matrix<double, m, sum_rho>;
+  static_assert(std::is_same_v<typename decltype(Derivatives::Y)::Scalar, Scalar> &&
+                    std::is_same_v<typename decltype(Derivatives::A)::Scalar, Scalar>,
+                "dobc::EnmpcLaw: the model's Derivatives must hold the law's Scalar");
+  using Input = Eigen::Matrix<Scalar, m, 1>;
+  using Reference = Eigen::Matrix<Scalar, sum_rho + m, 1>;
+  using Gain = Eigen::Matrix<Scalar, m, sum_rho>;
 
   /// @param model the model (copied)
   /// @param rho   the vector relative degree (each >= 1, summing to the size of Ȳ)
@@ -160,7 +195,8 @@ class EnmpcLaw {
   /// @throws dobc::invalid_argument naming "rho" (not >= 1, wrong sum), "r" (< 0), "T"
   ///         (not > 0), "q" (size, not > 0) or "singular_tolerance" (not in (0, 1))
   EnmpcLaw(Model model, const std::array<int, m>& rho, const EnmpcSettings& s = EnmpcSettings())
-      : model_(std::move(model)), rho_(rho), r_(s.r), T_(s.T), tol_(s.singular_tolerance) {
+      : model_(std::move(model)), rho_(rho), r_(s.r), T_(s.T), tol_(s.singular_tolerance),
+        tol_s_(singular_floor(s.singular_tolerance)) {
     int sum = 0;
     for (int i = 0; i < m; ++i) {
       validate::require(rho[i] >= 1, "rho",
@@ -181,7 +217,9 @@ class EnmpcLaw {
     }
     const Eigen::MatrixXd K =
         design::enmpc_gain(std::vector<int>(rho.begin(), rho.end()), s.r, s.T, q);
-    K_ = K;
+    K_ = K.cast<Scalar>();
+    if constexpr (!std::is_same_v<Scalar, double>)
+      validate::finite(K_, "T");  // float: a gain beyond FLT_MAX (K ~ T^-rho, a tiny horizon)
   }
 
   /// The command ũ of (14.44) at the state x, the reference derivatives w and the
@@ -199,7 +237,7 @@ class EnmpcLaw {
       return StepStatus::rejected_nonfinite;
     Derivatives der;
     model_.output_derivatives(x, d, der);
-    Eigen::Matrix<double, sum_rho, 1> Mrho;
+    Eigen::Matrix<Scalar, sum_rho, 1> Mrho;
     Input M1;
     for (int i = 0; i < m; ++i) {
       const int wo = off_[i] + i;  // channel i's block of w: rho_i + 1 entries
@@ -210,12 +248,19 @@ class EnmpcLaw {
       return StepStatus::rejected_nonfinite;
     const Input rhs = K_ * Mrho + M1;
     Input sol;
-    if (!detail::full_pivot_solve<m>(der.A, rhs, tol_, sol)) return StepStatus::rejected_singular;
+    if (!detail::full_pivot_solve<m, Scalar>(der.A, rhs, tol_s_, sol))
+      return StepStatus::rejected_singular;
     const Input cand = -sol;
     if (!validate::all_finite(cand)) return StepStatus::rejected_nonfinite;
     u = cand;
     return StepStatus::ok;
   }
+  /// The pivot-ratio tolerance of the run-time solve: `singular_tolerance` cast once; in float
+  /// at least √ε_f = 3.5e-4 (docs/precision.md "The ENMPC law in float": the computed pivots
+  /// of an exactly singular A(x, d) carry the rounding of A's terms, for the helicopter at zero
+  /// thrust about 1e-5 of the largest pivot in float, so a smaller ratio is rounding, not data).
+  /// @return the tolerance in the run-time scalar; never throws
+  Scalar pivot_tolerance() const noexcept { return tol_s_; }
   /// @return K (m x Σρ_i, block diagonal); never throws
   const Gain& gain() const noexcept { return K_; }
   /// @return the relative degrees; never throws
@@ -233,20 +278,30 @@ class EnmpcLaw {
   std::array<int, m> off_{};
   int r_;
   double T_, tol_;
+  Scalar tol_s_;  // the run-time pivot tolerance (pivot_tolerance())
+  static Scalar singular_floor(double tol) {
+    if constexpr (std::is_same_v<Scalar, double>) {
+      return tol;
+    } else {
+      const Scalar f = std::sqrt(std::numeric_limits<Scalar>::epsilon());
+      return std::max(static_cast<Scalar>(tol), f);
+    }
+  }
   Gain K_;
 };
 
 /// The nominal ENMPC as a stateless controller (file comment): the measurement is the model's
-/// state, the prediction has d = 0.
-template <class Model>
+/// state, the prediction has d = 0. `Scalar`: the law's run-time scalar (double or float).
+template <class Model, class Scalar_ = double>
 class Enmpc {
  public:
-  using Law = EnmpcLaw<Model>;
+  using Law = EnmpcLaw<Model, Scalar_>;
+  using Scalar = typename Law::Scalar;
   using Input = typename Law::Input;
-  using Measurement = typename Model::State;
+  using Measurement = typename Law::State;
   using Reference = typename Law::Reference;
   static constexpr int nc = 0;
-  using State = Eigen::Matrix<double, 0, 1>;
+  using State = Eigen::Matrix<Scalar, 0, 1>;
 
   /// @param law the ENMPC law
   explicit Enmpc(Law law) : law_(std::move(law)) { u_.setZero(); }
@@ -265,7 +320,7 @@ class Enmpc {
   /// @return the command; never throws, allocates nothing
   const Input& update(double, double, const Measurement& x, const Reference& w,
                       const Input&) noexcept {
-    const StepStatus st = law_.control(x, w, Model::Disturbance::Zero(), u_);
+    const StepStatus st = law_.control(x, w, Law::Disturbance::Zero(), u_);
     status_ = st;
     if (st != StepStatus::ok) ++rejected_;
     return u_;
@@ -301,7 +356,7 @@ class Enmpc {
   /// @return the command; never throws
   Input output(double, const State&, const Measurement& x, const Reference& w) const {
     Input u = u_;
-    law_.control(x, w, Model::Disturbance::Zero(), u);
+    law_.control(x, w, Law::Disturbance::Zero(), u);
     return u;
   }
   /// No state: nothing to integrate.
@@ -318,26 +373,27 @@ class Enmpc {
   long rejected_ = 0;
 };
 
-/// The composite law u = ũ(x, d̂) − G_u d̂ of (14.54) as dobc::Ndobc's κ (file comment).
-template <class Model>
+/// The composite law u = ũ(x, d̂) − G_u d̂ of (14.54) as dobc::Ndobc's κ (file comment), in
+/// the law's run-time scalar.
+template <class Model, class Scalar_ = double>
 struct EnmpcKappa {
-  using Law = EnmpcLaw<Model>;
+  using Law = EnmpcLaw<Model, Scalar_>;
   static constexpr int nd = Model::Disturbance::RowsAtCompileTime;
-  Law law;                                          ///< the ENMPC law
-  Eigen::Matrix<double, Law::m, nd> input_gain;     ///< G_u: û0 = G_u d̂ (the trim estimates)
+  Law law;                                                    ///< the ENMPC law
+  Eigen::Matrix<typename Law::Scalar, Law::m, nd> input_gain;  ///< G_u: û0 = G_u d̂ (trims)
   /// @param x     the measured state
   /// @param w     the reference derivatives
   /// @param d_hat the disturbance estimate (inside the prediction: A(x, d̂), M_ρ, M_1)
   /// @param st    receives ok, rejected_singular or rejected_nonfinite
   /// @return u = ũ − G_u d̂ (NaN when st is not ok); never throws, allocates nothing
   template <class D>
-  typename Law::Input operator()(double, const typename Model::State& x,
+  typename Law::Input operator()(double, const typename Law::State& x,
                                  const typename Law::Reference& w, const D& d_hat,
                                  StepStatus& st) const noexcept {
     typename Law::Input u;
     st = law.control(x, w, d_hat, u);
     if (st != StepStatus::ok) {
-      u.setConstant(std::numeric_limits<double>::quiet_NaN());
+      u.setConstant(std::numeric_limits<typename Law::Scalar>::quiet_NaN());
       return u;
     }
     u.noalias() -= input_gain * d_hat;
@@ -351,16 +407,18 @@ struct EnmpcKappa {
 /// @param observer the disturbance observer (configured and initialised: d̂(t0) = 0 gives
 ///        the nominal ENMPC until a disturbance acts)
 /// @param law      the ENMPC law
-/// @param Gu       G_u (m x nd): û0 = G_u d̂
-/// @return the composite controller (Reference = the law's reference)
+/// @param Gu       G_u (m x nd, double; cast once to the law's scalar): û0 = G_u d̂
+/// @return the composite controller (Reference = the law's reference; the scalar is the
+///         law's, which must be the observer's)
 /// @throws dobc::invalid_argument naming "Gu" (not finite)
-template <class Observer, class Model>
-auto make_enmpc_dobc(Observer observer, EnmpcLaw<Model> law,
-                     const Eigen::Matrix<double, EnmpcLaw<Model>::m,
+template <class Observer, class Model, class Scalar>
+auto make_enmpc_dobc(Observer observer, EnmpcLaw<Model, Scalar> law,
+                     const Eigen::Matrix<double, EnmpcLaw<Model, Scalar>::m,
                                          Model::Disturbance::RowsAtCompileTime>& Gu) {
   validate::finite(Gu, "Gu");
-  return make_ndobc<typename EnmpcLaw<Model>::Reference>(
-      std::move(observer), EnmpcKappa<Model>{std::move(law), Gu});
+  return make_ndobc<typename EnmpcLaw<Model, Scalar>::Reference>(
+      std::move(observer),
+      EnmpcKappa<Model, Scalar>{std::move(law), Gu.template cast<Scalar>()});
 }
 
 }  // namespace dobc

@@ -197,72 +197,84 @@ struct Helicopter {
   /// The measurement: the full state.
   Output output(double, const State& x, const Input&, const Disturbance&) const { return x; }
 
-  /// R_ib(φ, θ, ψ), body to inertial (14.3).
+  /// R_ib(φ, θ, ψ), body to inertial (14.3), in x's scalar.
   /// @param x the state
   /// @return the rotation matrix; never throws
-  static Eigen::Matrix3d rotation(const State& x) {
-    const double sf = std::sin(x(PHI)), cf = std::cos(x(PHI)), st = std::sin(x(THETA)),
-                 ct = std::cos(x(THETA)), sp = std::sin(x(PSI)), cp = std::cos(x(PSI));
-    Eigen::Matrix3d R;
+  template <class S>
+  static Eigen::Matrix<S, 3, 3> rotation(const Eigen::Matrix<S, 14, 1>& x) {
+    using std::cos;
+    using std::sin;
+    const S sf = sin(x(PHI)), cf = cos(x(PHI)), st = sin(x(THETA)), ct = cos(x(THETA)),
+            sp = sin(x(PSI)), cp = cos(x(PSI));
+    Eigen::Matrix<S, 3, 3> R;
     R << ct * cp, sf * st * cp - cf * sp, cf * st * cp + sf * sp, ct * sp,
         sf * st * sp + cf * cp, cf * st * sp - sf * cp, -st, sf * ct, cf * ct;
     return R;
   }
 
   /// What the explicit NMPC needs at one state (file comment; controllers/enmpc.hpp's model
-  /// concept): Ȳ, the drift b of [x⁗ y⁗ z⁗ ψ̈] and A(x, d_f).
-  struct Derivatives {
-    Eigen::Matrix<double, 14, 1> Y;  ///< [x ẋ ẍ x⃛ | y .. | z .. | ψ ψ̇]
-    Eigen::Vector4d b;               ///< L_f^{ρ_i} h_i(x, d_f)
-    Eigen::Matrix4d A;               ///< A(x, d_f) (14.25), including the Z_w ẅ terms
+  /// concept): Ȳ, the drift b of [x⁗ y⁗ z⁗ ψ̈] and A(x, d_f), in the scalar S of the law
+  /// (double, or float for a float EnmpcLaw: docs/precision.md).
+  template <class S>
+  struct DerivativesOf {
+    Eigen::Matrix<S, 14, 1> Y;  ///< [x ẋ ẍ x⃛ | y .. | z .. | ψ ψ̇]
+    Eigen::Matrix<S, 4, 1> b;   ///< L_f^{ρ_i} h_i(x, d_f)
+    Eigen::Matrix<S, 4, 4> A;   ///< A(x, d_f) (14.25), including the Z_w ẅ terms
   };
+  using Derivatives = DerivativesOf<double>;
   /// The output derivatives (14.18)-(14.25) with the force disturbances d_f (d(0..2); the
-  /// trim entries d(3..5) are not used: they are part of ũ).
+  /// trim entries d(3..5) are not used: they are part of ũ), computed in x's scalar S (the
+  /// derivatives, double, cast to S where they enter).
   /// @param x the state
   /// @param d the disturbance (estimate) [d_x, d_y, d_z, ...]
   /// @param out receives Ȳ, b, A; never throws, allocates nothing
-  template <class D>
-  void output_derivatives(const State& x, const Eigen::MatrixBase<D>& d, Derivatives& out) const {
-    const Eigen::Matrix3d Rib = rotation(x);
-    const Eigen::Vector3d e3(0.0, 0.0, 1.0);
-    const Eigen::Vector3d vb(x(U), x(V), x(W)), om(x(P), x(Q), x(R));
-    const Eigen::Vector3d df(d(0), d(1), d(2));
-    const double sf = std::sin(x(PHI)), cf = std::cos(x(PHI)), st = std::sin(x(THETA)),
-                 ct = std::cos(x(THETA));
-    const double T = -p.g + p.Z_w * x(W) + p.Z_col * x(COL);
-    const Eigen::Vector3d s = df + T * e3;  // body specific force without gravity
+  template <class S, class D>
+  void output_derivatives(const Eigen::Matrix<S, 14, 1>& x, const Eigen::MatrixBase<D>& d,
+                          DerivativesOf<S>& out) const {
+    using V3 = Eigen::Matrix<S, 3, 1>;
+    using R3 = Eigen::Matrix<S, 1, 3>;
+    using std::cos;
+    using std::sin;
+    const S g = S(p.g), tau = S(p.tau), L_b = S(p.L_b), M_a = S(p.M_a), N_r = S(p.N_r),
+            N_col = S(p.N_col), Z_w = S(p.Z_w), Z_col = S(p.Z_col);
+    const Eigen::Matrix<S, 3, 3> Rib = rotation(x);
+    const V3 e3(S(0), S(0), S(1));
+    const V3 vb(x(U), x(V), x(W)), om(x(P), x(Q), x(R));
+    const V3 df(d(0), d(1), d(2));
+    const S sf = sin(x(PHI)), cf = cos(x(PHI)), st = sin(x(THETA)), ct = cos(x(THETA));
+    const S T = -g + Z_w * x(W) + Z_col * x(COL);
+    const V3 s = df + T * e3;  // body specific force without gravity
     // body accelerations with d_f (14.4) and the drift of the rates (14.7)
-    const Eigen::Vector3d vdot = -om.cross(vb) + p.g * Eigen::Vector3d(-st, sf * ct, cf * ct) + s;
-    const Eigen::Vector3d a_om(-p.tau * p.L_b * x(P), -p.tau * p.M_a * x(Q),
-                               p.N_r * x(R) + p.N_col * x(COL));
-    Eigen::Matrix<double, 3, 4> Mw;  // ω̇ = a_om + Mw ũ
-    Mw << p.L_lat(), p.L_lon(), 0.0, 0.0, p.M_lat(), p.M_lon(), 0.0, 0.0, 0.0, 0.0, 0.0,
-        p.N_ped;
-    const double Tdot = p.Z_w * vdot(2) + p.Z_col * x(COL_DOT);
-    const Eigen::Vector3d sdot = Tdot * e3;
+    const V3 vdot = -om.cross(vb) + g * V3(-st, sf * ct, cf * ct) + s;
+    const V3 a_om(-tau * L_b * x(P), -tau * M_a * x(Q), N_r * x(R) + N_col * x(COL));
+    Eigen::Matrix<S, 3, 4> Mw;  // ω̇ = a_om + Mw ũ
+    Mw << S(p.L_lat()), S(p.L_lon()), S(0), S(0), S(p.M_lat()), S(p.M_lon()), S(0), S(0), S(0),
+        S(0), S(0), S(p.N_ped);
+    const S Tdot = Z_w * vdot(2) + Z_col * x(COL_DOT);
+    const V3 sdot = Tdot * e3;
     // attitude rates (14.19)
-    const double qs = x(Q) * sf + x(R) * cf;
-    const double phidot = x(P) + qs * st / ct, thetadot = x(Q) * cf - x(R) * sf;
+    const S qs = x(Q) * sf + x(R) * cf;
+    const S phidot = x(P) + qs * st / ct, thetadot = x(Q) * cf - x(R) * sf;
     // ẅ = u̇ q + u q̇ − v̇ p − v ṗ + g d(cθ cφ)/dt + Ṫ: drift part and input row
-    const double wdd0 = vdot(0) * x(Q) + x(U) * a_om(1) - vdot(1) * x(P) - x(V) * a_om(0) +
-                        p.g * (-st * thetadot * cf - ct * sf * phidot) + Tdot;
-    const Eigen::Matrix<double, 1, 4> wdd_u = x(U) * Mw.row(1) - x(V) * Mw.row(0);
+    const S wdd0 = vdot(0) * x(Q) + x(U) * a_om(1) - vdot(1) * x(P) - x(V) * a_om(0) +
+                   g * (-st * thetadot * cf - ct * sf * phidot) + Tdot;
+    const Eigen::Matrix<S, 1, 4> wdd_u = x(U) * Mw.row(1) - x(V) * Mw.row(0);
     // position derivatives (14.18), (14.20), (14.23), (14.24)
-    const Eigen::Vector3d y1 = Rib * vb;
-    const Eigen::Vector3d y2 = p.g * e3 + Rib * s;
-    const Eigen::Vector3d y3 = Rib * (om.cross(s) + sdot);
-    const Eigen::Vector3d b4 =
-        Rib * (om.cross(om.cross(s)) + 2.0 * om.cross(sdot) + a_om.cross(s) + p.Z_w * wdd0 * e3);
-    Eigen::Matrix3d shat;
-    shat << 0.0, -s(2), s(1), s(2), 0.0, -s(0), -s(1), s(0), 0.0;
-    Eigen::Matrix<double, 3, 4> inner = -shat * Mw;  // (Mw ũ) × s = −ŝ Mw ũ
-    inner.row(2) += p.Z_w * wdd_u;
-    inner(2, 2) += p.Z_col;  // s̈ = (Z_w ẅ + Z_col δ̈_col) e3
+    const V3 y1 = Rib * vb;
+    const V3 y2 = g * e3 + Rib * s;
+    const V3 y3 = Rib * (om.cross(s) + sdot);
+    const V3 b4 =
+        Rib * (om.cross(om.cross(s)) + S(2) * om.cross(sdot) + a_om.cross(s) + Z_w * wdd0 * e3);
+    Eigen::Matrix<S, 3, 3> shat;
+    shat << S(0), -s(2), s(1), s(2), S(0), -s(0), -s(1), s(0), S(0);
+    Eigen::Matrix<S, 3, 4> inner = -shat * Mw;  // (Mw ũ) × s = −ŝ Mw ũ
+    inner.row(2) += Z_w * wdd_u;
+    inner(2, 2) += Z_col;  // s̈ = (Z_w ẅ + Z_col δ̈_col) e3
     // yaw (14.19), (14.21): ψ̇ = c·ω, ψ̈ = ċ·ω + c·ω̇
-    const Eigen::RowVector3d c(0.0, sf / ct, cf / ct);
-    const Eigen::RowVector3d cphi(0.0, cf / ct, -sf / ct);
-    const Eigen::RowVector3d cth(0.0, sf * st / (ct * ct), cf * st / (ct * ct));
-    const Eigen::RowVector3d cdot = cphi * phidot + cth * thetadot;
+    const R3 c(S(0), sf / ct, cf / ct);
+    const R3 cphi(S(0), cf / ct, -sf / ct);
+    const R3 cth(S(0), sf * st / (ct * ct), cf * st / (ct * ct));
+    const R3 cdot = cphi * phidot + cth * thetadot;
     for (int i = 0; i < 3; ++i) {
       out.Y(4 * i) = x(i);
       out.Y(4 * i + 1) = y1(i);
@@ -271,9 +283,9 @@ struct Helicopter {
     }
     out.Y(12) = x(PSI);
     out.Y(13) = c.dot(om);
-    out.b.head<3>() = b4;
+    out.b.template head<3>() = b4;
     out.b(3) = cdot.dot(om) + c.dot(a_om);
-    out.A.topRows<3>() = Rib * inner;
+    out.A.template topRows<3>() = Rib * inner;
     out.A.row(3) = c * Mw;
   }
 };
