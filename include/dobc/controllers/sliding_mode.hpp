@@ -9,6 +9,14 @@
 /// `double b(const Eigen::Vector2d&) const` (the plants plants::Example9_25 / Example9_26 are
 /// models). The measurement is the state x = [x1, x2].
 ///
+/// Run-time scalar (issue 29, docs/precision.md): `Smc<Model, Scalar>`, `IntegralSmc<Model,
+/// Scalar>` and `Ntsmc<Model, Scalar>` take it as their last template parameter (default
+/// double); DobSmc and FtdoNtsmc take their observer's. A float law computes in float (x, the
+/// surface, ∫x1, the command); the gains are validated in double and rounded to float once
+/// (β/r, 2 - p/q and p/q in double first); the model's a(x), b(x) must then take a float
+/// x = Eigen::Matrix<float, 2, 1> (plants::Example9_25 and Example9_26 do). The clock and dt
+/// stay double. Double instances compute what they computed before the parameter, bit for bit.
+///
 /// | type | surface | law | book |
 /// |---|---|---|---|
 /// | Smc | s = x2 + c x1 | u = -b⁻¹[a + c x2 + k sgn(s)] | (9.2) |
@@ -55,6 +63,7 @@
 #include <limits>
 #include <optional>
 #include <string>
+#include <type_traits>
 #include <utility>
 
 #include <Eigen/Core>
@@ -121,16 +130,24 @@ bool smc_x_ok(const V& x) noexcept {
   return std::isfinite(x(0)) && std::isfinite(x(1));
 }
 
+/// The run-time scalars of the sliding-mode laws.
+template <class Scalar>
+constexpr void smc_scalar_check() {
+  static_assert(std::is_same<Scalar, double>::value || std::is_same<Scalar, float>::value,
+                "dobc sliding-mode controllers: Scalar must be double or float");
+}
+
 /// The controller-concept members of a stateless sliding-mode law on x = [x1, x2] (Smc, Ntsmc):
-/// `Derived` provides `double law(const Eigen::Vector2d& x) const noexcept`, the one place the
+/// `Derived` provides `Scalar law(const Measurement& x) const noexcept`, the one place the
 /// law is written; the sampled and the continuous forms both call it.
-template <class Derived>
+template <class Derived, class Scalar_>
 class StatelessSmc {
  public:
+  using Scalar = Scalar_;  ///< the run-time scalar (double or float)
   static constexpr int nc = 0;
-  using Input = Eigen::Matrix<double, 1, 1>;
-  using Measurement = Eigen::Vector2d;
-  using Reference = double;
+  using Input = Eigen::Matrix<Scalar, 1, 1>;
+  using Measurement = Eigen::Matrix<Scalar, 2, 1>;
+  using Reference = Scalar;
   using State = NoState;
 
   /// Sampled form: nothing to initialise (stateless); the arguments (unnamed) are not used.
@@ -145,7 +162,7 @@ class StatelessSmc {
   ///         nothing
   const Input& update(double, double dt, const Measurement& x, const Reference&,
                       const Input&) noexcept {
-    const double u = static_cast<const Derived&>(*this).law(x);
+    const Scalar u = static_cast<const Derived&>(*this).law(x);
     if (!smc_dt_ok(dt) || !smc_x_ok(x) || !std::isfinite(u)) {
       status_ = StepStatus::rejected_nonfinite;
       return u_;
@@ -192,12 +209,14 @@ class StatelessSmc {
 }  // namespace detail
 
 /// Conventional SMC (9.2): s = x2 + c x1, u = -b⁻¹[a(x) + c x2 + k sgn(s)]. Stateless.
-template <class Model>
-class Smc : public detail::StatelessSmc<Smc<Model>> {
-  friend class detail::StatelessSmc<Smc<Model>>;
+/// `Scalar` (double or float) is the run-time scalar (file comment).
+template <class Model, class Scalar_ = double>
+class Smc : public detail::StatelessSmc<Smc<Model, Scalar_>, Scalar_> {
+  friend class detail::StatelessSmc<Smc<Model, Scalar_>, Scalar_>;
 
  public:
-  using Measurement = Eigen::Vector2d;
+  using Scalar = Scalar_;  ///< the run-time scalar
+  using Measurement = Eigen::Matrix<Scalar, 2, 1>;
 
   /// @param model          the model a(x), b(x) of (9.1)
   /// @param c              the surface gain, > 0
@@ -205,7 +224,14 @@ class Smc : public detail::StatelessSmc<Smc<Model>> {
   /// @param boundary_layer the boundary-layer width φ, >= 0 (0: sgn, the default)
   /// @throws dobc::invalid_argument naming "c", "k" or "boundary_layer".
   Smc(Model model, double c, double k, double boundary_layer = 0.0)
-      : m_(std::move(model)), c_(c), k_(k), phi_(boundary_layer) {
+      : m_(std::move(model)),
+        c_(c),
+        k_(k),
+        phi_(boundary_layer),
+        cs_(static_cast<Scalar>(c)),
+        ks_(static_cast<Scalar>(k)),
+        phis_(static_cast<Scalar>(boundary_layer)) {
+    detail::smc_scalar_check<Scalar>();
     detail::smc_gain(c, "c");
     detail::smc_gain(k, "k");
     detail::smc_layer(boundary_layer);
@@ -213,7 +239,7 @@ class Smc : public detail::StatelessSmc<Smc<Model>> {
   /// s = x2 + c x1.
   /// @param x the state [x1, x2]
   /// @return s; never throws
-  double surface(const Measurement& x) const { return x(1) + c_ * x(0); }
+  Scalar surface(const Measurement& x) const { return x(1) + cs_ * x(0); }
   /// The offset of the sliding motion (9.4), x1' = -c x1 + d, under a constant d: x1 = d/c
   /// (and x2 = -d).
   /// @param d the constant mismatched disturbance
@@ -229,23 +255,27 @@ class Smc : public detail::StatelessSmc<Smc<Model>> {
   const Model& model() const { return m_; }
 
  private:
-  double law(const Measurement& x) const noexcept {
-    return -(m_.a(x) + c_ * x(1) + k_ * switching(surface(x), phi_)) / m_.b(x);
+  Scalar law(const Measurement& x) const noexcept {
+    return -(static_cast<Scalar>(m_.a(x)) + cs_ * x(1) + ks_ * switching(surface(x), phis_)) /
+           static_cast<Scalar>(m_.b(x));
   }
   Model m_;
   double c_, k_, phi_;
+  Scalar cs_, ks_, phis_;  // c, k, φ in the run-time scalar (the same values for double)
 };
 
 /// Integral SMC (9.5)-(9.6): s = x2 + c1 x1 + c2 η, η = ∫ x1 (controller state),
 /// u = -b⁻¹[a(x) + c1 x2 + c2 x1 + k sgn(s)]. On s = 0: x1'' + c1 x1' + c2 x1 = ḋ (9.7).
-template <class Model>
+/// `Scalar` (double or float) is the run-time scalar of η, x and u (file comment).
+template <class Model, class Scalar_ = double>
 class IntegralSmc {
  public:
+  using Scalar = Scalar_;  ///< the run-time scalar
   static constexpr int nc = 1;
-  using Input = Eigen::Matrix<double, 1, 1>;
-  using Measurement = Eigen::Vector2d;
-  using Reference = double;
-  using State = Eigen::Matrix<double, 1, 1>;
+  using Input = Eigen::Matrix<Scalar, 1, 1>;
+  using Measurement = Eigen::Matrix<Scalar, 2, 1>;
+  using Reference = Scalar;
+  using State = Eigen::Matrix<Scalar, 1, 1>;
 
   /// @param model          the model a(x), b(x) of (9.1)
   /// @param c1             the surface gain of x1, > 0
@@ -254,7 +284,16 @@ class IntegralSmc {
   /// @param boundary_layer the boundary-layer width φ, >= 0 (0: sgn, the default)
   /// @throws dobc::invalid_argument naming "c1", "c2", "k" or "boundary_layer".
   IntegralSmc(Model model, double c1, double c2, double k, double boundary_layer = 0.0)
-      : m_(std::move(model)), c1_(c1), c2_(c2), k_(k), phi_(boundary_layer) {
+      : m_(std::move(model)),
+        c1_(c1),
+        c2_(c2),
+        k_(k),
+        phi_(boundary_layer),
+        c1s_(static_cast<Scalar>(c1)),
+        c2s_(static_cast<Scalar>(c2)),
+        ks_(static_cast<Scalar>(k)),
+        phis_(static_cast<Scalar>(boundary_layer)) {
+    detail::smc_scalar_check<Scalar>();
     detail::smc_gain(c1, "c1");
     detail::smc_gain(c2, "c2");
     detail::smc_gain(k, "k");
@@ -277,9 +316,9 @@ class IntegralSmc {
   const Input& update(double, double dt, const Measurement& x, const Reference&,
                       const Input&) noexcept {
     if (!detail::smc_dt_ok(dt) || !detail::smc_x_ok(x)) return reject();
-    double eta = eta_(0);
-    if (!first_ && dt > 0.0) eta += 0.5 * dt * (x1_prev_ + x(0));
-    const double u = law(eta, x);
+    Scalar eta = eta_(0);
+    if (!first_ && dt > 0.0) eta += static_cast<Scalar>(0.5 * dt) * (x1_prev_ + x(0));
+    const Scalar u = law(eta, x);
     if (!std::isfinite(eta) || !std::isfinite(u)) return reject();
     eta_(0) = eta;
     first_ = false;
@@ -292,7 +331,7 @@ class IntegralSmc {
   StepStatus status() const noexcept { return status_; }
   /// The run-time state: η, the previous x1 of the trapezoidal rule, the held command.
   struct Snapshot {
-    double eta, x1_prev;  ///< η and the previous sample's x1
+    Scalar eta, x1_prev;  ///< η and the previous sample's x1
     bool first;           ///< no previous sample yet
     Input u;              ///< the held command
     StepStatus status;    ///< status()
@@ -339,18 +378,18 @@ class IntegralSmc {
   /// @param eta the integral η = ∫x1
   /// @param x   the state [x1, x2]
   /// @return s; never throws
-  double surface(double eta, const Measurement& x) const {
-    return x(1) + c1_ * x(0) + c2_ * eta;
+  Scalar surface(Scalar eta, const Measurement& x) const {
+    return x(1) + c1s_ * x(0) + c2s_ * eta;
   }
   /// Sets η (kept by start()).
   /// @param eta the integral
   /// @throws dobc::invalid_argument naming "eta" if not finite
   void set_integral(double eta) {
     validate::finite(eta, "eta");
-    eta_(0) = eta;
+    eta_(0) = static_cast<Scalar>(eta);
   }
   /// @return η; never throws
-  double integral() const { return eta_(0); }
+  Scalar integral() const { return eta_(0); }
   /// @return c1; never throws
   double c1() const { return c1_; }
   /// @return c2; never throws
@@ -359,9 +398,10 @@ class IntegralSmc {
   double k() const { return k_; }
 
  private:
-  double law(double eta, const Measurement& x) const noexcept {
-    return -(m_.a(x) + c1_ * x(1) + c2_ * x(0) + k_ * switching(surface(eta, x), phi_)) /
-           m_.b(x);
+  Scalar law(Scalar eta, const Measurement& x) const noexcept {
+    return -(static_cast<Scalar>(m_.a(x)) + c1s_ * x(1) + c2s_ * x(0) +
+             ks_ * switching(surface(eta, x), phis_)) /
+           static_cast<Scalar>(m_.b(x));
   }
   const Input& reject() noexcept {
     status_ = StepStatus::rejected_nonfinite;
@@ -369,9 +409,10 @@ class IntegralSmc {
   }
   Model m_;
   double c1_, c2_, k_, phi_;
+  Scalar c1s_, c2s_, ks_, phis_;  // the gains in the run-time scalar (the same for double)
   State eta_ = State::Zero();
   Input u_ = Input::Zero();
-  double x1_prev_ = 0.0;
+  Scalar x1_prev_ = 0;
   bool first_ = true;
   StepStatus status_ = StepStatus::ok;
 };
@@ -622,16 +663,32 @@ inline void check_ntsmc(const NtsmcGains& g) {
   smc_pq(g.p, g.q);
   validate::positive(g.k, "k");
 }
+/// The NTSMC constants in the run-time scalar, computed in double and rounded once: p/q,
+/// 2 - p/q, β, β/(p/q) (= β q/p as the double law computed it), k, and φ or α.
+template <class Scalar>
+struct NtsmcConstants {
+  Scalar r = 0, r2 = 0, beta = 1, beta_r = 0, k = 0, phi = 0;
+  void set(const NtsmcGains& g, double r_, double phi_or_alpha) {
+    r = static_cast<Scalar>(r_);
+    r2 = static_cast<Scalar>(2.0 - r_);
+    beta = static_cast<Scalar>(g.beta);
+    beta_r = static_cast<Scalar>(g.beta / r_);
+    k = static_cast<Scalar>(g.k);
+    phi = static_cast<Scalar>(phi_or_alpha);
+  }
+};
 }  // namespace detail
 
 /// Nonsingular terminal SMC (9.27)-(9.28): s = x1 + β⁻¹ x2^{p/q},
 /// u = -b⁻¹[a(x) + β (q/p) x2^{2-p/q} + k sgn(s)]. On s = 0: x1' = -(β x1)^{q/p} + d (9.30).
-template <class Model>
-class Ntsmc : public detail::StatelessSmc<Ntsmc<Model>> {
-  friend class detail::StatelessSmc<Ntsmc<Model>>;
+/// `Scalar` (double or float) is the run-time scalar (file comment).
+template <class Model, class Scalar_ = double>
+class Ntsmc : public detail::StatelessSmc<Ntsmc<Model, Scalar_>, Scalar_> {
+  friend class detail::StatelessSmc<Ntsmc<Model, Scalar_>, Scalar_>;
 
  public:
-  using Measurement = Eigen::Vector2d;
+  using Scalar = Scalar_;  ///< the run-time scalar
+  using Measurement = Eigen::Matrix<Scalar, 2, 1>;
 
   /// @param model          the model a(x), b(x) of (9.1)
   /// @param g              the gains β, p, q, k
@@ -639,28 +696,31 @@ class Ntsmc : public detail::StatelessSmc<Ntsmc<Model>> {
   /// @throws dobc::invalid_argument naming "beta", "p", "q", "p/q", "k" or "boundary_layer".
   Ntsmc(Model model, NtsmcGains g, double boundary_layer = 0.0)
       : m_(std::move(model)), g_(g), phi_(boundary_layer) {
+    detail::smc_scalar_check<Scalar>();
     detail::check_ntsmc(g);
     detail::smc_layer(boundary_layer);
     r_ = static_cast<double>(g.p) / g.q;
+    c_.set(g, r_, boundary_layer);
   }
   /// s = x1 + β⁻¹ x2^{p/q} (9.27).
   /// @param x the state [x1, x2]
   /// @return s; never throws
-  double surface(const Measurement& x) const {
-    return x(0) + signed_power(x(1), r_) / g_.beta;
+  Scalar surface(const Measurement& x) const {
+    return x(0) + signed_power(x(1), c_.r) / c_.beta;
   }
   /// @return the gains; never throws
   const NtsmcGains& gains() const { return g_; }
 
  private:
-  double law(const Measurement& x) const noexcept {
-    return -(m_.a(x) + g_.beta / r_ * signed_power(x(1), 2.0 - r_) +
-             g_.k * switching(surface(x), phi_)) /
-           m_.b(x);
+  Scalar law(const Measurement& x) const noexcept {
+    return -(static_cast<Scalar>(m_.a(x)) + c_.beta_r * signed_power(x(1), c_.r2) +
+             c_.k * switching(surface(x), c_.phi)) /
+           static_cast<Scalar>(m_.b(x));
   }
   Model m_;
   NtsmcGains g_;
   double phi_, r_ = 5.0 / 3.0;
+  detail::NtsmcConstants<Scalar> c_;
 };
 
 /// FTDO-based continuous NTSMC (9.31)-(9.34), a template over a finite-time observer that
@@ -683,9 +743,12 @@ class FtdoNtsmc : public SmcObserverSlot<Observer> {
   using typename Slot::Input;
   using typename Slot::Measurement;
   using typename Slot::State;
-  using Reference = double;
+  using typename Slot::Scalar;
+  using Reference = Scalar;
   static constexpr int nc = Slot::nc;
 
+  /// The run-time scalar is the observer's (a float FiniteTimeDo makes a float law: β, p/q,
+  /// 2 - p/q, β q/p, k, α rounded once; Model::a, Model::b must then take a float x).
   /// @param obs     the finite-time observer (order l >= 2; configured and initialised)
   /// @param model   the model a(x), b(x) of (9.1)
   /// @param g       the gains β, p, q, k
@@ -700,6 +763,7 @@ class FtdoNtsmc : public SmcObserverSlot<Observer> {
     validate::require(!matched || Observer::nd >= 2, "matched",
                       "(9.43) needs an observer whose second estimate is the matched d0");
     r_ = static_cast<double>(g.p) / g.q;
+    c_.set(g, r_, alpha);  // c_.phi holds α
   }
   /// Begins at t0: the observer's clock is set to t0 (if it has set_time(); its state is kept)
   /// and the rejected-step count restarts. The previous input (unnamed) is not used.
@@ -738,12 +802,12 @@ class FtdoNtsmc : public SmcObserverSlot<Observer> {
   /// @param x    the state [x1, x2]
   /// @param dhat the estimate d̂
   /// @return s; never throws
-  double surface(const Measurement& x, double dhat) const {
-    return x(0) + signed_power(x(1) + dhat, r_) / g_.beta;
+  Scalar surface(const Measurement& x, Scalar dhat) const {
+    return x(0) + signed_power(x(1) + dhat, c_.r) / c_.beta;
   }
   /// v1 (≈ the rate of d̂) at the newest sample.
   /// @return v1 of the x1 channel; throws only what the observer's v_estimate() throws
-  double v1() const { return this->obs_.v_estimate(1)(0); }
+  Scalar v1() const { return this->obs_.v_estimate(1)(0); }
   /// @return the gains; never throws
   const NtsmcGains& gains() const { return g_; }
   /// @return α; never throws
@@ -753,22 +817,23 @@ class FtdoNtsmc : public SmcObserverSlot<Observer> {
 
  private:
   template <class E>
-  double matched_estimate(const E& e) const noexcept {
-    if constexpr (Observer::nd >= 2) return matched_ ? static_cast<double>(e(1)) : 0.0;
-    else return 0.0;
+  Scalar matched_estimate(const E& e) const noexcept {
+    if constexpr (Observer::nd >= 2) return matched_ ? static_cast<Scalar>(e(1)) : Scalar(0);
+    else return Scalar(0);
   }
-  double law(const Measurement& x, double dhat, double dhat0, double v1) const noexcept {
-    const double xb = x(1) + dhat;
-    const double s = x(0) + signed_power(xb, r_) / g_.beta;
-    return -(m_.a(x) + dhat0 + g_.beta / r_ * signed_power(xb, 2.0 - r_) + v1 +
-             g_.k * signed_power(s, alpha_)) /
-           m_.b(x);
+  Scalar law(const Measurement& x, Scalar dhat, Scalar dhat0, Scalar v1) const noexcept {
+    const Scalar xb = x(1) + dhat;
+    const Scalar s = x(0) + signed_power(xb, c_.r) / c_.beta;
+    return -(static_cast<Scalar>(m_.a(x)) + dhat0 + c_.beta_r * signed_power(xb, c_.r2) + v1 +
+             c_.k * signed_power(s, c_.phi)) /
+           static_cast<Scalar>(m_.b(x));
   }
   Model m_;
   NtsmcGains g_;
   double alpha_;
   bool matched_;
   double r_ = 5.0 / 3.0;
+  detail::NtsmcConstants<Scalar> c_;  // c_.phi is α here
 };
 
 /// `dobc::make_dob_smc(observer, model, c, k[, boundary_layer[, bound]])`.

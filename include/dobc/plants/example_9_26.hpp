@@ -34,10 +34,23 @@ struct Example9_26 {
 
   /// @param x the state
   /// @return a(x); never throws
-  double a(const State& x) const { return p.a1 * x(0) + p.a2 * x(1) + p.a3 * std::exp(x(0)); }
+  double a(const State& x) const { return a<double>(x); }
+  /// a(x) in the scalar S of x (a float controller's model; for double the same bits as above).
+  /// @param x the state
+  /// @return a(x) in S; never throws
+  template <class S>
+  S a(const Eigen::Matrix<S, nx, 1>& x) const {
+    return S(p.a1) * x(0) + S(p.a2) * x(1) + S(p.a3) * std::exp(x(0));
+  }
   /// The state argument (unnamed) is not used (b is constant).
   /// @return b; never throws
   double b(const State&) const { return p.b; }
+  /// b(x) in the scalar S of x.
+  /// @return b in S; never throws
+  template <class S>
+  S b(const Eigen::Matrix<S, nx, 1>&) const {
+    return S(p.b);
+  }
 
   /// The time (unnamed) is not used.
   /// @param x the state
