@@ -135,6 +135,16 @@ bool full_pivot_solve(Eigen::Matrix<typename nondeduced<S>::type, M, M> A,
   x = c;
   return true;
 }
+/// True if every entry of the fixed-size vectors and matrices vs is finite (no NaN, no ±Inf):
+/// v − v is exactly 0 for a finite entry and NaN otherwise, so the sum of all of them is 0 iff
+/// all are finite. The same answer as validate::all_finite on each, without a branch per entry
+/// (vectorised; the law checks 72 entries per update).
+template <class... V>
+DOBC_ALWAYS_INLINE inline bool all_finite_sum(const V&... vs) noexcept {
+  using S = typename std::common_type_t<typename V::Scalar...>;
+  const S total = (S(0) + ... + (vs - vs).sum());
+  return total == S(0);
+}
 }  // namespace detail
 
 /// Settings of the explicit NMPC (file comment).
@@ -233,8 +243,7 @@ class EnmpcLaw {
   template <class D>
   StepStatus control(const State& x, const Reference& w, const Eigen::MatrixBase<D>& d,
                      Input& u) const noexcept {
-    if (!validate::all_finite(x) || !validate::all_finite(w) || !validate::all_finite(d))
-      return StepStatus::rejected_nonfinite;
+    if (!detail::all_finite_sum(x, w, d.derived())) return StepStatus::rejected_nonfinite;
     Derivatives der;
     model_.output_derivatives(x, d, der);
     Eigen::Matrix<Scalar, sum_rho, 1> Mrho;
@@ -244,8 +253,7 @@ class EnmpcLaw {
       for (int k = 0; k < rho_[i]; ++k) Mrho(off_[i] + k) = der.Y(off_[i] + k) - w(wo + k);
       M1(i) = der.b(i) - w(wo + rho_[i]);
     }
-    if (!validate::all_finite(der.A) || !validate::all_finite(Mrho) || !validate::all_finite(M1))
-      return StepStatus::rejected_nonfinite;
+    if (!detail::all_finite_sum(der.A, Mrho, M1)) return StepStatus::rejected_nonfinite;
     const Input rhs = K_ * Mrho + M1;
     Input sol;
     if (!detail::full_pivot_solve<m, Scalar>(der.A, rhs, tol_s_, sol))
