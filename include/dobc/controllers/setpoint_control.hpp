@@ -25,33 +25,48 @@
 namespace dobc {
 
 /// High-gain (proportional) control law (1.3), u = k (r - y) + a r, for dobc::siso_law().
-struct HighGainControl {
-  double k, a;
+/// `HighGainControl` is `HighGainControlOf<double>`; `HighGainControlOf<float>` evaluates the
+/// law in float (k and a validated in double, then rounded to float once).
+template <class Scalar_ = double>
+struct HighGainControlOf {
+  static_assert(std::is_same<Scalar_, double>::value || std::is_same<Scalar_, float>::value,
+                "dobc::HighGainControlOf<Scalar>: Scalar must be double or float");
+  using Scalar = Scalar_;  ///< the run-time scalar
+  Scalar k, a;             ///< the gain k and the plant parameter a, in the run-time scalar
   /// @param k_ the proportional gain k
   /// @param a_ the plant parameter a of (1.1)
   /// @throws dobc::invalid_argument naming "k" (not finite, or a + k <= 0) or "a" (not finite)
-  HighGainControl(double k_, double a_) : k(k_), a(a_) {
-    validate::finite(k, "k");
-    validate::finite(a, "a");
-    validate::require(a + k > 0.0, "k", "a + k must be > 0 for a stable loop");
+  HighGainControlOf(double k_, double a_) : k(static_cast<Scalar>(k_)), a(static_cast<Scalar>(a_)) {
+    validate::finite(k_, "k");
+    validate::finite(a_, "a");
+    validate::require(a_ + k_ > 0.0, "k", "a + k must be > 0 for a stable loop");
   }
   /// The law (1.3).
   /// @param y the measurement
   /// @param r the set-point
   /// @return k (r - y) + a r; never throws
-  double operator()(double /*t*/, double y, double r) const noexcept { return k * (r - y) + a * r; }
+  Scalar operator()(double /*t*/, Scalar y, Scalar r) const noexcept { return k * (r - y) + a * r; }
   /// Steady-state tracking error (1.9) under a constant disturbance d_c.
   /// @param dc the constant disturbance d_c
   /// @return -d_c/(a + k); never throws
-  double offset(double dc) const noexcept { return -dc / (a + k); }
+  Scalar offset(Scalar dc) const noexcept { return -dc / (a + k); }
 };
+/// The double high-gain law (1.3) (the name of before the scalar parameter).
+using HighGainControl = HighGainControlOf<double>;
+/// The high-gain law (1.3) as a controller in the scalar `Scalar` (double or float).
+template <class Scalar = double>
+using HighGainLawOf = Law<Eigen::Matrix<Scalar, 1, 1>, Eigen::Matrix<Scalar, 1, 1>, Scalar,
+                          HighGainControlOf<Scalar>>;
 
-/// The high-gain law (1.3) as a controller.
+/// The high-gain law (1.3) as a controller (`high_gain_control<float>(k, a)`: in float).
 /// @param k the proportional gain
 /// @param a the plant parameter a of (1.1)
 /// @return the SISO Law
 /// @throws dobc::invalid_argument naming "k" (not finite, or a + k <= 0) or "a" (not finite)
-inline auto high_gain_control(double k, double a) { return siso_law(HighGainControl(k, a)); }
+template <class Scalar = double>
+HighGainLawOf<Scalar> high_gain_control(double k, double a) {
+  return HighGainLawOf<Scalar>(HighGainControlOf<Scalar>(k, a));
+}
 
 /// Integral control (1.4), a controller with state η = ∫ e_y (SISO).
 ///
@@ -262,20 +277,22 @@ class IntegralControlOf {
   StepStatus status_ = StepStatus::ok;
 };
 
+/// The double integral controller (1.4) (the name of before the scalar parameter).
+using IntegralControl = IntegralControlOf<double>;
+
 /// Basic DOBC (1.16): u = k (r - y) - d̂ + a r, the composite controller over the observer
-/// `obs` (e.g. LinearDo<1, 1, 1> for (1.1), the DO (1.26)) and the high-gain baseline.
+/// `obs` (e.g. LinearDo<1, 1, 1> for (1.1), the DO (1.26)) and the high-gain baseline, in the
+/// observer's scalar (a float LinearDo<1, 1, 1, float> makes a float law).
 /// @param k   the proportional gain
 /// @param a   the plant parameter a of (1.1)
 /// @param obs the disturbance observer (single input, single disturbance)
 /// @return the composite controller Dobc with K_d = -1
 /// @throws dobc::invalid_argument naming "k" (not finite, or a + k <= 0), "a" (not finite)
 ///         or "Kd" (the observer's input or disturbance has more than one channel)
-/// The double integral controller (1.4) (the name of before the scalar parameter).
-using IntegralControl = IntegralControlOf<double>;
-
 template <class Observer>
 auto basic_dobc(double k, double a, Observer obs) {
-  return make_dobc(std::move(obs), high_gain_control(k, a), -1.0);
+  using Scalar = typename Observer::Input::Scalar;
+  return make_dobc(std::move(obs), high_gain_control<Scalar>(k, a), -1.0);
 }
 
 }  // namespace dobc
