@@ -4,11 +4,14 @@
 # only). With DOBC_DEPS_EMBEDDED=1 (scripts/run-tests.sh sets it; the figures do not need it)
 # also the Cortex-M4F cross toolchain and QEMU for the embedded check (ctest embedded_qemu_* and
 # embedded_arm_headers, registered only when arm-none-eabi-g++ and qemu-system-arm are found:
-# docs/embedded.md). Does nothing when everything is already installed.
+# docs/embedded.md), and clang for the test header_only_lazy_kernels (its -ftime-trace lists the
+# templates a header instantiates; registered only when clang++ is found). Does nothing when
+# everything is already installed.
 set -euo pipefail
 pkgs=(g++ cmake make ninja-build libeigen3-dev libsundials-dev python3 python3-matplotlib libboost-dev)
 if [ "${DOBC_DEPS_EMBEDDED:-0}" = 1 ]; then
-  pkgs+=(gcc-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-newlib qemu-system-arm)
+  pkgs+=(gcc-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-newlib qemu-system-arm
+         clang)
 fi
 missing=()
 for p in "${pkgs[@]}"; do

@@ -19,6 +19,12 @@ foreach(src IN LISTS DOBC_TEST_SOURCES)
   if((name MATCHES "^test_design_" AND NOT name IN_LIST DOBC_KERNEL_TESTS_COMPILED)
      OR name STREQUAL "test_lti_c2d" OR name STREQUAL "test_lti_state_space")
     target_link_libraries(${name} PRIVATE dobc::dobc)
+    # -O1: these TUs exist to compile the kernels themselves, and their run time is small.
+    # GCC gives x86-64 the same floating-point results at -O1 as at -O3 (no FMA contraction
+    # without -mfma, no reassociation without -ffast-math); test_design_place took 128 CPU-s at
+    # -O3 and 75 at -O1 (issue 28, docs/benchmarks.md). The kernels' optimised build is the
+    # library's (-O2), which every other test links.
+    target_compile_options(${name} PRIVATE $<$<CONFIG:Release>:-O1>)
   else()
     target_link_libraries(${name} PRIVATE ${DOBC_PROJECT_LINK})
     dobc_use_pch(${name})
@@ -74,6 +80,19 @@ foreach(src IN LISTS DOBC_FAIL_SOURCES)
   # builds inside the test tree: never beside another build step
   set_tests_properties(compile_fail_${name} PROPERTIES RUN_SERIAL TRUE TIMEOUT 300)
 endforeach()
+
+# Header-only mode: including the umbrella header compiles no design-time kernel (issue 28;
+# core/config.hpp, DOBC_LAZY). The check reads clang's -ftime-trace (GCC lists no
+# instantiations); scripts/install-deps.sh installs clang for the test suite.
+find_program(DOBC_CLANGXX NAMES clang++ clang++-14 clang++-15 clang++-16)
+if(DOBC_CLANGXX)
+  add_test(NAME header_only_lazy_kernels
+    COMMAND ${CMAKE_COMMAND} -DCLANG=${DOBC_CLANGXX} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+            -DEIGEN_DIR=${EIGEN3_INCLUDE_DIR} -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/lazy_kernels
+            -DHEADER=dobc/dobc.hpp -P ${CMAKE_CURRENT_SOURCE_DIR}/lazy/check_lazy_kernels.cmake)
+else()
+  message(STATUS "dobc: clang++ not found: the test header_only_lazy_kernels is not registered")
+endif()
 
 # The installed package works for a downstream project: install into a scratch prefix, then
 # configure, build and run tests/consumer against it with find_package(dobc CONFIG REQUIRED).

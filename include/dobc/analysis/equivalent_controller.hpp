@@ -105,8 +105,10 @@ struct LinearController {
   Eigen::Index nr = 0;   ///< reference channels (the last nr inputs)
   /// @return the feedback part y -> u (columns 0..ny-1 of B and D); never throws beyond
   ///         std::bad_alloc
+  DOBC_LAZY
   lti::StateSpaceXd feedback() const { return detail::input_columns(ss, 0, ny); }
   /// @return the reference part r -> u; never throws beyond std::bad_alloc
+  DOBC_LAZY
   lti::StateSpaceXd reference() const { return detail::input_columns(ss, ny, nr); }
 };
 
@@ -603,8 +605,9 @@ PartModel baseline_model(const StateFeedbackIntegral<Nu, Ny, Ni>& b, double Ts, 
 /// @param nyb, nr, nus the sizes of the groups y_b, r and the share (1 each)
 /// @return the model
 /// @throws dobc::invalid_argument naming "baseline" (not one channel each)
-inline PartModel baseline_model(const IntegralControl& b, double Ts, Eigen::Index nyb,
-                                Eigen::Index nr, Eigen::Index nus) {
+DOBC_LAZY
+PartModel baseline_model(const IntegralControl& b, double Ts, Eigen::Index nyb,
+                         Eigen::Index nr, Eigen::Index nus) {
   validate::require(nyb == 1 && nr == 1 && nus == 1, "baseline",
                     "IntegralControl is SISO: one measurement, reference and input");
   return detail::integral_control_model(b.k0(), b.k1(), b.a(), b.kt(), Ts);

@@ -160,7 +160,8 @@ LoopPeak loop_golden_peak(F f, const std::vector<double>& w) {
 }
 
 // b after a: u -> a -> b -> y
-inline lti::StateSpaceXd loop_series(const lti::StateSpaceXd& a, const lti::StateSpaceXd& b) {
+DOBC_LAZY
+lti::StateSpaceXd loop_series(const lti::StateSpaceXd& a, const lti::StateSpaceXd& b) {
   const Eigen::Index na = a.nx(), nb = b.nx();
   Eigen::MatrixXd A = Eigen::MatrixXd::Zero(na + nb, na + nb);
   A.topLeftCorner(na, na) = a.A;
@@ -173,20 +174,23 @@ inline lti::StateSpaceXd loop_series(const lti::StateSpaceXd& a, const lti::Stat
   return lti::StateSpaceXd(A, B, C, Eigen::MatrixXd(b.D * a.D));
 }
 
-inline std::complex<double> loop_point(const LoopData& d, double w) {
+DOBC_LAZY
+std::complex<double> loop_point(const LoopData& d, double w) {
   if (d.Ts > 0.0) return std::polar(1.0, w * d.Ts);
   return {0.0, w};
 }
 
 // P at the point, delay included (ny x nu)
-inline Eigen::MatrixXcd loop_plant_at(const LoopData& d, double w) {
+DOBC_LAZY
+Eigen::MatrixXcd loop_plant_at(const LoopData& d, double w) {
   Eigen::MatrixXcd p = lti::evaluate(d.P, loop_point(d, w));
   if (d.Ts <= 0.0 && d.delay > 0.0) p *= std::polar(1.0, -w * d.delay);
   return p;
 }
 
 // the pole scales of the loop (continuous: |s|; sampled: |ln z|/Ts)
-inline void loop_scales(const LoopData& d, double& lo, double& hi) {
+DOBC_LAZY
+void loop_scales(const LoopData& d, double& lo, double& hi) {
   lo = std::numeric_limits<double>::infinity();
   hi = 0.0;
   auto add = [&](const Eigen::MatrixXd& A) {
@@ -218,7 +222,8 @@ inline void loop_scales(const LoopData& d, double& lo, double& hi) {
 // D^-1 A D with the row and column norms of each index equalised, the eigenvalues unchanged.
 // Eigen's EigenSolver does not balance; without it a closed loop with a companion-form Pade
 // delay and slow modes lost its eigenvalues (a slow stable pole computed at +0.33)
-inline void loop_balance(Eigen::MatrixXd& A) {
+DOBC_LAZY
+void loop_balance(Eigen::MatrixXd& A) {
   const double radix = 2.0, sqrdx = radix * radix;
   bool done = false;
   for (int sweep = 0; sweep < 200 && !done; ++sweep) {
@@ -248,7 +253,8 @@ inline void loop_balance(Eigen::MatrixXd& A) {
 }
 
 // the loop functions at P(j w), K(j w) given (ny x nu, nu x ny)
-inline std::complex<double> loop_value_of(const LoopData& d, LoopFunction f,
+DOBC_LAZY
+std::complex<double> loop_value_of(const LoopData& d, LoopFunction f,
                                           const Eigen::MatrixXcd& p, const Eigen::MatrixXcd& k) {
   if (f == LoopFunction::P) return p(d.out, d.in);
   if (f == LoopFunction::K) return k(d.in, d.out);
@@ -283,7 +289,8 @@ inline std::complex<double> loop_value_of(const LoopData& d, LoopFunction f,
 // loop function with feed-through lies when it is approached from below (e.g. |S| -> 1 for a
 // strictly proper L); false (no limit) for a sampled loop, or a delay with D_P != 0 (then the
 // phase of L(j w) keeps turning)
-inline bool loop_limit(const LoopData& d, LoopFunction f, double& value) {
+DOBC_LAZY
+bool loop_limit(const LoopData& d, LoopFunction f, double& value) {
   if (d.Ts > 0.0) return false;
   if (d.delay > 0.0 && d.P.D.size() > 0 && d.P.D.cwiseAbs().maxCoeff() > 0.0) return false;
   value = std::abs(loop_value_of(d, f, d.P.D.cast<std::complex<double>>(),
@@ -292,7 +299,8 @@ inline bool loop_limit(const LoopData& d, LoopFunction f, double& value) {
 }
 
 // the grid peak of a loop function, with the limit w -> infinity (w = +inf) when it is higher
-inline LoopPeak loop_peak_with_limit(const LoopData& d, LoopFunction f, const LoopPeak& p) {
+DOBC_LAZY
+LoopPeak loop_peak_with_limit(const LoopData& d, LoopFunction f, const LoopPeak& p) {
   double v = 0.0;
   if (loop_limit(d, f, v) && v > p.value) {
     LoopPeak q;
@@ -629,7 +637,11 @@ Margins loop_margins(const LoopData& d, int points_per_decade);
 /// `input` with the other loops closed (loop-at-a-time, file comment). P, K, PS and KS are those
 /// of the channel (`input`, `output`). The work is done by dynamic-size kernels (compiled once
 /// into dobc::compiled when it is linked).
-class SisoLoop {
+///
+/// Use it as `SisoLoop`. It is a class template only so that its members, which call the
+/// kernels, are compiled by the translation units that use them (core/config.hpp, DOBC_LAZY).
+template <int = 0>
+class BasicSisoLoop {
  public:
   using Peak = LoopPeak;  ///< the peak of a loop function and its frequency
 
@@ -643,8 +655,8 @@ class SisoLoop {
   /// @throws dobc::invalid_argument naming "plant" (the controller's sizes do not match, or
   ///         direct feed-through with a sampled controller), "input_delay", "input",
   ///         "output", or "Ts" (the ZOH discretisation fails)
-  SisoLoop(const lti::StateSpaceXd& plant, double input_delay, const LinearController& k,
-           Eigen::Index input = 0, Eigen::Index output = 0)
+  BasicSisoLoop(const lti::StateSpaceXd& plant, double input_delay, const LinearController& k,
+                Eigen::Index input = 0, Eigen::Index output = 0)
       : d_(detail::make_loop_data(plant, input_delay, k, input, output)) {}
 
   /// @return the sample time (0: continuous loop); never throws
@@ -787,6 +799,9 @@ class SisoLoop {
   }
   detail::LoopData d_;
 };
+
+/// The loop analysis of a SISO (or loop-at-a-time) loop: BasicSisoLoop's one instance.
+using SisoLoop = BasicSisoLoop<>;
 
 /// The (A, B_u, C, D_u) model of a LinearPlant (the disturbance inputs dropped).
 /// @param p the plant

@@ -110,7 +110,8 @@ inline double euler_eso_bound(double Ts) {
 
 namespace detail {
 #if DOBC_DESIGN_DEFINITIONS
-inline lti::StateSpaceXd tuning_plant(const AdrcTuning& q) {
+DOBC_LAZY
+lti::StateSpaceXd tuning_plant(const AdrcTuning& q) {
   if (q.plant.nx() > 0) return q.plant;
   const int n = q.order;
   Eigen::MatrixXd A = Eigen::MatrixXd::Zero(n, n), B = Eigen::MatrixXd::Zero(n, 1),
@@ -122,7 +123,8 @@ inline lti::StateSpaceXd tuning_plant(const AdrcTuning& q) {
 }
 
 // the closed loop from measurement noise n (y + n) to u of a sampled SisoLoop
-inline lti::StateSpaceXd noise_to_input(const SisoLoop& l) {
+DOBC_LAZY
+lti::StateSpaceXd noise_to_input(const SisoLoop& l) {
   const lti::StateSpaceXd& p = l.plant();
   const lti::StateSpaceXd& k = l.controller();
   const Eigen::Index np = p.nx(), nk = k.nx();
@@ -283,7 +285,8 @@ TuningResult adrc_max_bandwidth(const AdrcTuning& q, double w_lo, double w_hi, i
 /// adrc_max_bandwidth() with 60 grid points.
 /// @param q the question @param w_lo, w_hi the sweep's range
 /// @return the answer @throws as adrc_max_bandwidth()
-inline TuningResult adrc_max_bandwidth(const AdrcTuning& q, double w_lo, double w_hi) {
+DOBC_LAZY
+TuningResult adrc_max_bandwidth(const AdrcTuning& q, double w_lo, double w_hi) {
   return adrc_max_bandwidth(q, w_lo, w_hi, 60);
 }
 

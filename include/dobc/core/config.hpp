@@ -62,6 +62,15 @@
 #define DOBC_KERNEL template <int = 0>
 #endif
 
+/// Introduces a header function that is not itself a kernel but calls one (a thin entry point,
+/// a helper of a kernel): `template <int = 0>` in both modes. A function or a class member that
+/// is not a template compiles every template its body calls wherever its header is included,
+/// used or not: in header-only mode, one such entry point makes every translation unit that
+/// includes its header compile the kernels behind it (the umbrella header took 34 CPU-s with
+/// GCC 12 for that reason, 2 s in compiled mode). A class whose members call kernels is a class
+/// template for the same reason (analysis::SisoLoop).
+#define DOBC_LAZY template <int = 0>
+
 /// 1 when the translation unit is compiled with C++ exceptions (the default), 0 under
 /// `-fno-exceptions`. Code that catches an exception (to add context to a message) guards the
 /// `try` / `catch` with it; without exceptions a construction-time error goes to the error

@@ -196,8 +196,9 @@ Eigen::MatrixXd enmpc_gain_from(const EnmpcHorizonMatrices& h, int m);
 /// @param q   the output weights q_i (diagonal Q), each > 0 (default: Q = I)
 /// @return the matrices
 /// @throws dobc::invalid_argument naming "rho", "r", "T" or "q"
-inline EnmpcHorizonMatrices enmpc_horizon_matrices(const std::vector<int>& rho, int r, double T,
-                                                   Eigen::VectorXd q = Eigen::VectorXd()) {
+DOBC_LAZY
+EnmpcHorizonMatrices enmpc_horizon_matrices(const std::vector<int>& rho, int r, double T,
+                                            Eigen::VectorXd q = Eigen::VectorXd()) {
   if (q.size() == 0) q = Eigen::VectorXd::Ones(static_cast<Eigen::Index>(rho.size()));
   detail::check_enmpc_arguments(rho, r, T, q);
   return detail::enmpc_horizon_closed_form(rho, r, T, q);
@@ -212,7 +213,8 @@ inline EnmpcHorizonMatrices enmpc_horizon_matrices(const std::vector<int>& rho, 
 /// @param nodes the number of Gauss-Legendre nodes, 1..64 (0: max ρ_i + r + 2, exact)
 /// @return the matrices
 /// @throws dobc::invalid_argument naming "rho", "r", "T", "q" or "nodes"
-inline EnmpcHorizonMatrices enmpc_horizon_matrices_by_quadrature(
+DOBC_LAZY
+EnmpcHorizonMatrices enmpc_horizon_matrices_by_quadrature(
     const std::vector<int>& rho, int r, double T, Eigen::VectorXd q = Eigen::VectorXd(),
     int nodes = 0) {
   if (q.size() == 0) q = Eigen::VectorXd::Ones(static_cast<Eigen::Index>(rho.size()));
@@ -232,7 +234,8 @@ inline EnmpcHorizonMatrices enmpc_horizon_matrices_by_quadrature(
 /// @param m the number of outputs
 /// @return K; row i multiplies the stacked errors Ȳ − W̄ (block diagonal for a diagonal Q)
 /// @throws dobc::invalid_argument naming "m" (sizes) or "T" (T3 singular)
-inline Eigen::MatrixXd enmpc_gain(const EnmpcHorizonMatrices& h, int m) {
+DOBC_LAZY
+Eigen::MatrixXd enmpc_gain(const EnmpcHorizonMatrices& h, int m) {
   validate::require(m >= 1 && h.T3.rows() % m == 0 && h.T3.rows() == h.T3.cols() &&
                         h.T2.cols() == h.T3.rows(),
                     "m", "does not match the sizes of T2 and T3");
@@ -247,8 +250,9 @@ inline Eigen::MatrixXd enmpc_gain(const EnmpcHorizonMatrices& h, int m) {
 /// @param q   the output weights (empty: Q = I)
 /// @return K
 /// @throws dobc::invalid_argument naming "rho", "r", "T" or "q"
-inline Eigen::MatrixXd enmpc_gain(const std::vector<int>& rho, int r, double T,
-                                  Eigen::VectorXd q = Eigen::VectorXd()) {
+DOBC_LAZY
+Eigen::MatrixXd enmpc_gain(const std::vector<int>& rho, int r, double T,
+                           Eigen::VectorXd q = Eigen::VectorXd()) {
   return enmpc_gain(enmpc_horizon_matrices(rho, r, T, std::move(q)),
                     static_cast<int>(rho.size()));
 }
