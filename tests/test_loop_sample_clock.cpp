@@ -13,6 +13,7 @@
 #include <Eigen/Core>
 
 #include "dobc/controllers/adrc.hpp"
+#include "dobc/observers/linear_do.hpp"
 #include "support/check.hpp"
 
 namespace {
@@ -177,6 +178,52 @@ void float_observer_clock() {
   CHECK(d.time() == t);
 }
 
+// The float LinearDo counts samples of exactly Ts the same way (its step does no double
+// arithmetic either); its estimates do not depend on the clock.
+void float_linear_do_clock() {
+  volatile double t0v = 0.25, tsv = 1e-3, dt3v = 3e-3, dt2v = 2e-3;
+  const double t0 = t0v, ts = tsv, dt3 = dt3v, dt2 = dt2v;
+  Eigen::Matrix2d A;
+  A << 0.0, 1.0, -1.5, -0.25;  // the quickstart's mass-spring-damper (m = 2, c = 0.5, k = 3)
+  const Eigen::Vector2d B(0.0, 0.5);
+  const Eigen::RowVector2d L(0.0, 20.0);
+  dobc::LinearDo<2, 1, 1, float> e(A, B, B, L, ts);
+  dobc::LinearDo<2, 1, 1> d(A, B, B, L, ts);
+  e.initialize(Eigen::Vector2f(1.0f, 0.0f), t0);
+  d.initialize(Eigen::Vector2d(1.0, 0.0), t0);
+  const Eigen::Matrix<float, 1, 1> u(1.0f);
+  const Eigen::Vector2f x(1.0f, -0.5f);
+  double t = t0;
+  for (int k = 0; k < 1000; ++k) {
+    e.step(ts, u, x);
+    d.step(ts, u.cast<double>(), x.cast<double>());
+    t += ts;
+  }
+  const double t1 = t0 + 1000.0 * ts;
+  CHECK(e.time() == t1);  // t0 + n Ts, rounded once
+  CHECK(d.time() == t);   // the double observer sums dt as before
+  // the float estimate follows the double one (the increment form, 1000 samples): the clock
+  // changed nothing of it
+  CHECK_NEAR(static_cast<double>(e.disturbance_estimate()(0)), d.disturbance_estimate()(0), 1e-4);
+  const auto snap = e.snapshot();
+  CHECK(e.step(dt3, u, x) == dobc::StepStatus::ok);  // catch-up: the count folded, dt added
+  CHECK(e.time() == t1 + dt3);
+  e.restore(snap);
+  CHECK(e.time() == t1);
+  e.discretize(dt2);  // the counted samples are folded into the clock first
+  CHECK(e.time() == t1);
+  CHECK(e.step(dt2, u, x) == dobc::StepStatus::ok);
+  CHECK(e.time() == t1 + 1.0 * dt2);
+  // a rejected sample moves no clock
+  CHECK(e.step(dt2, u, Eigen::Vector2f(std::numeric_limits<float>::quiet_NaN(), 0.0f)) ==
+        dobc::StepStatus::rejected_nonfinite);
+  CHECK(e.time() == t1 + 1.0 * dt2);
+  e.set_time(3.0);
+  CHECK(e.time() == 3.0);
+  e.reset();
+  CHECK(e.time() == 0.0);
+}
+
 }  // namespace
 
 int main() {
@@ -187,5 +234,6 @@ int main() {
   rejections<double>("double");
   rejections<float>("float");
   float_observer_clock();
+  float_linear_do_clock();
   return dobc_test::report("test_loop_sample_clock");
 }

@@ -293,13 +293,16 @@ class LinearDo {
     static_assert(detail::size_fits<Nx, DY>(), "dobc::LinearDo::step: x must be an Nx-vector");
     if (!detail::has_size(u, Gu_.cols()) || !detail::has_size(x, A_.rows()))
       return StepStatus::rejected_size;
-    const long m = detail::sample_count(dt, ts_);
+    // float: dt == Ts decided on the bits and such a sample counted by the clock (time()), so
+    // that the step does no double arithmetic (no soft-double calls per sample on an M4F)
+    const bool exact = !direct_form && detail::is_one_sample_bits(dt, ts_);
+    const long m = exact ? 1 : detail::sample_count(dt, ts_);
     if (m != 1) {
       if (m < 1) return detail::whole_samples_status(m);
       return catch_up(m, dt, u, x);  // dt = m Ts after m - 1 rejected samples (below)
     }
     if constexpr (kRuntimeSized && direct_form) return step_runtime(dt, u, x);  // one packed pass (below)
-    if constexpr (!direct_form) return step_increment(1, dt, u, x);  // float (class comment)
+    if constexpr (!direct_form) return step_increment(1, dt, u, x, exact);  // float (class comment)
     if (!validate::all_finite(u) || !validate::all_finite(x)) return StepStatus::rejected_nonfinite;
     if (!have_prev_) x_prev_ = x;  // first sample: x held (x_prev_ is unused until then)
     advance(tmp_, z_, u, x_prev_, x);
@@ -324,11 +327,12 @@ class LinearDo {
     Measurement x_prev;
     double t = 0.0;
     bool have_prev = false;
+    long n = 0;  // float: samples of exactly Ts counted since t (time() = t + n Ts)
   };
   /// A snapshot of the run-time state, sized for this observer (allocates for run-time sizes:
   /// take it at construction time).
   /// @return the snapshot; never throws (beyond std::bad_alloc)
-  Snapshot snapshot() const { return Snapshot{z_, est_, x_prev_, t_, have_prev_}; }
+  Snapshot snapshot() const { return Snapshot{z_, est_, x_prev_, t_, have_prev_, n_}; }
   /// Saves the run-time state into s (a snapshot() of this observer: no allocation).
   /// @param s receives z, d̂, the held x and the clock; never throws
   void save(Snapshot& s) const noexcept {
@@ -337,6 +341,7 @@ class LinearDo {
     s.x_prev = x_prev_;
     s.t = t_;
     s.have_prev = have_prev_;
+    s.n = n_;
   }
   /// Restores the run-time state saved in s (no allocation): every accessor returns what it
   /// returned at save(s), and the next step() continues from there.
@@ -347,6 +352,7 @@ class LinearDo {
     x_prev_ = s.x_prev;
     t_ = s.t;
     have_prev_ = s.have_prev;
+    n_ = s.n;
   }
 
   /// Estimate @f$ \hat d @f$ at the newest sample.
@@ -356,14 +362,20 @@ class LinearDo {
   /// @return z; never throws
   const State& state() const { return z_; }
   /// Observer clock: t0 of the last reset/initialize/set_state/set_time plus the accepted dt.
+  /// A float observer counts the samples of exactly Ts and forms t0 + (the other dt) + n Ts
+  /// here, on request (its step does no double arithmetic; one rounding instead of n).
   /// @return the clock; never throws
-  double time() const { return t_; }
+  double time() const {
+    if constexpr (direct_form) return t_;
+    else return n_ == 0 ? t_ : t_ + static_cast<double>(n_) * ts_;
+  }
   /// Sets the clock (throws naming "t" unless finite).
   /// @param t the clock
   /// @throws dobc::invalid_argument naming "t" if not finite
   void set_time(double t) {
     validate::finite(t, "t");
     t_ = t;
+    n_ = 0;
   }
   /// Sets z = z0 (zero by default) and the clock to t0; the estimate becomes z0 (that is,
   /// z0 + L x with x = 0) until the next step(), and the measurement hold is cleared.
@@ -379,6 +391,7 @@ class LinearDo {
     est_ = z0;
     have_prev_ = false;
     t_ = t0;
+    n_ = 0;
   }
   /// z = 0, clock 0, the estimate 0, the measurement hold cleared.
   /// Never throws (beyond std::bad_alloc for dynamic sizes).
@@ -413,6 +426,7 @@ class LinearDo {
     x_prev_ = x0;
     have_prev_ = true;
     t_ = t0;
+    n_ = 0;
   }
   /// Write-back from a continuous runner: z, the clock t, and x as the previous sample
   /// (measurement hold); the estimate becomes disturbance_output(z, x). Throws naming "t",
@@ -433,6 +447,7 @@ class LinearDo {
     x_prev_ = x;
     have_prev_ = true;
     t_ = t;
+    n_ = 0;
   }
 
   /// (Re-)discretises for the sample time Ts: step() then accepts dt = m Ts (configuration;
@@ -482,6 +497,8 @@ class LinearDo {
       ph << Phi_, Phi_;
       upd_.pack(gu, g0, lx, ph);  // the state's own term last: the shortest dependency z_k -> z_k+1
     }
+    t_ = time();  // (float: the samples counted with the old Ts folded in first)
+    n_ = 0;
     ts_ = Ts;
   }
 
@@ -561,9 +578,10 @@ class LinearDo {
   // newest, the others with x held at the newest (m calls of step(Ts, u, x)); candidates in
   // etmp_ / tmp_ / zc_, committed only if every update and z = d̂ - L x are finite. Plain loops
   // (fixed sizes unrolled; run-time sizes without allocation).
+  // one_sample: dt is Ts bit for bit (the clock counts it instead of adding dt)
   template <class DU, class DY>
   StepStatus step_increment(long m, double dt, const Eigen::MatrixBase<DU>& u,
-                            const Eigen::MatrixBase<DY>& x) noexcept {
+                            const Eigen::MatrixBase<DY>& x, bool one_sample) noexcept {
     if (!validate::all_finite(u) || !validate::all_finite(x)) return StepStatus::rejected_nonfinite;
     const Eigen::Index n = A_.rows(), nd = F_.rows(), nu = Gu_.cols();
     // the estimate at the previous sample: est_ (= z + L x_prev), or z + L x with x held
@@ -601,7 +619,12 @@ class LinearDo {
     }
     for (Eigen::Index j = 0; j < n; ++j) x_prev_.coeffRef(j) = x.coeff(j);
     have_prev_ = true;
-    t_ += dt;
+    if (one_sample) {
+      ++n_;
+    } else {  // (another dt: the counted samples are folded in first)
+      t_ = time() + dt;
+      n_ = 0;
+    }
     return StepStatus::ok;
   }
   // L in the run-time scalar: the design's L (double) or its float copy
@@ -617,7 +640,7 @@ class LinearDo {
   template <class DU, class DY>
   DOBC_DETAIL_COLD StepStatus catch_up(long m, double dt, const Eigen::MatrixBase<DU>& u,
                                        const Eigen::MatrixBase<DY>& x) noexcept {
-    if constexpr (!direct_form) return step_increment(m, dt, u, x);
+    if constexpr (!direct_form) return step_increment(m, dt, u, x, false);
     if constexpr (kRuntimeSized && direct_form) {
       const Eigen::Index n = A_.rows(), nd = F_.rows();
       const double* uk = detail::contiguous(u, uk_);
@@ -710,6 +733,7 @@ class LinearDo {
   double ts_ = 0.0;
   LinearDoHold hold_ = LinearDoHold::first_order;
   double t_ = 0.0;
+  long n_ = 0;  // float: samples of exactly Ts since t_ (time()); 0 in double
   State z_, tmp_, zc_;  // tmp_, zc_: candidates of a step (not run-time state)
   Disturbance est_, etmp_;
   Measurement x_prev_;
