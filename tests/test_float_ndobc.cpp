@@ -28,6 +28,7 @@
 #include "dobc/plants/example_8_64.hpp"
 #include "support/alloc_counter.hpp"
 #include "support/check.hpp"
+#include "support/example_3_8_ndo.hpp"
 #include "support/controller_contract.hpp"
 #include "support/float_loop.hpp"
 
@@ -39,32 +40,10 @@ using ScalarOf = typename std::decay_t<X>::Scalar;
 template <class S>
 using RealOf = typename Eigen::NumTraits<S>::Real;
 
-// ---- (3.8): f = [x2, x1 x2], g1 = [0, 1 + sin^2 x1], g2 = [0, 1]; p = λ x2 (generic functors)
-struct F38 {
-  template <class X>
-  Vec<ScalarOf<X>, 2> operator()(const X& x) const { return Vec<ScalarOf<X>, 2>(x(1), x(0) * x(1)); }
-};
-struct G138 {
-  template <class X>
-  Vec<ScalarOf<X>, 2> operator()(const X& x) const {
-    using std::sin;
-    const ScalarOf<X> s = sin(x(0));
-    return Vec<ScalarOf<X>, 2>(ScalarOf<X>(0), ScalarOf<X>(1) + s * s);
-  }
-};
-struct G238 {
-  template <class X>
-  Vec<ScalarOf<X>, 2> operator()(const X&) const { return Vec<ScalarOf<X>, 2>(ScalarOf<X>(0), ScalarOf<X>(1)); }
-};
-struct P38 {
-  double lambda;
-  template <class X>
-  Vec<ScalarOf<X>, 1> operator()(const X& x) const {
-    Vec<ScalarOf<X>, 1> r;
-    r(0) = x(1) * static_cast<RealOf<ScalarOf<X>>>(lambda);
-    return r;
-  }
-};
+using dobc_test::ex38::F38;  // (3.8): f, g1, g2 of plants::Example3_8; p = λ x2
+using dobc_test::ex38::G138;
+using dobc_test::ex38::G238;
+using dobc_test::ex38::P38;
 // the book's law of (3.8), u = (-k1 x1 - k2 x2 - x1 x2 - d̂)/(1 + sin^2 x1), k1 = 10, k2 = 30
 // (FOUND), in the scalar of x
 struct Kappa38 {

@@ -40,6 +40,7 @@
 #include "dobc/plants/example_4_40.hpp"
 #include "dobc/plants/example_4_6.hpp"
 #include "support/check.hpp"
+#include "support/example_3_8_ndo.hpp"
 #include "support/conformance.hpp"
 
 namespace {
@@ -53,32 +54,10 @@ template <class X>
 using ScalarOf = typename std::decay_t<X>::Scalar;
 template <class S>
 using RealOf = typename Eigen::NumTraits<S>::Real;
-// (3.8): f = [x2, x1 x2], g1 = [0, 1 + sin^2 x1], g2 = [0, 1]; p = λ x2
-struct F38 {
-  template <class X>
-  Vec<ScalarOf<X>, 2> operator()(const X& x) const { return Vec<ScalarOf<X>, 2>(x(1), x(0) * x(1)); }
-};
-struct G138 {
-  template <class X>
-  Vec<ScalarOf<X>, 2> operator()(const X& x) const {
-    using std::sin;
-    const ScalarOf<X> s = sin(x(0));
-    return Vec<ScalarOf<X>, 2>(ScalarOf<X>(0), ScalarOf<X>(1) + s * s);
-  }
-};
-struct G238 {
-  template <class X>
-  Vec<ScalarOf<X>, 2> operator()(const X&) const { return Vec<ScalarOf<X>, 2>(ScalarOf<X>(0), ScalarOf<X>(1)); }
-};
-struct P38 {
-  double lambda;
-  template <class X>
-  Vec<ScalarOf<X>, 1> operator()(const X& x) const {
-    Vec<ScalarOf<X>, 1> r;
-    r(0) = x(1) * static_cast<RealOf<ScalarOf<X>>>(lambda);  // in the scalar (AutoDiff: its Real)
-    return r;
-  }
-};
+using dobc_test::ex38::F38;  // (3.8): f, g1, g2 of plants::Example3_8; p = λ x2
+using dobc_test::ex38::G138;
+using dobc_test::ex38::G238;
+using dobc_test::ex38::P38;
 struct L38 {  // l = dp/dx = [0, λ], supplied
   double lambda;
   template <class X>

@@ -23,21 +23,36 @@ struct Example3_8 {
   struct Params {};  ///< the model has no parameters
   Params p;
 
-  /// f(x) = [x2, x1 x2]^T (3.8).
-  /// @param x the state
+  /// The state in the scalar S: double for the simulation, float for a controller on a
+  /// target, an automatic-differentiation scalar where an NDO forms l(x) = ∂p/∂x or a Jacobian.
+  template <class S>
+  using StateOf = Eigen::Matrix<S, nx, 1>;
+
+  /// f(x) = [x2, x1 x2]^T (3.8), in the scalar of x.
+  /// @param x the state (any 2-vector expression)
   /// @return f(x); never throws
-  static State f(const State& x) { return State(x(1), x(0) * x(1)); }
-  /// g1(x) = [0, 1 + sin^2 x1]^T (3.8).
-  /// @param x the state
-  /// @return g1(x); never throws
-  static State g1(const State& x) {
-    const double s = std::sin(x(0));
-    return State(0.0, 1.0 + s * s);
+  template <class X>
+  static StateOf<typename X::Scalar> f(const Eigen::MatrixBase<X>& x) {
+    return StateOf<typename X::Scalar>(x(1), x(0) * x(1));
   }
-  /// g2(x) = [0, 1]^T (3.8).
+  /// g1(x) = [0, 1 + sin^2 x1]^T (3.8), in the scalar of x.
+  /// @param x the state (any 2-vector expression)
+  /// @return g1(x); never throws
+  template <class X>
+  static StateOf<typename X::Scalar> g1(const Eigen::MatrixBase<X>& x) {
+    using S = typename X::Scalar;
+    using std::sin;
+    const S s = sin(x(0));
+    return StateOf<S>(S(0), S(1) + s * s);
+  }
+  /// g2(x) = [0, 1]^T (3.8), in the scalar of x.
   /// The state argument (unnamed) is not used (g2 is constant).
   /// @return g2; never throws
-  static State g2(const State&) { return State(0.0, 1.0); }
+  template <class X>
+  static StateOf<typename X::Scalar> g2(const Eigen::MatrixBase<X>&) {
+    using S = typename X::Scalar;
+    return StateOf<S>(S(0), S(1));
+  }
 
   /// (3.8); the time (unnamed) is not used.
   /// @param x the state
