@@ -488,5 +488,35 @@ int main() {
     CHECK(count(dobc::make_loop(nt)) == 0);
     CHECK(count(dobc::make_loop(ft)) == 0);
   }
+  // ---- a design value the float law cannot hold is a named error (validate::representable) --
+  {
+    CHECK_THROWS_NAMING((dobc::Smc<P1, float>(m1, c, 1e39)), "k");  // FLT_MAX is 3.4e38
+    CHECK_THROWS_NAMING((dobc::Smc<P1, float>(m1, 1e-50, k)), "c");  // below 1.4e-45: 0
+    CHECK_THROWS_NAMING((dobc::Smc<P1, float>(m1, c, k, 1e39)), "boundary_layer");
+    CHECK_THROWS_NAMING((dobc::IntegralSmc<P1, float>(m1, c, 1e40, k)), "c2");
+    dobc::NtsmcGains big = su.ntsmc;
+    big.beta = 1e39;
+    CHECK_THROWS_NAMING((dobc::Ntsmc<P2, float>(m2, big)), "beta");
+    dobc::NtsmcGains bigk = su.ntsmc;
+    bigk.k = 1e39;
+    CHECK_THROWS_NAMING((dobc::Ntsmc<P2, float>(m2, bigk)), "k");
+    CHECK_THROWS_NAMING(dobc::make_ftdo_ntsmc(float_ftdo(su), m2, bigk, su.alpha), "k");
+    // the message says why
+    CHECK(dobc_test::throws_naming([&] { dobc::Smc<P1, float>(m1, c, 1e39); },
+                                   "cannot hold: it overflows to Inf"));
+    // double holds them (what the value means for the loop is the user's design), and the
+    // largest float gain is accepted
+    bool accepted = true;
+    try {
+      const dobc::Smc<P1> sd(m1, c, 1e39);
+      const dobc::Smc<P1, float> sf(m1, c, 3.0e38);
+      (void)sd;
+      (void)sf;
+    } catch (const dobc::invalid_argument&) {
+      accepted = false;
+    }
+    CHECK(accepted);
+  }
+
   return dobc_test::report("test_float_sliding");
 }

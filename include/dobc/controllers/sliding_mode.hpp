@@ -106,8 +106,17 @@ struct SmcErrorBound {
 };
 
 namespace detail {
-inline void smc_gain(double v, const char* name) { validate::positive(v, name); }
-inline void smc_layer(double phi) { validate::nonnegative(phi, "boundary_layer"); }
+// a gain > 0 and a boundary layer >= 0, each held by the run-time scalar S (validate.hpp)
+template <class S>
+void smc_gain(double v, const char* name) {
+  validate::positive(v, name);
+  validate::representable<S>(v, name);
+}
+template <class S>
+void smc_layer(double phi) {
+  validate::nonnegative(phi, "boundary_layer");
+  validate::representable<S>(phi, "boundary_layer");
+}
 inline void smc_pq(int p, int q) {
   validate::require(p > 0 && p % 2 == 1, "p", "must be a positive odd integer (got " +
                                                    std::to_string(p) + ")");
@@ -232,9 +241,9 @@ class Smc : public detail::StatelessSmc<Smc<Model, Scalar_>, Scalar_> {
         ks_(static_cast<Scalar>(k)),
         phis_(static_cast<Scalar>(boundary_layer)) {
     detail::smc_scalar_check<Scalar>();
-    detail::smc_gain(c, "c");
-    detail::smc_gain(k, "k");
-    detail::smc_layer(boundary_layer);
+    detail::smc_gain<Scalar>(c, "c");
+    detail::smc_gain<Scalar>(k, "k");
+    detail::smc_layer<Scalar>(boundary_layer);
   }
   /// s = x2 + c x1.
   /// @param x the state [x1, x2]
@@ -294,10 +303,10 @@ class IntegralSmc {
         ks_(static_cast<Scalar>(k)),
         phis_(static_cast<Scalar>(boundary_layer)) {
     detail::smc_scalar_check<Scalar>();
-    detail::smc_gain(c1, "c1");
-    detail::smc_gain(c2, "c2");
-    detail::smc_gain(k, "k");
-    detail::smc_layer(boundary_layer);
+    detail::smc_gain<Scalar>(c1, "c1");
+    detail::smc_gain<Scalar>(c2, "c2");
+    detail::smc_gain<Scalar>(k, "k");
+    detail::smc_layer<Scalar>(boundary_layer);
   }
   /// Keeps the configured integral (set_integral, 0 by default).
   /// The trapezoidal rule restarts: the first update() adds nothing to η. The arguments
@@ -587,9 +596,9 @@ class DobSmc : public SmcObserverSlot<Observer> {
         cs_(static_cast<Scalar>(c)),
         ks_(static_cast<Scalar>(k)),
         phis_(static_cast<Scalar>(boundary_layer)) {
-    detail::smc_gain(c, "c");
-    detail::smc_gain(k, "k");
-    detail::smc_layer(boundary_layer);
+    detail::smc_gain<Scalar>(c, "c");
+    detail::smc_gain<Scalar>(k, "k");
+    detail::smc_layer<Scalar>(boundary_layer);
     if (bound) {
       validate::positive(bound->lg2, "lg2");
       validate::nonnegative(bound->ed_max, "ed_max");
@@ -658,10 +667,15 @@ struct NtsmcGains {
 };
 
 namespace detail {
-inline void check_ntsmc(const NtsmcGains& g) {
+template <class S>
+void check_ntsmc(const NtsmcGains& g) {
   validate::positive(g.beta, "beta");
   smc_pq(g.p, g.q);
   validate::positive(g.k, "k");
+  validate::representable<S>(g.beta, "beta");
+  // β/(p/q), which the law multiplies by (NtsmcConstants)
+  validate::representable<S>(g.beta * g.q / g.p, "beta");
+  validate::representable<S>(g.k, "k");
 }
 /// The NTSMC constants in the run-time scalar, computed in double and rounded once: p/q,
 /// 2 - p/q, β, β/(p/q) (= β q/p as the double law computed it), k, and φ or α.
@@ -697,8 +711,8 @@ class Ntsmc : public detail::StatelessSmc<Ntsmc<Model, Scalar_>, Scalar_> {
   Ntsmc(Model model, NtsmcGains g, double boundary_layer = 0.0)
       : m_(std::move(model)), g_(g), phi_(boundary_layer) {
     detail::smc_scalar_check<Scalar>();
-    detail::check_ntsmc(g);
-    detail::smc_layer(boundary_layer);
+    detail::check_ntsmc<Scalar>(g);
+    detail::smc_layer<Scalar>(boundary_layer);
     r_ = static_cast<double>(g.p) / g.q;
     c_.set(g, r_, boundary_layer);
   }
@@ -758,7 +772,7 @@ class FtdoNtsmc : public SmcObserverSlot<Observer> {
   ///         (the observer estimates no matched disturbance).
   FtdoNtsmc(Observer obs, Model model, NtsmcGains g, double alpha, bool matched = false)
       : Slot(std::move(obs)), m_(std::move(model)), g_(g), alpha_(alpha), matched_(matched) {
-    detail::check_ntsmc(g);
+    detail::check_ntsmc<Scalar>(g);
     detail::smc_alpha(alpha);
     validate::require(!matched || Observer::nd >= 2, "matched",
                       "(9.43) needs an observer whose second estimate is the matched d0");

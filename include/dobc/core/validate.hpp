@@ -108,6 +108,29 @@ void nonnegative(S v, std::string_view param) {
   }
 }
 
+/// Throws unless the double design value v keeps its meaning in the run-time scalar S, in which
+/// a component stores it (cast once at construction): finite in S (a finite double beyond the
+/// range of S becomes Inf) and nonzero in S when it is nonzero (one below the smallest subnormal
+/// of S becomes 0). Nothing to check for S = double.
+/// @tparam S the run-time scalar (float, double, long double)
+/// @param v     the value in double (already checked for what the component needs of it)
+/// @param param name of the parameter, used in the message
+/// @throws dobc::invalid_argument naming `param` (with the value) if S cannot hold v
+template <class S>
+void representable(double v, std::string_view param) {
+  if constexpr (!std::is_same_v<S, double> && std::is_floating_point_v<S>) {
+    const S s = static_cast<S>(v);
+    const bool overflows = std::isfinite(v) && !all_finite(s);
+    if (overflows || (v != 0.0 && s == S(0))) {
+      Message os;
+      os << "is " << v << ", which the run-time scalar ("
+         << (std::is_same_v<S, float> ? "float" : "long double") << ") cannot hold: it "
+         << (overflows ? "overflows to Inf" : "underflows to 0");
+      fail(param, os.str());
+    }
+  }
+}
+
 /// Throws unless `m` has the given number of rows and columns (run-time sizes).
 /// @param m     the matrix or vector
 /// @param rows  required number of rows
