@@ -160,5 +160,16 @@ int main() {
     }
     CHECK(allocs == 0);
   }
+  // a gain the float law cannot hold is a named error (validate::representable)
+  CHECK_THROWS_NAMING(dobc::high_gain_control<float>(1e39, 1.0), "k");
+  CHECK_THROWS_NAMING(dobc::high_gain_control<float>(10.0, 1e39), "a");
+  bool accepted = true;
+  try {
+    (void)dobc::high_gain_control<double>(1e39, 1.0);  // double holds it
+  } catch (const dobc::invalid_argument&) {
+    accepted = false;
+  }
+  CHECK(accepted);
+
   return dobc_test::report("test_float_sliding_high_gain");
 }

@@ -35,11 +35,14 @@ struct HighGainControlOf {
   Scalar k, a;             ///< the gain k and the plant parameter a, in the run-time scalar
   /// @param k_ the proportional gain k
   /// @param a_ the plant parameter a of (1.1)
-  /// @throws dobc::invalid_argument naming "k" (not finite, or a + k <= 0) or "a" (not finite)
+  /// @throws dobc::invalid_argument naming "k" (not finite, or a + k <= 0) or "a" (not finite);
+  ///         either also when the run-time scalar cannot hold it (validate::representable)
   HighGainControlOf(double k_, double a_) : k(static_cast<Scalar>(k_)), a(static_cast<Scalar>(a_)) {
     validate::finite(k_, "k");
     validate::finite(a_, "a");
     validate::require(a_ + k_ > 0.0, "k", "a + k must be > 0 for a stable loop");
+    validate::representable<Scalar>(k_, "k");
+    validate::finite(a, "a");  // (beyond the float range; a tiny a may round to 0)
   }
   /// The law (1.3).
   /// @param y the measurement
