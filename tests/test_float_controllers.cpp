@@ -18,6 +18,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <type_traits>
 #include <vector>
 
 #include "dobc/controllers/adapters.hpp"
@@ -257,5 +258,26 @@ int main() {
                                         xs, V1<float>(0.5f), 10, V2<float>(nan, 0.0f),
                                         dobc::StepStatus::rejected_nonfinite);
   }
+  {  // siso_law<float>: a float pure law for a float loop, the contract as for the double one
+    auto lf = dobc::siso_law<float>([](double, float y, float r) { return 2.0f * (r - y); });
+    using L = decltype(lf);
+    static_assert(std::is_same<L::Input, Eigen::Matrix<float, 1, 1>>::value &&
+                      std::is_same<L::Measurement, Eigen::Matrix<float, 1, 1>>::value &&
+                      std::is_same<L::Reference, float>::value,
+                  "siso_law<float> is a float law");
+    auto ld = dobc::siso_law([](double, double y, double) { return -y; });
+    static_assert(std::is_same<decltype(ld)::Reference, double>::value, "siso_law() stays double");
+    lf.start(0.0, Eigen::Matrix<float, 1, 1>::Zero());
+    const float u = lf.update(0.0, 0.0, Eigen::Matrix<float, 1, 1>(0.25f), 1.0f,
+                              Eigen::Matrix<float, 1, 1>::Zero())(0);
+    CHECK(u == 1.5f);  // 2 (1 - 0.25), exact in float
+    std::vector<Eigen::Matrix<float, 1, 1>> ys;
+    for (int k = 0; k < 20; ++k) ys.push_back(Eigen::Matrix<float, 1, 1>(0.05f * k));
+    dobc_test::check_bad_sample_skipped("siso_law<float>, NaN", lf, Eigen::Matrix<float, 1, 1>::Zero(), 1e-3,
+                                        ys, 1.0f, 7,
+                                        Eigen::Matrix<float, 1, 1>(std::numeric_limits<float>::quiet_NaN()),
+                                        dobc::StepStatus::rejected_nonfinite);
+  }
+
   return dobc_test::report("test_float_controllers");
 }

@@ -322,13 +322,15 @@ template <class Input, class Measurement, class Reference = Measurement, class F
 Law<Input, Measurement, Reference, F> law(F f) {
   return Law<Input, Measurement, Reference, F>(std::move(f));
 }
-/// A single-input, single-output law `double f(double t, double y, double r)`.
-/// @param f the law, double f(double t, double y, double r)
-/// @return the Law with 1x1 input and measurement and a double reference; throws only what
+/// A single-input, single-output law `Scalar f(double t, Scalar y, Scalar r)`
+/// (`siso_law(f)`: double; `siso_law<float>(f)`: a float law for a float loop).
+/// @tparam Scalar the run-time scalar of u, y and r (double by default)
+/// @param f the law, Scalar f(double t, Scalar y, Scalar r)
+/// @return the Law with 1x1 input and measurement and a Scalar reference; throws only what
 ///         moving `f` throws
-template <class F>
-Law<Eigen::Matrix<double, 1, 1>, Eigen::Matrix<double, 1, 1>, double, F> siso_law(F f) {
-  return Law<Eigen::Matrix<double, 1, 1>, Eigen::Matrix<double, 1, 1>, double, F>(std::move(f));
+template <class Scalar = double, class F>
+Law<Eigen::Matrix<Scalar, 1, 1>, Eigen::Matrix<Scalar, 1, 1>, Scalar, F> siso_law(F f) {
+  return Law<Eigen::Matrix<Scalar, 1, 1>, Eigen::Matrix<Scalar, 1, 1>, Scalar, F>(std::move(f));
 }
 
 /// Runs controller C at every n-th sample of the loop (dt = the time since its last run) and
