@@ -18,6 +18,7 @@
 #include "dobc/sim/signals.hpp"
 #include "support/alloc_counter.hpp"
 #include "support/check.hpp"
+#include "support/readme_adrc.hpp"
 
 namespace {
 using V1 = Eigen::Matrix<double, 1, 1>;
@@ -38,16 +39,7 @@ struct MassSpringDamper {
   }
 };
 
-dobc::AdrcSettings quickstart_settings() {
-  dobc::AdrcSettings s;
-  s.b0 = 0.5;
-  s.omega_c = 10.0;
-  s.omega_o = 40.0;
-  s.Ts = 1e-3;
-  s.u_min = -50.0;
-  s.u_max = 50.0;
-  return s;
-}
+dobc::AdrcSettings quickstart_settings() { return dobc_test::readme_adrc_settings(); }
 
 // the loop of the former README quickstart (docs/snippets/loop_quickstart.cpp before the
 // builder): b0 three times, Ts twice

@@ -41,6 +41,7 @@
 #include "dobc/sim/signals.hpp"
 #include "support/alloc_counter.hpp"
 #include "support/check.hpp"
+#include "support/readme_adrc.hpp"
 #include "support/conformance.hpp"
 #include "support/controller_contract.hpp"
 
@@ -288,13 +289,7 @@ int main() {
     // docs/precision.md)
   }
   {  // the README's ADRC loop (docs/snippets/loop_quickstart.cpp) in float
-    dobc::AdrcSettings s;
-    s.b0 = 0.5;
-    s.omega_c = 10.0;
-    s.omega_o = 40.0;
-    s.Ts = 1e-3;
-    s.u_min = -50.0;
-    s.u_max = 50.0;
+    const dobc::AdrcSettings s = dobc_test::readme_adrc_settings();
     Eigen::Matrix2d A;
     A << 0.0, 1.0, -1.5, -0.25;  // m = 2, c = 0.5, k = 3
     const dobc::plants::LinearPlant<2, 1, 1, 1> msd(A, Eigen::Vector2d(0.0, 0.5), Eigen::Vector2d(0.0, 0.5),
@@ -401,13 +396,7 @@ int main() {
                                         dobc::StepStatus::rejected_nonfinite);
 
     // allocations per sample in float: the README's ADRC loop and LinearDo + StateFeedback
-    dobc::AdrcSettings s;
-    s.b0 = 0.5;
-    s.omega_c = 10.0;
-    s.omega_o = 40.0;
-    s.Ts = 1e-3;
-    s.u_min = -50.0;
-    s.u_max = 50.0;
+    const dobc::AdrcSettings s = dobc_test::readme_adrc_settings();
     const long a1 = allocations(dobc::make_adrc_loop<2, float>(s), 1e-3, 2000, [](double t) {
       return V1<float>(static_cast<float>(1.0 + 0.1 * std::sin(t)));
     });

@@ -15,19 +15,11 @@
 #include "dobc/controllers/adrc.hpp"
 #include "dobc/observers/linear_do.hpp"
 #include "support/check.hpp"
+#include "support/readme_adrc.hpp"
 
 namespace {
 
-dobc::AdrcSettings settings() {
-  dobc::AdrcSettings s;
-  s.b0 = 0.5;
-  s.omega_c = 10.0;
-  s.omega_o = 40.0;
-  s.Ts = 1e-3;
-  s.u_min = -50.0;
-  s.u_max = 50.0;
-  return s;
-}
+dobc::AdrcSettings settings() { return dobc_test::readme_adrc_settings(); }
 
 // The plant over one sample (explicit Euler, 10 sub-steps), x = (position, velocity).
 void advance(double& x, double& v, double u, double t) {
@@ -144,18 +136,26 @@ void rejections(const char* name) {
   std::printf("%s: rejections checked\n", name);
 }
 
-// The float observer counts samples of exactly Ts: its clock is t0 + n Ts, rounded once.
-// (The expected values at run time, through volatile: a constant-folded expression of literals
-// need not round as the same operations at run time do.)
-void float_observer_clock() {
-  volatile double t0v = 0.25, tsv = 1e-3, dt3v = 3e-3, dt2v = 2e-3;
-  const double t0 = t0v, ts = tsv, dt3 = dt3v, dt2 = dt2v;
-  auto e = dobc::LinearEso<2, float>::bandwidth(40.0, 0.5, ts);
-  e.initialize(Eigen::Matrix<float, 1, 1>(0.0f), t0);
-  const Eigen::Matrix<float, 1, 1> u(1.0f), y(0.0f);
-  for (int k = 0; k < 1000; ++k) e.step(ts, u, y);
+// A float observer counts samples of exactly Ts: its clock is t0 + n Ts, rounded once (the float
+// LinearEso and LinearDo: their step does no double arithmetic); the double one sums dt as
+// before. e and d: the float and the double observer, initialised at t0, discretised for ts;
+// u, y: a float sample for e (cast for d). (The expected values at run time, through volatile:
+// a constant-folded expression of literals need not round as the same operations at run time.)
+template <class F, class D, class U, class Y>
+void counted_clock(const char* name, F e, D d, const U& u, const Y& y, const Y& y_bad, double t0) {
+  volatile double tsv = e.sample_time(), dt3v = 3.0 * e.sample_time(), dt2v = 2e-3;
+  const double ts = tsv, dt3 = dt3v, dt2 = dt2v;
+  double t = t0;
+  for (int k = 0; k < 1000; ++k) {
+    e.step(ts, u, y);
+    d.step(ts, u.template cast<double>(), y.template cast<double>());
+    t += ts;
+  }
   const double t1 = t0 + 1000.0 * ts;
-  CHECK(e.time() == t1);
+  CHECK(e.time() == t1);  // t0 + n Ts, rounded once
+  CHECK(d.time() == t);   // the double observer sums dt as before
+  // the float estimate follows the double one: the clock changed nothing of it
+  CHECK_NEAR(static_cast<double>(e.disturbance_estimate()(0)), d.disturbance_estimate()(0), 1e-4);
   const auto snap = e.snapshot();
   CHECK(e.step(dt3, u, y) == dobc::StepStatus::ok);  // catch-up: the count folded, dt added
   CHECK(e.time() == t1 + dt3);
@@ -165,63 +165,40 @@ void float_observer_clock() {
   CHECK(e.time() == t1);
   CHECK(e.step(dt2, u, y) == dobc::StepStatus::ok);
   CHECK(e.time() == t1 + 1.0 * dt2);
-  e.set_time(3.0);
-  CHECK(e.time() == 3.0);
-  // the double observer sums dt as before
-  auto d = dobc::LinearEso<2>::bandwidth(40.0, 0.5, 1e-3);
-  d.initialize(Eigen::Matrix<double, 1, 1>(0.0), 0.25);
-  double t = 0.25;
-  for (int k = 0; k < 1000; ++k) {
-    d.step(1e-3, Eigen::Matrix<double, 1, 1>(1.0), Eigen::Matrix<double, 1, 1>(0.0));
-    t += 1e-3;
-  }
-  CHECK(d.time() == t);
-}
-
-// The float LinearDo counts samples of exactly Ts the same way (its step does no double
-// arithmetic either); its estimates do not depend on the clock.
-void float_linear_do_clock() {
-  volatile double t0v = 0.25, tsv = 1e-3, dt3v = 3e-3, dt2v = 2e-3;
-  const double t0 = t0v, ts = tsv, dt3 = dt3v, dt2 = dt2v;
-  Eigen::Matrix2d A;
-  A << 0.0, 1.0, -1.5, -0.25;  // the quickstart's mass-spring-damper (m = 2, c = 0.5, k = 3)
-  const Eigen::Vector2d B(0.0, 0.5);
-  const Eigen::RowVector2d L(0.0, 20.0);
-  dobc::LinearDo<2, 1, 1, float> e(A, B, B, L, ts);
-  dobc::LinearDo<2, 1, 1> d(A, B, B, L, ts);
-  e.initialize(Eigen::Vector2f(1.0f, 0.0f), t0);
-  d.initialize(Eigen::Vector2d(1.0, 0.0), t0);
-  const Eigen::Matrix<float, 1, 1> u(1.0f);
-  const Eigen::Vector2f x(1.0f, -0.5f);
-  double t = t0;
-  for (int k = 0; k < 1000; ++k) {
-    e.step(ts, u, x);
-    d.step(ts, u.cast<double>(), x.cast<double>());
-    t += ts;
-  }
-  const double t1 = t0 + 1000.0 * ts;
-  CHECK(e.time() == t1);  // t0 + n Ts, rounded once
-  CHECK(d.time() == t);   // the double observer sums dt as before
-  // the float estimate follows the double one (the increment form, 1000 samples): the clock
-  // changed nothing of it
-  CHECK_NEAR(static_cast<double>(e.disturbance_estimate()(0)), d.disturbance_estimate()(0), 1e-4);
-  const auto snap = e.snapshot();
-  CHECK(e.step(dt3, u, x) == dobc::StepStatus::ok);  // catch-up: the count folded, dt added
-  CHECK(e.time() == t1 + dt3);
-  e.restore(snap);
-  CHECK(e.time() == t1);
-  e.discretize(dt2);  // the counted samples are folded into the clock first
-  CHECK(e.time() == t1);
-  CHECK(e.step(dt2, u, x) == dobc::StepStatus::ok);
-  CHECK(e.time() == t1 + 1.0 * dt2);
   // a rejected sample moves no clock
-  CHECK(e.step(dt2, u, Eigen::Vector2f(std::numeric_limits<float>::quiet_NaN(), 0.0f)) ==
-        dobc::StepStatus::rejected_nonfinite);
+  CHECK(e.step(dt2, u, y_bad) == dobc::StepStatus::rejected_nonfinite);
   CHECK(e.time() == t1 + 1.0 * dt2);
   e.set_time(3.0);
   CHECK(e.time() == 3.0);
   e.reset();
   CHECK(e.time() == 0.0);
+  std::printf("%s: the counted clock checked\n", name);
+}
+
+void float_clocks() {
+  volatile double t0v = 0.25;
+  const double t0 = t0v;
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  {  // LinearEso<2>, the README's observer (omega_o = 40, b0 = 0.5, Ts = 1 ms)
+    auto e = dobc::LinearEso<2, float>::bandwidth(40.0, 0.5, 1e-3);
+    auto d = dobc::LinearEso<2>::bandwidth(40.0, 0.5, 1e-3);
+    e.initialize(Eigen::Matrix<float, 1, 1>(0.0f), t0);
+    d.initialize(Eigen::Matrix<double, 1, 1>(0.0), t0);
+    counted_clock("LinearEso<2, float>", e, d, Eigen::Matrix<float, 1, 1>(1.0f),
+                  Eigen::Matrix<float, 1, 1>(0.0f), Eigen::Matrix<float, 1, 1>(nan), t0);
+  }
+  {  // LinearDo<2, 1, 1> on the quickstart's mass-spring-damper (m = 2, c = 0.5, k = 3), L = [0 20]
+    Eigen::Matrix2d A;
+    A << 0.0, 1.0, -1.5, -0.25;
+    const Eigen::Vector2d B(0.0, 0.5);
+    const Eigen::RowVector2d L(0.0, 20.0);
+    dobc::LinearDo<2, 1, 1, float> e(A, B, B, L, 1e-3);
+    dobc::LinearDo<2, 1, 1> d(A, B, B, L, 1e-3);
+    e.initialize(Eigen::Vector2f(1.0f, 0.0f), t0);
+    d.initialize(Eigen::Vector2d(1.0, 0.0), t0);
+    counted_clock("LinearDo<2, 1, 1, float>", e, d, Eigen::Matrix<float, 1, 1>(1.0f),
+                  Eigen::Vector2f(1.0f, -0.5f), Eigen::Vector2f(nan, 0.0f), t0);
+  }
 }
 
 }  // namespace
@@ -233,7 +210,6 @@ int main() {
   compare_forms<float>("float", 12.5);
   rejections<double>("double");
   rejections<float>("float");
-  float_observer_clock();
-  float_linear_do_clock();
+  float_clocks();
   return dobc_test::report("test_loop_sample_clock");
 }

@@ -117,6 +117,26 @@ void smc_layer(double phi) {
   validate::nonnegative(phi, "boundary_layer");
   validate::representable<S>(phi, "boundary_layer");
 }
+/// The surface gain c, the switching gain k and the boundary layer φ of Smc and DobSmc: the
+/// design values (double) checked once (c, k > 0, φ >= 0, each held by S) and rounded to the
+/// run-time scalar S once.
+template <class S>
+struct SmcSurfaceGains {
+  double c, k, phi;
+  S cs, ks, phis;  // c, k, φ in the run-time scalar (the same values for double)
+  /// @throws dobc::invalid_argument naming "c", "k" or "boundary_layer"
+  SmcSurfaceGains(double c_, double k_, double phi_)
+      : c(c_),
+        k(k_),
+        phi(phi_),
+        cs(static_cast<S>(c_)),
+        ks(static_cast<S>(k_)),
+        phis(static_cast<S>(phi_)) {
+    smc_gain<S>(c_, "c");
+    smc_gain<S>(k_, "k");
+    smc_layer<S>(phi_);
+  }
+};
 inline void smc_pq(int p, int q) {
   validate::require(p > 0 && p % 2 == 1, "p", "must be a positive odd integer (got " +
                                                    std::to_string(p) + ")");
@@ -233,44 +253,34 @@ class Smc : public detail::StatelessSmc<Smc<Model, Scalar_>, Scalar_> {
   /// @param boundary_layer the boundary-layer width φ, >= 0 (0: sgn, the default)
   /// @throws dobc::invalid_argument naming "c", "k" or "boundary_layer".
   Smc(Model model, double c, double k, double boundary_layer = 0.0)
-      : m_(std::move(model)),
-        c_(c),
-        k_(k),
-        phi_(boundary_layer),
-        cs_(static_cast<Scalar>(c)),
-        ks_(static_cast<Scalar>(k)),
-        phis_(static_cast<Scalar>(boundary_layer)) {
+      : m_(std::move(model)), g_(c, k, boundary_layer) {
     detail::smc_scalar_check<Scalar>();
-    detail::smc_gain<Scalar>(c, "c");
-    detail::smc_gain<Scalar>(k, "k");
-    detail::smc_layer<Scalar>(boundary_layer);
   }
   /// s = x2 + c x1.
   /// @param x the state [x1, x2]
   /// @return s; never throws
-  Scalar surface(const Measurement& x) const { return x(1) + cs_ * x(0); }
+  Scalar surface(const Measurement& x) const { return x(1) + g_.cs * x(0); }
   /// The offset of the sliding motion (9.4), x1' = -c x1 + d, under a constant d: x1 = d/c
   /// (and x2 = -d).
   /// @param d the constant mismatched disturbance
   /// @return d/c; never throws
-  double sliding_offset(double d) const { return d / c_; }
+  double sliding_offset(double d) const { return d / g_.c; }
   /// @return c; never throws
-  double c() const { return c_; }
+  double c() const { return g_.c; }
   /// @return k; never throws
-  double k() const { return k_; }
+  double k() const { return g_.k; }
   /// @return φ (0: sgn); never throws
-  double boundary_layer() const { return phi_; }
+  double boundary_layer() const { return g_.phi; }
   /// @return the model; never throws
   const Model& model() const { return m_; }
 
  private:
   Scalar law(const Measurement& x) const noexcept {
-    return -(static_cast<Scalar>(m_.a(x)) + cs_ * x(1) + ks_ * switching(surface(x), phis_)) /
+    return -(static_cast<Scalar>(m_.a(x)) + g_.cs * x(1) + g_.ks * switching(surface(x), g_.phis)) /
            static_cast<Scalar>(m_.b(x));
   }
   Model m_;
-  double c_, k_, phi_;
-  Scalar cs_, ks_, phis_;  // c, k, φ in the run-time scalar (the same values for double)
+  detail::SmcSurfaceGains<Scalar> g_;
 };
 
 /// Integral SMC (9.5)-(9.6): s = x2 + c1 x1 + c2 η, η = ∫ x1 (controller state),
@@ -588,17 +598,7 @@ class DobSmc : public SmcObserverSlot<Observer> {
   ///         "boundary_layer", "lg2" or "ed_max".
   DobSmc(Observer obs, Model model, double c, double k, double boundary_layer = 0.0,
          std::optional<SmcErrorBound> bound = std::nullopt)
-      : Slot(std::move(obs)),
-        m_(std::move(model)),
-        c_(c),
-        k_(k),
-        phi_(boundary_layer),
-        cs_(static_cast<Scalar>(c)),
-        ks_(static_cast<Scalar>(k)),
-        phis_(static_cast<Scalar>(boundary_layer)) {
-    detail::smc_gain<Scalar>(c, "c");
-    detail::smc_gain<Scalar>(k, "k");
-    detail::smc_layer<Scalar>(boundary_layer);
+      : Slot(std::move(obs)), m_(std::move(model)), g_(c, k, boundary_layer) {
     if (bound) {
       validate::positive(bound->lg2, "lg2");
       validate::nonnegative(bound->ed_max, "ed_max");
@@ -641,21 +641,20 @@ class DobSmc : public SmcObserverSlot<Observer> {
   /// @param x    the state [x1, x2]
   /// @param dhat the estimate d̂
   /// @return s; never throws
-  Scalar surface(const Measurement& x, Scalar dhat) const { return x(1) + cs_ * x(0) + dhat; }
+  Scalar surface(const Measurement& x, Scalar dhat) const { return x(1) + g_.cs * x(0) + dhat; }
   /// @return c; never throws
-  double c() const { return c_; }
+  double c() const { return g_.c; }
   /// @return k; never throws
-  double k() const { return k_; }
+  double k() const { return g_.k; }
   /// @return φ (0: sgn); never throws
-  double boundary_layer() const { return phi_; }
+  double boundary_layer() const { return g_.phi; }
 
  private:
   Scalar law(const Measurement& x, Scalar dhat) const noexcept {
-    return -(m_.a(x) + cs_ * (x(1) + dhat) + ks_ * switching(surface(x, dhat), phis_)) / m_.b(x);
+    return -(m_.a(x) + g_.cs * (x(1) + dhat) + g_.ks * switching(surface(x, dhat), g_.phis)) / m_.b(x);
   }
   Model m_;
-  double c_, k_, phi_;
-  Scalar cs_, ks_, phis_;  // c, k, phi in the run-time scalar (the same values for double)
+  detail::SmcSurfaceGains<Scalar> g_;
 };
 
 /// The NTSMC gains shared by Ntsmc and FtdoNtsmc: β > 0, p, q positive odd with 1 < p/q < 2,
