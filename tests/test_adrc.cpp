@@ -201,6 +201,57 @@ int main() {
     CHECK(loop.controller().observer().state() == z);
   }
 
+  // ---- an overflowing command rejects the whole sample: the ESO, the law and the composite
+  // are proposed and committed together (Dobc over LinearEso and a Law: no snapshots), and a
+  // rejected sample changes none of them, the law's held command and status included ---------
+  {
+    const auto s = quickstart_settings();
+    auto eso = dobc::LinearEso<2>::bandwidth(s.omega_o, s.b0, s.Ts);
+    eso.initialize(V1(0.0));
+    using V2 = Eigen::Vector2d;
+    // the PD law of the quickstart, times 1e300 for |r - x1_hat| > 1: -inf for a far set-point
+    auto pd = dobc::law<V1, V2, double>([](double, const V2& xh, double r) {
+      const double e = r - xh(0);
+      return (std::abs(e) > 1.0 ? 1e300 : 1.0) * (100.0 * e - 20.0 * xh(1)) / 0.5;
+    });
+    auto a = dobc::make_loop(dobc::make_dobc_estimated(eso, pd, -1.0 / s.b0),
+                             dobc::saturation(-50.0, 50.0));
+    a.start(0.0, V1(0.0), s.Ts);
+    for (int k = 0; k < 20; ++k) a.update(1e-3 * k, V1(1e-4 * k), 1.0);
+    CHECK(a.status() == dobc::StepStatus::ok);
+    auto before = a;
+    const double held = a.applied()(0);
+    // r = 1e303: 1e300 * 100 (r - x1_hat) overflows to +inf, the command is not finite
+    CHECK(a.update(0.02, V1(2e-3), 1e303)(0) == held);
+    CHECK(a.status() == dobc::StepStatus::rejected_nonfinite);
+    CHECK(a.controller().status() == dobc::StepStatus::rejected_nonfinite);
+    CHECK(a.controller().observer().state() == before.controller().observer().state());
+    CHECK(a.controller().observer().time() == before.controller().observer().time());
+    CHECK(a.controller().disturbance_estimate() == before.controller().disturbance_estimate());
+    CHECK(a.controller().compensation() == before.controller().compensation());
+    CHECK(a.command() == before.command());
+    // the law: its held command and its status as they were (it was proposed, not updated)
+    CHECK(a.controller().baseline().status() == dobc::StepStatus::ok);
+    CHECK(a.controller().baseline().snapshot().u == before.controller().baseline().snapshot().u);
+    CHECK(a.rejected_samples() == 1 && a.controller().rejected_samples() == 1);
+    // the next good samples (dt = 2 Ts: the catch-up rule): the numbers of the loop that never
+    // saw the bad one
+    for (int k = 21; k < 60; ++k) {
+      const double ua = a.update(1e-3 * k, V1(1e-4 * k), 1.0)(0);
+      const double ub = before.update(1e-3 * k, V1(1e-4 * k), 1.0)(0);
+      CHECK(ua == ub);
+    }
+    CHECK(a.status() == dobc::StepStatus::ok);
+    // the first sample (no observer step) takes the same rule
+    auto f = dobc::make_loop(dobc::make_dobc_estimated(eso, pd, -1.0 / s.b0));
+    f.start(0.0, V1(0.0), s.Ts);
+    CHECK(f.update(0.0, V1(0.0), 1e303)(0) == 0.0);
+    CHECK(f.status() == dobc::StepStatus::rejected_nonfinite);
+    CHECK(f.controller().observer().state() == eso.state());
+    CHECK(f.controller().baseline().status() == dobc::StepStatus::ok);
+    CHECK(std::isfinite(f.update(1e-3, V1(0.0), 1.0)(0)) && f.status() == dobc::StepStatus::ok);
+  }
+
   // ---- the settings' Ts is the ESO's: the loop (and run_sampled) at another Ts is a named error
   {
     auto loop = dobc::make_adrc_loop<2>(quickstart_settings());

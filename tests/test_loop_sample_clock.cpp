@@ -157,8 +157,8 @@ void counted_clock(const char* name, F e, D d, const U& u, const Y& y, const Y& 
   // the float estimate follows the double one: the clock changed nothing of it
   CHECK_NEAR(static_cast<double>(e.disturbance_estimate()(0)), d.disturbance_estimate()(0), 1e-4);
   const auto snap = e.snapshot();
-  CHECK(e.step(dt3, u, y) == dobc::StepStatus::ok);  // catch-up: the count folded, dt added
-  CHECK(e.time() == t1 + dt3);
+  CHECK(e.step(dt3, u, y) == dobc::StepStatus::ok);  // catch-up: dt added, the count kept
+  CHECK(e.time() == (t0 + dt3) + 1000.0 * ts);     // t0 + (the other dt) + n Ts
   e.restore(snap);
   CHECK(e.time() == t1);
   e.discretize(dt2);  // the counted samples are folded into the clock first

@@ -16,6 +16,12 @@ set(CMAKE_CXX_EXTENSIONS OFF)
 add_executable(embedded_loops_double.elf EXCLUDE_FROM_ALL target_main.cpp startup.cpp)
 add_executable(embedded_loops_float.elf EXCLUDE_FROM_ALL target_main.cpp startup.cpp)
 target_compile_definitions(embedded_loops_float.elf PRIVATE DOBC_EMBEDDED_FLOAT=1)
+# the float image counts the soft-double calls of the updates (target_main.cpp)
+target_link_options(embedded_loops_float.elf PRIVATE
+  -Wl,--wrap=__aeabi_dadd,--wrap=__aeabi_dsub,--wrap=__aeabi_drsub,--wrap=__aeabi_dmul
+  -Wl,--wrap=__aeabi_ddiv,--wrap=__aeabi_dcmpeq,--wrap=__aeabi_dcmplt,--wrap=__aeabi_dcmple
+  -Wl,--wrap=__aeabi_dcmpge,--wrap=__aeabi_dcmpgt,--wrap=__aeabi_dcmpun,--wrap=__aeabi_i2d
+  -Wl,--wrap=__aeabi_ui2d,--wrap=__aeabi_f2d,--wrap=__aeabi_d2f,--wrap=__aeabi_d2iz)
 foreach(t IN ITEMS embedded_loops_double.elf embedded_loops_float.elf)
   target_include_directories(${t} PRIVATE ${DOBC_INCLUDE_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
   target_include_directories(${t} SYSTEM PRIVATE ${DOBC_EIGEN_INCLUDE_DIR})

@@ -134,6 +134,7 @@ int mode_compare(const char* file, const char* variant, double tol) {
   int seen[2] = {0, 0};
   double max_err[2][4] = {{0, 0, 0, 0}, {0, 0, 0, 0}};
   bool handler_seen = false, end_seen = false;
+  long soft_double = -1;  // the float image's count of soft-double calls in the updates
   long rej[2] = {-1, -1};
   int okflag[2] = {-1, -1};
   while (std::fgets(line, sizeof line, f)) {
@@ -158,6 +159,8 @@ int mode_compare(const char* file, const char* variant, double tol) {
     if (std::sscanf(line, "dobc_status %ld %d", &r, &o) == 2) rej[1] = r, okflag[1] = o;
     if (std::strncmp(line, "handler: dobc: omega_o: ", 24) == 0) handler_seen = true;
     if (std::strncmp(line, "heap calls during the loops: 0", 30) == 0) end_seen = true;
+    long sd = 0;
+    if (std::sscanf(line, "soft-double calls during the updates: %ld", &sd) == 1) soft_double = sd;
   }
   std::fclose(f);
   const char* names[2] = {"adrc", "dobc"};
@@ -172,6 +175,10 @@ int mode_compare(const char* file, const char* variant, double tol) {
   check(rej[0] == adrc_run.rejected && okflag[0] == (adrc_run.ok ? 1 : 0), "ADRC status as on the host");
   check(rej[1] == dobc_run.rejected && okflag[1] == (dobc_run.ok ? 1 : 0), "DOBC status as on the host");
   check(end_seen, "the target counted no heap call during the loops");
+  if (std::strcmp(variant, "float") == 0) {
+    std::printf("soft-double calls during the float image's updates: %ld\n", soft_double);
+    check(soft_double == 0, "the float loops' updates made no soft-double call on the target");
+  }
   check(handler_seen, "the target's error handler received \"dobc: omega_o: ...\"");
   std::printf("%d passed, %d failed\n", passes, failures);
   return failures == 0 ? 0 : 1;

@@ -96,6 +96,10 @@ inline auto make_adrc() {
 #endif
 }
 
+/// 1 while loop_update() runs the loop (the float image counts the soft-double calls made then:
+/// target_main.cpp); nothing reads it on the host.
+inline volatile int in_update = 0;
+
 /// One sample of a loop, not inlined into the caller: the update's code, its size
 /// (arm-none-eabi-nm --size-sort) and its stack (-fstack-usage) are this function's
 /// (docs/embedded.md). The float image drives the loop by its sample number k
@@ -105,13 +109,16 @@ template <class LoopT>
 __attribute__((noinline)) const typename LoopT::Input& loop_update(
     LoopT& loop, long k, double t, const typename LoopT::Measurement& y,
     const typename LoopT::Reference& r) noexcept {
+  in_update = 1;
 #if DOBC_EMBEDDED_FLOAT
   (void)t;
-  return loop.update_sample(k, y, r);
+  const typename LoopT::Input& u = loop.update_sample(k, y, r);
 #else
   (void)k;
-  return loop.update(t, y, r);
+  const typename LoopT::Input& u = loop.update(t, y, r);
 #endif
+  in_update = 0;
+  return u;
 }
 
 /// Runs a constructed ADRC loop (the loop type: AdrcLoop<2> or its float form).

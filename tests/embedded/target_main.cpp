@@ -4,7 +4,9 @@
 // semihosting. Every design step runs here. Prints the trajectories (host_check compare reads
 // them), the number of heap calls during the loops (malloc is wrapped: -Wl,--wrap=malloc),
 // then constructs a loop with a bad omega_o: the installed error handler prints the message and
-// exits.
+// exits. The float image also counts the calls of the soft-double helpers of the run-time ABI
+// made while a loop updates (every one it references is wrapped: -Wl,--wrap=__aeabi_dadd, ...):
+// none, where the FPU is single precision (docs/embedded.md).
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
@@ -20,6 +22,36 @@ void* __wrap_malloc(std::size_t n) {
   return __real_malloc(n);
 }
 }
+
+#if DOBC_EMBEDDED_FLOAT
+// The double helpers of the ARM run-time ABI, wrapped: each call made while a loop updates
+// (embedded_check::in_update) is counted, then passed on. They take and return their values in
+// core registers (the base procedure call standard, pcs("aapcs")) whatever the float ABI.
+long dobc_soft_double_calls = 0;
+#define DOBC_SOFT_DOUBLE(ret, name, params, args)                        \
+  extern "C" __attribute__((pcs("aapcs"))) ret __real_##name params;    \
+  extern "C" __attribute__((pcs("aapcs"))) ret __wrap_##name params {   \
+    if (embedded_check::in_update) ++dobc_soft_double_calls;             \
+    return __real_##name args;                                           \
+  }
+DOBC_SOFT_DOUBLE(double, __aeabi_dadd, (double a, double b), (a, b))
+DOBC_SOFT_DOUBLE(double, __aeabi_dsub, (double a, double b), (a, b))
+DOBC_SOFT_DOUBLE(double, __aeabi_drsub, (double a, double b), (a, b))
+DOBC_SOFT_DOUBLE(double, __aeabi_dmul, (double a, double b), (a, b))
+DOBC_SOFT_DOUBLE(double, __aeabi_ddiv, (double a, double b), (a, b))
+DOBC_SOFT_DOUBLE(int, __aeabi_dcmpeq, (double a, double b), (a, b))
+DOBC_SOFT_DOUBLE(int, __aeabi_dcmplt, (double a, double b), (a, b))
+DOBC_SOFT_DOUBLE(int, __aeabi_dcmple, (double a, double b), (a, b))
+DOBC_SOFT_DOUBLE(int, __aeabi_dcmpge, (double a, double b), (a, b))
+DOBC_SOFT_DOUBLE(int, __aeabi_dcmpgt, (double a, double b), (a, b))
+DOBC_SOFT_DOUBLE(int, __aeabi_dcmpun, (double a, double b), (a, b))
+DOBC_SOFT_DOUBLE(double, __aeabi_i2d, (int a), (a))
+DOBC_SOFT_DOUBLE(double, __aeabi_ui2d, (unsigned a), (a))
+DOBC_SOFT_DOUBLE(double, __aeabi_f2d, (float a), (a))
+DOBC_SOFT_DOUBLE(float, __aeabi_d2f, (double a), (a))
+DOBC_SOFT_DOUBLE(int, __aeabi_d2iz, (double a), (a))
+#undef DOBC_SOFT_DOUBLE
+#endif
 
 namespace {
 embedded_check::Run adrc_run, dobc_run;
@@ -61,6 +93,9 @@ int main() {
   embedded_check::print_run("adrc", adrc_run);
   embedded_check::print_run("dobc", dobc_run);
   std::printf("heap calls during the loops: %ld\n", heap_calls);
+#if DOBC_EMBEDDED_FLOAT
+  std::printf("soft-double calls during the updates: %ld\n", dobc_soft_double_calls);
+#endif
   std::printf("sizeof: ADRC loop %u bytes, DOBC loop %u bytes\n",
               static_cast<unsigned>(sizeof adrc), static_cast<unsigned>(sizeof dobc_loop));
   std::printf("stack of a run (update + plant step, below main's frame): ADRC %ld bytes, DOBC "

@@ -33,6 +33,7 @@
 #include <Eigen/Core>
 
 #include "dobc/controllers/controller.hpp"
+#include "dobc/core/entries.hpp"
 #include "dobc/core/status.hpp"
 #include "dobc/core/traits.hpp"
 #include "dobc/core/validate.hpp"
@@ -48,6 +49,14 @@ struct has_conditional_step : std::false_type {};
 template <class O>
 struct has_conditional_step<O, std::void_t<decltype(O::conditional_step)>>
     : std::bool_constant<O::conditional_step> {};
+/// Whether a baseline offers `propose(t, y, r) -> u` (const) and `commit(u)` (`static
+/// constexpr bool conditional_update = true`: dobc::Law of a fixed-size input): committed with
+/// the observer when the command is good, so the composite needs no snapshot of it either.
+template <class B, class = void>
+struct has_conditional_update : std::false_type {};
+template <class B>
+struct has_conditional_update<B, std::void_t<decltype(B::conditional_update)>>
+    : std::bool_constant<B::conditional_update> {};
 }  // namespace detail
 
 /// What the baseline of a composite controller reads.
@@ -167,11 +176,12 @@ class Dobc {
                       const Input& u_applied) noexcept {
     return update_body(t, dt, y, r, u_applied);
   }
-  /// update(), always inlined into its caller: what Loop::update_sample() calls, so that the
-  /// loop's clock arithmetic that the law does not use (t = t0 + k Ts for the ADRC law)
-  /// disappears, which on a Cortex-M4F is emulated double arithmetic (docs/embedded.md).
-  /// update() itself is left to the compiler (forcing it measured slower on the host at -O2:
-  /// docs/benchmarks.md, issue 29 (a)). Both run update_body(), the one implementation.
+  /// update(), always inlined into its caller: what dobc::Loop calls, so that the loop uses
+  /// the command from registers instead of reading it back from memory (docs/benchmarks.md,
+  /// issue 29 (a)), and, in Loop::update_sample(), the clock arithmetic that the law does not
+  /// use (t = t0 + k Ts for the ADRC law) disappears, which on a Cortex-M4F is emulated double
+  /// arithmetic (docs/embedded.md). update() itself is left to the compiler. Both run
+  /// update_body(), the one implementation.
   /// @return as update(); never throws (noexcept)
   DOBC_ALWAYS_INLINE const Input& update_inlined(double t, double dt, const Measurement& y,
                                                  const Reference& r,
@@ -182,51 +192,102 @@ class Dobc {
   ///         status, the baseline's, or rejected_nonfinite for a non-finite command); never
   ///         throws
   StepStatus status() const noexcept { return status_; }
+  /// status() ok means a finite command: update() accepts a sample only then (dobc::Loop does
+  /// not check it again).
+  static constexpr bool finite_command = true;
 
  private:
+  // an observer with propose / commit (LinearEso of a fixed order): no snapshot of it
+  static constexpr bool observer_conditional = detail::has_conditional_step<Observer>::value;
+  // and a baseline with propose / commit (a Law): no snapshot of either, and no update_body
+  // path that snapshots
+  static constexpr bool all_conditional =
+      observer_conditional && detail::has_conditional_update<Baseline>::value;
+
   // update() (file comment)
   DOBC_ALWAYS_INLINE const Input& update_body(double t, double dt, const Measurement& y,
                                               const Reference& r,
                                               const Input& u_applied) noexcept {
     // (a float controller decides it on the bits: no soft-double compare on an M4F)
     const bool stepped = std::is_same_v<Scalar, double> ? dt > 0.0 : detail::positive_bits(dt);
-    if constexpr (detail::has_conditional_step<Observer>::value) {
+    if constexpr (observer_conditional) {
       // the observer's step is proposed, and committed only when the command is good: no
       // snapshot of the observer, its candidate in a local (the same operations as below)
       if (stepped) {
         typename Observer::Candidate c;
         last_status_ = obs_.propose(dt, u_applied, y, c);
-        if (last_status_ != StepStatus::ok) return reject(last_status_);
-        const StepStatus sb = baseline_and_command(t, dt, c.state_estimate(),
-                                                   c.disturbance_estimate(), y, r, u_applied);
-        if (sb != StepStatus::ok) return reject(sb);
-        obs_.commit(c);
-        status_ = StepStatus::ok;
-        return u_;
+        if (DOBC_UNLIKELY(last_status_ != StepStatus::ok)) return reject(last_status_);
+        if constexpr (all_conditional) {
+          return law_command(t, c.state_estimate(), c.disturbance_estimate(), y, r,
+                             [&]() DOBC_ALWAYS_INLINE { obs_.commit(c); });
+        } else {
+          const StepStatus sb = baseline_and_command(t, dt, c.state_estimate(),
+                                                     c.disturbance_estimate(), y, r, u_applied);
+          if (DOBC_UNLIKELY(sb != StepStatus::ok)) return reject(sb);
+          obs_.commit(c);
+          status_ = StepStatus::ok;
+          return u_;
+        }
       }
     }
-    if (stepped) {
-      obs_ck_.save(obs_);
-      last_status_ = obs_.step(dt, u_applied, y);
-      if (last_status_ != StepStatus::ok) return reject(last_status_);
-    }
-    base_ck_.save(base_);
-    base_share_ = u_applied - comp_;
-    const Input& ub = base_.update(t, dt, baseline_measurement(y), r, base_share_);
-    const StepStatus sb = detail::status_of(base_);
-    if (sb == StepStatus::ok) {
-      comp_cand_.noalias() = Kd_ * obs_.disturbance_estimate();
-      cand_ = ub + comp_cand_;  // not finite if either part is not
-      if (validate::all_finite(cand_)) {
-        comp_ = comp_cand_;
-        u_ = cand_;
-        status_ = StepStatus::ok;
-        return u_;
+    if constexpr (all_conditional) {  // the first sample: no observer step
+      return law_command(t, obs_.state_estimate(), obs_.disturbance_estimate(), y, r,
+                         []() DOBC_ALWAYS_INLINE {});
+    } else {
+      if constexpr (!observer_conditional) {
+        if (stepped) {
+          obs_ck_.save(obs_);
+          last_status_ = obs_.step(dt, u_applied, y);
+          if (last_status_ != StepStatus::ok) return reject(last_status_);
+        }
       }
-      base_ck_.restore(base_);
+      base_ck_.save(base_);
+      base_share_ = u_applied - comp_;
+      const Input& ub = base_.update(t, dt, baseline_measurement(y), r, base_share_);
+      const StepStatus sb = detail::status_of(base_);
+      if (sb == StepStatus::ok) {
+        comp_cand_.noalias() = Kd_ * obs_.disturbance_estimate();
+        cand_ = ub + comp_cand_;  // not finite if either part is not
+        if (validate::all_finite(cand_)) {
+          comp_ = comp_cand_;
+          u_ = cand_;
+          status_ = StepStatus::ok;
+          return u_;
+        }
+        base_ck_.restore(base_);
+      }
+      if constexpr (!observer_conditional) {
+        if (stepped) obs_ck_.restore(obs_);
+      }
+      return reject(sb != StepStatus::ok ? sb : StepStatus::rejected_nonfinite);
     }
-    if (stepped) obs_ck_.restore(obs_);
-    return reject(sb != StepStatus::ok ? sb : StepStatus::rejected_nonfinite);
+  }
+  // The command of a law baseline (all_conditional) from the estimates x_hat, d_hat (the
+  // observer's candidate, or its state on the first sample): the law proposed, u = u_b + K_d
+  // d_hat, and, when u is finite, commit_observer(), the law and the command committed; else
+  // the sample rejected with nothing changed. The command is stored last and on its own
+  // (detail::store_scalar): the caller (dobc::Loop) reads it next.
+  template <class XH, class CommitObserver>
+  DOBC_ALWAYS_INLINE const Input& law_command(double t, const XH& xh, const Disturbance& dh,
+                                              const Measurement& y, const Reference& r,
+                                              CommitObserver&& commit_observer) noexcept {
+    Input ub;
+    if constexpr (estimated) ub = base_.propose(t, xh, r);
+    else ub = base_.propose(t, y, r);
+    Input comp;
+    comp.noalias() = Kd_ * dh;
+    const Input cand = ub + comp;  // not finite if either part is not
+    if (DOBC_UNLIKELY(!validate::all_finite(cand))) return reject(StepStatus::rejected_nonfinite);
+    commit_observer();
+    base_.commit(ub);
+    status_ = StepStatus::ok;
+    detail::for_entries<nu>([&](int i) DOBC_ALWAYS_INLINE {
+      detail::store_scalar(comp_.coeffRef(i), comp.coeff(i));
+    });
+    detail::for_entries<nu>([&](int i) DOBC_ALWAYS_INLINE {
+      detail::store_scalar(u_.coeffRef(i), cand.coeff(i));
+    });
+    return u_;
   }
 
  public:
@@ -493,8 +554,11 @@ class Dobc {
 
   Observer obs_;
   Baseline base_;
-  detail::Checkpoint<Observer> obs_ck_{obs_};
-  detail::Checkpoint<Baseline> base_ck_{base_};
+  // (nothing for a child committed conditionally: see observer_conditional, all_conditional)
+  std::conditional_t<observer_conditional, detail::NoCheckpoint, detail::Checkpoint<Observer>>
+      obs_ck_{obs_};
+  std::conditional_t<all_conditional, detail::NoCheckpoint, detail::Checkpoint<Baseline>>
+      base_ck_{base_};
   GainMatrix Kd_;
   Input comp_, u_, base_share_, cand_, comp_cand_;  // cand_: the command before it is committed
   struct NoScratch {};

@@ -144,6 +144,15 @@ void restore_snapshot(T& x, const snapshot_t<T>& s) noexcept {
   else x = s;
 }
 
+/// What a composite holds instead of a Checkpoint<T> for a child that it commits only when the
+/// sample is good (an observer with propose / commit, a law): nothing to save or restore.
+struct NoCheckpoint {
+  /// @param obj the child (nothing of it is kept); never throws
+  template <class T>
+  explicit NoCheckpoint(const T& obj) noexcept {
+    (void)obj;
+  }
+};
 /// One-level rollback of a component's run-time state, allocation-free after construction
 /// (snapshot_t<T>). Composites hold one per child and restore the children they stepped when
 /// the sample is rejected after them.
@@ -258,6 +267,24 @@ class Law {
     u_ = u;
     status_ = StepStatus::ok;
     return u_;
+  }
+  /// update() in two halves, for a composite that commits its parts only when its whole
+  /// command is good (dobc::Dobc): propose() is f(t, y, r) and changes nothing; commit(u)
+  /// holds u, as update() does with a finite command. Offered for fixed-size inputs (the
+  /// command is returned by value).
+  static constexpr bool conditional_update = Input::RowsAtCompileTime != Eigen::Dynamic;
+  /// @param t sample time
+  /// @param y measurement
+  /// @param r reference
+  /// @return f(t, y, r), not checked (the caller checks what it makes of it); noexcept (f
+  ///         must not throw)
+  Input propose(double t, const Measurement& y, const Reference& r) const noexcept {
+    return eval(t, y, r);
+  }
+  /// @param u a finite command of propose(): held as update() holds it; never throws
+  void commit(const Input& u) noexcept {
+    u_ = u;
+    status_ = StepStatus::ok;
   }
   /// @return ok, or rejected_nonfinite when the newest command was not finite; never throws
   StepStatus status() const noexcept { return status_; }

@@ -2,6 +2,7 @@
 /// @file
 /// Umbrella header of the core: errors, validation, polynomials, fixed-step integrators, Lie
 /// derivatives (nested AutoDiff).
+#include "dobc/core/entries.hpp"
 #include "dobc/core/error.hpp"
 #include "dobc/core/integrators.hpp"
 #include "dobc/core/lie.hpp"

@@ -22,6 +22,7 @@
 #include <type_traits>
 #include <utility>
 
+#include "dobc/core/entries.hpp"
 #include "dobc/core/traits.hpp"
 #include "dobc/core/validate.hpp"
 
@@ -67,12 +68,6 @@ DOBC_ALWAYS_INLINE inline void keep_scalar(double& v) {
 #else
   (void)v;
 #endif
-}
-/// f(0), f(1), ..., f(N - 1), unrolled at compile time (no loop left for the optimiser to
-/// keep or vectorise).
-template <class F, std::size_t... I>
-DOBC_ALWAYS_INLINE inline void for_each_entry(F& f, std::index_sequence<I...>) {
-  (f(static_cast<int>(I)), ...);
 }
 /// The scalar the stages of a state X are combined in: X itself for a number, X::Scalar for an
 /// Eigen vector (double, or float for the float observers: the stage sums then stay in float),

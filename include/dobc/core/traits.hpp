@@ -21,6 +21,13 @@
 #else
 #define DOBC_ALWAYS_INLINE
 #endif
+/// DOBC_UNLIKELY(c): c, with the hint that it is rarely true (a rejected sample, the first
+/// one): the compiler lays the common path of a per-sample function out straight.
+#if defined(__GNUC__) || defined(__clang__)
+#define DOBC_UNLIKELY(c) __builtin_expect(static_cast<bool>(c), 0)
+#else
+#define DOBC_UNLIKELY(c) static_cast<bool>(c)
+#endif
 
 namespace dobc {
 namespace detail {

@@ -37,7 +37,7 @@ namespace dobc {
 
 namespace detail {
 /// Whether a controller offers update_inlined(t, dt, y, r, u) (dobc::Dobc: its update(),
-/// always inlined; Loop::update_sample() calls it).
+/// always inlined; the loop calls it).
 template <class C, class = void>
 struct has_update_inlined : std::false_type {};
 template <class C>
@@ -46,6 +46,14 @@ struct has_update_inlined<
            0.0, 0.0, std::declval<const typename C::Measurement&>(),
            std::declval<const typename C::Reference&>(),
            std::declval<const typename C::Input&>()))>> : std::true_type {};
+/// Whether a controller promises a finite command whenever its status() is ok (`static
+/// constexpr bool finite_command = true`: dobc::Dobc checks its command before it accepts a
+/// sample); the loop then does not check it again.
+template <class C, class = void>
+struct has_finite_command : std::false_type {};
+template <class C>
+struct has_finite_command<C, std::void_t<decltype(C::finite_command)>>
+    : std::bool_constant<C::finite_command> {};
 }  // namespace detail
 
 /// Deployable loop over a controller of the concept (controllers/controller.hpp) and actuator
@@ -121,8 +129,8 @@ class Loop {
   ///         valid until the next update(); never throws (noexcept)
   const Input& update(double t, const Measurement& y, const Reference& r) noexcept {
     // first: a first use without start() must not start from a non-finite time
-    if (!std::isfinite(t)) return reject(StepStatus::rejected_nonfinite);
-    if (!started_) {
+    if (DOBC_UNLIKELY(!std::isfinite(t))) return reject(StepStatus::rejected_nonfinite);
+    if (DOBC_UNLIKELY(!started_)) {
       // first use without start(): begin here with u_prev = 0 (t is finite: no validation can
       // fail); a run-time-sized input has no known size before start(t0, u_prev): rejected
       if constexpr (nu == Eigen::Dynamic) return reject(StepStatus::rejected_size);
@@ -136,16 +144,16 @@ class Loop {
       indexed_ = false;
       ts_ = 0.0;
     }
-    if (indexed_) {  // after update_sample(): the clock is t0 + k Ts (formed here, once)
+    if (DOBC_UNLIKELY(indexed_)) {  // after update_sample(): the clock is t0 + k Ts (formed here, once)
       t_last_ = time();
       indexed_ = false;
     }
     const double dt = first_ ? 0.0 : t - t_last_;
     // dt finite and > 0 (two finite times can differ by +Inf), finite data
-    if (!(first_ || (std::isfinite(dt) && dt > 0.0)) || !validate::all_finite(y) ||
-        !finite_reference(r))
+    if (DOBC_UNLIKELY(!(first_ || (std::isfinite(dt) && dt > 0.0)) ||
+                      !validate::all_finite(y) || !finite_reference(r)))
       return reject(StepStatus::rejected_nonfinite);
-    if (!run_sample(t, dt, y, r)) return u_;
+    if (DOBC_UNLIKELY(!run_sample(t, dt, y, r))) return u_;
     t_last_ = t;
     return u_;
   }
@@ -169,14 +177,15 @@ class Loop {
   ///         valid until the next update; never throws (noexcept)
   const Input& update_sample(long k, const Measurement& y, const Reference& r) noexcept {
     // (Ts > 0 tested on its bits: no double compare)
-    if (!started_ || !detail::positive_bits(ts_) || (!first_ && !indexed_))
+    if (DOBC_UNLIKELY(!started_ || !detail::positive_bits(ts_) || (!first_ && !indexed_)))
       return reject(StepStatus::rejected_sample_time);
     const long m = first_ ? 0 : k - k_last_;
-    if (!(first_ ? k >= 0 : m > 0) || !validate::all_finite(y) || !finite_reference(r))
+    if (DOBC_UNLIKELY(!(first_ ? k >= 0 : m > 0) || !validate::all_finite(y) ||
+                      !finite_reference(r)))
       return reject(StepStatus::rejected_nonfinite);
     // dt: 0 (first), Ts (the next sample: no arithmetic) or m Ts (after rejected samples)
     const double dt = first_ ? 0.0 : (m == 1 ? ts_ : static_cast<double>(m) * ts_);
-    if (!run_sample<true>(t0_ + static_cast<double>(k) * ts_, dt, y, r)) return u_;
+    if (DOBC_UNLIKELY(!run_sample(t0_ + static_cast<double>(k) * ts_, dt, y, r))) return u_;
     k_last_ = k;
     indexed_ = true;
     return u_;
@@ -325,26 +334,31 @@ class Loop {
   // and data the caller checked (update(), update_sample()): true when accepted (u_ is the
   // new applied input); false when rejected (reject() called, every state as it was). The
   // caller then moves its clock.
-  // Inline: the controller's update_inlined() where it has one (dobc::Dobc: update_sample()).
-  template <bool Inline = false>
+  // The controller's update_inlined() where it has one (dobc::Dobc): its command is then
+  // used from registers, not read back from memory (docs/benchmarks.md, issue 29 (a)); and
+  // for update_sample() the clock arithmetic that the law does not use (t = t0 + k Ts for the
+  // ADRC law) disappears.
   DOBC_ALWAYS_INLINE bool run_sample(double t, double dt, const Measurement& y,
                                      const Reference& r) noexcept {
     const Input* cmd_p;  // (no lambda here: GCC at -Os need not inline it)
-    if constexpr (Inline && detail::has_update_inlined<Controller>::value)
+    if constexpr (detail::has_update_inlined<Controller>::value)
       cmd_p = &ctrl_.update_inlined(t, dt, y, r, u_);
     else
       cmd_p = &ctrl_.update(t, dt, y, r, u_);
     const Input& cmd = *cmd_p;
     // the controller rejected the sample (its states as they were), or, for a controller
-    // without status(), a non-finite command
+    // without status(), a non-finite command (one that promises a finite command with its
+    // status ok is not checked again: detail::has_finite_command)
     const StepStatus st = detail::status_of(ctrl_);
-    if (st != StepStatus::ok) {
+    if (DOBC_UNLIKELY(st != StepStatus::ok)) {
       reject(st);
       return false;
     }
-    if (!validate::all_finite(cmd)) {
-      reject(StepStatus::rejected_nonfinite);
-      return false;
+    if constexpr (!detail::has_finite_command<Controller>::value) {
+      if (!validate::all_finite(cmd)) {
+        reject(StepStatus::rejected_nonfinite);
+        return false;
+      }
     }
     cmd_ = cmd;
     lim_.apply(cmd_, u_, dt, u_);

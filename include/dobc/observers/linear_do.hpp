@@ -619,12 +619,8 @@ class LinearDo {
     }
     for (Eigen::Index j = 0; j < n; ++j) x_prev_.coeffRef(j) = x.coeff(j);
     have_prev_ = true;
-    if (one_sample) {
-      ++n_;
-    } else {  // (another dt: the counted samples are folded in first)
-      t_ = time() + dt;
-      n_ = 0;
-    }
+    if (one_sample) ++n_;
+    else t_ += dt;  // (another dt: time() = t0 + the other dt + n Ts)
     return StepStatus::ok;
   }
   // L in the run-time scalar: the design's L (double) or its float copy

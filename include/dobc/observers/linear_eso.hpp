@@ -62,6 +62,7 @@
 
 #include <Eigen/Core>
 
+#include "dobc/core/entries.hpp"
 #include "dobc/core/status.hpp"
 #include "dobc/core/validate.hpp"
 #include "dobc/design/bandwidth.hpp"
@@ -291,9 +292,11 @@ class LinearEso {
     State z;             ///< the new z
     StateEstimate xhat;  ///< its x_hat: state_estimate() after commit()
     Disturbance fhat;    ///< its f_hat: disturbance_estimate() after commit()
-    double dt = 0.0;     ///< the accepted dt (the clock advances by it)
-    bool one_sample = false;  ///< float: dt is exactly Ts (the clock counts it: time())
-    Scalar y = 0, eps = 0;  // float exact ZOH: the new y_ref and eps of the increment form
+    double dt;        ///< the accepted dt (the clock advances by it)
+    bool one_sample;  ///< float: dt is exactly Ts (the clock counts it: time())
+    Scalar y, eps;    // float exact ZOH: the new y_ref and eps of the increment form
+    // (no initialisers: propose() writes every member when it returns ok; stores of zeros
+    // that propose() overwrites cost on the per-sample path)
     /// @return x_hat of the candidate; never throws
     const StateEstimate& state_estimate() const noexcept { return xhat; }
     /// @return f_hat of the candidate; never throws
@@ -324,15 +327,25 @@ class LinearEso {
     const long m = exact ? 1 : detail::sample_count(dt, ts_);
     if (m != 1 && m < 1) return detail::whole_samples_status(m);
     const Scalar u0 = u.coeff(0), y0 = y.coeff(0);
-    if (!std::isfinite(u0) || !std::isfinite(y0)) return StepStatus::rejected_nonfinite;
+    // (a non-finite u or y makes the candidate non-finite: every entry of it takes B_d u and
+    // L_c y, and IEEE arithmetic keeps Inf and NaN; it is checked below)
+    c.eps = 0;
     if (m == 1) {
       State dz = State::Zero();  // (zeroed: GCC cannot see that derivative() only writes it)
       candidate_into(z_, yref_, eps_, u, y, u0, y0, c.z, dz, c.eps);
-      if (!validate::all_finite(c.z)) return StepStatus::rejected_nonfinite;
-    } else if (!catch_up_candidate(m, u, y, u0, y0, c)) {
-      return StepStatus::rejected_nonfinite;
+      bool finite = true;  // (entry by entry: the candidate stays in registers, core/entries.hpp)
+      detail::for_entries<N + 1>([&](int i) DOBC_ALWAYS_INLINE {
+        finite = finite && std::isfinite(c.z.coeff(i));
+      });
+      if (DOBC_UNLIKELY(!finite)) return StepStatus::rejected_nonfinite;
+    } else {
+      State zc;  // (locals of their own: c never goes to the out-of-line catch-up)
+      Scalar ec = 0;
+      if (!catch_up_candidate(m, u, y, u0, y0, zc, ec)) return StepStatus::rejected_nonfinite;
+      detail::for_entries<N + 1>([&](int i) DOBC_ALWAYS_INLINE { c.z.coeffRef(i) = zc.coeff(i); });
+      c.eps = ec;
     }
-    c.xhat = c.z.template head<N>();
+    detail::for_entries<N>([&](int i) DOBC_ALWAYS_INLINE { c.xhat.coeffRef(i) = c.z.coeff(i); });
     c.fhat(0) = c.z(N);
     c.dt = dt;
     c.one_sample = exact;
@@ -345,11 +358,11 @@ class LinearEso {
   /// @param c the candidate; never throws
   DOBC_ALWAYS_INLINE void commit(const Candidate& c) noexcept {
     static_assert(N != Eigen::Dynamic, "dobc::LinearEso::commit: fixed order N only");
-    z_ = c.z;
+    detail::for_entries<N + 1>([&](int i) DOBC_ALWAYS_INLINE { z_.coeffRef(i) = c.z.coeff(i); });
     if constexpr (!direct_form) {
-      if (method_ == EsoDiscretization::exact_zoh) {
-        yref_ = c.y;
-        eps_ = c.eps;
+      if (method_ == EsoDiscretization::exact_zoh) {  // (two scalars, loaded one by one)
+        detail::store_scalar(yref_, c.y);
+        detail::store_scalar(eps_, c.eps);
       } else {
         yref_ = c.z(0);
         eps_ = 0;
@@ -358,15 +371,11 @@ class LinearEso {
     if constexpr (direct_form) {
       t_ += c.dt;
     } else {  // float: a sample of exactly Ts is counted, time() forms t_ + n Ts
-      if (c.one_sample) {
-        ++n_;
-      } else {  // (another dt: the counted samples are folded in first)
-        t_ = time() + c.dt;
-        n_ = 0;
-      }
+      if (c.one_sample) ++n_;
+      else t_ += c.dt;  // (another dt: time() = t0 + the other dt + n Ts)
     }
-    xhat_ = c.xhat;
-    fhat_ = c.fhat;
+    detail::for_entries<N>([&](int i) DOBC_ALWAYS_INLINE { xhat_.coeffRef(i) = c.xhat.coeff(i); });
+    fhat_.coeffRef(0) = c.fhat.coeff(0);
   }
 
   /// The run-time state of the observer (not its gains or matrices): z, the stored estimates
@@ -554,6 +563,45 @@ class LinearEso {
                                          const Eigen::MatrixBase<DU>& u,
                                          const Eigen::MatrixBase<DY>& y, Scalar u0, Scalar y0,
                                          State& p, State& dz, Scalar& ec) const noexcept {
+    if constexpr (N != Eigen::Dynamic) {
+      // fixed n: entry by entry, unrolled at compile time: the same operations in the same
+      // order as the Eigen statements below (the same bits), on scalars the compiler keeps in
+      // registers (core/entries.hpp: the packets of Eigen's 3-vector, read back entry by
+      // entry, cost a store-forwarding stall on the loop's dependency chain)
+      constexpr int n1 = N + 1;
+      if (method_ == EsoDiscretization::exact_zoh) {
+        Scalar q[n1];  // A_d z + B_d u (float: (A_d - I) z + B_d u)
+        detail::for_entries<n1>([&](int i) DOBC_ALWAYS_INLINE {
+          Scalar a = Ad_.coeff(i, 0) * z.coeff(0);
+          for (int j = 1; j < n1; ++j) a += Ad_.coeff(i, j) * z.coeff(j);
+          q[i] = a + Bd_.coeff(i) * u0;
+        });
+        if constexpr (direct_form) {
+          const Scalar innovation = y0 - q[0];
+          detail::for_entries<n1>([&](int i) DOBC_ALWAYS_INLINE {
+            p.coeffRef(i) = q[i] + Lc_.coeff(i) * innovation;
+          });
+          (void)ec;
+          (void)yref;
+          (void)eps;
+        } else {  // the increment form (below)
+          const Scalar innovation = ((y0 - yref) + eps) - q[0];
+          detail::for_entries<n1>([&](int i) DOBC_ALWAYS_INLINE {
+            p.coeffRef(i) = z.coeff(i) + (q[i] + Lc_.coeff(i) * innovation);
+          });
+          ec = innovation - Lc_.coeff(0) * innovation;
+          p.coeffRef(0) = y0 - ec;
+        }
+        (void)dz;
+      } else {
+        derivative(0.0, z, u, y, dz);
+        const Scalar h = static_cast<Scalar>(ts_);
+        detail::for_entries<n1>([&](int i) DOBC_ALWAYS_INLINE {
+          p.coeffRef(i) = z.coeff(i) + h * dz.coeff(i);
+        });
+      }
+      return;
+    }
     if (method_ == EsoDiscretization::exact_zoh) {
       if constexpr (direct_form) {
         detail::matvec<false>(p, Ad_, z);
@@ -586,15 +634,15 @@ class LinearEso {
   template <class DU, class DY>
   DOBC_DETAIL_COLD bool catch_up_candidate(long m, const Eigen::MatrixBase<DU>& u,
                                            const Eigen::MatrixBase<DY>& y, Scalar u0, Scalar y0,
-                                           Candidate& c) const noexcept {
+                                           State& out, Scalar& eps_out) const noexcept {
     State zc = z_, dz = State::Zero();
     Scalar yr = yref_, ep = eps_;
     for (long k = 0; k < m; ++k) {
-      candidate_into(zc, yr, ep, u, y, u0, y0, c.z, dz, c.eps);
-      if (!validate::all_finite(c.z)) return false;
-      zc = c.z;
+      candidate_into(zc, yr, ep, u, y, u0, y0, out, dz, eps_out);
+      if (!validate::all_finite(out)) return false;
+      zc = out;
       yr = y0;
-      ep = c.eps;
+      ep = eps_out;
     }
     return true;
   }

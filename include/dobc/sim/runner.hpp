@@ -45,6 +45,7 @@
 
 #include <Eigen/Core>
 
+#include "dobc/core/entries.hpp"
 #include "dobc/core/integrators.hpp"
 #include "dobc/core/status.hpp"
 #include "dobc/core/traits.hpp"
@@ -54,21 +55,6 @@
 #include "dobc/sim/signals.hpp"
 
 namespace dobc {
-namespace detail {
-/// dst(od + i) = src(os + i) for i < n (fixed n): entry by entry in a loop unrolled at compile
-/// time for n <= 8, else as fixed-size segments. A plain copy (the same bits); at -O2 GCC
-/// called Eigen's assignment loop for each small fixed-size segment of the runner's stacked
-/// state (8 calls per RK4 step of the Chapter 1 loop, and 2 more per recorded sample).
-template <int n, class D, class Src>
-DOBC_ALWAYS_INLINE inline void copy_entries(D& dst, Eigen::Index od, const Src& src, Eigen::Index os) {
-  if constexpr (n > 0 && n <= 8) {
-    auto entry = [&](int i) DOBC_ALWAYS_INLINE { dst.coeffRef(od + i) = src.coeff(os + i); };
-    for_each_entry(entry, std::make_index_sequence<n>());
-  } else if constexpr (n > 8) {
-    dst.template segment<n>(od) = src.template segment<n>(os);
-  }
-}
-}  // namespace detail
 
 namespace sim {
 
