@@ -122,6 +122,25 @@ __attribute__((noinline)) double hand_call(HandAdrc<S>& h, S y, S r) {
   return static_cast<double>(h.update(y, r));
 }
 
+// The loop over the samples with Loop::update() inlined into it (GCC's flatten: every call in
+// the body is inlined, as the hand-written update, DOBC_ALWAYS_INLINE, is into its loop below;
+// left to itself, GCC keeps Loop::update out of line here). The loop runs on a local copy (the
+// compiler may keep its state on its own stack frame or in registers, as the hand-written
+// side's local), copied back for the last-u check.
+template <class L, class Y, class S>
+__attribute__((noinline, flatten)) double run_inlined(L& loop, double Ts, const std::vector<Y>& yv,
+                                                       const std::vector<S>& rs) {
+  L local = loop;
+  double acc = 0.0;
+  const long n = static_cast<long>(yv.size());
+  for (long i = 0; i < n; ++i) {
+    const std::size_t k = static_cast<std::size_t>(i);
+    acc += static_cast<double>(local.update(Ts * static_cast<double>(i), yv[k], rs[k])(0));
+  }
+  loop = local;
+  return acc;
+}
+
 struct Pair {
   dobc_bench::Result dobc, hand;
 };
@@ -169,18 +188,22 @@ Pair time_adrc(const std::string& name, const std::vector<double>& ys, bool per_
   auto loop = dobc::make_adrc_loop<2, S>(s);
   const auto rd = dobc_bench::measure(
       [&] {
-        loop = dobc::make_adrc_loop<2, S>(s);
-        loop.start(0.0, Y::Zero(), s.Ts);
         double acc = 0.0;
-        for (long i = 0; i < n; ++i) {
-          const std::size_t k = static_cast<std::size_t>(i);
-          const double t = s.Ts * static_cast<double>(i);
-          if (indexed)
-            acc += update_sample_call(loop, i, yv[k], rs[k]);
-          else if (per_call)
-            acc += update_call(loop, t, yv[k], rs[k]);
-          else
-            acc += static_cast<double>(loop.update(t, yv[k], rs[k])(0));
+        if (per_call) {
+          loop = dobc::make_adrc_loop<2, S>(s);  // the caller's object, as hand-written below
+          loop.start(0.0, Y::Zero(), s.Ts);
+          for (long i = 0; i < n; ++i) {
+            const std::size_t k = static_cast<std::size_t>(i);
+            const double t = s.Ts * static_cast<double>(i);
+            if (indexed)
+              acc += update_sample_call(loop, i, yv[k], rs[k]);
+            else
+              acc += update_call(loop, t, yv[k], rs[k]);
+          }
+        } else {
+          loop = dobc::make_adrc_loop<2, S>(s);
+          loop.start(0.0, Y::Zero(), s.Ts);
+          acc = run_inlined(loop, s.Ts, yv, rs);
         }
         dobc_bench::do_not_optimize(acc);
       },

@@ -771,5 +771,62 @@ int main() {
     CHECK(dyn.controller().observer().state() == z);
     CHECK(dyn.rejected_samples() == 2);
   }
+  // ---- Dobc over LinearDo and StateFeedback (both propose / commit, issue 29): an overflowing
+  // command rejects the whole sample, and the observer, the state feedback's held command and
+  // status and the composite's command are as they were; the next samples are those of the loop
+  // that never saw the bad one ---------------------------------------------------------------
+  {
+    Eigen::Matrix3d A;
+    A << 0, 1, 0, 30, 0, -2, 0, 0, -50;
+    const Eigen::Vector3d Bu(0, 0, 20), Bd(1.0, 0.0, 0.0);
+    const Eigen::RowVector3d L(40.0, 0.0, 0.0), K(-85.0, -10.0, -1.0);
+    dobc::LinearDo<3, 1, 1> obs(A, Bu, Bd, L, 1e-3);
+    auto a = dobc::make_loop(dobc::make_dobc(obs, dobc::StateFeedback<1, 3>(K), V1(-1.0)),
+                             dobc::saturation(-400.0, 400.0));
+    static_assert(dobc::StateFeedback<1, 3>::conditional_update, "fixed sizes: propose/commit");
+    a.start(0.0, V1(0.0), 1e-3);
+    auto xk = [](int k) { return Eigen::Vector3d(0.1 * std::sin(1e-2 * k), 0.01, 1e-3); };
+    for (int k = 0; k < 20; ++k) a.update(1e-3 * k, xk(k), Eigen::Vector3d::Zero());
+    CHECK(a.status() == dobc::StepStatus::ok);
+    auto before = a;
+    const double held = a.applied()(0);
+    // r = -1e308: K (x - r) = -85e308 - 10e308 - 1e308 overflows to -inf
+    CHECK(a.update(0.02, xk(20), Eigen::Vector3d::Constant(-1e308))(0) == held);
+    CHECK(a.status() == dobc::StepStatus::rejected_nonfinite);
+    CHECK(a.controller().status() == dobc::StepStatus::rejected_nonfinite);
+    CHECK(a.controller().observer().state() == before.controller().observer().state());
+    CHECK(a.controller().observer().time() == before.controller().observer().time());
+    CHECK(a.controller().disturbance_estimate() == before.controller().disturbance_estimate());
+    CHECK(a.controller().compensation() == before.controller().compensation());
+    CHECK(a.command() == before.command());
+    CHECK(a.controller().baseline().status() == dobc::StepStatus::ok);
+    CHECK(a.controller().baseline().snapshot().u == before.controller().baseline().snapshot().u);
+    bool same = true;
+    for (int k = 21; k < 80; ++k) {
+      const double ua = a.update(1e-3 * k, xk(k), Eigen::Vector3d::Zero())(0);
+      const double ub = before.update(1e-3 * k, xk(k), Eigen::Vector3d::Zero())(0);
+      same = same && ua == ub;
+    }
+    CHECK(same);
+    CHECK(a.status() == dobc::StepStatus::ok && a.rejected_samples() == 1);
+    // the same controller with the checkpoint path (a run-time-sized feedback gain: no
+    // propose / commit) gives the same numbers
+    auto c = dobc::make_loop(
+        dobc::make_dobc(obs, dobc::StateFeedback<1, Eigen::Dynamic>(Eigen::MatrixXd(K)), V1(-1.0)),
+        dobc::saturation(-400.0, 400.0));
+    static_assert(!dobc::StateFeedback<1, Eigen::Dynamic>::conditional_update, "run-time sizes");
+    auto d = dobc::make_loop(dobc::make_dobc(obs, dobc::StateFeedback<1, 3>(K), V1(-1.0)),
+                             dobc::saturation(-400.0, 400.0));
+    c.start(0.0, V1(0.0), 1e-3);
+    d.start(0.0, V1(0.0), 1e-3);
+    bool agree = true;
+    for (int k = 0; k < 200; ++k) {
+      const Eigen::VectorXd xd = xk(k);
+      agree = agree && c.update(1e-3 * k, xd, Eigen::VectorXd::Zero(3))(0) ==
+                           d.update(1e-3 * k, xk(k), Eigen::Vector3d::Zero())(0);
+    }
+    CHECK(agree);
+  }
+
   return dobc_test::report("test_loop");
 }

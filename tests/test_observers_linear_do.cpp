@@ -2,6 +2,7 @@
 // constant disturbances (closed form of the triangular matrix exponential), for square and
 // non-square (multi-input) Bd, fixed and dynamic sizes; the sampled observer converges to the
 // continuous one with order 2; rejection of bad gains and non-finite data; no allocation.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -437,5 +438,95 @@ int main() {
     CHECK_NEAR(dobc::LinearDo<2, 2, 2>(W, I2, I2, I2, 2.0 * M_PI).transition()(0, 0),
                std::exp(-2.0 * M_PI), 1e-15);  // the default hold is defined there
   }
+  // ---- propose / commit (fixed sizes; issue 29): step() in two halves -------------------
+  // A 3-state plant with three disturbance channels (the shape of the MAGLEV DO (12.19), L =
+  // 40 I). propose() leaves the observer as it was (every accessor bit for bit); commit() of
+  // its candidate is what step() does; the written-out products (core/entries.hpp) against the
+  // run-time-sized observer (Eigen's kernels, another code path) to rounding; a candidate
+  // that is not committed is forgotten; the catch-up (dt = 3 Ts) and a non-finite x; float.
+  {
+    Eigen::Matrix3d A;
+    A << 0, 1, 0, 30, 0, -2, 0, 0, -50;
+    const Eigen::Vector3d Bu(0, 0, 20);
+    const Eigen::Matrix3d Bd = Eigen::Vector3d(1.0, 2.0, 0.5).asDiagonal();
+    const Eigen::Matrix3d L = 40.0 * Eigen::Matrix3d::Identity();
+    const double Ts = 1e-3;
+    dobc::LinearDo<3, 1, 3> a(A, Bu, Bd, L, Ts), b = a;
+    dobc::LinearDo<> dyn(A, Eigen::MatrixXd(Bu), Eigen::MatrixXd(Bd), Eigen::MatrixXd(L), Ts);
+    static_assert(dobc::LinearDo<3, 1, 3>::conditional_step, "fixed sizes offer propose/commit");
+    static_assert(!dobc::LinearDo<>::conditional_step, "run-time sizes do not");
+    bool unchanged = true, same = true, close = true, forgotten = true;
+    for (int k = 0; k < 400; ++k) {
+      const double t = Ts * k;
+      const Eigen::Vector3d x(std::sin(3 * t), 0.1 * std::cos(5 * t), 0.01 * t);
+      const Eigen::Matrix<double, 1, 1> u(std::sin(7 * t));
+      const double dt = (k == 0) ? Ts : (k == 200 ? 3 * Ts : Ts);  // one catch-up sample
+      const auto snap = a.snapshot();
+      dobc::LinearDo<3, 1, 3>::Candidate c;
+      const dobc::StepStatus st = a.propose(dt, u, x, c);
+      const auto after = a.snapshot();
+      unchanged = unchanged && after.z == snap.z && after.est == snap.est &&
+                  after.x_prev == snap.x_prev && after.t == snap.t &&
+                  after.have_prev == snap.have_prev && a.time() == b.time();
+      if (k % 50 == 7) {  // a candidate proposed and dropped: the next sample as if never formed
+        dobc::LinearDo<3, 1, 3>::Candidate drop;
+        forgotten = forgotten && a.propose(dt, u, Eigen::Vector3d(9, 9, 9), drop) ==
+                                     dobc::StepStatus::ok;
+      }
+      CHECK(st == dobc::StepStatus::ok);
+      if (st == dobc::StepStatus::ok) a.commit(c);
+      CHECK(b.step(dt, u, x) == dobc::StepStatus::ok);
+      CHECK(dyn.step(dt, Eigen::VectorXd(u), Eigen::VectorXd(x)) == dobc::StepStatus::ok);
+      same = same && a.state() == b.state() && a.disturbance_estimate() == b.disturbance_estimate() &&
+             a.time() == b.time();
+      for (int i = 0; i < 3; ++i)
+        close = close && std::abs(a.disturbance_estimate()(i) - dyn.disturbance_estimate()(i)) <=
+                             1e-12 * (1.0 + std::abs(dyn.disturbance_estimate()(i)));
+    }
+    CHECK(unchanged);
+    CHECK(same);
+    CHECK(close);
+    CHECK(forgotten);
+    CHECK(a.time() == dyn.time());
+    // a non-finite x: rejected, the candidate not meaningful, nothing changed
+    {
+      const auto snap = a.snapshot();
+      dobc::LinearDo<3, 1, 3>::Candidate c;
+      const Eigen::Vector3d bad(0.0, std::numeric_limits<double>::quiet_NaN(), 0.0);
+      CHECK(a.propose(Ts, Eigen::Matrix<double, 1, 1>(0.0), bad, c) ==
+            dobc::StepStatus::rejected_nonfinite);
+      CHECK(a.propose(0.5 * Ts, Eigen::Matrix<double, 1, 1>(0.0), Eigen::Vector3d::Zero(), c) ==
+            dobc::StepStatus::rejected_sample_time);
+      CHECK(a.snapshot().z == snap.z && a.snapshot().est == snap.est);
+    }
+    // float (the increment form): propose + commit against step(), and within float rounding
+    // of the double observer
+    dobc::LinearDo<3, 1, 3, float> fa(A, Bu, Bd, L, Ts), fb = fa;
+    bool fsame = true;
+    double worst = 0.0;
+    dobc::LinearDo<3, 1, 3> d2(A, Bu, Bd, L, Ts);
+    for (int k = 0; k < 400; ++k) {
+      const double t = Ts * k;
+      const Eigen::Vector3d x(std::sin(3 * t), 0.1 * std::cos(5 * t), 0.01 * t);
+      const Eigen::Vector3f xf = x.cast<float>();
+      const Eigen::Matrix<float, 1, 1> uf(static_cast<float>(std::sin(7 * t)));
+      const double dt = k == 200 ? 3 * Ts : Ts;
+      dobc::LinearDo<3, 1, 3, float>::Candidate c;
+      const dobc::StepStatus st = fa.propose(dt, uf, xf, c);
+      CHECK(st == dobc::StepStatus::ok);
+      if (st == dobc::StepStatus::ok) fa.commit(c);
+      CHECK(fb.step(dt, uf, xf) == dobc::StepStatus::ok);
+      CHECK(d2.step(dt, uf.cast<double>(), xf.cast<double>()) == dobc::StepStatus::ok);
+      fsame = fsame && fa.state() == fb.state() &&
+              fa.disturbance_estimate() == fb.disturbance_estimate() && fa.time() == fb.time();
+      for (int i = 0; i < 3; ++i)
+        worst = std::max(worst, std::abs(double(fa.disturbance_estimate()(i)) -
+                                         d2.disturbance_estimate()(i)));
+    }
+    CHECK(fsame);
+    CHECK(worst < 1e-4);
+    CHECK_NEAR(fa.time(), d2.time(), 1e-12);
+  }
+
   return dobc_test::report("test_observers_linear_do");
 }

@@ -42,8 +42,8 @@ namespace dobc {
 
 namespace detail {
 /// Whether an observer offers `propose(dt, u, y, candidate)` and `commit(candidate)` (`static
-/// constexpr bool conditional_step = true`: LinearEso of a fixed order): its step is committed
-/// only when the composite's command is good, so the composite needs no snapshot of it.
+/// constexpr bool conditional_step = true`: LinearEso, LinearDo of fixed sizes): its step is
+/// committed only when the composite's command is good, so the composite needs no snapshot of it.
 template <class O, class = void>
 struct has_conditional_step : std::false_type {};
 template <class O>
@@ -197,12 +197,21 @@ class Dobc {
   static constexpr bool finite_command = true;
 
  private:
-  // an observer with propose / commit (LinearEso of a fixed order): no snapshot of it
+  // an observer with propose / commit (LinearEso, LinearDo of fixed sizes): no snapshot of it
   static constexpr bool observer_conditional = detail::has_conditional_step<Observer>::value;
   // and a baseline with propose / commit (a Law): no snapshot of either, and no update_body
   // path that snapshots
   static constexpr bool all_conditional =
       observer_conditional && detail::has_conditional_update<Baseline>::value;
+
+  // x_hat of an observer's candidate (or of the observer) for feedback::estimated; else y
+  // (not used: the observer of a measured feedback, LinearDo, need not have a state estimate)
+  template <class C>
+  static DOBC_ALWAYS_INLINE decltype(auto) candidate_state_estimate(const C& c,
+                                                                   const Measurement& y) noexcept {
+    if constexpr (estimated) return c.state_estimate();
+    else return (y);
+  }
 
   // update() (file comment)
   DOBC_ALWAYS_INLINE const Input& update_body(double t, double dt, const Measurement& y,
@@ -218,10 +227,10 @@ class Dobc {
         last_status_ = obs_.propose(dt, u_applied, y, c);
         if (DOBC_UNLIKELY(last_status_ != StepStatus::ok)) return reject(last_status_);
         if constexpr (all_conditional) {
-          return law_command(t, c.state_estimate(), c.disturbance_estimate(), y, r,
+          return law_command(t, candidate_state_estimate(c, y), c.disturbance_estimate(), y, r,
                              [&]() DOBC_ALWAYS_INLINE { obs_.commit(c); });
         } else {
-          const StepStatus sb = baseline_and_command(t, dt, c.state_estimate(),
+          const StepStatus sb = baseline_and_command(t, dt, candidate_state_estimate(c, y),
                                                      c.disturbance_estimate(), y, r, u_applied);
           if (DOBC_UNLIKELY(sb != StepStatus::ok)) return reject(sb);
           obs_.commit(c);
@@ -231,7 +240,7 @@ class Dobc {
       }
     }
     if constexpr (all_conditional) {  // the first sample: no observer step
-      return law_command(t, obs_.state_estimate(), obs_.disturbance_estimate(), y, r,
+      return law_command(t, candidate_state_estimate(obs_, y), obs_.disturbance_estimate(), y, r,
                          []() DOBC_ALWAYS_INLINE {});
     } else {
       if constexpr (!observer_conditional) {

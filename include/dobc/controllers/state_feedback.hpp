@@ -115,6 +115,27 @@ class StateFeedback {
   /// @return the status of the newest update() (ok before the first and after start());
   ///         never throws
   StepStatus status() const noexcept { return status_; }
+  /// update() in two halves, for a composite that commits its parts only when its whole
+  /// command is good (dobc::Dobc): propose() is u = K (y - r) (the same operations as
+  /// update()) and changes nothing; commit(u) holds u, as update() does with a finite command.
+  /// Offered for fixed sizes (the command is returned by value).
+  static constexpr bool conditional_update = Nu != Eigen::Dynamic && Ny != Eigen::Dynamic;
+  /// @param y measured (or estimated) state
+  /// @param r state reference
+  /// @return K (y - r), not checked: a non-finite y or r makes every entry non-finite, which
+  ///         the caller's check of its command rejects; never throws
+  Input propose(double, const Measurement& y, const Reference& r) const noexcept {
+    static_assert(conditional_update, "dobc::StateFeedback::propose: fixed sizes only");
+    const Measurement e = y - r;
+    Input u;
+    u.noalias() = K_ * e;
+    return u;
+  }
+  /// @param u a finite command of propose(): held as update() holds it; never throws
+  void commit(const Input& u) noexcept {
+    u_ = u;
+    status_ = StepStatus::ok;
+  }
 
   /// The run-time state of the contract's one-level rollback: the held command and status.
   struct Snapshot {

@@ -42,6 +42,7 @@
 #include <Eigen/QR>
 #endif
 
+#include "dobc/core/entries.hpp"
 #include "dobc/core/status.hpp"
 #include "dobc/core/traits.hpp"
 #include "dobc/core/validate.hpp"
@@ -295,27 +296,99 @@ class LinearDo {
       return StepStatus::rejected_size;
     // float: dt == Ts decided on the bits and such a sample counted by the clock (time()), so
     // that the step does no double arithmetic (no soft-double calls per sample on an M4F)
+    if constexpr (conditional_step) {  // fixed sizes: the two halves below
+      Candidate c;
+      const StepStatus st = propose(dt, u, x, c);
+      if (st == StepStatus::ok) commit(c);
+      return st;
+    } else {
+      const bool exact = !direct_form && detail::is_one_sample_bits(dt, ts_);
+      const long m = exact ? 1 : detail::sample_count(dt, ts_);
+      if (m != 1) {
+        if (m < 1) return detail::whole_samples_status(m);
+        return catch_up(m, dt, u, x);  // dt = m Ts after m - 1 rejected samples (below)
+      }
+      if constexpr (direct_form) return step_runtime(dt, u, x);  // one packed pass (below)
+      else return step_increment(1, dt, u, x, exact);  // float (class comment)
+    }
+  }
+
+  /// Whether propose() / commit() are offered (fixed sizes): a composite (dobc::Dobc) then
+  /// commits the observer only once the command of the sample is known to be good, instead of
+  /// saving a snapshot before step() and restoring it after a rejected command.
+  static constexpr bool conditional_step =
+      Nx != Eigen::Dynamic && Nu != Eigen::Dynamic && Nd != Eigen::Dynamic;
+  /// A step proposed and not yet committed (propose(), commit()).
+  /// (Zero-initialised: propose() writes every member when it returns ok, and the compiler
+  /// removes the zeros where it sees that; without them GCC 12 warned of maybe-uninitialised
+  /// members after a rejected propose() in callers' code.)
+  struct Candidate {
+    State z = State::Zero();                    ///< z of the step
+    Disturbance est = Disturbance::Zero();      ///< d̂ of the step
+    Measurement x = Measurement::Zero();        ///< the newest measured state (held next)
+    double dt = 0.0;                            ///< the accepted dt (the clock advances by it)
+    bool one_sample = false;  ///< float: dt is exactly Ts (the clock counts it: time())
+    /// @return d̂ of the candidate; never throws
+    const Disturbance& disturbance_estimate() const noexcept { return est; }
+  };
+  /// step() in two halves: the candidate of step(dt, u, x) into c, the observer unchanged
+  /// (const). commit(c) then makes it the observer's state: propose + commit is bit for bit
+  /// step() (step() of fixed sizes is exactly that); not committing leaves the observer as it
+  /// was, as a rejected step() does. Fixed sizes only (conditional_step).
+  /// @param dt the time since the previous accepted sample (m Ts)
+  /// @param u  the input applied over the interval (held)
+  /// @param x  the newest measured state
+  /// @param c  receives the candidate (meaningful when ok is returned)
+  /// @return what step() would return; never throws (noexcept)
+  template <class DU, class DY>
+  DOBC_ALWAYS_INLINE StepStatus propose(double dt, const Eigen::MatrixBase<DU>& u,
+                                        const Eigen::MatrixBase<DY>& x,
+                                        Candidate& c) const noexcept {
+    static_assert(conditional_step, "dobc::LinearDo::propose: fixed sizes only");
+    static_assert(detail::size_fits<Nu, DU>(), "dobc::LinearDo::propose: u must be an Nu-vector");
+    static_assert(detail::size_fits<Nx, DY>(), "dobc::LinearDo::propose: x must be an Nx-vector");
+    if (!detail::has_size(u, Nu) || !detail::has_size(x, Nx)) return StepStatus::rejected_size;
+    // float: dt == Ts decided on the bits and such a sample counted by the clock (time()), so
+    // that the step does no double arithmetic (no soft-double calls per sample on an M4F)
     const bool exact = !direct_form && detail::is_one_sample_bits(dt, ts_);
     const long m = exact ? 1 : detail::sample_count(dt, ts_);
-    if (m != 1) {
+    if (DOBC_UNLIKELY(m != 1)) {
       if (m < 1) return detail::whole_samples_status(m);
-      return catch_up(m, dt, u, x);  // dt = m Ts after m - 1 rejected samples (below)
-    }
-    if constexpr (kRuntimeSized && direct_form) return step_runtime(dt, u, x);  // one packed pass (below)
-    if constexpr (!direct_form) return step_increment(1, dt, u, x, exact);  // float (class comment)
-    if (!validate::all_finite(u) || !validate::all_finite(x)) return StepStatus::rejected_nonfinite;
-    if (!have_prev_) x_prev_ = x;  // first sample: x held (x_prev_ is unused until then)
-    advance(tmp_, z_, u, x_prev_, x);
-    etmp_ = tmp_;
-    detail::matvec<true>(etmp_, run_gain(), x);
-    if (!validate::all_finite(tmp_) || !validate::all_finite(etmp_))
+      // dt = m Ts after m - 1 rejected samples: out of line (the one-sample path stays short),
+      // into a candidate of its own (c is not passed to a call: it can stay in registers)
+      Candidate cc;
+      if (!catch_up_candidate(m, u, x, cc)) return StepStatus::rejected_nonfinite;
+      detail::for_entries<Nd>([&](int i) DOBC_ALWAYS_INLINE {
+        c.z.coeffRef(i) = cc.z.coeff(i);
+        c.est.coeffRef(i) = cc.est.coeff(i);
+      });
+    } else if (!candidate_into(1, u, x, c)) {
       return StepStatus::rejected_nonfinite;
-    z_ = tmp_;
-    est_ = etmp_;
-    x_prev_ = x;
-    have_prev_ = true;
-    t_ += dt;
+    }
+    detail::for_entries<Nx>([&](int j) DOBC_ALWAYS_INLINE { c.x.coeffRef(j) = x.coeff(j); });
+    c.dt = dt;
+    c.one_sample = exact;
     return StepStatus::ok;
+  }
+  /// Makes a candidate of propose() the observer's state (z, d̂, the held x, the clock), as
+  /// step() would have. Only a candidate for which propose() returned ok, proposed from the
+  /// current state (no other step, reset or set_state in between).
+  /// @param c the candidate; never throws
+  DOBC_ALWAYS_INLINE void commit(const Candidate& c) noexcept {
+    static_assert(conditional_step, "dobc::LinearDo::commit: fixed sizes only");
+    // entry by entry, as the step reads them (detail::small_product: core/entries.hpp)
+    detail::for_entries<Nd>([&](int i) DOBC_ALWAYS_INLINE {
+      z_.coeffRef(i) = c.z.coeff(i);
+      est_.coeffRef(i) = c.est.coeff(i);
+    });
+    detail::for_entries<Nx>([&](int j) DOBC_ALWAYS_INLINE { x_prev_.coeffRef(j) = c.x.coeff(j); });
+    have_prev_ = true;
+    if constexpr (direct_form) {
+      t_ += c.dt;
+    } else {  // float: a sample of exactly Ts is counted, time() forms t_ + n Ts
+      if (c.one_sample) ++n_;
+      else t_ += c.dt;  // (another dt: time() = t0 + the other dt + n Ts)
+    }
   }
 
   /// The run-time state of the observer (not its gains or matrices): z, d̂, the held
@@ -579,40 +652,85 @@ class LinearDo {
   // etmp_ / tmp_ / zc_, committed only if every update and z = d̂ - L x are finite. Plain loops
   // (fixed sizes unrolled; run-time sizes without allocation).
   // one_sample: dt is Ts bit for bit (the clock counts it instead of adding dt)
-  template <class DU, class DY>
-  StepStatus step_increment(long m, double dt, const Eigen::MatrixBase<DU>& u,
-                            const Eigen::MatrixBase<DY>& x, bool one_sample) noexcept {
-    if (!validate::all_finite(u) || !validate::all_finite(x)) return StepStatus::rejected_nonfinite;
+  // The float increment form's m updates into e (d̂), t (scratch) and zc (z): false when u,
+  // x or any update is not finite. The observer is not changed (const); e, t, zc are the
+  // members etmp_, tmp_, zc_ (run-time sizes) or a candidate's and locals (fixed sizes).
+  template <class DU, class DY, class E, class T, class Z>
+  DOBC_ALWAYS_INLINE bool increment_into(long m, const Eigen::MatrixBase<DU>& u,
+                                         const Eigen::MatrixBase<DY>& x, E& e, T& t,
+                                         Z& zc) const noexcept {
+    if (!validate::all_finite(u) || !validate::all_finite(x)) return false;
     const Eigen::Index n = A_.rows(), nd = F_.rows(), nu = Gu_.cols();
     // the estimate at the previous sample: est_ (= z + L x_prev), or z + L x with x held
     for (Eigen::Index i = 0; i < nd; ++i) {
-      Scalar e = have_prev_ ? est_.coeff(i) : z_.coeff(i);
+      Scalar ei = have_prev_ ? est_.coeff(i) : z_.coeff(i);
       if (!have_prev_)
-        for (Eigen::Index j = 0; j < n; ++j) e += Ls_.coeff(i, j) * x.coeff(j);
-      etmp_.coeffRef(i) = e;
+        for (Eigen::Index j = 0; j < n; ++j) ei += Ls_.coeff(i, j) * x.coeff(j);
+      e.coeffRef(i) = ei;
     }
     for (long k = 0; k < m; ++k) {
       const bool moved = k == 0 && have_prev_;  // x_prev -> x on the first update only
       for (Eigen::Index i = 0; i < nd; ++i) {
         Scalar inc = 0;
-        for (Eigen::Index j = 0; j < nd; ++j) inc += Phi_.coeff(i, j) * etmp_.coeff(j);
+        for (Eigen::Index j = 0; j < nd; ++j) inc += Phi_.coeff(i, j) * e.coeff(j);
         for (Eigen::Index j = 0; j < nu; ++j) inc += Gam_u_.coeff(i, j) * u.coeff(j);
         for (Eigen::Index j = 0; j < n; ++j) {
           const Scalar xp = moved ? x_prev_.coeff(j) : x.coeff(j);
           inc += Gam_x0_.coeff(i, j) * xp;
           if (moved) inc += Lam_x_.coeff(i, j) * (x.coeff(j) - xp);
         }
-        tmp_.coeffRef(i) = etmp_.coeff(i) + inc;
+        t.coeffRef(i) = e.coeff(i) + inc;
       }
-      if (!validate::all_finite(tmp_)) return StepStatus::rejected_nonfinite;
-      for (Eigen::Index i = 0; i < nd; ++i) etmp_.coeffRef(i) = tmp_.coeff(i);
+      if (!validate::all_finite(t)) return false;
+      for (Eigen::Index i = 0; i < nd; ++i) e.coeffRef(i) = t.coeff(i);
     }
     for (Eigen::Index i = 0; i < nd; ++i) {  // z = d̂ - L x (published, not recursed on)
-      Scalar zi = etmp_.coeff(i);
+      Scalar zi = e.coeff(i);
       for (Eigen::Index j = 0; j < n; ++j) zi -= Ls_.coeff(i, j) * x.coeff(j);
-      zc_.coeffRef(i) = zi;
+      zc.coeffRef(i) = zi;
     }
-    if (!validate::all_finite(zc_)) return StepStatus::rejected_nonfinite;
+    return validate::all_finite(zc);
+  }
+  // The candidate of m updates (fixed sizes): double, m times advance() (the first from the
+  // held x to the newest, the others with x held at the newest), then d̂ = z + L x; float,
+  // increment_into(). False when u, x or any update is not finite.
+  template <class DU, class DY>
+  DOBC_ALWAYS_INLINE bool candidate_into(long m, const Eigen::MatrixBase<DU>& u,
+                                         const Eigen::MatrixBase<DY>& x,
+                                         Candidate& c) const noexcept {
+    if constexpr (!direct_form) {
+      State t;
+      return increment_into(m, u, x, c.est, t, c.z);
+    } else {
+      if (!validate::all_finite(u) || !validate::all_finite(x)) return false;
+      if (have_prev_) advance(c.z, z_, u, x_prev_, x);
+      else advance(c.z, z_, u, x, x);  // first sample: x held
+      for (long k = 1; k < m; ++k) {
+        if (!validate::all_finite(c.z)) return false;
+        const State zk = c.z;
+        advance(c.z, zk, u, x, x);
+      }
+      detail::for_entries<Nd>([&](int i) DOBC_ALWAYS_INLINE { c.est.coeffRef(i) = c.z.coeff(i); });
+      detail::matvec<true>(c.est, run_gain(), x);
+      bool finite = true;  // (entry by entry: the candidate stays in registers)
+      detail::for_entries<Nd>([&](int i) DOBC_ALWAYS_INLINE {
+        finite = finite && std::isfinite(c.z.coeff(i)) && std::isfinite(c.est.coeff(i));
+      });
+      return finite;
+    }
+  }
+  template <class DU, class DY>
+  DOBC_DETAIL_COLD bool catch_up_candidate(long m, const Eigen::MatrixBase<DU>& u,
+                                           const Eigen::MatrixBase<DY>& x,
+                                           Candidate& c) const noexcept {
+    return candidate_into(m, u, x, c);
+  }
+  // float, run-time sizes: increment_into() on the members, committed when finite
+  template <class DU, class DY>
+  StepStatus step_increment(long m, double dt, const Eigen::MatrixBase<DU>& u,
+                            const Eigen::MatrixBase<DY>& x, bool one_sample) noexcept {
+    if (!increment_into(m, u, x, etmp_, tmp_, zc_)) return StepStatus::rejected_nonfinite;
+    const Eigen::Index n = A_.rows(), nd = F_.rows();
     for (Eigen::Index i = 0; i < nd; ++i) {
       z_.coeffRef(i) = zc_.coeff(i);
       est_.coeffRef(i) = etmp_.coeff(i);
@@ -636,8 +754,9 @@ class LinearDo {
   template <class DU, class DY>
   DOBC_DETAIL_COLD StepStatus catch_up(long m, double dt, const Eigen::MatrixBase<DU>& u,
                                        const Eigen::MatrixBase<DY>& x) noexcept {
-    if constexpr (!direct_form) return step_increment(m, dt, u, x, false);
-    if constexpr (kRuntimeSized && direct_form) {
+    if constexpr (!direct_form) {
+      return step_increment(m, dt, u, x, false);
+    } else {  // (run-time sizes: fixed ones take propose())
       const Eigen::Index n = A_.rows(), nd = F_.rows();
       const double* uk = detail::contiguous(u, uk_);
       const double* xk = detail::contiguous(x, xk_);
@@ -650,26 +769,10 @@ class LinearDo {
       detail::copy_n(zc_.data(), nd, z_.data());
       detail::copy_n(etmp_.data(), nd, est_.data());
       detail::copy_n(xk, n, x_prev_.data());
-    } else {
-      if (!validate::all_finite(u) || !validate::all_finite(x)) return StepStatus::rejected_nonfinite;
-      if (!have_prev_) x_prev_ = x;  // as in step()
-      advance(tmp_, z_, u, x_prev_, x);
-      for (long k = 1; k < m; ++k) {
-        if (!validate::all_finite(tmp_)) return StepStatus::rejected_nonfinite;
-        zc_ = tmp_;
-        advance(tmp_, zc_, u, x, x);
-      }
-      etmp_ = tmp_;
-      detail::matvec<true>(etmp_, run_gain(), x);
-      if (!validate::all_finite(tmp_) || !validate::all_finite(etmp_))
-        return StepStatus::rejected_nonfinite;
-      z_ = tmp_;
-      est_ = etmp_;
-      x_prev_ = x;
+      have_prev_ = true;
+      t_ += dt;
+      return StepStatus::ok;
     }
-    have_prev_ = true;
-    t_ += dt;
-    return StepStatus::ok;
   }
 
   // step() for run-time sizes: z_{k+1} and d_hat_{k+1} = z_{k+1} + L x_k in one pass of the

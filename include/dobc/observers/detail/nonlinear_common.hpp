@@ -13,6 +13,7 @@
 #include <Eigen/Core>
 #include <Eigen/LU>
 
+#include "dobc/core/entries.hpp"
 #include "dobc/core/integrators.hpp"
 #include "dobc/core/power.hpp"
 #include "dobc/core/status.hpp"
@@ -275,16 +276,17 @@ bool has_size(const Eigen::MatrixBase<D>& v, Eigen::Index n) noexcept {
 /// out = M v (Accumulate = false) or out += M v (true), allocation-free. Fixed-size M: Eigen's
 /// fixed-size product; run-time sizes: a plain loop (Eigen's general matrix-vector kernel has a
 /// large constant cost for the small matrices of the observers). `out` must not alias `v`.
-/// Always inlined (a call passes the operands of each product through memory; the fixed-size
-/// FrequencyDob<2,2> step, bench_linear_observers: 12.4 -> 9.2 ns).
+/// Always inlined, and for small fixed sizes written out (detail::small_product, the same bits
+/// as Eigen's product): a call passes the operands of each product through memory (the
+/// fixed-size FrequencyDob<2,2> step, bench_linear_observers: 12.4 -> 9.2 ns; the 3 x 3
+/// LinearDo of bench_loop's MAGLEV loop, where GCC called Eigen's product out of line).
 template <bool Accumulate, class DO, class DM, class DV>
 DOBC_ALWAYS_INLINE inline void matvec(const Eigen::MatrixBase<DO>& out_,
                                       const Eigen::MatrixBase<DM>& M,
                                       const Eigen::MatrixBase<DV>& v) noexcept {
   Eigen::MatrixBase<DO>& out = const_cast<Eigen::MatrixBase<DO>&>(out_);
   if constexpr (DM::RowsAtCompileTime != Eigen::Dynamic && DM::ColsAtCompileTime != Eigen::Dynamic) {
-    if constexpr (Accumulate) out.noalias() += M * v;
-    else out.noalias() = M * v;
+    small_product<Accumulate>(out, M, v);  // (Eigen's product, written out: core/entries.hpp)
   } else {
     const Eigen::Index r = M.rows(), c = M.cols();
     if constexpr (!Accumulate)
