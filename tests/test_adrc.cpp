@@ -18,6 +18,7 @@
 #include "dobc/sim/signals.hpp"
 #include "support/alloc_counter.hpp"
 #include "support/check.hpp"
+#include "support/dobc_rejected.hpp"
 #include "support/readme_adrc.hpp"
 
 namespace {
@@ -223,16 +224,8 @@ int main() {
     const double held = a.applied()(0);
     // r = 1e303: 1e300 * 100 (r - x1_hat) overflows to +inf, the command is not finite
     CHECK(a.update(0.02, V1(2e-3), 1e303)(0) == held);
-    CHECK(a.status() == dobc::StepStatus::rejected_nonfinite);
-    CHECK(a.controller().status() == dobc::StepStatus::rejected_nonfinite);
-    CHECK(a.controller().observer().state() == before.controller().observer().state());
-    CHECK(a.controller().observer().time() == before.controller().observer().time());
-    CHECK(a.controller().disturbance_estimate() == before.controller().disturbance_estimate());
-    CHECK(a.controller().compensation() == before.controller().compensation());
-    CHECK(a.command() == before.command());
-    // the law: its held command and its status as they were (it was proposed, not updated)
-    CHECK(a.controller().baseline().status() == dobc::StepStatus::ok);
-    CHECK(a.controller().baseline().snapshot().u == before.controller().baseline().snapshot().u);
+    // the ESO / DO, the baseline (its held command and status) and the command as they were
+    dobc_test::check_dobc_sample_rejected(a, before);
     CHECK(a.rejected_samples() == 1 && a.controller().rejected_samples() == 1);
     // the next good samples (dt = 2 Ts: the catch-up rule): the numbers of the loop that never
     // saw the bad one

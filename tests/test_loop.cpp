@@ -33,6 +33,7 @@
 #include "dobc/sim/sweep.hpp"
 #include "support/alloc_counter.hpp"
 #include "support/check.hpp"
+#include "support/dobc_rejected.hpp"
 
 namespace {
 using V1 = Eigen::Matrix<double, 1, 1>;
@@ -792,15 +793,8 @@ int main() {
     const double held = a.applied()(0);
     // r = -1e308: K (x - r) = -85e308 - 10e308 - 1e308 overflows to -inf
     CHECK(a.update(0.02, xk(20), Eigen::Vector3d::Constant(-1e308))(0) == held);
-    CHECK(a.status() == dobc::StepStatus::rejected_nonfinite);
-    CHECK(a.controller().status() == dobc::StepStatus::rejected_nonfinite);
-    CHECK(a.controller().observer().state() == before.controller().observer().state());
-    CHECK(a.controller().observer().time() == before.controller().observer().time());
-    CHECK(a.controller().disturbance_estimate() == before.controller().disturbance_estimate());
-    CHECK(a.controller().compensation() == before.controller().compensation());
-    CHECK(a.command() == before.command());
-    CHECK(a.controller().baseline().status() == dobc::StepStatus::ok);
-    CHECK(a.controller().baseline().snapshot().u == before.controller().baseline().snapshot().u);
+    // the ESO / DO, the baseline (its held command and status) and the command as they were
+    dobc_test::check_dobc_sample_rejected(a, before);
     bool same = true;
     for (int k = 21; k < 80; ++k) {
       const double ua = a.update(1e-3 * k, xk(k), Eigen::Vector3d::Zero())(0);

@@ -719,6 +719,7 @@ class LinearDo {
       return finite;
     }
   }
+  // candidate_into() for dt = m Ts, m > 1 (after rejected samples), out of line
   template <class DU, class DY>
   DOBC_DETAIL_COLD bool catch_up_candidate(long m, const Eigen::MatrixBase<DU>& u,
                                            const Eigen::MatrixBase<DY>& x,

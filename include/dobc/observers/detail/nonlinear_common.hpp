@@ -274,7 +274,7 @@ bool has_size(const Eigen::MatrixBase<D>& v, Eigen::Index n) noexcept {
 }
 
 /// out = M v (Accumulate = false) or out += M v (true), allocation-free. Fixed-size M: Eigen's
-/// fixed-size product; run-time sizes: a plain loop (Eigen's general matrix-vector kernel has a
+/// fixed-size product, written out for small sizes; run-time sizes: a plain loop (Eigen's general matrix-vector kernel has a
 /// large constant cost for the small matrices of the observers). `out` must not alias `v`.
 /// Always inlined, and for small fixed sizes written out (detail::small_product, the same bits
 /// as Eigen's product): a call passes the operands of each product through memory (the
